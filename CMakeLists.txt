@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.20)
+project(demfem VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release unless told otherwise: the DEM kernels are useless at -O0.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(DEMFEM_NATIVE "Optimise for the processor of the build machine (-march=native)" ON)
+option(DEMFEM_BUILD_TESTS "Build the test suite" ON)
+option(DEMFEM_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(DemfemDependencies)
+
+# Flags for our own code. No -ffast-math: results must be reproducible, and NaN
+# checks must work.
+add_library(demfem_flags INTERFACE)
+target_compile_options(demfem_flags INTERFACE -Wall -Wextra -Wno-unknown-pragmas
+  $<$<CONFIG:Release>:-O3>)
+if(DEMFEM_NATIVE)
+  target_compile_options(demfem_flags INTERFACE -march=native)
+endif()
+target_include_directories(demfem_flags INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(dem)
+add_subdirectory(studies)
+
+if(DEMFEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DEMFEM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

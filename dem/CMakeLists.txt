@@ -1,0 +1,4 @@
+# The DEM core: Eigen, OpenMP and HDF5 only, no deal.II (fast to compile, usable alone).
+file(GLOB_RECURSE DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(demfem_dem STATIC ${DEM_SOURCES})
+target_link_libraries(demfem_dem PUBLIC demfem_flags Eigen3::Eigen OpenMP::OpenMP_CXX demfem_hdf5)

@@ -1,0 +1,286 @@
+#include <dem/contact/contact_laws.h>
+#include <dem/contact/force_model.h>
+#include <dem/core/deterministic_reduction.h>
+
+#include <stdexcept>
+
+namespace dem
+{
+  namespace
+  {
+    /// 1/m for the contact's effective mass: 0 when every translation is fixed.
+    inline double free_inverse_mass(const ParticleStore<3> &p, const std::size_t i)
+    {
+      return (p.fixity[i] & 0x7) == 0x7 ? 0.0 : p.inverse_mass[i];
+    }
+    inline double free_inverse_mass(const ParticleStore<2> &p, const std::size_t i)
+    {
+      return (p.fixity[i] & 0x3) == 0x3 ? 0.0 : p.inverse_mass[i];
+    }
+
+    template <int dim>
+    double effective_mass(const ParticleStore<dim> &p, const std::size_t i, const std::size_t j)
+    {
+      const double inv = free_inverse_mass(p, i) + free_inverse_mass(p, j);
+      if (inv > 0)
+        return 1.0 / inv;
+      return p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+    }
+
+    /// One table entry: the combined parameters, or why they cannot be combined.
+    template <typename Law>
+    struct PairEntry
+    {
+      typename Law::PairParameters parameters{};
+      std::string                  error;
+    };
+
+    template <int dim, typename Law>
+    class ForceModelFor final : public ForceModel<dim>
+    {
+    public:
+      explicit ForceModelFor(std::vector<Material> materials)
+        : materials_(std::move(materials)), n_(materials_.size())
+      {
+        for (auto &m : materials_)
+          m.contact.fill_defaults(Law::entries());
+        particle_pairs_.resize(n_ * n_);
+        wall_pairs_.resize(n_ * n_);
+        for (std::size_t a = 0; a < n_; ++a)
+          for (std::size_t b = 0; b < n_; ++b)
+            {
+              fill(particle_pairs_[a * n_ + b], materials_[a], materials_[b], false);
+              fill(wall_pairs_[a * n_ + b], materials_[a], materials_[b], true);
+            }
+      }
+
+      const char *law_name() const override { return Law::name; }
+
+      ContactTotals particle_contacts(const ParticleStore<dim> &p, ContactList<dim> &c,
+                                      const double dt) const override
+      {
+        return deterministic_sum<ContactTotals>(c.size(), [&](std::size_t begin,
+                                                              std::size_t end) {
+          ContactTotals t;
+          for (std::size_t k = begin; k < end; ++k)
+            {
+              const std::uint32_t i = c.pairs.row_of[k], j = c.pairs.column[k];
+              const Vector<dim>   d = p.position[j] - p.position[i];
+              const double        reach = p.radius[i] + p.radius[j];
+              const double        dist2 = d.squaredNorm();
+              if (dist2 >= reach * reach)
+                {
+                  c.touching[k] = 0;
+                  c.shear_force[k].setZero();
+                  c.force[k].setZero();
+                  c.moment_i[k].setZero();
+                  c.moment_j[k].setZero();
+                  continue;
+                }
+              const double dist = std::sqrt(dist2);
+              Vector<dim>  n    = Vector<dim>::Unit(0);
+              if (dist > 0)
+                n = d / dist;
+              ContactInput<dim> in;
+              in.normal   = n;
+              in.overlap  = reach - dist;
+              in.radius_i = p.radius[i];
+              in.radius_j = p.radius[j];
+              in.dt       = dt;
+              // Contact point in the middle of the overlap; lever arms from each centre.
+              const double l_i = p.radius[i] - 0.5 * in.overlap;
+              const double l_j = p.radius[j] - 0.5 * in.overlap;
+              in.relative_velocity =
+                (p.velocity[j] + Dimension<dim>::cross(p.spin[j], Vector<dim>(-l_j * n))) -
+                (p.velocity[i] + Dimension<dim>::cross(p.spin[i], Vector<dim>(l_i * n)));
+              in.effective_mass = effective_mass(p, i, j);
+              const auto out    = Law::evaluate(
+                particle_pairs_[p.material[i] * n_ + p.material[j]].parameters, in,
+                c.shear_force[k]);
+              c.touching[k]           = 1;
+              c.force[k]              = out.force_on_i;
+              const Rotation<dim> nxf = Dimension<dim>::cross(n, out.force_on_i);
+              c.moment_i[k]           = l_i * nxf;
+              c.moment_j[k]           = l_j * nxf;
+              add(t, out);
+            }
+          return t;
+        });
+      }
+
+      ContactTotals wall_contacts(const ParticleStore<dim> &p, const std::vector<Wall<dim>> &walls,
+                                  WallContactList<dim> &c, const double dt) const override
+      {
+        return deterministic_sum<ContactTotals>(c.size(), [&](std::size_t begin,
+                                                              std::size_t end) {
+          ContactTotals t;
+          for (std::size_t k = begin; k < end; ++k)
+            {
+              const std::uint32_t i    = c.particle[k];
+              const Wall<dim>    &wall = walls[c.wall[k]];
+              const auto          prox = wall.proximity(p.position[i]);
+              const double        u    = p.radius[i] - prox.distance;
+              if (!prox.found || u <= 0)
+                {
+                  c.touching[k] = 0;
+                  c.shear_force[k].setZero();
+                  c.force[k].setZero();
+                  continue;
+                }
+              ContactInput<dim> in;
+              in.normal                = -prox.normal; // from the particle towards the wall
+              in.overlap               = u;
+              in.radius_i              = p.radius[i];
+              in.radius_j              = wall_radius;
+              in.dt                    = dt;
+              const double      l      = p.radius[i] - 0.5 * u;
+              const Vector<dim> x_c    = p.position[i] + l * in.normal;
+              in.relative_velocity     = wall.velocity_at(x_c) -
+                                     (p.velocity[i] +
+                                      Dimension<dim>::cross(p.spin[i], Vector<dim>(l * in.normal)));
+              in.effective_mass = p.mass[i];
+              const auto out    = Law::evaluate(
+                wall_pairs_[p.material[i] * n_ + wall.material].parameters, in, c.shear_force[k]);
+              c.touching[k]      = 1;
+              c.force[k]         = out.force_on_i;
+              c.contact_point[k] = x_c;
+              add(t, out);
+            }
+          return t;
+        });
+      }
+
+      void add_contact_stiffness(const ParticleStore<dim> &p, const ContactList<dim> &c,
+                                 const std::vector<Wall<dim>>  &walls,
+                                 const WallContactList<dim> &wc, std::vector<double> &k_tran,
+                                 std::vector<double> &k_rot) const override
+      {
+        for (std::size_t k = 0; k < c.size(); ++k)
+          {
+            const std::uint32_t i = c.pairs.row_of[k], j = c.pairs.column[k];
+            const double dist  = (p.position[j] - p.position[i]).norm();
+            const double u     = p.radius[i] + p.radius[j] - dist;
+            if (u <= 0)
+              continue;
+            const auto [kn, ks] = stiffness(particle_pairs_[p.material[i] * n_ + p.material[j]],
+                                            u, p.radius[i], p.radius[j]);
+            k_tran[i] += kn + ks;
+            k_tran[j] += kn + ks;
+            k_rot[i] += ks * p.radius[i] * p.radius[i];
+            k_rot[j] += ks * p.radius[j] * p.radius[j];
+          }
+        for (std::size_t k = 0; k < wc.size(); ++k)
+          {
+            const std::uint32_t i    = wc.particle[k];
+            const auto          prox = walls[wc.wall[k]].proximity(p.position[i]);
+            const double        u    = p.radius[i] - prox.distance;
+            if (!prox.found || u <= 0)
+              continue;
+            const auto [kn, ks] =
+              stiffness(wall_pairs_[p.material[i] * n_ + walls[wc.wall[k]].material], u,
+                        p.radius[i], wall_radius);
+            k_tran[i] += kn + ks;
+            k_rot[i] += ks * p.radius[i] * p.radius[i];
+          }
+      }
+
+      double reference_stiffness(const std::uint16_t a, const std::uint16_t b, const double r_a,
+                                 const double r_b, const bool b_is_wall) const override
+      {
+        const auto &entry = (b_is_wall ? wall_pairs_ : particle_pairs_)[a * n_ + b];
+        if (!entry.error.empty())
+          return 0;
+        const auto [kn, ks] = Law::template reference_stiffness<dim>(
+          entry.parameters, r_a, b_is_wall ? wall_radius : r_b);
+        return kn + ks;
+      }
+
+      void check_pairs(const std::vector<std::uint16_t> &particle_materials,
+                       const std::vector<std::uint16_t> &wall_materials) const override
+      {
+        for (const auto a : particle_materials)
+          {
+            if (a >= n_)
+              throw std::invalid_argument("material index " + std::to_string(a) +
+                                          " is not defined");
+            for (const auto b : particle_materials)
+              if (!particle_pairs_[a * n_ + b].error.empty())
+                throw std::invalid_argument(particle_pairs_[a * n_ + b].error);
+            for (const auto b : wall_materials)
+              {
+                if (b >= n_)
+                  throw std::invalid_argument("wall material index " + std::to_string(b) +
+                                              " is not defined");
+                if (!wall_pairs_[a * n_ + b].error.empty())
+                  throw std::invalid_argument(wall_pairs_[a * n_ + b].error);
+              }
+          }
+      }
+
+    private:
+      static void fill(PairEntry<Law> &e, const Material &a, const Material &b, const bool wall)
+      {
+        try
+          {
+            e.parameters = Law::combine(a, b, wall);
+          }
+        catch (const std::exception &x)
+          {
+            e.error = std::string(Law::name) + " law: " + x.what();
+          }
+      }
+
+      /// Tangent stiffnesses at overlap u, through the law itself (no history change).
+      std::pair<double, double> stiffness(const PairEntry<Law> &e, const double u, const double r_i,
+                                          const double r_j) const
+      {
+        ContactInput<dim> in{};
+        in.normal            = Vector<dim>::Unit(0);
+        in.overlap           = u;
+        in.relative_velocity = Vector<dim>::Zero();
+        in.effective_mass    = 1;
+        in.radius_i          = r_i;
+        in.radius_j          = r_j;
+        in.dt                = 0;
+        Vector<dim> shear    = Vector<dim>::Zero();
+        const auto  out      = Law::evaluate(e.parameters, in, shear);
+        return {out.normal_stiffness, out.shear_stiffness};
+      }
+
+      static void add(ContactTotals &t, const ContactOutput<dim> &out)
+      {
+        t.strain_energy += out.strain_energy;
+        t.slip_dissipation += out.slip_dissipation;
+        t.dashpot_dissipation += out.dashpot_dissipation;
+        t.force_sum += out.force_magnitude;
+        ++t.n_touching;
+      }
+
+      std::vector<Material>        materials_;
+      std::size_t                  n_;
+      std::vector<PairEntry<Law>>  particle_pairs_;
+      std::vector<PairEntry<Law>>  wall_pairs_;
+    };
+  } // namespace
+
+  template <int dim>
+  std::unique_ptr<ForceModel<dim>> make_force_model(const std::string           &law,
+                                                    const std::vector<Material> &materials)
+  {
+    std::unique_ptr<ForceModel<dim>> model;
+    for_each_contact_law([&](auto l) {
+      using Law = decltype(l);
+      if (law == Law::name)
+        model = std::make_unique<ForceModelFor<dim, Law>>(materials);
+    });
+    if (!model)
+      throw std::invalid_argument("unknown contact law '" + law + "' (expected one of " +
+                                  contact_law_names() + ")");
+    return model;
+  }
+
+  template std::unique_ptr<ForceModel<2>> make_force_model<2>(const std::string &,
+                                                              const std::vector<Material> &);
+  template std::unique_ptr<ForceModel<3>> make_force_model<3>(const std::string &,
+                                                              const std::vector<Material> &);
+} // namespace dem

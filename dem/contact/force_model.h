@@ -1,0 +1,89 @@
+// The contact-force kernels, one instantiation per contact law.
+#pragma once
+
+#include <dem/core/contact_list.h>
+#include <dem/core/material.h>
+#include <dem/core/particle_store.h>
+#include <dem/walls/wall.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dem
+{
+  /// Sums over the contacts of one force evaluation.
+  struct ContactTotals
+  {
+    /// Elastic energy in the contact springs now [J].
+    double strain_energy = 0;
+    /// Dissipated during this step by slip and by dashpots [J].
+    double slip_dissipation    = 0;
+    double dashpot_dissipation = 0;
+    /// Sum of contact force magnitudes, and the number of touching contacts.
+    double      force_sum  = 0;
+    std::size_t n_touching = 0;
+
+    ContactTotals &operator+=(const ContactTotals &o)
+    {
+      strain_energy += o.strain_energy;
+      slip_dissipation += o.slip_dissipation;
+      dashpot_dissipation += o.dashpot_dissipation;
+      force_sum += o.force_sum;
+      n_touching += o.n_touching;
+      return *this;
+    }
+  };
+
+  /**
+   * Contact forces for one contact law. The kernels loop over all contacts of a
+   * list; the law is a compile-time policy, so the only virtual call is the one
+   * per kernel launch.
+   */
+  template <int dim>
+  class ForceModel
+  {
+  public:
+    virtual ~ForceModel() = default;
+
+    /// Name of the contact law.
+    virtual const char *law_name() const = 0;
+
+    /// Forces of all particle pairs into `contacts.force`/`moment_i`/`moment_j`;
+    /// updates the shear history and the touching flags.
+    virtual ContactTotals particle_contacts(const ParticleStore<dim> &particles,
+                                            ContactList<dim> &contacts, double dt) const = 0;
+
+    /// Forces of all particle-wall contacts into `contacts.force` and
+    /// `contacts.contact_point`.
+    virtual ContactTotals wall_contacts(const ParticleStore<dim>       &particles,
+                                        const std::vector<Wall<dim>> &walls,
+                                        WallContactList<dim> &contacts, double dt) const = 0;
+
+    /// Add each particle's translational and rotational contact stiffness, from
+    /// its touching contacts, to k_translation and k_rotation (time-step estimate).
+    virtual void add_contact_stiffness(const ParticleStore<dim>       &particles,
+                                       const ContactList<dim>         &contacts,
+                                       const std::vector<Wall<dim>>   &walls,
+                                       const WallContactList<dim>     &wall_contacts,
+                                       std::vector<double> &k_translation,
+                                       std::vector<double> &k_rotation) const = 0;
+
+    /// Normal plus shear stiffness assumed for a contact between materials a and b
+    /// (b a wall material if `b_is_wall`) before any contact exists.
+    virtual double reference_stiffness(std::uint16_t a, std::uint16_t b, double r_a, double r_b,
+                                       bool b_is_wall) const = 0;
+
+    /// Throw std::invalid_argument, naming the materials, if a pair of particle
+    /// materials or of a particle and a wall material cannot be combined.
+    virtual void check_pairs(const std::vector<std::uint16_t> &particle_materials,
+                             const std::vector<std::uint16_t> &wall_materials) const = 0;
+  };
+
+  /// The force model of the law named `law` (one of contact_law_names()) for a
+  /// material table; throws std::invalid_argument for an unknown law or
+  /// inconsistent materials.
+  template <int dim>
+  std::unique_ptr<ForceModel<dim>> make_force_model(const std::string           &law,
+                                                    const std::vector<Material> &materials);
+} // namespace dem

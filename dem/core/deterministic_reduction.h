@@ -1,0 +1,35 @@
+// Sums over many items that give the same bits whatever the number of threads.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace dem
+{
+  /// Items per block of a deterministic reduction.
+  constexpr std::size_t reduction_block = 2048;
+
+  /**
+   * Sum `block_sum(begin, end)` over fixed blocks of [0, n), threads working on
+   * blocks in parallel, then add the block results in block order. The blocks do
+   * not depend on the thread count, so neither does the result (no
+   * floating-point atomics, no thread-count-dependent partial sums).
+   */
+  template <typename T, typename BlockSum>
+  T deterministic_sum(const std::size_t n, BlockSum &&block_sum)
+  {
+    const std::size_t n_blocks = (n + reduction_block - 1) / reduction_block;
+    std::vector<T>    partial(n_blocks);
+#pragma omp parallel for schedule(static)
+    for (std::size_t b = 0; b < n_blocks; ++b)
+      {
+        const std::size_t begin = b * reduction_block;
+        const std::size_t end   = begin + reduction_block < n ? begin + reduction_block : n;
+        partial[b]              = block_sum(begin, end);
+      }
+    T total{};
+    for (const auto &p : partial)
+      total += p;
+    return total;
+  }
+} // namespace dem

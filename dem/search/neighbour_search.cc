@@ -1,0 +1,288 @@
+#include <dem/search/neighbour_search.h>
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace dem
+{
+  namespace
+  {
+    /// Upper bound of cells per level relative to its particle count: a sparse
+    /// assembly gets coarser cells rather than a huge, mostly empty grid.
+    constexpr std::size_t max_cells_per_particle = 8;
+    constexpr std::size_t min_cell_budget        = 4096;
+  } // namespace
+
+  template <int dim>
+  long NeighbourSearch<dim>::cell_of(const Level &level, const Vector<dim> &x) const
+  {
+    long index = 0;
+    for (int d = dim - 1; d >= 0; --d)
+      {
+        long c = static_cast<long>(std::floor((x[d] - lower_[d]) / level.cell_size));
+        c      = std::clamp(c, 0L, level.n_cells[d] - 1);
+        index  = index * level.n_cells[d] + c;
+      }
+    return index;
+  }
+
+  template <int dim>
+  void NeighbourSearch<dim>::build(const std::vector<Vector<dim>> &position,
+                                   const std::vector<double> &radius, const double skin,
+                                   PairIndex &pairs)
+  {
+    const std::size_t n = position.size();
+    if (n >= std::numeric_limits<std::uint32_t>::max())
+      throw std::length_error("NeighbourSearch: too many particles for 32-bit indices");
+    pairs.row_start.assign(n + 1, 0);
+    pairs.row_of.clear();
+    pairs.column.clear();
+    levels_.clear();
+    if (n == 0)
+      return;
+
+    // Extent and size range.
+    Vector<dim> lower = position[0], upper = position[0];
+    double      r_min = radius[0], r_max = radius[0];
+    for (std::size_t p = 1; p < n; ++p)
+      {
+        lower = lower.cwiseMin(position[p]);
+        upper = upper.cwiseMax(position[p]);
+        r_min = std::min(r_min, radius[p]);
+        r_max = std::max(r_max, radius[p]);
+      }
+    lower_ = lower;
+
+    // Levels by size.
+    const double h0 = 2.0 * r_min + skin;
+    level_of_.resize(n);
+    std::vector<std::size_t> level_count;
+    for (std::size_t p = 0; p < n; ++p)
+      {
+        std::uint8_t l = 0;
+        double       h = h0;
+        while (h < 2.0 * radius[p] + skin)
+          {
+            h *= 2.0;
+            ++l;
+          }
+        level_of_[p] = l;
+        if (level_count.size() <= l)
+          level_count.resize(l + 1, 0);
+        ++level_count[l];
+      }
+    levels_.resize(level_count.size());
+    for (std::size_t l = 0; l < levels_.size(); ++l)
+      {
+        Level &level    = levels_[l];
+        level.cell_size = h0 * std::ldexp(1.0, static_cast<int>(l));
+        const std::size_t budget =
+          std::max(min_cell_budget, max_cells_per_particle * level_count[l]);
+        for (;;)
+          {
+            std::size_t total = 1;
+            for (int d = 0; d < dim; ++d)
+              {
+                level.n_cells[d] =
+                  static_cast<long>(std::floor((upper[d] - lower[d]) / level.cell_size)) + 1;
+                total *= static_cast<std::size_t>(level.n_cells[d]);
+              }
+            if (total <= budget)
+              break;
+            level.cell_size *= 1.5;
+          }
+      }
+
+    // Counting sort of each level's particles by cell.
+    cell_index_.resize(n);
+    for (auto &level : levels_)
+      {
+        std::size_t total = 1;
+        for (int d = 0; d < dim; ++d)
+          total *= static_cast<std::size_t>(level.n_cells[d]);
+        level.cell_start.assign(total + 1, 0);
+        level.particles.clear();
+        level.max_radius = 0;
+      }
+    for (std::size_t p = 0; p < n; ++p)
+      {
+        Level &level  = levels_[level_of_[p]];
+        cell_index_[p] = static_cast<std::uint32_t>(cell_of(level, position[p]));
+        ++level.cell_start[cell_index_[p] + 1];
+        level.max_radius = std::max(level.max_radius, radius[p]);
+      }
+    for (auto &level : levels_)
+      {
+        for (std::size_t c = 1; c < level.cell_start.size(); ++c)
+          level.cell_start[c] += level.cell_start[c - 1];
+        level.particles.resize(level.cell_start.back());
+      }
+    {
+      std::vector<std::vector<std::uint32_t>> fill(levels_.size());
+      for (std::size_t l = 0; l < levels_.size(); ++l)
+        fill[l].assign(levels_[l].cell_start.begin(), levels_[l].cell_start.end() - 1);
+      for (std::size_t p = 0; p < n; ++p)
+        {
+          const auto l = level_of_[p];
+          levels_[l].particles[fill[l][cell_index_[p]]++] = static_cast<std::uint32_t>(p);
+        }
+    }
+
+    // Search. Each thread handles a contiguous block of particles and keeps its
+    // (p, q) finds in order; concatenating the blocks in thread order gives the
+    // same list whatever the number of threads.
+    std::vector<std::vector<std::uint32_t>> found_by_thread;
+#pragma omp parallel
+    {
+#pragma omp single
+      found_by_thread.resize(omp_get_num_threads());
+      std::vector<std::uint32_t> &found = found_by_thread[omp_get_thread_num()];
+      found.clear();
+#pragma omp for schedule(static)
+      for (std::size_t p = 0; p < n; ++p)
+        {
+          const Vector<dim> &x  = position[p];
+          const double       rp = radius[p];
+          for (std::size_t l = level_of_[p]; l < levels_.size(); ++l)
+            {
+              const Level &level = levels_[l];
+              if (level.particles.empty())
+                continue;
+              const double       reach = rp + level.max_radius + skin;
+              std::array<long, dim> lo, hi;
+              for (int d = 0; d < dim; ++d)
+                {
+                  lo[d] = std::max(
+                    0L, static_cast<long>(std::floor((x[d] - reach - lower_[d]) / level.cell_size)));
+                  hi[d] = std::min(level.n_cells[d] - 1,
+                                   static_cast<long>(
+                                     std::floor((x[d] + reach - lower_[d]) / level.cell_size)));
+                }
+              const bool same_level = l == level_of_[p];
+              auto       visit_cell = [&](const long cell) {
+                for (std::uint32_t k = level.cell_start[cell]; k < level.cell_start[cell + 1]; ++k)
+                  {
+                    const std::uint32_t q = level.particles[k];
+                    if (same_level && q <= p)
+                      continue;
+                    const double cutoff = rp + radius[q] + skin;
+                    if ((position[q] - x).squaredNorm() < cutoff * cutoff)
+                      {
+                        found.push_back(static_cast<std::uint32_t>(p));
+                        found.push_back(q);
+                      }
+                  }
+              };
+              if constexpr (dim == 2)
+                {
+                  for (long cy = lo[1]; cy <= hi[1]; ++cy)
+                    for (long cx = lo[0]; cx <= hi[0]; ++cx)
+                      visit_cell(cy * level.n_cells[0] + cx);
+                }
+              else
+                {
+                  for (long cz = lo[2]; cz <= hi[2]; ++cz)
+                    for (long cy = lo[1]; cy <= hi[1]; ++cy)
+                      for (long cx = lo[0]; cx <= hi[0]; ++cx)
+                        visit_cell((cz * level.n_cells[1] + cy) * level.n_cells[0] + cx);
+                }
+            }
+        }
+    }
+
+    // Rows by the smaller index, columns sorted: the list is ordered by (i, j).
+    std::size_t n_found = 0;
+    for (const auto &f : found_by_thread)
+      n_found += f.size() / 2;
+    pairs.column.resize(n_found);
+    pairs.row_of.resize(n_found);
+    for (const auto &f : found_by_thread)
+      for (std::size_t k = 0; k < f.size(); k += 2)
+        ++pairs.row_start[std::min(f[k], f[k + 1]) + 1];
+    for (std::size_t i = 1; i <= n; ++i)
+      pairs.row_start[i] += pairs.row_start[i - 1];
+    {
+      std::vector<std::uint32_t> fill(pairs.row_start.begin(), pairs.row_start.end() - 1);
+      for (const auto &f : found_by_thread)
+        for (std::size_t k = 0; k < f.size(); k += 2)
+          {
+            const std::uint32_t i = std::min(f[k], f[k + 1]);
+            const std::uint32_t j = std::max(f[k], f[k + 1]);
+            pairs.column[fill[i]++] = j;
+          }
+    }
+#pragma omp parallel for schedule(dynamic, 256)
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        std::sort(pairs.column.begin() + pairs.row_start[i],
+                  pairs.column.begin() + pairs.row_start[i + 1]);
+        for (std::uint32_t k = pairs.row_start[i]; k < pairs.row_start[i + 1]; ++k)
+          pairs.row_of[k] = static_cast<std::uint32_t>(i);
+      }
+  }
+
+  template <int dim>
+  std::vector<std::uint32_t>
+  NeighbourSearch<dim>::cell_order(const std::vector<Vector<dim>> &position,
+                                   const std::vector<double> &radius, const double skin)
+  {
+    const std::size_t          n = position.size();
+    std::vector<std::uint32_t> order(n);
+    if (n == 0)
+      return order;
+    NeighbourSearch<dim> grid;
+    grid.lower_         = position[0];
+    Vector<dim> upper   = position[0];
+    double      r_min   = radius[0];
+    for (std::size_t p = 1; p < n; ++p)
+      {
+        grid.lower_ = grid.lower_.cwiseMin(position[p]);
+        upper       = upper.cwiseMax(position[p]);
+        r_min       = std::min(r_min, radius[p]);
+      }
+    Level level;
+    level.cell_size = 2.0 * r_min + skin;
+    std::size_t total;
+    for (;;)
+      {
+        total = 1;
+        for (int d = 0; d < dim; ++d)
+          {
+            level.n_cells[d] =
+              static_cast<long>(std::floor((upper[d] - grid.lower_[d]) / level.cell_size)) + 1;
+            total *= static_cast<std::size_t>(level.n_cells[d]);
+          }
+        if (total <= std::max(min_cell_budget, max_cells_per_particle * n))
+          break;
+        level.cell_size *= 1.5;
+      }
+    std::vector<std::uint32_t> start(total + 1, 0);
+    std::vector<std::uint32_t> cell(n);
+    for (std::size_t p = 0; p < n; ++p)
+      {
+        cell[p] = static_cast<std::uint32_t>(grid.cell_of(level, position[p]));
+        ++start[cell[p] + 1];
+      }
+    for (std::size_t c = 1; c < start.size(); ++c)
+      start[c] += start[c - 1];
+    for (std::size_t p = 0; p < n; ++p)
+      order[start[cell[p]]++] = static_cast<std::uint32_t>(p);
+    return order;
+  }
+
+  template <int dim>
+  std::size_t NeighbourSearch<dim>::memory_bytes() const
+  {
+    std::size_t bytes = level_of_.capacity() + cell_index_.capacity() * 4;
+    for (const auto &level : levels_)
+      bytes += (level.cell_start.capacity() + level.particles.capacity()) * 4;
+    return bytes;
+  }
+
+  template class NeighbourSearch<2>;
+  template class NeighbourSearch<3>;
+} // namespace dem

@@ -1,0 +1,471 @@
+#include <dem/core/deterministic_reduction.h>
+#include <dem/simulation.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include <omp.h>
+
+namespace dem
+{
+  namespace
+  {
+    template <int dim>
+    std::string describe(const ParticleStore<dim> &p, const std::size_t i)
+    {
+      std::ostringstream s;
+      s << "particle id " << p.id[i] << " at (" << std::setprecision(6);
+      for (int d = 0; d < dim; ++d)
+        s << (d ? ", " : "") << p.position[i][d];
+      s << ") m, radius " << p.radius[i] << " m";
+      return s.str();
+    }
+
+    /// Sums over particles for the velocity update.
+    struct ParticleTotals
+    {
+      double unbalanced_sum = 0;
+      double n_free         = 0;
+      double damping        = 0;
+      double max_speed2     = 0;
+      double bad_particle   = -1; // index of a particle with a non-finite state
+
+      ParticleTotals &operator+=(const ParticleTotals &o)
+      {
+        unbalanced_sum += o.unbalanced_sum;
+        n_free += o.n_free;
+        damping += o.damping;
+        max_speed2 = std::max(max_speed2, o.max_speed2);
+        if (bad_particle < 0)
+          bad_particle = o.bad_particle;
+        return *this;
+      }
+    };
+
+    /// Local plus viscous damping of one degree of freedom with force f and
+    /// velocity v: returns the damping force.
+    inline double damping_force(const double f, const double v, const double mass,
+                                const double alpha, const double viscous)
+    {
+      double d = -viscous * mass * v;
+      if (alpha > 0 && v != 0)
+        d -= alpha * std::abs(f) * (v > 0 ? 1.0 : -1.0);
+      return d;
+    }
+  } // namespace
+
+  template <int dim>
+  void Simulation<dim>::initialize()
+  {
+    const std::size_t n = particles.size();
+    if (materials.empty())
+      throw std::invalid_argument("the model has no material");
+    particle_materials_.clear();
+    wall_materials_.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      if (std::find(particle_materials_.begin(), particle_materials_.end(),
+                    particles.material[i]) == particle_materials_.end())
+        particle_materials_.push_back(particles.material[i]);
+    for (const auto &w : walls)
+      if (std::find(wall_materials_.begin(), wall_materials_.end(), w.material) ==
+          wall_materials_.end())
+        wall_materials_.push_back(w.material);
+    force_model_ = make_force_model<dim>(settings_.contact_law, materials);
+    force_model_->check_pairs(particle_materials_, wall_materials_);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!(particles.radius[i] > 0) || !(particles.mass[i] > 0))
+        throw std::invalid_argument(describe(particles, i) +
+                                    ": radius and mass must be positive");
+
+    skin_ = settings_.skin;
+    if (skin_ <= 0)
+      {
+        double sum = 0;
+        for (std::size_t i = 0; i < n; ++i)
+          sum += particles.radius[i];
+        skin_ = n ? 0.25 * sum / n : 1e-3;
+      }
+    initialized_ = true;
+    max_speed_   = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      max_speed_ = std::max(max_speed_, particles.velocity[i].norm());
+    rebuild();
+    if (settings_.time_step > 0)
+      dt_ = settings_.time_step;
+    else
+      {
+        critical_dt_ = estimate_time_step();
+        dt_          = settings_.time_step_safety * critical_dt_;
+      }
+  }
+
+  template <int dim>
+  void Simulation<dim>::step()
+  {
+    if (!initialized_)
+      initialize();
+    move();
+    if (needs_rebuild())
+      rebuild();
+    run_hooks(HookPoint::pre_force);
+    compute_forces();
+    run_hooks(HookPoint::post_force);
+    update_velocities();
+    time_ += dt_;
+    ++n_steps_;
+    run_hooks(HookPoint::end_of_step);
+  }
+
+  template <int dim>
+  void Simulation<dim>::run_hooks(const HookPoint where)
+  {
+    for (auto &f : hooks_[static_cast<int>(where)])
+      f(*this);
+  }
+
+  template <int dim>
+  void Simulation<dim>::move()
+  {
+    const std::size_t n  = particles.size();
+    const double      dt = dt_;
+    const Vector<dim> g  = settings_.gravity;
+    accumulated_.body_work += deterministic_sum<double>(n, [&](std::size_t b, std::size_t e) {
+      double work = 0;
+      for (std::size_t i = b; i < e; ++i)
+        {
+          const Vector<dim> dx = particles.velocity[i] * dt;
+          particles.position[i] += dx;
+          for (int d = 0; d < dim; ++d)
+            if (!(particles.fixity[i] & fixity::translation(d)))
+              work += particles.mass[i] * g[d] * dx[d];
+        }
+      return work;
+    });
+    double wall_travel = 0;
+    for (auto &w : walls)
+      {
+        wall_travel = std::max(wall_travel, w.max_travel(dt, w.extent()));
+        w.move(dt);
+      }
+    wall_travel_ += wall_travel;
+    particle_travel_ += max_speed_ * dt;
+  }
+
+  template <int dim>
+  bool Simulation<dim>::needs_rebuild() const
+  {
+    return rebuild_requested_ || contacts_.column_start.size() != particles.size() + 1 ||
+           2.0 * particle_travel_ >= skin_ || particle_travel_ + wall_travel_ >= skin_;
+  }
+
+  template <int dim>
+  void Simulation<dim>::rebuild()
+  {
+    const std::size_t          n = particles.size();
+    std::vector<std::uint32_t> old_to_new;
+    const bool                 same_particles = contacts_.column_start.size() == n + 1;
+    std::vector<CarriedHistory<dim>> pair_history, wall_history;
+    if (same_particles)
+      {
+        if (settings_.reorder_interval > 0 && n_rebuilds_ % settings_.reorder_interval == 0)
+          {
+            const auto order =
+              NeighbourSearch<dim>::cell_order(particles.position, particles.radius, skin_);
+            particles.permute(order);
+            old_to_new.resize(n);
+            for (std::size_t k = 0; k < n; ++k)
+              old_to_new[order[k]] = static_cast<std::uint32_t>(k);
+          }
+        pair_history = contacts_.touching_history(old_to_new);
+        wall_history = wall_contacts_.touching_history(old_to_new);
+      }
+    PairIndex index;
+    search_.build(particles.position, particles.radius, skin_, index);
+    contacts_.adopt(std::move(index), pair_history, n);
+    build_wall_candidates();
+    wall_contacts_.carry(wall_history);
+
+    particle_travel_   = 0;
+    wall_travel_       = 0;
+    rebuild_requested_ = false;
+    ++n_rebuilds_;
+    check_state();
+    if (settings_.time_step <= 0 && n_steps_ > 0)
+      {
+        critical_dt_ = estimate_time_step();
+        dt_          = settings_.time_step_safety * critical_dt_;
+      }
+  }
+
+  template <int dim>
+  void Simulation<dim>::build_wall_candidates()
+  {
+    const std::size_t n = particles.size();
+    std::vector<std::vector<std::uint32_t>> by_thread;
+#pragma omp parallel
+    {
+#pragma omp single
+      by_thread.resize(omp_get_num_threads());
+      auto &found = by_thread[omp_get_thread_num()];
+      found.clear();
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t w = 0; w < walls.size(); ++w)
+          {
+            const auto prox = walls[w].proximity(particles.position[i]);
+            if (prox.found && prox.distance < particles.radius[i] + skin_)
+              {
+                found.push_back(static_cast<std::uint32_t>(i));
+                found.push_back(static_cast<std::uint32_t>(w));
+              }
+          }
+    }
+    wall_contacts_.particle.clear();
+    wall_contacts_.wall.clear();
+    for (const auto &f : by_thread)
+      for (std::size_t k = 0; k < f.size(); k += 2)
+        {
+          wall_contacts_.particle.push_back(f[k]);
+          wall_contacts_.wall.push_back(f[k + 1]);
+        }
+  }
+
+  template <int dim>
+  void Simulation<dim>::compute_forces()
+  {
+    const std::size_t n = particles.size();
+    const auto tp = force_model_->particle_contacts(particles, contacts_, dt_);
+
+    // Gather the pair forces per particle in a fixed order.
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        Vector<dim>   f = Vector<dim>::Zero();
+        Rotation<dim> m = Rotation<dim>::Zero();
+        for (std::uint32_t k = contacts_.pairs.row_start[i]; k < contacts_.pairs.row_start[i + 1];
+             ++k)
+          {
+            f += contacts_.force[k];
+            m += contacts_.moment_i[k];
+          }
+        for (std::uint32_t c = contacts_.column_start[i]; c < contacts_.column_start[i + 1]; ++c)
+          {
+            const std::uint32_t k = contacts_.column_pairs[c];
+            f -= contacts_.force[k];
+            m += contacts_.moment_j[k];
+          }
+        particles.force[i]  = f + particles.mass[i] * settings_.gravity;
+        particles.moment[i] = m;
+      }
+
+    const auto tw = force_model_->wall_contacts(particles, walls, wall_contacts_, dt_);
+    for (auto &w : walls)
+      {
+        w.force.setZero();
+        w.moment.setZero();
+      }
+    double wall_work = 0;
+    for (std::size_t k = 0; k < wall_contacts_.size(); ++k)
+      if (wall_contacts_.touching[k])
+        {
+          const std::uint32_t i    = wall_contacts_.particle[k];
+          Wall<dim>          &wall = walls[wall_contacts_.wall[k]];
+          const Vector<dim>  &f    = wall_contacts_.force[k];
+          const Vector<dim>  &x_c  = wall_contacts_.contact_point[k];
+          particles.force[i] += f;
+          particles.moment[i] += Dimension<dim>::cross(Vector<dim>(x_c - particles.position[i]), f);
+          wall.force -= f;
+          wall.moment += Dimension<dim>::cross(Vector<dim>(x_c - wall.centre), Vector<dim>(-f));
+          wall_work += f.dot(wall.velocity_at(x_c)) * dt_;
+        }
+
+    strain_energy_ = tp.strain_energy + tw.strain_energy;
+    accumulated_.slip += tp.slip_dissipation + tw.slip_dissipation;
+    accumulated_.dashpot += tp.dashpot_dissipation + tw.dashpot_dissipation;
+    accumulated_.wall_work += wall_work;
+    n_touching_ = tp.n_touching + tw.n_touching;
+    mean_contact_force_ = n_touching_ ? (tp.force_sum + tw.force_sum) / n_touching_ : 0.0;
+  }
+
+  template <int dim>
+  void Simulation<dim>::update_velocities()
+  {
+    const std::size_t n       = particles.size();
+    const double      dt      = dt_;
+    const double      alpha   = settings_.local_damping;
+    const double      viscous = settings_.viscous_damping;
+    const auto t = deterministic_sum<ParticleTotals>(n, [&](std::size_t b, std::size_t e) {
+      ParticleTotals t;
+      for (std::size_t i = b; i < e; ++i)
+        {
+          Vector<dim>        &v     = particles.velocity[i];
+          Rotation<dim>      &w     = particles.spin[i];
+          const Vector<dim>   f     = particles.force[i];
+          const Rotation<dim> m     = particles.moment[i];
+          const std::uint8_t  fixed = particles.fixity[i];
+          double              f2    = 0;
+          bool                free  = false;
+          for (int d = 0; d < dim; ++d)
+            {
+              if (fixed & fixity::translation(d))
+                continue;
+              free = true;
+              f2 += f[d] * f[d];
+              const double damp = damping_force(f[d], v[d], particles.mass[i], alpha, viscous);
+              t.damping -= damp * v[d] * dt;
+              v[d] += (f[d] + damp) * particles.inverse_mass[i] * dt;
+            }
+          for (int r = 0; r < n_rotations<dim>; ++r)
+            {
+              if (fixed & fixity::rotation(r))
+                continue;
+              free = true;
+              const double damp = damping_force(m[r], w[r], particles.inertia[i], alpha, viscous);
+              t.damping -= damp * w[r] * dt;
+              w[r] += (m[r] + damp) * particles.inverse_inertia[i] * dt;
+            }
+          if (free)
+            {
+              t.unbalanced_sum += std::sqrt(f2);
+              t.n_free += 1;
+            }
+          const double speed2 = v.squaredNorm();
+          if (!std::isfinite(speed2) || !std::isfinite(w.squaredNorm()))
+            {
+              if (t.bad_particle < 0)
+                t.bad_particle = static_cast<double>(i);
+            }
+          else
+            t.max_speed2 = std::max(t.max_speed2, speed2);
+        }
+      return t;
+    });
+    if (t.bad_particle >= 0)
+      throw DivergenceError("the run diverged at step " + std::to_string(n_steps_) + ", time " +
+                            std::to_string(time_) + " s: " +
+                            describe(particles, static_cast<std::size_t>(t.bad_particle)) +
+                            " has a non-finite velocity or spin (time step too large for the "
+                            "stiffness, or a bad input)");
+    accumulated_.damping += t.damping;
+    max_speed_ = std::sqrt(t.max_speed2);
+    const double mean_unbalanced = t.n_free > 0 ? t.unbalanced_sum / t.n_free : 0.0;
+    if (mean_contact_force_ > 0)
+      unbalanced_ratio_ = mean_unbalanced / mean_contact_force_;
+    else
+      unbalanced_ratio_ = mean_unbalanced > 0 ? std::numeric_limits<double>::infinity() : 0.0;
+  }
+
+  template <int dim>
+  double Simulation<dim>::estimate_time_step() const
+  {
+    const std::size_t   n = particles.size();
+    std::vector<double> k_tran(n, 0.0), k_rot(n, 0.0);
+    force_model_->add_contact_stiffness(particles, contacts_, walls, wall_contacts_, k_tran, k_rot);
+    double dt = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        if ((particles.fixity[i] & fixity::all) == fixity::all)
+          continue;
+        const std::uint16_t a = particles.material[i];
+        const double        r = particles.radius[i];
+        // A body not yet touching anything still gets the stiffness of one contact
+        // with its own kind or with a wall.
+        double k_ref = force_model_->reference_stiffness(a, a, r, r, false);
+        for (const auto w : wall_materials_)
+          k_ref = std::max(k_ref, force_model_->reference_stiffness(a, w, r, r, true));
+        const double kt = std::max(k_tran[i], k_ref);
+        const double kr = std::max(k_rot[i], 0.5 * k_ref * r * r);
+        if (kt > 0)
+          dt = std::min(dt, std::sqrt(particles.mass[i] / kt));
+        if (kr > 0)
+          dt = std::min(dt, std::sqrt(particles.inertia[i] / kr));
+      }
+    if (!std::isfinite(dt))
+      throw std::invalid_argument("no time step can be estimated: no free particle with a "
+                                  "contact stiffness; give a fixed time step");
+    return dt;
+  }
+
+  template <int dim>
+  void Simulation<dim>::check_state() const
+  {
+    const std::size_t n = particles.size();
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        if (!particles.position[i].allFinite())
+          throw DivergenceError("the run diverged at step " + std::to_string(n_steps_) + ": " +
+                                describe(particles, i) + " has a non-finite position");
+        if (settings_.check_domain)
+          for (int d = 0; d < dim; ++d)
+            if (particles.position[i][d] < settings_.domain_lower[d] ||
+                particles.position[i][d] > settings_.domain_upper[d])
+              throw DivergenceError("at step " + std::to_string(n_steps_) + ", time " +
+                                    std::to_string(time_) + " s, " + describe(particles, i) +
+                                    " left the domain");
+      }
+    for (std::size_t k = 0; k < contacts_.size(); ++k)
+      {
+        const std::uint32_t i = contacts_.pairs.row_of[k], j = contacts_.pairs.column[k];
+        const double        u = particles.radius[i] + particles.radius[j] -
+                         (particles.position[j] - particles.position[i]).norm();
+        const double limit =
+          settings_.max_overlap_ratio * std::min(particles.radius[i], particles.radius[j]);
+        if (u > limit)
+          throw DivergenceError(
+            "at step " + std::to_string(n_steps_) + ", time " + std::to_string(time_) +
+            " s, the overlap of " + describe(particles, i) + " and " + describe(particles, j) +
+            " is " + std::to_string(u / std::min(particles.radius[i], particles.radius[j])) +
+            " of the smaller radius (limit " + std::to_string(settings_.max_overlap_ratio) +
+            "): the time step is too large or the stiffness too small");
+      }
+  }
+
+  template <int dim>
+  EnergyAccount Simulation<dim>::energy() const
+  {
+    EnergyAccount e = accumulated_;
+    e.strain        = strain_energy_;
+    e.kinetic = deterministic_sum<double>(particles.size(), [&](std::size_t b, std::size_t end) {
+      double k = 0;
+      for (std::size_t i = b; i < end; ++i)
+        k += 0.5 * (particles.mass[i] * particles.velocity[i].squaredNorm() +
+                    particles.inertia[i] * particles.spin[i].squaredNorm());
+      return k;
+    });
+    return e;
+  }
+
+  template <int dim>
+  double Simulation<dim>::coordination_number() const
+  {
+    if (particles.size() == 0)
+      return 0;
+    std::size_t pairs = 0, on_walls = 0;
+    for (const auto t : contacts_.touching)
+      pairs += t;
+    for (const auto t : wall_contacts_.touching)
+      on_walls += t;
+    return (2.0 * pairs + on_walls) / particles.size();
+  }
+
+  template <int dim>
+  std::size_t Simulation<dim>::memory_bytes() const
+  {
+    return particles.memory_bytes() + contacts_.memory_bytes() + search_.memory_bytes() +
+           wall_contacts_.particle.capacity() * (8 + 2 * sizeof(Vector<dim>) + 1);
+  }
+
+  template <int dim>
+  std::size_t Simulation<dim>::wall_index(const std::string &name) const
+  {
+    for (std::size_t w = 0; w < walls.size(); ++w)
+      if (walls[w].name == name)
+        return w;
+    throw std::out_of_range("no wall named '" + name + "'");
+  }
+
+  template class Simulation<2>;
+  template class Simulation<3>;
+} // namespace dem

@@ -1,0 +1,179 @@
+// One DEM model and its time loop.
+#pragma once
+
+#include <dem/contact/force_model.h>
+#include <dem/core/contact_list.h>
+#include <dem/core/material.h>
+#include <dem/core/particle_store.h>
+#include <dem/search/neighbour_search.h>
+#include <dem/walls/wall.h>
+
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace dem
+{
+  /// A run that diverged (NaN, excessive overlap, particles leaving the domain).
+  class DivergenceError : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  /// Settings of a Simulation, fixed at initialize().
+  template <int dim>
+  struct SimulationSettings
+  {
+    /// One of contact_law_names().
+    std::string contact_law = "linear";
+    /// Body force per unit mass [m/s^2].
+    Vector<dim> gravity = Vector<dim>::Zero();
+    /// PFC local damping coefficient alpha: F_d = -alpha |F| sign(v) per degree of freedom.
+    double local_damping = 0.0;
+    /// Mass-proportional viscous damping: F_d = -c m v, M_d = -c I w [1/s].
+    double viscous_damping = 0.0;
+    /// Fixed time step [s]; 0 = automatic critical estimate times the safety factor.
+    double time_step = 0.0;
+    double time_step_safety = 0.8;
+    /// Verlet skin [m]; 0 = a quarter of the mean particle radius.
+    double skin = 0.0;
+    /// Reorder the particle arrays into cell order every this many rebuilds (0: never).
+    unsigned int reorder_interval = 10;
+    /// Stop with DivergenceError if an overlap exceeds this fraction of the smaller radius.
+    double max_overlap_ratio = 0.5;
+    /// If true, a particle whose centre leaves [domain_lower, domain_upper] stops the run.
+    bool        check_domain = false;
+    Vector<dim> domain_lower = Vector<dim>::Zero();
+    Vector<dim> domain_upper = Vector<dim>::Zero();
+  };
+
+  /**
+   * Energy account [J]. kinetic and strain are the present values; the others
+   * accumulate from the start. Balance:
+   * kinetic + strain + slip + dashpot + damping = body_work + wall_work + initial energy.
+   */
+  struct EnergyAccount
+  {
+    double kinetic   = 0;
+    double strain    = 0;
+    double slip      = 0; ///< dissipated by friction
+    double dashpot   = 0; ///< dissipated by contact dashpots
+    double damping   = 0; ///< dissipated by local and viscous damping
+    double body_work = 0; ///< work of the body forces (gravity)
+    double wall_work = 0; ///< work of the walls on the particles
+  };
+
+  /// Where a hook joins the cycle.
+  enum class HookPoint
+  {
+    pre_force,  ///< after motion and neighbour update, before contact forces
+    post_force, ///< after all forces, before damping and the velocity update
+    end_of_step ///< after the velocity update (controllers, measurement, output)
+  };
+
+  /**
+   * A DEM model of discs (dim = 2) or spheres (dim = 3) with walls, and its
+   * cycle, in this fixed order (DESIGN.md section 1):
+   *  1. positions from the mid-step velocities (central difference), walls moved;
+   *  2. neighbour rebuild when anything moved more than half the Verlet skin;
+   *  3. contact forces (particles, walls), body forces;
+   *  4. local and viscous damping, velocity update;
+   *  5. end-of-step hooks (controllers, measurements, output).
+   */
+  template <int dim>
+  class Simulation
+  {
+  public:
+    explicit Simulation(SimulationSettings<dim> settings = {}) : settings_(std::move(settings)) {}
+
+    ParticleStore<dim>     particles;
+    std::vector<Wall<dim>> walls;
+    std::vector<Material>  materials;
+
+    const SimulationSettings<dim> &settings() const { return settings_; }
+
+    /// Check the model, build the force model and neighbour lists, choose the
+    /// time step. Call after adding particles, walls and materials.
+    void initialize();
+
+    /// One cycle.
+    void step();
+
+    /// Run n cycles.
+    void run(std::size_t n_steps)
+    {
+      for (std::size_t s = 0; s < n_steps; ++s)
+        step();
+    }
+
+    /// Join `f` to the cycle at `where`.
+    void add_hook(const HookPoint where, std::function<void(Simulation &)> f)
+    {
+      hooks_[static_cast<int>(where)].push_back(std::move(f));
+    }
+
+    /// Rebuild the neighbour lists at the next step (after particles were added,
+    /// removed or moved by hand).
+    void request_rebuild() { rebuild_requested_ = true; }
+
+    double      time() const { return time_; }
+    std::size_t n_steps() const { return n_steps_; }
+    double      time_step() const { return dt_; }
+    /// The automatic estimate before the safety factor (0 with a fixed step).
+    double      critical_time_step() const { return critical_dt_; }
+    std::size_t n_rebuilds() const { return n_rebuilds_; }
+    double      skin() const { return skin_; }
+
+    /// Mean |unbalanced force| / mean |contact force| at the last step (PFC ratio).
+    double unbalanced_ratio() const { return unbalanced_ratio_; }
+
+    EnergyAccount energy() const;
+
+    const ContactList<dim>     &contacts() const { return contacts_; }
+    const WallContactList<dim> &wall_contacts() const { return wall_contacts_; }
+    /// Number of touching particle-particle and particle-wall contacts at the last step.
+    std::size_t n_touching() const { return n_touching_; }
+    /// Mean coordination number: 2 x particle contacts + wall contacts, per particle.
+    double coordination_number() const;
+
+    /// Bytes held by particles, contacts and search grids.
+    std::size_t memory_bytes() const;
+
+    /// A wall's index by name; throws std::out_of_range.
+    std::size_t wall_index(const std::string &name) const;
+
+  private:
+    void move();
+    bool needs_rebuild() const;
+    void rebuild();
+    void build_wall_candidates();
+    void compute_forces();
+    void update_velocities();
+    double estimate_time_step() const;
+    void check_state() const;
+    void run_hooks(HookPoint where);
+
+    SimulationSettings<dim>                          settings_;
+    std::unique_ptr<ForceModel<dim>>                 force_model_;
+    NeighbourSearch<dim>                             search_;
+    ContactList<dim>                                 contacts_;
+    WallContactList<dim>                             wall_contacts_;
+    std::vector<std::function<void(Simulation &)>>   hooks_[3];
+    std::vector<std::uint16_t>                       particle_materials_, wall_materials_;
+
+    double      time_ = 0, dt_ = 0, critical_dt_ = 0, skin_ = 0;
+    std::size_t n_steps_ = 0, n_rebuilds_ = 0, n_touching_ = 0;
+    bool        rebuild_requested_ = true;
+    bool        initialized_       = false;
+    /// Bounds of the travel since the last rebuild [m].
+    double particle_travel_ = 0, wall_travel_ = 0;
+    /// Largest speed of the last velocity update [m/s].
+    double max_speed_ = 0;
+    double unbalanced_ratio_ = 0, mean_contact_force_ = 0;
+    double strain_energy_ = 0;
+    EnergyAccount accumulated_;
+  };
+} // namespace dem

@@ -1,0 +1,16 @@
+# One GoogleTest executable per module; CMake finds the test files by folder.
+# Tiers are ctest labels: unit (seconds), regression (short decks), validation
+# (long runs, not in CI), mpi.
+
+function(demfem_test_executable name folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cc)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} PROPERTIES LABELS unit
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+demfem_test_executable(dem_tests dem demfem_dem)

@@ -1,0 +1,66 @@
+// Small models for the DEM unit tests.
+#pragma once
+
+#include <dem/contact/contact_laws.h>
+#include <dem/simulation.h>
+
+#include <string>
+
+namespace dem::testing
+{
+  /// A material for the linear law.
+  inline Material linear_material(const double kn, const double ks, const double friction,
+                                  const double damping_ratio = 0.0, const double density = 2630)
+  {
+    Material m;
+    m.name     = "linear";
+    m.density  = density;
+    m.friction = friction;
+    m.contact.set("normal stiffness", kn);
+    m.contact.set("shear stiffness", ks);
+    m.contact.set("normal damping ratio", damping_ratio);
+    m.contact.set("shear damping ratio", damping_ratio);
+    m.contact.fill_defaults(LinearLaw::entries());
+    return m;
+  }
+
+  /// A material for the Hertz law.
+  inline Material hertz_material(const double shear_modulus, const double poisson,
+                                 const double friction, const double density = 2630)
+  {
+    Material m;
+    m.name     = "hertz";
+    m.density  = density;
+    m.friction = friction;
+    m.contact.set("shear modulus", shear_modulus);
+    m.contact.set("poisson ratio", poisson);
+    m.contact.fill_defaults(HertzLaw::entries());
+    return m;
+  }
+
+  /// A horizontal floor through the origin, wide enough for the tests.
+  template <int dim>
+  Wall<dim> floor_wall(const double half_width, const std::uint16_t material);
+
+  template <>
+  inline Wall<2> floor_wall<2>(const double half_width, const std::uint16_t material)
+  {
+    return Wall<2>("floor",
+                   WallShape<2>::Segment{Vector<2>(-half_width, 0), Vector<2>(half_width, 0)},
+                   Vector<2>::Zero(), material);
+  }
+
+  template <>
+  inline Wall<3> floor_wall<3>(const double half_width, const std::uint16_t material)
+  {
+    const double h = half_width;
+    return Wall<3>("floor",
+                   walls::make_convex_facet({Vector<3>(-h, -h, 0), Vector<3>(h, -h, 0),
+                                             Vector<3>(h, h, 0), Vector<3>(-h, h, 0)}),
+                   Vector<3>::Zero(), material);
+  }
+
+  /// The vertical axis: y in 2D, z in 3D.
+  template <int dim>
+  constexpr int up = dim - 1;
+} // namespace dem::testing
