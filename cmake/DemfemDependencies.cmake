@@ -17,3 +17,12 @@ if(DEMFEM_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
 endif()
+
+# deal.II as one interface target (the deal_ii_setup_target macro would set
+# flags for the whole target and uses the plain link signature).
+if(NOT TARGET ${DEAL_II_TARGET_RELEASE})
+  include(${DEAL_II_TARGET_CONFIG})
+endif()
+add_library(demfem_dealii INTERFACE)
+target_include_directories(demfem_dealii SYSTEM INTERFACE ${DEAL_II_INCLUDE_DIRS})
+target_link_libraries(demfem_dealii INTERFACE ${DEAL_II_TARGET_RELEASE})

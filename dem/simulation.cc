@@ -204,7 +204,7 @@ namespace dem
   {
     const std::size_t n = particles.size();
     std::vector<std::vector<std::uint32_t>> by_thread;
-#pragma omp parallel
+#pragma omp parallel if (n > parallel_threshold)
     {
 #pragma omp single
       by_thread.resize(omp_get_num_threads());
@@ -239,7 +239,7 @@ namespace dem
     const auto tp = force_model_->particle_contacts(particles, contacts_, dt_);
 
     // Gather the pair forces per particle in a fixed order.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       {
         Vector<dim>   f = Vector<dim>::Zero();

@@ -95,6 +95,14 @@ namespace dem
 
     const SimulationSettings<dim> &settings() const { return settings_; }
 
+    /// Replace the settings; allowed before initialize() only.
+    void set_settings(SimulationSettings<dim> s)
+    {
+      if (initialized_)
+        throw std::logic_error("Simulation settings cannot change after initialize()");
+      settings_ = std::move(s);
+    }
+
     /// Check the model, build the force model and neighbour lists, choose the
     /// time step. Call after adding particles, walls and materials.
     void initialize();

@@ -14,3 +14,7 @@ function(demfem_test_executable name folder)
 endfunction()
 
 demfem_test_executable(dem_tests dem demfem_dem)
+demfem_test_executable(studies_tests studies demfem_studies)
+if(TARGET studies_tests)
+  target_compile_definitions(studies_tests PRIVATE DEMFEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()

@@ -9,6 +9,10 @@ namespace dem
   /// Items per block of a deterministic reduction.
   constexpr std::size_t reduction_block = 2048;
 
+  /// Loops over fewer items than this run on one thread: starting threads would
+  /// cost more than the loop. The result is the same either way.
+  constexpr std::size_t parallel_threshold = 4096;
+
   /**
    * Sum `block_sum(begin, end)` over fixed blocks of [0, n), threads working on
    * blocks in parallel, then add the block results in block order. The blocks do
@@ -20,7 +24,7 @@ namespace dem
   {
     const std::size_t n_blocks = (n + reduction_block - 1) / reduction_block;
     std::vector<T>    partial(n_blocks);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n_blocks > 1)
     for (std::size_t b = 0; b < n_blocks; ++b)
       {
         const std::size_t begin = b * reduction_block;

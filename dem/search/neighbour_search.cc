@@ -1,3 +1,4 @@
+#include <dem/core/deterministic_reduction.h>
 #include <dem/search/neighbour_search.h>
 
 #include <omp.h>
@@ -136,7 +137,7 @@ namespace dem
     // (p, q) finds in order; concatenating the blocks in thread order gives the
     // same list whatever the number of threads.
     std::vector<std::vector<std::uint32_t>> found_by_thread;
-#pragma omp parallel
+#pragma omp parallel if (n > parallel_threshold)
     {
 #pragma omp single
       found_by_thread.resize(omp_get_num_threads());
@@ -215,7 +216,7 @@ namespace dem
             pairs.column[fill[i]++] = j;
           }
     }
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       {
         std::sort(pairs.column.begin() + pairs.row_start[i],

@@ -1,0 +1,748 @@
+// bench_settled_bed: the cost of DEM cycles in a dense bed at rest under gravity.
+//
+// The case (bench/README.md): N particles (spheres in 3D, discs of unit thickness in 2D),
+// radii uniform in [r_min, r_max] with mean 1 mm and r_max/r_min = --radius-ratio (1.5 by
+// default: 1 mm +/- 20 %), density 2630 kg/m^3, friction 0.5, gravity 9.81 m/s^2, in a
+// closed box of walls (6 facets in 3D, 4 segments in 2D) whose base is sized so that the
+// settled bed is about as deep as it is wide.
+//
+// Contact laws:
+//  - linear: contact stiffness k_n = k_s = 1e5 N/m. The linear law of dem/ puts the two
+//    bodies' springs in series (PFC 3/4 stiffness method), so each body (particles and
+//    walls alike) is given 2e5 N/m and every contact, particle-particle or
+//    particle-wall, gets 1e5 N/m.
+//  - hertz: E = 70 MPa, nu = 0.3, i.e. shear modulus G = E / (2 (1 + nu)) = 26.9 MPa, for
+//    particles and walls.
+// Both with a normal dashpot of damping ratio beta for a coefficient of restitution
+// e = 0.5: e = exp(-pi beta / sqrt(1 - beta^2)) gives beta = -ln e / sqrt(pi^2 + ln^2 e)
+// = 0.2155 (exact for the linear spring; approximate for Hertz). No shear dashpot.
+//
+// What is timed and what is not:
+//  1. (not timed) Particles are placed on a loose hexagonal lattice (2D) or a hexagonal
+//     close-packed lattice (3D) with spacing 2 r_max (1 + 5 %) and a small random jitter,
+//     and settle with local damping alpha = 0.7 until Simulation::unbalanced_ratio() <
+//     --settle-ratio (1e-2) or --settle-cap steps. To save steps the settling runs first
+//     under gravity scaled by a factor G (default: the largest G <= 100 whose estimated
+//     self-weight overlap at the bottom of the bed stays below 0.5 % of the mean radius;
+//     G = 1 in the 2D case), then again at 1 g from that state until the same ratio.
+//  2. SimulationSettings are fixed when a Simulation is built, so the timed run is a new
+//     Simulation with local damping 0 made from the settled positions and radii, with
+//     velocities and spins zero (the contact shear history is not carried over: the
+//     first steps lose and rebuild the shear forces). Its initialize() (neighbour lists,
+//     time step) is not timed either.
+//  3. (timed) Exactly --steps cycles of Simulation::step(), std::chrono::steady_clock.
+// With --cache FILE the settled packing (CSV x,y[,z],r, '#' lines are metadata) is written
+// to FILE after step 1, and read instead of settling when FILE exists.
+//
+// Output: one line of key=value pairs on stdout (progress goes to stderr).
+
+#include <dem/contact/contact_laws.h>
+#include <dem/simulation.h>
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+  using dem::Vector;
+
+  // ---------------------------------------------------------------------------
+  // The case's fixed parameters
+  // ---------------------------------------------------------------------------
+
+  constexpr double mean_radius        = 1e-3;  // [m]
+  constexpr double density            = 2630;  // [kg/m^3]
+  constexpr double friction           = 0.5;   // [-]
+  constexpr double gravity            = 9.81;  // [m/s^2]
+  constexpr double contact_stiffness  = 1e5;   // linear k_n = k_s of a contact [N/m]
+  constexpr double young_modulus      = 70e6;  // hertz E [Pa]
+  constexpr double poisson_ratio      = 0.3;   // hertz nu [-]
+  constexpr double restitution        = 0.5;   // target coefficient of restitution
+  constexpr double settle_damping     = 0.7;   // PFC local damping while settling
+  constexpr double lattice_gap        = 0.05;  // lattice spacing = 2 r_max (1 + gap)
+  constexpr double max_gravity_factor = 100;   // cap of the settling gravity factor
+  constexpr double overlap_target     = 5e-3;  // self-weight overlap / mean radius, settling
+
+  /// Solid fraction assumed for the settled bed when the box is sized.
+  template <int dim>
+  constexpr double expected_solid_fraction = dim == 2 ? 0.80 : 0.60;
+
+  /// Normal damping ratio beta for restitution e of a linear spring-dashpot:
+  /// e = exp(-pi beta / sqrt(1 - beta^2))  <=>  beta = -ln e / sqrt(pi^2 + ln^2 e).
+  double damping_ratio_for(const double e)
+  {
+    const double l = std::log(e);
+    return -l / std::sqrt(dem::pi * dem::pi + l * l);
+  }
+
+  double shear_modulus() { return young_modulus / (2.0 * (1.0 + poisson_ratio)); }
+
+  // ---------------------------------------------------------------------------
+  // Options
+  // ---------------------------------------------------------------------------
+
+  struct Options
+  {
+    int           dim          = 3;
+    std::size_t   n            = 10000;
+    std::size_t   steps        = 2000;
+    int           threads      = 0; // 0: OpenMP's default
+    std::string   law          = "linear";
+    std::uint64_t seed         = 1;
+    double        radius_ratio = 1.5; // r_max / r_min
+    std::string   cache;
+    std::size_t   settle_cap     = 500000;
+    double        settle_ratio   = 1e-2;
+    double        settle_gravity = 0; // gravity factor while settling; 0: automatic
+  };
+
+  [[noreturn]] void usage(const std::string &message)
+  {
+    if (!message.empty())
+      std::cerr << "bench_settled_bed: " << message << "\n\n";
+    std::cerr
+      << "usage: bench_settled_bed [options]\n"
+         "  --dim 2|3              discs (2) or spheres (3) [3]\n"
+         "  --n N                  number of particles [10000]\n"
+         "  --steps S              timed cycles [2000]\n"
+         "  --threads T            OpenMP threads (omp_set_num_threads) [OpenMP default]\n"
+         "  --law linear|hertz     contact law [linear]\n"
+         "  --seed S               random seed of radii and lattice jitter [1]\n"
+         "  --radius-ratio Q       r_max / r_min, mean radius 1 mm [1.5: 0.8..1.2 mm]\n"
+         "  --cache FILE           read the settled packing from FILE, or write it there\n"
+         "  --settle-cap S         most settling cycles per phase [500000]\n"
+         "  --settle-ratio X       settled when the unbalanced-force ratio < X [1e-2]\n"
+         "  --settle-gravity G     gravity factor of the first settling phase [auto]\n";
+    std::exit(message.empty() ? 0 : 2);
+  }
+
+  template <typename T>
+  T parse_number(const std::string &key, const std::string &text)
+  {
+    std::istringstream in(text);
+    T                  value{};
+    in >> value;
+    if (in.fail() || !in.eof())
+      usage("bad value '" + text + "' for " + key);
+    return value;
+  }
+
+  Options parse(int argc, char **argv)
+  {
+    Options o;
+    for (int a = 1; a < argc; ++a)
+      {
+        std::string key = argv[a], value;
+        if (key == "--help" || key == "-h")
+          usage("");
+        const auto eq = key.find('=');
+        if (eq != std::string::npos)
+          {
+            value = key.substr(eq + 1);
+            key   = key.substr(0, eq);
+          }
+        else
+          {
+            if (a + 1 >= argc)
+              usage("missing value for " + key);
+            value = argv[++a];
+          }
+        if (key == "--dim")
+          o.dim = parse_number<int>(key, value);
+        else if (key == "--n")
+          o.n = parse_number<std::size_t>(key, value);
+        else if (key == "--steps")
+          o.steps = parse_number<std::size_t>(key, value);
+        else if (key == "--threads")
+          o.threads = parse_number<int>(key, value);
+        else if (key == "--law")
+          o.law = value;
+        else if (key == "--seed")
+          o.seed = parse_number<std::uint64_t>(key, value);
+        else if (key == "--radius-ratio")
+          o.radius_ratio = parse_number<double>(key, value);
+        else if (key == "--cache")
+          o.cache = value;
+        else if (key == "--settle-cap")
+          o.settle_cap = parse_number<std::size_t>(key, value);
+        else if (key == "--settle-ratio")
+          o.settle_ratio = parse_number<double>(key, value);
+        else if (key == "--settle-gravity")
+          o.settle_gravity = parse_number<double>(key, value);
+        else
+          usage("unknown option " + key);
+      }
+    if (o.dim != 2 && o.dim != 3)
+      usage("--dim must be 2 or 3");
+    if (o.n < 2)
+      usage("--n must be at least 2");
+    if (o.law != "linear" && o.law != "hertz")
+      usage("--law must be linear or hertz");
+    if (!(o.radius_ratio >= 1.0))
+      usage("--radius-ratio must be >= 1");
+    if (o.threads < 0)
+      usage("--threads must be >= 0");
+    if (!(o.settle_ratio > 0))
+      usage("--settle-ratio must be > 0");
+    if (o.settle_gravity < 0)
+      usage("--settle-gravity must be >= 0");
+    return o;
+  }
+
+  // ---------------------------------------------------------------------------
+  // Helpers
+  // ---------------------------------------------------------------------------
+
+  /// SplitMix64: small, fast and the same on every platform (unlike std:: distributions).
+  class Random
+  {
+  public:
+    explicit Random(const std::uint64_t seed) : state_(seed) {}
+    std::uint64_t next()
+    {
+      std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
+      z               = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+      z               = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+      return z ^ (z >> 31);
+    }
+    /// Uniform in [0, 1).
+    double uniform() { return double(next() >> 11) * 0x1.0p-53; }
+    double uniform(const double a, const double b) { return a + (b - a) * uniform(); }
+
+  private:
+    std::uint64_t state_;
+  };
+
+  /// A value from /proc/self/status in bytes (e.g. "VmHWM"), 0 if not found.
+  std::size_t proc_status_bytes(const char *key)
+  {
+    std::ifstream in("/proc/self/status");
+    std::string   line;
+    const auto    k = std::string(key) + ":";
+    while (std::getline(in, line))
+      if (line.compare(0, k.size(), k) == 0)
+        return std::strtoull(line.c_str() + k.size(), nullptr, 10) * 1024;
+    return 0;
+  }
+
+  double seconds_since(const std::chrono::steady_clock::time_point t0)
+  {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  /// The radius range [r_min, r_max] with mean mean_radius and r_max / r_min = q.
+  std::pair<double, double> radius_range(const double q)
+  {
+    return {2.0 * mean_radius / (1.0 + q), 2.0 * mean_radius * q / (1.0 + q)};
+  }
+
+  /// E[r^p] for r uniform in [a, b].
+  double radius_moment(const double a, const double b, const int p)
+  {
+    if (b == a)
+      return std::pow(a, p);
+    return (std::pow(b, p + 1) - std::pow(a, p + 1)) / ((p + 1) * (b - a));
+  }
+
+  /// The model as it is stored between phases and in the cache.
+  template <int dim>
+  struct Packing
+  {
+    std::vector<Vector<dim>> position;
+    std::vector<double>      radius;
+    Vector<dim>              box_upper; // the box is [0, box_upper]
+  };
+
+  // ---------------------------------------------------------------------------
+  // Building the model
+  // ---------------------------------------------------------------------------
+
+  dem::Material make_material(const std::string &law)
+  {
+    dem::Material m;
+    m.name     = law == "linear" ? "bed-linear" : "bed-hertz";
+    m.density  = density;
+    m.friction = friction;
+    const double beta = damping_ratio_for(restitution);
+    if (law == "linear")
+      {
+        // Two bodies in series: each gets twice the contact stiffness.
+        m.contact.set("normal stiffness", 2.0 * contact_stiffness);
+        m.contact.set("shear stiffness", 2.0 * contact_stiffness);
+        m.contact.set("normal damping ratio", beta);
+        m.contact.set("shear damping ratio", 0.0);
+        m.contact.fill_defaults(dem::LinearLaw::entries());
+      }
+    else
+      {
+        m.contact.set("shear modulus", shear_modulus());
+        m.contact.set("poisson ratio", poisson_ratio);
+        m.contact.set("normal damping ratio", beta);
+        m.contact.set("shear damping ratio", 0.0);
+        m.contact.fill_defaults(dem::HertzLaw::entries());
+      }
+    return m;
+  }
+
+  /// The walls of the closed box [0, upper].
+  void add_box_walls(std::vector<dem::Wall<2>> &walls, const Vector<2> &u)
+  {
+    using Segment = dem::WallShape<2>::Segment;
+    const Vector<2> c[4] = {Vector<2>(0, 0), Vector<2>(u[0], 0), Vector<2>(u[0], u[1]),
+                            Vector<2>(0, u[1])};
+    const char *names[4] = {"floor", "right", "lid", "left"};
+    for (int s = 0; s < 4; ++s)
+      {
+        const Vector<2> a = c[s], b = c[(s + 1) % 4];
+        walls.emplace_back(names[s], Segment{a, b}, Vector<2>(0.5 * (a + b)), 0);
+      }
+  }
+
+  void add_box_walls(std::vector<dem::Wall<3>> &walls, const Vector<3> &u)
+  {
+    const double X = u[0], Y = u[1], Z = u[2];
+    // Corners counter-clockwise seen from inside the box (normals point inwards).
+    const std::vector<std::pair<const char *, std::vector<Vector<3>>>> faces = {
+      {"floor", {{0, 0, 0}, {X, 0, 0}, {X, Y, 0}, {0, Y, 0}}},
+      {"lid", {{0, 0, Z}, {0, Y, Z}, {X, Y, Z}, {X, 0, Z}}},
+      {"x-", {{0, 0, 0}, {0, Y, 0}, {0, Y, Z}, {0, 0, Z}}},
+      {"x+", {{X, 0, 0}, {X, 0, Z}, {X, Y, Z}, {X, Y, 0}}},
+      {"y-", {{0, 0, 0}, {0, 0, Z}, {X, 0, Z}, {X, 0, 0}}},
+      {"y+", {{0, Y, 0}, {X, Y, 0}, {X, Y, Z}, {0, Y, Z}}},
+    };
+    for (const auto &[name, corners] : faces)
+      {
+        Vector<3> centre = Vector<3>::Zero();
+        for (const auto &v : corners)
+          centre += v;
+        walls.emplace_back(name, dem::walls::make_convex_facet(corners), Vector<3>(centre / 4.0),
+                           0);
+      }
+  }
+
+  /// A simulation of `packing` at rest with the given gravity and local damping.
+  template <int dim>
+  std::unique_ptr<dem::Simulation<dim>> make_simulation(const Options &o, const Packing<dim> &p,
+                                                        const double g, const double damping)
+  {
+    dem::SimulationSettings<dim> s;
+    s.contact_law         = o.law;
+    s.gravity             = Vector<dim>::Zero();
+    s.gravity[dim - 1]    = -g;
+    s.local_damping       = damping;
+    auto sim              = std::make_unique<dem::Simulation<dim>>(s);
+    sim->materials.push_back(make_material(o.law));
+    add_box_walls(sim->walls, p.box_upper);
+    for (std::size_t i = 0; i < p.radius.size(); ++i)
+      sim->particles.add(p.position[i], p.radius[i], density, 0, i);
+    sim->initialize();
+    return sim;
+  }
+
+  template <int dim>
+  Packing<dim> packing_of(const dem::Simulation<dim> &sim, const Vector<dim> &box_upper)
+  {
+    Packing<dim> p;
+    p.position  = sim.particles.position;
+    p.radius    = sim.particles.radius;
+    p.box_upper = box_upper;
+    return p;
+  }
+
+  /// Width of the box base (square in 3D) for a bed about as deep as wide.
+  template <int dim>
+  double box_width(const Options &o)
+  {
+    const auto [a, b] = radius_range(o.radius_ratio);
+    const double solid =
+      o.n * (dim == 2 ? dem::pi * radius_moment(a, b, 2) : 4.0 / 3.0 * dem::pi * radius_moment(a, b, 3));
+    return std::pow(solid / expected_solid_fraction<dim>, 1.0 / dim);
+  }
+
+  /// The loose initial lattice: hexagonal rows (2D) or hexagonal close-packed layers
+  /// (3D) filled from the floor up, the top layer's sites chosen at random.
+  template <int dim>
+  Packing<dim> initial_lattice(const Options &o)
+  {
+    Random       random(o.seed);
+    const auto [r_min, r_max] = radius_range(o.radius_ratio);
+    const double width        = box_width<dim>(o);
+    const double spacing      = 2.0 * r_max * (1.0 + lattice_gap);
+    // Each centre moves by at most half the gap, so no two particles overlap.
+    const double jitter       = 0.5 * (spacing - 2.0 * r_max) / std::sqrt(double(dim));
+    const double row_pitch    = spacing * std::sqrt(3.0) / 2.0;
+    const double layer_pitch  = spacing * std::sqrt(2.0 / 3.0);
+    const double lo = r_max + jitter, hi = width - r_max - jitter;
+    if (hi - lo < 2 * spacing)
+      throw std::invalid_argument("too few particles for a box");
+
+    Packing<dim> p;
+    double       top = 0;
+    for (long layer = 0; p.position.size() < o.n; ++layer)
+      {
+        // The sites of one layer (dim = 3) or one row (dim = 2).
+        std::vector<Vector<dim>> sites;
+        if constexpr (dim == 2)
+          {
+            const double y = lo + layer * row_pitch;
+            for (double x = lo + (layer % 2) * 0.5 * spacing; x <= hi; x += spacing)
+              sites.push_back(Vector<2>(x, y));
+          }
+        else
+          {
+            const double z      = lo + layer * layer_pitch;
+            const double offset = layer % 2 ? spacing * std::sqrt(3.0) / 6.0 : 0.0;
+            long         row    = 0;
+            for (double y = lo + offset; y <= hi; y += row_pitch, ++row)
+              for (double x = lo + ((row + layer) % 2) * 0.5 * spacing; x <= hi; x += spacing)
+                sites.push_back(Vector<3>(x, y, z));
+          }
+        const std::size_t wanted = std::min(sites.size(), o.n - p.position.size());
+        if (wanted < sites.size())
+          for (std::size_t k = 0; k < wanted; ++k) // partial Fisher-Yates
+            std::swap(sites[k], sites[k + random.next() % (sites.size() - k)]);
+        for (std::size_t k = 0; k < wanted; ++k)
+          {
+            Vector<dim> x = sites[k];
+            for (int d = 0; d < dim; ++d)
+              x[d] += random.uniform(-jitter, jitter);
+            p.position.push_back(x);
+            p.radius.push_back(random.uniform(r_min, r_max));
+            top = std::max(top, x[dim - 1]);
+          }
+      }
+    p.box_upper           = Vector<dim>::Constant(width);
+    p.box_upper[dim - 1]  = top + 3.0 * r_max;
+    return p;
+  }
+
+  /// Gravity factor of the first settling phase: the largest one (up to
+  /// max_gravity_factor) whose self-weight overlap at the bottom of the bed, taking the
+  /// whole column's weight on one contact, stays below overlap_target x mean radius.
+  template <int dim>
+  double automatic_gravity_factor(const Options &o)
+  {
+    const auto [a, b]  = radius_range(o.radius_ratio);
+    const double mass  = density * (dim == 2 ? dem::pi * radius_moment(a, b, 2) :
+                                               4.0 / 3.0 * dem::pi * radius_moment(a, b, 3));
+    const double width = box_width<dim>(o);
+    const double depth = o.n * (mass / density) / expected_solid_fraction<dim> /
+                         std::pow(width, dim - 1);
+    const double force  = depth / (2.0 * mean_radius) * mass * gravity;
+    const double target = overlap_target * mean_radius;
+    double       factor;
+    if (o.law == "linear")
+      factor = target / (force / contact_stiffness);
+    else
+      {
+        // F = 4/3 E* sqrt(R*) u^(3/2), E* = E / (2 (1 - nu^2)), R* = r / 2.
+        const double e_star = young_modulus / (2.0 * (1.0 - poisson_ratio * poisson_ratio));
+        const double c      = 4.0 / 3.0 * e_star * std::sqrt(0.5 * mean_radius);
+        const double u      = std::pow(force / c, 2.0 / 3.0);
+        factor              = std::pow(target / u, 1.5);
+      }
+    return std::clamp(factor, 1.0, max_gravity_factor);
+  }
+
+  /// Gravity beyond the 1 g of the settings while settling: a post-force hook adds
+  /// (factor - 1) m g to every particle, so that gravity can change during one
+  /// Simulation (settings are fixed) without losing the contact history.
+  template <int dim>
+  struct ExtraGravity
+  {
+    double factor = 1;
+
+    void attach(dem::Simulation<dim> &sim)
+    {
+      sim.add_hook(dem::HookPoint::post_force, [this](dem::Simulation<dim> &s) {
+        if (factor == 1.0)
+          return;
+        const double      a = -(factor - 1.0) * gravity;
+        auto             &p = s.particles;
+        const std::size_t n = p.size();
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i)
+          p.force[i][dim - 1] += p.mass[i] * a;
+      });
+    }
+  };
+
+  /// Run until the unbalanced ratio is below the limit or `cap` more steps.
+  template <int dim>
+  void settle(dem::Simulation<dim> &sim, const Options &o, const char *phase,
+              const std::size_t cap)
+  {
+    const auto        t0    = std::chrono::steady_clock::now();
+    const std::size_t end   = sim.n_steps() + cap;
+    double            shown = 0;
+    const std::size_t chunk = 50;
+    for (;;)
+      {
+        sim.run(std::min(chunk, end - sim.n_steps()));
+        const bool   done = sim.unbalanced_ratio() < o.settle_ratio;
+        const double t    = seconds_since(t0);
+        if (done || t - shown > 15 || sim.n_steps() >= end)
+          {
+            shown = t;
+            std::cerr << "  settle " << phase << ": step " << sim.n_steps() << ", t = "
+                      << std::setprecision(4) << sim.time() << " s, ratio "
+                      << sim.unbalanced_ratio() << ", Ek " << sim.energy().kinetic
+                      << " J, Cn " << sim.coordination_number() << ", dt " << sim.time_step()
+                      << " s, rebuilds " << sim.n_rebuilds() << " (" << std::setprecision(3)
+                      << t << " s wall)" << std::endl;
+          }
+        if (done)
+          return;
+        if (sim.n_steps() >= end)
+          {
+            std::cerr << "  settle " << phase << ": step cap reached" << std::endl;
+            return;
+          }
+      }
+  }
+
+  /// Steps over which the settling gravity factor comes down to 1 (geometrically).
+  constexpr std::size_t gravity_ramp_steps = 4000;
+
+  /// Settle `packing` in place: under factor x g, then ramped down to 1 g, then at 1 g,
+  /// each phase until the unbalanced ratio is below the limit. Returns the steps.
+  template <int dim>
+  std::size_t settle_packing(const Options &o, Packing<dim> &packing, const double factor)
+  {
+    auto              sim = make_simulation(o, packing, gravity, settle_damping);
+    ExtraGravity<dim> extra;
+    extra.factor = factor;
+    extra.attach(*sim);
+    if (factor > 1)
+      {
+        settle(*sim, o, "(scaled gravity)", o.settle_cap);
+        const std::size_t start = sim->n_steps();
+        sim->add_hook(dem::HookPoint::pre_force, [&](dem::Simulation<dim> &s) {
+          const double x = std::min(1.0, double(s.n_steps() - start) / gravity_ramp_steps);
+          extra.factor   = x < 1 ? std::pow(factor, 1.0 - x) : 1.0;
+        });
+        sim->run(gravity_ramp_steps);
+      }
+    settle(*sim, o, "(1 g)", o.settle_cap);
+    packing = packing_of(*sim, packing.box_upper);
+    return sim->n_steps();
+  }
+
+  // ---------------------------------------------------------------------------
+  // The cache
+  // ---------------------------------------------------------------------------
+
+  template <int dim>
+  std::string cache_tag(const Options &o)
+  {
+    std::ostringstream s;
+    s << "dim=" << dim << " n=" << o.n << " law=" << o.law << " seed=" << o.seed
+      << " radius_ratio=" << std::setprecision(17) << o.radius_ratio;
+    return s.str();
+  }
+
+  template <int dim>
+  void write_cache(const std::string &file, const Options &o, const Packing<dim> &p)
+  {
+    const std::string tmp = file + ".tmp";
+    {
+      std::ofstream out(tmp);
+      out << std::setprecision(17);
+      out << "# bench_settled_bed packing " << cache_tag<dim>(o) << "\n# box";
+      for (int d = 0; d < dim; ++d)
+        out << " " << p.box_upper[d];
+      out << "\n" << (dim == 2 ? "x,y,r" : "x,y,z,r") << "\n";
+      for (std::size_t i = 0; i < p.radius.size(); ++i)
+        {
+          for (int d = 0; d < dim; ++d)
+            out << p.position[i][d] << ",";
+          out << p.radius[i] << "\n";
+        }
+      if (!out)
+        throw std::runtime_error("cannot write " + tmp);
+    }
+    if (std::rename(tmp.c_str(), file.c_str()) != 0)
+      throw std::runtime_error("cannot rename " + tmp + " to " + file);
+  }
+
+  /// Read the cache; false if FILE does not exist. Throws if it is for another case.
+  template <int dim>
+  bool read_cache(const std::string &file, const Options &o, Packing<dim> &p)
+  {
+    std::ifstream in(file);
+    if (!in)
+      return false;
+    std::string line;
+    bool        tag_ok = false, box_ok = false;
+    while (std::getline(in, line))
+      {
+        if (line.empty())
+          continue;
+        if (line[0] == '#')
+          {
+            if (line.find("packing ") != std::string::npos)
+              tag_ok = line.substr(line.find("packing ") + 8) == cache_tag<dim>(o);
+            else if (line.compare(0, 5, "# box") == 0)
+              {
+                std::istringstream s(line.substr(5));
+                for (int d = 0; d < dim; ++d)
+                  s >> p.box_upper[d];
+                box_ok = !s.fail();
+              }
+            continue;
+          }
+        if (line[0] == 'x')
+          continue; // header
+        Vector<dim> x;
+        double      r = 0;
+        const char *c = line.c_str();
+        char       *end;
+        for (int d = 0; d < dim; ++d)
+          {
+            x[d] = std::strtod(c, &end);
+            c    = end + 1;
+          }
+        r = std::strtod(c, &end);
+        p.position.push_back(x);
+        p.radius.push_back(r);
+      }
+    if (!tag_ok || !box_ok || p.radius.size() != o.n)
+      throw std::runtime_error("cache " + file + " is not a packing for " + cache_tag<dim>(o) +
+                               " (delete it to settle again)");
+    return true;
+  }
+
+  // ---------------------------------------------------------------------------
+  // The benchmark
+  // ---------------------------------------------------------------------------
+
+  /// FNV-1a of the final positions in id order: equal for runs that agree bit for bit.
+  template <int dim>
+  std::uint64_t checksum(const dem::ParticleStore<dim> &p)
+  {
+    std::vector<std::size_t> order(p.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](auto a, auto b) { return p.id[a] < p.id[b]; });
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (const auto i : order)
+      for (int d = 0; d < dim; ++d)
+        {
+          std::uint64_t bits;
+          std::memcpy(&bits, &p.position[i][d], sizeof bits);
+          for (int b = 0; b < 8; ++b)
+            h = (h ^ ((bits >> (8 * b)) & 0xff)) * 0x100000001b3ull;
+        }
+    return h;
+  }
+
+  /// Solid fraction of the bed between 20 % and 70 % of its height (centres in the slab).
+  template <int dim>
+  double core_solid_fraction(const dem::ParticleStore<dim> &p, const Vector<dim> &box_upper)
+  {
+    double top = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      top = std::max(top, p.position[i][dim - 1] + p.radius[i]);
+    const double z0 = 0.2 * top, z1 = 0.7 * top;
+    double       solid = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.position[i][dim - 1] >= z0 && p.position[i][dim - 1] < z1)
+        solid += dem::Dimension<dim>::volume(p.radius[i]);
+    double base = 1;
+    for (int d = 0; d < dim - 1; ++d)
+      base *= box_upper[d];
+    return solid / (base * (z1 - z0));
+  }
+
+  template <int dim>
+  int run(const Options &o, const std::size_t baseline_rss)
+  {
+    // 1. The settled packing (not timed).
+    Packing<dim> packing;
+    std::string  source      = "cache";
+    std::size_t  settle_steps = 0;
+    double       settle_seconds = 0, gravity_factor = 1;
+    if (o.cache.empty() || !read_cache(o.cache, o, packing))
+      {
+        source        = "settled";
+        const auto t0 = std::chrono::steady_clock::now();
+        packing       = initial_lattice<dim>(o);
+        gravity_factor = o.settle_gravity > 0 ? o.settle_gravity : automatic_gravity_factor<dim>(o);
+        std::cerr << "bench_settled_bed: settling " << o.n << " particles in a box of "
+                  << packing.box_upper.transpose() << " m, gravity x " << gravity_factor
+                  << std::endl;
+        settle_steps   = settle_packing(o, packing, gravity_factor);
+        settle_seconds = seconds_since(t0);
+        if (!o.cache.empty())
+          write_cache(o.cache, o, packing);
+      }
+
+    // 2. The timed model: no local damping, at rest (not timed).
+    const Vector<dim> box = packing.box_upper;
+    auto              sim = make_simulation(o, packing, gravity, 0.0);
+    packing               = Packing<dim>();
+    const double      dt_start       = sim->time_step();
+    const std::size_t rebuilds_start = sim->n_rebuilds();
+
+    // 3. The timed cycles.
+    const auto t0 = std::chrono::steady_clock::now();
+    sim->run(o.steps);
+    const double seconds = seconds_since(t0);
+
+    const std::size_t n  = sim->particles.size();
+    const auto        hwm = proc_status_bytes("VmHWM");
+    const auto        rss = proc_status_bytes("VmRSS");
+    std::cout << std::setprecision(6) << "dim=" << dim << " n=" << n << " law=" << o.law
+              << " threads=" << omp_get_max_threads() << " steps=" << o.steps
+              << " seconds=" << seconds
+              << " particle_steps_per_second=" << double(n) * o.steps / seconds
+              << " bytes_per_particle=" << double(sim->memory_bytes()) / n
+              << " peak_rss_bytes_per_particle=" << double(hwm) / n
+              << " peak_rss_net_bytes_per_particle=" << (double(hwm) - double(baseline_rss)) / n
+              << " rss_bytes_per_particle=" << double(rss) / n
+              << " contacts_per_particle=" << sim->coordination_number()
+              << " touching=" << sim->n_touching()
+              << " candidate_pairs=" << sim->contacts().size()
+              << " rebuilds=" << sim->n_rebuilds() - rebuilds_start
+              << " time_step=" << sim->time_step() << " time_step_start=" << dt_start
+              << " kinetic_energy=" << sim->energy().kinetic
+              << " unbalanced_ratio=" << sim->unbalanced_ratio()
+              << " solid_fraction=" << core_solid_fraction(sim->particles, box)
+              << " packing=" << source << " settle_steps=" << settle_steps
+              << " settle_seconds=" << settle_seconds << " settle_gravity_factor=" << gravity_factor
+              << " checksum=" << std::hex << std::setw(16) << std::setfill('0')
+              << checksum(sim->particles) << std::dec << std::endl;
+    return 0;
+  }
+} // namespace
+
+int main(int argc, char **argv)
+{
+  const Options o           = parse(argc, argv);
+  const auto    baseline_rss = proc_status_bytes("VmRSS");
+  if (o.threads > 0)
+    omp_set_num_threads(o.threads);
+  try
+    {
+      return o.dim == 2 ? run<2>(o, baseline_rss) : run<3>(o, baseline_rss);
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "bench_settled_bed: " << e.what() << std::endl;
+      return 1;
+    }
+}

@@ -1,0 +1,131 @@
+#include <dem/generate/random_packing.h>
+
+#include <algorithm>
+#include <array>
+#include <stdexcept>
+
+namespace dem
+{
+  double RadiusDistribution::sample(RandomStream &random) const
+  {
+    if (kind == Kind::uniform)
+      return random.uniform(minimum, maximum);
+    // Truncated normal by rejection; the deck checks that [min, max] is not absurd.
+    for (int attempt = 0; attempt < 1000; ++attempt)
+      {
+        const double r = mean + standard_deviation * random.normal();
+        if (r >= minimum && r <= maximum)
+          return r;
+      }
+    return std::clamp(mean, minimum, maximum);
+  }
+
+  RadiusDistribution::Kind RadiusDistribution::kind_from_string(const std::string &name)
+  {
+    if (name == "uniform")
+      return Kind::uniform;
+    if (name == "gaussian")
+      return Kind::gaussian;
+    throw std::invalid_argument("unknown radius distribution '" + name +
+                                "' (expected uniform|gaussian)");
+  }
+
+  template <int dim>
+  std::vector<PlacedParticle<dim>>
+  place_without_overlap(const std::size_t n, const RadiusDistribution &radii,
+                        const Vector<dim> &lower, const Vector<dim> &upper,
+                        const std::uint64_t seed, const std::size_t max_attempts)
+  {
+    RandomStream        random(seed);
+    std::vector<double> r(n);
+    for (auto &x : r)
+      x = radii.sample(random);
+    std::sort(r.begin(), r.end(), std::greater<>());
+    std::vector<PlacedParticle<dim>> placed;
+    placed.reserve(n);
+    if (n == 0)
+      return placed;
+
+    // Cell grid with cells of the largest diameter: every overlap partner is in
+    // the 3^dim cells around a candidate.
+    const double h = 2.0 * r.front();
+    std::array<long, dim> n_cells;
+    long                  total = 1;
+    for (int d = 0; d < dim; ++d)
+      {
+        if (!(upper[d] - lower[d] > 2.0 * r.front()))
+          throw std::runtime_error("the generation box is smaller than the largest particle");
+        n_cells[d] = std::max(1L, static_cast<long>((upper[d] - lower[d]) / h));
+        total *= n_cells[d];
+      }
+    std::vector<std::vector<std::uint32_t>> cells(static_cast<std::size_t>(total));
+    auto cell_coordinates = [&](const Vector<dim> &x) {
+      std::array<long, dim> c;
+      for (int d = 0; d < dim; ++d)
+        c[d] = std::clamp(static_cast<long>((x[d] - lower[d]) / h), 0L, n_cells[d] - 1);
+      return c;
+    };
+    auto linear = [&](const std::array<long, dim> &c) {
+      long index = 0;
+      for (int d = dim - 1; d >= 0; --d)
+        index = index * n_cells[d] + c[d];
+      return index;
+    };
+
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        bool done = false;
+        for (std::size_t attempt = 0; attempt < max_attempts && !done; ++attempt)
+          {
+            Vector<dim> x;
+            for (int d = 0; d < dim; ++d)
+              x[d] = random.uniform(lower[d] + r[k], upper[d] - r[k]);
+            const auto c    = cell_coordinates(x);
+            bool       free = true;
+            std::array<long, dim> o;
+            // Visit the 3^dim neighbour cells.
+            for (int code = 0; code < (dim == 2 ? 9 : 27) && free; ++code)
+              {
+                int  rest = code;
+                bool valid = true;
+                for (int d = 0; d < dim; ++d)
+                  {
+                    o[d] = c[d] + rest % 3 - 1;
+                    rest /= 3;
+                    valid = valid && o[d] >= 0 && o[d] < n_cells[d];
+                  }
+                if (!valid)
+                  continue;
+                for (const auto q : cells[linear(o)])
+                  {
+                    const double reach = placed[q].radius + r[k];
+                    if ((placed[q].centre - x).squaredNorm() < reach * reach)
+                      {
+                        free = false;
+                        break;
+                      }
+                  }
+              }
+            if (free)
+              {
+                cells[linear(c)].push_back(static_cast<std::uint32_t>(placed.size()));
+                placed.push_back({x, r[k]});
+                done = true;
+              }
+          }
+        if (!done)
+          throw std::runtime_error("could not place particle " + std::to_string(k + 1) + " of " +
+                                   std::to_string(n) + " without overlap after " +
+                                   std::to_string(max_attempts) +
+                                   " attempts: the box is too small for this many particles");
+      }
+    return placed;
+  }
+
+  template std::vector<PlacedParticle<2>>
+  place_without_overlap<2>(std::size_t, const RadiusDistribution &, const Vector<2> &,
+                           const Vector<2> &, std::uint64_t, std::size_t);
+  template std::vector<PlacedParticle<3>>
+  place_without_overlap<3>(std::size_t, const RadiusDistribution &, const Vector<3> &,
+                           const Vector<3> &, std::uint64_t, std::size_t);
+} // namespace dem

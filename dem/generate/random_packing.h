@@ -1,0 +1,56 @@
+// Particles placed at random in a box without overlap.
+#pragma once
+
+#include <dem/core/dimension.h>
+#include <dem/generate/random_stream.h>
+
+#include <string>
+#include <vector>
+
+namespace dem
+{
+  /// A distribution of particle radii (by number of particles).
+  struct RadiusDistribution
+  {
+    enum class Kind
+    {
+      uniform, ///< uniform in [minimum, maximum]
+      gaussian ///< normal(mean, standard_deviation), truncated to [minimum, maximum]
+    };
+    Kind   kind               = Kind::uniform;
+    double minimum            = 1e-3;
+    double maximum            = 1e-3;
+    double mean               = 1e-3;
+    double standard_deviation = 0.0;
+
+    /// Draw one radius.
+    double sample(RandomStream &random) const;
+
+    /// Parse "uniform" or "gaussian"; throws std::invalid_argument.
+    static Kind kind_from_string(const std::string &name);
+  };
+
+  /// A particle to create: centre and radius.
+  template <int dim>
+  struct PlacedParticle
+  {
+    Vector<dim> centre;
+    double      radius;
+  };
+
+  /**
+   * Place n particles with radii from `radii` at random inside the box
+   * [lower, upper] (each particle wholly inside), none overlapping another
+   * (random sequential addition, largest particles first, a cell grid for the
+   * overlap test). Deterministic for a given seed. Throws std::runtime_error
+   * naming the count placed when the box is too full to place the rest within
+   * `max_attempts` tries per particle.
+   */
+  template <int dim>
+  std::vector<PlacedParticle<dim>> place_without_overlap(std::size_t n,
+                                                         const RadiusDistribution &radii,
+                                                         const Vector<dim> &lower,
+                                                         const Vector<dim> &upper,
+                                                         std::uint64_t seed,
+                                                         std::size_t max_attempts = 2000);
+} // namespace dem

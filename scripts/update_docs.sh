@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Regenerate docs/parameters/ from the deck declarations (never edit those by hand).
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+demfem=${1:-$here/build/demfem}
+for dim in 2 3; do
+  "$demfem" print-parameters --dim "$dim" > "$here/docs/parameters/generic_${dim}d.txt"
+done
+echo "updated docs/parameters/"

@@ -1,0 +1,640 @@
+#include <dem/contact/contact_laws.h>
+#include <dem/generate/random_packing.h>
+#include <dem/io/atomic_file.h>
+#include <dem/io/history_writer.h>
+#include <dem/io/particle_csv.h>
+#include <dem/io/snapshot_writer.h>
+#include <dem/simulation.h>
+#include <studies/generic/generic_study.h>
+#include <studies/run_monitor.h>
+
+#include <omp.h>
+
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace studies
+{
+  using dealii::Patterns::Anything;
+  using dealii::Patterns::Bool;
+  using dealii::Patterns::Double;
+  using dealii::Patterns::Integer;
+  using dealii::Patterns::Selection;
+
+  namespace
+  {
+    constexpr double max_double = std::numeric_limits<double>::max();
+
+    std::string zero_vector(const int dim) { return dim == 2 ? "0, 0" : "0, 0, 0"; }
+
+    /// A vector of n numbers, "x, y[, z]".
+    dealii::Patterns::List vector_pattern(const int n)
+    {
+      return dealii::Patterns::List(Double(), n, n, ",");
+    }
+
+    /// Points separated by ';', each of dim numbers; between min and max points.
+    dealii::Patterns::List points_pattern(const int dim, const unsigned int min,
+                                          const unsigned int max)
+    {
+      return dealii::Patterns::List(vector_pattern(dim), min, max, ";");
+    }
+    std::string spin_default(const int dim) { return dim == 2 ? "0" : "0, 0, 0"; }
+  } // namespace
+
+  void declare_generic_study(Deck &deck, const int dim, const DeckNames &names)
+  {
+    deck.enter("simulation");
+    deck.declare("contact law", "linear", Selection(dem::contact_law_names()), "",
+                 "Contact law of every contact (PFC names).");
+    deck.declare("gravity", dim == 2 ? "0, -9.81" : "0, 0, -9.81", vector_pattern(dim), "m/s^2",
+                 "Gravitational acceleration, one component per axis.");
+    deck.declare("local damping", "0", Double(0, 1), "-",
+                 "PFC local damping coefficient alpha (0.7 in the textbook-era scripts, 0 in "
+                 "PFC 5+).");
+    deck.declare("viscous damping", "0", Double(0, max_double), "1/s",
+                 "Mass-proportional viscous damping coefficient c: F = -c m v.");
+    deck.declare("time step", "0", Double(0, max_double), "s",
+                 "Fixed time step; 0 chooses the critical estimate times the safety factor.");
+    deck.declare("time step safety factor", "0.8", Double(1e-6, 1), "-",
+                 "Fraction of the critical time step used when the step is automatic.");
+    deck.declare("verlet skin", "0", Double(0, max_double), "m",
+                 "Neighbour-list skin; 0 uses a quarter of the mean radius.");
+    deck.declare("reorder interval", "10", Integer(0), "-",
+                 "Reorder particles into cell order every this many neighbour rebuilds (0: "
+                 "never).");
+    deck.declare("threads", "0", Integer(0), "-",
+                 "Number of threads; 0 uses OMP_NUM_THREADS or all cores. Results do not "
+                 "depend on it.");
+    deck.declare("domain", "", points_pattern(dim, 0, 2), "m",
+                 "'lower; upper' corners of the domain; a particle leaving it stops the run "
+                 "with a diagnostic. Empty: the box around the walls and the particles, "
+                 "enlarged by its own size on every side.");
+    deck.declare("maximum overlap ratio", "0.5", Double(0, 1), "-",
+                 "Stop with a diagnostic when an overlap exceeds this fraction of the smaller "
+                 "radius.");
+    deck.leave();
+
+    // Each material takes the entries of every contact law; the chosen law reads its own.
+    std::set<std::string> law_entries;
+    for (const auto &material : names.materials)
+      {
+        deck.enter("material " + material);
+        deck.declare("density", "2630", Double(1e-12, max_double), "kg/m^3",
+                     "Density of the particles (discs are of unit thickness).");
+        deck.declare("friction", "0.5", Double(0, max_double), "-",
+                     "Friction coefficient; a contact takes the smaller of its two bodies'.");
+        std::set<std::string> done;
+        dem::for_each_contact_law([&](auto law) {
+          for (const auto &e : decltype(law)::entries())
+            if (done.insert(e.name).second)
+              deck.declare(e);
+        });
+        deck.leave();
+      }
+
+    for (const auto &wall : names.walls)
+      {
+        deck.enter("wall " + wall);
+        deck.declare("type", dim == 2 ? "segment" : "facet",
+                     Selection(dim == 2 ? "segment|box" : "facet|box|cylinder"), "",
+                     "Shape. segment (2D): two points; facet (3D): 3 to 8 coplanar points, "
+                     "counter-clockwise about the normal; box: 'lower; upper' corners, which "
+                     "makes one wall per side named '<name> left|right|bottom|top' (and "
+                     "'front|back' in 3D); cylinder (3D): lateral surface only.");
+        deck.declare("points", "", points_pattern(dim, 0, 8), "m",
+                     "Points separated by ';', each with one coordinate per axis.");
+        deck.declare("material", "", Anything(), "", "Material name of the wall.");
+        deck.declare("velocity", zero_vector(dim), vector_pattern(dim), "m/s",
+                     "Translation velocity.");
+        deck.declare("spin", spin_default(dim), vector_pattern(dim == 2 ? 1 : 3), "rad/s",
+                     "Angular velocity about the centre.");
+        deck.declare("centre", "", points_pattern(dim, 0, 1), "m",
+                     "Centre of rotation; empty: the mean of the points.");
+        deck.declare("radius", "0", Double(0, max_double), "m", "Cylinder radius.");
+        deck.declare("height", "0", Double(0, max_double), "m", "Cylinder height along the axis.");
+        deck.declare("axis", dim == 2 ? "0, 1" : "0, 0, 1", vector_pattern(dim), "-",
+                     "Cylinder axis direction (from the base centre, the first point).");
+        deck.declare("contact from", "inside", Selection("inside|outside"), "",
+                     "Side of a cylinder the particles touch.");
+        deck.leave();
+      }
+
+    deck.enter("particles");
+    deck.declare("source", "generate", Selection("generate|file"), "",
+                 "generate: random, non-overlapping, inside the region; file: read a CSV file "
+                 "(see docs/particle_csv.md).");
+    deck.declare("file", "", Anything(), "", "Particle CSV file, relative to the deck's folder.");
+    deck.declare("count", "1000", Integer(0), "-", "Number of particles to generate.");
+    deck.declare("radius distribution", "uniform", Selection("uniform|gaussian"), "",
+                 "Distribution of radii by number.");
+    deck.declare("minimum radius", "1e-3", Double(1e-12, max_double), "m", "Smallest radius.");
+    deck.declare("maximum radius", "1e-3", Double(1e-12, max_double), "m", "Largest radius.");
+    deck.declare("mean radius", "1e-3", Double(1e-12, max_double), "m",
+                 "Mean of the gaussian distribution.");
+    deck.declare("radius standard deviation", "0", Double(0, max_double), "m",
+                 "Standard deviation of the gaussian distribution.");
+    deck.declare("region", "", points_pattern(dim, 0, 2), "m",
+                 "Generation box as 'lower; upper' corners (each particle wholly inside).");
+    deck.declare("material", "", Anything(), "",
+                 "Material of generated particles, and of file particles without one.");
+    deck.declare("velocity", zero_vector(dim), vector_pattern(dim), "m/s",
+                 "Initial velocity of generated particles.");
+    deck.declare("seed", "1", Integer(0), "-", "Random seed of the generation.");
+    deck.leave();
+
+    deck.enter("run");
+    deck.declare("end time", "1", Double(0, max_double), "s",
+                 "Simulated time to run; 0: no limit (another condition must end the run).");
+    deck.declare("maximum steps", "0", Integer(0), "-", "Stop after this many steps; 0: no limit.");
+    deck.declare("target unbalanced ratio", "0", Double(0, max_double), "-",
+                 "Stop once the mean unbalanced-force ratio falls below this (PFC 'solve "
+                 "ratio'); 0: not used.");
+    deck.declare("output directory", "results/generic", Anything(), "",
+                 "Where results go, relative to the working directory.");
+    deck.declare("history interval", "100", Integer(1), "steps", "Steps between history rows.");
+    deck.declare("snapshot interval", "0", Double(0, max_double), "s",
+                 "Simulated time between particle snapshots; 0: first and last only.");
+    deck.declare("trajectory ids", "", dealii::Patterns::List(Integer(1)), "",
+                 "Particle ids (comma separated) whose trajectories are written.");
+    deck.declare("trajectory interval", "100", Integer(1), "steps",
+                 "Steps between trajectory rows.");
+    deck.declare("progress interval", "2", Double(0, max_double), "s (wall clock)",
+                 "Seconds between progress lines on the terminal; 0: none.");
+    deck.leave();
+  }
+
+  namespace
+  {
+    template <int dim>
+    struct WallBuilder;
+
+    template <>
+    struct WallBuilder<2>
+    {
+      static void add(Deck &deck, const std::string &name, dem::Simulation<2> &sim,
+                      const std::uint16_t material)
+      {
+        const auto type   = deck.get("type");
+        const auto points = deck.get_points<2>("points");
+        using Segment     = dem::WallShape<2>::Segment;
+        if (type == "segment")
+          {
+            if (points.size() != 2)
+              deck.fail("points", "two points 'x1, y1; x2, y2' for a segment");
+            sim.walls.emplace_back(name, Segment{points[0], points[1]},
+                                   0.5 * (points[0] + points[1]), material);
+          }
+        else // box
+          {
+            if (points.size() != 2 || !(points[1].array() > points[0].array()).all())
+              deck.fail("points", "'lower; upper' corners of a box, upper > lower");
+            const dem::Vector<2> lo = points[0], hi = points[1];
+            const dem::Vector<2> c  = 0.5 * (lo + hi);
+            const dem::Vector<2> a(lo[0], hi[1]), b(hi[0], lo[1]);
+            sim.walls.emplace_back(name + " left", Segment{lo, a}, c, material);
+            sim.walls.emplace_back(name + " right", Segment{b, hi}, c, material);
+            sim.walls.emplace_back(name + " bottom", Segment{lo, b}, c, material);
+            sim.walls.emplace_back(name + " top", Segment{a, hi}, c, material);
+          }
+      }
+    };
+
+    template <>
+    struct WallBuilder<3>
+    {
+      static void add(Deck &deck, const std::string &name, dem::Simulation<3> &sim,
+                      const std::uint16_t material)
+      {
+        const auto type   = deck.get("type");
+        const auto points = deck.get_points<3>("points");
+        auto       facet  = [&](const std::vector<dem::Vector<3>> &p) {
+          try
+            {
+              return dem::walls::make_convex_facet(p);
+            }
+          catch (const std::exception &e)
+            {
+              deck.fail("points", std::string("a planar convex polygon (") + e.what() + ")");
+            }
+        };
+        if (type == "facet")
+          {
+            dem::Vector<3> c = dem::Vector<3>::Zero();
+            for (const auto &p : points)
+              c += p / static_cast<double>(points.size());
+            sim.walls.emplace_back(name, facet(points), c, material);
+          }
+        else if (type == "box")
+          {
+            if (points.size() != 2 || !(points[1].array() > points[0].array()).all())
+              deck.fail("points", "'lower; upper' corners of a box, upper > lower");
+            const dem::Vector<3> l = points[0], h = points[1], c = 0.5 * (l + h);
+            auto p = [&](int x, int y, int z) {
+              return dem::Vector<3>(x ? h[0] : l[0], y ? h[1] : l[1], z ? h[2] : l[2]);
+            };
+            // Counter-clockwise about the inward normal.
+            sim.walls.emplace_back(name + " left", facet({p(0, 0, 0), p(0, 0, 1), p(0, 1, 1), p(0, 1, 0)}), c, material);
+            sim.walls.emplace_back(name + " right", facet({p(1, 0, 0), p(1, 1, 0), p(1, 1, 1), p(1, 0, 1)}), c, material);
+            sim.walls.emplace_back(name + " front", facet({p(0, 0, 0), p(1, 0, 0), p(1, 0, 1), p(0, 0, 1)}), c, material);
+            sim.walls.emplace_back(name + " back", facet({p(0, 1, 0), p(0, 1, 1), p(1, 1, 1), p(1, 1, 0)}), c, material);
+            sim.walls.emplace_back(name + " bottom", facet({p(0, 0, 0), p(0, 1, 0), p(1, 1, 0), p(1, 0, 0)}), c, material);
+            sim.walls.emplace_back(name + " top", facet({p(0, 0, 1), p(1, 0, 1), p(1, 1, 1), p(0, 1, 1)}), c, material);
+          }
+        else // cylinder
+          {
+            if (points.size() != 1)
+              deck.fail("points", "one point, the centre of the cylinder's base");
+            dem::walls::Cylinder cyl;
+            cyl.base_centre = points[0];
+            cyl.axis        = deck.get_vector<3>("axis");
+            if (!(cyl.axis.norm() > 0))
+              deck.fail("axis", "a non-zero direction");
+            cyl.axis.normalize();
+            cyl.radius = deck.get_double("radius");
+            cyl.height = deck.get_double("height");
+            if (!(cyl.radius > 0))
+              deck.fail("radius", "a positive cylinder radius");
+            if (!(cyl.height > 0))
+              deck.fail("height", "a positive cylinder height");
+            cyl.contact_from_inside = deck.get("contact from") == "inside";
+            sim.walls.emplace_back(name, cyl, cyl.base_centre + 0.5 * cyl.height * cyl.axis,
+                                   material);
+          }
+      }
+    };
+
+    template <int dim>
+    dem::Rotation<dim> read_spin(Deck &deck, const std::string &key)
+    {
+      const auto v = deck.get_numbers(key);
+      if (v.size() != static_cast<std::size_t>(dem::n_rotations<dim>))
+        deck.fail(key, dim == 2 ? "one number (spin about z)" : "three numbers (a spin vector)");
+      dem::Rotation<dim> w;
+      for (int r = 0; r < dem::n_rotations<dim>; ++r)
+        w[r] = v[r];
+      return w;
+    }
+
+    std::string folder_of(const std::string &file)
+    {
+      const auto slash = file.find_last_of('/');
+      return slash == std::string::npos ? "." : file.substr(0, slash);
+    }
+
+    std::string json_number(const double x)
+    {
+      if (!std::isfinite(x))
+        return "null";
+      std::ostringstream s;
+      s << std::setprecision(10) << x;
+      return s.str();
+    }
+  } // namespace
+
+  template <int dim>
+  int run_generic_study(Deck &deck, const DeckNames &names)
+  {
+    // ---- settings
+    dem::SimulationSettings<dim> settings;
+    deck.enter("simulation");
+    settings.contact_law       = deck.get("contact law");
+    settings.gravity           = deck.get_vector<dim>("gravity");
+    settings.local_damping     = deck.get_double("local damping");
+    settings.viscous_damping   = deck.get_double("viscous damping");
+    settings.time_step         = deck.get_double("time step");
+    settings.time_step_safety  = deck.get_double("time step safety factor");
+    settings.skin              = deck.get_double("verlet skin");
+    settings.reorder_interval  = static_cast<unsigned int>(deck.get_integer("reorder interval"));
+    settings.max_overlap_ratio = deck.get_double("maximum overlap ratio");
+    const auto domain          = deck.get_points<dim>("domain");
+    if (domain.size() == 1 || (domain.size() == 2 && !(domain[1].array() > domain[0].array()).all()))
+      deck.fail("domain", "'lower; upper' corners, upper > lower, or nothing");
+    const long threads         = deck.get_integer("threads");
+    deck.leave();
+    if (threads > 0)
+      omp_set_num_threads(static_cast<int>(threads));
+
+    dem::Simulation<dim> sim(settings);
+
+    // ---- materials
+    std::map<std::string, std::uint16_t> material_index;
+    for (const auto &name : names.materials)
+      {
+        deck.enter("material " + name);
+        dem::Material m;
+        m.name     = name;
+        m.density  = deck.get_double("density");
+        m.friction = deck.get_double("friction");
+        dem::for_each_contact_law([&](auto law) {
+          for (const auto &e : decltype(law)::entries())
+            m.contact.set(e.name, deck.get_double(e.name));
+        });
+        deck.leave();
+        material_index[name] = static_cast<std::uint16_t>(sim.materials.size());
+        sim.materials.push_back(m);
+      }
+    auto material_of = [&](const std::string &key) {
+      const auto name = deck.get(key);
+      const auto it   = material_index.find(name);
+      if (it == material_index.end())
+        {
+          std::string known;
+          for (const auto &n : names.materials)
+            known += (known.empty() ? "" : ", ") + n;
+          deck.fail(key, "the name of a material listed in 'materials' (" + known + ")");
+        }
+      return it->second;
+    };
+
+    // ---- walls
+    for (const auto &name : names.walls)
+      {
+        deck.enter("wall " + name);
+        const std::size_t first = sim.walls.size();
+        WallBuilder<dim>::add(deck, name, sim, material_of("material"));
+        const auto velocity = deck.get_vector<dim>("velocity");
+        const auto spin     = read_spin<dim>(deck, "spin");
+        const auto centre   = deck.get_points<dim>("centre");
+        if (centre.size() > 1)
+          deck.fail("centre", "one point or nothing");
+        for (std::size_t w = first; w < sim.walls.size(); ++w)
+          {
+            sim.walls[w].velocity = velocity;
+            sim.walls[w].spin     = spin;
+            if (!centre.empty())
+              sim.walls[w].centre = centre[0];
+          }
+        deck.leave();
+      }
+
+    // ---- particles
+    deck.enter("particles");
+    const auto source = deck.get("source");
+    if (source == "file")
+      {
+        std::string file = deck.get("file");
+        if (file.empty())
+          deck.fail("file", "the path of a particle CSV file");
+        if (file[0] != '/')
+          file = folder_of(deck.file()) + "/" + file;
+        const std::string default_material = deck.get("material");
+        std::vector<dem::io::ParticleRecord<dim>> records;
+        try
+          {
+            records = dem::io::read_particle_csv<dim>(file);
+          }
+        catch (const std::exception &e)
+          {
+            throw DeckError(std::string("bad particle file: ") + e.what());
+          }
+        std::uint64_t next_id = 1;
+        for (const auto &r : records)
+          next_id = std::max(next_id, r.id + 1);
+        for (const auto &r : records)
+          {
+            const std::string mname = r.material.empty() ? default_material : r.material;
+            const auto        it    = material_index.find(mname);
+            if (it == material_index.end())
+              throw DeckError("bad particle file " + file + ": material '" + mname +
+                              "' is not defined in the deck (section particles, key "
+                              "'material' gives the default)");
+            const auto i = sim.particles.add(r.position, r.radius,
+                                             sim.materials[it->second].density, it->second,
+                                             r.id ? r.id : next_id++);
+            sim.particles.velocity[i] = r.velocity;
+            sim.particles.spin[i]     = r.spin;
+          }
+      }
+    else
+      {
+        dem::RadiusDistribution radii;
+        radii.kind = dem::RadiusDistribution::kind_from_string(deck.get("radius distribution"));
+        radii.minimum            = deck.get_double("minimum radius");
+        radii.maximum            = deck.get_double("maximum radius");
+        radii.mean               = deck.get_double("mean radius");
+        radii.standard_deviation = deck.get_double("radius standard deviation");
+        if (radii.maximum < radii.minimum)
+          deck.fail("maximum radius", "a value not below 'minimum radius'");
+        const auto region = deck.get_points<dim>("region");
+        if (region.size() != 2 || !(region[1].array() > region[0].array()).all())
+          deck.fail("region", "'lower; upper' corners of the generation box, upper > lower");
+        const auto material = material_of("material");
+        const auto velocity = deck.get_vector<dim>("velocity");
+        std::vector<dem::PlacedParticle<dim>> placed;
+        try
+          {
+            placed = dem::place_without_overlap<dim>(
+              static_cast<std::size_t>(deck.get_integer("count")), radii, region[0], region[1],
+              static_cast<std::uint64_t>(deck.get_integer("seed")));
+          }
+        catch (const std::exception &e)
+          {
+            throw DeckError("bad deck " + deck.file() + ", section 'particles': " + e.what());
+          }
+        std::uint64_t id = 1;
+        for (const auto &p : placed)
+          {
+            const auto i = sim.particles.add(p.centre, p.radius, sim.materials[material].density,
+                                             material, id++);
+            sim.particles.velocity[i] = velocity;
+          }
+      }
+    deck.leave();
+
+    // ---- run control
+    deck.enter("run");
+    RunLimits limits;
+    limits.end_time        = deck.get_double("end time");
+    limits.max_steps       = static_cast<std::size_t>(deck.get_integer("maximum steps"));
+    limits.target_ratio    = deck.get_double("target unbalanced ratio");
+    const std::string out  = deck.get("output directory");
+    const auto history_every     = static_cast<std::size_t>(deck.get_integer("history interval"));
+    const double snapshot_every  = deck.get_double("snapshot interval");
+    const auto   trajectory_ids  = deck.get_numbers("trajectory ids");
+    const auto trajectory_every  = static_cast<std::size_t>(deck.get_integer("trajectory interval"));
+    const double progress_every  = deck.get_double("progress interval");
+    if (limits.end_time <= 0 && limits.max_steps == 0 && limits.target_ratio <= 0)
+      deck.fail("end time", "a positive end time, or a maximum number of steps or a target "
+                            "unbalanced ratio to end the run");
+    deck.leave();
+
+    // The domain: given, or three times the size of the model.
+    if (domain.size() == 2)
+      {
+        settings.domain_lower = domain[0];
+        settings.domain_upper = domain[1];
+      }
+    else if (sim.particles.size() + sim.walls.size() > 0)
+      {
+        dem::Vector<dim> lo = dem::Vector<dim>::Constant(max_double), hi = -lo;
+        for (std::size_t i = 0; i < sim.particles.size(); ++i)
+          {
+            lo = lo.cwiseMin(sim.particles.position[i]);
+            hi = hi.cwiseMax(sim.particles.position[i]);
+          }
+        for (const auto &w : sim.walls)
+          {
+            lo = lo.cwiseMin(w.centre - dem::Vector<dim>::Constant(w.extent()));
+            hi = hi.cwiseMax(w.centre + dem::Vector<dim>::Constant(w.extent()));
+          }
+        const double size     = (hi - lo).maxCoeff() + 1e-3;
+        settings.domain_lower = lo - dem::Vector<dim>::Constant(size);
+        settings.domain_upper = hi + dem::Vector<dim>::Constant(size);
+      }
+    settings.check_domain = true;
+    sim.set_settings(settings);
+    try
+      {
+        sim.initialize();
+      }
+    catch (const std::invalid_argument &e)
+      {
+        throw DeckError("bad deck " + deck.file() + ": " + e.what());
+      }
+
+    // ---- outputs
+    dem::io::write_file_atomically(out + "/deck.prm", [&] {
+      std::ostringstream s;
+      deck.prm().print_parameters(s, dealii::ParameterHandler::ShortPRM);
+      return s.str();
+    }());
+    std::vector<std::pair<std::string, std::string>> columns = {
+      {"time", "s"},           {"step", "-"},           {"time step", "s"},
+      {"kinetic energy", "J"}, {"strain energy", "J"},  {"slip dissipation", "J"},
+      {"dashpot dissipation", "J"}, {"damping dissipation", "J"}, {"body work", "J"},
+      {"wall work", "J"},      {"energy balance error", "J"}, {"unbalanced ratio", "-"},
+      {"coordination number", "-"}, {"touching contacts", "-"}};
+    const char *axis[3] = {"x", "y", "z"};
+    for (const auto &w : sim.walls)
+      for (int d = 0; d < dim; ++d)
+        columns.push_back({w.name + " force " + axis[d], "N"});
+    std::vector<std::string> comments = {
+      "demfem history: generic study, " + std::to_string(dim) + "D, deck " + deck.file(),
+      "energy balance error = kinetic + strain + dissipated - work of body forces and walls - "
+      "initial energy",
+      "wall forces: load of the particles on each wall"};
+    if (dim == 2)
+      comments.push_back("2D: discs of unit thickness; forces and energies per metre of "
+                         "thickness");
+    dem::io::HistoryWriter           history(out + "/history.csv", columns, comments);
+    dem::io::SnapshotWriter<dim>     snapshots(out);
+    std::vector<std::uint64_t>       ids;
+    for (const auto id : trajectory_ids)
+      ids.push_back(static_cast<std::uint64_t>(id));
+    std::unique_ptr<dem::io::TrajectoryWriter<dim>> trajectories;
+    if (!ids.empty())
+      trajectories = std::make_unique<dem::io::TrajectoryWriter<dim>>(out + "/trajectories.csv", ids);
+
+    const auto   e0             = sim.energy();
+    const double initial_energy = e0.kinetic + e0.strain;
+    auto         record         = [&] {
+      const auto e = sim.energy();
+      std::vector<double> row = {sim.time(),      static_cast<double>(sim.n_steps()),
+                                 sim.time_step(), e.kinetic,
+                                 e.strain,        e.slip,
+                                 e.dashpot,       e.damping,
+                                 e.body_work,     e.wall_work,
+                                 e.kinetic + e.strain + e.slip + e.dashpot + e.damping -
+                                   e.body_work - e.wall_work - initial_energy,
+                                 sim.unbalanced_ratio(), sim.coordination_number(),
+                                 static_cast<double>(sim.n_touching())};
+      for (const auto &w : sim.walls)
+        for (int d = 0; d < dim; ++d)
+          row.push_back(w.force[d]);
+      history.add_row(row);
+    };
+
+    std::cout << "demfem generic study, " << dim << "D: " << sim.particles.size()
+              << " particles, " << sim.walls.size() << " walls, contact law "
+              << settings.contact_law << ", " << omp_get_max_threads() << " thread(s)\n"
+              << "time step " << sim.time_step() << " s"
+              << (settings.time_step > 0 ? " (fixed)"
+                                         : " (" + std::to_string(settings.time_step_safety) +
+                                             " x critical " +
+                                             std::to_string(sim.critical_time_step()) + " s)")
+              << ", verlet skin " << sim.skin() << " m\n"
+              << "results in " << out << "/\n";
+
+    record();
+    snapshots.write(sim.particles, sim.time(), sim.n_steps());
+    if (trajectories)
+      trajectories->write(sim.particles, sim.time());
+    double next_snapshot = snapshot_every > 0 ? snapshot_every : max_double;
+
+    RunMonitor  monitor(limits, progress_every);
+    std::string status = "completed", message;
+    int         exit_code = 0;
+    try
+      {
+        while (!monitor.done(sim.time(), sim.n_steps(), sim.unbalanced_ratio()))
+          {
+            sim.step();
+            if (sim.n_steps() % history_every == 0)
+              record();
+            if (trajectories && sim.n_steps() % trajectory_every == 0)
+              trajectories->write(sim.particles, sim.time());
+            if (sim.time() >= next_snapshot)
+              {
+                snapshots.write(sim.particles, sim.time(), sim.n_steps());
+                next_snapshot += snapshot_every;
+              }
+            monitor.progress(std::cout, sim.time(), sim.n_steps(), sim.unbalanced_ratio());
+          }
+        message = monitor.reason();
+      }
+    catch (const dem::DivergenceError &e)
+      {
+        status    = "diverged";
+        message   = e.what();
+        exit_code = 2;
+        std::cerr << "demfem: " << message << "\n";
+      }
+    // Whatever happened, what was computed is kept.
+    record();
+    snapshots.write(sim.particles, sim.time(), sim.n_steps());
+    if (trajectories)
+      {
+        trajectories->write(sim.particles, sim.time());
+        trajectories->flush();
+      }
+    history.flush();
+
+    const auto         e = sim.energy();
+    double             particle_mass = 0;
+    for (const double m : sim.particles.mass)
+      particle_mass += m;
+    std::ostringstream json;
+    json << "{\n"
+         << "  \"study\": \"generic\",\n"
+         << "  \"dimension\": " << dim << ",\n"
+         << "  \"status\": \"" << status << "\",\n"
+         << "  \"stop reason\": " << std::quoted(message) << ",\n"
+         << "  \"particles\": " << sim.particles.size() << ",\n"
+         << "  \"walls\": " << sim.walls.size() << ",\n"
+         << "  \"particle mass [kg]\": " << json_number(particle_mass) << ",\n"
+         << "  \"steps\": " << sim.n_steps() << ",\n"
+         << "  \"simulated time [s]\": " << json_number(sim.time()) << ",\n"
+         << "  \"time step [s]\": " << json_number(sim.time_step()) << ",\n"
+         << "  \"unbalanced ratio\": " << json_number(sim.unbalanced_ratio()) << ",\n"
+         << "  \"coordination number\": " << json_number(sim.coordination_number()) << ",\n"
+         << "  \"kinetic energy [J]\": " << json_number(e.kinetic) << ",\n"
+         << "  \"strain energy [J]\": " << json_number(e.strain) << ",\n"
+         << "  \"wall clock [s]\": " << json_number(monitor.elapsed()) << ",\n"
+         << "  \"steps per second\": " << json_number(sim.n_steps() / std::max(monitor.elapsed(), 1e-9))
+         << "\n}\n";
+    dem::io::write_file_atomically(out + "/summary.json", json.str());
+    std::cout << "done: " << (message.empty() ? status : message) << " after " << sim.n_steps()
+              << " steps, t = " << sim.time() << " s, unbalanced ratio "
+              << sim.unbalanced_ratio() << "\n";
+    return exit_code;
+  }
+
+  template int run_generic_study<2>(Deck &, const DeckNames &);
+  template int run_generic_study<3>(Deck &, const DeckNames &);
+} // namespace studies

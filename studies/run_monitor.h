@@ -1,0 +1,91 @@
+// End conditions of a run and the progress line on long runs.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ostream>
+#include <string>
+
+namespace studies
+{
+  /// When a run ends: whichever limit is reached first (0: not used).
+  struct RunLimits
+  {
+    double      end_time     = 0; ///< [s] of simulated time
+    std::size_t max_steps    = 0;
+    double      target_ratio = 0; ///< mean unbalanced-force ratio
+  };
+
+  /**
+   * Checks the end conditions and prints a progress line every `interval`
+   * seconds of wall clock: step, simulated time, share done, steps per second,
+   * unbalanced ratio and the time left.
+   */
+  class RunMonitor
+  {
+  public:
+    RunMonitor(const RunLimits &limits, const double interval)
+      : limits_(limits), interval_(interval), start_(clock::now()), last_(start_)
+    {}
+
+    /// True once a limit is reached; reason() then says which.
+    bool done(const double time, const std::size_t steps, const double ratio)
+    {
+      if (limits_.end_time > 0 && time >= limits_.end_time * (1 - 1e-12))
+        reason_ = "reached the end time";
+      else if (limits_.max_steps > 0 && steps >= limits_.max_steps)
+        reason_ = "reached the maximum number of steps";
+      else if (limits_.target_ratio > 0 && steps > 0 && ratio < limits_.target_ratio)
+        reason_ = "reached the target unbalanced ratio";
+      return !reason_.empty();
+    }
+
+    const std::string &reason() const { return reason_; }
+
+    /// Seconds of wall clock since the start.
+    double elapsed() const { return seconds(clock::now() - start_); }
+
+    /// Print the progress line if `interval` seconds have passed since the last.
+    void progress(std::ostream &out, const double time, const std::size_t steps, const double ratio)
+    {
+      if (interval_ <= 0 || (steps & 63) != 0)
+        return;
+      const auto now = clock::now();
+      if (seconds(now - last_) < interval_)
+        return;
+      last_                 = now;
+      const double wall     = seconds(now - start_);
+      const double rate     = steps / std::max(wall, 1e-9);
+      double       fraction = -1;
+      if (limits_.end_time > 0)
+        fraction = time / limits_.end_time;
+      if (limits_.max_steps > 0)
+        fraction = std::max(fraction, static_cast<double>(steps) / limits_.max_steps);
+      char line[256];
+      if (fraction > 0)
+        {
+          const double left = wall * (1 - fraction) / fraction;
+          std::snprintf(line, sizeof line,
+                        "step %zu | t = %.4e s (%.1f %%) | %.3g steps/s | unbalanced ratio %.3e | "
+                        "%02d:%02d:%02d left",
+                        steps, time, 100 * fraction, rate, ratio, int(left / 3600),
+                        int(left / 60) % 60, int(left) % 60);
+        }
+      else
+        std::snprintf(line, sizeof line,
+                      "step %zu | t = %.4e s | %.3g steps/s | unbalanced ratio %.3e (target %.1e)",
+                      steps, time, rate, ratio, limits_.target_ratio);
+      out << line << std::endl;
+    }
+
+  private:
+    using clock = std::chrono::steady_clock;
+    static double seconds(const clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+    RunLimits         limits_;
+    double            interval_;
+    clock::time_point start_, last_;
+    std::string       reason_;
+  };
+} // namespace studies

@@ -1,0 +1,340 @@
+// Conservation laws and the energy account of the DEM cycle, in 2D and 3D:
+// energy of an elastic gas in a closed box, linear and angular momentum of
+// free colliding particles, and the balance of the energy account (DESIGN.md
+// section 3; EnergyAccount in dem/simulation.h) with dissipation, gravity and
+// a moving wall.
+#include <dem/simulation.h>
+#include <tests/dem/box_walls.h>
+#include <tests/dem/model_helpers.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+using namespace dem;
+using namespace dem::testing;
+
+namespace
+{
+  template <typename Dim>
+  class Conservation : public ::testing::Test
+  {};
+  using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
+  TYPED_TEST_SUITE(Conservation, Dimensions);
+
+  constexpr double radius  = 1e-3;
+  constexpr double density = 2630;
+  constexpr double g       = 9.81;
+
+  /// Mass of a particle of the mean radius.
+  template <int dim>
+  double reference_mass()
+  {
+    return density * Dimension<dim>::volume(radius);
+  }
+
+  /**
+   * Add n particles of radii uniform in [0.8 R, 1.2 R] at random, without
+   * overlaps, inside [lower, upper] (centres at least a radius from its faces),
+   * with velocity components uniform in [-speed, speed]. Returns false if they
+   * do not fit.
+   */
+  template <int dim>
+  bool add_random_particles(Simulation<dim> &sim, std::mt19937 &rng, const std::size_t n,
+                            const Vector<dim> &lower, const Vector<dim> &upper,
+                            const double speed)
+  {
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (std::size_t p = 0; p < n; ++p)
+      {
+        const double r = radius * (0.8 + 0.4 * unit(rng));
+        for (int attempt = 0;; ++attempt)
+          {
+            if (attempt == 100000)
+              return false;
+            Vector<dim> x;
+            for (int d = 0; d < dim; ++d)
+              x[d] = lower[d] + r + (upper[d] - lower[d] - 2 * r) * unit(rng);
+            bool free = true;
+            for (std::size_t q = 0; q < sim.particles.size() && free; ++q)
+              free = (sim.particles.position[q] - x).norm() > sim.particles.radius[q] + r;
+            if (!free)
+              continue;
+            const std::size_t i = sim.particles.add(x, r, density, 0, p + 1);
+            for (int d = 0; d < dim; ++d)
+              sim.particles.velocity[i][d] = speed * (2 * unit(rng) - 1);
+            break;
+          }
+      }
+    return true;
+  }
+
+  /// A cube [0, side]^dim holding particles of mean radius R at solid fraction
+  /// `fraction`: side^dim = n V(R) / fraction (the radius spread adds ~1 % (2D)
+  /// to 4 % (3D) to the solid volume).
+  template <int dim>
+  double box_side(const std::size_t n, const double fraction)
+  {
+    return std::pow(n * Dimension<dim>::volume(radius) / fraction, 1.0 / dim);
+  }
+
+  /// kinetic + strain + dissipated - work done = its initial value, so this
+  /// difference from the initial value is the error of the account.
+  double balance(const EnergyAccount &e)
+  {
+    return e.kinetic + e.strain + e.slip + e.dashpot + e.damping - e.body_work - e.wall_work;
+  }
+
+  /// Total linear momentum sum m v, and the scale sum m |v| to judge it by.
+  template <int dim>
+  std::pair<Vector<dim>, double> linear_momentum(const ParticleStore<dim> &p)
+  {
+    Vector<dim> total = Vector<dim>::Zero();
+    double      scale = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      {
+        total += p.mass[i] * p.velocity[i];
+        scale += p.mass[i] * p.velocity[i].norm();
+      }
+    return {total, scale};
+  }
+
+  /// Angular momentum about the origin, sum (m x cross v + I w), and the scale
+  /// sum (m |x| |v| + I |w|).
+  template <int dim>
+  std::pair<Rotation<dim>, double> angular_momentum(const ParticleStore<dim> &p)
+  {
+    Rotation<dim> total = Rotation<dim>::Zero();
+    double        scale = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      {
+        total += p.mass[i] * Dimension<dim>::cross(p.position[i], p.velocity[i]) +
+                 p.inertia[i] * p.spin[i];
+        scale += p.mass[i] * p.position[i].norm() * p.velocity[i].norm() +
+                 p.inertia[i] * p.spin[i].norm();
+      }
+    return {total, scale};
+  }
+} // namespace
+
+// (a) An elastic, frictionless gas: 300 particles (radii 0.8 to 1.2 mm, solid
+// fraction 0.3) with random velocities up to 1 m/s per component in a closed
+// box of fixed walls (four segments in 2D, six facets in 3D); linear law, no
+// damping, no gravity. Nothing dissipates and nothing works on the particles,
+// so kinetic + strain energy must stay constant, up to the error of the central
+// difference scheme: the kinetic energy is of the mid-step velocities and the
+// strain of the full-step positions, which differ by O(omega dt) during each
+// contact, and a contact starting or ending between steps leaves a small
+// residue. The contact stiffness gives a peak overlap of 5 % of R at 1 m/s;
+// the step is 1/50 of the shortest collision (pi sqrt(m_c / k)).
+// Measured over 3000 steps (about 10 (2D) and 8 (3D) collisions per particle):
+// the largest |E - E0| / E0 at any step is 2e-4 (2D) and 2e-4 (3D), the end
+// value 1e-5; the bound is 1e-3 (0.1 %). The fixed walls do no work: exactly 0.
+TYPED_TEST(Conservation, ElasticGasInAClosedBoxConservesEnergy)
+{
+  constexpr int     dim = TypeParam::value;
+  const std::size_t n   = 300;
+  const double      m_c = 0.5 * reference_mass<dim>();
+  // Peak overlap u = v sqrt(m_c / k) = 0.05 R at v = 1 m/s.
+  const double k = m_c * std::pow(1.0 / (0.05 * radius), 2);
+  // Shortest collision: the smallest particles, m = 0.8^dim of the reference.
+  const double t_collision = pi * std::sqrt(std::pow(0.8, dim) * m_c / k);
+  SimulationSettings<dim> s;
+  s.time_step = t_collision / 50;
+  Simulation<dim> sim(s);
+  // Bodies of 2k in series: contacts (and walls) of k.
+  sim.materials.push_back(linear_material(2 * k, 2 * k, 0.0, 0.0, density));
+  const double side = box_side<dim>(n, 0.3);
+  sim.walls         = box_walls<dim>(Vector<dim>::Zero(), Vector<dim>::Constant(side), 0);
+  std::mt19937 rng(dim == 2 ? 17 : 23);
+  ASSERT_TRUE(add_random_particles<dim>(sim, rng, n, Vector<dim>::Zero(), Vector<dim>::Constant(side), 1.0));
+  sim.initialize();
+
+  const EnergyAccount start = sim.energy();
+  ASSERT_EQ(start.strain, 0.0);
+  const double e0 = start.kinetic;
+  double       worst = 0, contact_time = 0;
+  for (int step = 0; step < 3000; ++step)
+    {
+      sim.step();
+      const EnergyAccount e = sim.energy();
+      worst                 = std::max(worst, std::abs(e.kinetic + e.strain - e0) / e0);
+      contact_time += sim.n_touching() * sim.time_step();
+    }
+  const EnergyAccount e = sim.energy();
+  // Many collisions: each lasts about pi sqrt(m_c / k) at the mean size, and
+  // each involves two particles (a wall contact one).
+  const double collisions_per_particle =
+    2 * contact_time / (pi * std::sqrt(m_c / k)) / static_cast<double>(n);
+  EXPECT_GT(collisions_per_particle, 5.0);
+  EXPECT_LT(worst, 1e-3);
+  EXPECT_EQ(e.wall_work, 0.0);
+  EXPECT_EQ(e.dashpot, 0.0);
+  EXPECT_EQ(e.damping, 0.0);
+  EXPECT_EQ(e.body_work, 0.0);
+  std::printf("DEBUG gas: worst %g end %g collisions/particle %g slip %g\n", worst,
+              std::abs(e.kinetic + e.strain - e0) / e0, collisions_per_particle, e.slip / e0);
+}
+
+// (b) Free particles (no walls, no gravity) colliding with friction 0.5 and
+// normal and shear dashpots at 30 % of critical: every contact force acts
+// equally and oppositely on its two particles at one contact point, so
+// sum m v and sum (m x cross v + I w) about the origin are conserved. In the
+// central difference scheme both are conserved exactly (up to rounding) by
+// the discrete step: x_{n+1} cross v_{n+1/2} = x_n cross v_{n+1/2}, and the
+// kick adds dt sum (x cross F + M) = 0. (Local and viscous damping act on the
+// absolute velocities and would not conserve momentum: they are off.)
+// 200 particles in a cloud centred off the origin, with random velocities and
+// spins plus a converging part -(x - centre) / 0.01 s, so that they collide.
+// Measured over 2000 steps: |P - P0| / sum m|v| <= 3e-16 and
+// |L - L0| / sum (m|x||v| + I|w|) <= 3e-16 (2D) and 2e-15 (3D); bounds 1e-12.
+TYPED_TEST(Conservation, FreeParticlesConserveLinearAndAngularMomentum)
+{
+  constexpr int     dim = TypeParam::value;
+  const std::size_t n   = 200;
+  const double      m_c = 0.5 * reference_mass<dim>();
+  const double      k   = m_c * std::pow(1.0 / (0.05 * radius), 2);
+  SimulationSettings<dim> s;
+  s.time_step = pi * std::sqrt(std::pow(0.8, dim) * m_c / k) / 50;
+  Simulation<dim> sim(s);
+  sim.materials.push_back(linear_material(2 * k, 2 * k, 0.5, 0.3, density));
+  const double      side   = box_side<dim>(n, 0.3);
+  Vector<dim>       lower  = Vector<dim>::Constant(0.02);
+  lower[0]                 = -0.05;
+  const Vector<dim> upper  = lower + Vector<dim>::Constant(side);
+  const Vector<dim> centre = 0.5 * (lower + upper);
+  std::mt19937      rng(dim == 2 ? 5 : 6);
+  ASSERT_TRUE(add_random_particles<dim>(sim, rng, n, lower, upper, 0.3));
+  std::uniform_real_distribution<double> spin(-300.0, 300.0);
+  for (std::size_t i = 0; i < n; ++i)
+    {
+      sim.particles.velocity[i] -= (sim.particles.position[i] - centre) / 0.01;
+      for (int r = 0; r < n_rotations<dim>; ++r)
+        sim.particles.spin[i][r] = spin(rng);
+    }
+  sim.initialize();
+
+  const auto [p0, p_scale] = linear_momentum(sim.particles);
+  const auto [l0, l_scale] = angular_momentum(sim.particles);
+  double     worst_p = 0, worst_l = 0;
+  for (int step = 0; step < 2000; ++step)
+    {
+      sim.step();
+      worst_p = std::max(worst_p, (linear_momentum(sim.particles).first - p0).norm() / p_scale);
+      worst_l = std::max(worst_l, (angular_momentum(sim.particles).first - l0).norm() / l_scale);
+    }
+  // They did collide, slip and dissipate.
+  const EnergyAccount e = sim.energy();
+  EXPECT_GT(e.slip, 0.0);
+  EXPECT_GT(e.dashpot, 0.0);
+  EXPECT_GT(sim.n_touching(), n / 2);
+  EXPECT_LT(worst_p, 1e-12);
+  EXPECT_LT(worst_l, 1e-12);
+  std::printf("DEBUG momentum: P %g L %g slip %g dashpot %g touching %zu\n", worst_p, worst_l, e.slip, e.dashpot, sim.n_touching());
+}
+
+// (c) The energy account of a settling pile with everything on: gravity,
+// friction 0.5, contact dashpots at 10 % of critical and PFC local damping
+// alpha = 0.2. 200 particles start at rest, at random in the lower half of a
+// box (floor and side walls, open top; solid fraction 0.3 there), fall and
+// settle. The account
+//   kinetic + strain + slip + dashpot + damping - body_work - wall_work
+// must stay at its initial value (the initial kinetic energy, 0). Its error
+// comes from the time discretisation of each term (e.g. damping and dashpot
+// work taken with the velocity at the start of the step); measured over 3000
+// steps (0.1 s): the largest |error| at any step is 3e-4 of the body work
+// done by then (2D) and 3e-4 (3D); the bound is 1 %.
+TYPED_TEST(Conservation, SettlingPileBalancesItsEnergyAccount)
+{
+  constexpr int     dim = TypeParam::value;
+  const std::size_t n   = 200;
+  const double      m   = reference_mass<dim>();
+  // The weight alone compresses a contact by 0.1 % of R.
+  const double            k = m * g / (1e-3 * radius);
+  SimulationSettings<dim> s;
+  s.gravity[up<dim>] = -g;
+  s.local_damping    = 0.2;
+  s.time_step        = 0.1 * std::sqrt(m / k);
+  Simulation<dim> sim(s);
+  sim.materials.push_back(linear_material(2 * k, 2 * k, 0.5, 0.1, density));
+  const double side  = box_side<dim>(n, 0.15);
+  Vector<dim>  upper = Vector<dim>::Constant(side);
+  sim.walls = box_walls<dim>(Vector<dim>::Zero(), upper, 0, {"upper " + std::to_string(up<dim>)});
+  upper[up<dim>] = 0.5 * side;
+  std::mt19937 rng(dim == 2 ? 41 : 43);
+  ASSERT_TRUE(add_random_particles<dim>(sim, rng, n, Vector<dim>::Zero(), upper, 0.0));
+  sim.initialize();
+
+  const double e0    = balance(sim.energy());
+  double       worst = 0;
+  for (int step = 0; step < 3000; ++step)
+    {
+      sim.step();
+      const EnergyAccount e = sim.energy();
+      if (e.body_work > 0)
+        worst = std::max(worst, std::abs(balance(e) - e0) / e.body_work);
+    }
+  const EnergyAccount e = sim.energy();
+  // Every term took part.
+  EXPECT_GT(e.body_work, 0.0);
+  EXPECT_GT(e.slip, 0.0);
+  EXPECT_GT(e.dashpot, 0.0);
+  EXPECT_GT(e.damping, 0.0);
+  EXPECT_GT(e.strain, 0.0);
+  // The fixed walls do no work.
+  EXPECT_EQ(e.wall_work, 0.0);
+  EXPECT_LT(worst, 1e-2);
+  std::printf("DEBUG settle: worst %g end %g body %g kin %g strain %g slip %g dash %g damp %g\n", worst, std::abs(balance(e) - e0) / e.body_work, e.body_work, e.kinetic/e.body_work, e.strain/e.body_work, e.slip/e.body_work, e.dashpot/e.body_work, e.damping/e.body_work);
+}
+
+// (d) A moving wall does work: the same kind of assembly, without gravity and
+// at rest, in a closed box whose wall at x = side moves inwards at 0.2 m/s and
+// pushes the particles (friction 0.5, dashpots at 10 %, local damping 0.2).
+// The wall's work on the particles is positive, and the account
+//   kinetic + strain + slip + dashpot + damping - wall_work
+// stays at its initial value (0). Measured over 3000 steps (the wall moves
+// 0.2 m/s x 0.1 s, a third of the box): the largest |error| is 4e-4 of the
+// wall work done by then (2D) and 4e-4 (3D); the bound is 1 %.
+TYPED_TEST(Conservation, MovingWallWorkEntersTheEnergyAccount)
+{
+  constexpr int           dim = TypeParam::value;
+  const std::size_t       n   = 200;
+  const double            m   = reference_mass<dim>();
+  const double            k   = m * g / (1e-3 * radius);
+  SimulationSettings<dim> s;
+  s.local_damping = 0.2;
+  s.time_step     = 0.1 * std::sqrt(m / k);
+  Simulation<dim> sim(s);
+  sim.materials.push_back(linear_material(2 * k, 2 * k, 0.5, 0.1, density));
+  const double side = box_side<dim>(n, 0.3);
+  sim.walls         = box_walls<dim>(Vector<dim>::Zero(), Vector<dim>::Constant(side), 0);
+  std::mt19937 rng(dim == 2 ? 3 : 4);
+  ASSERT_TRUE(add_random_particles<dim>(sim, rng, n, Vector<dim>::Zero(), Vector<dim>::Constant(side), 0.0));
+  // Speed: a third of the box in 3000 steps.
+  const double speed = side / 3 / (3000 * s.time_step);
+  Wall<dim> &piston  = sim.walls[sim.wall_index("upper 0")];
+  piston.velocity[0] = -speed;
+  sim.initialize();
+
+  const double e0    = balance(sim.energy());
+  double       worst = 0;
+  for (int step = 0; step < 3000; ++step)
+    {
+      sim.step();
+      const EnergyAccount e = sim.energy();
+      if (e.wall_work > 0)
+        worst = std::max(worst, std::abs(balance(e) - e0) / e.wall_work);
+    }
+  const EnergyAccount e = sim.energy();
+  EXPECT_GT(e.wall_work, 0.0);
+  EXPECT_EQ(e.body_work, 0.0);
+  EXPECT_GT(e.slip + e.dashpot + e.damping, 0.0);
+  // The piston pushed: it moved and carries a load against its motion.
+  EXPECT_NEAR(piston.displacement[0], -side / 3, 1e-9 * side);
+  EXPECT_GT(piston.force[0], 0.0);
+  EXPECT_LT(worst, 1e-2);
+  std::printf("DEBUG wall: worst %g end %g wall %g kin %g strain %g slip %g dash %g damp %g disp %g\n", worst, std::abs(balance(e) - e0) / e.wall_work, e.wall_work, e.kinetic/e.wall_work, e.strain/e.wall_work, e.slip/e.wall_work, e.dashpot/e.wall_work, e.damping/e.wall_work, piston.displacement[0]/side);
+}

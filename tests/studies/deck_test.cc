@@ -1,0 +1,138 @@
+// Decks: every deck in studies/ reads, and bad decks fail with file, section,
+// key and what was expected.
+#include <studies/study_runner.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace fs = std::filesystem;
+
+namespace
+{
+  /// A deck in a fresh temporary folder.
+  std::string write_deck(const std::string &name, const std::string &text)
+  {
+    const fs::path dir = fs::temp_directory_path() / "demfem_deck_test";
+    fs::create_directories(dir);
+    const fs::path file = dir / name;
+    std::ofstream(file) << text;
+    return file.string();
+  }
+
+  const std::string minimal = R"(
+set materials = sand
+subsection material sand
+  set normal stiffness = 1e6
+end
+subsection particles
+  set count = 10
+  set region = 0, 0; 0.1, 0.1
+  set material = sand
+end
+)";
+
+  std::string error_of(const std::string &file)
+  {
+    try
+      {
+        studies::load_deck(file);
+      }
+    catch (const studies::DeckError &e)
+      {
+        return e.what();
+      }
+    return "";
+  }
+} // namespace
+
+TEST(Deck, EveryStudyDeckReads)
+{
+  std::size_t n = 0;
+  for (const auto &entry : fs::recursive_directory_iterator(DEMFEM_SOURCE_DIR "/studies"))
+    if (entry.path().extension() == ".prm")
+      {
+        SCOPED_TRACE(entry.path().string());
+        EXPECT_NO_THROW(studies::load_deck(entry.path().string()));
+        ++n;
+      }
+  EXPECT_GE(n, 1u);
+}
+
+TEST(Deck, OutOfRangeValueNamesFileSectionAndKey)
+{
+  const auto file = write_deck("range.prm", minimal + "subsection simulation\n  set local damping = 1.5\nend\n");
+  const auto what = error_of(file);
+  EXPECT_NE(what.find(file), std::string::npos) << what;
+  EXPECT_NE(what.find("section 'simulation'"), std::string::npos) << what;
+  EXPECT_NE(what.find("local damping"), std::string::npos) << what;
+  EXPECT_NE(what.find("1.5"), std::string::npos) << what;
+}
+
+TEST(Deck, UnknownKeyIsAnError)
+{
+  const auto file = write_deck("unknown.prm", minimal + "subsection simulation\n  set local dampng = 0.5\nend\n");
+  const auto what = error_of(file);
+  EXPECT_NE(what.find("local dampng"), std::string::npos) << what;
+  EXPECT_NE(what.find("section 'simulation'"), std::string::npos) << what;
+}
+
+TEST(Deck, WrongVectorLengthSaysWhatWasExpected)
+{
+  const auto file = write_deck("gravity.prm", minimal + "subsection simulation\n  set gravity = 0, 0, -9.81\nend\n");
+  const auto what = error_of(file);
+  EXPECT_NE(what.find(file), std::string::npos) << what;
+  EXPECT_NE(what.find("section 'simulation'"), std::string::npos) << what;
+  EXPECT_NE(what.find("gravity"), std::string::npos) << what;
+  EXPECT_NE(what.find("length 2...2"), std::string::npos) << what;
+}
+
+TEST(Deck, UndefinedMaterialNameIsReported)
+{
+  const auto file = write_deck("material.prm", R"(
+set materials = sand
+subsection particles
+  set count = 10
+  set region = 0, 0; 0.1, 0.1
+  set material = clay
+end
+)");
+  auto       loaded = studies::load_deck(file);
+  try
+    {
+      studies::run_generic_study<2>(*loaded.deck, loaded.names);
+      FAIL() << "an undefined material was accepted";
+    }
+  catch (const studies::DeckError &e)
+    {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("section 'particles'"), std::string::npos) << what;
+      EXPECT_NE(what.find("key 'material'"), std::string::npos) << what;
+      EXPECT_NE(what.find("clay"), std::string::npos) << what;
+      EXPECT_NE(what.find("sand"), std::string::npos) << what;
+    }
+}
+
+TEST(Deck, MissingFileIsReported)
+{
+  const auto what = error_of("/nonexistent/deck.prm");
+  EXPECT_NE(what.find("/nonexistent/deck.prm"), std::string::npos) << what;
+}
+
+// docs/parameters/ is generated from the declarations (scripts/update_docs.sh);
+// this fails when a declaration changed and the reference was not regenerated.
+TEST(Deck, ParameterReferenceInDocsIsCurrent)
+{
+  for (const int dim : {2, 3})
+    {
+      std::ostringstream now;
+      studies::print_parameter_reference(now, dim, false);
+      const std::string file = std::string(DEMFEM_SOURCE_DIR) + "/docs/parameters/generic_" +
+                               std::to_string(dim) + "d.txt";
+      std::ifstream      in(file);
+      std::ostringstream stored;
+      stored << in.rdbuf();
+      EXPECT_EQ(now.str(), stored.str()) << file << " is out of date: run scripts/update_docs.sh";
+    }
+}

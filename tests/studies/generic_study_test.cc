@@ -1,0 +1,190 @@
+// The generic study end to end on small decks.
+#include <studies/study_runner.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace
+{
+  fs::path fresh_dir(const std::string &name)
+  {
+    const fs::path dir = fs::temp_directory_path() / ("demfem_generic_" + name);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+  }
+
+  std::string read(const fs::path &p)
+  {
+    std::ifstream      in(p);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  /// The last data row of a history file, by column name.
+  std::map<std::string, double> last_row(const fs::path &history)
+  {
+    std::ifstream            in(history);
+    std::string              line, header, last;
+    while (std::getline(in, line))
+      {
+        if (line.empty() || line[0] == '#')
+          continue;
+        if (header.empty())
+          header = line;
+        else
+          last = line;
+      }
+    std::map<std::string, double> row;
+    std::istringstream            h(header), v(last);
+    std::string                   name, value;
+    while (std::getline(h, name, ',') && std::getline(v, value, ','))
+      row[name] = std::stod(value);
+    return row;
+  }
+
+  std::string settling_deck(const fs::path &dir, const std::string &extra_simulation = "")
+  {
+    return R"(
+set dimension = 2
+set materials = grain
+set walls = box
+subsection simulation
+  set gravity = 0, -9.81
+  set local damping = 0.7
+)" + extra_simulation + R"(
+end
+subsection material grain
+  set normal stiffness = 1e6
+  set shear stiffness = 1e6
+  set friction = 0.3
+end
+subsection wall box
+  set type = box
+  set points = 0, 0; 0.02, 0.04
+  set material = grain
+end
+subsection particles
+  set count = 60
+  set minimum radius = 0.8e-3
+  set maximum radius = 1e-3
+  set region = 0, 0; 0.02, 0.03
+  set material = grain
+end
+subsection run
+  set end time = 0
+  set target unbalanced ratio = 1e-4
+  set maximum steps = 200000
+  set output directory = )" + dir.string() + R"(
+  set trajectory ids = 1, 2
+  set progress interval = 0
+end
+)";
+  }
+} // namespace
+
+// A settled assembly in a box: the floor carries the weight of all particles
+// (static equilibrium), and the results are all there.
+TEST(GenericStudy, SettledPileRestsItsWeightOnTheFloor)
+{
+  const auto dir  = fresh_dir("settle");
+  const auto deck = dir / "settle.prm";
+  std::ofstream(deck) << settling_deck(dir);
+  ASSERT_EQ(studies::run_deck(deck.string()), 0);
+
+  const auto summary = read(dir / "summary.json");
+  EXPECT_NE(summary.find("\"status\": \"completed\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("target unbalanced ratio"), std::string::npos) << summary;
+  EXPECT_TRUE(fs::exists(dir / "particles.xdmf"));
+  EXPECT_TRUE(fs::exists(dir / "particles_000000.h5"));
+  EXPECT_TRUE(fs::exists(dir / "trajectories.csv"));
+  EXPECT_TRUE(fs::exists(dir / "deck.prm"));
+
+  // Static equilibrium: the walls carry the whole weight M g (per metre of
+  // thickness in 2D), once the unbalanced ratio is small.
+  const auto   at    = summary.find("\"particle mass [kg]\": ");
+  ASSERT_NE(at, std::string::npos) << summary;
+  const double mass  = std::stod(summary.substr(at + 21));
+  const auto   row   = last_row(dir / "history.csv");
+  const double load  = row.at("box bottom force y [N]") + row.at("box left force y [N]") +
+                      row.at("box right force y [N]") + row.at("box top force y [N]");
+  EXPECT_NEAR(load, -mass * 9.81, 2e-3 * mass * 9.81);
+  EXPECT_LT(row.at("unbalanced ratio [-]"), 1e-4);
+  EXPECT_GT(row.at("coordination number [-]"), 2.0);
+}
+
+// A run whose time step is far too large stops with a diagnostic, keeps what it
+// computed, and says so in the summary.
+TEST(GenericStudy, DivergingRunStopsWithDiagnosticAndKeepsResults)
+{
+  const auto dir  = fresh_dir("diverge");
+  const auto deck = dir / "diverge.prm";
+  std::ofstream(deck) << settling_deck(dir, "  set time step = 1e-2\n");
+  EXPECT_EQ(studies::run_deck(deck.string()), 2);
+  const auto summary = read(dir / "summary.json");
+  EXPECT_NE(summary.find("\"status\": \"diverged\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("particle id"), std::string::npos) << summary;
+  EXPECT_TRUE(fs::exists(dir / "history.csv"));
+  EXPECT_TRUE(fs::exists(dir / "particles.xdmf"));
+}
+
+// Particles from a CSV file: two discs approaching head-on, frictionless and
+// elastic, exchange their velocities (equal masses).
+TEST(GenericStudy, ParticlesFromCsvFile)
+{
+  const auto dir = fresh_dir("csv");
+  std::ofstream(dir / "two.csv") << "# two discs\nid,x,y,radius,vx,vy,material\n"
+                                 << "7,-0.0011,0,1e-3,0.1,0,grain\n"
+                                 << "9,0.0011,0,1e-3,-0.1,0,grain\n";
+  const auto deck = dir / "two.prm";
+  std::ofstream(deck) << R"(
+set materials = grain
+subsection simulation
+  set gravity = 0, 0
+  set time step safety factor = 0.05
+end
+subsection material grain
+  set normal stiffness = 1e6
+  set friction = 0
+end
+subsection particles
+  set source = file
+  set file = two.csv
+end
+subsection run
+  set end time = 0.002
+  set output directory = )" + dir.string() + R"(
+  set trajectory ids = 7, 9
+  set trajectory interval = 1000000
+  set progress interval = 0
+end
+)";
+  ASSERT_EQ(studies::run_deck(deck.string()), 0);
+  // Last two rows of the trajectories: ids 7 and 9 with their x velocities.
+  std::ifstream in(dir / "trajectories.csv");
+  std::string   line;
+  std::vector<std::string> rows;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#')
+      rows.push_back(line);
+  ASSERT_GE(rows.size(), 3u);
+  auto column = [](const std::string &row, int c) {
+    std::istringstream s(row);
+    std::string        v;
+    for (int k = 0; k <= c; ++k)
+      std::getline(s, v, ',');
+    return std::stod(v);
+  };
+  const auto &a = rows[rows.size() - 2], &b = rows[rows.size() - 1];
+  EXPECT_EQ(column(a, 1), 7);
+  EXPECT_EQ(column(b, 1), 9);
+  EXPECT_NEAR(column(a, 4), -0.1, 1e-4); // vx of particle 7 after the collision
+  EXPECT_NEAR(column(b, 4), 0.1, 1e-4);
+}
