@@ -314,8 +314,10 @@ namespace dem
               free = true;
               f2 += f[d] * f[d];
               const double damp = damping_force(f[d], v[d], particles.mass[i], alpha, viscous);
-              t.damping -= damp * v[d] * dt;
+              const double v_old = v[d];
               v[d] += (f[d] + damp) * particles.inverse_mass[i] * dt;
+              // Power at the mid-point of the update, as in the kinetic-energy change.
+              t.damping -= damp * 0.5 * (v_old + v[d]) * dt;
             }
           for (int r = 0; r < n_rotations<dim>; ++r)
             {
@@ -323,8 +325,9 @@ namespace dem
                 continue;
               free = true;
               const double damp = damping_force(m[r], w[r], particles.inertia[i], alpha, viscous);
-              t.damping -= damp * w[r] * dt;
+              const double w_old = w[r];
               w[r] += (m[r] + damp) * particles.inverse_inertia[i] * dt;
+              t.damping -= damp * 0.5 * (w_old + w[r]) * dt;
             }
           if (free)
             {
