@@ -102,6 +102,15 @@ namespace dem
   }
 
   template <int dim>
+  void Simulation<dim>::update_materials()
+  {
+    if (!initialized_)
+      return;
+    force_model_ = make_force_model<dim>(settings_.contact_law, materials);
+    force_model_->check_pairs(particle_materials_, wall_materials_);
+  }
+
+  template <int dim>
   void Simulation<dim>::step()
   {
     if (!initialized_)
@@ -265,6 +274,8 @@ namespace dem
       {
         w.force.setZero();
         w.moment.setZero();
+        w.normal_stiffness = 0;
+        w.n_contacts       = 0;
       }
     double wall_work = 0;
     for (std::size_t k = 0; k < wall_contacts_.size(); ++k)
@@ -277,6 +288,8 @@ namespace dem
           particles.force[i] += f;
           particles.moment[i] += Dimension<dim>::cross(Vector<dim>(x_c - particles.position[i]), f);
           wall.force -= f;
+          wall.normal_stiffness += wall_contacts_.normal_stiffness[k];
+          ++wall.n_contacts;
           wall.moment += Dimension<dim>::cross(Vector<dim>(x_c - wall.centre), Vector<dim>(-f));
           wall_work += f.dot(wall.velocity_at(x_c)) * dt_;
         }

@@ -123,6 +123,13 @@ namespace dem
       hooks_[static_cast<int>(where)].push_back(std::move(f));
     }
 
+    /// Take changes of `materials` (friction switched on, new stiffness) into
+    /// account; contacts and their history are kept.
+    void update_materials();
+
+    /// Sum of the normal stiffnesses of the touching contacts on wall w [N/m].
+    double wall_normal_stiffness(const std::size_t w) const { return walls[w].normal_stiffness; }
+
     /// Rebuild the neighbour lists at the next step (after particles were added,
     /// removed or moved by hand).
     void request_rebuild() { rebuild_requested_ = true; }

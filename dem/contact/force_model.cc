@@ -125,6 +125,7 @@ namespace dem
                   c.touching[k] = 0;
                   c.shear_force[k].setZero();
                   c.force[k].setZero();
+                  c.normal_stiffness[k] = 0;
                   continue;
                 }
               ContactInput<dim> in;
@@ -141,9 +142,10 @@ namespace dem
               in.effective_mass = p.mass[i];
               const auto out    = Law::evaluate(
                 wall_pairs_[p.material[i] * n_ + wall.material].parameters, in, c.shear_force[k]);
-              c.touching[k]      = 1;
-              c.force[k]         = out.force_on_i;
-              c.contact_point[k] = x_c;
+              c.touching[k]         = 1;
+              c.force[k]            = out.force_on_i;
+              c.contact_point[k]    = x_c;
+              c.normal_stiffness[k] = out.normal_stiffness;
               add(t, out);
             }
           return t;

@@ -146,9 +146,11 @@ namespace dem
     std::vector<std::uint32_t> wall;
     std::vector<Vector<dim>>   shear_force;
     std::vector<std::uint8_t>  touching;
-    /// This step: force on the particle [N] and the contact point [m].
+    /// This step: force on the particle [N], the contact point [m] and the
+    /// normal (tangent) stiffness [N/m], 0 when not touching.
     std::vector<Vector<dim>> force;
     std::vector<Vector<dim>> contact_point;
+    std::vector<double>      normal_stiffness;
 
     std::size_t size() const { return particle.size(); }
 
@@ -176,6 +178,7 @@ namespace dem
       merge_history(history, keys, shear_force, touching);
       force.assign(size(), Vector<dim>::Zero());
       contact_point.assign(size(), Vector<dim>::Zero());
+      normal_stiffness.assign(size(), 0.0);
     }
   };
 } // namespace dem

@@ -82,6 +82,16 @@ namespace dem
       return radius.size() - 1;
     }
 
+    /// Change the radius of particle i; mass and inertia follow with `density`.
+    void set_radius(const std::size_t i, const double r, const double density)
+    {
+      radius[i]          = r;
+      mass[i]            = density * Dimension<dim>::volume(r);
+      inverse_mass[i]    = 1.0 / mass[i];
+      inertia[i]         = Dimension<dim>::inertia(mass[i], r);
+      inverse_inertia[i] = 1.0 / inertia[i];
+    }
+
     /// Reorder all arrays: new index k holds the particle that was at order[k].
     void permute(const std::vector<std::uint32_t> &order)
     {

@@ -61,6 +61,10 @@ namespace dem
     /// Load of the particles on the wall at the last step [N], [N m].
     Vector<dim>   force  = Vector<dim>::Zero();
     Rotation<dim> moment = Rotation<dim>::Zero();
+    /// Sum of the normal stiffnesses and number of the touching contacts at the
+    /// last step (what a servo needs) [N/m].
+    double      normal_stiffness = 0;
+    std::size_t n_contacts       = 0;
     /// Total displacement since the start [m].
     Vector<dim> displacement = Vector<dim>::Zero();
     /// Group membership bits (servo and output act on groups of walls).

@@ -1,0 +1,94 @@
+// Servo control of walls: a stress target (PFC) or a strain rate.
+#pragma once
+
+#include <dem/simulation.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+#include <vector>
+
+namespace dem
+{
+  /**
+   * Holds a stress on a group of walls that move together along `direction`
+   * (unit, pointing into the specimen), the classic PFC 3/4 servo
+   * (DESIGN.md section 3):
+   *
+   *   v = G (sigma_target - sigma_measured),  G = alpha A / (k_total dt),
+   *
+   * with sigma_measured the compressive stress the particles put on the walls
+   * (their load along -direction over the loaded area A), k_total the sum of the
+   * normal stiffnesses of the touching contacts on the walls, alpha about 0.5,
+   * and |v| capped by `max_velocity`. Positive v moves the walls into the
+   * specimen. With no contact the walls advance at the cap. Only the component
+   * of the walls' velocity along `direction` is set.
+   *
+   * Use it as an end-of-step hook (after the forces of the step are known).
+   */
+  template <int dim>
+  class ServoController
+  {
+  public:
+    /// The loaded area (3D) or length (2D, unit thickness) now [m^2] or [m].
+    using AreaFunction = std::function<double(const Simulation<dim> &)>;
+
+    ServoController(std::vector<std::size_t> walls, const Vector<dim> &direction,
+                    AreaFunction area, const double target_stress, const double max_velocity,
+                    const double gain_factor = 0.5)
+      : walls_(std::move(walls)), direction_(direction.normalized()), area_(std::move(area)),
+        target_(target_stress), max_velocity_(max_velocity), alpha_(gain_factor)
+    {
+      if (walls_.empty())
+        throw std::invalid_argument("a servo needs at least one wall");
+      if (!(max_velocity > 0))
+        throw std::invalid_argument("the servo's maximum velocity must be positive");
+    }
+
+    void set_target(const double stress) { target_ = stress; }
+    double target() const { return target_; }
+
+    /// Compressive stress on the walls at the last update [Pa].
+    double measured_stress() const { return measured_; }
+    /// Velocity along `direction` set at the last update [m/s].
+    double velocity() const { return velocity_; }
+    /// Relative error |sigma - target| / |target| at the last update.
+    double relative_error() const
+    {
+      return target_ != 0 ? std::abs(measured_ - target_) / std::abs(target_) : 0.0;
+    }
+
+    /// Measure and set the walls' velocity for the next step.
+    void update(Simulation<dim> &sim)
+    {
+      double load = 0, stiffness = 0;
+      for (const auto w : walls_)
+        {
+          load -= sim.walls[w].force.dot(direction_);
+          stiffness += sim.wall_normal_stiffness(w);
+        }
+      const double area = area_(sim);
+      measured_         = area > 0 ? load / area : 0.0;
+      if (stiffness > 0)
+        {
+          const double gain = alpha_ * area / (stiffness * sim.time_step());
+          velocity_         = std::clamp(gain * (target_ - measured_), -max_velocity_, max_velocity_);
+        }
+      else
+        velocity_ = target_ > 0 ? max_velocity_ : 0.0;
+      for (const auto w : walls_)
+        {
+          Vector<dim> &v = sim.walls[w].velocity;
+          v += (velocity_ - v.dot(direction_)) * direction_;
+        }
+    }
+
+  private:
+    std::vector<std::size_t> walls_;
+    Vector<dim>              direction_;
+    AreaFunction             area_;
+    double                   target_, max_velocity_, alpha_;
+    double                   measured_ = 0, velocity_ = 0;
+  };
+} // namespace dem

@@ -1,0 +1,112 @@
+// Servo-controlled walls hold a stress target.
+#include <dem/generate/radius_expansion.h>
+#include <dem/generate/random_packing.h>
+#include <dem/walls/servo_controller.h>
+#include <tests/dem/model_helpers.h>
+
+#include <gtest/gtest.h>
+
+using namespace dem;
+using namespace dem::testing;
+
+namespace
+{
+  template <typename Dim>
+  class Servo : public ::testing::Test
+  {};
+  using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
+  TYPED_TEST_SUITE(Servo, Dimensions);
+
+  /// A box of walls, as in the generic study's "box": the last wall is the top.
+  template <int dim>
+  void add_box(Simulation<dim> &sim, const double w, const double h);
+
+  template <>
+  void add_box<2>(Simulation<2> &sim, const double w, const double h)
+  {
+    using S = WallShape<2>::Segment;
+    const Vector<2> c(w / 2, h / 2);
+    sim.walls.emplace_back("left", S{Vector<2>(0, -h), Vector<2>(0, 2 * h)}, c, 0);
+    sim.walls.emplace_back("right", S{Vector<2>(w, -h), Vector<2>(w, 2 * h)}, c, 0);
+    sim.walls.emplace_back("bottom", S{Vector<2>(-w, 0), Vector<2>(2 * w, 0)}, c, 0);
+    sim.walls.emplace_back("top", S{Vector<2>(-w, h), Vector<2>(2 * w, h)}, c, 0);
+  }
+
+  template <>
+  void add_box<3>(Simulation<3> &sim, const double w, const double h)
+  {
+    auto quad = [](Vector<3> a, Vector<3> b, Vector<3> c, Vector<3> d) {
+      return walls::make_convex_facet({a, b, c, d});
+    };
+    const double    l = -w, u = 2 * w;
+    const Vector<3> c(w / 2, w / 2, h / 2);
+    sim.walls.emplace_back("x0", quad({0, l, -h}, {0, u, -h}, {0, u, 2 * h}, {0, l, 2 * h}), c, 0);
+    sim.walls.emplace_back("x1", quad({w, l, -h}, {w, u, -h}, {w, u, 2 * h}, {w, l, 2 * h}), c, 0);
+    sim.walls.emplace_back("y0", quad({l, 0, -h}, {u, 0, -h}, {u, 0, 2 * h}, {l, 0, 2 * h}), c, 0);
+    sim.walls.emplace_back("y1", quad({l, w, -h}, {u, w, -h}, {u, w, 2 * h}, {l, w, 2 * h}), c, 0);
+    sim.walls.emplace_back("bottom", quad({l, l, 0}, {u, l, 0}, {u, u, 0}, {l, u, 0}), c, 0);
+    sim.walls.emplace_back("top", quad({l, l, h}, {u, l, h}, {u, u, h}, {l, u, h}), c, 0);
+  }
+} // namespace
+
+// A random packing pressed by a servo-controlled lid: after the transient the
+// lid's stress stays within 1 % of the target, and without gravity the floor
+// carries the same stress (equilibrium).
+TYPED_TEST(Servo, HoldsTheStressTarget)
+{
+  constexpr int           dim = TypeParam::value;
+  SimulationSettings<dim> s;
+  s.gravity       = Vector<dim>::Zero();
+  s.local_damping = 0.7;
+  Simulation<dim> sim(s);
+  sim.materials.push_back(linear_material(2e7, 2e7, 0.3));
+  sim.materials.push_back(linear_material(2e7, 2e7, 0.0)); // frictionless walls
+  const double w = dim == 2 ? 0.02 : 0.008, h = dim == 2 ? 0.02 : 0.01;
+  add_box<dim>(sim, w, h);
+  RadiusDistribution radii;
+  radii.minimum = 0.4e-3;
+  radii.maximum = 0.6e-3;
+  Vector<dim> upper = Vector<dim>::Constant(w);
+  upper[dim - 1]    = h;
+  std::uint64_t id  = 1;
+  for (const auto &p : place_without_overlap<dim>(dim == 2 ? 200 : 300, radii,
+                                                   Vector<dim>::Zero(), upper, 7))
+    sim.particles.add(p.centre, p.radius, 2630, 0, id++);
+  const double volume = dim == 2 ? w * h : w * w * h;
+  const double area   = dim == 2 ? w : w * w;
+  const double target = 1e5;
+  Vector<dim>  down   = Vector<dim>::Zero();
+  down[dim - 1]       = -1;
+  ServoController<dim> servo({sim.walls.size() - 1}, down,
+                             [&](const Simulation<dim> &) { return area; }, target, 1.0);
+  for (auto &wall : sim.walls)
+    wall.material = 1;
+  sim.add_hook(HookPoint::end_of_step, [&](Simulation<dim> &m) { servo.update(m); });
+  sim.initialize();
+  // A dense start (PFC method 1): expand the radii in steps, relaxing between.
+  for (const double porosity : dim == 2 ? std::vector<double>{0.42} : std::vector<double>{0.6, 0.52, 0.45, 0.40})
+    {
+      expand_radii_to_porosity(sim.particles, sim.materials, volume, porosity);
+      sim.request_rebuild();
+      sim.run(3000);
+    }
+  // Compact until the lid has held the target over a window of 2000 steps.
+  double worst = 1;
+  for (int window = 0; window < 100 && worst >= 0.01; ++window)
+    {
+      worst = 0;
+      for (int k = 0; k < 2000; ++k)
+        {
+          sim.step();
+          worst = std::max(worst, servo.relative_error());
+        }
+      if (std::getenv("SERVO_DEBUG"))
+        std::printf("t=%.4e lid=%.4e floor=%.4e v=%.3e ratio=%.3e n=%zu\n", sim.time(),
+                    servo.measured_stress(), sim.walls[sim.walls.size() - 2].force.dot(down) / area,
+                    servo.velocity(), sim.unbalanced_ratio(), sim.walls.back().n_contacts);
+    }
+  EXPECT_LT(worst, 0.01) << "lid at " << sim.walls.back().displacement.transpose()
+                         << ", lid contacts " << sim.walls.back().n_contacts << ", t = " << sim.time();
+  const double floor_stress = sim.walls[sim.walls.size() - 2].force.dot(down) / area;
+  EXPECT_NEAR(floor_stress, target, 0.02 * target);
+}
