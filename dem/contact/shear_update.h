@@ -21,15 +21,23 @@ namespace dem
   {
     const Vector<dim> v_t = tangential(in.relative_velocity, in.normal);
     shear_force           = rotate_into_tangent_plane(shear_force, in.normal);
+    const Vector<dim> old_force = shear_force;
     shear_force += shear_stiffness * in.dt * v_t;
 
     const double limit   = friction * normal_spring_force;
     const double f_norm2 = shear_force.squaredNorm();
     if (f_norm2 > limit * limit)
       {
-        // Slip: the elastic energy above the Coulomb limit is dissipated.
-        out.slip_dissipation += (f_norm2 - limit * limit) / (2.0 * shear_stiffness);
+        const Vector<dim> trial = shear_force;
         shear_force *= limit / std::sqrt(f_norm2);
+        // Slip: of the displacement increment dU_s, (trial - new) / k_s slips,
+        // under the mean of the old and new spring forces (PFC linear model
+        // energies), so that strain energy change + slip = the trapezoidal work
+        // (F_old + F_new)/2 . dU_s. (The elastic energy above the limit,
+        // (|trial|^2 - limit^2) / (2 k_s), would count k_s dU_s^2 / 2 per step
+        // too much: with zero friction, energy that was never stored.)
+        out.slip_dissipation +=
+          0.5 * (old_force + shear_force).dot(trial - shear_force) / shear_stiffness;
         out.force_on_i += shear_force;
       }
     else

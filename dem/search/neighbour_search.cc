@@ -85,12 +85,14 @@ namespace dem
           std::max(min_cell_budget, max_cells_per_particle * level_count[l]);
         for (;;)
           {
-            std::size_t total = 1;
+            // Counted in floating point: for a far-flung assembly the product
+            // overflows 64 bits (and could wrap to a small number).
+            double total = 1;
             for (int d = 0; d < dim; ++d)
               {
                 level.n_cells[d] =
                   static_cast<long>(std::floor((upper[d] - lower[d]) / level.cell_size)) + 1;
-                total *= static_cast<std::size_t>(level.n_cells[d]);
+                total *= static_cast<double>(level.n_cells[d]);
               }
             if (total <= budget)
               break;
@@ -250,15 +252,18 @@ namespace dem
     std::size_t total;
     for (;;)
       {
-        total = 1;
+        double cells = 1; // in floating point, as in build()
         for (int d = 0; d < dim; ++d)
           {
             level.n_cells[d] =
               static_cast<long>(std::floor((upper[d] - grid.lower_[d]) / level.cell_size)) + 1;
-            total *= static_cast<std::size_t>(level.n_cells[d]);
+            cells *= static_cast<double>(level.n_cells[d]);
           }
-        if (total <= std::max(min_cell_budget, max_cells_per_particle * n))
-          break;
+        if (cells <= std::max(min_cell_budget, max_cells_per_particle * n))
+          {
+            total = static_cast<std::size_t>(cells);
+            break;
+          }
         level.cell_size *= 1.5;
       }
     std::vector<std::uint32_t> start(total + 1, 0);

@@ -5,6 +5,7 @@
 #include <dem/io/particle_csv.h>
 #include <dem/io/snapshot_writer.h>
 #include <dem/simulation.h>
+#include <studies/common/model_sections.h>
 #include <studies/generic/generic_study.h>
 #include <studies/run_monitor.h>
 
@@ -32,71 +33,11 @@ namespace studies
 
     std::string zero_vector(const int dim) { return dim == 2 ? "0, 0" : "0, 0, 0"; }
 
-    /// A vector of n numbers, "x, y[, z]".
-    dealii::Patterns::List vector_pattern(const int n)
-    {
-      return dealii::Patterns::List(Double(), n, n, ",");
-    }
-
-    /// Points separated by ';', each of dim numbers; between min and max points.
-    dealii::Patterns::List points_pattern(const int dim, const unsigned int min,
-                                          const unsigned int max)
-    {
-      return dealii::Patterns::List(vector_pattern(dim), min, max, ";");
-    }
-    std::string spin_default(const int dim) { return dim == 2 ? "0" : "0, 0, 0"; }
   } // namespace
 
   void declare_generic_study(Deck &deck, const int dim, const DeckNames &names)
   {
-    deck.enter("simulation");
-    deck.declare("contact law", "linear", Selection(dem::contact_law_names()), "",
-                 "Contact law of every contact (PFC names).");
-    deck.declare("gravity", dim == 2 ? "0, -9.81" : "0, 0, -9.81", vector_pattern(dim), "m/s^2",
-                 "Gravitational acceleration, one component per axis.");
-    deck.declare("local damping", "0", Double(0, 1), "-",
-                 "PFC local damping coefficient alpha (0.7 in the textbook-era scripts, 0 in "
-                 "PFC 5+).");
-    deck.declare("viscous damping", "0", Double(0, max_double), "1/s",
-                 "Mass-proportional viscous damping coefficient c: F = -c m v.");
-    deck.declare("time step", "0", Double(0, max_double), "s",
-                 "Fixed time step; 0 chooses the critical estimate times the safety factor.");
-    deck.declare("time step safety factor", "0.8", Double(1e-6, 1), "-",
-                 "Fraction of the critical time step used when the step is automatic.");
-    deck.declare("verlet skin", "0", Double(0, max_double), "m",
-                 "Neighbour-list skin; 0 uses a quarter of the mean radius.");
-    deck.declare("reorder interval", "10", Integer(0), "-",
-                 "Reorder particles into cell order every this many neighbour rebuilds (0: "
-                 "never).");
-    deck.declare("threads", "0", Integer(0), "-",
-                 "Number of threads; 0 uses OMP_NUM_THREADS or all cores. Results do not "
-                 "depend on it.");
-    deck.declare("domain", "", points_pattern(dim, 0, 2), "m",
-                 "'lower; upper' corners of the domain; a particle leaving it stops the run "
-                 "with a diagnostic. Empty: the box around the walls and the particles, "
-                 "enlarged by its own size on every side.");
-    deck.declare("maximum overlap ratio", "0.5", Double(0, 1), "-",
-                 "Stop with a diagnostic when an overlap exceeds this fraction of the smaller "
-                 "radius.");
-    deck.leave();
-
-    // Each material takes the entries of every contact law; the chosen law reads its own.
-    std::set<std::string> law_entries;
-    for (const auto &material : names.materials)
-      {
-        deck.enter("material " + material);
-        deck.declare("density", "2630", Double(1e-12, max_double), "kg/m^3",
-                     "Density of the particles (discs are of unit thickness).");
-        deck.declare("friction", "0.5", Double(0, max_double), "-",
-                     "Friction coefficient; a contact takes the smaller of its two bodies'.");
-        std::set<std::string> done;
-        dem::for_each_contact_law([&](auto law) {
-          for (const auto &e : decltype(law)::entries())
-            if (done.insert(e.name).second)
-              deck.declare(e);
-        });
-        deck.leave();
-      }
+    declare_model_sections(deck, dim, names.materials);
 
     for (const auto &wall : names.walls)
       {
@@ -112,7 +53,7 @@ namespace studies
         deck.declare("material", "", Anything(), "", "Material name of the wall.");
         deck.declare("velocity", zero_vector(dim), vector_pattern(dim), "m/s",
                      "Translation velocity.");
-        deck.declare("spin", spin_default(dim), vector_pattern(dim == 2 ? 1 : 3), "rad/s",
+        deck.declare("spin", (dim == 2 ? "0" : "0, 0, 0"), vector_pattern(dim == 2 ? 1 : 3), "rad/s",
                      "Angular velocity about the centre.");
         deck.declare("centre", "", points_pattern(dim, 0, 1), "m",
                      "Centre of rotation; empty: the mean of the points.");
@@ -300,57 +241,13 @@ namespace studies
   template <int dim>
   int run_generic_study(Deck &deck, const DeckNames &names)
   {
-    // ---- settings
+    // ---- settings and materials
     dem::SimulationSettings<dim> settings;
-    deck.enter("simulation");
-    settings.contact_law       = deck.get("contact law");
-    settings.gravity           = deck.get_vector<dim>("gravity");
-    settings.local_damping     = deck.get_double("local damping");
-    settings.viscous_damping   = deck.get_double("viscous damping");
-    settings.time_step         = deck.get_double("time step");
-    settings.time_step_safety  = deck.get_double("time step safety factor");
-    settings.skin              = deck.get_double("verlet skin");
-    settings.reorder_interval  = static_cast<unsigned int>(deck.get_integer("reorder interval"));
-    settings.max_overlap_ratio = deck.get_double("maximum overlap ratio");
-    const auto domain          = deck.get_points<dim>("domain");
-    if (domain.size() == 1 || (domain.size() == 2 && !(domain[1].array() > domain[0].array()).all()))
-      deck.fail("domain", "'lower; upper' corners, upper > lower, or nothing");
-    const long threads         = deck.get_integer("threads");
-    deck.leave();
-    if (threads > 0)
-      omp_set_num_threads(static_cast<int>(threads));
-
+    std::vector<dem::Vector<dim>> domain;
+    read_simulation_section(deck, settings, domain);
     dem::Simulation<dim> sim(settings);
-
-    // ---- materials
-    std::map<std::string, std::uint16_t> material_index;
-    for (const auto &name : names.materials)
-      {
-        deck.enter("material " + name);
-        dem::Material m;
-        m.name     = name;
-        m.density  = deck.get_double("density");
-        m.friction = deck.get_double("friction");
-        dem::for_each_contact_law([&](auto law) {
-          for (const auto &e : decltype(law)::entries())
-            m.contact.set(e.name, deck.get_double(e.name));
-        });
-        deck.leave();
-        material_index[name] = static_cast<std::uint16_t>(sim.materials.size());
-        sim.materials.push_back(m);
-      }
-    auto material_of = [&](const std::string &key) {
-      const auto name = deck.get(key);
-      const auto it   = material_index.find(name);
-      if (it == material_index.end())
-        {
-          std::string known;
-          for (const auto &n : names.materials)
-            known += (known.empty() ? "" : ", ") + n;
-          deck.fail(key, "the name of a material listed in 'materials' (" + known + ")");
-        }
-      return it->second;
-    };
+    const MaterialTable materials = read_material_sections(deck, names.materials, sim.materials);
+    auto material_of = [&](const std::string &key) { return materials.index(deck, key); };
 
     // ---- walls
     for (const auto &name : names.walls)
@@ -399,8 +296,8 @@ namespace studies
         for (const auto &r : records)
           {
             const std::string mname = r.material.empty() ? default_material : r.material;
-            const auto        it    = material_index.find(mname);
-            if (it == material_index.end())
+            const auto        it    = materials.index_of.find(mname);
+            if (it == materials.index_of.end())
               throw DeckError("bad particle file " + file + ": material '" + mname +
                               "' is not defined in the deck (section particles, key "
                               "'material' gives the default)");
@@ -464,31 +361,7 @@ namespace studies
                             "unbalanced ratio to end the run");
     deck.leave();
 
-    // The domain: given, or three times the size of the model.
-    if (domain.size() == 2)
-      {
-        settings.domain_lower = domain[0];
-        settings.domain_upper = domain[1];
-      }
-    else if (sim.particles.size() + sim.walls.size() > 0)
-      {
-        dem::Vector<dim> lo = dem::Vector<dim>::Constant(max_double), hi = -lo;
-        for (std::size_t i = 0; i < sim.particles.size(); ++i)
-          {
-            lo = lo.cwiseMin(sim.particles.position[i]);
-            hi = hi.cwiseMax(sim.particles.position[i]);
-          }
-        for (const auto &w : sim.walls)
-          {
-            lo = lo.cwiseMin(w.centre - dem::Vector<dim>::Constant(w.extent()));
-            hi = hi.cwiseMax(w.centre + dem::Vector<dim>::Constant(w.extent()));
-          }
-        const double size     = (hi - lo).maxCoeff() + 1e-3;
-        settings.domain_lower = lo - dem::Vector<dim>::Constant(size);
-        settings.domain_upper = hi + dem::Vector<dim>::Constant(size);
-      }
-    settings.check_domain = true;
-    sim.set_settings(settings);
+    set_domain(sim, domain);
     try
       {
         sim.initialize();

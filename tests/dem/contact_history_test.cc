@@ -103,8 +103,10 @@ namespace
     const auto in_b = index_by_id(b.particles);
     double     diff = 0;
     for (std::size_t i = 0; i < a.particles.size(); ++i)
-      diff = std::max(diff, (a.particles.position[i] - b.particles.position[in_b.at(a.particles.id[i])])
-                              .norm());
+      {
+        const std::size_t j = in_b.at(a.particles.id[i]);
+        diff = std::max(diff, (a.particles.position[i] - b.particles.position[j]).norm());
+      }
     return diff;
   }
 
@@ -122,7 +124,8 @@ namespace
           const std::uint64_t a = sim.particles.id[c.pairs.row_of[k]];
           const std::uint64_t b = sim.particles.id[c.pairs.column[k]];
           // The history is the force on the pair's first particle.
-          m[{std::min(a, b), std::max(a, b)}] = a < b ? c.shear_force[k] : Vector<dim>(-c.shear_force[k]);
+          m[{std::min(a, b), std::max(a, b)}] =
+            a < b ? c.shear_force[k] : Vector<dim>(-c.shear_force[k]);
         }
     return m;
   }
@@ -133,12 +136,14 @@ namespace
 // step and the arrays reordered at every rebuild (reorder_interval = 1), and
 // (b) with a skin larger than the pile, so that the list built at the start is
 // never rebuilt. The first reordering of (a) turns the random order of the
-// particles into cell order, so touching pairs swap ends (the history must
-// change sign); later ones change nothing, as the pile hardly moves. Both runs evaluate the same contacts with the same history, so the
-// positions agree, but not bit for bit: a particle's contact forces are summed
-// in the order of its pairs in the list, which changes with the ordering of
-// the arrays (the pair forces themselves are reproduced exactly: a pair whose
-// ends swap gets exactly the negated normal, relative velocity and history).
+// particles into cell order, so touching pairs swap ends (their history must
+// change sign) and the particle-wall contacts change particle index; later
+// ones change nothing, as the pile hardly moves. Both runs evaluate the same
+// contacts with the same history, so the positions agree, but not bit for
+// bit: a particle's contact forces are summed in the order of its pairs in the
+// list, which changes with the ordering of the arrays (the pair forces
+// themselves are reproduced exactly: a pair whose ends swap gets exactly the
+// negated normal, relative velocity and history).
 // Measured after 3000 steps (0.14 s; 53 (2D) and 88 (3D) touching contacts,
 // particle and wall): the largest difference is 8e-17 m (2D) and 2e-17 m (3D);
 // the bound is 1e-9 of the radius, 1e-12 m. Without the history (every shear
@@ -206,6 +211,7 @@ TYPED_TEST(ContactHistory, SurvivesRebuildsAndReorderingAtEveryStep)
   // wrongly carried history could not pass for rounding.
   Simulation<dim> forgetful = make_pile<dim>(1.0, 0);
   forgetful.add_hook(HookPoint::pre_force, [](Simulation<dim> &sim) {
+    // No public way to drop the history: reach into the list (test only).
     auto &c = const_cast<ContactList<dim> &>(sim.contacts());
     for (auto &f : c.shear_force)
       f.setZero();

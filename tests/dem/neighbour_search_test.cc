@@ -74,7 +74,8 @@ namespace
       }
     const double side = std::pow(volume / fraction, 1.0 / dim);
     for (std::size_t p = 0; p < n; ++p)
-      a.position.push_back(random_point<dim>(rng, Vector<dim>::Zero(), Vector<dim>::Constant(side)));
+      a.position.push_back(
+        random_point<dim>(rng, Vector<dim>::Zero(), Vector<dim>::Constant(side)));
     return a;
   }
 
@@ -137,7 +138,8 @@ namespace
     const PairList expected = brute_force_pairs(a, skin);
     EXPECT_EQ(found.size(), expected.size());
     // Name the first difference rather than dumping two long lists.
-    const auto mismatch = std::mismatch(found.begin(), found.end(), expected.begin(), expected.end());
+    const auto mismatch =
+      std::mismatch(found.begin(), found.end(), expected.begin(), expected.end());
     if (mismatch.first != found.end() || mismatch.second != expected.end())
       {
         std::string msg = "first difference: search ";
@@ -184,9 +186,9 @@ namespace
   }
 } // namespace
 
-// Uniform radii and log-uniform radii over a ratio of 10 and 20, each in a dense
-// assembly (solid fraction 0.6, counting overlaps: a few to tens of neighbours
-// per particle) and a sparse one (0.02: most particles have none). One search
+// Uniform radii and log-uniform radii over a ratio of 10 and 20, 3000
+// particles each, in a dense assembly (solid fraction 0.6, counting overlaps)
+// and a sparse one (0.02: most particles have no neighbour). One search
 // object serves every case, so its reused scratch is exercised too.
 TYPED_TEST(NeighbourSearchTest, FindsTheBruteForcePairsForUniformAndWideGradings)
 {
@@ -205,8 +207,8 @@ TYPED_TEST(NeighbourSearchTest, FindsTheBruteForcePairsForUniformAndWideGradings
                                      "ratio " + std::to_string(ratio) + ", fraction " +
                                        std::to_string(fraction));
         // The cases are not trivial: the dense ones have about one to four pairs
-        // per particle (measured: 2922 to 12666 for 3000), the sparse ones about
-        // a hundred or more in all, and the wide gradings use 5 and 6 levels.
+        // per particle (measured: 2922 to 12666), the sparse ones 99 to 432 in
+        // all, and the wide gradings use 5 and 6 levels.
         if (fraction > 0.1)
           EXPECT_GT(n_pairs, n / 2);
         else
@@ -231,8 +233,8 @@ TYPED_TEST(NeighbourSearchTest, FindsTheBruteForcePairsForZeroAndLargeSkin)
 
 // Particles clustered in one corner of a big box: a dense cluster of 2000 and a
 // few particles scattered over a box 1000 times wider, so that the grid of the
-// bounding box would need ~1e9 (3D) cells at the particle size and the cell
-// budget must coarsen it.
+// bounding box would need ~4e8 (2D) and ~1e13 (3D) cells at the particle size
+// and the cell budget must coarsen it.
 TYPED_TEST(NeighbourSearchTest, FindsTheBruteForcePairsForAClusterInACornerOfABigBox)
 {
   constexpr int        dim = TypeParam::value;
@@ -293,6 +295,26 @@ TYPED_TEST(NeighbourSearchTest, FindsTheBruteForcePairsWithAParticleFarAway)
   expect_same_as_brute_force(search, a, 0.5e-3, "particle far away");
   expect_permutation(NeighbourSearch<dim>::cell_order(a.position, a.radius, 0.5e-3),
                      a.radius.size());
+}
+
+// A far-flung assembly whose grid, at the particle size, would have 2^64 (2D)
+// or 2^66 (3D) cells: radii 2^-11 m and skin 2^-10 m make cells of exactly
+// 2^-9 m, and a particle (2^32 - 1) or (2^22 - 1) cells away along each axis
+// (8 km in 3D) makes 2^32 or 2^22 cells per axis. The count must not wrap
+// around 64 bits (to 0, which would pass the cell budget and give a grid of
+// one cell to index out of bounds).
+TYPED_TEST(NeighbourSearchTest, FindsTheBruteForcePairsWhenTheCellCountOverflows)
+{
+  constexpr int        dim = TypeParam::value;
+  NeighbourSearch<dim> search;
+  Assembly<dim>        a;
+  const double         r = std::ldexp(1.0, -11), skin = std::ldexp(1.0, -10);
+  const double         cells_per_axis = std::ldexp(1.0, dim == 2 ? 32 : 22);
+  a.add(Vector<dim>::Zero(), r);
+  a.add(Vector<dim>::Constant(0.5 * r), r);
+  a.add(Vector<dim>::Constant((cells_per_axis - 1) * std::ldexp(1.0, -9)), r);
+  EXPECT_EQ(expect_same_as_brute_force(search, a, skin, "2^64 cells"), 1u);
+  expect_permutation(NeighbourSearch<dim>::cell_order(a.position, a.radius, skin), 3);
 }
 
 // Degenerate inputs: no particle, one particle, all at one point.

@@ -1,0 +1,182 @@
+#include <dem/contact/contact_laws.h>
+#include <studies/common/model_sections.h>
+
+#include <omp.h>
+
+#include <limits>
+#include <set>
+
+namespace studies
+{
+  using dealii::Patterns::Anything;
+  using dealii::Patterns::Double;
+  using dealii::Patterns::Integer;
+  using dealii::Patterns::Selection;
+
+  namespace
+  {
+    constexpr double max_double = std::numeric_limits<double>::max();
+  }
+
+  dealii::Patterns::List vector_pattern(const int n)
+  {
+    return dealii::Patterns::List(Double(), n, n, ",");
+  }
+
+  dealii::Patterns::List points_pattern(const int dim, const unsigned int min,
+                                        const unsigned int max)
+  {
+    return dealii::Patterns::List(vector_pattern(dim), min, max, ";");
+  }
+
+  void declare_model_sections(Deck &deck, const int dim, const std::vector<std::string> &materials)
+  {
+    deck.enter("simulation");
+    deck.declare("contact law", "linear", Selection(dem::contact_law_names()), "",
+                 "Contact law of every contact (PFC names).");
+    deck.declare("gravity", dim == 2 ? "0, -9.81" : "0, 0, -9.81", vector_pattern(dim), "m/s^2",
+                 "Gravitational acceleration, one component per axis.");
+    deck.declare("local damping", "0", Double(0, 1), "-",
+                 "PFC local damping coefficient alpha (0.7 in the textbook-era scripts, 0 in "
+                 "PFC 5+).");
+    deck.declare("viscous damping", "0", Double(0, max_double), "1/s",
+                 "Mass-proportional viscous damping coefficient c: F = -c m v.");
+    deck.declare("time step", "0", Double(0, max_double), "s",
+                 "Fixed time step; 0 chooses the critical estimate times the safety factor.");
+    deck.declare("time step safety factor", "0.8", Double(1e-6, 1), "-",
+                 "Fraction of the critical time step used when the step is automatic.");
+    deck.declare("verlet skin", "0", Double(0, max_double), "m",
+                 "Neighbour-list skin; 0 uses a quarter of the mean radius.");
+    deck.declare("reorder interval", "10", Integer(0), "-",
+                 "Reorder particles into cell order every this many neighbour rebuilds (0: "
+                 "never).");
+    deck.declare("threads", "0", Integer(0), "-",
+                 "Number of threads; 0 uses OMP_NUM_THREADS or all cores. Results do not "
+                 "depend on it.");
+    deck.declare("domain", "", points_pattern(dim, 0, 2), "m",
+                 "'lower; upper' corners of the domain; a particle leaving it stops the run "
+                 "with a diagnostic. Empty: the box around the walls and the particles, "
+                 "enlarged by its own size on every side.");
+    deck.declare("maximum overlap ratio", "0.5", Double(0, 1), "-",
+                 "Stop with a diagnostic when an overlap exceeds this fraction of the smaller "
+                 "radius.");
+    deck.leave();
+
+    // Each material takes the entries of every contact law; the chosen law reads its own.
+    std::set<std::string> law_entries;
+    for (const auto &material : materials)
+      {
+        deck.enter("material " + material);
+        deck.declare("density", "2630", Double(1e-12, max_double), "kg/m^3",
+                     "Density of the particles (discs are of unit thickness).");
+        deck.declare("friction", "0.5", Double(0, max_double), "-",
+                     "Friction coefficient; a contact takes the smaller of its two bodies'.");
+        std::set<std::string> done;
+        dem::for_each_contact_law([&](auto law) {
+          for (const auto &e : decltype(law)::entries())
+            if (done.insert(e.name).second)
+              deck.declare(e);
+        });
+        deck.leave();
+      }
+
+  }
+
+  template <int dim>
+  void read_simulation_section(Deck &deck, dem::SimulationSettings<dim> &settings,
+                               std::vector<dem::Vector<dim>> &domain)
+  {
+    deck.enter("simulation");
+    settings.contact_law       = deck.get("contact law");
+    settings.gravity           = deck.get_vector<dim>("gravity");
+    settings.local_damping     = deck.get_double("local damping");
+    settings.viscous_damping   = deck.get_double("viscous damping");
+    settings.time_step         = deck.get_double("time step");
+    settings.time_step_safety  = deck.get_double("time step safety factor");
+    settings.skin              = deck.get_double("verlet skin");
+    settings.reorder_interval  = static_cast<unsigned int>(deck.get_integer("reorder interval"));
+    settings.max_overlap_ratio = deck.get_double("maximum overlap ratio");
+    domain                     = deck.get_points<dim>("domain");
+    if (domain.size() == 1 ||
+        (domain.size() == 2 && !(domain[1].array() > domain[0].array()).all()))
+      deck.fail("domain", "'lower; upper' corners, upper > lower, or nothing");
+    const long threads = deck.get_integer("threads");
+    deck.leave();
+    if (threads > 0)
+      omp_set_num_threads(static_cast<int>(threads));
+  }
+
+  std::uint16_t MaterialTable::index(const Deck &deck, const std::string &key) const
+  {
+    const auto name = deck.get(key);
+    const auto it   = index_of.find(name);
+    if (it == index_of.end())
+      {
+        std::string known;
+        for (const auto &n : names)
+          known += (known.empty() ? "" : ", ") + n;
+        deck.fail(key, "the name of a material listed in 'materials' (" + known + ")");
+      }
+    return it->second;
+  }
+
+  MaterialTable read_material_sections(Deck &deck, const std::vector<std::string> &names,
+                                       std::vector<dem::Material> &materials)
+  {
+    MaterialTable table;
+    table.names = names;
+    for (const auto &name : names)
+      {
+        deck.enter("material " + name);
+        dem::Material m;
+        m.name     = name;
+        m.density  = deck.get_double("density");
+        m.friction = deck.get_double("friction");
+        dem::for_each_contact_law([&](auto law) {
+          for (const auto &e : decltype(law)::entries())
+            m.contact.set(e.name, deck.get_double(e.name));
+        });
+        deck.leave();
+        table.index_of[name] = static_cast<std::uint16_t>(materials.size());
+        materials.push_back(m);
+      }
+    return table;
+  }
+
+  template <int dim>
+  void set_domain(dem::Simulation<dim> &sim, const std::vector<dem::Vector<dim>> &domain)
+  {
+    auto settings = sim.settings();
+    if (domain.size() == 2)
+      {
+        settings.domain_lower = domain[0];
+        settings.domain_upper = domain[1];
+      }
+    else if (sim.particles.size() + sim.walls.size() > 0)
+      {
+        dem::Vector<dim> lo = dem::Vector<dim>::Constant(max_double), hi = -lo;
+        for (std::size_t i = 0; i < sim.particles.size(); ++i)
+          {
+            lo = lo.cwiseMin(sim.particles.position[i]);
+            hi = hi.cwiseMax(sim.particles.position[i]);
+          }
+        for (const auto &w : sim.walls)
+          {
+            lo = lo.cwiseMin(w.centre - dem::Vector<dim>::Constant(w.extent()));
+            hi = hi.cwiseMax(w.centre + dem::Vector<dim>::Constant(w.extent()));
+          }
+        const double size     = (hi - lo).maxCoeff() + 1e-3;
+        settings.domain_lower = lo - dem::Vector<dim>::Constant(size);
+        settings.domain_upper = hi + dem::Vector<dim>::Constant(size);
+      }
+    settings.check_domain = true;
+    sim.set_settings(settings);
+  }
+
+  template void read_simulation_section<2>(Deck &, dem::SimulationSettings<2> &,
+                                           std::vector<dem::Vector<2>> &);
+  template void read_simulation_section<3>(Deck &, dem::SimulationSettings<3> &,
+                                           std::vector<dem::Vector<3>> &);
+  template void set_domain<2>(dem::Simulation<2> &, const std::vector<dem::Vector<2>> &);
+  template void set_domain<3>(dem::Simulation<3> &, const std::vector<dem::Vector<3>> &);
+} // namespace studies

@@ -1,0 +1,49 @@
+// Deck sections every DEM study shares: the simulation settings and the
+// materials.
+#pragma once
+
+#include <dem/core/material.h>
+#include <dem/simulation.h>
+#include <studies/deck/deck.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace studies
+{
+  /// A vector of n numbers, "x, y[, z]".
+  dealii::Patterns::List vector_pattern(int n);
+
+  /// Points separated by ';', each of dim numbers; between min and max points.
+  dealii::Patterns::List points_pattern(int dim, unsigned int min, unsigned int max);
+
+  /// Declare `subsection simulation` and one `subsection material NAME` per name.
+  void declare_model_sections(Deck &deck, int dim, const std::vector<std::string> &materials);
+
+  /// Read `subsection simulation`; `domain` gets the given domain corners (or none).
+  template <int dim>
+  void read_simulation_section(Deck &deck, dem::SimulationSettings<dim> &settings,
+                               std::vector<dem::Vector<dim>> &domain);
+
+  /// Material names and their indices in the simulation's table.
+  class MaterialTable
+  {
+  public:
+    std::map<std::string, std::uint16_t> index_of;
+    std::vector<std::string>             names;
+
+    /// The index of the material named by entry `key` of the current section;
+    /// a clear deck error if there is none of that name.
+    std::uint16_t index(const Deck &deck, const std::string &key) const;
+  };
+
+  /// Read the material sections into `materials`.
+  MaterialTable read_material_sections(Deck &deck, const std::vector<std::string> &names,
+                                       std::vector<dem::Material> &materials);
+
+  /// Put a domain check around the model: the given domain, or the box around
+  /// walls and particles enlarged by its own size on every side.
+  template <int dim>
+  void set_domain(dem::Simulation<dim> &sim, const std::vector<dem::Vector<dim>> &domain);
+} // namespace studies

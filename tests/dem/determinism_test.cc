@@ -1,0 +1,249 @@
+// Results do not depend on the number of threads (DESIGN.md section 2: no
+// floating-point atomics, fixed summation order; dem/core/deterministic_reduction.h),
+// and the automatic time step is the documented critical-step estimate. In 2D
+// and 3D.
+#include <dem/core/deterministic_reduction.h>
+#include <dem/simulation.h>
+#include <tests/dem/box_walls.h>
+#include <tests/dem/model_helpers.h>
+
+#include <gtest/gtest.h>
+
+#include <omp.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+using namespace dem;
+using namespace dem::testing;
+
+namespace
+{
+  template <typename Dim>
+  class Determinism : public ::testing::Test
+  {};
+  using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
+  TYPED_TEST_SUITE(Determinism, Dimensions);
+
+  constexpr double radius  = 1e-3;
+  constexpr double density = 2630;
+  constexpr double g       = 9.81;
+
+  /// Sets the OpenMP thread count for a scope, and puts the old one back.
+  class ThreadCount
+  {
+  public:
+    explicit ThreadCount(const int n) : old_(omp_get_max_threads()), old_dynamic_(omp_get_dynamic())
+    {
+      omp_set_dynamic(0);
+      omp_set_num_threads(n);
+    }
+    ~ThreadCount()
+    {
+      omp_set_num_threads(old_);
+      omp_set_dynamic(old_dynamic_);
+    }
+
+    /// The number of threads a parallel region gets now.
+    static int in_parallel()
+    {
+      int n = 0;
+#pragma omp parallel
+      {
+#pragma omp single
+        n = omp_get_num_threads();
+      }
+      return n;
+    }
+
+  private:
+    int old_, old_dynamic_;
+  };
+
+  /// What a run leaves: the particle state and the energy account.
+  template <int dim>
+  struct Result
+  {
+    std::vector<std::uint64_t> id;
+    std::vector<Vector<dim>>   position, velocity;
+    std::vector<Rotation<dim>> spin;
+    EnergyAccount              energy;
+    double                     time = 0, time_step = 0;
+    std::size_t                n_rebuilds = 0, n_pairs = 0, n_touching = 0;
+    int                        n_threads  = 0;
+  };
+
+  /**
+   * A few thousand particles (radii 0.9 to 1 mm; 3136 discs, 2744 spheres) on a
+   * jittered lattice of spacing 2.02 R in a box (floor and side walls), with
+   * random velocities up to 0.5 m/s and spins, under gravity, friction 0.5,
+   * dashpots at 10 % and local damping 0.1, automatic time step: 120 steps with
+   * `n_threads` threads. The neighbour list holds 5066 (2D) and 5877 (3D)
+   * pairs at the end, so the contact kernels sum three blocks of
+   * reduction_block contacts, and the particle sums two blocks of particles;
+   * the particles move enough to rebuild (and reorder) 34 and 32 times, and
+   * 639 and 728 contacts touch at the end.
+   */
+  template <int dim>
+  Result<dim> run_model(const int n_threads)
+  {
+    ThreadCount             threads(n_threads);
+    SimulationSettings<dim> s;
+    s.gravity[up<dim>] = -g;
+    s.local_damping    = 0.1;
+    s.reorder_interval = 1;
+    Simulation<dim> sim(s);
+    const double    m = density * Dimension<dim>::volume(radius);
+    const double    k = m * g / (1e-3 * radius);
+    sim.materials.push_back(linear_material(2 * k, 2 * k, 0.5, 0.1, density));
+
+    const int    n_side  = dim == 2 ? 56 : 14;
+    const double spacing = 2.02 * radius;
+    std::mt19937 rng(dim == 2 ? 2024 : 2025);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::uint64_t id = 0;
+    for (int a = 0; a < n_side; ++a)
+      for (int b = 0; b < n_side; ++b)
+        for (int c = 0; c < (dim == 2 ? 1 : n_side); ++c)
+          {
+            const double r = radius * (0.9 + 0.1 * unit(rng));
+            Vector<dim>  x;
+            x[0] = spacing * (a + 0.5) + 0.01 * radius * (2 * unit(rng) - 1);
+            x[1] = spacing * (b + 0.5) + 0.01 * radius * (2 * unit(rng) - 1);
+            if constexpr (dim == 3)
+              x[2] = spacing * (c + 0.5) + 0.01 * radius * (2 * unit(rng) - 1);
+            const std::size_t i = sim.particles.add(x, r, density, 0, ++id);
+            for (int d = 0; d < dim; ++d)
+              sim.particles.velocity[i][d] = 0.5 * (2 * unit(rng) - 1);
+            for (int q = 0; q < n_rotations<dim>; ++q)
+              sim.particles.spin[i][q] = 100 * (2 * unit(rng) - 1);
+          }
+    Vector<dim> upper = Vector<dim>::Constant(spacing * n_side);
+    upper[up<dim>] *= 2;
+    sim.walls = box_walls<dim>(Vector<dim>::Zero(), upper, 0, {"upper " + std::to_string(up<dim>)});
+    sim.initialize();
+    sim.run(120);
+
+    Result<dim> r;
+    r.n_threads  = ThreadCount::in_parallel();
+    r.id         = sim.particles.id;
+    r.position   = sim.particles.position;
+    r.velocity   = sim.particles.velocity;
+    r.spin       = sim.particles.spin;
+    r.energy     = sim.energy();
+    r.time       = sim.time();
+    r.time_step  = sim.time_step();
+    r.n_rebuilds = sim.n_rebuilds();
+    r.n_pairs    = sim.contacts().size();
+    r.n_touching = sim.n_touching();
+    return r;
+  }
+} // namespace
+
+// One thread and two threads give the same bits: positions, velocities and
+// spins compared with ==, in the same (deterministic) order of the arrays, and
+// the energy account and time step too.
+TYPED_TEST(Determinism, OneAndTwoThreadsGiveIdenticalResults)
+{
+  constexpr int     dim = TypeParam::value;
+  const Result<dim> one = run_model<dim>(1);
+  const Result<dim> two = run_model<dim>(2);
+  ASSERT_EQ(one.n_threads, 1);
+  ASSERT_EQ(two.n_threads, 2);
+
+  // The model exercises what it should: several blocks of contacts and of
+  // particles in the reductions, rebuilds with reordering, many contacts.
+  EXPECT_GT(one.n_pairs, 2 * reduction_block);
+  EXPECT_GT(one.id.size(), reduction_block);
+  EXPECT_GE(one.n_rebuilds, 3u);
+  EXPECT_GT(one.n_touching, one.id.size() / 10);
+
+  EXPECT_EQ(one.n_rebuilds, two.n_rebuilds);
+  EXPECT_EQ(one.n_pairs, two.n_pairs);
+  EXPECT_EQ(one.n_touching, two.n_touching);
+  EXPECT_EQ(one.time_step, two.time_step);
+  EXPECT_EQ(one.time, two.time);
+  ASSERT_EQ(one.id, two.id);
+  std::size_t n_different = 0;
+  for (std::size_t i = 0; i < one.id.size(); ++i)
+    if (!(one.position[i] == two.position[i]) || !(one.velocity[i] == two.velocity[i]) ||
+        !(one.spin[i] == two.spin[i]))
+      ++n_different;
+  EXPECT_EQ(n_different, 0u) << "particles whose state depends on the thread count";
+  EXPECT_EQ(one.energy.kinetic, two.energy.kinetic);
+  EXPECT_EQ(one.energy.strain, two.energy.strain);
+  EXPECT_EQ(one.energy.slip, two.energy.slip);
+  EXPECT_EQ(one.energy.dashpot, two.energy.dashpot);
+  EXPECT_EQ(one.energy.damping, two.energy.damping);
+  EXPECT_EQ(one.energy.body_work, two.energy.body_work);
+  EXPECT_EQ(one.energy.wall_work, two.energy.wall_work);
+}
+
+// The automatic time step (estimate_time_step(), DESIGN.md section 3): the
+// critical step of each body, min(sqrt(m / k_tran), sqrt(I / k_rot)), with
+// k_tran = sum over its contacts of k_n + k_s and k_rot = sum of k_s r^2, but
+// at least one reference contact (k_tran >= k_n + k_s, k_rot >= (k_n + k_s) r^2 / 2,
+// the rotational share taken as half the sum); time_step() = safety x that.
+// A particle resting on a floor: its contact has the series stiffnesses of the
+// particle's and the wall's springs, k = k_p k_w / (k_p + k_w). Then
+//   2D (I = m r^2 / 2):  sqrt(I / k_rot) = sqrt(m / (k_n + k_s)), the same as
+//                        the translational step;
+//   3D (I = 2 m r^2 / 5): sqrt(I / k_rot) = sqrt(0.8 m / (k_n + k_s)), which is
+//                        smaller: a sphere's rotational step governs.
+// Squeezed between floor and ceiling (two contacts), k_tran = 2 (k_n + k_s) and
+// k_rot = 2 k_s r^2, and the translational step sqrt(m / (2 (k_n + k_s)))
+// governs in both.
+TYPED_TEST(Determinism, AutomaticTimeStepIsTheCriticalStepOfTheContacts)
+{
+  constexpr int dim = TypeParam::value;
+  // Particle and wall springs of different stiffness, k_s != k_n: the contact
+  // has k_n = 2e6 6e6 / 8e6 = 1.5e6 N/m and k_s = 1e6 3e6 / 4e6 = 0.75e6 N/m. (A
+  // contact between two such particles, k_n + k_s = 1.5e6, is softer, so the
+  // reference contact is the wall's.)
+  const double kn_p = 2e6, ks_p = 1e6, kn_w = 6e6, ks_w = 3e6;
+  const double kn = kn_p * kn_w / (kn_p + kn_w), ks = ks_p * ks_w / (ks_p + ks_w);
+  for (const bool ceiling : {false, true})
+    {
+      SCOPED_TRACE(ceiling ? "floor and ceiling" : "floor");
+      Simulation<dim> sim;
+      sim.materials.push_back(linear_material(kn_p, ks_p, 0.5, 0.0, density));
+      sim.materials.push_back(linear_material(kn_w, ks_w, 0.5, 0.0, density));
+      Vector<dim> x = Vector<dim>::Zero();
+      x[up<dim>]    = 0.999 * radius; // overlapping the floor by 0.1 % of R
+      sim.particles.add(x, radius, density, 0, 1);
+      sim.walls.push_back(floor_wall<dim>(1.0, 1));
+      if (ceiling)
+        {
+          Wall<dim> top = floor_wall<dim>(1.0, 1);
+          top.name      = "ceiling";
+          Vector<dim> shift = Vector<dim>::Zero();
+          shift[up<dim>]    = 1.998 * radius;
+          top.velocity      = shift;
+          top.move(1.0); // moved up by 1.998 R: the particle overlaps it by 0.1 % of R
+          top.velocity.setZero();
+          sim.walls.push_back(top);
+        }
+      sim.initialize();
+      const double m = sim.particles.mass[0], inertia = sim.particles.inertia[0];
+      const double r = radius;
+      double       expected;
+      if (!ceiling)
+        {
+          const double translational = std::sqrt(m / (kn + ks));
+          const double rotational    = std::sqrt(inertia / (0.5 * (kn + ks) * r * r));
+          if constexpr (dim == 2)
+            EXPECT_NEAR(rotational, translational, 1e-14 * translational);
+          else
+            EXPECT_NEAR(rotational, std::sqrt(0.8 * m / (kn + ks)), 1e-14 * rotational);
+          expected = std::min(translational, rotational);
+        }
+      else
+        {
+          expected = std::sqrt(m / (2 * (kn + ks)));
+          EXPECT_LT(expected, std::sqrt(inertia / (2 * ks * r * r)));
+        }
+      EXPECT_NEAR(sim.critical_time_step(), expected, 1e-12 * expected);
+      EXPECT_NEAR(sim.time_step(), sim.settings().time_step_safety * expected, 1e-12 * expected);
+    }
+}
