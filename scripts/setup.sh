@@ -17,6 +17,7 @@ packages=(
   libeigen3-dev
   libhdf5-openmpi-dev     # the HDF5 flavour deal.II is built with
   libgtest-dev
+  python3-matplotlib      # the figures of the studies (docs/adr/0004)
 )
 
 missing=()

@@ -15,7 +15,8 @@ namespace
 
 Usage:
   demfem run DECK.prm          run the study described by a deck
-  demfem print-parameters [--dim 2|3] [--format reference|prm]
+  demfem print-parameters [--study generic|"direct shear"] [--dim 2|3]
+                          [--format reference|prm]
                                print every deck entry with its default, allowed
                                values, unit and description (prm: a deck of
                                all defaults to start from)
@@ -29,12 +30,15 @@ particles.xdmf with particles_*.h5 for ParaView).
   int print_parameters(int argc, char **argv)
   {
     int                                   dim   = 2;
-    bool prm = false;
+    bool        prm   = false;
+    std::string study = "generic";
     for (int a = 2; a < argc; ++a)
       {
         const std::string arg = argv[a];
         if (arg == "--dim" && a + 1 < argc)
           dim = std::stoi(argv[++a]);
+        else if (arg == "--study" && a + 1 < argc)
+          study = argv[++a];
         else if (arg == "--format" && a + 1 < argc)
           {
             const std::string f = argv[++a];
@@ -56,7 +60,7 @@ particles.xdmf with particles_*.h5 for ParaView).
         std::cerr << "demfem print-parameters: --dim must be 2 or 3\n";
         return 1;
       }
-    studies::print_parameter_reference(std::cout, dim, prm);
+    studies::print_parameter_reference(std::cout, dim, prm, study);
     return 0;
   }
 } // namespace

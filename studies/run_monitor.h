@@ -47,7 +47,8 @@ namespace studies
     double elapsed() const { return seconds(clock::now() - start_); }
 
     /// Print the progress line if `interval` seconds have passed since the last.
-    void progress(std::ostream &out, const double time, const std::size_t steps, const double ratio)
+    void progress(std::ostream &out, const double time, const std::size_t steps, const double ratio,
+                  const std::string &stage = "")
     {
       if (interval_ <= 0 || (steps & 63) != 0)
         return;
@@ -73,10 +74,9 @@ namespace studies
                         int(left / 60) % 60, int(left) % 60);
         }
       else
-        std::snprintf(line, sizeof line,
-                      "step %zu | t = %.4e s | %.3g steps/s | unbalanced ratio %.3e (target %.1e)",
-                      steps, time, rate, ratio, limits_.target_ratio);
-      out << line << std::endl;
+        std::snprintf(line, sizeof line, "step %zu | t = %.4e s | %.3g steps/s | unbalanced ratio %.3e",
+                      steps, time, rate, ratio);
+      out << (stage.empty() ? "" : stage + " | ") << line << std::endl;
     }
 
   private:

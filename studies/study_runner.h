@@ -15,6 +15,7 @@ namespace studies
     std::unique_ptr<Deck> deck;
     DeckNames             names;
     int                   dimension = 2;
+    std::string           study     = "generic";
   };
 
   /// Declare the top-level entries (study, dimension, materials, walls).
@@ -28,5 +29,6 @@ namespace studies
 
   /// The reference of every deck entry for a `dim`-dimensional generic study.
   /// With `prm` true, a deck of all defaults instead (a starting point).
-  void print_parameter_reference(std::ostream &out, int dim, bool prm);
+  void print_parameter_reference(std::ostream &out, int dim, bool prm,
+                                 const std::string &study = "generic");
 } // namespace studies

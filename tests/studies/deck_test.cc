@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <tuple>
 
 namespace fs = std::filesystem;
 
@@ -124,12 +126,15 @@ TEST(Deck, MissingFileIsReported)
 // this fails when a declaration changed and the reference was not regenerated.
 TEST(Deck, ParameterReferenceInDocsIsCurrent)
 {
-  for (const int dim : {2, 3})
+  const std::vector<std::tuple<std::string, int, std::string>> references = {
+    {"generic", 2, "generic_2d.txt"},
+    {"generic", 3, "generic_3d.txt"},
+    {"direct shear", 2, "direct_shear_2d.txt"}};
+  for (const auto &[study, dim, name] : references)
     {
       std::ostringstream now;
-      studies::print_parameter_reference(now, dim, false);
-      const std::string file = std::string(DEMFEM_SOURCE_DIR) + "/docs/parameters/generic_" +
-                               std::to_string(dim) + "d.txt";
+      studies::print_parameter_reference(now, dim, false, study);
+      const std::string  file = std::string(DEMFEM_SOURCE_DIR) + "/docs/parameters/" + name;
       std::ifstream      in(file);
       std::ostringstream stored;
       stored << in.rdbuf();

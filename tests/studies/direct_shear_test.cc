@@ -1,0 +1,112 @@
+// The 2D direct shear study at reduced size: servo, trends, rate independence.
+#include <studies/study_runner.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace
+{
+  const std::string small_deck = DEMFEM_SOURCE_DIR "/tests/studies/decks/direct_shear_2d_small.prm";
+
+  /// Every value of `key` in a summary.json, in order.
+  std::vector<double> values(const std::string &json, const std::string &key)
+  {
+    std::vector<double> out;
+    const std::regex    re("\"" + std::regex_replace(key, std::regex(R"([\[\]])"), R"(\$&)") +
+                        "\": ([-+0-9.eE]+)");
+    for (auto it = std::sregex_iterator(json.begin(), json.end(), re); it != std::sregex_iterator(); ++it)
+      out.push_back(std::stod((*it)[1]));
+    return out;
+  }
+
+  std::string read(const fs::path &p)
+  {
+    std::ifstream      in(p);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  /// Run the small deck with the shear velocity and output directory replaced.
+  std::string run_small(const std::string &velocity, const fs::path &out)
+  {
+    std::string deck = read(small_deck);
+    deck = std::regex_replace(deck, std::regex("set shear velocity *= *[0-9.e-]+"),
+                              "set shear velocity = " + velocity);
+    deck = std::regex_replace(deck, std::regex("set output directory *= *[^\n]+"),
+                              "set output directory = " + out.string());
+    fs::remove_all(out);
+    fs::create_directories(out);
+    const fs::path file = out / "deck.in.prm";
+    std::ofstream(file) << deck;
+    EXPECT_EQ(studies::run_deck(file.string()), 0);
+    return read(out / "summary.json");
+  }
+} // namespace
+
+// The servo holds the normal stress within 1 % during shearing; peak and
+// residual strength grow with the normal stress; the dense specimen contracts,
+// then dilates (textbook chapter 2).
+TEST(DirectShear2D, ServoTrendsAndDilatancy)
+{
+  const fs::path out     = fs::temp_directory_path() / "demfem_direct_shear_test";
+  const auto     summary = run_small("0.025", out);
+  const auto     sigma   = values(summary, "normal stress [Pa]");
+  const auto     peak    = values(summary, "peak shear stress [Pa]");
+  const auto     res     = values(summary, "residual shear stress [Pa]");
+  const auto     servo   = values(summary, "largest servo error during shearing");
+  const auto     inertia = values(summary, "inertial number");
+  ASSERT_EQ(sigma.size(), 2u) << summary;
+  for (const double e : servo)
+    EXPECT_LT(e, 0.01);
+  for (const double i : inertia)
+    EXPECT_LT(i, 1e-3); // quasi-static
+  EXPECT_GT(peak[1], peak[0]);
+  EXPECT_GT(res[1], res[0]);
+  EXPECT_GT(peak[0], 0.2 * sigma[0]);
+  EXPECT_LT(peak[0], 1.0 * sigma[0]);
+
+  // Vertical displacement of the lid at 100 kPa: positive (contraction) at some
+  // point early, negative (dilation) at the end.
+  std::ifstream in(out / "sigma_100kPa" / "history.csv");
+  std::string   line;
+  double        most = 0, last = 0;
+  bool          header = true;
+  while (std::getline(in, line))
+    {
+      if (line.empty() || line[0] == '#')
+        continue;
+      if (header)
+        {
+          header = false;
+          continue;
+        }
+      std::istringstream s(line);
+      std::string        v;
+      std::getline(s, v, ',');
+      std::getline(s, v, ',');
+      std::getline(s, v, ',');
+      last = std::stod(v);
+      most = std::max(most, last);
+    }
+  EXPECT_GT(most, 0.0);
+  EXPECT_LT(last, 0.0);
+}
+
+// Halving the shear velocity changes the peak shear stress by less than 5 %.
+TEST(DirectShear2D, PeakIsRateIndependent)
+{
+  const auto slow = values(run_small("0.025", fs::temp_directory_path() / "demfem_ds_slow"),
+                           "peak shear stress [Pa]");
+  const auto fast = values(run_small("0.05", fs::temp_directory_path() / "demfem_ds_fast"),
+                           "peak shear stress [Pa]");
+  ASSERT_EQ(slow.size(), fast.size());
+  for (std::size_t k = 0; k < slow.size(); ++k)
+    EXPECT_NEAR(fast[k], slow[k], 0.05 * slow[k]);
+}
