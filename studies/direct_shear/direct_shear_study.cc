@@ -2,6 +2,7 @@
 #include <dem/io/atomic_file.h>
 #include <dem/io/history_writer.h>
 #include <dem/io/snapshot_writer.h>
+#include <dem/measure/measurement_region.h>
 #include <dem/simulation.h>
 #include <dem/walls/servo_controller.h>
 #include <studies/common/model_sections.h>
@@ -303,6 +304,7 @@ namespace studies
     struct Result
     {
       double sigma, peak, residual, peak_displacement, max_servo_error, inertial_number;
+      double region_stress_after_consolidation;
       std::string status;
     };
     std::vector<Result> results;
@@ -328,12 +330,20 @@ namespace studies
         sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) { servo.update(s); });
 
         std::cout << name << ": consolidation\n";
-        Result r{sigma, 0, 0, 0, 0, 0, "completed"};
+        Result r{sigma, 0, 0, 0, 0, 0, 0, "completed"};
+        // A measurement circle in the middle of the specimen, 0.4 of its height.
+        auto region = [&] {
+          const double y_lid = std::get<dem::WallShape<2>::Segment>(sim.walls[box.lid].shape).a[1];
+          const double hh    = height(sim);
+          return dem::MeasurementRegion<dim>("centre", dem::Vector<dim>(0.5 * w, y_lid - 0.5 * hh),
+                                             0.4 * hh);
+        };
         try
           {
             if (!run_until(sim, max_steps, [&] { return settled(sim, servo); }, [] {}, monitor,
                            name + " consolidation"))
               r.status = "consolidation did not reach equilibrium within the step cap";
+            r.region_stress_after_consolidation = region().measure(sim).stress(1, 1);
 
             // Shearing: the lower box moves at the shear velocity.
             for (const auto wall : box.lower_box())
@@ -350,10 +360,16 @@ namespace studies
                {"stress ratio", "-"},
                {"porosity", "-"},
                {"coordination number", "-"},
-               {"unbalanced ratio", "-"}},
+               {"unbalanced ratio", "-"},
+               {"circle normal stress", "Pa"},
+               {"circle shear stress", "Pa"},
+               {"circle porosity", "-"},
+               {"circle coordination number", "-"}},
               {"demfem direct shear test, 2D, normal stress " + json_number(sigma) + " Pa",
                "vertical displacement of the lid: compression positive, dilation negative",
                "shear stress: horizontal load of the particles on the upper box / box width",
+               "circle: measurement circle at the centre of the specimen, radius 0.4 of its "
+               "height; stresses compression positive",
                "2D: discs of unit thickness"});
             dem::io::SnapshotWriter<dim> snapshots(dir);
             snapshots.write(sim.particles, sim.time(), sim.n_steps());
@@ -372,10 +388,12 @@ namespace studies
               const double dy  = -(sim.walls[box.lid].displacement[1] - y0);
               const double tau = shear_stress();
               const double hh  = height(sim);
+              const auto   m   = region().measure(sim);
               history.add_row({sim.time(), dx, dy, servo.measured_stress(), tau,
                                tau / std::max(servo.measured_stress(), 1e-300),
                                1 - solid / (w * hh), sim.coordination_number(),
-                               sim.unbalanced_ratio()});
+                               sim.unbalanced_ratio(), m.stress(1, 1), m.stress(0, 1), m.porosity,
+                               m.coordination_number});
               dx_series.push_back(dx);
               tau_series.push_back(tau);
               if (dx > 0.05 * displacement)
@@ -459,6 +477,8 @@ namespace studies
              << ", \"residual shear stress [Pa]\": " << json_number(r.residual)
              << ", \"largest servo error during shearing\": " << json_number(r.max_servo_error)
              << ", \"inertial number\": " << json_number(r.inertial_number)
+             << ", \"circle normal stress after consolidation [Pa]\": "
+             << json_number(r.region_stress_after_consolidation)
              << ", \"history\": " << std::quoted(case_name(r.sigma) + "/history.csv")
              << ", \"status\": " << std::quoted(r.status) << "}"
              << (k + 1 < results.size() ? "," : "") << "\n";

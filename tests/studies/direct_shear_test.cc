@@ -67,6 +67,12 @@ TEST(DirectShear2D, ServoTrendsAndDilatancy)
     EXPECT_LT(e, 0.01);
   for (const double i : inertia)
     EXPECT_LT(i, 1e-3); // quasi-static
+  // In equilibrium after consolidation, the measurement circle's stress agrees
+  // with the lid's within 5 %.
+  const auto circle = values(summary, "circle normal stress after consolidation [Pa]");
+  ASSERT_EQ(circle.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k)
+    EXPECT_NEAR(circle[k], sigma[k], 0.05 * sigma[k]);
   EXPECT_GT(peak[1], peak[0]);
   EXPECT_GT(res[1], res[0]);
   EXPECT_GT(peak[0], 0.2 * sigma[0]);
