@@ -46,6 +46,13 @@ namespace studies
     /// Seconds of wall clock since the start.
     double elapsed() const { return seconds(clock::now() - start_); }
 
+    /// True when a progress line would be printed now (cheap to ask every step).
+    bool due(const std::size_t steps) const
+    {
+      return interval_ > 0 && (steps & 63) == 0 &&
+             seconds(clock::now() - last_) >= interval_;
+    }
+
     /// Print the progress line if `interval` seconds have passed since the last.
     void progress(std::ostream &out, const double time, const std::size_t steps, const double ratio,
                   const std::string &stage = "")

@@ -120,9 +120,9 @@ namespace studies
     }
 
     /// Run until `done` holds or `max_steps`; returns true if `done` was reached.
-    template <int dim, typename Done, typename Each>
+    template <int dim, typename Done, typename Each, typename Label>
     bool run_until(dem::Simulation<dim> &sim, const std::size_t max_steps, Done done, Each each,
-                   RunMonitor &monitor, const std::string &stage)
+                   RunMonitor &monitor, Label stage)
     {
       for (std::size_t s = 0; s < max_steps; ++s)
         {
@@ -130,7 +130,8 @@ namespace studies
           each();
           if (done())
             return true;
-          monitor.progress(std::cout, sim.time(), sim.n_steps(), sim.unbalanced_ratio(), stage);
+          if (monitor.due(sim.n_steps()))
+            monitor.progress(std::cout, sim.time(), sim.n_steps(), sim.unbalanced_ratio(), stage());
         }
       return false;
     }
@@ -269,7 +270,13 @@ namespace studies
     const bool prepared = run_until(
       prep, max_steps,
       [&] { return settled(prep, lid_servo) && bottom_servo.relative_error() < 0.01; }, [] {}, monitor,
-      "preparation");
+      [&] {
+        std::ostringstream s;
+        s << "preparation | lid " << lid_servo.measured_stress() / 1e3 << " kPa, bottom "
+          << bottom_servo.measured_stress() / 1e3 << " kPa, target " << sigma_prepare / 1e3
+          << " kPa";
+        return s.str();
+      });
     auto height = [&](const dem::Simulation<dim> &s) {
       return std::get<dem::WallShape<2>::Segment>(s.walls[box.lid].shape).a[1] -
              std::get<dem::WallShape<2>::Segment>(s.walls[box.bottom].shape).a[1];
@@ -340,8 +347,15 @@ namespace studies
         };
         try
           {
+            auto label = [&](const std::string &stage) {
+              return [&, stage] {
+                std::ostringstream s;
+                s << name << " " << stage << " | lid " << servo.measured_stress() / 1e3 << " kPa";
+                return s.str();
+              };
+            };
             if (!run_until(sim, max_steps, [&] { return settled(sim, servo); }, [] {}, monitor,
-                           name + " consolidation"))
+                           label("consolidation")))
               r.status = "consolidation did not reach equilibrium within the step cap";
             r.region_stress_after_consolidation = region().measure(sim).stress(1, 1);
 
@@ -413,7 +427,7 @@ namespace studies
                     next_snapshot += snapshot_step;
                   }
               },
-              monitor, name + " shearing");
+              monitor, label("shearing"));
             record();
             history.flush();
             // Peak, and residual as the mean over the last 10 % of the displacement.
