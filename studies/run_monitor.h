@@ -62,9 +62,13 @@ namespace studies
       const auto now = clock::now();
       if (seconds(now - last_) < interval_)
         return;
-      last_                 = now;
-      const double wall     = seconds(now - start_);
-      const double rate     = steps / std::max(wall, 1e-9);
+      // Speed since the last line (a study may restart its step count per stage).
+      const double rate = steps > last_steps_
+                            ? (steps - last_steps_) / std::max(seconds(now - last_), 1e-9)
+                            : steps / std::max(seconds(now - start_), 1e-9);
+      last_             = now;
+      last_steps_       = steps;
+      const double wall = seconds(now - start_);
       double       fraction = -1;
       if (limits_.end_time > 0)
         fraction = time / limits_.end_time;
@@ -93,6 +97,7 @@ namespace studies
     RunLimits         limits_;
     double            interval_;
     clock::time_point start_, last_;
+    std::size_t       last_steps_ = 0;
     std::string       reason_;
   };
 } // namespace studies

@@ -5,6 +5,7 @@
 #include <dem/measure/measurement_region.h>
 #include <dem/simulation.h>
 #include <dem/walls/servo_controller.h>
+#include <studies/common/json.h>
 #include <studies/common/model_sections.h>
 #include <studies/direct_shear/direct_shear_study.h>
 #include <studies/run_monitor.h>
@@ -136,14 +137,6 @@ namespace studies
       return false;
     }
 
-    std::string json_number(const double x)
-    {
-      if (!std::isfinite(x))
-        return "null";
-      std::ostringstream s;
-      s << std::setprecision(10) << x;
-      return s.str();
-    }
 
     /// Least-squares line y = a + b x.
     std::pair<double, double> fit_line(const std::vector<double> &x, const std::vector<double> &y)

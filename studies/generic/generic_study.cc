@@ -5,6 +5,7 @@
 #include <dem/io/particle_csv.h>
 #include <dem/io/snapshot_writer.h>
 #include <dem/simulation.h>
+#include <studies/common/json.h>
 #include <studies/common/model_sections.h>
 #include <studies/generic/generic_study.h>
 #include <studies/run_monitor.h>
@@ -228,14 +229,6 @@ namespace studies
       return slash == std::string::npos ? "." : file.substr(0, slash);
     }
 
-    std::string json_number(const double x)
-    {
-      if (!std::isfinite(x))
-        return "null";
-      std::ostringstream s;
-      s << std::setprecision(10) << x;
-      return s.str();
-    }
   } // namespace
 
   template <int dim>
