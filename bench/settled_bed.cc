@@ -18,25 +18,36 @@
 // = 0.2155 (exact for the linear spring; approximate for Hertz). No shear dashpot.
 //
 // What is timed and what is not:
-//  1. (not timed) Particles are placed on a loose hexagonal lattice (2D) or a hexagonal
-//     close-packed lattice (3D) with spacing 2 r_max (1 + 5 %) and a small random jitter,
-//     and settle with local damping alpha = 0.7 until Simulation::unbalanced_ratio() <
-//     --settle-ratio (1e-2) or --settle-cap steps. To save steps the settling runs first
-//     under gravity scaled by a factor G (default: the largest G <= 100 whose estimated
-//     self-weight overlap at the bottom of the bed stays below 0.5 % of the mean radius;
-//     G = 1 in the 2D case), then again at 1 g from that state until the same ratio.
-//  2. SimulationSettings are fixed when a Simulation is built, so the timed run is a new
-//     Simulation with local damping 0 made from the settled positions and radii, with
-//     velocities and spins zero (the contact shear history is not carried over: the
-//     first steps lose and rebuild the shear forces). Its initialize() (neighbour lists,
-//     time step) is not timed either.
-//  3. (timed) Exactly --steps cycles of Simulation::step(), std::chrono::steady_clock.
-// With --cache FILE the settled packing (CSV x,y[,z],r, '#' lines are metadata) is written
-// to FILE after step 1, and read instead of settling when FILE exists.
+//  1. Settling (not timed). Particles are placed on a loose hexagonal lattice (2D) or a
+//     hexagonal close-packed lattice (3D) of spacing 2 r_max (1 + 5 %) with a small random
+//     jitter, and settle with local damping alpha = 0.7 (--settle-damping):
+//     a. without friction (--settle-friction 0), the way to a dense specimen, until
+//        Simulation::unbalanced_ratio() < --settle-ratio (1e-2) or --settle-cap steps.
+//        In 3D this runs under gravity scaled by a factor G to save steps (default: the
+//        largest G <= 1000 whose estimated self-weight overlap at the bottom of the bed,
+//        the whole column's weight on one contact, stays below 2 % of the mean radius;
+//        G = 1 in the 2D case, whose discs of unit thickness are heavy). The extra
+//        (G - 1) g comes from a post-force hook, which then brings G down to 1
+//        geometrically over 4000 steps;
+//     b. with the case's friction 0.5 (Simulation::update_materials) at 1 g, until the
+//        ratio < --final-ratio (1e-3): the dense packing jams where it is.
+//  2. Restart (not timed). SimulationSettings (local damping among them) are fixed when a
+//     Simulation is built, so the timed model is a new Simulation made from the settled
+//     positions and radii, at rest. Its shear forces start from zero, so it first runs
+//     --resettle-steps (500) cycles with local damping 0.7 applied by a post-force hook
+//     (the same formula as SimulationSettings::local_damping), then the hook is switched
+//     off. Its initialize() (neighbour lists, time step) is not timed either.
+//  3. Timed: exactly --steps cycles of Simulation::run, std::chrono::steady_clock, local
+//     damping 0 (the dashpots remain).
+// With --cache FILE the settled packing of step 1 (CSV x,y[,z],r; '#' lines hold the
+// case and the box) is written to FILE, and read instead of settling when FILE exists
+// and was made for the same case and settling options. The CSV keeps 17 digits, so a run
+// from the cache is the same as the run that settled.
 //
 // Output: one line of key=value pairs on stdout (progress goes to stderr).
 
 #include <dem/contact/contact_laws.h>
+#include <dem/core/deterministic_reduction.h>
 #include <dem/simulation.h>
 
 #include <omp.h>
@@ -73,10 +84,10 @@ namespace
   constexpr double young_modulus      = 70e6;  // hertz E [Pa]
   constexpr double poisson_ratio      = 0.3;   // hertz nu [-]
   constexpr double restitution        = 0.5;   // target coefficient of restitution
-  constexpr double settle_damping     = 0.7;   // PFC local damping while settling
+  constexpr double restart_damping    = 0.7;   // PFC local damping of the restart cycles
   constexpr double lattice_gap        = 0.05;  // lattice spacing = 2 r_max (1 + gap)
-  constexpr double max_gravity_factor = 100;   // cap of the settling gravity factor
-  constexpr double overlap_target     = 5e-3;  // self-weight overlap / mean radius, settling
+  constexpr double max_gravity_factor = 1000;  // cap of the settling gravity factor
+  constexpr double overlap_target     = 2e-2;  // self-weight overlap / mean radius, settling
 
   /// Solid fraction assumed for the settled bed when the box is sized.
   template <int dim>
@@ -108,7 +119,11 @@ namespace
     std::string   cache;
     std::size_t   settle_cap     = 500000;
     double        settle_ratio   = 1e-2;
+    double        final_ratio    = 1e-3;
     double        settle_gravity = 0; // gravity factor while settling; 0: automatic
+    std::size_t   resettle_steps = 500;
+    double        settle_friction = 0;
+    double        settle_damping  = 0.7;
   };
 
   [[noreturn]] void usage(const std::string &message)
@@ -126,8 +141,12 @@ namespace
          "  --radius-ratio Q       r_max / r_min, mean radius 1 mm [1.5: 0.8..1.2 mm]\n"
          "  --cache FILE           read the settled packing from FILE, or write it there\n"
          "  --settle-cap S         most settling cycles per phase [500000]\n"
-         "  --settle-ratio X       settled when the unbalanced-force ratio < X [1e-2]\n"
-         "  --settle-gravity G     gravity factor of the first settling phase [auto]\n";
+         "  --settle-ratio X       frictionless settling ends at unbalanced ratio < X [1e-2]\n"
+         "  --final-ratio X        settling with friction ends at ratio < X [1e-3]\n"
+         "  --settle-gravity G     gravity factor of the first settling phase [auto]\n"
+         "  --settle-friction MU   friction coefficient while settling [0]\n"
+         "  --settle-damping A     local damping while settling [0.7]\n"
+         "  --resettle-steps S     damped cycles before the timed ones [500]\n";
     std::exit(message.empty() ? 0 : 2);
   }
 
@@ -180,8 +199,16 @@ namespace
           o.cache = value;
         else if (key == "--settle-cap")
           o.settle_cap = parse_number<std::size_t>(key, value);
+        else if (key == "--final-ratio")
+          o.final_ratio = parse_number<double>(key, value);
         else if (key == "--settle-ratio")
           o.settle_ratio = parse_number<double>(key, value);
+        else if (key == "--settle-damping")
+          o.settle_damping = parse_number<double>(key, value);
+        else if (key == "--settle-friction")
+          o.settle_friction = parse_number<double>(key, value);
+        else if (key == "--resettle-steps")
+          o.resettle_steps = parse_number<std::size_t>(key, value);
         else if (key == "--settle-gravity")
           o.settle_gravity = parse_number<double>(key, value);
         else
@@ -197,8 +224,8 @@ namespace
       usage("--radius-ratio must be >= 1");
     if (o.threads < 0)
       usage("--threads must be >= 0");
-    if (!(o.settle_ratio > 0))
-      usage("--settle-ratio must be > 0");
+    if (!(o.settle_ratio > 0) || !(o.final_ratio > 0))
+      usage("--settle-ratio and --final-ratio must be > 0");
     if (o.settle_gravity < 0)
       usage("--settle-gravity must be >= 0");
     return o;
@@ -272,12 +299,12 @@ namespace
   // Building the model
   // ---------------------------------------------------------------------------
 
-  dem::Material make_material(const std::string &law)
+  dem::Material make_material(const std::string &law, const double mu)
   {
     dem::Material m;
     m.name     = law == "linear" ? "bed-linear" : "bed-hertz";
     m.density  = density;
-    m.friction = friction;
+    m.friction = mu;
     const double beta = damping_ratio_for(restitution);
     if (law == "linear")
       {
@@ -338,7 +365,8 @@ namespace
   /// A simulation of `packing` at rest with the given gravity and local damping.
   template <int dim>
   std::unique_ptr<dem::Simulation<dim>> make_simulation(const Options &o, const Packing<dim> &p,
-                                                        const double g, const double damping)
+                                                        const double g, const double damping,
+                                                        const double mu = friction)
   {
     dem::SimulationSettings<dim> s;
     s.contact_law         = o.law;
@@ -346,7 +374,7 @@ namespace
     s.gravity[dim - 1]    = -g;
     s.local_damping       = damping;
     auto sim              = std::make_unique<dem::Simulation<dim>>(s);
-    sim->materials.push_back(make_material(o.law));
+    sim->materials.push_back(make_material(o.law, mu));
     add_box_walls(sim->walls, p.box_upper);
     for (std::size_t i = 0; i < p.radius.size(); ++i)
       sim->particles.add(p.position[i], p.radius[i], density, 0, i);
@@ -369,8 +397,8 @@ namespace
   double box_width(const Options &o)
   {
     const auto [a, b] = radius_range(o.radius_ratio);
-    const double solid =
-      o.n * (dim == 2 ? dem::pi * radius_moment(a, b, 2) : 4.0 / 3.0 * dem::pi * radius_moment(a, b, 3));
+    const double solid = o.n * (dim == 2 ? dem::pi * radius_moment(a, b, 2) :
+                                           4.0 / 3.0 * dem::pi * radius_moment(a, b, 3));
     return std::pow(solid / expected_solid_fraction<dim>, 1.0 / dim);
   }
 
@@ -431,6 +459,18 @@ namespace
     return p;
   }
 
+  /// Expected depth of the settled bed in mean particle diameters.
+  template <int dim>
+  double bed_layers(const Options &o)
+  {
+    const auto [a, b]  = radius_range(o.radius_ratio);
+    const double solid = o.n * (dim == 2 ? dem::pi * radius_moment(a, b, 2) :
+                                           4.0 / 3.0 * dem::pi * radius_moment(a, b, 3));
+    const double depth =
+      solid / expected_solid_fraction<dim> / std::pow(box_width<dim>(o), dim - 1);
+    return depth / (2.0 * mean_radius);
+  }
+
   /// Gravity factor of the first settling phase: the largest one (up to
   /// max_gravity_factor) whose self-weight overlap at the bottom of the bed, taking the
   /// whole column's weight on one contact, stays below overlap_target x mean radius.
@@ -440,10 +480,7 @@ namespace
     const auto [a, b]  = radius_range(o.radius_ratio);
     const double mass  = density * (dim == 2 ? dem::pi * radius_moment(a, b, 2) :
                                                4.0 / 3.0 * dem::pi * radius_moment(a, b, 3));
-    const double width = box_width<dim>(o);
-    const double depth = o.n * (mass / density) / expected_solid_fraction<dim> /
-                         std::pow(width, dim - 1);
-    const double force  = depth / (2.0 * mean_radius) * mass * gravity;
+    const double force  = bed_layers<dim>(o) * mass * gravity;
     const double target = overlap_target * mean_radius;
     double       factor;
     if (o.law == "linear")
@@ -482,10 +519,69 @@ namespace
     }
   };
 
+  /// PFC local damping applied by a post-force hook, F_d = -alpha |F| sign(v) per degree of
+  /// freedom, exactly as SimulationSettings::local_damping does it, but with an alpha that
+  /// can be changed (to 0) during a run, so that a packing can be brought to rest and then
+  /// timed undamped in the same Simulation, contact history and all.
+  template <int dim>
+  struct HookDamping
+  {
+    double alpha = 0;
+    /// Sums of |F| over the particles at the last step before and after the damping force.
+    double sum_before = 0, sum_after = 0;
+
+    struct Sums
+    {
+      double before = 0, after = 0;
+      Sums  &operator+=(const Sums &o)
+      {
+        before += o.before;
+        after += o.after;
+        return *this;
+      }
+    };
+
+    void attach(dem::Simulation<dim> &sim)
+    {
+      sim.add_hook(dem::HookPoint::post_force, [this](dem::Simulation<dim> &s) {
+        if (alpha == 0)
+          return;
+        auto      &p   = s.particles;
+        const auto sums = dem::deterministic_sum<Sums>(p.size(), [&](std::size_t b, std::size_t e) {
+          Sums t;
+          for (std::size_t i = b; i < e; ++i)
+            {
+              Vector<dim> &f = p.force[i];
+              t.before += f.norm();
+              for (int d = 0; d < dim; ++d)
+                if (p.velocity[i][d] != 0)
+                  f[d] -= alpha * std::abs(f[d]) * (p.velocity[i][d] > 0 ? 1.0 : -1.0);
+              t.after += f.norm();
+              auto &m = p.moment[i];
+              for (int r = 0; r < dem::n_rotations<dim>; ++r)
+                if (p.spin[i][r] != 0)
+                  m[r] -= alpha * std::abs(m[r]) * (p.spin[i][r] > 0 ? 1.0 : -1.0);
+            }
+          return t;
+        });
+        sum_before = sums.before;
+        sum_after  = sums.after;
+      });
+    }
+
+    /// The unbalanced-force ratio without the damping force (which the Simulation,
+    /// seeing it as part of the force, includes).
+    double unbalanced_ratio(const dem::Simulation<dim> &sim) const
+    {
+      return alpha != 0 && sum_after > 0 ? sim.unbalanced_ratio() * sum_before / sum_after :
+                                           sim.unbalanced_ratio();
+    }
+  };
+
   /// Run until the unbalanced ratio is below the limit or `cap` more steps.
   template <int dim>
-  void settle(dem::Simulation<dim> &sim, const Options &o, const char *phase,
-              const std::size_t cap)
+  void settle(dem::Simulation<dim> &sim, const char *phase, const std::size_t cap,
+              const double limit)
   {
     const auto        t0    = std::chrono::steady_clock::now();
     const std::size_t end   = sim.n_steps() + cap;
@@ -494,7 +590,7 @@ namespace
     for (;;)
       {
         sim.run(std::min(chunk, end - sim.n_steps()));
-        const bool   done = sim.unbalanced_ratio() < o.settle_ratio;
+        const bool   done = sim.unbalanced_ratio() < limit;
         const double t    = seconds_since(t0);
         if (done || t - shown > 15 || sim.n_steps() >= end)
           {
@@ -516,29 +612,43 @@ namespace
       }
   }
 
-  /// Steps over which the settling gravity factor comes down to 1 (geometrically).
-  constexpr std::size_t gravity_ramp_steps = 4000;
+  /// Steps over which the settling gravity factor comes down to 1 (geometrically): at
+  /// least 4000 and 200 per layer of the bed, slow enough for the bed to unload
+  /// quasi-statically (a 100k bed, 45 layers, unloaded from 400 g in 4000 steps, jumped
+  /// off the floor).
+  template <int dim>
+  std::size_t gravity_ramp_steps(const Options &o)
+  {
+    return std::max<std::size_t>(4000, static_cast<std::size_t>(200 * bed_layers<dim>(o)));
+  }
 
-  /// Settle `packing` in place: under factor x g, then ramped down to 1 g, then at 1 g,
-  /// each phase until the unbalanced ratio is below the limit. Returns the steps.
+  /// Settle `packing` in place. Without friction (--settle-friction): under factor x g,
+  /// then with the factor ramped down to 1; then with the case's friction at 1 g. Each
+  /// phase until the unbalanced ratio is below the limit. Returns the steps.
   template <int dim>
   std::size_t settle_packing(const Options &o, Packing<dim> &packing, const double factor)
   {
-    auto              sim = make_simulation(o, packing, gravity, settle_damping);
+    auto sim = make_simulation(o, packing, gravity, o.settle_damping, o.settle_friction);
     ExtraGravity<dim> extra;
     extra.factor = factor;
     extra.attach(*sim);
+    settle(*sim, factor > 1 ? "(scaled gravity, no friction)" : "(no friction)", o.settle_cap,
+           o.settle_ratio);
     if (factor > 1)
       {
-        settle(*sim, o, "(scaled gravity)", o.settle_cap);
-        const std::size_t start = sim->n_steps();
+        const std::size_t start = sim->n_steps(), ramp = gravity_ramp_steps<dim>(o);
         sim->add_hook(dem::HookPoint::pre_force, [&](dem::Simulation<dim> &s) {
-          const double x = std::min(1.0, double(s.n_steps() - start) / gravity_ramp_steps);
+          const double x = std::min(1.0, double(s.n_steps() - start) / ramp);
           extra.factor   = x < 1 ? std::pow(factor, 1.0 - x) : 1.0;
         });
-        sim->run(gravity_ramp_steps);
+        sim->run(ramp);
+        // Let the unloaded bed come back to rest before friction fixes it.
+        settle(*sim, "(1 g, no friction)", o.settle_cap, 5 * o.settle_ratio);
       }
-    settle(*sim, o, "(1 g)", o.settle_cap);
+    // Friction on: the dense packing jams where it is.
+    sim->materials[0].friction = friction;
+    sim->update_materials();
+    settle(*sim, "(1 g, friction)", o.settle_cap, o.final_ratio);
     packing = packing_of(*sim, packing.box_upper);
     return sim->n_steps();
   }
@@ -551,8 +661,12 @@ namespace
   std::string cache_tag(const Options &o)
   {
     std::ostringstream s;
-    s << "dim=" << dim << " n=" << o.n << " law=" << o.law << " seed=" << o.seed
-      << " radius_ratio=" << std::setprecision(17) << o.radius_ratio;
+    // procedure: bump when the settling changes, so that old caches are settled again.
+    s << "procedure=2 dim=" << dim << " n=" << o.n << " law=" << o.law << " seed=" << o.seed
+      << " radius_ratio=" << std::setprecision(17) << o.radius_ratio
+      << " settle_friction=" << o.settle_friction << " settle_damping=" << o.settle_damping
+      << " settle_gravity=" << o.settle_gravity << " settle_ratio=" << o.settle_ratio
+      << " final_ratio=" << o.final_ratio << " settle_cap=" << o.settle_cap;
     return s.str();
   }
 
@@ -580,7 +694,7 @@ namespace
       throw std::runtime_error("cannot rename " + tmp + " to " + file);
   }
 
-  /// Read the cache; false if FILE does not exist. Throws if it is for another case.
+  /// Read the cache; false if FILE does not exist or holds another case's packing.
   template <int dim>
   bool read_cache(const std::string &file, const Options &o, Packing<dim> &p)
   {
@@ -622,8 +736,13 @@ namespace
         p.radius.push_back(r);
       }
     if (!tag_ok || !box_ok || p.radius.size() != o.n)
-      throw std::runtime_error("cache " + file + " is not a packing for " + cache_tag<dim>(o) +
-                               " (delete it to settle again)");
+      {
+        std::cerr << "bench_settled_bed: " << file << " is not a packing for "
+                  << cache_tag<dim>(o) << "; settling again (it will be overwritten)"
+                  << std::endl;
+        p = Packing<dim>();
+        return false;
+      }
     return true;
   }
 
@@ -695,6 +814,16 @@ namespace
     const Vector<dim> box = packing.box_upper;
     auto              sim = make_simulation(o, packing, gravity, 0.0);
     packing               = Packing<dim>();
+    // Restarting from positions loses the contacts' shear forces; let the bed find them
+    // again under local damping before the damping goes (not timed).
+    HookDamping<dim> damping;
+    damping.alpha = restart_damping;
+    damping.attach(*sim);
+    if (o.steps > 0) // --steps 0 only prepares the cache
+      sim->run(o.resettle_steps);
+    const double resettle_ratio = damping.unbalanced_ratio(*sim);
+    damping.alpha               = 0;
+    const double kinetic_start  = sim->energy().kinetic;
     const double      dt_start       = sim->time_step();
     const std::size_t rebuilds_start = sim->n_rebuilds();
 
@@ -707,9 +836,12 @@ namespace
     const auto        hwm = proc_status_bytes("VmHWM");
     const auto        rss = proc_status_bytes("VmRSS");
     std::cout << std::setprecision(6) << "dim=" << dim << " n=" << n << " law=" << o.law
-              << " threads=" << omp_get_max_threads() << " steps=" << o.steps
+              << " threads=" << omp_get_max_threads() << " wait_policy="
+              << (std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "default")
+              << " steps=" << o.steps
               << " seconds=" << seconds
-              << " particle_steps_per_second=" << double(n) * o.steps / seconds
+              << " particle_steps_per_second="
+              << (seconds > 0 ? double(n) * o.steps / seconds : 0.0)
               << " bytes_per_particle=" << double(sim->memory_bytes()) / n
               << " peak_rss_bytes_per_particle=" << double(hwm) / n
               << " peak_rss_net_bytes_per_particle=" << (double(hwm) - double(baseline_rss)) / n
@@ -720,6 +852,9 @@ namespace
               << " rebuilds=" << sim->n_rebuilds() - rebuilds_start
               << " time_step=" << sim->time_step() << " time_step_start=" << dt_start
               << " kinetic_energy=" << sim->energy().kinetic
+              << " kinetic_energy_start=" << kinetic_start
+              << " resettle_steps=" << (o.steps > 0 ? o.resettle_steps : 0)
+              << " resettle_ratio=" << resettle_ratio
               << " unbalanced_ratio=" << sim->unbalanced_ratio()
               << " solid_fraction=" << core_solid_fraction(sim->particles, box)
               << " packing=" << source << " settle_steps=" << settle_steps
