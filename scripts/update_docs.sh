@@ -6,5 +6,7 @@ demfem=${1:-$here/build/demfem}
 for dim in 2 3; do
   "$demfem" print-parameters --dim "$dim" > "$here/docs/parameters/generic_${dim}d.txt"
 done
-"$demfem" print-parameters --study "direct shear" --dim 2 > "$here/docs/parameters/direct_shear_2d.txt"
+for dim in 2 3; do
+  "$demfem" print-parameters --study "direct shear" --dim "$dim" > "$here/docs/parameters/direct_shear_${dim}d.txt"
+done
 echo "updated docs/parameters/"

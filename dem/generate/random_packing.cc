@@ -34,7 +34,8 @@ namespace dem
   std::vector<PlacedParticle<dim>>
   place_without_overlap(const std::size_t n, const RadiusDistribution &radii,
                         const Vector<dim> &lower, const Vector<dim> &upper,
-                        const std::uint64_t seed, const std::size_t max_attempts)
+                        const std::uint64_t seed, const std::size_t max_attempts,
+                        const std::function<bool(const Vector<dim> &, double)> &inside)
   {
     RandomStream        random(seed);
     std::vector<double> r(n);
@@ -80,6 +81,8 @@ namespace dem
             Vector<dim> x;
             for (int d = 0; d < dim; ++d)
               x[d] = random.uniform(lower[d] + r[k], upper[d] - r[k]);
+            if (inside && !inside(x, r[k]))
+              continue;
             const auto c    = cell_coordinates(x);
             bool       free = true;
             std::array<long, dim> o;
@@ -124,8 +127,10 @@ namespace dem
 
   template std::vector<PlacedParticle<2>>
   place_without_overlap<2>(std::size_t, const RadiusDistribution &, const Vector<2> &,
-                           const Vector<2> &, std::uint64_t, std::size_t);
+                           const Vector<2> &, std::uint64_t, std::size_t,
+                           const std::function<bool(const Vector<2> &, double)> &);
   template std::vector<PlacedParticle<3>>
   place_without_overlap<3>(std::size_t, const RadiusDistribution &, const Vector<3> &,
-                           const Vector<3> &, std::uint64_t, std::size_t);
+                           const Vector<3> &, std::uint64_t, std::size_t,
+                           const std::function<bool(const Vector<3> &, double)> &);
 } // namespace dem

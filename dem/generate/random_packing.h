@@ -4,6 +4,7 @@
 #include <dem/core/dimension.h>
 #include <dem/generate/random_stream.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -44,13 +45,12 @@ namespace dem
    * (random sequential addition, largest particles first, a cell grid for the
    * overlap test). Deterministic for a given seed. Throws std::runtime_error
    * naming the count placed when the box is too full to place the rest within
-   * `max_attempts` tries per particle.
+   * `max_attempts` tries per particle. With `inside`, only positions for which
+   * inside(centre, radius) holds are taken (e.g. a cylinder within the box).
    */
   template <int dim>
-  std::vector<PlacedParticle<dim>> place_without_overlap(std::size_t n,
-                                                         const RadiusDistribution &radii,
-                                                         const Vector<dim> &lower,
-                                                         const Vector<dim> &upper,
-                                                         std::uint64_t seed,
-                                                         std::size_t max_attempts = 2000);
+  std::vector<PlacedParticle<dim>> place_without_overlap(
+    std::size_t n, const RadiusDistribution &radii, const Vector<dim> &lower,
+    const Vector<dim> &upper, std::uint64_t seed, std::size_t max_attempts = 2000,
+    const std::function<bool(const Vector<dim> &, double)> &inside = {});
 } // namespace dem

@@ -88,37 +88,146 @@ namespace studies
 
   namespace
   {
-    /// The eight walls of the 2D shear box.
+    /// The walls of a shear box: the upper box stays, the lower box moves.
     struct ShearBox
     {
-      std::size_t lid, bottom, upper_left, upper_right, lower_left, lower_right, upper_wing,
-        lower_wing;
-      std::vector<std::size_t> lower_box() const { return {bottom, lower_left, lower_right, lower_wing}; }
-      std::vector<std::size_t> upper_box() const { return {lid, upper_left, upper_right, upper_wing}; }
+      std::size_t              lid, bottom;
+      std::vector<std::size_t> upper, lower; // all walls of each box, lid and bottom included
     };
 
-    ShearBox add_shear_box(dem::Simulation<2> &sim, const double w, const double h,
-                           const double wing, const std::uint16_t material)
+    /// What differs between the 2D box (segments) and the 3D cylindrical box.
+    template <int dim>
+    struct ShearGeometry;
+
+    template <>
+    struct ShearGeometry<2>
     {
-      using S         = dem::WallShape<2>::Segment;
-      using V         = dem::Vector<2>;
-      const double g  = 0.5 * h; // the boxes part here
-      const V      c(0.5 * w, g);
-      auto         add = [&](const std::string &name, const V &a, const V &b) {
-        sim.walls.emplace_back(name, S{a, b}, c, material);
-        return sim.walls.size() - 1;
-      };
-      ShearBox box;
-      box.lid         = add("lid", V(-wing, h), V(w + wing, h));
-      box.bottom      = add("bottom", V(-wing, 0), V(w + wing, 0));
-      box.upper_left  = add("upper left", V(0, g), V(0, 1.5 * h));
-      box.upper_right = add("upper right", V(w, g), V(w, 1.5 * h));
-      box.lower_left  = add("lower left", V(0, -0.5 * h), V(0, g));
-      box.lower_right = add("lower right", V(w, -0.5 * h), V(w, g));
-      box.upper_wing  = add("upper wing", V(w, g), V(w + wing, g));
-      box.lower_wing  = add("lower wing", V(-wing, g), V(0, g));
-      return box;
-    }
+      static constexpr const char *particles = "discs";
+
+      /// Eight walls: lid, bottom, two sides of each box and two wing walls at
+      /// the level `gap` where the boxes part. Width w, lid at `top`.
+      static ShearBox build(dem::Simulation<2> &sim, const double w, const double top,
+                            const double gap, const double wing, const std::uint16_t material)
+      {
+        using S = dem::WallShape<2>::Segment;
+        using V = dem::Vector<2>;
+        const V c(0.5 * w, gap);
+        auto    add = [&](const std::string &name, const V &a, const V &b) {
+          sim.walls.emplace_back(name, S{a, b}, c, material);
+          return sim.walls.size() - 1;
+        };
+        ShearBox box;
+        box.lid    = add("lid", V(-wing, top), V(w + wing, top));
+        box.bottom = add("bottom", V(-wing, 0), V(w + wing, 0));
+        box.upper  = {box.lid, add("upper left", V(0, gap), V(0, gap + 2 * top)),
+                     add("upper right", V(w, gap), V(w, gap + 2 * top)),
+                     add("upper wing", V(w, gap), V(w + wing, gap))};
+        box.lower  = {box.bottom, add("lower left", V(0, -top), V(0, gap)),
+                     add("lower right", V(w, -top), V(w, gap)),
+                     add("lower wing", V(-wing, gap), V(0, gap))};
+        return box;
+      }
+
+      /// Height of a horizontal wall.
+      static double level(const dem::Simulation<2> &s, const std::size_t w)
+      {
+        return std::get<dem::WallShape<2>::Segment>(s.walls[w].shape).a[1];
+      }
+
+      static double area(const double w) { return w; }
+
+      /// A point on the vertical axis of the box at height z.
+      static dem::Vector<2> axis_point(const double w, const double z) { return {0.5 * w, z}; }
+
+      /// The generation box, and which centres are inside the specimen.
+      static std::pair<dem::Vector<2>, dem::Vector<2>> region(const double w, const double h)
+      {
+        return {dem::Vector<2>(0, 0), dem::Vector<2>(w, h)};
+      }
+      static std::function<bool(const dem::Vector<2> &, double)> inside(double) { return {}; }
+    };
+
+    template <>
+    struct ShearGeometry<3>
+    {
+      static constexpr const char *particles = "spheres";
+
+      /// An annulus in the plane z about the vertical axis, outside radius r, as
+      /// 16 planar quads whose inner edges lie outside the circle.
+      static void add_annulus(dem::Simulation<3> &sim, const std::string &name, const double r,
+                              const double width, const double z, const std::uint16_t material,
+                              std::vector<std::size_t> &into)
+      {
+        const int    n  = 16;
+        const double ri = r / std::cos(dem::pi / n), ro = ri + width;
+        for (int k = 0; k < n; ++k)
+          {
+            const double a = 2 * dem::pi * k / n, b = 2 * dem::pi * (k + 1) / n;
+            const dem::Vector<3> p0(ri * std::cos(a), ri * std::sin(a), z),
+              p1(ro * std::cos(a), ro * std::sin(a), z), p2(ro * std::cos(b), ro * std::sin(b), z),
+              p3(ri * std::cos(b), ri * std::sin(b), z);
+            sim.walls.emplace_back(name + " " + std::to_string(k),
+                                   dem::walls::make_convex_facet({p0, p1, p2, p3}),
+                                   dem::Vector<3>(0, 0, z), material);
+            into.push_back(sim.walls.size() - 1);
+          }
+      }
+
+      /// The cylindrical box of diameter w: upper ring and lower cup (cylinders,
+      /// contact from inside), lid and bottom (square facets), and two annular
+      /// wing walls at the level `gap`.
+      static ShearBox build(dem::Simulation<3> &sim, const double w, const double top,
+                            const double gap, const double wing, const std::uint16_t material)
+      {
+        const double r = 0.5 * w, e = r + wing;
+        using V        = dem::Vector<3>;
+        auto square    = [&](const std::string &name, const double z) {
+          sim.walls.emplace_back(name,
+                                 dem::walls::make_convex_facet(
+                                   {V(-e, -e, z), V(e, -e, z), V(e, e, z), V(-e, e, z)}),
+                                 V(0, 0, z), material);
+          return sim.walls.size() - 1;
+        };
+        auto ring = [&](const std::string &name, const double z0, const double height) {
+          dem::walls::Cylinder c;
+          c.base_centre         = V(0, 0, z0);
+          c.axis                = V::UnitZ();
+          c.radius              = r;
+          c.height              = height;
+          c.contact_from_inside = true;
+          sim.walls.emplace_back(name, c, V(0, 0, z0 + 0.5 * height), material);
+          return sim.walls.size() - 1;
+        };
+        ShearBox box;
+        box.lid    = square("lid", top);
+        box.bottom = square("bottom", 0);
+        box.upper  = {box.lid, ring("upper ring", gap, 2 * top)};
+        box.lower  = {box.bottom, ring("lower cup", -top, top + gap)};
+        add_annulus(sim, "upper wing", r, wing, gap, material, box.upper);
+        add_annulus(sim, "lower wing", r, wing, gap, material, box.lower);
+        return box;
+      }
+
+      static double level(const dem::Simulation<3> &s, const std::size_t w)
+      {
+        return std::get<dem::walls::ConvexFacet>(s.walls[w].shape).vertices[0][2];
+      }
+
+      static double area(const double w) { return dem::pi * 0.25 * w * w; }
+
+      static dem::Vector<3> axis_point(double, const double z) { return {0, 0, z}; }
+
+      static std::pair<dem::Vector<3>, dem::Vector<3>> region(const double w, const double h)
+      {
+        return {dem::Vector<3>(-0.5 * w, -0.5 * w, 0), dem::Vector<3>(0.5 * w, 0.5 * w, h)};
+      }
+      static std::function<bool(const dem::Vector<3> &, double)> inside(const double w)
+      {
+        return [w](const dem::Vector<3> &x, const double r) {
+          return std::hypot(x[0], x[1]) + r <= 0.5 * w;
+        };
+      }
+    };
 
     /// Run until `done` holds or `max_steps`; returns true if `done` was reached.
     template <int dim, typename Done, typename Each, typename Label>
@@ -165,10 +274,10 @@ namespace studies
     }
   } // namespace
 
-  template <>
-  int run_direct_shear_study<2>(Deck &deck, const std::vector<std::string> &material_names)
+  template <int dim>
+  int run_direct_shear_study(Deck &deck, const std::vector<std::string> &material_names)
   {
-    constexpr int                dim = 2;
+    using G = ShearGeometry<dim>;
     dem::SimulationSettings<dim> settings;
     std::vector<dem::Vector<dim>> domain;
     read_simulation_section(deck, settings, domain);
@@ -183,7 +292,7 @@ namespace studies
     radii.maximum = deck.get_double("maximum radius");
     if (radii.maximum < radii.minimum)
       deck.fail("maximum radius", "a value not below 'minimum radius'");
-    if (hg <= h)
+    if (dim == 2 && hg <= h)
       deck.fail("generation height", "a height above the specimen height");
     const std::uint16_t particle_material = table.index(deck, "particle material");
     const std::uint16_t wall_material     = table.index(deck, "wall material");
@@ -207,22 +316,30 @@ namespace studies
       deck.fail("normal stresses", "at least one normal stress");
     deck.leave();
 
-    // ---- specimen (method 2): N discs without overlap in the tall box.
-    const double mean_r2 =
-      radii.maximum > radii.minimum
-        ? (std::pow(radii.maximum, 3) - std::pow(radii.minimum, 3)) /
-            (3 * (radii.maximum - radii.minimum))
-        : radii.minimum * radii.minimum;
-    const auto n = static_cast<std::size_t>(std::llround((1 - porosity) * w * h / (dem::pi * mean_r2)));
+    // ---- specimen: as many particles as give the porosity at the specimen height
+    // (mean of r^dim over the uniform distribution).
+    const double a = radii.minimum, b = radii.maximum;
+    const double mean_rd = b > a ? (std::pow(b, dim + 1) - std::pow(a, dim + 1)) / ((dim + 1) * (b - a))
+                                 : std::pow(a, dim);
+    const double mean_volume = dem::Dimension<dim>::volume(1.0) * mean_rd;
+    const auto   n = static_cast<std::size_t>(std::llround((1 - porosity) * G::area(w) * h / mean_volume));
     materials[particle_material].friction = mu_prepare;
     dem::Simulation<dim> prep(settings);
-    prep.materials    = materials;
-    const ShearBox box = add_shear_box(prep, w, hg, displacement + 4 * radii.maximum, wall_material);
+    prep.materials = materials;
+    // 2D: method 2, generated in the tall box, then compressed by lid and bottom;
+    // 3D: method 1, generated smaller in the specimen's place, then expanded.
+    const double   top = dim == 2 ? hg : h;
+    const ShearBox box = G::build(prep, w, top, 0.5 * top, displacement + 4 * radii.maximum, wall_material);
+    constexpr double shrink = dim == 2 ? 1.0 : 0.7;
+    dem::RadiusDistribution small = radii;
+    small.minimum *= shrink;
+    small.maximum *= shrink;
     std::vector<dem::PlacedParticle<dim>> placed;
     try
       {
-        placed = dem::place_without_overlap<dim>(n, radii, dem::Vector<dim>(0, 0),
-                                                 dem::Vector<dim>(w, hg), seed);
+        const auto region = G::region(w, top);
+        placed = dem::place_without_overlap<dim>(n, small, region.first, region.second, seed, 2000,
+                                                 G::inside(w));
       }
     catch (const std::exception &e)
       {
@@ -242,18 +359,32 @@ namespace studies
       {
         throw DeckError("bad deck " + deck.file() + ": " + e.what());
       }
-    std::cout << "demfem direct shear, 2D: " << n << " discs (porosity " << porosity << " at "
+    std::cout << "demfem direct shear, " << dim << "D: " << n << " " << G::particles << " (porosity " << porosity << " at "
               << h * 1e3 << " mm), box " << w * 1e3 << " mm wide, time step " << prep.time_step()
               << " s\n";
 
-    auto area = [w](const dem::Simulation<dim> &) { return w; };
-    dem::ServoController<dim> lid_servo({box.lid}, dem::Vector<dim>(0, -1), area, sigma_prepare,
-                                        v_max, alpha);
-    dem::ServoController<dim> bottom_servo({box.bottom}, dem::Vector<dim>(0, 1), area,
-                                           sigma_prepare, v_max, alpha);
+    const dem::Vector<dim> up = dem::Vector<dim>::Unit(dim - 1);
+    auto area = [w](const dem::Simulation<dim> &) { return G::area(w); };
+    if (shrink < 1)
+      {
+        // Radius expansion back to the deck's radii, in steps with relaxation.
+        const int steps = 4;
+        for (int k = 1; k <= steps; ++k)
+          {
+            const double factor = std::pow(1.0 / shrink, 1.0 / steps);
+            for (std::size_t i = 0; i < prep.particles.size(); ++i)
+              prep.particles.set_radius(i, prep.particles.radius[i] * factor,
+                                        materials[particle_material].density);
+            prep.request_rebuild();
+            prep.run(2000);
+          }
+      }
+    dem::ServoController<dim> lid_servo({box.lid}, -up, area, sigma_prepare, v_max, alpha);
+    dem::ServoController<dim> bottom_servo({box.bottom}, up, area, sigma_prepare, v_max, alpha);
     prep.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
       lid_servo.update(s);
-      bottom_servo.update(s);
+      if (dim == 2) // method 2 compresses from both ends
+        bottom_servo.update(s);
     });
     RunLimits  no_limits;
     RunMonitor monitor(no_limits, progress_every);
@@ -262,7 +393,7 @@ namespace studies
     };
     const bool prepared = run_until(
       prep, max_steps,
-      [&] { return settled(prep, lid_servo) && bottom_servo.relative_error() < 0.01; }, [] {}, monitor,
+      [&] { return settled(prep, lid_servo) && (dim == 3 || bottom_servo.relative_error() < 0.01); }, [] {}, monitor,
       [&] {
         std::ostringstream s;
         s << "preparation | lid " << lid_servo.measured_stress() / 1e3 << " kPa, bottom "
@@ -271,21 +402,20 @@ namespace studies
         return s.str();
       });
     auto height = [&](const dem::Simulation<dim> &s) {
-      return std::get<dem::WallShape<2>::Segment>(s.walls[box.lid].shape).a[1] -
-             std::get<dem::WallShape<2>::Segment>(s.walls[box.bottom].shape).a[1];
+      return G::level(s, box.lid) - G::level(s, box.bottom);
     };
     double solid = 0;
     for (const double r : prep.particles.radius)
-      solid += dem::pi * r * r;
+      solid += dem::Dimension<dim>::volume(r);
     const double prepared_height   = height(prep);
-    const double prepared_porosity = 1 - solid / (w * prepared_height);
+    const double prepared_porosity = 1 - solid / (G::area(w) * prepared_height);
     std::cout << "specimen prepared" << (prepared ? "" : " (stage cap reached)") << ": height "
               << prepared_height * 1e3 << " mm, porosity " << prepared_porosity
               << ", coordination number " << prep.coordination_number() << "\n";
     {
       dem::io::SnapshotWriter<dim> specimen(out, "specimen");
       specimen.write(prep.particles, prep.time(), prep.n_steps());
-      // Gradation: mass fraction finer than each diameter (discs: mass ~ r^2).
+      // Gradation: mass fraction finer than each diameter.
       std::vector<double> r = prep.particles.radius;
       std::sort(r.begin(), r.end());
       std::ostringstream g;
@@ -294,7 +424,7 @@ namespace studies
       double cumulative = 0;
       for (const double x : r)
         {
-          cumulative += dem::pi * x * x;
+          cumulative += dem::Dimension<dim>::volume(x);
           g << std::setprecision(10) << 2 * x << "," << cumulative / solid << "\n";
         }
       dem::io::write_file_atomically(out + "/gradation.csv", g.str());
@@ -326,17 +456,31 @@ namespace studies
         for (auto &wall : sim.walls)
           wall.velocity.setZero();
         sim.initialize();
-        dem::ServoController<dim> servo({box.lid}, dem::Vector<dim>(0, -1), area, sigma, v_max, alpha);
+        dem::ServoController<dim> servo({box.lid}, -up, area, sigma, v_max, alpha);
         sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) { servo.update(s); });
 
         std::cout << name << ": consolidation\n";
         Result r{sigma, 0, 0, 0, 0, 0, 0, "completed"};
-        // A measurement circle in the middle of the specimen, 0.4 of its height.
+        // Three measurement circles (spheres) at mid-height, a quarter of the
+        // width apart, radius 0.4 of the height (at most an eighth of the
+        // width); the history reports their mean.
         auto region = [&] {
-          const double y_lid = std::get<dem::WallShape<2>::Segment>(sim.walls[box.lid].shape).a[1];
-          const double hh    = height(sim);
-          return dem::MeasurementRegion<dim>("centre", dem::Vector<dim>(0.5 * w, y_lid - 0.5 * hh),
-                                             0.4 * hh);
+          const double      hh = height(sim);
+          const double      z  = G::level(sim, box.lid) - 0.5 * hh;
+          const double      radius = std::min(0.4 * hh, 0.125 * w);
+          dem::Vector<dim>  c      = G::axis_point(w, z);
+          dem::RegionMeasurement<dim> mean;
+          mean.porosity = 0;
+          for (const double shift : {-0.25 * w, 0.0, 0.25 * w})
+            {
+              dem::Vector<dim> x = c;
+              x[0] += shift;
+              const auto m = dem::MeasurementRegion<dim>("centre", x, radius).measure(sim);
+              mean.stress += m.stress / 3.0;
+              mean.porosity += m.porosity / 3.0;
+              mean.coordination_number += m.coordination_number / 3.0;
+            }
+          return mean;
         };
         try
           {
@@ -350,13 +494,13 @@ namespace studies
             if (!run_until(sim, max_steps, [&] { return settled(sim, servo); }, [] {}, monitor,
                            label("consolidation")))
               r.status = "consolidation did not reach equilibrium within the step cap";
-            r.region_stress_after_consolidation = region().measure(sim).stress(1, 1);
+            r.region_stress_after_consolidation = region().stress(dim - 1, dim - 1);
 
             // Shearing: the lower box moves at the shear velocity.
-            for (const auto wall : box.lower_box())
-              sim.walls[wall].velocity = dem::Vector<dim>(velocity, 0);
+            for (const auto wall : box.lower)
+              sim.walls[wall].velocity = velocity * dem::Vector<dim>::Unit(0);
             const double x0 = sim.walls[box.bottom].displacement[0];
-            const double y0 = sim.walls[box.lid].displacement[1];
+            const double y0 = sim.walls[box.lid].displacement[dim - 1];
             dem::io::HistoryWriter history(
               dir + "/history.csv",
               {{"time", "s"},
@@ -372,12 +516,13 @@ namespace studies
                {"circle shear stress", "Pa"},
                {"circle porosity", "-"},
                {"circle coordination number", "-"}},
-              {"demfem direct shear test, 2D, normal stress " + json_number(sigma) + " Pa",
+              {"demfem direct shear test, " + std::to_string(dim) + "D, normal stress " + json_number(sigma) + " Pa",
                "vertical displacement of the lid: compression positive, dilation negative",
-               "shear stress: horizontal load of the particles on the upper box / box width",
-               "circle: measurement circle at the centre of the specimen, radius 0.4 of its "
-               "height; stresses compression positive",
-               "2D: discs of unit thickness"});
+               "shear stress: horizontal load of the particles on the upper box / nominal area "
+               "(2D: box width)",
+               "circle: mean of three measurement circles (spheres) at mid-height, a quarter "
+               "of the width apart; stresses compression positive",
+               dim == 2 ? "2D: discs of unit thickness" : "3D: spheres"});
             dem::io::SnapshotWriter<dim> snapshots(dir);
             snapshots.write(sim.particles, sim.time(), sim.n_steps());
             const double snapshot_step =
@@ -386,20 +531,21 @@ namespace studies
             std::vector<double> dx_series, tau_series;
             auto shear_stress = [&] {
               double f = 0;
-              for (const auto wall : box.upper_box())
+              for (const auto wall : box.upper)
                 f += sim.walls[wall].force[0];
-              return f / w;
+              return f / G::area(w);
             };
             auto record = [&] {
               const double dx  = sim.walls[box.bottom].displacement[0] - x0;
-              const double dy  = -(sim.walls[box.lid].displacement[1] - y0);
+              const double dy  = -(sim.walls[box.lid].displacement[dim - 1] - y0);
               const double tau = shear_stress();
               const double hh  = height(sim);
-              const auto   m   = region().measure(sim);
+              const auto   m   = region();
               history.add_row({sim.time(), dx, dy, servo.measured_stress(), tau,
                                tau / std::max(servo.measured_stress(), 1e-300),
-                               1 - solid / (w * hh), sim.coordination_number(),
-                               sim.unbalanced_ratio(), m.stress(1, 1), m.stress(0, 1), m.porosity,
+                               1 - solid / (G::area(w) * hh), sim.coordination_number(),
+                               sim.unbalanced_ratio(), m.stress(dim - 1, dim - 1),
+                               m.stress(0, dim - 1), m.porosity,
                                m.coordination_number});
               dx_series.push_back(dx);
               tau_series.push_back(tau);
@@ -463,7 +609,7 @@ namespace studies
     const auto residual_fit = fit_line(s, residuals);
     const double deg        = 180.0 / dem::pi;
     std::ostringstream json;
-    json << "{\n  \"study\": \"direct shear\",\n  \"dimension\": 2,\n"
+    json << "{\n  \"study\": \"direct shear\",\n  \"dimension\": " << dim << ",\n"
          << "  \"particles\": " << n << ",\n"
          << "  \"specimen height [m]\": " << json_number(prepared_height) << ",\n"
          << "  \"specimen porosity\": " << json_number(prepared_porosity) << ",\n"
@@ -510,11 +656,6 @@ namespace studies
     return exit_code;
   }
 
-  template <>
-  int run_direct_shear_study<3>(Deck &deck, const std::vector<std::string> &)
-  {
-    throw DeckError("bad deck " + deck.file() +
-                    ", top level, key 'dimension': expected 2 for the direct shear study (the "
-                    "3D cylindrical box is not available yet), got '3'");
-  }
+  template int run_direct_shear_study<2>(Deck &, const std::vector<std::string> &);
+  template int run_direct_shear_study<3>(Deck &, const std::vector<std::string> &);
 } // namespace studies

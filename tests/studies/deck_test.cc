@@ -129,7 +129,8 @@ TEST(Deck, ParameterReferenceInDocsIsCurrent)
   const std::vector<std::tuple<std::string, int, std::string>> references = {
     {"generic", 2, "generic_2d.txt"},
     {"generic", 3, "generic_3d.txt"},
-    {"direct shear", 2, "direct_shear_2d.txt"}};
+    {"direct shear", 2, "direct_shear_2d.txt"},
+    {"direct shear", 3, "direct_shear_3d.txt"}};
   for (const auto &[study, dim, name] : references)
     {
       std::ostringstream now;

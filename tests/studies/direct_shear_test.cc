@@ -116,3 +116,36 @@ TEST(DirectShear2D, PeakIsRateIndependent)
   for (std::size_t k = 0; k < slow.size(); ++k)
     EXPECT_NEAR(fast[k], slow[k], 0.05 * slow[k]);
 }
+
+// The loose 3D specimen in the cylindrical box contracts during shearing, and
+// its strength grows with the normal stress (textbook chapter 2, 3D test).
+TEST(DirectShear3D, LooseSpecimenContractsAndStrengthGrows)
+{
+  const fs::path out = fs::temp_directory_path() / "demfem_direct_shear_3d_test";
+  std::string    deck = read(DEMFEM_SOURCE_DIR "/tests/studies/decks/direct_shear_3d_small.prm");
+  deck = std::regex_replace(deck, std::regex("set output directory *= *[^\n]+"),
+                            "set output directory = " + out.string());
+  fs::remove_all(out);
+  fs::create_directories(out);
+  std::ofstream(out / "deck.in.prm") << deck;
+  ASSERT_EQ(studies::run_deck((out / "deck.in.prm").string()), 0);
+  const auto summary = read(out / "summary.json");
+  const auto peak    = values(summary, "peak shear stress [Pa]");
+  const auto res     = values(summary, "residual shear stress [Pa]");
+  ASSERT_EQ(peak.size(), 2u) << summary;
+  EXPECT_GT(peak[1], peak[0]);
+  EXPECT_GT(res[1], res[0]);
+  for (const auto *name : {"sigma_100kPa", "sigma_300kPa"})
+    {
+      std::ifstream in(out / name / "history.csv");
+      std::string   line, last;
+      while (std::getline(in, line))
+        if (!line.empty() && line[0] != '#')
+          last = line;
+      std::istringstream s(last);
+      std::string        v;
+      for (int c = 0; c < 3; ++c)
+        std::getline(s, v, ',');
+      EXPECT_GT(std::stod(v), 0.0) << name << ": the loose specimen should have contracted";
+    }
+}
