@@ -100,10 +100,6 @@ TYPED_TEST(Servo, HoldsTheStressTarget)
           sim.step();
           worst = std::max(worst, servo.relative_error());
         }
-      if (std::getenv("SERVO_DEBUG"))
-        std::printf("t=%.4e lid=%.4e floor=%.4e v=%.3e ratio=%.3e n=%zu\n", sim.time(),
-                    servo.measured_stress(), sim.walls[sim.walls.size() - 2].force.dot(down) / area,
-                    servo.velocity(), sim.unbalanced_ratio(), sim.walls.back().n_contacts);
     }
   EXPECT_LT(worst, 0.01) << "lid at " << sim.walls.back().displacement.transpose()
                          << ", lid contacts " << sim.walls.back().n_contacts << ", t = " << sim.time();
