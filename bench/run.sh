@@ -12,9 +12,11 @@
 #   SETTLE_THREADS=1   threads for the one-off settling runs that fill the cache
 #   CACHE_DIR=...      settled packings [BUILD_DIR/bench-cache, git-ignored]
 #   RESULTS=...        the Markdown file to write [bench/RESULTS.md]
-#   OMP_WAIT_POLICY    passive unless set: idle OpenMP threads sleep instead of spinning.
-#                      On a machine shared with other jobs the spinning default makes
-#                      many-thread runs several times slower (see bench/README.md).
+#   GOMP_SPINCOUNT     2000 unless it or OMP_WAIT_POLICY is set: idle OpenMP threads
+#                      spin briefly, then sleep. libgomp's default (long spinning) makes
+#                      many-thread runs up to 10 times slower when other jobs take a core;
+#                      OMP_WAIT_POLICY=passive costs 20-25 % on an idle machine at 10k
+#                      particles (see bench/README.md).
 #
 # Raw key=value lines of every run go to BUILD_DIR/bench-results/raw.txt.
 set -euo pipefail
@@ -25,7 +27,9 @@ build_dir=${1:-$root/build}
 mkdir -p "$build_dir"
 build_dir=$(cd "$build_dir" && pwd)
 
-export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
+if [[ -z ${OMP_WAIT_POLICY:-} && -z ${GOMP_SPINCOUNT:-} ]]; then
+  export GOMP_SPINCOUNT=2000
+fi
 REPS=${REPS:-3}
 THREADS=${THREADS:-"1 2"}
 STEPS=${STEPS:-2000}
@@ -193,7 +197,7 @@ fi
     echo "- $("engine_${e}_describe")"
   done
   echo "- git commit: $commit"
-  echo "- OMP_WAIT_POLICY=$OMP_WAIT_POLICY"
+  echo "- OpenMP waiting: OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-(not set)}, GOMP_SPINCOUNT=${GOMP_SPINCOUNT:-(not set)}"
   echo "- $STEPS timed steps per run, $REPS repetitions of each (case, threads); the median is shown, with the range of the repetitions"
   echo
   echo "| engine | case | N | law | dt [s] | particle-steps/s, $first_t thread(s) | particle-steps/s, $last_t threads | speed-up $last_t/$first_t | range [M/s], $first_t / $last_t | bytes/particle (model) | peak RSS bytes/particle | contacts/particle | rebuilds | same result for all thread counts |"

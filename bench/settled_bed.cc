@@ -28,7 +28,8 @@
 //        the whole column's weight on one contact, stays below 2 % of the mean radius;
 //        G = 1 in the 2D case, whose discs of unit thickness are heavy). The extra
 //        (G - 1) g comes from a post-force hook, which then brings G down to 1
-//        geometrically over 4000 steps;
+//        geometrically over max(4000, 200 x bed layers) steps, after which the bed
+//        settles, still frictionless, at 1 g until the ratio < 5 x --settle-ratio;
 //     b. with the case's friction 0.5 (Simulation::update_materials) at 1 g, until the
 //        ratio < --final-ratio (1e-3): the dense packing jams where it is.
 //  2. Restart (not timed). SimulationSettings (local damping among them) are fixed when a
@@ -838,6 +839,8 @@ namespace
     std::cout << std::setprecision(6) << "dim=" << dim << " n=" << n << " law=" << o.law
               << " threads=" << omp_get_max_threads() << " wait_policy="
               << (std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "default")
+              << " spin_count="
+              << (std::getenv("GOMP_SPINCOUNT") ? std::getenv("GOMP_SPINCOUNT") : "default")
               << " steps=" << o.steps
               << " seconds=" << seconds
               << " particle_steps_per_second="

@@ -162,10 +162,12 @@ namespace dem
             const std::uint32_t i = c.pairs.row_of[k], j = c.pairs.column[k];
             const double dist  = (p.position[j] - p.position[i]).norm();
             const double u     = p.radius[i] + p.radius[j] - dist;
-            if (u <= 0)
-              continue;
-            const auto [kn, ks] = stiffness(particle_pairs_[p.material[i] * n_ + p.material[j]],
-                                            u, p.radius[i], p.radius[j]);
+            // A pair of the neighbour list that does not touch yet may touch
+            // before the next rebuild: count it with the law's reference stiffness.
+            const auto &entry = particle_pairs_[p.material[i] * n_ + p.material[j]];
+            const auto [kn, ks] =
+              u > 0 ? stiffness(entry, u, p.radius[i], p.radius[j])
+                    : Law::template reference_stiffness<dim>(entry.parameters, p.radius[i], p.radius[j]);
             k_tran[i] += kn + ks;
             k_tran[j] += kn + ks;
             k_rot[i] += ks * p.radius[i] * p.radius[i];
@@ -176,11 +178,12 @@ namespace dem
             const std::uint32_t i    = wc.particle[k];
             const auto          prox = walls[wc.wall[k]].proximity(p.position[i]);
             const double        u    = p.radius[i] - prox.distance;
-            if (!prox.found || u <= 0)
+            if (!prox.found)
               continue;
+            const auto &entry = wall_pairs_[p.material[i] * n_ + walls[wc.wall[k]].material];
             const auto [kn, ks] =
-              stiffness(wall_pairs_[p.material[i] * n_ + walls[wc.wall[k]].material], u,
-                        p.radius[i], wall_radius);
+              u > 0 ? stiffness(entry, u, p.radius[i], wall_radius)
+                    : Law::template reference_stiffness<dim>(entry.parameters, p.radius[i], wall_radius);
             k_tran[i] += kn + ks;
             k_rot[i] += ks * p.radius[i] * p.radius[i];
           }

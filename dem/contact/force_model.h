@@ -60,8 +60,10 @@ namespace dem
                                         const std::vector<Wall<dim>> &walls,
                                         WallContactList<dim> &contacts, double dt) const = 0;
 
-    /// Add each particle's translational and rotational contact stiffness, from
-    /// its touching contacts, to k_translation and k_rotation (time-step estimate).
+    /// Add each particle's translational and rotational contact stiffness to
+    /// k_translation and k_rotation (time-step estimate): tangent stiffness of its
+    /// touching contacts, reference stiffness of the neighbour-list pairs and wall
+    /// candidates that may touch before the next rebuild.
     virtual void add_contact_stiffness(const ParticleStore<dim>       &particles,
                                        const ContactList<dim>         &contacts,
                                        const std::vector<Wall<dim>>   &walls,
