@@ -485,6 +485,97 @@ namespace dem::io
     p.id = std::move(id);
   }
 
+  template <int dim>
+  ContactSnapshotWriter<dim>::ContactSnapshotWriter(const std::string &output_directory,
+                                                    const std::string &name)
+    : directory(output_directory), basename(name)
+  {
+    if (basename.empty() || basename.find_first_of("/:\\") != std::string::npos)
+      throw std::invalid_argument("demfem io: bad contact snapshot basename '" + basename + "'");
+    std::filesystem::create_directories(directory.empty() ? "." : directory);
+  }
+
+  template <int dim>
+  void ContactSnapshotWriter<dim>::write(const ContactChains<dim> &c, const double time,
+                                         const std::uint64_t step)
+  {
+    const std::size_t m = c.size();
+    char              number[16];
+    std::snprintf(number, sizeof(number), "%06zu", entries.size());
+    const std::string path =
+      (std::filesystem::path(directory) / (basename + "_" + number + ".h5")).string();
+    // Two points per contact; the line cells join points 2k and 2k+1.
+    std::vector<Vector<dim>> points;
+    points.reserve(2 * m);
+    for (std::size_t k = 0; k < m; ++k)
+      {
+        points.push_back(c.from[k]);
+        points.push_back(c.to[k]);
+      }
+    const std::vector<double> position = pack3(points);
+    const std::vector<double> force    = pack3(c.force);
+    std::vector<std::int64_t> connectivity(2 * m);
+    for (std::size_t k = 0; k < 2 * m; ++k)
+      connectivity[k] = static_cast<std::int64_t>(k);
+    const std::string tmp = temporary_path_for(path);
+    try
+      {
+        H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+                      H5Fclose, "creating HDF5 temporary '" + tmp + "' (H5Fcreate)", path);
+        const hid_t   f  = file.get();
+        const hsize_t mm = m;
+        write_dataset(f, "position", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {2 * mm, 3},
+                      position.data(), path);
+        write_dataset(f, "connectivity", H5T_NATIVE_INT64, H5T_STD_I64LE, {mm, 2},
+                      connectivity.data(), path);
+        write_dataset(f, "force", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {mm, 3}, force.data(), path);
+        write_dataset(f, "normal force", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {mm},
+                      c.normal_force.data(), path);
+        write_attribute(f, "time", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, &time, path);
+        write_attribute(f, "step", H5T_NATIVE_UINT64, H5T_STD_U64LE, &step, path);
+        file.close("closing HDF5 temporary '" + tmp + "' (H5Fclose)", path);
+      }
+    catch (...)
+      {
+        std::error_code ec;
+        std::filesystem::remove(tmp, ec);
+        throw;
+      }
+    commit_temporary(tmp, path);
+    entries.push_back({std::filesystem::path(path).filename().string(), time, m});
+
+    std::ostringstream x;
+    x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+      << "<Xdmf Version=\"3.0\">\n  <Domain>\n    <Grid Name=\"" << xml_escape(basename)
+      << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    const std::string in = "          ";
+    for (const Entry &e : entries)
+      {
+        const std::string n = std::to_string(e.n_contacts);
+        x << "      <Grid Name=\"" << xml_escape(std::filesystem::path(e.file_name).stem().string())
+          << "\" GridType=\"Uniform\">\n"
+          << "        <Time Value=\"" << exact(e.time) << "\"/>\n"
+          << "        <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << n
+          << "\" NodesPerElement=\"2\">\n"
+          << data_item(n + " 2", "Int", 8, e.file_name, "connectivity", in)
+          << "        </Topology>\n        <Geometry GeometryType=\"XYZ\">\n"
+          << data_item(std::to_string(2 * e.n_contacts) + " 3", "Float", 8, e.file_name,
+                       "position", in)
+          << "        </Geometry>\n"
+          << "        <Attribute Name=\"force\" AttributeType=\"Vector\" Center=\"Cell\">\n"
+          << data_item(n + " 3", "Float", 8, e.file_name, "force", in)
+          << "        </Attribute>\n"
+          << "        <Attribute Name=\"normal force\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+          << data_item(n, "Float", 8, e.file_name, "normal force", in)
+          << "        </Attribute>\n      </Grid>\n";
+      }
+    x << "    </Grid>\n  </Domain>\n</Xdmf>\n";
+    write_file_atomically((std::filesystem::path(directory) / (basename + ".xdmf")).string(),
+                          x.str());
+  }
+
+  template class ContactSnapshotWriter<2>;
+  template class ContactSnapshotWriter<3>;
   template class SnapshotWriter<2>;
   template class SnapshotWriter<3>;
   template void read_snapshot<2>(const std::string &, ParticleStore<2> &);

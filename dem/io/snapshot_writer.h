@@ -80,6 +80,48 @@ namespace dem::io
     std::vector<Entry> entries;
   };
 
+  /// Touching contacts as segments between the centres of the two bodies
+  /// (force chains); for a wall contact the second end is the contact point.
+  template <int dim>
+  struct ContactChains
+  {
+    std::vector<Vector<dim>> from, to;
+    /// Force on the first body [N] and its normal component's magnitude [N].
+    std::vector<Vector<dim>> force;
+    std::vector<double>      normal_force;
+
+    std::size_t size() const { return from.size(); }
+  };
+
+  /**
+   * Writes contact-force snapshots: one HDF5 file per call, `<basename>_NNNNNN.h5`
+   * with the segment end points, the force vector and the normal force of every
+   * touching contact, and an XDMF time series (`<basename>.xdmf`) in which each
+   * contact is a line cell, so ParaView draws the force chains (colour or tube
+   * radius by `normal force`). Files are written atomically.
+   */
+  template <int dim>
+  class ContactSnapshotWriter
+  {
+  public:
+    ContactSnapshotWriter(const std::string &directory, const std::string &basename = "contacts");
+
+    void write(const ContactChains<dim> &c, double time, std::uint64_t step);
+
+    std::size_t n_snapshots() const { return entries.size(); }
+
+  private:
+    struct Entry
+    {
+      std::string file_name;
+      double      time;
+      std::size_t n_contacts;
+    };
+
+    std::string        directory, basename;
+    std::vector<Entry> entries;
+  };
+
   /// Attributes of a snapshot file.
   struct SnapshotHeader
   {

@@ -2,6 +2,7 @@
 #include <dem/io/atomic_file.h>
 #include <dem/io/history_writer.h>
 #include <dem/io/snapshot_writer.h>
+#include <dem/measure/force_chains.h>
 #include <dem/measure/measurement_region.h>
 #include <dem/simulation.h>
 #include <dem/walls/servo_controller.h>
@@ -415,6 +416,8 @@ namespace studies
     {
       dem::io::SnapshotWriter<dim> specimen(out, "specimen");
       specimen.write(prep.particles, prep.time(), prep.n_steps());
+      dem::io::ContactSnapshotWriter<dim>(out, "specimen_contacts")
+        .write(dem::force_chains(prep), prep.time(), prep.n_steps());
       // Gradation: mass fraction finer than each diameter.
       std::vector<double> r = prep.particles.radius;
       std::sort(r.begin(), r.end());
@@ -523,8 +526,13 @@ namespace studies
                "circle: mean of three measurement circles (spheres) at mid-height, a quarter "
                "of the width apart; stresses compression positive",
                dim == 2 ? "2D: discs of unit thickness" : "3D: spheres"});
-            dem::io::SnapshotWriter<dim> snapshots(dir);
-            snapshots.write(sim.particles, sim.time(), sim.n_steps());
+            dem::io::SnapshotWriter<dim>        snapshots(dir);
+            dem::io::ContactSnapshotWriter<dim> chains(dir);
+            auto snapshot = [&] {
+              snapshots.write(sim.particles, sim.time(), sim.n_steps());
+              chains.write(dem::force_chains(sim), sim.time(), sim.n_steps());
+            };
+            snapshot();
             const double snapshot_step =
               n_snapshots > 0 ? displacement / static_cast<double>(n_snapshots) : max_double;
             double next_snapshot = snapshot_step;
@@ -562,12 +570,13 @@ namespace studies
                   record();
                 if (sim.walls[box.bottom].displacement[0] - x0 >= next_snapshot)
                   {
-                    snapshots.write(sim.particles, sim.time(), sim.n_steps());
+                    snapshot();
                     next_snapshot += snapshot_step;
                   }
               },
               monitor, label("shearing"));
             record();
+            snapshot();
             history.flush();
             // Peak, and residual as the mean over the last 10 % of the displacement.
             const auto peak = std::max_element(tau_series.begin(), tau_series.end());

@@ -4,6 +4,7 @@
 #include <dem/io/history_writer.h>
 #include <dem/io/particle_csv.h>
 #include <dem/io/snapshot_writer.h>
+#include <dem/measure/force_chains.h>
 #include <dem/simulation.h>
 #include <studies/common/json.h>
 #include <studies/common/model_sections.h>
@@ -389,7 +390,12 @@ namespace studies
       comments.push_back("2D: discs of unit thickness; forces and energies per metre of "
                          "thickness");
     dem::io::HistoryWriter           history(out + "/history.csv", columns, comments);
-    dem::io::SnapshotWriter<dim>     snapshots(out);
+    dem::io::SnapshotWriter<dim>        snapshots(out);
+    dem::io::ContactSnapshotWriter<dim> chains(out);
+    auto                                snapshot = [&] {
+      snapshots.write(sim.particles, sim.time(), sim.n_steps());
+      chains.write(dem::force_chains(sim), sim.time(), sim.n_steps());
+    };
     std::vector<std::uint64_t>       ids;
     for (const auto id : trajectory_ids)
       ids.push_back(static_cast<std::uint64_t>(id));
@@ -428,7 +434,7 @@ namespace studies
               << "results in " << out << "/\n";
 
     record();
-    snapshots.write(sim.particles, sim.time(), sim.n_steps());
+    snapshot();
     if (trajectories)
       trajectories->write(sim.particles, sim.time());
     double next_snapshot = snapshot_every > 0 ? snapshot_every : max_double;
@@ -447,7 +453,7 @@ namespace studies
               trajectories->write(sim.particles, sim.time());
             if (sim.time() >= next_snapshot)
               {
-                snapshots.write(sim.particles, sim.time(), sim.n_steps());
+                snapshot();
                 next_snapshot += snapshot_every;
               }
             monitor.progress(std::cout, sim.time(), sim.n_steps(), sim.unbalanced_ratio());
@@ -463,7 +469,7 @@ namespace studies
       }
     // Whatever happened, what was computed is kept.
     record();
-    snapshots.write(sim.particles, sim.time(), sim.n_steps());
+    snapshot();
     if (trajectories)
       {
         trajectories->write(sim.particles, sim.time());

@@ -1,5 +1,12 @@
 // Measurement circles and spheres against closed forms.
+#include <dem/measure/force_chains.h>
 #include <dem/measure/measurement_region.h>
+
+#include <hdf5.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <tests/dem/model_helpers.h>
 
 #include <gtest/gtest.h>
@@ -129,4 +136,38 @@ TEST(MeasurementRegion, StrainRateOfAffineMotion)
   const Eigen::Matrix3d      expected = -0.5 * (l + l.transpose());
   EXPECT_LT((m.strain_rate - expected).norm(), 1e-12);
   EXPECT_EQ(m.n_particles, 216u);
+}
+
+// Force chains of the square lattice: every contact (disc-disc and disc-wall)
+// carries the normal force k delta; written and read back from the HDF5 file,
+// with one line cell per contact in the XDMF index.
+TEST(ForceChains, SquareLatticeChainsAreWrittenForParaView)
+{
+  const double r = 1e-3, delta = 1e-6;
+  auto         l = square_lattice(21, r, delta);
+  const auto   chains = force_chains(l.sim);
+  // 2 x 21 x 20 disc-disc contacts and 4 x 21 disc-wall contacts.
+  ASSERT_EQ(chains.size(), 2u * 21 * 20 + 4u * 21);
+  for (const double f : chains.normal_force)
+    EXPECT_NEAR(f, l.k * delta, 1e-9 * l.k * delta);
+
+  const auto dir = std::filesystem::temp_directory_path() / "demfem_force_chains";
+  std::filesystem::remove_all(dir);
+  io::ContactSnapshotWriter<2> writer(dir.string());
+  writer.write(chains, 0.5, 7);
+  const auto  file = (dir / "contacts_000000.h5").string();
+  const hid_t h    = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(h, 0);
+  const hid_t         set = H5Dopen2(h, "normal force", H5P_DEFAULT);
+  std::vector<double> back(chains.size());
+  ASSERT_GE(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, back.data()), 0);
+  H5Dclose(set);
+  H5Fclose(h);
+  EXPECT_EQ(back, chains.normal_force);
+  std::ifstream      in(dir / "contacts.xdmf");
+  std::ostringstream xdmf;
+  xdmf << in.rdbuf();
+  EXPECT_NE(xdmf.str().find("TopologyType=\"Polyline\" NumberOfElements=\"924\" NodesPerElement=\"2\""),
+            std::string::npos)
+    << xdmf.str();
 }
