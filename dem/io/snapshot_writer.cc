@@ -286,8 +286,11 @@ namespace dem::io
   void SnapshotWriter<dim>::write(const ParticleStore<dim> &p, const double time,
                                   const std::uint64_t step)
   {
-    const std::size_t n    = p.size();
-    const std::string path = snapshot_path(entries.size());
+    const std::size_t n = p.size();
+    // A second snapshot at the same time replaces the first: a time series with
+    // two grids at one time shows nothing at that time in ParaView.
+    const bool        again = !entries.empty() && entries.back().time == time;
+    const std::string path  = snapshot_path(entries.size() - (again ? 1 : 0));
     if (p.position.size() != n || p.velocity.size() != n || p.spin.size() != n ||
         p.force.size() != n || p.id.size() != n || p.material.size() != n)
       throw std::runtime_error("demfem io: writing snapshot failed for '" + path +
@@ -339,6 +342,8 @@ namespace dem::io
       }
     commit_temporary(tmp, path);
 
+    if (again)
+      entries.pop_back();
     entries.push_back(
       {std::filesystem::path(path).filename().string(), time, step, n});
     write_file_atomically(xdmf_path(), xdmf_text());
@@ -499,9 +504,10 @@ namespace dem::io
   void ContactSnapshotWriter<dim>::write(const ContactChains<dim> &c, const double time,
                                          const std::uint64_t step)
   {
-    const std::size_t m = c.size();
+    const std::size_t m     = c.size();
+    const bool        again = !entries.empty() && entries.back().time == time; // replaces
     char              number[16];
-    std::snprintf(number, sizeof(number), "%06zu", entries.size());
+    std::snprintf(number, sizeof(number), "%06zu", entries.size() - (again ? 1 : 0));
     const std::string path =
       (std::filesystem::path(directory) / (basename + "_" + number + ".h5")).string();
     // Two points per contact; the line cells join points 2k and 2k+1.
@@ -542,6 +548,8 @@ namespace dem::io
         throw;
       }
     commit_temporary(tmp, path);
+    if (again)
+      entries.pop_back();
     entries.push_back({std::filesystem::path(path).filename().string(), time, m});
 
     std::ostringstream x;

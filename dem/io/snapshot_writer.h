@@ -49,7 +49,8 @@ namespace dem::io
     SnapshotWriter(const std::string &directory, const std::string &basename = "particles");
 
     /// Write the snapshot of `p` at simulation time `time` [s] and step `step`,
-    /// then rewrite the XDMF index. Throws std::runtime_error naming the file
+    /// then rewrite the XDMF index. A snapshot at the time of the previous one
+    /// replaces it. Throws std::runtime_error naming the file
     /// and the operation if anything fails (the previous files stay valid).
     void write(const ParticleStore<dim> &p, double time, std::uint64_t step);
 

@@ -155,6 +155,9 @@ TEST(ForceChains, SquareLatticeChainsAreWrittenForParaView)
   std::filesystem::remove_all(dir);
   io::ContactSnapshotWriter<2> writer(dir.string());
   writer.write(chains, 0.5, 7);
+  writer.write(chains, 0.5, 7); // the same time again replaces the snapshot
+  EXPECT_EQ(writer.n_snapshots(), 1u);
+  EXPECT_FALSE(std::filesystem::exists(dir / "contacts_000001.h5"));
   const auto  file = (dir / "contacts_000000.h5").string();
   const hid_t h    = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(h, 0);
