@@ -1,15 +1,63 @@
 #include <dem/generate/random_packing.h>
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <stdexcept>
 
 namespace dem
 {
+  void RadiusDistribution::check() const
+  {
+    if (kind != Kind::gradation)
+      {
+        if (!(minimum > 0) || maximum < minimum)
+          throw std::invalid_argument("radius distribution: need 0 < minimum <= maximum");
+        return;
+      }
+    const auto &d = sieve_diameters, &p = passing_fractions;
+    if (d.size() < 2 || d.size() != p.size())
+      throw std::invalid_argument("gradation: give at least two sieve diameters and as many "
+                                  "passing fractions");
+    for (std::size_t k = 0; k < d.size(); ++k)
+      {
+        if (!(d[k] > 0) || (k > 0 && !(d[k] > d[k - 1])))
+          throw std::invalid_argument("gradation: sieve diameters must be positive and increasing");
+        if (p[k] < 0 || p[k] > 1 || (k > 0 && p[k] < p[k - 1]))
+          throw std::invalid_argument("gradation: passing fractions must not decrease and lie in [0, 1]");
+      }
+    if (p.front() != 0 || p.back() != 1)
+      throw std::invalid_argument("gradation: the passing fraction must go from 0 at the "
+                                  "smallest sieve to 1 at the largest");
+  }
+
   double RadiusDistribution::sample(RandomStream &random) const
   {
     if (kind == Kind::uniform)
       return random.uniform(minimum, maximum);
+    if (kind == Kind::gradation)
+      {
+        // Number weight of bin k: its mass fraction over the mean r^dim of a
+        // radius uniform in the bin, (b^(dim+1) - a^(dim+1)) / ((dim+1)(b - a)).
+        const std::size_t   n = sieve_diameters.size();
+        std::vector<double> weight(n - 1);
+        double              total = 0;
+        for (std::size_t k = 1; k < n; ++k)
+          {
+            const double a = 0.5 * sieve_diameters[k - 1], b = 0.5 * sieve_diameters[k];
+            const double mean = (std::pow(b, dimension + 1) - std::pow(a, dimension + 1)) /
+                                ((dimension + 1) * (b - a));
+            weight[k - 1] = (passing_fractions[k] - passing_fractions[k - 1]) / mean;
+            total += weight[k - 1];
+          }
+        double u = random.uniform() * total;
+        for (std::size_t k = 1; k < n; ++k)
+          {
+            if (u < weight[k - 1] || k == n - 1)
+              return random.uniform(0.5 * sieve_diameters[k - 1], 0.5 * sieve_diameters[k]);
+            u -= weight[k - 1];
+          }
+      }
     // Truncated normal by rejection; the deck checks that [min, max] is not absurd.
     for (int attempt = 0; attempt < 1000; ++attempt)
       {
@@ -26,8 +74,10 @@ namespace dem
       return Kind::uniform;
     if (name == "gaussian")
       return Kind::gaussian;
+    if (name == "gradation")
+      return Kind::gradation;
     throw std::invalid_argument("unknown radius distribution '" + name +
-                                "' (expected uniform|gaussian)");
+                                "' (expected uniform|gaussian|gradation)");
   }
 
   template <int dim>

@@ -15,19 +15,30 @@ namespace dem
   {
     enum class Kind
     {
-      uniform, ///< uniform in [minimum, maximum]
-      gaussian ///< normal(mean, standard_deviation), truncated to [minimum, maximum]
+      uniform,  ///< uniform in [minimum, maximum]
+      gaussian, ///< normal(mean, standard_deviation), truncated to [minimum, maximum]
+      gradation ///< a gradation curve: mass fraction passing each sieve diameter
     };
     Kind   kind               = Kind::uniform;
     double minimum            = 1e-3;
     double maximum            = 1e-3;
     double mean               = 1e-3;
     double standard_deviation = 0.0;
+    /// Gradation curve: increasing sieve diameters [m] and the mass fraction of
+    /// the particles finer than each (non-decreasing from 0 to 1). Within a bin
+    /// the radii are uniform by number; the number of particles per bin follows
+    /// from its mass fraction and the mean mass of its particles, which depends on
+    /// `dimension` (discs: mass ~ r^2, spheres: r^3).
+    std::vector<double> sieve_diameters, passing_fractions;
+    int                 dimension = 3;
+
+    /// Throws std::invalid_argument if the parameters do not make a distribution.
+    void check() const;
 
     /// Draw one radius.
     double sample(RandomStream &random) const;
 
-    /// Parse "uniform" or "gaussian"; throws std::invalid_argument.
+    /// Parse "uniform", "gaussian" or "gradation"; throws std::invalid_argument.
     static Kind kind_from_string(const std::string &name);
   };
 

@@ -74,8 +74,13 @@ namespace studies
                  "(see docs/particle_csv.md).");
     deck.declare("file", "", Anything(), "", "Particle CSV file, relative to the deck's folder.");
     deck.declare("count", "1000", Integer(0), "-", "Number of particles to generate.");
-    deck.declare("radius distribution", "uniform", Selection("uniform|gaussian"), "",
-                 "Distribution of radii by number.");
+    deck.declare("radius distribution", "uniform", Selection("uniform|gaussian|gradation"), "",
+                 "uniform or gaussian: radii by number; gradation: a gradation curve by mass "
+                 "(the two gradation entries).");
+    deck.declare("gradation diameters", "", dealii::Patterns::List(Double(0, max_double)), "m",
+                 "Sieve diameters of the gradation curve, increasing.");
+    deck.declare("gradation passing", "", dealii::Patterns::List(Double(0, 1)), "-",
+                 "Mass fraction finer than each sieve diameter, from 0 to 1.");
     deck.declare("minimum radius", "1e-3", Double(1e-12, max_double), "m", "Smallest radius.");
     deck.declare("maximum radius", "1e-3", Double(1e-12, max_double), "m", "Largest radius.");
     deck.declare("mean radius", "1e-3", Double(1e-12, max_double), "m",
@@ -310,8 +315,21 @@ namespace studies
         radii.maximum            = deck.get_double("maximum radius");
         radii.mean               = deck.get_double("mean radius");
         radii.standard_deviation = deck.get_double("radius standard deviation");
+        radii.sieve_diameters    = deck.get_numbers("gradation diameters");
+        radii.passing_fractions  = deck.get_numbers("gradation passing");
+        radii.dimension          = dim;
         if (radii.maximum < radii.minimum)
           deck.fail("maximum radius", "a value not below 'minimum radius'");
+        try
+          {
+            radii.check();
+          }
+        catch (const std::exception &e)
+          {
+            deck.fail(radii.kind == dem::RadiusDistribution::Kind::gradation ? "gradation passing"
+                                                                             : "minimum radius",
+                      std::string("a valid distribution (") + e.what() + ")");
+          }
         const auto region = deck.get_points<dim>("region");
         if (region.size() != 2 || !(region[1].array() > region[0].array()).all())
           deck.fail("region", "'lower; upper' corners of the generation box, upper > lower");
