@@ -91,4 +91,47 @@ namespace dem
     double                   target_, max_velocity_, alpha_;
     double                   measured_ = 0, velocity_ = 0;
   };
+
+  /**
+   * Strain-rate control: moves a group of walls along `direction` (unit, into
+   * the specimen) at v = share x rate x L, with L the current specimen length
+   * along that direction, so that the specimen shortens at the constant
+   * (logarithmic) strain rate `rate` [1/s]: dL/dt = -rate L. With two opposite
+   * platens each takes share = 1/2. Use it as an end-of-step hook.
+   */
+  template <int dim>
+  class StrainRateController
+  {
+  public:
+    using LengthFunction = std::function<double(const Simulation<dim> &)>;
+
+    StrainRateController(std::vector<std::size_t> walls, const Vector<dim> &direction,
+                         LengthFunction length, const double rate, const double share = 1.0)
+      : walls_(std::move(walls)), direction_(direction.normalized()), length_(std::move(length)),
+        rate_(rate), share_(share)
+    {
+      if (walls_.empty())
+        throw std::invalid_argument("a strain-rate controller needs at least one wall");
+    }
+
+    void   set_rate(const double rate) { rate_ = rate; }
+    double rate() const { return rate_; }
+
+    /// Set the walls' velocity along `direction` for the next step.
+    void update(Simulation<dim> &sim)
+    {
+      const double v = share_ * rate_ * length_(sim);
+      for (const auto w : walls_)
+        {
+          Vector<dim> &u = sim.walls[w].velocity;
+          u += (v - u.dot(direction_)) * direction_;
+        }
+    }
+
+  private:
+    std::vector<std::size_t> walls_;
+    Vector<dim>              direction_;
+    LengthFunction           length_;
+    double                   rate_, share_;
+  };
 } // namespace dem

@@ -106,3 +106,32 @@ TYPED_TEST(Servo, HoldsTheStressTarget)
   const double floor_stress = sim.walls[sim.walls.size() - 2].force.dot(down) / area;
   EXPECT_NEAR(floor_stress, target, 0.02 * target);
 }
+
+// Strain-rate control: a platen approaching a fixed one at v = rate L shortens
+// the gap as L_n = L_0 (1 - rate dt)^n (the explicit update), which tends to
+// L_0 exp(-rate t).
+TEST(StrainRate, PlatenGapShrinksExponentially)
+{
+  SimulationSettings<3> s;
+  s.time_step = 1e-4;
+  Simulation<3> sim(s);
+  sim.materials.push_back(linear_material(1e6, 1e6, 0.5));
+  auto top = floor_wall<3>(1.0, 0);
+  top.name = "top";
+  top.velocity = Vector<3>(0, 0, 1.0);
+  top.move(0.1); // from z = 0 up to L0 = 0.1
+  top.velocity.setZero();
+  sim.walls.push_back(top);
+  auto gap = [](const Simulation<3> &m) {
+    return std::get<walls::ConvexFacet>(m.walls[0].shape).vertices[0][2];
+  };
+  const double              rate = 2.0;
+  StrainRateController<3>   control({0}, Vector<3>(0, 0, -1), gap, rate);
+  sim.add_hook(HookPoint::end_of_step, [&](Simulation<3> &m) { control.update(m); });
+  sim.initialize();
+  control.update(sim);
+  const int n = 5000;
+  sim.run(n);
+  EXPECT_NEAR(gap(sim), 0.1 * std::pow(1 - rate * 1e-4, n), 1e-12);
+  EXPECT_NEAR(gap(sim), 0.1 * std::exp(-rate * n * 1e-4), 1e-4 * 0.1);
+}
