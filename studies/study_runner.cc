@@ -13,6 +13,10 @@ namespace studies
     deck.declare("materials", "", dealii::Patterns::Anything(), "",
                  "Names of the materials, comma separated; each has a 'subsection material "
                  "<name>'.");
+    deck.declare("measurement regions", "", dealii::Patterns::Anything(), "",
+                 "Names of measurement circles (2D) or spheres (3D), comma separated; each "
+                 "has a 'subsection region <name>' and is recorded in the history (generic "
+                 "study).");
     deck.declare("walls", "", dealii::Patterns::Anything(), "",
                  "Names of the walls, comma separated; each has a 'subsection wall <name>'.");
   }
@@ -26,6 +30,7 @@ namespace studies
     LoadedDeck loaded;
     loaded.names.materials = first.get_names("materials");
     loaded.names.walls     = first.get_names("walls");
+    loaded.names.regions   = first.get_names("measurement regions");
     if (loaded.names.materials.empty())
       first.fail("materials", "at least one material name");
     loaded.dimension = static_cast<int>(first.get_integer("dimension"));

@@ -5,6 +5,7 @@
 #include <dem/io/particle_csv.h>
 #include <dem/io/snapshot_writer.h>
 #include <dem/measure/force_chains.h>
+#include <dem/measure/measurement_region.h>
 #include <dem/simulation.h>
 #include <studies/common/json.h>
 #include <studies/common/model_sections.h>
@@ -65,6 +66,15 @@ namespace studies
                      "Cylinder axis direction (from the base centre, the first point).");
         deck.declare("contact from", "inside", Selection("inside|outside"), "",
                      "Side of a cylinder the particles touch.");
+        deck.leave();
+      }
+
+    for (const auto &region : names.regions)
+      {
+        deck.enter("region " + region);
+        deck.declare("centre", zero_vector(dim), vector_pattern(dim), "m",
+                     "Centre of the measurement circle (2D) or sphere (3D).");
+        deck.declare("radius", "1e-2", Double(1e-12, max_double), "m", "Its radius.");
         deck.leave();
       }
 
@@ -399,7 +409,29 @@ namespace studies
     for (const auto &w : sim.walls)
       for (int d = 0; d < dim; ++d)
         columns.push_back({w.name + " force " + axis[d], "N"});
+    // Measurement regions: stress, porosity, coordination number, fabric and
+    // strain rate (upper triangles of the tensors).
+    std::vector<dem::MeasurementRegion<dim>> regions;
+    for (const auto &name : names.regions)
+      {
+        deck.enter("region " + name);
+        const auto centre = deck.get_vector<dim>("centre");
+        regions.emplace_back(name, centre, deck.get_double("radius"));
+        deck.leave();
+        for (int a = 0; a < dim; ++a)
+          for (int b = a; b < dim; ++b)
+            columns.push_back({name + " stress " + axis[a] + axis[b], "Pa"});
+        columns.push_back({name + " porosity", "-"});
+        columns.push_back({name + " coordination number", "-"});
+        for (int a = 0; a < dim; ++a)
+          for (int b = a; b < dim; ++b)
+            columns.push_back({name + " fabric " + axis[a] + axis[b], "-"});
+        for (int a = 0; a < dim; ++a)
+          for (int b = a; b < dim; ++b)
+            columns.push_back({name + " strain rate " + axis[a] + axis[b], "1/s"});
+      }
     std::vector<std::string> comments = {
+      "measurement regions: stresses and strain rates compression positive",
       "demfem history: generic study, " + std::to_string(dim) + "D, deck " + deck.file(),
       "energy balance error = kinetic + strain + dissipated - work of body forces and walls - "
       "initial energy",
@@ -437,6 +469,21 @@ namespace studies
       for (const auto &w : sim.walls)
         for (int d = 0; d < dim; ++d)
           row.push_back(w.force[d]);
+      for (const auto &region : regions)
+        {
+          const auto m = region.measure(sim);
+          for (int a = 0; a < dim; ++a)
+            for (int b = a; b < dim; ++b)
+              row.push_back(m.stress(a, b));
+          row.push_back(m.porosity);
+          row.push_back(m.coordination_number);
+          for (int a = 0; a < dim; ++a)
+            for (int b = a; b < dim; ++b)
+              row.push_back(m.fabric(a, b));
+          for (int a = 0; a < dim; ++a)
+            for (int b = a; b < dim; ++b)
+              row.push_back(m.strain_rate(a, b));
+        }
       history.add_row(row);
     };
 

@@ -56,6 +56,11 @@ namespace
 set dimension = 2
 set materials = grain
 set walls = box
+set measurement regions = middle
+subsection region middle
+  set centre = 0.01, 0.006
+  set radius = 0.004
+end
 subsection simulation
   set gravity = 0, -9.81
   set local damping = 0.7
@@ -118,6 +123,14 @@ TEST(GenericStudy, SettledPileRestsItsWeightOnTheFloor)
   EXPECT_NEAR(load, -mass * 9.81, 2e-3 * mass * 9.81);
   EXPECT_LT(row.at("unbalanced ratio [-]"), 1e-4);
   EXPECT_GT(row.at("coordination number [-]"), 2.0);
+  // The measurement circle in the lower half of the pile: a dense disc packing,
+  // compressed vertically by less than the whole weight over the box width
+  // (the stress at the floor, the most any point of the pile can carry).
+  EXPECT_GT(row.at("middle porosity [-]"), 0.08);
+  EXPECT_LT(row.at("middle porosity [-]"), 0.3);
+  EXPECT_GT(row.at("middle stress yy [Pa]"), 0.0);
+  EXPECT_LT(row.at("middle stress yy [Pa]"), mass * 9.81 / 0.02);
+  EXPECT_GT(row.at("middle coordination number [-]"), 2.5);
 }
 
 // A run whose time step is far too large stops with a diagnostic, keeps what it
