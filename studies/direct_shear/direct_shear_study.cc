@@ -438,6 +438,7 @@ namespace studies
     {
       double sigma, peak, residual, peak_displacement, max_servo_error, inertial_number;
       double region_stress_after_consolidation;
+      double initial_stiffness;
       std::string status;
     };
     std::vector<Result> results;
@@ -463,7 +464,7 @@ namespace studies
         sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) { servo.update(s); });
 
         std::cout << name << ": consolidation\n";
-        Result r{sigma, 0, 0, 0, 0, 0, 0, "completed"};
+        Result r{sigma, 0, 0, 0, 0, 0, 0, 0, "completed"};
         // Three measurement circles (spheres) at mid-height, a quarter of the
         // width apart, radius 0.4 of the height (at most an eighth of the
         // width); the history reports their mean.
@@ -590,6 +591,17 @@ namespace studies
                   count += 1;
                 }
             r.residual = count > 0 ? sum / count : tau_series.back();
+            // Initial shear stiffness: slope of tau against dx up to a quarter of
+            // the displacement at the peak (least squares).
+            std::vector<double> x0s, t0s;
+            for (std::size_t k = 0; k < dx_series.size(); ++k)
+              if (dx_series[k] <= 0.25 * r.peak_displacement)
+                {
+                  x0s.push_back(dx_series[k]);
+                  t0s.push_back(tau_series[k]);
+                }
+            r.initial_stiffness = x0s.size() >= 3 ? fit_line(x0s, t0s).second
+                                                  : std::numeric_limits<double>::quiet_NaN();
             // Inertial number I = gamma_dot d sqrt(rho / sigma), gamma_dot = v / h.
             const double d_mean = radii.minimum + radii.maximum;
             r.inertial_number   = velocity / height(sim) * d_mean *
@@ -637,6 +649,7 @@ namespace studies
              << ", \"peak shear stress [Pa]\": " << json_number(r.peak)
              << ", \"shear displacement at peak [m]\": " << json_number(r.peak_displacement)
              << ", \"residual shear stress [Pa]\": " << json_number(r.residual)
+             << ", \"initial shear stiffness [Pa/m]\": " << json_number(r.initial_stiffness)
              << ", \"largest servo error during shearing\": " << json_number(r.max_servo_error)
              << ", \"inertial number\": " << json_number(r.inertial_number)
              << ", \"circle normal stress after consolidation [Pa]\": "

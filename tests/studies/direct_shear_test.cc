@@ -75,6 +75,10 @@ TEST(DirectShear2D, ServoTrendsAndDilatancy)
     EXPECT_NEAR(circle[k], sigma[k], 0.05 * sigma[k]);
   EXPECT_GT(peak[1], peak[0]);
   EXPECT_GT(res[1], res[0]);
+  const auto stiffness = values(summary, "initial shear stiffness [Pa/m]");
+  ASSERT_EQ(stiffness.size(), 2u);
+  EXPECT_GT(stiffness[0], 0.0);
+  EXPECT_GT(stiffness[1], stiffness[0]);
   EXPECT_GT(peak[0], 0.2 * sigma[0]);
   EXPECT_LT(peak[0], 1.0 * sigma[0]);
 
