@@ -43,6 +43,12 @@ namespace studies
                  "Height of the box the particles are first generated in without overlap "
                  "(method 2: 60 mm); the top and bottom walls then compress the specimen by "
                  "servo control. The boxes part at half this height.");
+    deck.declare("specimen method", dim == 2 ? "servo compression" : "radius expansion",
+                 dealii::Patterns::Selection("servo compression|radius expansion"), "",
+                 "servo compression (the textbook's method 2): generate in the box of the "
+                 "generation height, then servo the lid and the bottom towards each other; "
+                 "radius expansion (method 1): generate at 0.7 of the radii in the specimen's "
+                 "place, expand back in steps with relaxation, then servo the lid.");
     deck.declare("porosity", "0.16", Double(0.01, 0.99), "-",
                  "Porosity of the specimen at the specimen height: sets the particle count "
                  "N = (1 - n) W H / mean(pi r^2).");
@@ -288,12 +294,13 @@ namespace studies
     deck.enter("direct shear");
     const double w = deck.get_double("box width"), h = deck.get_double("specimen height");
     const double hg = deck.get_double("generation height"), porosity = deck.get_double("porosity");
+    const bool   method_2 = deck.get("specimen method") == "servo compression";
     dem::RadiusDistribution radii;
     radii.minimum = deck.get_double("minimum radius");
     radii.maximum = deck.get_double("maximum radius");
     if (radii.maximum < radii.minimum)
       deck.fail("maximum radius", "a value not below 'minimum radius'");
-    if (dim == 2 && hg <= h)
+    if (method_2 && hg <= h)
       deck.fail("generation height", "a height above the specimen height");
     const std::uint16_t particle_material = table.index(deck, "particle material");
     const std::uint16_t wall_material     = table.index(deck, "wall material");
@@ -327,11 +334,11 @@ namespace studies
     materials[particle_material].friction = mu_prepare;
     dem::Simulation<dim> prep(settings);
     prep.materials = materials;
-    // 2D: method 2, generated in the tall box, then compressed by lid and bottom;
-    // 3D: method 1, generated smaller in the specimen's place, then expanded.
-    const double   top = dim == 2 ? hg : h;
+    // Method 2: generated in the tall box, then compressed by lid and bottom;
+    // method 1: generated smaller in the specimen's place, then expanded.
+    const double   top = method_2 ? hg : h;
     const ShearBox box = G::build(prep, w, top, 0.5 * top, displacement + 4 * radii.maximum, wall_material);
-    constexpr double shrink = dim == 2 ? 1.0 : 0.7;
+    const double shrink = method_2 ? 1.0 : 0.7;
     dem::RadiusDistribution small = radii;
     small.minimum *= shrink;
     small.maximum *= shrink;
@@ -384,7 +391,7 @@ namespace studies
     dem::ServoController<dim> bottom_servo({box.bottom}, up, area, sigma_prepare, v_max, alpha);
     prep.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
       lid_servo.update(s);
-      if (dim == 2) // method 2 compresses from both ends
+      if (method_2) // method 2 compresses from both ends
         bottom_servo.update(s);
     });
     RunLimits  no_limits;
@@ -394,7 +401,7 @@ namespace studies
     };
     const bool prepared = run_until(
       prep, max_steps,
-      [&] { return settled(prep, lid_servo) && (dim == 3 || bottom_servo.relative_error() < 0.01); }, [] {}, monitor,
+      [&] { return settled(prep, lid_servo) && (!method_2 || bottom_servo.relative_error() < 0.01); }, [] {}, monitor,
       [&] {
         std::ostringstream s;
         s << "preparation | lid " << lid_servo.measured_stress() / 1e3 << " kPa, bottom "
@@ -634,6 +641,7 @@ namespace studies
          << "  \"particles\": " << n << ",\n"
          << "  \"specimen height [m]\": " << json_number(prepared_height) << ",\n"
          << "  \"specimen porosity\": " << json_number(prepared_porosity) << ",\n"
+         << "  \"specimen method\": \"" << (method_2 ? "servo compression" : "radius expansion") << "\",\n"
          << "  \"specimen prepared to equilibrium\": " << (prepared ? "true" : "false") << ",\n"
          << "  \"time step [s]\": " << json_number(prep.time_step()) << ",\n"
          << "  \"peak friction angle [deg]\": " << json_number(std::atan(peak_fit.second) * deg) << ",\n"

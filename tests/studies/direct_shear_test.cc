@@ -153,3 +153,46 @@ TEST(DirectShear3D, LooseSpecimenContractsAndStrengthGrows)
       EXPECT_GT(std::stod(v), 0.0) << name << ": the loose specimen should have contracted";
     }
 }
+
+// The textbook's comparison of the two ways to make the specimen (Fig. 2-4):
+// radius expansion (method 1) and servo compression from a tall box (method 2)
+// give the same gradation and nearly the same porosity.
+TEST(DirectShear2D, SpecimenMethodsAgree)
+{
+  std::string deck = read(small_deck);
+  deck = std::regex_replace(deck, std::regex("set normal stresses *= *[^\n]+"),
+                            "set normal stresses = 100e3");
+  deck = std::regex_replace(deck, std::regex("set shear displacement *= *[^\n]+"),
+                            "set shear displacement = 0.1e-3");
+  std::vector<double> porosity;
+  std::vector<std::string> gradation;
+  for (const std::string method : {"servo compression", "radius expansion"})
+    {
+      const fs::path out = fs::temp_directory_path() / ("demfem_ds_method_" + std::to_string(porosity.size()));
+      fs::remove_all(out);
+      fs::create_directories(out);
+      std::string d = std::regex_replace(deck, std::regex("set output directory *= *[^\n]+"),
+                                         "set output directory = " + out.string() +
+                                           "\n  set specimen method = " + method);
+      std::ofstream(out / "deck.in.prm") << d;
+      ASSERT_EQ(studies::run_deck((out / "deck.in.prm").string()), 0);
+      const auto summary = read(out / "summary.json");
+      EXPECT_NE(summary.find("\"specimen method\": \"" + method + "\""), std::string::npos);
+      porosity.push_back(values(summary, "specimen porosity")[0]);
+      gradation.push_back(read(out / "gradation.csv"));
+    }
+  EXPECT_NEAR(porosity[0], porosity[1], 0.02);
+  // The same radii: method 1 draws the same sample and scales it by 0.7 and back.
+  std::istringstream a(gradation[0]), b(gradation[1]);
+  std::string        la, lb;
+  std::size_t        rows = 0;
+  while (std::getline(a, la) && std::getline(b, lb))
+    {
+      if (la.empty() || la[0] == '#' || la[0] == 'd')
+        continue;
+      const double da = std::stod(la), db = std::stod(lb);
+      EXPECT_NEAR(da, db, 1e-12 * da);
+      ++rows;
+    }
+  EXPECT_GT(rows, 100u);
+}
