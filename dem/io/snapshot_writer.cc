@@ -250,6 +250,32 @@ namespace dem::io
              "\" Format=\"HDF\">" + xml_escape(file_name) + ":/" + dataset +
              "</DataItem>\n";
     }
+
+    /// Create `path` through a temporary file: `fill(file)` writes the datasets,
+    /// then time and step attributes are added, the file is closed and renamed.
+    /// On failure the temporary is removed and `path` is left as it was.
+    template <typename Fill>
+    void write_hdf5_atomically(const std::string &path, const double time,
+                               const std::uint64_t step, Fill &&fill)
+    {
+      const std::string tmp = temporary_path_for(path);
+      try
+        {
+          H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+                        H5Fclose, "creating HDF5 temporary '" + tmp + "' (H5Fcreate)", path);
+          fill(file.get());
+          write_attribute(file.get(), "time", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, &time, path);
+          write_attribute(file.get(), "step", H5T_NATIVE_UINT64, H5T_STD_U64LE, &step, path);
+          file.close("closing HDF5 temporary '" + tmp + "' (H5Fclose)", path);
+        }
+      catch (...)
+        {
+          std::error_code ec;
+          std::filesystem::remove(tmp, ec);
+          throw;
+        }
+      commit_temporary(tmp, path);
+    }
   } // namespace
 
   template <int dim>
@@ -305,12 +331,7 @@ namespace dem::io
     for (std::size_t i = 0; i < n; ++i)
       connectivity[i] = static_cast<std::int64_t>(i);
 
-    const std::string tmp = temporary_path_for(path);
-    try
-      {
-        H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
-                      H5Fclose, "creating HDF5 temporary '" + tmp + "' (H5Fcreate)", path);
-        const hid_t   f  = file.get();
+    write_hdf5_atomically(path, time, step, [&](const hid_t f) {
         const hsize_t nn = n;
         write_dataset(f, "position", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {nn, 3},
                       position.data(), path);
@@ -329,18 +350,8 @@ namespace dem::io
                       connectivity.data(), path);
 
         const std::int32_t dimension = dim;
-        write_attribute(f, "time", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, &time, path);
-        write_attribute(f, "step", H5T_NATIVE_UINT64, H5T_STD_U64LE, &step, path);
         write_attribute(f, "dimension", H5T_NATIVE_INT32, H5T_STD_I32LE, &dimension, path);
-        file.close("closing HDF5 temporary '" + tmp + "' (H5Fclose)", path);
-      }
-    catch (...)
-      {
-        std::error_code ec;
-        std::filesystem::remove(tmp, ec);
-        throw;
-      }
-    commit_temporary(tmp, path);
+      });
 
     if (again)
       entries.pop_back();
@@ -523,12 +534,7 @@ namespace dem::io
     std::vector<std::int64_t> connectivity(2 * m);
     for (std::size_t k = 0; k < 2 * m; ++k)
       connectivity[k] = static_cast<std::int64_t>(k);
-    const std::string tmp = temporary_path_for(path);
-    try
-      {
-        H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
-                      H5Fclose, "creating HDF5 temporary '" + tmp + "' (H5Fcreate)", path);
-        const hid_t   f  = file.get();
+    write_hdf5_atomically(path, time, step, [&](const hid_t f) {
         const hsize_t mm = m;
         write_dataset(f, "position", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {2 * mm, 3},
                       position.data(), path);
@@ -537,17 +543,7 @@ namespace dem::io
         write_dataset(f, "force", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {mm, 3}, force.data(), path);
         write_dataset(f, "normal force", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {mm},
                       c.normal_force.data(), path);
-        write_attribute(f, "time", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, &time, path);
-        write_attribute(f, "step", H5T_NATIVE_UINT64, H5T_STD_U64LE, &step, path);
-        file.close("closing HDF5 temporary '" + tmp + "' (H5Fclose)", path);
-      }
-    catch (...)
-      {
-        std::error_code ec;
-        std::filesystem::remove(tmp, ec);
-        throw;
-      }
-    commit_temporary(tmp, path);
+      });
     if (again)
       entries.pop_back();
     entries.push_back({std::filesystem::path(path).filename().string(), time, m});

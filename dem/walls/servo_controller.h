@@ -11,6 +11,19 @@
 
 namespace dem
 {
+  /// Set the velocity component along unit `direction` of walls `walls` to v,
+  /// keeping the other components.
+  template <int dim>
+  void set_wall_velocity_along(Simulation<dim> &sim, const std::vector<std::size_t> &walls,
+                               const Vector<dim> &direction, const double v)
+  {
+    for (const auto w : walls)
+      {
+        Vector<dim> &u = sim.walls[w].velocity;
+        u += (v - u.dot(direction)) * direction;
+      }
+  }
+
   /**
    * Holds a stress on a group of walls that move together along `direction`
    * (unit, pointing into the specimen), the classic PFC 3/4 servo
@@ -77,11 +90,7 @@ namespace dem
         }
       else
         velocity_ = target_ > 0 ? max_velocity_ : 0.0;
-      for (const auto w : walls_)
-        {
-          Vector<dim> &v = sim.walls[w].velocity;
-          v += (velocity_ - v.dot(direction_)) * direction_;
-        }
+      set_wall_velocity_along(sim, walls_, direction_, velocity_);
     }
 
   private:
@@ -120,12 +129,7 @@ namespace dem
     /// Set the walls' velocity along `direction` for the next step.
     void update(Simulation<dim> &sim)
     {
-      const double v = share_ * rate_ * length_(sim);
-      for (const auto w : walls_)
-        {
-          Vector<dim> &u = sim.walls[w].velocity;
-          u += (v - u.dot(direction_)) * direction_;
-        }
+      set_wall_velocity_along(sim, walls_, direction_, share_ * rate_ * length_(sim));
     }
 
   private:
