@@ -57,11 +57,9 @@ namespace studies
     void progress(std::ostream &out, const double time, const std::size_t steps, const double ratio,
                   const std::string &stage = "")
     {
-      if (interval_ <= 0 || (steps & 63) != 0)
+      if (!due(steps))
         return;
       const auto now = clock::now();
-      if (seconds(now - last_) < interval_)
-        return;
       // Speed since the last line (a study may restart its step count per stage).
       const double rate = steps > last_steps_
                             ? (steps - last_steps_) / std::max(seconds(now - last_), 1e-9)

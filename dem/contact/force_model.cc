@@ -9,13 +9,11 @@ namespace dem
   namespace
   {
     /// 1/m for the contact's effective mass: 0 when every translation is fixed.
-    inline double free_inverse_mass(const ParticleStore<3> &p, const std::size_t i)
+    template <int dim>
+    double free_inverse_mass(const ParticleStore<dim> &p, const std::size_t i)
     {
-      return (p.fixity[i] & 0x7) == 0x7 ? 0.0 : p.inverse_mass[i];
-    }
-    inline double free_inverse_mass(const ParticleStore<2> &p, const std::size_t i)
-    {
-      return (p.fixity[i] & 0x3) == 0x3 ? 0.0 : p.inverse_mass[i];
+      constexpr std::uint8_t translations = (1u << dim) - 1; // bits of fixity::translation
+      return (p.fixity[i] & translations) == translations ? 0.0 : p.inverse_mass[i];
     }
 
     template <int dim>

@@ -23,7 +23,11 @@ namespace dem
   T deterministic_sum(const std::size_t n, BlockSum &&block_sum)
   {
     const std::size_t n_blocks = (n + reduction_block - 1) / reduction_block;
-    std::vector<T>    partial(n_blocks);
+    // Kept between calls: this runs several times per time step, which must not
+    // allocate. (block_sum must not itself call deterministic_sum for the same T.)
+    thread_local std::vector<T> scratch;
+    std::vector<T>             &partial = scratch; // the calling thread's, shared by the team
+    partial.assign(n_blocks, T{});
 #pragma omp parallel for schedule(static) if (n_blocks > 1)
     for (std::size_t b = 0; b < n_blocks; ++b)
       {

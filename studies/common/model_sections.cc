@@ -8,15 +8,6 @@
 
 namespace studies
 {
-  using dealii::Patterns::Anything;
-  using dealii::Patterns::Double;
-  using dealii::Patterns::Integer;
-  using dealii::Patterns::Selection;
-
-  namespace
-  {
-    constexpr double max_double = std::numeric_limits<double>::max();
-  }
 
   dealii::Patterns::List vector_pattern(const int n)
   {
@@ -63,7 +54,6 @@ namespace studies
     deck.leave();
 
     // Each material takes the entries of every contact law; the chosen law reads its own.
-    std::set<std::string> law_entries;
     for (const auto &material : materials)
       {
         deck.enter("material " + material);

@@ -6,12 +6,22 @@
 #include <dem/simulation.h>
 #include <studies/deck/deck.h>
 
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
 
 namespace studies
 {
+  // The deck patterns the study declarations use.
+  using dealii::Patterns::Anything;
+  using dealii::Patterns::Double;
+  using dealii::Patterns::Integer;
+  using dealii::Patterns::Selection;
+
+  /// The largest double, the open upper end of a range pattern.
+  constexpr double max_double = std::numeric_limits<double>::max();
+
   /// A vector of n numbers, "x, y[, z]".
   dealii::Patterns::List vector_pattern(int n);
 

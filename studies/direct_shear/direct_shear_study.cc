@@ -22,15 +22,6 @@
 
 namespace studies
 {
-  using dealii::Patterns::Anything;
-  using dealii::Patterns::Double;
-  using dealii::Patterns::Integer;
-
-  namespace
-  {
-    constexpr double max_double = std::numeric_limits<double>::max();
-  }
-
   void declare_direct_shear_study(Deck &deck, const int dim, const std::vector<std::string> &materials)
   {
     declare_model_sections(deck, dim, materials);

@@ -18,24 +18,14 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
-#include <map>
-#include <set>
 #include <sstream>
 
 namespace studies
 {
-  using dealii::Patterns::Anything;
-  using dealii::Patterns::Bool;
-  using dealii::Patterns::Double;
-  using dealii::Patterns::Integer;
-  using dealii::Patterns::Selection;
 
   namespace
   {
-    constexpr double max_double = std::numeric_limits<double>::max();
-
     std::string zero_vector(const int dim) { return dim == 2 ? "0, 0" : "0, 0, 0"; }
-
   } // namespace
 
   void declare_generic_study(Deck &deck, const int dim, const DeckNames &names)
