@@ -244,6 +244,20 @@ TYPED_TEST(Conservation, FreeParticlesConserveLinearAndAngularMomentum)
   EXPECT_LT(worst_l, 1e-12);
 }
 
+/// Run `steps` steps; the largest |change| of the energy account at any step.
+template <int dim>
+double largest_balance_error(Simulation<dim> &sim, const int steps)
+{
+  const double e0    = balance(sim.energy());
+  double       worst = 0;
+  for (int step = 0; step < steps; ++step)
+    {
+      sim.step();
+      worst = std::max(worst, std::abs(balance(sim.energy()) - e0));
+    }
+  return worst;
+}
+
 // (c) The energy account of a settling pile with everything on: gravity,
 // friction 0.5, contact dashpots at 10 % of critical and PFC local damping
 // alpha = 0.2. 200 particles start at rest, at random in the lower half of a
@@ -282,13 +296,7 @@ TYPED_TEST(Conservation, SettlingPileBalancesItsEnergyAccount)
   ASSERT_TRUE(add_random_particles<dim>(sim, rng, n, Vector<dim>::Zero(), upper, 0.0));
   sim.initialize();
 
-  const double e0    = balance(sim.energy());
-  double       worst = 0; // largest |error| of the account at any step
-  for (int step = 0; step < 3000; ++step)
-    {
-      sim.step();
-      worst = std::max(worst, std::abs(balance(sim.energy()) - e0));
-    }
+  double worst = largest_balance_error(sim, 3000);
   const EnergyAccount e = sim.energy();
   worst /= e.body_work;
   // Every term took part.
@@ -333,13 +341,7 @@ TYPED_TEST(Conservation, MovingWallWorkEntersTheEnergyAccount)
   piston.velocity[0] = -speed;
   sim.initialize();
 
-  const double e0    = balance(sim.energy());
-  double       worst = 0; // largest |error| of the account at any step
-  for (int step = 0; step < 3000; ++step)
-    {
-      sim.step();
-      worst = std::max(worst, std::abs(balance(sim.energy()) - e0));
-    }
+  double worst = largest_balance_error(sim, 3000);
   const EnergyAccount e = sim.energy();
   worst /= e.wall_work;
   EXPECT_GT(e.wall_work, 0.0);
