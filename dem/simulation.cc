@@ -102,6 +102,24 @@ namespace dem
   }
 
   template <int dim>
+  void Simulation<dim>::set_settings(SimulationSettings<dim> s)
+  {
+    if (initialized_ && (s.contact_law != settings_.contact_law || s.skin != settings_.skin))
+      throw std::logic_error("the contact law and the Verlet skin of a Simulation cannot change "
+                             "after initialize()");
+    settings_ = std::move(s);
+    if (!initialized_)
+      return;
+    if (settings_.time_step > 0)
+      dt_ = settings_.time_step;
+    else
+      {
+        critical_dt_ = estimate_time_step();
+        dt_          = settings_.time_step_safety * critical_dt_;
+      }
+  }
+
+  template <int dim>
   void Simulation<dim>::update_materials()
   {
     if (!initialized_)

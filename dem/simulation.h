@@ -23,7 +23,8 @@ namespace dem
     using std::runtime_error::runtime_error;
   };
 
-  /// Settings of a Simulation, fixed at initialize().
+  /// Settings of a Simulation. The contact law and the skin are fixed at
+  /// initialize(); the rest may change between steps (stages of a test).
   template <int dim>
   struct SimulationSettings
   {
@@ -95,13 +96,10 @@ namespace dem
 
     const SimulationSettings<dim> &settings() const { return settings_; }
 
-    /// Replace the settings; allowed before initialize() only.
-    void set_settings(SimulationSettings<dim> s)
-    {
-      if (initialized_)
-        throw std::logic_error("Simulation settings cannot change after initialize()");
-      settings_ = std::move(s);
-    }
+    /// Replace the settings. After initialize() the contact law and the skin
+    /// must stay (std::logic_error otherwise); gravity, damping, time step and
+    /// the divergence limits apply from the next step.
+    void set_settings(SimulationSettings<dim> s);
 
     /// Check the model, build the force model and neighbour lists, choose the
     /// time step. Call after adding particles, walls and materials.

@@ -19,6 +19,10 @@ namespace studies
                  "study).");
     deck.declare("walls", "", dealii::Patterns::Anything(), "",
                  "Names of the walls, comma separated; each has a 'subsection wall <name>'.");
+    deck.declare("stages", "", dealii::Patterns::Anything(), "",
+                 "Names of the loading stages in the order they run, comma separated; each has "
+                 "a 'subsection stage <name>' with its settings and end condition (generic "
+                 "study). Without stages the run has one stage, set by 'subsection run'.");
   }
 
   LoadedDeck load_deck(const std::string &file)
@@ -31,6 +35,7 @@ namespace studies
     loaded.names.materials = first.get_names("materials");
     loaded.names.walls     = first.get_names("walls");
     loaded.names.regions   = first.get_names("measurement regions");
+    loaded.names.stages    = first.get_names("stages");
     if (loaded.names.materials.empty())
       first.fail("materials", "at least one material name");
     loaded.dimension = static_cast<int>(first.get_integer("dimension"));

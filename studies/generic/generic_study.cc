@@ -10,6 +10,7 @@
 #include <studies/common/json.h>
 #include <studies/common/model_sections.h>
 #include <studies/generic/generic_study.h>
+#include <studies/generic/stages.h>
 #include <studies/run_monitor.h>
 
 #include <omp.h>
@@ -96,9 +97,13 @@ namespace studies
     deck.declare("seed", "1", Integer(0), "-", "Random seed of the generation.");
     deck.leave();
 
+    declare_stage_sections(deck, dim, names.stages);
+
     deck.enter("run");
     deck.declare("end time", "1", Double(0, max_double), "s",
-                 "Simulated time to run; 0: no limit (another condition must end the run).");
+                 "Simulated time to run; 0: no limit (another condition must end the run). "
+                 "With stages, each stage's end condition is used instead of the three end "
+                 "conditions of this section.");
     deck.declare("maximum steps", "0", Integer(0), "-", "Stop after this many steps; 0: no limit.");
     deck.declare("target unbalanced ratio", "0", Double(0, max_double), "-",
                  "Stop once the mean unbalanced-force ratio falls below this (PFC 'solve "
@@ -249,11 +254,17 @@ namespace studies
     auto material_of = [&](const std::string &key) { return materials.index(deck, key); };
 
     // ---- walls
+    WallNames wall_names;
     for (const auto &name : names.walls)
       {
         deck.enter("wall " + name);
         const std::size_t first = sim.walls.size();
         WallBuilder<dim>::add(deck, name, sim, material_of("material"));
+        for (std::size_t w = first; w < sim.walls.size(); ++w)
+          {
+            wall_names[name].push_back(w);
+            wall_names[sim.walls[w].name] = {w};
+          }
         const auto velocity = deck.get_vector<dim>("velocity");
         const auto spin     = read_spin<dim>(deck, "spin");
         const auto centre   = deck.get_points<dim>("centre");
@@ -357,6 +368,7 @@ namespace studies
     deck.leave();
 
     // ---- run control
+    const std::vector<Stage<dim>> stages = read_stages<dim>(deck, names.stages, materials, wall_names);
     deck.enter("run");
     RunLimits limits;
     limits.end_time        = deck.get_double("end time");
@@ -368,7 +380,7 @@ namespace studies
     const auto   trajectory_ids  = deck.get_numbers("trajectory ids");
     const auto trajectory_every  = static_cast<std::size_t>(deck.get_integer("trajectory interval"));
     const double progress_every  = deck.get_double("progress interval");
-    if (limits.end_time <= 0 && limits.max_steps == 0 && limits.target_ratio <= 0)
+    if (stages.empty() && limits.end_time <= 0 && limits.max_steps == 0 && limits.target_ratio <= 0)
       deck.fail("end time", "a positive end time, or a maximum number of steps or a target "
                             "unbalanced ratio to end the run");
     deck.leave();
@@ -390,7 +402,7 @@ namespace studies
       return s.str();
     }());
     std::vector<std::pair<std::string, std::string>> columns = {
-      {"time", "s"},           {"step", "-"},           {"time step", "s"},
+      {"time", "s"},           {"step", "-"},           {"stage", "-"},  {"time step", "s"},
       {"kinetic energy", "J"}, {"strain energy", "J"},  {"slip dissipation", "J"},
       {"dashpot dissipation", "J"}, {"damping dissipation", "J"}, {"body work", "J"},
       {"wall work", "J"},      {"energy balance error", "J"}, {"unbalanced ratio", "-"},
@@ -399,6 +411,9 @@ namespace studies
     for (const auto &w : sim.walls)
       for (int d = 0; d < dim; ++d)
         columns.push_back({w.name + " force " + axis[d], "N"});
+    for (const auto &w : sim.walls)
+      for (int d = 0; d < dim; ++d)
+        columns.push_back({w.name + " displacement " + axis[d], "m"});
     // Measurement regions: stress, porosity, coordination number, fabric and
     // strain rate (upper triangles of the tensors).
     std::vector<dem::MeasurementRegion<dim>> regions;
@@ -425,7 +440,10 @@ namespace studies
       "demfem history: generic study, " + std::to_string(dim) + "D, deck " + deck.file(),
       "energy balance error = kinetic + strain + dissipated - work of body forces and walls - "
       "initial energy",
-      "wall forces: load of the particles on each wall"};
+      "wall forces: load of the particles on each wall; wall displacements: travel since the "
+      "start"};
+    if (!stages.empty())
+      comments.push_back("stage: number of the loading stage in the deck's list (1, 2, ...)");
     if (dim == 2)
       comments.push_back("2D: discs of unit thickness; forces and energies per metre of "
                          "thickness");
@@ -443,11 +461,17 @@ namespace studies
     if (!ids.empty())
       trajectories = std::make_unique<dem::io::TrajectoryWriter<dim>>(out + "/trajectories.csv", ids);
 
+    StageControl<dim> control;
+    std::size_t       stage_number = 0; // 1, 2... during the stages; 0 without
+    if (!stages.empty())
+      sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) { control.update(s); });
+
     const auto   e0             = sim.energy();
     const double initial_energy = e0.kinetic + e0.strain;
     auto         record         = [&] {
       const auto e = sim.energy();
       std::vector<double> row = {sim.time(),      static_cast<double>(sim.n_steps()),
+                                 static_cast<double>(stage_number),
                                  sim.time_step(), e.kinetic,
                                  e.strain,        e.slip,
                                  e.dashpot,       e.damping,
@@ -459,6 +483,9 @@ namespace studies
       for (const auto &w : sim.walls)
         for (int d = 0; d < dim; ++d)
           row.push_back(w.force[d]);
+      for (const auto &w : sim.walls)
+        for (int d = 0; d < dim; ++d)
+          row.push_back(w.displacement[d]);
       for (const auto &region : regions)
         {
           const auto m = region.measure(sim);
@@ -494,26 +521,69 @@ namespace studies
       trajectories->write(sim.particles, sim.time());
     double next_snapshot = snapshot_every > 0 ? snapshot_every : max_double;
 
-    RunMonitor  monitor(limits, progress_every);
+    RunMonitor  monitor(stages.empty() ? limits : RunLimits{}, progress_every);
     std::string status = "completed", message;
     int         exit_code = 0;
+    auto        after_step = [&] {
+      if (sim.n_steps() % history_every == 0)
+        record();
+      if (trajectories && sim.n_steps() % trajectory_every == 0)
+        trajectories->write(sim.particles, sim.time());
+      if (sim.time() >= next_snapshot)
+        {
+          snapshot();
+          next_snapshot += snapshot_every;
+        }
+    };
+    struct StageResult
+    {
+      std::string name, reason;
+      std::size_t steps;
+      double      end_time, servo_error;
+    };
+    std::vector<StageResult> stage_results;
     try
       {
-        while (!monitor.done(sim.time(), sim.n_steps(), sim.unbalanced_ratio()))
+        if (stages.empty())
           {
-            sim.step();
-            if (sim.n_steps() % history_every == 0)
-              record();
-            if (trajectories && sim.n_steps() % trajectory_every == 0)
-              trajectories->write(sim.particles, sim.time());
-            if (sim.time() >= next_snapshot)
+            while (!monitor.done(sim.time(), sim.n_steps(), sim.unbalanced_ratio()))
               {
-                snapshot();
-                next_snapshot += snapshot_every;
+                sim.step();
+                after_step();
+                monitor.progress(std::cout, sim.time(), sim.n_steps(), sim.unbalanced_ratio());
               }
-            monitor.progress(std::cout, sim.time(), sim.n_steps(), sim.unbalanced_ratio());
+            message = monitor.reason();
           }
-        message = monitor.reason();
+        for (const auto &stage : stages)
+          {
+            ++stage_number;
+            control.begin(sim, stage);
+            const std::size_t first_step = sim.n_steps();
+            std::cout << "stage " << stage_number << " '" << stage.name << "'\n";
+            std::string reason;
+            while ((reason = control.finished(sim)).empty() || sim.n_steps() == first_step)
+              {
+                sim.step();
+                after_step();
+                if (monitor.due(sim.n_steps()))
+                  {
+                    std::ostringstream label;
+                    label << "stage '" << stage.name << "'";
+                    for (const auto &servo : control.servos())
+                      label << " | servo " << servo.measured_stress() << " Pa (target "
+                            << servo.target() << ")";
+                    monitor.progress(std::cout, sim.time(), sim.n_steps(), sim.unbalanced_ratio(),
+                                     label.str());
+                  }
+              }
+            record();
+            snapshot();
+            stage_results.push_back({stage.name, reason, sim.n_steps() - first_step, sim.time(),
+                                     control.servo_error()});
+            std::cout << "stage '" << stage.name << "': " << reason << " after "
+                      << sim.n_steps() - first_step << " steps, t = " << sim.time() << " s\n";
+            message = "stage '" + stage.name + "' " + reason;
+          }
       }
     catch (const dem::DivergenceError &e)
       {
@@ -554,7 +624,16 @@ namespace studies
          << "  \"strain energy [J]\": " << json_number(e.strain) << ",\n"
          << "  \"wall clock [s]\": " << json_number(monitor.elapsed()) << ",\n"
          << "  \"steps per second\": " << json_number(sim.n_steps() / std::max(monitor.elapsed(), 1e-9))
-         << "\n}\n";
+         << ",\n  \"stages\": [";
+    for (std::size_t k = 0; k < stage_results.size(); ++k)
+      {
+        const auto &r = stage_results[k];
+        json << (k ? ",\n" : "\n") << "    {\"name\": " << std::quoted(r.name)
+             << ", \"end\": " << std::quoted(r.reason) << ", \"steps\": " << r.steps
+             << ", \"end time [s]\": " << json_number(r.end_time)
+             << ", \"largest servo error at the end\": " << json_number(r.servo_error) << "}";
+      }
+    json << (stage_results.empty() ? "" : "\n  ") << "]\n}\n";
     dem::io::write_file_atomically(out + "/summary.json", json.str());
     std::cout << "done: " << (message.empty() ? status : message) << " after " << sim.n_steps()
               << " steps, t = " << sim.time() << " s, unbalanced ratio "

@@ -16,6 +16,7 @@ namespace studies
     std::vector<std::string> materials{"example"};
     std::vector<std::string> walls{"example"};
     std::vector<std::string> regions{"example"};
+    std::vector<std::string> stages{"example"};
   };
 
   /// Declare every entry of the generic study for a model of `dim` dimensions.

@@ -201,3 +201,144 @@ end
   EXPECT_NEAR(column(a, 4), -0.1, 1e-4); // vx of particle 7 after the collision
   EXPECT_NEAR(column(b, 4), 0.1, 1e-4);
 }
+
+namespace
+{
+  /// Every data row of a history file, by column name.
+  std::vector<std::map<std::string, double>> all_rows(const fs::path &history)
+  {
+    std::ifstream            in(history);
+    std::string              line;
+    std::vector<std::string> header;
+    std::vector<std::map<std::string, double>> rows;
+    while (std::getline(in, line))
+      {
+        if (line.empty() || line[0] == '#')
+          continue;
+        std::istringstream s(line);
+        std::string        item;
+        if (header.empty())
+          {
+            while (std::getline(s, item, ','))
+              header.push_back(item);
+            continue;
+          }
+        std::map<std::string, double> row;
+        for (std::size_t c = 0; std::getline(s, item, ',') && c < header.size(); ++c)
+          row[header[c]] = std::stod(item);
+        rows.push_back(row);
+      }
+    return rows;
+  }
+} // namespace
+
+// Staged loading from the deck, PFC's biaxial protocol in two stages: a
+// frictionless isotropic compression by four servo walls to 50 kPa, then, with
+// friction switched on, the platens move at a constant velocity while the side
+// walls hold 50 kPa, until 4 % axial strain. The servos hold their stress
+// (1 % tolerance at the end of stage 1, 2 % during the compression), stage 2
+// ends at the strain it names, and friction makes the specimen carry a
+// deviatoric load.
+TEST(GenericStudy, StagedBiaxialCompressionFromTheDeck)
+{
+  const auto dir  = fresh_dir("stages");
+  const auto deck = dir / "stages.prm";
+  std::ofstream(deck) << R"(
+set dimension = 2
+set materials = grain, steel
+set walls = box
+set stages = isotropic, compression
+subsection simulation
+  set gravity = 0, 0
+  set local damping = 0.7
+end
+subsection material grain
+  set density = 2600
+  set normal stiffness = 1e7
+  set shear stiffness = 1e7
+  set friction = 0.5
+end
+subsection material steel
+  set normal stiffness = 1e7
+  set shear stiffness = 1e7
+  set friction = 0
+end
+subsection wall box
+  set type = box
+  set points = 0, 0; 0.03, 0.03
+  set material = steel
+end
+subsection particles
+  set count = 250
+  set minimum radius = 0.6e-3
+  set maximum radius = 0.9e-3
+  set region = 0, 0; 0.03, 0.03
+  set material = grain
+end
+subsection stage isotropic
+  set friction = grain: 0
+  set servos = box: 50e3
+  set servo maximum velocity = 0.5
+  set target unbalanced ratio = 1e-3
+  set servo tolerance = 0.01
+  set maximum steps = 300000
+end
+subsection stage compression
+  set friction = grain: 0.5
+  set servos = box left: 50e3; box right: 50e3
+  set servo maximum velocity = 0.5
+  set wall velocities = box top: 0, -0.0025; box bottom: 0, 0.0025
+  set strain walls = box top, box bottom
+  set strain = 0.04
+end
+subsection run
+  set history interval = 200
+  set output directory = )" + dir.string() + R"(
+  set progress interval = 0
+end
+)";
+  ASSERT_EQ(studies::run_deck(deck.string()), 0);
+  const auto summary = read(dir / "summary.json");
+  EXPECT_NE(summary.find("\"end\": \"reached the target unbalanced ratio\""), std::string::npos)
+    << summary;
+  EXPECT_NE(summary.find("\"end\": \"reached the stage's strain\""), std::string::npos) << summary;
+
+  const auto rows = all_rows(dir / "history.csv");
+  ASSERT_GT(rows.size(), 10u);
+  auto width = [](const std::map<std::string, double> &r) {
+    return 0.03 + r.at("box right displacement x [m]") - r.at("box left displacement x [m]");
+  };
+  auto height = [](const std::map<std::string, double> &r) {
+    return 0.03 + r.at("box top displacement y [m]") - r.at("box bottom displacement y [m]");
+  };
+  auto lateral = [&](const std::map<std::string, double> &r) {
+    return r.at("box right force x [N]") / height(r);
+  };
+  auto axial = [&](const std::map<std::string, double> &r) {
+    return r.at("box top force y [N]") / width(r);
+  };
+  // End of stage 1: the last row of stage 1, all four walls at 50 kPa.
+  std::size_t end_1 = 0;
+  while (end_1 + 1 < rows.size() && rows[end_1 + 1].at("stage [-]") == 1)
+    ++end_1;
+  ASSERT_EQ(rows[end_1].at("stage [-]"), 1);
+  EXPECT_NEAR(lateral(rows[end_1]), 50e3, 0.015 * 50e3);
+  EXPECT_NEAR(axial(rows[end_1]), 50e3, 0.015 * 50e3);
+  EXPECT_NEAR(-rows[end_1].at("box left force x [N]") / height(rows[end_1]), 50e3, 0.015 * 50e3);
+
+  // Stage 2: strain 4 % (within a step's travel), lateral stress held, and a
+  // deviatoric load from the friction switched on.
+  const auto  &last   = rows.back();
+  const double strain = 1 - height(last) / height(rows[end_1]);
+  EXPECT_EQ(last.at("stage [-]"), 2);
+  EXPECT_GE(strain, 0.04);
+  EXPECT_LT(strain, 0.0405);
+  double largest_error = 0, peak_ratio = 0;
+  for (std::size_t k = end_1 + 3; k < rows.size(); ++k)
+    {
+      largest_error = std::max(largest_error, std::abs(lateral(rows[k]) / 50e3 - 1));
+      peak_ratio    = std::max(peak_ratio, axial(rows[k]) / lateral(rows[k]));
+    }
+  EXPECT_LT(largest_error, 0.02);
+  EXPECT_GT(peak_ratio, 1.5);
+}

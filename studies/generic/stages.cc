@@ -1,0 +1,394 @@
+#include <studies/generic/stages.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace studies
+{
+  namespace
+  {
+    /// "key: value; key: value" with the value matching `value`.
+    dealii::Patterns::Map named_values(const dealii::Patterns::PatternBase &value)
+    {
+      return dealii::Patterns::Map(Anything(), value, 0, dealii::Patterns::Map::max_int_value, ";",
+                                   ":");
+    }
+
+    /// The (name, value) pairs of a named_values entry, in the deck's order.
+    std::vector<std::pair<std::string, std::string>> read_named_values(const Deck &deck,
+                                                                       const std::string &key)
+    {
+      std::vector<std::pair<std::string, std::string>> out;
+      for (const auto &item : split(deck.get(key), ';'))
+        {
+          const auto colon = item.find(':');
+          if (colon == std::string::npos)
+            deck.fail(key, "'name: value' pairs separated by ';'");
+          const auto name  = split(item.substr(0, colon), ',');
+          const auto value = item.substr(colon + 1);
+          if (name.size() != 1)
+            deck.fail(key, "one name before each ':'");
+          out.emplace_back(name[0], value);
+        }
+      return out;
+    }
+
+    double to_number(const Deck &deck, const std::string &key, const std::string &text)
+    {
+      const auto items = split(text, ',');
+      try
+        {
+          std::size_t used = 0;
+          if (items.size() == 1)
+            {
+              const double v = std::stod(items[0], &used);
+              if (used == items[0].size())
+                return v;
+            }
+        }
+      catch (const std::exception &)
+        {}
+      deck.fail(key, "a number after each ':'");
+    }
+
+    template <int dim>
+    dem::Vector<dim> to_vector(const Deck &deck, const std::string &key, const std::string &text)
+    {
+      const auto       items = split(text, ',');
+      dem::Vector<dim> v;
+      if (items.size() != dim)
+        deck.fail(key, std::to_string(dim) + " comma-separated numbers after each ':'");
+      for (int d = 0; d < dim; ++d)
+        v[d] = to_number(deck, key, items[d]);
+      return v;
+    }
+
+    const std::vector<std::size_t> &walls_named(const Deck &deck, const std::string &key,
+                                                const WallNames &walls, const std::string &name)
+    {
+      const auto it = walls.find(name);
+      if (it == walls.end())
+        {
+          std::string known;
+          for (const auto &w : walls)
+            known += (known.empty() ? "'" : ", '") + w.first + "'";
+          deck.fail(key, "names of walls (" + (known.empty() ? std::string("none") : known) +
+                           "), not '" + name + "'");
+        }
+      return it->second;
+    }
+
+    /// Where a wall is: the middle of its segment or facet, the centre of its cylinder.
+    dem::Vector<2> middle_of(const dem::Wall<2> &wall)
+    {
+      const auto &s = std::get<dem::WallShape<2>::Segment>(wall.shape);
+      return 0.5 * (s.a + s.b);
+    }
+
+    dem::Vector<3> middle_of(const dem::Wall<3> &wall)
+    {
+      if (const auto *f = std::get_if<dem::walls::ConvexFacet>(&wall.shape))
+        {
+          dem::Vector<3> c = dem::Vector<3>::Zero();
+          for (int k = 0; k < f->n_vertices; ++k)
+            c += f->vertices[k] / f->n_vertices;
+          return c;
+        }
+      const auto &c = std::get<dem::walls::Cylinder>(wall.shape);
+      return c.base_centre + 0.5 * c.height * c.axis;
+    }
+
+    /// Extent of the particles along unit t [m].
+    template <int dim>
+    double extent_along(const dem::Simulation<dim> &sim, const dem::Vector<dim> &t)
+    {
+      double lo = std::numeric_limits<double>::max(), hi = -lo;
+      for (std::size_t i = 0; i < sim.particles.size(); ++i)
+        {
+          const double x = sim.particles.position[i].dot(t), r = sim.particles.radius[i];
+          lo             = std::min(lo, x - r);
+          hi             = std::max(hi, x + r);
+        }
+      return hi > lo ? hi - lo : 0.0;
+    }
+
+    /// The specimen's extent across unit normal n: a length (2D), an area (3D).
+    double specimen_extent(const dem::Simulation<2> &sim, const dem::Vector<2> &n)
+    {
+      return extent_along(sim, dem::Vector<2>(-n[1], n[0]));
+    }
+
+    double specimen_extent(const dem::Simulation<3> &sim, const dem::Vector<3> &n)
+    {
+      const dem::Vector<3> t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+      return extent_along(sim, t1) * extent_along(sim, t2);
+    }
+
+    template <int dim>
+    double distance_between(const dem::Simulation<dim> &sim, const std::vector<std::size_t> &w)
+    {
+      return (middle_of(sim.walls[w[0]]) - middle_of(sim.walls[w[1]])).norm();
+    }
+
+    /// Unit normal of wall w pointing to `towards`, and its area (3D) or length (2D).
+    template <int dim>
+    std::pair<dem::Vector<dim>, double> loaded_face(const dem::Wall<dim> &wall,
+                                                    const dem::Vector<dim> &towards);
+
+    template <>
+    std::pair<dem::Vector<2>, double> loaded_face(const dem::Wall<2> &wall,
+                                                  const dem::Vector<2> &towards)
+    {
+      const auto    &s = std::get<dem::WallShape<2>::Segment>(wall.shape);
+      const auto     t = s.b - s.a;
+      dem::Vector<2> n(-t[1], t[0]);
+      n.normalize();
+      if (n.dot(towards - middle_of(wall)) < 0)
+        n = -n;
+      return {n, t.norm()};
+    }
+
+    template <>
+    std::pair<dem::Vector<3>, double> loaded_face(const dem::Wall<3> &wall,
+                                                  const dem::Vector<3> &towards)
+    {
+      const auto *f = std::get_if<dem::walls::ConvexFacet>(&wall.shape);
+      if (!f)
+        throw DeckError("wall '" + wall.name + "' is a cylinder: a servo acts on planar walls only");
+      dem::Vector<3> area_vector = dem::Vector<3>::Zero();
+      for (int k = 0; k < f->n_vertices; ++k)
+        area_vector += 0.5 * f->vertices[k].cross(f->vertices[(k + 1) % f->n_vertices]);
+      dem::Vector<3> n = f->unit_normal;
+      if (n.dot(towards - middle_of(wall)) < 0)
+        n = -n;
+      return {n, std::abs(area_vector.dot(f->unit_normal))};
+    }
+
+  } // namespace
+
+  void declare_stage_sections(Deck &deck, const int dim, const std::vector<std::string> &stages)
+  {
+    const std::string vector_example = dim == 2 ? "'lid: 0, -0.01'" : "'lid: 0, 0, -0.01'";
+    for (const auto &name : stages)
+      {
+        deck.enter("stage " + name);
+        deck.declare("friction", "", named_values(Double(0, max_double)), "-",
+                     "Friction coefficients set at the start of the stage, by material, as "
+                     "'sand: 0.5; steel: 0' (the friction of a contact is the smaller of its two "
+                     "bodies'). Materials not named keep theirs.");
+        deck.declare("wall velocities", "",
+                     named_values(dealii::Patterns::List(Double(), dim, dim, ",")), "m/s",
+                     "Velocities set at the start of the stage, as " + vector_example +
+                       "; a deck wall's name sets all the walls it made. Walls not named keep "
+                       "their velocity, except those under servo in the stage before, which stop.");
+        deck.declare("servos", "", named_values(Double(0, max_double)), "Pa",
+                     "Walls held at a compressive stress by a PFC servo during the stage, as "
+                     "'box top: 100e3; box right: 100e3'. Each wall moves along its own normal "
+                     "(towards the particles); its stress is the load over its length (2D) or "
+                     "area (3D). A deck wall's name puts a servo on each of its walls.");
+        deck.declare("servo area", "specimen", Selection("specimen|wall"), "",
+                     "What a servo wall's load is divided by: specimen, the extent of the "
+                     "particles across the wall's normal (the distance between the side walls of a "
+                     "box, as PFC's biaxial test uses; in 3D the product of the two extents), "
+                     "updated every step; wall, the wall's own length (2D) or area (3D).");
+        deck.declare("servo gain factor", "0.5", Double(1e-6, 1), "-",
+                     "alpha of the PFC servo gain G = alpha A / (k dt).");
+        deck.declare("servo maximum velocity", "1", Double(1e-12, max_double), "m/s",
+                     "Cap on the velocity of a servo wall.");
+        deck.declare("gravity", "", Anything(), "m/s^2",
+                     "Gravity from the start of the stage; empty: unchanged.");
+        deck.declare("local damping", "", Anything(), "-",
+                     "Local damping coefficient from the start of the stage; empty: unchanged.");
+        deck.declare("duration", "0", Double(0, max_double), "s",
+                     "End condition: simulated time of the stage; 0: not used.");
+        deck.declare("maximum steps", "0", Integer(0), "-",
+                     "End condition: steps of the stage; 0: not used.");
+        deck.declare("target unbalanced ratio", "0", Double(0, max_double), "-",
+                     "End condition: the mean unbalanced-force ratio is below this and every "
+                     "servo of the stage holds its stress within the servo tolerance; 0: not used.");
+        deck.declare("servo tolerance", "0.01", Double(0, max_double), "-",
+                     "Relative servo error allowed by the unbalanced-ratio end condition.");
+        deck.declare("wall displacement", "", named_values(Double(0, max_double)), "m",
+                     "End condition: a wall has travelled this far since the start of the stage, "
+                     "as 'lower box bottom: 6e-3'.");
+        deck.declare("strain walls", "", Anything(), "",
+                     "Two walls whose centres' distance L gives the strain 1 - L/L0 of the end "
+                     "condition 'strain' (L0 at the start of the stage).");
+        deck.declare("strain", "0", Double(-1, 1), "-",
+                     "End condition: strain 1 - L/L0 between the strain walls (compression "
+                     "positive); 0: not used.");
+        deck.leave();
+      }
+  }
+
+  template <int dim>
+  std::vector<Stage<dim>> read_stages(Deck &deck, const std::vector<std::string> &names,
+                                      const MaterialTable &materials, const WallNames &walls)
+  {
+    std::vector<Stage<dim>> stages;
+    for (const auto &name : names)
+      {
+        deck.enter("stage " + name);
+        Stage<dim> s;
+        s.name = name;
+        for (const auto &[m, value] : read_named_values(deck, "friction"))
+          {
+            const auto it = materials.index_of.find(m);
+            if (it == materials.index_of.end())
+              deck.fail("friction", "names of materials of the deck, not '" + m + "'");
+            s.friction.emplace_back(it->second, to_number(deck, "friction", value));
+          }
+        for (const auto &[w, value] : read_named_values(deck, "wall velocities"))
+          for (const auto i : walls_named(deck, "wall velocities", walls, w))
+            s.velocities.emplace_back(i, to_vector<dim>(deck, "wall velocities", value));
+        for (const auto &[w, value] : read_named_values(deck, "servos"))
+          for (const auto i : walls_named(deck, "servos", walls, w))
+            s.servos.emplace_back(i, to_number(deck, "servos", value));
+        s.servo_area_from_specimen = deck.get("servo area") == "specimen";
+        s.servo_gain         = deck.get_double("servo gain factor");
+        s.servo_max_velocity = deck.get_double("servo maximum velocity");
+        if (!deck.get("gravity").empty())
+          s.gravity = deck.get_vector<dim>("gravity");
+        if (!deck.get("local damping").empty())
+          {
+            const auto v = deck.get_numbers("local damping");
+            if (v.size() != 1 || v[0] < 0 || v[0] >= 1)
+              deck.fail("local damping", "one coefficient in [0, 1), or nothing");
+            s.local_damping = v[0];
+          }
+        s.duration        = deck.get_double("duration");
+        s.steps           = static_cast<std::size_t>(deck.get_integer("maximum steps"));
+        s.target_ratio    = deck.get_double("target unbalanced ratio");
+        s.servo_tolerance = deck.get_double("servo tolerance");
+        for (const auto &[w, value] : read_named_values(deck, "wall displacement"))
+          for (const auto i : walls_named(deck, "wall displacement", walls, w))
+            s.displacements.emplace_back(i, to_number(deck, "wall displacement", value));
+        s.strain = deck.get_double("strain");
+        for (const auto &w : deck.get_names("strain walls"))
+          {
+            const auto &i = walls_named(deck, "strain walls", walls, w);
+            if (i.size() != 1)
+              deck.fail("strain walls", "names of single walls ('" + w + "' makes " +
+                                          std::to_string(i.size()) + ")");
+            s.strain_walls.push_back(i[0]);
+          }
+        if (s.strain != 0 && s.strain_walls.size() != 2)
+          deck.fail("strain walls", "the names of two walls, for the strain end condition");
+        if (s.duration <= 0 && s.steps == 0 && s.target_ratio <= 0 && s.displacements.empty() &&
+            s.strain == 0)
+          deck.fail("duration", "an end condition for the stage: a duration, a maximum number of "
+                                "steps, a target unbalanced ratio, a wall displacement or a strain");
+        deck.leave();
+        stages.push_back(std::move(s));
+      }
+    return stages;
+  }
+
+  template <int dim>
+  void StageControl<dim>::begin(dem::Simulation<dim> &sim, const Stage<dim> &stage)
+  {
+    // Walls servo-controlled before and not now stop.
+    for (const auto w : servo_walls_)
+      {
+        const bool kept = std::any_of(stage.servos.begin(), stage.servos.end(),
+                                      [w](const auto &s) { return s.first == w; });
+        if (!kept)
+          sim.walls[w].velocity.setZero();
+      }
+    stage_ = &stage;
+    if (!stage.friction.empty())
+      {
+        for (const auto &[m, mu] : stage.friction)
+          sim.materials[m].friction = mu;
+        sim.update_materials();
+      }
+    for (const auto &[w, v] : stage.velocities)
+      sim.walls[w].velocity = v;
+    if (stage.gravity || stage.local_damping)
+      {
+        auto settings = sim.settings();
+        if (stage.gravity)
+          settings.gravity = *stage.gravity;
+        if (stage.local_damping)
+          settings.local_damping = *stage.local_damping;
+        sim.set_settings(settings);
+      }
+
+    // Servos: each wall along its normal towards the particles' centroid.
+    dem::Vector<dim> centroid = dem::Vector<dim>::Zero();
+    for (const auto &x : sim.particles.position)
+      centroid += x;
+    if (!sim.particles.position.empty())
+      centroid /= static_cast<double>(sim.particles.size());
+    servos_.clear();
+    servo_walls_.clear();
+    for (const auto &[w, stress] : stage.servos)
+      {
+        const auto [normal, area] = loaded_face(sim.walls[w], centroid);
+        typename dem::ServoController<dim>::AreaFunction loaded;
+        if (stage.servo_area_from_specimen)
+          loaded = [n = normal](const dem::Simulation<dim> &s) { return specimen_extent(s, n); };
+        else
+          loaded = [a = area](const dem::Simulation<dim> &) { return a; };
+        servos_.emplace_back(std::vector<std::size_t>{w}, normal, std::move(loaded), stress,
+                             stage.servo_max_velocity, stage.servo_gain);
+        servo_walls_.push_back(w);
+      }
+
+    start_time_ = sim.time();
+    start_step_ = sim.n_steps();
+    start_displacement_.clear();
+    for (const auto &w : sim.walls)
+      start_displacement_.push_back(w.displacement);
+    if (stage.strain_walls.size() == 2)
+      start_length_ = distance_between(sim, stage.strain_walls);
+  }
+
+  template <int dim>
+  void StageControl<dim>::update(dem::Simulation<dim> &sim)
+  {
+    for (auto &servo : servos_)
+      servo.update(sim);
+  }
+
+  template <int dim>
+  double StageControl<dim>::servo_error() const
+  {
+    double e = 0;
+    for (const auto &s : servos_)
+      e = std::max(e, s.relative_error());
+    return e;
+  }
+
+  template <int dim>
+  std::string StageControl<dim>::finished(const dem::Simulation<dim> &sim) const
+  {
+    const Stage<dim> &s = *stage_;
+    if (s.duration > 0 && sim.time() - start_time_ >= s.duration * (1 - 1e-12))
+      return "reached the stage duration";
+    if (s.steps > 0 && sim.n_steps() - start_step_ >= s.steps)
+      return "reached the maximum number of steps";
+    if (s.target_ratio > 0 && sim.n_steps() > start_step_ &&
+        sim.unbalanced_ratio() < s.target_ratio && servo_error() <= s.servo_tolerance)
+      return "reached the target unbalanced ratio";
+    for (const auto &[w, distance] : s.displacements)
+      if ((sim.walls[w].displacement - start_displacement_[w]).norm() >= distance)
+        return "wall '" + sim.walls[w].name + "' travelled the stage's displacement";
+    if (s.strain != 0 && start_length_ > 0)
+      {
+        const double strain = 1 - distance_between(sim, s.strain_walls) / start_length_;
+        if ((s.strain > 0 && strain >= s.strain) || (s.strain < 0 && strain <= s.strain))
+          return "reached the stage's strain";
+      }
+    return {};
+  }
+
+  template std::vector<Stage<2>> read_stages<2>(Deck &, const std::vector<std::string> &,
+                                                const MaterialTable &, const WallNames &);
+  template std::vector<Stage<3>> read_stages<3>(Deck &, const std::vector<std::string> &,
+                                                const MaterialTable &, const WallNames &);
+  template class StageControl<2>;
+  template class StageControl<3>;
+} // namespace studies

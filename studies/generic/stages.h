@@ -1,0 +1,98 @@
+// Staged loading of the generic study: an ordered list of stages, each with its
+// own settings (friction, wall velocities, servo targets, gravity, damping) and
+// its own end condition.
+#pragma once
+
+#include <dem/simulation.h>
+#include <dem/walls/servo_controller.h>
+#include <studies/common/model_sections.h>
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace studies
+{
+  /// The walls a deck may name: each wall by its own name ("box top"), and a
+  /// deck wall by its name for all the walls it made ("box").
+  using WallNames = std::map<std::string, std::vector<std::size_t>>;
+
+  /// Declare one `subsection stage NAME` per name.
+  void declare_stage_sections(Deck &deck, int dim, const std::vector<std::string> &stages);
+
+  /// One stage as the deck gives it.
+  template <int dim>
+  struct Stage
+  {
+    std::string name;
+    /// Particle and wall friction set at the start of the stage, by material.
+    std::vector<std::pair<std::uint16_t, double>> friction;
+    /// Wall velocities set at the start of the stage.
+    std::vector<std::pair<std::size_t, dem::Vector<dim>>> velocities;
+    /// Walls held at a compressive stress [Pa] by a servo during the stage.
+    std::vector<std::pair<std::size_t, double>> servos;
+    /// A servo wall's stress is its load over the specimen's extent across the
+    /// wall's normal (true), or over the wall's own length or area (false).
+    bool                            servo_area_from_specimen = true;
+    double                          servo_gain         = 0.5;
+    double                          servo_max_velocity = 1;
+    std::optional<dem::Vector<dim>> gravity;
+    std::optional<double>           local_damping;
+
+    // End conditions: whichever comes first (0 or empty: not used).
+    double      duration        = 0; ///< simulated time [s]
+    std::size_t steps           = 0;
+    double      target_ratio    = 0; ///< with every servo within servo_tolerance
+    double      servo_tolerance = 0.01;
+    /// Wall travel since the start of the stage [m].
+    std::vector<std::pair<std::size_t, double>> displacements;
+    /// Strain 1 - L/L0 between the centres of two walls, L0 at the start of the stage.
+    std::vector<std::size_t> strain_walls;
+    double                   strain = 0;
+  };
+
+  /// Read the stage sections, checking names of materials and walls.
+  template <int dim>
+  std::vector<Stage<dim>> read_stages(Deck &deck, const std::vector<std::string> &names,
+                                      const MaterialTable &materials, const WallNames &walls);
+
+  /**
+   * Carries a Simulation through its stages: begin() applies a stage's
+   * settings, update() (an end-of-step hook) drives its servos, finished() says
+   * whether and why it ended.
+   */
+  template <int dim>
+  class StageControl
+  {
+  public:
+    /// Apply the settings of `stage`; walls under servo in the previous stage
+    /// and not named by this one stop.
+    void begin(dem::Simulation<dim> &sim, const Stage<dim> &stage);
+
+    /// Drive the stage's servos (call at the end of each step).
+    void update(dem::Simulation<dim> &sim);
+
+    /// Empty while the stage goes on; otherwise the reason it ended.
+    std::string finished(const dem::Simulation<dim> &sim) const;
+
+    /// Largest relative servo error at the last update (0 without servos).
+    double servo_error() const;
+
+    /// Servo stresses measured at the last update, in the stage's order [Pa].
+    const std::vector<dem::ServoController<dim>> &servos() const { return servos_; }
+
+    const Stage<dim> *stage() const { return stage_; }
+
+  private:
+    const Stage<dim>                       *stage_ = nullptr;
+    std::vector<dem::ServoController<dim>>  servos_;
+    std::vector<std::size_t>                servo_walls_;
+    std::vector<dem::Vector<dim>>           start_displacement_;
+    double                                  start_time_   = 0;
+    std::size_t                             start_step_   = 0;
+    double                                  start_length_ = 0;
+  };
+} // namespace studies
