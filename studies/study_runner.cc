@@ -1,5 +1,12 @@
+#include <dem/io/atomic_file.h>
+#include <studies/common/plot_script.h>
 #include <studies/direct_shear/direct_shear_study.h>
 #include <studies/study_runner.h>
+
+#include <algorithm>
+#include <fstream>
+#include <iostream>
+#include <sstream>
 
 namespace studies
 {
@@ -23,6 +30,22 @@ namespace studies
                  "Names of the loading stages in the order they run, comma separated; each has "
                  "a 'subsection stage <name>' with its settings and end condition (generic "
                  "study). Without stages the run has one stage, set by 'subsection run'.");
+
+    deck.enter("sweep");
+    deck.declare("entry", "", dealii::Patterns::Anything(), "",
+                 "A deck entry to run with each of the sweep's values, as 'section/key' (for "
+                 "example 'stage compression/servos' or 'material sand/friction'); empty: one "
+                 "run. Each run writes its results to its own folder in the output directory, "
+                 "and sweep.json there gathers their summaries.");
+    deck.declare("values", "", dealii::Patterns::Anything(), "",
+                 "The values of the entry, separated by '|' (a value may hold commas and "
+                 "semicolons), each checked against the entry's allowed values before any run.");
+    deck.declare("plot x", "", dealii::Patterns::Anything(), "",
+                 "History column for the x axis of the combined figure plots/sweep.png (its name "
+                 "without the unit, e.g. 'time'); empty: no figure.");
+    deck.declare("plot y", "", dealii::Patterns::Anything(), "",
+                 "History column for the y axis of the combined figure.");
+    deck.leave();
   }
 
   LoadedDeck load_deck(const std::string &file)
@@ -52,15 +75,140 @@ namespace studies
     return loaded;
   }
 
+  namespace
+  {
+    int run_loaded(LoadedDeck &loaded)
+    {
+      if (loaded.study == "direct shear")
+        return loaded.dimension == 2
+                 ? run_direct_shear_study<2>(*loaded.deck, loaded.names.materials)
+                 : run_direct_shear_study<3>(*loaded.deck, loaded.names.materials);
+      return loaded.dimension == 2 ? run_generic_study<2>(*loaded.deck, loaded.names)
+                                   : run_generic_study<3>(*loaded.deck, loaded.names);
+    }
+
+    /// Where a study's results go: section and key.
+    std::pair<std::string, std::string> output_entry(const std::string &study)
+    {
+      return {study == "direct shear" ? "direct shear" : "run", "output directory"};
+    }
+
+    /// Set entry `key` of `sections` to `value` in the parsed deck; false if the
+    /// value does not match the entry's pattern.
+    bool set_entry(dealii::ParameterHandler &prm, const std::vector<std::string> &sections,
+                   const std::string &key, const std::string &value)
+    {
+      for (const auto &s : sections)
+        prm.enter_subsection(s);
+      bool ok = true;
+      try
+        {
+          prm.set(key, value);
+        }
+      catch (const dealii::ExceptionBase &)
+        {
+          ok = false;
+        }
+      for (std::size_t k = 0; k < sections.size(); ++k)
+        prm.leave_subsection();
+      return ok;
+    }
+
+    std::string get_entry(dealii::ParameterHandler &prm, const std::vector<std::string> &sections,
+                          const std::string &key)
+    {
+      for (const auto &s : sections)
+        prm.enter_subsection(s);
+      const std::string v = prm.get(key);
+      for (std::size_t k = 0; k < sections.size(); ++k)
+        prm.leave_subsection();
+      return v;
+    }
+
+    /// A folder name for case k with value v: "k_v" with anything but letters,
+    /// digits, '.', '+' and '-' as '_'.
+    std::string case_folder(const std::size_t k, const std::string &value)
+    {
+      std::string name = std::to_string(k) + "_";
+      for (const char c : value)
+        name += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-' ? c : '_';
+      return name.substr(0, 64);
+    }
+
+    std::string read_text(const std::string &path)
+    {
+      std::ifstream      in(path);
+      std::ostringstream s;
+      s << in.rdbuf();
+      return s.str();
+    }
+  } // namespace
+
   int run_deck(const std::string &file)
   {
-    auto loaded = load_deck(file);
-    if (loaded.study == "direct shear")
-      return loaded.dimension == 2
-               ? run_direct_shear_study<2>(*loaded.deck, loaded.names.materials)
-               : run_direct_shear_study<3>(*loaded.deck, loaded.names.materials);
-    return loaded.dimension == 2 ? run_generic_study<2>(*loaded.deck, loaded.names)
-                                 : run_generic_study<3>(*loaded.deck, loaded.names);
+    auto  loaded = load_deck(file);
+    Deck &deck   = *loaded.deck;
+    deck.enter("sweep");
+    const std::string entry  = deck.get("entry");
+    const auto        values = split(deck.get("values"), '|');
+    const std::string plot_x = deck.get("plot x"), plot_y = deck.get("plot y");
+    deck.leave();
+    if (entry.empty())
+      return run_loaded(loaded);
+    auto fail = [&](const std::string &key, const std::string &expected) {
+      deck.enter("sweep");
+      deck.fail(key, expected);
+    };
+
+    // The entry: sections and key, declared, and not one that shapes the deck.
+    auto path = split(entry, '/');
+    if (path.size() < 2 || path.back().empty())
+      fail("entry", "'section/key' of a deck entry in a subsection");
+    const std::string key = path.back();
+    path.pop_back();
+    const auto [out_section, out_key] = output_entry(loaded.study);
+    if (path.front() == "sweep" || (path.size() == 1 && path[0] == out_section && key == out_key))
+      fail("entry", "an entry of the model, not of the sweep or the output directory");
+    if (!deck.declares(path, key))
+      fail("entry", "an entry the deck declares, as 'section/key' (see 'demfem print-parameters')");
+    const std::string base = get_entry(deck.prm(), path, key);
+    if (values.empty())
+      fail("values", "at least one value, separated by '|'");
+    for (std::size_t k = 0; k < values.size(); ++k)
+      if (!set_entry(deck.prm(), path, key, values[k]))
+        fail("values", "values allowed for '" + entry + "' (value " + std::to_string(k + 1) +
+                              ", '" + values[k] + "', is not)");
+    set_entry(deck.prm(), path, key, base);
+
+    const std::string out = get_entry(deck.prm(), {out_section}, out_key);
+    std::ostringstream json;
+    json << "{\n  \"entry\": " << std::quoted(entry) << ",\n  \"cases\": [";
+    int         exit_code = 0;
+    std::string folders;
+    for (std::size_t k = 0; k < values.size(); ++k)
+      {
+        const std::string folder = case_folder(k + 1, values[k]);
+        std::cout << "sweep " << k + 1 << "/" << values.size() << ": " << entry << " = "
+                  << values[k] << "\n";
+        set_entry(deck.prm(), path, key, values[k]);
+        set_entry(deck.prm(), {out_section}, out_key, out + "/" + folder);
+        const int code = run_loaded(loaded);
+        exit_code      = std::max(exit_code, code);
+        std::string summary = read_text(out + "/" + folder + "/summary.json");
+        while (!summary.empty() && std::isspace(static_cast<unsigned char>(summary.back())))
+          summary.pop_back();
+        json << (k ? "," : "") << "\n    {\"value\": " << std::quoted(values[k])
+             << ", \"folder\": " << std::quoted(folder) << ", \"exit code\": " << code
+             << ", \"summary\": " << (summary.empty() ? "null" : summary) << "}";
+        // Written after each case: a sweep stopped half way keeps what it has.
+        dem::io::write_file_atomically(out + "/sweep.json", json.str() + "\n  ]\n}\n");
+      }
+    set_entry(deck.prm(), {out_section}, out_key, out);
+    if (!plot_x.empty() && !plot_y.empty())
+      run_plot_script("plot_sweep.py", {out, plot_x, plot_y});
+    std::cout << "sweep of " << entry << ": " << values.size() << " runs, summaries in " << out
+              << "/sweep.json\n";
+    return exit_code;
   }
 
   void print_parameter_reference(std::ostream &out, const int dim, const bool prm,

@@ -1,5 +1,7 @@
 #include <studies/deck/deck.h>
 
+#include <algorithm>
+
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -144,6 +146,16 @@ namespace studies
   {
     prm_.leave_subsection();
     path_.pop_back();
+  }
+
+  bool Deck::declares(const std::vector<std::string> &sections, const std::string &name) const
+  {
+    std::string section;
+    for (const auto &p : sections)
+      section += (section.empty() ? "" : " / ") + p;
+    return std::any_of(declared_.begin(), declared_.end(), [&](const Declared &d) {
+      return d.section == section && d.name == name;
+    });
   }
 
   std::string Deck::section() const

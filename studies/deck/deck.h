@@ -76,6 +76,9 @@ namespace studies
     /// key K: expected E, got 'value'".
     [[noreturn]] void fail(const std::string &name, const std::string &expected) const;
 
+    /// True if entry `name` is declared in the section path `sections`.
+    bool declares(const std::vector<std::string> &sections, const std::string &name) const;
+
     /// The current section path, e.g. "wall top".
     std::string section() const;
 

@@ -8,6 +8,7 @@
 #include <dem/walls/servo_controller.h>
 #include <studies/common/json.h>
 #include <studies/common/model_sections.h>
+#include <studies/common/plot_script.h>
 #include <studies/direct_shear/direct_shear_study.h>
 #include <studies/run_monitor.h>
 
@@ -665,15 +666,7 @@ namespace studies
               << " s wall clock\nresults in " << out << "/\n";
 
     if (plots)
-      {
-        // Debian's interpreter, where python3-matplotlib lives, even if another
-        // python3 comes first on the PATH.
-        const std::string python  = std::ifstream("/usr/bin/python3").good() ? "/usr/bin/python3" : "python3";
-        const std::string command = python + " '" DEMFEM_SOURCE_DIR "/scripts/plot_direct_shear.py' '" + out + "'";
-        if (std::system(command.c_str()) != 0)
-          std::cerr << "demfem: the figures could not be drawn (needs python3-matplotlib): "
-                    << command << "\n";
-      }
+      run_plot_script("plot_direct_shear.py", {out});
     return exit_code;
   }
 

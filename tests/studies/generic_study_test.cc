@@ -342,3 +342,95 @@ end
   EXPECT_LT(largest_error, 0.02);
   EXPECT_GT(peak_ratio, 1.5);
 }
+
+namespace
+{
+  std::string sweep_deck(const fs::path &dir, const std::string &values)
+  {
+    return R"(
+set materials = grain
+set walls = box
+subsection material grain
+  set normal stiffness = 1e6
+end
+subsection wall box
+  set type = box
+  set points = 0, 0; 0.02, 0.04
+  set material = grain
+end
+subsection particles
+  set count = 10
+  set minimum radius = 0.8e-3
+  set maximum radius = 1e-3
+  set region = 0, 0; 0.02, 0.03
+  set material = grain
+end
+subsection run
+  set end time = 0.005
+  set output directory = )" + dir.string() + R"(
+  set progress interval = 0
+end
+subsection sweep
+  set entry = particles/count
+  set values = )" + values + R"(
+end
+)";
+  }
+} // namespace
+
+// A sweep runs the deck once per value, each in its own folder, and gathers the
+// summaries in sweep.json: the swept particle count is the count each run has.
+TEST(GenericStudy, SweepRunsOncePerValue)
+{
+  const auto dir  = fresh_dir("sweep");
+  const auto deck = dir / "sweep.prm";
+  std::ofstream(deck) << sweep_deck(dir / "out", "12 | 25 | 40");
+  ASSERT_EQ(studies::run_deck(deck.string()), 0);
+  const auto sweep = read(dir / "out" / "sweep.json");
+  for (const auto &[folder, count] :
+       std::vector<std::pair<std::string, int>>{{"1_12", 12}, {"2_25", 25}, {"3_40", 40}})
+    {
+      const auto summary = read(dir / "out" / folder / "summary.json");
+      EXPECT_NE(summary.find("\"particles\": " + std::to_string(count) + ","), std::string::npos)
+        << summary;
+      EXPECT_NE(sweep.find("\"folder\": \"" + folder + "\""), std::string::npos) << sweep;
+      EXPECT_TRUE(fs::exists(dir / "out" / folder / "history.csv"));
+    }
+  EXPECT_NE(sweep.find("\"particles\": 40,"), std::string::npos) << sweep;
+}
+
+// A value the entry does not allow, or an entry the deck does not declare, stops
+// the sweep before any run, naming the sweep's key.
+TEST(GenericStudy, SweepChecksItsValuesBeforeAnyRun)
+{
+  const auto dir  = fresh_dir("sweep_bad");
+  const auto deck = dir / "sweep.prm";
+  std::ofstream(deck) << sweep_deck(dir / "out", "12 | many");
+  try
+    {
+      studies::run_deck(deck.string());
+      FAIL() << "a bad sweep value was accepted";
+    }
+  catch (const studies::DeckError &e)
+    {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("section 'sweep', key 'values'"), std::string::npos) << m;
+      EXPECT_NE(m.find("'many'"), std::string::npos) << m;
+    }
+  EXPECT_FALSE(fs::exists(dir / "out"));
+
+  std::string text = sweep_deck(dir / "out", "12");
+  text.replace(text.find("particles/count"), 15, "particles/cout");
+  std::ofstream(deck) << text;
+  try
+    {
+      studies::run_deck(deck.string());
+      FAIL() << "an undeclared sweep entry was accepted";
+    }
+  catch (const studies::DeckError &e)
+    {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("key 'entry'"), std::string::npos) << m;
+    }
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
