@@ -148,8 +148,8 @@ namespace dem
   template <int dim>
   void Simulation<dim>::run_hooks(const HookPoint where)
   {
-    for (auto &f : hooks_[static_cast<int>(where)])
-      f(*this);
+    for (auto &hook : hooks_[static_cast<int>(where)])
+      hook.second(*this);
   }
 
   template <int dim>

@@ -8,6 +8,7 @@
 #include <dem/search/neighbour_search.h>
 #include <dem/walls/wall.h>
 
+#include <algorithm>
 #include <functional>
 #include <memory>
 #include <stdexcept>
@@ -115,10 +116,20 @@ namespace dem
         step();
     }
 
-    /// Join `f` to the cycle at `where`.
-    void add_hook(const HookPoint where, std::function<void(Simulation &)> f)
+    /// Join `f` to the cycle at `where`; returns a handle for remove_hook().
+    std::size_t add_hook(const HookPoint where, std::function<void(Simulation &)> f)
     {
-      hooks_[static_cast<int>(where)].push_back(std::move(f));
+      hooks_[static_cast<int>(where)].push_back({++last_hook_, std::move(f)});
+      return last_hook_;
+    }
+
+    /// Take the hook of handle `h` out of the cycle (nothing if there is none).
+    void remove_hook(const std::size_t h)
+    {
+      for (auto &list : hooks_)
+        list.erase(std::remove_if(list.begin(), list.end(),
+                                  [h](const auto &e) { return e.first == h; }),
+                   list.end());
     }
 
     /// Take changes of `materials` (friction switched on, new stiffness) into
@@ -174,7 +185,8 @@ namespace dem
     NeighbourSearch<dim>                             search_;
     ContactList<dim>                                 contacts_;
     WallContactList<dim>                             wall_contacts_;
-    std::vector<std::function<void(Simulation &)>>   hooks_[3];
+    std::vector<std::pair<std::size_t, std::function<void(Simulation &)>>> hooks_[3];
+    std::size_t                                      last_hook_ = 0;
     std::vector<std::uint16_t>                       particle_materials_, wall_materials_;
 
     double      time_ = 0, dt_ = 0, critical_dt_ = 0, skin_ = 0;

@@ -175,6 +175,126 @@ namespace dem
     return placed;
   }
 
+  template <int dim>
+  std::vector<PlacedParticle<dim>>
+  distribute_with_overlap(const double porosity, const RadiusDistribution &radii,
+                          const Vector<dim> &lower, const Vector<dim> &upper,
+                          const std::uint64_t seed, const double max_overlap,
+                          const std::function<bool(const Vector<dim> &, double)> &inside,
+                          double region_volume)
+  {
+    if (!(porosity > 0 && porosity < 1))
+      throw std::invalid_argument("the porosity of a distribution must lie in (0, 1)");
+    if (region_volume <= 0)
+      {
+        region_volume = 1;
+        for (int d = 0; d < dim; ++d)
+          region_volume *= upper[d] - lower[d];
+      }
+    const double target = (1 - porosity) * region_volume;
+    RandomStream random(seed);
+    // Radii first (their total volume closest to the target), largest first.
+    std::vector<double> r;
+    double              solid = 0;
+    for (;;)
+      {
+        const double x = radii.sample(random);
+        const double v = Dimension<dim>::volume(x);
+        if (solid + 0.5 * v > target)
+          break;
+        r.push_back(x);
+        solid += v;
+      }
+    std::sort(r.begin(), r.end(), std::greater<>());
+    std::vector<PlacedParticle<dim>> placed;
+    if (r.empty())
+      return placed;
+    for (int d = 0; d < dim; ++d)
+      if (!(upper[d] - lower[d] > 2 * r.front()))
+        throw std::runtime_error("the distribution box is smaller than the largest particle");
+
+    // A cell grid of the largest diameter for the overlap limit.
+    const double          h = 2.0 * r.front();
+    std::array<long, dim> n_cells;
+    long                  total = 1;
+    for (int d = 0; d < dim; ++d)
+      {
+        n_cells[d] = std::max(1L, static_cast<long>((upper[d] - lower[d]) / h));
+        total *= n_cells[d];
+      }
+    std::vector<std::vector<std::uint32_t>> cells(static_cast<std::size_t>(total));
+    auto cell_of = [&](const Vector<dim> &x) {
+      std::array<long, dim> c;
+      for (int d = 0; d < dim; ++d)
+        c[d] = std::clamp(static_cast<long>((x[d] - lower[d]) / h), 0L, n_cells[d] - 1);
+      return c;
+    };
+    auto linear = [&](const std::array<long, dim> &c) {
+      long index = 0;
+      for (int d = dim - 1; d >= 0; --d)
+        index = index * n_cells[d] + c[d];
+      return index;
+    };
+    for (std::size_t k = 0; k < r.size(); ++k)
+      {
+        bool done = false;
+        for (int attempt = 0; attempt < 100000 && !done; ++attempt)
+          {
+            Vector<dim> x;
+            for (int d = 0; d < dim; ++d)
+              x[d] = random.uniform(lower[d] + r[k], upper[d] - r[k]);
+            if (inside && !inside(x, r[k]))
+              continue;
+            const auto            c  = cell_of(x);
+            bool                  ok = true;
+            std::array<long, dim> o;
+            for (int code = 0; code < (dim == 2 ? 9 : 27) && ok; ++code)
+              {
+                int  rest  = code;
+                bool valid = true;
+                for (int d = 0; d < dim; ++d)
+                  {
+                    o[d] = c[d] + rest % 3 - 1;
+                    rest /= 3;
+                    valid = valid && o[d] >= 0 && o[d] < n_cells[d];
+                  }
+                if (!valid)
+                  continue;
+                for (const auto q : cells[linear(o)])
+                  {
+                    // Overlap r_q + r_k - distance at most max_overlap x r_k (r_k <= r_q).
+                    const double reach = placed[q].radius + r[k] - max_overlap * r[k];
+                    if (reach > 0 && (placed[q].centre - x).squaredNorm() < reach * reach)
+                      {
+                        ok = false;
+                        break;
+                      }
+                  }
+              }
+            if (ok)
+              {
+                cells[linear(c)].push_back(static_cast<std::uint32_t>(placed.size()));
+                placed.push_back({x, r[k]});
+                done = true;
+              }
+          }
+        if (!done)
+          throw std::runtime_error("could not distribute particle " + std::to_string(k + 1) +
+                                   " of " + std::to_string(r.size()) + " within the overlap limit: "
+                                   "the porosity is too low for the limit");
+      }
+    return placed;
+  }
+
+  template std::vector<PlacedParticle<2>>
+  distribute_with_overlap<2>(double, const RadiusDistribution &, const Vector<2> &,
+                             const Vector<2> &, std::uint64_t, double,
+                             const std::function<bool(const Vector<2> &, double)> &, double);
+  template std::vector<PlacedParticle<3>>
+  distribute_with_overlap<3>(double, const RadiusDistribution &, const Vector<3> &,
+                             const Vector<3> &, std::uint64_t, double,
+                             const std::function<bool(const Vector<3> &, double)> &, double);
+
   template std::vector<PlacedParticle<2>>
   place_without_overlap<2>(std::size_t, const RadiusDistribution &, const Vector<2> &,
                            const Vector<2> &, std::uint64_t, std::size_t,

@@ -64,4 +64,22 @@ namespace dem
     std::size_t n, const RadiusDistribution &radii, const Vector<dim> &lower,
     const Vector<dim> &upper, std::uint64_t seed, std::size_t max_attempts = 2000,
     const std::function<bool(const Vector<dim> &, double)> &inside = {});
+
+  /**
+   * PFC's `ball distribute`: radii drawn from `radii` until the particles'
+   * volume (area in 2D) reaches (1 - porosity) of the region's, centres
+   * uniform at random with each particle wholly inside the box [lower, upper]
+   * (and, with `inside`, where inside(centre, radius) holds; give the
+   * region's volume then), overlaps allowed up to `max_overlap` of the smaller
+   * radius (PFC allows any: 2; a limit keeps nearly coincident particles from
+   * pushing others through the walls while they relax). Relax the overlaps
+   * before any other cycling (relax_overlaps()). Deterministic for a given
+   * seed; throws std::runtime_error if a particle finds no place.
+   */
+  template <int dim>
+  std::vector<PlacedParticle<dim>> distribute_with_overlap(
+    double porosity, const RadiusDistribution &radii, const Vector<dim> &lower,
+    const Vector<dim> &upper, std::uint64_t seed, double max_overlap = 0.5,
+    const std::function<bool(const Vector<dim> &, double)> &inside = {},
+    double region_volume = 0);
 } // namespace dem

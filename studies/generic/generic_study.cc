@@ -1,5 +1,6 @@
 #include <dem/contact/contact_laws.h>
 #include <dem/generate/random_packing.h>
+#include <dem/generate/relaxation.h>
 #include <dem/io/atomic_file.h>
 #include <dem/io/history_writer.h>
 #include <dem/io/particle_csv.h>
@@ -70,11 +71,22 @@ namespace studies
       }
 
     deck.enter("particles");
-    deck.declare("source", "generate", Selection("generate|file"), "",
-                 "generate: random, non-overlapping, inside the region; file: read a CSV file "
+    deck.declare("source", "generate", Selection("generate|distribute|file"), "",
+                 "generate: 'count' particles at random, non-overlapping, inside the region; "
+                 "distribute: PFC's ball distribute, as many particles as give 'porosity' in "
+                 "the region, overlapping, then relaxed before the run; file: read a CSV file "
                  "(see docs/particle_csv.md).");
     deck.declare("file", "", Anything(), "", "Particle CSV file, relative to the deck's folder.");
     deck.declare("count", "1000", Integer(0), "-", "Number of particles to generate.");
+    deck.declare("porosity", "0.3", Double(0.01, 0.99), "-",
+                 "Porosity of the region a distribution fills (overlaps not counted, as in PFC).");
+    deck.declare("overlap limit", "0.5", Double(0, 2), "-",
+                 "Largest overlap of two distributed particles, over the smaller radius (2: any).");
+    deck.declare("relaxation tolerance", "0.01", Double(0, 1), "-",
+                 "A distribution is relaxed (cycles with local damping 0.7, velocities reset "
+                 "every 10 steps) until no overlap exceeds this fraction of a radius.");
+    deck.declare("relaxation steps", "200000", Integer(1), "-",
+                 "Cap on the steps of the relaxation; reaching it is reported, and the run goes on.");
     deck.declare("radius distribution", "uniform", Selection("uniform|gaussian|gradation"), "",
                  "uniform or gaussian: radii by number; gradation: a gradation curve by mass "
                  "(the two gradation entries).");
@@ -281,6 +293,11 @@ namespace studies
       }
 
     // ---- particles
+    struct
+    {
+      double      tolerance = -1; // < 0: no relaxation
+      std::size_t max_steps = 0;
+    } relaxation;
     deck.enter("particles");
     const auto source = deck.get("source");
     if (source == "file")
@@ -347,11 +364,21 @@ namespace studies
         const auto material = material_of("material");
         const auto velocity = deck.get_vector<dim>("velocity");
         std::vector<dem::PlacedParticle<dim>> placed;
+        const auto seed = static_cast<std::uint64_t>(deck.get_integer("seed"));
         try
           {
-            placed = dem::place_without_overlap<dim>(
-              static_cast<std::size_t>(deck.get_integer("count")), radii, region[0], region[1],
-              static_cast<std::uint64_t>(deck.get_integer("seed")));
+            if (source == "distribute")
+              {
+                placed = dem::distribute_with_overlap<dim>(deck.get_double("porosity"), radii,
+                                                           region[0], region[1], seed,
+                                                           deck.get_double("overlap limit"));
+                relaxation.tolerance = deck.get_double("relaxation tolerance");
+                relaxation.max_steps = static_cast<std::size_t>(deck.get_integer("relaxation steps"));
+              }
+            else
+              placed = dem::place_without_overlap<dim>(
+                static_cast<std::size_t>(deck.get_integer("count")), radii, region[0], region[1],
+                seed);
           }
         catch (const std::exception &e)
           {
@@ -393,6 +420,17 @@ namespace studies
     catch (const std::invalid_argument &e)
       {
         throw DeckError("bad deck " + deck.file() + ": " + e.what());
+      }
+    std::string relaxation_report;
+    if (relaxation.tolerance >= 0)
+      {
+        const std::size_t steps = dem::relax_overlaps(sim, relaxation.tolerance, relaxation.max_steps);
+        std::ostringstream r;
+        r << "distribution relaxed in " << steps << " steps, largest overlap "
+          << dem::largest_overlap_ratio(sim) << " of a radius"
+          << (steps >= relaxation.max_steps ? " (step cap reached)" : "");
+        relaxation_report = r.str();
+        std::cout << relaxation_report << "\n";
       }
 
     // ---- outputs
@@ -439,7 +477,7 @@ namespace studies
       "measurement regions: stresses and strain rates compression positive",
       "demfem history: generic study, " + std::to_string(dim) + "D, deck " + deck.file(),
       "energy balance error = kinetic + strain + dissipated - work of body forces and walls - "
-      "initial energy",
+      "initial energy, all counted from the first row",
       "wall forces: load of the particles on each wall; wall displacements: travel since the "
       "start"};
     if (!stages.empty())
@@ -467,7 +505,9 @@ namespace studies
       sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) { control.update(s); });
 
     const auto   e0             = sim.energy();
-    const double initial_energy = e0.kinetic + e0.strain;
+    // The balance from here on (a relaxation before may have spent energy).
+    const double initial_energy = e0.kinetic + e0.strain + e0.slip + e0.dashpot + e0.damping -
+                                  e0.body_work - e0.wall_work;
     auto         record         = [&] {
       const auto e = sim.energy();
       std::vector<double> row = {sim.time(),      static_cast<double>(sim.n_steps()),
@@ -613,6 +653,8 @@ namespace studies
          << "  \"status\": \"" << status << "\",\n"
          << "  \"stop reason\": " << std::quoted(message) << ",\n"
          << "  \"particles\": " << sim.particles.size() << ",\n"
+         << (relaxation_report.empty() ? std::string()
+                                       : "  \"relaxation\": \"" + relaxation_report + "\",\n")
          << "  \"walls\": " << sim.walls.size() << ",\n"
          << "  \"particle mass [kg]\": " << json_number(particle_mass) << ",\n"
          << "  \"steps\": " << sim.n_steps() << ",\n"

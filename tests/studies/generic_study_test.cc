@@ -434,3 +434,56 @@ TEST(GenericStudy, SweepChecksItsValuesBeforeAnyRun)
     }
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
+
+// PFC's ball distribute from the deck: the region is filled to the porosity
+// asked for (within one particle), the overlaps are relaxed before the run, and
+// the specimen then comes to rest in its box.
+TEST(GenericStudy, DistributedSpecimenIsRelaxedBeforeTheRun)
+{
+  const auto dir  = fresh_dir("distribute");
+  const auto deck = dir / "distribute.prm";
+  std::ofstream(deck) << R"(
+set materials = grain
+set walls = box
+subsection simulation
+  set gravity = 0, 0
+  set local damping = 0.7
+end
+subsection material grain
+  set density = 2000
+  set normal stiffness = 1e6
+  set shear stiffness = 1e6
+  set friction = 0.3
+end
+subsection wall box
+  set type = box
+  set points = 0, 0; 0.02, 0.02
+  set material = grain
+end
+subsection particles
+  set source = distribute
+  set porosity = 0.2
+  set minimum radius = 0.4e-3
+  set maximum radius = 0.6e-3
+  set region = 0, 0; 0.02, 0.02
+  set material = grain
+end
+subsection run
+  set end time = 0
+  set target unbalanced ratio = 1e-3
+  set maximum steps = 100000
+  set output directory = )" + dir.string() + R"(
+  set progress interval = 0
+end
+)";
+  ASSERT_EQ(studies::run_deck(deck.string()), 0);
+  const auto summary = read(dir / "summary.json");
+  const auto at      = summary.find("largest overlap ");
+  ASSERT_NE(at, std::string::npos) << summary;
+  EXPECT_LE(std::stod(summary.substr(at + 16)), 0.01) << summary;
+  EXPECT_NE(summary.find("reached the target unbalanced ratio"), std::string::npos) << summary;
+  const auto   m        = summary.find("\"particle mass [kg]\": ");
+  const double solid    = std::stod(summary.substr(m + 22)) / 2000;
+  const double one_disc = 3.14159 * 0.6e-3 * 0.6e-3;
+  EXPECT_NEAR(1 - solid / 4e-4, 0.2, one_disc / 4e-4);
+}

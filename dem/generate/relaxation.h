@@ -1,0 +1,27 @@
+// Relaxing the overlaps of a distributed specimen (PFC `ball distribute`
+// followed by cycling with velocities reset, PFC `calm`).
+#pragma once
+
+#include <dem/simulation.h>
+
+#include <cstddef>
+
+namespace dem
+{
+  /// The largest overlap of two particles, or of a particle and a wall, over
+  /// the smaller radius (0 when nothing overlaps). Uses the neighbour lists of
+  /// the last rebuild.
+  template <int dim>
+  double largest_overlap_ratio(const Simulation<dim> &sim);
+
+  /**
+   * Push overlapping particles apart as PFC users do after `ball distribute`
+   * (`cycle ... calm 10`): frictionless cycles with local damping of at least
+   * 0.7, every velocity set to zero every 10 steps, and the divergence check
+   * on overlaps off, until the largest overlap ratio is at most `tolerance`
+   * (checked at each reset) or `max_steps` have run. Leaves the particles at
+   * rest, and the materials and settings as they were; returns the steps taken.
+   */
+  template <int dim>
+  std::size_t relax_overlaps(Simulation<dim> &sim, double tolerance, std::size_t max_steps);
+} // namespace dem
