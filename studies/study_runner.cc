@@ -22,8 +22,7 @@ namespace studies
                  "<name>'.");
     deck.declare("measurement regions", "", dealii::Patterns::Anything(), "",
                  "Names of measurement circles (2D) or spheres (3D), comma separated; each "
-                 "has a 'subsection region <name>' and is recorded in the history (generic "
-                 "study).");
+                 "has a 'subsection region <name>' and is recorded in the history.");
     deck.declare("walls", "", dealii::Patterns::Anything(), "",
                  "Names of the walls, comma separated; each has a 'subsection wall <name>'.");
     deck.declare("stages", "", dealii::Patterns::Anything(), "",
@@ -68,7 +67,8 @@ namespace studies
     loaded.deck = std::make_unique<Deck>(file);
     declare_top_level(*loaded.deck);
     if (loaded.study == "direct shear")
-      declare_direct_shear_study(*loaded.deck, loaded.dimension, loaded.names.materials);
+      declare_direct_shear_study(*loaded.deck, loaded.dimension, loaded.names.materials,
+                                 loaded.names.regions);
     else
       declare_generic_study(*loaded.deck, loaded.dimension, loaded.names);
     loaded.deck->parse(false);
@@ -81,8 +81,8 @@ namespace studies
     {
       if (loaded.study == "direct shear")
         return loaded.dimension == 2
-                 ? run_direct_shear_study<2>(*loaded.deck, loaded.names.materials)
-                 : run_direct_shear_study<3>(*loaded.deck, loaded.names.materials);
+                 ? run_direct_shear_study<2>(*loaded.deck, loaded.names.materials, loaded.names.regions)
+                 : run_direct_shear_study<3>(*loaded.deck, loaded.names.materials, loaded.names.regions);
       return loaded.dimension == 2 ? run_generic_study<2>(*loaded.deck, loaded.names)
                                    : run_generic_study<3>(*loaded.deck, loaded.names);
     }
@@ -218,7 +218,7 @@ namespace studies
     declare_top_level(deck);
     DeckNames names; // one example material and wall
     if (study == "direct shear")
-      declare_direct_shear_study(deck, dim, names.materials);
+      declare_direct_shear_study(deck, dim, names.materials, names.regions);
     else
       declare_generic_study(deck, dim, names);
     out << "# demfem deck reference, " << study << " study, " << dim

@@ -163,6 +163,38 @@ namespace studies
     sim.set_settings(settings);
   }
 
+  void declare_region_sections(Deck &deck, const int dim, const std::vector<std::string> &names,
+                               const std::string &centre)
+  {
+    for (const auto &region : names)
+      {
+        deck.enter("region " + region);
+        deck.declare("centre", dim == 2 ? "0, 0" : "0, 0, 0", vector_pattern(dim), "m",
+                     "Centre of the measurement circle (2D) or sphere (3D)" +
+                       (centre.empty() ? std::string(".") : ", " + centre + "."));
+        deck.declare("radius", "1e-2", Double(1e-12, max_double), "m", "Its radius.");
+        deck.leave();
+      }
+  }
+
+  template <int dim>
+  std::vector<dem::MeasurementRegion<dim>> read_region_sections(Deck &deck,
+                                                                const std::vector<std::string> &names)
+  {
+    std::vector<dem::MeasurementRegion<dim>> regions;
+    for (const auto &name : names)
+      {
+        deck.enter("region " + name);
+        regions.emplace_back(name, deck.get_vector<dim>("centre"), deck.get_double("radius"));
+        deck.leave();
+      }
+    return regions;
+  }
+
+  template std::vector<dem::MeasurementRegion<2>>
+  read_region_sections<2>(Deck &, const std::vector<std::string> &);
+  template std::vector<dem::MeasurementRegion<3>>
+  read_region_sections<3>(Deck &, const std::vector<std::string> &);
   template void read_simulation_section<2>(Deck &, dem::SimulationSettings<2> &,
                                            std::vector<dem::Vector<2>> &);
   template void read_simulation_section<3>(Deck &, dem::SimulationSettings<3> &,

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <dem/core/material.h>
+#include <dem/measure/measurement_region.h>
 #include <dem/simulation.h>
 #include <studies/deck/deck.h>
 
@@ -51,6 +52,16 @@ namespace studies
   /// Read the material sections into `materials`.
   MaterialTable read_material_sections(Deck &deck, const std::vector<std::string> &names,
                                        std::vector<dem::Material> &materials);
+
+  /// Declare one `subsection region NAME` (centre, radius) per name; `centre`
+  /// says what the centre is measured from.
+  void declare_region_sections(Deck &deck, int dim, const std::vector<std::string> &names,
+                               const std::string &centre);
+
+  /// The regions of the region sections, centres as given.
+  template <int dim>
+  std::vector<dem::MeasurementRegion<dim>> read_region_sections(Deck &deck,
+                                                                const std::vector<std::string> &names);
 
   /// Put a domain check around the model: the given domain, or the box around
   /// walls and particles enlarged by its own size on every side.

@@ -23,9 +23,14 @@
 
 namespace studies
 {
-  void declare_direct_shear_study(Deck &deck, const int dim, const std::vector<std::string> &materials)
+  void declare_direct_shear_study(Deck &deck, const int dim, const std::vector<std::string> &materials,
+                                  const std::vector<std::string> &regions)
   {
     declare_model_sections(deck, dim, materials);
+    declare_region_sections(deck, dim, regions,
+                            "from the centre of the specimen (mid-width, mid-height) at the end "
+                            "of consolidation; the region stays there while the lower box moves. "
+                            "Recorded in each test's history besides the three default circles");
     deck.enter("direct shear");
     deck.declare("box width", "61.8e-3", Double(1e-9, max_double), "m",
                  "Inner width of the shear box (textbook: 61.8 mm).");
@@ -274,7 +279,8 @@ namespace studies
   } // namespace
 
   template <int dim>
-  int run_direct_shear_study(Deck &deck, const std::vector<std::string> &material_names)
+  int run_direct_shear_study(Deck &deck, const std::vector<std::string> &material_names,
+                             const std::vector<std::string> &region_names)
   {
     using G = ShearGeometry<dim>;
     dem::SimulationSettings<dim> settings;
@@ -282,6 +288,8 @@ namespace studies
     read_simulation_section(deck, settings, domain);
     std::vector<dem::Material> materials;
     const MaterialTable        table = read_material_sections(deck, material_names, materials);
+    // Deck regions, their centres relative to the specimen's centre.
+    const auto region_offsets = read_region_sections<dim>(deck, region_names);
 
     deck.enter("direct shear");
     const double w = deck.get_double("box width"), h = deck.get_double("specimen height");
@@ -504,9 +512,13 @@ namespace studies
               sim.walls[wall].velocity = velocity * dem::Vector<dim>::Unit(0);
             const double x0 = sim.walls[box.bottom].displacement[0];
             const double y0 = sim.walls[box.lid].displacement[dim - 1];
-            dem::io::HistoryWriter history(
-              dir + "/history.csv",
-              {{"time", "s"},
+            std::vector<dem::MeasurementRegion<dim>> deck_regions;
+            const dem::Vector<dim> specimen_centre =
+              G::axis_point(w, G::level(sim, box.lid) - 0.5 * height(sim));
+            for (const auto &r0 : region_offsets)
+              deck_regions.emplace_back(r0.name(), specimen_centre + r0.centre(), r0.radius());
+            std::vector<std::pair<std::string, std::string>> columns = {
+              {"time", "s"},
                {"shear displacement", "m"},
                {"vertical displacement", "m"},
                {"normal stress", "Pa"},
@@ -518,7 +530,16 @@ namespace studies
                {"circle normal stress", "Pa"},
                {"circle shear stress", "Pa"},
                {"circle porosity", "-"},
-               {"circle coordination number", "-"}},
+               {"circle coordination number", "-"}};
+            for (const auto &region : deck_regions)
+              for (const auto &[column, unit] :
+                   std::vector<std::pair<std::string, std::string>>{{"normal stress", "Pa"},
+                                                                    {"shear stress", "Pa"},
+                                                                    {"porosity", "-"},
+                                                                    {"coordination number", "-"}})
+                columns.push_back({region.name() + " " + column, unit});
+            dem::io::HistoryWriter history(
+              dir + "/history.csv", columns,
               {"demfem direct shear test, " + std::to_string(dim) + "D, normal stress " + json_number(sigma) + " Pa",
                "vertical displacement of the lid: compression positive, dilation negative",
                "shear stress: horizontal load of the particles on the upper box / nominal area "
@@ -549,12 +570,19 @@ namespace studies
               const double tau = shear_stress();
               const double hh  = height(sim);
               const auto   m   = region();
-              history.add_row({sim.time(), dx, dy, servo.measured_stress(), tau,
-                               tau / std::max(servo.measured_stress(), 1e-300),
-                               1 - solid / (G::area(w) * hh), sim.coordination_number(),
-                               sim.unbalanced_ratio(), m.stress(dim - 1, dim - 1),
-                               m.stress(0, dim - 1), m.porosity,
-                               m.coordination_number});
+              std::vector<double> row = {sim.time(), dx, dy, servo.measured_stress(), tau,
+                                         tau / std::max(servo.measured_stress(), 1e-300),
+                                         1 - solid / (G::area(w) * hh), sim.coordination_number(),
+                                         sim.unbalanced_ratio(), m.stress(dim - 1, dim - 1),
+                                         m.stress(0, dim - 1), m.porosity,
+                                         m.coordination_number};
+              for (const auto &region : deck_regions)
+                {
+                  const auto q = region.measure(sim);
+                  row.insert(row.end(), {q.stress(dim - 1, dim - 1), q.stress(0, dim - 1),
+                                         q.porosity, q.coordination_number});
+                }
+              history.add_row(row);
               dx_series.push_back(dx);
               tau_series.push_back(tau);
               if (dx > 0.05 * displacement)
@@ -670,6 +698,8 @@ namespace studies
     return exit_code;
   }
 
-  template int run_direct_shear_study<2>(Deck &, const std::vector<std::string> &);
-  template int run_direct_shear_study<3>(Deck &, const std::vector<std::string> &);
+  template int run_direct_shear_study<2>(Deck &, const std::vector<std::string> &,
+                                         const std::vector<std::string> &);
+  template int run_direct_shear_study<3>(Deck &, const std::vector<std::string> &,
+                                         const std::vector<std::string> &);
 } // namespace studies

@@ -61,14 +61,7 @@ namespace studies
         deck.leave();
       }
 
-    for (const auto &region : names.regions)
-      {
-        deck.enter("region " + region);
-        deck.declare("centre", zero_vector(dim), vector_pattern(dim), "m",
-                     "Centre of the measurement circle (2D) or sphere (3D).");
-        deck.declare("radius", "1e-2", Double(1e-12, max_double), "m", "Its radius.");
-        deck.leave();
-      }
+    declare_region_sections(deck, dim, names.regions, "");
 
     deck.enter("particles");
     deck.declare("source", "generate", Selection("generate|distribute|file"), "",
@@ -454,13 +447,10 @@ namespace studies
         columns.push_back({w.name + " displacement " + axis[d], "m"});
     // Measurement regions: stress, porosity, coordination number, fabric and
     // strain rate (upper triangles of the tensors).
-    std::vector<dem::MeasurementRegion<dim>> regions;
-    for (const auto &name : names.regions)
+    const auto regions = read_region_sections<dim>(deck, names.regions);
+    for (const auto &region : regions)
       {
-        deck.enter("region " + name);
-        const auto centre = deck.get_vector<dim>("centre");
-        regions.emplace_back(name, centre, deck.get_double("radius"));
-        deck.leave();
+        const std::string &name = region.name();
         for (int a = 0; a < dim; ++a)
           for (int b = a; b < dim; ++b)
             columns.push_back({name + " stress " + axis[a] + axis[b], "Pa"});

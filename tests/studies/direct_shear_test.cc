@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -81,6 +82,36 @@ TEST(DirectShear2D, ServoTrendsAndDilatancy)
   EXPECT_GT(stiffness[1], stiffness[0]);
   EXPECT_GT(peak[0], 0.2 * sigma[0]);
   EXPECT_LT(peak[0], 1.0 * sigma[0]);
+
+  // The deck's own measurement circles at the start of shearing (consolidated,
+  // in equilibrium), placed about where the study's default circles are: their
+  // mean is the lid's stress within 5 % (one circle alone may differ by more
+  // in a specimen this small).
+  {
+    std::ifstream in(out / "sigma_300kPa" / "history.csv");
+    std::string   line;
+    std::vector<std::string> header, first;
+    while (std::getline(in, line) && first.empty())
+      {
+        if (line.empty() || line[0] == '#')
+          continue;
+        std::istringstream s(line);
+        std::string        v;
+        auto              &into = header.empty() ? header : first;
+        while (std::getline(s, v, ','))
+          into.push_back(v);
+      }
+    auto at = [&](const std::string &name) {
+      const auto it = std::find(header.begin(), header.end(), name);
+      EXPECT_NE(it, header.end()) << name;
+      return it == header.end() ? 0.0 : std::stod(first[it - header.begin()]);
+    };
+    const double mean = (at("left normal stress [Pa]") + at("middle normal stress [Pa]") +
+                         at("right normal stress [Pa]")) / 3;
+    EXPECT_NEAR(mean, at("normal stress [Pa]"), 0.05 * at("normal stress [Pa]"));
+    EXPECT_GT(at("left porosity [-]"), 0.05);
+    EXPECT_LT(at("left porosity [-]"), 0.3);
+  }
 
   // Vertical displacement of the lid at 100 kPa: positive (contraction) at some
   // point early, negative (dilation) at the end.
