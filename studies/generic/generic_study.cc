@@ -16,6 +16,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -447,6 +448,18 @@ namespace studies
         columns.push_back({w.name + " displacement " + axis[d], "m"});
     // Measurement regions: stress, porosity, coordination number, fabric and
     // strain rate (upper triangles of the tensors).
+    // Servo state of every wall a stage puts under servo: stress measured and
+    // target (0 while the wall is not under servo).
+    std::vector<std::size_t> servoed;
+    for (const auto &stage : stages)
+      for (const auto &servo : stage.servos)
+        if (std::find(servoed.begin(), servoed.end(), servo.first) == servoed.end())
+          servoed.push_back(servo.first);
+    for (const auto w : servoed)
+      {
+        columns.push_back({sim.walls[w].name + " servo stress", "Pa"});
+        columns.push_back({sim.walls[w].name + " servo target", "Pa"});
+      }
     const auto regions = read_region_sections<dim>(deck, names.regions);
     for (const auto &region : regions)
       {
@@ -516,6 +529,18 @@ namespace studies
       for (const auto &w : sim.walls)
         for (int d = 0; d < dim; ++d)
           row.push_back(w.displacement[d]);
+      for (const auto w : servoed)
+        {
+          double stress = 0, target = 0;
+          for (std::size_t k = 0; k < control.servo_walls().size(); ++k)
+            if (control.servo_walls()[k] == w)
+              {
+                stress = control.servos()[k].measured_stress();
+                target = control.servos()[k].target();
+              }
+          row.push_back(stress);
+          row.push_back(target);
+        }
       for (const auto &region : regions)
         {
           const auto m = region.measure(sim);

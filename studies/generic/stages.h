@@ -81,8 +81,9 @@ namespace studies
     /// Largest relative servo error at the last update (0 without servos).
     double servo_error() const;
 
-    /// Servo stresses measured at the last update, in the stage's order [Pa].
+    /// The stage's servos, in its order, and the wall each drives.
     const std::vector<dem::ServoController<dim>> &servos() const { return servos_; }
+    const std::vector<std::size_t>               &servo_walls() const { return servo_walls_; }
 
     const Stage<dim> *stage() const { return stage_; }
 

@@ -341,6 +341,12 @@ end
     }
   EXPECT_LT(largest_error, 0.02);
   EXPECT_GT(peak_ratio, 1.5);
+  // The servo state in the history: the side walls under servo at 50 kPa in
+  // both stages, the platens only in the first.
+  EXPECT_EQ(rows[end_1].at("box top servo target [Pa]"), 50e3);
+  EXPECT_EQ(last.at("box top servo target [Pa]"), 0);
+  EXPECT_EQ(last.at("box right servo target [Pa]"), 50e3);
+  EXPECT_NEAR(last.at("box right servo stress [Pa]"), 50e3, 0.02 * 50e3);
 }
 
 namespace
