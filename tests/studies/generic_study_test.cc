@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <fstream>
@@ -492,4 +493,87 @@ end
   const double solid    = std::stod(summary.substr(m + 22)) / 2000;
   const double one_disc = 3.14159 * 0.6e-3 * 0.6e-3;
   EXPECT_NEAR(1 - solid / 4e-4, 0.2, one_disc / 4e-4);
+}
+
+// In 3D: a specimen distributed in a box and brought to equilibrium under six
+// servo walls at 100 kPa. A measurement sphere that holds the whole specimen
+// gives, scaled by its volume over the box's, the walls' stress on each axis
+// (the average stress of all particles is their boundary load: sum over all
+// contacts of branch x force = sum over wall contacts of position x force),
+// within 1 % (the unbalanced forces left at a ratio of 1e-3). A sphere in the
+// middle reads more: the layers along the walls are looser and carry less.
+TEST(GenericStudy, MeasurementSphereOverTheWholeSpecimenGivesTheWallStress)
+{
+  const auto dir  = fresh_dir("sphere_3d");
+  const auto deck = dir / "iso.prm";
+  std::ofstream(deck) << R"(
+set dimension = 3
+set materials = grain, steel
+set walls = box
+set measurement regions = all
+set stages = isotropic
+subsection region all
+  set centre = 6e-3, 6e-3, 6e-3
+  set radius = 11e-3
+end
+subsection simulation
+  set gravity = 0, 0, 0
+  set local damping = 0.7
+end
+subsection material grain
+  set density = 2600
+  set normal stiffness = 1e6
+  set shear stiffness = 1e6
+  set friction = 0.3
+end
+subsection material steel
+  set normal stiffness = 1e6
+  set shear stiffness = 1e6
+  set friction = 0
+end
+subsection wall box
+  set type = box
+  set points = 0, 0, 0; 12e-3, 12e-3, 12e-3
+  set material = steel
+end
+subsection particles
+  set source = distribute
+  set porosity = 0.45
+  set minimum radius = 0.4e-3
+  set maximum radius = 0.6e-3
+  set region = 0, 0, 0; 12e-3, 12e-3, 12e-3
+  set material = grain
+end
+subsection stage isotropic
+  set servos = box: 100e3
+  set servo maximum velocity = 0.2
+  set target unbalanced ratio = 1e-3
+  set servo tolerance = 0.005
+  set maximum steps = 200000
+end
+subsection run
+  set history interval = 1000
+  set output directory = )" + dir.string() + R"(
+  set progress interval = 0
+end
+)";
+  ASSERT_EQ(studies::run_deck(deck.string()), 0);
+  const auto summary = read(dir / "summary.json");
+  EXPECT_NE(summary.find("\"end\": \"reached the target unbalanced ratio\""), std::string::npos)
+    << summary;
+  const auto   last  = last_row(dir / "history.csv");
+  auto         width = [&](const std::string &lower, const std::string &upper, const char *axis) {
+    return 12e-3 + last.at("box " + upper + " displacement " + axis + " [m]") -
+           last.at("box " + lower + " displacement " + axis + " [m]");
+  };
+  const double box   = width("left", "right", "x") * width("front", "back", "y") *
+                     width("bottom", "top", "z");
+  const double scale = 4.0 / 3.0 * 3.14159265358979 * std::pow(11e-3, 3) / box;
+  for (const char *axis : {"x", "y", "z"})
+    {
+      const std::string wall = std::string("box ") + (axis[0] == 'x' ? "right" : axis[0] == 'y' ? "back" : "top");
+      EXPECT_NEAR(last.at(wall + " servo stress [Pa]"), 100e3, 0.006 * 100e3) << wall;
+      const double region = scale * last.at(std::string("all stress ") + axis + axis + " [Pa]");
+      EXPECT_NEAR(region, 100e3, 0.01 * 100e3) << axis;
+    }
 }
