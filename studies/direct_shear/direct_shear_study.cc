@@ -30,7 +30,7 @@ namespace studies
     declare_region_sections(deck, dim, regions,
                             "from the centre of the specimen (mid-width, mid-height) at the end "
                             "of consolidation; the region stays there while the lower box moves. "
-                            "Recorded in each test's history besides the three default circles");
+                            "Recorded in each test's history besides the default circles");
     deck.enter("direct shear");
     deck.declare("box width", "61.8e-3", Double(1e-9, max_double), "m",
                  "Inner width of the shear box (textbook: 61.8 mm).");
@@ -149,6 +149,13 @@ namespace studies
         return {dem::Vector<2>(0, 0), dem::Vector<2>(w, h)};
       }
       static std::function<bool(const dem::Vector<2> &, double)> inside(double) { return {}; }
+
+      /// Default measurement circles: on the axis and a quarter of the width
+      /// either side.
+      static std::vector<dem::Vector<2>> circle_offsets(const double w)
+      {
+        return {dem::Vector<2>(-0.25 * w, 0), dem::Vector<2>(0, 0), dem::Vector<2>(0.25 * w, 0)};
+      }
     };
 
     template <>
@@ -230,6 +237,17 @@ namespace studies
         return [w](const dem::Vector<3> &x, const double r) {
           return std::hypot(x[0], x[1]) + r <= 0.5 * w;
         };
+      }
+
+      /// Default measurement spheres: one on the axis and six around it, a
+      /// quarter of the diameter away (a hexagon: neighbours w/4 apart, so
+      /// spheres of radius up to w/8 do not overlap).
+      static std::vector<dem::Vector<3>> circle_offsets(const double w)
+      {
+        std::vector<dem::Vector<3>> out = {dem::Vector<3>::Zero()};
+        for (int k = 0; k < 6; ++k)
+          out.emplace_back(0.25 * w * std::cos(dem::pi * k / 3), 0.25 * w * std::sin(dem::pi * k / 3), 0);
+        return out;
       }
     };
 
@@ -472,24 +490,24 @@ namespace studies
 
         std::cout << name << ": consolidation\n";
         Result r{sigma, 0, 0, 0, 0, 0, 0, 0, "completed"};
-        // Three measurement circles (spheres) at mid-height, a quarter of the
-        // width apart, radius 0.4 of the height (at most an eighth of the
-        // width); the history reports their mean.
+        // The default measurement circles (spheres) at mid-height, radius 0.4
+        // of the height (at most an eighth of the width); the history reports
+        // their mean.
+        const auto offsets = G::circle_offsets(w);
         auto region = [&] {
           const double      hh = height(sim);
           const double      z  = G::level(sim, box.lid) - 0.5 * hh;
           const double      radius = std::min(0.4 * hh, 0.125 * w);
-          dem::Vector<dim>  c      = G::axis_point(w, z);
+          const double      share  = 1.0 / static_cast<double>(offsets.size());
           dem::RegionMeasurement<dim> mean;
           mean.porosity = 0;
-          for (const double shift : {-0.25 * w, 0.0, 0.25 * w})
+          for (const auto &offset : offsets)
             {
-              dem::Vector<dim> x = c;
-              x[0] += shift;
-              const auto m = dem::MeasurementRegion<dim>("centre", x, radius).measure(sim);
-              mean.stress += m.stress / 3.0;
-              mean.porosity += m.porosity / 3.0;
-              mean.coordination_number += m.coordination_number / 3.0;
+              const auto m = dem::MeasurementRegion<dim>("centre", G::axis_point(w, z) + offset, radius)
+                               .measure(sim);
+              mean.stress += share * m.stress;
+              mean.porosity += share * m.porosity;
+              mean.coordination_number += share * m.coordination_number;
             }
           return mean;
         };
@@ -544,8 +562,11 @@ namespace studies
                "vertical displacement of the lid: compression positive, dilation negative",
                "shear stress: horizontal load of the particles on the upper box / nominal area "
                "(2D: box width)",
-               "circle: mean of three measurement circles (spheres) at mid-height, a quarter "
-               "of the width apart; stresses compression positive",
+               dim == 2 ? "circle: mean of three measurement circles at mid-height, a quarter of "
+                          "the width apart; stresses compression positive"
+                        : "circle: mean of seven measurement spheres at mid-height, one on the "
+                          "axis and six around it a quarter of the diameter away; stresses "
+                          "compression positive",
                dim == 2 ? "2D: discs of unit thickness" : "3D: spheres"});
             dem::io::SnapshotWriter<dim>        snapshots(dir);
             dem::io::ContactSnapshotWriter<dim> chains(dir);
