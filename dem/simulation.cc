@@ -74,6 +74,8 @@ namespace dem
         wall_materials_.push_back(w.material);
     force_model_ = make_force_model<dim>(settings_.contact_law, materials);
     force_model_->check_pairs(particle_materials_, wall_materials_);
+    contacts_.with_rolling      = force_model_->rolling();
+    wall_contacts_.with_rolling = force_model_->rolling();
     for (std::size_t i = 0; i < n; ++i)
       if (!(particles.radius[i] > 0) || !(particles.mass[i] > 0))
         throw std::invalid_argument(describe(particles, i) +
@@ -310,6 +312,13 @@ namespace dem
           ++wall.n_contacts;
           wall.moment += Dimension<dim>::cross(Vector<dim>(x_c - wall.centre), Vector<dim>(-f));
           wall_work += f.dot(wall.velocity_at(x_c)) * dt_;
+          if (wall_contacts_.with_rolling)
+            {
+              const Rotation<dim> &m = wall_contacts_.rolling_moment[k];
+              particles.moment[i] += m;
+              wall.moment -= m;
+              wall_work += m.dot(wall.spin) * dt_;
+            }
         }
 
     strain_energy_ = tp.strain_energy + tw.strain_energy;

@@ -4,6 +4,7 @@
 
 #include <dem/contact/hertz_law.h>
 #include <dem/contact/linear_law.h>
+#include <dem/contact/rolling_linear_law.h>
 
 #include <string>
 #include <tuple>
@@ -11,7 +12,7 @@
 namespace dem
 {
   /// Every contact law the engine is built with. Add a law here and nowhere else.
-  using ContactLaws = std::tuple<LinearLaw, HertzLaw>;
+  using ContactLaws = std::tuple<LinearLaw, HertzLaw, RollingLinearLaw>;
 
   /// Call f(Law{}) for each law in ContactLaws.
   template <typename F>

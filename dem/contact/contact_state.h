@@ -23,6 +23,8 @@ namespace dem
     double overlap;
     /// Velocity of j relative to i at the contact point [m/s].
     Vector<dim> relative_velocity;
+    /// Angular velocity of j relative to i [rad/s] (rolling laws).
+    Rotation<dim> relative_spin = Rotation<dim>::Zero();
     /// m_i m_j / (m_i + m_j); m_i for a wall or a fixed partner [kg].
     double effective_mass;
     /// Radii of i and j (wall_radius for a wall) [m].
@@ -30,6 +32,13 @@ namespace dem
     double radius_j;
     /// Time step [s].
     double dt;
+  };
+
+  /// Result of the rolling part of a contact law for one contact.
+  struct RollingOutput
+  {
+    double strain_energy    = 0; ///< in the rolling spring after the step [J]
+    double slip_dissipation = 0; ///< by rolling slip during the step [J]
   };
 
   /// Result of a contact law for one contact.

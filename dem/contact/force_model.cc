@@ -54,6 +54,8 @@ namespace dem
 
       const char *law_name() const override { return Law::name; }
 
+      bool rolling() const override { return Law::rolling; }
+
       ContactTotals particle_contacts(const ParticleStore<dim> &p, ContactList<dim> &c,
                                       const double dt) const override
       {
@@ -70,6 +72,8 @@ namespace dem
                 {
                   c.touching[k] = 0;
                   c.shear_force[k].setZero();
+                  if constexpr (Law::rolling)
+                    c.rolling_moment[k].setZero();
                   c.force[k].setZero();
                   c.moment_i[k].setZero();
                   c.moment_j[k].setZero();
@@ -91,16 +95,25 @@ namespace dem
               in.relative_velocity =
                 (p.velocity[j] + Dimension<dim>::cross(p.spin[j], Vector<dim>(-l_j * n))) -
                 (p.velocity[i] + Dimension<dim>::cross(p.spin[i], Vector<dim>(l_i * n)));
-              in.effective_mass = effective_mass(p, i, j);
-              const auto out    = Law::evaluate(
-                particle_pairs_[p.material[i] * n_ + p.material[j]].parameters, in,
-                c.shear_force[k]);
+              in.effective_mass   = effective_mass(p, i, j);
+              in.relative_spin    = p.spin[j] - p.spin[i];
+              const auto &params  = particle_pairs_[p.material[i] * n_ + p.material[j]].parameters;
+              const auto  out     = Law::evaluate(params, in, c.shear_force[k]);
               c.touching[k]           = 1;
               c.force[k]              = out.force_on_i;
               const Rotation<dim> nxf = Dimension<dim>::cross(n, out.force_on_i);
               c.moment_i[k]           = l_i * nxf;
               c.moment_j[k]           = l_j * nxf;
               add(t, out);
+              if constexpr (Law::rolling)
+                {
+                  const double f_n = Law::template stiffness<dim>(params, in.radius_i, in.radius_j).first * in.overlap;
+                  const auto   r   = Law::template rolling_moment<dim>(params, in, f_n, c.rolling_moment[k]);
+                  c.moment_i[k] += c.rolling_moment[k];
+                  c.moment_j[k] -= c.rolling_moment[k];
+                  t.strain_energy += r.strain_energy;
+                  t.slip_dissipation += r.slip_dissipation;
+                }
             }
           return t;
         });
@@ -122,6 +135,8 @@ namespace dem
                 {
                   c.touching[k] = 0;
                   c.shear_force[k].setZero();
+                  if constexpr (Law::rolling)
+                    c.rolling_moment[k].setZero();
                   c.force[k].setZero();
                   c.normal_stiffness[k] = 0;
                   continue;
@@ -137,14 +152,23 @@ namespace dem
               in.relative_velocity     = wall.velocity_at(x_c) -
                                      (p.velocity[i] +
                                       Dimension<dim>::cross(p.spin[i], Vector<dim>(l * in.normal)));
-              in.effective_mass = p.mass[i];
-              const auto out    = Law::evaluate(
-                wall_pairs_[p.material[i] * n_ + wall.material].parameters, in, c.shear_force[k]);
+              in.effective_mass  = p.mass[i];
+              in.relative_spin   = wall.spin - p.spin[i];
+              const auto &params = wall_pairs_[p.material[i] * n_ + wall.material].parameters;
+              const auto  out    = Law::evaluate(params, in, c.shear_force[k]);
               c.touching[k]         = 1;
               c.force[k]            = out.force_on_i;
               c.contact_point[k]    = x_c;
               c.normal_stiffness[k] = out.normal_stiffness;
               add(t, out);
+              if constexpr (Law::rolling)
+                {
+                  // The moment on the particle is gathered from the history.
+                  const double f_n = Law::template stiffness<dim>(params, in.radius_i, wall_radius).first * u;
+                  const auto   r   = Law::template rolling_moment<dim>(params, in, f_n, c.rolling_moment[k]);
+                  t.strain_energy += r.strain_energy;
+                  t.slip_dissipation += r.slip_dissipation;
+                }
             }
           return t;
         });
@@ -170,6 +194,12 @@ namespace dem
             k_tran[j] += kn + ks;
             k_rot[i] += ks * p.radius[i] * p.radius[i];
             k_rot[j] += ks * p.radius[j] * p.radius[j];
+            if constexpr (Law::rolling)
+              {
+                const double kr = Law::template rolling_stiffness<dim>(entry.parameters, p.radius[i], p.radius[j]);
+                k_rot[i] += kr;
+                k_rot[j] += kr;
+              }
           }
         for (std::size_t k = 0; k < wc.size(); ++k)
           {
@@ -184,6 +214,8 @@ namespace dem
                     : Law::template reference_stiffness<dim>(entry.parameters, p.radius[i], wall_radius);
             k_tran[i] += kn + ks;
             k_rot[i] += ks * p.radius[i] * p.radius[i];
+            if constexpr (Law::rolling)
+              k_rot[i] += Law::template rolling_stiffness<dim>(entry.parameters, p.radius[i], wall_radius);
           }
       }
 

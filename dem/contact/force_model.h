@@ -49,6 +49,10 @@ namespace dem
     /// Name of the contact law.
     virtual const char *law_name() const = 0;
 
+    /// True if the law carries a rolling moment per contact (the contact lists
+    /// then keep its history).
+    virtual bool rolling() const = 0;
+
     /// Forces of all particle pairs into `contacts.force`/`moment_i`/`moment_j`;
     /// updates the shear history and the touching flags.
     virtual ContactTotals particle_contacts(const ParticleStore<dim> &particles,

@@ -29,6 +29,8 @@ namespace dem
   struct HertzLaw
   {
     static constexpr const char *name = "hertz";
+    /// No rolling resistance: contacts carry no moment besides the lever of their force.
+    static constexpr bool rolling = false;
 
     /// Deck entries of a material for this law.
     static std::vector<EntrySpec> entries()

@@ -30,6 +30,8 @@ namespace dem
   struct LinearLaw
   {
     static constexpr const char *name = "linear";
+    /// No rolling resistance: contacts carry no moment besides the lever of their force.
+    static constexpr bool rolling = false;
 
     /// Deck entries of a material for this law.
     static std::vector<EntrySpec> entries()

@@ -18,6 +18,7 @@ namespace dem
   {
     std::uint64_t key;
     Vector<dim>   shear_force;
+    Rotation<dim> rolling_moment;
   };
 
   /// Key of a contact: (first << 32) | second.
@@ -29,15 +30,19 @@ namespace dem
   /**
    * Give each new contact (keys sorted ascending) the history of the old contact
    * with the same key, by a merge of two sorted lists; new contacts without one
-   * start from zero. `old` must be sorted by key.
+   * start from zero. `old` must be sorted by key. `rolling_moment` is filled
+   * too unless it is null (laws without rolling resistance keep none).
    */
   template <int dim>
   void merge_history(const std::vector<CarriedHistory<dim>> &old,
                      const std::vector<std::uint64_t> &new_keys,
-                     std::vector<Vector<dim>> &shear_force, std::vector<std::uint8_t> &touching)
+                     std::vector<Vector<dim>> &shear_force, std::vector<std::uint8_t> &touching,
+                     std::vector<Rotation<dim>> *rolling_moment = nullptr)
   {
     shear_force.assign(new_keys.size(), Vector<dim>::Zero());
     touching.assign(new_keys.size(), 0);
+    if (rolling_moment)
+      rolling_moment->assign(new_keys.size(), Rotation<dim>::Zero());
     std::size_t o = 0;
     for (std::size_t k = 0; k < new_keys.size() && o < old.size(); ++k)
       {
@@ -47,6 +52,8 @@ namespace dem
           {
             shear_force[k] = old[o].shear_force;
             touching[k]    = 1;
+            if (rolling_moment)
+              (*rolling_moment)[k] = old[o].rolling_moment;
             ++o;
           }
       }
@@ -65,6 +72,10 @@ namespace dem
     std::vector<Vector<dim>> shear_force;
     /// History: 1 if the pair touched at the last force evaluation.
     std::vector<std::uint8_t> touching;
+    /// History of rolling laws (empty otherwise): rolling moment on the first
+    /// particle [N m].
+    std::vector<Rotation<dim>> rolling_moment;
+    bool                       with_rolling = false;
     /// This step: force on i, moment on i and on j.
     std::vector<Vector<dim>>   force;
     std::vector<Rotation<dim>> moment_i, moment_j;
@@ -85,19 +96,21 @@ namespace dem
           {
             std::uint32_t i = pairs.row_of[k], j = pairs.column[k];
             Vector<dim>   f = shear_force[k];
+            Rotation<dim> m = with_rolling ? rolling_moment[k] : Rotation<dim>::Zero();
             if (!old_to_new.empty())
               {
                 i = old_to_new[i];
                 j = old_to_new[j];
                 if (i > j)
                   {
-                    // The history is the force on the first particle: it changes
-                    // sign when the two swap places.
+                    // The history is the force (and moment) on the first
+                    // particle: it changes sign when the two swap places.
                     std::swap(i, j);
                     f = -f;
+                    m = -m;
                   }
               }
-            out.push_back({contact_key(i, j), f});
+            out.push_back({contact_key(i, j), f, m});
           }
       if (!old_to_new.empty())
         std::sort(out.begin(), out.end(),
@@ -113,7 +126,7 @@ namespace dem
       std::vector<std::uint64_t> keys(size());
       for (std::size_t k = 0; k < size(); ++k)
         keys[k] = contact_key(pairs.row_of[k], pairs.column[k]);
-      merge_history(history, keys, shear_force, touching);
+      merge_history(history, keys, shear_force, touching, with_rolling ? &rolling_moment : nullptr);
       force.assign(size(), Vector<dim>::Zero());
       moment_i.assign(size(), Rotation<dim>::Zero());
       moment_j.assign(size(), Rotation<dim>::Zero());
@@ -132,6 +145,7 @@ namespace dem
     {
       return pairs.row_start.capacity() * 4 + pairs.row_of.capacity() * 4 +
              pairs.column.capacity() * 4 + shear_force.capacity() * sizeof(Vector<dim>) +
+             rolling_moment.capacity() * sizeof(Rotation<dim>) +
              touching.capacity() + force.capacity() * sizeof(Vector<dim>) +
              (moment_i.capacity() + moment_j.capacity()) * sizeof(Rotation<dim>) +
              (column_start.capacity() + column_pairs.capacity()) * 4;
@@ -146,6 +160,9 @@ namespace dem
     std::vector<std::uint32_t> wall;
     std::vector<Vector<dim>>   shear_force;
     std::vector<std::uint8_t>  touching;
+    /// History of rolling laws (empty otherwise): rolling moment on the particle [N m].
+    std::vector<Rotation<dim>> rolling_moment;
+    bool                       with_rolling = false;
     /// This step: force on the particle [N], the contact point [m] and the
     /// normal (tangent) stiffness [N/m], 0 when not touching.
     std::vector<Vector<dim>> force;
@@ -162,7 +179,8 @@ namespace dem
         if (touching[k])
           out.push_back({contact_key(old_to_new.empty() ? particle[k] : old_to_new[particle[k]],
                                      wall[k]),
-                         shear_force[k]});
+                         shear_force[k],
+                         with_rolling ? rolling_moment[k] : Rotation<dim>::Zero()});
       if (!old_to_new.empty())
         std::sort(out.begin(), out.end(),
                   [](const auto &a, const auto &b) { return a.key < b.key; });
@@ -175,7 +193,7 @@ namespace dem
       std::vector<std::uint64_t> keys(size());
       for (std::size_t k = 0; k < size(); ++k)
         keys[k] = contact_key(particle[k], wall[k]);
-      merge_history(history, keys, shear_force, touching);
+      merge_history(history, keys, shear_force, touching, with_rolling ? &rolling_moment : nullptr);
       force.assign(size(), Vector<dim>::Zero());
       contact_point.assign(size(), Vector<dim>::Zero());
       normal_stiffness.assign(size(), 0.0);

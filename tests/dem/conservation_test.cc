@@ -3,6 +3,7 @@
 // free colliding particles, and the balance of the energy account (DESIGN.md
 // section 3; EnergyAccount in dem/simulation.h) with dissipation, gravity and
 // a moving wall.
+#include <dem/contact/rolling_linear_law.h>
 #include <dem/simulation.h>
 #include <tests/dem/box_walls.h>
 #include <tests/dem/model_helpers.h>
@@ -275,30 +276,45 @@ double largest_balance_error(Simulation<dim> &sim, const int steps)
 // (3D) of the total body work; the bound is 1 %. (The former slip energy, the
 // elastic energy above the Coulomb limit, made it 6 % (2D) and 10 % (3D);
 // damping power taken with the start-of-step velocity, 0.9 % and 0.8 %.)
+namespace
+{
+  /// The settling pile of the test below with contact law `law` and material
+  /// `material` (its stiffness scaled by k): the largest balance error over
+  /// 3000 steps, relative to the body work, and the final account.
+  template <int dim>
+  std::pair<double, EnergyAccount> settling_pile(const std::string &law, const Material &material)
+  {
+    const std::size_t       n = 200;
+    const double            m = reference_mass<dim>();
+    // The weight alone compresses a contact by 0.1 % of R.
+    const double            k = m * g / (1e-3 * radius);
+    SimulationSettings<dim> s;
+    s.contact_law      = law;
+    s.gravity[up<dim>] = -g;
+    s.local_damping    = 0.2;
+    s.time_step        = 0.1 * std::sqrt(m / k);
+    Simulation<dim> sim(s);
+    sim.materials.push_back(material);
+    sim.materials[0].contact.set("normal stiffness", 2 * k);
+    sim.materials[0].contact.set("shear stiffness", 2 * k);
+    const double side  = box_side<dim>(n, 0.15);
+    Vector<dim>  upper = Vector<dim>::Constant(side);
+    sim.walls = box_walls<dim>(Vector<dim>::Zero(), upper, 0, {"upper " + std::to_string(up<dim>)});
+    upper[up<dim>] = 0.5 * side;
+    std::mt19937 rng(dim == 2 ? 41 : 43);
+    EXPECT_TRUE(add_random_particles<dim>(sim, rng, n, Vector<dim>::Zero(), upper, 0.0));
+    sim.initialize();
+    const double worst = largest_balance_error(sim, 3000);
+    const auto   e     = sim.energy();
+    return {worst / e.body_work, e};
+  }
+} // namespace
+
 TYPED_TEST(Conservation, SettlingPileBalancesItsEnergyAccount)
 {
-  constexpr int     dim = TypeParam::value;
-  const std::size_t n   = 200;
-  const double      m   = reference_mass<dim>();
-  // The weight alone compresses a contact by 0.1 % of R.
-  const double            k = m * g / (1e-3 * radius);
-  SimulationSettings<dim> s;
-  s.gravity[up<dim>] = -g;
-  s.local_damping    = 0.2;
-  s.time_step        = 0.1 * std::sqrt(m / k);
-  Simulation<dim> sim(s);
-  sim.materials.push_back(linear_material(2 * k, 2 * k, 0.5, 0.1, density));
-  const double side  = box_side<dim>(n, 0.15);
-  Vector<dim>  upper = Vector<dim>::Constant(side);
-  sim.walls = box_walls<dim>(Vector<dim>::Zero(), upper, 0, {"upper " + std::to_string(up<dim>)});
-  upper[up<dim>] = 0.5 * side;
-  std::mt19937 rng(dim == 2 ? 41 : 43);
-  ASSERT_TRUE(add_random_particles<dim>(sim, rng, n, Vector<dim>::Zero(), upper, 0.0));
-  sim.initialize();
-
-  double worst = largest_balance_error(sim, 3000);
-  const EnergyAccount e = sim.energy();
-  worst /= e.body_work;
+  constexpr int dim = TypeParam::value;
+  const auto [worst, e] =
+    settling_pile<dim>("linear", linear_material(1, 1, 0.5, 0.1, density));
   // Every term took part.
   EXPECT_GT(e.body_work, 0.0);
   EXPECT_GT(e.slip, 0.0);
@@ -307,6 +323,23 @@ TYPED_TEST(Conservation, SettlingPileBalancesItsEnergyAccount)
   EXPECT_GT(e.strain, 0.0);
   // The fixed walls do no work.
   EXPECT_EQ(e.wall_work, 0.0);
+  EXPECT_LT(worst, 1e-2);
+}
+
+// The same pile with rolling resistance (rrlinear, mu_r = 0.2): the rolling
+// springs store and their slip dissipates energy, counted like the shear
+// springs' (trapezoidal work of the moment), and the account balances to the
+// same bound.
+TYPED_TEST(Conservation, SettlingPileWithRollingResistanceBalancesItsEnergyAccount)
+{
+  constexpr int dim = TypeParam::value;
+  Material      rolling = linear_material(1, 1, 0.5, 0.1, density);
+  rolling.contact.set("rolling friction", 0.2);
+  rolling.contact.fill_defaults(RollingLinearLaw::entries());
+  const auto [worst, e] = settling_pile<dim>("rrlinear", rolling);
+  const auto linear     = settling_pile<dim>("linear", linear_material(1, 1, 0.5, 0.1, density));
+  EXPECT_GT(e.slip, 0.0);
+  EXPECT_NE(e.slip, linear.second.slip); // the rolling part took part
   EXPECT_LT(worst, 1e-2);
 }
 
