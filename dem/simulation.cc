@@ -57,14 +57,11 @@ namespace dem
   } // namespace
 
   template <int dim>
-  void Simulation<dim>::initialize()
+  void Simulation<dim>::set_up_force_model()
   {
-    const std::size_t n = particles.size();
-    if (materials.empty())
-      throw std::invalid_argument("the model has no material");
     particle_materials_.clear();
     wall_materials_.clear();
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t i = 0; i < particles.size(); ++i)
       if (std::find(particle_materials_.begin(), particle_materials_.end(),
                     particles.material[i]) == particle_materials_.end())
         particle_materials_.push_back(particles.material[i]);
@@ -76,6 +73,15 @@ namespace dem
     force_model_->check_pairs(particle_materials_, wall_materials_);
     contacts_.with_rolling      = force_model_->rolling();
     wall_contacts_.with_rolling = force_model_->rolling();
+  }
+
+  template <int dim>
+  void Simulation<dim>::initialize()
+  {
+    const std::size_t n = particles.size();
+    if (materials.empty())
+      throw std::invalid_argument("the model has no material");
+    set_up_force_model();
     for (std::size_t i = 0; i < n; ++i)
       if (!(particles.radius[i] > 0) || !(particles.mass[i] > 0))
         throw std::invalid_argument(describe(particles, i) +
@@ -126,8 +132,7 @@ namespace dem
   {
     if (!initialized_)
       return;
-    force_model_ = make_force_model<dim>(settings_.contact_law, materials);
-    force_model_->check_pairs(particle_materials_, wall_materials_);
+    set_up_force_model();
   }
 
   template <int dim>

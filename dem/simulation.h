@@ -166,10 +166,26 @@ namespace dem
     /// Bytes held by particles, contacts and search grids.
     std::size_t memory_bytes() const;
 
+    /**
+     * Write the whole state of the model to `file` (atomically): settings,
+     * materials, walls, particles, contacts with their history, time, the
+     * energy account and the counters of the cycle. restore_checkpoint() of
+     * that file continues the run bit for bit as if it had never stopped.
+     * Hooks are not saved: whoever added them adds them again.
+     */
+    void save_checkpoint(const std::string &file) const;
+
+    /// Replace everything but the hooks by the state saved in `file`; throws
+    /// std::runtime_error naming the file if it is not a checkpoint of a
+    /// model of this dimension.
+    void restore_checkpoint(const std::string &file);
+
     /// A wall's index by name; throws std::out_of_range.
     std::size_t wall_index(const std::string &name) const;
 
   private:
+    /// The force model of the materials and the law, checked for the pairs in use.
+    void set_up_force_model();
     void move();
     bool needs_rebuild() const;
     void rebuild();

@@ -68,6 +68,9 @@ namespace dem
       return it->second;
     }
 
+    /// Every value by name.
+    const std::map<std::string, double> &values() const { return values_; }
+
     /// Fill every declared real entry that is not set with its default.
     void fill_defaults(const std::vector<EntrySpec> &entries)
     {

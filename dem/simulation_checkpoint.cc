@@ -1,0 +1,405 @@
+// Checkpoints of a Simulation: the whole state in one binary file.
+#include <dem/io/atomic_file.h>
+#include <dem/simulation.h>
+
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <type_traits>
+
+namespace dem
+{
+  namespace
+  {
+    constexpr char          magic[8] = {'D', 'E', 'M', 'F', 'E', 'M', 'C', 'K'};
+    constexpr std::uint32_t version  = 1;
+
+    /// Plain values and fixed-size Eigen objects, as their bytes.
+    class Writer
+    {
+    public:
+      template <typename T>
+      void value(const T &v)
+      {
+        static_assert(std::is_standard_layout_v<T>, "bytes of a plain value");
+        out_.write(reinterpret_cast<const char *>(&v), sizeof(T));
+      }
+      template <typename T>
+      void vector(const std::vector<T> &v)
+      {
+        value<std::uint64_t>(v.size());
+        if (!v.empty())
+          out_.write(reinterpret_cast<const char *>(v.data()), sizeof(T) * v.size());
+      }
+      void text(const std::string &s)
+      {
+        value<std::uint64_t>(s.size());
+        out_.write(s.data(), static_cast<std::streamsize>(s.size()));
+      }
+      std::string str() const { return out_.str(); }
+
+    private:
+      std::ostringstream out_;
+    };
+
+    class Reader
+    {
+    public:
+      Reader(const std::string &bytes, std::string file) : in_(bytes), file_(std::move(file)) {}
+
+      template <typename T>
+      void value(T &v)
+      {
+        in_.read(reinterpret_cast<char *>(&v), sizeof(T));
+        check();
+      }
+      template <typename T>
+      T value()
+      {
+        T v;
+        value(v);
+        return v;
+      }
+      template <typename T>
+      void vector(std::vector<T> &v)
+      {
+        const auto n = value<std::uint64_t>();
+        if (n > (1ull << 40))
+          fail("a vector of absurd length");
+        v.resize(n);
+        if (n)
+          in_.read(reinterpret_cast<char *>(v.data()), static_cast<std::streamsize>(sizeof(T) * n));
+        check();
+      }
+      std::string text()
+      {
+        const auto n = value<std::uint64_t>();
+        if (n > (1ull << 20))
+          fail("a name of absurd length");
+        std::string s(n, '\0');
+        in_.read(s.data(), static_cast<std::streamsize>(n));
+        check();
+        return s;
+      }
+      [[noreturn]] void fail(const std::string &what) const
+      {
+        throw std::runtime_error("checkpoint " + file_ + ": " + what);
+      }
+
+    private:
+      void check()
+      {
+        if (!in_)
+          fail("the file ends early (truncated or not a checkpoint)");
+      }
+      std::istringstream in_;
+      std::string        file_;
+    };
+
+    template <int dim>
+    void write_shape(Writer &w, const typename Wall<dim>::Shape &shape)
+    {
+      w.value<std::uint32_t>(static_cast<std::uint32_t>(shape.index()));
+      std::visit([&](const auto &s) { w.value(s); }, shape);
+    }
+
+    template <std::size_t k, typename Variant>
+    void read_alternative(Reader &r, const std::uint32_t index, Variant &shape)
+    {
+      if constexpr (k < std::variant_size_v<Variant>)
+        {
+          if (index == k)
+            {
+              std::variant_alternative_t<k, Variant> s;
+              r.value(s);
+              shape = s;
+            }
+          else
+            read_alternative<k + 1>(r, index, shape);
+        }
+      else
+        r.fail("an unknown wall shape");
+    }
+  } // namespace
+
+  template <int dim>
+  void Simulation<dim>::save_checkpoint(const std::string &file) const
+  {
+    Writer w;
+    w.value(magic);
+    w.value(version);
+    w.value<std::int32_t>(dim);
+
+    const auto &s = settings_;
+    w.text(s.contact_law);
+    w.value(s.gravity);
+    w.value(s.local_damping);
+    w.value(s.viscous_damping);
+    w.value(s.time_step);
+    w.value(s.time_step_safety);
+    w.value(s.skin);
+    w.value(s.reorder_interval);
+    w.value(s.max_overlap_ratio);
+    w.value(s.check_domain);
+    w.value(s.domain_lower);
+    w.value(s.domain_upper);
+
+    w.value<std::uint64_t>(materials.size());
+    for (const auto &m : materials)
+      {
+        w.text(m.name);
+        w.value(m.density);
+        w.value(m.friction);
+        w.value<std::uint64_t>(m.contact.values().size());
+        for (const auto &[name, v] : m.contact.values())
+          {
+            w.text(name);
+            w.value(v);
+          }
+      }
+
+    w.value<std::uint64_t>(walls.size());
+    for (const auto &wall : walls)
+      {
+        w.text(wall.name);
+        write_shape<dim>(w, wall.shape);
+        w.value(wall.centre);
+        w.value(wall.material);
+        w.value(wall.velocity);
+        w.value(wall.spin);
+        w.value(wall.force);
+        w.value(wall.moment);
+        w.value(wall.normal_stiffness);
+        w.value<std::uint64_t>(wall.n_contacts);
+        w.value(wall.displacement);
+        w.value(wall.groups);
+      }
+
+    const auto &p = particles;
+    w.vector(p.position);
+    w.vector(p.velocity);
+    w.vector(p.spin);
+    w.vector(p.force);
+    w.vector(p.moment);
+    w.vector(p.radius);
+    w.vector(p.mass);
+    w.vector(p.inverse_mass);
+    w.vector(p.inertia);
+    w.vector(p.inverse_inertia);
+    w.vector(p.material);
+    w.vector(p.fixity);
+    w.vector(p.groups);
+    w.vector(p.id);
+
+    const auto &c = contacts_;
+    w.vector(c.pairs.row_start);
+    w.vector(c.pairs.row_of);
+    w.vector(c.pairs.column);
+    w.vector(c.shear_force);
+    w.vector(c.touching);
+    w.vector(c.rolling_moment);
+    w.vector(c.force);
+    w.vector(c.moment_i);
+    w.vector(c.moment_j);
+    w.vector(c.column_start);
+    w.vector(c.column_pairs);
+    const auto &wc = wall_contacts_;
+    w.vector(wc.particle);
+    w.vector(wc.wall);
+    w.vector(wc.shear_force);
+    w.vector(wc.touching);
+    w.vector(wc.rolling_moment);
+    w.vector(wc.force);
+    w.vector(wc.contact_point);
+    w.vector(wc.normal_stiffness);
+
+    w.value(time_);
+    w.value(dt_);
+    w.value(critical_dt_);
+    w.value(skin_);
+    w.value<std::uint64_t>(n_steps_);
+    w.value<std::uint64_t>(n_rebuilds_);
+    w.value<std::uint64_t>(n_touching_);
+    w.value(rebuild_requested_);
+    w.value(initialized_);
+    w.value(particle_travel_);
+    w.value(wall_travel_);
+    w.value(max_speed_);
+    w.value(unbalanced_ratio_);
+    w.value(mean_contact_force_);
+    w.value(strain_energy_);
+    w.value(accumulated_);
+    w.value(magic); // the end
+    io::write_file_atomically(file, w.str());
+  }
+
+  template <int dim>
+  void Simulation<dim>::restore_checkpoint(const std::string &file)
+  {
+    std::ifstream in(file, std::ios::binary);
+    if (!in)
+      throw std::runtime_error("checkpoint " + file + ": cannot be opened");
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    Reader r(bytes.str(), file);
+
+    char head[8];
+    r.value(head);
+    if (std::memcmp(head, magic, sizeof magic) != 0)
+      r.fail("not a demfem checkpoint");
+    if (r.value<std::uint32_t>() != version)
+      r.fail("written by another version of the checkpoint format");
+    if (r.value<std::int32_t>() != dim)
+      r.fail("a model of another dimension");
+
+    SimulationSettings<dim> s;
+    s.contact_law = r.text();
+    r.value(s.gravity);
+    r.value(s.local_damping);
+    r.value(s.viscous_damping);
+    r.value(s.time_step);
+    r.value(s.time_step_safety);
+    r.value(s.skin);
+    r.value(s.reorder_interval);
+    r.value(s.max_overlap_ratio);
+    r.value(s.check_domain);
+    r.value(s.domain_lower);
+    r.value(s.domain_upper);
+
+    std::vector<Material> mats(r.value<std::uint64_t>());
+    for (auto &m : mats)
+      {
+        m.name = r.text();
+        r.value(m.density);
+        r.value(m.friction);
+        const auto n = r.value<std::uint64_t>();
+        for (std::uint64_t k = 0; k < n; ++k)
+          {
+            const std::string name = r.text();
+            m.contact.set(name, r.value<double>());
+          }
+      }
+
+    std::vector<Wall<dim>> ws;
+    const auto             n_walls = r.value<std::uint64_t>();
+    for (std::uint64_t k = 0; k < n_walls; ++k)
+      {
+        const std::string     name  = r.text();
+        const auto            index = r.value<std::uint32_t>();
+        typename Wall<dim>::Shape shape;
+        read_alternative<0>(r, index, shape);
+        const auto centre = r.value<Vector<dim>>();
+        const auto mat    = r.value<std::uint16_t>();
+        Wall<dim>  wall(name, shape, centre, mat);
+        r.value(wall.velocity);
+        r.value(wall.spin);
+        r.value(wall.force);
+        r.value(wall.moment);
+        r.value(wall.normal_stiffness);
+        wall.n_contacts = r.value<std::uint64_t>();
+        r.value(wall.displacement);
+        r.value(wall.groups);
+        ws.push_back(std::move(wall));
+      }
+
+    ParticleStore<dim> p;
+    r.vector(p.position);
+    r.vector(p.velocity);
+    r.vector(p.spin);
+    r.vector(p.force);
+    r.vector(p.moment);
+    r.vector(p.radius);
+    r.vector(p.mass);
+    r.vector(p.inverse_mass);
+    r.vector(p.inertia);
+    r.vector(p.inverse_inertia);
+    r.vector(p.material);
+    r.vector(p.fixity);
+    r.vector(p.groups);
+    r.vector(p.id);
+
+    ContactList<dim> c;
+    r.vector(c.pairs.row_start);
+    r.vector(c.pairs.row_of);
+    r.vector(c.pairs.column);
+    r.vector(c.shear_force);
+    r.vector(c.touching);
+    r.vector(c.rolling_moment);
+    r.vector(c.force);
+    r.vector(c.moment_i);
+    r.vector(c.moment_j);
+    r.vector(c.column_start);
+    r.vector(c.column_pairs);
+    WallContactList<dim> wc;
+    r.vector(wc.particle);
+    r.vector(wc.wall);
+    r.vector(wc.shear_force);
+    r.vector(wc.touching);
+    r.vector(wc.rolling_moment);
+    r.vector(wc.force);
+    r.vector(wc.contact_point);
+    r.vector(wc.normal_stiffness);
+
+    double      time, dt, critical_dt, skin, particle_travel, wall_travel, max_speed, ratio,
+      mean_force, strain;
+    std::uint64_t n_steps, n_rebuilds, n_touching;
+    bool          rebuild_requested, initialized;
+    EnergyAccount accumulated;
+    r.value(time);
+    r.value(dt);
+    r.value(critical_dt);
+    r.value(skin);
+    r.value(n_steps);
+    r.value(n_rebuilds);
+    r.value(n_touching);
+    r.value(rebuild_requested);
+    r.value(initialized);
+    r.value(particle_travel);
+    r.value(wall_travel);
+    r.value(max_speed);
+    r.value(ratio);
+    r.value(mean_force);
+    r.value(strain);
+    r.value(accumulated);
+    char tail[8];
+    r.value(tail);
+    if (std::memcmp(tail, magic, sizeof magic) != 0)
+      r.fail("the file is damaged (no end mark)");
+    const std::size_t n = p.position.size();
+    for (const std::size_t size : {p.velocity.size(), p.spin.size(), p.radius.size(), p.mass.size(),
+                                   p.id.size(), p.material.size(), p.fixity.size(), p.groups.size()})
+      if (size != n)
+        r.fail("the particle arrays differ in length");
+
+    // All read: take it.
+    settings_          = std::move(s);
+    materials          = std::move(mats);
+    walls              = std::move(ws);
+    particles          = std::move(p);
+    contacts_          = std::move(c);
+    wall_contacts_     = std::move(wc);
+    time_              = time;
+    dt_                = dt;
+    critical_dt_       = critical_dt;
+    skin_              = skin;
+    n_steps_           = n_steps;
+    n_rebuilds_        = n_rebuilds;
+    n_touching_        = n_touching;
+    rebuild_requested_ = rebuild_requested;
+    initialized_       = initialized;
+    particle_travel_   = particle_travel;
+    wall_travel_       = wall_travel;
+    max_speed_         = max_speed;
+    unbalanced_ratio_  = ratio;
+    mean_contact_force_ = mean_force;
+    strain_energy_     = strain;
+    accumulated_       = accumulated;
+    if (initialized_)
+      set_up_force_model();
+  }
+
+  template void Simulation<2>::save_checkpoint(const std::string &) const;
+  template void Simulation<3>::save_checkpoint(const std::string &) const;
+  template void Simulation<2>::restore_checkpoint(const std::string &);
+  template void Simulation<3>::restore_checkpoint(const std::string &);
+} // namespace dem
