@@ -3,9 +3,17 @@
 #include <studies/direct_shear/direct_shear_study.h>
 #include <studies/study_runner.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <omp.h>
+
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <regex>
 #include <sstream>
 
 namespace studies
@@ -44,6 +52,9 @@ namespace studies
                  "without the unit, e.g. 'time'); empty: no figure.");
     deck.declare("plot y", "", dealii::Patterns::Anything(), "",
                  "History column for the y axis of the combined figure.");
+    deck.declare("processes", "1", dealii::Patterns::Integer(1, 256), "-",
+                 "Runs of the sweep at a time, each its own process sharing the cores (results "
+                 "do not depend on it).");
     deck.leave();
   }
 
@@ -152,6 +163,7 @@ namespace studies
     const std::string entry  = deck.get("entry");
     const auto        values = split(deck.get("values"), '|');
     const std::string plot_x = deck.get("plot x"), plot_y = deck.get("plot y");
+    const auto        processes = static_cast<std::size_t>(deck.get_integer("processes"));
     deck.leave();
     if (entry.empty())
       return run_loaded(loaded);
@@ -181,33 +193,123 @@ namespace studies
     set_entry(deck.prm(), path, key, base);
 
     const std::string out = get_entry(deck.prm(), {out_section}, out_key);
-    std::ostringstream json;
-    json << "{\n  \"entry\": " << std::quoted(entry) << ",\n  \"cases\": [";
-    int         exit_code = 0;
-    std::string folders;
+    std::vector<std::string> folders(values.size());
+    std::vector<int>         codes(values.size(), 0);
     for (std::size_t k = 0; k < values.size(); ++k)
+      folders[k] = case_folder(k + 1, values[k]);
+    auto run_case = [&](const std::size_t k) {
+      std::cout << "sweep " << k + 1 << "/" << values.size() << ": " << entry << " = "
+                << values[k] << std::endl;
+      set_entry(deck.prm(), path, key, values[k]);
+      set_entry(deck.prm(), {out_section}, out_key, out + "/" + folders[k]);
+      try
+        {
+          return run_loaded(loaded);
+        }
+      catch (const std::exception &e)
+        {
+          std::cerr << "demfem: sweep " << k + 1 << " (" << values[k] << "): " << e.what() << "\n";
+          return 1;
+        }
+    };
+    // sweep.json and sweep.csv with the runs done so far (rewritten after each:
+    // a sweep stopped half way keeps what it has).
+    auto write_tables = [&](const std::size_t done) {
+      std::ostringstream json, csv;
+      json << "{\n  \"entry\": " << std::quoted(entry) << ",\n  \"cases\": [";
+      std::vector<std::string> columns;
+      for (std::size_t k = 0; k < done; ++k)
+        {
+          std::string summary = read_text(out + "/" + folders[k] + "/summary.json");
+          while (!summary.empty() && std::isspace(static_cast<unsigned char>(summary.back())))
+            summary.pop_back();
+          json << (k ? "," : "") << "\n    {\"value\": " << std::quoted(values[k])
+               << ", \"folder\": " << std::quoted(folders[k]) << ", \"exit code\": " << codes[k]
+               << ", \"summary\": " << (summary.empty() ? "null" : summary) << "}";
+          // The table: the summary's top-level numbers, one row per value.
+          static const std::regex number(R"re(\n  "([^"]+)": ([-+0-9.eE]+),?(?=\n))re");
+          std::map<std::string, std::string> row;
+          std::vector<std::string>           order;
+          for (auto it = std::sregex_iterator(summary.begin(), summary.end(), number);
+               it != std::sregex_iterator(); ++it)
+            {
+              order.push_back((*it)[1]);
+              row[(*it)[1]] = (*it)[2];
+            }
+          if (columns.empty())
+            {
+              columns = order;
+              csv << "# demfem sweep of " << entry << ": the numbers of each run's summary.json\n"
+                  << "value";
+              for (const auto &c : columns)
+                csv << "," << c;
+              csv << "\n";
+            }
+          std::string value = values[k];
+          std::replace(value.begin(), value.end(), ',', ' ');
+          csv << value;
+          for (const auto &c : columns)
+            csv << "," << (row.count(c) ? row[c] : "");
+          csv << "\n";
+        }
+      dem::io::write_file_atomically(out + "/sweep.json", json.str() + "\n  ]\n}\n");
+      dem::io::write_file_atomically(out + "/sweep.csv", csv.str());
+    };
+
+    if (processes <= 1)
+      for (std::size_t k = 0; k < values.size(); ++k)
+        {
+          codes[k] = run_case(k);
+          write_tables(k + 1);
+        }
+    else
       {
-        const std::string folder = case_folder(k + 1, values[k]);
-        std::cout << "sweep " << k + 1 << "/" << values.size() << ": " << entry << " = "
-                  << values[k] << "\n";
-        set_entry(deck.prm(), path, key, values[k]);
-        set_entry(deck.prm(), {out_section}, out_key, out + "/" + folder);
-        const int code = run_loaded(loaded);
-        exit_code      = std::max(exit_code, code);
-        std::string summary = read_text(out + "/" + folder + "/summary.json");
-        while (!summary.empty() && std::isspace(static_cast<unsigned char>(summary.back())))
-          summary.pop_back();
-        json << (k ? "," : "") << "\n    {\"value\": " << std::quoted(values[k])
-             << ", \"folder\": " << std::quoted(folder) << ", \"exit code\": " << code
-             << ", \"summary\": " << (summary.empty() ? "null" : summary) << "}";
-        // Written after each case: a sweep stopped half way keeps what it has.
-        dem::io::write_file_atomically(out + "/sweep.json", json.str() + "\n  ]\n}\n");
+        // One child process per run, `processes` at a time, each with its
+        // share of the cores.
+        std::cout.flush();
+        std::map<pid_t, std::size_t> running;
+        std::size_t                  finished = 0;
+        auto wait_one = [&] {
+          int         status = 0;
+          const pid_t pid    = ::waitpid(-1, &status, 0);
+          const auto  it     = running.find(pid);
+          if (it == running.end())
+            return;
+          codes[it->second] = WIFEXITED(status) ? WEXITSTATUS(status) : 3;
+          running.erase(it);
+          ++finished;
+        };
+        for (std::size_t k = 0; k < values.size(); ++k)
+          {
+            while (running.size() >= processes)
+              wait_one();
+            const pid_t pid = ::fork();
+            if (pid < 0)
+              throw std::runtime_error("sweep: no process could be started for run " +
+                                       std::to_string(k + 1));
+            if (pid == 0)
+              {
+                omp_set_num_threads(std::max(1, omp_get_num_procs() / static_cast<int>(processes)));
+                const int code = run_case(k);
+                std::cout.flush();
+                std::cerr.flush();
+                std::_Exit(code);
+              }
+            running[pid] = k;
+          }
+        while (!running.empty())
+          wait_one();
+        write_tables(values.size());
+        (void)finished;
       }
+    int exit_code = 0;
+    for (const int c : codes)
+      exit_code = std::max(exit_code, c);
     set_entry(deck.prm(), {out_section}, out_key, out);
     if (!plot_x.empty() && !plot_y.empty())
       run_plot_script("plot_sweep.py", {out, plot_x, plot_y});
     std::cout << "sweep of " << entry << ": " << values.size() << " runs, summaries in " << out
-              << "/sweep.json\n";
+              << "/sweep.json and sweep.csv\n";
     return exit_code;
   }
 

@@ -404,6 +404,27 @@ TEST(GenericStudy, SweepRunsOncePerValue)
       EXPECT_TRUE(fs::exists(dir / "out" / folder / "history.csv"));
     }
   EXPECT_NE(sweep.find("\"particles\": 40,"), std::string::npos) << sweep;
+
+  // The table: one row per value with the summary's numbers.
+  const auto table = read(dir / "out" / "sweep.csv");
+  EXPECT_NE(table.find("\nvalue,"), std::string::npos) << table;
+  EXPECT_NE(table.find("\n25,2,"), std::string::npos) << table; // value, dimension, ...
+
+  // The same sweep as two processes at a time: the same numbers.
+  std::string parallel = sweep_deck(dir / "parallel", "12 | 25 | 40");
+  parallel.replace(parallel.find("subsection sweep\n"), 17, "subsection sweep\n  set processes = 2\n");
+  std::ofstream(dir / "parallel.prm") << parallel;
+  ASSERT_EQ(studies::run_deck((dir / "parallel.prm").string()), 0);
+  for (const std::string folder : {"1_12", "2_25", "3_40"})
+    {
+      auto energy = [](const std::string &summary) {
+        const auto at = summary.find("\"kinetic energy [J]\": ");
+        return at == std::string::npos ? std::string() : summary.substr(at, summary.find('\n', at) - at);
+      };
+      const auto a = energy(read(dir / "out" / folder / "summary.json"));
+      EXPECT_FALSE(a.empty());
+      EXPECT_EQ(a, energy(read(dir / "parallel" / folder / "summary.json"))) << folder;
+    }
 }
 
 // A value the entry does not allow, or an entry the deck does not declare, stops
