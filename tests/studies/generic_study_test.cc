@@ -233,23 +233,19 @@ namespace
   }
 } // namespace
 
-// Staged loading from the deck, PFC's biaxial protocol in two stages: a
-// frictionless isotropic compression by four servo walls to 50 kPa, then, with
-// friction switched on, the platens move at a constant velocity while the side
-// walls hold 50 kPa, until 4 % axial strain. The servos hold their stress
-// (1 % tolerance at the end of stage 1, 2 % during the compression), stage 2
-// ends at the strain it names, and friction makes the specimen carry a
-// deviatoric load.
-TEST(GenericStudy, StagedBiaxialCompressionFromTheDeck)
+namespace
 {
-  const auto dir  = fresh_dir("stages");
-  const auto deck = dir / "stages.prm";
-  std::ofstream(deck) << R"(
+  /// The two-stage biaxial deck of the tests below (250 discs, 30 mm box).
+  std::string biaxial_deck(const fs::path &dir, const std::string &law = "linear",
+                           const std::string &rolling_friction = "0")
+  {
+    return R"(
 set dimension = 2
 set materials = grain, steel
 set walls = box
 set stages = isotropic, compression
 subsection simulation
+  set contact law = )" + law + R"(
   set gravity = 0, 0
   set local damping = 0.7
 end
@@ -258,6 +254,7 @@ subsection material grain
   set normal stiffness = 1e7
   set shear stiffness = 1e7
   set friction = 0.5
+  set rolling friction = )" + rolling_friction + R"(
 end
 subsection material steel
   set normal stiffness = 1e7
@@ -298,6 +295,30 @@ subsection run
   set progress interval = 0
 end
 )";
+  }
+
+  /// Axial over lateral stress of a biaxial history row (box walls from a
+  /// 30 mm box, stresses over the current specimen size).
+  double stress_ratio(const std::map<std::string, double> &r)
+  {
+    const double width  = 0.03 + r.at("box right displacement x [m]") - r.at("box left displacement x [m]");
+    const double height = 0.03 + r.at("box top displacement y [m]") - r.at("box bottom displacement y [m]");
+    return (r.at("box top force y [N]") / width) / (r.at("box right force x [N]") / height);
+  }
+} // namespace
+
+// Staged loading from the deck, PFC's biaxial protocol in two stages: a
+// frictionless isotropic compression by four servo walls to 50 kPa, then, with
+// friction switched on, the platens move at a constant velocity while the side
+// walls hold 50 kPa, until 4 % axial strain. The servos hold their stress
+// (1 % tolerance at the end of stage 1, 2 % during the compression), stage 2
+// ends at the strain it names, and friction makes the specimen carry a
+// deviatoric load.
+TEST(GenericStudy, StagedBiaxialCompressionFromTheDeck)
+{
+  const auto dir  = fresh_dir("stages");
+  const auto deck = dir / "stages.prm";
+  std::ofstream(deck) << biaxial_deck(dir);
   ASSERT_EQ(studies::run_deck(deck.string()), 0);
   const auto summary = read(dir / "summary.json");
   EXPECT_NE(summary.find("\"end\": \"reached the target unbalanced ratio\""), std::string::npos)
@@ -338,7 +359,7 @@ end
   for (std::size_t k = end_1 + 3; k < rows.size(); ++k)
     {
       largest_error = std::max(largest_error, std::abs(lateral(rows[k]) / 50e3 - 1));
-      peak_ratio    = std::max(peak_ratio, axial(rows[k]) / lateral(rows[k]));
+      peak_ratio    = std::max(peak_ratio, stress_ratio(rows[k]));
     }
   EXPECT_LT(largest_error, 0.02);
   EXPECT_GT(peak_ratio, 1.5);
@@ -597,4 +618,25 @@ end
       const double region = scale * last.at(std::string("all stress ") + axis + axis + " [Pa]");
       EXPECT_NEAR(region, 100e3, 0.01 * 100e3) << axis;
     }
+}
+
+// Rolling resistance (rrlinear, mu_r = 0.3) makes the same disc specimen
+// stronger: the peak stress ratio of the biaxial compression rises (PFC users'
+// reason to use it; textbook chapter 3).
+TEST(GenericStudy, RollingResistanceRaisesTheBiaxialStrength)
+{
+  double peak[2] = {0, 0};
+  int    k       = 0;
+  for (const auto &[law, mu_r] : std::vector<std::pair<std::string, std::string>>{
+         {"linear", "0"}, {"rrlinear", "0.3"}})
+    {
+      const auto dir = fresh_dir("rolling_" + law);
+      std::ofstream(dir / "biaxial.prm") << biaxial_deck(dir, law, mu_r);
+      ASSERT_EQ(studies::run_deck((dir / "biaxial.prm").string()), 0);
+      for (const auto &row : all_rows(dir / "history.csv"))
+        if (row.at("stage [-]") == 2)
+          peak[k] = std::max(peak[k], stress_ratio(row));
+      ++k;
+    }
+  EXPECT_GT(peak[1], 1.1 * peak[0]) << "linear " << peak[0] << ", rrlinear " << peak[1];
 }
