@@ -100,6 +100,12 @@ namespace dem
     for (std::size_t i = 0; i < n; ++i)
       max_speed_ = std::max(max_speed_, particles.velocity[i].norm());
     rebuild();
+    choose_time_step();
+  }
+
+  template <int dim>
+  void Simulation<dim>::choose_time_step()
+  {
     if (settings_.time_step > 0)
       dt_ = settings_.time_step;
     else
@@ -116,15 +122,8 @@ namespace dem
       throw std::logic_error("the contact law and the Verlet skin of a Simulation cannot change "
                              "after initialize()");
     settings_ = std::move(s);
-    if (!initialized_)
-      return;
-    if (settings_.time_step > 0)
-      dt_ = settings_.time_step;
-    else
-      {
-        critical_dt_ = estimate_time_step();
-        dt_          = settings_.time_step_safety * critical_dt_;
-      }
+    if (initialized_)
+      choose_time_step();
   }
 
   template <int dim>
@@ -227,10 +226,7 @@ namespace dem
     ++n_rebuilds_;
     check_state();
     if (settings_.time_step <= 0 && n_steps_ > 0)
-      {
-        critical_dt_ = estimate_time_step();
-        dt_          = settings_.time_step_safety * critical_dt_;
-      }
+      choose_time_step();
   }
 
   template <int dim>

@@ -186,6 +186,8 @@ namespace dem
   private:
     /// The force model of the materials and the law, checked for the pairs in use.
     void set_up_force_model();
+    /// The fixed time step, or the safety factor times the critical estimate.
+    void choose_time_step();
     void move();
     bool needs_rebuild() const;
     void rebuild();

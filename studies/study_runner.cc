@@ -104,36 +104,51 @@ namespace studies
       return {study == "direct shear" ? "direct shear" : "run", "output directory"};
     }
 
+    /// Call f() inside the subsections `sections` of the parsed deck.
+    template <typename F>
+    auto in_sections(dealii::ParameterHandler &prm, const std::vector<std::string> &sections, F f)
+    {
+      for (const auto &s : sections)
+        prm.enter_subsection(s);
+      auto leave = [&] {
+        for (std::size_t k = 0; k < sections.size(); ++k)
+          prm.leave_subsection();
+      };
+      try
+        {
+          auto result = f();
+          leave();
+          return result;
+        }
+      catch (...)
+        {
+          leave();
+          throw;
+        }
+    }
+
     /// Set entry `key` of `sections` to `value` in the parsed deck; false if the
     /// value does not match the entry's pattern.
     bool set_entry(dealii::ParameterHandler &prm, const std::vector<std::string> &sections,
                    const std::string &key, const std::string &value)
     {
-      for (const auto &s : sections)
-        prm.enter_subsection(s);
-      bool ok = true;
-      try
-        {
-          prm.set(key, value);
-        }
-      catch (const dealii::ExceptionBase &)
-        {
-          ok = false;
-        }
-      for (std::size_t k = 0; k < sections.size(); ++k)
-        prm.leave_subsection();
-      return ok;
+      return in_sections(prm, sections, [&] {
+        try
+          {
+            prm.set(key, value);
+            return true;
+          }
+        catch (const dealii::ExceptionBase &)
+          {
+            return false;
+          }
+      });
     }
 
     std::string get_entry(dealii::ParameterHandler &prm, const std::vector<std::string> &sections,
                           const std::string &key)
     {
-      for (const auto &s : sections)
-        prm.enter_subsection(s);
-      const std::string v = prm.get(key);
-      for (std::size_t k = 0; k < sections.size(); ++k)
-        prm.leave_subsection();
-      return v;
+      return in_sections(prm, sections, [&] { return prm.get(key); });
     }
 
     /// A folder name for case k with value v: "k_v" with anything but letters,

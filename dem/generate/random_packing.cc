@@ -80,6 +80,83 @@ namespace dem
                                 "' (expected uniform|gaussian|gradation)");
   }
 
+  namespace
+  {
+    /**
+     * The particles placed so far on a cell grid with cells of the largest
+     * diameter h over [lower, upper]: every particle that can overlap a new one
+     * is in the 3^dim cells around it.
+     */
+    template <int dim>
+    class PlacementGrid
+    {
+    public:
+      PlacementGrid(const Vector<dim> &lower, const Vector<dim> &upper, const double h)
+        : lower_(lower), h_(h)
+      {
+        long total = 1;
+        for (int d = 0; d < dim; ++d)
+          {
+            n_cells_[d] = std::max(1L, static_cast<long>((upper[d] - lower[d]) / h));
+            total *= n_cells_[d];
+          }
+        cells_.resize(static_cast<std::size_t>(total));
+      }
+
+      void insert(const Vector<dim> &x, const std::uint32_t index)
+      {
+        cells_[linear(cell_of(x))].push_back(index);
+      }
+
+      /// True if free(q) holds for every particle q placed near x.
+      template <typename Free>
+      bool all_near(const Vector<dim> &x, Free free) const
+      {
+        const auto            c = cell_of(x);
+        std::array<long, dim> o;
+        for (int code = 0; code < (dim == 2 ? 9 : 27); ++code)
+          {
+            int  rest  = code;
+            bool valid = true;
+            for (int d = 0; d < dim; ++d)
+              {
+                o[d] = c[d] + rest % 3 - 1;
+                rest /= 3;
+                valid = valid && o[d] >= 0 && o[d] < n_cells_[d];
+              }
+            if (!valid)
+              continue;
+            for (const auto q : cells_[linear(o)])
+              if (!free(q))
+                return false;
+          }
+        return true;
+      }
+
+    private:
+      std::array<long, dim> cell_of(const Vector<dim> &x) const
+      {
+        std::array<long, dim> c;
+        for (int d = 0; d < dim; ++d)
+          c[d] = std::clamp(static_cast<long>((x[d] - lower_[d]) / h_), 0L, n_cells_[d] - 1);
+        return c;
+      }
+
+      long linear(const std::array<long, dim> &c) const
+      {
+        long index = 0;
+        for (int d = dim - 1; d >= 0; --d)
+          index = index * n_cells_[d] + c[d];
+        return index;
+      }
+
+      Vector<dim>                             lower_;
+      double                                  h_;
+      std::array<long, dim>                   n_cells_;
+      std::vector<std::vector<std::uint32_t>> cells_;
+    };
+  } // namespace
+
   template <int dim>
   std::vector<PlacedParticle<dim>>
   place_without_overlap(const std::size_t n, const RadiusDistribution &radii,
@@ -97,32 +174,10 @@ namespace dem
     if (n == 0)
       return placed;
 
-    // Cell grid with cells of the largest diameter: every overlap partner is in
-    // the 3^dim cells around a candidate.
-    const double h = 2.0 * r.front();
-    std::array<long, dim> n_cells;
-    long                  total = 1;
     for (int d = 0; d < dim; ++d)
-      {
-        if (!(upper[d] - lower[d] > 2.0 * r.front()))
-          throw std::runtime_error("the generation box is smaller than the largest particle");
-        n_cells[d] = std::max(1L, static_cast<long>((upper[d] - lower[d]) / h));
-        total *= n_cells[d];
-      }
-    std::vector<std::vector<std::uint32_t>> cells(static_cast<std::size_t>(total));
-    auto cell_coordinates = [&](const Vector<dim> &x) {
-      std::array<long, dim> c;
-      for (int d = 0; d < dim; ++d)
-        c[d] = std::clamp(static_cast<long>((x[d] - lower[d]) / h), 0L, n_cells[d] - 1);
-      return c;
-    };
-    auto linear = [&](const std::array<long, dim> &c) {
-      long index = 0;
-      for (int d = dim - 1; d >= 0; --d)
-        index = index * n_cells[d] + c[d];
-      return index;
-    };
-
+      if (!(upper[d] - lower[d] > 2.0 * r.front()))
+        throw std::runtime_error("the generation box is smaller than the largest particle");
+    PlacementGrid<dim> grid(lower, upper, 2.0 * r.front());
     for (std::size_t k = 0; k < n; ++k)
       {
         bool done = false;
@@ -133,35 +188,13 @@ namespace dem
               x[d] = random.uniform(lower[d] + r[k], upper[d] - r[k]);
             if (inside && !inside(x, r[k]))
               continue;
-            const auto c    = cell_coordinates(x);
-            bool       free = true;
-            std::array<long, dim> o;
-            // Visit the 3^dim neighbour cells.
-            for (int code = 0; code < (dim == 2 ? 9 : 27) && free; ++code)
-              {
-                int  rest = code;
-                bool valid = true;
-                for (int d = 0; d < dim; ++d)
-                  {
-                    o[d] = c[d] + rest % 3 - 1;
-                    rest /= 3;
-                    valid = valid && o[d] >= 0 && o[d] < n_cells[d];
-                  }
-                if (!valid)
-                  continue;
-                for (const auto q : cells[linear(o)])
-                  {
-                    const double reach = placed[q].radius + r[k];
-                    if ((placed[q].centre - x).squaredNorm() < reach * reach)
-                      {
-                        free = false;
-                        break;
-                      }
-                  }
-              }
+            const bool free = grid.all_near(x, [&](const std::uint32_t q) {
+              const double reach = placed[q].radius + r[k];
+              return (placed[q].centre - x).squaredNorm() >= reach * reach;
+            });
             if (free)
               {
-                cells[linear(c)].push_back(static_cast<std::uint32_t>(placed.size()));
+                grid.insert(x, static_cast<std::uint32_t>(placed.size()));
                 placed.push_back({x, r[k]});
                 done = true;
               }
@@ -213,28 +246,7 @@ namespace dem
       if (!(upper[d] - lower[d] > 2 * r.front()))
         throw std::runtime_error("the distribution box is smaller than the largest particle");
 
-    // A cell grid of the largest diameter for the overlap limit.
-    const double          h = 2.0 * r.front();
-    std::array<long, dim> n_cells;
-    long                  total = 1;
-    for (int d = 0; d < dim; ++d)
-      {
-        n_cells[d] = std::max(1L, static_cast<long>((upper[d] - lower[d]) / h));
-        total *= n_cells[d];
-      }
-    std::vector<std::vector<std::uint32_t>> cells(static_cast<std::size_t>(total));
-    auto cell_of = [&](const Vector<dim> &x) {
-      std::array<long, dim> c;
-      for (int d = 0; d < dim; ++d)
-        c[d] = std::clamp(static_cast<long>((x[d] - lower[d]) / h), 0L, n_cells[d] - 1);
-      return c;
-    };
-    auto linear = [&](const std::array<long, dim> &c) {
-      long index = 0;
-      for (int d = dim - 1; d >= 0; --d)
-        index = index * n_cells[d] + c[d];
-      return index;
-    };
+    PlacementGrid<dim> grid(lower, upper, 2.0 * r.front());
     for (std::size_t k = 0; k < r.size(); ++k)
       {
         bool done = false;
@@ -245,35 +257,14 @@ namespace dem
               x[d] = random.uniform(lower[d] + r[k], upper[d] - r[k]);
             if (inside && !inside(x, r[k]))
               continue;
-            const auto            c  = cell_of(x);
-            bool                  ok = true;
-            std::array<long, dim> o;
-            for (int code = 0; code < (dim == 2 ? 9 : 27) && ok; ++code)
-              {
-                int  rest  = code;
-                bool valid = true;
-                for (int d = 0; d < dim; ++d)
-                  {
-                    o[d] = c[d] + rest % 3 - 1;
-                    rest /= 3;
-                    valid = valid && o[d] >= 0 && o[d] < n_cells[d];
-                  }
-                if (!valid)
-                  continue;
-                for (const auto q : cells[linear(o)])
-                  {
-                    // Overlap r_q + r_k - distance at most max_overlap x r_k (r_k <= r_q).
-                    const double reach = placed[q].radius + r[k] - max_overlap * r[k];
-                    if (reach > 0 && (placed[q].centre - x).squaredNorm() < reach * reach)
-                      {
-                        ok = false;
-                        break;
-                      }
-                  }
-              }
+            // Overlap r_q + r_k - distance at most max_overlap x r_k (r_k <= r_q).
+            const bool ok = grid.all_near(x, [&](const std::uint32_t q) {
+              const double reach = placed[q].radius + r[k] - max_overlap * r[k];
+              return !(reach > 0 && (placed[q].centre - x).squaredNorm() < reach * reach);
+            });
             if (ok)
               {
-                cells[linear(c)].push_back(static_cast<std::uint32_t>(placed.size()));
+                grid.insert(x, static_cast<std::uint32_t>(placed.size()));
                 placed.push_back({x, r[k]});
                 done = true;
               }
