@@ -1,10 +1,14 @@
 #include <dem/contact/contact_laws.h>
+#include <dem/io/atomic_file.h>
 #include <studies/common/model_sections.h>
 
 #include <omp.h>
 
+#include <algorithm>
+#include <iomanip>
 #include <limits>
 #include <set>
+#include <sstream>
 
 namespace studies
 {
@@ -191,6 +195,27 @@ namespace studies
     return regions;
   }
 
+  template <int dim>
+  void write_gradation(const std::string &file, std::vector<double> radii)
+  {
+    std::sort(radii.begin(), radii.end());
+    double solid = 0;
+    for (const double r : radii)
+      solid += dem::Dimension<dim>::volume(r);
+    std::ostringstream g;
+    g << "# gradation: mass fraction of particles with a smaller diameter\n"
+      << "diameter [m],passing [-]\n";
+    double cumulative = 0;
+    for (const double r : radii)
+      {
+        cumulative += dem::Dimension<dim>::volume(r);
+        g << std::setprecision(10) << 2 * r << "," << cumulative / solid << "\n";
+      }
+    dem::io::write_file_atomically(file, g.str());
+  }
+
+  template void write_gradation<2>(const std::string &, std::vector<double>);
+  template void write_gradation<3>(const std::string &, std::vector<double>);
   template std::vector<dem::MeasurementRegion<2>>
   read_region_sections<2>(Deck &, const std::vector<std::string> &);
   template std::vector<dem::MeasurementRegion<3>>

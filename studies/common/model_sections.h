@@ -63,6 +63,12 @@ namespace studies
   std::vector<dem::MeasurementRegion<dim>> read_region_sections(Deck &deck,
                                                                 const std::vector<std::string> &names);
 
+  /// Write the gradation curve of particles of radii `radii` to `file`
+  /// (atomically): the mass fraction of particles with a smaller diameter
+  /// against the diameter, one row per particle (CSV, units in the header).
+  template <int dim>
+  void write_gradation(const std::string &file, std::vector<double> radii);
+
   /// Put a domain check around the model: the given domain, or the box around
   /// walls and particles enlarged by its own size on every side.
   template <int dim>

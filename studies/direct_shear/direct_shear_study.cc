@@ -443,19 +443,7 @@ namespace studies
       specimen.write(prep.particles, prep.time(), prep.n_steps());
       dem::io::ContactSnapshotWriter<dim>(out, "specimen_contacts")
         .write(dem::force_chains(prep), prep.time(), prep.n_steps());
-      // Gradation: mass fraction finer than each diameter.
-      std::vector<double> r = prep.particles.radius;
-      std::sort(r.begin(), r.end());
-      std::ostringstream g;
-      g << "# specimen gradation: mass fraction of particles with a smaller diameter\n"
-        << "diameter [m],passing [-]\n";
-      double cumulative = 0;
-      for (const double x : r)
-        {
-          cumulative += dem::Dimension<dim>::volume(x);
-          g << std::setprecision(10) << 2 * x << "," << cumulative / solid << "\n";
-        }
-      dem::io::write_file_atomically(out + "/gradation.csv", g.str());
+      write_gradation<dim>(out + "/gradation.csv", prep.particles.radius);
     }
 
     // ---- one test per normal stress, each from the prepared specimen.

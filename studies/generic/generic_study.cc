@@ -428,6 +428,8 @@ namespace studies
       }
 
     // ---- outputs
+    if (sim.particles.size() > 0)
+      write_gradation<dim>(out + "/gradation.csv", sim.particles.radius);
     dem::io::write_file_atomically(out + "/deck.prm", [&] {
       std::ostringstream s;
       deck.prm().print_parameters(s, dealii::ParameterHandler::ShortPRM);

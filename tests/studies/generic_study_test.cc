@@ -112,6 +112,20 @@ TEST(GenericStudy, SettledPileRestsItsWeightOnTheFloor)
   EXPECT_TRUE(fs::exists(dir / "particles_000000.h5"));
   EXPECT_TRUE(fs::exists(dir / "trajectories.csv"));
   EXPECT_TRUE(fs::exists(dir / "deck.prm"));
+  // The gradation curve: one row per particle, ending at 1.
+  {
+    std::ifstream in(dir / "gradation.csv");
+    std::string   line, last;
+    int           rows = 0;
+    while (std::getline(in, line))
+      if (!line.empty() && line[0] != '#' && line[0] != 'd')
+        {
+          last = line;
+          ++rows;
+        }
+    EXPECT_EQ(rows, 60);
+    EXPECT_NEAR(std::stod(last.substr(last.find(',') + 1)), 1.0, 1e-12);
+  }
 
   // Static equilibrium: the walls carry the whole weight M g (per metre of
   // thickness in 2D), once the unbalanced ratio is small.
