@@ -197,6 +197,13 @@ namespace studies
                      "alpha of the PFC servo gain G = alpha A / (k dt).");
         deck.declare("servo maximum velocity", "1", Double(1e-12, max_double), "m/s",
                      "Cap on the velocity of a servo wall.");
+        deck.declare("strain rate walls", "", Anything(), "",
+                     "Walls moved along their normals (towards the particles) so that the "
+                     "specimen shortens between them at the strain rate: each moves at "
+                     "rate x L / (number of these walls), L the specimen's extent along the "
+                     "wall's normal (two opposite platens: a logarithmic strain rate).");
+        deck.declare("strain rate", "0", Double(-max_double, max_double), "1/s",
+                     "Strain rate of the strain rate walls (compression positive).");
         deck.declare("gravity", "", Anything(), "m/s^2",
                      "Gravity from the start of the stage; empty: unchanged.");
         deck.declare("local damping", "", Anything(), "-",
@@ -249,6 +256,12 @@ namespace studies
         s.servo_area_from_specimen = deck.get("servo area") == "specimen";
         s.servo_gain         = deck.get_double("servo gain factor");
         s.servo_max_velocity = deck.get_double("servo maximum velocity");
+        for (const auto &w : deck.get_names("strain rate walls"))
+          for (const auto i : walls_named(deck, "strain rate walls", walls, w))
+            s.strain_rate_walls.push_back(i);
+        s.strain_rate = deck.get_double("strain rate");
+        if (s.strain_rate != 0 && s.strain_rate_walls.empty())
+          deck.fail("strain rate walls", "the walls that the strain rate drives");
         if (!deck.get("gravity").empty())
           s.gravity = deck.get_vector<dim>("gravity");
         if (!deck.get("local damping").empty())
@@ -289,8 +302,8 @@ namespace studies
   template <int dim>
   void StageControl<dim>::begin(dem::Simulation<dim> &sim, const Stage<dim> &stage)
   {
-    // Walls servo-controlled before and not now stop.
-    for (const auto w : servo_walls_)
+    // Walls driven before (servo or strain rate) and not under servo now stop.
+    for (const auto w : driven_walls_)
       {
         const bool kept = std::any_of(stage.servos.begin(), stage.servos.end(),
                                       [w](const auto &s) { return s.first == w; });
@@ -324,6 +337,7 @@ namespace studies
       centroid /= static_cast<double>(sim.particles.size());
     servos_.clear();
     servo_walls_.clear();
+    driven_walls_.clear();
     for (const auto &[w, stress] : stage.servos)
       {
         const auto [normal, area] = loaded_face(sim.walls[w], centroid);
@@ -335,6 +349,17 @@ namespace studies
         servos_.emplace_back(std::vector<std::size_t>{w}, normal, std::move(loaded), stress,
                              stage.servo_max_velocity, stage.servo_gain);
         servo_walls_.push_back(w);
+        driven_walls_.push_back(w);
+      }
+    strain_rates_.clear();
+    for (const auto w : stage.strain_rate_walls)
+      {
+        const auto normal = loaded_face(sim.walls[w], centroid).first;
+        strain_rates_.emplace_back(
+          std::vector<std::size_t>{w}, normal,
+          [n = normal](const dem::Simulation<dim> &s) { return extent_along(s, n); },
+          stage.strain_rate, 1.0 / static_cast<double>(stage.strain_rate_walls.size()));
+        driven_walls_.push_back(w);
       }
 
     start_time_ = sim.time();
@@ -351,6 +376,8 @@ namespace studies
   {
     for (auto &servo : servos_)
       servo.update(sim);
+    for (auto &rate : strain_rates_)
+      rate.update(sim);
   }
 
   template <int dim>

@@ -39,6 +39,9 @@ namespace studies
     bool                            servo_area_from_specimen = true;
     double                          servo_gain         = 0.5;
     double                          servo_max_velocity = 1;
+    /// Walls driven at a constant strain rate [1/s] along their normals.
+    std::vector<std::size_t> strain_rate_walls;
+    double                   strain_rate = 0;
     std::optional<dem::Vector<dim>> gravity;
     std::optional<double>           local_damping;
 
@@ -68,8 +71,8 @@ namespace studies
   class StageControl
   {
   public:
-    /// Apply the settings of `stage`; walls under servo in the previous stage
-    /// and not named by this one stop.
+    /// Apply the settings of `stage`; walls under servo or strain-rate control
+    /// in the previous stage and not under servo in this one stop.
     void begin(dem::Simulation<dim> &sim, const Stage<dim> &stage);
 
     /// Drive the stage's servos (call at the end of each step).
@@ -90,7 +93,10 @@ namespace studies
   private:
     const Stage<dim>                       *stage_ = nullptr;
     std::vector<dem::ServoController<dim>>  servos_;
+    std::vector<dem::StrainRateController<dim>> strain_rates_;
     std::vector<std::size_t>                servo_walls_;
+    /// Walls under servo or strain-rate control: they stop when the stage ends.
+    std::vector<std::size_t>                driven_walls_;
     std::vector<dem::Vector<dim>>           start_displacement_;
     double                                  start_time_   = 0;
     std::size_t                             start_step_   = 0;

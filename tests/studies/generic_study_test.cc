@@ -654,3 +654,34 @@ TEST(GenericStudy, RollingResistanceRaisesTheBiaxialStrength)
     }
   EXPECT_GT(peak[1], 1.1 * peak[0]) << "linear " << peak[0] << ", rrlinear " << peak[1];
 }
+
+// Strain-rate control from the deck: the platens of the biaxial test driven at
+// 5 /s of (logarithmic) axial strain rate shorten the specimen by ln(H0/H) =
+// rate x time, here to 3 % of nominal strain in the stage's duration (within
+// 1 %: the extent of the particles, which sets the platen speed, is the
+// platens' distance less the wall overlaps; measured 0.6 %).
+TEST(GenericStudy, StrainRateControlledPlatens)
+{
+  const auto  dir  = fresh_dir("strain_rate");
+  std::string deck = biaxial_deck(dir);
+  const std::string platens = "  set wall velocities = box top: 0, -0.0025; box bottom: 0, 0.0025\n"
+                              "  set strain walls = box top, box bottom\n  set strain = 0.04\n";
+  const auto        at      = deck.find(platens);
+  ASSERT_NE(at, std::string::npos);
+  const double rate = 5, duration = std::log(1 / (1 - 0.03)) / rate;
+  deck.replace(at, platens.size(), "  set strain rate walls = box top, box bottom\n  set strain rate = 5\n"
+                                   "  set duration = " + std::to_string(duration) + "\n");
+  std::ofstream(dir / "rate.prm") << deck;
+  ASSERT_EQ(studies::run_deck((dir / "rate.prm").string()), 0);
+  const auto rows = all_rows(dir / "history.csv");
+  auto height = [](const std::map<std::string, double> &r) {
+    return 0.03 + r.at("box top displacement y [m]") - r.at("box bottom displacement y [m]");
+  };
+  std::size_t end_1 = 0;
+  while (end_1 + 1 < rows.size() && rows[end_1 + 1].at("stage [-]") == 1)
+    ++end_1;
+  const double log_strain = std::log(height(rows[end_1]) / height(rows.back()));
+  const double elapsed    = rows.back().at("time [s]") - rows[end_1].at("time [s]");
+  EXPECT_NEAR(log_strain / elapsed, rate, 0.01 * rate);
+  EXPECT_NEAR(log_strain, rate * duration, 0.01 * rate * duration); // 3 % of nominal strain
+}
