@@ -283,7 +283,6 @@ namespace studies
         // share of the cores.
         std::cout.flush();
         std::map<pid_t, std::size_t> running;
-        std::size_t                  finished = 0;
         auto wait_one = [&] {
           int         status = 0;
           const pid_t pid    = ::waitpid(-1, &status, 0);
@@ -292,7 +291,6 @@ namespace studies
             return;
           codes[it->second] = WIFEXITED(status) ? WEXITSTATUS(status) : 3;
           running.erase(it);
-          ++finished;
         };
         for (std::size_t k = 0; k < values.size(); ++k)
           {
@@ -315,7 +313,6 @@ namespace studies
         while (!running.empty())
           wait_one();
         write_tables(values.size());
-        (void)finished;
       }
     int exit_code = 0;
     for (const int c : codes)

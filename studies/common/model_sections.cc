@@ -167,6 +167,14 @@ namespace studies
     sim.set_settings(settings);
   }
 
+  void declare_servo_entries(Deck &deck, const std::string &max_velocity)
+  {
+    deck.declare("servo gain factor", "0.5", Double(1e-6, 1), "-",
+                 "alpha of the PFC servo gain G = alpha A / (k dt).");
+    deck.declare("servo maximum velocity", max_velocity, Double(1e-12, max_double), "m/s",
+                 "Cap on the velocity of a servo wall.");
+  }
+
   void declare_region_sections(Deck &deck, const int dim, const std::vector<std::string> &names,
                                const std::string &centre)
   {

@@ -68,10 +68,7 @@ namespace studies
                  "number in summary.json).");
     deck.declare("shear displacement", "6e-3", Double(0, max_double), "m",
                  "Horizontal displacement of the lower box at the end of shearing.");
-    deck.declare("servo gain factor", "0.5", Double(1e-6, 1), "-",
-                 "alpha of the PFC servo gain G = alpha A / (k dt).");
-    deck.declare("servo maximum velocity", "0.5", Double(1e-12, max_double), "m/s",
-                 "Cap of the servo walls' velocity.");
+    declare_servo_entries(deck, "0.5");
     deck.declare("equilibrium ratio", "1e-4", Double(0, 1), "-",
                  "A preparation or consolidation stage ends when the unbalanced ratio is "
                  "below this and the servos hold their stress within 1 %.");

@@ -193,10 +193,7 @@ namespace studies
                      "particles across the wall's normal (the distance between the side walls of a "
                      "box, as PFC's biaxial test uses; in 3D the product of the two extents), "
                      "updated every step; wall, the wall's own length (2D) or area (3D).");
-        deck.declare("servo gain factor", "0.5", Double(1e-6, 1), "-",
-                     "alpha of the PFC servo gain G = alpha A / (k dt).");
-        deck.declare("servo maximum velocity", "1", Double(1e-12, max_double), "m/s",
-                     "Cap on the velocity of a servo wall.");
+        declare_servo_entries(deck, "1");
         deck.declare("strain rate walls", "", Anything(), "",
                      "Walls moved along their normals (towards the particles) so that the "
                      "specimen shortens between them at the strain rate: each moves at "

@@ -131,12 +131,12 @@ TYPED_TEST(Checkpoint, DamagedOrForeignFilesAreRefused)
   Simulation<dim> sim;
   build(sim);
   sim.run(10);
-  sim.save_checkpoint(file.string());
-  std::string bytes;
-  {
+  auto saved = [&] {
     std::ifstream in(file, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  }
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  sim.save_checkpoint(file.string());
+  const std::string bytes = saved();
   auto refused = [&](const std::string &content, const std::string &why) {
     std::ofstream(file, std::ios::binary) << content;
     Simulation<dim> other;
@@ -156,7 +156,5 @@ TYPED_TEST(Checkpoint, DamagedOrForeignFilesAreRefused)
   Simulation<5 - dim> foreign;
   build(foreign);
   foreign.save_checkpoint(file.string());
-  std::ifstream in(file, std::ios::binary);
-  std::string   other_dim((std::istreambuf_iterator<char>(in)), {});
-  refused(other_dim, "another dimension");
+  refused(saved(), "another dimension");
 }

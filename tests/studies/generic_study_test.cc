@@ -29,26 +29,38 @@ namespace
     return s.str();
   }
 
-  /// The last data row of a history file, by column name.
-  std::map<std::string, double> last_row(const fs::path &history)
+  /// Every data row of a history file, by column name.
+  std::vector<std::map<std::string, double>> all_rows(const fs::path &history)
   {
     std::ifstream            in(history);
-    std::string              line, header, last;
+    std::string              line;
+    std::vector<std::string> header;
+    std::vector<std::map<std::string, double>> rows;
     while (std::getline(in, line))
       {
         if (line.empty() || line[0] == '#')
           continue;
+        std::istringstream s(line);
+        std::string        item;
         if (header.empty())
-          header = line;
-        else
-          last = line;
+          {
+            while (std::getline(s, item, ','))
+              header.push_back(item);
+            continue;
+          }
+        std::map<std::string, double> row;
+        for (std::size_t c = 0; std::getline(s, item, ',') && c < header.size(); ++c)
+          row[header[c]] = std::stod(item);
+        rows.push_back(row);
       }
-    std::map<std::string, double> row;
-    std::istringstream            h(header), v(last);
-    std::string                   name, value;
-    while (std::getline(h, name, ',') && std::getline(v, value, ','))
-      row[name] = std::stod(value);
-    return row;
+    return rows;
+  }
+
+  /// The last data row of a history file, by column name.
+  std::map<std::string, double> last_row(const fs::path &history)
+  {
+    const auto rows = all_rows(history);
+    return rows.empty() ? std::map<std::string, double>{} : rows.back();
   }
 
   std::string settling_deck(const fs::path &dir, const std::string &extra_simulation = "")
@@ -219,36 +231,6 @@ end
 
 namespace
 {
-  /// Every data row of a history file, by column name.
-  std::vector<std::map<std::string, double>> all_rows(const fs::path &history)
-  {
-    std::ifstream            in(history);
-    std::string              line;
-    std::vector<std::string> header;
-    std::vector<std::map<std::string, double>> rows;
-    while (std::getline(in, line))
-      {
-        if (line.empty() || line[0] == '#')
-          continue;
-        std::istringstream s(line);
-        std::string        item;
-        if (header.empty())
-          {
-            while (std::getline(s, item, ','))
-              header.push_back(item);
-            continue;
-          }
-        std::map<std::string, double> row;
-        for (std::size_t c = 0; std::getline(s, item, ',') && c < header.size(); ++c)
-          row[header[c]] = std::stod(item);
-        rows.push_back(row);
-      }
-    return rows;
-  }
-} // namespace
-
-namespace
-{
   /// The two-stage biaxial deck of the tests below (250 discs, 30 mm box).
   std::string biaxial_deck(const fs::path &dir, const std::string &law = "linear",
                            const std::string &rolling_friction = "0")
@@ -311,13 +293,23 @@ end
 )";
   }
 
-  /// Axial over lateral stress of a biaxial history row (box walls from a
-  /// 30 mm box, stresses over the current specimen size).
+  /// Width and height of the biaxial specimen (the 30 mm box, its walls
+  /// moved) in a history row.
+  double biaxial_width(const std::map<std::string, double> &r)
+  {
+    return 0.03 + r.at("box right displacement x [m]") - r.at("box left displacement x [m]");
+  }
+  double biaxial_height(const std::map<std::string, double> &r)
+  {
+    return 0.03 + r.at("box top displacement y [m]") - r.at("box bottom displacement y [m]");
+  }
+
+  /// Axial over lateral stress of a biaxial history row (stresses over the
+  /// current specimen size).
   double stress_ratio(const std::map<std::string, double> &r)
   {
-    const double width  = 0.03 + r.at("box right displacement x [m]") - r.at("box left displacement x [m]");
-    const double height = 0.03 + r.at("box top displacement y [m]") - r.at("box bottom displacement y [m]");
-    return (r.at("box top force y [N]") / width) / (r.at("box right force x [N]") / height);
+    return (r.at("box top force y [N]") / biaxial_width(r)) /
+           (r.at("box right force x [N]") / biaxial_height(r));
   }
 } // namespace
 
@@ -341,12 +333,7 @@ TEST(GenericStudy, StagedBiaxialCompressionFromTheDeck)
 
   const auto rows = all_rows(dir / "history.csv");
   ASSERT_GT(rows.size(), 10u);
-  auto width = [](const std::map<std::string, double> &r) {
-    return 0.03 + r.at("box right displacement x [m]") - r.at("box left displacement x [m]");
-  };
-  auto height = [](const std::map<std::string, double> &r) {
-    return 0.03 + r.at("box top displacement y [m]") - r.at("box bottom displacement y [m]");
-  };
+  const auto width = biaxial_width, height = biaxial_height;
   auto lateral = [&](const std::map<std::string, double> &r) {
     return r.at("box right force x [N]") / height(r);
   };
@@ -674,9 +661,7 @@ TEST(GenericStudy, StrainRateControlledPlatens)
   std::ofstream(dir / "rate.prm") << deck;
   ASSERT_EQ(studies::run_deck((dir / "rate.prm").string()), 0);
   const auto rows = all_rows(dir / "history.csv");
-  auto height = [](const std::map<std::string, double> &r) {
-    return 0.03 + r.at("box top displacement y [m]") - r.at("box bottom displacement y [m]");
-  };
+  const auto height = biaxial_height;
   std::size_t end_1 = 0;
   while (end_1 + 1 < rows.size() && rows[end_1 + 1].at("stage [-]") == 1)
     ++end_1;
