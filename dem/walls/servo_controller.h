@@ -38,6 +38,15 @@ namespace dem
    * specimen. With no contact the walls advance at the cap. Only the component
    * of the walls' velocity along `direction` is set.
    *
+   * A proportional servo lags while the walls must keep moving (a specimen
+   * that dilates or creeps): at wall speed u the stress settles u / G off the
+   * target. With integral steps N > 0 an integral term removes that lag (PI
+   * control): each update adds G (sigma_target - sigma_measured) / N to a drift
+   * velocity v_i, and v = G (sigma_target - sigma_measured) + v_i, capped, with
+   * v_i itself capped at the maximum velocity. N of some hundred steps is far
+   * slower than the proportional response (a few steps at alpha 0.5), which
+   * keeps the loop stable.
+   *
    * Use it as an end-of-step hook (after the forces of the step are known).
    */
   template <int dim>
@@ -60,6 +69,15 @@ namespace dem
     }
 
     void set_target(const double stress) { target_ = stress; }
+    /// Integral steps N of the PI control; 0 (the default): proportional only.
+    void set_integral_steps(const double n)
+    {
+      if (!(n >= 0))
+        throw std::invalid_argument("the servo's integral steps must not be negative");
+      integral_steps_ = n;
+      drift_          = 0;
+    }
+    double integral_steps() const { return integral_steps_; }
     double target() const { return target_; }
 
     /// Compressive stress on the walls at the last update [Pa].
@@ -85,8 +103,11 @@ namespace dem
       measured_         = area > 0 ? load / area : 0.0;
       if (stiffness > 0)
         {
-          const double gain = alpha_ * area / (stiffness * sim.time_step());
-          velocity_         = std::clamp(gain * (target_ - measured_), -max_velocity_, max_velocity_);
+          const double gain         = alpha_ * area / (stiffness * sim.time_step());
+          const double proportional = gain * (target_ - measured_);
+          if (integral_steps_ > 0)
+            drift_ = std::clamp(drift_ + proportional / integral_steps_, -max_velocity_, max_velocity_);
+          velocity_ = std::clamp(proportional + drift_, -max_velocity_, max_velocity_);
         }
       else
         velocity_ = target_ > 0 ? max_velocity_ : 0.0;
@@ -99,6 +120,7 @@ namespace dem
     AreaFunction             area_;
     double                   target_, max_velocity_, alpha_;
     double                   measured_ = 0, velocity_ = 0;
+    double                   integral_steps_ = 0, drift_ = 0;
   };
 
   /**

@@ -167,12 +167,18 @@ namespace studies
     sim.set_settings(settings);
   }
 
-  void declare_servo_entries(Deck &deck, const std::string &max_velocity)
+  void declare_servo_entries(Deck &deck, const std::string &max_velocity, const std::string &integral_steps,
+                             const std::string &gain)
   {
-    deck.declare("servo gain factor", "0.5", Double(1e-6, 1), "-",
+    deck.declare("servo gain factor", gain, Double(1e-6, 1), "-",
                  "alpha of the PFC servo gain G = alpha A / (k dt).");
     deck.declare("servo maximum velocity", max_velocity, Double(1e-12, max_double), "m/s",
                  "Cap on the velocity of a servo wall.");
+    deck.declare("servo integral steps", integral_steps, Double(0, max_double), "steps",
+                 "N > 0 adds an integral term to the servo (PI control), so that walls that "
+                 "must keep moving (a dilating specimen) hold their stress without the "
+                 "proportional servo's lag; each step adds 1/N of the proportional velocity to "
+                 "a drift velocity. 0: PFC's proportional servo.");
   }
 
   void declare_region_sections(Deck &deck, const int dim, const std::vector<std::string> &names,

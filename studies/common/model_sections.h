@@ -29,9 +29,12 @@ namespace studies
   /// Points separated by ';', each of dim numbers; between min and max points.
   dealii::Patterns::List points_pattern(int dim, unsigned int min, unsigned int max);
 
-  /// Declare the entries of a PFC servo: `servo gain factor` and `servo maximum
-  /// velocity` (default `max_velocity` [m/s]).
-  void declare_servo_entries(Deck &deck, const std::string &max_velocity);
+  /// Declare the entries of a PFC servo: `servo gain factor`, `servo maximum
+  /// velocity` (default `max_velocity` [m/s]) and `servo integral steps`
+  /// (default `integral_steps`; 0: proportional only), with the gain factor
+  /// `gain` by default.
+  void declare_servo_entries(Deck &deck, const std::string &max_velocity,
+                             const std::string &integral_steps = "0", const std::string &gain = "0.5");
 
   /// Declare `subsection simulation` and one `subsection material NAME` per name.
   void declare_model_sections(Deck &deck, int dim, const std::vector<std::string> &materials);

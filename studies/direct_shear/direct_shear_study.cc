@@ -9,6 +9,7 @@
 #include <studies/common/json.h>
 #include <studies/common/model_sections.h>
 #include <studies/common/plot_script.h>
+#include <studies/common/stage_loop.h>
 #include <studies/direct_shear/direct_shear_study.h>
 #include <studies/run_monitor.h>
 
@@ -248,43 +249,6 @@ namespace studies
       }
     };
 
-    /// Run until `done` holds or `max_steps`; returns true if `done` was reached.
-    template <int dim, typename Done, typename Each, typename Label>
-    bool run_until(dem::Simulation<dim> &sim, const std::size_t max_steps, Done done, Each each,
-                   RunMonitor &monitor, Label stage)
-    {
-      for (std::size_t s = 0; s < max_steps; ++s)
-        {
-          sim.step();
-          each();
-          if (done())
-            return true;
-          if (monitor.due(sim.n_steps()))
-            monitor.progress(std::cout, sim.time(), sim.n_steps(), sim.unbalanced_ratio(), stage());
-        }
-      return false;
-    }
-
-
-    /// Least-squares line y = a + b x.
-    std::pair<double, double> fit_line(const std::vector<double> &x, const std::vector<double> &y)
-    {
-      const double n = static_cast<double>(x.size());
-      double       sx = 0, sy = 0, sxx = 0, sxy = 0;
-      for (std::size_t k = 0; k < x.size(); ++k)
-        {
-          sx += x[k];
-          sy += y[k];
-          sxx += x[k] * x[k];
-          sxy += x[k] * y[k];
-        }
-      const double d = n * sxx - sx * sx;
-      if (x.size() < 2 || d == 0)
-        return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
-      const double b = (n * sxy - sx * sy) / d;
-      return {(sy - b * sx) / n, b};
-    }
-
     std::string case_name(const double sigma)
     {
       std::ostringstream s;
@@ -327,6 +291,7 @@ namespace studies
     const double velocity      = deck.get_double("shear velocity");
     const double displacement  = deck.get_double("shear displacement");
     const double alpha         = deck.get_double("servo gain factor");
+    const double integral      = deck.get_double("servo integral steps");
     const double v_max         = deck.get_double("servo maximum velocity");
     const double ratio         = deck.get_double("equilibrium ratio");
     const auto   max_steps     = static_cast<std::size_t>(deck.get_integer("maximum stage steps"));
@@ -404,6 +369,8 @@ namespace studies
       }
     dem::ServoController<dim> lid_servo({box.lid}, -up, area, sigma_prepare, v_max, alpha);
     dem::ServoController<dim> bottom_servo({box.bottom}, up, area, sigma_prepare, v_max, alpha);
+    lid_servo.set_integral_steps(integral);
+    bottom_servo.set_integral_steps(integral);
     prep.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
       lid_servo.update(s);
       if (method_2) // method 2 compresses from both ends
@@ -471,6 +438,7 @@ namespace studies
           wall.velocity.setZero();
         sim.initialize();
         dem::ServoController<dim> servo({box.lid}, -up, area, sigma, v_max, alpha);
+        servo.set_integral_steps(integral);
         sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) { servo.update(s); });
 
         std::cout << name << ": consolidation\n";

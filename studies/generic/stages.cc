@@ -252,6 +252,7 @@ namespace studies
             s.servos.emplace_back(i, to_number(deck, "servos", value));
         s.servo_area_from_specimen = deck.get("servo area") == "specimen";
         s.servo_gain         = deck.get_double("servo gain factor");
+        s.servo_integral_steps = deck.get_double("servo integral steps");
         s.servo_max_velocity = deck.get_double("servo maximum velocity");
         for (const auto &w : deck.get_names("strain rate walls"))
           for (const auto i : walls_named(deck, "strain rate walls", walls, w))
@@ -345,6 +346,7 @@ namespace studies
           loaded = [a = area](const dem::Simulation<dim> &) { return a; };
         servos_.emplace_back(std::vector<std::size_t>{w}, normal, std::move(loaded), stress,
                              stage.servo_max_velocity, stage.servo_gain);
+        servos_.back().set_integral_steps(stage.servo_integral_steps);
         servo_walls_.push_back(w);
         driven_walls_.push_back(w);
       }

@@ -38,6 +38,7 @@ namespace studies
     /// wall's normal (true), or over the wall's own length or area (false).
     bool                            servo_area_from_specimen = true;
     double                          servo_gain         = 0.5;
+    double                          servo_integral_steps = 0;
     double                          servo_max_velocity = 1;
     /// Walls driven at a constant strain rate [1/s] along their normals.
     std::vector<std::size_t> strain_rate_walls;

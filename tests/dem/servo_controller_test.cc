@@ -135,3 +135,45 @@ TEST(StrainRate, PlatenGapShrinksExponentially)
   EXPECT_NEAR(gap(sim), 0.1 * std::pow(1 - rate * 1e-4, n), 1e-12);
   EXPECT_NEAR(gap(sim), 0.1 * std::exp(-rate * n * 1e-4), 1e-4 * 0.1);
 }
+
+// A servo wall pressing on a fixed disc that recedes at speed u must itself
+// move at u. The proportional servo then settles u / G below the target
+// (G = alpha A / (k dt)); with integral steps the lag vanishes.
+TEST(Servo, IntegralTermRemovesTheLagOfAMovingWall)
+{
+  auto run = [](const double integral_steps) {
+    SimulationSettings<2> s;
+    s.gravity   = Vector<2>::Zero();
+    s.time_step = 1e-6;
+    Simulation<2> sim(s);
+    sim.materials.push_back(linear_material(1e7, 1e7, 0.0));
+    const double r = 1e-3, u = 0.05;
+    sim.particles.add(Vector<2>(0, 0), r, 2630, 0, 1);
+    sim.particles.fixity[0]   = fixity::all;
+    sim.particles.velocity[0] = Vector<2>(0, -u);
+    auto top = floor_wall<2>(0.01, 0); // y = 0, normal +y
+    top.name = "top";
+    sim.walls.push_back(top);
+    sim.walls[0].velocity = Vector<2>(0, r - 0.02 * r); // place it with a small overlap
+    sim.walls[0].move(1.0);
+    sim.walls[0].velocity.setZero();
+    const double area = 1e-3, target = 1e5;
+    ServoController<2> servo({0}, Vector<2>(0, -1), [=](const Simulation<2> &) { return area; }, target,
+                             1.0, 0.5);
+    servo.set_integral_steps(integral_steps);
+    sim.add_hook(HookPoint::end_of_step, [&](Simulation<2> &m) { servo.update(m); });
+    sim.initialize();
+    sim.run(20000);
+    const double k = sim.walls[0].normal_stiffness;
+    return std::make_pair(target - servo.measured_stress(), u * k * s.time_step / (0.5 * area));
+  };
+  const auto [lag, predicted] = run(0);
+  EXPECT_GT(predicted, 4e-3 * 1e5); // a lag worth removing
+  EXPECT_NEAR(lag, predicted, 0.02 * predicted);
+  const auto [pi_lag, unused] = run(100);
+  (void)unused;
+  EXPECT_LT(std::abs(pi_lag), 1e-6 * 1e5);
+  EXPECT_THROW(ServoController<2>({0}, Vector<2>(0, 1), [](const Simulation<2> &) { return 1.0; }, 1, 1)
+                 .set_integral_steps(-1),
+               std::invalid_argument);
+}
