@@ -9,4 +9,6 @@ done
 for dim in 2 3; do
   "$demfem" print-parameters --study "direct shear" --dim "$dim" > "$here/docs/parameters/direct_shear_${dim}d.txt"
 done
+"$demfem" print-parameters --study biaxial > "$here/docs/parameters/biaxial_2d.txt"
+"$demfem" print-parameters --study triaxial > "$here/docs/parameters/triaxial_3d.txt"
 echo "updated docs/parameters/"

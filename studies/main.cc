@@ -15,7 +15,8 @@ namespace
 
 Usage:
   demfem run DECK.prm          run the study described by a deck
-  demfem print-parameters [--study generic|"direct shear"] [--dim 2|3]
+  demfem print-parameters [--study generic|"direct shear"|biaxial|triaxial]
+                          [--dim 2|3]
                           [--format reference|prm]
                                print every deck entry with its default, allowed
                                values, unit and description (prm: a deck of
@@ -29,14 +30,18 @@ particles.xdmf with particles_*.h5 for ParaView).
 
   int print_parameters(int argc, char **argv)
   {
-    int                                   dim   = 2;
-    bool        prm   = false;
+    int         dim       = 2;
+    bool        dim_given = false;
+    bool        prm       = false;
     std::string study = "generic";
     for (int a = 2; a < argc; ++a)
       {
         const std::string arg = argv[a];
         if (arg == "--dim" && a + 1 < argc)
-          dim = std::stoi(argv[++a]);
+          {
+            dim       = std::stoi(argv[++a]);
+            dim_given = true;
+          }
         else if (arg == "--study" && a + 1 < argc)
           study = argv[++a];
         else if (arg == "--format" && a + 1 < argc)
@@ -54,6 +59,22 @@ particles.xdmf with particles_*.h5 for ParaView).
             std::cerr << "demfem print-parameters: unknown option '" << arg << "'\n" << usage;
             return 1;
           }
+      }
+    if (study != "generic" && study != "direct shear" && study != "biaxial" && study != "triaxial")
+      {
+        std::cerr << "demfem print-parameters: --study must be generic, \"direct shear\", biaxial or "
+                     "triaxial\n";
+        return 1;
+      }
+    if (study == "biaxial" || study == "triaxial")
+      {
+        const int needed = study == "biaxial" ? 2 : 3;
+        if (dim_given && dim != needed)
+          {
+            std::cerr << "demfem print-parameters: the " << study << " study is " << needed << "D\n";
+            return 1;
+          }
+        dim = needed;
       }
     if (dim != 2 && dim != 3)
       {

@@ -1,5 +1,6 @@
 #include <dem/io/atomic_file.h>
 #include <studies/common/plot_script.h>
+#include <studies/compression/compression_study.h>
 #include <studies/direct_shear/direct_shear_study.h>
 #include <studies/study_runner.h>
 
@@ -20,9 +21,10 @@ namespace studies
 {
   void declare_top_level(Deck &deck)
   {
-    deck.declare("study", "generic", dealii::Patterns::Selection("generic|direct shear"), "",
+    deck.declare("study", "generic", dealii::Patterns::Selection("generic|direct shear|biaxial|triaxial"), "",
                  "Kind of study: generic (particles and walls from the deck), direct shear "
-                 "(the PFC textbook's shear box test, 2D).");
+                 "(the PFC textbook's shear box test, 2D or 3D), biaxial (2D) or triaxial (3D, "
+                 "cubical specimen) compression under a confining pressure.");
     deck.declare("dimension", "2", dealii::Patterns::Integer(2, 3), "",
                  "2: discs of unit thickness; 3: spheres.");
     deck.declare("materials", "", dealii::Patterns::Anything(), "",
@@ -52,6 +54,10 @@ namespace studies
                  "without the unit, e.g. 'time'); empty: no figure.");
     deck.declare("plot y", "", dealii::Patterns::Anything(), "",
                  "History column for the y axis of the combined figure.");
+    deck.declare("plot summary", "", dealii::Patterns::Anything(), "",
+                 "Numbers of the runs' summaries to draw against the swept value in "
+                 "plots/sweep_summary.png, separated by ';', named as in sweep.csv (e.g. 'mean "
+                 "of the tests: secant modulus E50 [Pa]'); empty: none.");
     deck.declare("processes", "1", dealii::Patterns::Integer(1, 256), "-",
                  "Runs of the sweep at a time, each its own process sharing the cores (results "
                  "do not depend on it).");
@@ -77,9 +83,19 @@ namespace studies
     // Pass 2: everything, strictly (an unknown key is an error).
     loaded.deck = std::make_unique<Deck>(file);
     declare_top_level(*loaded.deck);
+    if (loaded.study == "biaxial" || loaded.study == "triaxial")
+      {
+        const std::string expected = loaded.dimension == 2 ? "biaxial" : "triaxial";
+        if (loaded.study != expected)
+          first.fail("study", "'" + expected + "' for a compression test in " +
+                                std::to_string(loaded.dimension) + "D (biaxial: 2D, triaxial: 3D)");
+      }
     if (loaded.study == "direct shear")
       declare_direct_shear_study(*loaded.deck, loaded.dimension, loaded.names.materials,
                                  loaded.names.regions);
+    else if (loaded.study == "biaxial" || loaded.study == "triaxial")
+      declare_compression_study(*loaded.deck, loaded.dimension, loaded.names.materials,
+                                loaded.names.regions);
     else
       declare_generic_study(*loaded.deck, loaded.dimension, loaded.names);
     loaded.deck->parse(false);
@@ -94,6 +110,10 @@ namespace studies
         return loaded.dimension == 2
                  ? run_direct_shear_study<2>(*loaded.deck, loaded.names.materials, loaded.names.regions)
                  : run_direct_shear_study<3>(*loaded.deck, loaded.names.materials, loaded.names.regions);
+      if (loaded.study == "biaxial" || loaded.study == "triaxial")
+        return loaded.dimension == 2
+                 ? run_compression_study<2>(*loaded.deck, loaded.names.materials, loaded.names.regions)
+                 : run_compression_study<3>(*loaded.deck, loaded.names.materials, loaded.names.regions);
       return loaded.dimension == 2 ? run_generic_study<2>(*loaded.deck, loaded.names)
                                    : run_generic_study<3>(*loaded.deck, loaded.names);
     }
@@ -101,7 +121,9 @@ namespace studies
     /// Where a study's results go: section and key.
     std::pair<std::string, std::string> output_entry(const std::string &study)
     {
-      return {study == "direct shear" ? "direct shear" : "run", "output directory"};
+      if (study == "direct shear" || study == "biaxial" || study == "triaxial")
+        return {study, "output directory"};
+      return {"run", "output directory"};
     }
 
     /// Call f() inside the subsections `sections` of the parsed deck.
@@ -178,6 +200,7 @@ namespace studies
     const std::string entry  = deck.get("entry");
     const auto        values = split(deck.get("values"), '|');
     const std::string plot_x = deck.get("plot x"), plot_y = deck.get("plot y");
+    const std::string plot_summary = deck.get("plot summary");
     const auto        processes = static_cast<std::size_t>(deck.get_integer("processes"));
     deck.leave();
     if (entry.empty())
@@ -320,6 +343,8 @@ namespace studies
     set_entry(deck.prm(), {out_section}, out_key, out);
     if (!plot_x.empty() && !plot_y.empty())
       run_plot_script("plot_sweep.py", {out, plot_x, plot_y});
+    if (!plot_summary.empty())
+      run_plot_script("plot_sweep.py", {out, "--summary", plot_summary});
     std::cout << "sweep of " << entry << ": " << values.size() << " runs, summaries in " << out
               << "/sweep.json and sweep.csv\n";
     return exit_code;
@@ -333,6 +358,8 @@ namespace studies
     DeckNames names; // one example material and wall
     if (study == "direct shear")
       declare_direct_shear_study(deck, dim, names.materials, names.regions);
+    else if (study == "biaxial" || study == "triaxial")
+      declare_compression_study(deck, dim, names.materials, names.regions);
     else
       declare_generic_study(deck, dim, names);
     out << "# demfem deck reference, " << study << " study, " << dim

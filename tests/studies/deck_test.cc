@@ -130,7 +130,9 @@ TEST(Deck, ParameterReferenceInDocsIsCurrent)
     {"generic", 2, "generic_2d.txt"},
     {"generic", 3, "generic_3d.txt"},
     {"direct shear", 2, "direct_shear_2d.txt"},
-    {"direct shear", 3, "direct_shear_3d.txt"}};
+    {"direct shear", 3, "direct_shear_3d.txt"},
+    {"biaxial", 2, "biaxial_2d.txt"},
+    {"triaxial", 3, "triaxial_3d.txt"}};
   for (const auto &[study, dim, name] : references)
     {
       std::ostringstream now;
@@ -141,4 +143,14 @@ TEST(Deck, ParameterReferenceInDocsIsCurrent)
       stored << in.rdbuf();
       EXPECT_EQ(now.str(), stored.str()) << file << " is out of date: run scripts/update_docs.sh";
     }
+}
+
+// A compression test names its dimension: biaxial is 2D, triaxial 3D.
+TEST(Deck, CompressionStudyOfTheWrongDimensionIsAnError)
+{
+  const auto file = write_deck("triaxial_2d.prm", "set study = triaxial\nset dimension = 2\n" + minimal);
+  const auto what = error_of(file);
+  EXPECT_NE(what.find(file), std::string::npos) << what;
+  EXPECT_NE(what.find("study"), std::string::npos) << what;
+  EXPECT_NE(what.find("'biaxial'"), std::string::npos) << what;
 }

@@ -1,5 +1,6 @@
 // The 2D direct shear study at reduced size: servo, trends, rate independence.
 #include <studies/study_runner.h>
+#include <tests/studies/study_test_helpers.h>
 
 #include <gtest/gtest.h>
 
@@ -10,29 +11,11 @@
 #include <sstream>
 
 namespace fs = std::filesystem;
+using namespace study_test;
 
 namespace
 {
   const std::string small_deck = DEMFEM_SOURCE_DIR "/tests/studies/decks/direct_shear_2d_small.prm";
-
-  /// Every value of `key` in a summary.json, in order.
-  std::vector<double> values(const std::string &json, const std::string &key)
-  {
-    std::vector<double> out;
-    const std::regex    re("\"" + std::regex_replace(key, std::regex(R"([\[\]])"), R"(\$&)") +
-                        "\": ([-+0-9.eE]+)");
-    for (auto it = std::sregex_iterator(json.begin(), json.end(), re); it != std::sregex_iterator(); ++it)
-      out.push_back(std::stod((*it)[1]));
-    return out;
-  }
-
-  std::string read(const fs::path &p)
-  {
-    std::ifstream      in(p);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
 
   /// Run the small deck with the shear velocity and output directory replaced.
   std::string run_small(const std::string &velocity, const fs::path &out)

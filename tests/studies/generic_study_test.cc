@@ -1,5 +1,6 @@
 // The generic study end to end on small decks.
 #include <studies/study_runner.h>
+#include <tests/studies/study_test_helpers.h>
 
 #include <gtest/gtest.h>
 
@@ -10,59 +11,10 @@
 #include <sstream>
 
 namespace fs = std::filesystem;
+using namespace study_test;
 
 namespace
 {
-  fs::path fresh_dir(const std::string &name)
-  {
-    const fs::path dir = fs::temp_directory_path() / ("demfem_generic_" + name);
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-  }
-
-  std::string read(const fs::path &p)
-  {
-    std::ifstream      in(p);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
-  /// Every data row of a history file, by column name.
-  std::vector<std::map<std::string, double>> all_rows(const fs::path &history)
-  {
-    std::ifstream            in(history);
-    std::string              line;
-    std::vector<std::string> header;
-    std::vector<std::map<std::string, double>> rows;
-    while (std::getline(in, line))
-      {
-        if (line.empty() || line[0] == '#')
-          continue;
-        std::istringstream s(line);
-        std::string        item;
-        if (header.empty())
-          {
-            while (std::getline(s, item, ','))
-              header.push_back(item);
-            continue;
-          }
-        std::map<std::string, double> row;
-        for (std::size_t c = 0; std::getline(s, item, ',') && c < header.size(); ++c)
-          row[header[c]] = std::stod(item);
-        rows.push_back(row);
-      }
-    return rows;
-  }
-
-  /// The last data row of a history file, by column name.
-  std::map<std::string, double> last_row(const fs::path &history)
-  {
-    const auto rows = all_rows(history);
-    return rows.empty() ? std::map<std::string, double>{} : rows.back();
-  }
-
   std::string settling_deck(const fs::path &dir, const std::string &extra_simulation = "")
   {
     return R"(
@@ -112,7 +64,7 @@ end
 // (static equilibrium), and the results are all there.
 TEST(GenericStudy, SettledPileRestsItsWeightOnTheFloor)
 {
-  const auto dir  = fresh_dir("settle");
+  const auto dir  = fresh_dir("generic_settle");
   const auto deck = dir / "settle.prm";
   std::ofstream(deck) << settling_deck(dir);
   ASSERT_EQ(studies::run_deck(deck.string()), 0);
@@ -164,7 +116,7 @@ TEST(GenericStudy, SettledPileRestsItsWeightOnTheFloor)
 // computed, and says so in the summary.
 TEST(GenericStudy, DivergingRunStopsWithDiagnosticAndKeepsResults)
 {
-  const auto dir  = fresh_dir("diverge");
+  const auto dir  = fresh_dir("generic_diverge");
   const auto deck = dir / "diverge.prm";
   std::ofstream(deck) << settling_deck(dir, "  set time step = 1e-2\n");
   EXPECT_EQ(studies::run_deck(deck.string()), 2);
@@ -179,7 +131,7 @@ TEST(GenericStudy, DivergingRunStopsWithDiagnosticAndKeepsResults)
 // elastic, exchange their velocities (equal masses).
 TEST(GenericStudy, ParticlesFromCsvFile)
 {
-  const auto dir = fresh_dir("csv");
+  const auto dir = fresh_dir("generic_csv");
   std::ofstream(dir / "two.csv") << "# two discs\nid,x,y,radius,vx,vy,material\n"
                                  << "7,-0.0011,0,1e-3,0.1,0,grain\n"
                                  << "9,0.0011,0,1e-3,-0.1,0,grain\n";
@@ -322,7 +274,7 @@ end
 // deviatoric load.
 TEST(GenericStudy, StagedBiaxialCompressionFromTheDeck)
 {
-  const auto dir  = fresh_dir("stages");
+  const auto dir  = fresh_dir("generic_stages");
   const auto deck = dir / "stages.prm";
   std::ofstream(deck) << biaxial_deck(dir);
   ASSERT_EQ(studies::run_deck(deck.string()), 0);
@@ -411,7 +363,7 @@ end
 // summaries in sweep.json: the swept particle count is the count each run has.
 TEST(GenericStudy, SweepRunsOncePerValue)
 {
-  const auto dir  = fresh_dir("sweep");
+  const auto dir  = fresh_dir("generic_sweep");
   const auto deck = dir / "sweep.prm";
   std::ofstream(deck) << sweep_deck(dir / "out", "12 | 25 | 40");
   ASSERT_EQ(studies::run_deck(deck.string()), 0);
@@ -453,7 +405,7 @@ TEST(GenericStudy, SweepRunsOncePerValue)
 // the sweep before any run, naming the sweep's key.
 TEST(GenericStudy, SweepChecksItsValuesBeforeAnyRun)
 {
-  const auto dir  = fresh_dir("sweep_bad");
+  const auto dir  = fresh_dir("generic_sweep_bad");
   const auto deck = dir / "sweep.prm";
   std::ofstream(deck) << sweep_deck(dir / "out", "12 | many");
   try
@@ -490,7 +442,7 @@ TEST(GenericStudy, SweepChecksItsValuesBeforeAnyRun)
 // the specimen then comes to rest in its box.
 TEST(GenericStudy, DistributedSpecimenIsRelaxedBeforeTheRun)
 {
-  const auto dir  = fresh_dir("distribute");
+  const auto dir  = fresh_dir("generic_distribute");
   const auto deck = dir / "distribute.prm";
   std::ofstream(deck) << R"(
 set materials = grain
@@ -547,7 +499,7 @@ end
 // middle reads more: the layers along the walls are looser and carry less.
 TEST(GenericStudy, MeasurementSphereOverTheWholeSpecimenGivesTheWallStress)
 {
-  const auto dir  = fresh_dir("sphere_3d");
+  const auto dir  = fresh_dir("generic_sphere_3d");
   const auto deck = dir / "iso.prm";
   std::ofstream(deck) << R"(
 set dimension = 3
@@ -631,7 +583,7 @@ TEST(GenericStudy, RollingResistanceRaisesTheBiaxialStrength)
   for (const auto &[law, mu_r] : std::vector<std::pair<std::string, std::string>>{
          {"linear", "0"}, {"rrlinear", "0.3"}})
     {
-      const auto dir = fresh_dir("rolling_" + law);
+      const auto dir = fresh_dir("generic_rolling_" + law);
       std::ofstream(dir / "biaxial.prm") << biaxial_deck(dir, law, mu_r);
       ASSERT_EQ(studies::run_deck((dir / "biaxial.prm").string()), 0);
       for (const auto &row : all_rows(dir / "history.csv"))
@@ -649,7 +601,7 @@ TEST(GenericStudy, RollingResistanceRaisesTheBiaxialStrength)
 // platens' distance less the wall overlaps; measured 0.6 %).
 TEST(GenericStudy, StrainRateControlledPlatens)
 {
-  const auto  dir  = fresh_dir("strain_rate");
+  const auto  dir  = fresh_dir("generic_strain_rate");
   std::string deck = biaxial_deck(dir);
   const std::string platens = "  set wall velocities = box top: 0, -0.0025; box bottom: 0, 0.0025\n"
                               "  set strain walls = box top, box bottom\n  set strain = 0.04\n";

@@ -1,0 +1,171 @@
+#!/usr/bin/env python3
+"""Figures of a demfem biaxial or triaxial study: plot_compression.py RESULTS_DIR.
+
+Writes into RESULTS_DIR/plots/:
+- stress_strain.png: deviator stress and volumetric strain against axial strain,
+  every confining pressure (compression positive, dilation negative);
+- mohr_coulomb.png: the Mohr circles at the peak and at the critical state with
+  the fitted envelopes;
+- fields_<test>.png: each particle at the end of the test, coloured by its
+  displacement from the homogeneous (affine) deformation of the specimen and by
+  its rotation; shear bands show as bands of both (3D: the slice through the
+  specimen's middle, normal to y);
+- gradation.png: the specimen's gradation curve.
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import PatchCollection  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))]
+    header, data = rows[0], rows[1:]
+    return {name: np.array([float(r[k]) for r in data]) for k, name in enumerate(header)}
+
+
+def save(fig, path):
+    tmp = path + ".tmp.png"
+    fig.savefig(tmp, dpi=150, bbox_inches="tight")
+    os.replace(tmp, path)
+    plt.close(fig)
+
+
+def lateral_stress(h):
+    if "lateral stress [Pa]" in h:
+        return h["lateral stress [Pa]"]
+    return 0.5 * (h["lateral stress x [Pa]"] + h["lateral stress y [Pa]"])
+
+
+def curves(out, summary):
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 8), sharex=True)
+    for test in summary["tests"]:
+        h = read_csv(os.path.join(out, test["history"]))
+        label = "%g kPa" % (test["confining pressure [Pa]"] / 1e3)
+        ea = 100 * h["axial strain [-]"]
+        top.plot(ea, h["deviator stress [Pa]"] / 1e3, label=label)
+        bottom.plot(ea, 100 * h["volumetric strain [-]"], label=label)
+    top.set_ylabel("deviator stress [kPa]")
+    bottom.set_ylabel("volumetric strain [%]\n(compression +, dilation -)")
+    bottom.set_xlabel("axial strain [%]")
+    top.legend(title="confining pressure")
+    for ax in (top, bottom):
+        ax.grid(True, alpha=0.3)
+    top.set_title("%s test, %dD, %d particles" % (summary["study"].capitalize(),
+                                                  summary["dimension"], summary["particles"]))
+    save(fig, os.path.join(out, "plots", "stress_strain.png"))
+
+
+def mohr(out, summary):
+    fig, ax = plt.subplots(figsize=(7, 5))
+    t = np.linspace(0, math.pi, 100)
+    smax = 0
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, test in enumerate(summary["tests"]):
+        for (a, b), style in (((test["axial stress at peak [Pa]"], test["lateral stress at peak [Pa]"]), "-"),
+                              ((test["critical state axial stress [Pa]"],
+                                test["critical state lateral stress [Pa]"]), "--")):
+            if a is None or b is None:
+                continue
+            c, r = 0.5 * (a + b) / 1e3, 0.5 * (a - b) / 1e3
+            ax.plot(c + r * np.cos(t), r * np.sin(t), style, color=colours[k % len(colours)],
+                    label="%g kPa" % (test["confining pressure [Pa]"] / 1e3) if style == "-" else None)
+            smax = max(smax, c + r)
+    for key, style, name in (("peak", "-", "peak"), ("critical state", "--", "critical state")):
+        phi, c = summary[key + " friction angle [deg]"], summary[key + " cohesion [Pa]"]
+        if phi is None or c is None:
+            continue
+        xs = np.array([0, smax])
+        ax.plot(xs, c / 1e3 + xs * math.tan(math.radians(phi)), style, color="black", lw=1,
+                label="%s: phi = %.1f deg, c = %.1f kPa" % (name, phi, c / 1e3))
+    ax.set_xlabel("normal stress [kPa]")
+    ax.set_ylabel("shear stress [kPa]")
+    ax.set_xlim(0, smax * 1.05)
+    ax.set_ylim(bottom=0)
+    ax.set_aspect("equal")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, title="circles: peak (solid), critical state (dashed)", title_fontsize=8)
+    save(fig, os.path.join(out, "plots", "mohr_coulomb.png"))
+
+
+def fields(out, summary, test):
+    f = read_csv(os.path.join(out, test["fields"]))
+    three = "z" in f
+    axes = ("x", "z") if three else ("x", "y")
+    pos = np.stack([f[a] for a in (("x", "y", "z") if three else ("x", "y"))], axis=1)
+    u = np.stack([f[a] for a in (("ux", "uy", "uz") if three else ("ux", "uy"))], axis=1)
+    # The homogeneous part u = A x + b by least squares over all particles.
+    start = pos - u
+    design = np.hstack([start, np.ones((len(start), 1))])
+    coef, *_ = np.linalg.lstsq(design, u, rcond=None)
+    fluct = np.linalg.norm(u - design @ coef, axis=1)
+    if three:
+        rot = np.sqrt(f["rx"] ** 2 + f["ry"] ** 2 + f["rz"] ** 2)
+        mid = 0.5 * (f["y"].min() + f["y"].max())
+        cut = np.abs(f["y"] - mid) < f["radius"]
+        radius = np.sqrt(np.maximum(f["radius"] ** 2 - (f["y"] - mid) ** 2, 0))
+        rot_label = "rotation angle [rad]"
+    else:
+        rot = f["rotation"]
+        cut = np.ones(len(rot), dtype=bool)
+        radius = f["radius"]
+        rot_label = "rotation [rad], counter-clockwise +"
+    x, y = f[axes[0]][cut] * 1e3, f[axes[1]][cut] * 1e3
+    fig, panels = plt.subplots(1, 2, figsize=(10, 6.5), constrained_layout=True)
+    limit = np.percentile(np.abs(rot[cut]), 98) if cut.any() else 1
+    for ax, values, label, cmap, lims in (
+            (panels[0], fluct[cut] * 1e3, "non-affine displacement [mm]", "viridis",
+             (0, np.percentile(fluct[cut] * 1e3, 98))),
+            (panels[1], rot[cut], rot_label, "coolwarm" if not three else "viridis",
+             (-limit, limit) if not three else (0, limit))):
+        patches = [Circle((a, b), r * 1e3) for a, b, r in zip(x, y, radius[cut])]
+        coll = PatchCollection(patches, cmap=cmap)
+        coll.set_array(values)
+        coll.set_clim(*lims)
+        ax.add_collection(coll)
+        ax.set_xlim(x.min() - 1, x.max() + 1)
+        ax.set_ylim(y.min() - 1, y.max() + 1)
+        ax.set_aspect("equal")
+        ax.set_xlabel(axes[0] + " [mm]")
+        ax.set_ylabel(axes[1] + " [mm]")
+        fig.colorbar(coll, ax=ax, label=label, shrink=0.8)
+    fig.suptitle("%g kPa, axial strain %.1f %%: displacement from the homogeneous deformation, "
+                 "and rotation" % (test["confining pressure [Pa]"] / 1e3,
+                                                  100 * read_csv(os.path.join(out, test["history"]))
+                                                  ["axial strain [-]"][-1]))
+    name = os.path.dirname(test["fields"])
+    save(fig, os.path.join(out, "plots", "fields_%s.png" % name))
+
+
+def main(out):
+    summary = json.load(open(os.path.join(out, "summary.json")))
+    os.makedirs(os.path.join(out, "plots"), exist_ok=True)
+    tests = [t for t in summary["tests"] if os.path.exists(os.path.join(out, t["history"]))]
+    summary["tests"] = tests
+    curves(out, summary)
+    mohr(out, summary)
+    for test in tests:
+        if os.path.exists(os.path.join(out, test["fields"])):
+            fields(out, summary, test)
+    g = read_csv(os.path.join(out, "gradation.csv"))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(g["diameter [m]"] * 1e3, 100 * g["passing [-]"])
+    ax.set_xlabel("particle diameter [mm]")
+    ax.set_ylabel("mass passing [%]")
+    ax.grid(True, alpha=0.3)
+    save(fig, os.path.join(out, "plots", "gradation.png"))
+    print("figures in %s/plots/" % out)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

@@ -1,0 +1,58 @@
+// The macro results of a biaxial or triaxial compression test, from its curves.
+#pragma once
+
+#include <vector>
+
+namespace studies::compression
+{
+  /// The curves of one test from the start of shearing, compression positive:
+  /// axial strain, the mean lateral strain, the volumetric strain (dilation
+  /// negative), the axial stress and the mean lateral stress [Pa].
+  struct Curves
+  {
+    std::vector<double> axial_strain, lateral_strain, volumetric_strain;
+    std::vector<double> axial_stress, lateral_stress;
+  };
+
+  /// What a calibration reads off one test's curves (angles in degrees).
+  struct TestResults
+  {
+    double peak_deviator        = 0; ///< max (sigma_a - sigma_l) [Pa]
+    double axial_strain_at_peak = 0;
+    /// asin((sigma_a - sigma_l) / (sigma_a + sigma_l)) at the peak (no cohesion).
+    double peak_friction_angle = 0;
+    double peak_axial_stress = 0, peak_lateral_stress = 0; ///< [Pa] at the peak
+    /// The same from the mean stresses over the last `critical_share` of the
+    /// axial strain.
+    double critical_deviator       = 0;
+    double critical_friction_angle = 0;
+    double critical_axial_stress = 0, critical_lateral_stress = 0; ///< [Pa]
+    /// Secant modulus from the start to half the peak deviator: (q50 - q0) /
+    /// (eps_50 - eps_0); Poisson's ratio there, -(d lateral) / (d axial).
+    double secant_modulus_50 = 0;
+    double poisson_ratio_50  = 0;
+    /// From the steepest dilation, the least slope s = d eps_v / d eps_a over
+    /// windows of `window` axial strain: sin psi = -s / (2 - s) (negative while
+    /// the specimen contracts throughout).
+    double dilatancy_angle = 0;
+    double final_volumetric_strain = 0;
+    /// Largest contraction (the largest volumetric strain) on the way.
+    double largest_volumetric_strain = 0;
+  };
+
+  /// Read the results off `c` (at least two rows, axial strain increasing).
+  /// `critical_share`: the last share of the axial strain whose mean stresses
+  /// give the critical state; `window`: the axial strain of the dilatancy
+  /// slope's windows. Throws std::invalid_argument on too few rows.
+  TestResults analyse(const Curves &c, double critical_share, double window);
+
+  /// The Mohr-Coulomb envelope through the circles (sigma_1, sigma_3) of
+  /// several tests: least squares of t = (sigma_1 - sigma_3) / 2 against
+  /// s = (sigma_1 + sigma_3) / 2, t = s sin phi + c cos phi.
+  struct MohrCoulomb
+  {
+    double friction_angle = 0; ///< [deg]; NaN with fewer than two tests
+    double cohesion       = 0; ///< [Pa]
+  };
+  MohrCoulomb fit_mohr_coulomb(const std::vector<double> &sigma_1, const std::vector<double> &sigma_3);
+} // namespace studies::compression

@@ -1,0 +1,649 @@
+#include <dem/generate/random_packing.h>
+#include <dem/generate/relaxation.h>
+#include <dem/io/atomic_file.h>
+#include <dem/io/history_writer.h>
+#include <dem/io/snapshot_writer.h>
+#include <dem/measure/force_chains.h>
+#include <dem/measure/measurement_region.h>
+#include <dem/simulation.h>
+#include <dem/walls/servo_controller.h>
+#include <studies/common/json.h>
+#include <studies/common/model_sections.h>
+#include <studies/common/plot_script.h>
+#include <studies/common/stage_loop.h>
+#include <studies/compression/compression_results.h>
+#include <studies/compression/compression_study.h>
+#include <studies/run_monitor.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+namespace studies
+{
+  std::string compression_section(const int dim) { return dim == 2 ? "biaxial" : "triaxial"; }
+
+  void declare_compression_study(Deck &deck, const int dim, const std::vector<std::string> &materials,
+                                 const std::vector<std::string> &regions)
+  {
+    declare_model_sections(deck, dim, materials);
+    declare_region_sections(deck, dim, regions,
+                            "from the centre of the specimen at the end of consolidation; the "
+                            "region stays there while the specimen is compressed");
+    deck.enter(compression_section(dim));
+    deck.declare("specimen width", "40e-3", Double(1e-9, max_double), "m",
+                 "Width of the specimen between the side walls (x).");
+    if (dim == 3)
+      deck.declare("specimen depth", "40e-3", Double(1e-9, max_double), "m",
+                   "Depth of the cubical specimen between the front and back walls (y).");
+    deck.declare("specimen height", "80e-3", Double(1e-9, max_double), "m",
+                 std::string("Height of the specimen between the platens (") + (dim == 2 ? "y" : "z") +
+                   ").");
+    deck.declare("porosity", "0.2", Double(0.01, 0.99), "-",
+                 "Porosity the specimen box is filled to by PFC's ball distribute (overlaps "
+                 "allowed, then relaxed without friction); consolidation then compacts it.");
+    deck.declare("overlap limit", "0.5", Double(0, 2), "-",
+                 "Largest overlap of two distributed particles, over the smaller radius.");
+    deck.declare("relaxation tolerance", "0.01", Double(0, 2), "-",
+                 "The distribution is relaxed until no overlap exceeds this share of a radius.");
+    deck.declare("relaxation steps", "200000", Integer(1), "-", "Cap on the relaxation steps.");
+    deck.declare("minimum radius", "0.4e-3", Double(1e-12, max_double), "m", "Smallest radius.");
+    deck.declare("maximum radius", "0.6e-3", Double(1e-12, max_double), "m",
+                 "Largest radius (uniform distribution by number).");
+    deck.declare("particle material", "", Anything(), "", "Material of the particles.");
+    deck.declare("wall material", "", Anything(), "", "Material of the walls and platens.");
+    deck.declare("seed", "1", Integer(0), "-", "Random seed of the specimen.");
+    deck.declare("confining pressures", "100e3, 200e3, 300e3, 400e3",
+                 dealii::Patterns::List(Double(0, max_double)), "Pa",
+                 "Confining pressures, one test each from the same distributed specimen.");
+    deck.declare("consolidation friction", "0", Double(0, max_double), "-",
+                 "Particle friction while all walls compress the specimen to the confining "
+                 "pressure: 0 gives a dense specimen, the shearing friction or more a loose one.");
+    deck.declare("shearing friction", "0.5", Double(0, max_double), "-",
+                 "Particle friction during the axial compression.");
+    deck.declare("axial strain rate", "0.5", Double(0, max_double), "1/s",
+                 "Rate at which the platens shorten the specimen (each moves at half of "
+                 "rate x height; quasi-static: see the inertial number in summary.json).");
+    deck.declare("axial strain", "0.15", Double(0, 0.9), "-",
+                 "Axial strain (h0 - h) / h0 at the end of each test.");
+    deck.declare("critical state share", "0.4", Double(0.01, 1), "-",
+                 "The critical state is the mean stress state over this last share of the axial "
+                 "strain (the specimen should deform at constant volume there).");
+    // The side walls' servo: the largest PFC gain (the walls' contacts are much
+    // stiffer than the specimen behind them) with an integral term.
+    declare_servo_entries(deck, "0.5", "200", "1");
+    deck.declare("equilibrium ratio", "1e-4", Double(0, 1), "-",
+                 "Consolidation ends when the unbalanced ratio is below this and every wall "
+                 "holds the confining pressure within 1 %.");
+    deck.declare("maximum stage steps", "2000000", Integer(1), "-",
+                 "Cap on the steps of a consolidation.");
+    deck.declare("history interval", "200", Integer(1), "steps",
+                 "Steps between history rows during the axial compression.");
+    deck.declare("snapshots per test", "5", Integer(0), "-",
+                 "Particle and contact snapshots during the compression of each test.");
+    deck.declare("output directory", "results/" + compression_section(dim), Anything(), "",
+                 "Where results go.");
+    deck.declare("progress interval", "5", Double(0, max_double), "s (wall clock)",
+                 "Seconds between progress lines; 0: none.");
+    deck.declare("plots", "true", dealii::Patterns::Bool(), "",
+                 "Draw the figures with scripts/plot_compression.py (python3-matplotlib).");
+    deck.leave();
+  }
+
+  namespace
+  {
+    /// The 2 dim walls of a box specimen: walls[2 a] below and walls[2 a + 1]
+    /// above the specimen along axis a; the last axis is the platens'.
+    template <int dim>
+    struct SpecimenBox
+    {
+      std::array<std::size_t, 2 * dim> walls{};
+      dem::Vector<dim>                 lower, upper; // the faces' initial coordinates
+
+      static constexpr int axial = dim - 1;
+
+      /// Position of the face of wall `k` along its axis.
+      double face(const dem::Simulation<dim> &s, const int k) const
+      {
+        const int a = k / 2;
+        return (k % 2 == 0 ? lower[a] : upper[a]) + s.walls[walls[k]].displacement[a];
+      }
+      double length(const dem::Simulation<dim> &s, const int a) const
+      {
+        return face(s, 2 * a + 1) - face(s, 2 * a);
+      }
+      /// Area of the faces normal to axis a (2D: a length, unit thickness).
+      double area(const dem::Simulation<dim> &s, const int a) const
+      {
+        double out = 1;
+        for (int b = 0; b < dim; ++b)
+          if (b != a)
+            out *= length(s, b);
+        return out;
+      }
+      double volume(const dem::Simulation<dim> &s) const
+      {
+        double out = 1;
+        for (int a = 0; a < dim; ++a)
+          out *= length(s, a);
+        return out;
+      }
+      /// Mean compressive stress of the two walls normal to axis a.
+      double stress(const dem::Simulation<dim> &s, const int a) const
+      {
+        const double load = 0.5 * (s.walls[walls[2 * a + 1]].force[a] - s.walls[walls[2 * a]].force[a]);
+        return load / area(s, a);
+      }
+      dem::Vector<dim> centre(const dem::Simulation<dim> &s) const
+      {
+        dem::Vector<dim> c;
+        for (int a = 0; a < dim; ++a)
+          c[a] = 0.5 * (face(s, 2 * a) + face(s, 2 * a + 1));
+        return c;
+      }
+    };
+
+    /// Walls on the faces of the box [lo, hi], each reaching `reach` of the
+    /// box's size beyond its edges so that the corners stay closed while the
+    /// walls move.
+    template <int dim>
+    SpecimenBox<dim> build_box(dem::Simulation<dim> &sim, const dem::Vector<dim> &lo,
+                               const dem::Vector<dim> &hi, const double reach, const std::uint16_t material)
+    {
+      static const char *names2[] = {"left", "right", "bottom", "top"};
+      static const char *names3[] = {"left", "right", "front", "back", "bottom", "top"};
+      SpecimenBox<dim> box;
+      box.lower                    = lo;
+      box.upper                    = hi;
+      const dem::Vector<dim> size  = hi - lo;
+      const dem::Vector<dim> c     = 0.5 * (lo + hi);
+      for (int k = 0; k < 2 * dim; ++k)
+        {
+          const int    a = k / 2;
+          const double x = k % 2 == 0 ? lo[a] : hi[a];
+          const char  *name = dim == 2 ? names2[k] : names3[k];
+          if constexpr (dim == 2)
+            {
+              const int        b = 1 - a;
+              dem::Vector<2>   p, q;
+              p[a] = q[a] = x;
+              p[b]        = lo[b] - reach * size[b];
+              q[b]        = hi[b] + reach * size[b];
+              sim.walls.emplace_back(name, dem::WallShape<2>::Segment{p, q}, c, material);
+            }
+          else
+            {
+              // Corners counter-clockwise about the inward normal: the axes
+              // (a + 1, a + 2) span the face with e_b x e_c = e_a.
+              const int b = (a + 1) % 3, cc = (a + 2) % 3;
+              auto      corner = [&](const int i, const int j) {
+                dem::Vector<3> p;
+                p[a]  = x;
+                p[b]  = i ? hi[b] + reach * size[b] : lo[b] - reach * size[b];
+                p[cc] = j ? hi[cc] + reach * size[cc] : lo[cc] - reach * size[cc];
+                return p;
+              };
+              std::vector<dem::Vector<3>> points = {corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)};
+              if (k % 2 == 1)
+                std::reverse(points.begin(), points.end());
+              sim.walls.emplace_back(name, dem::walls::make_convex_facet(points), c, material);
+            }
+          box.walls[k] = sim.walls.size() - 1;
+        }
+      return box;
+    }
+
+    std::string case_name(const double sigma)
+    {
+      std::ostringstream s;
+      s << "confining_" << std::setprecision(6) << sigma / 1e3 << "kPa";
+      return s.str();
+    }
+
+    /// One test's numbers for the summary.
+    struct Result
+    {
+      double                     confining = 0;
+      compression::TestResults   macro;
+      double                     consolidated_porosity = 0, consolidated_coordination = 0;
+      double                     max_servo_error = 0, inertial_number = 0, wall_clock = 0;
+      std::string                status = "completed";
+    };
+  } // namespace
+
+  template <int dim>
+  int run_compression_study(Deck &deck, const std::vector<std::string> &material_names,
+                            const std::vector<std::string> &region_names)
+  {
+    constexpr int axial = SpecimenBox<dim>::axial;
+    dem::SimulationSettings<dim>  settings;
+    std::vector<dem::Vector<dim>> domain;
+    read_simulation_section(deck, settings, domain);
+    std::vector<dem::Material> materials;
+    const MaterialTable        table          = read_material_sections(deck, material_names, materials);
+    const auto                 region_offsets = read_region_sections<dim>(deck, region_names);
+
+    const std::string section = compression_section(dim);
+    deck.enter(section);
+    dem::Vector<dim> size;
+    size[0]     = deck.get_double("specimen width");
+    size[axial] = deck.get_double("specimen height");
+    if constexpr (dim == 3)
+      size[1] = deck.get_double("specimen depth");
+    const double porosity = deck.get_double("porosity");
+    dem::RadiusDistribution radii;
+    radii.minimum = deck.get_double("minimum radius");
+    radii.maximum = deck.get_double("maximum radius");
+    if (radii.maximum < radii.minimum)
+      deck.fail("maximum radius", "a value not below 'minimum radius'");
+    if (2 * radii.maximum >= size.minCoeff())
+      deck.fail("maximum radius", "a radius well below half the specimen's smallest side");
+    const std::uint16_t particle_material = table.index(deck, "particle material");
+    const std::uint16_t wall_material     = table.index(deck, "wall material");
+    const auto   seed            = static_cast<std::uint64_t>(deck.get_integer("seed"));
+    const double overlap_limit   = deck.get_double("overlap limit");
+    const double relax_tolerance = deck.get_double("relaxation tolerance");
+    const auto   relax_steps     = static_cast<std::size_t>(deck.get_integer("relaxation steps"));
+    const auto   pressures       = deck.get_numbers("confining pressures");
+    const double mu_consolidate  = deck.get_double("consolidation friction");
+    const double mu_shear        = deck.get_double("shearing friction");
+    const double rate            = deck.get_double("axial strain rate");
+    const double final_strain    = deck.get_double("axial strain");
+    const double critical_share  = deck.get_double("critical state share");
+    const double alpha           = deck.get_double("servo gain factor");
+    const double integral        = deck.get_double("servo integral steps");
+    const double v_max           = deck.get_double("servo maximum velocity");
+    const double ratio           = deck.get_double("equilibrium ratio");
+    const auto   max_steps       = static_cast<std::size_t>(deck.get_integer("maximum stage steps"));
+    const auto   every           = static_cast<std::size_t>(deck.get_integer("history interval"));
+    const auto   n_snapshots     = deck.get_integer("snapshots per test");
+    const std::string out        = deck.get("output directory");
+    const double progress_every  = deck.get_double("progress interval");
+    const bool   plots           = deck.get_bool("plots");
+    if (pressures.empty())
+      deck.fail("confining pressures", "at least one confining pressure");
+    for (const double p : pressures)
+      if (!(p > 0))
+        deck.fail("confining pressures", "positive pressures (the servos hold them)");
+    if (!(rate > 0))
+      deck.fail("axial strain rate", "a positive strain rate");
+    if (!(final_strain > 0))
+      deck.fail("axial strain", "a positive axial strain");
+    deck.leave();
+
+    // ---- the specimen: PFC's ball distribute in the box, relaxed without friction.
+    const dem::Vector<dim> lo = dem::Vector<dim>::Zero(), hi = size;
+    std::vector<dem::PlacedParticle<dim>> placed;
+    try
+      {
+        placed = dem::distribute_with_overlap<dim>(porosity, radii, lo, hi, seed, overlap_limit);
+      }
+    catch (const std::exception &e)
+      {
+        throw DeckError("bad deck " + deck.file() + ", section '" + section + "': " + e.what() +
+                        " (raise 'porosity' or 'overlap limit')");
+      }
+    materials[particle_material].friction = 0;
+    dem::Simulation<dim> prep(settings);
+    prep.materials             = materials;
+    const SpecimenBox<dim> box = build_box(prep, lo, hi, 0.25, wall_material);
+    std::uint64_t          id  = 1;
+    for (const auto &p : placed)
+      prep.particles.add(p.centre, p.radius, materials[particle_material].density, particle_material, id++);
+    set_domain(prep, domain);
+    try
+      {
+        prep.initialize();
+      }
+    catch (const std::invalid_argument &e)
+      {
+        throw DeckError("bad deck " + deck.file() + ": " + e.what());
+      }
+    const std::size_t n = prep.particles.size();
+    std::cout << "demfem " << section << " compression, " << dim << "D: " << n
+              << (dim == 2 ? " discs" : " spheres") << " distributed at porosity " << porosity
+              << " in " << size[0] * 1e3 << (dim == 3 ? " x " + json_number(size[1] * 1e3) : std::string())
+              << " x " << size[axial] * 1e3 << " mm, time step " << prep.time_step() << " s\n";
+    const std::size_t relaxed_in = dem::relax_overlaps(prep, relax_tolerance, relax_steps);
+    std::ostringstream relaxation;
+    relaxation << "distribution relaxed in " << relaxed_in << " steps, largest overlap "
+               << dem::largest_overlap_ratio(prep) << " of a radius"
+               << (relaxed_in >= relax_steps ? " (step cap reached)" : "");
+    std::cout << relaxation.str() << "\n";
+    double solid = 0;
+    for (const double r : prep.particles.radius)
+      solid += dem::Dimension<dim>::volume(r);
+    {
+      dem::io::SnapshotWriter<dim>(out, "specimen").write(prep.particles, prep.time(), prep.n_steps());
+      write_gradation<dim>(out + "/gradation.csv", prep.particles.radius);
+    }
+
+    RunLimits  no_limits;
+    RunMonitor monitor(no_limits, progress_every);
+    std::vector<Result> results;
+    int                 exit_code = 0;
+    for (const double sigma : pressures)
+      {
+        const std::string name = case_name(sigma);
+        const std::string dir  = out + "/" + name;
+        const double      started = monitor.elapsed();
+        Result            r;
+        r.confining = sigma;
+
+        materials[particle_material].friction = mu_consolidate;
+        dem::Simulation<dim> sim(prep.settings());
+        sim.materials = materials;
+        sim.particles = prep.particles;
+        sim.walls     = prep.walls;
+        sim.initialize();
+
+        // Every wall servoed to the confining pressure along its inward normal.
+        std::vector<dem::ServoController<dim>> servos;
+        for (int k = 0; k < 2 * dim; ++k)
+          {
+            const int              a      = k / 2;
+            const dem::Vector<dim> inward = (k % 2 == 0 ? 1.0 : -1.0) * dem::Vector<dim>::Unit(a);
+            servos.emplace_back(std::vector<std::size_t>{box.walls[k]}, inward,
+                                [&box, a](const dem::Simulation<dim> &s) { return box.area(s, a); },
+                                sigma, v_max, alpha);
+            servos.back().set_integral_steps(integral);
+          }
+        const auto consolidation = sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
+          for (auto &servo : servos)
+            servo.update(s);
+        });
+        auto worst_error = [&](const bool lateral_only) {
+          double e = 0;
+          for (int k = 0; k < 2 * dim; ++k)
+            if (!lateral_only || k / 2 != axial)
+              e = std::max(e, servos[k].relative_error());
+          return e;
+        };
+        auto label = [&](const std::string &stage) {
+          return [&, stage] {
+            std::ostringstream s;
+            s << name << " " << stage << " | axial " << box.stress(sim, axial) / 1e3 << " kPa, lateral "
+              << box.stress(sim, 0) / 1e3 << " kPa";
+            return s.str();
+          };
+        };
+        try
+          {
+            std::cout << name << ": consolidation\n";
+            if (!run_until(sim, max_steps, [&] { return sim.unbalanced_ratio() < ratio && worst_error(false) < 0.01; },
+                           [] {}, monitor, label("consolidation")))
+              r.status = "consolidation did not reach equilibrium within the step cap";
+            r.consolidated_porosity     = 1 - solid / box.volume(sim);
+            r.consolidated_coordination = sim.coordination_number();
+
+            // Axial compression: friction on, the platens at the strain rate,
+            // the lateral walls held at the confining pressure.
+            sim.remove_hook(consolidation);
+            sim.materials[particle_material].friction = mu_shear;
+            sim.update_materials();
+            std::vector<dem::StrainRateController<dim>> platens;
+            for (int k = 2 * axial; k < 2 * dim; ++k)
+              platens.emplace_back(std::vector<std::size_t>{box.walls[k]},
+                                   (k % 2 == 0 ? 1.0 : -1.0) * dem::Vector<dim>::Unit(axial),
+                                   [&box](const dem::Simulation<dim> &s) { return box.length(s, axial); },
+                                   rate, 0.5);
+            for (auto &w : sim.walls)
+              w.velocity.setZero();
+            // Rotation of each particle since the start of the compression, by id.
+            std::vector<dem::Rotation<dim>> rotation(n + 1, dem::Rotation<dim>::Zero());
+            std::vector<dem::Vector<dim>>   start(n + 1, dem::Vector<dim>::Zero());
+            for (std::size_t i = 0; i < sim.particles.size(); ++i)
+              start[sim.particles.id[i]] = sim.particles.position[i];
+            sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
+              for (int k = 0; k < 2 * axial; ++k)
+                servos[k].update(s);
+              for (auto &p : platens)
+                p.update(s);
+              for (std::size_t i = 0; i < s.particles.size(); ++i)
+                rotation[s.particles.id[i]] += s.particles.spin[i] * s.time_step();
+            });
+            dem::Vector<dim> l0;
+            for (int a = 0; a < dim; ++a)
+              l0[a] = box.length(sim, a);
+            const double v0 = box.volume(sim);
+            std::vector<dem::MeasurementRegion<dim>> deck_regions;
+            for (const auto &r0 : region_offsets)
+              deck_regions.emplace_back(r0.name(), box.centre(sim) + r0.centre(), r0.radius());
+
+            std::vector<std::pair<std::string, std::string>> columns = {
+              {"time", "s"}, {"axial strain", "-"}};
+            if constexpr (dim == 2)
+              columns.push_back({"lateral strain", "-"});
+            else
+              columns.insert(columns.end(), {{"lateral strain x", "-"}, {"lateral strain y", "-"}});
+            columns.push_back({"volumetric strain", "-"});
+            columns.push_back({"axial stress", "Pa"});
+            if constexpr (dim == 2)
+              columns.push_back({"lateral stress", "Pa"});
+            else
+              columns.insert(columns.end(), {{"lateral stress x", "Pa"}, {"lateral stress y", "Pa"}});
+            columns.insert(columns.end(), {{"deviator stress", "Pa"},
+                                           {"mean stress", "Pa"},
+                                           {"porosity", "-"},
+                                           {"coordination number", "-"},
+                                           {"unbalanced ratio", "-"},
+                                           {"confining servo error", "-"}});
+            for (const auto &region : deck_regions)
+              for (const auto &[column, unit] : std::vector<std::pair<std::string, std::string>>{
+                     {"axial stress", "Pa"}, {"lateral stress", "Pa"}, {"porosity", "-"}, {"coordination number", "-"}})
+                columns.push_back({region.name() + " " + column, unit});
+            dem::io::HistoryWriter history(
+              dir + "/history.csv", columns,
+              {"demfem " + section + " compression test, " + std::to_string(dim) + "D, confining pressure " +
+                 json_number(sigma) + " Pa",
+               "strains from the start of the axial compression, compression positive (dilation "
+               "negative): axial (h0 - h) / h0, lateral (w0 - w) / w0, volumetric (V0 - V) / V0",
+               "stresses compression positive: wall loads over the current face areas (2D: unit "
+               "thickness); deviator = axial - mean lateral",
+               "confining servo error: the largest relative error of the lateral walls' servos"});
+
+            compression::Curves curves;
+            auto   record = [&] {
+              dem::Vector<dim> strain, stress;
+              for (int a = 0; a < dim; ++a)
+                {
+                  strain[a] = (l0[a] - box.length(sim, a)) / l0[a];
+                  stress[a] = box.stress(sim, a);
+                }
+              double lateral_strain = 0, lateral_stress = 0;
+              for (int a = 0; a < axial; ++a)
+                {
+                  lateral_strain += strain[a] / axial;
+                  lateral_stress += stress[a] / axial;
+                }
+              const double volumetric = (v0 - box.volume(sim)) / v0;
+              const double mean       = stress.sum() / dim;
+              std::vector<double> row = {sim.time(), strain[axial]};
+              for (int a = 0; a < axial; ++a)
+                row.push_back(strain[a]);
+              row.push_back(volumetric);
+              row.push_back(stress[axial]);
+              for (int a = 0; a < axial; ++a)
+                row.push_back(stress[a]);
+              row.insert(row.end(), {stress[axial] - lateral_stress, mean, 1 - solid / box.volume(sim),
+                                     sim.coordination_number(), sim.unbalanced_ratio(), worst_error(true)});
+              for (const auto &region : deck_regions)
+                {
+                  const auto q = region.measure(sim);
+                  double     lateral = 0;
+                  for (int a = 0; a < axial; ++a)
+                    lateral += q.stress(a, a) / axial;
+                  row.insert(row.end(), {q.stress(axial, axial), lateral, q.porosity, q.coordination_number});
+                }
+              history.add_row(row);
+              curves.axial_strain.push_back(strain[axial]);
+              curves.lateral_strain.push_back(lateral_strain);
+              curves.volumetric_strain.push_back(volumetric);
+              curves.axial_stress.push_back(stress[axial]);
+              curves.lateral_stress.push_back(lateral_stress);
+              if (strain[axial] > 0.05 * final_strain)
+                r.max_servo_error = std::max(r.max_servo_error, worst_error(true));
+            };
+            dem::io::SnapshotWriter<dim>        snapshots(dir);
+            dem::io::ContactSnapshotWriter<dim> chains(dir);
+            auto snapshot = [&] {
+              snapshots.write(sim.particles, sim.time(), sim.n_steps());
+              chains.write(dem::force_chains(sim), sim.time(), sim.n_steps());
+            };
+            const double snapshot_step = n_snapshots > 0 ? final_strain / static_cast<double>(n_snapshots) : max_double;
+            double       next_snapshot = snapshot_step;
+            auto axial_strain = [&] { return (l0[axial] - box.length(sim, axial)) / l0[axial]; };
+
+            std::cout << name << ": axial compression\n";
+            record();
+            snapshot();
+            run_until(
+              sim, std::numeric_limits<std::size_t>::max(), [&] { return axial_strain() >= final_strain; },
+              [&] {
+                if (sim.n_steps() % every == 0)
+                  record();
+                if (axial_strain() >= next_snapshot)
+                  {
+                    snapshot();
+                    next_snapshot += snapshot_step;
+                  }
+              },
+              monitor, label("compression"));
+            record();
+            if (next_snapshot <= final_strain * (1 + 1e-9))
+              snapshot();
+            history.flush();
+
+            // Displacement and rotation of every particle, for the field pictures.
+            std::ostringstream fields;
+            fields << "# demfem " << section << " test, confining pressure " << json_number(sigma)
+                   << " Pa: displacement [m] and rotation [rad] of each particle during the axial "
+                      "compression"
+                   << (dim == 2 ? " (counter-clockwise positive)" : " (rotation vector)") << "\n"
+                   << (dim == 2 ? "id,x,y,radius,ux,uy,rotation\n" : "id,x,y,z,radius,ux,uy,uz,rx,ry,rz\n");
+            fields << std::setprecision(9);
+            for (std::size_t i = 0; i < sim.particles.size(); ++i)
+              {
+                const auto        pid = sim.particles.id[i];
+                const auto       &x   = sim.particles.position[i];
+                const dem::Vector<dim> u = x - start[pid];
+                fields << pid;
+                for (int a = 0; a < dim; ++a)
+                  fields << "," << x[a];
+                fields << "," << sim.particles.radius[i];
+                for (int a = 0; a < dim; ++a)
+                  fields << "," << u[a];
+                for (int a = 0; a < rotation[pid].size(); ++a)
+                  fields << "," << rotation[pid][a];
+                fields << "\n";
+              }
+            dem::io::write_file_atomically(dir + "/fields.csv", fields.str());
+
+            r.macro = compression::analyse(curves, critical_share, 0.1 * final_strain);
+            // Inertial number I = strain rate x mean diameter x sqrt(rho / p).
+            r.inertial_number = rate * (radii.minimum + radii.maximum) *
+                                std::sqrt(materials[particle_material].density / sigma);
+          }
+        catch (const dem::DivergenceError &e)
+          {
+            r.status  = std::string("diverged: ") + e.what();
+            exit_code = 2;
+            std::cerr << "demfem: " << e.what() << "\n";
+          }
+        r.wall_clock = monitor.elapsed() - started;
+        std::cout << name << ": peak deviator " << r.macro.peak_deviator / 1e3 << " kPa at axial strain "
+                  << r.macro.axial_strain_at_peak << ", friction angle " << r.macro.peak_friction_angle
+                  << " deg (critical state " << r.macro.critical_friction_angle << " deg), E50 "
+                  << r.macro.secant_modulus_50 / 1e6 << " MPa, dilatancy angle " << r.macro.dilatancy_angle
+                  << " deg; " << r.wall_clock << " s\n";
+        results.push_back(r);
+      }
+
+    // ---- summary: per test, and the Mohr-Coulomb envelopes over the tests.
+    std::vector<double> p1, p3, c1, c3;
+    for (const auto &r : results)
+      if (r.status == "completed" || r.status.rfind("consolidation", 0) == 0)
+        {
+          p1.push_back(r.macro.peak_axial_stress);
+          p3.push_back(r.macro.peak_lateral_stress);
+          c1.push_back(r.macro.critical_axial_stress);
+          c3.push_back(r.macro.critical_lateral_stress);
+        }
+    // Means over the tests, for calibration sweeps (sweep.csv tabulates them).
+    std::vector<std::pair<std::string, double>> means = {
+      {"secant modulus E50 [Pa]", 0}, {"poisson ratio", 0}, {"dilatancy angle [deg]", 0},
+      {"peak friction angle [deg]", 0}, {"critical state friction angle [deg]", 0}};
+    std::size_t completed = 0;
+    for (const auto &r : results)
+      if (r.status.rfind("diverged", 0) != 0)
+        {
+          const double v[] = {r.macro.secant_modulus_50, r.macro.poisson_ratio_50, r.macro.dilatancy_angle,
+                              r.macro.peak_friction_angle, r.macro.critical_friction_angle};
+          for (std::size_t k = 0; k < means.size(); ++k)
+            means[k].second += v[k];
+          ++completed;
+        }
+    const auto peak_fit     = compression::fit_mohr_coulomb(p1, p3);
+    const auto critical_fit = compression::fit_mohr_coulomb(c1, c3);
+    std::ostringstream json;
+    json << "{\n  \"study\": \"" << section << "\",\n  \"dimension\": " << dim << ",\n"
+         << "  \"particles\": " << n << ",\n"
+         << "  \"specimen porosity after relaxation\": " << json_number(1 - solid / size.prod()) << ",\n"
+         << "  \"relaxation\": " << std::quoted(relaxation.str()) << ",\n"
+         << "  \"time step [s]\": " << json_number(prep.time_step()) << ",\n"
+         << "  \"peak friction angle [deg]\": " << json_number(peak_fit.friction_angle) << ",\n"
+         << "  \"peak cohesion [Pa]\": " << json_number(peak_fit.cohesion) << ",\n"
+         << "  \"critical state friction angle [deg]\": " << json_number(critical_fit.friction_angle) << ",\n"
+         << "  \"critical state cohesion [Pa]\": " << json_number(critical_fit.cohesion) << ",\n"
+         << "  \"wall clock [s]\": " << json_number(monitor.elapsed()) << ",\n";
+    for (const auto &[key, sum] : means)
+      json << "  \"mean of the tests: " << key << "\": "
+           << json_number(completed > 0 ? sum / completed : std::numeric_limits<double>::quiet_NaN()) << ",\n";
+    json << "  \"tests\": [\n";
+    for (std::size_t k = 0; k < results.size(); ++k)
+      {
+        const auto &r = results[k];
+        const auto &m = r.macro;
+        json << "    {\"confining pressure [Pa]\": " << json_number(r.confining)
+             << ", \"porosity after consolidation\": " << json_number(r.consolidated_porosity)
+             << ", \"coordination number after consolidation\": " << json_number(r.consolidated_coordination)
+             << ", \"peak deviator stress [Pa]\": " << json_number(m.peak_deviator)
+             << ", \"axial strain at peak\": " << json_number(m.axial_strain_at_peak)
+             << ", \"peak friction angle [deg]\": " << json_number(m.peak_friction_angle)
+             << ", \"axial stress at peak [Pa]\": " << json_number(m.peak_axial_stress)
+             << ", \"lateral stress at peak [Pa]\": " << json_number(m.peak_lateral_stress)
+             << ", \"critical state deviator stress [Pa]\": " << json_number(m.critical_deviator)
+             << ", \"critical state friction angle [deg]\": " << json_number(m.critical_friction_angle)
+             << ", \"critical state axial stress [Pa]\": " << json_number(m.critical_axial_stress)
+             << ", \"critical state lateral stress [Pa]\": " << json_number(m.critical_lateral_stress)
+             << ", \"secant modulus E50 [Pa]\": " << json_number(m.secant_modulus_50)
+             << ", \"poisson ratio\": " << json_number(m.poisson_ratio_50)
+             << ", \"dilatancy angle [deg]\": " << json_number(m.dilatancy_angle)
+             << ", \"final volumetric strain\": " << json_number(m.final_volumetric_strain)
+             << ", \"largest volumetric strain\": " << json_number(m.largest_volumetric_strain)
+             << ", \"largest confining servo error\": " << json_number(r.max_servo_error)
+             << ", \"inertial number\": " << json_number(r.inertial_number)
+             << ", \"wall clock [s]\": " << json_number(r.wall_clock)
+             << ", \"history\": " << std::quoted(case_name(r.confining) + "/history.csv")
+             << ", \"fields\": " << std::quoted(case_name(r.confining) + "/fields.csv")
+             << ", \"status\": " << std::quoted(r.status) << "}" << (k + 1 < results.size() ? "," : "") << "\n";
+      }
+    json << "  ]\n}\n";
+    dem::io::write_file_atomically(out + "/summary.json", json.str());
+    std::cout << "Mohr-Coulomb: peak friction angle " << peak_fit.friction_angle << " deg, cohesion "
+              << peak_fit.cohesion / 1e3 << " kPa; critical state " << critical_fit.friction_angle << " deg, "
+              << critical_fit.cohesion / 1e3 << " kPa; " << monitor.elapsed() << " s wall clock\nresults in "
+              << out << "/\n";
+    if (plots)
+      run_plot_script("plot_compression.py", {out});
+    return exit_code;
+  }
+
+  template int run_compression_study<2>(Deck &, const std::vector<std::string> &, const std::vector<std::string> &);
+  template int run_compression_study<3>(Deck &, const std::vector<std::string> &, const std::vector<std::string> &);
+} // namespace studies

@@ -1,0 +1,93 @@
+// The macro results of a compression test against curves with known answers.
+#include <studies/compression/compression_results.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace
+{
+  constexpr double deg = 3.14159265358979323846 / 180;
+
+  /// Elastic (nu, modulus q_p / e_p) to the Mohr-Coulomb peak (phi_p) at
+  /// axial strain e_p, softening to the critical state (phi_c) at axial strain
+  /// `soft_end`, perfectly plastic after. Dilation at d eps_v / d eps_a =
+  /// slope from the peak to `soft_end`, none after. Rows every 1e-4 to 20 %.
+  studies::compression::Curves synthetic(const double p, const double e_p, const double nu,
+                                         const double phi_p, const double phi_c, const double slope,
+                                         const double soft_end = 0.1)
+  {
+    auto deviator = [p](const double phi) { return 2 * p * std::sin(phi) / (1 - std::sin(phi)); };
+    const double q_p = deviator(phi_p), q_c = deviator(phi_c), E = q_p / e_p;
+    studies::compression::Curves c;
+    double ev = 0, el = 0;
+    for (int k = 0; k <= 2000; ++k)
+      {
+        const double e    = 1e-4 * k;
+        const double step = k > 0 ? 1e-4 : 0;
+        double       q;
+        if (e <= e_p + 1e-12)
+          {
+            q = E * e;
+            el -= nu * step;
+            ev += (1 - nu) * step;
+          }
+        else if (e <= soft_end + 1e-12)
+          {
+            q = q_p + (q_c - q_p) * (e - e_p) / (soft_end - e_p);
+            ev += slope * step;
+            el = ev - e;
+          }
+        else
+          {
+            q  = q_c;
+            el = ev - e;
+          }
+        c.axial_strain.push_back(e);
+        c.lateral_strain.push_back(el);
+        c.volumetric_strain.push_back(ev);
+        c.axial_stress.push_back(p + q);
+        c.lateral_stress.push_back(p);
+      }
+    return c;
+  }
+} // namespace
+
+TEST(CompressionResults, ReadsOffTheClosedForms)
+{
+  const double p = 200e3, e_p = 0.0075, nu = 0.25;
+  const auto   c = synthetic(p, e_p, nu, 35 * deg, 27 * deg, -0.5);
+  const auto   r = studies::compression::analyse(c, 0.1, 0.02);
+  EXPECT_NEAR(r.peak_friction_angle, 35, 1e-6);
+  EXPECT_NEAR(r.critical_friction_angle, 27, 1e-6);
+  EXPECT_NEAR(r.peak_deviator, 2 * p * std::sin(35 * deg) / (1 - std::sin(35 * deg)), 1e-3);
+  EXPECT_NEAR(r.axial_strain_at_peak, e_p, 1e-12);
+  const double E = r.peak_deviator / e_p;
+  EXPECT_NEAR(r.secant_modulus_50, E, 1e-6 * E);
+  EXPECT_NEAR(r.poisson_ratio_50, nu, 1e-9);
+  // sin psi = -s / (2 - s) with s = -0.5.
+  EXPECT_NEAR(r.dilatancy_angle, std::asin(0.5 / 2.5) / deg, 1e-6);
+  EXPECT_NEAR(r.final_volumetric_strain, c.volumetric_strain.back(), 1e-15);
+  EXPECT_NEAR(r.largest_volumetric_strain, (1 - nu) * e_p, 1e-12);
+  // A specimen that contracts to the end has a negative dilatancy angle.
+  const auto loose =
+    studies::compression::analyse(synthetic(p, e_p, nu, 30 * deg, 30 * deg, 0.3, 0.2), 0.1, 0.02);
+  EXPECT_NEAR(loose.dilatancy_angle, std::asin(-0.3 / 1.7) / deg, 1e-6);
+}
+
+TEST(CompressionResults, MohrCoulombEnvelopeThroughTheCircles)
+{
+  // sigma_1 = sigma_3 N + 2 c sqrt(N), N = (1 + sin phi) / (1 - sin phi).
+  const double phi = 32 * deg, c = 15e3, N = (1 + std::sin(phi)) / (1 - std::sin(phi));
+  std::vector<double> s1, s3;
+  for (const double s : {100e3, 200e3, 300e3, 400e3})
+    {
+      s3.push_back(s);
+      s1.push_back(s * N + 2 * c * std::sqrt(N));
+    }
+  const auto mc = studies::compression::fit_mohr_coulomb(s1, s3);
+  EXPECT_NEAR(mc.friction_angle, 32, 1e-9);
+  EXPECT_NEAR(mc.cohesion, c, 1e-6);
+  EXPECT_TRUE(std::isnan(studies::compression::fit_mohr_coulomb({300e3}, {100e3}).friction_angle));
+  EXPECT_THROW(studies::compression::analyse({}, 0.1, 0.02), std::invalid_argument);
+}

@@ -1,0 +1,161 @@
+// The biaxial and triaxial compression studies: servo confinement, the trends
+// of dense and loose specimens, the critical state, rolling resistance.
+#include <studies/study_runner.h>
+#include <tests/studies/study_test_helpers.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+using namespace study_test;
+
+namespace
+{
+  const fs::path small_deck   = DEMFEM_SOURCE_DIR "/tests/studies/decks/biaxial_2d_small.prm";
+  const fs::path example_deck = DEMFEM_SOURCE_DIR "/studies/biaxial_2d/biaxial_linear.prm";
+
+  /// Run `source` with entries replaced, into a fresh output directory; the
+  /// summary.json of the run (of the sweep when the deck has one).
+  std::string run(const fs::path &source, const std::string &name, std::map<std::string, std::string> replace,
+                  const std::string &summary = "summary.json")
+  {
+    const fs::path dir = fresh_dir(name);
+    replace["output directory"] = dir.string();
+    write_deck_with(source, dir / "deck.in.prm", replace);
+    EXPECT_EQ(studies::run_deck((dir / "deck.in.prm").string()), 0);
+    return read(dir / summary);
+  }
+} // namespace
+
+// A dense specimen at two confining pressures: the side walls hold them within
+// 1 % while the platens compress it, the peak strength grows with the
+// pressure, the moduli and the friction angle are those of a disc assembly,
+// and the specimen dilates.
+TEST(Biaxial2D, DenseSpecimenUnderTwoPressures)
+{
+  const auto summary = run(small_deck, "biaxial_dense", {{"axial strain", "0.08"}});
+  const auto sigma   = values(summary, "confining pressure [Pa]");
+  const auto peak    = values(summary, "peak deviator stress [Pa]");
+  const auto phi     = values(summary, "peak friction angle [deg]");
+  const auto e50     = values(summary, "secant modulus E50 [Pa]");
+  const auto nu      = values(summary, "poisson ratio");
+  const auto psi     = values(summary, "dilatancy angle [deg]");
+  const auto ev      = values(summary, "final volumetric strain");
+  const auto inertia = values(summary, "inertial number");
+  ASSERT_EQ(sigma.size(), 2u) << summary;
+  ASSERT_EQ(phi.size(), 3u) << summary; // two tests and the envelope
+  EXPECT_GT(peak[1], 2 * peak[0]);
+  for (std::size_t k = 0; k < 2; ++k)
+    {
+      EXPECT_GT(phi[k], 20.0);
+      EXPECT_LT(phi[k], 35.0);
+      EXPECT_GT(e50[k], 1e7);
+      EXPECT_LT(e50[k], 1e8); // below the contact stiffness per unit thickness
+      EXPECT_GT(nu[k], 0.0);
+      EXPECT_LT(nu[k], 0.5);
+      EXPECT_GT(psi[k], 5.0);
+      EXPECT_LT(ev[k], 0.0); // dilated
+      EXPECT_LT(inertia[k], 1e-3);
+    }
+  EXPECT_GT(e50[1], e50[0]); // stiffer under more pressure
+  // No lag of the servos: over the compression the side walls' stress is
+  // the confining pressure on average within 0.2 %.
+  const auto rows = all_rows(fs::temp_directory_path() / "demfem_biaxial_dense" / "confining_300kPa" / "history.csv");
+  double     sum = 0, count = 0;
+  for (const auto &row : rows)
+    if (row.at("axial strain [-]") > 0.004)
+      {
+        sum += row.at("lateral stress [Pa]");
+        count += 1;
+      }
+  ASSERT_GT(count, 100);
+  EXPECT_NEAR(sum / count, 300e3, 0.002 * 300e3);
+}
+
+// The example study's specimen at 100 kPa, dense and loose (a sweep of the
+// consolidation friction, as two processes), to 25 % axial strain: the servo
+// holds the confining pressure within 1 %, the dense specimen dilates and
+// softens, the loose one contracts, and both end at the same critical-state
+// friction angle within 2 degrees.
+TEST(Biaxial2D, DenseAndLooseReachTheSameCriticalState)
+{
+  const auto sweep = run(example_deck, "biaxial_dense_loose",
+                         {{"confining pressures", "100e3"},
+                          {"snapshots per test", "1"},
+                          {"progress interval", "0"},
+                          {"plots", "false"}},
+                         "sweep.json");
+  const auto servo    = values(sweep, "largest confining servo error");
+  const auto ev       = values(sweep, "final volumetric strain");
+  const auto peak     = values(sweep, "peak deviator stress [Pa]");
+  const auto critical = values(sweep, "critical state deviator stress [Pa]");
+  const auto phi_cs   = values(sweep, "critical state friction angle [deg]");
+  const auto phi_p    = values(sweep, "peak friction angle [deg]");
+  // Per run: one test and the envelope (NaN with one test: not matched).
+  ASSERT_EQ(servo.size(), 2u) << sweep;
+  ASSERT_EQ(phi_cs.size(), 2u) << sweep;
+  for (const double e : servo)
+    EXPECT_LT(e, 0.01);
+  EXPECT_LT(ev[0], -0.01);                 // dense: dilates
+  EXPECT_LT(critical[0], 0.8 * peak[0]);   // ... and softens
+  EXPECT_GT(ev[1], 0.005);                 // loose: contracts
+  EXPECT_GT(phi_p[0], phi_p[1] + 4);       // the dense peak is higher
+  EXPECT_NEAR(phi_cs[0], phi_cs[1], 2.0);  // the same critical state
+}
+
+// Rolling resistance (rrlinear, rolling friction 0.3) raises the friction
+// angle of the same dense disc specimen.
+TEST(Biaxial2D, RollingResistanceRaisesTheFrictionAngle)
+{
+  double phi[2] = {0, 0};
+  int    k      = 0;
+  for (const auto &[law, mu_r] : std::vector<std::pair<std::string, std::string>>{{"linear", "0"}, {"rrlinear", "0.3"}})
+    {
+      const auto summary = run(small_deck, "biaxial_rolling_" + law,
+                               {{"contact law", law}, {"rolling friction", mu_r}, {"confining pressures", "100e3"},
+                                {"axial strain", "0.08"}});
+      const auto v = values(summary, "peak friction angle [deg]");
+      ASSERT_FALSE(v.empty()) << summary;
+      phi[k++] = v[0];
+    }
+  EXPECT_GT(phi[1], phi[0] + 3) << "linear " << phi[0] << " deg, rrlinear " << phi[1] << " deg";
+}
+
+// The cubical triaxial test: the four side walls hold the confining pressure
+// on average, the strains add up to the volume change of the box, and the
+// dense specimen is stronger than the pressure alone and dilates.
+TEST(Triaxial3D, CubicalSpecimenBetweenSixWalls)
+{
+  const fs::path deck    = DEMFEM_SOURCE_DIR "/tests/studies/decks/triaxial_3d_small.prm";
+  const auto     summary = run(deck, "triaxial_cube", {});
+  const auto     phi     = values(summary, "peak friction angle [deg]");
+  const auto     ev      = values(summary, "final volumetric strain");
+  const auto     e50     = values(summary, "secant modulus E50 [Pa]");
+  ASSERT_EQ(phi.size(), 1u) << summary; // one test; no envelope from one circle
+  EXPECT_GT(phi[0], 15.0);
+  EXPECT_LT(phi[0], 45.0);
+  EXPECT_GT(e50[0], 0.0);
+  EXPECT_LT(ev[0], 0.0);
+  const auto rows = all_rows(fs::temp_directory_path() / "demfem_triaxial_cube" / "confining_100kPa" / "history.csv");
+  ASSERT_GT(rows.size(), 50u);
+  double sx = 0, sy = 0, count = 0;
+  for (const auto &row : rows)
+    {
+      // (V0 - V) / V0 = 1 - (1 - e_x)(1 - e_y)(1 - e_a), exactly.
+      const double product = (1 - row.at("lateral strain x [-]")) * (1 - row.at("lateral strain y [-]")) *
+                             (1 - row.at("axial strain [-]"));
+      EXPECT_NEAR(row.at("volumetric strain [-]"), 1 - product, 1e-9);
+      EXPECT_NEAR(row.at("deviator stress [Pa]"),
+                  row.at("axial stress [Pa]") - 0.5 * (row.at("lateral stress x [Pa]") + row.at("lateral stress y [Pa]")),
+                  1e-6 * row.at("axial stress [Pa]"));
+      if (row.at("axial strain [-]") > 0.004)
+        {
+          sx += row.at("lateral stress x [Pa]");
+          sy += row.at("lateral stress y [Pa]");
+          count += 1;
+        }
+    }
+  EXPECT_NEAR(sx / count, 100e3, 0.003 * 100e3);
+  EXPECT_NEAR(sy / count, 100e3, 0.003 * 100e3);
+}

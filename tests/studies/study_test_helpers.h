@@ -1,0 +1,93 @@
+// Reading what a study wrote: files, history rows, summary numbers.
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace study_test
+{
+  namespace fs = std::filesystem;
+
+  /// An empty directory demfem_NAME in the temporary directory.
+  inline fs::path fresh_dir(const std::string &name)
+  {
+    const fs::path dir = fs::temp_directory_path() / ("demfem_" + name);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+  }
+
+  inline std::string read(const fs::path &p)
+  {
+    std::ifstream      in(p);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  /// Every data row of a history file, by column name.
+  inline std::vector<std::map<std::string, double>> all_rows(const fs::path &history)
+  {
+    std::ifstream                              in(history);
+    std::string                                line;
+    std::vector<std::string>                   header;
+    std::vector<std::map<std::string, double>> rows;
+    while (std::getline(in, line))
+      {
+        if (line.empty() || line[0] == '#')
+          continue;
+        std::istringstream s(line);
+        std::string        item;
+        if (header.empty())
+          {
+            while (std::getline(s, item, ','))
+              header.push_back(item);
+            continue;
+          }
+        std::map<std::string, double> row;
+        for (std::size_t c = 0; std::getline(s, item, ',') && c < header.size(); ++c)
+          row[header[c]] = std::stod(item);
+        rows.push_back(row);
+      }
+    return rows;
+  }
+
+  /// The last data row of a history file, by column name.
+  inline std::map<std::string, double> last_row(const fs::path &history)
+  {
+    const auto rows = all_rows(history);
+    return rows.empty() ? std::map<std::string, double>{} : rows.back();
+  }
+
+  /// Every numeric value of `key` in a summary.json, in order.
+  inline std::vector<double> values(const std::string &json, const std::string &key)
+  {
+    std::vector<double> out;
+    const std::regex    re("\"" + std::regex_replace(key, std::regex(R"([\[\]])"), R"(\$&)") +
+                        "\": ([-+0-9.eE]+)");
+    for (auto it = std::sregex_iterator(json.begin(), json.end(), re); it != std::sregex_iterator(); ++it)
+      out.push_back(std::stod((*it)[1]));
+    return out;
+  }
+
+  /// A deck file with the entries `set KEY = ...` given in `replace` set to
+  /// their new values (the key must be in the deck), written to `file`.
+  inline void write_deck_with(const fs::path &source, const fs::path &file,
+                              const std::map<std::string, std::string> &replace)
+  {
+    std::string deck = read(source);
+    for (const auto &[key, value] : replace)
+      {
+        const std::regex re("set " + key + " *= *[^\n]*");
+        if (!std::regex_search(deck, re))
+          throw std::runtime_error("no entry '" + key + "' in " + source.string());
+        deck = std::regex_replace(deck, re, "set " + key + " = " + value);
+      }
+    std::ofstream(file) << deck;
+  }
+} // namespace study_test
