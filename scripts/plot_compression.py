@@ -10,7 +10,12 @@ Writes into RESULTS_DIR/plots/:
   displacement from the homogeneous (affine) deformation of the specimen and by
   its rotation; shear bands show as bands of both (3D: the slice through the
   specimen's middle, normal to y);
-- gradation.png: the specimen's gradation curve.
+- gradation.png: the specimen's gradation curve;
+and for cyclic loading, instead of the Mohr circles:
+- hysteresis.png: the loops of deviator stress against axial strain of each
+  test, coloured by cycle;
+- cycles.png: accumulated axial and volumetric strain, secant modulus and
+  damping ratio against the cycle number.
 """
 import csv
 import json
@@ -98,6 +103,43 @@ def mohr(out, summary):
     save(fig, os.path.join(out, "plots", "mohr_coulomb.png"))
 
 
+def hysteresis(out, summary):
+    tests = summary["tests"]
+    fig, axes = plt.subplots(1, len(tests), figsize=(5 * len(tests), 4.5), squeeze=False)
+    for ax, test in zip(axes[0], tests):
+        h = read_csv(os.path.join(out, test["history"]))
+        cycle = h["cycle [-]"]
+        n = max(int(cycle.max()), 1)
+        cmap = plt.get_cmap("viridis")
+        for c in range(0, n + 1):
+            sel = cycle == c
+            if sel.any():
+                ax.plot(100 * h["axial strain [-]"][sel], h["deviator stress [Pa]"][sel] / 1e3,
+                        color=cmap(c / n), lw=1)
+        ax.set_xlabel("axial strain [%]")
+        ax.set_ylabel("deviator stress [kPa]")
+        ax.set_title("%g kPa, %d cycles (dark: first)" % (test["confining pressure [Pa]"] / 1e3, n))
+        ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    save(fig, os.path.join(out, "plots", "hysteresis.png"))
+
+    fig, axes = plt.subplots(4, 1, figsize=(7, 11), sharex=True)
+    for test in tests:
+        c = read_csv(os.path.join(out, test["cycles file"]))
+        label = "%g kPa" % (test["confining pressure [Pa]"] / 1e3)
+        axes[0].plot(c["cycle"], 100 * c["accumulated axial strain [-]"], "o-", ms=3, label=label)
+        axes[1].plot(c["cycle"], 100 * c["accumulated volumetric strain [-]"], "o-", ms=3, label=label)
+        axes[2].plot(c["cycle"], c["secant modulus [Pa]"] / 1e6, "o-", ms=3, label=label)
+        axes[3].plot(c["cycle"], c["damping ratio [-]"], "o-", ms=3, label=label)
+    for ax, name in zip(axes, ("accumulated axial strain [%]", "accumulated volumetric strain [%]",
+                               "secant modulus [MPa]", "damping ratio [-]")):
+        ax.set_ylabel(name)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(title="confining pressure")
+    axes[-1].set_xlabel("cycle")
+    save(fig, os.path.join(out, "plots", "cycles.png"))
+
+
 def fields(out, summary, test):
     f = read_csv(os.path.join(out, test["fields"]))
     three = "z" in f
@@ -139,7 +181,7 @@ def fields(out, summary, test):
         ax.set_xlabel(axes[0] + " [mm]")
         ax.set_ylabel(axes[1] + " [mm]")
         fig.colorbar(coll, ax=ax, label=label, shrink=0.8)
-    fig.suptitle("%g kPa, axial strain %.1f %%: displacement from the homogeneous deformation, "
+    fig.suptitle("%g kPa, axial strain %.2f %%: displacement from the homogeneous deformation, "
                  "and rotation" % (test["confining pressure [Pa]"] / 1e3,
                                                   100 * read_csv(os.path.join(out, test["history"]))
                                                   ["axial strain [-]"][-1]))
@@ -153,7 +195,10 @@ def main(out):
     tests = [t for t in summary["tests"] if os.path.exists(os.path.join(out, t["history"]))]
     summary["tests"] = tests
     curves(out, summary)
-    mohr(out, summary)
+    if all(t.get("loading", "monotonic") == "monotonic" for t in tests):
+        mohr(out, summary)
+    else:
+        hysteresis(out, summary)
     for test in tests:
         if os.path.exists(os.path.join(out, test["fields"])):
             fields(out, summary, test)

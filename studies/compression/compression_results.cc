@@ -87,6 +87,55 @@ namespace studies::compression
     return r;
   }
 
+  std::vector<CycleResult> analyse_cycles(const std::vector<int> &cycle, const std::vector<double> &q,
+                                          const std::vector<double> &e, const std::vector<double> &ev,
+                                          const bool stress_controlled)
+  {
+    std::vector<CycleResult> out;
+    const std::size_t        n = std::min({cycle.size(), q.size(), e.size(), ev.size()});
+    for (std::size_t begin = 0; begin < n;)
+      {
+        std::size_t end = begin;
+        while (end < n && cycle[end] == cycle[begin])
+          ++end;
+        if (cycle[begin] > 0 && end - begin >= 4)
+          {
+            CycleResult c;
+            c.cycle = cycle[begin];
+            const auto &control = stress_controlled ? q : e;
+            std::size_t hi = begin, lo = begin;
+            for (std::size_t k = begin; k < end; ++k)
+              {
+                if (control[k] > control[hi])
+                  hi = k;
+                if (control[k] < control[lo])
+                  lo = k;
+              }
+            c.deviator_maximum = *std::max_element(q.begin() + begin, q.begin() + end);
+            c.deviator_minimum = *std::min_element(q.begin() + begin, q.begin() + end);
+            c.axial_strain_range = e[hi] - e[lo];
+            const double dq      = q[hi] - q[lo];
+            c.secant_modulus     = c.axial_strain_range != 0 ? dq / c.axial_strain_range
+                                                             : std::numeric_limits<double>::quiet_NaN();
+            // Loop area by the trapezoidal rule, closed from the last row to the first.
+            double area = 0;
+            for (std::size_t k = begin; k < end; ++k)
+              {
+                const std::size_t next = k + 1 < end ? k + 1 : begin;
+                area += 0.5 * (q[k] + q[next]) * (e[next] - e[k]);
+              }
+            const double energy = 0.5 * (0.5 * dq) * (0.5 * c.axial_strain_range);
+            c.damping_ratio     = energy != 0 ? std::abs(area) / (4 * 3.14159265358979323846 * std::abs(energy))
+                                              : std::numeric_limits<double>::quiet_NaN();
+            c.accumulated_axial_strain      = e[end - 1];
+            c.accumulated_volumetric_strain = ev[end - 1];
+            out.push_back(c);
+          }
+        begin = end;
+      }
+    return out;
+  }
+
   MohrCoulomb fit_mohr_coulomb(const std::vector<double> &sigma_1, const std::vector<double> &sigma_3)
   {
     std::vector<double> s, t;

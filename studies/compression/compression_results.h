@@ -46,6 +46,33 @@ namespace studies::compression
   /// slope's windows. Throws std::invalid_argument on too few rows.
   TestResults analyse(const Curves &c, double critical_share, double window);
 
+  /// One cycle of a cyclic test, read off its loop of deviator stress q
+  /// against axial strain.
+  struct CycleResult
+  {
+    int    cycle = 0;
+    double accumulated_axial_strain      = 0; ///< at the end of the cycle
+    double accumulated_volumetric_strain = 0;
+    double deviator_maximum = 0, deviator_minimum = 0; ///< [Pa]
+    double axial_strain_range = 0; ///< between the loop's tips
+    /// Secant modulus between the tips, the rows where the controlled
+    /// quantity (q under stress control, the strain under strain control) is
+    /// largest and least: (q_hi - q_lo) / (eps_hi - eps_lo) [Pa].
+    double secant_modulus = 0;
+    /// D = A / (4 pi W), A the area of the loop (closed from its last row to
+    /// its first), W = (dq / 2)(d eps / 2) / 2 the energy of the secant at the
+    /// amplitudes [-].
+    double damping_ratio = 0;
+  };
+
+  /// The cycles of a cyclic test from its rows: cycle number (0 before the
+  /// first; rows of one cycle consecutive), deviator stress, axial and
+  /// volumetric strain. `stress_controlled` picks the tips. Cycles with fewer
+  /// than four rows are left out.
+  std::vector<CycleResult> analyse_cycles(const std::vector<int> &cycle, const std::vector<double> &deviator,
+                                          const std::vector<double> &axial_strain,
+                                          const std::vector<double> &volumetric_strain, bool stress_controlled);
+
   /// The Mohr-Coulomb envelope through the circles (sigma_1, sigma_3) of
   /// several tests: least squares of t = (sigma_1 - sigma_3) / 2 against
   /// s = (sigma_1 + sigma_3) / 2, t = s sin phi + c cos phi.

@@ -71,6 +71,25 @@ namespace studies
                  "rate x height; quasi-static: see the inertial number in summary.json).");
     deck.declare("axial strain", "0.15", Double(0, 0.9), "-",
                  "Axial strain (h0 - h) / h0 at the end of each test.");
+    deck.declare("loading", "monotonic", Selection("monotonic|cyclic stress|cyclic strain"), "",
+                 "monotonic: the platens shorten the specimen at the axial strain rate to the axial "
+                 "strain; cyclic stress: the platens under servo control, the deviator stress "
+                 "cycling between 'minimum deviator' and 'maximum deviator' (after a ramp to the "
+                 "minimum over a quarter period); cyclic strain: the platens cycling the axial "
+                 "strain between -'strain amplitude' and +'strain amplitude' about the consolidated "
+                 "state. The side walls hold the confining pressure throughout.");
+    deck.declare("cycles", "10", Integer(1), "-", "Number of cycles of a cyclic loading.");
+    deck.declare("cycle period", "0.05", Double(1e-9, max_double), "s",
+                 "Duration of one cycle (quasi-static when long against the time a wave takes to "
+                 "cross the specimen).");
+    deck.declare("waveform", "sine", Selection("sine|triangle"), "",
+                 "Shape of the cycles: sine, or triangle (constant rate up and down).");
+    deck.declare("minimum deviator", "0", Double(0, max_double), "Pa",
+                 "Least deviator stress of the stress-controlled cycles.");
+    deck.declare("maximum deviator", "100e3", Double(0, max_double), "Pa",
+                 "Largest deviator stress of the stress-controlled cycles.");
+    deck.declare("strain amplitude", "1e-3", Double(0, 0.5), "-",
+                 "Axial strain amplitude of the strain-controlled cycles.");
     deck.declare("critical state share", "0.4", Double(0.01, 1), "-",
                  "The critical state is the mean stress state over this last share of the axial "
                  "strain (the specimen should deform at constant volume there).");
@@ -198,6 +217,23 @@ namespace studies
       return box;
     }
 
+    /// The per-cycle results of a test as CSV.
+    void write_cycles(const std::string &file, const std::vector<compression::CycleResult> &cycles,
+                      const std::string &section, const double sigma, const std::string &loading)
+    {
+      std::ostringstream s;
+      s << "# demfem " << section << " test, confining pressure " << json_number(sigma) << " Pa, " << loading
+        << ": one row per cycle; strains from the start of the cycles, compression positive\n"
+        << "cycle,accumulated axial strain [-],accumulated volumetric strain [-],maximum deviator [Pa],"
+           "minimum deviator [Pa],axial strain range [-],secant modulus [Pa],damping ratio [-]\n"
+        << std::setprecision(10);
+      for (const auto &c : cycles)
+        s << c.cycle << "," << c.accumulated_axial_strain << "," << c.accumulated_volumetric_strain << ","
+          << c.deviator_maximum << "," << c.deviator_minimum << "," << c.axial_strain_range << ","
+          << c.secant_modulus << "," << c.damping_ratio << "\n";
+      dem::io::write_file_atomically(file, s.str());
+    }
+
     std::string case_name(const double sigma)
     {
       std::ostringstream s;
@@ -210,6 +246,7 @@ namespace studies
     {
       double                     confining = 0;
       compression::TestResults   macro;
+      std::vector<compression::CycleResult> cycles;
       double                     consolidated_porosity = 0, consolidated_coordination = 0;
       double                     max_servo_error = 0, inertial_number = 0, wall_clock = 0;
       std::string                status = "completed";
@@ -255,6 +292,19 @@ namespace studies
     const double rate            = deck.get_double("axial strain rate");
     const double final_strain    = deck.get_double("axial strain");
     const double critical_share  = deck.get_double("critical state share");
+    const std::string loading    = deck.get("loading");
+    const bool   cyclic          = loading != "monotonic";
+    const bool   stress_cycles   = loading == "cyclic stress";
+    const auto   n_cycles        = static_cast<int>(deck.get_integer("cycles"));
+    const double period          = deck.get_double("cycle period");
+    const bool   sine            = deck.get("waveform") == "sine";
+    const double q_min           = deck.get_double("minimum deviator");
+    const double q_max           = deck.get_double("maximum deviator");
+    const double amplitude       = deck.get_double("strain amplitude");
+    if (stress_cycles && !(q_max > q_min))
+      deck.fail("maximum deviator", "a deviator above 'minimum deviator'");
+    if (loading == "cyclic strain" && !(amplitude > 0))
+      deck.fail("strain amplitude", "a positive amplitude");
     const double alpha           = deck.get_double("servo gain factor");
     const double integral        = deck.get_double("servo integral steps");
     const double v_max           = deck.get_double("servo maximum velocity");
@@ -387,13 +437,76 @@ namespace studies
             sim.materials[particle_material].friction = mu_shear;
             sim.update_materials();
             std::vector<dem::StrainRateController<dim>> platens;
-            for (int k = 2 * axial; k < 2 * dim; ++k)
-              platens.emplace_back(std::vector<std::size_t>{box.walls[k]},
-                                   (k % 2 == 0 ? 1.0 : -1.0) * dem::Vector<dim>::Unit(axial),
-                                   [&box](const dem::Simulation<dim> &s) { return box.length(s, axial); },
-                                   rate, 0.5);
+            if (!cyclic)
+              for (int k = 2 * axial; k < 2 * dim; ++k)
+                platens.emplace_back(std::vector<std::size_t>{box.walls[k]},
+                                     (k % 2 == 0 ? 1.0 : -1.0) * dem::Vector<dim>::Unit(axial),
+                                     [&box](const dem::Simulation<dim> &s) { return box.length(s, axial); },
+                                     rate, 0.5);
             for (auto &w : sim.walls)
               w.velocity.setZero();
+            // Cyclic loading: the time since its start, the cycle (0 during the
+            // ramp to the minimum deviator), and the target of the platens.
+            const double t0   = sim.time();
+            const double ramp = stress_cycles && q_min > 0 ? 0.25 * period : 0.0;
+            auto wave = [&](const double phase) { // 0..1 -> 0..1..0
+              return sine ? 0.5 * (1 - std::cos(2 * dem::pi * phase)) : 1 - std::abs(1 - 2 * phase);
+            };
+            auto strain_wave = [&](const double phase) { // 0..1 -> 0, 1, 0, -1, 0
+              if (sine)
+                return std::sin(2 * dem::pi * phase);
+              return phase < 0.25 ? 4 * phase : phase < 0.75 ? 2 - 4 * phase : 4 * phase - 4;
+            };
+            auto cycle_at = [&](const double t) {
+              const double s = t - t0 - ramp;
+              return s < 0 ? 0 : std::min(n_cycles, static_cast<int>(std::floor(s / period)) + 1);
+            };
+            auto target_at = [&](const double t) { // deviator [Pa] or axial strain
+              const double s = t - t0 - ramp;
+              if (stress_cycles)
+                return s < 0 ? q_min * (t - t0) / ramp : q_min + (q_max - q_min) * wave(std::fmod(s, period) / period);
+              return amplitude * strain_wave(std::fmod(std::max(s, 0.0), period) / period);
+            };
+            const double cyclic_end = t0 + ramp + n_cycles * period;
+            std::vector<dem::ServoController<dim>> platen_servos;
+            std::array<double, 2>                  platen_face0{};
+            for (int k = 2 * axial; k < 2 * dim; ++k)
+              {
+                platen_face0[k - 2 * axial] = box.face(sim, k);
+                if (stress_cycles)
+                  {
+                    platen_servos.emplace_back(std::vector<std::size_t>{box.walls[k]},
+                                               (k % 2 == 0 ? 1.0 : -1.0) * dem::Vector<dim>::Unit(axial),
+                                               [&box](const dem::Simulation<dim> &s) { return box.area(s, axial); },
+                                               sigma, v_max, alpha);
+                    platen_servos.back().set_integral_steps(integral);
+                  }
+              }
+            const double h0 = box.length(sim, axial);
+            auto drive_platens = [&](dem::Simulation<dim> &s) {
+              if (!cyclic)
+                {
+                  for (auto &p : platens)
+                    p.update(s);
+                  return;
+                }
+              const double next = s.time() + s.time_step();
+              if (stress_cycles)
+                for (auto &servo : platen_servos)
+                  {
+                    servo.set_target(sigma + target_at(std::min(next, cyclic_end)));
+                    servo.update(s);
+                  }
+              else
+                // Each platen moves half of the axial shortening eps h0.
+                for (int k = 2 * axial; k < 2 * dim; ++k)
+                  {
+                    const double sign = k % 2 == 0 ? 1.0 : -1.0;
+                    const double face = platen_face0[k - 2 * axial] + sign * 0.5 * target_at(std::min(next, cyclic_end)) * h0;
+                    dem::set_wall_velocity_along<dim>(s, {box.walls[k]}, dem::Vector<dim>::Unit(axial),
+                                                      (face - box.face(s, k)) / s.time_step());
+                  }
+            };
             // Rotation of each particle since the start of the compression, by id.
             std::vector<dem::Rotation<dim>> rotation(n + 1, dem::Rotation<dim>::Zero());
             std::vector<dem::Vector<dim>>   start(n + 1, dem::Vector<dim>::Zero());
@@ -402,8 +515,7 @@ namespace studies
             sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
               for (int k = 0; k < 2 * axial; ++k)
                 servos[k].update(s);
-              for (auto &p : platens)
-                p.update(s);
+              drive_platens(s);
               for (std::size_t i = 0; i < s.particles.size(); ++i)
                 rotation[s.particles.id[i]] += s.particles.spin[i] * s.time_step();
             });
@@ -433,6 +545,10 @@ namespace studies
                                            {"coordination number", "-"},
                                            {"unbalanced ratio", "-"},
                                            {"confining servo error", "-"}});
+            if (cyclic)
+              columns.insert(columns.end(), {{"cycle", "-"},
+                                             stress_cycles ? std::pair<std::string, std::string>{"target deviator stress", "Pa"}
+                                                           : std::pair<std::string, std::string>{"target axial strain", "-"}});
             for (const auto &region : deck_regions)
               for (const auto &[column, unit] : std::vector<std::pair<std::string, std::string>>{
                      {"axial stress", "Pa"}, {"lateral stress", "Pa"}, {"porosity", "-"}, {"coordination number", "-"}})
@@ -448,7 +564,9 @@ namespace studies
                "confining servo error: the largest relative error of the lateral walls' servos"});
 
             compression::Curves curves;
-            auto   record = [&] {
+            std::vector<int>    cycles_of_rows;
+            // A row; `cycle` labels it (cyclic loading; -1: the cycle of now).
+            auto   record = [&](int cycle = -1) {
               dem::Vector<dim> strain, stress;
               for (int a = 0; a < dim; ++a)
                 {
@@ -472,6 +590,10 @@ namespace studies
                 row.push_back(stress[a]);
               row.insert(row.end(), {stress[axial] - lateral_stress, mean, 1 - solid / box.volume(sim),
                                      sim.coordination_number(), sim.unbalanced_ratio(), worst_error(true)});
+              if (cycle < 0)
+                cycle = cycle_at(sim.time());
+              if (cyclic)
+                row.insert(row.end(), {static_cast<double>(cycle), target_at(std::min(sim.time(), cyclic_end))});
               for (const auto &region : deck_regions)
                 {
                   const auto q = region.measure(sim);
@@ -486,7 +608,8 @@ namespace studies
               curves.volumetric_strain.push_back(volumetric);
               curves.axial_stress.push_back(stress[axial]);
               curves.lateral_stress.push_back(lateral_stress);
-              if (strain[axial] > 0.05 * final_strain)
+              cycles_of_rows.push_back(cycle);
+              if (cyclic || strain[axial] > 0.05 * final_strain)
                 r.max_servo_error = std::max(r.max_servo_error, worst_error(true));
             };
             dem::io::SnapshotWriter<dim>        snapshots(dir);
@@ -495,27 +618,46 @@ namespace studies
               snapshots.write(sim.particles, sim.time(), sim.n_steps());
               chains.write(dem::force_chains(sim), sim.time(), sim.n_steps());
             };
-            const double snapshot_step = n_snapshots > 0 ? final_strain / static_cast<double>(n_snapshots) : max_double;
+            // Snapshots: every final strain / n (monotonic), or every n-th of the
+            // cycles' time (cyclic).
+            auto progress = [&] {
+              return cyclic ? (sim.time() - t0) / (cyclic_end - t0)
+                            : (l0[axial] - box.length(sim, axial)) / l0[axial] / final_strain;
+            };
+            const double snapshot_step = n_snapshots > 0 ? 1.0 / static_cast<double>(n_snapshots) : max_double;
             double       next_snapshot = snapshot_step;
-            auto axial_strain = [&] { return (l0[axial] - box.length(sim, axial)) / l0[axial]; };
 
-            std::cout << name << ": axial compression\n";
-            record();
+            std::cout << name << ": " << (cyclic ? loading + " loading" : std::string("axial compression")) << "\n";
+            record(0);
             snapshot();
+            // Each cycle's last row is the first step at or past its end.
+            int cycle_now = 0;
             run_until(
-              sim, std::numeric_limits<std::size_t>::max(), [&] { return axial_strain() >= final_strain; },
+              sim, std::numeric_limits<std::size_t>::max(),
+              [&] { return cyclic ? sim.time() >= cyclic_end - 1e-3 * sim.time_step() : progress() >= 1; },
               [&] {
-                if (sim.n_steps() % every == 0)
+                if (cyclic && cycle_at(sim.time()) != cycle_now)
+                  {
+                    record(cycle_now);
+                    cycle_now = cycle_at(sim.time());
+                  }
+                else if (sim.n_steps() % every == 0)
                   record();
-                if (axial_strain() >= next_snapshot)
+                if (progress() >= next_snapshot * (1 - 1e-12))
                   {
                     snapshot();
                     next_snapshot += snapshot_step;
                   }
               },
-              monitor, label("compression"));
+              monitor, [&] {
+                std::ostringstream s;
+                s << label("compression")();
+                if (cyclic)
+                  s << " | cycle " << cycle_at(sim.time()) << "/" << n_cycles;
+                return s.str();
+              });
             record();
-            if (next_snapshot <= final_strain * (1 + 1e-9))
+            if (next_snapshot <= 1 + 1e-9)
               snapshot();
             history.flush();
 
@@ -544,9 +686,23 @@ namespace studies
               }
             dem::io::write_file_atomically(dir + "/fields.csv", fields.str());
 
-            r.macro = compression::analyse(curves, critical_share, 0.1 * final_strain);
-            // Inertial number I = strain rate x mean diameter x sqrt(rho / p).
-            r.inertial_number = rate * (radii.minimum + radii.maximum) *
+            // Inertial number I = strain rate x mean diameter x sqrt(rho / p),
+            // with the largest strain rate of strain-controlled cycles.
+            double strain_rate = rate;
+            if (cyclic)
+              {
+                std::vector<double> q(curves.axial_stress.size());
+                for (std::size_t k = 0; k < q.size(); ++k)
+                  q[k] = curves.axial_stress[k] - curves.lateral_stress[k];
+                r.cycles = compression::analyse_cycles(cycles_of_rows, q, curves.axial_strain,
+                                                       curves.volumetric_strain, stress_cycles);
+                write_cycles(dir + "/cycles.csv", r.cycles, section, sigma, loading);
+                strain_rate = stress_cycles ? std::numeric_limits<double>::quiet_NaN()
+                                            : amplitude / period * (sine ? 2 * dem::pi : 4.0);
+              }
+            else
+              r.macro = compression::analyse(curves, critical_share, 0.1 * final_strain);
+            r.inertial_number = strain_rate * (radii.minimum + radii.maximum) *
                                 std::sqrt(materials[particle_material].density / sigma);
           }
         catch (const dem::DivergenceError &e)
@@ -556,6 +712,13 @@ namespace studies
             std::cerr << "demfem: " << e.what() << "\n";
           }
         r.wall_clock = monitor.elapsed() - started;
+        if (cyclic)
+          std::cout << name << ": " << r.cycles.size() << " cycles, accumulated axial strain "
+                    << (r.cycles.empty() ? 0.0 : r.cycles.back().accumulated_axial_strain) << ", secant modulus "
+                    << (r.cycles.empty() ? 0.0 : r.cycles.back().secant_modulus / 1e6) << " MPa, damping ratio "
+                    << (r.cycles.empty() ? 0.0 : r.cycles.back().damping_ratio) << " (last cycle); "
+                    << r.wall_clock << " s\n";
+        else
         std::cout << name << ": peak deviator " << r.macro.peak_deviator / 1e3 << " kPa at axial strain "
                   << r.macro.axial_strain_at_peak << ", friction angle " << r.macro.peak_friction_angle
                   << " deg (critical state " << r.macro.critical_friction_angle << " deg), E50 "
@@ -567,7 +730,7 @@ namespace studies
     // ---- summary: per test, and the Mohr-Coulomb envelopes over the tests.
     std::vector<double> p1, p3, c1, c3;
     for (const auto &r : results)
-      if (r.status == "completed" || r.status.rfind("consolidation", 0) == 0)
+      if (!cyclic && (r.status == "completed" || r.status.rfind("consolidation", 0) == 0))
         {
           p1.push_back(r.macro.peak_axial_stress);
           p3.push_back(r.macro.peak_lateral_stress);
@@ -580,7 +743,7 @@ namespace studies
       {"peak friction angle [deg]", 0}, {"critical state friction angle [deg]", 0}};
     std::size_t completed = 0;
     for (const auto &r : results)
-      if (r.status.rfind("diverged", 0) != 0)
+      if (!cyclic && r.status.rfind("diverged", 0) != 0)
         {
           const double v[] = {r.macro.secant_modulus_50, r.macro.poisson_ratio_50, r.macro.dilatancy_angle,
                               r.macro.peak_friction_angle, r.macro.critical_friction_angle};
@@ -610,8 +773,25 @@ namespace studies
         const auto &r = results[k];
         const auto &m = r.macro;
         json << "    {\"confining pressure [Pa]\": " << json_number(r.confining)
+             << ", \"loading\": " << std::quoted(loading)
              << ", \"porosity after consolidation\": " << json_number(r.consolidated_porosity)
-             << ", \"coordination number after consolidation\": " << json_number(r.consolidated_coordination)
+             << ", \"coordination number after consolidation\": " << json_number(r.consolidated_coordination);
+        if (cyclic)
+          {
+            const auto   nan   = std::numeric_limits<double>::quiet_NaN();
+            const auto  *first = r.cycles.empty() ? nullptr : &r.cycles.front();
+            const auto  *last  = r.cycles.empty() ? nullptr : &r.cycles.back();
+            json << ", \"cycles\": " << r.cycles.size()
+                 << ", \"accumulated axial strain\": " << json_number(last ? last->accumulated_axial_strain : nan)
+                 << ", \"accumulated volumetric strain\": " << json_number(last ? last->accumulated_volumetric_strain : nan)
+                 << ", \"secant modulus of the first cycle [Pa]\": " << json_number(first ? first->secant_modulus : nan)
+                 << ", \"secant modulus of the last cycle [Pa]\": " << json_number(last ? last->secant_modulus : nan)
+                 << ", \"damping ratio of the first cycle\": " << json_number(first ? first->damping_ratio : nan)
+                 << ", \"damping ratio of the last cycle\": " << json_number(last ? last->damping_ratio : nan)
+                 << ", \"cycles file\": " << std::quoted(case_name(r.confining) + "/cycles.csv");
+          }
+        else
+          json
              << ", \"peak deviator stress [Pa]\": " << json_number(m.peak_deviator)
              << ", \"axial strain at peak\": " << json_number(m.axial_strain_at_peak)
              << ", \"peak friction angle [deg]\": " << json_number(m.peak_friction_angle)
@@ -625,8 +805,8 @@ namespace studies
              << ", \"poisson ratio\": " << json_number(m.poisson_ratio_50)
              << ", \"dilatancy angle [deg]\": " << json_number(m.dilatancy_angle)
              << ", \"final volumetric strain\": " << json_number(m.final_volumetric_strain)
-             << ", \"largest volumetric strain\": " << json_number(m.largest_volumetric_strain)
-             << ", \"largest confining servo error\": " << json_number(r.max_servo_error)
+             << ", \"largest volumetric strain\": " << json_number(m.largest_volumetric_strain);
+        json << ", \"largest confining servo error\": " << json_number(r.max_servo_error)
              << ", \"inertial number\": " << json_number(r.inertial_number)
              << ", \"wall clock [s]\": " << json_number(r.wall_clock)
              << ", \"history\": " << std::quoted(case_name(r.confining) + "/history.csv")
@@ -635,10 +815,11 @@ namespace studies
       }
     json << "  ]\n}\n";
     dem::io::write_file_atomically(out + "/summary.json", json.str());
-    std::cout << "Mohr-Coulomb: peak friction angle " << peak_fit.friction_angle << " deg, cohesion "
+    if (!cyclic)
+      std::cout << "Mohr-Coulomb: peak friction angle " << peak_fit.friction_angle << " deg, cohesion "
               << peak_fit.cohesion / 1e3 << " kPa; critical state " << critical_fit.friction_angle << " deg, "
-              << critical_fit.cohesion / 1e3 << " kPa; " << monitor.elapsed() << " s wall clock\nresults in "
-              << out << "/\n";
+              << critical_fit.cohesion / 1e3 << " kPa; ";
+    std::cout << monitor.elapsed() << " s wall clock\nresults in " << out << "/\n";
     if (plots)
       run_plot_script("plot_compression.py", {out});
     return exit_code;

@@ -91,3 +91,45 @@ TEST(CompressionResults, MohrCoulombEnvelopeThroughTheCircles)
   EXPECT_TRUE(std::isnan(studies::compression::fit_mohr_coulomb({300e3}, {100e3}).friction_angle));
   EXPECT_THROW(studies::compression::analyse({}, 0.1, 0.02), std::invalid_argument);
 }
+
+// Elliptic loops q = q_m + q_a sin t, eps = eps_m + eps_a sin(t - delta) (a
+// linear viscoelastic response): damping ratio tan(delta) / 2 (loop area
+// pi q_a eps_a sin(delta) over 4 pi times the secant energy), secant modulus
+// between the stress tips q_a / (eps_a cos delta), between the strain tips
+// q_a cos(delta) / eps_a; a drift of the mean strain per cycle is the
+// accumulated strain.
+TEST(CompressionResults, CyclesOfEllipticLoops)
+{
+  const double q_m = 150e3, q_a = 50e3, e_a = 1e-3, delta = 0.2, drift = 2e-4;
+  const int    rows = 2000, cycles = 3;
+  std::vector<int>    cycle;
+  std::vector<double> q, e, ev;
+  for (int c = 1; c <= cycles; ++c)
+    for (int k = 0; k < rows; ++k)
+      {
+        const double t = 2 * 3.14159265358979323846 * k / rows;
+        cycle.push_back(c);
+        q.push_back(q_m + q_a * std::sin(t));
+        e.push_back(drift * c + e_a * std::sin(t - delta));
+        ev.push_back(0.5 * drift * c);
+      }
+  for (const bool stress : {true, false})
+    {
+      const auto r = studies::compression::analyse_cycles(cycle, q, e, ev, stress);
+      ASSERT_EQ(r.size(), 3u);
+      for (const auto &c : r)
+        {
+          EXPECT_NEAR(c.damping_ratio, std::tan(delta) / 2, 5e-5); // tips on the rows
+          const double secant = stress ? q_a / (e_a * std::cos(delta)) : q_a * std::cos(delta) / e_a;
+          EXPECT_NEAR(c.secant_modulus, secant, 2e-3 * secant);
+          EXPECT_NEAR(c.accumulated_axial_strain, drift * c.cycle + e_a * std::sin(-2 * 3.14159265358979323846 / rows - delta), 1e-12);
+          EXPECT_NEAR(c.accumulated_volumetric_strain, 0.5 * drift * c.cycle, 1e-15);
+          EXPECT_NEAR(c.deviator_maximum, q_m + q_a, 1e-6);
+          EXPECT_NEAR(c.deviator_minimum, q_m - q_a, 1e-6);
+        }
+    }
+  // Rows before the first cycle (cycle 0) are not a cycle.
+  EXPECT_TRUE(studies::compression::analyse_cycles({0, 0, 0, 0, 0}, {1, 2, 3, 2, 1}, {0, 1, 2, 1, 0},
+                                                   {0, 0, 0, 0, 0}, true)
+                .empty());
+}

@@ -159,3 +159,52 @@ TEST(Triaxial3D, CubicalSpecimenBetweenSixWalls)
   EXPECT_NEAR(sx / count, 100e3, 0.003 * 100e3);
   EXPECT_NEAR(sy / count, 100e3, 0.003 * 100e3);
 }
+
+// Cyclic loading of the dense specimen after consolidation. Stress control:
+// the platens' servo reaches both deviator levels in every cycle within 1 %;
+// the permanent strain accumulates at a falling rate, and the first (virgin)
+// loop dissipates more than the later ones. Strain control: the loops span
+// twice the amplitude, and the specimen is stiffer in small cycles than in
+// large ones.
+TEST(Biaxial2D, CyclicLoadingPerCycleResults)
+{
+  const std::map<std::string, std::string> common = {
+    {"confining pressures", "100e3"}, {"cycles", "4"}, {"cycle period", "0.02"}};
+  auto with = [&](std::map<std::string, std::string> extra) {
+    extra.insert(common.begin(), common.end());
+    return extra;
+  };
+  const auto stress = run(small_deck, "biaxial_cyclic_stress",
+                          with({{"loading", "cyclic stress"}, {"minimum deviator", "20e3"}, {"maximum deviator", "120e3"}}));
+  auto cycles = [](const std::string &name) {
+    return all_rows(fs::temp_directory_path() / ("demfem_" + name) / "confining_100kPa" / "cycles.csv");
+  };
+  const auto s = cycles("biaxial_cyclic_stress");
+  ASSERT_EQ(s.size(), 4u) << stress;
+  for (const auto &c : s)
+    {
+      EXPECT_NEAR(c.at("maximum deviator [Pa]"), 120e3, 0.01 * 120e3);
+      EXPECT_NEAR(c.at("minimum deviator [Pa]"), 20e3, 0.01 * 120e3);
+    }
+  for (std::size_t k = 1; k < s.size(); ++k)
+    {
+      EXPECT_GT(s[k].at("accumulated axial strain [-]"), s[k - 1].at("accumulated axial strain [-]"));
+      EXPECT_LT(s[k].at("damping ratio [-]"), s[0].at("damping ratio [-]"));
+    }
+  EXPECT_LT(s[3].at("accumulated axial strain [-]") - s[2].at("accumulated axial strain [-]"),
+            s[1].at("accumulated axial strain [-]") - s[0].at("accumulated axial strain [-]"));
+
+  double secant[2] = {0, 0};
+  int    k         = 0;
+  for (const char *amplitude : {"5e-4", "3e-3"})
+    {
+      const std::string name = std::string("biaxial_cyclic_strain_") + amplitude;
+      run(small_deck, name, with({{"loading", "cyclic strain"}, {"strain amplitude", amplitude}}));
+      const auto e = cycles(name);
+      ASSERT_EQ(e.size(), 4u);
+      for (const auto &c : e)
+        EXPECT_NEAR(c.at("axial strain range [-]"), 2 * std::stod(amplitude), 0.01 * std::stod(amplitude));
+      secant[k++] = e.back().at("secant modulus [Pa]");
+    }
+  EXPECT_GT(secant[0], 1.1 * secant[1]);
+}
