@@ -56,6 +56,10 @@ namespace studies
     deck.declare("particle material", "", Anything(), "", "Material of the particles.");
     deck.declare("wall material", "", Anything(), "", "Material of the box walls.");
     deck.declare("seed", "1", Integer(0), "-", "Random seed of the specimen.");
+    deck.declare("specimen from", "", Anything(), "",
+                 "A specimen.checkpoint that an earlier run of this deck wrote after its "
+                 "preparation: the tests start from it instead of preparing the specimen again "
+                 "(the box and the materials must be those of the deck). Empty: prepare.");
     deck.declare("normal stresses", "100e3, 200e3, 300e3, 400e3", dealii::Patterns::List(Double(0, max_double)), "Pa",
                  "Normal stresses on the lid, one test each, from the same specimen.");
     deck.declare("preparation stress", "10e3", Double(0, max_double), "Pa",
@@ -284,6 +288,7 @@ namespace studies
     const std::uint16_t particle_material = table.index(deck, "particle material");
     const std::uint16_t wall_material     = table.index(deck, "wall material");
     const auto   seed          = static_cast<std::uint64_t>(deck.get_integer("seed"));
+    const std::string specimen_from = deck.get("specimen from");
     const auto   sigmas        = deck.get_numbers("normal stresses");
     const double sigma_prepare = deck.get_double("preparation stress");
     const double mu_prepare    = deck.get_double("preparation friction");
@@ -323,9 +328,11 @@ namespace studies
     small.minimum *= shrink;
     small.maximum *= shrink;
     std::vector<dem::PlacedParticle<dim>> placed;
+    const bool                            restored = !specimen_from.empty();
     try
       {
         const auto region = G::region(w, top);
+        if (!restored)
         placed = dem::place_without_overlap<dim>(n, small, region.first, region.second, seed, 2000,
                                                  G::inside(w));
       }
@@ -341,19 +348,37 @@ namespace studies
     set_domain(prep, domain);
     try
       {
-        prep.initialize();
+        if (!restored)
+          prep.initialize();
+        else
+          {
+            const auto walls = prep.walls;
+            prep.restore_checkpoint(specimen_from);
+            bool same = prep.walls.size() == walls.size();
+            for (std::size_t k = 0; same && k < walls.size(); ++k)
+              same = prep.walls[k].name == walls[k].name;
+            if (!same || prep.materials.size() != materials.size())
+              throw std::runtime_error(specimen_from + " holds another box or other materials than the deck's");
+          }
       }
     catch (const std::invalid_argument &e)
       {
         throw DeckError("bad deck " + deck.file() + ": " + e.what());
       }
-    std::cout << "demfem direct shear, " << dim << "D: " << n << " " << G::particles << " (porosity " << porosity << " at "
+    catch (const std::runtime_error &e)
+      {
+        if (!restored)
+          throw;
+        throw DeckError("bad deck " + deck.file() + ", section 'direct shear', key 'specimen from': " +
+                        e.what() + " (expected a specimen.checkpoint written by a run of this deck)");
+      }
+    std::cout << "demfem direct shear, " << dim << "D: " << prep.particles.size() << " " << G::particles << " (porosity " << porosity << " at "
               << h * 1e3 << " mm), box " << w * 1e3 << " mm wide, time step " << prep.time_step()
               << " s\n";
 
     const dem::Vector<dim> up = dem::Vector<dim>::Unit(dim - 1);
     auto area = [w](const dem::Simulation<dim> &) { return G::area(w); };
-    if (shrink < 1)
+    if (shrink < 1 && !restored)
       {
         // Radius expansion back to the deck's radii, in steps with relaxation.
         const int steps = 4;
@@ -381,7 +406,7 @@ namespace studies
     auto settled = [&](const dem::Simulation<dim> &s, const dem::ServoController<dim> &servo) {
       return s.unbalanced_ratio() < ratio && servo.relative_error() < 0.01;
     };
-    const bool prepared = run_until(
+    const bool prepared = restored || run_until(
       prep, max_steps,
       [&] { return settled(prep, lid_servo) && (!method_2 || bottom_servo.relative_error() < 0.01); }, [] {}, monitor,
       [&] {
@@ -408,6 +433,8 @@ namespace studies
       dem::io::ContactSnapshotWriter<dim>(out, "specimen_contacts")
         .write(dem::force_chains(prep), prep.time(), prep.n_steps());
       write_gradation<dim>(out + "/gradation.csv", prep.particles.radius);
+      if (!restored)
+        prep.save_checkpoint(out + "/specimen.checkpoint");
     }
 
     // ---- one test per normal stress, each from the prepared specimen.
@@ -636,7 +663,9 @@ namespace studies
          << "  \"specimen height [m]\": " << json_number(prepared_height) << ",\n"
          << "  \"specimen porosity\": " << json_number(prepared_porosity) << ",\n"
          << "  \"specimen method\": \"" << (method_2 ? "servo compression" : "radius expansion") << "\",\n"
-         << "  \"specimen prepared to equilibrium\": " << (prepared ? "true" : "false") << ",\n"
+         << "  \"specimen prepared to equilibrium\": " << (restored ? "null" : prepared ? "true" : "false") << ",\n"
+         << "  \"specimen checkpoint\": " << std::quoted(restored ? specimen_from : out + "/specimen.checkpoint")
+         << ",\n  \"specimen restored from the checkpoint\": " << (restored ? "true" : "false") << ",\n"
          << "  \"time step [s]\": " << json_number(prep.time_step()) << ",\n"
          << "  \"peak friction angle [deg]\": " << json_number(std::atan(peak_fit.second) * deg) << ",\n"
          << "  \"peak cohesion [Pa]\": " << json_number(peak_fit.first) << ",\n"

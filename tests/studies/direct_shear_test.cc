@@ -210,3 +210,50 @@ TEST(DirectShear2D, SpecimenMethodsAgree)
     }
   EXPECT_GT(rows, 100u);
 }
+
+// A run writes its prepared specimen as a checkpoint; a second run that
+// starts from it skips the preparation and gives the same numbers, bit for
+// bit. A file that is no checkpoint is reported with the deck entry.
+TEST(DirectShear2D, TestsFromASavedSpecimenRepeatExactly)
+{
+  const fs::path first = fresh_dir("ds_specimen_first"), second = fresh_dir("ds_specimen_second");
+  const std::map<std::string, std::string> short_test = {{"normal stresses", "100e3"},
+                                                         {"shear displacement", "0.5e-3"}};
+  auto with = [&](const fs::path &dir, std::map<std::string, std::string> extra) {
+    extra.insert(short_test.begin(), short_test.end());
+    extra["output directory"] = dir.string();
+    return extra;
+  };
+  write_deck_with(small_deck, first / "deck.prm", with(first, {}));
+  ASSERT_EQ(studies::run_deck((first / "deck.prm").string()), 0);
+  ASSERT_TRUE(fs::exists(first / "specimen.checkpoint"));
+  std::string deck = read(first / "deck.prm");
+  deck = std::regex_replace(deck, std::regex("subsection direct shear"),
+                            "subsection direct shear\n  set specimen from = " + (first / "specimen.checkpoint").string());
+  deck = std::regex_replace(deck, std::regex("set output directory *= *[^\n]+"),
+                            "set output directory = " + second.string());
+  std::ofstream(second / "deck.prm") << deck;
+  ASSERT_EQ(studies::run_deck((second / "deck.prm").string()), 0);
+  const auto a = read(first / "summary.json"), b = read(second / "summary.json");
+  EXPECT_NE(b.find("\"specimen restored from the checkpoint\": true"), std::string::npos) << b;
+  for (const char *key : {"peak shear stress [Pa]", "residual shear stress [Pa]", "specimen height [m]",
+                          "largest servo error during shearing"})
+    EXPECT_EQ(values(a, key), values(b, key)) << key;
+  EXPECT_EQ(read(first / "sigma_100kPa" / "history.csv"), read(second / "sigma_100kPa" / "history.csv"));
+
+  std::ofstream(second / "not_a_checkpoint") << "nothing";
+  deck = std::regex_replace(deck, std::regex("set specimen from = [^\n]+"),
+                            "set specimen from = " + (second / "not_a_checkpoint").string());
+  std::ofstream(second / "bad.prm") << deck;
+  try
+    {
+      studies::run_deck((second / "bad.prm").string());
+      ADD_FAILURE() << "a bad specimen file was accepted";
+    }
+  catch (const studies::DeckError &e)
+    {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("specimen from"), std::string::npos) << what;
+      EXPECT_NE(what.find("not_a_checkpoint"), std::string::npos) << what;
+    }
+}
