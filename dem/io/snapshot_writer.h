@@ -63,7 +63,6 @@ namespace dem::io
     /// Path of the HDF5 file of snapshot `index` (0-based; need not exist yet).
     std::string snapshot_path(std::size_t index) const;
 
-  private:
     /// What the XDMF index needs to know about one snapshot.
     struct Entry
     {
@@ -73,6 +72,12 @@ namespace dem::io
       std::size_t   n_particles;
     };
 
+    /// The snapshots written so far, and a writer that continues a series
+    /// (after a restart) from the index of an earlier writer of it.
+    const std::vector<Entry> &index() const { return entries; }
+    void                      resume(std::vector<Entry> earlier) { entries = std::move(earlier); }
+
+  private:
     /// The XDMF text for all entries.
     std::string xdmf_text() const;
 
@@ -111,7 +116,6 @@ namespace dem::io
 
     std::size_t n_snapshots() const { return entries.size(); }
 
-  private:
     struct Entry
     {
       std::string file_name;
@@ -119,6 +123,11 @@ namespace dem::io
       std::size_t n_contacts;
     };
 
+    /// As SnapshotWriter::index() and resume().
+    const std::vector<Entry> &index() const { return entries; }
+    void                      resume(std::vector<Entry> earlier) { entries = std::move(earlier); }
+
+  private:
     std::string        directory, basename;
     std::vector<Entry> entries;
   };

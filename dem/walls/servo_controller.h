@@ -78,6 +78,19 @@ namespace dem
       drift_          = 0;
     }
     double integral_steps() const { return integral_steps_; }
+
+    /// What the servo carries from one step to the next (for a restart).
+    struct State
+    {
+      double measured = 0, velocity = 0, drift = 0;
+    };
+    State state() const { return {measured_, velocity_, drift_}; }
+    void  restore(const State &s)
+    {
+      measured_ = s.measured;
+      velocity_ = s.velocity;
+      drift_    = s.drift;
+    }
     double target() const { return target_; }
 
     /// Compressive stress on the walls at the last update [Pa].

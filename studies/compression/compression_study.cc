@@ -11,6 +11,7 @@
 #include <studies/common/model_sections.h>
 #include <studies/common/plot_script.h>
 #include <studies/common/stage_loop.h>
+#include <studies/common/study_state.h>
 #include <studies/compression/compression_results.h>
 #include <studies/compression/compression_study.h>
 #include <studies/run_monitor.h>
@@ -18,6 +19,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <optional>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -105,6 +109,14 @@ namespace studies
                  "Steps between history rows during the axial compression.");
     deck.declare("snapshots per test", "5", Integer(0), "-",
                  "Particle and contact snapshots during the compression of each test.");
+    deck.declare("checkpoint interval", "0", Integer(0), "steps",
+                 "Steps between checkpoints while a test loads the specimen (0: none): "
+                 "restart.state in the output directory and the model checkpoint it names, "
+                 "written atomically; the state also records each test when it is done.");
+    deck.declare("restart", "false", dealii::Patterns::Bool(), "",
+                 "Continue a run that stopped: the tests restart.state records as done are "
+                 "kept, the test under way continues from its last checkpoint bit for bit, the "
+                 "others run. Without a restart.state the run starts afresh.");
     deck.declare("output directory", "results/" + compression_section(dim), Anything(), "",
                  "Where results go.");
     deck.declare("progress interval", "5", Double(0, max_double), "s (wall clock)",
@@ -251,6 +263,137 @@ namespace studies
       double                     max_servo_error = 0, inertial_number = 0, wall_clock = 0;
       std::string                status = "completed";
     };
+
+    // ---- the state of a run, for checkpoints and restarts.
+    void write(StateOut &o, const Result &r)
+    {
+      const auto &m = r.macro;
+      o << r.confining << m.peak_deviator << m.axial_strain_at_peak << m.peak_friction_angle << m.peak_axial_stress
+        << m.peak_lateral_stress << m.critical_deviator << m.critical_friction_angle << m.critical_axial_stress
+        << m.critical_lateral_stress << m.secant_modulus_50 << m.poisson_ratio_50 << m.dilatancy_angle
+        << m.final_volumetric_strain << m.largest_volumetric_strain << r.consolidated_porosity
+        << r.consolidated_coordination << r.max_servo_error << r.inertial_number << r.wall_clock << r.status
+        << r.cycles.size();
+      for (const auto &c : r.cycles)
+        o << c.cycle << c.accumulated_axial_strain << c.accumulated_volumetric_strain << c.deviator_maximum
+          << c.deviator_minimum << c.axial_strain_range << c.secant_modulus << c.damping_ratio;
+    }
+
+    void read(StateIn &in, Result &r)
+    {
+      auto &m = r.macro;
+      in >> r.confining >> m.peak_deviator >> m.axial_strain_at_peak >> m.peak_friction_angle >> m.peak_axial_stress >>
+        m.peak_lateral_stress >> m.critical_deviator >> m.critical_friction_angle >> m.critical_axial_stress >>
+        m.critical_lateral_stress >> m.secant_modulus_50 >> m.poisson_ratio_50 >> m.dilatancy_angle >>
+        m.final_volumetric_strain >> m.largest_volumetric_strain >> r.consolidated_porosity >>
+        r.consolidated_coordination >> r.max_servo_error >> r.inertial_number >> r.wall_clock >> r.status;
+      std::size_t n = 0;
+      in >> n;
+      r.cycles.resize(n);
+      for (auto &c : r.cycles)
+        in >> c.cycle >> c.accumulated_axial_strain >> c.accumulated_volumetric_strain >> c.deviator_maximum >>
+          c.deviator_minimum >> c.axial_strain_range >> c.secant_modulus >> c.damping_ratio;
+    }
+
+    /// A test under way at a checkpoint: what its loading loop carries.
+    template <int dim>
+    struct Running
+    {
+      std::size_t                     test = 0;
+      std::string                     model; ///< the model checkpoint file
+      std::uint64_t                   loading_start_step = 0;
+      double                          t0 = 0, h0 = 0, v0 = 0, next_snapshot = 0;
+      std::vector<double>             l0, face0;
+      int                             cycle_now = 0;
+      Result                          r;
+      std::vector<double>             servo_states; ///< measured, velocity, drift of each servo
+      std::vector<double>             rotation, start; ///< by id, flattened
+      std::vector<double>             region_centres;  ///< the deck regions', flattened
+      std::vector<std::vector<double>> rows;
+      compression::Curves             curves;
+      std::vector<int>                cycles_of_rows;
+      std::vector<std::string>        snapshot_files, chain_files;
+      std::vector<double>             snapshot_times, chain_times;
+      std::vector<std::uint64_t>      snapshot_steps, snapshot_sizes, chain_sizes;
+    };
+
+    template <int dim>
+    struct RunState
+    {
+      std::string                  relaxation;
+      std::vector<Result>          done;
+      std::optional<Running<dim>>  running;
+    };
+
+    constexpr const char *state_magic = "demfem-compression-state-1";
+
+    template <int dim>
+    std::string state_text(const RunState<dim> &st)
+    {
+      StateOut o;
+      o << std::string(state_magic) << dim << st.relaxation << st.done.size();
+      for (const auto &r : st.done)
+        write(o, r);
+      o << static_cast<int>(st.running.has_value());
+      if (st.running)
+        {
+          const auto &u = *st.running;
+          o << u.test << u.model << u.loading_start_step << u.t0 << u.h0 << u.v0 << u.next_snapshot << u.l0
+            << u.face0 << u.cycle_now;
+          write(o, u.r);
+          o << u.servo_states << u.rotation << u.start << u.region_centres << u.rows.size();
+          for (const auto &row : u.rows)
+            o << row;
+          o << u.curves.axial_strain << u.curves.lateral_strain << u.curves.volumetric_strain
+            << u.curves.axial_stress << u.curves.lateral_stress << u.cycles_of_rows << u.snapshot_files
+            << u.snapshot_times << u.snapshot_steps << u.snapshot_sizes << u.chain_files << u.chain_times
+            << u.chain_sizes;
+        }
+      return o.str();
+    }
+
+    template <int dim>
+    RunState<dim> read_state(const std::string &file)
+    {
+      std::ifstream      f(file, std::ios::binary);
+      std::ostringstream text;
+      text << f.rdbuf();
+      StateIn       in(text.str(), file);
+      RunState<dim> st;
+      std::string   magic;
+      int           d = 0;
+      in >> magic;
+      if (magic != state_magic)
+        in.fail(std::string("'") + state_magic + "'");
+      in >> d;
+      if (d != dim)
+        in.fail("a state of a " + std::to_string(dim) + "D run");
+      std::size_t n = 0;
+      in >> st.relaxation >> n;
+      st.done.resize(n);
+      for (auto &r : st.done)
+        read(in, r);
+      int running = 0;
+      in >> running;
+      if (running)
+        {
+          Running<dim> u;
+          in >> u.test >> u.model >> u.loading_start_step >> u.t0 >> u.h0 >> u.v0 >> u.next_snapshot >> u.l0 >>
+            u.face0 >> u.cycle_now;
+          read(in, u.r);
+          std::size_t rows = 0;
+          in >> u.servo_states >> u.rotation >> u.start >> u.region_centres >> rows;
+          u.rows.resize(rows);
+          for (auto &row : u.rows)
+            in >> row;
+          in >> u.curves.axial_strain >> u.curves.lateral_strain >> u.curves.volumetric_strain >>
+            u.curves.axial_stress >> u.curves.lateral_stress >> u.cycles_of_rows >> u.snapshot_files >>
+            u.snapshot_times >> u.snapshot_steps >> u.snapshot_sizes >> u.chain_files >> u.chain_times >>
+            u.chain_sizes;
+          st.running = std::move(u);
+        }
+      return st;
+    }
   } // namespace
 
   template <int dim>
@@ -315,6 +458,8 @@ namespace studies
     const std::string out        = deck.get("output directory");
     const double progress_every  = deck.get_double("progress interval");
     const bool   plots           = deck.get_bool("plots");
+    const auto   checkpoint_every = static_cast<std::uint64_t>(deck.get_integer("checkpoint interval"));
+    const bool   restart          = deck.get_bool("restart");
     if (pressures.empty())
       deck.fail("confining pressures", "at least one confining pressure");
     for (const double p : pressures)
@@ -326,12 +471,37 @@ namespace studies
       deck.fail("axial strain", "a positive axial strain");
     deck.leave();
 
+    // ---- a restart: the state of the run that stopped.
+    const std::string            state_file    = out + "/restart.state";
+    const std::string            specimen_file = out + "/specimen.checkpoint";
+    std::optional<RunState<dim>> resumed;
+    if (restart && std::filesystem::exists(state_file))
+      {
+        try
+          {
+            resumed = read_state<dim>(state_file);
+            if (resumed->done.size() > pressures.size() ||
+                (resumed->running && resumed->running->test >= pressures.size()))
+              throw std::runtime_error(state_file + " records more tests than the deck has");
+            for (std::size_t k = 0; k < resumed->done.size(); ++k)
+              if (resumed->done[k].confining != pressures[k])
+                throw std::runtime_error(state_file + " was written for other confining pressures");
+          }
+        catch (const std::runtime_error &e)
+          {
+            throw DeckError("bad deck " + deck.file() + ", section '" + section + "', key 'restart': " + e.what());
+          }
+        std::cout << "restart: " << resumed->done.size() << " tests done"
+                  << (resumed->running ? ", one under way" : "") << "\n";
+      }
+
     // ---- the specimen: PFC's ball distribute in the box, relaxed without friction.
     const dem::Vector<dim> lo = dem::Vector<dim>::Zero(), hi = size;
     std::vector<dem::PlacedParticle<dim>> placed;
     try
       {
-        placed = dem::distribute_with_overlap<dim>(porosity, radii, lo, hi, seed, overlap_limit);
+        if (!resumed)
+          placed = dem::distribute_with_overlap<dim>(porosity, radii, lo, hi, seed, overlap_limit);
       }
     catch (const std::exception &e)
       {
@@ -348,7 +518,10 @@ namespace studies
     set_domain(prep, domain);
     try
       {
-        prep.initialize();
+        if (resumed)
+          prep.restore_checkpoint(specimen_file);
+        else
+          prep.initialize();
       }
     catch (const std::invalid_argument &e)
       {
@@ -359,12 +532,18 @@ namespace studies
               << (dim == 2 ? " discs" : " spheres") << " distributed at porosity " << porosity
               << " in " << size[0] * 1e3 << (dim == 3 ? " x " + json_number(size[1] * 1e3) : std::string())
               << " x " << size[axial] * 1e3 << " mm, time step " << prep.time_step() << " s\n";
-    const std::size_t relaxed_in = dem::relax_overlaps(prep, relax_tolerance, relax_steps);
-    std::ostringstream relaxation;
-    relaxation << "distribution relaxed in " << relaxed_in << " steps, largest overlap "
-               << dem::largest_overlap_ratio(prep) << " of a radius"
-               << (relaxed_in >= relax_steps ? " (step cap reached)" : "");
-    std::cout << relaxation.str() << "\n";
+    std::string relaxation = resumed ? resumed->relaxation : std::string();
+    if (!resumed)
+      {
+        const std::size_t  relaxed_in = dem::relax_overlaps(prep, relax_tolerance, relax_steps);
+        std::ostringstream s;
+        s << "distribution relaxed in " << relaxed_in << " steps, largest overlap "
+          << dem::largest_overlap_ratio(prep) << " of a radius" << (relaxed_in >= relax_steps ? " (step cap reached)" : "");
+        relaxation = s.str();
+        std::filesystem::create_directories(out);
+        prep.save_checkpoint(specimen_file);
+      }
+    std::cout << relaxation << "\n";
     double solid = 0;
     for (const double r : prep.particles.radius)
       solid += dem::Dimension<dim>::volume(r);
@@ -377,8 +556,17 @@ namespace studies
     RunMonitor monitor(no_limits, progress_every);
     std::vector<Result> results;
     int                 exit_code = 0;
-    for (const double sigma : pressures)
+    std::string last_model;
+    for (std::size_t test = 0; test < pressures.size(); ++test)
       {
+        const double sigma = pressures[test];
+        if (resumed && test < resumed->done.size())
+          {
+            results.push_back(resumed->done[test]);
+            continue;
+          }
+        const Running<dim> *resume =
+          resumed && resumed->running && resumed->running->test == test ? &*resumed->running : nullptr;
         const std::string name = case_name(sigma);
         const std::string dir  = out + "/" + name;
         const double      started = monitor.elapsed();
@@ -424,12 +612,24 @@ namespace studies
         };
         try
           {
-            std::cout << name << ": consolidation\n";
-            if (!run_until(sim, max_steps, [&] { return sim.unbalanced_ratio() < ratio && worst_error(false) < 0.01; },
-                           [] {}, monitor, label("consolidation")))
-              r.status = "consolidation did not reach equilibrium within the step cap";
-            r.consolidated_porosity     = 1 - solid / box.volume(sim);
-            r.consolidated_coordination = sim.coordination_number();
+            if (resume)
+              {
+                // Continue from the checkpoint: the model, the servos, the test so far.
+                std::cout << name << ": continued from " << resume->model << "\n";
+                sim.restore_checkpoint(resume->model);
+                r          = resume->r;
+                last_model = resume->model; // replaced by the next checkpoint
+              }
+            else
+              {
+                std::cout << name << ": consolidation\n";
+                if (!run_until(sim, max_steps,
+                               [&] { return sim.unbalanced_ratio() < ratio && worst_error(false) < 0.01; }, [] {},
+                               monitor, label("consolidation")))
+                  r.status = "consolidation did not reach equilibrium within the step cap";
+                r.consolidated_porosity     = 1 - solid / box.volume(sim);
+                r.consolidated_coordination = sim.coordination_number();
+              }
 
             // Axial compression: friction on, the platens at the strain rate,
             // the lateral walls held at the confining pressure.
@@ -443,11 +643,12 @@ namespace studies
                                      (k % 2 == 0 ? 1.0 : -1.0) * dem::Vector<dim>::Unit(axial),
                                      [&box](const dem::Simulation<dim> &s) { return box.length(s, axial); },
                                      rate, 0.5);
-            for (auto &w : sim.walls)
-              w.velocity.setZero();
+            if (!resume)
+              for (auto &w : sim.walls)
+                w.velocity.setZero();
             // Cyclic loading: the time since its start, the cycle (0 during the
             // ramp to the minimum deviator), and the target of the platens.
-            const double t0   = sim.time();
+            const double t0   = resume ? resume->t0 : sim.time();
             const double ramp = stress_cycles && q_min > 0 ? 0.25 * period : 0.0;
             auto wave = [&](const double phase) { // 0..1 -> 0..1..0
               return sine ? 0.5 * (1 - std::cos(2 * dem::pi * phase)) : 1 - std::abs(1 - 2 * phase);
@@ -472,7 +673,7 @@ namespace studies
             std::array<double, 2>                  platen_face0{};
             for (int k = 2 * axial; k < 2 * dim; ++k)
               {
-                platen_face0[k - 2 * axial] = box.face(sim, k);
+                platen_face0[k - 2 * axial] = resume ? resume->face0.at(k - 2 * axial) : box.face(sim, k);
                 if (stress_cycles)
                   {
                     platen_servos.emplace_back(std::vector<std::size_t>{box.walls[k]},
@@ -482,7 +683,25 @@ namespace studies
                     platen_servos.back().set_integral_steps(integral);
                   }
               }
-            const double h0 = box.length(sim, axial);
+            const double h0 = resume ? resume->h0 : box.length(sim, axial);
+            // All servos (the 2 dim walls', then the platens' under cyclic stress).
+            auto all_servos = [&] {
+              std::vector<dem::ServoController<dim> *> all;
+              for (auto &x : servos)
+                all.push_back(&x);
+              for (auto &x : platen_servos)
+                all.push_back(&x);
+              return all;
+            };
+            if (resume)
+              {
+                const auto all = all_servos();
+                if (resume->servo_states.size() != 3 * all.size())
+                  throw std::runtime_error(state_file + " holds other servos than the deck's");
+                for (std::size_t k = 0; k < all.size(); ++k)
+                  all[k]->restore({resume->servo_states[3 * k], resume->servo_states[3 * k + 1],
+                                   resume->servo_states[3 * k + 2]});
+              }
             auto drive_platens = [&](dem::Simulation<dim> &s) {
               if (!cyclic)
                 {
@@ -512,6 +731,19 @@ namespace studies
             std::vector<dem::Vector<dim>>   start(n + 1, dem::Vector<dim>::Zero());
             for (std::size_t i = 0; i < sim.particles.size(); ++i)
               start[sim.particles.id[i]] = sim.particles.position[i];
+            constexpr int rotation_size = dem::Rotation<dim>::RowsAtCompileTime;
+            if (resume)
+              {
+                if (resume->rotation.size() != (n + 1) * rotation_size || resume->start.size() != (n + 1) * dim)
+                  throw std::runtime_error(state_file + " holds another specimen than the deck's");
+                for (std::size_t i = 0; i <= n; ++i)
+                  {
+                    for (int a = 0; a < rotation_size; ++a)
+                      rotation[i][a] = resume->rotation[i * rotation_size + a];
+                    for (int a = 0; a < dim; ++a)
+                      start[i][a] = resume->start[i * dim + a];
+                  }
+              }
             sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
               for (int k = 0; k < 2 * axial; ++k)
                 servos[k].update(s);
@@ -521,11 +753,24 @@ namespace studies
             });
             dem::Vector<dim> l0;
             for (int a = 0; a < dim; ++a)
-              l0[a] = box.length(sim, a);
-            const double v0 = box.volume(sim);
+              l0[a] = resume ? resume->l0.at(a) : box.length(sim, a);
+            const double v0 = resume ? resume->v0 : box.volume(sim);
+            const std::uint64_t loading_start_step = resume ? resume->loading_start_step : sim.n_steps();
             std::vector<dem::MeasurementRegion<dim>> deck_regions;
             for (const auto &r0 : region_offsets)
               deck_regions.emplace_back(r0.name(), box.centre(sim) + r0.centre(), r0.radius());
+            if (resume)
+              {
+                if (resume->region_centres.size() != dim * deck_regions.size())
+                  throw std::runtime_error(state_file + " holds other measurement regions than the deck's");
+                for (std::size_t k = 0; k < deck_regions.size(); ++k)
+                  {
+                    dem::Vector<dim> c;
+                    for (int a = 0; a < dim; ++a)
+                      c[a] = resume->region_centres[dim * k + a];
+                    deck_regions[k] = dem::MeasurementRegion<dim>(deck_regions[k].name(), c, deck_regions[k].radius());
+                  }
+              }
 
             std::vector<std::pair<std::string, std::string>> columns = {
               {"time", "s"}, {"axial strain", "-"}};
@@ -565,6 +810,15 @@ namespace studies
 
             compression::Curves curves;
             std::vector<int>    cycles_of_rows;
+            std::vector<std::vector<double>> rows_so_far;
+            if (resume)
+              {
+                for (const auto &row : resume->rows)
+                  history.add_row(row);
+                rows_so_far    = resume->rows;
+                curves         = resume->curves;
+                cycles_of_rows = resume->cycles_of_rows;
+              }
             // A row; `cycle` labels it (cyclic loading; -1: the cycle of now).
             auto   record = [&](int cycle = -1) {
               dem::Vector<dim> strain, stress;
@@ -603,6 +857,7 @@ namespace studies
                   row.insert(row.end(), {q.stress(axial, axial), lateral, q.porosity, q.coordination_number});
                 }
               history.add_row(row);
+              rows_so_far.push_back(row);
               curves.axial_strain.push_back(strain[axial]);
               curves.lateral_strain.push_back(lateral_strain);
               curves.volumetric_strain.push_back(volumetric);
@@ -614,6 +869,18 @@ namespace studies
             };
             dem::io::SnapshotWriter<dim>        snapshots(dir);
             dem::io::ContactSnapshotWriter<dim> chains(dir);
+            if (resume)
+              {
+                std::vector<typename dem::io::SnapshotWriter<dim>::Entry>        particle_index;
+                std::vector<typename dem::io::ContactSnapshotWriter<dim>::Entry> chain_index;
+                for (std::size_t k = 0; k < resume->snapshot_files.size(); ++k)
+                  particle_index.push_back({resume->snapshot_files[k], resume->snapshot_times.at(k),
+                                            resume->snapshot_steps.at(k), resume->snapshot_sizes.at(k)});
+                for (std::size_t k = 0; k < resume->chain_files.size(); ++k)
+                  chain_index.push_back({resume->chain_files[k], resume->chain_times.at(k), resume->chain_sizes.at(k)});
+                snapshots.resume(particle_index);
+                chains.resume(chain_index);
+              }
             auto snapshot = [&] {
               snapshots.write(sim.particles, sim.time(), sim.n_steps());
               chains.write(dem::force_chains(sim), sim.time(), sim.n_steps());
@@ -625,13 +892,71 @@ namespace studies
                             : (l0[axial] - box.length(sim, axial)) / l0[axial] / final_strain;
             };
             const double snapshot_step = n_snapshots > 0 ? 1.0 / static_cast<double>(n_snapshots) : max_double;
-            double       next_snapshot = snapshot_step;
+            double       next_snapshot = resume ? resume->next_snapshot : snapshot_step;
 
             std::cout << name << ": " << (cyclic ? loading + " loading" : std::string("axial compression")) << "\n";
-            record(0);
-            snapshot();
+            if (!resume)
+              {
+                record(0);
+                snapshot();
+              }
             // Each cycle's last row is the first step at or past its end.
-            int cycle_now = 0;
+            int cycle_now = resume ? resume->cycle_now : 0;
+            // A checkpoint: the model, then the state that names it.
+            auto checkpoint = [&] {
+              Running<dim> u;
+              u.test               = test;
+              u.model              = out + "/restart_" + std::to_string(sim.n_steps()) + ".model";
+              u.loading_start_step = loading_start_step;
+              u.t0                 = t0;
+              u.h0                 = h0;
+              u.v0                 = v0;
+              u.next_snapshot      = next_snapshot;
+              u.l0.assign(l0.data(), l0.data() + dim);
+              u.face0.assign(platen_face0.begin(), platen_face0.end());
+              u.cycle_now = cycle_now;
+              u.r         = r;
+              for (const auto *servo : all_servos())
+                {
+                  const auto x = servo->state();
+                  u.servo_states.insert(u.servo_states.end(), {x.measured, x.velocity, x.drift});
+                }
+              for (std::size_t i = 0; i <= n; ++i)
+                {
+                  for (int a = 0; a < rotation_size; ++a)
+                    u.rotation.push_back(rotation[i][a]);
+                  for (int a = 0; a < dim; ++a)
+                    u.start.push_back(start[i][a]);
+                }
+              for (const auto &region : deck_regions)
+                for (int a = 0; a < dim; ++a)
+                  u.region_centres.push_back(region.centre()[a]);
+              u.rows           = rows_so_far;
+              u.curves         = curves;
+              u.cycles_of_rows = cycles_of_rows;
+              for (const auto &e : snapshots.index())
+                {
+                  u.snapshot_files.push_back(e.file_name);
+                  u.snapshot_times.push_back(e.time);
+                  u.snapshot_steps.push_back(e.step);
+                  u.snapshot_sizes.push_back(e.n_particles);
+                }
+              for (const auto &e : chains.index())
+                {
+                  u.chain_files.push_back(e.file_name);
+                  u.chain_times.push_back(e.time);
+                  u.chain_sizes.push_back(e.n_contacts);
+                }
+              sim.save_checkpoint(u.model);
+              RunState<dim> st;
+              st.relaxation = relaxation;
+              st.done       = results;
+              st.running    = std::move(u);
+              dem::io::write_file_atomically(state_file, state_text(st));
+              if (!last_model.empty() && last_model != st.running->model)
+                std::filesystem::remove(last_model);
+              last_model = st.running->model;
+            };
             run_until(
               sim, std::numeric_limits<std::size_t>::max(),
               [&] { return cyclic ? sim.time() >= cyclic_end - 1e-3 * sim.time_step() : progress() >= 1; },
@@ -648,6 +973,8 @@ namespace studies
                     snapshot();
                     next_snapshot += snapshot_step;
                   }
+                if (checkpoint_every > 0 && (sim.n_steps() - loading_start_step) % checkpoint_every == 0)
+                  checkpoint();
               },
               monitor, [&] {
                 std::ostringstream s;
@@ -725,6 +1052,17 @@ namespace studies
                   << r.macro.secant_modulus_50 / 1e6 << " MPa, dilatancy angle " << r.macro.dilatancy_angle
                   << " deg; " << r.wall_clock << " s\n";
         results.push_back(r);
+        if (checkpoint_every > 0)
+          {
+            // The test is done: the state records it; its model is no longer needed.
+            RunState<dim> st;
+            st.relaxation = relaxation;
+            st.done       = results;
+            dem::io::write_file_atomically(state_file, state_text(st));
+            if (!last_model.empty())
+              std::filesystem::remove(last_model);
+            last_model.clear();
+          }
       }
 
     // ---- summary: per test, and the Mohr-Coulomb envelopes over the tests.
@@ -757,7 +1095,8 @@ namespace studies
     json << "{\n  \"study\": \"" << section << "\",\n  \"dimension\": " << dim << ",\n"
          << "  \"particles\": " << n << ",\n"
          << "  \"specimen porosity after relaxation\": " << json_number(1 - solid / size.prod()) << ",\n"
-         << "  \"relaxation\": " << std::quoted(relaxation.str()) << ",\n"
+         << "  \"relaxation\": " << std::quoted(relaxation) << ",\n"
+         << "  \"restarted from a checkpoint\": " << (resumed ? "true" : "false") << ",\n"
          << "  \"time step [s]\": " << json_number(prep.time_step()) << ",\n"
          << "  \"peak friction angle [deg]\": " << json_number(peak_fit.friction_angle) << ",\n"
          << "  \"peak cohesion [Pa]\": " << json_number(peak_fit.cohesion) << ",\n"

@@ -7,6 +7,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
+#include <cstdio>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 using namespace study_test;
 
@@ -207,4 +212,61 @@ TEST(Biaxial2D, CyclicLoadingPerCycleResults)
       secant[k++] = e.back().at("secant modulus [Pa]");
     }
   EXPECT_GT(secant[0], 1.1 * secant[1]);
+}
+
+// Long cyclic runs are checkpointed: a run killed part way and restarted from
+// its last checkpoint writes the same history and cycles, bit for bit, as the
+// run that was never interrupted.
+TEST(Biaxial2D, RestartFromACheckpointRepeatsTheRunBitForBit)
+{
+  const std::map<std::string, std::string> cyclic = {{"confining pressures", "100e3"},
+                                                     {"loading", "cyclic stress"},
+                                                     {"cycles", "3"},
+                                                     {"cycle period", "0.02"},
+                                                     {"minimum deviator", "20e3"},
+                                                     {"maximum deviator", "120e3"}};
+  run(small_deck, "biaxial_whole", cyclic);
+  const fs::path whole = fs::temp_directory_path() / "demfem_biaxial_whole";
+
+  // The same run with checkpoints, killed as soon as the first is written.
+  const fs::path dir = fresh_dir("biaxial_restarted");
+  auto           replace = cyclic;
+  replace["output directory"]    = dir.string();
+  replace["checkpoint interval"] = "5000";
+  write_deck_with(small_deck, dir / "deck.prm", replace);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0)
+    {
+      std::freopen("/dev/null", "w", stdout);
+      _exit(studies::run_deck((dir / "deck.prm").string()));
+    }
+  bool killed = false;
+  for (int k = 0; k < 6000 && !killed; ++k)
+    {
+      if (read(dir / "restart.state").find("restart_") != std::string::npos)
+        {
+          kill(child, SIGKILL);
+          killed = true;
+        }
+      else
+        usleep(10000);
+    }
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(killed) << "no checkpoint was written";
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was stopped";
+
+  replace["restart"] = "true";
+  write_deck_with(small_deck, dir / "restart.prm", replace);
+  ASSERT_EQ(studies::run_deck((dir / "restart.prm").string()), 0);
+  EXPECT_NE(read(dir / "summary.json").find("\"restarted from a checkpoint\": true"), std::string::npos);
+  for (const char *file : {"confining_100kPa/history.csv", "confining_100kPa/cycles.csv",
+                           "confining_100kPa/fields.csv", "confining_100kPa/particles.xdmf"})
+    EXPECT_EQ(read(whole / file), read(dir / file)) << file;
+  for (const auto &entry : fs::directory_iterator(dir)) // done: no model checkpoint is left
+    EXPECT_NE(entry.path().extension(), ".model") << entry.path();
+  for (const char *key : {"secant modulus of the last cycle [Pa]", "damping ratio of the last cycle",
+                          "accumulated axial strain", "largest confining servo error"})
+    EXPECT_EQ(values(read(whole / "summary.json"), key), values(read(dir / "summary.json"), key)) << key;
 }
