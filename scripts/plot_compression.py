@@ -39,9 +39,9 @@ def read_csv(path):
     return {name: np.array([float(r[k]) for r in data]) for k, name in enumerate(header)}
 
 
-def save(fig, path):
+def save(fig, path, dpi=150):
     tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=150, bbox_inches="tight")
+    fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
     os.replace(tmp, path)
     plt.close(fig)
 
@@ -186,7 +186,7 @@ def fields(out, summary, test):
                                                   100 * read_csv(os.path.join(out, test["history"]))
                                                   ["axial strain [-]"][-1]))
     name = os.path.dirname(test["fields"])
-    save(fig, os.path.join(out, "plots", "fields_%s.png" % name))
+    save(fig, os.path.join(out, "plots", "fields_%s.png" % name), dpi=100)
 
 
 def main(out):

@@ -36,6 +36,16 @@ def column(header, name):
     raise SystemExit(f"plot_sweep.py: no history column '{name}' (columns: {', '.join(header)})")
 
 
+def save(fig, out, name):
+    """Write out/plots/name atomically."""
+    plots = os.path.join(out, "plots")
+    os.makedirs(plots, exist_ok=True)
+    path = os.path.join(plots, name)
+    tmp = path + ".tmp.png"
+    fig.savefig(tmp, dpi=150, bbox_inches="tight")
+    os.replace(tmp, path)
+
+
 def main(out, x_name, y_name):
     sweep = json.load(open(os.path.join(out, "sweep.json")))
     fig, ax = plt.subplots(figsize=(7, 5))
@@ -53,12 +63,7 @@ def main(out, x_name, y_name):
     ax.set_title(f"sweep of {sweep['entry']}")
     ax.grid(True, alpha=0.3)
     ax.legend(title=sweep["entry"], fontsize="small")
-    plots = os.path.join(out, "plots")
-    os.makedirs(plots, exist_ok=True)
-    path = os.path.join(plots, "sweep.png")
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=150, bbox_inches="tight")
-    os.replace(tmp, path)
+    save(fig, out, "sweep.png")
 
 
 def summary(out, keys):
@@ -88,12 +93,7 @@ def summary(out, keys):
         axes[-1, 0].set_xticks(xs)
         axes[-1, 0].set_xticklabels(labels, rotation=30, ha="right")
     axes[-1, 0].set_xlabel(entry)
-    plots = os.path.join(out, "plots")
-    os.makedirs(plots, exist_ok=True)
-    path = os.path.join(plots, "sweep_summary.png")
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=150, bbox_inches="tight")
-    os.replace(tmp, path)
+    save(fig, out, "sweep_summary.png")
 
 
 if __name__ == "__main__":

@@ -181,6 +181,24 @@ namespace studies
                  "a drift velocity. 0: PFC's proportional servo.");
   }
 
+  void declare_lab_test_entries(Deck &deck, const std::string &output, const std::string &plot_script)
+  {
+    deck.declare("equilibrium ratio", "1e-4", Double(0, 1), "-",
+                 "A preparation or consolidation stage ends when the unbalanced ratio is "
+                 "below this and the servos hold their stress within 1 %.");
+    deck.declare("maximum stage steps", "2000000", Integer(1), "-",
+                 "Cap on the steps of a preparation or consolidation stage.");
+    deck.declare("history interval", "200", Integer(1), "steps",
+                 "Steps between history rows while a test loads the specimen.");
+    deck.declare("snapshots per test", "5", Integer(0), "-",
+                 "Particle and contact snapshots while each test loads the specimen.");
+    deck.declare("output directory", output, Anything(), "", "Where results go.");
+    deck.declare("progress interval", "5", Double(0, max_double), "s (wall clock)",
+                 "Seconds between progress lines; 0: none.");
+    deck.declare("plots", "true", dealii::Patterns::Bool(), "",
+                 "Draw the figures with scripts/" + plot_script + " (python3-matplotlib).");
+  }
+
   void declare_region_sections(Deck &deck, const int dim, const std::vector<std::string> &names,
                                const std::string &centre)
   {

@@ -36,6 +36,12 @@ namespace studies
   void declare_servo_entries(Deck &deck, const std::string &max_velocity,
                              const std::string &integral_steps = "0", const std::string &gain = "0.5");
 
+  /// Declare the run-control entries of a lab-test study (direct shear,
+  /// biaxial, triaxial): equilibrium ratio, maximum stage steps, history
+  /// interval, snapshots per test, output directory (default `output`),
+  /// progress interval, plots (drawn by scripts/`plot_script`).
+  void declare_lab_test_entries(Deck &deck, const std::string &output, const std::string &plot_script);
+
   /// Declare `subsection simulation` and one `subsection material NAME` per name.
   void declare_model_sections(Deck &deck, int dim, const std::vector<std::string> &materials);
 

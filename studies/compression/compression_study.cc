@@ -100,15 +100,6 @@ namespace studies
     // The side walls' servo: the largest PFC gain (the walls' contacts are much
     // stiffer than the specimen behind them) with an integral term.
     declare_servo_entries(deck, "0.5", "200", "1");
-    deck.declare("equilibrium ratio", "1e-4", Double(0, 1), "-",
-                 "Consolidation ends when the unbalanced ratio is below this and every wall "
-                 "holds the confining pressure within 1 %.");
-    deck.declare("maximum stage steps", "2000000", Integer(1), "-",
-                 "Cap on the steps of a consolidation.");
-    deck.declare("history interval", "200", Integer(1), "steps",
-                 "Steps between history rows during the axial compression.");
-    deck.declare("snapshots per test", "5", Integer(0), "-",
-                 "Particle and contact snapshots during the compression of each test.");
     deck.declare("checkpoint interval", "0", Integer(0), "steps",
                  "Steps between checkpoints while a test loads the specimen (0: none): "
                  "restart.state in the output directory and the model checkpoint it names, "
@@ -117,12 +108,7 @@ namespace studies
                  "Continue a run that stopped: the tests restart.state records as done are "
                  "kept, the test under way continues from its last checkpoint bit for bit, the "
                  "others run. Without a restart.state the run starts afresh.");
-    deck.declare("output directory", "results/" + compression_section(dim), Anything(), "",
-                 "Where results go.");
-    deck.declare("progress interval", "5", Double(0, max_double), "s (wall clock)",
-                 "Seconds between progress lines; 0: none.");
-    deck.declare("plots", "true", dealii::Patterns::Bool(), "",
-                 "Draw the figures with scripts/plot_compression.py (python3-matplotlib).");
+    declare_lab_test_entries(deck, "results/" + compression_section(dim), "plot_compression.py");
     deck.leave();
   }
 

@@ -74,21 +74,7 @@ namespace studies
     deck.declare("shear displacement", "6e-3", Double(0, max_double), "m",
                  "Horizontal displacement of the lower box at the end of shearing.");
     declare_servo_entries(deck, "0.5");
-    deck.declare("equilibrium ratio", "1e-4", Double(0, 1), "-",
-                 "A preparation or consolidation stage ends when the unbalanced ratio is "
-                 "below this and the servos hold their stress within 1 %.");
-    deck.declare("maximum stage steps", "2000000", Integer(1), "-",
-                 "Cap on the steps of a preparation or consolidation stage.");
-    deck.declare("history interval", "200", Integer(1), "steps",
-                 "Steps between history rows during shearing.");
-    deck.declare("snapshots per test", "5", Integer(0), "-",
-                 "Particle snapshots during the shearing of each test.");
-    deck.declare("output directory", "results/direct_shear", Anything(), "",
-                 "Where results go.");
-    deck.declare("progress interval", "5", Double(0, max_double), "s (wall clock)",
-                 "Seconds between progress lines; 0: none.");
-    deck.declare("plots", "true", dealii::Patterns::Bool(), "",
-                 "Draw the figures with scripts/plot_direct_shear.py (python3-matplotlib).");
+    declare_lab_test_entries(deck, "results/direct_shear", "plot_direct_shear.py");
     deck.leave();
   }
 
