@@ -270,3 +270,28 @@ TEST(Biaxial2D, RestartFromACheckpointRepeatsTheRunBitForBit)
                           "accumulated axial strain", "largest confining servo error"})
     EXPECT_EQ(values(read(whole / "summary.json"), key), values(read(dir / "summary.json"), key)) << key;
 }
+
+// Strain-controlled cycles on the cubical specimen (3D): the platens span
+// twice the amplitude in every cycle, the side walls hold the confining
+// pressure, and each loop dissipates energy (a positive damping ratio).
+TEST(Triaxial3D, StrainControlledCycles)
+{
+  const fs::path deck = DEMFEM_SOURCE_DIR "/tests/studies/decks/triaxial_3d_small.prm";
+  run(deck, "triaxial_cycles", {{"loading", "cyclic strain"}});
+  const auto cycles =
+    all_rows(fs::temp_directory_path() / "demfem_triaxial_cycles" / "confining_100kPa" / "cycles.csv");
+  ASSERT_EQ(cycles.size(), 2u);
+  for (const auto &c : cycles)
+    {
+      EXPECT_NEAR(c.at("axial strain range [-]"), 2e-3, 2e-5);
+      EXPECT_GT(c.at("damping ratio [-]"), 0.0);
+      EXPECT_LT(c.at("damping ratio [-]"), 0.5);
+      EXPECT_GT(c.at("secant modulus [Pa]"), 0.0);
+      EXPECT_GT(c.at("maximum deviator [Pa]"), 0.0);
+      EXPECT_LT(c.at("minimum deviator [Pa]"), 0.0); // extension below the confining pressure
+    }
+  const auto summary = read(fs::temp_directory_path() / "demfem_triaxial_cycles" / "summary.json");
+  const auto servo   = values(summary, "largest confining servo error");
+  ASSERT_EQ(servo.size(), 1u);
+  EXPECT_LT(servo[0], 0.02);
+}
