@@ -514,7 +514,8 @@ namespace studies
                {"circle normal stress", "Pa"},
                {"circle shear stress", "Pa"},
                {"circle porosity", "-"},
-               {"circle coordination number", "-"}};
+               {"circle coordination number", "-"},
+               {"bottom normal stress", "Pa"}};
             for (const auto &region : deck_regions)
               for (const auto &[column, unit] :
                    std::vector<std::pair<std::string, std::string>>{{"normal stress", "Pa"},
@@ -526,6 +527,8 @@ namespace studies
               dir + "/history.csv", columns,
               {"demfem direct shear test, " + std::to_string(dim) + "D, normal stress " + json_number(sigma) + " Pa",
                "vertical displacement of the lid: compression positive, dilation negative",
+               "bottom normal stress: the vertical load of the particles on the bottom wall / nominal area "
+               "(the lid's plus what the box walls carry)",
                "shear stress: horizontal load of the particles on the upper box / nominal area "
                "(2D: box width)",
                dim == 2 ? "circle: mean of three measurement circles at mid-height, a quarter of "
@@ -562,7 +565,8 @@ namespace studies
                                          1 - solid / (G::area(w) * hh), sim.coordination_number(),
                                          sim.unbalanced_ratio(), m.stress(dim - 1, dim - 1),
                                          m.stress(0, dim - 1), m.porosity,
-                                         m.coordination_number};
+                                         m.coordination_number,
+                                         -sim.walls[box.bottom].force[dim - 1] / G::area(w)};
               for (const auto &region : deck_regions)
                 {
                   const auto q = region.measure(sim);
