@@ -199,6 +199,33 @@ namespace studies
                  "Draw the figures with scripts/" + plot_script + " (python3-matplotlib).");
   }
 
+  void declare_specimen_entries(Deck &deck, const std::string &minimum_radius, const std::string &maximum_radius,
+                                const std::string &walls)
+  {
+    deck.declare("minimum radius", minimum_radius, Double(1e-12, max_double), "m", "Smallest radius.");
+    deck.declare("maximum radius", maximum_radius, Double(1e-12, max_double), "m",
+                 "Largest radius (uniform distribution by number).");
+    deck.declare("particle material", "", Anything(), "", "Material of the particles.");
+    deck.declare("wall material", "", Anything(), "", "Material of the " + walls + ".");
+    deck.declare("seed", "1", Integer(0), "-", "Random seed of the specimen.");
+  }
+
+  LabTestControls read_lab_test_entries(Deck &deck)
+  {
+    LabTestControls c;
+    c.servo_gain           = deck.get_double("servo gain factor");
+    c.servo_integral_steps = deck.get_double("servo integral steps");
+    c.servo_max_velocity   = deck.get_double("servo maximum velocity");
+    c.equilibrium_ratio    = deck.get_double("equilibrium ratio");
+    c.max_stage_steps      = static_cast<std::size_t>(deck.get_integer("maximum stage steps"));
+    c.history_interval     = static_cast<std::size_t>(deck.get_integer("history interval"));
+    c.snapshots_per_test   = deck.get_integer("snapshots per test");
+    c.output               = deck.get("output directory");
+    c.progress_interval    = deck.get_double("progress interval");
+    c.plots                = deck.get_bool("plots");
+    return c;
+  }
+
   void declare_region_sections(Deck &deck, const int dim, const std::vector<std::string> &names,
                                const std::string &centre)
   {

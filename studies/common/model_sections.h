@@ -42,6 +42,27 @@ namespace studies
   /// progress interval, plots (drawn by scripts/`plot_script`).
   void declare_lab_test_entries(Deck &deck, const std::string &output, const std::string &plot_script);
 
+  /// Declare the specimen entries of a lab-test study: minimum and maximum
+  /// radius (uniform by number; defaults given), particle material, wall
+  /// material (of `walls`), seed.
+  void declare_specimen_entries(Deck &deck, const std::string &minimum_radius, const std::string &maximum_radius,
+                                const std::string &walls);
+
+  /// The servo and run-control entries of a lab-test study, read.
+  struct LabTestControls
+  {
+    double      servo_gain = 0, servo_integral_steps = 0, servo_max_velocity = 0;
+    double      equilibrium_ratio = 0;
+    std::size_t max_stage_steps = 0, history_interval = 0;
+    long        snapshots_per_test = 0;
+    std::string output;
+    double      progress_interval = 0;
+    bool        plots = false;
+  };
+
+  /// Read them (in the study's section).
+  LabTestControls read_lab_test_entries(Deck &deck);
+
   /// Declare `subsection simulation` and one `subsection material NAME` per name.
   void declare_model_sections(Deck &deck, int dim, const std::vector<std::string> &materials);
 

@@ -56,12 +56,7 @@ namespace studies
     deck.declare("relaxation tolerance", "0.01", Double(0, 2), "-",
                  "The distribution is relaxed until no overlap exceeds this share of a radius.");
     deck.declare("relaxation steps", "200000", Integer(1), "-", "Cap on the relaxation steps.");
-    deck.declare("minimum radius", "0.4e-3", Double(1e-12, max_double), "m", "Smallest radius.");
-    deck.declare("maximum radius", "0.6e-3", Double(1e-12, max_double), "m",
-                 "Largest radius (uniform distribution by number).");
-    deck.declare("particle material", "", Anything(), "", "Material of the particles.");
-    deck.declare("wall material", "", Anything(), "", "Material of the walls and platens.");
-    deck.declare("seed", "1", Integer(0), "-", "Random seed of the specimen.");
+    declare_specimen_entries(deck, "0.4e-3", "0.6e-3", "walls and platens");
     deck.declare("confining pressures", "100e3, 200e3, 300e3, 400e3",
                  dealii::Patterns::List(Double(0, max_double)), "Pa",
                  "Confining pressures, one test each from the same distributed specimen.");
@@ -434,16 +429,13 @@ namespace studies
       deck.fail("maximum deviator", "a deviator above 'minimum deviator'");
     if (loading == "cyclic strain" && !(amplitude > 0))
       deck.fail("strain amplitude", "a positive amplitude");
-    const double alpha           = deck.get_double("servo gain factor");
-    const double integral        = deck.get_double("servo integral steps");
-    const double v_max           = deck.get_double("servo maximum velocity");
-    const double ratio           = deck.get_double("equilibrium ratio");
-    const auto   max_steps       = static_cast<std::size_t>(deck.get_integer("maximum stage steps"));
-    const auto   every           = static_cast<std::size_t>(deck.get_integer("history interval"));
-    const auto   n_snapshots     = deck.get_integer("snapshots per test");
-    const std::string out        = deck.get("output directory");
-    const double progress_every  = deck.get_double("progress interval");
-    const bool   plots           = deck.get_bool("plots");
+    const LabTestControls control = read_lab_test_entries(deck);
+    const double alpha = control.servo_gain, integral = control.servo_integral_steps, v_max = control.servo_max_velocity;
+    const double ratio = control.equilibrium_ratio, progress_every = control.progress_interval;
+    const auto   max_steps = control.max_stage_steps, every = control.history_interval;
+    const auto   n_snapshots = control.snapshots_per_test;
+    const std::string out   = control.output;
+    const bool        plots = control.plots;
     const auto   checkpoint_every = static_cast<std::uint64_t>(deck.get_integer("checkpoint interval"));
     const bool   restart          = deck.get_bool("restart");
     if (pressures.empty())

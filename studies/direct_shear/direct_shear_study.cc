@@ -50,12 +50,7 @@ namespace studies
     deck.declare("porosity", "0.16", Double(0.01, 0.99), "-",
                  "Porosity of the specimen at the specimen height: sets the particle count "
                  "N = (1 - n) W H / mean(pi r^2).");
-    deck.declare("minimum radius", "0.2e-3", Double(1e-12, max_double), "m", "Smallest radius.");
-    deck.declare("maximum radius", "0.4e-3", Double(1e-12, max_double), "m",
-                 "Largest radius (uniform distribution by number).");
-    deck.declare("particle material", "", Anything(), "", "Material of the particles.");
-    deck.declare("wall material", "", Anything(), "", "Material of the box walls.");
-    deck.declare("seed", "1", Integer(0), "-", "Random seed of the specimen.");
+    declare_specimen_entries(deck, "0.2e-3", "0.4e-3", "box walls");
     deck.declare("specimen from", "", Anything(), "",
                  "A specimen.checkpoint that an earlier run of this deck wrote after its "
                  "preparation: the tests start from it instead of preparing the specimen again "
@@ -281,16 +276,8 @@ namespace studies
     const double mu_shear      = deck.get_double("shearing friction");
     const double velocity      = deck.get_double("shear velocity");
     const double displacement  = deck.get_double("shear displacement");
-    const double alpha         = deck.get_double("servo gain factor");
-    const double integral      = deck.get_double("servo integral steps");
-    const double v_max         = deck.get_double("servo maximum velocity");
-    const double ratio         = deck.get_double("equilibrium ratio");
-    const auto   max_steps     = static_cast<std::size_t>(deck.get_integer("maximum stage steps"));
-    const auto   every         = static_cast<std::size_t>(deck.get_integer("history interval"));
-    const auto   n_snapshots   = deck.get_integer("snapshots per test");
-    const std::string out      = deck.get("output directory");
-    const double progress_every = deck.get_double("progress interval");
-    const bool   plots         = deck.get_bool("plots");
+    const LabTestControls control = read_lab_test_entries(deck);
+    const std::string     out     = control.output;
     if (sigmas.empty())
       deck.fail("normal stresses", "at least one normal stress");
     deck.leave();
@@ -378,22 +365,22 @@ namespace studies
             prep.run(2000);
           }
       }
-    dem::ServoController<dim> lid_servo({box.lid}, -up, area, sigma_prepare, v_max, alpha);
-    dem::ServoController<dim> bottom_servo({box.bottom}, up, area, sigma_prepare, v_max, alpha);
-    lid_servo.set_integral_steps(integral);
-    bottom_servo.set_integral_steps(integral);
+    dem::ServoController<dim> lid_servo({box.lid}, -up, area, sigma_prepare, control.servo_max_velocity, control.servo_gain);
+    dem::ServoController<dim> bottom_servo({box.bottom}, up, area, sigma_prepare, control.servo_max_velocity, control.servo_gain);
+    lid_servo.set_integral_steps(control.servo_integral_steps);
+    bottom_servo.set_integral_steps(control.servo_integral_steps);
     prep.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
       lid_servo.update(s);
       if (method_2) // method 2 compresses from both ends
         bottom_servo.update(s);
     });
     RunLimits  no_limits;
-    RunMonitor monitor(no_limits, progress_every);
+    RunMonitor monitor(no_limits, control.progress_interval);
     auto settled = [&](const dem::Simulation<dim> &s, const dem::ServoController<dim> &servo) {
-      return s.unbalanced_ratio() < ratio && servo.relative_error() < 0.01;
+      return s.unbalanced_ratio() < control.equilibrium_ratio && servo.relative_error() < 0.01;
     };
     const bool prepared = restored || run_until(
-      prep, max_steps,
+      prep, control.max_stage_steps,
       [&] { return settled(prep, lid_servo) && (!method_2 || bottom_servo.relative_error() < 0.01); }, [] {}, monitor,
       [&] {
         std::ostringstream s;
@@ -450,8 +437,8 @@ namespace studies
         for (auto &wall : sim.walls)
           wall.velocity.setZero();
         sim.initialize();
-        dem::ServoController<dim> servo({box.lid}, -up, area, sigma, v_max, alpha);
-        servo.set_integral_steps(integral);
+        dem::ServoController<dim> servo({box.lid}, -up, area, sigma, control.servo_max_velocity, control.servo_gain);
+        servo.set_integral_steps(control.servo_integral_steps);
         sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) { servo.update(s); });
 
         std::cout << name << ": consolidation\n";
@@ -486,7 +473,7 @@ namespace studies
                 return s.str();
               };
             };
-            if (!run_until(sim, max_steps, [&] { return settled(sim, servo); }, [] {}, monitor,
+            if (!run_until(sim, control.max_stage_steps, [&] { return settled(sim, servo); }, [] {}, monitor,
                            label("consolidation")))
               r.status = "consolidation did not reach equilibrium within the step cap";
             r.region_stress_after_consolidation = region().stress(dim - 1, dim - 1);
@@ -545,7 +532,7 @@ namespace studies
             };
             snapshot();
             const double snapshot_step =
-              n_snapshots > 0 ? displacement / static_cast<double>(n_snapshots) : max_double;
+              control.snapshots_per_test > 0 ? displacement / static_cast<double>(control.snapshots_per_test) : max_double;
             double next_snapshot = snapshot_step;
             std::vector<double> dx_series, tau_series;
             auto shear_stress = [&] {
@@ -585,7 +572,7 @@ namespace studies
               sim, std::numeric_limits<std::size_t>::max(),
               [&] { return sim.walls[box.bottom].displacement[0] - x0 >= displacement; },
               [&] {
-                if (sim.n_steps() % every == 0)
+                if (sim.n_steps() % control.history_interval == 0)
                   record();
                 if (sim.walls[box.bottom].displacement[0] - x0 >= next_snapshot)
                   {
@@ -686,7 +673,7 @@ namespace studies
               << " deg, " << residual_fit.first / 1e3 << " kPa; " << monitor.elapsed()
               << " s wall clock\nresults in " << out << "/\n";
 
-    if (plots)
+    if (control.plots)
       run_plot_script("plot_direct_shear.py", {out});
     return exit_code;
   }
