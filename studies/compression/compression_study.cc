@@ -290,9 +290,7 @@ namespace studies
       std::vector<double>             servo_states; ///< measured, velocity, drift of each servo
       std::vector<double>             rotation, start; ///< by id, flattened
       std::vector<double>             region_centres;  ///< the deck regions', flattened
-      std::vector<std::vector<double>> rows;
-      compression::Curves             curves;
-      std::vector<int>                cycles_of_rows;
+      std::vector<std::vector<double>> rows; ///< the history so far (the curves are read off it)
       std::vector<std::string>        snapshot_files, chain_files;
       std::vector<double>             snapshot_times, chain_times;
       std::vector<std::uint64_t>      snapshot_steps, snapshot_sizes, chain_sizes;
@@ -325,8 +323,7 @@ namespace studies
           o << u.servo_states << u.rotation << u.start << u.region_centres << u.rows.size();
           for (const auto &row : u.rows)
             o << row;
-          o << u.curves.axial_strain << u.curves.lateral_strain << u.curves.volumetric_strain
-            << u.curves.axial_stress << u.curves.lateral_stress << u.cycles_of_rows << u.snapshot_files
+          o << u.snapshot_files
             << u.snapshot_times << u.snapshot_steps << u.snapshot_sizes << u.chain_files << u.chain_times
             << u.chain_sizes;
         }
@@ -367,8 +364,7 @@ namespace studies
           u.rows.resize(rows);
           for (auto &row : u.rows)
             in >> row;
-          in >> u.curves.axial_strain >> u.curves.lateral_strain >> u.curves.volumetric_strain >>
-            u.curves.axial_stress >> u.curves.lateral_stress >> u.cycles_of_rows >> u.snapshot_files >>
+          in >> u.snapshot_files >>
             u.snapshot_times >> u.snapshot_steps >> u.snapshot_sizes >> u.chain_files >> u.chain_times >>
             u.chain_sizes;
           st.running = std::move(u);
@@ -786,17 +782,40 @@ namespace studies
                "thickness); deviator = axial - mean lateral",
                "confining servo error: the largest relative error of the lateral walls' servos"});
 
-            compression::Curves curves;
-            std::vector<int>    cycles_of_rows;
             std::vector<std::vector<double>> rows_so_far;
             if (resume)
               {
                 for (const auto &row : resume->rows)
                   history.add_row(row);
-                rows_so_far    = resume->rows;
-                curves         = resume->curves;
-                cycles_of_rows = resume->cycles_of_rows;
+                rows_so_far = resume->rows;
               }
+            // The curves the results are read off, from the history rows: the
+            // lateral strain and stress are the means over the lateral axes.
+            auto column = [&](const std::string &name) {
+              return static_cast<std::size_t>(
+                std::find_if(columns.begin(), columns.end(), [&](const auto &c) { return c.first == name; }) -
+                columns.begin());
+            };
+            const std::size_t i_strain = column("axial strain"), i_volumetric = column("volumetric strain");
+            const std::size_t i_stress = column("axial stress"), i_cycle = column("cycle");
+            auto curves_of = [&](const std::vector<std::vector<double>> &rows) {
+              compression::Curves c;
+              for (const auto &row : rows)
+                {
+                  double lateral_strain = 0, lateral_stress = 0;
+                  for (int a = 0; a < axial; ++a)
+                    {
+                      lateral_strain += row[i_strain + 1 + a] / axial;
+                      lateral_stress += row[i_stress + 1 + a] / axial;
+                    }
+                  c.axial_strain.push_back(row[i_strain]);
+                  c.lateral_strain.push_back(lateral_strain);
+                  c.volumetric_strain.push_back(row[i_volumetric]);
+                  c.axial_stress.push_back(row[i_stress]);
+                  c.lateral_stress.push_back(lateral_stress);
+                }
+              return c;
+            };
             // A row; `cycle` labels it (cyclic loading; -1: the cycle of now).
             auto   record = [&](int cycle = -1) {
               dem::Vector<dim> strain, stress;
@@ -805,12 +824,9 @@ namespace studies
                   strain[a] = (l0[a] - box.length(sim, a)) / l0[a];
                   stress[a] = box.stress(sim, a);
                 }
-              double lateral_strain = 0, lateral_stress = 0;
+              double lateral_stress = 0;
               for (int a = 0; a < axial; ++a)
-                {
-                  lateral_strain += strain[a] / axial;
-                  lateral_stress += stress[a] / axial;
-                }
+                lateral_stress += stress[a] / axial;
               const double volumetric = (v0 - box.volume(sim)) / v0;
               const double mean       = stress.sum() / dim;
               std::vector<double> row = {sim.time(), strain[axial]};
@@ -836,12 +852,6 @@ namespace studies
                 }
               history.add_row(row);
               rows_so_far.push_back(row);
-              curves.axial_strain.push_back(strain[axial]);
-              curves.lateral_strain.push_back(lateral_strain);
-              curves.volumetric_strain.push_back(volumetric);
-              curves.axial_stress.push_back(stress[axial]);
-              curves.lateral_stress.push_back(lateral_stress);
-              cycles_of_rows.push_back(cycle);
               if (cyclic || strain[axial] > 0.05 * final_strain)
                 r.max_servo_error = std::max(r.max_servo_error, worst_error(true));
             };
@@ -909,9 +919,7 @@ namespace studies
               for (const auto &region : deck_regions)
                 for (int a = 0; a < dim; ++a)
                   u.region_centres.push_back(region.centre()[a]);
-              u.rows           = rows_so_far;
-              u.curves         = curves;
-              u.cycles_of_rows = cycles_of_rows;
+              u.rows = rows_so_far;
               for (const auto &e : snapshots.index())
                 {
                   u.snapshot_files.push_back(e.file_name);
@@ -993,13 +1001,18 @@ namespace studies
 
             // Inertial number I = strain rate x mean diameter x sqrt(rho / p),
             // with the largest strain rate of strain-controlled cycles.
-            double strain_rate = rate;
+            double     strain_rate = rate;
+            const auto curves      = curves_of(rows_so_far);
             if (cyclic)
               {
                 std::vector<double> q(curves.axial_stress.size());
+                std::vector<int>    cycle_of_row;
                 for (std::size_t k = 0; k < q.size(); ++k)
-                  q[k] = curves.axial_stress[k] - curves.lateral_stress[k];
-                r.cycles = compression::analyse_cycles(cycles_of_rows, q, curves.axial_strain,
+                  {
+                    q[k] = curves.axial_stress[k] - curves.lateral_stress[k];
+                    cycle_of_row.push_back(static_cast<int>(rows_so_far[k][i_cycle]));
+                  }
+                r.cycles = compression::analyse_cycles(cycle_of_row, q, curves.axial_strain,
                                                        curves.volumetric_strain, stress_cycles);
                 write_cycles(dir + "/cycles.csv", r.cycles, section, sigma, loading);
                 strain_rate = stress_cycles ? std::numeric_limits<double>::quiet_NaN()

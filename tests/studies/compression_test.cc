@@ -33,9 +33,9 @@ namespace
   }
 } // namespace
 
-// A dense specimen at two confining pressures: the side walls hold them within
-// 1 % while the platens compress it, the peak strength grows with the
-// pressure, the moduli and the friction angle are those of a disc assembly,
+// A dense specimen at two confining pressures: the side walls hold them on
+// average within 0.2 % while the platens compress it, the peak strength grows
+// with the pressure, the moduli and the friction angle are those of a disc assembly,
 // and the specimen dilates.
 TEST(Biaxial2D, DenseSpecimenUnderTwoPressures)
 {
