@@ -297,6 +297,7 @@ namespace dem
         w.moment.setZero();
         w.normal_stiffness = 0;
         w.n_contacts       = 0;
+        w.radial_load      = 0;
       }
     double wall_work = 0;
     for (std::size_t k = 0; k < wall_contacts_.size(); ++k)
@@ -309,6 +310,7 @@ namespace dem
           particles.force[i] += f;
           particles.moment[i] += Dimension<dim>::cross(Vector<dim>(x_c - particles.position[i]), f);
           wall.force -= f;
+          wall.radial_load -= f.dot(wall.outward_radial(x_c));
           wall.normal_stiffness += wall_contacts_.normal_stiffness[k];
           ++wall.n_contacts;
           wall.moment += Dimension<dim>::cross(Vector<dim>(x_c - wall.centre), Vector<dim>(-f));

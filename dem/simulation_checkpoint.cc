@@ -12,7 +12,7 @@ namespace dem
   namespace
   {
     constexpr char          magic[8] = {'D', 'E', 'M', 'F', 'E', 'M', 'C', 'K'};
-    constexpr std::uint32_t version  = 1;
+    constexpr std::uint32_t version  = 2;
 
     /// Plain values and fixed-size Eigen objects, as their bytes.
     class Writer
@@ -173,6 +173,8 @@ namespace dem
         w.value<std::uint64_t>(wall.n_contacts);
         w.value(wall.displacement);
         w.value(wall.groups);
+        w.value(wall.radial_velocity);
+        w.value(wall.radial_load);
       }
 
     const auto &p = particles;
@@ -299,6 +301,8 @@ namespace dem
         wall.n_contacts = r.value<std::uint64_t>();
         r.value(wall.displacement);
         r.value(wall.groups);
+        r.value(wall.radial_velocity);
+        r.value(wall.radial_load);
         ws.push_back(std::move(wall));
       }
 

@@ -68,6 +68,24 @@ namespace dem
         throw std::invalid_argument("the servo's maximum velocity must be positive");
     }
 
+    /**
+     * A radial servo: holds a stress on cylinder walls by changing their
+     * radius (a confining cylinder). The measured stress is the walls' outward
+     * radial load (Wall::radial_load) over `area` (the loaded lateral area);
+     * positive v shrinks the radius. The gain is the same: a radius change of
+     * v dt changes every contact's overlap by v dt.
+     */
+    static ServoController radial(std::vector<std::size_t> walls, AreaFunction area, const double target_stress,
+                                  const double max_velocity, const double gain_factor = 0.5)
+    {
+      ServoController s(std::move(walls), Vector<dim>::Unit(0), std::move(area), target_stress, max_velocity,
+                        gain_factor);
+      s.radial_ = true;
+      s.direction_.setZero();
+      return s;
+    }
+    bool is_radial() const { return radial_; }
+
     void set_target(const double stress) { target_ = stress; }
     /// Integral steps N of the PI control; 0 (the default): proportional only.
     void set_integral_steps(const double n)
@@ -109,7 +127,7 @@ namespace dem
       double load = 0, stiffness = 0;
       for (const auto w : walls_)
         {
-          load -= sim.walls[w].force.dot(direction_);
+          load += radial_ ? sim.walls[w].radial_load : -sim.walls[w].force.dot(direction_);
           stiffness += sim.wall_normal_stiffness(w);
         }
       const double area = area_(sim);
@@ -124,7 +142,11 @@ namespace dem
         }
       else
         velocity_ = target_ > 0 ? max_velocity_ : 0.0;
-      set_wall_velocity_along(sim, walls_, direction_, velocity_);
+      if (radial_)
+        for (const auto w : walls_)
+          sim.walls[w].radial_velocity = -velocity_;
+      else
+        set_wall_velocity_along(sim, walls_, direction_, velocity_);
     }
 
   private:
@@ -134,6 +156,7 @@ namespace dem
     double                   target_, max_velocity_, alpha_;
     double                   measured_ = 0, velocity_ = 0;
     double                   integral_steps_ = 0, drift_ = 0;
+    bool                     radial_         = false;
   };
 
   /**

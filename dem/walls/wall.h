@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <variant>
@@ -67,6 +68,14 @@ namespace dem
     std::size_t n_contacts       = 0;
     /// Total displacement since the start [m].
     Vector<dim> displacement = Vector<dim>::Zero();
+    /// Rate of change of a cylinder's radius [m/s] (a radial servo: a flexible
+    /// confining cylinder); other shapes ignore it. The surface then moves
+    /// along its radial direction at this speed besides the rigid motion.
+    double radial_velocity = 0;
+    /// Load of the particles on a cylinder along its outward radial direction,
+    /// summed over the contacts at the last step [N] (the net force of a
+    /// pressure all round is zero; this is what a radial servo measures).
+    double radial_load = 0;
     /// Group membership bits (servo and output act on groups of walls).
     std::uint32_t groups = 0;
 
@@ -79,13 +88,31 @@ namespace dem
     /// Velocity of the wall's material point at x.
     Vector<dim> velocity_at(const Vector<dim> &x) const
     {
-      return velocity + Dimension<dim>::cross(spin, Vector<dim>(x - centre));
+      Vector<dim> v = velocity + Dimension<dim>::cross(spin, Vector<dim>(x - centre));
+      if (radial_velocity != 0.0)
+        v += radial_velocity * outward_radial(x);
+      return v;
+    }
+
+    /// A cylinder's unit radial direction from its axis towards x (zero for
+    /// other shapes and on the axis).
+    Vector<dim> outward_radial(const Vector<dim> &x) const
+    {
+      if constexpr (dim == 3)
+        if (const auto *c = std::get_if<walls::Cylinder>(&shape))
+          {
+            const Vector<3> d      = x - c->base_centre;
+            const Vector<3> radial = d - d.dot(c->axis) * c->axis;
+            const double    rho    = radial.norm();
+            return rho > 0 ? Vector<3>(radial / rho) : Vector<3>::Zero();
+          }
+      return Vector<dim>::Zero();
     }
 
     /// An upper bound of how far any point within `reach` of the centre moves in dt.
     double max_travel(const double dt, const double reach) const
     {
-      return (velocity.norm() + spin.norm() * reach) * dt;
+      return (velocity.norm() + spin.norm() * reach + std::abs(radial_velocity)) * dt;
     }
 
     /// A radius about the centre that holds the whole wall.
@@ -102,6 +129,9 @@ namespace dem
       const auto rotation = rotation_over(dt);
       std::visit([&](auto &s) { move_shape(s, shift, rotation); }, shape);
       centre += shift;
+      if constexpr (dim == 3)
+        if (auto *c = std::get_if<walls::Cylinder>(&shape))
+          c->radius += radial_velocity * dt;
     }
 
   private:

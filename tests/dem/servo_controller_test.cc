@@ -177,3 +177,55 @@ TEST(Servo, IntegralTermRemovesTheLagOfAMovingWall)
                  .set_integral_steps(-1),
                std::invalid_argument);
 }
+
+// A confining cylinder under a radial servo: four fixed spheres a distance e
+// from the axis at right angles, radius r, against the inside of the
+// cylinder. The servo shrinks the radius until the four contacts carry the
+// target stress over the (given) lateral area: 4 k (e + r - R) = sigma A, so
+// R = e + r - sigma A / (4 k), with k the contact's normal stiffness. The net
+// force on the wall is zero; its radial load is the sum of the four.
+TEST(RadialServo, CylinderRadiusSettlesWhereTheContactsCarryTheTarget)
+{
+  SimulationSettings<3> s;
+  s.gravity   = Vector<3>::Zero();
+  s.time_step = 1e-6;
+  Simulation<3> sim(s);
+  sim.materials.push_back(linear_material(2e5, 2e5, 0.0)); // contacts of 1e5 N/m
+  const double r = 1e-3, e = 4e-3, k = 1e5;
+  for (int q = 0; q < 4; ++q)
+    {
+      const double angle = 0.5 * dem::pi * q;
+      sim.particles.add(Vector<3>(e * std::cos(angle), e * std::sin(angle), 1e-3), r, 2630, 0, q + 1);
+      sim.particles.fixity[q] = fixity::all;
+    }
+  const double radius0 = e + r + 0.2e-3; // not touching yet
+  sim.walls.emplace_back("cylinder", walls::Cylinder{Vector<3>(0, 0, 0), Vector<3>(0, 0, 1), radius0, 2e-3, true},
+                         Vector<3>::Zero(), 0);
+  const double area = 2 * dem::pi * e * 2e-3, target = 1e5;
+  auto servo = ServoController<3>::radial({0}, [=](const Simulation<3> &) { return area; }, target, 0.5, 0.5);
+  servo.set_integral_steps(100);
+  EXPECT_TRUE(servo.is_radial());
+  sim.add_hook(HookPoint::end_of_step, [&](Simulation<3> &m) { servo.update(m); });
+  sim.initialize();
+  sim.run(20000);
+  const auto  &c        = std::get<walls::Cylinder>(sim.walls[0].shape);
+  const double expected = e + r - target * area / (4 * k);
+  EXPECT_NEAR(c.radius, expected, 1e-6 * r);
+  EXPECT_NEAR(servo.measured_stress(), target, 1e-6 * target);
+  EXPECT_NEAR(sim.walls[0].radial_load, 4 * k * (e + r - c.radius), 1e-9 * sim.walls[0].radial_load);
+  EXPECT_EQ(sim.walls[0].n_contacts, 4u);
+  EXPECT_LT(sim.walls[0].force.norm(), 1e-9 * sim.walls[0].radial_load);
+
+  // Without the servo the radius changes at the set rate, and the surface's
+  // material points move radially at that speed.
+  Wall<3> wall = sim.walls[0];
+  wall.radial_velocity = -0.01;
+  const double before  = std::get<walls::Cylinder>(wall.shape).radius;
+  for (int step = 0; step < 1000; ++step)
+    wall.move(1e-6);
+  EXPECT_NEAR(std::get<walls::Cylinder>(wall.shape).radius, before - 1e-5, 1e-15);
+  const Vector<3> v = wall.velocity_at(Vector<3>(0, 3e-3, 0.5e-3));
+  EXPECT_NEAR(v[1], -0.01, 1e-15);
+  EXPECT_NEAR(v[0], 0.0, 1e-15);
+  EXPECT_GE(wall.max_travel(1e-6, 0.0), 0.01 * 1e-6);
+}
