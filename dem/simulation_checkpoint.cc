@@ -249,7 +249,9 @@ namespace dem
     r.value(head);
     if (std::memcmp(head, magic, sizeof magic) != 0)
       r.fail("not a demfem checkpoint");
-    if (r.value<std::uint32_t>() != version)
+    // Version 1 is version 2 without the walls' radial motion.
+    const auto file_version = r.value<std::uint32_t>();
+    if (file_version != version && file_version != 1)
       r.fail("written by another version of the checkpoint format");
     if (r.value<std::int32_t>() != dim)
       r.fail("a model of another dimension");
@@ -301,8 +303,11 @@ namespace dem
         wall.n_contacts = r.value<std::uint64_t>();
         r.value(wall.displacement);
         r.value(wall.groups);
-        r.value(wall.radial_velocity);
-        r.value(wall.radial_load);
+        if (file_version >= 2)
+          {
+            r.value(wall.radial_velocity);
+            r.value(wall.radial_load);
+          }
         ws.push_back(std::move(wall));
       }
 

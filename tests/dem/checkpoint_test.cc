@@ -158,3 +158,37 @@ TYPED_TEST(Checkpoint, DamagedOrForeignFilesAreRefused)
   foreign.save_checkpoint(file.string());
   refused(saved(), "another dimension");
 }
+
+// A checkpoint of format version 1 (walls without radial motion; written by
+// the model of this file after 1400 steps) is still read: the state is the
+// one a run of this build reaches in 1400 steps (up to round-off of another
+// compilation), and it continues as a version 2 file of it does.
+TEST(CheckpointFormat, VersionOneIsRead)
+{
+  const std::string v1 = DEMFEM_TEST_DATA_DIR "/checkpoint_v1_3d.bin";
+  Simulation<3>     old;
+  old.restore_checkpoint(v1);
+  Simulation<3> fresh;
+  build(fresh);
+  fresh.run(1400);
+  EXPECT_EQ(old.n_steps(), 1400u);
+  ASSERT_EQ(old.particles.size(), fresh.particles.size());
+  ASSERT_EQ(old.walls.size(), fresh.walls.size());
+  std::vector<Vector<3>> by_id(fresh.particles.size() + 1);
+  for (std::size_t i = 0; i < fresh.particles.size(); ++i)
+    by_id[fresh.particles.id[i]] = fresh.particles.position[i];
+  double worst = 0;
+  for (std::size_t i = 0; i < old.particles.size(); ++i)
+    worst = std::max(worst, (old.particles.position[i] - by_id[old.particles.id[i]]).norm());
+  EXPECT_LT(worst, 1e-9);
+  for (const auto &w : old.walls)
+    EXPECT_EQ(w.radial_velocity, 0.0);
+
+  const fs::path v2 = fs::temp_directory_path() / "demfem_checkpoint_from_v1.bin";
+  old.save_checkpoint(v2.string());
+  Simulation<3> again;
+  again.restore_checkpoint(v2.string());
+  old.run(500);
+  again.run(500);
+  expect_identical(old, again);
+}
