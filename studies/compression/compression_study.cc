@@ -43,8 +43,16 @@ namespace studies
     deck.declare("specimen width", "40e-3", Double(1e-9, max_double), "m",
                  "Width of the specimen between the side walls (x).");
     if (dim == 3)
-      deck.declare("specimen depth", "40e-3", Double(1e-9, max_double), "m",
-                   "Depth of the cubical specimen between the front and back walls (y).");
+      {
+        deck.declare("specimen shape", "cube", Selection("cube|cylinder"), "",
+                     "cube: a box specimen between six walls, the four side walls under servo "
+                     "control (true triaxial); cylinder: a cylindrical specimen of diameter "
+                     "'specimen width' between the platens, confined by a cylindrical wall whose "
+                     "radius a radial servo adjusts to hold the confining pressure.");
+        deck.declare("specimen depth", "40e-3", Double(1e-9, max_double), "m",
+                     "Depth of the cubical specimen between the front and back walls (y); a "
+                     "cylinder takes its width.");
+      }
     deck.declare("specimen height", "80e-3", Double(1e-9, max_double), "m",
                  std::string("Height of the specimen between the platens (") + (dim == 2 ? "y" : "z") +
                    ").");
@@ -109,29 +117,53 @@ namespace studies
 
   namespace
   {
-    /// The 2 dim walls of a box specimen: walls[2 a] below and walls[2 a + 1]
-    /// above the specimen along axis a; the last axis is the platens'.
+    /**
+     * The walls around the specimen. A box: 2 dim walls, walls[2 a] below and
+     * walls[2 a + 1] above the specimen along axis a; the last axis is the
+     * platens'. A cylinder (3D): the platens walls[4] and walls[5] and one
+     * confining cylinder about the vertical axis whose radius a radial servo
+     * changes (walls[0..3] all name it); its lateral "axes" are one, radial.
+     */
     template <int dim>
     struct SpecimenBox
     {
       std::array<std::size_t, 2 * dim> walls{};
       dem::Vector<dim>                 lower, upper; // the faces' initial coordinates
+      bool                             cylinder = false;
 
       static constexpr int axial = dim - 1;
 
+      /// Lateral axes with their own strain and stress (a cylinder: one).
+      int lateral_axes() const { return cylinder ? 1 : axial; }
+
+      double radius(const dem::Simulation<dim> &s) const
+      {
+        if constexpr (dim == 3)
+          if (cylinder)
+            return std::get<dem::walls::Cylinder>(s.walls[walls[0]].shape).radius;
+        return 0.5 * (upper[0] - lower[0]);
+      }
       /// Position of the face of wall `k` along its axis.
       double face(const dem::Simulation<dim> &s, const int k) const
       {
         const int a = k / 2;
+        if (cylinder && a != axial)
+          return 0.5 * (lower[a] + upper[a]) + (k % 2 == 0 ? -1.0 : 1.0) * radius(s);
         return (k % 2 == 0 ? lower[a] : upper[a]) + s.walls[walls[k]].displacement[a];
       }
       double length(const dem::Simulation<dim> &s, const int a) const
       {
         return face(s, 2 * a + 1) - face(s, 2 * a);
       }
-      /// Area of the faces normal to axis a (2D: a length, unit thickness).
+      /// Area of the faces normal to axis a (2D: a length, unit thickness); a
+      /// cylinder's lateral area for its lateral axes.
       double area(const dem::Simulation<dim> &s, const int a) const
       {
+        if (cylinder)
+          {
+            const double r = radius(s);
+            return a == axial ? dem::pi * r * r : 2 * dem::pi * r * length(s, axial);
+          }
         double out = 1;
         for (int b = 0; b < dim; ++b)
           if (b != a)
@@ -140,14 +172,19 @@ namespace studies
       }
       double volume(const dem::Simulation<dim> &s) const
       {
+        if (cylinder)
+          return area(s, axial) * length(s, axial);
         double out = 1;
         for (int a = 0; a < dim; ++a)
           out *= length(s, a);
         return out;
       }
-      /// Mean compressive stress of the two walls normal to axis a.
+      /// Mean compressive stress of the two walls normal to axis a; a
+      /// cylinder's radial stress for its lateral axes.
       double stress(const dem::Simulation<dim> &s, const int a) const
       {
+        if (cylinder && a != axial)
+          return s.walls[walls[0]].radial_load / area(s, a);
         const double load = 0.5 * (s.walls[walls[2 * a + 1]].force[a] - s.walls[walls[2 * a]].force[a]);
         return load / area(s, a);
       }
@@ -158,20 +195,32 @@ namespace studies
           c[a] = 0.5 * (face(s, 2 * a) + face(s, 2 * a + 1));
         return c;
       }
+      /// Whether a particle (centre x, radius r) lies in the cylinder's cross-section.
+      bool inside(const dem::Vector<dim> &x, const double r) const
+      {
+        if (!cylinder)
+          return true;
+        const double dx = x[0] - 0.5 * (lower[0] + upper[0]), dy = x[1] - 0.5 * (lower[1] + upper[1]);
+        return std::hypot(dx, dy) + r <= 0.5 * (upper[0] - lower[0]);
+      }
     };
 
     /// Walls on the faces of the box [lo, hi], each reaching `reach` of the
     /// box's size beyond its edges so that the corners stay closed while the
-    /// walls move.
+    /// walls move. With `cylinder` (3D), the platens and a confining cylinder
+    /// of diameter hi[0] - lo[0] about the box's vertical axis, reaching as far
+    /// beyond the platens.
     template <int dim>
     SpecimenBox<dim> build_box(dem::Simulation<dim> &sim, const dem::Vector<dim> &lo,
-                               const dem::Vector<dim> &hi, const double reach, const std::uint16_t material)
+                               const dem::Vector<dim> &hi, const double reach, const std::uint16_t material,
+                               const bool cylinder = false)
     {
       static const char *names2[] = {"left", "right", "bottom", "top"};
       static const char *names3[] = {"left", "right", "front", "back", "bottom", "top"};
       SpecimenBox<dim> box;
       box.lower                    = lo;
       box.upper                    = hi;
+      box.cylinder                 = cylinder;
       const dem::Vector<dim> size  = hi - lo;
       const dem::Vector<dim> c     = 0.5 * (lo + hi);
       for (int k = 0; k < 2 * dim; ++k)
@@ -190,6 +239,17 @@ namespace studies
             }
           else
             {
+              if (cylinder && a != SpecimenBox<dim>::axial)
+                {
+                  if (k == 0)
+                    sim.walls.emplace_back(
+                      "cylinder",
+                      dem::walls::Cylinder{dem::Vector<3>(c[0], c[1], lo[2] - reach * size[2]), dem::Vector<3>::Unit(2),
+                                           0.5 * size[0], (1 + 2 * reach) * size[2], true},
+                      c, material);
+                  box.walls[k] = sim.walls.size() - 1;
+                  continue;
+                }
               // Corners counter-clockwise about the inward normal: the axes
               // (a + 1, a + 2) span the face with e_b x e_c = e_a.
               const int b = (a + 1) % 3, cc = (a + 2) % 3;
@@ -390,8 +450,9 @@ namespace studies
     dem::Vector<dim> size;
     size[0]     = deck.get_double("specimen width");
     size[axial] = deck.get_double("specimen height");
+    const bool cylinder = dim == 3 && deck.get("specimen shape") == "cylinder";
     if constexpr (dim == 3)
-      size[1] = deck.get_double("specimen depth");
+      size[1] = cylinder ? size[0] : deck.get_double("specimen depth");
     const double porosity = deck.get_double("porosity");
     dem::RadiusDistribution radii;
     radii.minimum = deck.get_double("minimum radius");
@@ -472,9 +533,16 @@ namespace studies
     // ---- the specimen: PFC's ball distribute in the box, relaxed without friction.
     const dem::Vector<dim> lo = dem::Vector<dim>::Zero(), hi = size;
     std::vector<dem::PlacedParticle<dim>> placed;
+    dem::Simulation<dim> prep(settings);
+    const SpecimenBox<dim> box = build_box(prep, lo, hi, 0.25, wall_material, cylinder);
     try
       {
-        if (!resumed)
+        if (!resumed && cylinder)
+          placed = dem::distribute_with_overlap<dim>(
+            porosity, radii, lo, hi, seed, overlap_limit,
+            [&box](const dem::Vector<dim> &x, const double r) { return box.inside(x, r); },
+            0.25 * dem::pi * size[0] * size[0] * size[axial]);
+        else if (!resumed)
           placed = dem::distribute_with_overlap<dim>(porosity, radii, lo, hi, seed, overlap_limit);
       }
     catch (const std::exception &e)
@@ -483,9 +551,7 @@ namespace studies
                         " (raise 'porosity' or 'overlap limit')");
       }
     materials[particle_material].friction = 0;
-    dem::Simulation<dim> prep(settings);
-    prep.materials             = materials;
-    const SpecimenBox<dim> box = build_box(prep, lo, hi, 0.25, wall_material);
+    prep.materials = materials;
     std::uint64_t          id  = 1;
     for (const auto &p : placed)
       prep.particles.add(p.centre, p.radius, materials[particle_material].density, particle_material, id++);
@@ -504,8 +570,9 @@ namespace studies
     const std::size_t n = prep.particles.size();
     std::cout << "demfem " << section << " compression, " << dim << "D: " << n
               << (dim == 2 ? " discs" : " spheres") << " distributed at porosity " << porosity
-              << " in " << size[0] * 1e3 << (dim == 3 ? " x " + json_number(size[1] * 1e3) : std::string())
-              << " x " << size[axial] * 1e3 << " mm, time step " << prep.time_step() << " s\n";
+              << " in " << (cylinder ? "a cylinder of diameter " : "") << size[0] * 1e3
+              << (dim == 3 && !cylinder ? " x " + json_number(size[1] * 1e3) : std::string()) << " x "
+              << size[axial] * 1e3 << " mm, time step " << prep.time_step() << " s\n";
     std::string relaxation = resumed ? resumed->relaxation : std::string();
     if (!resumed)
       {
@@ -554,26 +621,32 @@ namespace studies
         sim.walls     = prep.walls;
         sim.initialize();
 
-        // Every wall servoed to the confining pressure along its inward normal.
+        // Every wall servoed to the confining pressure along its inward normal
+        // (a cylinder by its radius): the lateral servos first, then the
+        // platens'.
         std::vector<dem::ServoController<dim>> servos;
-        for (int k = 0; k < 2 * dim; ++k)
+        if (cylinder)
+          servos.push_back(dem::ServoController<dim>::radial(
+            {box.walls[0]}, [&box](const dem::Simulation<dim> &s) { return box.area(s, 0); }, sigma, v_max, alpha));
+        for (int k = cylinder ? 2 * axial : 0; k < 2 * dim; ++k)
           {
             const int              a      = k / 2;
             const dem::Vector<dim> inward = (k % 2 == 0 ? 1.0 : -1.0) * dem::Vector<dim>::Unit(a);
             servos.emplace_back(std::vector<std::size_t>{box.walls[k]}, inward,
                                 [&box, a](const dem::Simulation<dim> &s) { return box.area(s, a); },
                                 sigma, v_max, alpha);
-            servos.back().set_integral_steps(integral);
           }
+        for (auto &servo : servos)
+          servo.set_integral_steps(integral);
+        const std::size_t n_lateral = servos.size() - 2;
         const auto consolidation = sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
           for (auto &servo : servos)
             servo.update(s);
         });
         auto worst_error = [&](const bool lateral_only) {
           double e = 0;
-          for (int k = 0; k < 2 * dim; ++k)
-            if (!lateral_only || k / 2 != axial)
-              e = std::max(e, servos[k].relative_error());
+          for (std::size_t k = 0; k < (lateral_only ? n_lateral : servos.size()); ++k)
+            e = std::max(e, servos[k].relative_error());
           return e;
         };
         auto label = [&](const std::string &stage) {
@@ -719,7 +792,7 @@ namespace studies
                   }
               }
             sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
-              for (int k = 0; k < 2 * axial; ++k)
+              for (std::size_t k = 0; k < n_lateral; ++k)
                 servos[k].update(s);
               drive_platens(s);
               for (std::size_t i = 0; i < s.particles.size(); ++i)
@@ -748,13 +821,14 @@ namespace studies
 
             std::vector<std::pair<std::string, std::string>> columns = {
               {"time", "s"}, {"axial strain", "-"}};
-            if constexpr (dim == 2)
+            const int lateral_axes = box.lateral_axes();
+            if (lateral_axes == 1)
               columns.push_back({"lateral strain", "-"});
             else
               columns.insert(columns.end(), {{"lateral strain x", "-"}, {"lateral strain y", "-"}});
             columns.push_back({"volumetric strain", "-"});
             columns.push_back({"axial stress", "Pa"});
-            if constexpr (dim == 2)
+            if (lateral_axes == 1)
               columns.push_back({"lateral stress", "Pa"});
             else
               columns.insert(columns.end(), {{"lateral stress x", "Pa"}, {"lateral stress y", "Pa"}});
@@ -776,10 +850,13 @@ namespace studies
               dir + "/history.csv", columns,
               {"demfem " + section + " compression test, " + std::to_string(dim) + "D, confining pressure " +
                  json_number(sigma) + " Pa",
-               "strains from the start of the axial compression, compression positive (dilation "
-               "negative): axial (h0 - h) / h0, lateral (w0 - w) / w0, volumetric (V0 - V) / V0",
-               "stresses compression positive: wall loads over the current face areas (2D: unit "
-               "thickness); deviator = axial - mean lateral",
+               std::string("strains from the start of the axial compression, compression positive (dilation "
+                           "negative): axial (h0 - h) / h0, lateral (w0 - w) / w0") +
+                 (cylinder ? " with w the diameter" : "") + ", volumetric (V0 - V) / V0",
+               std::string("stresses compression positive: wall loads over the current face areas (2D: unit "
+                           "thickness") +
+                 (cylinder ? "; lateral: the cylinder's radial load over its area 2 pi R h" : "") +
+                 "); deviator = axial - mean lateral",
                "confining servo error: the largest relative error of the lateral walls' servos"});
 
             std::vector<std::vector<double>> rows_so_far;
@@ -803,10 +880,10 @@ namespace studies
               for (const auto &row : rows)
                 {
                   double lateral_strain = 0, lateral_stress = 0;
-                  for (int a = 0; a < axial; ++a)
+                  for (int a = 0; a < lateral_axes; ++a)
                     {
-                      lateral_strain += row[i_strain + 1 + a] / axial;
-                      lateral_stress += row[i_stress + 1 + a] / axial;
+                      lateral_strain += row[i_strain + 1 + a] / lateral_axes;
+                      lateral_stress += row[i_stress + 1 + a] / lateral_axes;
                     }
                   c.axial_strain.push_back(row[i_strain]);
                   c.lateral_strain.push_back(lateral_strain);
@@ -830,11 +907,11 @@ namespace studies
               const double volumetric = (v0 - box.volume(sim)) / v0;
               const double mean       = stress.sum() / dim;
               std::vector<double> row = {sim.time(), strain[axial]};
-              for (int a = 0; a < axial; ++a)
+              for (int a = 0; a < lateral_axes; ++a)
                 row.push_back(strain[a]);
               row.push_back(volumetric);
               row.push_back(stress[axial]);
-              for (int a = 0; a < axial; ++a)
+              for (int a = 0; a < lateral_axes; ++a)
                 row.push_back(stress[a]);
               row.insert(row.end(), {stress[axial] - lateral_stress, mean, 1 - solid / box.volume(sim),
                                      sim.coordination_number(), sim.unbalanced_ratio(), worst_error(true)});
@@ -1085,7 +1162,8 @@ namespace studies
     std::ostringstream json;
     json << "{\n  \"study\": \"" << section << "\",\n  \"dimension\": " << dim << ",\n"
          << "  \"particles\": " << n << ",\n"
-         << "  \"specimen porosity after relaxation\": " << json_number(1 - solid / size.prod()) << ",\n"
+         << "  \"specimen shape\": \"" << (dim == 2 ? "rectangle" : cylinder ? "cylinder" : "cube") << "\",\n"
+         << "  \"specimen porosity after relaxation\": " << json_number(1 - solid / box.volume(prep)) << ",\n"
          << "  \"relaxation\": " << std::quoted(relaxation) << ",\n"
          << "  \"restarted from a checkpoint\": " << (resumed ? "true" : "false") << ",\n"
          << "  \"time step [s]\": " << json_number(prep.time_step()) << ",\n"

@@ -165,6 +165,41 @@ TEST(Triaxial3D, CubicalSpecimenBetweenSixWalls)
   EXPECT_NEAR(sy / count, 100e3, 0.003 * 100e3);
 }
 
+// The cylindrical triaxial test: the confining cylinder's radial servo holds
+// the pressure within 1 % while the platens compress the specimen, the
+// specimen fills the cylinder at the porosity it was distributed to, the
+// strains add up to the volume change of the cylinder, and the dense
+// specimen is stronger than the pressure alone and dilates.
+TEST(Triaxial3D, CylindricalSpecimenInARadialServoCylinder)
+{
+  const fs::path deck    = DEMFEM_SOURCE_DIR "/tests/studies/decks/triaxial_3d_small.prm";
+  const auto     summary = run(deck, "triaxial_cylinder", {{"specimen shape", "cylinder"}});
+  EXPECT_NE(summary.find("\"specimen shape\": \"cylinder\""), std::string::npos);
+  const auto porosity = values(summary, "specimen porosity after relaxation");
+  ASSERT_EQ(porosity.size(), 1u) << summary;
+  EXPECT_NEAR(porosity[0], 0.5, 0.01); // of the cylinder, not of its bounding box
+  const auto phi   = values(summary, "peak friction angle [deg]");
+  const auto ev    = values(summary, "final volumetric strain");
+  const auto servo = values(summary, "largest confining servo error");
+  ASSERT_EQ(phi.size(), 1u);
+  EXPECT_GT(phi[0], 15.0);
+  EXPECT_LT(phi[0], 45.0);
+  EXPECT_LT(ev[0], 0.0);
+  EXPECT_LT(servo[0], 0.01);
+  const auto rows = all_rows(fs::temp_directory_path() / "demfem_triaxial_cylinder" / "confining_100kPa" / "history.csv");
+  ASSERT_GT(rows.size(), 50u);
+  for (const auto &row : rows)
+    {
+      // (V0 - V) / V0 = 1 - (1 - e_r)^2 (1 - e_a): diameter squared times height.
+      const double e_r = row.at("lateral strain [-]");
+      EXPECT_NEAR(row.at("volumetric strain [-]"), 1 - (1 - e_r) * (1 - e_r) * (1 - row.at("axial strain [-]")), 1e-9);
+      EXPECT_NEAR(row.at("deviator stress [Pa]"), row.at("axial stress [Pa]") - row.at("lateral stress [Pa]"),
+                  1e-6 * row.at("axial stress [Pa]"));
+      if (row.at("axial strain [-]") > 0.004)
+        EXPECT_NEAR(row.at("lateral stress [Pa]"), 100e3, 0.01 * 100e3);
+    }
+}
+
 // Cyclic loading of the dense specimen after consolidation. Stress control:
 // the platens' servo reaches both deviator levels in every cycle within 1 %;
 // the permanent strain accumulates at a falling rate, and the first (virgin)
