@@ -49,6 +49,16 @@ namespace studies
                      "control (true triaxial); cylinder: a cylindrical specimen of diameter "
                      "'specimen width' between the platens, confined by a cylindrical wall whose "
                      "radius a radial servo adjusts to hold the confining pressure.");
+        deck.declare("intermediate stress", "confining", Selection("confining|b value|plane strain"), "",
+                     "What the front and back walls (y) of the cube do during the axial loading: "
+                     "confining: hold the confining pressure like the left and right walls (x); "
+                     "b value: hold sigma_y = sigma_x + b (sigma_z - sigma_x), b the 'intermediate "
+                     "stress ratio' (true triaxial); plane strain: stand still (zero strain along y). "
+                     "With b value or plane strain the friction angle and Poisson's ratio take "
+                     "sigma_x and the x strain as the lateral ones.");
+        deck.declare("intermediate stress ratio", "0.5", Double(0, 1), "-",
+                     "b = (sigma_2 - sigma_3) / (sigma_1 - sigma_3) of the true triaxial test "
+                     "('intermediate stress = b value').");
         deck.declare("specimen depth", "40e-3", Double(1e-9, max_double), "m",
                      "Depth of the cubical specimen between the front and back walls (y); a "
                      "cylinder takes its width.");
@@ -302,6 +312,8 @@ namespace studies
       std::vector<compression::CycleResult> cycles;
       double                     consolidated_porosity = 0, consolidated_coordination = 0;
       double                     max_servo_error = 0, inertial_number = 0, wall_clock = 0;
+      /// Mean (sigma_y - sigma_x) / (sigma_z - sigma_x) over the critical state (3D cube).
+      double                     intermediate_ratio = std::numeric_limits<double>::quiet_NaN();
       std::string                status = "completed";
     };
 
@@ -314,7 +326,7 @@ namespace studies
         << m.critical_lateral_stress << m.secant_modulus_50 << m.poisson_ratio_50 << m.dilatancy_angle
         << m.final_volumetric_strain << m.largest_volumetric_strain << r.consolidated_porosity
         << r.consolidated_coordination << r.max_servo_error << r.inertial_number << r.wall_clock << r.status
-        << r.cycles.size();
+        << r.intermediate_ratio << r.cycles.size();
       for (const auto &c : r.cycles)
         o << c.cycle << c.accumulated_axial_strain << c.accumulated_volumetric_strain << c.deviator_maximum
           << c.deviator_minimum << c.axial_strain_range << c.secant_modulus << c.damping_ratio;
@@ -327,7 +339,8 @@ namespace studies
         m.peak_lateral_stress >> m.critical_deviator >> m.critical_friction_angle >> m.critical_axial_stress >>
         m.critical_lateral_stress >> m.secant_modulus_50 >> m.poisson_ratio_50 >> m.dilatancy_angle >>
         m.final_volumetric_strain >> m.largest_volumetric_strain >> r.consolidated_porosity >>
-        r.consolidated_coordination >> r.max_servo_error >> r.inertial_number >> r.wall_clock >> r.status;
+        r.consolidated_coordination >> r.max_servo_error >> r.inertial_number >> r.wall_clock >> r.status >>
+        r.intermediate_ratio;
       std::size_t n = 0;
       in >> n;
       r.cycles.resize(n);
@@ -451,6 +464,12 @@ namespace studies
     size[0]     = deck.get_double("specimen width");
     size[axial] = deck.get_double("specimen height");
     const bool cylinder = dim == 3 && deck.get("specimen shape") == "cylinder";
+    const std::string intermediate = dim == 3 ? deck.get("intermediate stress") : std::string("confining");
+    const double      b_ratio      = dim == 3 ? deck.get_double("intermediate stress ratio") : 0.0;
+    if (cylinder && intermediate != "confining")
+      deck.fail("intermediate stress", "'confining' for a cylindrical specimen (its wall is one)");
+    // The y walls of the cube follow sigma_x + b (sigma_z - sigma_x), or stand still.
+    const bool b_control = intermediate == "b value", plane_strain = intermediate == "plane strain";
     if constexpr (dim == 3)
       size[1] = cylinder ? size[0] : deck.get_double("specimen depth");
     const double porosity = deck.get_double("porosity");
@@ -643,9 +662,12 @@ namespace studies
           for (auto &servo : servos)
             servo.update(s);
         });
+        // Servos that act while the platens load the specimen: the lateral ones
+        // (in plane strain the y walls stand still instead).
+        const std::size_t n_loading = plane_strain ? 2 : n_lateral;
         auto worst_error = [&](const bool lateral_only) {
           double e = 0;
-          for (std::size_t k = 0; k < (lateral_only ? n_lateral : servos.size()); ++k)
+          for (std::size_t k = 0; k < (lateral_only ? n_loading : servos.size()); ++k)
             e = std::max(e, servos[k].relative_error());
           return e;
         };
@@ -792,7 +814,10 @@ namespace studies
                   }
               }
             sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
-              for (std::size_t k = 0; k < n_lateral; ++k)
+              if (b_control)
+                for (std::size_t k = 2; k < 4; ++k)
+                  servos[k].set_target(box.stress(s, 0) + b_ratio * (box.stress(s, axial) - box.stress(s, 0)));
+              for (std::size_t k = 0; k < n_loading; ++k)
                 servos[k].update(s);
               drive_platens(s);
               for (std::size_t i = 0; i < s.particles.size(); ++i)
@@ -867,7 +892,9 @@ namespace studies
                 rows_so_far = resume->rows;
               }
             // The curves the results are read off, from the history rows: the
-            // lateral strain and stress are the means over the lateral axes.
+            // lateral strain and stress are the means over the lateral axes (x
+            // alone when the y walls follow a b value or stand still).
+            const int curve_axes = intermediate == "confining" ? lateral_axes : 1;
             auto column = [&](const std::string &name) {
               return static_cast<std::size_t>(
                 std::find_if(columns.begin(), columns.end(), [&](const auto &c) { return c.first == name; }) -
@@ -880,10 +907,10 @@ namespace studies
               for (const auto &row : rows)
                 {
                   double lateral_strain = 0, lateral_stress = 0;
-                  for (int a = 0; a < lateral_axes; ++a)
+                  for (int a = 0; a < curve_axes; ++a)
                     {
-                      lateral_strain += row[i_strain + 1 + a] / lateral_axes;
-                      lateral_stress += row[i_stress + 1 + a] / lateral_axes;
+                      lateral_strain += row[i_strain + 1 + a] / curve_axes;
+                      lateral_stress += row[i_stress + 1 + a] / curve_axes;
                     }
                   c.axial_strain.push_back(row[i_strain]);
                   c.lateral_strain.push_back(lateral_strain);
@@ -1097,6 +1124,19 @@ namespace studies
               }
             else
               r.macro = compression::analyse(curves, critical_share, 0.1 * final_strain);
+            if (dim == 3 && !cylinder && !cyclic)
+              {
+                // b = (sigma_y - sigma_x) / (sigma_z - sigma_x) over the critical state.
+                double sum = 0, count = 0;
+                for (const auto &row : rows_so_far)
+                  if (row[i_strain] >= (1 - critical_share) * final_strain && row[i_stress] > row[i_stress + 1])
+                    {
+                      sum += (row[i_stress + 2] - row[i_stress + 1]) / (row[i_stress] - row[i_stress + 1]);
+                      count += 1;
+                    }
+                if (count > 0)
+                  r.intermediate_ratio = sum / count;
+              }
             r.inertial_number = strain_rate * (radii.minimum + radii.maximum) *
                                 std::sqrt(materials[particle_material].density / sigma);
           }
@@ -1163,6 +1203,7 @@ namespace studies
     json << "{\n  \"study\": \"" << section << "\",\n  \"dimension\": " << dim << ",\n"
          << "  \"particles\": " << n << ",\n"
          << "  \"specimen shape\": \"" << (dim == 2 ? "rectangle" : cylinder ? "cylinder" : "cube") << "\",\n"
+         << (dim == 3 ? "  \"intermediate stress\": \"" + intermediate + "\",\n" : std::string())
          << "  \"specimen porosity after relaxation\": " << json_number(1 - solid / box.volume(prep)) << ",\n"
          << "  \"relaxation\": " << std::quoted(relaxation) << ",\n"
          << "  \"restarted from a checkpoint\": " << (resumed ? "true" : "false") << ",\n"
@@ -1214,6 +1255,8 @@ namespace studies
              << ", \"dilatancy angle [deg]\": " << json_number(m.dilatancy_angle)
              << ", \"final volumetric strain\": " << json_number(m.final_volumetric_strain)
              << ", \"largest volumetric strain\": " << json_number(m.largest_volumetric_strain);
+        if (dim == 3 && !cylinder && !cyclic)
+          json << ", \"intermediate stress ratio b at the critical state\": " << json_number(r.intermediate_ratio);
         json << ", \"largest confining servo error\": " << json_number(r.max_servo_error)
              << ", \"inertial number\": " << json_number(r.inertial_number)
              << ", \"wall clock [s]\": " << json_number(r.wall_clock)

@@ -200,6 +200,48 @@ TEST(Triaxial3D, CylindricalSpecimenInARadialServoCylinder)
     }
 }
 
+// The true triaxial cube: with a b value the y walls hold
+// sigma_y = sigma_x + b (sigma_z - sigma_x) while the platens load the
+// specimen (b = 0.5 within 0.02 at the critical state, sigma_z > sigma_y >
+// sigma_x); in plane strain the y walls stand still (zero y strain, to the
+// last bit) and the x walls hold the confining pressure within 1 %. A
+// cylinder has no y walls: asking for a b value there is an error naming the
+// key.
+TEST(Triaxial3D, TrueTriaxialBValueAndPlaneStrain)
+{
+  const fs::path deck = DEMFEM_SOURCE_DIR "/tests/studies/decks/triaxial_3d_small.prm";
+  const auto     b    = run(deck, "triaxial_b", {{"intermediate stress", "b value"}, {"intermediate stress ratio", "0.5"}});
+  const auto     measured = values(b, "intermediate stress ratio b at the critical state");
+  ASSERT_EQ(measured.size(), 1u) << b;
+  EXPECT_NEAR(measured[0], 0.5, 0.02);
+  const auto last = last_row(fs::temp_directory_path() / "demfem_triaxial_b" / "confining_100kPa" / "history.csv");
+  EXPECT_GT(last.at("axial stress [Pa]"), last.at("lateral stress y [Pa]"));
+  EXPECT_GT(last.at("lateral stress y [Pa]"), 1.2 * last.at("lateral stress x [Pa]"));
+
+  const auto plane = run(deck, "triaxial_plane_strain", {{"intermediate stress", "plane strain"}});
+  EXPECT_LT(values(plane, "largest confining servo error").at(0), 0.01) << plane;
+  const auto rows = all_rows(fs::temp_directory_path() / "demfem_triaxial_plane_strain" / "confining_100kPa" / "history.csv");
+  ASSERT_GT(rows.size(), 50u);
+  for (const auto &row : rows)
+    EXPECT_EQ(row.at("lateral strain y [-]"), 0.0);
+  EXPECT_LT(rows.back().at("lateral strain x [-]"), -0.02); // the specimen bulges along x instead
+
+  const fs::path dir = fresh_dir("triaxial_cylinder_b");
+  write_deck_with(deck, dir / "deck.in.prm",
+                  {{"specimen shape", "cylinder"}, {"intermediate stress", "b value"}, {"output directory", dir.string()}});
+  try
+    {
+      studies::run_deck((dir / "deck.in.prm").string());
+      ADD_FAILURE() << "a b value for a cylinder was accepted";
+    }
+  catch (const studies::DeckError &e)
+    {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("intermediate stress"), std::string::npos) << what;
+      EXPECT_NE(what.find("cylind"), std::string::npos) << what;
+    }
+}
+
 // Cyclic loading of the dense specimen after consolidation. Stress control:
 // the platens' servo reaches both deviator levels in every cycle within 1 %;
 // the permanent strain accumulates at a falling rate, and the first (virgin)
