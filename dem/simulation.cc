@@ -1,3 +1,4 @@
+#include <dem/bonds/bond_forces.h>
 #include <dem/core/deterministic_reduction.h>
 #include <dem/simulation.h>
 
@@ -210,13 +211,21 @@ namespace dem
             old_to_new.resize(n);
             for (std::size_t k = 0; k < n; ++k)
               old_to_new[order[k]] = static_cast<std::uint32_t>(k);
+            bonds_.remap(old_to_new);
           }
         pair_history = contacts_.touching_history(old_to_new);
         wall_history = wall_contacts_.touching_history(old_to_new);
       }
+    else if (!bonds_.empty())
+      bonds_.relink(particles.id); // particles were added or removed: find the ends by id
     PairIndex index;
     search_.build(particles.position, particles.radius, skin_, index);
     contacts_.adopt(std::move(index), pair_history, n);
+    if (!bonds_.empty())
+      {
+        bonds_.index_particles(n);
+        mark_bonded_contacts();
+      }
     build_wall_candidates();
     wall_contacts_.carry(wall_history);
 
@@ -267,6 +276,12 @@ namespace dem
   {
     const std::size_t n = particles.size();
     const auto tp = force_model_->particle_contacts(particles, contacts_, dt_);
+    // Bonds after the contacts: the contact bonds stand in for the contacts
+    // they hold (flagged in contacts_.bonded, skipped by the contact law).
+    const bool with_bonds = !bonds_.empty();
+    BondTotals tb;
+    if (with_bonds)
+      tb = compute_bond_forces(particles, bonds_, dt_);
 
     // Gather the pair forces per particle in a fixed order.
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
@@ -286,6 +301,21 @@ namespace dem
             f -= contacts_.force[k];
             m += contacts_.moment_j[k];
           }
+        if (with_bonds)
+          for (std::uint32_t e = bonds_.particle_start[i]; e < bonds_.particle_start[i + 1]; ++e)
+            {
+              const std::uint32_t b = bonds_.particle_entries[e] >> 1;
+              if (bonds_.particle_entries[e] & 1u)
+                {
+                  f -= bonds_.force[b];
+                  m += bonds_.moment_j[b];
+                }
+              else
+                {
+                  f += bonds_.force[b];
+                  m += bonds_.moment_i[b];
+                }
+            }
         particles.force[i]  = f + particles.mass[i] * settings_.gravity;
         particles.moment[i] = m;
       }
@@ -323,11 +353,17 @@ namespace dem
         }
 
     strain_energy_ = tp.strain_energy + tw.strain_energy;
+    bond_strain_energy_ = tb.strain_energy;
+    accumulated_.bond_breakage += tb.released_energy;
     accumulated_.slip += tp.slip_dissipation + tw.slip_dissipation;
     accumulated_.dashpot += tp.dashpot_dissipation + tw.dashpot_dissipation;
     accumulated_.wall_work += wall_work;
     n_touching_ = tp.n_touching + tw.n_touching;
-    mean_contact_force_ = n_touching_ ? (tp.force_sum + tw.force_sum) / n_touching_ : 0.0;
+    // The mean contact force of the unbalanced ratio counts the intact bonds too.
+    const std::size_t n_loaded = n_touching_ + tb.n_loaded;
+    mean_contact_force_ = n_loaded ? (tp.force_sum + tw.force_sum + tb.force_sum) / n_loaded : 0.0;
+    if (tb.n_broken > 0)
+      record_breakages();
   }
 
   template <int dim>
@@ -407,6 +443,8 @@ namespace dem
     const std::size_t   n = particles.size();
     std::vector<double> k_tran(n, 0.0), k_rot(n, 0.0);
     force_model_->add_contact_stiffness(particles, contacts_, walls, wall_contacts_, k_tran, k_rot);
+    if (!bonds_.empty())
+      add_bond_stiffness(particles, bonds_, k_tran, k_rot);
     double dt = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < n; ++i)
       {
@@ -471,6 +509,7 @@ namespace dem
   {
     EnergyAccount e = accumulated_;
     e.strain        = strain_energy_;
+    e.bond_strain   = bond_strain_energy_;
     e.kinetic = deterministic_sum<double>(particles.size(), [&](std::size_t b, std::size_t end) {
       double k = 0;
       for (std::size_t i = b; i < end; ++i)
@@ -498,6 +537,7 @@ namespace dem
   std::size_t Simulation<dim>::memory_bytes() const
   {
     return particles.memory_bytes() + contacts_.memory_bytes() + search_.memory_bytes() +
+           bonds_.memory_bytes() +
            wall_contacts_.particle.capacity() * (8 + 2 * sizeof(Vector<dim>) + 1);
   }
 

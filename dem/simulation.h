@@ -1,6 +1,9 @@
 // One DEM model and its time loop.
 #pragma once
 
+#include <dem/bonds/bond_list.h>
+#include <dem/bonds/bond_parameters.h>
+#include <dem/bonds/breakage_events.h>
 #include <dem/contact/force_model.h>
 #include <dem/core/contact_list.h>
 #include <dem/core/material.h>
@@ -53,9 +56,10 @@ namespace dem
   };
 
   /**
-   * Energy account [J]. kinetic and strain are the present values; the others
-   * accumulate from the start. Balance:
-   * kinetic + strain + slip + dashpot + damping = body_work + wall_work + initial energy.
+   * Energy account [J]. kinetic, strain and bond_strain are the present
+   * values; the others accumulate from the start. Balance:
+   * kinetic + strain + bond_strain + slip + dashpot + damping + bond_breakage
+   *   = body_work + wall_work + initial energy.
    */
   struct EnergyAccount
   {
@@ -66,6 +70,8 @@ namespace dem
     double damping   = 0; ///< dissipated by local and viscous damping
     double body_work = 0; ///< work of the body forces (gravity)
     double wall_work = 0; ///< work of the walls on the particles
+    double bond_strain   = 0; ///< elastic energy in the intact bonds
+    double bond_breakage = 0; ///< strain energy released by bond breakage
   };
 
   /// Where a hook joins the cycle.
@@ -81,7 +87,7 @@ namespace dem
    * cycle, in this fixed order (DESIGN.md section 1):
    *  1. positions from the mid-step velocities (central difference), walls moved;
    *  2. neighbour rebuild when anything moved more than half the Verlet skin;
-   *  3. contact forces (particles, walls), body forces;
+   *  3. contact forces, bond forces and breakage, wall contacts, body forces;
    *  4. local and viscous damping, velocity update;
    *  5. end-of-step hooks (controllers, measurements, output).
    */
@@ -183,6 +189,41 @@ namespace dem
     /// A wall's index by name; throws std::out_of_range.
     std::size_t wall_index(const std::string &name) const;
 
+    /**
+     * Bond the pairs chosen by `selection` with parallel bonds (PFC
+     * `linearpbond`, docs/bonds.md); they act beside the contact law. The
+     * strengths are drawn per bond from `parameters.seed`, pairs taken in
+     * order of their particle ids, so the same model and seed give the same
+     * bonds. Calls initialize() if that was not done; may be called at any
+     * stage. Returns the number of bonds made. Throws std::invalid_argument
+     * for bad parameters.
+     */
+    std::size_t install_parallel_bonds(const ParallelBondParameters &parameters,
+                                       const BondSelection<dim>     &selection = {});
+
+    /**
+     * Bond the pairs chosen by `selection` with contact bonds (PFC
+     * `linearcbond`): while intact, the pair's linear springs carry tension
+     * and do not slip; broken, the pair is an ordinary contact. Needs a law
+     * with linear springs (linear, rrlinear; std::invalid_argument otherwise).
+     * Otherwise as install_parallel_bonds().
+     */
+    std::size_t install_contact_bonds(const ContactBondParameters &parameters,
+                                      const BondSelection<dim>    &selection = {});
+
+    /// All bonds, intact and broken (indices valid until the next rebuild).
+    const BondList<dim> &bonds() const { return bonds_; }
+
+    /// Every breakage so far, in the order they happened (io::write_breakage_events()).
+    const std::vector<BreakageEvent<dim>> &breakage_events() const { return breakage_events_; }
+
+    /// Number of bonds broken so far in `mode` (tension or shear).
+    std::size_t n_broken_bonds(const BreakageMode mode) const
+    {
+      return mode == BreakageMode::tension ? n_broken_tension_
+                                           : mode == BreakageMode::shear ? n_broken_shear_ : 0;
+    }
+
   private:
     /// The force model of the materials and the law, checked for the pairs in use.
     void set_up_force_model();
@@ -197,12 +238,24 @@ namespace dem
     double estimate_time_step() const;
     void check_state() const;
     void run_hooks(HookPoint where);
+    /// Pairs (i, j) to bond, i the smaller id, sorted by ids.
+    std::vector<std::pair<std::uint32_t, std::uint32_t>>
+    bond_candidates(const BondSelection<dim> &selection) const;
+    /// After bonds were added: gather lists, bonded contacts, time step.
+    void bonds_added();
+    /// Flag the contacts of the pairs that hold an intact contact bond.
+    void mark_bonded_contacts();
+    /// Record the bonds that broke in the last force evaluation.
+    void record_breakages();
 
     SimulationSettings<dim>                          settings_;
     std::unique_ptr<ForceModel<dim>>                 force_model_;
     NeighbourSearch<dim>                             search_;
     ContactList<dim>                                 contacts_;
     WallContactList<dim>                             wall_contacts_;
+    BondList<dim>                                    bonds_;
+    std::vector<BreakageEvent<dim>>                  breakage_events_;
+    std::size_t                                      n_broken_tension_ = 0, n_broken_shear_ = 0;
     std::vector<std::pair<std::size_t, std::function<void(Simulation &)>>> hooks_[3];
     std::size_t                                      last_hook_ = 0;
     std::vector<std::uint16_t>                       particle_materials_, wall_materials_;
@@ -216,7 +269,7 @@ namespace dem
     /// Largest speed of the last velocity update [m/s].
     double max_speed_ = 0;
     double unbalanced_ratio_ = 0, mean_contact_force_ = 0;
-    double strain_energy_ = 0;
+    double strain_energy_ = 0, bond_strain_energy_ = 0;
     EnergyAccount accumulated_;
   };
 } // namespace dem

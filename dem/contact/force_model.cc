@@ -3,6 +3,7 @@
 #include <dem/core/deterministic_reduction.h>
 
 #include <stdexcept>
+#include <type_traits>
 
 namespace dem
 {
@@ -68,9 +69,12 @@ namespace dem
               const Vector<dim>   d = p.position[j] - p.position[i];
               const double        reach = p.radius[i] + p.radius[j];
               const double        dist2 = d.squaredNorm();
-              if (dist2 >= reach * reach)
+              // A pair held by an intact contact bond gets its force from the
+              // bond kernel (dem/bonds/bond_forces.h), which then stands for
+              // this law; the contact keeps no history meanwhile.
+              if (dist2 >= reach * reach || c.bonded[k])
                 {
-                  c.touching[k] = 0;
+                  c.touching[k] = c.bonded[k] && dist2 < reach * reach;
                   c.shear_force[k].setZero();
                   if constexpr (Law::rolling)
                     c.rolling_moment[k].setZero();
@@ -181,6 +185,8 @@ namespace dem
       {
         for (std::size_t k = 0; k < c.size(); ++k)
           {
+            if (c.bonded[k])
+              continue; // the bond's stiffness is counted by add_bond_stiffness()
             const std::uint32_t i = c.pairs.row_of[k], j = c.pairs.column[k];
             const double dist  = (p.position[j] - p.position[i]).norm();
             const double u     = p.radius[i] + p.radius[j] - dist;
@@ -217,6 +223,22 @@ namespace dem
             if constexpr (Law::rolling)
               k_rot[i] += Law::template rolling_stiffness<dim>(entry.parameters, p.radius[i], wall_radius);
           }
+      }
+
+      std::pair<double, double> linear_stiffness(const std::uint16_t a, const std::uint16_t b,
+                                                 const double r_a, const double r_b) const override
+      {
+        if constexpr (std::is_base_of_v<LinearLaw, Law>)
+          {
+            const auto &entry = particle_pairs_[a * n_ + b];
+            if (!entry.error.empty())
+              throw std::invalid_argument(entry.error);
+            return Law::template stiffness<dim>(entry.parameters, r_a, r_b);
+          }
+        else
+          throw std::invalid_argument(std::string("the contact law '") + Law::name +
+                                      "' has no linear springs (contact bonds need linear or "
+                                      "rrlinear)");
       }
 
       double reference_stiffness(const std::uint16_t a, const std::uint16_t b, const double r_a,

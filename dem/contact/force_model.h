@@ -8,6 +8,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dem
@@ -74,6 +75,13 @@ namespace dem
                                        const WallContactList<dim>     &wall_contacts,
                                        std::vector<double> &k_translation,
                                        std::vector<double> &k_rotation) const = 0;
+
+    /// Normal and shear stiffness {k_n, k_s} [N/m] of the linear springs of a
+    /// contact between particles of materials a and b and radii r_a, r_b (what
+    /// a contact bond uses); throws std::invalid_argument for a law without
+    /// linear springs.
+    virtual std::pair<double, double> linear_stiffness(std::uint16_t a, std::uint16_t b,
+                                                       double r_a, double r_b) const = 0;
 
     /// Normal plus shear stiffness assumed for a contact between materials a and b
     /// (b a wall material if `b_is_wall`) before any contact exists.

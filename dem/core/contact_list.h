@@ -76,6 +76,10 @@ namespace dem
     /// particle [N m].
     std::vector<Rotation<dim>> rolling_moment;
     bool                       with_rolling = false;
+    /// 1 if an intact contact bond joins the pair: the bond kernel then gives
+    /// the pair's force and the contact law skips it (dem/bonds/). Cleared by
+    /// adopt(); the Simulation marks the bonded pairs again after each rebuild.
+    std::vector<std::uint8_t> bonded;
     /// This step: force on i, moment on i and on j.
     std::vector<Vector<dim>>   force;
     std::vector<Rotation<dim>> moment_i, moment_j;
@@ -84,6 +88,20 @@ namespace dem
     std::vector<std::uint32_t> column_start, column_pairs;
 
     std::size_t size() const { return pairs.n_pairs(); }
+
+    /// The index of the contact of particles a and b (either order), or size()
+    /// if the pair is not in the list.
+    std::size_t find(std::uint32_t a, std::uint32_t b) const
+    {
+      if (a > b)
+        std::swap(a, b);
+      if (a + 1 >= pairs.row_start.size())
+        return size();
+      const auto first = pairs.column.begin() + pairs.row_start[a];
+      const auto last  = pairs.column.begin() + pairs.row_start[a + 1];
+      const auto it    = std::lower_bound(first, last, b);
+      return it != last && *it == b ? static_cast<std::size_t>(it - pairs.column.begin()) : size();
+    }
 
     /// The touching contacts' history, with indices mapped by `old_to_new`
     /// (empty: unchanged), sorted by key.
@@ -127,6 +145,7 @@ namespace dem
       for (std::size_t k = 0; k < size(); ++k)
         keys[k] = contact_key(pairs.row_of[k], pairs.column[k]);
       merge_history(history, keys, shear_force, touching, with_rolling ? &rolling_moment : nullptr);
+      bonded.assign(size(), 0);
       force.assign(size(), Vector<dim>::Zero());
       moment_i.assign(size(), Rotation<dim>::Zero());
       moment_j.assign(size(), Rotation<dim>::Zero());
@@ -146,7 +165,7 @@ namespace dem
       return pairs.row_start.capacity() * 4 + pairs.row_of.capacity() * 4 +
              pairs.column.capacity() * 4 + shear_force.capacity() * sizeof(Vector<dim>) +
              rolling_moment.capacity() * sizeof(Rotation<dim>) +
-             touching.capacity() + force.capacity() * sizeof(Vector<dim>) +
+             touching.capacity() + bonded.capacity() + force.capacity() * sizeof(Vector<dim>) +
              (moment_i.capacity() + moment_j.capacity()) * sizeof(Rotation<dim>) +
              (column_start.capacity() + column_pairs.capacity()) * 4;
     }

@@ -53,6 +53,16 @@ namespace dem
     {
       return Rotation<2>(r[0] * f[1] - r[1] * f[0]);
     }
+
+    /// Cross-section of a bond of radius R (a rectangle 2R x 1 m, unit
+    /// thickness; PFC 2D parallel bond): area A = 2R [m^2].
+    static double bond_area(const double r) { return 2.0 * r; }
+
+    /// Its second moment of area about the out-of-plane axis: I = 2R^3/3 [m^4].
+    static double bond_inertia(const double r) { return 2.0 * r * r * r / 3.0; }
+
+    /// No twist in 2D: polar moment 0.
+    static double bond_polar_inertia(double) { return 0.0; }
   };
 
   template <>
@@ -74,5 +84,15 @@ namespace dem
     {
       return a.cross(b);
     }
+
+    /// Cross-section of a bond of radius R (a disc; PFC 3D parallel bond):
+    /// area A = pi R^2 [m^2].
+    static double bond_area(const double r) { return pi * r * r; }
+
+    /// Its second moment of area about a diameter: I = pi R^4/4 [m^4].
+    static double bond_inertia(const double r) { return 0.25 * pi * r * r * r * r; }
+
+    /// Its polar moment of area: J = pi R^4/2 [m^4].
+    static double bond_polar_inertia(const double r) { return 0.5 * pi * r * r * r * r; }
   };
 } // namespace dem
