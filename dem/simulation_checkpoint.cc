@@ -12,7 +12,45 @@ namespace dem
   namespace
   {
     constexpr char          magic[8] = {'D', 'E', 'M', 'F', 'E', 'M', 'C', 'K'};
-    constexpr std::uint32_t version  = 1;
+    /// 2: bonds, breakage events and the bond energies; the contacts' bonded
+    /// flags. Version 1 files (no bonds) are still read.
+    constexpr std::uint32_t version = 2;
+
+    /// The energy account of version 1, before the bond energies.
+    struct EnergyAccountVersion1
+    {
+      double kinetic, strain, slip, dashpot, damping, body_work, wall_work;
+    };
+
+    /// The arrays of a bond list, in the order they are written.
+    template <typename Bonds, typename F>
+    void for_each_bond_array(Bonds &b, F &&f)
+    {
+      f(b.particle_i);
+      f(b.particle_j);
+      f(b.id_i);
+      f(b.id_j);
+      f(b.kind);
+      f(b.state);
+      f(b.mode);
+      f(b.radius);
+      f(b.normal_stiffness);
+      f(b.shear_stiffness);
+      f(b.tensile_strength);
+      f(b.shear_strength);
+      f(b.friction_tangent);
+      f(b.moment_factor);
+      f(b.reference_overlap);
+      f(b.normal_force);
+      f(b.shear_force);
+      f(b.bending_moment);
+      f(b.twisting_moment);
+      f(b.force);
+      f(b.moment_i);
+      f(b.moment_j);
+      f(b.particle_start);
+      f(b.particle_entries);
+    }
 
     /// Plain values and fixed-size Eigen objects, as their bytes.
     class Writer
@@ -229,6 +267,13 @@ namespace dem
     w.value(mean_contact_force_);
     w.value(strain_energy_);
     w.value(accumulated_);
+
+    w.vector(c.bonded);
+    for_each_bond_array(bonds_, [&](const auto &v) { w.vector(v); });
+    w.vector(breakage_events_);
+    w.value<std::uint64_t>(n_broken_tension_);
+    w.value<std::uint64_t>(n_broken_shear_);
+    w.value(bond_strain_energy_);
     w.value(magic); // the end
     io::write_file_atomically(file, w.str());
   }
@@ -247,8 +292,11 @@ namespace dem
     r.value(head);
     if (std::memcmp(head, magic, sizeof magic) != 0)
       r.fail("not a demfem checkpoint");
-    if (r.value<std::uint32_t>() != version)
-      r.fail("written by another version of the checkpoint format");
+    const auto file_version = r.value<std::uint32_t>();
+    if (file_version != version && file_version != 1)
+      r.fail("written by another version of the checkpoint format (version " +
+             std::to_string(file_version) + "; this build reads versions 1 and " +
+             std::to_string(version) + ")");
     if (r.value<std::int32_t>() != dim)
       r.fail("a model of another dimension");
 
@@ -360,7 +408,34 @@ namespace dem
     r.value(ratio);
     r.value(mean_force);
     r.value(strain);
-    r.value(accumulated);
+    BondList<dim>                   bonds;
+    std::vector<BreakageEvent<dim>> events;
+    std::uint64_t                   n_tension = 0, n_shear = 0;
+    double                          bond_strain = 0;
+    if (file_version == 1)
+      {
+        EnergyAccountVersion1 old;
+        r.value(old);
+        accumulated           = EnergyAccount{};
+        accumulated.kinetic   = old.kinetic;
+        accumulated.strain    = old.strain;
+        accumulated.slip      = old.slip;
+        accumulated.dashpot   = old.dashpot;
+        accumulated.damping   = old.damping;
+        accumulated.body_work = old.body_work;
+        accumulated.wall_work = old.wall_work;
+        c.bonded.assign(c.pairs.n_pairs(), 0);
+      }
+    else
+      {
+        r.value(accumulated);
+        r.vector(c.bonded);
+        for_each_bond_array(bonds, [&](auto &v) { r.vector(v); });
+        r.vector(events);
+        r.value(n_tension);
+        r.value(n_shear);
+        r.value(bond_strain);
+      }
     char tail[8];
     r.value(tail);
     if (std::memcmp(tail, magic, sizeof magic) != 0)
@@ -370,6 +445,15 @@ namespace dem
                                    p.id.size(), p.material.size(), p.fixity.size(), p.groups.size()})
       if (size != n)
         r.fail("the particle arrays differ in length");
+    if (c.bonded.size() != c.pairs.n_pairs())
+      r.fail("the contact arrays differ in length");
+    for (const std::size_t size : {bonds.particle_j.size(), bonds.id_i.size(), bonds.state.size(),
+                                   bonds.normal_force.size(), bonds.force.size()})
+      if (size != bonds.size())
+        r.fail("the bond arrays differ in length");
+    for (std::size_t b = 0; b < bonds.size(); ++b)
+      if (bonds.particle_i[b] >= n || bonds.particle_j[b] >= n)
+        r.fail("a bond refers to a particle that does not exist");
 
     // All read: take it.
     settings_          = std::move(s);
@@ -394,6 +478,11 @@ namespace dem
     mean_contact_force_ = mean_force;
     strain_energy_     = strain;
     accumulated_       = accumulated;
+    bonds_             = std::move(bonds);
+    breakage_events_   = std::move(events);
+    n_broken_tension_  = n_tension;
+    n_broken_shear_    = n_shear;
+    bond_strain_energy_ = bond_strain;
     if (initialized_)
       set_up_force_model();
   }
