@@ -16,6 +16,10 @@ function(demfem_test_executable name folder)
 endfunction()
 
 demfem_test_executable(dem_tests dem demfem_dem)
+if(TARGET dem_tests)
+  # Test data (tests/dem/data) is read from the source tree.
+  target_compile_definitions(dem_tests PRIVATE DEMFEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
 demfem_test_executable(studies_tests studies demfem_studies)
 if(TARGET studies_tests)
   target_compile_definitions(studies_tests PRIVATE DEMFEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

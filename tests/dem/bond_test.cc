@@ -980,3 +980,29 @@ TYPED_TEST(Bond, EnergyAccountClosesThroughBreakage)
   EXPECT_GT(sim.energy().bond_breakage, 0.2 * e0);
   EXPECT_LT(worst, 1e-3);
 }
+
+// A checkpoint of format version 1 (written before bonds existed: the 2D model
+// of checkpoint_test.cc after 1400 steps) is still read: no bonds, no bond
+// energy, and the run goes on; bonds can be installed afterwards.
+TEST(BondCheckpoint, VersionOneCheckpointsAreStillRead)
+{
+  Simulation<2> sim;
+  sim.restore_checkpoint(std::string(DEMFEM_SOURCE_DIR) +
+                         "/tests/dem/data/checkpoint_version1_2d.bin");
+  EXPECT_EQ(sim.particles.size(), 144u);
+  EXPECT_EQ(sim.n_steps(), 1400u);
+  EXPECT_TRUE(sim.bonds().empty());
+  EXPECT_EQ(sim.energy().bond_strain, 0.0);
+  EXPECT_EQ(sim.energy().bond_breakage, 0.0);
+  EXPECT_GT(sim.energy().kinetic, 0.0);
+  const double t = sim.time();
+  sim.run(20);
+  EXPECT_GT(sim.time(), t);
+  ParallelBondParameters p;
+  p.normal_stiffness      = 1e9;
+  p.shear_stiffness       = 1e9;
+  p.tensile_strength.mean = 1e6;
+  p.cohesion.mean         = 1e6;
+  EXPECT_GT(sim.install_parallel_bonds(p), 0u);
+  sim.run(20);
+}
