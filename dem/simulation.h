@@ -211,7 +211,8 @@ namespace dem
     std::size_t install_contact_bonds(const ContactBondParameters &parameters,
                                       const BondSelection<dim>    &selection = {});
 
-    /// All bonds, intact and broken (indices valid until the next rebuild).
+    /// All bonds, intact and broken, in installation order; their particles'
+    /// local indices are valid until the next rebuild, their ids always.
     const BondList<dim> &bonds() const { return bonds_; }
 
     /// Every breakage so far, in the order they happened (io::write_breakage_events()).

@@ -40,7 +40,8 @@ namespace dem
   /**
    * All bonds of a model, intact and broken, indexed by a bond index that
    * stays the same for the whole run (a broken bond keeps its slot and its
-   * state at failure).
+   * state at failure), unless bonds are dropped because one of their
+   * particles was removed (relink()).
    *
    * The two ends are kept twice: `particle_i`/`particle_j` are the local
    * particle indices the kernels use, and `id_i`/`id_j` the particles' stable

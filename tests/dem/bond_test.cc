@@ -1006,3 +1006,45 @@ TEST(BondCheckpoint, VersionOneCheckpointsAreStillRead)
   EXPECT_GT(sim.install_parallel_bonds(p), 0u);
   sim.run(20);
 }
+
+// Particles removed by hand between steps: the bonds find their particles
+// again by id at the next rebuild, and the bonds of the removed particle are
+// dropped. A row of 6 bonded particles (ids 1..6, 5 bonds) loses particle 3:
+// the bonds 1-2, 4-5 and 5-6 remain, on the right particles.
+TYPED_TEST(Bond, BondsFollowTheirParticlesWhenParticlesAreRemoved)
+{
+  constexpr int   dim = TypeParam::value;
+  Simulation<dim> sim;
+  SimulationSettings<dim> s;
+  s.time_step = dt;
+  sim.set_settings(s);
+  sim.materials = {linear_material(2e6, 1e6, 0.5, 0.0, density)};
+  for (int k = 0; k < 6; ++k)
+    sim.particles.add(Vector<dim>(2 * radius * k * Vector<dim>::Unit(0)), radius, density, 0, k + 1);
+  BondSelection<dim> touching;
+  touching.gap_ratio = 1e-9;
+  ASSERT_EQ(sim.install_parallel_bonds(parallel_parameters(), touching), 5u);
+  sim.run(3);
+  ParticleStore<dim> kept;
+  for (std::size_t i = 0; i < sim.particles.size(); ++i)
+    if (sim.particles.id[i] != 3)
+      kept.add(sim.particles.position[i], sim.particles.radius[i], density, 0, sim.particles.id[i]);
+  // Reversed, so that every local index changes.
+  std::vector<std::uint32_t> reversed;
+  for (std::size_t k = kept.size(); k-- > 0;)
+    reversed.push_back(static_cast<std::uint32_t>(k));
+  kept.permute(reversed);
+  sim.particles = kept;
+  sim.request_rebuild();
+  sim.step();
+  const auto &b = sim.bonds();
+  ASSERT_EQ(b.size(), 3u);
+  const std::vector<std::pair<std::uint64_t, std::uint64_t>> expected{{1, 2}, {4, 5}, {5, 6}};
+  for (std::size_t k = 0; k < b.size(); ++k)
+    {
+      EXPECT_EQ(std::make_pair(b.id_i[k], b.id_j[k]), expected[k]);
+      EXPECT_EQ(sim.particles.id[b.particle_i[k]], expected[k].first);
+      EXPECT_EQ(sim.particles.id[b.particle_j[k]], expected[k].second);
+      EXPECT_EQ(b.state[k], bond_state::intact);
+    }
+}
