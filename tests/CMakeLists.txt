@@ -17,7 +17,8 @@ endfunction()
 
 demfem_test_executable(dem_tests dem demfem_dem)
 if(TARGET dem_tests)
-  target_compile_definitions(dem_tests PRIVATE DEMFEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/dem/data")
+  # Test data (tests/dem/data) is read from the source tree.
+  target_compile_definitions(dem_tests PRIVATE DEMFEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 demfem_test_executable(studies_tests studies demfem_studies)
 if(TARGET studies_tests)
