@@ -2,7 +2,7 @@
 # Tiers are ctest labels: unit (seconds), regression (short decks), validation
 # (long runs, not in CI), mpi.
 
-function(demfem_test_executable name folder)
+function(demfem_test_executable name folder label)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cc)
   if(NOT sources)
     return()
@@ -11,16 +11,25 @@ function(demfem_test_executable name folder)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
   # Passive waiting: with ctest -j on a small machine, spinning OpenMP threads of
   # parallel test processes starve each other.
-  gtest_discover_tests(${name} PROPERTIES LABELS unit ENVIRONMENT OMP_WAIT_POLICY=PASSIVE
+  set(timeout 1500)
+  if(label STREQUAL "validation")
+    set(timeout 7200)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT OMP_WAIT_POLICY=PASSIVE TIMEOUT ${timeout}
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-demfem_test_executable(dem_tests dem demfem_dem)
+demfem_test_executable(dem_tests dem unit demfem_dem)
 if(TARGET dem_tests)
   # Test data (tests/dem/data) is read from the source tree.
   target_compile_definitions(dem_tests PRIVATE DEMFEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
-demfem_test_executable(studies_tests studies demfem_studies)
+demfem_test_executable(studies_tests studies unit demfem_studies)
 if(TARGET studies_tests)
   target_compile_definitions(studies_tests PRIVATE DEMFEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
+# Full-size studies (minutes to an hour each): ctest -L validation.
+demfem_test_executable(validation_tests validation validation demfem_studies)
+if(TARGET validation_tests)
+  target_compile_definitions(validation_tests PRIVATE DEMFEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()

@@ -134,11 +134,12 @@ namespace studies
       static std::function<bool(const dem::Vector<2> &, double)> inside(double) { return {}; }
 
       /// Default measurement circles: on the axis and a quarter of the width
-      /// either side.
+      /// either side, radius 0.4 of the height (at most an eighth of the width).
       static std::vector<dem::Vector<2>> circle_offsets(const double w)
       {
         return {dem::Vector<2>(-0.25 * w, 0), dem::Vector<2>(0, 0), dem::Vector<2>(0.25 * w, 0)};
       }
+      static double circle_radius(const double w, const double h) { return std::min(0.4 * h, 0.125 * w); }
     };
 
     template <>
@@ -222,16 +223,28 @@ namespace studies
         };
       }
 
-      /// Default measurement spheres: one on the axis and six around it, a
-      /// quarter of the diameter away (a hexagon: neighbours w/4 apart, so
-      /// spheres of radius up to w/8 do not overlap).
+      /// Default measurement spheres: nineteen on a hexagonal pattern in the
+      /// mid-plane that fills the cross-section (the axis, six at w/5, six at
+      /// sqrt(3) w/5 and six at 2 w/5 from it), radius w/10 (at most 0.45 of the
+      /// height): neighbours touch and the outer six touch the ring. Equal
+      /// spheres on a regular pattern sample the cross-section evenly, the
+      /// softer zone along the ring included, so their mean is the
+      /// cross-section's mean stress (spheres in the core alone read some 5 %
+      /// high in the loose specimen).
       static std::vector<dem::Vector<3>> circle_offsets(const double w)
       {
         std::vector<dem::Vector<3>> out = {dem::Vector<3>::Zero()};
-        for (int k = 0; k < 6; ++k)
-          out.emplace_back(0.25 * w * std::cos(dem::pi * k / 3), 0.25 * w * std::sin(dem::pi * k / 3), 0);
+        const double                s   = 0.2 * w;
+        const std::pair<double, double> shells[] = {{s, 0.0}, {std::sqrt(3.0) * s, 0.5}, {2 * s, 0.0}};
+        for (const auto &[distance, turn] : shells)
+          for (int k = 0; k < 6; ++k)
+            {
+              const double angle = dem::pi * (k + turn) / 3;
+              out.emplace_back(distance * std::cos(angle), distance * std::sin(angle), 0);
+            }
         return out;
       }
+      static double circle_radius(const double w, const double h) { return std::min(0.45 * h, 0.1 * w); }
     };
 
     std::string case_name(const double sigma)
@@ -443,14 +456,13 @@ namespace studies
 
         std::cout << name << ": consolidation\n";
         Result r{sigma, 0, 0, 0, 0, 0, 0, 0, "completed"};
-        // The default measurement circles (spheres) at mid-height, radius 0.4
-        // of the height (at most an eighth of the width); the history reports
-        // their mean.
+        // The default measurement circles (spheres) at mid-height; the history
+        // reports their mean.
         const auto offsets = G::circle_offsets(w);
         auto region = [&] {
           const double      hh = height(sim);
           const double      z  = G::level(sim, box.lid) - 0.5 * hh;
-          const double      radius = std::min(0.4 * hh, 0.125 * w);
+          const double      radius = G::circle_radius(w, hh);
           const double      share  = 1.0 / static_cast<double>(offsets.size());
           dem::RegionMeasurement<dim> mean;
           mean.porosity = 0;
@@ -520,9 +532,9 @@ namespace studies
                "(2D: box width)",
                dim == 2 ? "circle: mean of three measurement circles at mid-height, a quarter of "
                           "the width apart; stresses compression positive"
-                        : "circle: mean of seven measurement spheres at mid-height, one on the "
-                          "axis and six around it a quarter of the diameter away; stresses "
-                          "compression positive",
+                        : "circle: mean of nineteen measurement spheres at mid-height on a "
+                          "hexagonal pattern filling the cross-section, radius a tenth of the "
+                          "diameter; stresses compression positive",
                dim == 2 ? "2D: discs of unit thickness" : "3D: spheres"});
             dem::io::SnapshotWriter<dim>        snapshots(dir);
             dem::io::ContactSnapshotWriter<dim> chains(dir);
