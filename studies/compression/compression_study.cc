@@ -1,3 +1,4 @@
+#include <dem/contact/contact_laws.h>
 #include <dem/generate/random_packing.h>
 #include <dem/generate/relaxation.h>
 #include <dem/io/atomic_file.h>
@@ -14,6 +15,7 @@
 #include <studies/common/study_state.h>
 #include <studies/compression/compression_results.h>
 #include <studies/compression/compression_study.h>
+#include <studies/compression/membrane.h>
 #include <studies/run_monitor.h>
 
 #include <algorithm>
@@ -42,6 +44,22 @@ namespace studies
     deck.enter(compression_section(dim));
     deck.declare("specimen width", "40e-3", Double(1e-9, max_double), "m",
                  "Width of the specimen between the side walls (x).");
+    if (dim == 2)
+      {
+        deck.declare("confinement", "walls", Selection("walls|membrane"), "",
+                     "walls: rigid side walls under servo control; membrane: after consolidation "
+                     "(between walls) the side walls give way to two chains of bonded discs loaded "
+                     "by the confining pressure, which bend and bulge with the specimen so that "
+                     "shear bands form freely.");
+        deck.declare("membrane particle radius", "0", Double(0, max_double), "m",
+                     "Radius of the membrane discs (adjusted a little so that touching discs span "
+                     "the height); 0: half the minimum radius.");
+        deck.declare("membrane stiffness", "1e6", Double(0, max_double), "N/m",
+                     "Normal and shear stiffness of the contacts between neighbouring membrane "
+                     "discs, and of the parallel bonds that join them (pb_kn A). Soft against the "
+                     "grains: the chains shorten with the specimen and should carry little of the "
+                     "axial load.");
+      }
     if (dim == 3)
       {
         deck.declare("specimen shape", "cube", Selection("cube|cylinder"), "",
@@ -140,6 +158,8 @@ namespace studies
       std::array<std::size_t, 2 * dim> walls{};
       dem::Vector<dim>                 lower, upper; // the faces' initial coordinates
       bool                             cylinder = false;
+      /// 2D: the membrane that replaced the side walls during the axial loading.
+      const compression::Membrane *membrane = nullptr;
 
       static constexpr int axial = dim - 1;
 
@@ -157,12 +177,18 @@ namespace studies
       double face(const dem::Simulation<dim> &s, const int k) const
       {
         const int a = k / 2;
+        if constexpr (dim == 2)
+          if (membrane && a == 0)
+            return membrane->inner_edge(s, k == 1);
         if (cylinder && a != axial)
           return 0.5 * (lower[a] + upper[a]) + (k % 2 == 0 ? -1.0 : 1.0) * radius(s);
         return (k % 2 == 0 ? lower[a] : upper[a]) + s.walls[walls[k]].displacement[a];
       }
       double length(const dem::Simulation<dim> &s, const int a) const
       {
+        if constexpr (dim == 2)
+          if (membrane && a == 0) // the mean width
+            return membrane->area(s) / length(s, 1);
         return face(s, 2 * a + 1) - face(s, 2 * a);
       }
       /// Area of the faces normal to axis a (2D: a length, unit thickness); a
@@ -182,6 +208,9 @@ namespace studies
       }
       double volume(const dem::Simulation<dim> &s) const
       {
+        if constexpr (dim == 2)
+          if (membrane)
+            return membrane->area(s);
         if (cylinder)
           return area(s, axial) * length(s, axial);
         double out = 1;
@@ -195,6 +224,9 @@ namespace studies
       {
         if (cylinder && a != axial)
           return s.walls[walls[0]].radial_load / area(s, a);
+        if constexpr (dim == 2)
+          if (membrane && a == 0)
+            return membrane->lateral_load(s) / length(s, 1);
         const double load = 0.5 * (s.walls[walls[2 * a + 1]].force[a] - s.walls[walls[2 * a]].force[a]);
         return load / area(s, a);
       }
@@ -314,6 +346,8 @@ namespace studies
       double                     max_servo_error = 0, inertial_number = 0, wall_clock = 0;
       /// Mean (sigma_y - sigma_x) / (sigma_z - sigma_x) over the critical state (3D cube).
       double                     intermediate_ratio = std::numeric_limits<double>::quiet_NaN();
+      /// 2D membrane: particles of the specimen outside the membrane at the end.
+      double                     escaped = 0;
       std::string                status = "completed";
     };
 
@@ -326,7 +360,7 @@ namespace studies
         << m.critical_lateral_stress << m.secant_modulus_50 << m.poisson_ratio_50 << m.dilatancy_angle
         << m.final_volumetric_strain << m.largest_volumetric_strain << r.consolidated_porosity
         << r.consolidated_coordination << r.max_servo_error << r.inertial_number << r.wall_clock << r.status
-        << r.intermediate_ratio << r.cycles.size();
+        << r.intermediate_ratio << r.escaped << r.cycles.size();
       for (const auto &c : r.cycles)
         o << c.cycle << c.accumulated_axial_strain << c.accumulated_volumetric_strain << c.deviator_maximum
           << c.deviator_minimum << c.axial_strain_range << c.secant_modulus << c.damping_ratio;
@@ -340,7 +374,7 @@ namespace studies
         m.critical_lateral_stress >> m.secant_modulus_50 >> m.poisson_ratio_50 >> m.dilatancy_angle >>
         m.final_volumetric_strain >> m.largest_volumetric_strain >> r.consolidated_porosity >>
         r.consolidated_coordination >> r.max_servo_error >> r.inertial_number >> r.wall_clock >> r.status >>
-        r.intermediate_ratio;
+        r.intermediate_ratio >> r.escaped;
       std::size_t n = 0;
       in >> n;
       r.cycles.resize(n);
@@ -464,6 +498,16 @@ namespace studies
     size[0]     = deck.get_double("specimen width");
     size[axial] = deck.get_double("specimen height");
     const bool cylinder = dim == 3 && deck.get("specimen shape") == "cylinder";
+    const bool membrane = dim == 2 && deck.get("confinement") == "membrane";
+    const double membrane_radius =
+      membrane ? (deck.get_double("membrane particle radius") > 0 ? deck.get_double("membrane particle radius")
+                                                                  : 0.5 * deck.get_double("minimum radius"))
+               : 0.0;
+    const double membrane_stiffness = membrane ? deck.get_double("membrane stiffness") : 0.0;
+    if (membrane && !(membrane_stiffness > 0))
+      deck.fail("membrane stiffness", "a positive stiffness");
+    if (membrane && settings.contact_law == "hertz")
+      deck.fail("confinement", "walls with the hertz law (the membrane discs are linear)");
     const std::string intermediate = dim == 3 ? deck.get("intermediate stress") : std::string("confining");
     const double      b_ratio      = dim == 3 ? deck.get_double("intermediate stress ratio") : 0.0;
     if (cylinder && intermediate != "confining")
@@ -553,7 +597,7 @@ namespace studies
     const dem::Vector<dim> lo = dem::Vector<dim>::Zero(), hi = size;
     std::vector<dem::PlacedParticle<dim>> placed;
     dem::Simulation<dim> prep(settings);
-    const SpecimenBox<dim> box = build_box(prep, lo, hi, 0.25, wall_material, cylinder);
+    SpecimenBox<dim> box = build_box(prep, lo, hi, 0.25, wall_material, cylinder);
     try
       {
         if (!resumed && cylinder)
@@ -568,6 +612,23 @@ namespace studies
       {
         throw DeckError("bad deck " + deck.file() + ", section '" + section + "': " + e.what() +
                         " (raise 'porosity' or 'overlap limit')");
+      }
+    // The membrane discs' material: linear springs in series per contact, so
+    // each disc gets twice the stiffness of a disc-disc contact; frictionless.
+    const auto membrane_material = static_cast<std::uint16_t>(materials.size());
+    if (membrane)
+      {
+        dem::Material m;
+        m.name     = "membrane";
+        m.density  = materials[particle_material].density;
+        m.friction = 0;
+        m.contact.set("normal stiffness", 2 * membrane_stiffness);
+        m.contact.set("shear stiffness", 2 * membrane_stiffness);
+        dem::for_each_contact_law([&](auto law) {
+          if (settings.contact_law == decltype(law)::name)
+            m.contact.fill_defaults(decltype(law)::entries());
+        });
+        materials.push_back(m);
       }
     materials[particle_material].friction = 0;
     prep.materials = materials;
@@ -664,7 +725,7 @@ namespace studies
         });
         // Servos that act while the platens load the specimen: the lateral ones
         // (in plane strain the y walls stand still instead).
-        const std::size_t n_loading = plane_strain ? 2 : n_lateral;
+        const std::size_t n_loading = membrane ? 0 : plane_strain ? 2 : n_lateral;
         auto worst_error = [&](const bool lateral_only) {
           double e = 0;
           for (std::size_t k = 0; k < (lateral_only ? n_loading : servos.size()); ++k)
@@ -705,6 +766,48 @@ namespace studies
             sim.remove_hook(consolidation);
             sim.materials[particle_material].friction = mu_shear;
             sim.update_materials();
+            // The membrane: the chains where the side walls were, the walls
+            // moved well away (a restart finds both in the model).
+            std::optional<compression::Membrane> sides;
+            if constexpr (dim == 2)
+              if (membrane)
+                {
+                  if (resume)
+                    sides = compression::Membrane::recover(sim, membrane_material, sigma, box.walls[2], box.walls[3]);
+                  else
+                    {
+                      sides = compression::Membrane::build(sim, box.face(sim, 0), box.face(sim, 1), box.face(sim, 2),
+                                                            box.face(sim, 3), membrane_radius, membrane_material,
+                                                            membrane_stiffness, sigma, box.walls[2], box.walls[3]);
+                      for (int k = 0; k < 2; ++k)
+                        {
+                          auto &w = sim.walls[box.walls[k]];
+                          w.velocity.setZero();
+                          w.velocity[0] = k == 0 ? -1.0 : 1.0;
+                          w.move(10 * box.length(sim, 0)); // ten widths away
+                        }
+                      sim.request_rebuild();
+                    }
+                  box.membrane = &*sides;
+                  sim.add_hook(dem::HookPoint::post_force, [&](dem::Simulation<dim> &s) { sides->apply_pressure(s); });
+                  if (!resume)
+                    {
+                      // The specimen settles against the membrane, the platens
+                      // still, before the loading starts.
+                      std::cout << name << ": the membrane replaces the side walls\n";
+                      for (auto &w : sim.walls)
+                        w.velocity.setZero();
+                      const std::size_t settle_start = sim.n_steps();
+                      if (!run_until(
+                            sim, max_steps,
+                            [&] {
+                              return sim.n_steps() >= settle_start + 100 && sim.unbalanced_ratio() < ratio &&
+                                     std::abs(box.stress(sim, 0) - sigma) < 0.01 * sigma;
+                            },
+                            [] {}, monitor, label("membrane settling")))
+                        r.status = "the specimen did not settle against the membrane within the step cap";
+                    }
+                }
             std::vector<dem::StrainRateController<dim>> platens;
             if (!cyclic)
               for (int k = 2 * axial; k < 2 * dim; ++k)
@@ -753,6 +856,11 @@ namespace studies
                   }
               }
             const double h0 = resume ? resume->h0 : box.length(sim, axial);
+            // The confining error: of the lateral servos, or of the membrane's
+            // lateral stress (the specimen's load on it) against the pressure.
+            auto confining_error = [&] {
+              return sides ? std::abs(box.stress(sim, 0) - sigma) / sigma : worst_error(true);
+            };
             // All servos (the 2 dim walls', then the platens' under cyclic stress).
             auto all_servos = [&] {
               std::vector<dem::ServoController<dim> *> all;
@@ -796,16 +904,20 @@ namespace studies
                   }
             };
             // Rotation of each particle since the start of the compression, by id.
-            std::vector<dem::Rotation<dim>> rotation(n + 1, dem::Rotation<dim>::Zero());
-            std::vector<dem::Vector<dim>>   start(n + 1, dem::Vector<dim>::Zero());
+            std::uint64_t largest_id = 0;
+            for (const auto pid : sim.particles.id)
+              largest_id = std::max(largest_id, pid);
+            const std::size_t               n_ids = largest_id + 1; // with the membrane's discs
+            std::vector<dem::Rotation<dim>> rotation(n_ids, dem::Rotation<dim>::Zero());
+            std::vector<dem::Vector<dim>>   start(n_ids, dem::Vector<dim>::Zero());
             for (std::size_t i = 0; i < sim.particles.size(); ++i)
               start[sim.particles.id[i]] = sim.particles.position[i];
             constexpr int rotation_size = dem::Rotation<dim>::RowsAtCompileTime;
             if (resume)
               {
-                if (resume->rotation.size() != (n + 1) * rotation_size || resume->start.size() != (n + 1) * dim)
+                if (resume->rotation.size() != n_ids * rotation_size || resume->start.size() != n_ids * dim)
                   throw std::runtime_error(state_file + " holds another specimen than the deck's");
-                for (std::size_t i = 0; i <= n; ++i)
+                for (std::size_t i = 0; i < n_ids; ++i)
                   {
                     for (int a = 0; a < rotation_size; ++a)
                       rotation[i][a] = resume->rotation[i * rotation_size + a];
@@ -820,6 +932,9 @@ namespace studies
               for (std::size_t k = 0; k < n_loading; ++k)
                 servos[k].update(s);
               drive_platens(s);
+              if constexpr (dim == 2)
+                if (sides)
+                  sides->follow_platens(s);
               for (std::size_t i = 0; i < s.particles.size(); ++i)
                 rotation[s.particles.id[i]] += s.particles.spin[i] * s.time_step();
             });
@@ -882,7 +997,9 @@ namespace studies
                            "thickness") +
                  (cylinder ? "; lateral: the cylinder's radial load over its area 2 pi R h" : "") +
                  "); deviator = axial - mean lateral",
-               "confining servo error: the largest relative error of the lateral walls' servos"});
+               membrane ? "confining servo error: the relative error of the lateral stress (the specimen's load "
+                          "on the membrane chains over the height) against the confining pressure"
+                        : "confining servo error: the largest relative error of the lateral walls' servos"});
 
             std::vector<std::vector<double>> rows_so_far;
             if (resume)
@@ -941,7 +1058,7 @@ namespace studies
               for (int a = 0; a < lateral_axes; ++a)
                 row.push_back(stress[a]);
               row.insert(row.end(), {stress[axial] - lateral_stress, mean, 1 - solid / box.volume(sim),
-                                     sim.coordination_number(), sim.unbalanced_ratio(), worst_error(true)});
+                                     sim.coordination_number(), sim.unbalanced_ratio(), confining_error()});
               if (cycle < 0)
                 cycle = cycle_at(sim.time());
               if (cyclic)
@@ -957,7 +1074,7 @@ namespace studies
               history.add_row(row);
               rows_so_far.push_back(row);
               if (cyclic || strain[axial] > 0.05 * final_strain)
-                r.max_servo_error = std::max(r.max_servo_error, worst_error(true));
+                r.max_servo_error = std::max(r.max_servo_error, confining_error());
             };
             dem::io::SnapshotWriter<dim>        snapshots(dir);
             dem::io::ContactSnapshotWriter<dim> chains(dir);
@@ -1013,7 +1130,7 @@ namespace studies
                   const auto x = servo->state();
                   u.servo_states.insert(u.servo_states.end(), {x.measured, x.velocity, x.drift});
                 }
-              for (std::size_t i = 0; i <= n; ++i)
+              for (std::size_t i = 0; i < n_ids; ++i)
                 {
                   for (int a = 0; a < rotation_size; ++a)
                     u.rotation.push_back(rotation[i][a]);
@@ -1076,6 +1193,9 @@ namespace studies
             record();
             if (next_snapshot <= 1 + 1e-9)
               snapshot();
+            if constexpr (dim == 2)
+              if (sides)
+                r.escaped = static_cast<double>(sides->escaped(sim));
             history.flush();
 
             // Displacement and rotation of every particle, for the field pictures.
@@ -1088,6 +1208,8 @@ namespace studies
             fields << std::setprecision(9);
             for (std::size_t i = 0; i < sim.particles.size(); ++i)
               {
+                if (membrane && sim.particles.material[i] == membrane_material)
+                  continue;
                 const auto        pid = sim.particles.id[i];
                 const auto       &x   = sim.particles.position[i];
                 const dem::Vector<dim> u = x - start[pid];
@@ -1146,6 +1268,7 @@ namespace studies
             exit_code = 2;
             std::cerr << "demfem: " << e.what() << "\n";
           }
+        box.membrane = nullptr; // the test's chains are gone
         r.wall_clock = monitor.elapsed() - started;
         if (cyclic)
           std::cout << name << ": " << r.cycles.size() << " cycles, accumulated axial strain "
@@ -1204,6 +1327,7 @@ namespace studies
          << "  \"particles\": " << n << ",\n"
          << "  \"specimen shape\": \"" << (dim == 2 ? "rectangle" : cylinder ? "cylinder" : "cube") << "\",\n"
          << (dim == 3 ? "  \"intermediate stress\": \"" + intermediate + "\",\n" : std::string())
+         << (dim == 2 ? std::string("  \"confinement\": \"") + (membrane ? "membrane" : "walls") + "\",\n" : std::string())
          << "  \"specimen porosity after relaxation\": " << json_number(1 - solid / box.volume(prep)) << ",\n"
          << "  \"relaxation\": " << std::quoted(relaxation) << ",\n"
          << "  \"restarted from a checkpoint\": " << (resumed ? "true" : "false") << ",\n"
@@ -1257,6 +1381,8 @@ namespace studies
              << ", \"largest volumetric strain\": " << json_number(m.largest_volumetric_strain);
         if (dim == 3 && !cylinder && !cyclic)
           json << ", \"intermediate stress ratio b at the critical state\": " << json_number(r.intermediate_ratio);
+        if (membrane)
+          json << ", \"particles outside the membrane at the end\": " << json_number(r.escaped);
         json << ", \"largest confining servo error\": " << json_number(r.max_servo_error)
              << ", \"inertial number\": " << json_number(r.inertial_number)
              << ", \"wall clock [s]\": " << json_number(r.wall_clock)

@@ -165,6 +165,38 @@ TEST(Triaxial3D, CubicalSpecimenBetweenSixWalls)
   EXPECT_NEAR(sy / count, 100e3, 0.003 * 100e3);
 }
 
+// The flexible membrane: after consolidation between walls, two chains of
+// bonded discs loaded by the confining pressure take the side walls' place.
+// The specimen's load on them is the pressure within 1 % while the platens
+// compress it, no particle gets through, the width is the enclosed area over
+// the height (so the strains add up to the volume change exactly), and the
+// dense specimen dilates and bulges.
+TEST(Biaxial2D, FlexibleMembrane)
+{
+  const auto summary = run(small_deck, "biaxial_membrane",
+                           {{"confinement", "membrane"}, {"confining pressures", "100e3"}, {"axial strain", "0.15"}});
+  EXPECT_NE(summary.find("\"confinement\": \"membrane\""), std::string::npos) << summary;
+  const auto servo   = values(summary, "largest confining servo error");
+  const auto escaped = values(summary, "particles outside the membrane at the end");
+  const auto phi     = values(summary, "peak friction angle [deg]");
+  const auto ev      = values(summary, "final volumetric strain");
+  ASSERT_EQ(servo.size(), 1u) << summary;
+  EXPECT_LT(servo[0], 0.01);
+  EXPECT_EQ(escaped.at(0), 0.0);
+  EXPECT_GT(phi.at(0), 15.0);
+  EXPECT_LT(phi.at(0), 45.0);
+  EXPECT_LT(ev.at(0), 0.0);
+  const auto rows = all_rows(fs::temp_directory_path() / "demfem_biaxial_membrane" / "confining_100kPa" / "history.csv");
+  ASSERT_GT(rows.size(), 50u);
+  for (const auto &row : rows)
+    {
+      EXPECT_NEAR(row.at("volumetric strain [-]"),
+                  1 - (1 - row.at("lateral strain [-]")) * (1 - row.at("axial strain [-]")), 1e-9);
+      EXPECT_NEAR(row.at("lateral stress [Pa]"), 100e3, 0.01 * 100e3);
+    }
+  EXPECT_LT(rows.back().at("lateral strain [-]"), -0.05); // it bulges
+}
+
 // The cylindrical triaxial test: the confining cylinder's radial servo holds
 // the pressure within 1 % while the platens compress the specimen, the
 // specimen fills the cylinder at the porosity it was distributed to, the
@@ -293,20 +325,25 @@ TEST(Biaxial2D, CyclicLoadingPerCycleResults)
 
 // Long cyclic runs are checkpointed: a run killed part way and restarted from
 // its last checkpoint writes the same history and cycles, bit for bit, as the
-// run that was never interrupted.
+// run that was never interrupted; with side walls and with the membrane (its
+// chains, bonds and pressure come back from the checkpoint).
 TEST(Biaxial2D, RestartFromACheckpointRepeatsTheRunBitForBit)
 {
+  for (const std::string confinement : {"walls", "membrane"})
+  {
+  SCOPED_TRACE(confinement);
   const std::map<std::string, std::string> cyclic = {{"confining pressures", "100e3"},
                                                      {"loading", "cyclic stress"},
                                                      {"cycles", "3"},
                                                      {"cycle period", "0.02"},
                                                      {"minimum deviator", "20e3"},
-                                                     {"maximum deviator", "120e3"}};
-  run(small_deck, "biaxial_whole", cyclic);
-  const fs::path whole = fs::temp_directory_path() / "demfem_biaxial_whole";
+                                                     {"maximum deviator", "120e3"},
+                                                     {"confinement", confinement}};
+  run(small_deck, "biaxial_whole_" + confinement, cyclic);
+  const fs::path whole = fs::temp_directory_path() / ("demfem_biaxial_whole_" + confinement);
 
   // The same run with checkpoints, killed as soon as the first is written.
-  const fs::path dir = fresh_dir("biaxial_restarted");
+  const fs::path dir = fresh_dir("biaxial_restarted_" + confinement);
   auto           replace = cyclic;
   replace["output directory"]    = dir.string();
   replace["checkpoint interval"] = "5000";
@@ -346,6 +383,7 @@ TEST(Biaxial2D, RestartFromACheckpointRepeatsTheRunBitForBit)
   for (const char *key : {"secant modulus of the last cycle [Pa]", "damping ratio of the last cycle",
                           "accumulated axial strain", "largest confining servo error"})
     EXPECT_EQ(values(read(whole / "summary.json"), key), values(read(dir / "summary.json"), key)) << key;
+  }
 }
 
 // Strain-controlled cycles on the cubical specimen (3D): the platens span
