@@ -982,6 +982,8 @@ namespace studies
               columns.insert(columns.end(), {{"cycle", "-"},
                                              stress_cycles ? std::pair<std::string, std::string>{"target deviator stress", "Pa"}
                                                            : std::pair<std::string, std::string>{"target axial strain", "-"}});
+            if (membrane)
+              columns.push_back({"membrane axial load share", "-"});
             for (const auto &region : deck_regions)
               for (const auto &[column, unit] : std::vector<std::pair<std::string, std::string>>{
                      {"axial stress", "Pa"}, {"lateral stress", "Pa"}, {"porosity", "-"}, {"coordination number", "-"}})
@@ -996,6 +998,10 @@ namespace studies
                std::string("stresses compression positive: wall loads over the current face areas (2D: unit "
                            "thickness") +
                  (cylinder ? "; lateral: the cylinder's radial load over its area 2 pi R h" : "") +
+                 (membrane ? "; axial: the platens' load over the mean width (the membrane chains' own axial "
+                             "load, their share in 'membrane axial load share', does not reach the platens); "
+                             "lateral: the specimen's load on the chains over the height"
+                           : "") +
                  "); deviator = axial - mean lateral",
                membrane ? "confining servo error: the relative error of the lateral stress (the specimen's load "
                           "on the membrane chains over the height) against the confining pressure"
@@ -1063,6 +1069,13 @@ namespace studies
                 cycle = cycle_at(sim.time());
               if (cyclic)
                 row.insert(row.end(), {static_cast<double>(cycle), target_at(std::min(sim.time(), cyclic_end))});
+              if constexpr (dim == 2)
+                if (sides)
+                  {
+                    const double chains = sides->axial_load(sim);
+                    const double total  = chains + stress[axial] * box.area(sim, axial);
+                    row.push_back(total != 0 ? chains / total : 0.0);
+                  }
               for (const auto &region : deck_regions)
                 {
                   const auto q = region.measure(sim);

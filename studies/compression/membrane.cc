@@ -212,6 +212,18 @@ namespace studies::compression
     return 0.5 * std::abs(twice);
   }
 
+  double Membrane::axial_load(const dem::Simulation<2> &sim) const
+  {
+    // The end discs move with the platens (their axial force is not applied
+    // to them): the force of the chain on them is what it passes to the platens.
+    const double middle = 0.5 * (platen_level(sim, bottom) + platen_level(sim, top));
+    double       load   = 0;
+    for (std::size_t i = 0; i < sim.particles.size(); ++i)
+      if (contains(sim, i) && (sim.particles.fixity[i] & dem::fixity::translation(1)))
+        load += sim.particles.position[i][1] > middle ? sim.particles.force[i][1] : -sim.particles.force[i][1];
+    return 0.5 * load;
+  }
+
   double Membrane::lateral_load(const dem::Simulation<2> &sim) const
   {
     const auto &c     = sim.contacts();

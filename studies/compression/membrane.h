@@ -28,7 +28,9 @@ namespace studies::compression
    * What the test measures through it: the lateral stress is the load of the
    * specimen's particles on the chains (normal to the axis) over the height,
    * the specimen's area the polygon of the chains' inner edges and the
-   * platens.
+   * platens, and the axial stress the platens' load, which leaves out what
+   * the chains carry (they shorten with the specimen and carry a little
+   * axial load, as a latex membrane does: the lab's membrane correction).
    */
   class Membrane
   {
@@ -72,6 +74,11 @@ namespace studies::compression
     double area(const dem::Simulation<2> &sim) const;
     /// Mean load of the specimen's particles on the two chains normal to the axis [N per m].
     double lateral_load(const dem::Simulation<2> &sim) const;
+    /// Mean axial load the chains pass to the two platens through their end
+    /// discs [N per m] (what a latex membrane carries: the lab's membrane
+    /// correction). The end discs move with the platens, so the platens' own
+    /// load, the specimen's, leaves it out.
+    double axial_load(const dem::Simulation<2> &sim) const;
     /// Particles of the specimen whose centre lies outside the polygon of the
     /// chains' centres and the platens (escaped through the membrane).
     std::size_t escaped(const dem::Simulation<2> &sim) const;
