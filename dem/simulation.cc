@@ -489,8 +489,12 @@ namespace dem
                                     std::to_string(time_) + " s, " + describe(particles, i) +
                                     " left the domain");
       }
+    // Pairs held by an intact contact bond are the bond's: its spring carries
+    // them whatever their overlap (a bonded chain shortening).
     for (std::size_t k = 0; k < contacts_.size(); ++k)
       {
+        if (contacts_.bonded[k])
+          continue;
         const std::uint32_t i = contacts_.pairs.row_of[k], j = contacts_.pairs.column[k];
         const double        u = particles.radius[i] + particles.radius[j] -
                          (particles.position[j] - particles.position[i]).norm();

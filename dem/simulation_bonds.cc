@@ -108,8 +108,11 @@ namespace dem
     for (const auto &[i, j] : pairs)
       {
         const double r_i = particles.radius[i], r_j = particles.radius[j];
-        const auto [kn, ks] =
-          force_model_->linear_stiffness(particles.material[i], particles.material[j], r_i, r_j);
+        auto [kn, ks] = force_model_->linear_stiffness(particles.material[i], particles.material[j], r_i, r_j);
+        if (p.normal_stiffness > 0)
+          kn = p.normal_stiffness;
+        if (p.shear_stiffness > 0)
+          ks = p.shear_stiffness;
         const std::size_t b =
           bonds_.add(BondKind::contact, i, j, particles.id[i], particles.id[j]);
         bonds_.normal_stiffness[b] = kn;

@@ -147,6 +147,10 @@ namespace dem
     StrengthDistribution normal_strength;
     /// cb_shearf: shear strength [N].
     StrengthDistribution shear_strength;
+    /// The bond's normal and shear stiffness [N/m]; 0 (the default): those of
+    /// the pair's linear contact. A bonded chain (a membrane) may be softer
+    /// along itself than its particles are against others.
+    double normal_stiffness = 0, shear_stiffness = 0;
     /// Seed of the strength draws.
     std::uint64_t seed = 1;
 
@@ -156,6 +160,8 @@ namespace dem
           !(normal_strength.standard_deviation >= 0) || !(shear_strength.standard_deviation >= 0))
         throw std::invalid_argument(
           "contact bond: the strengths (mean and standard deviation) must be >= 0");
+      if (!(normal_stiffness >= 0) || !(shear_stiffness >= 0))
+        throw std::invalid_argument("contact bond: the stiffnesses must be >= 0");
     }
   };
 

@@ -1048,3 +1048,30 @@ TYPED_TEST(Bond, BondsFollowTheirParticlesWhenParticlesAreRemoved)
       EXPECT_EQ(b.state[k], bond_state::intact);
     }
 }
+
+// A contact bond with its own stiffness (1e4 N/m against the contact's 1e6):
+// pushed together at constant speed, the pair's force is that spring's,
+// F = k u, and an overlap beyond the divergence guard's 0.5 R is the bond's
+// to carry, not an error (a bonded membrane chain shortening).
+TYPED_TEST(Bond, ContactBondWithItsOwnStiffnessCarriesLargeOverlaps)
+{
+  constexpr int   dim = TypeParam::value;
+  Simulation<dim> sim;
+  two_particles(sim, 0.0);
+  ContactBondParameters p;
+  p.normal_strength.mean = 1e9;
+  p.shear_strength.mean  = 1e9;
+  p.normal_stiffness     = 1e4;
+  p.shear_stiffness      = 5e3;
+  ASSERT_EQ(sim.install_contact_bonds(p), 1u);
+  EXPECT_EQ(sim.bonds().normal_stiffness[0], 1e4);
+  EXPECT_EQ(sim.bonds().shear_stiffness[0], 5e3);
+  const double v = 0.7 * radius / (2000 * dt); // 0.7 R of overlap in 2000 steps
+  impose<dim>(sim, 2, Vector<dim>(-v * Vector<dim>::Unit(0)));
+  EXPECT_NO_THROW(sim.run(2000));
+  const std::size_t i2      = index_of(sim, 2);
+  const double      overlap = 2 * radius - (sim.particles.position[i2] - sim.particles.position[index_of(sim, 1)]).norm();
+  EXPECT_GT(overlap, 0.6 * radius);
+  EXPECT_NEAR(sim.particles.force[i2][0], 1e4 * overlap, 1e-6 * 1e4 * overlap);
+  EXPECT_EQ(sim.bonds().state[0], bond_state::intact);
+}
