@@ -54,11 +54,13 @@ namespace studies
         deck.declare("membrane particle radius", "0", Double(0, max_double), "m",
                      "Radius of the membrane discs (adjusted a little so that touching discs span "
                      "the height); 0: half the minimum radius.");
-        deck.declare("membrane stiffness", "1e6", Double(0, max_double), "N/m",
-                     "Normal and shear stiffness of the contacts between neighbouring membrane "
-                     "discs, and of the parallel bonds that join them (pb_kn A). Soft against the "
-                     "grains: the chains shorten with the specimen and should carry little of the "
-                     "axial load.");
+        deck.declare("membrane stiffness ratio", "1", Double(1e-6, max_double), "-",
+                     "Normal and shear stiffness of the membrane discs over the particle material's "
+                     "(their contacts with the grains: springs in series).");
+        deck.declare("membrane link stiffness ratio", "0.01", Double(1e-9, max_double), "-",
+                     "Stiffness of the contact bonds that join neighbouring membrane discs, over the "
+                     "particle material's normal stiffness: soft, so that the chains shorten with the "
+                     "specimen and carry little of the axial load.");
       }
     if (dim == 3)
       {
@@ -503,9 +505,8 @@ namespace studies
       membrane ? (deck.get_double("membrane particle radius") > 0 ? deck.get_double("membrane particle radius")
                                                                   : 0.5 * deck.get_double("minimum radius"))
                : 0.0;
-    const double membrane_stiffness = membrane ? deck.get_double("membrane stiffness") : 0.0;
-    if (membrane && !(membrane_stiffness > 0))
-      deck.fail("membrane stiffness", "a positive stiffness");
+    const double membrane_ratio      = membrane ? deck.get_double("membrane stiffness ratio") : 0.0;
+    const double membrane_link_ratio = membrane ? deck.get_double("membrane link stiffness ratio") : 0.0;
     if (membrane && settings.contact_law == "hertz")
       deck.fail("confinement", "walls with the hertz law (the membrane discs are linear)");
     const std::string intermediate = dim == 3 ? deck.get("intermediate stress") : std::string("confining");
@@ -613,17 +614,20 @@ namespace studies
         throw DeckError("bad deck " + deck.file() + ", section '" + section + "': " + e.what() +
                         " (raise 'porosity' or 'overlap limit')");
       }
-    // The membrane discs' material: linear springs in series per contact, so
-    // each disc gets twice the stiffness of a disc-disc contact; frictionless.
+    // The membrane discs' material: the grains' stiffness times the ratio,
+    // frictionless; and the springs that join them.
     const auto membrane_material = static_cast<std::uint16_t>(materials.size());
+    double     link_stiffness    = 0;
     if (membrane)
       {
+        const auto &grain = materials[particle_material].contact;
         dem::Material m;
         m.name     = "membrane";
         m.density  = materials[particle_material].density;
         m.friction = 0;
-        m.contact.set("normal stiffness", 2 * membrane_stiffness);
-        m.contact.set("shear stiffness", 2 * membrane_stiffness);
+        m.contact.set("normal stiffness", membrane_ratio * grain.get("normal stiffness"));
+        m.contact.set("shear stiffness", membrane_ratio * grain.get("shear stiffness"));
+        link_stiffness = membrane_link_ratio * grain.get("normal stiffness");
         dem::for_each_contact_law([&](auto law) {
           if (settings.contact_law == decltype(law)::name)
             m.contact.fill_defaults(decltype(law)::entries());
@@ -778,7 +782,7 @@ namespace studies
                     {
                       sides = compression::Membrane::build(sim, box.face(sim, 0), box.face(sim, 1), box.face(sim, 2),
                                                             box.face(sim, 3), membrane_radius, membrane_material,
-                                                            membrane_stiffness, sigma, box.walls[2], box.walls[3]);
+                                                            link_stiffness, sigma, box.walls[2], box.walls[3]);
                       for (int k = 0; k < 2; ++k)
                         {
                           auto &w = sim.walls[box.walls[k]];

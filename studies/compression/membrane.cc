@@ -18,7 +18,7 @@ namespace studies::compression
 
   Membrane Membrane::build(dem::Simulation<2> &sim, const double x_left, const double x_right,
                            const double y_bottom, const double y_top, const double radius,
-                           const std::uint16_t material, const double bond_stiffness, const double pressure,
+                           const std::uint16_t material, const double link_stiffness, const double pressure,
                            const std::size_t bottom_platen, const std::size_t top_platen)
   {
     const double height = y_top - y_bottom;
@@ -49,19 +49,19 @@ namespace studies::compression
           }
       }
     sim.request_rebuild();
-    // Bonds between neighbours only (they touch; the next but one are a
-    // diameter apart): stiff enough in the chain's direction (pb_kn A = the
-    // given stiffness), bending at a tenth of the radius, and unbreakable.
-    dem::ParallelBondParameters bond;
-    bond.radius_multiplier       = 0.1;
-    const double bond_radius     = bond.radius_multiplier * m.radius;
-    bond.normal_stiffness        = bond_stiffness / (2 * bond_radius);
-    bond.shear_stiffness         = bond.normal_stiffness;
-    bond.tensile_strength.mean   = std::numeric_limits<double>::max();
-    bond.cohesion.mean           = std::numeric_limits<double>::max();
-    auto selection               = dem::BondSelection<2>::in_group(membrane_group);
-    selection.gap_ratio          = 1e-6;
-    const std::size_t n_bonds    = sim.install_parallel_bonds(bond, selection);
+    // Neighbours (they touch; the next but one are a diameter apart) joined by
+    // unbreakable contact bonds with their own, soft springs: the chain
+    // shortens with the specimen, carrying little axial load, and bends
+    // freely at the joints, while its discs are as stiff as they are against
+    // the grains.
+    dem::ContactBondParameters bond;
+    bond.normal_strength.mean = std::numeric_limits<double>::max();
+    bond.shear_strength.mean  = std::numeric_limits<double>::max();
+    bond.normal_stiffness     = link_stiffness;
+    bond.shear_stiffness      = link_stiffness;
+    auto selection            = dem::BondSelection<2>::in_group(membrane_group);
+    selection.gap_ratio       = 1e-6;
+    const std::size_t n_bonds = sim.install_contact_bonds(bond, selection);
     if (n_bonds != 2 * (n_discs - 1))
       throw std::logic_error("the membrane chains got " + std::to_string(n_bonds) + " bonds instead of " +
                              std::to_string(2 * (n_discs - 1)));

@@ -16,7 +16,8 @@ namespace studies::compression
    * A flexible membrane in 2D (PFC users' "membrane" boundary; Cheung and
    * O'Sullivan 2008, Granular Matter 10): on each side of the specimen a chain
    * of discs of equal radius, touching, from the bottom platen to the top one,
-   * each bonded to its neighbours by a parallel bond that never breaks. The
+   * each joined to its neighbours by a contact bond that never breaks, with a
+   * spring of its own, soft against the discs' contacts with the grains. The
    * confining pressure acts on the chain as on a polyline through the disc
    * centres: disc k gets the force sigma J (x_{k+1} - x_{k-1}) / 2, J the
    * quarter turn towards the specimen, with the end discs' outer neighbours
@@ -45,12 +46,13 @@ namespace studies::compression
     /**
      * Build the chains just outside the side faces x_left and x_right between
      * the platens' faces y_bottom and y_top (the disc radius is adjusted so
-     * that a whole number of touching discs spans the height), bond them, and
-     * hold the end discs along the axis. Ids continue from the largest id in
-     * the model.
+     * that a whole number of touching discs spans the height), join
+     * neighbours by contact bonds of normal and shear stiffness
+     * `link_stiffness`, and hold the end discs along the axis. Ids continue
+     * from the largest id in the model.
      */
     static Membrane build(dem::Simulation<2> &sim, double x_left, double x_right, double y_bottom,
-                          double y_top, double radius, std::uint16_t material, double bond_stiffness,
+                          double y_top, double radius, std::uint16_t material, double link_stiffness,
                           double pressure, std::size_t bottom_platen, std::size_t top_platen);
 
     /// The chains of a restored model: the discs of the membrane material, by id.
