@@ -11,4 +11,5 @@ for dim in 2 3; do
 done
 "$demfem" print-parameters --study biaxial > "$here/docs/parameters/biaxial_2d.txt"
 "$demfem" print-parameters --study triaxial > "$here/docs/parameters/triaxial_3d.txt"
+"$demfem" print-parameters --study brazilian > "$here/docs/parameters/brazilian_2d.txt"
 echo "updated docs/parameters/"

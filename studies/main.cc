@@ -15,7 +15,7 @@ namespace
 
 Usage:
   demfem run DECK.prm          run the study described by a deck
-  demfem print-parameters [--study generic|"direct shear"|biaxial|triaxial]
+  demfem print-parameters [--study generic|"direct shear"|biaxial|triaxial|brazilian]
                           [--dim 2|3]
                           [--format reference|prm]
                                print every deck entry with its default, allowed
@@ -60,15 +60,16 @@ particles.xdmf with particles_*.h5 for ParaView).
             return 1;
           }
       }
-    if (study != "generic" && study != "direct shear" && study != "biaxial" && study != "triaxial")
+    if (study != "generic" && study != "direct shear" && study != "biaxial" && study != "triaxial" &&
+        study != "brazilian")
       {
-        std::cerr << "demfem print-parameters: --study must be generic, \"direct shear\", biaxial or "
-                     "triaxial\n";
+        std::cerr << "demfem print-parameters: --study must be generic, \"direct shear\", biaxial, "
+                     "triaxial or brazilian\n";
         return 1;
       }
-    if (study == "biaxial" || study == "triaxial")
+    if (study == "biaxial" || study == "triaxial" || study == "brazilian")
       {
-        const int needed = study == "biaxial" ? 2 : 3;
+        const int needed = study == "triaxial" ? 3 : 2;
         if (dim_given && dim != needed)
           {
             std::cerr << "demfem print-parameters: the " << study << " study is " << needed << "D\n";

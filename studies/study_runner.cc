@@ -1,5 +1,6 @@
 #include <dem/io/atomic_file.h>
 #include <studies/common/plot_script.h>
+#include <studies/brazilian/brazilian_study.h>
 #include <studies/compression/compression_study.h>
 #include <studies/direct_shear/direct_shear_study.h>
 #include <studies/study_runner.h>
@@ -21,10 +22,11 @@ namespace studies
 {
   void declare_top_level(Deck &deck)
   {
-    deck.declare("study", "generic", dealii::Patterns::Selection("generic|direct shear|biaxial|triaxial"), "",
+    deck.declare("study", "generic", dealii::Patterns::Selection("generic|direct shear|biaxial|triaxial|brazilian"), "",
                  "Kind of study: generic (particles and walls from the deck), direct shear "
                  "(the PFC textbook's shear box test, 2D or 3D), biaxial (2D) or triaxial (3D, "
-                 "cubical specimen) compression under a confining pressure.");
+                 "cylindrical or cubical specimen) compression under a confining pressure, "
+                 "brazilian (2D: the splitting test of a bonded disc).");
     deck.declare("dimension", "2", dealii::Patterns::Integer(2, 3), "",
                  "2: discs of unit thickness; 3: spheres.");
     deck.declare("materials", "", dealii::Patterns::Anything(), "",
@@ -90,9 +92,13 @@ namespace studies
           first.fail("study", "'" + expected + "' for a compression test in " +
                                 std::to_string(loaded.dimension) + "D (biaxial: 2D, triaxial: 3D)");
       }
+    if (loaded.study == "brazilian" && loaded.dimension != 2)
+      first.fail("study", "'brazilian' in 2D (a disc of unit thickness; the 3D cylinder is not available)");
     if (loaded.study == "direct shear")
       declare_direct_shear_study(*loaded.deck, loaded.dimension, loaded.names.materials,
                                  loaded.names.regions);
+    else if (loaded.study == "brazilian")
+      declare_brazilian_study(*loaded.deck, loaded.dimension, loaded.names.materials);
     else if (loaded.study == "biaxial" || loaded.study == "triaxial")
       declare_compression_study(*loaded.deck, loaded.dimension, loaded.names.materials,
                                 loaded.names.regions);
@@ -110,6 +116,8 @@ namespace studies
         return loaded.dimension == 2
                  ? run_direct_shear_study<2>(*loaded.deck, loaded.names.materials, loaded.names.regions)
                  : run_direct_shear_study<3>(*loaded.deck, loaded.names.materials, loaded.names.regions);
+      if (loaded.study == "brazilian")
+        return run_brazilian_study<2>(*loaded.deck, loaded.names.materials);
       if (loaded.study == "biaxial" || loaded.study == "triaxial")
         return loaded.dimension == 2
                  ? run_compression_study<2>(*loaded.deck, loaded.names.materials, loaded.names.regions)
@@ -121,7 +129,7 @@ namespace studies
     /// Where a study's results go: section and key.
     std::pair<std::string, std::string> output_entry(const std::string &study)
     {
-      if (study == "direct shear" || study == "biaxial" || study == "triaxial")
+      if (study == "direct shear" || study == "biaxial" || study == "triaxial" || study == "brazilian")
         return {study, "output directory"};
       return {"run", "output directory"};
     }
@@ -360,6 +368,8 @@ namespace studies
       declare_direct_shear_study(deck, dim, names.materials, names.regions);
     else if (study == "biaxial" || study == "triaxial")
       declare_compression_study(deck, dim, names.materials, names.regions);
+    else if (study == "brazilian")
+      declare_brazilian_study(deck, dim, names.materials);
     else
       declare_generic_study(deck, dim, names);
     out << "# demfem deck reference, " << study << " study, " << dim

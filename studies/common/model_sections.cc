@@ -210,12 +210,15 @@ namespace studies
     deck.declare("seed", "1", Integer(0), "-", "Random seed of the specimen.");
   }
 
-  LabTestControls read_lab_test_entries(Deck &deck)
+  LabTestControls read_lab_test_entries(Deck &deck, const bool servo)
   {
     LabTestControls c;
-    c.servo_gain           = deck.get_double("servo gain factor");
-    c.servo_integral_steps = deck.get_double("servo integral steps");
-    c.servo_max_velocity   = deck.get_double("servo maximum velocity");
+    if (servo)
+      {
+        c.servo_gain           = deck.get_double("servo gain factor");
+        c.servo_integral_steps = deck.get_double("servo integral steps");
+        c.servo_max_velocity   = deck.get_double("servo maximum velocity");
+      }
     c.equilibrium_ratio    = deck.get_double("equilibrium ratio");
     c.max_stage_steps      = static_cast<std::size_t>(deck.get_integer("maximum stage steps"));
     c.history_interval     = static_cast<std::size_t>(deck.get_integer("history interval"));

@@ -60,8 +60,9 @@ namespace studies
     bool        plots = false;
   };
 
-  /// Read them (in the study's section).
-  LabTestControls read_lab_test_entries(Deck &deck);
+  /// Read them (in the study's section); without `servo` the servo entries
+  /// (declare_servo_entries()) are not read.
+  LabTestControls read_lab_test_entries(Deck &deck, bool servo = true);
 
   /// Declare `subsection simulation` and one `subsection material NAME` per name.
   void declare_model_sections(Deck &deck, int dim, const std::vector<std::string> &materials);

@@ -1,0 +1,318 @@
+#include <dem/generate/random_packing.h>
+#include <dem/generate/relaxation.h>
+#include <dem/io/atomic_file.h>
+#include <dem/io/history_writer.h>
+#include <dem/io/snapshot_writer.h>
+#include <dem/measure/force_chains.h>
+#include <dem/simulation.h>
+#include <studies/brazilian/brazilian_study.h>
+#include <studies/common/bond_entries.h>
+#include <studies/common/json.h>
+#include <studies/common/model_sections.h>
+#include <studies/common/plot_script.h>
+#include <studies/common/stage_loop.h>
+#include <studies/run_monitor.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <sstream>
+
+namespace studies
+{
+  void declare_brazilian_study(Deck &deck, const int dim, const std::vector<std::string> &materials)
+  {
+    declare_model_sections(deck, dim, materials);
+    deck.enter("brazilian");
+    deck.declare("specimen diameter", "50e-3", Double(1e-9, max_double), "m",
+                 "Diameter of the disc (2D, unit thickness).");
+    deck.declare("porosity", "0.16", Double(0.01, 0.99), "-",
+                 "Porosity the disc is filled to by PFC's ball distribute (overlaps allowed, then "
+                 "relaxed without friction inside a ring of walls).");
+    deck.declare("overlap limit", "0.5", Double(0, 2), "-",
+                 "Largest overlap of two distributed particles, over the smaller radius.");
+    deck.declare("relaxation tolerance", "0.01", Double(0, 2), "-",
+                 "The distribution is relaxed until no overlap exceeds this share of a radius.");
+    deck.declare("relaxation steps", "200000", Integer(1), "-", "Cap on the relaxation steps.");
+    declare_specimen_entries(deck, "0.25e-3", "0.4e-3", "platens");
+    declare_bond_entries(deck);
+    deck.declare("platen velocity", "0.02", Double(0, max_double), "m/s",
+                 "Speed at which the platens approach each other (each moves at half of it); "
+                 "quasi-static when the peak load does not change as it is halved.");
+    deck.declare("post-peak load ratio", "0.5", Double(0, 1), "-",
+                 "The test ends when the load has fallen below this share of its peak after "
+                 "the peak.");
+    deck.declare("maximum platen displacement", "0.02", Double(0, 1), "-",
+                 "The test ends at the latest when the platens have approached by this share of "
+                 "the diameter.");
+    declare_lab_test_entries(deck, "results/brazilian", "plot_brazilian.py");
+    deck.leave();
+  }
+
+  template <int dim>
+  int run_brazilian_study(Deck &deck, const std::vector<std::string> &material_names)
+  {
+    static_assert(dim == 2, "the Brazilian study is a 2D disc");
+    dem::SimulationSettings<dim>  settings;
+    std::vector<dem::Vector<dim>> domain;
+    read_simulation_section(deck, settings, domain);
+    std::vector<dem::Material> materials;
+    const MaterialTable        table = read_material_sections(deck, material_names, materials);
+
+    deck.enter("brazilian");
+    const double d        = deck.get_double("specimen diameter");
+    const double porosity = deck.get_double("porosity");
+    dem::RadiusDistribution radii;
+    radii.minimum = deck.get_double("minimum radius");
+    radii.maximum = deck.get_double("maximum radius");
+    if (radii.maximum < radii.minimum)
+      deck.fail("maximum radius", "a value not below 'minimum radius'");
+    if (20 * radii.maximum > d)
+      deck.fail("maximum radius", "a radius below a twentieth of the diameter (a disc of many particles)");
+    const std::uint16_t particle_material = table.index(deck, "particle material");
+    const std::uint16_t wall_material     = table.index(deck, "wall material");
+    const auto          seed              = static_cast<std::uint64_t>(deck.get_integer("seed"));
+    const double        overlap_limit     = deck.get_double("overlap limit");
+    const double        relax_tolerance   = deck.get_double("relaxation tolerance");
+    const auto          relax_steps       = static_cast<std::size_t>(deck.get_integer("relaxation steps"));
+    const BondEntries   bonds             = read_bond_entries(deck, seed);
+    const double        velocity          = deck.get_double("platen velocity");
+    const double        post_peak         = deck.get_double("post-peak load ratio");
+    const double        max_displacement  = deck.get_double("maximum platen displacement") * d;
+    if (!(velocity > 0))
+      deck.fail("platen velocity", "a positive velocity");
+    const LabTestControls control = read_lab_test_entries(deck, false);
+    deck.leave();
+    const std::string out = control.output;
+    std::filesystem::create_directories(out);
+
+    // ---- the disc: ball distribute in a ring of walls, relaxed without friction.
+    const dem::Vector<2> centre(0.5 * d, 0.5 * d);
+    const double         radius = 0.5 * d;
+    std::vector<dem::PlacedParticle<2>> placed;
+    try
+      {
+        placed = dem::distribute_with_overlap<2>(
+          porosity, radii, dem::Vector<2>::Zero(), dem::Vector<2>(d, d), seed, overlap_limit,
+          [&](const dem::Vector<2> &x, const double r) { return (x - centre).norm() + r <= radius; },
+          dem::pi * radius * radius);
+      }
+    catch (const std::exception &e)
+      {
+        throw DeckError("bad deck " + deck.file() + ", section 'brazilian': " + e.what() +
+                        " (raise 'porosity' or 'overlap limit')");
+      }
+    const double friction = materials[particle_material].friction;
+    materials[particle_material].friction = 0;
+    dem::Simulation<2> prep(settings);
+    prep.materials = materials;
+    const int ring = 96;
+    for (int k = 0; k < ring; ++k)
+      {
+        // The ring's corners lie on the circle; its sides just inside it.
+        const double a = 2 * dem::pi * k / ring, b = 2 * dem::pi * (k + 1) / ring;
+        prep.walls.emplace_back("ring", dem::WallShape<2>::Segment{centre + radius * dem::Vector<2>(std::cos(a), std::sin(a)),
+                                                                   centre + radius * dem::Vector<2>(std::cos(b), std::sin(b))},
+                                centre, wall_material);
+      }
+    std::uint64_t id = 1;
+    for (const auto &p : placed)
+      prep.particles.add(p.centre, p.radius, materials[particle_material].density, particle_material, id++);
+    set_domain(prep, domain);
+    prep.initialize();
+    const std::size_t relaxed_in = dem::relax_overlaps(prep, relax_tolerance, relax_steps);
+    const std::size_t n          = prep.particles.size();
+    double            solid      = 0;
+    for (const double r : prep.particles.radius)
+      solid += dem::pi * r * r;
+    std::cout << "demfem Brazilian test, 2D: " << n << " discs in a disc of diameter " << d * 1e3
+              << " mm (porosity " << 1 - solid / (dem::pi * radius * radius) << "), relaxed in " << relaxed_in
+              << " steps\n";
+    write_gradation<2>(out + "/gradation.csv", prep.particles.radius);
+
+    // ---- the test: the ring gone, the bonds installed, two platens.
+    materials[particle_material].friction = friction;
+    dem::Simulation<2> sim(prep.settings());
+    sim.materials = materials;
+    sim.particles = prep.particles;
+    double low = max_double, high = -max_double;
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        low  = std::min(low, sim.particles.position[i][1] - sim.particles.radius[i]);
+        high = std::max(high, sim.particles.position[i][1] + sim.particles.radius[i]);
+      }
+    sim.walls.emplace_back("bottom", dem::WallShape<2>::Segment{dem::Vector<2>(-0.25 * d, low), dem::Vector<2>(1.25 * d, low)},
+                           centre, wall_material);
+    sim.walls.emplace_back("top", dem::WallShape<2>::Segment{dem::Vector<2>(1.25 * d, high), dem::Vector<2>(-0.25 * d, high)},
+                           centre, wall_material);
+    set_domain(sim, domain);
+    sim.initialize();
+    dem::BondSelection<2> selection;
+    selection.gap_ratio = bonds.gap_ratio;
+    std::size_t n_bonds = 0;
+    try
+      {
+        n_bonds = bonds.model == "parallel" ? sim.install_parallel_bonds(bonds.parallel, selection)
+                                            : sim.install_contact_bonds(bonds.contact, selection);
+      }
+    catch (const std::invalid_argument &e)
+      {
+        throw DeckError("bad deck " + deck.file() + ", section 'brazilian': " + e.what());
+      }
+    std::cout << n_bonds << " " << bonds.model << " bonds, time step " << sim.time_step() << " s\n";
+    // The bonded disc settles (the ring's last push released), the platens still.
+    RunLimits  no_limits;
+    RunMonitor monitor(no_limits, control.progress_interval);
+    run_until(sim, control.max_stage_steps, [&] { return sim.unbalanced_ratio() < control.equilibrium_ratio; }, [] {},
+              monitor, [&] { return std::string("settling"); });
+    for (auto &w : sim.walls)
+      w.displacement.setZero();
+    sim.walls[0].velocity = dem::Vector<2>(0, 0.5 * velocity);
+    sim.walls[1].velocity = dem::Vector<2>(0, -0.5 * velocity);
+
+    auto displacement = [&] { return sim.walls[0].displacement[1] - sim.walls[1].displacement[1]; };
+    auto load         = [&] { return 0.5 * (sim.walls[1].force[1] - sim.walls[0].force[1]); };
+    auto stress       = [&](const double f) { return 2 * f / (dem::pi * d); }; // unit thickness
+    auto tension      = [&] { return sim.n_broken_bonds(dem::BreakageMode::tension); };
+    auto shear        = [&] { return sim.n_broken_bonds(dem::BreakageMode::shear); };
+    dem::io::HistoryWriter history(out + "/history.csv",
+                                   {{"time", "s"},
+                                    {"platen displacement", "m"},
+                                    {"load", "N/m"},
+                                    {"splitting stress", "Pa"},
+                                    {"tension cracks", "-"},
+                                    {"shear cracks", "-"},
+                                    {"unbalanced ratio", "-"}},
+                                   {"demfem Brazilian test, 2D disc of diameter " + json_number(d) + " m, unit thickness",
+                                    "platen displacement: how far the platens approached; load: the mean of the "
+                                    "platens' loads per metre of thickness",
+                                    "splitting stress 2 F / (pi D t), t = 1 m; cracks: broken bonds so far"});
+    dem::io::SnapshotWriter<2>        snapshots(out);
+    dem::io::ContactSnapshotWriter<2> chains(out);
+    auto snapshot = [&] {
+      snapshots.write(sim.particles, sim.time(), sim.n_steps());
+      chains.write(dem::force_chains(sim), sim.time(), sim.n_steps());
+    };
+    double      peak = 0, peak_displacement = 0, peak_time = 0;
+    std::size_t peak_tension = 0, peak_shear = 0;
+    auto record = [&] {
+      const double f = load();
+      history.add_row({sim.time(), displacement(), f, stress(f), static_cast<double>(tension()),
+                       static_cast<double>(shear()), sim.unbalanced_ratio()});
+    };
+    const double snapshot_every = control.snapshots_per_test > 0
+                                    ? max_displacement / static_cast<double>(control.snapshots_per_test)
+                                    : max_double;
+    double       next_snapshot  = snapshot_every;
+    std::string  status = "completed: the load fell below the post-peak ratio";
+    int          exit_code = 0;
+    record();
+    snapshot();
+    try
+      {
+        const bool ended = run_until(
+          sim, control.max_stage_steps,
+          [&] {
+            return displacement() >= max_displacement || (peak > 0 && tension() + shear() > 0 && load() < post_peak * peak);
+          },
+          [&] {
+            const double f = load();
+            if (f > peak)
+              {
+                peak              = f;
+                peak_displacement = displacement();
+                peak_time         = sim.time();
+                peak_tension      = tension();
+                peak_shear        = shear();
+              }
+            if (sim.n_steps() % control.history_interval == 0)
+              record();
+            if (displacement() >= next_snapshot)
+              {
+                snapshot();
+                next_snapshot += snapshot_every;
+              }
+          },
+          monitor,
+          [&] {
+            std::ostringstream s;
+            s << "loading | load " << load() << " N/m, peak " << peak << " N/m | cracks " << tension() << " tension, "
+              << shear() << " shear";
+            return s.str();
+          });
+        if (!ended)
+          status = "ended at the step cap ('maximum stage steps') before the load fell";
+        else if (displacement() >= max_displacement)
+          status = "ended at the maximum platen displacement";
+      }
+    catch (const dem::DivergenceError &e)
+      {
+        status    = std::string("diverged: ") + e.what();
+        exit_code = 2;
+        std::cerr << "demfem: " << e.what() << "\n";
+      }
+    record();
+    snapshot();
+    history.flush();
+    dem::io::write_breakage_events(out + "/cracks.csv", sim.breakage_events());
+
+    // Where the cracks lie: those formed by the peak load (they start the
+    // split) and all of them, by their distance from the loading axis (the
+    // vertical diameter) and from the centre, over the radius.
+    const auto &events = sim.breakage_events();
+    double      axis_at_peak = 0, central_at_peak = 0, axis_all = 0;
+    std::size_t at_peak = 0;
+    for (const auto &e : events)
+      {
+        const double from_axis = std::abs(e.position[0] - centre[0]) / radius;
+        axis_all += from_axis / static_cast<double>(events.size());
+        if (e.time <= peak_time)
+          {
+            ++at_peak;
+            axis_at_peak += from_axis;
+            central_at_peak += (e.position - centre).norm() <= 0.5 * radius;
+          }
+      }
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    std::ostringstream json;
+    json << "{\n  \"study\": \"brazilian\",\n  \"dimension\": 2,\n"
+         << "  \"specimen diameter [m]\": " << json_number(d) << ",\n"
+         << "  \"particles\": " << n << ",\n"
+         << "  \"porosity\": " << json_number(1 - solid / (dem::pi * radius * radius)) << ",\n"
+         << "  \"bond model\": " << std::quoted(bonds.model) << ",\n"
+         << "  \"bonds\": " << n_bonds << ",\n"
+         << "  \"time step [s]\": " << json_number(sim.time_step()) << ",\n"
+         << "  \"platen velocity [m/s]\": " << json_number(velocity) << ",\n"
+         << "  \"peak load [N/m]\": " << json_number(peak) << ",\n"
+         << "  \"tensile strength [Pa]\": " << json_number(stress(peak)) << ",\n"
+         << "  \"platen displacement at peak [m]\": " << json_number(peak_displacement) << ",\n"
+         << "  \"time at peak [s]\": " << json_number(peak_time) << ",\n"
+         << "  \"tension cracks at peak\": " << peak_tension << ",\n"
+         << "  \"shear cracks at peak\": " << peak_shear << ",\n"
+         << "  \"tension cracks\": " << tension() << ",\n"
+         << "  \"shear cracks\": " << shear() << ",\n"
+         << "  \"cracks at peak: mean distance from the loading axis / R\": "
+         << json_number(at_peak ? axis_at_peak / static_cast<double>(at_peak) : nan) << ",\n"
+         << "  \"cracks at peak: share within half a radius of the centre\": "
+         << json_number(at_peak ? central_at_peak / static_cast<double>(at_peak) : nan) << ",\n"
+         << "  \"all cracks: mean distance from the loading axis / R\": "
+         << json_number(events.empty() ? nan : axis_all) << ",\n"
+         << "  \"inertial check: platen speed x time to peak / diameter\": "
+         << json_number(velocity * peak_time / d) << ",\n"
+         << "  \"wall clock [s]\": " << json_number(monitor.elapsed()) << ",\n"
+         << "  \"history\": \"history.csv\",\n  \"cracks\": \"cracks.csv\",\n"
+         << "  \"status\": " << std::quoted(status) << "\n}\n";
+    dem::io::write_file_atomically(out + "/summary.json", json.str());
+    std::cout << "tensile strength " << stress(peak) / 1e6 << " MPa (peak load " << peak << " N/m at "
+              << peak_displacement * 1e6 << " um), cracks " << tension() << " tension, " << shear() << " shear; "
+              << monitor.elapsed() << " s wall clock\nresults in " << out << "/\n";
+    if (control.plots)
+      run_plot_script("plot_brazilian.py", {out});
+    return exit_code;
+  }
+
+  template int run_brazilian_study<2>(Deck &, const std::vector<std::string> &);
+} // namespace studies
