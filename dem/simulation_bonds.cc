@@ -115,13 +115,15 @@ namespace dem
           ks = p.shear_stiffness;
         const std::size_t b =
           bonds_.add(BondKind::contact, i, j, particles.id[i], particles.id[j]);
-        bonds_.normal_stiffness[b] = kn;
-        bonds_.shear_stiffness[b]  = ks;
+        bonds_.normal_stiffness[b]      = kn;
+        bonds_.shear_stiffness[b]       = ks;
+        bonds_.compression_stiffness[b] = p.compression_stiffness < 0 ? kn : p.compression_stiffness;
         // Glued as it is: a touching pair keeps its normal and shear force, a
         // pair across a gap is unloaded at that gap.
         const double overlap = r_i + r_j - (particles.position[j] - particles.position[i]).norm();
         bonds_.reference_overlap[b] = std::min(overlap, 0.0);
-        bonds_.normal_force[b]      = -kn * (overlap - bonds_.reference_overlap[b]);
+        const double shortening     = overlap - bonds_.reference_overlap[b];
+        bonds_.normal_force[b]      = -(shortening > 0 ? bonds_.compression_stiffness[b] : kn) * shortening;
         const std::size_t k         = contacts_.find(i, j);
         if (k < contacts_.size() && contacts_.touching[k])
           // The contact's history is the force on its first particle, the smaller index.

@@ -13,8 +13,9 @@ namespace dem
   {
     constexpr char          magic[8] = {'D', 'E', 'M', 'F', 'E', 'M', 'C', 'K'};
     /// 2: the walls' radial motion; 3: bonds, breakage events and the bond
-    /// energies, the contacts' bonded flags. Versions 1 and 2 are still read.
-    constexpr std::uint32_t version = 3;
+    /// energies, the contacts' bonded flags; 4: the contact bonds' stiffness
+    /// in compression. Older versions are still read.
+    constexpr std::uint32_t version = 4;
 
     /// The energy account of versions 1 and 2, before the bond energies.
     struct EnergyAccountBeforeBonds
@@ -272,6 +273,7 @@ namespace dem
 
     w.vector(c.bonded);
     for_each_bond_array(bonds_, [&](const auto &v) { w.vector(v); });
+    w.vector(bonds_.compression_stiffness);
     w.vector(breakage_events_);
     w.value<std::uint64_t>(n_broken_tension_);
     w.value<std::uint64_t>(n_broken_shear_);
@@ -438,6 +440,10 @@ namespace dem
         r.value(accumulated);
         r.vector(c.bonded);
         for_each_bond_array(bonds, [&](auto &v) { r.vector(v); });
+        if (file_version >= 4)
+          r.vector(bonds.compression_stiffness);
+        else
+          bonds.compression_stiffness = bonds.normal_stiffness;
         r.vector(events);
         r.value(n_tension);
         r.value(n_shear);
@@ -454,7 +460,7 @@ namespace dem
         r.fail("the particle arrays differ in length");
     if (c.bonded.size() != c.pairs.n_pairs())
       r.fail("the contact arrays differ in length");
-    for (const std::size_t size : {bonds.particle_j.size(), bonds.id_i.size(), bonds.state.size(),
+    for (const std::size_t size : {bonds.particle_j.size(), bonds.id_i.size(), bonds.state.size(), bonds.compression_stiffness.size(),
                                    bonds.normal_force.size(), bonds.force.size()})
       if (size != bonds.size())
         r.fail("the bond arrays differ in length");

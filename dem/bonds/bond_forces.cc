@@ -140,13 +140,16 @@ namespace dem
       const Vector<dim> &n  = k.normal;
       const double       kn = bonds.normal_stiffness[b];
       const double       ks = bonds.shear_stiffness[b];
-      // The linear normal spring, in tension too (compression positive here).
-      const double compression = kn * (k.overlap - bonds.reference_overlap[b]);
+      // The linear normal spring, in tension too (compression positive here),
+      // with its own stiffness in compression.
+      const double shortening  = k.overlap - bonds.reference_overlap[b];
+      const double k_normal    = shortening > 0 ? bonds.compression_stiffness[b] : kn;
+      const double compression = k_normal * shortening;
       bonds.normal_force[b]    = -compression;
       Vector<dim> &f_s         = bonds.shear_force[b];
       f_s                      = rotate_into_tangent_plane(f_s, n);
       f_s += ks * tangential(k.relative_displacement, n); // no slip while bonded
-      const double energy = compression * compression / (2 * kn) + f_s.squaredNorm() / (2 * ks);
+      const double energy = 0.5 * k_normal * shortening * shortening + f_s.squaredNorm() / (2 * ks);
 
       BreakageMode mode = BreakageMode::none;
       if (-compression > bonds.tensile_strength[b])

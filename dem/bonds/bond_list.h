@@ -70,6 +70,10 @@ namespace dem
     std::vector<double> radius;
     /// Parallel bonds: pb_kn, pb_ks [Pa/m]; contact bonds: k_n, k_s [N/m].
     std::vector<double> normal_stiffness, shear_stiffness;
+    /// Contact bonds: the normal spring's stiffness in compression, past the
+    /// overlap at installation [N/m] (k_n unless given; 0: a tie that only
+    /// resists separation); parallel bonds: unused.
+    std::vector<double> compression_stiffness;
     /// Parallel bonds: pb_ten [Pa]; contact bonds: the normal (tensile) strength [N].
     std::vector<double> tensile_strength;
     /// Parallel bonds: pb_coh [Pa]; contact bonds: the shear strength [N].
@@ -123,7 +127,7 @@ namespace dem
       kind.push_back(k);
       state.push_back(bond_state::intact);
       mode.push_back(BreakageMode::none);
-      for (auto *v : {&radius, &normal_stiffness, &shear_stiffness, &tensile_strength,
+      for (auto *v : {&radius, &normal_stiffness, &shear_stiffness, &compression_stiffness, &tensile_strength,
                       &shear_strength, &friction_tangent, &moment_factor, &reference_overlap,
                       &normal_force, &twisting_moment})
         v->push_back(0.0);
@@ -225,6 +229,7 @@ namespace dem
       apply(radius);
       apply(normal_stiffness);
       apply(shear_stiffness);
+      apply(compression_stiffness);
       apply(tensile_strength);
       apply(shear_strength);
       apply(friction_tangent);

@@ -151,6 +151,9 @@ namespace dem
     /// the pair's linear contact. A bonded chain (a membrane) may be softer
     /// along itself than its particles are against others.
     double normal_stiffness = 0, shear_stiffness = 0;
+    /// The normal spring's stiffness in compression [N/m]; < 0 (the default):
+    /// the normal stiffness; 0: a tie that resists separation only.
+    double compression_stiffness = -1;
     /// Seed of the strength draws.
     std::uint64_t seed = 1;
 

@@ -39,6 +39,13 @@ namespace studies
     deck.declare("relaxation steps", "200000", Integer(1), "-", "Cap on the relaxation steps.");
     declare_specimen_entries(deck, "0.25e-3", "0.4e-3", "platens");
     declare_bond_entries(deck);
+    deck.declare("loading", "curved jaws", Selection("curved jaws|flat platens"), "",
+                 "curved jaws: the ISRM suggested method's jaws, arcs of 1.5 times the specimen's "
+                 "radius spanning 'jaw angle' (the load spreads over an arc of the rim, so the "
+                 "split starts inside the disc); flat platens: two flat walls (the load is "
+                 "concentrated at two points, where the disc crushes first).");
+    deck.declare("jaw angle", "40", Double(1, 120), "deg",
+                 "Angle the curved jaws span, seen from their centre of curvature.");
     deck.declare("platen velocity", "0.02", Double(0, max_double), "m/s",
                  "Speed at which the platens approach each other (each moves at half of it); "
                  "quasi-static when the peak load does not change as it is halved.");
@@ -80,6 +87,8 @@ namespace studies
     const auto          relax_steps       = static_cast<std::size_t>(deck.get_integer("relaxation steps"));
     const BondEntries   bonds             = read_bond_entries(deck, seed);
     const double        velocity          = deck.get_double("platen velocity");
+    const bool          jaws              = deck.get("loading") == "curved jaws";
+    const double        jaw_angle         = deck.get_double("jaw angle") * dem::pi / 180;
     const double        post_peak         = deck.get_double("post-peak load ratio");
     const double        max_displacement  = deck.get_double("maximum platen displacement") * d;
     if (!(velocity > 0))
@@ -144,10 +153,34 @@ namespace studies
         low  = std::min(low, sim.particles.position[i][1] - sim.particles.radius[i]);
         high = std::max(high, sim.particles.position[i][1] + sim.particles.radius[i]);
       }
-    sim.walls.emplace_back("bottom", dem::WallShape<2>::Segment{dem::Vector<2>(-0.25 * d, low), dem::Vector<2>(1.25 * d, low)},
-                           centre, wall_material);
-    sim.walls.emplace_back("top", dem::WallShape<2>::Segment{dem::Vector<2>(1.25 * d, high), dem::Vector<2>(-0.25 * d, high)},
-                           centre, wall_material);
+    // The loading walls: walls[0 .. n) below, walls[n .. 2 n) above the disc.
+    // Curved jaws (ISRM suggested method for the Brazilian test, 1978): arcs
+    // of radius 1.5 R touching the disc at its lowest and highest points, as
+    // 24 segments each; flat platens: one wall each.
+    std::size_t n_per_side = 1;
+    if (jaws)
+      {
+        n_per_side            = 24;
+        const double arc      = 1.5 * radius;
+        for (const bool upper : {false, true})
+          for (std::size_t k = 0; k < n_per_side; ++k)
+            {
+              auto point = [&](const std::size_t q) {
+                const double t = -0.5 * jaw_angle + jaw_angle * static_cast<double>(q) / static_cast<double>(n_per_side);
+                const double y = arc * (1 - std::cos(t));
+                return dem::Vector<2>(centre[0] + arc * std::sin(t), upper ? high - y : low + y);
+              };
+              sim.walls.emplace_back(upper ? "top jaw" : "bottom jaw", dem::WallShape<2>::Segment{point(k), point(k + 1)},
+                                     centre, wall_material);
+            }
+      }
+    else
+      {
+        sim.walls.emplace_back("bottom", dem::WallShape<2>::Segment{dem::Vector<2>(-0.25 * d, low), dem::Vector<2>(1.25 * d, low)},
+                               centre, wall_material);
+        sim.walls.emplace_back("top", dem::WallShape<2>::Segment{dem::Vector<2>(1.25 * d, high), dem::Vector<2>(-0.25 * d, high)},
+                               centre, wall_material);
+      }
     set_domain(sim, domain);
     sim.initialize();
     dem::BondSelection<2> selection;
@@ -170,11 +203,16 @@ namespace studies
               monitor, [&] { return std::string("settling"); });
     for (auto &w : sim.walls)
       w.displacement.setZero();
-    sim.walls[0].velocity = dem::Vector<2>(0, 0.5 * velocity);
-    sim.walls[1].velocity = dem::Vector<2>(0, -0.5 * velocity);
+    for (std::size_t w = 0; w < 2 * n_per_side; ++w)
+      sim.walls[w].velocity = dem::Vector<2>(0, (w < n_per_side ? 0.5 : -0.5) * velocity);
 
-    auto displacement = [&] { return sim.walls[0].displacement[1] - sim.walls[1].displacement[1]; };
-    auto load         = [&] { return 0.5 * (sim.walls[1].force[1] - sim.walls[0].force[1]); };
+    auto displacement = [&] { return sim.walls[0].displacement[1] - sim.walls[n_per_side].displacement[1]; };
+    auto load         = [&] {
+      double f = 0;
+      for (std::size_t w = 0; w < 2 * n_per_side; ++w)
+        f += w < n_per_side ? -sim.walls[w].force[1] : sim.walls[w].force[1];
+      return 0.5 * f;
+    };
     auto stress       = [&](const double f) { return 2 * f / (dem::pi * d); }; // unit thickness
     auto tension      = [&] { return sim.n_broken_bonds(dem::BreakageMode::tension); };
     auto shear        = [&] { return sim.n_broken_bonds(dem::BreakageMode::shear); };
@@ -282,6 +320,7 @@ namespace studies
          << "  \"specimen diameter [m]\": " << json_number(d) << ",\n"
          << "  \"particles\": " << n << ",\n"
          << "  \"porosity\": " << json_number(1 - solid / (dem::pi * radius * radius)) << ",\n"
+         << "  \"loading\": " << std::quoted(jaws ? "curved jaws" : "flat platens") << ",\n"
          << "  \"bond model\": " << std::quoted(bonds.model) << ",\n"
          << "  \"bonds\": " << n_bonds << ",\n"
          << "  \"time step [s]\": " << json_number(sim.time_step()) << ",\n"

@@ -57,10 +57,11 @@ namespace studies
         deck.declare("membrane stiffness ratio", "1", Double(1e-6, max_double), "-",
                      "Normal and shear stiffness of the membrane discs over the particle material's "
                      "(their contacts with the grains: springs in series).");
-        deck.declare("membrane link stiffness ratio", "0.01", Double(1e-9, max_double), "-",
-                     "Stiffness of the contact bonds that join neighbouring membrane discs, over the "
-                     "particle material's normal stiffness: soft, so that the chains shorten with the "
-                     "specimen and carry little of the axial load.");
+        deck.declare("membrane link stiffness ratio", "1", Double(1e-9, max_double), "-",
+                     "Stiffness of the ties between neighbouring membrane discs (contact bonds that "
+                     "resist separation and shear, not compression: the chains shorten with the "
+                     "specimen, their discs overlapping, and carry hardly any axial load), over the "
+                     "particle material's normal stiffness.");
       }
     if (dim == 3)
       {

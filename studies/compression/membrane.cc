@@ -50,15 +50,17 @@ namespace studies::compression
       }
     sim.request_rebuild();
     // Neighbours (they touch; the next but one are a diameter apart) joined by
-    // unbreakable contact bonds with their own, soft springs: the chain
-    // shortens with the specimen, carrying little axial load, and bends
-    // freely at the joints, while its discs are as stiff as they are against
-    // the grains.
+    // unbreakable ties, contact bonds that resist separation and shear but
+    // not compression: the chain holds the grains in as a latex membrane
+    // does, and shortens with the specimen (its discs overlap) carrying
+    // hardly any axial load, as a membrane wrinkles; it bends freely at the
+    // joints.
     dem::ContactBondParameters bond;
-    bond.normal_strength.mean = std::numeric_limits<double>::max();
-    bond.shear_strength.mean  = std::numeric_limits<double>::max();
-    bond.normal_stiffness     = link_stiffness;
-    bond.shear_stiffness      = link_stiffness;
+    bond.normal_strength.mean  = std::numeric_limits<double>::max();
+    bond.shear_strength.mean   = std::numeric_limits<double>::max();
+    bond.normal_stiffness      = link_stiffness;
+    bond.shear_stiffness       = link_stiffness;
+    bond.compression_stiffness = 0;
     auto selection            = dem::BondSelection<2>::in_group(membrane_group);
     selection.gap_ratio       = 1e-6;
     const std::size_t n_bonds = sim.install_contact_bonds(bond, selection);

@@ -16,8 +16,9 @@ namespace studies::compression
    * A flexible membrane in 2D (PFC users' "membrane" boundary; Cheung and
    * O'Sullivan 2008, Granular Matter 10): on each side of the specimen a chain
    * of discs of equal radius, touching, from the bottom platen to the top one,
-   * each joined to its neighbours by a contact bond that never breaks, with a
-   * spring of its own, soft against the discs' contacts with the grains. The
+   * each tied to its neighbours by a contact bond that never breaks and
+   * resists separation and shear but not compression (the chain shortens
+   * with the specimen as a membrane wrinkles). The
    * confining pressure acts on the chain as on a polyline through the disc
    * centres: disc k gets the force sigma J (x_{k+1} - x_{k-1}) / 2, J the
    * quarter turn towards the specimen, with the end discs' outer neighbours

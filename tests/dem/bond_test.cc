@@ -1075,3 +1075,38 @@ TYPED_TEST(Bond, ContactBondWithItsOwnStiffnessCarriesLargeOverlaps)
   EXPECT_NEAR(sim.particles.force[i2][0], 1e4 * overlap, 1e-6 * 1e4 * overlap);
   EXPECT_EQ(sim.bonds().state[0], bond_state::intact);
 }
+
+// A tie: a contact bond with no stiffness in compression (a membrane's link)
+// resists separation with its normal stiffness, F = k_n gap, and lets the
+// pair overlap without force; a checkpoint keeps that (restored, the pair
+// carries the same force).
+TYPED_TEST(Bond, TieResistsSeparationOnly)
+{
+  constexpr int   dim = TypeParam::value;
+  Simulation<dim> sim;
+  two_particles(sim, 0.0);
+  ContactBondParameters p;
+  p.normal_strength.mean  = 1e9;
+  p.shear_strength.mean   = 1e9;
+  p.normal_stiffness      = 1e4;
+  p.compression_stiffness = 0;
+  ASSERT_EQ(sim.install_contact_bonds(p), 1u);
+  const double v = 0.2 * radius / (1000 * dt);
+  impose<dim>(sim, 2, Vector<dim>(v * Vector<dim>::Unit(0))); // apart
+  sim.run(1000);
+  const std::size_t i2  = index_of(sim, 2);
+  auto              gap = [&] {
+    return (sim.particles.position[index_of(sim, 2)] - sim.particles.position[index_of(sim, 1)]).norm() - 2 * radius;
+  };
+  EXPECT_NEAR(sim.particles.force[i2][0], -1e4 * gap(), 1e-6 * 1e4 * gap());
+  impose<dim>(sim, 2, Vector<dim>(-v * Vector<dim>::Unit(0))); // together, past contact
+  sim.run(2000);
+  EXPECT_LT(gap(), -0.1 * radius);
+  EXPECT_EQ(sim.particles.force[index_of(sim, 2)][0], 0.0);
+  const auto file = std::filesystem::temp_directory_path() / ("demfem_tie_" + std::to_string(dim) + ".bin");
+  sim.save_checkpoint(file.string());
+  Simulation<dim> again;
+  again.restore_checkpoint(file.string());
+  EXPECT_EQ(again.bonds().compression_stiffness.at(0), 0.0);
+  EXPECT_EQ(again.bonds().normal_stiffness.at(0), 1e4);
+}
