@@ -5,7 +5,6 @@ Writes RESULTS_DIR/plots/load_displacement.png (splitting stress and crack count
 against the platen displacement) and cracks.png (the crack pattern at the peak
 load and at the end of the test: one mark per broken bond, by mode).
 """
-import csv
 import json
 import math
 import os
@@ -15,19 +14,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
-
-def read_rows(path):
-    with open(path) as f:
-        rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))]
-    return [dict(zip(rows[0], r)) for r in rows[1:]]
-
-
-def save(fig, path):
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=150, bbox_inches="tight")
-    os.replace(tmp, path)
-    plt.close(fig)
+from plot_common import read_rows, save  # noqa: E402
 
 
 def main(out):

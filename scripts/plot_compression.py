@@ -17,7 +17,6 @@ and for cyclic loading, instead of the Mohr circles:
 - cycles.png: accumulated axial and volumetric strain, secant modulus and
   damping ratio against the cycle number.
 """
-import csv
 import json
 import math
 import os
@@ -30,20 +29,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
+from plot_common import read_csv as read_columns, save  # noqa: E402
 
 
 def read_csv(path):
-    with open(path) as f:
-        rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))]
-    header, data = rows[0], rows[1:]
-    return {name: np.array([float(r[k]) for r in data]) for k, name in enumerate(header)}
-
-
-def save(fig, path, dpi=150):
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
-    os.replace(tmp, path)
-    plt.close(fig)
+    return {name: np.array(values) for name, values in read_columns(path).items()}
 
 
 def lateral_stress(h):

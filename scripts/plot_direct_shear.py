@@ -6,7 +6,6 @@ against horizontal displacement, every normal stress), mohr_coulomb.png (peak an
 residual strength against normal stress with the fitted lines) and
 gradation.png (the specimen's gradation curve).
 """
-import csv
 import json
 import math
 import os
@@ -16,20 +15,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
-
-def read_csv(path):
-    with open(path) as f:
-        rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))]
-    header, data = rows[0], rows[1:]
-    return {name: [float(r[k]) for r in data] for k, name in enumerate(header)}
-
-
-def save(fig, path):
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=150, bbox_inches="tight")
-    os.replace(tmp, path)
-    plt.close(fig)
+from plot_common import read_csv, save  # noqa: E402
 
 
 def main(out):

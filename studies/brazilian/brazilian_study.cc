@@ -29,14 +29,7 @@ namespace studies
     deck.enter("brazilian");
     deck.declare("specimen diameter", "50e-3", Double(1e-9, max_double), "m",
                  "Diameter of the disc (2D, unit thickness).");
-    deck.declare("porosity", "0.16", Double(0.01, 0.99), "-",
-                 "Porosity the disc is filled to by PFC's ball distribute (overlaps allowed, then "
-                 "relaxed without friction inside a ring of walls).");
-    deck.declare("overlap limit", "0.5", Double(0, 2), "-",
-                 "Largest overlap of two distributed particles, over the smaller radius.");
-    deck.declare("relaxation tolerance", "0.01", Double(0, 2), "-",
-                 "The distribution is relaxed until no overlap exceeds this share of a radius.");
-    deck.declare("relaxation steps", "200000", Integer(1), "-", "Cap on the relaxation steps.");
+    declare_distribution_entries(deck, "0.18", "the disc (inside a ring of walls)");
     declare_specimen_entries(deck, "0.25e-3", "0.4e-3", "platens");
     declare_bond_entries(deck);
     deck.declare("loading", "curved jaws", Selection("curved jaws|flat platens"), "",
@@ -71,7 +64,8 @@ namespace studies
 
     deck.enter("brazilian");
     const double d        = deck.get_double("specimen diameter");
-    const double porosity = deck.get_double("porosity");
+    const auto   distribution = read_distribution_entries(deck);
+    const double porosity     = distribution.porosity;
     dem::RadiusDistribution radii;
     radii.minimum = deck.get_double("minimum radius");
     radii.maximum = deck.get_double("maximum radius");
@@ -82,9 +76,9 @@ namespace studies
     const std::uint16_t particle_material = table.index(deck, "particle material");
     const std::uint16_t wall_material     = table.index(deck, "wall material");
     const auto          seed              = static_cast<std::uint64_t>(deck.get_integer("seed"));
-    const double        overlap_limit     = deck.get_double("overlap limit");
-    const double        relax_tolerance   = deck.get_double("relaxation tolerance");
-    const auto          relax_steps       = static_cast<std::size_t>(deck.get_integer("relaxation steps"));
+    const double        overlap_limit     = distribution.overlap_limit;
+    const double        relax_tolerance   = distribution.relaxation_tolerance;
+    const auto          relax_steps       = distribution.relaxation_steps;
     const BondEntries   bonds             = read_bond_entries(deck, seed);
     const double        velocity          = deck.get_double("platen velocity");
     const bool          jaws              = deck.get("loading") == "curved jaws";

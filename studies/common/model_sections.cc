@@ -210,6 +210,28 @@ namespace studies
     deck.declare("seed", "1", Integer(0), "-", "Random seed of the specimen.");
   }
 
+  void declare_distribution_entries(Deck &deck, const std::string &porosity, const std::string &what)
+  {
+    deck.declare("porosity", porosity, Double(0.01, 0.99), "-",
+                 "Porosity " + what + " is filled to by PFC's ball distribute (overlaps allowed, then "
+                 "relaxed without friction).");
+    deck.declare("overlap limit", "0.5", Double(0, 2), "-",
+                 "Largest overlap of two distributed particles, over the smaller radius.");
+    deck.declare("relaxation tolerance", "0.01", Double(0, 2), "-",
+                 "The distribution is relaxed until no overlap exceeds this share of a radius.");
+    deck.declare("relaxation steps", "200000", Integer(1), "-", "Cap on the relaxation steps.");
+  }
+
+  DistributionEntries read_distribution_entries(Deck &deck)
+  {
+    DistributionEntries d;
+    d.porosity             = deck.get_double("porosity");
+    d.overlap_limit        = deck.get_double("overlap limit");
+    d.relaxation_tolerance = deck.get_double("relaxation tolerance");
+    d.relaxation_steps     = static_cast<std::size_t>(deck.get_integer("relaxation steps"));
+    return d;
+  }
+
   LabTestControls read_lab_test_entries(Deck &deck, const bool servo)
   {
     LabTestControls c;

@@ -48,6 +48,19 @@ namespace studies
   void declare_specimen_entries(Deck &deck, const std::string &minimum_radius, const std::string &maximum_radius,
                                 const std::string &walls);
 
+  /// PFC's ball distribute of a lab-test specimen: porosity (default and
+  /// what fills to it), overlap limit, relaxation tolerance and steps.
+  void declare_distribution_entries(Deck &deck, const std::string &porosity, const std::string &what);
+
+  struct DistributionEntries
+  {
+    double      porosity = 0, overlap_limit = 0, relaxation_tolerance = 0;
+    std::size_t relaxation_steps = 0;
+  };
+
+  /// Read them (in the study's section).
+  DistributionEntries read_distribution_entries(Deck &deck);
+
   /// The servo and run-control entries of a lab-test study, read.
   struct LabTestControls
   {

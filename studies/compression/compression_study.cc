@@ -87,14 +87,7 @@ namespace studies
     deck.declare("specimen height", "80e-3", Double(1e-9, max_double), "m",
                  std::string("Height of the specimen between the platens (") + (dim == 2 ? "y" : "z") +
                    ").");
-    deck.declare("porosity", "0.2", Double(0.01, 0.99), "-",
-                 "Porosity the specimen box is filled to by PFC's ball distribute (overlaps "
-                 "allowed, then relaxed without friction); consolidation then compacts it.");
-    deck.declare("overlap limit", "0.5", Double(0, 2), "-",
-                 "Largest overlap of two distributed particles, over the smaller radius.");
-    deck.declare("relaxation tolerance", "0.01", Double(0, 2), "-",
-                 "The distribution is relaxed until no overlap exceeds this share of a radius.");
-    deck.declare("relaxation steps", "200000", Integer(1), "-", "Cap on the relaxation steps.");
+    declare_distribution_entries(deck, "0.2", "the specimen (consolidation then compacts it)");
     declare_specimen_entries(deck, "0.4e-3", "0.6e-3", "walls and platens");
     deck.declare("confining pressures", "100e3, 200e3, 300e3, 400e3",
                  dealii::Patterns::List(Double(0, max_double)), "Pa",
@@ -518,7 +511,8 @@ namespace studies
     const bool b_control = intermediate == "b value", plane_strain = intermediate == "plane strain";
     if constexpr (dim == 3)
       size[1] = cylinder ? size[0] : deck.get_double("specimen depth");
-    const double porosity = deck.get_double("porosity");
+    const auto   distribution = read_distribution_entries(deck);
+    const double porosity     = distribution.porosity;
     dem::RadiusDistribution radii;
     radii.minimum = deck.get_double("minimum radius");
     radii.maximum = deck.get_double("maximum radius");
@@ -529,9 +523,9 @@ namespace studies
     const std::uint16_t particle_material = table.index(deck, "particle material");
     const std::uint16_t wall_material     = table.index(deck, "wall material");
     const auto   seed            = static_cast<std::uint64_t>(deck.get_integer("seed"));
-    const double overlap_limit   = deck.get_double("overlap limit");
-    const double relax_tolerance = deck.get_double("relaxation tolerance");
-    const auto   relax_steps     = static_cast<std::size_t>(deck.get_integer("relaxation steps"));
+    const double overlap_limit   = distribution.overlap_limit;
+    const double relax_tolerance = distribution.relaxation_tolerance;
+    const auto   relax_steps     = distribution.relaxation_steps;
     const auto   pressures       = deck.get_numbers("confining pressures");
     const double mu_consolidate  = deck.get_double("consolidation friction");
     const double mu_shear        = deck.get_double("shearing friction");

@@ -49,24 +49,19 @@ namespace
   }
   double polar_inertia(const double r) { return pi * r * r * r * r / 2; }
 
-  /// Sets the OpenMP thread count for a scope, and puts the old one back.
-  class ThreadCount
-  {
-  public:
-    explicit ThreadCount(const int n) : old_(omp_get_max_threads()), old_dynamic_(omp_get_dynamic())
-    {
-      omp_set_dynamic(0);
-      omp_set_num_threads(n);
-    }
-    ~ThreadCount()
-    {
-      omp_set_num_threads(old_);
-      omp_set_dynamic(old_dynamic_);
-    }
 
-  private:
-    int old_, old_dynamic_;
-  };
+  /// Pairs within a gap of 1e-3 R whose particles are both left (or both
+  /// right) of x = middle.
+  template <int dim>
+  BondSelection<dim> half_of(const double middle, const bool left)
+  {
+    BondSelection<dim> sel;
+    sel.gap_ratio = 1e-3;
+    sel.filter    = [middle, left](const ParticleStore<dim> &p, const std::size_t i) {
+      return (p.position[i][0] < middle) == left;
+    };
+    return sel;
+  }
 
   /**
    * Two particles of radius R, ids 1 and 2, particle 2 at x = 2R + gap on the
@@ -713,14 +708,7 @@ namespace
       }
     sim.initialize();
     const double middle = spacing * (n_side - 1) / 2;
-    auto         half   = [middle](const bool left) {
-      BondSelection<dim> sel;
-      sel.gap_ratio = 1e-3;
-      sel.filter    = [middle, left](const ParticleStore<dim> &p, const std::size_t i) {
-        return (p.position[i][0] < middle) == left;
-      };
-      return sel;
-    };
+    auto         half   = [middle](const bool left) { return half_of<dim>(middle, left); };
     ParallelBondParameters pb;
     pb.normal_stiffness = k_bond / a;
     pb.shear_stiffness  = 0.5 * k_bond / a;
@@ -936,14 +924,7 @@ TYPED_TEST(Bond, EnergyAccountClosesThroughBreakage)
   const double m = density * Dimension<dim>::volume(radius), k = 2e6, a = area<dim>(radius);
   const double f      = v * std::sqrt(m * k);
   const double middle = spacing * (n_side - 1) / 2;
-  auto         half   = [middle](const bool left) {
-    BondSelection<dim> sel;
-    sel.gap_ratio = 1e-3;
-    sel.filter    = [middle, left](const ParticleStore<dim> &p, const std::size_t i) {
-      return (p.position[i][0] < middle) == left;
-    };
-    return sel;
-  };
+  auto         half   = [middle](const bool left) { return half_of<dim>(middle, left); };
   ParallelBondParameters pb;
   pb.normal_stiffness = k / a;
   pb.shear_stiffness  = 0.5 * k / a;
@@ -1049,6 +1030,22 @@ TYPED_TEST(Bond, BondsFollowTheirParticlesWhenParticlesAreRemoved)
     }
 }
 
+// Two touching particles (two_particles()) joined by an unbreakable contact
+// bond with springs of its own: k_n = 1e4 N/m, k_s = 5e3 N/m, and
+// `compression` in compression (< 0: k_n). Returns the bonds installed.
+template <int dim>
+std::size_t soft_contact_bond(Simulation<dim> &sim, const double compression)
+{
+  two_particles(sim, 0.0);
+  ContactBondParameters p;
+  p.normal_strength.mean  = 1e9;
+  p.shear_strength.mean   = 1e9;
+  p.normal_stiffness      = 1e4;
+  p.shear_stiffness       = 5e3;
+  p.compression_stiffness = compression;
+  return sim.install_contact_bonds(p);
+}
+
 // A contact bond with its own stiffness (1e4 N/m against the contact's 1e6):
 // pushed together at constant speed, the pair's force is that spring's,
 // F = k u, and an overlap beyond the divergence guard's 0.5 R is the bond's
@@ -1057,13 +1054,7 @@ TYPED_TEST(Bond, ContactBondWithItsOwnStiffnessCarriesLargeOverlaps)
 {
   constexpr int   dim = TypeParam::value;
   Simulation<dim> sim;
-  two_particles(sim, 0.0);
-  ContactBondParameters p;
-  p.normal_strength.mean = 1e9;
-  p.shear_strength.mean  = 1e9;
-  p.normal_stiffness     = 1e4;
-  p.shear_stiffness      = 5e3;
-  ASSERT_EQ(sim.install_contact_bonds(p), 1u);
+  ASSERT_EQ(soft_contact_bond(sim, -1), 1u);
   EXPECT_EQ(sim.bonds().normal_stiffness[0], 1e4);
   EXPECT_EQ(sim.bonds().shear_stiffness[0], 5e3);
   const double v = 0.7 * radius / (2000 * dt); // 0.7 R of overlap in 2000 steps
@@ -1078,19 +1069,12 @@ TYPED_TEST(Bond, ContactBondWithItsOwnStiffnessCarriesLargeOverlaps)
 
 // A tie: a contact bond with no stiffness in compression (a membrane's link)
 // resists separation with its normal stiffness, F = k_n gap, and lets the
-// pair overlap without force; a checkpoint keeps that (restored, the pair
-// carries the same force).
+// pair overlap without force; a checkpoint keeps both stiffnesses.
 TYPED_TEST(Bond, TieResistsSeparationOnly)
 {
   constexpr int   dim = TypeParam::value;
   Simulation<dim> sim;
-  two_particles(sim, 0.0);
-  ContactBondParameters p;
-  p.normal_strength.mean  = 1e9;
-  p.shear_strength.mean   = 1e9;
-  p.normal_stiffness      = 1e4;
-  p.compression_stiffness = 0;
-  ASSERT_EQ(sim.install_contact_bonds(p), 1u);
+  ASSERT_EQ(soft_contact_bond(sim, 0), 1u);
   const double v = 0.2 * radius / (1000 * dt);
   impose<dim>(sim, 2, Vector<dim>(v * Vector<dim>::Unit(0))); // apart
   sim.run(1000);

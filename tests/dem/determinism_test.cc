@@ -30,36 +30,6 @@ namespace
   constexpr double density = 2630;
   constexpr double g       = 9.81;
 
-  /// Sets the OpenMP thread count for a scope, and puts the old one back.
-  class ThreadCount
-  {
-  public:
-    explicit ThreadCount(const int n) : old_(omp_get_max_threads()), old_dynamic_(omp_get_dynamic())
-    {
-      omp_set_dynamic(0);
-      omp_set_num_threads(n);
-    }
-    ~ThreadCount()
-    {
-      omp_set_num_threads(old_);
-      omp_set_dynamic(old_dynamic_);
-    }
-
-    /// The number of threads a parallel region gets now.
-    static int in_parallel()
-    {
-      int n = 0;
-#pragma omp parallel
-      {
-#pragma omp single
-        n = omp_get_num_threads();
-      }
-      return n;
-    }
-
-  private:
-    int old_, old_dynamic_;
-  };
 
   /// What a run leaves: the particle state and the energy account.
   template <int dim>

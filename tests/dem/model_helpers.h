@@ -4,6 +4,8 @@
 #include <dem/contact/contact_laws.h>
 #include <dem/simulation.h>
 
+#include <omp.h>
+
 #include <string>
 
 namespace dem::testing
@@ -63,4 +65,34 @@ namespace dem::testing
   /// The vertical axis: y in 2D, z in 3D.
   template <int dim>
   constexpr int up = dim - 1;
+  /// Sets the OpenMP thread count for a scope, and puts the old one back.
+  class ThreadCount
+  {
+  public:
+    explicit ThreadCount(const int n) : old_(omp_get_max_threads()), old_dynamic_(omp_get_dynamic())
+    {
+      omp_set_dynamic(0);
+      omp_set_num_threads(n);
+    }
+    ~ThreadCount()
+    {
+      omp_set_num_threads(old_);
+      omp_set_dynamic(old_dynamic_);
+    }
+
+    /// The number of threads a parallel region gets now.
+    static int in_parallel()
+    {
+      int n = 0;
+#pragma omp parallel
+      {
+#pragma omp single
+        n = omp_get_num_threads();
+      }
+      return n;
+    }
+
+  private:
+    int old_, old_dynamic_;
+  };
 } // namespace dem::testing
