@@ -593,7 +593,9 @@ namespace studies
     const dem::Vector<dim> lo = dem::Vector<dim>::Zero(), hi = size;
     std::vector<dem::PlacedParticle<dim>> placed;
     dem::Simulation<dim> prep(settings);
-    SpecimenBox<dim> box = build_box(prep, lo, hi, 0.25, wall_material, cylinder);
+    // A membrane lets the specimen spread along the (frictionless) platens:
+    // they reach a whole width beyond the specimen then.
+    SpecimenBox<dim> box = build_box(prep, lo, hi, membrane ? 1.0 : 0.25, wall_material, cylinder);
     try
       {
         if (!resumed && cylinder)
