@@ -26,7 +26,10 @@ if(TARGET dem_tests)
 endif()
 demfem_test_executable(studies_tests studies unit demfem_studies)
 if(TARGET studies_tests)
-  target_compile_definitions(studies_tests PRIVATE DEMFEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  # The restart test runs the executable as a process of its own.
+  target_compile_definitions(studies_tests PRIVATE DEMFEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                             DEMFEM_EXECUTABLE="$<TARGET_FILE:demfem>")
+  add_dependencies(studies_tests demfem)
 endif()
 # Full-size studies (minutes to an hour each): ctest -L validation.
 demfem_test_executable(validation_tests validation validation demfem_studies)

@@ -9,9 +9,15 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <string>
+#include <vector>
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+extern char **environ;
 
 using namespace study_test;
 
@@ -348,13 +354,20 @@ TEST(Biaxial2D, RestartFromACheckpointRepeatsTheRunBitForBit)
   replace["output directory"]    = dir.string();
   replace["checkpoint interval"] = "5000";
   write_deck_with(small_deck, dir / "deck.prm", replace);
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0)
-    {
-      std::freopen("/dev/null", "w", stdout);
-      _exit(studies::run_deck((dir / "deck.prm").string()));
-    }
+  // The run in a process of its own (the demfem executable: a fork of this
+  // multi-threaded process could inherit a held lock).
+  const std::string            deck_file = (dir / "deck.prm").string();
+  std::vector<std::string>     arguments = {DEMFEM_EXECUTABLE, "run", deck_file};
+  std::vector<char *>          argv;
+  for (auto &a : arguments)
+    argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t quiet;
+  posix_spawn_file_actions_init(&quiet);
+  posix_spawn_file_actions_addopen(&quiet, 1, "/dev/null", O_WRONLY, 0);
+  pid_t child = 0;
+  ASSERT_EQ(posix_spawn(&child, DEMFEM_EXECUTABLE, &quiet, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&quiet);
   bool killed = false;
   for (int k = 0; k < 6000 && !killed; ++k)
     {
@@ -366,6 +379,8 @@ TEST(Biaxial2D, RestartFromACheckpointRepeatsTheRunBitForBit)
       else
         usleep(10000);
     }
+  if (!killed)
+    kill(child, SIGKILL); // never wait for ever
   int status = 0;
   waitpid(child, &status, 0);
   ASSERT_TRUE(killed) << "no checkpoint was written";
