@@ -66,11 +66,7 @@ namespace studies
     const double d        = deck.get_double("specimen diameter");
     const auto   distribution = read_distribution_entries(deck);
     const double porosity     = distribution.porosity;
-    dem::RadiusDistribution radii;
-    radii.minimum = deck.get_double("minimum radius");
-    radii.maximum = deck.get_double("maximum radius");
-    if (radii.maximum < radii.minimum)
-      deck.fail("maximum radius", "a value not below 'minimum radius'");
+    const dem::RadiusDistribution radii = read_radius_range(deck);
     if (20 * radii.maximum > d)
       deck.fail("maximum radius", "a radius below a twentieth of the diameter (a disc of many particles)");
     const std::uint16_t particle_material = table.index(deck, "particle material");

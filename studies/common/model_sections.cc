@@ -232,6 +232,16 @@ namespace studies
     return d;
   }
 
+  dem::RadiusDistribution read_radius_range(const Deck &deck)
+  {
+    dem::RadiusDistribution radii;
+    radii.minimum = deck.get_double("minimum radius");
+    radii.maximum = deck.get_double("maximum radius");
+    if (radii.maximum < radii.minimum)
+      deck.fail("maximum radius", "a value not below 'minimum radius'");
+    return radii;
+  }
+
   LabTestControls read_lab_test_entries(Deck &deck, const bool servo)
   {
     LabTestControls c;

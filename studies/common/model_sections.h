@@ -3,6 +3,7 @@
 #pragma once
 
 #include <dem/core/material.h>
+#include <dem/generate/random_packing.h>
 #include <dem/measure/measurement_region.h>
 #include <dem/simulation.h>
 #include <studies/deck/deck.h>
@@ -60,6 +61,9 @@ namespace studies
 
   /// Read them (in the study's section).
   DistributionEntries read_distribution_entries(Deck &deck);
+
+  /// The radius range of declare_specimen_entries(), read and checked.
+  dem::RadiusDistribution read_radius_range(const Deck &deck);
 
   /// The servo and run-control entries of a lab-test study, read.
   struct LabTestControls

@@ -513,11 +513,7 @@ namespace studies
       size[1] = cylinder ? size[0] : deck.get_double("specimen depth");
     const auto   distribution = read_distribution_entries(deck);
     const double porosity     = distribution.porosity;
-    dem::RadiusDistribution radii;
-    radii.minimum = deck.get_double("minimum radius");
-    radii.maximum = deck.get_double("maximum radius");
-    if (radii.maximum < radii.minimum)
-      deck.fail("maximum radius", "a value not below 'minimum radius'");
+    const dem::RadiusDistribution radii = read_radius_range(deck);
     if (2 * radii.maximum >= size.minCoeff())
       deck.fail("maximum radius", "a radius well below half the specimen's smallest side");
     const std::uint16_t particle_material = table.index(deck, "particle material");

@@ -272,11 +272,7 @@ namespace studies
     const double w = deck.get_double("box width"), h = deck.get_double("specimen height");
     const double hg = deck.get_double("generation height"), porosity = deck.get_double("porosity");
     const bool   method_2 = deck.get("specimen method") == "servo compression";
-    dem::RadiusDistribution radii;
-    radii.minimum = deck.get_double("minimum radius");
-    radii.maximum = deck.get_double("maximum radius");
-    if (radii.maximum < radii.minimum)
-      deck.fail("maximum radius", "a value not below 'minimum radius'");
+    const dem::RadiusDistribution radii = read_radius_range(deck);
     if (method_2 && hg <= h)
       deck.fail("generation height", "a height above the specimen height");
     const std::uint16_t particle_material = table.index(deck, "particle material");
