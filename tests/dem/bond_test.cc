@@ -345,31 +345,26 @@ TYPED_TEST(Bond, ParallelBondBreaksInShearUnderCompression)
 // in shear when tau = pb_mcf |M_t| R / J exceeds pb_coh (no normal stress), at
 // M_t = pb_coh J / (pb_mcf R), within 1 % (measured: one step's increment,
 // 1e-3). Discs have no twist: in 2D only the spin about z exists.
-TYPED_TEST(Bond, ParallelBondBreaksInTwistAtTheCohesion)
+TEST(Bond3D, ParallelBondBreaksInTwistAtTheCohesion) // 2D has no twist
 {
-  constexpr int dim = TypeParam::value;
-  if constexpr (dim == 2)
-    GTEST_SKIP() << "no twist in 2D";
-  else
-    {
-      Simulation<dim> sim;
-      two_particles(sim, 1e-3 * radius);
-      auto p                = parallel_parameters();
-      p.moment_contribution = 0.8;
-      ASSERT_EQ(sim.install_parallel_bonds(p, within<dim>(2e-3 * radius)), 1u);
-      impose<dim>(sim, 1, Vector<dim>::Zero(), spin_about<dim>(0, -2.0));
-      impose<dim>(sim, 2, Vector<dim>::Zero(), spin_about<dim>(0, 2.0));
-      double    largest = 0;
-      const int steps   = run_until_broken(sim, 4000, [&](const Simulation<dim> &s) {
-        largest = std::max(largest, std::abs(s.bonds().twisting_moment[0]));
-      });
-      const double expected = p.cohesion.mean * polar_inertia(radius) / (0.8 * radius);
-      EXPECT_LT(steps, 4000);
-      EXPECT_NEAR(largest, expected, 0.01 * expected);
-      EXPECT_GT(largest, expected * (1 - 2e-3));
-      ASSERT_EQ(sim.breakage_events().size(), 1u);
-      EXPECT_EQ(sim.breakage_events()[0].mode, BreakageMode::shear);
-    }
+  constexpr int   dim = 3;
+  Simulation<dim> sim;
+  two_particles(sim, 1e-3 * radius);
+  auto p                = parallel_parameters();
+  p.moment_contribution = 0.8;
+  ASSERT_EQ(sim.install_parallel_bonds(p, within<dim>(2e-3 * radius)), 1u);
+  impose<dim>(sim, 1, Vector<dim>::Zero(), spin_about<dim>(0, -2.0));
+  impose<dim>(sim, 2, Vector<dim>::Zero(), spin_about<dim>(0, 2.0));
+  double    largest = 0;
+  const int steps   = run_until_broken(sim, 4000, [&](const Simulation<dim> &s) {
+    largest = std::max(largest, std::abs(s.bonds().twisting_moment[0]));
+  });
+  const double expected = p.cohesion.mean * polar_inertia(radius) / (0.8 * radius);
+  EXPECT_LT(steps, 4000);
+  EXPECT_NEAR(largest, expected, 0.01 * expected);
+  EXPECT_GT(largest, expected * (1 - 2e-3));
+  ASSERT_EQ(sim.breakage_events().size(), 1u);
+  EXPECT_EQ(sim.breakage_events()[0].mode, BreakageMode::shear);
 }
 
 // The PFC 3/4 dialect (pb_nstren, pb_sstren): a bond breaks when
