@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
-"""Figures of a demfem Brazilian test: plot_brazilian.py RESULTS_DIR.
+"""Figures of a demfem test of a bonded specimen (Brazilian or uniaxial
+compression): plot_brazilian.py RESULTS_DIR.
 
-Writes RESULTS_DIR/plots/load_displacement.png (splitting stress and crack counts
-against the platen displacement) and cracks.png (the crack pattern at the peak
-load and at the end of the test: one mark per broken bond, by mode).
+Writes RESULTS_DIR/plots/load_displacement.png (splitting or axial stress and
+crack counts against the platen displacement) and cracks.png (the crack pattern
+at the peak load and at the end of the test: one mark per broken bond, by mode).
 """
 import json
 import math
@@ -24,34 +25,45 @@ def main(out):
     history = read_rows(os.path.join(out, summary["history"]))
     cracks = read_rows(os.path.join(out, summary["cracks"]))
 
+    uniaxial = summary["study"] == "uniaxial compression"
+    column = "axial stress [Pa]" if uniaxial else "splitting stress [Pa]"
+    strength = summary["uniaxial compressive strength [Pa]" if uniaxial else "tensile strength [Pa]"]
     u = [float(r["platen displacement [m]"]) * 1e3 for r in history]
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    ax.plot(u, [float(r["splitting stress [Pa]"]) / 1e6 for r in history], color="C0")
+    ax.plot(u, [float(r[column]) / 1e6 for r in history], color="C0")
     ax.set_xlabel("platen displacement [mm]")
-    ax.set_ylabel("splitting stress 2F / (pi D t) [MPa]", color="C0")
-    ax.axhline(summary["tensile strength [Pa]"] / 1e6, color="C0", ls=":", lw=1)
+    ax.set_ylabel(("axial stress F / (W t)" if uniaxial else "splitting stress 2F / (pi D t)") + " [MPa]",
+                  color="C0")
+    ax.axhline(strength / 1e6, color="C0", ls=":", lw=1)
     ax.grid(True, alpha=0.3)
     twin = ax.twinx()
     twin.plot(u, [float(r["tension cracks [-]"]) for r in history], color="C3", label="tension")
     twin.plot(u, [float(r["shear cracks [-]"]) for r in history], color="C2", label="shear")
     twin.set_ylabel("cracks (broken bonds)")
     twin.legend(loc="upper left")
-    ax.set_title("Brazilian test, %d particles, %d bonds: tensile strength %.3g MPa"
-                 % (summary["particles"], summary["bonds"], summary["tensile strength [Pa]"] / 1e6))
+    ax.set_title("%s, %d particles, %d bonds: %s %.3g MPa"
+                 % ("Uniaxial compression" if uniaxial else "Brazilian test", summary["particles"],
+                    summary["bonds"], "UCS" if uniaxial else "tensile strength", strength / 1e6))
     save(fig, os.path.join(plots, "load_displacement.png"))
 
-    d = summary["specimen diameter [m]"] * 1e3
+    if uniaxial:
+        w, h = summary["specimen width [m]"] * 1e3, summary["specimen height [m]"] * 1e3
+    else:
+        w = h = summary["specimen diameter [m]"] * 1e3
     fig, axes = plt.subplots(1, 2, figsize=(10, 5))
     t_peak = summary["time at peak [s]"]
     for ax, (title, until) in zip(axes, (("at the peak load", t_peak), ("at the end", math.inf))):
-        ax.add_patch(plt.Circle((d / 2, d / 2), d / 2, fill=False, color="0.5"))
+        if uniaxial:
+            ax.add_patch(plt.Rectangle((0, 0), w, h, fill=False, color="0.5"))
+        else:
+            ax.add_patch(plt.Circle((w / 2, h / 2), w / 2, fill=False, color="0.5"))
         for mode, color in (("tension", "C3"), ("shear", "C2")):
             xs = [float(c["x [m]"]) * 1e3 for c in cracks if c["mode"] == mode and float(c["time [s]"]) <= until]
             ys = [float(c["y [m]"]) * 1e3 for c in cracks if c["mode"] == mode and float(c["time [s]"]) <= until]
             ax.plot(xs, ys, ".", color=color, ms=5, label="%s (%d)" % (mode, len(xs)))
         ax.set_aspect("equal")
-        ax.set_xlim(-0.05 * d, 1.05 * d)
-        ax.set_ylim(-0.05 * d, 1.05 * d)
+        ax.set_xlim(-0.05 * w, 1.05 * w)
+        ax.set_ylim(-0.05 * h, 1.05 * h)
         ax.set_xlabel("x [mm]")
         ax.set_ylabel("y [mm] (load along y)")
         ax.set_title("cracks " + title)

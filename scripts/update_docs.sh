@@ -12,4 +12,5 @@ done
 "$demfem" print-parameters --study biaxial > "$here/docs/parameters/biaxial_2d.txt"
 "$demfem" print-parameters --study triaxial > "$here/docs/parameters/triaxial_3d.txt"
 "$demfem" print-parameters --study brazilian > "$here/docs/parameters/brazilian_2d.txt"
+"$demfem" print-parameters --study "uniaxial compression" > "$here/docs/parameters/uniaxial_compression_2d.txt"
 echo "updated docs/parameters/"

@@ -15,7 +15,8 @@ namespace
 
 Usage:
   demfem run DECK.prm          run the study described by a deck
-  demfem print-parameters [--study generic|"direct shear"|biaxial|triaxial|brazilian]
+  demfem print-parameters [--study generic|"direct shear"|biaxial|triaxial|brazilian|
+                           "uniaxial compression"]
                           [--dim 2|3]
                           [--format reference|prm]
                                print every deck entry with its default, allowed
@@ -61,13 +62,13 @@ particles.xdmf with particles_*.h5 for ParaView).
           }
       }
     if (study != "generic" && study != "direct shear" && study != "biaxial" && study != "triaxial" &&
-        study != "brazilian")
+        study != "brazilian" && study != "uniaxial compression")
       {
         std::cerr << "demfem print-parameters: --study must be generic, \"direct shear\", biaxial, "
-                     "triaxial or brazilian\n";
+                     "triaxial, brazilian or \"uniaxial compression\"\n";
         return 1;
       }
-    if (study == "biaxial" || study == "triaxial" || study == "brazilian")
+    if (study == "biaxial" || study == "triaxial" || study == "brazilian" || study == "uniaxial compression")
       {
         const int needed = study == "triaxial" ? 3 : 2;
         if (dim_given && dim != needed)

@@ -22,11 +22,12 @@ namespace studies
 {
   void declare_top_level(Deck &deck)
   {
-    deck.declare("study", "generic", dealii::Patterns::Selection("generic|direct shear|biaxial|triaxial|brazilian"), "",
+    deck.declare("study", "generic", dealii::Patterns::Selection("generic|direct shear|biaxial|triaxial|brazilian|uniaxial compression"), "",
                  "Kind of study: generic (particles and walls from the deck), direct shear "
                  "(the PFC textbook's shear box test, 2D or 3D), biaxial (2D) or triaxial (3D, "
                  "cylindrical or cubical specimen) compression under a confining pressure, "
-                 "brazilian (2D: the splitting test of a bonded disc).");
+                 "brazilian (2D: the splitting test of a bonded disc), uniaxial compression (2D: "
+                 "of a bonded rectangle).");
     deck.declare("dimension", "2", dealii::Patterns::Integer(2, 3), "",
                  "2: discs of unit thickness; 3: spheres.");
     deck.declare("materials", "", dealii::Patterns::Anything(), "",
@@ -92,13 +93,13 @@ namespace studies
           first.fail("study", "'" + expected + "' for a compression test in " +
                                 std::to_string(loaded.dimension) + "D (biaxial: 2D, triaxial: 3D)");
       }
-    if (loaded.study == "brazilian" && loaded.dimension != 2)
-      first.fail("study", "'brazilian' in 2D (a disc of unit thickness; the 3D cylinder is not available)");
+    if ((loaded.study == "brazilian" || loaded.study == "uniaxial compression") && loaded.dimension != 2)
+      first.fail("study", "'" + loaded.study + "' in 2D (a specimen of unit thickness; 3D is not available)");
     if (loaded.study == "direct shear")
       declare_direct_shear_study(*loaded.deck, loaded.dimension, loaded.names.materials,
                                  loaded.names.regions);
-    else if (loaded.study == "brazilian")
-      declare_brazilian_study(*loaded.deck, loaded.dimension, loaded.names.materials);
+    else if (loaded.study == "brazilian" || loaded.study == "uniaxial compression")
+      declare_brazilian_study(*loaded.deck, loaded.dimension, loaded.names.materials, loaded.study);
     else if (loaded.study == "biaxial" || loaded.study == "triaxial")
       declare_compression_study(*loaded.deck, loaded.dimension, loaded.names.materials,
                                 loaded.names.regions);
@@ -116,8 +117,8 @@ namespace studies
         return loaded.dimension == 2
                  ? run_direct_shear_study<2>(*loaded.deck, loaded.names.materials, loaded.names.regions)
                  : run_direct_shear_study<3>(*loaded.deck, loaded.names.materials, loaded.names.regions);
-      if (loaded.study == "brazilian")
-        return run_brazilian_study<2>(*loaded.deck, loaded.names.materials);
+      if (loaded.study == "brazilian" || loaded.study == "uniaxial compression")
+        return run_brazilian_study<2>(*loaded.deck, loaded.names.materials, loaded.study);
       if (loaded.study == "biaxial" || loaded.study == "triaxial")
         return loaded.dimension == 2
                  ? run_compression_study<2>(*loaded.deck, loaded.names.materials, loaded.names.regions)
@@ -129,7 +130,8 @@ namespace studies
     /// Where a study's results go: section and key.
     std::pair<std::string, std::string> output_entry(const std::string &study)
     {
-      if (study == "direct shear" || study == "biaxial" || study == "triaxial" || study == "brazilian")
+      if (study == "direct shear" || study == "biaxial" || study == "triaxial" || study == "brazilian" ||
+          study == "uniaxial compression")
         return {study, "output directory"};
       return {"run", "output directory"};
     }
@@ -368,8 +370,8 @@ namespace studies
       declare_direct_shear_study(deck, dim, names.materials, names.regions);
     else if (study == "biaxial" || study == "triaxial")
       declare_compression_study(deck, dim, names.materials, names.regions);
-    else if (study == "brazilian")
-      declare_brazilian_study(deck, dim, names.materials);
+    else if (study == "brazilian" || study == "uniaxial compression")
+      declare_brazilian_study(deck, dim, names.materials, study);
     else
       declare_generic_study(deck, dim, names);
     out << "# demfem deck reference, " << study << " study, " << dim

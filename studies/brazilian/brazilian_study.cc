@@ -23,15 +23,28 @@
 
 namespace studies
 {
-  void declare_brazilian_study(Deck &deck, const int dim, const std::vector<std::string> &materials)
+  void declare_brazilian_study(Deck &deck, const int dim, const std::vector<std::string> &materials,
+                               const std::string &study)
   {
+    const bool uniaxial = study == "uniaxial compression";
     declare_model_sections(deck, dim, materials);
-    deck.enter("brazilian");
-    deck.declare("specimen diameter", "50e-3", Double(1e-9, max_double), "m",
-                 "Diameter of the disc (2D, unit thickness).");
-    declare_distribution_entries(deck, "0.18", "the disc (inside a ring of walls)");
+    deck.enter(study);
+    if (uniaxial)
+      {
+        deck.declare("specimen width", "25e-3", Double(1e-9, max_double), "m",
+                     "Width of the rectangular specimen (2D, unit thickness).");
+        deck.declare("specimen height", "50e-3", Double(1e-9, max_double), "m",
+                     "Height of the specimen between the platens.");
+      }
+    else
+      deck.declare("specimen diameter", "50e-3", Double(1e-9, max_double), "m",
+                   "Diameter of the disc (2D, unit thickness).");
+    declare_distribution_entries(deck, "0.18", uniaxial ? "the specimen (inside four walls)"
+                                                        : "the disc (inside a ring of walls)");
     declare_specimen_entries(deck, "0.25e-3", "0.4e-3", "platens");
     declare_bond_entries(deck);
+    if (!uniaxial)
+      {
     deck.declare("loading", "curved jaws", Selection("curved jaws|flat platens"), "",
                  "curved jaws: the ISRM suggested method's jaws, arcs of 1.5 times the specimen's "
                  "radius spanning 'jaw angle' (the load spreads over an arc of the rim, so the "
@@ -39,6 +52,7 @@ namespace studies
                  "concentrated at two points, where the disc crushes first).");
     deck.declare("jaw angle", "40", Double(1, 120), "deg",
                  "Angle the curved jaws span, seen from their centre of curvature.");
+      }
     deck.declare("platen velocity", "0.02", Double(0, max_double), "m/s",
                  "Speed at which the platens approach each other (each moves at half of it); "
                  "quasi-static when the peak load does not change as it is halved.");
@@ -46,24 +60,28 @@ namespace studies
                  "The test ends when the load has fallen below this share of its peak after "
                  "the peak.");
     deck.declare("maximum platen displacement", "0.02", Double(0, 1), "-",
-                 "The test ends at the latest when the platens have approached by this share of "
-                 "the diameter.");
-    declare_lab_test_entries(deck, "results/brazilian", "plot_brazilian.py");
+                 std::string("The test ends at the latest when the platens have approached by this share of "
+                             "the ") + (uniaxial ? "height." : "diameter."));
+    declare_lab_test_entries(deck, uniaxial ? "results/uniaxial_compression" : "results/brazilian",
+                             "plot_brazilian.py");
     deck.leave();
   }
 
   template <int dim>
-  int run_brazilian_study(Deck &deck, const std::vector<std::string> &material_names)
+  int run_brazilian_study(Deck &deck, const std::vector<std::string> &material_names, const std::string &study)
   {
-    static_assert(dim == 2, "the Brazilian study is a 2D disc");
+    static_assert(dim == 2, "the bonded-specimen tests are 2D");
+    const bool uniaxial = study == "uniaxial compression";
     dem::SimulationSettings<dim>  settings;
     std::vector<dem::Vector<dim>> domain;
     read_simulation_section(deck, settings, domain);
     std::vector<dem::Material> materials;
     const MaterialTable        table = read_material_sections(deck, material_names, materials);
 
-    deck.enter("brazilian");
-    const double d        = deck.get_double("specimen diameter");
+    deck.enter(study);
+    // The disc's diameter, or the rectangle's width and height.
+    const double d      = uniaxial ? deck.get_double("specimen width") : deck.get_double("specimen diameter");
+    const double height = uniaxial ? deck.get_double("specimen height") : d;
     const auto   distribution = read_distribution_entries(deck);
     const double porosity     = distribution.porosity;
     const dem::RadiusDistribution radii = read_radius_range(deck);
@@ -77,10 +95,10 @@ namespace studies
     const auto          relax_steps       = distribution.relaxation_steps;
     const BondEntries   bonds             = read_bond_entries(deck, seed);
     const double        velocity          = deck.get_double("platen velocity");
-    const bool          jaws              = deck.get("loading") == "curved jaws";
-    const double        jaw_angle         = deck.get_double("jaw angle") * dem::pi / 180;
+    const bool          jaws              = !uniaxial && deck.get("loading") == "curved jaws";
+    const double        jaw_angle         = uniaxial ? 0.0 : deck.get_double("jaw angle") * dem::pi / 180;
     const double        post_peak         = deck.get_double("post-peak load ratio");
-    const double        max_displacement  = deck.get_double("maximum platen displacement") * d;
+    const double        max_displacement  = deck.get_double("maximum platen displacement") * height;
     if (!(velocity > 0))
       deck.fail("platen velocity", "a positive velocity");
     const LabTestControls control = read_lab_test_entries(deck, false);
@@ -88,27 +106,39 @@ namespace studies
     const std::string out = control.output;
     std::filesystem::create_directories(out);
 
-    // ---- the disc: ball distribute in a ring of walls, relaxed without friction.
-    const dem::Vector<2> centre(0.5 * d, 0.5 * d);
+    // ---- the specimen: ball distribute in a ring of walls (the disc) or in
+    // four walls (the rectangle), relaxed without friction.
+    const dem::Vector<2> centre(0.5 * d, 0.5 * height);
     const double         radius = 0.5 * d;
+    const double         area   = uniaxial ? d * height : dem::pi * radius * radius;
     std::vector<dem::PlacedParticle<2>> placed;
     try
       {
-        placed = dem::distribute_with_overlap<2>(
-          porosity, radii, dem::Vector<2>::Zero(), dem::Vector<2>(d, d), seed, overlap_limit,
-          [&](const dem::Vector<2> &x, const double r) { return (x - centre).norm() + r <= radius; },
-          dem::pi * radius * radius);
+        if (uniaxial)
+          placed = dem::distribute_with_overlap<2>(porosity, radii, dem::Vector<2>::Zero(), dem::Vector<2>(d, height),
+                                                   seed, overlap_limit);
+        else
+          placed = dem::distribute_with_overlap<2>(
+            porosity, radii, dem::Vector<2>::Zero(), dem::Vector<2>(d, d), seed, overlap_limit,
+            [&](const dem::Vector<2> &x, const double r) { return (x - centre).norm() + r <= radius; }, area);
       }
     catch (const std::exception &e)
       {
-        throw DeckError("bad deck " + deck.file() + ", section 'brazilian': " + e.what() +
+        throw DeckError("bad deck " + deck.file() + ", section '" + study + "': " + e.what() +
                         " (raise 'porosity' or 'overlap limit')");
       }
     const double friction = materials[particle_material].friction;
     materials[particle_material].friction = 0;
     dem::Simulation<2> prep(settings);
     prep.materials = materials;
-    const int ring = 96;
+    const int ring = uniaxial ? 0 : 96;
+    if (uniaxial)
+      {
+        const dem::Vector<2> corners[] = {{0, 0}, {d, 0}, {d, height}, {0, height}};
+        for (int k = 0; k < 4; ++k)
+          prep.walls.emplace_back("box", dem::WallShape<2>::Segment{corners[k], corners[(k + 1) % 4]}, centre,
+                                  wall_material);
+      }
     for (int k = 0; k < ring; ++k)
       {
         // The ring's corners lie on the circle; its sides just inside it.
@@ -127,9 +157,10 @@ namespace studies
     double            solid      = 0;
     for (const double r : prep.particles.radius)
       solid += dem::pi * r * r;
-    std::cout << "demfem Brazilian test, 2D: " << n << " discs in a disc of diameter " << d * 1e3
-              << " mm (porosity " << 1 - solid / (dem::pi * radius * radius) << "), relaxed in " << relaxed_in
-              << " steps\n";
+    std::cout << "demfem " << (uniaxial ? "uniaxial compression test" : "Brazilian test") << ", 2D: " << n
+              << " discs in " << (uniaxial ? "a rectangle of " + json_number(d * 1e3) + " x " + json_number(height * 1e3)
+                                           : "a disc of diameter " + json_number(d * 1e3))
+              << " mm (porosity " << 1 - solid / area << "), relaxed in " << relaxed_in << " steps\n";
     write_gradation<2>(out + "/gradation.csv", prep.particles.radius);
 
     // ---- the test: the ring gone, the bonds installed, two platens.
@@ -166,9 +197,11 @@ namespace studies
       }
     else
       {
-        sim.walls.emplace_back("bottom", dem::WallShape<2>::Segment{dem::Vector<2>(-0.25 * d, low), dem::Vector<2>(1.25 * d, low)},
+        // Wide enough for a specimen that spreads (a whole width beyond it).
+        const double reach = uniaxial ? 1.0 : 0.25;
+        sim.walls.emplace_back("bottom", dem::WallShape<2>::Segment{dem::Vector<2>(-reach * d, low), dem::Vector<2>((1 + reach) * d, low)},
                                centre, wall_material);
-        sim.walls.emplace_back("top", dem::WallShape<2>::Segment{dem::Vector<2>(1.25 * d, high), dem::Vector<2>(-0.25 * d, high)},
+        sim.walls.emplace_back("top", dem::WallShape<2>::Segment{dem::Vector<2>((1 + reach) * d, high), dem::Vector<2>(-reach * d, high)},
                                centre, wall_material);
       }
     set_domain(sim, domain);
@@ -183,7 +216,7 @@ namespace studies
       }
     catch (const std::invalid_argument &e)
       {
-        throw DeckError("bad deck " + deck.file() + ", section 'brazilian': " + e.what());
+        throw DeckError("bad deck " + deck.file() + ", section '" + study + "': " + e.what());
       }
     std::cout << n_bonds << " " << bonds.model << " bonds, time step " << sim.time_step() << " s\n";
     // The bonded disc settles (the ring's last push released), the platens still.
@@ -203,21 +236,25 @@ namespace studies
         f += w < n_per_side ? -sim.walls[w].force[1] : sim.walls[w].force[1];
       return 0.5 * f;
     };
-    auto stress       = [&](const double f) { return 2 * f / (dem::pi * d); }; // unit thickness
+    // Unit thickness: 2 F / (pi D t), or F / (W t).
+    auto stress = [&](const double f) { return uniaxial ? f / d : 2 * f / (dem::pi * d); };
     auto tension      = [&] { return sim.n_broken_bonds(dem::BreakageMode::tension); };
     auto shear        = [&] { return sim.n_broken_bonds(dem::BreakageMode::shear); };
     dem::io::HistoryWriter history(out + "/history.csv",
                                    {{"time", "s"},
                                     {"platen displacement", "m"},
                                     {"load", "N/m"},
-                                    {"splitting stress", "Pa"},
+                                    {uniaxial ? "axial stress" : "splitting stress", "Pa"},
                                     {"tension cracks", "-"},
                                     {"shear cracks", "-"},
                                     {"unbalanced ratio", "-"}},
-                                   {"demfem Brazilian test, 2D disc of diameter " + json_number(d) + " m, unit thickness",
+                                   {uniaxial ? "demfem uniaxial compression test, 2D specimen of " + json_number(d) + " x " +
+                                                 json_number(height) + " m, unit thickness"
+                                             : "demfem Brazilian test, 2D disc of diameter " + json_number(d) + " m, unit thickness",
                                     "platen displacement: how far the platens approached; load: the mean of the "
                                     "platens' loads per metre of thickness",
-                                    "splitting stress 2 F / (pi D t), t = 1 m; cracks: broken bonds so far"});
+                                    std::string(uniaxial ? "axial stress F / (W t)" : "splitting stress 2 F / (pi D t)") +
+                                      ", t = 1 m; cracks: broken bonds so far"});
     dem::io::SnapshotWriter<2>        snapshots(out);
     dem::io::ContactSnapshotWriter<2> chains(out);
     auto snapshot = [&] {
@@ -226,8 +263,10 @@ namespace studies
     };
     double      peak = 0, peak_displacement = 0, peak_time = 0;
     std::size_t peak_tension = 0, peak_shear = 0;
+    std::vector<std::pair<double, double>> curve; // platen displacement, stress
     auto record = [&] {
       const double f = load();
+      curve.emplace_back(displacement(), stress(f));
       history.add_row({sim.time(), displacement(), f, stress(f), static_cast<double>(tension()),
                        static_cast<double>(shear()), sim.unbalanced_ratio()});
     };
@@ -305,37 +344,57 @@ namespace studies
           }
       }
     const double nan = std::numeric_limits<double>::quiet_NaN();
+    // Uniaxial: Young's modulus E50, the secant at half the peak stress on the
+    // way up (strain = platen displacement / height).
+    double e50 = nan;
+    for (const auto &[u, sigma] : curve)
+      if (sigma >= 0.5 * stress(peak) && u > 0)
+        {
+          e50 = sigma / (u / height);
+          break;
+        }
     std::ostringstream json;
-    json << "{\n  \"study\": \"brazilian\",\n  \"dimension\": 2,\n"
-         << "  \"specimen diameter [m]\": " << json_number(d) << ",\n"
-         << "  \"particles\": " << n << ",\n"
-         << "  \"porosity\": " << json_number(1 - solid / (dem::pi * radius * radius)) << ",\n"
-         << "  \"loading\": " << std::quoted(jaws ? "curved jaws" : "flat platens") << ",\n"
+    json << "{\n  \"study\": " << std::quoted(study) << ",\n  \"dimension\": 2,\n";
+    if (uniaxial)
+      json << "  \"specimen width [m]\": " << json_number(d) << ",\n"
+           << "  \"specimen height [m]\": " << json_number(height) << ",\n";
+    else
+      json << "  \"specimen diameter [m]\": " << json_number(d) << ",\n"
+           << "  \"loading\": " << std::quoted(jaws ? "curved jaws" : "flat platens") << ",\n";
+    json << "  \"particles\": " << n << ",\n"
+         << "  \"porosity\": " << json_number(1 - solid / area) << ",\n"
          << "  \"bond model\": " << std::quoted(bonds.model) << ",\n"
          << "  \"bonds\": " << n_bonds << ",\n"
          << "  \"time step [s]\": " << json_number(sim.time_step()) << ",\n"
          << "  \"platen velocity [m/s]\": " << json_number(velocity) << ",\n"
-         << "  \"peak load [N/m]\": " << json_number(peak) << ",\n"
-         << "  \"tensile strength [Pa]\": " << json_number(stress(peak)) << ",\n"
-         << "  \"platen displacement at peak [m]\": " << json_number(peak_displacement) << ",\n"
+         << "  \"peak load [N/m]\": " << json_number(peak) << ",\n";
+    if (uniaxial)
+      json << "  \"uniaxial compressive strength [Pa]\": " << json_number(stress(peak)) << ",\n"
+           << "  \"axial strain at peak\": " << json_number(peak_displacement / height) << ",\n"
+           << "  \"Young's modulus E50 [Pa]\": " << json_number(e50) << ",\n";
+    else
+      json << "  \"tensile strength [Pa]\": " << json_number(stress(peak)) << ",\n";
+    json << "  \"platen displacement at peak [m]\": " << json_number(peak_displacement) << ",\n"
          << "  \"time at peak [s]\": " << json_number(peak_time) << ",\n"
          << "  \"tension cracks at peak\": " << peak_tension << ",\n"
          << "  \"shear cracks at peak\": " << peak_shear << ",\n"
          << "  \"tension cracks\": " << tension() << ",\n"
-         << "  \"shear cracks\": " << shear() << ",\n"
-         << "  \"cracks at peak: mean distance from the loading axis / R\": "
-         << json_number(at_peak ? axis_at_peak / static_cast<double>(at_peak) : nan) << ",\n"
-         << "  \"cracks at peak: share within half a radius of the centre\": "
-         << json_number(at_peak ? central_at_peak / static_cast<double>(at_peak) : nan) << ",\n"
-         << "  \"all cracks: mean distance from the loading axis / R\": "
-         << json_number(events.empty() ? nan : axis_all) << ",\n"
-         << "  \"inertial check: platen speed x time to peak / diameter\": "
-         << json_number(velocity * peak_time / d) << ",\n"
+         << "  \"shear cracks\": " << shear() << ",\n";
+    if (!uniaxial)
+      json << "  \"cracks at peak: mean distance from the loading axis / R\": "
+           << json_number(at_peak ? axis_at_peak / static_cast<double>(at_peak) : nan) << ",\n"
+           << "  \"cracks at peak: share within half a radius of the centre\": "
+           << json_number(at_peak ? central_at_peak / static_cast<double>(at_peak) : nan) << ",\n"
+           << "  \"all cracks: mean distance from the loading axis / R\": "
+           << json_number(events.empty() ? nan : axis_all) << ",\n";
+    json << "  \"inertial check: platen speed x time to peak / specimen height\": "
+         << json_number(velocity * peak_time / height) << ",\n"
          << "  \"wall clock [s]\": " << json_number(monitor.elapsed()) << ",\n"
          << "  \"history\": \"history.csv\",\n  \"cracks\": \"cracks.csv\",\n"
          << "  \"status\": " << std::quoted(status) << "\n}\n";
     dem::io::write_file_atomically(out + "/summary.json", json.str());
-    std::cout << "tensile strength " << stress(peak) / 1e6 << " MPa (peak load " << peak << " N/m at "
+    std::cout << (uniaxial ? "uniaxial compressive strength " : "tensile strength ") << stress(peak) / 1e6
+              << " MPa (peak load " << peak << " N/m at "
               << peak_displacement * 1e6 << " um), cracks " << tension() << " tension, " << shear() << " shear; "
               << monitor.elapsed() << " s wall clock\nresults in " << out << "/\n";
     if (control.plots)
@@ -343,5 +402,5 @@ namespace studies
     return exit_code;
   }
 
-  template int run_brazilian_study<2>(Deck &, const std::vector<std::string> &);
+  template int run_brazilian_study<2>(Deck &, const std::vector<std::string> &, const std::string &);
 } // namespace studies

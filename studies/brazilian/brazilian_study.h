@@ -1,5 +1,6 @@
-// The Brazilian (splitting) test of a bonded disc: tensile strength from the
-// diametral load at failure, crack pattern.
+// Tests of bonded specimens (2D): the Brazilian (splitting) test of a disc,
+// tensile strength from the diametral load at failure, and the uniaxial
+// compression of a rectangle, UCS and Young's modulus; crack patterns.
 #pragma once
 
 #include <studies/deck/deck.h>
@@ -9,10 +10,12 @@
 
 namespace studies
 {
-  /// Declare the entries of the Brazilian study (section "brazilian"), 2D.
-  void declare_brazilian_study(Deck &deck, int dim, const std::vector<std::string> &materials);
+  /// Declare the entries of `study`, "brazilian" or "uniaxial compression"
+  /// (its section has the same name), 2D.
+  void declare_brazilian_study(Deck &deck, int dim, const std::vector<std::string> &materials,
+                               const std::string &study);
 
   /// Run it; returns the process exit code.
   template <int dim>
-  int run_brazilian_study(Deck &deck, const std::vector<std::string> &materials);
+  int run_brazilian_study(Deck &deck, const std::vector<std::string> &materials, const std::string &study);
 } // namespace studies

@@ -133,7 +133,8 @@ TEST(Deck, ParameterReferenceInDocsIsCurrent)
     {"direct shear", 3, "direct_shear_3d.txt"},
     {"biaxial", 2, "biaxial_2d.txt"},
     {"triaxial", 3, "triaxial_3d.txt"},
-    {"brazilian", 2, "brazilian_2d.txt"}};
+    {"brazilian", 2, "brazilian_2d.txt"},
+    {"uniaxial compression", 2, "uniaxial_compression_2d.txt"}};
   for (const auto &[study, dim, name] : references)
     {
       std::ostringstream now;
