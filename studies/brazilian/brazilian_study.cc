@@ -82,17 +82,13 @@ namespace studies
     // The disc's diameter, or the rectangle's width and height.
     const double d      = uniaxial ? deck.get_double("specimen width") : deck.get_double("specimen diameter");
     const double height = uniaxial ? deck.get_double("specimen height") : d;
-    const auto   distribution = read_distribution_entries(deck);
-    const double porosity     = distribution.porosity;
-    const dem::RadiusDistribution radii = read_radius_range(deck);
+    const auto            distribution = read_distribution_entries(deck);
+    const SpecimenEntries specimen     = read_specimen_entries(deck, table);
+    const auto &radii             = specimen.radii;
+    const auto  particle_material = specimen.particle_material, wall_material = specimen.wall_material;
+    const auto  seed              = specimen.seed;
     if (20 * radii.maximum > d)
       deck.fail("maximum radius", "a radius below a twentieth of the diameter (a disc of many particles)");
-    const std::uint16_t particle_material = table.index(deck, "particle material");
-    const std::uint16_t wall_material     = table.index(deck, "wall material");
-    const auto          seed              = static_cast<std::uint64_t>(deck.get_integer("seed"));
-    const double        overlap_limit     = distribution.overlap_limit;
-    const double        relax_tolerance   = distribution.relaxation_tolerance;
-    const auto          relax_steps       = distribution.relaxation_steps;
     const BondEntries   bonds             = read_bond_entries(deck, seed);
     const double        velocity          = deck.get_double("platen velocity");
     const bool          jaws              = !uniaxial && deck.get("loading") == "curved jaws";
@@ -115,11 +111,11 @@ namespace studies
     try
       {
         if (uniaxial)
-          placed = dem::distribute_with_overlap<2>(porosity, radii, dem::Vector<2>::Zero(), dem::Vector<2>(d, height),
-                                                   seed, overlap_limit);
+          placed = dem::distribute_with_overlap<2>(distribution.porosity, radii, dem::Vector<2>::Zero(),
+                                                   dem::Vector<2>(d, height), seed, distribution.overlap_limit);
         else
           placed = dem::distribute_with_overlap<2>(
-            porosity, radii, dem::Vector<2>::Zero(), dem::Vector<2>(d, d), seed, overlap_limit,
+            distribution.porosity, radii, dem::Vector<2>::Zero(), dem::Vector<2>(d, d), seed, distribution.overlap_limit,
             [&](const dem::Vector<2> &x, const double r) { return (x - centre).norm() + r <= radius; }, area);
       }
     catch (const std::exception &e)
@@ -152,7 +148,7 @@ namespace studies
       prep.particles.add(p.centre, p.radius, materials[particle_material].density, particle_material, id++);
     set_domain(prep, domain);
     prep.initialize();
-    const std::size_t relaxed_in = dem::relax_overlaps(prep, relax_tolerance, relax_steps);
+    const std::size_t relaxed_in = dem::relax_overlaps(prep, distribution.relaxation_tolerance, distribution.relaxation_steps);
     const std::size_t n          = prep.particles.size();
     double            solid      = 0;
     for (const double r : prep.particles.radius)

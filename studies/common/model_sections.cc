@@ -232,14 +232,17 @@ namespace studies
     return d;
   }
 
-  dem::RadiusDistribution read_radius_range(const Deck &deck)
+  SpecimenEntries read_specimen_entries(const Deck &deck, const MaterialTable &table)
   {
-    dem::RadiusDistribution radii;
-    radii.minimum = deck.get_double("minimum radius");
-    radii.maximum = deck.get_double("maximum radius");
-    if (radii.maximum < radii.minimum)
+    SpecimenEntries e;
+    e.radii.minimum = deck.get_double("minimum radius");
+    e.radii.maximum = deck.get_double("maximum radius");
+    if (e.radii.maximum < e.radii.minimum)
       deck.fail("maximum radius", "a value not below 'minimum radius'");
-    return radii;
+    e.particle_material = table.index(deck, "particle material");
+    e.wall_material     = table.index(deck, "wall material");
+    e.seed              = static_cast<std::uint64_t>(deck.get_integer("seed"));
+    return e;
   }
 
   LabTestControls read_lab_test_entries(Deck &deck, const bool servo)

@@ -62,9 +62,6 @@ namespace studies
   /// Read them (in the study's section).
   DistributionEntries read_distribution_entries(Deck &deck);
 
-  /// The radius range of declare_specimen_entries(), read and checked.
-  dem::RadiusDistribution read_radius_range(const Deck &deck);
-
   /// The servo and run-control entries of a lab-test study, read.
   struct LabTestControls
   {
@@ -100,6 +97,15 @@ namespace studies
     /// a clear deck error if there is none of that name.
     std::uint16_t index(const Deck &deck, const std::string &key) const;
   };
+
+  /// The entries of declare_specimen_entries(), read and checked.
+  struct SpecimenEntries
+  {
+    dem::RadiusDistribution radii;
+    std::uint16_t           particle_material = 0, wall_material = 0;
+    std::uint64_t           seed = 0;
+  };
+  SpecimenEntries read_specimen_entries(const Deck &deck, const MaterialTable &table);
 
   /// Read the material sections into `materials`.
   MaterialTable read_material_sections(Deck &deck, const std::vector<std::string> &names,

@@ -511,17 +511,14 @@ namespace studies
     const bool b_control = intermediate == "b value", plane_strain = intermediate == "plane strain";
     if constexpr (dim == 3)
       size[1] = cylinder ? size[0] : deck.get_double("specimen depth");
-    const auto   distribution = read_distribution_entries(deck);
-    const double porosity     = distribution.porosity;
-    const dem::RadiusDistribution radii = read_radius_range(deck);
+    const auto            distribution = read_distribution_entries(deck);
+    const double          porosity     = distribution.porosity;
+    const SpecimenEntries specimen     = read_specimen_entries(deck, table);
+    const auto &radii             = specimen.radii;
+    const auto  particle_material = specimen.particle_material, wall_material = specimen.wall_material;
+    const auto  seed              = specimen.seed;
     if (2 * radii.maximum >= size.minCoeff())
       deck.fail("maximum radius", "a radius well below half the specimen's smallest side");
-    const std::uint16_t particle_material = table.index(deck, "particle material");
-    const std::uint16_t wall_material     = table.index(deck, "wall material");
-    const auto   seed            = static_cast<std::uint64_t>(deck.get_integer("seed"));
-    const double overlap_limit   = distribution.overlap_limit;
-    const double relax_tolerance = distribution.relaxation_tolerance;
-    const auto   relax_steps     = distribution.relaxation_steps;
     const auto   pressures       = deck.get_numbers("confining pressures");
     const double mu_consolidate  = deck.get_double("consolidation friction");
     const double mu_shear        = deck.get_double("shearing friction");
@@ -596,11 +593,11 @@ namespace studies
       {
         if (!resumed && cylinder)
           placed = dem::distribute_with_overlap<dim>(
-            porosity, radii, lo, hi, seed, overlap_limit,
+            porosity, radii, lo, hi, seed, distribution.overlap_limit,
             [&box](const dem::Vector<dim> &x, const double r) { return box.inside(x, r); },
             0.25 * dem::pi * size[0] * size[0] * size[axial]);
         else if (!resumed)
-          placed = dem::distribute_with_overlap<dim>(porosity, radii, lo, hi, seed, overlap_limit);
+          placed = dem::distribute_with_overlap<dim>(porosity, radii, lo, hi, seed, distribution.overlap_limit);
       }
     catch (const std::exception &e)
       {
@@ -653,10 +650,11 @@ namespace studies
     std::string relaxation = resumed ? resumed->relaxation : std::string();
     if (!resumed)
       {
-        const std::size_t  relaxed_in = dem::relax_overlaps(prep, relax_tolerance, relax_steps);
+        const std::size_t  relaxed_in =
+          dem::relax_overlaps(prep, distribution.relaxation_tolerance, distribution.relaxation_steps);
         std::ostringstream s;
         s << "distribution relaxed in " << relaxed_in << " steps, largest overlap "
-          << dem::largest_overlap_ratio(prep) << " of a radius" << (relaxed_in >= relax_steps ? " (step cap reached)" : "");
+          << dem::largest_overlap_ratio(prep) << " of a radius" << (relaxed_in >= distribution.relaxation_steps ? " (step cap reached)" : "");
         relaxation = s.str();
         std::filesystem::create_directories(out);
         prep.save_checkpoint(specimen_file);
@@ -797,9 +795,9 @@ namespace studies
                       const std::size_t settle_start = sim.n_steps();
                       if (!run_until(
                             sim, max_steps,
-                            [&] {
-                              return sim.n_steps() >= settle_start + 100 && sim.unbalanced_ratio() < ratio &&
-                                     std::abs(box.stress(sim, 0) - sigma) < 0.01 * sigma;
+                            [&] { // every 100 steps: the lateral stress sums over the contacts
+                              return sim.n_steps() >= settle_start + 100 && (sim.n_steps() - settle_start) % 100 == 0 &&
+                                     sim.unbalanced_ratio() < ratio && std::abs(box.stress(sim, 0) - sigma) < 0.01 * sigma;
                             },
                             [] {}, monitor, label("membrane settling")))
                         r.status = "the specimen did not settle against the membrane within the step cap";

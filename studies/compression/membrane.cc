@@ -112,10 +112,12 @@ namespace studies::compression
 
   void Membrane::apply_pressure(dem::Simulation<2> &sim) const
   {
+    // Local index by id, in a buffer kept across steps (no allocation per step).
     std::uint64_t largest = 0;
     for (const auto id : sim.particles.id)
       largest = std::max(largest, id);
-    std::vector<std::size_t> index(largest + 1, 0);
+    auto &index = index_of_id_;
+    index.resize(largest + 1);
     for (std::size_t i = 0; i < sim.particles.size(); ++i)
       index[sim.particles.id[i]] = i;
     const double y_bottom = platen_level(sim, bottom), y_top = platen_level(sim, top);
@@ -138,13 +140,10 @@ namespace studies::compression
 
   void Membrane::follow_platens(dem::Simulation<2> &sim) const
   {
+    const double middle = 0.5 * (platen_level(sim, bottom) + platen_level(sim, top));
     for (std::size_t i = 0; i < sim.particles.size(); ++i)
       if (sim.particles.material[i] == material && (sim.particles.fixity[i] & dem::fixity::translation(1)))
-        {
-          const bool near_top = sim.particles.position[i][1] >
-                                0.5 * (platen_level(sim, bottom) + platen_level(sim, top));
-          sim.particles.velocity[i][1] = sim.walls[near_top ? top : bottom].velocity[1];
-        }
+        sim.particles.velocity[i][1] = sim.walls[sim.particles.position[i][1] > middle ? top : bottom].velocity[1];
   }
 
   double Membrane::inner_edge(const dem::Simulation<2> &sim, const bool right_side) const

@@ -87,5 +87,8 @@ namespace studies::compression
     std::size_t escaped(const dem::Simulation<2> &sim) const;
     /// Particles' positions by id.
     std::vector<dem::Vector<2>> positions_by_id(const dem::Simulation<2> &sim) const;
+
+  private:
+    mutable std::vector<std::size_t> index_of_id_; ///< apply_pressure()'s buffer
   };
 } // namespace studies::compression

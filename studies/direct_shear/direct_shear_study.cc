@@ -272,12 +272,12 @@ namespace studies
     const double w = deck.get_double("box width"), h = deck.get_double("specimen height");
     const double hg = deck.get_double("generation height"), porosity = deck.get_double("porosity");
     const bool   method_2 = deck.get("specimen method") == "servo compression";
-    const dem::RadiusDistribution radii = read_radius_range(deck);
+    const SpecimenEntries entries = read_specimen_entries(deck, table);
+    const auto           &radii   = entries.radii;
+    const auto particle_material = entries.particle_material, wall_material = entries.wall_material;
+    const auto seed              = entries.seed;
     if (method_2 && hg <= h)
       deck.fail("generation height", "a height above the specimen height");
-    const std::uint16_t particle_material = table.index(deck, "particle material");
-    const std::uint16_t wall_material     = table.index(deck, "wall material");
-    const auto   seed          = static_cast<std::uint64_t>(deck.get_integer("seed"));
     const std::string specimen_from = deck.get("specimen from");
     const auto   sigmas        = deck.get_numbers("normal stresses");
     const double sigma_prepare = deck.get_double("preparation stress");
