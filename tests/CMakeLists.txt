@@ -36,3 +36,12 @@ demfem_test_executable(validation_tests validation validation demfem_studies)
 if(TARGET validation_tests)
   target_compile_definitions(validation_tests PRIVATE DEMFEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
+
+# The far field (fem/): tests run inside MPI (their own main).
+file(GLOB fem_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fem/*.cc)
+if(fem_test_sources)
+  add_executable(fem_tests ${fem_test_sources})
+  target_link_libraries(fem_tests PRIVATE demfem_fem GTest::gtest)
+  gtest_discover_tests(fem_tests PROPERTIES LABELS unit TIMEOUT 1500
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+endif()

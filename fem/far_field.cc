@@ -1,0 +1,794 @@
+#include <fem/far_field.h>
+
+#include <deal.II/base/function.h>
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/petsc_precondition.h>
+#include <deal.II/lac/petsc_solver.h>
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/sparsity_tools.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <petscsys.h>
+#include <petscvec.h>
+
+#include <cmath>
+#include <limits>
+#include <set>
+#include <stdexcept>
+
+namespace fem
+{
+  using namespace dealii;
+
+  namespace
+  {
+    /// In-plane strain embedded in 3D (plane strain: zero out-of-plane components).
+    template <int dim>
+    Stress embed(const SymmetricTensor<2, dim> &e)
+    {
+      Stress s;
+      for (unsigned int i = 0; i < dim; ++i)
+        for (unsigned int j = i; j < dim; ++j)
+          s[i][j] = e[i][j];
+      return s;
+    }
+
+    /// The in-plane part of a 3D stress.
+    template <int dim>
+    SymmetricTensor<2, dim> in_plane(const Stress &s)
+    {
+      SymmetricTensor<2, dim> t;
+      for (unsigned int i = 0; i < dim; ++i)
+        for (unsigned int j = i; j < dim; ++j)
+          t[i][j] = s[i][j];
+      return t;
+    }
+
+    /// A vector-valued deal.II function from a lambda.
+    template <int dim>
+    class LambdaField : public Function<dim>
+    {
+    public:
+      explicit LambdaField(std::function<Tensor<1, dim>(const Point<dim> &)> f) : Function<dim>(dim), f_(std::move(f)) {}
+      double value(const Point<dim> &p, const unsigned int component) const override { return f_(p)[component]; }
+      void   vector_value(const Point<dim> &p, Vector<double> &values) const override
+      {
+        const Tensor<1, dim> v = f_(p);
+        for (unsigned int d = 0; d < dim; ++d)
+          values[d] = v[d];
+      }
+
+    private:
+      std::function<Tensor<1, dim>(const Point<dim> &)> f_;
+    };
+
+    /// w = x / y entry by entry (PETSc).
+    void pointwise_divide(PETScWrappers::MPI::Vector &w, const PETScWrappers::MPI::Vector &x,
+                          const PETScWrappers::MPI::Vector &y)
+    {
+      const PetscErrorCode ierr = VecPointwiseDivide(w, x, y);
+      AssertThrow(ierr == 0, ExcPETScError(ierr));
+    }
+  } // namespace
+
+  template <int dim>
+  FarField<dim>::FarField(MPI_Comm communicator, unsigned int degree)
+    : communicator_(communicator)
+    , degree_(degree)
+    , triangulation_(communicator)
+    , fe_(FE_Q<dim>(degree), dim)
+    , mapping_(std::make_unique<MappingQ<dim>>(degree))
+    , dof_handler_(triangulation_)
+  {
+    if (degree < 1 || degree > 2)
+      throw std::invalid_argument("far field: element degree must be 1 (Q1) or 2 (Q2), got " +
+                                  std::to_string(degree));
+  }
+
+  template <int dim>
+  void FarField<dim>::set_zone(types::material_id id, const Zone &zone)
+  {
+    if (!(zone.youngs_modulus > 0) || !(zone.density > 0) || !(zone.poisson_ratio > -1) ||
+        !(zone.poisson_ratio < 0.5))
+      throw std::invalid_argument("far field: zone '" + zone.name +
+                                  "' needs E > 0, density > 0 and -1 < nu < 0.5");
+    zones_[id] = zone;
+  }
+
+  template <int dim>
+  const Zone &FarField<dim>::zone(types::material_id id) const
+  {
+    const auto it = zones_.find(id);
+    if (it == zones_.end())
+      throw std::invalid_argument("far field: no zone for material id " + std::to_string(id));
+    return it->second;
+  }
+
+  template <int dim>
+  void FarField<dim>::fix(types::boundary_id b, const std::vector<unsigned int> &components)
+  {
+    for (unsigned int c : components)
+      if (c >= dim)
+        throw std::invalid_argument("far field: displacement component " + std::to_string(c) +
+                                    " does not exist in " + std::to_string(dim) + "D");
+    auto &list = fixed_[b];
+    list.insert(list.end(), components.begin(), components.end());
+  }
+
+  template <int dim>
+  void FarField<dim>::prescribe(types::boundary_id b, std::function<Tensor<1, dim>(const Point<dim> &)> displacement)
+  {
+    prescribed_[b] = std::move(displacement);
+  }
+
+  template <int dim>
+  void FarField<dim>::set_traction(types::boundary_id b, TractionFunction<dim> traction)
+  {
+    tractions_[b] = std::move(traction);
+  }
+
+  template <int dim>
+  void FarField<dim>::setup()
+  {
+    // Every cell must belong to a zone.
+    for (const auto &cell : triangulation_.active_cell_iterators())
+      if (cell->is_locally_owned())
+        zone(cell->material_id());
+
+    dof_handler_.distribute_dofs(fe_);
+    owned_ = dof_handler_.locally_owned_dofs();
+    DoFTools::extract_locally_relevant_dofs(dof_handler_, relevant_);
+
+    constraints_.clear();
+    constraints_.reinit(relevant_);
+    DoFTools::make_hanging_node_constraints(dof_handler_, constraints_);
+    for (const auto &entry : prescribed_)
+      VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, entry.first,
+                                               Functions::ZeroFunction<dim>(dim), constraints_);
+    for (const auto &[b, components] : fixed_)
+      {
+        std::vector<bool> mask(dim, false);
+        for (unsigned int c : components)
+          mask[c] = true;
+        VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, b, Functions::ZeroFunction<dim>(dim),
+                                                 constraints_, ComponentMask(mask));
+      }
+    constraints_.close();
+
+    DynamicSparsityPattern dsp(relevant_);
+    DoFTools::make_sparsity_pattern(dof_handler_, dsp, constraints_, false);
+    SparsityTools::distribute_sparsity_pattern(dsp, owned_, communicator_, relevant_);
+    stiffness_.reinit(owned_, owned_, dsp, communicator_);
+
+    displacement_.reinit(owned_, communicator_);
+    displacement_ghosted_.reinit(owned_, relevant_, communicator_);
+    n_q_points_ = QGauss<dim>(degree_ + 1).size();
+    stress_.assign(triangulation_.n_active_cells() * n_q_points_, Stress());
+    dynamic_ = false;
+    assemble_system(constraints_, &stiffness_, nullptr);
+  }
+
+  template <int dim>
+  void FarField<dim>::assemble_system(const AffineConstraints<double> &constraints,
+                                      PETScWrappers::MPI::SparseMatrix *matrix,
+                                      PETScWrappers::MPI::Vector       *rhs) const
+  {
+    const QGauss<dim>     quadrature(degree_ + 1);
+    const QGauss<dim - 1> face_quadrature(degree_ + 1);
+    FEValues<dim>         fe_values(*mapping_, fe_, quadrature, update_values | update_gradients | update_JxW_values);
+    FEFaceValues<dim>     fe_face(*mapping_, fe_, face_quadrature,
+                                  update_values | update_quadrature_points | update_normal_vectors | update_JxW_values);
+    const unsigned int    n = fe_.n_dofs_per_cell();
+    FullMatrix<double>    local_matrix(n, n);
+    Vector<double>        local_rhs(n);
+    std::vector<types::global_dof_index> indices(n);
+    const FEValuesExtractors::Vector     u(0);
+    std::vector<SymmetricTensor<2, dim>> eps(n);
+    std::vector<double>                  div(n);
+
+    if (matrix)
+      *matrix = 0;
+    if (rhs)
+      *rhs = 0;
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      {
+        if (!cell->is_locally_owned())
+          continue;
+        fe_values.reinit(cell);
+        const Zone  &z      = zone(cell->material_id());
+        const double lambda = z.lame_lambda(), mu = z.shear_modulus();
+        local_matrix        = 0;
+        local_rhs           = 0;
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+          {
+            for (unsigned int i = 0; i < n; ++i)
+              {
+                eps[i] = fe_values[u].symmetric_gradient(i, q);
+                div[i] = trace(eps[i]);
+              }
+            const double w = fe_values.JxW(q);
+            if (matrix)
+              for (unsigned int i = 0; i < n; ++i)
+                for (unsigned int j = 0; j <= i; ++j)
+                  local_matrix(i, j) += (lambda * div[i] * div[j] + 2 * mu * (eps[i] * eps[j])) * w;
+            if (rhs)
+              {
+                const SymmetricTensor<2, dim> sigma =
+                  in_plane<dim>(stress_[cell->active_cell_index() * n_q_points_ + q]);
+                const Tensor<1, dim> body = z.density * gravity_;
+                for (unsigned int i = 0; i < n; ++i)
+                  local_rhs(i) += (fe_values[u].value(i, q) * body - eps[i] * sigma) * w;
+              }
+          }
+        for (unsigned int i = 0; i < n; ++i)
+          for (unsigned int j = i + 1; j < n; ++j)
+            local_matrix(i, j) = local_matrix(j, i);
+        if (rhs)
+          for (const unsigned int f : cell->face_indices())
+            {
+              if (!cell->face(f)->at_boundary())
+                continue;
+              const auto it = tractions_.find(cell->face(f)->boundary_id());
+              if (it == tractions_.end())
+                continue;
+              fe_face.reinit(cell, f);
+              for (unsigned int q = 0; q < face_quadrature.size(); ++q)
+                {
+                  const Tensor<1, dim> t = it->second(fe_face.quadrature_point(q), fe_face.normal_vector(q));
+                  for (unsigned int i = 0; i < n; ++i)
+                    local_rhs(i) += fe_face[u].value(i, q) * t * fe_face.JxW(q);
+                }
+            }
+        cell->get_dof_indices(indices);
+        if (matrix && rhs)
+          constraints.distribute_local_to_global(local_matrix, local_rhs, indices, *matrix, *rhs);
+        else if (matrix)
+          constraints.distribute_local_to_global(local_matrix, indices, *matrix);
+        else
+          constraints.distribute_local_to_global(local_rhs, indices, *rhs);
+      }
+    if (matrix)
+      matrix->compress(VectorOperation::add);
+    if (rhs)
+      rhs->compress(VectorOperation::add);
+  }
+
+  template <int dim>
+  void FarField<dim>::set_initial_stress(const StressFunction<dim> &stress)
+  {
+    if (stress_.empty())
+      throw std::logic_error("far field: set_initial_stress before setup()");
+    const QGauss<dim> quadrature(degree_ + 1);
+    FEValues<dim>     fe_values(*mapping_, fe_, quadrature, update_quadrature_points);
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            stress_[cell->active_cell_index() * n_q_points_ + q] = stress(fe_values.quadrature_point(q));
+        }
+  }
+
+  template <int dim>
+  void FarField<dim>::update_stress(const PETScWrappers::MPI::Vector &increment)
+  {
+    PETScWrappers::MPI::Vector ghosted(owned_, relevant_, communicator_);
+    ghosted = increment;
+    const QGauss<dim>                      quadrature(degree_ + 1);
+    FEValues<dim>                          fe_values(*mapping_, fe_, quadrature, update_gradients);
+    std::vector<SymmetricTensor<2, dim>>   strain(quadrature.size());
+    const FEValuesExtractors::Vector       u(0);
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          fe_values[u].get_function_symmetric_gradients(ghosted, strain);
+          const Zone &z = zone(cell->material_id());
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            stress_[cell->active_cell_index() * n_q_points_ + q] += z.elastic_stress(embed<dim>(strain[q]));
+        }
+  }
+
+  template <int dim>
+  SolveReport FarField<dim>::solve_static(double relative_tolerance)
+  {
+    if (stress_.empty())
+      throw std::logic_error("far field: solve_static before setup()");
+    // The increment's constraints: zero where fixed, the rest of the way
+    // where a displacement is prescribed.
+    AffineConstraints<double> constraints;
+    constraints.reinit(relevant_);
+    DoFTools::make_hanging_node_constraints(dof_handler_, constraints);
+    displacement_ghosted_ = displacement_;
+    for (const auto &entry : prescribed_)
+      {
+        std::map<types::global_dof_index, double> values;
+        VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, entry.first, LambdaField<dim>(entry.second),
+                                                 values);
+        for (const auto &[dof, value] : values)
+          if (!constraints.is_constrained(dof))
+            {
+              constraints.add_line(dof);
+              constraints.set_inhomogeneity(dof, value - displacement_ghosted_(dof));
+            }
+      }
+    for (const auto &[b, components] : fixed_)
+      {
+        std::vector<bool> mask(dim, false);
+        for (unsigned int c : components)
+          mask[c] = true;
+        VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, b, Functions::ZeroFunction<dim>(dim),
+                                                 constraints, ComponentMask(mask));
+      }
+    constraints.close();
+
+    PETScWrappers::MPI::Vector       rhs(owned_, communicator_), increment(owned_, communicator_);
+    PETScWrappers::MPI::SparseMatrix matrix;
+    {
+      DynamicSparsityPattern dsp(relevant_);
+      DoFTools::make_sparsity_pattern(dof_handler_, dsp, constraints_, false);
+      SparsityTools::distribute_sparsity_pattern(dsp, owned_, communicator_, relevant_);
+      matrix.reinit(owned_, owned_, dsp, communicator_);
+    }
+    assemble_system(constraints, &matrix, &rhs);
+    SolveReport  report;
+    const double load = rhs.l2_norm();
+    if (load == 0)
+      return report;
+
+    SolverControl control(std::max<types::global_dof_index>(1000, dof_handler_.n_dofs()),
+                          relative_tolerance * load);
+    PETScWrappers::PreconditionBoomerAMG::AdditionalData amg;
+    amg.symmetric_operator = true;
+    amg.strong_threshold   = dim == 3 ? 0.5 : 0.25;
+    PETScWrappers::PreconditionBoomerAMG preconditioner(matrix, amg);
+    PETScWrappers::SolverCG              cg(control, communicator_);
+    // Converge on the true residual, not the preconditioned one (PETSc's
+    // default for CG), so that the tolerance means out-of-balance force.
+    PetscOptionsSetValue(nullptr, "-ksp_norm_type", "unpreconditioned");
+    cg.solve(matrix, increment, rhs, preconditioner);
+    constraints.distribute(increment);
+    report.iterations = control.last_step();
+    report.residual   = control.last_value();
+
+    displacement_ += increment;
+    displacement_ghosted_ = displacement_;
+    update_stress(increment);
+
+    // Out-of-balance force on the free degrees of freedom.
+    assemble_system(constraints_, nullptr, &rhs);
+    report.relative_residual = rhs.l2_norm() / load;
+    return report;
+  }
+
+  // ------------------------------------------------------------------ dynamics
+
+  template <int dim>
+  void FarField<dim>::add_absorbing_boundary(const AbsorbingBoundary<dim> &boundary)
+  {
+    if (!(boundary.density > 0) || !(boundary.p_speed > 0) || !(boundary.s_speed > 0))
+      throw std::invalid_argument("far field: an absorbing boundary needs density and wave speeds > 0");
+    absorbing_.push_back(boundary);
+  }
+
+  template <int dim>
+  void FarField<dim>::set_rayleigh_damping(double alpha, double beta)
+  {
+    if (alpha < 0 || beta < 0)
+      throw std::invalid_argument("far field: Rayleigh damping coefficients must be >= 0");
+    rayleigh_alpha_ = alpha;
+    rayleigh_beta_  = beta;
+  }
+
+  template <int dim>
+  void FarField<dim>::start_dynamics()
+  {
+    if (stress_.empty())
+      throw std::logic_error("far field: start_dynamics before setup()");
+    const unsigned int n = fe_.n_dofs_per_cell();
+    std::vector<types::global_dof_index> indices(n);
+    const FEValuesExtractors::Vector     u(0);
+
+    // Lumped mass: Gauss-Lobatto points are the element's nodes, so the
+    // mass matrix integrated with them is diagonal (and positive).
+    mass_.reinit(owned_, communicator_);
+    PETScWrappers::MPI::Vector row_abs(owned_, communicator_);
+    {
+      const QGaussLobatto<dim> nodal(degree_ + 1);
+      const QGauss<dim>        quadrature(degree_ + 1);
+      FEValues<dim>            fe_mass(*mapping_, fe_, nodal, update_values | update_JxW_values);
+      FEValues<dim>            fe_stiff(*mapping_, fe_, quadrature, update_gradients | update_JxW_values);
+      Vector<double>           local_mass(n), local_abs(n);
+      FullMatrix<double>       k(n, n);
+      for (const auto &cell : dof_handler_.active_cell_iterators())
+        {
+          if (!cell->is_locally_owned())
+            continue;
+          fe_mass.reinit(cell);
+          fe_stiff.reinit(cell);
+          const Zone &z = zone(cell->material_id());
+          local_mass    = 0;
+          for (unsigned int q = 0; q < nodal.size(); ++q)
+            for (unsigned int i = 0; i < n; ++i)
+              local_mass(i) += z.density * fe_mass[u].value(i, q).norm_square() * fe_mass.JxW(q);
+          // Row sums of |K_e| bound those of |K| (Gershgorin on M^-1 K).
+          k = 0;
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            for (unsigned int i = 0; i < n; ++i)
+              for (unsigned int j = 0; j < n; ++j)
+                {
+                  const auto ei = fe_stiff[u].symmetric_gradient(i, q);
+                  const auto ej = fe_stiff[u].symmetric_gradient(j, q);
+                  k(i, j) += (z.lame_lambda() * trace(ei) * trace(ej) + 2 * z.shear_modulus() * (ei * ej)) *
+                             fe_stiff.JxW(q);
+                }
+          local_abs = 0;
+          for (unsigned int i = 0; i < n; ++i)
+            for (unsigned int j = 0; j < n; ++j)
+              local_abs(i) += std::abs(k(i, j));
+          cell->get_dof_indices(indices);
+          mass_.add(indices, local_mass);
+          row_abs.add(indices, local_abs);
+        }
+      mass_.compress(VectorOperation::add);
+      row_abs.compress(VectorOperation::add);
+    }
+    {
+      PETScWrappers::MPI::Vector ratio(owned_, communicator_);
+      pointwise_divide(ratio, row_abs, mass_);
+      constraints_.set_zero(ratio);
+      omega_max_ = std::sqrt(ratio.linfty_norm());
+    }
+
+    // Dashpots and input loads, lumped at the nodes of the faces.
+    dashpot_diagonal_.reinit(owned_, communicator_);
+    has_off_diagonal_ = false;
+    {
+      DynamicSparsityPattern dsp(relevant_);
+      DoFTools::make_sparsity_pattern(dof_handler_, dsp, constraints_, false);
+      SparsityTools::distribute_sparsity_pattern(dsp, owned_, communicator_, relevant_);
+      dashpot_off_diagonal_.reinit(owned_, owned_, dsp, communicator_);
+    }
+    input_loads_.clear();
+    input_loads_.resize(absorbing_.size());
+    const QGaussLobatto<dim - 1> face_nodal(degree_ + 1);
+    FEFaceValues<dim>            fe_face(*mapping_, fe_, face_nodal,
+                                         update_values | update_normal_vectors | update_JxW_values);
+    FullMatrix<double>           local(n, n);
+    Vector<double>               local_diag(n);
+    std::array<Vector<double>, dim> local_input;
+    for (auto &v : local_input)
+      v.reinit(n);
+    double largest_off = 0, largest_diag = 0;
+    for (std::size_t a = 0; a < absorbing_.size(); ++a)
+      {
+        const AbsorbingBoundary<dim> &ab = absorbing_[a];
+        for (unsigned int d = 0; d < dim; ++d)
+          input_loads_[a][d].reinit(owned_, communicator_);
+        for (const auto &cell : dof_handler_.active_cell_iterators())
+          {
+            if (!cell->is_locally_owned())
+              continue;
+            for (const unsigned int f : cell->face_indices())
+              {
+                if (!cell->face(f)->at_boundary() || cell->face(f)->boundary_id() != ab.boundary)
+                  continue;
+                fe_face.reinit(cell, f);
+                local = 0;
+                for (auto &v : local_input)
+                  v = 0;
+                for (unsigned int q = 0; q < face_nodal.size(); ++q)
+                  {
+                    const Tensor<1, dim> normal = fe_face.normal_vector(q);
+                    const double         w      = fe_face.JxW(q) * ab.density;
+                    for (unsigned int i = 0; i < n; ++i)
+                      {
+                        const Tensor<1, dim> phi_i = fe_face[u].value(i, q);
+                        if (phi_i.norm_square() == 0)
+                          continue;
+                        const double ni = phi_i * normal;
+                        for (unsigned int j = 0; j < n; ++j)
+                          {
+                            const Tensor<1, dim> phi_j = fe_face[u].value(j, q);
+                            const double         nj    = phi_j * normal;
+                            local(i, j) += w * (ab.p_speed * ni * nj + ab.s_speed * (phi_i * phi_j - ni * nj));
+                          }
+                        for (unsigned int d = 0; d < dim; ++d)
+                          local_input[d](i) +=
+                            2 * w * (ab.p_speed * normal[d] * ni + ab.s_speed * (phi_i[d] - normal[d] * ni));
+                      }
+                  }
+                cell->get_dof_indices(indices);
+                for (unsigned int i = 0; i < n; ++i)
+                  {
+                    local_diag(i) = local(i, i);
+                    largest_diag  = std::max(largest_diag, std::abs(local(i, i)));
+                    local(i, i)   = 0;
+                    for (unsigned int j = 0; j < n; ++j)
+                      largest_off = std::max(largest_off, std::abs(local(i, j)));
+                  }
+                dashpot_diagonal_.add(indices, local_diag);
+                constraints_.distribute_local_to_global(local, indices, dashpot_off_diagonal_);
+                if (ab.incident_velocity)
+                  for (unsigned int d = 0; d < dim; ++d)
+                    input_loads_[a][d].add(indices, local_input[d]);
+              }
+          }
+        for (unsigned int d = 0; d < dim; ++d)
+          input_loads_[a][d].compress(VectorOperation::add);
+      }
+    dashpot_diagonal_.compress(VectorOperation::add);
+    dashpot_off_diagonal_.compress(VectorOperation::add);
+    largest_off       = Utilities::MPI::max(largest_off, communicator_);
+    largest_diag      = Utilities::MPI::max(largest_diag, communicator_);
+    has_off_diagonal_ = largest_off > 1e-12 * largest_diag;
+
+    dynamic_u_.reinit(owned_, communicator_);
+    velocity_.reinit(owned_, communicator_);
+    velocity_ghosted_.reinit(owned_, relevant_, communicator_);
+    keep_factor_.reinit(owned_, communicator_);
+    force_factor_.reinit(owned_, communicator_);
+    factors_dt_ = -1;
+    time_       = 0;
+    dynamic_    = true;
+  }
+
+  template <int dim>
+  double FarField<dim>::stable_time_step(double safety) const
+  {
+    if (!dynamic_)
+      throw std::logic_error("far field: stable_time_step before start_dynamics()");
+    // Central difference with stiffness-proportional damping beta K: the
+    // highest mode has damping ratio xi = beta omega / 2 and is stable for
+    // dt <= 2 / omega (sqrt(1 + xi^2) - xi) (Belytschko et al., Nonlinear
+    // Finite Elements for Continua and Structures, 2000, section 6.2).
+    const double xi = rayleigh_beta_ * omega_max_ / 2;
+    return safety * 2 / omega_max_ * (std::sqrt(1 + xi * xi) - xi);
+  }
+
+  template <int dim>
+  void FarField<dim>::set_dynamic_state(const std::function<Tensor<1, dim>(const Point<dim> &)> &displacement,
+                                        const std::function<Tensor<1, dim>(const Point<dim> &)> &velocity)
+  {
+    if (!dynamic_)
+      throw std::logic_error("far field: set_dynamic_state before start_dynamics()");
+    VectorTools::interpolate(*mapping_, dof_handler_, LambdaField<dim>(displacement), dynamic_u_);
+    VectorTools::interpolate(*mapping_, dof_handler_, LambdaField<dim>(velocity), velocity_);
+    constraints_.set_zero(dynamic_u_);
+    constraints_.set_zero(velocity_);
+  }
+
+  template <int dim>
+  void FarField<dim>::advance(double dt)
+  {
+    if (!dynamic_)
+      throw std::logic_error("far field: advance before start_dynamics()");
+    // The implicit part (lumped mass, mass-proportional damping, dashpot
+    // diagonal) is diagonal: (M + dt/2 D) v+ = (M - dt/2 D) v- + dt f.
+    if (dt != factors_dt_)
+      {
+        PETScWrappers::MPI::Vector d(owned_, communicator_), plus(owned_, communicator_),
+          minus(owned_, communicator_), dt_vec(owned_, communicator_);
+        d = dashpot_diagonal_;
+        d.add(rayleigh_alpha_, mass_);
+        plus = mass_;
+        plus.add(dt / 2, d);
+        minus = mass_;
+        minus.add(-dt / 2, d);
+        pointwise_divide(keep_factor_, minus, plus);
+        dt_vec = dt;
+        pointwise_divide(force_factor_, dt_vec, plus);
+        factors_dt_ = dt;
+      }
+
+    PETScWrappers::MPI::Vector force(owned_, communicator_), tmp(owned_, communicator_);
+    for (std::size_t a = 0; a < absorbing_.size(); ++a)
+      if (absorbing_[a].incident_velocity)
+        {
+          const Tensor<1, dim> v = absorbing_[a].incident_velocity(time_);
+          for (unsigned int d = 0; d < dim; ++d)
+            if (v[d] != 0)
+              force.add(v[d], input_loads_[a][d]);
+        }
+    stiffness_.vmult(tmp, dynamic_u_);
+    force -= tmp;
+    if (rayleigh_beta_ > 0)
+      {
+        stiffness_.vmult(tmp, velocity_);
+        force.add(-rayleigh_beta_, tmp);
+      }
+    if (has_off_diagonal_)
+      {
+        dashpot_off_diagonal_.vmult(tmp, velocity_);
+        force -= tmp;
+      }
+    force.scale(force_factor_);
+    velocity_.scale(keep_factor_);
+    velocity_ += force;
+    constraints_.set_zero(velocity_);
+    dynamic_u_.add(dt, velocity_);
+    displacement_.add(dt, velocity_);
+    displacement_ghosted_ = displacement_;
+    time_ += dt;
+  }
+
+  template <int dim>
+  double FarField<dim>::kinetic_energy() const
+  {
+    if (!dynamic_)
+      return 0;
+    PETScWrappers::MPI::Vector mv(owned_, communicator_);
+    mv = velocity_;
+    mv.scale(mass_);
+    return 0.5 * (mv * velocity_);
+  }
+
+  template <int dim>
+  double FarField<dim>::strain_energy() const
+  {
+    if (!dynamic_)
+      return 0;
+    PETScWrappers::MPI::Vector ku(owned_, communicator_);
+    stiffness_.vmult(ku, dynamic_u_);
+    return 0.5 * (ku * dynamic_u_);
+  }
+
+  // ---------------------------------------------------------------- evaluation
+
+  template <int dim>
+  Tensor<1, dim> FarField<dim>::evaluate_at(const PETScWrappers::MPI::Vector &ghosted, const Point<dim> &p) const
+  {
+    Tensor<1, dim> value;
+    int            found = 0;
+    const auto     hit   = GridTools::find_active_cell_around_point(*mapping_, dof_handler_, p);
+    if (hit.first.state() == IteratorState::valid && hit.first->is_locally_owned())
+      {
+        const Quadrature<dim>            q(GeometryInfo<dim>::project_to_unit_cell(hit.second));
+        FEValues<dim>                    fe_values(*mapping_, fe_, q, update_values);
+        std::vector<Tensor<1, dim>>      values(1);
+        const FEValuesExtractors::Vector u(0);
+        fe_values.reinit(hit.first);
+        fe_values[u].get_function_values(ghosted, values);
+        value = values[0];
+        found = 1;
+      }
+    found = Utilities::MPI::sum(found, communicator_);
+    if (found == 0)
+      {
+        std::ostringstream s;
+        s << "far field: the point (" << p << ") is outside the mesh";
+        throw std::invalid_argument(s.str());
+      }
+    return Utilities::MPI::sum(value, communicator_) / found;
+  }
+
+  template <int dim>
+  Tensor<1, dim> FarField<dim>::displacement_at(const Point<dim> &p) const
+  {
+    displacement_ghosted_ = displacement_;
+    return evaluate_at(displacement_ghosted_, p);
+  }
+
+  template <int dim>
+  Tensor<1, dim> FarField<dim>::velocity_at(const Point<dim> &p) const
+  {
+    if (!dynamic_)
+      return Tensor<1, dim>();
+    velocity_ghosted_ = velocity_;
+    return evaluate_at(velocity_ghosted_, p);
+  }
+
+  template <int dim>
+  void FarField<dim>::for_each_quadrature_point(
+    const std::function<void(const Point<dim> &, const Stress &, double)> &f) const
+  {
+    const QGauss<dim> quadrature(degree_ + 1);
+    FEValues<dim>     fe_values(*mapping_, fe_, quadrature, update_quadrature_points | update_JxW_values);
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            f(fe_values.quadrature_point(q), stress_[cell->active_cell_index() * n_q_points_ + q], fe_values.JxW(q));
+        }
+  }
+
+  template <int dim>
+  void FarField<dim>::for_each_boundary_vertex(
+    types::boundary_id b, const std::function<void(const Point<dim> &, const Tensor<1, dim> &)> &f) const
+  {
+    displacement_ghosted_ = displacement_;
+    std::set<unsigned int> seen;
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      {
+        if (!cell->is_locally_owned())
+          continue;
+        for (const unsigned int face : cell->face_indices())
+          {
+            const auto fc = cell->face(face);
+            if (!fc->at_boundary() || fc->boundary_id() != b)
+              continue;
+            for (unsigned int v = 0; v < fc->n_vertices(); ++v)
+              {
+                if (!seen.insert(fc->vertex_index(v)).second)
+                  continue;
+                Tensor<1, dim> value;
+                for (unsigned int d = 0; d < dim; ++d)
+                  value[d] = displacement_ghosted_(fc->vertex_dof_index(v, d));
+                f(fc->vertex(v), value);
+              }
+          }
+      }
+  }
+
+  template <int dim>
+  std::string FarField<dim>::write_fields(const std::string &directory, const std::string &stem,
+                                          unsigned int counter) const
+  {
+    displacement_ghosted_ = displacement_;
+    DataOut<dim> out;
+    out.attach_dof_handler(dof_handler_);
+    const std::vector<DataComponentInterpretation::DataComponentInterpretation> vector(
+      dim, DataComponentInterpretation::component_is_part_of_vector);
+    out.add_data_vector(displacement_ghosted_, std::vector<std::string>(dim, "displacement"),
+                        DataOut<dim>::type_dof_data, vector);
+    if (dynamic_)
+      {
+        velocity_ghosted_ = velocity_;
+        out.add_data_vector(velocity_ghosted_, std::vector<std::string>(dim, "velocity"),
+                            DataOut<dim>::type_dof_data, vector);
+      }
+    // Cell averages of the stress (tension positive) and its invariants.
+    const unsigned int        n_cells = triangulation_.n_active_cells();
+    const char               *names[3][3] = {{"stress_xx", "stress_xy", "stress_xz"},
+                                             {"", "stress_yy", "stress_yz"},
+                                             {"", "", "stress_zz"}};
+    std::vector<Vector<float>> components(6, Vector<float>(n_cells));
+    Vector<float>             mean(n_cells), deviatoric(n_cells), zone_id(n_cells), rank(n_cells);
+    const QGauss<dim>         quadrature(degree_ + 1);
+    FEValues<dim>             fe_values(*mapping_, fe_, quadrature, update_JxW_values);
+    const unsigned int        index[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      {
+        if (!cell->is_locally_owned())
+          continue;
+        fe_values.reinit(cell);
+        Stress average;
+        double volume = 0;
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+          {
+            average += fe_values.JxW(q) * stress_[cell->active_cell_index() * n_q_points_ + q];
+            volume += fe_values.JxW(q);
+          }
+        average /= volume;
+        const unsigned int c = cell->active_cell_index();
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int j = i; j < 3; ++j)
+            components[index[i][j]][c] = average[i][j];
+        mean[c]       = trace(average) / 3;
+        deviatoric[c] = std::sqrt(1.5) * deviator(average).norm();
+        zone_id[c]    = cell->material_id();
+        rank[c]       = triangulation_.locally_owned_subdomain();
+      }
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = i; j < 3; ++j)
+        out.add_data_vector(components[index[i][j]], names[i][j], DataOut<dim>::type_cell_data);
+    out.add_data_vector(mean, "mean_stress", DataOut<dim>::type_cell_data);
+    out.add_data_vector(deviatoric, "deviatoric_stress_q", DataOut<dim>::type_cell_data);
+    out.add_data_vector(zone_id, "zone", DataOut<dim>::type_cell_data);
+    out.add_data_vector(rank, "rank", DataOut<dim>::type_cell_data);
+    out.build_patches(*mapping_, degree_, DataOut<dim>::curved_inner_cells);
+    return out.write_vtu_with_pvtu_record(directory + "/", stem, counter, communicator_, 4);
+  }
+
+  template class FarField<2>;
+  template class FarField<3>;
+} // namespace fem

@@ -1,0 +1,190 @@
+// The finite-element far field: small-strain continuum on a distributed
+// deal.II mesh, static equilibrium with PETSc (CG + algebraic multigrid) and
+// explicit dynamics with a lumped mass, dashpot boundaries and seismic input.
+#pragma once
+
+#include <fem/zone.h>
+
+#include <deal.II/base/index_set.h>
+#include <deal.II/base/point.h>
+#include <deal.II/base/tensor.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/petsc_sparse_matrix.h>
+#include <deal.II/lac/petsc_vector.h>
+
+#include <array>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace fem
+{
+  /// Traction on a boundary from the point and the outward unit normal [Pa].
+  template <int dim>
+  using TractionFunction =
+    std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &, const dealii::Tensor<1, dim> &)>;
+
+  /// A stress field (3D components; in 2D the zz entry is the out-of-plane stress).
+  template <int dim>
+  using StressFunction = std::function<Stress(const dealii::Point<dim> &)>;
+
+  /// An incident velocity history [m/s] against time [s].
+  template <int dim>
+  using VelocityHistory = std::function<dealii::Tensor<1, dim>(double)>;
+
+  /// What a linear solve did.
+  struct SolveReport
+  {
+    unsigned int iterations        = 0;
+    double       residual          = 0; ///< final residual of the Krylov solver
+    double       relative_residual = 0; ///< out-of-balance force / applied force after the solve
+  };
+
+  /// A boundary with Lysmer-Kuhlemeyer dashpots: traction -rho c_p (v.n) n -
+  /// rho c_s (v - (v.n) n); with an incident wave also the traction
+  /// 2 rho (c_p (v_i.n) n + c_s (v_i - (v_i.n) n)) (a compliant base).
+  template <int dim>
+  struct AbsorbingBoundary
+  {
+    dealii::types::boundary_id boundary = 0;
+    double                     density  = 0; ///< of the medium beyond the boundary
+    double                     p_speed  = 0;
+    double                     s_speed  = 0;
+    VelocityHistory<dim>       incident_velocity; ///< empty: only dashpots
+  };
+
+  /**
+   * The far field. Set the mesh (through triangulation()), the zones by
+   * material id, the boundary conditions and loads, then setup(); then
+   * static solves and/or dynamic steps. Displacement is the total since
+   * setup(); stress is the total (initial stress plus its increments).
+   */
+  template <int dim>
+  class FarField
+  {
+  public:
+    FarField(MPI_Comm communicator, unsigned int degree);
+
+    dealii::parallel::distributed::Triangulation<dim> &triangulation() { return triangulation_; }
+    const dealii::parallel::distributed::Triangulation<dim> &triangulation() const { return triangulation_; }
+    const dealii::DoFHandler<dim> &dof_handler() const { return dof_handler_; }
+    const dealii::Mapping<dim>    &mapping() const { return *mapping_; }
+    MPI_Comm                       communicator() const { return communicator_; }
+    unsigned int                   degree() const { return degree_; }
+
+    /// The zone of cells with material id `id`.
+    void set_zone(dealii::types::material_id id, const Zone &zone);
+    const Zone &zone(dealii::types::material_id id) const;
+
+    /// Zero displacement of `components` (0 = x, ...) on boundary `b`.
+    void fix(dealii::types::boundary_id b, const std::vector<unsigned int> &components);
+    /// Prescribed total displacement (every component) on boundary `b`,
+    /// reached in the next static solve; fixed during dynamics.
+    void prescribe(dealii::types::boundary_id b,
+                   std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> displacement);
+    /// A traction on boundary `b` (static loads and, if kept, dynamic ones).
+    void set_traction(dealii::types::boundary_id b, TractionFunction<dim> traction);
+    /// Gravitational acceleration [m/s^2] (body force rho g).
+    void set_gravity(const dealii::Tensor<1, dim> &g) { gravity_ = g; }
+    /// The stress in place before any load (in-situ stress); call after setup().
+    void set_initial_stress(const StressFunction<dim> &stress);
+
+    /// Distribute the degrees of freedom and assemble the stiffness matrix.
+    void setup();
+
+    /// Bring the model to static equilibrium under the current loads from the
+    /// current state (one linear solve: the material is elastic).
+    SolveReport solve_static(double relative_tolerance = 1e-10);
+
+    // ------------------------------------------------------------ dynamics
+    void add_absorbing_boundary(const AbsorbingBoundary<dim> &boundary);
+    /// Rayleigh damping C = alpha M + beta K.
+    void set_rayleigh_damping(double alpha, double beta);
+    /// Lumped masses, dashpots and inputs; velocities start at zero and the
+    /// dynamic motion is measured from the current (static) state.
+    void start_dynamics();
+    /// Largest stable step of the central difference scheme (an upper bound
+    /// of the highest frequency by Gershgorin's theorem on M^-1 K), times `safety`.
+    double stable_time_step(double safety = 0.9) const;
+    /// One step of the central difference scheme.
+    void   advance(double dt);
+    double time() const { return time_; }
+    /// Set the velocity (at the current half step) and displacement of the
+    /// dynamic motion from fields (for waves started as initial conditions).
+    void set_dynamic_state(const std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> &displacement,
+                           const std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> &velocity);
+    double kinetic_energy() const;
+    /// Elastic energy of the dynamic motion, 1/2 u^T K u.
+    double strain_energy() const;
+
+    // ---------------------------------------------------------- evaluation
+    /// Total displacement / velocity at a point (any rank may ask; all get it).
+    dealii::Tensor<1, dim> displacement_at(const dealii::Point<dim> &p) const;
+    dealii::Tensor<1, dim> velocity_at(const dealii::Point<dim> &p) const;
+    /// Call f(point, stress, JxW) at every quadrature point of the locally owned cells.
+    void for_each_quadrature_point(
+      const std::function<void(const dealii::Point<dim> &, const Stress &, double)> &f) const;
+    /// Total displacement at every locally owned vertex on boundary `b`:
+    /// f(vertex, displacement).
+    void for_each_boundary_vertex(dealii::types::boundary_id b,
+                                  const std::function<void(const dealii::Point<dim> &,
+                                                           const dealii::Tensor<1, dim> &)> &f) const;
+    dealii::types::global_dof_index n_dofs() const { return dof_handler_.n_dofs(); }
+
+    /// Write the fields (displacement, velocity, cell stress, zones, ranks) as
+    /// `stem_NNNN.pvtu` with its pieces in `directory`; returns the .pvtu name.
+    std::string write_fields(const std::string &directory, const std::string &stem, unsigned int counter) const;
+
+  private:
+    /// Stiffness and out-of-balance load (body force + tractions - internal
+    /// force of the stress) under `constraints`; either may be skipped.
+    void assemble_system(const dealii::AffineConstraints<double> &constraints,
+                         dealii::PETScWrappers::MPI::SparseMatrix *matrix,
+                         dealii::PETScWrappers::MPI::Vector       *rhs) const;
+    void update_stress(const dealii::PETScWrappers::MPI::Vector &increment);
+    dealii::Tensor<1, dim> evaluate_at(const dealii::PETScWrappers::MPI::Vector &ghosted,
+                                       const dealii::Point<dim>                 &p) const;
+
+    MPI_Comm                                          communicator_;
+    unsigned int                                      degree_;
+    dealii::parallel::distributed::Triangulation<dim> triangulation_;
+    dealii::FESystem<dim>                             fe_;
+    std::unique_ptr<dealii::MappingQ<dim>>            mapping_;
+    dealii::DoFHandler<dim>                           dof_handler_;
+    dealii::IndexSet                                  owned_, relevant_;
+    dealii::AffineConstraints<double>                 constraints_;
+
+    std::map<dealii::types::material_id, Zone>                    zones_;
+    std::map<dealii::types::boundary_id, std::vector<unsigned>>   fixed_;
+    std::map<dealii::types::boundary_id, TractionFunction<dim>>   tractions_;
+    std::map<dealii::types::boundary_id, std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)>>
+      prescribed_;
+    dealii::Tensor<1, dim>                                        gravity_;
+
+    dealii::PETScWrappers::MPI::SparseMatrix stiffness_;
+    dealii::PETScWrappers::MPI::Vector       displacement_;         // owned, total
+    mutable dealii::PETScWrappers::MPI::Vector displacement_ghosted_;
+    std::vector<Stress>                      stress_; // per cell (active index) and quadrature point
+    unsigned int                             n_q_points_ = 0;
+
+    // dynamics
+    std::vector<AbsorbingBoundary<dim>>  absorbing_;
+    double                               rayleigh_alpha_ = 0, rayleigh_beta_ = 0;
+    bool                                 dynamic_        = false;
+    double                               time_           = 0;
+    dealii::PETScWrappers::MPI::Vector   mass_, dashpot_diagonal_, dynamic_u_, velocity_;
+    mutable dealii::PETScWrappers::MPI::Vector velocity_ghosted_;
+    double                               omega_max_ = 0; // bound of the highest angular frequency
+    double                               factors_dt_ = -1;
+    dealii::PETScWrappers::MPI::Vector   keep_factor_, force_factor_; // update factors for factors_dt_
+    dealii::PETScWrappers::MPI::SparseMatrix dashpot_off_diagonal_;
+    bool                                     has_off_diagonal_ = false;
+    std::vector<std::array<dealii::PETScWrappers::MPI::Vector, dim>> input_loads_; // per absorbing boundary
+  };
+} // namespace fem

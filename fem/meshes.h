@@ -1,0 +1,40 @@
+// Meshes made in code for the far field, and meshes read from Gmsh. Each
+// names its boundaries with ids (documented per function) and its zones with
+// material ids (0 unless said).
+#pragma once
+
+#include <deal.II/distributed/tria.h>
+#include <deal.II/grid/tria.h>
+
+#include <string>
+
+namespace fem
+{
+  /// Copy a coarse serial mesh (with its boundary and material ids) into the
+  /// distributed one.
+  template <int dim>
+  void distribute_coarse_mesh(const dealii::Triangulation<dim> &serial,
+                              dealii::parallel::distributed::Triangulation<dim> &mesh);
+
+  /// A quarter of the plane around a circular opening of radius `a`, out to
+  /// radius `outer` (plane strain, symmetry about x = 0 and y = 0), on
+  /// polar cells graded geometrically in radius (square-ish cells):
+  /// `n_radial` x `n_hoop` coarse cells. Boundary ids: 0 the opening,
+  /// 1 the outer arc, 2 the x axis (y = 0), 3 the y axis (x = 0). The arcs
+  /// follow a polar manifold, also under refinement.
+  void quarter_opening(dealii::parallel::distributed::Triangulation<2> &mesh, double a, double outer,
+                       unsigned int n_radial, unsigned int n_hoop);
+
+  /// A box [0, size] subdivided into `cells` per direction. Boundary ids:
+  /// 0 x = 0, 1 x = size_x, 2 y = 0, 3 y = size_y (, 4 z = 0, 5 z = size_z).
+  /// With `distortion` > 0 the interior vertices are moved at random by up to
+  /// that fraction of the local cell size (seeded: the same mesh every run).
+  template <int dim>
+  void box(dealii::parallel::distributed::Triangulation<dim> &mesh, const dealii::Point<dim> &size,
+           const std::vector<unsigned int> &cells, double distortion = 0);
+
+  /// A mesh from a Gmsh .msh file: physical tags of lines/surfaces become
+  /// boundary ids, of the cells material ids. Throws with the file name.
+  template <int dim>
+  void read_gmsh(dealii::parallel::distributed::Triangulation<dim> &mesh, const std::string &file);
+} // namespace fem

@@ -1,0 +1,12 @@
+// The far field's tests run inside MPI (PETSc and p4est need it); one thread
+// for deal.II's own task parallelism.
+#include <deal.II/base/mpi.h>
+
+#include <gtest/gtest.h>
+
+int main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
