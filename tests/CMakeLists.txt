@@ -45,3 +45,16 @@ if(fem_test_sources)
   gtest_discover_tests(fem_tests PROPERTIES LABELS unit TIMEOUT 1500
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
 endif()
+
+# The same far-field problems on two MPI ranks and on one (label mpi).
+file(GLOB fem_mpi_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fem_mpi/*.cc)
+if(fem_mpi_sources)
+  find_package(MPI REQUIRED COMPONENTS C)
+  add_executable(fem_mpi_tests ${fem_mpi_sources} ${CMAKE_CURRENT_SOURCE_DIR}/fem/fem_main.cc)
+  target_link_libraries(fem_mpi_tests PRIVATE demfem_fem GTest::gtest)
+  add_test(NAME fem_two_ranks
+    COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe $<TARGET_FILE:fem_mpi_tests>)
+  # Open MPI refuses root unless told; CI containers run as root.
+  set_tests_properties(fem_two_ranks PROPERTIES LABELS mpi TIMEOUT 600
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+endif()

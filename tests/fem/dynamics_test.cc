@@ -1,0 +1,159 @@
+// Explicit dynamics: plane waves leave through a dashpot boundary, and an
+// elastic soil column on a compliant base amplifies vertically incident
+// shear waves as the closed-form transfer function says.
+#include <fem/closed_forms.h>
+#include <fem/far_field.h>
+#include <fem/meshes.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <vector>
+
+namespace
+{
+  using namespace dealii;
+
+  /// Energy left in a column after a plane pulse travelling down has met the
+  /// dashpot base, over the energy of the pulse. `component` 1: P wave
+  /// (vertical motion), 0: S wave (horizontal motion).
+  double reflected_energy(unsigned int component, unsigned int degree)
+  {
+    const double     height = 100, width = 1;
+    fem::FarField<2> column(MPI_COMM_WORLD, degree);
+    fem::box<2>(column.triangulation(), Point<2>(width, height), {1, degree == 1 ? 200u : 100u});
+    const fem::Zone soil{"soil", 1.0e8, 0.25, 2000};
+    column.set_zone(0, soil);
+    // Only the wave's own component moves (a laterally infinite medium).
+    const unsigned int other = 1 - component;
+    column.fix(0, {other});
+    column.fix(1, {other});
+    column.add_absorbing_boundary({2, soil.density, soil.p_wave_speed(), soil.s_wave_speed(), {}});
+    column.setup();
+    column.start_dynamics();
+    const double c  = component == 1 ? soil.p_wave_speed() : soil.s_wave_speed();
+    const double dt = column.stable_time_step();
+    // u(y, t) = A f(y - y0 + c t): a Gaussian pulse centred at y0 going down.
+    const double amplitude = 1e-3, y0 = 50, spread = 5;
+    auto         f  = [&](double s) { return amplitude * std::exp(-s * s / (2 * spread * spread)); };
+    auto         df = [&](double s) { return -s / (spread * spread) * f(s); };
+    column.set_dynamic_state(
+      [&](const Point<2> &x) {
+        Tensor<1, 2> u;
+        u[component] = f(x[1] - y0);
+        return u;
+      },
+      [&](const Point<2> &x) {
+        // The velocity at t = -dt/2 (the scheme's half step).
+        Tensor<1, 2> v;
+        v[component] = c * df(x[1] - y0 - c * dt / 2);
+        return v;
+      });
+    const double initial = column.kinetic_energy() + column.strain_energy();
+    // The pulse (6 spreads wide) is out of the column after (y0 + 6 spread) / c.
+    const double end = (y0 + 6 * spread) / c;
+    while (column.time() < end)
+      column.advance(dt);
+    return (column.kinetic_energy() + column.strain_energy()) / initial;
+  }
+
+  struct Amplification
+  {
+    double peak_frequency, peak;
+  };
+
+  /// First peak of |surface velocity / incident velocity| of an elastic
+  /// layer on a compliant base, found on a fine frequency grid.
+  Amplification column_amplification(double height, const fem::Zone &soil, double rock_speed, double rock_density)
+  {
+    fem::FarField<2> column(MPI_COMM_WORLD, 2);
+    const unsigned int cells = static_cast<unsigned int>(height / 1.0);
+    fem::box<2>(column.triangulation(), Point<2>(1.0, height), {1, cells});
+    column.set_zone(0, soil);
+    column.fix(0, {1});
+    column.fix(1, {1});
+    column.fix(2, {1});
+    const double pulse = 0.05, delay = 0.3;
+    auto         incident = [&](double t) {
+      const double s = (t - delay) / pulse;
+      return std::exp(-s * s);
+    };
+    column.add_absorbing_boundary({2, rock_density, rock_speed * std::sqrt(2 * (1 - 0.25) / (1 - 2 * 0.25)),
+                                   rock_speed, [&](double t) { return Tensor<1, 2>({incident(t), 0.0}); }});
+    column.setup();
+    column.start_dynamics();
+    const double dt = column.stable_time_step();
+    // Long enough for the column's ringing to die out by radiation.
+    const double        duration = 30;
+    std::vector<double> surface, times;
+    const Point<2>      top(0.5, height);
+    while (column.time() < duration)
+      {
+        column.advance(dt);
+        surface.push_back(column.velocity_at(top)[0]);
+        times.push_back(column.time() - dt / 2);
+      }
+    auto transfer = [&](double frequency) {
+      std::complex<double> out = 0, in = 0;
+      for (std::size_t k = 0; k < surface.size(); ++k)
+        {
+          const std::complex<double> phase = std::exp(std::complex<double>(0, -2 * M_PI * frequency * times[k]));
+          out += surface[k] * phase;
+          in += incident(times[k]) * phase;
+        }
+      return std::abs(out / in);
+    };
+    const double  f1 = soil.s_wave_speed() / (4 * height);
+    Amplification best{0, 0};
+    for (double frequency = 0.5 * f1; frequency < 1.5 * f1; frequency += 0.001 * f1)
+      {
+        const double a = transfer(frequency);
+        if (a > best.peak)
+          best = {frequency, a};
+      }
+    return best;
+  }
+} // namespace
+
+TEST(AbsorbingBoundary, PWaveReflectsUnderTwoPercent)
+{
+  for (unsigned int degree : {1u, 2u})
+    {
+      const double r = reflected_energy(1, degree);
+      std::printf("P wave, Q%u: reflected energy ratio %.2e\n", degree, r);
+      EXPECT_LT(r, 0.02);
+    }
+}
+
+TEST(AbsorbingBoundary, SWaveReflectsUnderTwoPercent)
+{
+  for (unsigned int degree : {1u, 2u})
+    {
+      const double r = reflected_energy(0, degree);
+      std::printf("S wave, Q%u: reflected energy ratio %.2e\n", degree, r);
+      EXPECT_LT(r, 0.02);
+    }
+}
+
+TEST(SoilColumn, AmplificationMatchesTransferFunction)
+{
+  // 30 m of soft soil (Vs 200 m/s) on rock (Vs 1000 m/s): impedance ratio 0.15.
+  const double    height = 30, rock_speed = 1000, rock_density = 2400;
+  const fem::Zone soil{"soil", 2 * 1800 * 200.0 * 200.0 * 1.25, 0.25, 1800};
+  const Amplification measured = column_amplification(height, soil, rock_speed, rock_density);
+  // The closed form's first peak on the same grid.
+  const double f1 = soil.s_wave_speed() / (4 * height);
+  Amplification exact{0, 0};
+  for (double frequency = 0.5 * f1; frequency < 1.5 * f1; frequency += 0.001 * f1)
+    {
+      const double a = std::abs(fem::closed_form::layer_on_half_space(frequency, height, soil.s_wave_speed(),
+                                                                      soil.density, 0, rock_speed, rock_density));
+      if (a > exact.peak)
+        exact = {frequency, a};
+    }
+  std::printf("first resonance %.4f Hz (closed form %.4f), peak %.3f (closed form %.3f)\n", measured.peak_frequency,
+              exact.peak_frequency, measured.peak, exact.peak);
+  EXPECT_NEAR(measured.peak_frequency, exact.peak_frequency, 0.02 * exact.peak_frequency);
+  EXPECT_NEAR(measured.peak, exact.peak, 0.05 * exact.peak);
+}

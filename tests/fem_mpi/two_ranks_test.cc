@@ -1,0 +1,104 @@
+// Run with two MPI ranks: the same problems solved on both ranks together and
+// on each rank alone give the same answers within the solver's tolerance.
+#include <fem/far_field.h>
+#include <fem/meshes.h>
+
+#include <deal.II/base/mpi.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace
+{
+  using namespace dealii;
+
+  /// Wall displacements of an excavated opening (K0 = 0.5) at fixed points.
+  std::vector<double> opening(MPI_Comm comm)
+  {
+    fem::FarField<2> field(comm, 2);
+    fem::quarter_opening(field.triangulation(), 1.0, 20.0, 8, 4);
+    field.triangulation().refine_global(2);
+    field.set_zone(0, fem::Zone{"rock", 1.0e9, 0.25, 2600});
+    field.fix(2, {1});
+    field.fix(3, {0});
+    fem::Stress in_situ;
+    in_situ[0][0] = -0.5e6;
+    in_situ[1][1] = -1.0e6;
+    field.set_traction(1, [in_situ](const Point<2> &, const Tensor<1, 2> &n) {
+      return Tensor<1, 2>({in_situ[0][0] * n[0], in_situ[1][1] * n[1]});
+    });
+    field.setup();
+    field.set_initial_stress([in_situ](const Point<2> &) { return in_situ; });
+    field.solve_static(1e-12);
+    std::vector<double> values;
+    for (double t : {0.0, 0.3, 0.8, 1.2, M_PI / 2})
+      for (double r : {1.0, 2.0, 5.0})
+        {
+          const Tensor<1, 2> u = field.displacement_at(Point<2>(r * std::cos(t), r * std::sin(t)));
+          values.push_back(u[0]);
+          values.push_back(u[1]);
+        }
+    return values;
+  }
+
+  /// Surface velocity of a 3D soil column under a shear pulse, every 50 steps.
+  std::vector<double> column(MPI_Comm comm)
+  {
+    fem::FarField<3> field(comm, 1);
+    fem::box<3>(field.triangulation(), Point<3>(2, 2, 20), {2, 2, 20});
+    const fem::Zone soil{"soil", 1.8e8, 0.25, 1800};
+    field.set_zone(0, soil);
+    for (unsigned int b = 0; b < 4; ++b)
+      field.fix(b, {1, 2});
+    field.add_absorbing_boundary({4, 2400, 1700, 1000, [](double t) {
+                                    const double s = (t - 0.1) / 0.03;
+                                    return Tensor<1, 3>({std::exp(-s * s), 0, 0});
+                                  }});
+    field.set_rayleigh_damping(0.1, 1e-4);
+    field.setup();
+    field.start_dynamics();
+    const double        dt = field.stable_time_step();
+    std::vector<double> values;
+    for (unsigned int step = 1; step <= 1000; ++step)
+      {
+        field.advance(dt);
+        if (step % 50 == 0)
+          values.push_back(field.velocity_at(Point<3>(1, 1, 20))[0]);
+      }
+    return values;
+  }
+
+  void expect_same(const std::vector<double> &together, const std::vector<double> &alone, double tolerance)
+  {
+    ASSERT_EQ(together.size(), alone.size());
+    double scale = 0;
+    for (double v : alone)
+      scale = std::max(scale, std::abs(v));
+    for (std::size_t k = 0; k < alone.size(); ++k)
+      EXPECT_NEAR(together[k], alone[k], tolerance * scale) << "value " << k;
+  }
+} // namespace
+
+TEST(TwoRanks, StaticSolveMatchesOneRank)
+{
+  ASSERT_EQ(Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u) << "run with mpiexec -np 2";
+  MPI_Comm alone;
+  MPI_Comm_split(MPI_COMM_WORLD, Utilities::MPI::this_mpi_process(MPI_COMM_WORLD), 0, &alone);
+  const std::vector<double> together = opening(MPI_COMM_WORLD);
+  const std::vector<double> single   = opening(alone);
+  MPI_Comm_free(&alone);
+  expect_same(together, single, 1e-9);
+}
+
+TEST(TwoRanks, ExplicitDynamicsMatchesOneRank)
+{
+  ASSERT_EQ(Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u) << "run with mpiexec -np 2";
+  MPI_Comm alone;
+  MPI_Comm_split(MPI_COMM_WORLD, Utilities::MPI::this_mpi_process(MPI_COMM_WORLD), 0, &alone);
+  const std::vector<double> together = column(MPI_COMM_WORLD);
+  const std::vector<double> single   = column(alone);
+  MPI_Comm_free(&alone);
+  expect_same(together, single, 1e-12);
+}
