@@ -1,4 +1,5 @@
 #include <fem/far_field.h>
+#include <fem/mohr_coulomb.h>
 
 #include <deal.II/base/function.h>
 #include <deal.II/base/mpi.h>
@@ -124,9 +125,18 @@ namespace fem
   }
 
   template <int dim>
-  void FarField<dim>::prescribe(types::boundary_id b, std::function<Tensor<1, dim>(const Point<dim> &)> displacement)
+  void FarField<dim>::prescribe(types::boundary_id b, std::function<Tensor<1, dim>(const Point<dim> &)> displacement,
+                                const std::vector<unsigned int> &components)
   {
-    prescribed_[b] = std::move(displacement);
+    std::vector<bool> mask(dim, components.empty());
+    for (unsigned int c : components)
+      {
+        if (c >= dim)
+          throw std::invalid_argument("far field: displacement component " + std::to_string(c) +
+                                      " does not exist in " + std::to_string(dim) + "D");
+        mask[c] = true;
+      }
+    prescribed_[b] = {std::move(displacement), mask};
   }
 
   template <int dim>
@@ -152,7 +162,8 @@ namespace fem
     DoFTools::make_hanging_node_constraints(dof_handler_, constraints_);
     for (const auto &entry : prescribed_)
       VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, entry.first,
-                                               Functions::ZeroFunction<dim>(dim), constraints_);
+                                               Functions::ZeroFunction<dim>(dim), constraints_,
+                                               ComponentMask(entry.second.mask));
     for (const auto &[b, components] : fixed_)
       {
         std::vector<bool> mask(dim, false);
@@ -172,15 +183,21 @@ namespace fem
     displacement_ghosted_.reinit(owned_, relevant_, communicator_);
     n_q_points_ = QGauss<dim>(degree_ + 1).size();
     stress_.assign(triangulation_.n_active_cells() * n_q_points_, Stress());
+    plastic_strain_.assign(stress_.size(), 0.0);
     dynamic_ = false;
     assemble_system(constraints_, &stiffness_, nullptr);
   }
 
   template <int dim>
-  void FarField<dim>::assemble_system(const AffineConstraints<double> &constraints,
-                                      PETScWrappers::MPI::SparseMatrix *matrix,
-                                      PETScWrappers::MPI::Vector       *rhs) const
+  std::size_t FarField<dim>::assemble_system(const AffineConstraints<double> &constraints,
+                                             PETScWrappers::MPI::SparseMatrix *matrix,
+                                             PETScWrappers::MPI::Vector       *rhs,
+                                             const PETScWrappers::MPI::Vector *increment)
   {
+    std::size_t                          yielding = 0;
+    std::vector<SymmetricTensor<2, dim>> strain(QGauss<dim>(degree_ + 1).size());
+    std::vector<SymmetricTensor<4, dim>> tangent(strain.size());
+    std::vector<bool>                    plastic_q(strain.size(), false);
     const QGauss<dim>     quadrature(degree_ + 1);
     const QGauss<dim - 1> face_quadrature(degree_ + 1);
     FEValues<dim>         fe_values(*mapping_, fe_, quadrature, update_values | update_gradients | update_JxW_values);
@@ -207,6 +224,29 @@ namespace fem
         const double lambda = z.lame_lambda(), mu = z.shear_modulus();
         local_matrix        = 0;
         local_rhs           = 0;
+        const std::size_t first = cell->active_cell_index() * n_q_points_;
+        std::fill(plastic_q.begin(), plastic_q.end(), false);
+        if (increment)
+          {
+            fe_values[u].get_function_symmetric_gradients(*increment, strain);
+            for (unsigned int q = 0; q < quadrature.size(); ++q)
+              {
+                const Stress       de     = embed<dim>(strain[q]);
+                const StressUpdate update = mohr_coulomb_update(stress_[first + q] + z.elastic_stress(de), z);
+                trial_stress_[first + q]          = update.stress;
+                trial_plastic_strain_[first + q]  = update.plastic_strain;
+                plastic_q[q]                      = update.plastic;
+                if (update.plastic)
+                  {
+                    ++yielding;
+                    // A little elastic stiffness keeps the apex's zero tangent invertible.
+                    tangent[q] = mohr_coulomb_tangent<dim>(stress_[first + q], de, z, update);
+                    tangent[q] += 1e-4 * (lambda * outer_product(unit_symmetric_tensor<dim>(),
+                                                                 unit_symmetric_tensor<dim>()) +
+                                          2 * mu * identity_tensor<dim>());
+                  }
+              }
+          }
         for (unsigned int q = 0; q < quadrature.size(); ++q)
           {
             for (unsigned int i = 0; i < n; ++i)
@@ -214,23 +254,28 @@ namespace fem
                 eps[i] = fe_values[u].symmetric_gradient(i, q);
                 div[i] = trace(eps[i]);
               }
-            const double w = fe_values.JxW(q);
+            const double w             = fe_values.JxW(q);
+            const bool   plastic_point = plastic_q[q];
             if (matrix)
-              for (unsigned int i = 0; i < n; ++i)
-                for (unsigned int j = 0; j <= i; ++j)
-                  local_matrix(i, j) += (lambda * div[i] * div[j] + 2 * mu * (eps[i] * eps[j])) * w;
+              {
+                if (plastic_point)
+                  for (unsigned int i = 0; i < n; ++i)
+                    for (unsigned int j = 0; j < n; ++j)
+                      local_matrix(i, j) += (eps[i] * (tangent[q] * eps[j])) * w;
+                else
+                  for (unsigned int i = 0; i < n; ++i)
+                    for (unsigned int j = 0; j < n; ++j)
+                      local_matrix(i, j) += (lambda * div[i] * div[j] + 2 * mu * (eps[i] * eps[j])) * w;
+              }
             if (rhs)
               {
                 const SymmetricTensor<2, dim> sigma =
-                  in_plane<dim>(stress_[cell->active_cell_index() * n_q_points_ + q]);
+                  in_plane<dim>(increment ? trial_stress_[first + q] : stress_[first + q]);
                 const Tensor<1, dim> body = z.density * gravity_;
                 for (unsigned int i = 0; i < n; ++i)
                   local_rhs(i) += (fe_values[u].value(i, q) * body - eps[i] * sigma) * w;
               }
           }
-        for (unsigned int i = 0; i < n; ++i)
-          for (unsigned int j = i + 1; j < n; ++j)
-            local_matrix(i, j) = local_matrix(j, i);
         if (rhs)
           for (const unsigned int f : cell->face_indices())
             {
@@ -259,6 +304,7 @@ namespace fem
       matrix->compress(VectorOperation::add);
     if (rhs)
       rhs->compress(VectorOperation::add);
+    return Utilities::MPI::sum(yielding, communicator_);
   }
 
   template <int dim>
@@ -278,46 +324,28 @@ namespace fem
   }
 
   template <int dim>
-  void FarField<dim>::update_stress(const PETScWrappers::MPI::Vector &increment)
-  {
-    PETScWrappers::MPI::Vector ghosted(owned_, relevant_, communicator_);
-    ghosted = increment;
-    const QGauss<dim>                      quadrature(degree_ + 1);
-    FEValues<dim>                          fe_values(*mapping_, fe_, quadrature, update_gradients);
-    std::vector<SymmetricTensor<2, dim>>   strain(quadrature.size());
-    const FEValuesExtractors::Vector       u(0);
-    for (const auto &cell : dof_handler_.active_cell_iterators())
-      if (cell->is_locally_owned())
-        {
-          fe_values.reinit(cell);
-          fe_values[u].get_function_symmetric_gradients(ghosted, strain);
-          const Zone &z = zone(cell->material_id());
-          for (unsigned int q = 0; q < quadrature.size(); ++q)
-            stress_[cell->active_cell_index() * n_q_points_ + q] += z.elastic_stress(embed<dim>(strain[q]));
-        }
-  }
-
-  template <int dim>
-  SolveReport FarField<dim>::solve_static(double relative_tolerance)
+  SolveReport FarField<dim>::solve_static(double relative_tolerance, unsigned int max_iterations)
   {
     if (stress_.empty())
       throw std::logic_error("far field: solve_static before setup()");
-    // The increment's constraints: zero where fixed, the rest of the way
-    // where a displacement is prescribed.
-    AffineConstraints<double> constraints;
-    constraints.reinit(relevant_);
-    DoFTools::make_hanging_node_constraints(dof_handler_, constraints);
+    // The first iteration's constraints: zero where fixed, the rest of the
+    // way where a displacement is prescribed; later iterations correct with
+    // homogeneous ones.
+    AffineConstraints<double> first;
+    first.reinit(relevant_);
+    DoFTools::make_hanging_node_constraints(dof_handler_, first);
     displacement_ghosted_ = displacement_;
     for (const auto &entry : prescribed_)
       {
         std::map<types::global_dof_index, double> values;
-        VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, entry.first, LambdaField<dim>(entry.second),
-                                                 values);
+        VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, entry.first,
+                                                 LambdaField<dim>(entry.second.displacement), values,
+                                                 ComponentMask(entry.second.mask));
         for (const auto &[dof, value] : values)
-          if (!constraints.is_constrained(dof))
+          if (!first.is_constrained(dof))
             {
-              constraints.add_line(dof);
-              constraints.set_inhomogeneity(dof, value - displacement_ghosted_(dof));
+              first.add_line(dof);
+              first.set_inhomogeneity(dof, value - displacement_ghosted_(dof));
             }
       }
     for (const auto &[b, components] : fixed_)
@@ -325,12 +353,13 @@ namespace fem
         std::vector<bool> mask(dim, false);
         for (unsigned int c : components)
           mask[c] = true;
-        VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, b, Functions::ZeroFunction<dim>(dim),
-                                                 constraints, ComponentMask(mask));
+        VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, b, Functions::ZeroFunction<dim>(dim), first,
+                                                 ComponentMask(mask));
       }
-    constraints.close();
+    first.close();
 
-    PETScWrappers::MPI::Vector       rhs(owned_, communicator_), increment(owned_, communicator_);
+    PETScWrappers::MPI::Vector       rhs(owned_, communicator_), correction(owned_, communicator_),
+      increment(owned_, communicator_), increment_ghosted(owned_, relevant_, communicator_);
     PETScWrappers::MPI::SparseMatrix matrix;
     {
       DynamicSparsityPattern dsp(relevant_);
@@ -338,35 +367,106 @@ namespace fem
       SparsityTools::distribute_sparsity_pattern(dsp, owned_, communicator_, relevant_);
       matrix.reinit(owned_, owned_, dsp, communicator_);
     }
-    assemble_system(constraints, &matrix, &rhs);
-    SolveReport  report;
-    const double load = rhs.l2_norm();
-    if (load == 0)
-      return report;
+    trial_stress_.resize(stress_.size());
+    trial_plastic_strain_.resize(stress_.size());
 
-    SolverControl control(std::max<types::global_dof_index>(1000, dof_handler_.n_dofs()),
-                          relative_tolerance * load);
-    PETScWrappers::PreconditionBoomerAMG::AdditionalData amg;
-    amg.symmetric_operator = true;
-    amg.strong_threshold   = dim == 3 ? 0.5 : 0.25;
-    PETScWrappers::PreconditionBoomerAMG preconditioner(matrix, amg);
-    PETScWrappers::SolverCG              cg(control, communicator_);
-    // Converge on the true residual, not the preconditioned one (PETSc's
-    // default for CG), so that the tolerance means out-of-balance force.
-    PetscOptionsSetValue(nullptr, "-ksp_norm_type", "unpreconditioned");
-    cg.solve(matrix, increment, rhs, preconditioner);
-    constraints.distribute(increment);
-    report.iterations = control.last_step();
-    report.residual   = control.last_value();
+    SolveReport report;
+    double      reference = 0;
+    for (unsigned int iteration = 0;; ++iteration)
+      {
+        const AffineConstraints<double> &constraints = iteration == 0 ? first : constraints_;
+        increment_ghosted                            = increment;
+        report.yielding_points = assemble_system(constraints, &matrix, &rhs, &increment_ghosted);
+        const double residual  = rhs.l2_norm();
+        if (iteration == 0)
+          {
+            reference = residual;
+            if (reference == 0)
+              return report;
+          }
+        else
+          {
+            report.relative_residual = residual / reference;
+            if (report.relative_residual <= relative_tolerance)
+              break;
+            if (iteration > max_iterations || !std::isfinite(residual))
+              {
+                report.converged = false;
+                return report;
+              }
+          }
 
+        // Krylov tolerance: tight for the elastic first solve, looser than the
+        // remaining imbalance afterwards (inexact Newton).
+        const double  krylov = iteration == 0 ? std::min(1e-3, relative_tolerance) * residual
+                                              : std::max(1e-3 * residual, 0.1 * relative_tolerance * reference);
+        SolverControl control(std::max<types::global_dof_index>(1000, dof_handler_.n_dofs()), krylov);
+        PETScWrappers::PreconditionBoomerAMG::AdditionalData amg;
+        amg.symmetric_operator = report.yielding_points == 0;
+        amg.strong_threshold   = dim == 3 ? 0.5 : 0.25;
+        PETScWrappers::PreconditionBoomerAMG preconditioner(matrix, amg);
+        // Converge on the true residual, not the preconditioned one (PETSc's
+        // default for CG), so that the tolerance means out-of-balance force.
+        PetscOptionsSetValue(nullptr, "-ksp_norm_type", "unpreconditioned");
+        correction = 0;
+        try
+          {
+            if (report.yielding_points == 0)
+              {
+                PETScWrappers::SolverCG cg(control, communicator_);
+                cg.solve(matrix, correction, rhs, preconditioner);
+              }
+            else
+              {
+                // A non-associated tangent is not symmetric.
+                PETScWrappers::SolverGMRES::AdditionalData restart(100);
+                PETScWrappers::SolverGMRES gmres(control, communicator_, restart);
+                gmres.solve(matrix, correction, rhs, preconditioner);
+              }
+          }
+        catch (const SolverControl::NoConvergence &)
+          {
+            report.converged = false;
+            return report;
+          }
+        constraints.distribute(correction);
+        increment += correction;
+        report.iterations += control.last_step();
+        ++report.newton_iterations;
+      }
+
+    // Accept the iterate.
     displacement_ += increment;
     displacement_ghosted_ = displacement_;
-    update_stress(increment);
-
-    // Out-of-balance force on the free degrees of freedom.
-    assemble_system(constraints_, nullptr, &rhs);
-    report.relative_residual = rhs.l2_norm() / load;
+    stress_               = trial_stress_;
+    for (std::size_t k = 0; k < stress_.size(); ++k)
+      if (trial_plastic_strain_[k] != Stress())
+        plastic_strain_[k] += std::sqrt(2.0 / 3.0 * (trial_plastic_strain_[k] * trial_plastic_strain_[k]));
     return report;
+  }
+
+  template <int dim>
+  void FarField<dim>::reset_state()
+  {
+    displacement_ = 0;
+    displacement_ghosted_ = displacement_;
+    std::fill(stress_.begin(), stress_.end(), Stress());
+    std::fill(plastic_strain_.begin(), plastic_strain_.end(), 0.0);
+    dynamic_ = false;
+  }
+
+  template <int dim>
+  void FarField<dim>::for_each_plastic_strain(const std::function<void(const Point<dim> &, double)> &f) const
+  {
+    const QGauss<dim> quadrature(degree_ + 1);
+    FEValues<dim>     fe_values(*mapping_, fe_, quadrature, update_quadrature_points);
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            f(fe_values.quadrature_point(q), plastic_strain_[cell->active_cell_index() * n_q_points_ + q]);
+        }
   }
 
   // ------------------------------------------------------------------ dynamics
@@ -752,7 +852,7 @@ namespace fem
                                              {"", "stress_yy", "stress_yz"},
                                              {"", "", "stress_zz"}};
     std::vector<Vector<float>> components(6, Vector<float>(n_cells));
-    Vector<float>             mean(n_cells), deviatoric(n_cells), zone_id(n_cells), rank(n_cells);
+    Vector<float>             mean(n_cells), deviatoric(n_cells), zone_id(n_cells), rank(n_cells), plastic(n_cells);
     const QGauss<dim>         quadrature(degree_ + 1);
     FEValues<dim>             fe_values(*mapping_, fe_, quadrature, update_JxW_values);
     const unsigned int        index[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
@@ -762,14 +862,16 @@ namespace fem
           continue;
         fe_values.reinit(cell);
         Stress average;
-        double volume = 0;
+        double volume = 0, plastic_average = 0;
         for (unsigned int q = 0; q < quadrature.size(); ++q)
           {
             average += fe_values.JxW(q) * stress_[cell->active_cell_index() * n_q_points_ + q];
+            plastic_average += fe_values.JxW(q) * plastic_strain_[cell->active_cell_index() * n_q_points_ + q];
             volume += fe_values.JxW(q);
           }
         average /= volume;
         const unsigned int c = cell->active_cell_index();
+        plastic[c]           = plastic_average / volume;
         for (unsigned int i = 0; i < 3; ++i)
           for (unsigned int j = i; j < 3; ++j)
             components[index[i][j]][c] = average[i][j];
@@ -783,6 +885,7 @@ namespace fem
         out.add_data_vector(components[index[i][j]], names[i][j], DataOut<dim>::type_cell_data);
     out.add_data_vector(mean, "mean_stress", DataOut<dim>::type_cell_data);
     out.add_data_vector(deviatoric, "deviatoric_stress_q", DataOut<dim>::type_cell_data);
+    out.add_data_vector(plastic, "plastic_strain", DataOut<dim>::type_cell_data);
     out.add_data_vector(zone_id, "zone", DataOut<dim>::type_cell_data);
     out.add_data_vector(rank, "rank", DataOut<dim>::type_cell_data);
     out.build_patches(*mapping_, degree_, DataOut<dim>::curved_inner_cells);

@@ -41,9 +41,11 @@ namespace fem
   /// What a linear solve did.
   struct SolveReport
   {
-    unsigned int iterations        = 0;
-    double       residual          = 0; ///< final residual of the Krylov solver
-    double       relative_residual = 0; ///< out-of-balance force / applied force after the solve
+    bool         converged         = true;
+    unsigned int newton_iterations = 0; ///< linear solves
+    unsigned int iterations        = 0; ///< Krylov iterations, all solves
+    double       relative_residual = 0; ///< out-of-balance force / that of the first iteration
+    std::size_t  yielding_points   = 0; ///< quadrature points on the yield surface at the end
   };
 
   /// A boundary with Lysmer-Kuhlemeyer dashpots: traction -rho c_p (v.n) n -
@@ -84,10 +86,11 @@ namespace fem
 
     /// Zero displacement of `components` (0 = x, ...) on boundary `b`.
     void fix(dealii::types::boundary_id b, const std::vector<unsigned int> &components);
-    /// Prescribed total displacement (every component) on boundary `b`,
-    /// reached in the next static solve; fixed during dynamics.
+    /// Prescribed total displacement (of `components`, empty: all) on
+    /// boundary `b`, reached in the next static solve; fixed during dynamics.
     void prescribe(dealii::types::boundary_id b,
-                   std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> displacement);
+                   std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> displacement,
+                   const std::vector<unsigned int> &components = {});
     /// A traction on boundary `b` (static loads and, if kept, dynamic ones).
     void set_traction(dealii::types::boundary_id b, TractionFunction<dim> traction);
     /// Gravitational acceleration [m/s^2] (body force rho g).
@@ -99,8 +102,17 @@ namespace fem
     void setup();
 
     /// Bring the model to static equilibrium under the current loads from the
-    /// current state (one linear solve: the material is elastic).
-    SolveReport solve_static(double relative_tolerance = 1e-10);
+    /// current state: Newton iterations on the displacement increment with
+    /// the consistent tangent of the stress update (one linear solve where
+    /// all is elastic), until the out-of-balance force is `relative_tolerance`
+    /// of the first. Without convergence in `max_iterations` the state is left
+    /// as it was and the report says so.
+    SolveReport solve_static(double relative_tolerance = 1e-10, unsigned int max_iterations = 30);
+    /// Back to the state after setup(): no displacement, no stress.
+    void reset_state();
+    /// Accumulated equivalent plastic strain sqrt(2/3 e_p : e_p) per quadrature
+    /// point, as for_each_quadrature_point visits them: f(point, value).
+    void for_each_plastic_strain(const std::function<void(const dealii::Point<dim> &, double)> &f) const;
 
     // ------------------------------------------------------------ dynamics
     void add_absorbing_boundary(const AbsorbingBoundary<dim> &boundary);
@@ -143,12 +155,15 @@ namespace fem
 
   private:
     /// Stiffness and out-of-balance load (body force + tractions - internal
-    /// force of the stress) under `constraints`; either may be skipped.
-    void assemble_system(const dealii::AffineConstraints<double> &constraints,
-                         dealii::PETScWrappers::MPI::SparseMatrix *matrix,
-                         dealii::PETScWrappers::MPI::Vector       *rhs) const;
-    void update_stress(const dealii::PETScWrappers::MPI::Vector &increment);
-    dealii::Tensor<1, dim> evaluate_at(const dealii::PETScWrappers::MPI::Vector &ghosted,
+    /// force of the stress) under `constraints`; either may be skipped. With
+    /// an `increment` (ghosted), the stress is the update of the stored one by
+    /// that displacement increment, kept in trial_stress_, and the stiffness
+    /// is its tangent; returns the number of yielding points.
+    std::size_t assemble_system(const dealii::AffineConstraints<double> &constraints,
+                                dealii::PETScWrappers::MPI::SparseMatrix *matrix,
+                                dealii::PETScWrappers::MPI::Vector       *rhs,
+                                const dealii::PETScWrappers::MPI::Vector *increment = nullptr);
+        dealii::Tensor<1, dim> evaluate_at(const dealii::PETScWrappers::MPI::Vector &ghosted,
                                        const dealii::Point<dim>                 &p) const;
 
     MPI_Comm                                          communicator_;
@@ -163,14 +178,20 @@ namespace fem
     std::map<dealii::types::material_id, Zone>                    zones_;
     std::map<dealii::types::boundary_id, std::vector<unsigned>>   fixed_;
     std::map<dealii::types::boundary_id, TractionFunction<dim>>   tractions_;
-    std::map<dealii::types::boundary_id, std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)>>
-      prescribed_;
+    struct Prescribed
+    {
+      std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> displacement;
+      std::vector<bool>                                                 mask;
+    };
+    std::map<dealii::types::boundary_id, Prescribed> prescribed_;
     dealii::Tensor<1, dim>                                        gravity_;
 
     dealii::PETScWrappers::MPI::SparseMatrix stiffness_;
     dealii::PETScWrappers::MPI::Vector       displacement_;         // owned, total
     mutable dealii::PETScWrappers::MPI::Vector displacement_ghosted_;
     std::vector<Stress>                      stress_; // per cell (active index) and quadrature point
+    std::vector<Stress>                      trial_stress_, trial_plastic_strain_; // of the Newton iterate
+    std::vector<double>                      plastic_strain_; // accumulated equivalent
     unsigned int                             n_q_points_ = 0;
 
     // dynamics
