@@ -21,6 +21,8 @@
 #include <petscvec.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <set>
 #include <stdexcept>
@@ -192,7 +194,7 @@ namespace fem
   std::size_t FarField<dim>::assemble_system(const AffineConstraints<double> &constraints,
                                              PETScWrappers::MPI::SparseMatrix *matrix,
                                              PETScWrappers::MPI::Vector       *rhs,
-                                             const PETScWrappers::MPI::Vector *increment)
+                                             const PETScWrappers::MPI::Vector *increment, bool internal)
   {
     std::size_t                          yielding = 0;
     std::vector<SymmetricTensor<2, dim>> strain(QGauss<dim>(degree_ + 1).size());
@@ -273,7 +275,7 @@ namespace fem
                   in_plane<dim>(increment ? trial_stress_[first + q] : stress_[first + q]);
                 const Tensor<1, dim> body = z.density * gravity_;
                 for (unsigned int i = 0; i < n; ++i)
-                  local_rhs(i) += (fe_values[u].value(i, q) * body - eps[i] * sigma) * w;
+                  local_rhs(i) += (fe_values[u].value(i, q) * body - (internal ? eps[i] * sigma : 0.0)) * w;
               }
           }
         if (rhs)
@@ -369,70 +371,116 @@ namespace fem
     }
     trial_stress_.resize(stress_.size());
     trial_plastic_strain_.resize(stress_.size());
+    candidate_load_.reinit(owned_, communicator_);
 
     SolveReport report;
-    double      reference = 0;
+    increment_ghosted      = increment;
+    report.yielding_points = assemble_system(first, &matrix, &rhs, &increment_ghosted);
+    const double first_residual = rhs.l2_norm();
+    if (first_residual == 0)
+      return report;
+    assemble_system(constraints_, nullptr, &candidate_load_, nullptr, false);
+    const double reference = std::max(first_residual, candidate_load_.l2_norm());
+    const bool debug    = std::getenv("DEMFEM_FEM_DEBUG") != nullptr;
+    double     residual = first_residual;
+    PETScWrappers::MPI::Vector candidate(owned_, communicator_);
+    // Newton with the consistent tangent; where its steps keep needing a
+    // short line search (points flipping between the face and edge returns
+    // of the yield surface, as in plane-strain K0 states where the
+    // out-of-plane stress equals the horizontal one), iterations go on with
+    // the elastic stiffness (the initial-stiffness method: slower, but it
+    // does not depend on the tangent).
+    bool                                                  newton = true;
+    unsigned int                                          short_steps = 0;
+    std::unique_ptr<PETScWrappers::PreconditionBoomerAMG> elastic_preconditioner;
     for (unsigned int iteration = 0;; ++iteration)
       {
         const AffineConstraints<double> &constraints = iteration == 0 ? first : constraints_;
-        increment_ghosted                            = increment;
-        report.yielding_points = assemble_system(constraints, &matrix, &rhs, &increment_ghosted);
-        const double residual  = rhs.l2_norm();
-        if (iteration == 0)
-          {
-            reference = residual;
-            if (reference == 0)
-              return report;
-          }
-        else
-          {
-            report.relative_residual = residual / reference;
-            if (report.relative_residual <= relative_tolerance)
-              break;
-            if (iteration > max_iterations || !std::isfinite(residual))
-              {
-                report.converged = false;
-                return report;
-              }
-          }
-
-        // Krylov tolerance: tight for the elastic first solve, looser than the
+        // Krylov tolerance: tight for the first solve, looser than the
         // remaining imbalance afterwards (inexact Newton).
         const double  krylov = iteration == 0 ? std::min(1e-3, relative_tolerance) * residual
-                                              : std::max(1e-3 * residual, 0.1 * relative_tolerance * reference);
+                               : newton       ? std::max(1e-3 * residual, 0.1 * relative_tolerance * reference)
+                                              : std::max(1e-2 * residual, 0.1 * relative_tolerance * reference);
         SolverControl control(std::max<types::global_dof_index>(1000, dof_handler_.n_dofs()), krylov);
-        PETScWrappers::PreconditionBoomerAMG::AdditionalData amg;
-        amg.symmetric_operator = report.yielding_points == 0;
-        amg.strong_threshold   = dim == 3 ? 0.5 : 0.25;
-        PETScWrappers::PreconditionBoomerAMG preconditioner(matrix, amg);
         // Converge on the true residual, not the preconditioned one (PETSc's
         // default for CG), so that the tolerance means out-of-balance force.
         PetscOptionsSetValue(nullptr, "-ksp_norm_type", "unpreconditioned");
         correction = 0;
         try
           {
-            if (report.yielding_points == 0)
+            PETScWrappers::PreconditionBoomerAMG::AdditionalData amg;
+            amg.strong_threshold = dim == 3 ? 0.5 : 0.25;
+            if (!newton)
               {
+                if (!elastic_preconditioner)
+                  {
+                    amg.symmetric_operator = true;
+                    elastic_preconditioner = std::make_unique<PETScWrappers::PreconditionBoomerAMG>(stiffness_, amg);
+                  }
                 PETScWrappers::SolverCG cg(control, communicator_);
+                cg.solve(stiffness_, correction, rhs, *elastic_preconditioner);
+              }
+            else if (report.yielding_points == 0)
+              {
+                amg.symmetric_operator = true;
+                PETScWrappers::PreconditionBoomerAMG preconditioner(matrix, amg);
+                PETScWrappers::SolverCG              cg(control, communicator_);
                 cg.solve(matrix, correction, rhs, preconditioner);
               }
             else
               {
                 // A non-associated tangent is not symmetric.
+                amg.symmetric_operator = false;
+                PETScWrappers::PreconditionBoomerAMG       preconditioner(matrix, amg);
                 PETScWrappers::SolverGMRES::AdditionalData restart(100);
-                PETScWrappers::SolverGMRES gmres(control, communicator_, restart);
+                PETScWrappers::SolverGMRES                 gmres(control, communicator_, restart);
                 gmres.solve(matrix, correction, rhs, preconditioner);
               }
           }
         catch (const SolverControl::NoConvergence &)
           {
+            if (debug)
+              std::fprintf(stderr, "  krylov failed after %u steps\n", control.last_step());
             report.converged = false;
             return report;
           }
         constraints.distribute(correction);
-        increment += correction;
         report.iterations += control.last_step();
         ++report.newton_iterations;
+
+        // Backtracking line search on the out-of-balance force (not on the
+        // first correction, which carries the prescribed displacements, nor
+        // on elastic-stiffness steps).
+        double alpha = 1, trial_residual = 0;
+        for (unsigned int search = 0;; ++search)
+          {
+            candidate = increment;
+            candidate.add(alpha, correction);
+            increment_ghosted      = candidate;
+            report.yielding_points = assemble_system(constraints_, newton ? &matrix : nullptr, &rhs, &increment_ghosted);
+            trial_residual         = rhs.l2_norm();
+            if (iteration == 0 || !newton ||
+                (std::isfinite(trial_residual) && trial_residual < (1 - 1e-4 * alpha) * residual) || search == 5)
+              break;
+            alpha /= 2;
+          }
+        increment                = candidate;
+        residual                 = trial_residual;
+        report.relative_residual = residual / reference;
+        if (debug)
+          std::fprintf(stderr, "  %s %u: residual %.3e (step %.3g), yielding %zu\n", newton ? "newton" : "elastic",
+                       iteration + 1, report.relative_residual, alpha, report.yielding_points);
+        if (report.relative_residual <= relative_tolerance)
+          break;
+        short_steps = alpha < 0.25 ? short_steps + 1 : 0;
+        if (newton && short_steps >= 3)
+          newton = false;
+        const unsigned int limit = newton ? max_iterations : 2 * max_iterations;
+        if (iteration + 1 >= limit || !std::isfinite(residual))
+          {
+            report.converged = false;
+            return report;
+          }
       }
 
     // Accept the iterate.

@@ -104,9 +104,12 @@ namespace fem
     /// Bring the model to static equilibrium under the current loads from the
     /// current state: Newton iterations on the displacement increment with
     /// the consistent tangent of the stress update (one linear solve where
-    /// all is elastic), until the out-of-balance force is `relative_tolerance`
-    /// of the first. Without convergence in `max_iterations` the state is left
-    /// as it was and the report says so.
+    /// all is elastic) and a backtracking line search, until the
+    /// out-of-balance force is `relative_tolerance` of the larger of the
+    /// external load (body force and tractions) and the first out-of-balance
+    /// force. Where Newton steps keep needing a short line search it goes on
+    /// with the elastic stiffness for up to 2 `max_iterations` more. Without
+    /// convergence the state is left as it was and the report says so.
     SolveReport solve_static(double relative_tolerance = 1e-10, unsigned int max_iterations = 30);
     /// Back to the state after setup(): no displacement, no stress.
     void reset_state();
@@ -162,7 +165,8 @@ namespace fem
     std::size_t assemble_system(const dealii::AffineConstraints<double> &constraints,
                                 dealii::PETScWrappers::MPI::SparseMatrix *matrix,
                                 dealii::PETScWrappers::MPI::Vector       *rhs,
-                                const dealii::PETScWrappers::MPI::Vector *increment = nullptr);
+                                const dealii::PETScWrappers::MPI::Vector *increment = nullptr,
+                                bool                                      internal  = true);
         dealii::Tensor<1, dim> evaluate_at(const dealii::PETScWrappers::MPI::Vector &ghosted,
                                        const dealii::Point<dim>                 &p) const;
 
@@ -192,6 +196,7 @@ namespace fem
     std::vector<Stress>                      stress_; // per cell (active index) and quadrature point
     std::vector<Stress>                      trial_stress_, trial_plastic_strain_; // of the Newton iterate
     std::vector<double>                      plastic_strain_; // accumulated equivalent
+    dealii::PETScWrappers::MPI::Vector       candidate_load_;  // external load of a solve
     unsigned int                             n_q_points_ = 0;
 
     // dynamics

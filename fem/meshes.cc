@@ -56,6 +56,80 @@ namespace fem
     mesh.set_manifold(0, PolarManifold<2>(Point<2>()));
   }
 
+  void slope(parallel::distributed::Triangulation<2> &mesh, double height, double run, double crest,
+             double foundation, double toe, double cell)
+  {
+    if (!(height > 0) || !(run >= 0) || !(crest > 0) || !(foundation >= 0) || !(toe >= 0) || !(cell > 0))
+      throw std::invalid_argument("slope: height, crest and cell size must be > 0, run, foundation and toe >= 0");
+    if (foundation == 0 && toe > 0)
+      throw std::invalid_argument("slope: level ground in front of the toe needs a foundation layer under it");
+    const double       right = run + crest;
+    const auto         count = [cell](double length) { return std::max(1u, unsigned(std::ceil(length / cell - 1e-9))); };
+    const unsigned int nx = count(right), nt = toe > 0 ? count(toe) : 0, ny = count(height),
+                       nf = foundation > 0 ? count(foundation) : 0;
+    // Columns of vertices: nt + nx + 1 in the foundation, nx + 1 above it.
+    std::vector<Point<2>>      vertices;
+    std::vector<CellData<2>>   cells;
+    std::vector<std::vector<unsigned int>> foundation_index(nf + 1), slope_index(ny + 1);
+    for (unsigned int j = 0; j <= nf; ++j)
+      {
+        const double y = -foundation + foundation * double(j) / std::max(nf, 1u);
+        for (unsigned int i = 0; i <= nt + nx; ++i)
+          {
+            const double x = i < nt ? -toe + toe * double(i) / nt : right * double(i - nt) / nx;
+            foundation_index[j].push_back(vertices.size());
+            vertices.emplace_back(x, y);
+          }
+      }
+    for (unsigned int j = 0; j <= ny; ++j)
+      {
+        if (j == 0 && nf > 0)
+          {
+            // The foundation's top row, from the toe on.
+            slope_index[0].assign(foundation_index[nf].begin() + nt, foundation_index[nf].end());
+            continue;
+          }
+        const double y    = height * double(j) / ny;
+        const double left = run * y / height;
+        for (unsigned int i = 0; i <= nx; ++i)
+          {
+            slope_index[j].push_back(vertices.size());
+            vertices.emplace_back(left + (right - left) * double(i) / nx, y);
+          }
+      }
+    auto add = [&](unsigned int a, unsigned int b, unsigned int c, unsigned int d) {
+      CellData<2> data;
+      data.vertices    = {a, b, c, d};
+      data.material_id = 0;
+      cells.push_back(data);
+    };
+    for (unsigned int j = 0; j < nf; ++j)
+      for (unsigned int i = 0; i < nt + nx; ++i)
+        add(foundation_index[j][i], foundation_index[j][i + 1], foundation_index[j + 1][i], foundation_index[j + 1][i + 1]);
+    for (unsigned int j = 0; j < ny; ++j)
+      for (unsigned int i = 0; i < nx; ++i)
+        add(slope_index[j][i], slope_index[j][i + 1], slope_index[j + 1][i], slope_index[j + 1][i + 1]);
+
+    Triangulation<2> serial;
+    serial.create_triangulation(vertices, cells, SubCellData());
+    const double tol = 1e-9 * (right + toe + height + foundation);
+    for (auto &c : serial.active_cell_iterators())
+      for (const unsigned int f : c->face_indices())
+        if (c->face(f)->at_boundary())
+          {
+            const Point<2> m = c->face(f)->center();
+            types::boundary_id id = 3;
+            if (std::abs(m[0] - right) < tol)
+              id = 1;
+            else if (std::abs(m[1] + foundation) < tol)
+              id = 2;
+            else if (toe > 0 && std::abs(m[0] + toe) < tol)
+              id = 0;
+            c->face(f)->set_boundary_id(id);
+          }
+    distribute_coarse_mesh(serial, mesh);
+  }
+
   template <int dim>
   void box(parallel::distributed::Triangulation<dim> &mesh, const Point<dim> &size,
            const std::vector<unsigned int> &cells, double distortion)

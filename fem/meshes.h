@@ -25,6 +25,15 @@ namespace fem
   void quarter_opening(dealii::parallel::distributed::Triangulation<2> &mesh, double a, double outer,
                        unsigned int n_radial, unsigned int n_hoop);
 
+  /// A slope of height `height` and run `run` (toe at the origin, crest at
+  /// (run, height)) with `crest` of level ground behind the crest and a
+  /// foundation layer of depth `foundation` under it all (0: the base at the
+  /// toe) and `toe` of level ground in front of the toe. Structured cells,
+  /// about `cell` in size. Boundary ids: 0 the left side, 1 the right side,
+  /// 2 the base, 3 the ground surface (level ground, face and crest).
+  void slope(dealii::parallel::distributed::Triangulation<2> &mesh, double height, double run, double crest,
+             double foundation, double toe, double cell);
+
   /// A box [0, size] subdivided into `cells` per direction. Boundary ids:
   /// 0 x = 0, 1 x = size_x, 2 y = 0, 3 y = size_y (, 4 z = 0, 5 z = size_z).
   /// With `distortion` > 0 the interior vertices are moved at random by up to

@@ -132,10 +132,14 @@ namespace fem
     for (unsigned int k = 0; k < dim; ++k)
       for (unsigned int m = k; m < dim; ++m)
         {
-          Stress perturbed = strain;
-          perturbed[k][m] += h;
-          const Stress ds     = (mohr_coulomb_update(start + zone.elastic_stress(perturbed), zone).stress -
-                             update.stress) / h;
+          // Central differences: at an edge of the surface (a kink of the
+          // update) they average the one-sided derivatives.
+          Stress plus = strain, minus = strain;
+          plus[k][m] += h;
+          minus[k][m] -= h;
+          const Stress ds = (mohr_coulomb_update(start + zone.elastic_stress(plus), zone).stress -
+                             mohr_coulomb_update(start + zone.elastic_stress(minus), zone).stress) /
+                            (2 * h);
           const double factor = k == m ? 1.0 : 0.5;
           for (unsigned int i = 0; i < dim; ++i)
             for (unsigned int j = i; j < dim; ++j)
