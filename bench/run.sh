@@ -7,8 +7,13 @@
 #   REPS=3             repetitions of each (case, thread count); the table shows the median
 #   THREADS="1 2"      thread counts; the speed-up column is last / first
 #   STEPS=2000         timed cycles per run
-#   CASES="..."        a subset of the case names below (default: all)
-#   ENGINES="demfem"   codes to run (each is a set of engine_* functions below)
+#   CASES="..."        case names below [the four 10k/100k cases of the original set]
+#   SIZES="..."        keep only the cases of these sizes, e.g. SIZES="10k" or "10k 100k"
+#   ENGINES="demfem"   codes to run (each is a set of engine_* functions below), e.g.
+#                      ENGINES="demfem lammps liggghts yade"; the peers run MPI ranks
+#                      (LAMMPS, LIGGGHTS) or OpenMP threads (YADE -j) for THREADS
+#   PEER_MPI_YIELD=1   peers' idle MPI ranks yield the core (mpi_yield_when_idle); 0: not
+#   BUILD_JOBS=nproc   parallel jobs of the demfem build
 #   SETTLE_THREADS=1   threads for the one-off settling runs that fill the cache
 #   CACHE_DIR=...      settled packings [BUILD_DIR/bench-cache, git-ignored]
 #   RESULTS=...        the Markdown file to write [bench/RESULTS.md]
@@ -52,8 +57,22 @@ all_cases=(
   "3d-linear-100k  --dim 3 --n 100000 --law linear"
   "2d-linear-10k   --dim 2 --n 10000  --law linear"
   "3d-hertz-10k    --dim 3 --n 10000  --law hertz"
+  "3d-linear-1m    --dim 3 --n 1000000 --law linear"
+  "3d-hertz-100k   --dim 3 --n 100000 --law hertz"
+  "3d-hertz-1m     --dim 3 --n 1000000 --law hertz"
+  "2d-linear-100k  --dim 2 --n 100000 --law linear"
+  "3d-wide-100k    --dim 3 --n 100000 --law linear --radius-ratio 10"
 )
-CASES=${CASES:-$(for c in "${all_cases[@]}"; do echo "${c%% *}"; done)}
+CASES=${CASES:-"3d-linear-10k 3d-linear-100k 2d-linear-10k 3d-hertz-10k"}
+if [[ -n ${SIZES:-} ]]; then
+  kept=""
+  for c in $CASES; do
+    for s in $SIZES; do
+      [[ $c == *-"$s" ]] && kept="$kept $c"
+    done
+  done
+  CASES=${kept# }
+fi
 
 case_args() { # name -> options
   local c
@@ -85,7 +104,7 @@ engine_demfem_setup() {
   if [[ ! -f $build_dir/CMakeCache.txt ]]; then
     cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DDEMFEM_BUILD_BENCH=ON >/dev/null
   fi
-  cmake --build "$build_dir" -j"$(nproc)" --target bench_settled_bed >/dev/null
+  cmake --build "$build_dir" -j"${BUILD_JOBS:-$(nproc)}" --target bench_settled_bed >/dev/null
 }
 
 engine_demfem_describe() {
@@ -101,12 +120,18 @@ engine_demfem_cache() { echo "$CACHE_DIR/$1.csv"; }
 engine_demfem_prepare() {
   local cache
   cache=$(engine_demfem_cache "$1")
-  if [[ ! -f $cache ]]; then
-    echo "  demfem $1: settling (once; cached in $cache)" >&2
+  if [[ ! -f $cache || ! -f $cache.start ]]; then
+    [[ -f $cache ]] || echo "  demfem $1: settling (once; cached in $cache)" >&2
+    # --steps 0: settle (if the cache is missing or stale) and report the packing at rest,
+    # whose time step the other codes use.
     # shellcheck disable=SC2046
     "$demfem_bin" $(case_args "$1") --threads "$SETTLE_THREADS" --steps 0 --cache "$cache" \
-      2>"$raw_dir/settle-$1.log" >/dev/null
+      2>>"$raw_dir/settle-$1.log" >"$cache.start"
   fi
+}
+
+engine_demfem_time_step() { # case -> demfem's time step of the packing at rest
+  sed -n 's/.* time_step=\([^ ]*\).*/\1/p' "$(engine_demfem_cache "$1").start"
 }
 
 engine_demfem_run() {
@@ -116,12 +141,33 @@ engine_demfem_run() {
 }
 
 # LAMMPS, LIGGGHTS, YADE -----------------------------------------------------
-# Later work adds them here: engine_lammps_setup (find lmp, or return 1 to skip),
-# engine_lammps_prepare (write an input deck for the case from case_args, settle
-# with fix viscous/damping, write a restart or data file into $CACHE_DIR), and
-# engine_lammps_run (read it, run $STEPS steps with "-sf omp -pk omp $2", and turn
-# the loop time and memory lines of the log into the key=value line). Then
-# ENGINES="demfem lammps" bench/run.sh. Same for liggghts and yade.
+# Debian's packages (apt-get install lammps liggghts yade time python3-scipy); the work
+# is in bench/peers.py. Each reads demfem's settled packing of the case (so demfem
+# settles it first, even when it is not among ENGINES) and runs with demfem's time step
+# and the same contact parameters (bench/README.md, "Parameter mapping"). Their inputs,
+# logs and final packings are in $CACHE_DIR/peers/ENGINE/CASE.
+peers_py=(/usr/bin/python3 "$here/peers.py")
+peer_dir() { echo "$CACHE_DIR/peers/$1/$2"; }
+peer_setup() {
+  "${peers_py[@]}" available "$1" && { [[ -x $demfem_bin ]] || engine_demfem_setup; }
+}
+peer_prepare() {
+  engine_demfem_prepare "$2"
+  # shellcheck disable=SC2046
+  "${peers_py[@]}" prepare "$1" "$(peer_dir "$1" "$2")" "$(engine_demfem_cache "$2")" \
+    "$(engine_demfem_time_step "$2")" $(case_args "$2")
+}
+peer_run() {
+  # shellcheck disable=SC2046
+  "${peers_py[@]}" run "$1" "$(peer_dir "$1" "$2")" "$3" "$STEPS" $(case_args "$2") \
+    2>>"$raw_dir/run-$2.log"
+}
+for peer in lammps liggghts yade; do
+  eval "engine_${peer}_setup() { peer_setup $peer; }"
+  eval "engine_${peer}_describe() { \"\${peers_py[@]}\" describe $peer; }"
+  eval "engine_${peer}_prepare() { peer_prepare $peer \"\$1\"; }"
+  eval "engine_${peer}_run() { peer_run $peer \"\$1\" \"\$2\"; }"
+done
 
 # ---------------------------------------------------------------------------
 # Run
@@ -146,13 +192,15 @@ for e in "${engines[@]}"; do
   done
 done
 
-# Repetitions outermost, so that slow phases of a shared machine spread over all cases.
+# Repetitions outermost, so that slow phases of a shared machine spread over all cases;
+# the codes innermost, so that they alternate on each (case, thread count).
 for rep in $(seq 1 "$REPS"); do
-  for e in "${engines[@]}"; do
-    for c in $CASES; do
-      for t in $THREADS; do
-        line=$("engine_${e}_run" "$c" "$t")
-        echo "engine=$e case=$c rep=$rep threads_requested=$t $line" | tee -a "$raw" >&2
+  for c in $CASES; do
+    for t in $THREADS; do
+      for e in "${engines[@]}"; do
+        line=$("engine_${e}_run" "$c" "$t") || true
+        echo "engine=$e case=$c rep=$rep threads_requested=$t load=$(cut -d' ' -f1 /proc/loadavg) $line" \
+          | tee -a "$raw" >&2
       done
     done
   done
@@ -161,20 +209,6 @@ done
 # ---------------------------------------------------------------------------
 # RESULTS.md
 # ---------------------------------------------------------------------------
-value() { # key, then lines on stdin -> the values
-  sed -n "s/.* $1=\([^ ]*\).*/\1/p"
-}
-select_runs() { # engine case threads -> matching raw lines
-  grep " engine=$1 case=$2 rep=[0-9]* threads_requested=$3 " <(sed 's/^/ /' "$raw") || true
-}
-median() { # numbers on stdin -> median
-  sort -g | awk '{ v[NR] = $1 } END { if (NR == 0) print "nan"; else if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }'
-}
-range() { # numbers on stdin -> "min-max" in millions
-  sort -g | awk 'NR == 1 { lo = $1 } { hi = $1 } END { if (NR) printf "%.2f-%.2f", lo / 1e6, hi / 1e6 }'
-}
-fmt() { awk -v x="$1" -v f="$2" 'BEGIN { if (x == "nan" || x == "") print "-"; else printf f, x }'; }
-
 first_t=${THREADS%% *}
 last_t=${THREADS##* }
 cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n1)
@@ -184,47 +218,24 @@ commit=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)
 if [[ -n $(git -C "$root" status --porcelain 2>/dev/null) ]]; then
   commit="$commit (with uncommitted changes)"
 fi
+loads=$(sed -n 's/.* load=\([^ ]*\).*/\1/p' "$raw" | sort -g | awk 'NR == 1 { lo = $1 } { hi = $1; s += $1 } END { if (NR) printf "%s-%s (mean %.2f)", lo, hi, s / NR }')
 
 {
   echo "# Benchmark results"
   echo
-  echo "Written by \`bench/run.sh\`; see \`bench/README.md\` for the cases and how to read this."
+  echo "Written by \`bench/run.sh\`; see \`bench/README.md\` for the cases, the parameter mapping of the other codes and how to read this."
   echo
   echo "- date: $(date -u '+%Y-%m-%d %H:%M UTC')"
   echo "- machine: $cpu, $cores cores (nproc), $mem; $(uname -sr)"
-  echo "- load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
+  echo "- load average (1 min) at the start of the runs: $loads; at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
   for e in "${engines[@]}"; do
     echo "- $("engine_${e}_describe")"
   done
   echo "- git commit: $commit"
-  echo "- OpenMP waiting: OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-(not set)}, GOMP_SPINCOUNT=${GOMP_SPINCOUNT:-(not set)}"
-  echo "- $STEPS timed steps per run, $REPS repetitions of each (case, threads); the median is shown, with the range of the repetitions"
+  echo "- OpenMP waiting: OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-(not set)}, GOMP_SPINCOUNT=${GOMP_SPINCOUNT:-(not set)}; MPI ranks yield when idle: $([[ ${PEER_MPI_YIELD:-1} == 1 ]] && echo yes || echo no)"
+  echo "- $STEPS timed steps per run, $REPS repetitions of each (case, threads, code), the codes alternating; the median is shown, with the range of the repetitions"
   echo
-  echo "| engine | case | N | law | dt [s] | particle-steps/s, $first_t thread(s) | particle-steps/s, $last_t threads | speed-up $last_t/$first_t | range [M/s], $first_t / $last_t | bytes/particle (model) | peak RSS bytes/particle | contacts/particle | rebuilds | same result for all thread counts |"
-  echo "|---|---|---:|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---|"
-  for e in "${engines[@]}"; do
-    for c in $CASES; do
-      runs_first=$(select_runs "$e" "$c" "$first_t")
-      runs_last=$(select_runs "$e" "$c" "$last_t")
-      all_runs=$(grep " engine=$e case=$c " <(sed 's/^/ /' "$raw") || true)
-      [[ -z $all_runs ]] && continue
-      n=$(value n <<<"$all_runs" | head -n1)
-      law=$(value law <<<"$all_runs" | head -n1)
-      dt=$(value time_step <<<"$all_runs" | median)
-      p1=$(value particle_steps_per_second <<<"$runs_first" | median)
-      p2=$(value particle_steps_per_second <<<"$runs_last" | median)
-      r1=$(value particle_steps_per_second <<<"$runs_first" | range)
-      r2=$(value particle_steps_per_second <<<"$runs_last" | range)
-      speedup=$(awk -v a="$p1" -v b="$p2" 'BEGIN { if (a > 0) printf "%.2f", b / a; else print "-" }')
-      bpp=$(value bytes_per_particle <<<"$all_runs" | median)
-      rss=$(value peak_rss_bytes_per_particle <<<"$all_runs" | median)
-      cn=$(value contacts_per_particle <<<"$all_runs" | median)
-      reb=$(value rebuilds <<<"$all_runs" | median)
-      sums=$(value checksum <<<"$all_runs" | sort -u | wc -l)
-      same=$([[ $sums == 1 ]] && echo yes || echo "NO ($sums different)")
-      echo "| $e | $c | $n | $law | $(fmt "$dt" %.3g) | $(fmt "$p1" %.3g) | $(fmt "$p2" %.3g) | $speedup | $r1 / $r2 | $(fmt "$bpp" %.0f) | $(fmt "$rss" %.0f) | $(fmt "$cn" %.2f) | $(fmt "$reb" %.0f) | $same |"
-    done
-  done
+  /usr/bin/python3 "$here/report.py" "$raw" "$first_t" "$last_t"
   echo
   if [[ -n ${RESULTS_NOTE:-} ]]; then
     echo "$RESULTS_NOTE"
