@@ -59,9 +59,9 @@ def main(raw, first_t, last_t):
             engines.append(r["engine"])
     print("| case | engine | N | law | dt [s] | particle-steps/s, %s thread(s) | particle-steps/s, %s threads "
           "| speed-up %s/%s | range [M/s], %s / %s | demfem / this, %s thread(s) | demfem / this, %s threads "
-          "| peak RSS bytes/particle | bytes/particle (model) | contacts/particle | kinetic energy [J] "
+          "| peak RSS bytes/particle, %s thread(s) | bytes/particle (model), %s thread(s) | contacts/particle | kinetic energy [J] "
           "| rebuilds | sanity | same result for all thread counts |"
-          % (first_t, last_t, last_t, first_t, first_t, last_t, first_t, last_t))
+          % (first_t, last_t, last_t, first_t, first_t, last_t, first_t, last_t, first_t, first_t))
     print("|---|---|---:|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---|")
     for c in cases:
         by_engine = {e: [r for r in runs if r["case"] == c and r["engine"] == e] for e in engines}
@@ -77,6 +77,7 @@ def main(raw, first_t, last_t):
                 continue
             ok = [r for r in rs if "failed" not in r]
             failed = len(rs) - len(ok)
+            first = [r for r in ok if r["threads_requested"] == first_t]
             dim = int(rs[0].get("dim", 3))
             n = int(rs[0].get("n", 0))
             law = rs[0].get("law", "?")
@@ -111,8 +112,8 @@ def main(raw, first_t, last_t):
             print("| %s | %s | %d | %s | %s | %s | %s | %s | %s / %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |"
                   % (c, label, n, law, fmt(median([num(r, "time_step") for r in ok])),
                      fmt(p1), fmt(p2), fmt(up, "%.2f"), r1, r2, fmt(ratio1, "%.2f"), fmt(ratio2, "%.2f"),
-                     fmt(median([num(r, "peak_rss_bytes_per_particle") for r in ok]), "%.0f"),
-                     fmt(median([num(r, "bytes_per_particle") for r in ok]), "%.0f"),
+                     fmt(median([num(r, "peak_rss_bytes_per_particle") for r in first]), "%.0f"),
+                     fmt(median([num(r, "bytes_per_particle") for r in first]), "%.0f"),
                      fmt(cn, "%.3f"), fmt(ke, "%.2g"),
                      fmt(median([num(r, "rebuilds") for r in ok]), "%.0f"), sanity, same))
 
