@@ -17,6 +17,8 @@
 #   SETTLE_THREADS=1   threads for the one-off settling runs that fill the cache
 #   CACHE_DIR=...      settled packings [BUILD_DIR/bench-cache, git-ignored]
 #   RESULTS=...        the Markdown file to write [bench/RESULTS.md]
+#   RESULTS_NOTE=...   Markdown text put under the table
+#   REPORT_ONLY=1      run nothing: write RESULTS from the raw lines of the last run
 #   GOMP_SPINCOUNT     2000 unless it or OMP_WAIT_POLICY is set: idle OpenMP threads
 #                      spin briefly, then sleep. libgomp's default (long spinning) makes
 #                      many-thread runs up to 10 times slower when other jobs take a core;
@@ -45,7 +47,7 @@ RESULTS=${RESULTS:-$here/RESULTS.md}
 raw_dir=$build_dir/bench-results
 mkdir -p "$CACHE_DIR" "$raw_dir"
 raw=$raw_dir/raw.txt
-: >"$raw"
+[[ ${REPORT_ONLY:-0} == 1 ]] || : >"$raw"
 
 # ---------------------------------------------------------------------------
 # The cases: name, then the case's options of bench_settled_bed (anything but the
@@ -194,7 +196,7 @@ done
 
 # Repetitions outermost, so that slow phases of a shared machine spread over all cases;
 # the codes innermost, so that they alternate on each (case, thread count).
-for rep in $(seq 1 "$REPS"); do
+for rep in $(seq 1 "$([[ ${REPORT_ONLY:-0} == 1 ]] && echo 0 || echo "$REPS")"); do
   for c in $CASES; do
     for t in $THREADS; do
       for e in "${engines[@]}"; do
