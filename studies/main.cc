@@ -1,6 +1,7 @@
 // demfem: one executable for every study.
 #include <dem/simulation.h>
 #include <studies/deck/deck.h>
+#include <studies/far_field/far_field_study.h>
 #include <studies/study_runner.h>
 
 #include <deal.II/base/parameter_handler.h>
@@ -16,7 +17,7 @@ namespace
 Usage:
   demfem run DECK.prm          run the study described by a deck
   demfem print-parameters [--study generic|"direct shear"|biaxial|triaxial|brazilian|
-                           "uniaxial compression"]
+                           "uniaxial compression"|tunnel|slope|"site response"]
                           [--dim 2|3]
                           [--format reference|prm]
                                print every deck entry with its default, allowed
@@ -62,13 +63,14 @@ particles.xdmf with particles_*.h5 for ParaView).
           }
       }
     if (study != "generic" && study != "direct shear" && study != "biaxial" && study != "triaxial" &&
-        study != "brazilian" && study != "uniaxial compression")
+        study != "brazilian" && study != "uniaxial compression" && !studies::is_far_field_study(study))
       {
         std::cerr << "demfem print-parameters: --study must be generic, \"direct shear\", biaxial, "
-                     "triaxial, brazilian or \"uniaxial compression\"\n";
+                     "triaxial, brazilian, \"uniaxial compression\", tunnel, slope or \"site response\"\n";
         return 1;
       }
-    if (study == "biaxial" || study == "triaxial" || study == "brazilian" || study == "uniaxial compression")
+    if (study == "biaxial" || study == "triaxial" || study == "brazilian" || study == "uniaxial compression" ||
+        studies::is_far_field_study(study))
       {
         const int needed = study == "triaxial" ? 3 : 2;
         if (dim_given && dim != needed)

@@ -3,6 +3,7 @@
 #include <studies/brazilian/brazilian_study.h>
 #include <studies/compression/compression_study.h>
 #include <studies/direct_shear/direct_shear_study.h>
+#include <studies/far_field/far_field_study.h>
 #include <studies/study_runner.h>
 
 #include <sys/wait.h>
@@ -22,12 +23,15 @@ namespace studies
 {
   void declare_top_level(Deck &deck)
   {
-    deck.declare("study", "generic", dealii::Patterns::Selection("generic|direct shear|biaxial|triaxial|brazilian|uniaxial compression"), "",
+    deck.declare("study", "generic", dealii::Patterns::Selection("generic|direct shear|biaxial|triaxial|brazilian|uniaxial compression|tunnel|slope|site response"), "",
                  "Kind of study: generic (particles and walls from the deck), direct shear "
                  "(the PFC textbook's shear box test, 2D or 3D), biaxial (2D) or triaxial (3D, "
                  "cylindrical or cubical specimen) compression under a confining pressure, "
                  "brazilian (2D: the splitting test of a bonded disc), uniaxial compression (2D: "
-                 "of a bonded rectangle).");
+                 "of a bonded rectangle); on the finite-element far field alone (plane strain): tunnel (a "
+                 "circular opening under in-situ stress), slope (factor of safety by strength "
+                 "reduction), site response (a soil column on rock under vertically incident shear "
+                 "waves).");
     deck.declare("dimension", "2", dealii::Patterns::Integer(2, 3), "",
                  "2: discs of unit thickness; 3: spheres.");
     deck.declare("materials", "", dealii::Patterns::Anything(), "",
@@ -78,10 +82,12 @@ namespace studies
     loaded.names.walls     = first.get_names("walls");
     loaded.names.regions   = first.get_names("measurement regions");
     loaded.names.stages    = first.get_names("stages");
-    if (loaded.names.materials.empty())
-      first.fail("materials", "at least one material name");
     loaded.dimension = static_cast<int>(first.get_integer("dimension"));
     loaded.study     = first.get("study");
+    if (loaded.names.materials.empty() && !is_far_field_study(loaded.study))
+      first.fail("materials", "at least one material name");
+    if (is_far_field_study(loaded.study) && loaded.dimension != 2)
+      first.fail("dimension", "2 for the " + loaded.study + " study (plane strain)");
 
     // Pass 2: everything, strictly (an unknown key is an error).
     loaded.deck = std::make_unique<Deck>(file);
@@ -95,7 +101,9 @@ namespace studies
       }
     if ((loaded.study == "brazilian" || loaded.study == "uniaxial compression") && loaded.dimension != 2)
       first.fail("study", "'" + loaded.study + "' in 2D (a specimen of unit thickness; 3D is not available)");
-    if (loaded.study == "direct shear")
+    if (is_far_field_study(loaded.study))
+      declare_far_field_study(*loaded.deck, loaded.study);
+    else if (loaded.study == "direct shear")
       declare_direct_shear_study(*loaded.deck, loaded.dimension, loaded.names.materials,
                                  loaded.names.regions);
     else if (loaded.study == "brazilian" || loaded.study == "uniaxial compression")
@@ -113,6 +121,8 @@ namespace studies
   {
     int run_loaded(LoadedDeck &loaded)
     {
+      if (is_far_field_study(loaded.study))
+        return run_far_field_study(*loaded.deck, loaded.study);
       if (loaded.study == "direct shear")
         return loaded.dimension == 2
                  ? run_direct_shear_study<2>(*loaded.deck, loaded.names.materials, loaded.names.regions)
@@ -131,7 +141,7 @@ namespace studies
     std::pair<std::string, std::string> output_entry(const std::string &study)
     {
       if (study == "direct shear" || study == "biaxial" || study == "triaxial" || study == "brazilian" ||
-          study == "uniaxial compression")
+          study == "uniaxial compression" || is_far_field_study(study))
         return {study, "output directory"};
       return {"run", "output directory"};
     }
@@ -366,7 +376,9 @@ namespace studies
     Deck deck("(reference)");
     declare_top_level(deck);
     DeckNames names; // one example material and wall
-    if (study == "direct shear")
+    if (is_far_field_study(study))
+      declare_far_field_study(deck, study);
+    else if (study == "direct shear")
       declare_direct_shear_study(deck, dim, names.materials, names.regions);
     else if (study == "biaxial" || study == "triaxial")
       declare_compression_study(deck, dim, names.materials, names.regions);

@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""Figures of a demfem far-field study: plot_far_field.py RESULTS_DIR.
+
+tunnel: plots/convergence.png (errors against Kirsch's closed form against the
+number of unknowns) and plots/stress_profiles.png (radial and hoop stress along
+the sidewall and crown axes with the closed form); slope: plots/mechanism.png
+(plastic strain at the largest stable factor) and plots/strength_reduction.png
+(crest displacement of every trial factor); site response:
+plots/amplification.png (surface / incident motion against frequency with the
+closed form) and plots/surface_motion.png.
+"""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import read_csv, read_rows, save  # noqa: E402
+
+
+def tunnel(out, summary, plots):
+    h = read_csv(os.path.join(out, "history.csv"))
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    dofs = h["degrees of freedom [-]"]
+    ax.loglog(dofs, h["displacement error [-]"], "o-", label="wall displacement")
+    ax.loglog(dofs, h["stress error [-]"], "s-", label="stress (r < 5a, of p)")
+    ax.axhline(0.02, color="k", ls=":", lw=1, label="2 %")
+    ax.set_xlabel("degrees of freedom")
+    ax.set_ylabel("largest error against Kirsch")
+    ax.set_title("Circular opening, Q%d, K0 = %g" % (summary["element degree"], summary["k0"]))
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    save(fig, os.path.join(plots, "convergence.png"))
+
+    rows = read_rows(os.path.join(out, "profile.csv"))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
+    p = summary["vertical stress [Pa]"]
+    a = summary["radius [m]"]
+    for ax, axis in zip(axes, ["sidewall", "crown"]):
+        sel = sorted(((float(r["radius [m]"]), r) for r in rows if r["axis"] == axis), key=lambda x: x[0])
+        r_ = [x / a for x, _ in sel]
+        for key, label, c in [("radial stress [Pa]", "radial", "C0"), ("hoop stress [Pa]", "hoop", "C3")]:
+            ax.plot(r_, [-float(r[key]) / p for _, r in sel], ".", color=c, ms=3, label=label + " (FE)")
+            ax.plot(r_, [-float(r["closed-form " + key]) / p for _, r in sel], "-", color=c, lw=1,
+                    label=label + " (Kirsch)")
+        ax.set_xlabel("r / a")
+        ax.set_title(axis + " axis")
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel("stress / p (compression positive)")
+    axes[0].legend()
+    save(fig, os.path.join(plots, "stress_profiles.png"))
+
+
+def slope(out, summary, plots):
+    pts = read_csv(os.path.join(out, "plastic_strain.csv"))
+    fig, ax = plt.subplots(figsize=(9, 4))
+    sc = ax.scatter(pts["x [m]"], pts["y [m]"], c=pts["plastic strain [-]"], s=6, cmap="magma_r")
+    fig.colorbar(sc, ax=ax, label="plastic strain")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("Plastic strain at F = %.3f (factor of safety %.3f)"
+                 % (summary["largest stable factor"], summary["factor of safety"]))
+    save(fig, os.path.join(plots, "mechanism.png"))
+
+    h = read_rows(os.path.join(out, "history.csv"))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for stable, marker, label in [("1", "o", "equilibrium"), ("0", "x", "no equilibrium")]:
+        sel = [r for r in h if r["equilibrium [-]"] == stable]
+        ax.plot([float(r["factor [-]"]) for r in sel], [float(r["crest displacement [m]"]) * 1e3 for r in sel],
+                marker, label=label)
+    ax.axvline(summary["factor of safety"], color="k", ls=":", lw=1)
+    ax.set_xlabel("strength reduction factor F")
+    ax.set_ylabel("crest displacement [mm]")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    save(fig, os.path.join(plots, "strength_reduction.png"))
+
+
+def site_response(out, summary, plots):
+    s = read_csv(os.path.join(out, "amplification.csv"))
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.plot(s["frequency [Hz]"], s["amplification [-]"], label="FE column")
+    ax.plot(s["frequency [Hz]"], s["closed-form amplification [-]"], "--", label="closed form")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("surface / incident motion")
+    ax.set_title("H = %g m, Vs = %g m/s, impedance ratio %.3g" % (
+        summary["layer thickness [m]"], summary["shear wave speed [m/s]"],
+        summary["impedance ratio rho Vs / (rho_r Vr)"]))
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    save(fig, os.path.join(plots, "amplification.png"))
+
+    h = read_csv(os.path.join(out, "history.csv"))
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    ax.plot(h["time [s]"], h["incident velocity [m/s]"], label="incident")
+    ax.plot(h["time [s]"], h["surface velocity [m/s]"], label="surface")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("velocity [m/s]")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    save(fig, os.path.join(plots, "surface_motion.png"))
+
+
+def main(out):
+    summary = json.load(open(os.path.join(out, "summary.json")))
+    plots = os.path.join(out, "plots")
+    os.makedirs(plots, exist_ok=True)
+    {"tunnel": tunnel, "slope": slope, "site response": site_response}[summary["study"]](out, summary, plots)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
