@@ -1,5 +1,6 @@
 #include <dem/bonds/bond_forces.h>
 #include <dem/core/deterministic_reduction.h>
+#include <dem/integrate/damping.h>
 #include <dem/simulation.h>
 
 #include <algorithm>
@@ -44,17 +45,6 @@ namespace dem
         return *this;
       }
     };
-
-    /// Local plus viscous damping of one degree of freedom with force f and
-    /// velocity v: returns the damping force.
-    inline double damping_force(const double f, const double v, const double mass,
-                                const double alpha, const double viscous)
-    {
-      double d = -viscous * mass * v;
-      if (alpha > 0 && v != 0)
-        d -= alpha * std::abs(f) * (v > 0 ? 1.0 : -1.0);
-      return d;
-    }
   } // namespace
 
   template <int dim>
@@ -87,6 +77,12 @@ namespace dem
       if (!(particles.radius[i] > 0) || !(particles.mass[i] > 0))
         throw std::invalid_argument(describe(particles, i) +
                                     ": radius and mass must be positive");
+    check_clumps();
+    if (!clumps.empty())
+      {
+        link_pebbles();
+        place_pebbles();
+      }
 
     skin_ = settings_.skin;
     if (skin_ <= 0)
@@ -169,6 +165,8 @@ namespace dem
       double work = 0;
       for (std::size_t i = b; i < e; ++i)
         {
+          if (particles.in_clump(i))
+            continue; // moved with its clump
           const Vector<dim> dx = particles.velocity[i] * dt;
           particles.position[i] += dx;
           for (int d = 0; d < dim; ++d)
@@ -177,6 +175,9 @@ namespace dem
         }
       return work;
     });
+    double clump_travel = 0;
+    if (!clumps.empty())
+      accumulated_.body_work += move_clumps(clump_travel);
     double wall_travel = 0;
     for (auto &w : walls)
       {
@@ -184,7 +185,7 @@ namespace dem
         w.move(dt);
       }
     wall_travel_ += wall_travel;
-    particle_travel_ += max_speed_ * dt;
+    particle_travel_ += std::max(max_speed_ * dt, clump_travel);
   }
 
   template <int dim>
@@ -212,14 +213,25 @@ namespace dem
             for (std::size_t k = 0; k < n; ++k)
               old_to_new[order[k]] = static_cast<std::uint32_t>(k);
             bonds_.remap(old_to_new);
+            for (auto &i : clumps.pebble_index)
+              i = old_to_new[i];
           }
         pair_history = contacts_.touching_history(old_to_new);
         wall_history = wall_contacts_.touching_history(old_to_new);
       }
-    else if (!bonds_.empty())
-      bonds_.relink(particles.id); // particles were added or removed: find the ends by id
+    else
+      {
+        // Particles were added or removed: find the bonds' ends and the
+        // pebbles by id.
+        if (!bonds_.empty())
+          bonds_.relink(particles.id);
+        if (!clumps.empty())
+          link_pebbles();
+      }
     PairIndex index;
     search_.build(particles.position, particles.radius, skin_, index);
+    if (!clumps.empty())
+      remove_pairs_within_clumps(index); // the pebbles of a clump never touch
     contacts_.adopt(std::move(index), pair_history, n);
     if (!bonds_.empty())
       {
@@ -316,7 +328,10 @@ namespace dem
                   m += bonds_.moment_i[b];
                 }
             }
-        particles.force[i]  = f + particles.mass[i] * settings_.gravity;
+        // Gravity on a pebble acts on its clump (gather_clump_forces()).
+        if (!particles.in_clump(i))
+          f += particles.mass[i] * settings_.gravity;
+        particles.force[i]  = f;
         particles.moment[i] = m;
       }
 
@@ -375,10 +390,16 @@ namespace dem
     const double      dt      = dt_;
     const double      alpha   = settings_.local_damping;
     const double      viscous = settings_.viscous_damping;
-    const auto t = deterministic_sum<ParticleTotals>(n, [&](std::size_t b, std::size_t e) {
+    // The clumps' force and moment after the post-force hooks, which may add
+    // forces to pebbles.
+    if (!clumps.empty())
+      gather_clump_forces();
+    auto t = deterministic_sum<ParticleTotals>(n, [&](std::size_t b, std::size_t e) {
       ParticleTotals t;
       for (std::size_t i = b; i < e; ++i)
         {
+          if (particles.in_clump(i))
+            continue; // a pebble moves with its clump
           Vector<dim>        &v     = particles.velocity[i];
           Rotation<dim>      &w     = particles.spin[i];
           const Vector<dim>   f     = particles.force[i];
@@ -424,6 +445,20 @@ namespace dem
         }
       return t;
     });
+    if (!clumps.empty())
+      {
+        const ClumpTotals tc = update_clump_velocities();
+        if (tc.bad_clump >= 0)
+          throw DivergenceError("the run diverged at step " + std::to_string(n_steps_) +
+                                ", time " + std::to_string(time_) + " s: clump id " +
+                                std::to_string(clumps.id[tc.bad_clump]) +
+                                " has a non-finite velocity or spin (time step too large for "
+                                "the stiffness, or a bad input)");
+        t.unbalanced_sum += tc.unbalanced_sum;
+        t.n_free += tc.n_free;
+        t.damping += tc.damping;
+        t.max_speed2 = std::max(t.max_speed2, tc.max_speed2);
+      }
     if (t.bad_particle >= 0)
       throw DivergenceError("the run diverged at step " + std::to_string(n_steps_) + ", time " +
                             std::to_string(time_) + " s: " +
@@ -450,7 +485,7 @@ namespace dem
     double dt = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < n; ++i)
       {
-        if ((particles.fixity[i] & fixity::all) == fixity::all)
+        if ((particles.fixity[i] & fixity::all) == fixity::all || particles.in_clump(i))
           continue;
         const std::uint16_t a = particles.material[i];
         const double        r = particles.radius[i];
@@ -466,6 +501,7 @@ namespace dem
         if (kr > 0)
           dt = std::min(dt, std::sqrt(particles.inertia[i] / kr));
       }
+    clump_time_step(k_tran, k_rot, dt);
     if (!std::isfinite(dt))
       throw std::invalid_argument("no time step can be estimated: no free particle with a "
                                   "contact stiffness; give a fixed time step");
@@ -519,8 +555,15 @@ namespace dem
     e.kinetic = deterministic_sum<double>(particles.size(), [&](std::size_t b, std::size_t end) {
       double k = 0;
       for (std::size_t i = b; i < end; ++i)
-        k += 0.5 * (particles.mass[i] * particles.velocity[i].squaredNorm() +
-                    particles.inertia[i] * particles.spin[i].squaredNorm());
+        if (!particles.in_clump(i))
+          k += 0.5 * (particles.mass[i] * particles.velocity[i].squaredNorm() +
+                      particles.inertia[i] * particles.spin[i].squaredNorm());
+      return k;
+    });
+    e.kinetic += deterministic_sum<double>(clumps.size(), [&](std::size_t b, std::size_t end) {
+      double k = 0;
+      for (std::size_t c = b; c < end; ++c)
+        k += clumps.kinetic_energy(c);
       return k;
     });
     return e;
@@ -543,7 +586,7 @@ namespace dem
   std::size_t Simulation<dim>::memory_bytes() const
   {
     return particles.memory_bytes() + contacts_.memory_bytes() + search_.memory_bytes() +
-           bonds_.memory_bytes() +
+           bonds_.memory_bytes() + clumps.memory_bytes() +
            wall_contacts_.particle.capacity() * (8 + 2 * sizeof(Vector<dim>) + 1);
   }
 

@@ -4,6 +4,8 @@
 #include <dem/bonds/bond_list.h>
 #include <dem/bonds/bond_parameters.h>
 #include <dem/bonds/breakage_events.h>
+#include <dem/clumps/clump_template.h>
+#include <dem/core/clump_store.h>
 #include <dem/contact/force_model.h>
 #include <dem/core/contact_list.h>
 #include <dem/core/material.h>
@@ -100,6 +102,12 @@ namespace dem
     ParticleStore<dim>     particles;
     std::vector<Wall<dim>> walls;
     std::vector<Material>  materials;
+    /// Rigid clumps (docs/clumps.md); their pebbles are particles. Add them
+    /// with add_clump() or replace_balls_by_clumps(); their velocities, spins
+    /// (ClumpStore::set_spin) and fixity may be set by hand.
+    ClumpStore<dim> clumps;
+
+    using Orientation = typename RigidRotation<dim>::Orientation;
 
     const SimulationSettings<dim> &settings() const { return settings_; }
 
@@ -225,7 +233,65 @@ namespace dem
                                            : mode == BreakageMode::shear ? n_broken_shear_ : 0;
     }
 
+    /**
+     * Add a rigid clump of `shape` (scaled as wanted) with its centroid at
+     * `centroid` and its reference frame turned by `orientation`, of density
+     * `density` [kg/m^3] (<= 0: the material's), at rest. Its pebbles become
+     * particles of material `material` with the ids first_id, first_id + 1, ...
+     * (0: the ids after the largest in use). Returns the clump's index. May be
+     * called before initialize() or between steps. Throws
+     * std::invalid_argument for an unknown material.
+     */
+    std::size_t add_clump(const ClumpTemplate<dim> &shape, const Vector<dim> &centroid,
+                          const Orientation &orientation, std::uint16_t material,
+                          double density = 0, std::uint64_t first_id = 0);
+
+    /**
+     * Replace free particles (balls) by clumps of `shape`, each scaled to the
+     * ball's diameter (volume-equivalent, so of the same volume and, with the
+     * ball's density, the same mass), with its centroid at the ball's centre,
+     * turned at random (uniform over all orientations, drawn from `seed` in the
+     * order of the balls' ids), with the ball's material, groups, fixity,
+     * velocity and spin. Only balls that pass `filter` (empty: all) are
+     * replaced. Their bonds are dropped. Returns the number of balls replaced.
+     */
+    std::size_t replace_balls_by_clumps(
+      const ClumpTemplate<dim> &shape, std::uint64_t seed,
+      const std::function<bool(const ParticleStore<dim> &, std::size_t)> &filter = {});
+
+    /// Mass of all bodies, free particles and clumps [kg].
+    double total_mass() const;
+
+    /// Linear momentum of all bodies at the last mid-step [kg m/s].
+    Vector<dim> linear_momentum() const;
+
   private:
+    /// Sums over clumps for the velocity update.
+    struct ClumpTotals
+    {
+      double unbalanced_sum = 0, n_free = 0, damping = 0, max_speed2 = 0;
+      long   bad_clump = -1;
+      ClumpTotals &operator+=(const ClumpTotals &o);
+    };
+    /// Local pebble indices and ParticleStore::clump from the pebbles' ids.
+    void link_pebbles();
+    /// Pebble positions, velocities, spins and fixity from the clumps' state.
+    void place_pebbles();
+    /// Drop the pairs of pebbles of one clump from a neighbour list.
+    void remove_pairs_within_clumps(PairIndex &index) const;
+    /// Move the clumps and their pebbles over the step; returns the work of
+    /// gravity and raises `travel` to the largest pebble displacement.
+    double move_clumps(double &travel);
+    /// The force and moment on each clump from its pebbles and gravity.
+    void gather_clump_forces();
+    /// Damping and the rigid-body velocity update of the clumps.
+    ClumpTotals update_clump_velocities();
+    /// Add the clumps' critical time steps to `dt` (k_tran, k_rot per particle).
+    void clump_time_step(const std::vector<double> &k_tran, const std::vector<double> &k_rot,
+                         double &dt) const;
+    /// Check the clumps before the first step.
+    void check_clumps() const;
+
     /// The force model of the materials and the law, checked for the pairs in use.
     void set_up_force_model();
     /// The fixed time step, or the safety factor times the critical estimate.

@@ -43,6 +43,8 @@ namespace dem
         std::uint32_t i = index.row_of[k], j = index.column[k];
         if (!passes[i] || !passes[j])
           continue;
+        if (particles.in_clump(i) && particles.clump[i] == particles.clump[j])
+          continue; // pebbles of one clump are one rigid body
         const double gap = (particles.position[j] - particles.position[i]).norm() -
                            particles.radius[i] - particles.radius[j];
         const double tolerance =

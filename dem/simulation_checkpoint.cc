@@ -14,8 +14,9 @@ namespace dem
     constexpr char          magic[8] = {'D', 'E', 'M', 'F', 'E', 'M', 'C', 'K'};
     /// 2: the walls' radial motion; 3: bonds, breakage events and the bond
     /// energies, the contacts' bonded flags; 4: the contact bonds' stiffness
-    /// in compression. Older versions are still read.
-    constexpr std::uint32_t version = 4;
+    /// in compression; 5: rigid clumps and the particles' clump indices.
+    /// Older versions are still read.
+    constexpr std::uint32_t version = 5;
 
     /// The energy account of versions 1 and 2, before the bond energies.
     struct EnergyAccountBeforeBonds
@@ -51,6 +52,29 @@ namespace dem
       f(b.moment_j);
       f(b.particle_start);
       f(b.particle_entries);
+    }
+
+    /// The arrays of a clump store, in the order they are written.
+    template <typename Clumps, typename F>
+    void for_each_clump_array(Clumps &c, F &&f)
+    {
+      f(c.position);
+      f(c.velocity);
+      f(c.orientation);
+      f(c.half_orientation);
+      f(c.spin);
+      f(c.angular_momentum);
+      f(c.force);
+      f(c.moment);
+      f(c.mass);
+      f(c.inverse_mass);
+      f(c.principal_inertia);
+      f(c.fixity);
+      f(c.id);
+      f(c.pebble_start);
+      f(c.pebble_offset);
+      f(c.pebble_id);
+      f(c.pebble_index);
     }
 
     /// Plain values and fixed-size Eigen objects, as their bytes.
@@ -278,6 +302,8 @@ namespace dem
     w.value<std::uint64_t>(n_broken_tension_);
     w.value<std::uint64_t>(n_broken_shear_);
     w.value(bond_strain_energy_);
+    w.vector(p.clump);
+    for_each_clump_array(clumps, [&](const auto &v) { w.vector(v); });
     w.value(magic); // the end
     io::write_file_atomically(file, w.str());
   }
@@ -449,13 +475,22 @@ namespace dem
         r.value(n_shear);
         r.value(bond_strain);
       }
+    ClumpStore<dim> clump_store;
+    if (file_version >= 5)
+      {
+        r.vector(p.clump);
+        for_each_clump_array(clump_store, [&](auto &v) { r.vector(v); });
+      }
+    else
+      p.clump.assign(p.position.size(), no_clump);
     char tail[8];
     r.value(tail);
     if (std::memcmp(tail, magic, sizeof magic) != 0)
       r.fail("the file is damaged (no end mark)");
     const std::size_t n = p.position.size();
     for (const std::size_t size : {p.velocity.size(), p.spin.size(), p.radius.size(), p.mass.size(),
-                                   p.id.size(), p.material.size(), p.fixity.size(), p.groups.size()})
+                                   p.id.size(), p.material.size(), p.fixity.size(), p.groups.size(),
+                                   p.clump.size()})
       if (size != n)
         r.fail("the particle arrays differ in length");
     if (c.bonded.size() != c.pairs.n_pairs())
@@ -467,6 +502,25 @@ namespace dem
     for (std::size_t b = 0; b < bonds.size(); ++b)
       if (bonds.particle_i[b] >= n || bonds.particle_j[b] >= n)
         r.fail("a bond refers to a particle that does not exist");
+
+    if (clump_store.pebble_start.empty())
+      r.fail("the clump arrays differ in length");
+    for (const std::size_t size :
+         {clump_store.velocity.size(), clump_store.orientation.size(),
+          clump_store.half_orientation.size(), clump_store.spin.size(),
+          clump_store.angular_momentum.size(), clump_store.force.size(),
+          clump_store.moment.size(), clump_store.inverse_mass.size(),
+          clump_store.principal_inertia.size(), clump_store.fixity.size(),
+          clump_store.id.size(), clump_store.pebble_start.size() - 1})
+      if (size != clump_store.size())
+        r.fail("the clump arrays differ in length");
+    if (clump_store.pebble_start.back() != clump_store.n_pebbles() ||
+        clump_store.pebble_offset.size() != clump_store.n_pebbles() ||
+        clump_store.pebble_index.size() != clump_store.n_pebbles())
+      r.fail("the clump arrays differ in length");
+    for (const auto i : clump_store.pebble_index)
+      if (i >= n)
+        r.fail("a clump refers to a particle that does not exist");
 
     // All read: take it.
     settings_          = std::move(s);
@@ -496,6 +550,7 @@ namespace dem
     n_broken_tension_  = n_tension;
     n_broken_shear_    = n_shear;
     bond_strain_energy_ = bond_strain;
+    clumps             = std::move(clump_store);
     if (initialized_)
       set_up_force_model();
   }

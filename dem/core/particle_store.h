@@ -54,9 +54,15 @@ namespace dem
     std::vector<std::uint32_t> groups;
     /// Stable identifier, unique in a simulation, kept through reordering.
     std::vector<std::uint64_t> id;
+    /// The index of the clump this particle is a pebble of (ClumpStore), or
+    /// no_clump (0xffffffff) for a free particle.
+    std::vector<std::uint32_t> clump;
 
     /// Number of particles.
     std::size_t size() const { return radius.size(); }
+
+    /// True if particle i is a pebble of a clump (it moves with the clump).
+    bool in_clump(const std::size_t i) const { return clump[i] != 0xffffffffu; }
 
     /// Append one particle at rest; mass and inertia from density and radius.
     /// Returns its local index.
@@ -79,6 +85,7 @@ namespace dem
       fixity.push_back(fixity::none);
       groups.push_back(0u);
       id.push_back(particle_id);
+      clump.push_back(0xffffffffu);
       return radius.size() - 1;
     }
 
@@ -109,6 +116,7 @@ namespace dem
       apply(fixity, order);
       apply(groups, order);
       apply(id, order);
+      apply(clump, order);
     }
 
     /// Remove all particles.
@@ -123,7 +131,7 @@ namespace dem
              material.capacity() * sizeof(std::uint16_t) +
              fixity.capacity() * sizeof(std::uint8_t) +
              groups.capacity() * sizeof(std::uint32_t) +
-             id.capacity() * sizeof(std::uint64_t);
+             id.capacity() * sizeof(std::uint64_t) + clump.capacity() * sizeof(std::uint32_t);
     }
 
   private:

@@ -330,6 +330,12 @@ namespace dem::io
     std::vector<std::int64_t> connectivity(n);
     for (std::size_t i = 0; i < n; ++i)
       connectivity[i] = static_cast<std::int64_t>(i);
+    // The clump of each pebble (ParaView colours by it), -1 for a free particle.
+    std::vector<std::int64_t> clump(n, -1);
+    if (p.clump.size() == n)
+      for (std::size_t i = 0; i < n; ++i)
+        if (p.in_clump(i))
+          clump[i] = static_cast<std::int64_t>(p.clump[i]);
 
     write_hdf5_atomically(path, time, step, [&](const hid_t f) {
         const hsize_t nn = n;
@@ -348,6 +354,7 @@ namespace dem::io
                       material.data(), path);
         write_dataset(f, "connectivity", H5T_NATIVE_INT64, H5T_STD_I64LE, {nn},
                       connectivity.data(), path);
+        write_dataset(f, "clump", H5T_NATIVE_INT64, H5T_STD_I64LE, {nn}, clump.data(), path);
 
         const std::int32_t dimension = dim;
         write_attribute(f, "dimension", H5T_NATIVE_INT32, H5T_STD_I32LE, &dimension, path);
@@ -399,7 +406,8 @@ namespace dem::io
                                        {"spin", "Vector", "Float", 8, true},
                                        {"force", "Vector", "Float", 8, true},
                                        {"id", "Scalar", "Int", 8, false},
-                                       {"material", "Scalar", "Int", 4, false}};
+                                       {"material", "Scalar", "Int", 4, false},
+                                       {"clump", "Scalar", "Int", 8, false}};
         for (const Field &f : fields)
           x << "        <Attribute Name=\"" << f.name << "\" AttributeType=\"" << f.type
             << "\" Center=\"Node\">\n"
@@ -498,6 +506,7 @@ namespace dem::io
     p.material.assign(material.begin(), material.end());
     p.fixity.assign(n, fixity::none);
     p.groups.assign(n, 0u);
+    p.clump.assign(n, 0xffffffffu);
     p.id = std::move(id);
   }
 

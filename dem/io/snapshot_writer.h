@@ -10,6 +10,7 @@
 //   id        N     uint64
 //   material  N     int32
 //   connectivity N  int64            (0..N-1: the Polyvertex topology for XDMF)
+//   clump     N     int64            (the clump of a pebble, -1 for a free particle)
 // and the root attributes `time` (float64, s), `step` (uint64), `dimension`
 // (int32, 2 or 3).
 //
@@ -152,7 +153,8 @@ namespace dem::io
   /**
    * Replace the content of `p` by the particles of the snapshot `h5_path`:
    * position, radius, velocity, spin, force, id and material are read back
-   * exactly. The file does not hold mass, inertia, moment, fixity or groups:
+   * exactly. Clump membership is not read back (every particle is free). The
+   * file does not hold mass, inertia, moment, fixity or groups:
    * those arrays are sized to N and set to zero (mass, inverse_mass, inertia
    * and inverse_inertia are 0, so the caller must recompute them from the
    * material density before integrating). Throws std::runtime_error naming the

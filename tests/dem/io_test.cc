@@ -327,12 +327,12 @@ namespace
         ASSERT_TRUE(fs::exists(dir / "series" / name)) << name;
         // Referenced by bare file name (relative), once per dataset.
         EXPECT_EQ(count(xdmf, std::string(">") + name + ":/position<"), 1u) << name;
-        for (const char *field : {"radius", "velocity", "spin", "force", "id", "material"})
+        for (const char *field : {"radius", "velocity", "spin", "force", "id", "material", "clump"})
           EXPECT_EQ(count(xdmf, std::string(name) + ":/" + field + "<"), 1u)
             << name << " " << field;
       }
     EXPECT_EQ(xdmf.find(dir.string()), std::string::npos) << "absolute path in the XDMF";
-    EXPECT_EQ(count(xdmf, "Center=\"Node\""), 3u * 6u);
+    EXPECT_EQ(count(xdmf, "Center=\"Node\""), 3u * 7u);
     EXPECT_EQ(count(xdmf, "AttributeType=\"Vector\""), 3u * 3u);
     EXPECT_EQ(count(xdmf, "<DataItem Dimensions=\"4 3\""), 4u); // position + 3 vectors
     EXPECT_TRUE(temporaries().empty());
