@@ -270,4 +270,6 @@ namespace studies
   template dem::Vector<3> Deck::get_vector<3>(const std::string &) const;
   template std::vector<dem::Vector<2>> Deck::get_points<2>(const std::string &) const;
   template std::vector<dem::Vector<3>> Deck::get_points<3>(const std::string &) const;
+  // Pebbles of a clump template: x, y[, z], radius.
+  template std::vector<dem::Vector<4>> Deck::get_points<4>(const std::string &) const;
 } // namespace studies

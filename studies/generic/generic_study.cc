@@ -8,6 +8,7 @@
 #include <dem/measure/force_chains.h>
 #include <dem/measure/measurement_region.h>
 #include <dem/simulation.h>
+#include <studies/common/clump_entries.h>
 #include <studies/common/json.h>
 #include <studies/common/model_sections.h>
 #include <studies/generic/generic_study.h>
@@ -102,6 +103,8 @@ namespace studies
                  "Initial velocity of generated particles.");
     deck.declare("seed", "1", Integer(0), "-", "Random seed of the generation.");
     deck.leave();
+
+    declare_clump_section(deck, dim);
 
     declare_stage_sections(deck, dim, names.stages);
 
@@ -292,6 +295,7 @@ namespace studies
       double      tolerance = -1; // < 0: no relaxation
       std::size_t max_steps = 0;
     } relaxation;
+    const ClumpEntries<dim> clumps = read_clump_section<dim>(deck);
     deck.enter("particles");
     const auto source = deck.get("source");
     if (source == "file")
@@ -355,6 +359,19 @@ namespace studies
         const auto region = deck.get_points<dim>("region");
         if (region.size() != 2 || !(region[1].array() > region[0].array()).all())
           deck.fail("region", "'lower; upper' corners of the generation box, upper > lower");
+        // Particles to become clumps are placed apart by the clumps' bounding
+        // radius: the radii are scaled up for the placement and back after.
+        double bounding = 1;
+        if (clumps.enabled() && source == "generate")
+          {
+            bounding = clumps.shape->bounding_radius() / (0.5 * clumps.shape->equivalent_diameter());
+            radii.minimum *= bounding;
+            radii.maximum *= bounding;
+            radii.mean *= bounding;
+            radii.standard_deviation *= bounding;
+            for (auto &d : radii.sieve_diameters)
+              d *= bounding;
+          }
         const auto material = material_of("material");
         const auto velocity = deck.get_vector<dim>("velocity");
         std::vector<dem::PlacedParticle<dim>> placed;
@@ -381,12 +398,17 @@ namespace studies
         std::uint64_t id = 1;
         for (const auto &p : placed)
           {
-            const auto i = sim.particles.add(p.centre, p.radius, sim.materials[material].density,
-                                             material, id++);
+            const auto i = sim.particles.add(p.centre, p.radius / bounding,
+                                             sim.materials[material].density, material, id++);
             sim.particles.velocity[i] = velocity;
           }
       }
     deck.leave();
+    // The gradation is that of the grains: a clump counts with the radius of
+    // the particle it replaces (its volume-equivalent radius).
+    const std::vector<double> grain_radii = sim.particles.radius;
+    if (clumps.enabled())
+      sim.replace_balls_by_clumps(*clumps.shape, clumps.seed);
 
     // ---- run control
     const std::vector<Stage<dim>> stages = read_stages<dim>(deck, names.stages, materials, wall_names);
@@ -428,8 +450,8 @@ namespace studies
       }
 
     // ---- outputs
-    if (sim.particles.size() > 0)
-      write_gradation<dim>(out + "/gradation.csv", sim.particles.radius);
+    if (!grain_radii.empty())
+      write_gradation<dim>(out + "/gradation.csv", grain_radii);
     dem::io::write_file_atomically(out + "/deck.prm", [&] {
       std::ostringstream s;
       deck.prm().print_parameters(s, dealii::ParameterHandler::ShortPRM);
@@ -660,9 +682,7 @@ namespace studies
     history.flush();
 
     const auto         e = sim.energy();
-    double             particle_mass = 0;
-    for (const double m : sim.particles.mass)
-      particle_mass += m;
+    const double       particle_mass = sim.total_mass();
     std::ostringstream json;
     json << "{\n"
          << "  \"study\": \"generic\",\n"
@@ -670,6 +690,7 @@ namespace studies
          << "  \"status\": \"" << status << "\",\n"
          << "  \"stop reason\": " << std::quoted(message) << ",\n"
          << "  \"particles\": " << sim.particles.size() << ",\n"
+         << "  \"clumps\": " << sim.clumps.size() << ",\n"
          << (relaxation_report.empty() ? std::string()
                                        : "  \"relaxation\": \"" + relaxation_report + "\",\n")
          << "  \"walls\": " << sim.walls.size() << ",\n"

@@ -622,3 +622,69 @@ TEST(GenericStudy, StrainRateControlledPlatens)
   EXPECT_NEAR(log_strain / elapsed, rate, 0.01 * rate);
   EXPECT_NEAR(log_strain, rate * duration, 0.01 * rate * duration); // 3 % of nominal strain
 }
+
+// Clumps in a deck: the particles of the settling deck replaced by two-disc
+// clumps of their volume. They make the same mass as the balls of the deck
+// without clumps (the same radii, drawn from the same seed), and once settled
+// the walls carry that weight.
+TEST(GenericStudy, ClumpsMakeTheMassOfTheirBallsAndRestOnTheFloor)
+{
+  const auto balls_dir = fresh_dir("generic_clump_balls");
+  const auto dir       = fresh_dir("generic_clumps");
+  std::ofstream(balls_dir / "balls.prm") << settling_deck(balls_dir);
+  std::ofstream(dir / "clumps.prm") << settling_deck(dir) << R"(
+subsection clumps
+  set placement = replace balls
+  set pebbles   = 0, 0, 1; 1, 0, 0.8
+  set seed      = 3
+end
+)";
+  ASSERT_EQ(studies::run_deck((balls_dir / "balls.prm").string()), 0);
+  ASSERT_EQ(studies::run_deck((dir / "clumps.prm").string()), 0);
+  const auto mass_in = [](const fs::path &summary_file) {
+    const auto summary = read(summary_file);
+    const auto at      = summary.find("\"particle mass [kg]\": ");
+    EXPECT_NE(at, std::string::npos) << summary;
+    return std::stod(summary.substr(at + 21));
+  };
+  const double balls_mass = mass_in(balls_dir / "summary.json");
+  const double mass       = mass_in(dir / "summary.json");
+  EXPECT_NEAR(mass / balls_mass, 1.0, 1e-12);
+  const auto summary = read(dir / "summary.json");
+  EXPECT_NE(summary.find("\"clumps\": 60"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"particles\": 120"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"status\": \"completed\""), std::string::npos) << summary;
+  const auto   row  = last_row(dir / "history.csv");
+  const double load = row.at("box bottom force y [N]") + row.at("box left force y [N]") +
+                      row.at("box right force y [N]") + row.at("box top force y [N]");
+  EXPECT_NEAR(load, -mass * 9.81, 2e-3 * mass * 9.81);
+  EXPECT_LT(row.at("unbalanced ratio [-]"), 1e-4);
+}
+
+// A clump section without pebbles, or with a pebble of no radius, stops the
+// deck before any run, naming the section and the key.
+TEST(GenericStudy, BadClumpTemplateNamesTheKey)
+{
+  for (const std::string pebbles : {"", "0, 0, 1; 1, 0, 0"})
+    {
+      const auto dir = fresh_dir("generic_clumps_bad");
+      std::ofstream(dir / "bad.prm") << settling_deck(dir / "out") << R"(
+subsection clumps
+  set placement = replace balls
+  set pebbles   = )" + pebbles + R"(
+end
+)";
+      try
+        {
+          studies::run_deck((dir / "bad.prm").string());
+          FAIL() << "a bad clump template was accepted: '" << pebbles << "'";
+        }
+      catch (const studies::DeckError &e)
+        {
+          const std::string m = e.what();
+          EXPECT_NE(m.find("clumps"), std::string::npos) << m;
+          EXPECT_NE(m.find("pebbles"), std::string::npos) << m;
+        }
+      EXPECT_FALSE(fs::exists(dir / "out" / "summary.json"));
+    }
+}
