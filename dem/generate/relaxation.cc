@@ -51,6 +51,11 @@ namespace dem
           s.particles.velocity[i].setZero();
           s.particles.spin[i].setZero();
         }
+      for (std::size_t c = 0; c < s.clumps.size(); ++c)
+        {
+          s.clumps.velocity[c].setZero();
+          s.clumps.set_spin(c, Rotation<dim>::Zero());
+        }
     };
     std::size_t steps = 0;
     while (steps < max_steps)
