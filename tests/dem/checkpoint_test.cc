@@ -159,14 +159,15 @@ TYPED_TEST(Checkpoint, DamagedOrForeignFilesAreRefused)
   refused(saved(), "another dimension");
 }
 
-// Checkpoints of format versions 1 (walls without radial motion) and 2
-// (without bonds), written by the model of this file after 1400 steps, are
+// Checkpoints of format versions 1 (walls without radial motion), 2
+// (without bonds) and 4 (without clumps), written by the model of this file
+// after 1400 steps, are
 // still read: the state is the one a run of this build reaches in 1400 steps
 // (up to round-off of another compilation), and it continues as a file of the
 // current version written from it does.
 TEST(CheckpointFormat, OlderVersionsAreRead)
 {
-  for (const char *name : {"checkpoint_v1_3d.bin", "checkpoint_v2_3d.bin"})
+  for (const char *name : {"checkpoint_v1_3d.bin", "checkpoint_v2_3d.bin", "checkpoint_v4_3d.bin"})
     {
       SCOPED_TRACE(name);
       Simulation<3> old;
