@@ -413,21 +413,16 @@ namespace dem
                 continue;
               free = true;
               f2 += f[d] * f[d];
-              const double damp = damping_force(f[d], v[d], particles.mass[i], alpha, viscous);
-              const double v_old = v[d];
-              v[d] += (f[d] + damp) * particles.inverse_mass[i] * dt;
-              // Power at the mid-point of the update, as in the kinetic-energy change.
-              t.damping -= damp * 0.5 * (v_old + v[d]) * dt;
+              t.damping += damped_update(f[d], v[d], particles.mass[i], particles.inverse_mass[i],
+                                         alpha, viscous, dt);
             }
           for (int r = 0; r < n_rotations<dim>; ++r)
             {
               if (fixed & fixity::rotation(r))
                 continue;
               free = true;
-              const double damp = damping_force(m[r], w[r], particles.inertia[i], alpha, viscous);
-              const double w_old = w[r];
-              w[r] += (m[r] + damp) * particles.inverse_inertia[i] * dt;
-              t.damping -= damp * 0.5 * (w_old + w[r]) * dt;
+              t.damping += damped_update(m[r], w[r], particles.inertia[i],
+                                         particles.inverse_inertia[i], alpha, viscous, dt);
             }
           if (free)
             {

@@ -320,10 +320,8 @@ namespace dem
                 continue;
               free = true;
               f2 += f[d] * f[d];
-              const double damp  = damping_force(f[d], v[d], clumps.mass[c], alpha, viscous);
-              const double v_old = v[d];
-              v[d] += (f[d] + damp) * clumps.inverse_mass[c] * dt;
-              t.damping -= damp * 0.5 * (v_old + v[d]) * dt;
+              t.damping += damped_update(f[d], v[d], clumps.mass[c], clumps.inverse_mass[c], alpha,
+                                         viscous, dt);
             }
           const Rotation<dim> &inertia = clumps.principal_inertia[c];
           if (fixed & rotation_bits<dim>())

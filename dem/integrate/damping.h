@@ -21,4 +21,21 @@ namespace dem
       d -= alpha * std::abs(f) * (v > 0 ? 1.0 : -1.0);
     return d;
   }
+
+  /**
+   * The damped velocity update of one degree of freedom over dt with force f
+   * (or moment), mass m (or inertia) and its inverse:
+   * v += (f + F_d) dt / m. Returns the energy the damping took, the damping
+   * force's power at the mid-point of the update, as in the kinetic-energy
+   * change: -F_d (v_old + v_new) / 2 dt.
+   */
+  inline double damped_update(const double f, double &v, const double mass,
+                              const double inverse_mass, const double alpha,
+                              const double viscous, const double dt)
+  {
+    const double damp  = damping_force(f, v, mass, alpha, viscous);
+    const double v_old = v;
+    v += (f + damp) * inverse_mass * dt;
+    return -damp * 0.5 * (v_old + v) * dt;
+  }
 } // namespace dem
