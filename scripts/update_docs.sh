@@ -13,4 +13,7 @@ done
 "$demfem" print-parameters --study triaxial > "$here/docs/parameters/triaxial_3d.txt"
 "$demfem" print-parameters --study brazilian > "$here/docs/parameters/brazilian_2d.txt"
 "$demfem" print-parameters --study "uniaxial compression" > "$here/docs/parameters/uniaxial_compression_2d.txt"
+"$demfem" print-parameters --study tunnel > "$here/docs/parameters/tunnel_2d.txt"
+"$demfem" print-parameters --study slope > "$here/docs/parameters/slope_2d.txt"
+"$demfem" print-parameters --study "site response" > "$here/docs/parameters/site_response_2d.txt"
 echo "updated docs/parameters/"

@@ -299,7 +299,7 @@ namespace studies
                << "  \"closed-form sidewall displacement (elastic) [m]\": "
                << json_number(exact.radial_displacement(a, 0)) << ",\n"
                << "  \"displacement error against the elastic closed form\": " << json_number(error_u) << ",\n"
-               << "  \"stress error against the elastic closed form (of p, r < 5 a)\": " << json_number(error_s)
+               << "  \"stress error against the elastic closed form, of p, r < 5 a\": " << json_number(error_s)
                << ",\n"
                << "  \"yielding points\": " << yielding << ",\n"
                << "  \"plastic zone radius at the sidewall [m]\": " << json_number(plastic_radius_side) << ",\n"

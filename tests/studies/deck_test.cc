@@ -134,7 +134,10 @@ TEST(Deck, ParameterReferenceInDocsIsCurrent)
     {"biaxial", 2, "biaxial_2d.txt"},
     {"triaxial", 3, "triaxial_3d.txt"},
     {"brazilian", 2, "brazilian_2d.txt"},
-    {"uniaxial compression", 2, "uniaxial_compression_2d.txt"}};
+    {"uniaxial compression", 2, "uniaxial_compression_2d.txt"},
+    {"tunnel", 2, "tunnel_2d.txt"},
+    {"slope", 2, "slope_2d.txt"},
+    {"site response", 2, "site_response_2d.txt"}};
   for (const auto &[study, dim, name] : references)
     {
       std::ostringstream now;

@@ -1,0 +1,141 @@
+// The far-field studies run from their decks: site response against the
+// closed-form transfer function, the tunnel against Kirsch and Salencon, the
+// slope's factor of safety, and bad decks that name the key.
+#include <studies/deck/deck.h>
+#include <studies/study_runner.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "study_test_helpers.h"
+
+namespace
+{
+  using namespace study_test;
+  const fs::path source(DEMFEM_SOURCE_DIR);
+
+  /// Run `deck` with `replace` (output in a fresh folder, no figures); the summary.
+  std::string run_with(const std::string &name, const fs::path &deck, std::map<std::string, std::string> replace)
+  {
+    const fs::path dir         = fresh_dir(name);
+    replace["output directory"] = dir.string();
+    replace["plots"]            = "false";
+    const fs::path file         = dir / "deck.prm";
+    std::string    text         = read(deck);
+    if (text.find("set plots") == std::string::npos)
+      text = std::regex_replace(text, std::regex("set output directory"), "set plots = false\n  set output directory");
+    std::ofstream(dir / "base.prm") << text;
+    write_deck_with(dir / "base.prm", file, replace);
+    EXPECT_EQ(studies::run_deck(file.string()), 0);
+    return read(dir / "summary.json");
+  }
+
+  std::string error_of(const std::string &name, const fs::path &deck, std::map<std::string, std::string> replace)
+  {
+    try
+      {
+        run_with(name, deck, std::move(replace));
+      }
+    catch (const studies::DeckError &e)
+      {
+        return e.what();
+      }
+    return "";
+  }
+
+  double value(const std::string &json, const std::string &key)
+  {
+    const auto v = values(json, key);
+    EXPECT_EQ(v.size(), 1u) << key;
+    return v.empty() ? NAN : v[0];
+  }
+} // namespace
+
+TEST(SiteResponse, PulseMatchesTheClosedFormTransferFunction)
+{
+  const std::string s = run_with("site_pulse", source / "studies/site_response/soil_column.prm", {{"duration", "20"}});
+  const double      f = value(s, "first resonance [Hz]"), f_exact = value(s, "closed-form first resonance [Hz]");
+  EXPECT_NEAR(f, f_exact, 0.02 * f_exact);
+  EXPECT_NEAR(value(s, "first peak amplification"), value(s, "closed-form first peak amplification"),
+              0.05 * value(s, "closed-form first peak amplification"));
+  EXPECT_NEAR(f_exact, 200.0 / (4 * 30), 0.01);
+}
+
+TEST(SiteResponse, AccelerationRecordFromAFile)
+{
+  // An outcrop acceleration record (a two-sided pulse, zero net velocity):
+  // the column's transfer function does not depend on the input.
+  const fs::path dir = fresh_dir("site_record_input");
+  std::ofstream  csv(dir / "record.csv");
+  csv << "time [s],acceleration [m/s^2]\n";
+  for (int k = 0; k <= 2000; ++k)
+    {
+      const double t = k * 1e-3, s = (t - 0.5) / 0.04;
+      csv << t << "," << -2 * s / 0.04 * std::exp(-s * s) * 0.1 << "\n";
+    }
+  csv.close();
+  const std::string s = run_with("site_record", source / "studies/site_response/soil_column.prm",
+                                 {{"input motion", "file"},
+                                  {"input file", (dir / "record.csv").string()},
+                                  {"input quantity", "acceleration"},
+                                  {"input is", "outcrop"},
+                                  {"duration", "20"}});
+  const double f_exact = value(s, "closed-form first resonance [Hz]");
+  EXPECT_NEAR(value(s, "first resonance [Hz]"), f_exact, 0.02 * f_exact);
+  EXPECT_NEAR(value(s, "first peak amplification"), value(s, "closed-form first peak amplification"),
+              0.05 * value(s, "closed-form first peak amplification"));
+}
+
+TEST(Tunnel, ElasticOpeningMatchesKirschAndConverges)
+{
+  const std::string s = run_with("tunnel_kirsch", source / "studies/tunnel_fe/tunnel_kirsch.prm",
+                                 {{"refinements", "0, 1, 2"}});
+  EXPECT_LT(value(s, "displacement error against the elastic closed form"), 0.02);
+  EXPECT_LT(value(s, "stress error against the elastic closed form, of p, r < 5 a"), 0.02);
+  const auto rows = all_rows(fs::temp_directory_path() / "demfem_tunnel_kirsch" / "history.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_LT(rows[2].at("stress error [-]"), rows[0].at("stress error [-]"));
+}
+
+TEST(Tunnel, PlasticZoneOfAMohrCoulombGround)
+{
+  // Hydrostatic p0 = 5 MPa, c = 1 MPa, phi = 30 deg, no support: the plastic
+  // radius is a (2 (p0 + c cot phi) / ((Kp + 1) c cot phi))^(1 / (Kp - 1)),
+  // Kp = (1 + sin phi) / (1 - sin phi) (Salencon, Annales des Ponts et
+  // Chaussees 1969; e.g. Brady and Brown, Rock Mechanics for Underground
+  // Mining, 2004, section 7.7): 4.18 m for a = 3 m.
+  const std::string s = run_with("tunnel_mohr_coulomb", source / "studies/tunnel_fe/tunnel_kirsch.prm",
+                                 {{"refinements", "2"},
+                                  {"k0", "1"},
+                                  {"vertical stress", "5e6"},
+                                  {"model", "mohr-coulomb"},
+                                  {"release steps", "10"}});
+  const double kp = 3, ccot = 1e6 / std::tan(M_PI / 6);
+  const double rp = 3 * std::pow(2 * (5e6 + ccot) / ((kp + 1) * ccot), 1 / (kp - 1));
+  EXPECT_NEAR(value(s, "plastic zone radius at the sidewall [m]"), rp, 0.05 * rp);
+  EXPECT_NEAR(value(s, "plastic zone radius at the crown [m]"), rp, 0.05 * rp);
+  EXPECT_GT(value(s, "yielding points"), 0);
+}
+
+TEST(Slope, CoarseMeshFactorOfSafety)
+{
+  const std::string s = run_with("slope_coarse", source / "studies/slope_fe/slope_griffiths_lane.prm",
+                                 {{"cell size", "2.5"}, {"factor tolerance", "0.02"}});
+  EXPECT_NEAR(value(s, "factor of safety"), 1.38, 0.1 * 1.38);
+}
+
+TEST(FarFieldStudies, BadDecksNameTheKey)
+{
+  const auto outer = error_of("tunnel_small", source / "studies/tunnel_fe/tunnel_kirsch.prm", {{"outer radius", "10"}});
+  EXPECT_NE(outer.find("outer radius"), std::string::npos) << outer;
+  const auto elastic = error_of("slope_elastic", source / "studies/slope_fe/slope_griffiths_lane.prm",
+                                {{"model", "elastic"}});
+  EXPECT_NE(elastic.find("model"), std::string::npos) << elastic;
+  const auto no_file = error_of("site_no_file", source / "studies/site_response/soil_column.prm",
+                                {{"input motion", "file"}});
+  EXPECT_NE(no_file.find("input file"), std::string::npos) << no_file;
+  const auto in_3d = error_of("site_3d", source / "studies/site_response/soil_column.prm", {{"dimension", "3"}});
+  EXPECT_NE(in_3d.find("dimension"), std::string::npos) << in_3d;
+}
