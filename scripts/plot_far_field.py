@@ -56,7 +56,10 @@ def tunnel(out, summary, plots):
 def slope(out, summary, plots):
     pts = read_csv(os.path.join(out, "plastic_strain.csv"))
     fig, ax = plt.subplots(figsize=(9, 4))
-    sc = ax.scatter(pts["x [m]"], pts["y [m]"], c=pts["plastic strain [-]"], s=6, cmap="magma_r")
+    e = pts["plastic strain [-]"]
+    # The scale stops at the 95th percentile: the corner at the toe would hide the band.
+    top = sorted(e)[int(0.95 * (len(e) - 1))] or max(e) or 1
+    sc = ax.scatter(pts["x [m]"], pts["y [m]"], c=e, s=6, cmap="magma_r", vmin=0, vmax=top)
     fig.colorbar(sc, ax=ax, label="plastic strain")
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
