@@ -186,6 +186,9 @@ namespace fem
     n_q_points_ = QGauss<dim>(degree_ + 1).size();
     stress_.assign(triangulation_.n_active_cells() * n_q_points_, Stress());
     plastic_strain_.assign(stress_.size(), 0.0);
+    removed_.clear();
+    removal_stress_.clear();
+    release_ = 0;
     dynamic_ = false;
     assemble_system(constraints_, &stiffness_, nullptr);
   }
@@ -222,7 +225,17 @@ namespace fem
         if (!cell->is_locally_owned())
           continue;
         fe_values.reinit(cell);
-        const Zone  &z      = zone(cell->material_id());
+        const bool   gone   = !removed_.empty() && removed_[cell->active_cell_index()];
+        Zone         z      = zone(cell->material_id());
+        double       weight = 1;
+        if (gone)
+          {
+            // An excavated cell: a little stiffness, no strength, the rest
+            // of its stress and weight released.
+            z.youngs_modulus *= remaining_stiffness_;
+            z.plastic = false;
+            weight    = 1 - release_;
+          }
         const double lambda = z.lame_lambda(), mu = z.shear_modulus();
         local_matrix        = 0;
         local_rhs           = 0;
@@ -271,9 +284,11 @@ namespace fem
               }
             if (rhs)
               {
-                const SymmetricTensor<2, dim> sigma =
-                  in_plane<dim>(increment ? trial_stress_[first + q] : stress_[first + q]);
-                const Tensor<1, dim> body = z.density * gravity_;
+                Stress full = increment ? trial_stress_[first + q] : stress_[first + q];
+                if (gone)
+                  full += (1 - release_) * removal_stress_[first + q];
+                const SymmetricTensor<2, dim> sigma = in_plane<dim>(full);
+                const Tensor<1, dim>          body  = weight * z.density * gravity_;
                 for (unsigned int i = 0; i < n; ++i)
                   local_rhs(i) += (fe_values[u].value(i, q) * body - (internal ? eps[i] * sigma : 0.0)) * w;
               }
@@ -307,6 +322,55 @@ namespace fem
     if (rhs)
       rhs->compress(VectorOperation::add);
     return Utilities::MPI::sum(yielding, communicator_);
+  }
+
+  template <int dim>
+  void FarField<dim>::excavate(const std::function<bool(const Point<dim> &)> &inside, double remaining_stiffness)
+  {
+    if (stress_.empty())
+      throw std::logic_error("far field: excavate before setup()");
+    if (!(remaining_stiffness > 0) || remaining_stiffness > 1)
+      throw std::invalid_argument("far field: the remaining stiffness of excavated cells must be in (0, 1]");
+    if (removed_.empty())
+      {
+        removed_.assign(triangulation_.n_active_cells(), false);
+        removal_stress_.assign(stress_.size(), Stress());
+      }
+    // Cells excavated earlier and fully released stay as they are.
+    for (std::size_t k = 0; k < removal_stress_.size(); ++k)
+      removal_stress_[k] *= (1 - release_);
+    release_             = 0;
+    remaining_stiffness_ = remaining_stiffness;
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      if (cell->is_locally_owned() && !removed_[cell->active_cell_index()] && inside(cell->center()))
+        {
+          removed_[cell->active_cell_index()] = true;
+          for (unsigned int q = 0; q < n_q_points_; ++q)
+            {
+              const std::size_t k = cell->active_cell_index() * n_q_points_ + q;
+              removal_stress_[k]  = stress_[k];
+              stress_[k]          = Stress();
+              plastic_strain_[k]  = 0;
+            }
+        }
+  }
+
+  template <int dim>
+  void FarField<dim>::set_release(double fraction)
+  {
+    if (fraction < 0 || fraction > 1)
+      throw std::invalid_argument("far field: the released fraction must be in [0, 1]");
+    release_ = fraction;
+  }
+
+  template <int dim>
+  unsigned int FarField<dim>::n_excavated_cells() const
+  {
+    unsigned int n = 0;
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      if (cell->is_locally_owned() && !removed_.empty() && removed_[cell->active_cell_index()])
+        ++n;
+    return Utilities::MPI::sum(n, communicator_);
   }
 
   template <int dim>
@@ -500,6 +564,9 @@ namespace fem
     displacement_ghosted_ = displacement_;
     std::fill(stress_.begin(), stress_.end(), Stress());
     std::fill(plastic_strain_.begin(), plastic_strain_.end(), 0.0);
+    removed_.clear();
+    removal_stress_.clear();
+    release_ = 0;
     dynamic_ = false;
   }
 
@@ -845,7 +912,13 @@ namespace fem
         {
           fe_values.reinit(cell);
           for (unsigned int q = 0; q < quadrature.size(); ++q)
-            f(fe_values.quadrature_point(q), stress_[cell->active_cell_index() * n_q_points_ + q], fe_values.JxW(q));
+            {
+              const std::size_t k = cell->active_cell_index() * n_q_points_ + q;
+              if (!removed_.empty() && removed_[cell->active_cell_index()])
+                f(fe_values.quadrature_point(q), stress_[k] + (1 - release_) * removal_stress_[k], fe_values.JxW(q));
+              else
+                f(fe_values.quadrature_point(q), stress_[k], fe_values.JxW(q));
+            }
         }
   }
 

@@ -98,6 +98,15 @@ namespace fem
     /// The stress in place before any load (in-situ stress); call after setup().
     void set_initial_stress(const StressFunction<dim> &stress);
 
+    /// Excavate the cells whose centre satisfies `inside` (after setup()):
+    /// they keep `remaining_stiffness` of their stiffness, no plasticity, and
+    /// their stress and weight at this moment are released by set_release()
+    /// (0: all still there, 1: all gone), reached in the next static solve.
+    void excavate(const std::function<bool(const dealii::Point<dim> &)> &inside, double remaining_stiffness = 1e-6);
+    void set_release(double fraction);
+    /// Number of excavated cells (all ranks).
+    unsigned int n_excavated_cells() const;
+
     /// Distribute the degrees of freedom and assemble the stiffness matrix.
     void setup();
 
@@ -196,6 +205,9 @@ namespace fem
     std::vector<Stress>                      stress_; // per cell (active index) and quadrature point
     std::vector<Stress>                      trial_stress_, trial_plastic_strain_; // of the Newton iterate
     std::vector<double>                      plastic_strain_; // accumulated equivalent
+    std::vector<bool>                        removed_;        // per active cell
+    std::vector<Stress>                      removal_stress_; // per point: stress when excavated
+    double                                   release_ = 0, remaining_stiffness_ = 1e-6;
     dealii::PETScWrappers::MPI::Vector       candidate_load_;  // external load of a solve
     unsigned int                             n_q_points_ = 0;
 
