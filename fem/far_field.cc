@@ -595,6 +595,107 @@ namespace fem
   }
 
   template <int dim>
+  void FarField<dim>::add_free_field(types::boundary_id b, double density, double p_speed, double s_speed,
+                                     std::shared_ptr<FarField<dim>> column)
+  {
+    if (!column)
+      throw std::invalid_argument("far field: a free-field boundary needs its column");
+    if (Utilities::MPI::n_mpi_processes(column->communicator()) != 1)
+      throw std::invalid_argument("far field: a free-field column runs on one rank (MPI_COMM_SELF)");
+    add_absorbing_boundary({b, density, p_speed, s_speed, {}});
+    free_fields_.push_back({b, density, p_speed, s_speed, std::move(column), {}});
+  }
+
+  template <int dim>
+  typename FarField<dim>::FreeField::Point_ FarField<dim>::probe(const Point<dim> &p) const
+  {
+    const auto hit = GridTools::find_active_cell_around_point(*mapping_, dof_handler_, p);
+    if (hit.first.state() != IteratorState::valid)
+      throw std::invalid_argument("far field: the free-field column does not reach the depth of a point of its side");
+    const Quadrature<dim>            q(GeometryInfo<dim>::project_to_unit_cell(hit.second));
+    FEValues<dim>                    fe_values(*mapping_, fe_, q, update_values | update_gradients);
+    const FEValuesExtractors::Vector u(0);
+    fe_values.reinit(hit.first);
+    typename FreeField::Point_ out;
+    out.dofs.resize(fe_.n_dofs_per_cell());
+    hit.first->get_dof_indices(out.dofs);
+    for (unsigned int i = 0; i < fe_.n_dofs_per_cell(); ++i)
+      {
+        out.values.push_back(fe_values[u].value(i, 0));
+        out.strains.push_back(fe_values[u].symmetric_gradient(i, 0));
+      }
+    out.zone = &zone(hit.first->material_id());
+    return out;
+  }
+
+  template <int dim>
+  void FarField<dim>::add_free_field_loads(PETScWrappers::MPI::Vector &force)
+  {
+    const QGaussLobatto<dim - 1>         face_nodal(degree_ + 1);
+    FEFaceValues<dim>                    fe_face(*mapping_, fe_, face_nodal,
+                                                 update_values | update_quadrature_points | update_normal_vectors |
+                                                   update_JxW_values);
+    const unsigned int                   n = fe_.n_dofs_per_cell();
+    Vector<double>                       local(n);
+    std::vector<types::global_dof_index> indices(n);
+    const FEValuesExtractors::Vector     u(0);
+    for (auto &ff : free_fields_)
+      {
+        const bool first_time = ff.points.empty();
+        std::size_t k          = 0;
+        PETScWrappers::MPI::Vector &cv = ff.column->velocity_ghosted_;
+        cv                             = ff.column->velocity_;
+        PETScWrappers::MPI::Vector cu(ff.column->owned_, ff.column->relevant_, ff.column->communicator_);
+        cu = ff.column->dynamic_u_;
+        for (const auto &cell : dof_handler_.active_cell_iterators())
+          {
+            if (!cell->is_locally_owned())
+              continue;
+            for (const unsigned int f : cell->face_indices())
+              {
+                if (!cell->face(f)->at_boundary() || cell->face(f)->boundary_id() != ff.boundary)
+                  continue;
+                fe_face.reinit(cell, f);
+                local = 0;
+                for (unsigned int q = 0; q < face_nodal.size(); ++q, ++k)
+                  {
+                    if (first_time)
+                      {
+                        // The column point at the same depth (the column's
+                        // first coordinates at its middle).
+                        const Point<dim> x = fe_face.quadrature_point(q);
+                        Point<dim>       c = ff.column->triangulation().begin_active()->center();
+                        c[dim - 1]         = x[dim - 1];
+                        ff.points.push_back(ff.column->probe(c));
+                      }
+                    const auto             &pt = ff.points[k];
+                    Tensor<1, dim>          v;
+                    SymmetricTensor<2, dim> e;
+                    for (std::size_t i = 0; i < pt.dofs.size(); ++i)
+                      {
+                        v += static_cast<double>(cv(pt.dofs[i])) * pt.values[i];
+                        e += static_cast<double>(cu(pt.dofs[i])) * pt.strains[i];
+                      }
+                    const Stress s = pt.zone->elastic_stress(embed<dim>(e));
+                    const Tensor<1, dim> n_ = fe_face.normal_vector(q);
+                    const double         vn = v * n_;
+                    Tensor<1, dim>       t;
+                    for (unsigned int i = 0; i < dim; ++i)
+                      for (unsigned int j = 0; j < dim; ++j)
+                        t[i] += s[i][j] * n_[j];
+                    t += ff.density * (ff.p_speed * vn * n_ + ff.s_speed * (v - vn * n_));
+                    for (unsigned int i = 0; i < n; ++i)
+                      local(i) += fe_face[u].value(i, q) * t * fe_face.JxW(q);
+                  }
+                cell->get_dof_indices(indices);
+                force.add(indices, local);
+              }
+          }
+      }
+    force.compress(VectorOperation::add);
+  }
+
+  template <int dim>
   void FarField<dim>::set_rayleigh_damping(double alpha, double beta)
   {
     if (alpha < 0 || beta < 0)
@@ -813,6 +914,8 @@ namespace fem
             if (v[d] != 0)
               force.add(v[d], input_loads_[a][d]);
         }
+    if (!free_fields_.empty())
+      add_free_field_loads(force);
     stiffness_.vmult(tmp, dynamic_u_);
     force -= tmp;
     if (rayleigh_beta_ > 0)
@@ -833,6 +936,13 @@ namespace fem
     displacement_.add(dt, velocity_);
     displacement_ghosted_ = displacement_;
     time_ += dt;
+    // Each column once, even where it serves both sides.
+    std::vector<FarField<dim> *> columns;
+    for (auto &ff : free_fields_)
+      if (std::find(columns.begin(), columns.end(), ff.column.get()) == columns.end())
+        columns.push_back(ff.column.get());
+    for (FarField<dim> *column : columns)
+      column->advance(dt);
   }
 
   template <int dim>

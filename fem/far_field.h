@@ -128,6 +128,15 @@ namespace fem
 
     // ------------------------------------------------------------ dynamics
     void add_absorbing_boundary(const AbsorbingBoundary<dim> &boundary);
+    /// A free-field boundary (a lateral side of a seismic model): dashpots
+    /// of the medium (`density`, wave speeds) against the motion of `column`,
+    /// a one-cell-wide model of the same ground with the same base input
+    /// standing for the laterally infinite ground, plus the column's stress
+    /// (Cundall et al.'s free field, as in FLAC's). The column is advanced
+    /// with this field; set it up and start its dynamics first. The side's
+    /// points are matched to the column by depth (y in 2D, z in 3D).
+    void add_free_field(dealii::types::boundary_id b, double density, double p_speed, double s_speed,
+                        std::shared_ptr<FarField<dim>> column);
     /// Rayleigh damping C = alpha M + beta K.
     void set_rayleigh_damping(double alpha, double beta);
     /// Lumped masses, dashpots and inputs; velocities start at zero and the
@@ -213,6 +222,24 @@ namespace fem
 
     // dynamics
     std::vector<AbsorbingBoundary<dim>>  absorbing_;
+    struct FreeField
+    {
+      dealii::types::boundary_id     boundary;
+      double                         density, p_speed, s_speed;
+      std::shared_ptr<FarField<dim>> column;
+      struct Point_
+      {
+        std::vector<dealii::types::global_dof_index> dofs;   // of the column cell
+        std::vector<dealii::Tensor<1, dim>>          values; // shape values there
+        std::vector<dealii::SymmetricTensor<2, dim>> strains;
+        const Zone                                  *zone = nullptr;
+      };
+      std::vector<Point_> points; // per face quadrature point of the side, in loop order
+    };
+    std::vector<FreeField> free_fields_;
+    void add_free_field_loads(dealii::PETScWrappers::MPI::Vector &force);
+    /// Shape functions of this (column) field at a point, for free-field probes.
+    typename FreeField::Point_ probe(const dealii::Point<dim> &p) const;
     double                               rayleigh_alpha_ = 0, rayleigh_beta_ = 0;
     bool                                 dynamic_        = false;
     double                               time_           = 0;
