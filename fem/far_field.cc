@@ -73,6 +73,17 @@ namespace fem
       std::function<Tensor<1, dim>(const Point<dim> &)> f_;
     };
 
+    /// Call f(cell, face) for every face on boundary `b` of the locally owned cells.
+    template <int dim, typename F>
+    void for_each_boundary_face(const DoFHandler<dim> &dofs, types::boundary_id b, const F &f)
+    {
+      for (const auto &cell : dofs.active_cell_iterators())
+        if (cell->is_locally_owned())
+          for (const unsigned int face : cell->face_indices())
+            if (cell->face(face)->at_boundary() && cell->face(face)->boundary_id() == b)
+              f(cell, face);
+    }
+
     /// w = x / y entry by entry (PETSc).
     void pointwise_divide(PETScWrappers::MPI::Vector &w, const PETScWrappers::MPI::Vector &x,
                           const PETScWrappers::MPI::Vector &y)
@@ -647,50 +658,42 @@ namespace fem
         cv                             = ff.column->velocity_;
         PETScWrappers::MPI::Vector cu(ff.column->owned_, ff.column->relevant_, ff.column->communicator_);
         cu = ff.column->dynamic_u_;
-        for (const auto &cell : dof_handler_.active_cell_iterators())
-          {
-            if (!cell->is_locally_owned())
-              continue;
-            for (const unsigned int f : cell->face_indices())
-              {
-                if (!cell->face(f)->at_boundary() || cell->face(f)->boundary_id() != ff.boundary)
-                  continue;
-                fe_face.reinit(cell, f);
-                local = 0;
-                for (unsigned int q = 0; q < face_nodal.size(); ++q, ++k)
-                  {
-                    if (first_time)
-                      {
-                        // The column point at the same depth (the column's
-                        // first coordinates at its middle).
-                        const Point<dim> x = fe_face.quadrature_point(q);
-                        Point<dim>       c = ff.column->triangulation().begin_active()->center();
-                        c[dim - 1]         = x[dim - 1];
-                        ff.points.push_back(ff.column->probe(c));
-                      }
-                    const auto             &pt = ff.points[k];
-                    Tensor<1, dim>          v;
-                    SymmetricTensor<2, dim> e;
-                    for (std::size_t i = 0; i < pt.dofs.size(); ++i)
-                      {
-                        v += static_cast<double>(cv(pt.dofs[i])) * pt.values[i];
-                        e += static_cast<double>(cu(pt.dofs[i])) * pt.strains[i];
-                      }
-                    const Stress s = pt.zone->elastic_stress(embed<dim>(e));
-                    const Tensor<1, dim> n_ = fe_face.normal_vector(q);
-                    const double         vn = v * n_;
-                    Tensor<1, dim>       t;
-                    for (unsigned int i = 0; i < dim; ++i)
-                      for (unsigned int j = 0; j < dim; ++j)
-                        t[i] += s[i][j] * n_[j];
-                    t += ff.density * (ff.p_speed * vn * n_ + ff.s_speed * (v - vn * n_));
-                    for (unsigned int i = 0; i < n; ++i)
-                      local(i) += fe_face[u].value(i, q) * t * fe_face.JxW(q);
-                  }
-                cell->get_dof_indices(indices);
-                force.add(indices, local);
-              }
-          }
+        for_each_boundary_face(dof_handler_, ff.boundary, [&](const auto &cell, const unsigned int f) {
+          fe_face.reinit(cell, f);
+          local = 0;
+          for (unsigned int q = 0; q < face_nodal.size(); ++q, ++k)
+            {
+              if (first_time)
+                {
+                  // The column point at the same depth (the column's
+                  // first coordinates at its middle).
+                  const Point<dim> x = fe_face.quadrature_point(q);
+                  Point<dim>       c = ff.column->triangulation().begin_active()->center();
+                  c[dim - 1]         = x[dim - 1];
+                  ff.points.push_back(ff.column->probe(c));
+                }
+              const auto             &pt = ff.points[k];
+              Tensor<1, dim>          v;
+              SymmetricTensor<2, dim> e;
+              for (std::size_t i = 0; i < pt.dofs.size(); ++i)
+                {
+                  v += static_cast<double>(cv(pt.dofs[i])) * pt.values[i];
+                  e += static_cast<double>(cu(pt.dofs[i])) * pt.strains[i];
+                }
+              const Stress s = pt.zone->elastic_stress(embed<dim>(e));
+              const Tensor<1, dim> n_ = fe_face.normal_vector(q);
+              const double         vn = v * n_;
+              Tensor<1, dim>       t;
+              for (unsigned int i = 0; i < dim; ++i)
+                for (unsigned int j = 0; j < dim; ++j)
+                  t[i] += s[i][j] * n_[j];
+              t += ff.density * (ff.p_speed * vn * n_ + ff.s_speed * (v - vn * n_));
+              for (unsigned int i = 0; i < n; ++i)
+                local(i) += fe_face[u].value(i, q) * t * fe_face.JxW(q);
+            }
+          cell->get_dof_indices(indices);
+          force.add(indices, local);
+        });
       }
     force.compress(VectorOperation::add);
   }
@@ -789,55 +792,47 @@ namespace fem
         const AbsorbingBoundary<dim> &ab = absorbing_[a];
         for (unsigned int d = 0; d < dim; ++d)
           input_loads_[a][d].reinit(owned_, communicator_);
-        for (const auto &cell : dof_handler_.active_cell_iterators())
-          {
-            if (!cell->is_locally_owned())
-              continue;
-            for (const unsigned int f : cell->face_indices())
-              {
-                if (!cell->face(f)->at_boundary() || cell->face(f)->boundary_id() != ab.boundary)
-                  continue;
-                fe_face.reinit(cell, f);
-                local = 0;
-                for (auto &v : local_input)
-                  v = 0;
-                for (unsigned int q = 0; q < face_nodal.size(); ++q)
-                  {
-                    const Tensor<1, dim> normal = fe_face.normal_vector(q);
-                    const double         w      = fe_face.JxW(q) * ab.density;
-                    for (unsigned int i = 0; i < n; ++i)
-                      {
-                        const Tensor<1, dim> phi_i = fe_face[u].value(i, q);
-                        if (phi_i.norm_square() == 0)
-                          continue;
-                        const double ni = phi_i * normal;
-                        for (unsigned int j = 0; j < n; ++j)
-                          {
-                            const Tensor<1, dim> phi_j = fe_face[u].value(j, q);
-                            const double         nj    = phi_j * normal;
-                            local(i, j) += w * (ab.p_speed * ni * nj + ab.s_speed * (phi_i * phi_j - ni * nj));
-                          }
-                        for (unsigned int d = 0; d < dim; ++d)
-                          local_input[d](i) +=
-                            2 * w * (ab.p_speed * normal[d] * ni + ab.s_speed * (phi_i[d] - normal[d] * ni));
-                      }
-                  }
-                cell->get_dof_indices(indices);
-                for (unsigned int i = 0; i < n; ++i)
-                  {
-                    local_diag(i) = local(i, i);
-                    largest_diag  = std::max(largest_diag, std::abs(local(i, i)));
-                    local(i, i)   = 0;
-                    for (unsigned int j = 0; j < n; ++j)
-                      largest_off = std::max(largest_off, std::abs(local(i, j)));
-                  }
-                dashpot_diagonal_.add(indices, local_diag);
-                constraints_.distribute_local_to_global(local, indices, dashpot_off_diagonal_);
-                if (ab.incident_velocity)
+        for_each_boundary_face(dof_handler_, ab.boundary, [&](const auto &cell, const unsigned int f) {
+          fe_face.reinit(cell, f);
+          local = 0;
+          for (auto &v : local_input)
+            v = 0;
+          for (unsigned int q = 0; q < face_nodal.size(); ++q)
+            {
+              const Tensor<1, dim> normal = fe_face.normal_vector(q);
+              const double         w      = fe_face.JxW(q) * ab.density;
+              for (unsigned int i = 0; i < n; ++i)
+                {
+                  const Tensor<1, dim> phi_i = fe_face[u].value(i, q);
+                  if (phi_i.norm_square() == 0)
+                    continue;
+                  const double ni = phi_i * normal;
+                  for (unsigned int j = 0; j < n; ++j)
+                    {
+                      const Tensor<1, dim> phi_j = fe_face[u].value(j, q);
+                      const double         nj    = phi_j * normal;
+                      local(i, j) += w * (ab.p_speed * ni * nj + ab.s_speed * (phi_i * phi_j - ni * nj));
+                    }
                   for (unsigned int d = 0; d < dim; ++d)
-                    input_loads_[a][d].add(indices, local_input[d]);
-              }
-          }
+                    local_input[d](i) +=
+                      2 * w * (ab.p_speed * normal[d] * ni + ab.s_speed * (phi_i[d] - normal[d] * ni));
+                }
+            }
+          cell->get_dof_indices(indices);
+          for (unsigned int i = 0; i < n; ++i)
+            {
+              local_diag(i) = local(i, i);
+              largest_diag  = std::max(largest_diag, std::abs(local(i, i)));
+              local(i, i)   = 0;
+              for (unsigned int j = 0; j < n; ++j)
+                largest_off = std::max(largest_off, std::abs(local(i, j)));
+            }
+          dashpot_diagonal_.add(indices, local_diag);
+          constraints_.distribute_local_to_global(local, indices, dashpot_off_diagonal_);
+          if (ab.incident_velocity)
+            for (unsigned int d = 0; d < dim; ++d)
+              input_loads_[a][d].add(indices, local_input[d]);
+        });
         for (unsigned int d = 0; d < dim; ++d)
           input_loads_[a][d].compress(VectorOperation::add);
       }
