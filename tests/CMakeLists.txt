@@ -42,6 +42,7 @@ file(GLOB fem_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fem/*.c
 if(fem_test_sources)
   add_executable(fem_tests ${fem_test_sources})
   target_link_libraries(fem_tests PRIVATE demfem_fem GTest::gtest)
+  target_compile_definitions(fem_tests PRIVATE DEMFEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(fem_tests PROPERTIES LABELS unit TIMEOUT 1500
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
 endif()
