@@ -227,6 +227,11 @@ namespace dem
           bonds_.relink(particles.id);
         if (!clumps.empty())
           link_pebbles();
+        // What replace_by_fragments() carried over (empty otherwise).
+        pair_history.swap(carried_pair_history_);
+        wall_history.swap(carried_wall_history_);
+        carried_pair_history_.clear();
+        carried_wall_history_.clear();
       }
     PairIndex index;
     search_.build(particles.position, particles.radius, skin_, index);

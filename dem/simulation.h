@@ -259,6 +259,27 @@ namespace dem
       const ClumpTemplate<dim> &shape, std::uint64_t seed,
       const std::function<bool(const ParticleStore<dim> &, std::size_t)> &filter = {});
 
+    /**
+     * Replace each free particle of local index in `parents` (a crushed grain,
+     * docs/breakage.md) by n_fragments equal fragments of fragment_pattern(),
+     * turned so that the first lies along the parent's entry of `axes` (empty:
+     * the x axis). The fragments lie inside the parent and do not overlap each
+     * other; each has the mass m/n (the last one m minus the others, so the
+     * masses sum to m exactly) and so a density n V_parent/(n V_fragment)
+     * times the parent's; the disc or sphere inertia of that mass and radius;
+     * the parent's velocity plus spin x offset and its spin; its material,
+     * groups and fixity; new ids after the largest in use. Conserved: mass
+     * and linear momentum (to round-off); angular momentum about the parent's
+     * centroid in the fraction (sum I_k + m_k |d_k|^2) / I_parent (3/4 for two
+     * discs); the kinetic energy does not grow. The other contacts keep their
+     * shear history; the parents' contacts and bonds go. Returns the number
+     * of fragments made. Throws std::invalid_argument for a pebble of a clump,
+     * an index out of range or twice, or an unknown fragment count.
+     */
+    std::size_t replace_by_fragments(const std::vector<std::size_t> &parents,
+                                     unsigned int                    n_fragments,
+                                     const std::vector<Vector<dim>> &axes = {});
+
     /// Mass of all bodies, free particles and clumps [kg].
     double total_mass() const;
 
@@ -338,5 +359,8 @@ namespace dem
     double unbalanced_ratio_ = 0, mean_contact_force_ = 0;
     double strain_energy_ = 0, bond_strain_energy_ = 0;
     EnergyAccount accumulated_;
+    /// Shear history of the contacts a replace_by_fragments() keeps, for the
+    /// rebuild that follows it (keys in the new particle indices).
+    std::vector<CarriedHistory<dim>> carried_pair_history_, carried_wall_history_;
   };
 } // namespace dem

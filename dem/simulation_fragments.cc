@@ -1,0 +1,147 @@
+// Crushed grains of a Simulation replaced by fragments (docs/breakage.md).
+#include <dem/crushing/fragment_pattern.h>
+#include <dem/simulation.h>
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+
+namespace dem
+{
+  template <int dim>
+  std::size_t Simulation<dim>::replace_by_fragments(const std::vector<std::size_t> &parents,
+                                                    const unsigned int              n_fragments,
+                                                    const std::vector<Vector<dim>> &axes)
+  {
+    const std::size_t n = particles.size();
+    if (!axes.empty() && axes.size() != parents.size())
+      throw std::invalid_argument("replace_by_fragments: one axis per parent, or none");
+    fragment_pattern<dim>(n_fragments, Vector<dim>::UnitX()); // checks the count
+    constexpr std::uint32_t removed = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::uint32_t> old_to_new(n, 0);
+    for (const auto p : parents)
+      {
+        if (p >= n || old_to_new[p] == removed)
+          throw std::invalid_argument("replace_by_fragments: a parent index is out of range or "
+                                      "given twice");
+        if (particles.in_clump(p))
+          throw std::invalid_argument("replace_by_fragments: particle id " +
+                                      std::to_string(particles.id[p]) +
+                                      " is a pebble of a clump");
+        old_to_new[p] = removed;
+      }
+    if (parents.empty())
+      return 0;
+
+    // Parents in order of their ids, each with its axis.
+    std::vector<std::size_t> order(parents.size());
+    for (std::size_t k = 0; k < order.size(); ++k)
+      order[k] = k;
+    std::sort(order.begin(), order.end(), [&](const std::size_t a, const std::size_t b) {
+      return particles.id[parents[a]] < particles.id[parents[b]];
+    });
+    std::vector<std::uint32_t> kept;
+    kept.reserve(n);
+    for (std::size_t i = 0; i < n; ++i)
+      if (old_to_new[i] != removed)
+        {
+          old_to_new[i] = static_cast<std::uint32_t>(kept.size());
+          kept.push_back(static_cast<std::uint32_t>(i));
+        }
+
+    // The shear history of the contacts between kept particles and of their
+    // wall contacts, in the new indices (kept particles keep their order).
+    if (initialized_)
+      {
+        carried_pair_history_.clear();
+        for (std::size_t k = 0; k < contacts_.size(); ++k)
+          {
+            const std::uint32_t i = old_to_new[contacts_.pairs.row_of[k]];
+            const std::uint32_t j = old_to_new[contacts_.pairs.column[k]];
+            if (!contacts_.touching[k] || i == removed || j == removed)
+              continue;
+            carried_pair_history_.push_back(
+              {contact_key(std::min(i, j), std::max(i, j)), contacts_.shear_force[k],
+               contacts_.with_rolling ? contacts_.rolling_moment[k] : Rotation<dim>::Zero()});
+          }
+        carried_wall_history_.clear();
+        for (std::size_t k = 0; k < wall_contacts_.size(); ++k)
+          {
+            const std::uint32_t i = old_to_new[wall_contacts_.particle[k]];
+            if (!wall_contacts_.touching[k] || i == removed)
+              continue;
+            carried_wall_history_.push_back(
+              {contact_key(i, wall_contacts_.wall[k]), wall_contacts_.shear_force[k],
+               wall_contacts_.with_rolling ? wall_contacts_.rolling_moment[k]
+                                           : Rotation<dim>::Zero()});
+          }
+        const auto by_key = [](const auto &a, const auto &b) { return a.key < b.key; };
+        std::sort(carried_pair_history_.begin(), carried_pair_history_.end(), by_key);
+        std::sort(carried_wall_history_.begin(), carried_wall_history_.end(), by_key);
+      }
+
+    std::uint64_t next_id = 0;
+    for (const auto id : particles.id)
+      next_id = std::max(next_id, id);
+    ++next_id;
+    ParticleStore<dim> parent_store = particles;
+    particles.permute(kept);
+    if (!clumps.empty())
+      link_pebbles(); // pebbles moved in the arrays
+
+    std::size_t made = 0;
+    for (const auto k : order)
+      {
+        const std::size_t p = parents[k];
+        const auto pattern  = fragment_pattern<dim>(n_fragments, axes.empty() ? Vector<dim>::UnitX()
+                                                                              : axes[k]);
+        const double R = parent_store.radius[p], m = parent_store.mass[p];
+        const double r = pattern.radius * R;
+        double       assigned = 0;
+        for (unsigned int f = 0; f < n_fragments; ++f)
+          {
+            // The last fragment takes what is left, so that the masses sum to
+            // the parent's mass in this order exactly (Sterbenz: m - assigned
+            // is exact for assigned in [m/2, m]).
+            const double      mf = f + 1 < n_fragments ? m / n_fragments : m - assigned;
+            assigned += mf;
+            const Vector<dim> d  = R * pattern.offsets[f];
+            const std::size_t q =
+              particles.add(Vector<dim>(parent_store.position[p] + d), r, 1.0,
+                            parent_store.material[p], next_id++);
+            particles.mass[q]            = mf;
+            particles.inverse_mass[q]    = 1.0 / mf;
+            particles.inertia[q]         = Dimension<dim>::inertia(mf, r);
+            particles.inverse_inertia[q] = 1.0 / particles.inertia[q];
+            // Rigid-body velocity of the parent at the fragment's centre.
+            particles.velocity[q] = parent_store.velocity[p] +
+                                    Dimension<dim>::cross(parent_store.spin[p], d);
+            particles.spin[q]   = parent_store.spin[p];
+            particles.groups[q] = parent_store.groups[p];
+            particles.fixity[q] = parent_store.fixity[p];
+            ++made;
+          }
+      }
+
+    if (initialized_)
+      {
+        // The set of particles changed: find bonds and pebbles by id, carry
+        // the kept contacts' history, and choose the time step again.
+        contacts_.column_start.clear();
+        rebuild();
+      }
+    else
+      {
+        carried_pair_history_.clear();
+        carried_wall_history_.clear();
+      }
+    return made;
+  }
+
+  template std::size_t Simulation<2>::replace_by_fragments(const std::vector<std::size_t> &,
+                                                           unsigned int,
+                                                           const std::vector<Vector<2>> &);
+  template std::size_t Simulation<3>::replace_by_fragments(const std::vector<std::size_t> &,
+                                                           unsigned int,
+                                                           const std::vector<Vector<3>> &);
+} // namespace dem
