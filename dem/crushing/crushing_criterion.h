@@ -36,8 +36,7 @@ namespace dem
     enum class Measure
     {
       /// sigma = F_max / d^2 (3D) or F_max / (d t), t = 1 (2D), F_max the largest
-      /// contact force on the grain (McDowell & Bolton 1998; Ciantia et al.
-      /// 2015, Geotechnique 65(2), 91-110, use a limit contact force).
+      /// contact force on the grain (McDowell & Bolton 1998).
       max_contact_force,
       /// The octahedral shear stress of the grain's average stress tensor,
       /// q = sqrt(s:s / 3) = 1/3 sqrt((s1-s2)^2 + (s2-s3)^2 + (s3-s1)^2) (3D;

@@ -74,7 +74,8 @@ namespace dem
   /**
    * The ultimate fractal gradation of Einav (2007), by mass:
    *   F_u(d) = (d^(3-a) - d_m^(3-a)) / (d_M^(3-a) - d_m^(3-a)),  d_m <= d <= d_M,
-   * a the fractal dimension (2.5 for crushed sands, Coop et al. 2004), d_m the
+   * a the fractal dimension (2.5 by default, a value often reported for crushed
+   * granular materials), d_m the
    * smallest and d_M the largest grain size.
    */
   double ultimate_fractal_passing(double d, double minimum_size, double maximum_size,

@@ -4,6 +4,7 @@
 // results that do not depend on the thread count. In 2D and 3D.
 #include <dem/crushing/crushing_criterion.h>
 #include <dem/crushing/fragment_pattern.h>
+#include <dem/measure/breakage_monitor.h>
 #include <dem/simulation.h>
 #include <tests/dem/box_walls.h>
 #include <tests/dem/model_helpers.h>
@@ -282,7 +283,7 @@ TEST(CrushingCriterion, WeibullStrengthWithSizeEffect)
 }
 
 /**
- * Crushing about an eighth of the prestressed lattice's grains at once (those
+ * Crushing about a tenth of the prestressed lattice's grains at once (those
  * whose Weibull strength is below the contact stress) releases elastic energy;
  * the run after it gains none: at every step of 2000 without damping, the
  * kinetic energy stays below the initial kinetic energy plus the elastic
@@ -366,4 +367,53 @@ TYPED_TEST(FragmentReplacement, SameResultOnOneAndTwoThreads)
       EXPECT_EQ(a.particles.velocity[i], b.particles.velocity[i]) << "particle " << i;
     }
   EXPECT_EQ(a.energy().strain, b.energy().strain);
+}
+
+/// Breakage measured while grains crush: zero at the start, then Br and B
+/// grow with each round of crushing and stay in [0, 1]; the crushed grains'
+/// bonds are dropped, not counted as broken.
+TYPED_TEST(FragmentReplacement, BreakageGrowsAsGrainsCrush)
+{
+  constexpr int dim = TypeParam::value;
+  auto          sim = prestressed_lattice<dim>(0.7);
+  sim.install_parallel_bonds([] {
+    ParallelBondParameters p;
+    p.normal_stiffness = p.shear_stiffness = 1e8; // pb_kn A = 2e5 N/m in 2D
+    p.tensile_strength.mean = p.cohesion.mean = 1e12;
+    return p;
+  }());
+  sim.run(5);
+  const BreakageMonitor<dim> monitor(sim, 0.02 * radius);
+  const auto                 start = monitor.measure(sim);
+  EXPECT_EQ(start.relative_breakage, 0.0);
+  EXPECT_EQ(start.breakage_index, 0.0);
+  EXPECT_EQ(start.broken_bond_fraction, 0.0);
+  const std::size_t n_bonds = sim.bonds().size();
+  EXPECT_GT(n_bonds, 0u);
+
+  CrushingCriterion c;
+  c.strength           = 1.5 * contact_force / std::pow(2 * radius, dim - 1);
+  c.weibull_modulus    = 5;
+  c.reference_diameter = 2 * radius;
+  c.seed               = 5;
+  double last_br = 0, last_b = 0;
+  for (int round = 0; round < 3; ++round)
+    {
+      // Crush a fixed share of the grains by id each round, whatever their load.
+      std::vector<std::size_t> chosen;
+      for (std::size_t i = 0; i < sim.particles.size(); ++i)
+        if (sim.particles.id[i] % 7 == std::uint64_t(round) && 2 * sim.particles.radius[i] > 0.5 * radius)
+          chosen.push_back(i);
+      sim.replace_by_fragments(chosen, 2);
+      sim.run(20);
+      const auto now = monitor.measure(sim);
+      EXPECT_GT(now.relative_breakage, last_br);
+      EXPECT_GT(now.breakage_index, last_b);
+      EXPECT_LE(now.relative_breakage, 1.0);
+      EXPECT_LE(now.breakage_index, 1.0);
+      last_br = now.relative_breakage;
+      last_b  = now.breakage_index;
+    }
+  EXPECT_LT(sim.bonds().size(), n_bonds); // the parents' bonds went
+  EXPECT_EQ(broken_bond_fraction(sim), 0.0); // none broke: they were dropped
 }
