@@ -265,15 +265,16 @@ namespace dem
      * turned so that the first lies along the parent's entry of `axes` (empty:
      * the x axis). The fragments lie inside the parent and do not overlap each
      * other; each has the mass m/n (the last one m minus the others, so the
-     * masses sum to m exactly) and so a density n V_parent/(n V_fragment)
+     * masses sum to m exactly) and so a density V_parent / (n V_fragment)
      * times the parent's; the disc or sphere inertia of that mass and radius;
      * the parent's velocity plus spin x offset and its spin; its material,
      * groups and fixity; new ids after the largest in use. Conserved: mass
      * and linear momentum (to round-off); angular momentum about the parent's
      * centroid in the fraction (sum I_k + m_k |d_k|^2) / I_parent (3/4 for two
      * discs); the kinetic energy does not grow. The other contacts keep their
-     * shear history; the parents' contacts and bonds go. Returns the number
-     * of fragments made. Throws std::invalid_argument for a pebble of a clump,
+     * shear history; the parents' contacts and bonds go. After initialize(),
+     * the neighbour lists are rebuilt and an automatic time step chosen again
+     * at once. Returns the number of fragments made. Throws std::invalid_argument for a pebble of a clump,
      * an index out of range or twice, or an unknown fragment count.
      */
     std::size_t replace_by_fragments(const std::vector<std::size_t> &parents,

@@ -129,6 +129,9 @@ namespace dem
         // the kept contacts' history, and choose the time step again.
         contacts_.column_start.clear();
         rebuild();
+        // rebuild() chooses the step again only once the run has started.
+        if (settings_.time_step <= 0)
+          choose_time_step();
       }
     else
       {

@@ -162,7 +162,10 @@ TYPED_TEST(FragmentReplacement, ConservesMassAndMomentum)
       const auto   x2 = s.particles.position[2];
       const auto   w2 = s.particles.spin[2];
       const auto   id2 = s.particles.id[2];
+      const double dt = s.time_step();
       EXPECT_EQ(s.replace_by_fragments(parents, n, axes), 3 * n);
+      // Lighter fragments, same stiffness: a shorter automatic step at once.
+      EXPECT_LT(s.time_step(), dt);
       ASSERT_EQ(s.particles.size(), 12 - 3 + 3 * n);
       EXPECT_NEAR(s.total_mass(), mass, 1e-15 * mass);
       EXPECT_LT((s.linear_momentum() - momentum).norm(), 1e-14 * momentum.norm());
