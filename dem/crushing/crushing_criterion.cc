@@ -1,3 +1,8 @@
+// GCC 12 warns of an uninitialised lane inside Eigen's AVX-512 kernels of the
+// eigenvalue solver when built with -march=native: a false positive in the
+// intrinsics header, reported where the solver is inlined into this file.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
 #include <dem/crushing/crushing_criterion.h>
 
 #include <Eigen/Eigenvalues>

@@ -192,7 +192,9 @@ TYPED_TEST(FragmentReplacement, ConservesMassAndMomentum)
         {
           EXPECT_NEAR(l[0], fraction_inertia * w2[0], 1e-12 * std::abs(ip * w2[0]));
           if (n == 2)
-            EXPECT_NEAR(fraction_inertia / ip, 0.75, 1e-12);
+            {
+              EXPECT_NEAR(fraction_inertia / ip, 0.75, 1e-12);
+            }
         }
       // An index twice or out of range is refused.
       EXPECT_THROW(s.replace_by_fragments({0, 0}, n), std::invalid_argument);
@@ -258,7 +260,9 @@ TYPED_TEST(FragmentReplacement, ParticleStressOfTheLattice)
           EXPECT_NEAR(stresses[i](a, a), expected, 1e-6 * expected);
           for (int b = 0; b < dim; ++b)
             if (b != a)
-              EXPECT_NEAR(stresses[i](a, b), 0.0, 1e-9 * expected);
+              {
+                EXPECT_NEAR(stresses[i](a, b), 0.0, 1e-9 * expected);
+              }
         }
       EXPECT_NEAR(q[i], 0.0, 1e-6 * expected);
     }
