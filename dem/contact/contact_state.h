@@ -5,6 +5,15 @@
 
 #include <limits>
 
+/// For the small functions of the per-contact kernels: inlined whatever the
+/// compiler's size heuristics say, so that the kernel keeps its contact in
+/// registers instead of passing structures through memory.
+#if defined(__GNUC__)
+#  define DEMFEM_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#  define DEMFEM_ALWAYS_INLINE inline
+#endif
+
 namespace dem
 {
   /// Radius of a wall seen as a contact partner: a flat surface.
@@ -62,7 +71,7 @@ namespace dem
 
   /// Tangential part of v: v - (v.n) n.
   template <int dim>
-  inline Vector<dim> tangential(const Vector<dim> &v, const Vector<dim> &n)
+  DEMFEM_ALWAYS_INLINE Vector<dim> tangential(const Vector<dim> &v, const Vector<dim> &n)
   {
     return v - v.dot(n) * n;
   }
@@ -73,7 +82,7 @@ namespace dem
    * turned a little during the step).
    */
   template <int dim>
-  inline Vector<dim> rotate_into_tangent_plane(const Vector<dim> &shear_force,
+  DEMFEM_ALWAYS_INLINE Vector<dim> rotate_into_tangent_plane(const Vector<dim> &shear_force,
                                                const Vector<dim> &n)
   {
     const double old_norm2 = shear_force.squaredNorm();

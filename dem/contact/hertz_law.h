@@ -97,7 +97,7 @@ namespace dem
     }
 
     template <int dim>
-    static ContactOutput<dim> evaluate(const PairParameters &p, const ContactInput<dim> &in,
+    DEMFEM_ALWAYS_INLINE static ContactOutput<dim> evaluate(const PairParameters &p, const ContactInput<dim> &in,
                                        Vector<dim> &shear_force)
     {
       ContactOutput<dim> out{};

@@ -125,7 +125,7 @@ namespace dem
 
     /// Force of one contact; `shear_force` is the contact's history.
     template <int dim>
-    static ContactOutput<dim> evaluate(const PairParameters &p, const ContactInput<dim> &in,
+    DEMFEM_ALWAYS_INLINE static ContactOutput<dim> evaluate(const PairParameters &p, const ContactInput<dim> &in,
                                        Vector<dim> &shear_force)
     {
       const auto [k_n, k_s] = stiffness<dim>(p, in.radius_i, in.radius_j);
