@@ -375,6 +375,7 @@ namespace dem
     const double      dt      = dt_;
     const double      alpha   = settings_.local_damping;
     const double      viscous = settings_.viscous_damping;
+    const bool        damped  = alpha > 0 || viscous != 0;
     const auto t = deterministic_sum<ParticleTotals>(n, [&](std::size_t b, std::size_t e) {
       ParticleTotals t;
       for (std::size_t i = b; i < e; ++i)
@@ -384,6 +385,32 @@ namespace dem
           const Vector<dim>   f     = particles.force[i];
           const Rotation<dim> m     = particles.moment[i];
           const std::uint8_t  fixed = particles.fixity[i];
+          if (fixed == fixity::none && !damped)
+            {
+              // The common case without branches. Without damping the general
+              // path below adds a damping force of +-0 and a damping work of 0,
+              // which change no bit of v and w: left out.
+              const double inv_m = particles.inverse_mass[i], inv_i = particles.inverse_inertia[i];
+              double       f2    = 0;
+              for (int d = 0; d < dim; ++d)
+                {
+                  f2 += f[d] * f[d];
+                  v[d] += f[d] * inv_m * dt;
+                }
+              for (int r = 0; r < n_rotations<dim>; ++r)
+                w[r] += m[r] * inv_i * dt;
+              t.unbalanced_sum += std::sqrt(f2);
+              t.n_free += 1;
+              const double speed2 = v.squaredNorm();
+              if (!std::isfinite(speed2) || !std::isfinite(w.squaredNorm()))
+                {
+                  if (t.bad_particle < 0)
+                    t.bad_particle = static_cast<double>(i);
+                }
+              else
+                t.max_speed2 = std::max(t.max_speed2, speed2);
+              continue;
+            }
           double              f2    = 0;
           bool                free  = false;
           for (int d = 0; d < dim; ++d)
