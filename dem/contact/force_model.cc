@@ -62,25 +62,49 @@ namespace dem
       {
         return deterministic_sum<ContactTotals>(c.size(), [&](std::size_t begin,
                                                               std::size_t end) {
+          // Raw pointers in locals of the block (not captured by reference):
+          // the stores of the loop (the touching flags are bytes, which may
+          // alias anything) then do not make the compiler reload every
+          // array's address for the next contact.
+          const std::uint32_t *const row_of   = c.pairs.row_of.data();
+          const std::uint32_t *const column   = c.pairs.column.data();
+          const Vector<dim> *const   position = p.position.data();
+          const Vector<dim> *const   velocity = p.velocity.data();
+          const Rotation<dim> *const spin     = p.spin.data();
+          const double *const        radius   = p.radius.data();
+          const double *const        mass     = p.mass.data();
+          const double *const        inv_mass = p.inverse_mass.data();
+          const std::uint16_t *const material = p.material.data();
+          const std::uint8_t *const  fixed    = p.fixity.data();
+          const std::uint8_t *const  bonded   = c.bonded.data();
+          std::uint8_t *const        touching = c.touching.data();
+          Vector<dim> *const         shear    = c.shear_force.data();
+          Rotation<dim> *const       rolling  = c.rolling_moment.data();
+          Vector<dim> *const         force    = c.force.data();
+          Rotation<dim> *const       moment_i = c.moment_i.data();
+          Rotation<dim> *const       moment_j = c.moment_j.data();
+          const PairEntry<Law> *const table   = particle_pairs_.data();
+          const std::size_t           n_mat   = n_;
+          constexpr std::uint8_t translations = (1u << dim) - 1; // bits of fixity::translation
           ContactTotals t;
           for (std::size_t k = begin; k < end; ++k)
             {
-              const std::uint32_t i = c.pairs.row_of[k], j = c.pairs.column[k];
-              const Vector<dim>   d = p.position[j] - p.position[i];
-              const double        reach = p.radius[i] + p.radius[j];
+              const std::uint32_t i = row_of[k], j = column[k];
+              const Vector<dim>   d = position[j] - position[i];
+              const double        reach = radius[i] + radius[j];
               const double        dist2 = d.squaredNorm();
               // A pair held by an intact contact bond gets its force from the
               // bond kernel (dem/bonds/bond_forces.h), which then stands for
               // this law; the contact keeps no history meanwhile.
-              if (dist2 >= reach * reach || c.bonded[k])
+              if (dist2 >= reach * reach || bonded[k])
                 {
-                  c.touching[k] = c.bonded[k] && dist2 < reach * reach;
-                  c.shear_force[k].setZero();
+                  touching[k] = bonded[k] && dist2 < reach * reach;
+                  shear[k].setZero();
                   if constexpr (Law::rolling)
-                    c.rolling_moment[k].setZero();
-                  c.force[k].setZero();
-                  c.moment_i[k].setZero();
-                  c.moment_j[k].setZero();
+                    rolling[k].setZero();
+                  force[k].setZero();
+                  moment_i[k].setZero();
+                  moment_j[k].setZero();
                   continue;
                 }
               const double dist = std::sqrt(dist2);
@@ -90,31 +114,35 @@ namespace dem
               ContactInput<dim> in;
               in.normal   = n;
               in.overlap  = reach - dist;
-              in.radius_i = p.radius[i];
-              in.radius_j = p.radius[j];
+              in.radius_i = radius[i];
+              in.radius_j = radius[j];
               in.dt       = dt;
               // Contact point in the middle of the overlap; lever arms from each centre.
-              const double l_i = p.radius[i] - 0.5 * in.overlap;
-              const double l_j = p.radius[j] - 0.5 * in.overlap;
+              const double l_i = radius[i] - 0.5 * in.overlap;
+              const double l_j = radius[j] - 0.5 * in.overlap;
               in.relative_velocity =
-                (p.velocity[j] + Dimension<dim>::cross(p.spin[j], Vector<dim>(-l_j * n))) -
-                (p.velocity[i] + Dimension<dim>::cross(p.spin[i], Vector<dim>(l_i * n)));
-              in.effective_mass   = effective_mass(p, i, j);
-              in.relative_spin    = p.spin[j] - p.spin[i];
-              const auto &params  = particle_pairs_[p.material[i] * n_ + p.material[j]].parameters;
-              const auto  out     = Law::evaluate(params, in, c.shear_force[k]);
-              c.touching[k]           = 1;
-              c.force[k]              = out.force_on_i;
+                (velocity[j] + Dimension<dim>::cross(spin[j], Vector<dim>(-l_j * n))) -
+                (velocity[i] + Dimension<dim>::cross(spin[i], Vector<dim>(l_i * n)));
+              // effective_mass(), from the local pointers.
+              const double inv = ((fixed[i] & translations) == translations ? 0.0 : inv_mass[i]) +
+                                 ((fixed[j] & translations) == translations ? 0.0 : inv_mass[j]);
+              in.effective_mass = inv > 0 ? 1.0 / inv : mass[i] * mass[j] / (mass[i] + mass[j]);
+              if constexpr (Law::rolling)
+                in.relative_spin = spin[j] - spin[i];
+              const auto &params  = table[material[i] * n_mat + material[j]].parameters;
+              const auto  out     = Law::evaluate(params, in, shear[k]);
+              touching[k]             = 1;
+              force[k]                = out.force_on_i;
               const Rotation<dim> nxf = Dimension<dim>::cross(n, out.force_on_i);
-              c.moment_i[k]           = l_i * nxf;
-              c.moment_j[k]           = l_j * nxf;
+              moment_i[k]             = l_i * nxf;
+              moment_j[k]             = l_j * nxf;
               add(t, out);
               if constexpr (Law::rolling)
                 {
                   const double f_n = Law::template stiffness<dim>(params, in.radius_i, in.radius_j).first * in.overlap;
-                  const auto   r   = Law::template rolling_moment<dim>(params, in, f_n, c.rolling_moment[k]);
-                  c.moment_i[k] += c.rolling_moment[k];
-                  c.moment_j[k] -= c.rolling_moment[k];
+                  const auto   r   = Law::template rolling_moment<dim>(params, in, f_n, rolling[k]);
+                  moment_i[k] += rolling[k];
+                  moment_j[k] -= rolling[k];
                   t.strain_energy += r.strain_energy;
                   t.slip_dissipation += r.slip_dissipation;
                 }
