@@ -85,6 +85,7 @@ namespace dem
           Rotation<dim> *const       moment_j = c.moment_j.data();
           const PairEntry<Law> *const table   = particle_pairs_.data();
           const std::size_t           n_mat   = n_;
+          const double                step    = dt;
           constexpr std::uint8_t translations = (1u << dim) - 1; // bits of fixity::translation
           ContactTotals t;
           for (std::size_t k = begin; k < end; ++k)
@@ -116,7 +117,7 @@ namespace dem
               in.overlap  = reach - dist;
               in.radius_i = radius[i];
               in.radius_j = radius[j];
-              in.dt       = dt;
+              in.dt       = step;
               // Contact point in the middle of the overlap; lever arms from each centre.
               const double l_i = radius[i] - 0.5 * in.overlap;
               const double l_j = radius[j] - 0.5 * in.overlap;
@@ -156,48 +157,67 @@ namespace dem
       {
         return deterministic_sum<ContactTotals>(c.size(), [&](std::size_t begin,
                                                               std::size_t end) {
+          // Array addresses in locals, as in particle_contacts().
+          const Vector<dim> *const   position = p.position.data();
+          const Vector<dim> *const   velocity = p.velocity.data();
+          const Rotation<dim> *const spin     = p.spin.data();
+          const double *const        radius   = p.radius.data();
+          const double *const        mass     = p.mass.data();
+          const std::uint16_t *const material = p.material.data();
+          const std::uint32_t *const particle = c.particle.data();
+          const std::uint32_t *const wall_of  = c.wall.data();
+          std::uint8_t *const        touching = c.touching.data();
+          Vector<dim> *const         shear    = c.shear_force.data();
+          Rotation<dim> *const       rolling  = c.rolling_moment.data();
+          Vector<dim> *const         force    = c.force.data();
+          Vector<dim> *const         point    = c.contact_point.data();
+          double *const              stiffness_n = c.normal_stiffness.data();
+          const Wall<dim> *const     wall_list   = walls.data();
+          const PairEntry<Law> *const table      = wall_pairs_.data();
+          const std::size_t           n_mat      = n_;
+          const double                step       = dt;
           ContactTotals t;
           for (std::size_t k = begin; k < end; ++k)
             {
-              const std::uint32_t i    = c.particle[k];
-              const Wall<dim>    &wall = walls[c.wall[k]];
-              const auto          prox = wall.proximity(p.position[i]);
-              const double        u    = p.radius[i] - prox.distance;
+              const std::uint32_t i    = particle[k];
+              const Wall<dim>    &wall = wall_list[wall_of[k]];
+              const auto          prox = wall.proximity(position[i]);
+              const double        u    = radius[i] - prox.distance;
               if (!prox.found || u <= 0)
                 {
-                  c.touching[k] = 0;
-                  c.shear_force[k].setZero();
+                  touching[k] = 0;
+                  shear[k].setZero();
                   if constexpr (Law::rolling)
-                    c.rolling_moment[k].setZero();
-                  c.force[k].setZero();
-                  c.normal_stiffness[k] = 0;
+                    rolling[k].setZero();
+                  force[k].setZero();
+                  stiffness_n[k] = 0;
                   continue;
                 }
               ContactInput<dim> in;
               in.normal                = -prox.normal; // from the particle towards the wall
               in.overlap               = u;
-              in.radius_i              = p.radius[i];
+              in.radius_i              = radius[i];
               in.radius_j              = wall_radius;
-              in.dt                    = dt;
-              const double      l      = p.radius[i] - 0.5 * u;
-              const Vector<dim> x_c    = p.position[i] + l * in.normal;
+              in.dt                    = step;
+              const double      l      = radius[i] - 0.5 * u;
+              const Vector<dim> x_c    = position[i] + l * in.normal;
               in.relative_velocity     = wall.velocity_at(x_c) -
-                                     (p.velocity[i] +
-                                      Dimension<dim>::cross(p.spin[i], Vector<dim>(l * in.normal)));
-              in.effective_mass  = p.mass[i];
-              in.relative_spin   = wall.spin - p.spin[i];
-              const auto &params = wall_pairs_[p.material[i] * n_ + wall.material].parameters;
-              const auto  out    = Law::evaluate(params, in, c.shear_force[k]);
-              c.touching[k]         = 1;
-              c.force[k]            = out.force_on_i;
-              c.contact_point[k]    = x_c;
-              c.normal_stiffness[k] = out.normal_stiffness;
+                                     (velocity[i] +
+                                      Dimension<dim>::cross(spin[i], Vector<dim>(l * in.normal)));
+              in.effective_mass  = mass[i];
+              in.relative_spin   = wall.spin - spin[i];
+              const auto &params = table[material[i] * n_mat + wall.material].parameters;
+              const auto  out    = Law::evaluate(params, in, shear[k]);
+              touching[k]         = 1;
+              force[k]            = out.force_on_i;
+              point[k]    = x_c;
+              stiffness_n[k] = out.normal_stiffness;
               add(t, out);
               if constexpr (Law::rolling)
                 {
                   // The moment on the particle is gathered from the history.
                   const double f_n = Law::template stiffness<dim>(params, in.radius_i, wall_radius).first * u;
-                  const auto   r   = Law::template rolling_moment<dim>(params, in, f_n, c.rolling_moment[k]);
+                  const auto   r   = Law::template rolling_moment<dim>(params, in, f_n, rolling[k]);
                   t.strain_energy += r.strain_energy;
                   t.slip_dissipation += r.slip_dissipation;
                 }
