@@ -220,6 +220,11 @@ commit=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)
 if [[ -n $(git -C "$root" status --porcelain 2>/dev/null) ]]; then
   commit="$commit (with uncommitted changes)"
 fi
+# The hand-written "Optimisation log" at the end of RESULTS.md outlives the rewrite.
+optimisation_log=
+if [[ -f $RESULTS ]]; then
+  optimisation_log=$(sed -n '/^## Optimisation log/,$p' "$RESULTS")
+fi
 loads=$(sed -n 's/.* load=\([^ ]*\).*/\1/p' "$raw" | sort -g | awk 'NR == 1 { lo = $1 } { hi = $1; s += $1 } END { if (NR) printf "%s-%s (mean %.2f)", lo, hi, s / NR }')
 
 {
@@ -244,6 +249,10 @@ loads=$(sed -n 's/.* load=\([^ ]*\).*/\1/p' "$raw" | sort -g | awk 'NR == 1 { lo
     echo
   fi
   echo "Raw lines (one per run) are in \`$raw\` when the script ran; the settled packings in \`$CACHE_DIR\`."
+  if [[ -n $optimisation_log ]]; then
+    echo
+    echo "$optimisation_log"
+  fi
 } >"$RESULTS"
 
 echo "wrote $RESULTS" >&2
