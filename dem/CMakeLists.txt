@@ -8,9 +8,3 @@ target_link_libraries(demfem_dem PUBLIC demfem_flags Eigen3::Eigen OpenMP::OpenM
 # in the middle of the contact loops. (Still no -ffast-math: results must be
 # reproducible and NaN checks must work.)
 target_compile_options(demfem_dem PRIVATE -fno-math-errno)
-
-# The contact kernels round every operation as written (no fused multiply-adds
-# formed by the compiler): otherwise the result depends on what the compiler
-# inlines and fuses in each instantiation, and two laws that agree on paper
-# (linear, and rrlinear without rolling friction) stop agreeing bit for bit.
-set_source_files_properties(contact/force_model.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -9,23 +9,6 @@ namespace dem
 {
   namespace
   {
-    /// 1/m for the contact's effective mass: 0 when every translation is fixed.
-    template <int dim>
-    double free_inverse_mass(const ParticleStore<dim> &p, const std::size_t i)
-    {
-      constexpr std::uint8_t translations = (1u << dim) - 1; // bits of fixity::translation
-      return (p.fixity[i] & translations) == translations ? 0.0 : p.inverse_mass[i];
-    }
-
-    template <int dim>
-    double effective_mass(const ParticleStore<dim> &p, const std::size_t i, const std::size_t j)
-    {
-      const double inv = free_inverse_mass(p, i) + free_inverse_mass(p, j);
-      if (inv > 0)
-        return 1.0 / inv;
-      return p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-    }
-
     /// One table entry: the combined parameters, or why they cannot be combined.
     template <typename Law>
     struct PairEntry
@@ -124,7 +107,8 @@ namespace dem
               in.relative_velocity =
                 (velocity[j] + Dimension<dim>::cross(spin[j], Vector<dim>(-l_j * n))) -
                 (velocity[i] + Dimension<dim>::cross(spin[i], Vector<dim>(l_i * n)));
-              // effective_mass(), from the local pointers.
+              // m_i m_j / (m_i + m_j), a body whose translations are all fixed
+              // counting as infinitely heavy; the masses' own value if both are.
               const double inv = ((fixed[i] & translations) == translations ? 0.0 : inv_mass[i]) +
                                  ((fixed[j] & translations) == translations ? 0.0 : inv_mass[j]);
               in.effective_mass = inv > 0 ? 1.0 / inv : mass[i] * mass[j] / (mass[i] + mass[j]);
