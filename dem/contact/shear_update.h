@@ -51,7 +51,7 @@ namespace dem
   }
 
   /// Critical-damping coefficient 2 beta sqrt(m_c k) of a dashpot.
-  inline double dashpot_coefficient(const double ratio, const double effective_mass,
+  DEMFEM_ALWAYS_INLINE double dashpot_coefficient(const double ratio, const double effective_mass,
                                     const double stiffness)
   {
     return ratio == 0.0 ? 0.0 : 2.0 * ratio * std::sqrt(effective_mass * stiffness);
