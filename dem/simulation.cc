@@ -427,39 +427,33 @@ namespace dem
                 w[r] += m[r] * inv_i * dt;
               t.unbalanced_sum += std::sqrt(f2);
               t.n_free += 1;
-              const double speed2 = v.squaredNorm();
-              if (!std::isfinite(speed2) || !std::isfinite(w.squaredNorm()))
+            }
+          else
+            {
+              double              f2    = 0;
+              bool                free  = false;
+              for (int d = 0; d < dim; ++d)
                 {
-                  if (t.bad_particle < 0)
-                    t.bad_particle = static_cast<double>(i);
+                  if (fixed & fixity::translation(d))
+                    continue;
+                  free = true;
+                  f2 += f[d] * f[d];
+                  t.damping += damped_update(f[d], v[d], particles.mass[i], particles.inverse_mass[i],
+                                             alpha, viscous, dt);
                 }
-              else
-                t.max_speed2 = std::max(t.max_speed2, speed2);
-              continue;
-            }
-          double              f2    = 0;
-          bool                free  = false;
-          for (int d = 0; d < dim; ++d)
-            {
-              if (fixed & fixity::translation(d))
-                continue;
-              free = true;
-              f2 += f[d] * f[d];
-              t.damping += damped_update(f[d], v[d], particles.mass[i], particles.inverse_mass[i],
-                                         alpha, viscous, dt);
-            }
-          for (int r = 0; r < n_rotations<dim>; ++r)
-            {
-              if (fixed & fixity::rotation(r))
-                continue;
-              free = true;
-              t.damping += damped_update(m[r], w[r], particles.inertia[i],
-                                         particles.inverse_inertia[i], alpha, viscous, dt);
-            }
-          if (free)
-            {
-              t.unbalanced_sum += std::sqrt(f2);
-              t.n_free += 1;
+              for (int r = 0; r < n_rotations<dim>; ++r)
+                {
+                  if (fixed & fixity::rotation(r))
+                    continue;
+                  free = true;
+                  t.damping += damped_update(m[r], w[r], particles.inertia[i],
+                                             particles.inverse_inertia[i], alpha, viscous, dt);
+                }
+              if (free)
+                {
+                  t.unbalanced_sum += std::sqrt(f2);
+                  t.n_free += 1;
+                }
             }
           const double speed2 = v.squaredNorm();
           if (!std::isfinite(speed2) || !std::isfinite(w.squaredNorm()))

@@ -79,26 +79,21 @@ namespace
     for (std::size_t k = 0; k < alone.size(); ++k)
       EXPECT_NEAR(together[k], alone[k], tolerance * scale) << "value " << k;
   }
+
+  /// `problem` solved on both ranks together and on each rank alone agrees
+  /// within `tolerance` of its largest value.
+  void expect_same_as_one_rank(std::vector<double> (*problem)(MPI_Comm), double tolerance)
+  {
+    ASSERT_EQ(Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u) << "run with mpiexec -np 2";
+    MPI_Comm alone;
+    MPI_Comm_split(MPI_COMM_WORLD, Utilities::MPI::this_mpi_process(MPI_COMM_WORLD), 0, &alone);
+    const std::vector<double> together = problem(MPI_COMM_WORLD);
+    const std::vector<double> single   = problem(alone);
+    MPI_Comm_free(&alone);
+    expect_same(together, single, tolerance);
+  }
 } // namespace
 
-TEST(TwoRanks, StaticSolveMatchesOneRank)
-{
-  ASSERT_EQ(Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u) << "run with mpiexec -np 2";
-  MPI_Comm alone;
-  MPI_Comm_split(MPI_COMM_WORLD, Utilities::MPI::this_mpi_process(MPI_COMM_WORLD), 0, &alone);
-  const std::vector<double> together = opening(MPI_COMM_WORLD);
-  const std::vector<double> single   = opening(alone);
-  MPI_Comm_free(&alone);
-  expect_same(together, single, 1e-9);
-}
+TEST(TwoRanks, StaticSolveMatchesOneRank) { expect_same_as_one_rank(opening, 1e-9); }
 
-TEST(TwoRanks, ExplicitDynamicsMatchesOneRank)
-{
-  ASSERT_EQ(Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u) << "run with mpiexec -np 2";
-  MPI_Comm alone;
-  MPI_Comm_split(MPI_COMM_WORLD, Utilities::MPI::this_mpi_process(MPI_COMM_WORLD), 0, &alone);
-  const std::vector<double> together = column(MPI_COMM_WORLD);
-  const std::vector<double> single   = column(alone);
-  MPI_Comm_free(&alone);
-  expect_same(together, single, 1e-12);
-}
+TEST(TwoRanks, ExplicitDynamicsMatchesOneRank) { expect_same_as_one_rank(column, 1e-12); }
