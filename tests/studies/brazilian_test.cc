@@ -160,12 +160,17 @@ TEST(Uniaxial2D, StrongerInCompressionThanInTensionAndQuasiStatic)
 }
 
 // 3D: the flattened cylinder of spheres (10 mm across, 5 mm thick, flats of
-// 40 deg) splits in tension along the loading plane: the cracks formed by
+// 50 deg) splits in tension along the loading plane: the cracks formed by
 // the peak and all of them lie within 0.25 R of the plane through the axis and
 // the loading direction on average, and tension cracks outnumber shear
-// cracks. Quasi-static: halving the platen velocity (0.04 to 0.02 m/s)
-// changes k 2 F / (pi D t) by less than 5 %.
-TEST(Brazilian3D, SplitsAlongTheLoadingPlaneAndIsQuasiStatic)
+// cracks. The split starts near the centre: the first tenth of the cracks
+// lies within 0.45 R of the disc's axis and 0.25 R of the loading plane on
+// average (0.35-0.42 R and 0.16-0.22 R over seeds 1-4 at 0.04 m/s; the
+// spheres under the platens break first, at 0.8-0.9 R, with frictionless
+// platens), and more than half of the cracks formed by the peak lie within
+// half a radius of the axis (0.72-0.76). Quasi-static: halving the platen
+// velocity (0.04 to 0.02 m/s) changes k 2 F / (pi D t) by less than 5 %.
+TEST(Brazilian3D, SplitsAlongTheLoadingPlaneFromTheCentreAndIsQuasiStatic)
 {
   const auto fast = read(run_deck_in(small_deck_3d, "brazilian_3d_fast", {}) / "summary.json");
   const auto slow = read(run_deck_in(small_deck_3d, "brazilian_3d_slow", {{"platen velocity", "0.02"}}) / "summary.json");
@@ -181,6 +186,13 @@ TEST(Brazilian3D, SplitsAlongTheLoadingPlaneAndIsQuasiStatic)
               1e-6 * sigma_slow);
   EXPECT_LT(values(slow, "cracks at peak: mean distance from the loading axis / R").at(0), 0.25);
   EXPECT_LT(values(slow, "all cracks: mean distance from the loading axis / R").at(0), 0.25);
+  for (const auto &summary : {fast, slow})
+    {
+      EXPECT_LT(values(summary, "first 10 % of the cracks: mean distance from the centre / R").at(0), 0.45) << summary;
+      EXPECT_LT(values(summary, "first 10 % of the cracks: mean distance from the loading axis / R").at(0), 0.25);
+      EXPECT_GE(values(summary, "first 10 % of the cracks: count").at(0), 10.0);
+      EXPECT_GT(values(summary, "cracks at peak: share within half a radius of the centre").at(0), 0.5);
+    }
   const double tension = values(slow, "tension cracks").at(0), shear = values(slow, "shear cracks").at(0);
   EXPECT_GT(tension, 2 * shear);
   EXPECT_GT(tension, 20.0);
