@@ -2,6 +2,7 @@
 #include <dem/generate/random_packing.h>
 #include <dem/generate/relaxation.h>
 #include <dem/io/atomic_file.h>
+#include <dem/bonds/breakage_events.h>
 #include <dem/io/history_writer.h>
 #include <dem/io/particle_csv.h>
 #include <dem/io/snapshot_writer.h>
@@ -411,7 +412,9 @@ namespace studies
       sim.replace_balls_by_clumps(*clumps.shape, clumps.seed);
 
     // ---- run control
-    const std::vector<Stage<dim>> stages = read_stages<dim>(deck, names.stages, materials, wall_names);
+    const auto regions = read_region_sections<dim>(deck, names.regions);
+    const std::vector<Stage<dim>> stages = read_stages<dim>(deck, names.stages, materials, wall_names, regions);
+    const bool bonded = std::any_of(stages.begin(), stages.end(), [](const auto &s) { return s.bonds.has_value(); });
     deck.enter("run");
     RunLimits limits;
     limits.end_time        = deck.get_double("end time");
@@ -484,7 +487,9 @@ namespace studies
         columns.push_back({sim.walls[w].name + " servo stress", "Pa"});
         columns.push_back({sim.walls[w].name + " servo target", "Pa"});
       }
-    const auto regions = read_region_sections<dim>(deck, names.regions);
+    if (bonded)
+      for (const char *c : {"intact bonds", "tension cracks", "shear cracks"})
+        columns.push_back({c, "-"});
     for (const auto &region : regions)
       {
         const std::string &name = region.name();
@@ -565,6 +570,12 @@ namespace studies
           row.push_back(stress);
           row.push_back(target);
         }
+      if (bonded)
+        {
+          row.push_back(static_cast<double>(sim.bonds().n_intact()));
+          row.push_back(static_cast<double>(sim.n_broken_bonds(dem::BreakageMode::tension)));
+          row.push_back(static_cast<double>(sim.n_broken_bonds(dem::BreakageMode::shear)));
+        }
       for (const auto &region : regions)
         {
           const auto m = region.measure(sim);
@@ -619,6 +630,14 @@ namespace studies
       std::string name, reason;
       std::size_t steps;
       double      end_time, servo_error;
+      std::size_t bonds_installed;
+    };
+    // The cracks so far (every broken bond, and glyphs for ParaView).
+    auto write_cracks = [&] {
+      if (!bonded)
+        return;
+      dem::io::write_breakage_events(out + "/cracks.csv", sim.breakage_events());
+      dem::io::write_crack_glyphs(out + "/cracks.vtp", sim.breakage_events());
     };
     std::vector<StageResult> stage_results;
     try
@@ -638,7 +657,10 @@ namespace studies
             ++stage_number;
             control.begin(sim, stage);
             const std::size_t first_step = sim.n_steps();
-            std::cout << "stage " << stage_number << " '" << stage.name << "'\n";
+            std::cout << "stage " << stage_number << " '" << stage.name << "'";
+            if (stage.bonds)
+              std::cout << ": " << control.bonds_installed() << " " << stage.bonds->model << " bonds installed";
+            std::cout << "\n";
             std::string reason;
             while ((reason = control.finished(sim)).empty() || sim.n_steps() == first_step)
               {
@@ -657,8 +679,9 @@ namespace studies
               }
             record();
             snapshot();
+            write_cracks();
             stage_results.push_back({stage.name, reason, sim.n_steps() - first_step, sim.time(),
-                                     control.servo_error()});
+                                     control.servo_error(), control.bonds_installed()});
             std::cout << "stage '" << stage.name << "': " << reason << " after "
                       << sim.n_steps() - first_step << " steps, t = " << sim.time() << " s\n";
             message = "stage '" + stage.name + "' " + reason;
@@ -674,6 +697,7 @@ namespace studies
     // Whatever happened, what was computed is kept.
     record();
     snapshot();
+    write_cracks();
     if (trajectories)
       {
         trajectories->write(sim.particles, sim.time());
@@ -704,14 +728,22 @@ namespace studies
          << "  \"strain energy [J]\": " << json_number(e.strain) << ",\n"
          << "  \"wall clock [s]\": " << json_number(monitor.elapsed()) << ",\n"
          << "  \"steps per second\": " << json_number(sim.n_steps() / std::max(monitor.elapsed(), 1e-9))
-         << ",\n  \"stages\": [";
+         << ",\n";
+    if (bonded)
+      json << "  \"intact bonds\": " << sim.bonds().n_intact() << ",\n"
+           << "  \"tension cracks\": " << sim.n_broken_bonds(dem::BreakageMode::tension) << ",\n"
+           << "  \"shear cracks\": " << sim.n_broken_bonds(dem::BreakageMode::shear) << ",\n"
+           << "  \"cracks\": \"cracks.csv\",\n"
+           << "  \"crack glyphs\": \"cracks.vtp\",\n";
+    json << "  \"stages\": [";
     for (std::size_t k = 0; k < stage_results.size(); ++k)
       {
         const auto &r = stage_results[k];
         json << (k ? ",\n" : "\n") << "    {\"name\": " << std::quoted(r.name)
              << ", \"end\": " << std::quoted(r.reason) << ", \"steps\": " << r.steps
              << ", \"end time [s]\": " << json_number(r.end_time)
-             << ", \"largest servo error at the end\": " << json_number(r.servo_error) << "}";
+             << ", \"largest servo error at the end\": " << json_number(r.servo_error)
+             << ", \"bonds installed\": " << r.bonds_installed << "}";
       }
     json << (stage_results.empty() ? "" : "\n  ") << "]\n}\n";
     dem::io::write_file_atomically(out + "/summary.json", json.str());

@@ -223,13 +223,28 @@ namespace studies
         deck.declare("strain", "0", Double(-1, 1), "-",
                      "End condition: strain 1 - L/L0 between the strain walls (compression "
                      "positive); 0: not used.");
+        deck.declare("install bonds", "false", dealii::Patterns::Bool(), "",
+                     "Bond the particles at the start of the stage (PFC's contact method bond): "
+                     "every pair closer than 'bond gap ratio' of the smaller radius, of the "
+                     "'bond materials' and inside the 'bond region', gets a bond of 'bond model' "
+                     "with the bond entries below; a pair that has an intact bond keeps it.");
+        deck.declare("bond materials", "", Anything(), "",
+                     "Materials of the particles to bond (both of a pair), comma-separated; "
+                     "empty: all.");
+        deck.declare("bond region", "", Anything(), "",
+                     "Name of a region section: only pairs with both centres inside it are "
+                     "bonded; empty: anywhere.");
+        deck.declare("bond seed", "1", Integer(0), "-",
+                     "Random seed of the bond strengths drawn from their deviations.");
+        declare_bond_entries(deck);
         deck.leave();
       }
   }
 
   template <int dim>
   std::vector<Stage<dim>> read_stages(Deck &deck, const std::vector<std::string> &names,
-                                      const MaterialTable &materials, const WallNames &walls)
+                                      const MaterialTable &materials, const WallNames &walls,
+                                      const std::vector<dem::MeasurementRegion<dim>> &regions)
   {
     std::vector<Stage<dim>> stages;
     for (const auto &name : names)
@@ -287,6 +302,34 @@ namespace studies
           }
         if (s.strain != 0 && s.strain_walls.size() != 2)
           deck.fail("strain walls", "the names of two walls, for the strain end condition");
+        if (deck.get_bool("install bonds"))
+          {
+            s.bonds = read_bond_entries(deck, static_cast<std::uint64_t>(deck.get_integer("bond seed")));
+            for (const auto &m : deck.get_names("bond materials"))
+              {
+                const auto it = materials.index_of.find(m);
+                if (it == materials.index_of.end())
+                  deck.fail("bond materials", "names of materials of the deck, not '" + m + "'");
+                s.bond_materials.push_back(it->second);
+              }
+            s.bond_region = deck.get("bond region");
+            if (!s.bond_region.empty())
+              {
+                const auto it = std::find_if(regions.begin(), regions.end(),
+                                             [&](const auto &r) { return r.name() == s.bond_region; });
+                if (it == regions.end())
+                  {
+                    std::string known;
+                    for (const auto &r : regions)
+                      known += (known.empty() ? "'" : ", '") + r.name() + "'";
+                    deck.fail("bond region", "the name of a region of the deck (" +
+                                               (known.empty() ? std::string("none") : known) + "), not '" +
+                                               s.bond_region + "'");
+                  }
+                s.bond_region_centre = it->centre();
+                s.bond_region_radius = it->radius();
+              }
+          }
         if (s.duration <= 0 && s.steps == 0 && s.target_ratio <= 0 && s.displacements.empty() &&
             s.strain == 0)
           deck.fail("duration", "an end condition for the stage: a duration, a maximum number of "
@@ -361,6 +404,26 @@ namespace studies
         driven_walls_.push_back(w);
       }
 
+    bonds_installed_ = 0;
+    if (stage.bonds)
+      {
+        dem::BondSelection<dim> selection;
+        selection.gap_ratio = stage.bonds->gap_ratio;
+        const auto &materials = stage.bond_materials;
+        const auto  centre    = stage.bond_region_centre;
+        const double radius   = stage.bond_region_radius;
+        const bool   anywhere = stage.bond_region.empty();
+        selection.filter      = [materials, centre, radius, anywhere](const dem::ParticleStore<dim> &p,
+                                                                      const std::size_t i) {
+          const bool material =
+            materials.empty() || std::find(materials.begin(), materials.end(), p.material[i]) != materials.end();
+          return material && (anywhere || (p.position[i] - centre).norm() <= radius);
+        };
+        bonds_installed_ = stage.bonds->model == "parallel"
+                             ? sim.install_parallel_bonds(stage.bonds->parallel, selection)
+                             : sim.install_contact_bonds(stage.bonds->contact, selection);
+      }
+
     start_time_ = sim.time();
     start_step_ = sim.n_steps();
     start_displacement_.clear();
@@ -412,9 +475,11 @@ namespace studies
   }
 
   template std::vector<Stage<2>> read_stages<2>(Deck &, const std::vector<std::string> &,
-                                                const MaterialTable &, const WallNames &);
+                                                const MaterialTable &, const WallNames &,
+                                                const std::vector<dem::MeasurementRegion<2>> &);
   template std::vector<Stage<3>> read_stages<3>(Deck &, const std::vector<std::string> &,
-                                                const MaterialTable &, const WallNames &);
+                                                const MaterialTable &, const WallNames &,
+                                                const std::vector<dem::MeasurementRegion<3>> &);
   template class StageControl<2>;
   template class StageControl<3>;
 } // namespace studies

@@ -5,6 +5,7 @@
 
 #include <dem/simulation.h>
 #include <dem/walls/servo_controller.h>
+#include <studies/common/bond_entries.h>
 #include <studies/common/model_sections.h>
 
 #include <cstdint>
@@ -45,6 +46,15 @@ namespace studies
     double                   strain_rate = 0;
     std::optional<dem::Vector<dim>> gravity;
     std::optional<double>           local_damping;
+    /// Bonds installed at the start of the stage (PFC's `contact method
+    /// bond`); none when empty: pairs within the gap of the entries whose two
+    /// particles are of `bond_materials` (empty: any) and have their centres
+    /// inside the region `bond_region` (a circle or sphere; empty: anywhere).
+    std::optional<BondEntries>  bonds;
+    std::vector<std::uint16_t>  bond_materials;
+    std::string                 bond_region;
+    dem::Vector<dim>            bond_region_centre = dem::Vector<dim>::Zero();
+    double                      bond_region_radius = 0;
 
     // End conditions: whichever comes first (0 or empty: not used).
     double      duration        = 0; ///< simulated time [s]
@@ -58,10 +68,11 @@ namespace studies
     double                   strain = 0;
   };
 
-  /// Read the stage sections, checking names of materials and walls.
+  /// Read the stage sections, checking names of materials, walls and regions.
   template <int dim>
   std::vector<Stage<dim>> read_stages(Deck &deck, const std::vector<std::string> &names,
-                                      const MaterialTable &materials, const WallNames &walls);
+                                      const MaterialTable &materials, const WallNames &walls,
+                                      const std::vector<dem::MeasurementRegion<dim>> &regions);
 
   /**
    * Carries a Simulation through its stages: begin() applies a stage's
@@ -72,9 +83,13 @@ namespace studies
   class StageControl
   {
   public:
-    /// Apply the settings of `stage`; walls under servo or strain-rate control
-    /// in the previous stage and not under servo in this one stop.
+    /// Apply the settings of `stage` and install its bonds; walls under servo
+    /// or strain-rate control in the previous stage and not under servo in this
+    /// one stop.
     void begin(dem::Simulation<dim> &sim, const Stage<dim> &stage);
+
+    /// Bonds the stage installed at its start.
+    std::size_t bonds_installed() const { return bonds_installed_; }
 
     /// Drive the stage's servos (call at the end of each step).
     void update(dem::Simulation<dim> &sim);
@@ -102,5 +117,6 @@ namespace studies
     double                                  start_time_   = 0;
     std::size_t                             start_step_   = 0;
     double                                  start_length_ = 0;
+    std::size_t                             bonds_installed_ = 0;
   };
 } // namespace studies

@@ -688,3 +688,148 @@ end
       EXPECT_FALSE(fs::exists(dir / "out" / "summary.json"));
     }
 }
+
+namespace
+{
+  /// A row of eight touching discs of radius 1 mm along x (ids 1-5 rock at
+  /// x = 0, 2, ..., 8 mm, ids 6-8 sand at 10, 12, 14 mm), disc 1 moving off
+  /// at 1 m/s; stage 'left' bonds the rock discs whose centres lie in the
+  /// region 'left' (x = 0-6 mm) with parallel bonds, stage 'rest' all rock
+  /// discs with contact bonds. `left` and `rest` replace entries of the stages.
+  std::string bonding_deck(const fs::path &dir, const std::string &left = "", const std::string &rest = "")
+  {
+    std::ofstream csv(dir / "row.csv");
+    csv << "id,x,y,radius,vx,vy,material\n";
+    for (int k = 0; k < 8; ++k)
+      csv << k + 1 << "," << 2e-3 * k << ",0,1e-3," << (k == 0 ? -1 : 0) << ",0," << (k < 5 ? "rock" : "sand")
+          << "\n";
+    return R"(
+set materials = rock, sand
+set measurement regions = left
+set stages = left, rest
+subsection region left
+  set centre = 3e-3, 0
+  set radius = 3.5e-3
+end
+subsection simulation
+  set gravity = 0, 0
+  set local damping = 0
+end
+subsection material rock
+  set normal stiffness = 1e6
+  set friction = 0.5
+end
+subsection material sand
+  set normal stiffness = 1e6
+  set friction = 0.5
+end
+subsection particles
+  set source = file
+  set file = row.csv
+end
+subsection stage left
+  set install bonds = true
+  set bond materials = rock
+  set bond region = left
+  set bond model = parallel
+  set bond effective modulus = 1e8
+  set bond tensile strength = 1e5
+  set bond cohesion = 1e5
+)" + left + R"(
+  set duration = 1e-3
+end
+subsection stage rest
+  set install bonds = true
+  set bond materials = rock
+  set bond model = contact
+  set contact bond normal strength = 10
+  set contact bond shear strength = 10
+)" + rest + R"(
+  set maximum steps = 10
+end
+subsection run
+  set output directory = )" + dir.string() + R"(
+  set history interval = 10
+  set progress interval = 0
+end
+)";
+  }
+} // namespace
+
+// Bonds installed by a stage of the generic study (PFC's contact method bond
+// at a chosen point), restricted to a material and a region: of the row of
+// touching discs, stage 'left' bonds the three rock pairs inside the region
+// (1-2, 2-3, 3-4), stage 'rest' the one rock pair left (4-5: the pairs with
+// an intact bond keep it, 1-2 has broken and moved apart); rock-sand and sand
+// pairs get none. Disc 1, moving off at 1 m/s, breaks its bond in tension
+// (the bond, of 1e8 N/m, breaks at pb_ten A = 1e5 Pa x 2e-3 m^2 = 200 N,
+// storing 2e-4 J; the pull brings 0.5 (m / 2) v^2 = 2e-3 J) and nothing else
+// breaks.
+// The crack file, the history and the summary count the same crack.
+TEST(GenericStudy, StagesInstallBondsByMaterialAndRegion)
+{
+  const auto dir = fresh_dir("generic_bonds");
+  std::ofstream(dir / "bonds.prm") << bonding_deck(dir);
+  ASSERT_EQ(studies::run_deck((dir / "bonds.prm").string()), 0);
+  const auto summary = read(dir / "summary.json");
+  EXPECT_EQ(values(summary, "bonds installed"), (std::vector<double>{3, 1})) << summary;
+  EXPECT_EQ(values(summary, "intact bonds").at(0), 3.0); // 2-3, 3-4 and 4-5
+  EXPECT_EQ(values(summary, "tension cracks").at(0), 1.0);
+  EXPECT_EQ(values(summary, "shear cracks").at(0), 0.0);
+  std::vector<std::string> cracks;
+  std::ifstream            in(dir / "cracks.csv");
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line[0] != '#')
+      cracks.push_back(line);
+  ASSERT_EQ(cracks.size(), 2u); // the header and one crack
+  EXPECT_NE(cracks[1].find(",tension,parallel,1,2,"), std::string::npos) << cracks[1];
+  const auto rows = all_rows(dir / "history.csv");
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows.front().at("intact bonds [-]"), 0.0); // the row before the first stage
+  std::size_t end_1 = 0;
+  while (end_1 + 1 < rows.size() && rows[end_1 + 1].at("stage [-]") == 1)
+    ++end_1;
+  EXPECT_EQ(rows[end_1].at("stage [-]"), 1.0);
+  EXPECT_EQ(rows[end_1].at("intact bonds [-]"), 2.0); // 2-3 and 3-4
+  EXPECT_EQ(rows[end_1].at("tension cracks [-]"), 1.0);
+  EXPECT_EQ(rows.back().at("intact bonds [-]"), 3.0);
+  EXPECT_EQ(rows.back().at("tension cracks [-]"), 1.0);
+  EXPECT_NE(read(dir / "cracks.vtp").find("NumberOfLines=\"1\""), std::string::npos);
+
+  // Without the material filter the second stage also bonds 5-6, 6-7 and 7-8.
+  const auto all = fresh_dir("generic_bonds_all");
+  std::ofstream(all / "bonds.prm") << bonding_deck(all, "", "  set bond materials =\n");
+  ASSERT_EQ(studies::run_deck((all / "bonds.prm").string()), 0);
+  EXPECT_EQ(values(read(all / "summary.json"), "bonds installed"), (std::vector<double>{3, 4}));
+}
+
+// A stage's bond entries are checked: an unknown region or material, and a
+// parallel bond without a stiffness, are refused naming the stage's section
+// and key.
+TEST(GenericStudy, BadStageBondsNameTheKey)
+{
+  auto error_of = [](const std::string &name, const std::string &left) {
+    const auto dir = fresh_dir(name);
+    std::ofstream(dir / "bad.prm") << bonding_deck(dir, left);
+    try
+      {
+        studies::run_deck((dir / "bad.prm").string());
+      }
+    catch (const studies::DeckError &e)
+      {
+        return std::string(e.what());
+      }
+    return std::string();
+  };
+  const std::pair<std::string, std::string> cases[] = {
+    {"  set bond region = right\n", "bond region"},
+    {"  set bond materials = rock, clay\n", "bond materials"},
+    {"  set bond effective modulus = 0\n", "bond effective modulus"}};
+  for (const auto &[entry, key] : cases)
+    {
+      const auto what = error_of("generic_bonds_bad", entry);
+      EXPECT_NE(what.find("section 'stage left'"), std::string::npos) << what;
+      EXPECT_NE(what.find("key '" + key + "'"), std::string::npos) << what;
+      EXPECT_NE(what.find("bad.prm"), std::string::npos) << what;
+    }
+}
