@@ -128,6 +128,15 @@ namespace dem
       write_file_atomically(path, out.str());
     }
 
+    template <int dim>
+    void write_crack_files(const std::string &dir, const std::vector<BreakageEvent<dim>> &events)
+    {
+      write_breakage_events(dir + "/cracks.csv", events);
+      write_crack_glyphs(dir + "/cracks.vtp", events);
+    }
+
+    template void write_crack_files<2>(const std::string &, const std::vector<BreakageEvent<2>> &);
+    template void write_crack_files<3>(const std::string &, const std::vector<BreakageEvent<3>> &);
     template void write_crack_glyphs<2>(const std::string &, const std::vector<BreakageEvent<2>> &);
     template void write_crack_glyphs<3>(const std::string &, const std::vector<BreakageEvent<3>> &);
     template void write_breakage_events<2>(const std::string &,

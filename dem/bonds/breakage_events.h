@@ -71,5 +71,10 @@ namespace dem
      */
     template <int dim>
     void write_crack_glyphs(const std::string &path, const std::vector<BreakageEvent<dim>> &events);
+
+    /// Both files of a study's cracks: `dir`/cracks.csv (write_breakage_events)
+    /// and `dir`/cracks.vtp (write_crack_glyphs).
+    template <int dim>
+    void write_crack_files(const std::string &dir, const std::vector<BreakageEvent<dim>> &events);
   } // namespace io
 } // namespace dem

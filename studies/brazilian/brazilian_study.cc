@@ -454,8 +454,7 @@ namespace studies
     record();
     snapshot();
     history.flush();
-    dem::io::write_breakage_events(out + "/cracks.csv", sim.breakage_events());
-    dem::io::write_crack_glyphs(out + "/cracks.vtp", sim.breakage_events());
+    dem::io::write_crack_files(out, sim.breakage_events());
 
     // Where the cracks lie: those formed by the peak load, all of them, and
     // the first ones in time order (where the split starts: the first 10 and

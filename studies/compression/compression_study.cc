@@ -1409,8 +1409,7 @@ namespace studies
             if (!sim.bonds().empty())
               {
                 // Agglomerates: every broken bond, as a file and as crack glyphs.
-                dem::io::write_breakage_events(dir + "/cracks.csv", sim.breakage_events());
-                dem::io::write_crack_glyphs(dir + "/cracks.vtp", sim.breakage_events());
+                dem::io::write_crack_files(dir, sim.breakage_events());
               }
             if constexpr (dim == 2)
               if (sides)

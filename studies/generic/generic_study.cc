@@ -1,8 +1,8 @@
+#include <dem/bonds/breakage_events.h>
 #include <dem/contact/contact_laws.h>
 #include <dem/generate/random_packing.h>
 #include <dem/generate/relaxation.h>
 #include <dem/io/atomic_file.h>
-#include <dem/bonds/breakage_events.h>
 #include <dem/io/history_writer.h>
 #include <dem/io/particle_csv.h>
 #include <dem/io/snapshot_writer.h>
@@ -634,10 +634,8 @@ namespace studies
     };
     // The cracks so far (every broken bond, and glyphs for ParaView).
     auto write_cracks = [&] {
-      if (!bonded)
-        return;
-      dem::io::write_breakage_events(out + "/cracks.csv", sim.breakage_events());
-      dem::io::write_crack_glyphs(out + "/cracks.vtp", sim.breakage_events());
+      if (bonded)
+        dem::io::write_crack_files(out, sim.breakage_events());
     };
     std::vector<StageResult> stage_results;
     try

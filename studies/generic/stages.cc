@@ -65,18 +65,32 @@ namespace studies
       return v;
     }
 
+    /// "'a', 'b'" (or "none"): the names of `items`, by `name_of`, for an error message.
+    template <typename Items, typename NameOf>
+    std::string known_names(const Items &items, const NameOf &name_of)
+    {
+      std::string known;
+      for (const auto &item : items)
+        known += (known.empty() ? "'" : ", '") + name_of(item) + "'";
+      return known.empty() ? std::string("none") : known;
+    }
+
     const std::vector<std::size_t> &walls_named(const Deck &deck, const std::string &key,
                                                 const WallNames &walls, const std::string &name)
     {
       const auto it = walls.find(name);
       if (it == walls.end())
-        {
-          std::string known;
-          for (const auto &w : walls)
-            known += (known.empty() ? "'" : ", '") + w.first + "'";
-          deck.fail(key, "names of walls (" + (known.empty() ? std::string("none") : known) +
-                           "), not '" + name + "'");
-        }
+        deck.fail(key, "names of walls (" + known_names(walls, [](const auto &w) { return w.first; }) +
+                         "), not '" + name + "'");
+      return it->second;
+    }
+
+    std::uint16_t material_named(const Deck &deck, const std::string &key, const MaterialTable &materials,
+                                 const std::string &name)
+    {
+      const auto it = materials.index_of.find(name);
+      if (it == materials.index_of.end())
+        deck.fail(key, "names of materials of the deck, not '" + name + "'");
       return it->second;
     }
 
@@ -253,12 +267,7 @@ namespace studies
         Stage<dim> s;
         s.name = name;
         for (const auto &[m, value] : read_named_values(deck, "friction"))
-          {
-            const auto it = materials.index_of.find(m);
-            if (it == materials.index_of.end())
-              deck.fail("friction", "names of materials of the deck, not '" + m + "'");
-            s.friction.emplace_back(it->second, to_number(deck, "friction", value));
-          }
+          s.friction.emplace_back(material_named(deck, "friction", materials, m), to_number(deck, "friction", value));
         for (const auto &[w, value] : read_named_values(deck, "wall velocities"))
           for (const auto i : walls_named(deck, "wall velocities", walls, w))
             s.velocities.emplace_back(i, to_vector<dim>(deck, "wall velocities", value));
@@ -306,26 +315,16 @@ namespace studies
           {
             s.bonds = read_bond_entries(deck, static_cast<std::uint64_t>(deck.get_integer("bond seed")));
             for (const auto &m : deck.get_names("bond materials"))
-              {
-                const auto it = materials.index_of.find(m);
-                if (it == materials.index_of.end())
-                  deck.fail("bond materials", "names of materials of the deck, not '" + m + "'");
-                s.bond_materials.push_back(it->second);
-              }
+              s.bond_materials.push_back(material_named(deck, "bond materials", materials, m));
             s.bond_region = deck.get("bond region");
             if (!s.bond_region.empty())
               {
                 const auto it = std::find_if(regions.begin(), regions.end(),
                                              [&](const auto &r) { return r.name() == s.bond_region; });
                 if (it == regions.end())
-                  {
-                    std::string known;
-                    for (const auto &r : regions)
-                      known += (known.empty() ? "'" : ", '") + r.name() + "'";
-                    deck.fail("bond region", "the name of a region of the deck (" +
-                                               (known.empty() ? std::string("none") : known) + "), not '" +
-                                               s.bond_region + "'");
-                  }
+                  deck.fail("bond region", "the name of a region of the deck (" +
+                                             known_names(regions, [](const auto &r) { return r.name(); }) +
+                                             "), not '" + s.bond_region + "'");
                 s.bond_region_centre = it->centre();
                 s.bond_region_radius = it->radius();
               }

@@ -22,6 +22,23 @@ namespace
     EXPECT_EQ(studies::run_deck((dir / "deck.in.prm").string()), 0);
     return read(dir / "summary.json");
   }
+
+  /// What every pair of Brazilian runs at two platen velocities shows: the
+  /// test is quasi-static (halving the velocity changes the tensile strength
+  /// by less than 5 %), the strength lies between a tenth of pb_ten (1 MPa)
+  /// and pb_ten, and the slower test ran past its peak. Returns the slower
+  /// run's tensile strength.
+  double expect_quasi_static_split(const std::string &fast, const std::string &slow)
+  {
+    const double sigma_fast = values(fast, "tensile strength [Pa]").at(0);
+    const double sigma_slow = values(slow, "tensile strength [Pa]").at(0);
+    EXPECT_NEAR(sigma_fast, sigma_slow, 0.05 * sigma_slow) << fast << slow;
+    EXPECT_GT(sigma_slow, 0.1 * 1e6);
+    EXPECT_LT(sigma_slow, 1.0 * 1e6);
+    EXPECT_NE(slow.find("\"status\": \"completed: the load fell below the post-peak ratio\""), std::string::npos)
+      << slow;
+    return sigma_slow;
+  }
 } // namespace
 
 // The flattened disc (flats spanning 40 deg) splits in tension along the
@@ -35,12 +52,7 @@ TEST(Brazilian2D, SplitsAlongTheLoadingAxisAndIsQuasiStatic)
 {
   const auto fast = run("brazilian_fast", {{"platen velocity", "0.02"}});
   const auto slow = run("brazilian_slow", {{"platen velocity", "0.01"}});
-  const double sigma_fast = values(fast, "tensile strength [Pa]").at(0);
-  const double sigma_slow = values(slow, "tensile strength [Pa]").at(0);
-  EXPECT_NEAR(sigma_fast, sigma_slow, 0.05 * sigma_slow) << fast << slow;
-  EXPECT_GT(sigma_slow, 0.1 * 1e6); // against pb_ten = 1 MPa
-  EXPECT_LT(sigma_slow, 1.0 * 1e6);
-  EXPECT_NE(slow.find("\"status\": \"completed: the load fell below the post-peak ratio\""), std::string::npos);
+  const double sigma_slow = expect_quasi_static_split(fast, slow);
   EXPECT_LT(values(slow, "cracks at peak: mean distance from the loading axis / R").at(0), 0.2);
   EXPECT_GT(values(slow, "cracks at peak: share within half a radius of the centre").at(0), 0.5);
   EXPECT_LT(values(slow, "all cracks: mean distance from the loading axis / R").at(0), 0.25);
@@ -174,12 +186,7 @@ TEST(Brazilian3D, SplitsAlongTheLoadingPlaneFromTheCentreAndIsQuasiStatic)
 {
   const auto fast = read(run_deck_in(small_deck_3d, "brazilian_3d_fast", {}) / "summary.json");
   const auto slow = read(run_deck_in(small_deck_3d, "brazilian_3d_slow", {{"platen velocity", "0.02"}}) / "summary.json");
-  const double sigma_fast = values(fast, "tensile strength [Pa]").at(0);
-  const double sigma_slow = values(slow, "tensile strength [Pa]").at(0);
-  EXPECT_NEAR(sigma_fast, sigma_slow, 0.05 * sigma_slow) << fast << slow;
-  EXPECT_GT(sigma_slow, 0.1 * 1e6); // against pb_ten = 1 MPa
-  EXPECT_LT(sigma_slow, 1.0 * 1e6);
-  EXPECT_NE(slow.find("\"status\": \"completed: the load fell below the post-peak ratio\""), std::string::npos) << slow;
+  const double sigma_slow = expect_quasi_static_split(fast, slow);
   EXPECT_EQ(values(slow, "dimension").at(0), 3.0);
   EXPECT_NEAR(sigma_slow,
               values(slow, "flattening factor k").at(0) * 2 * values(slow, "peak load [N]").at(0) / (M_PI * 10e-3 * 5e-3),

@@ -808,8 +808,12 @@ TEST(GenericStudy, StagesInstallBondsByMaterialAndRegion)
 // and key.
 TEST(GenericStudy, BadStageBondsNameTheKey)
 {
-  auto error_of = [](const std::string &name, const std::string &left) {
-    const auto dir = fresh_dir(name);
+  // The entries of `replace` are added to stage 'left'.
+  auto error_of = [](const std::string &name, const std::map<std::string, std::string> &replace) {
+    const auto  dir = fresh_dir(name);
+    std::string left;
+    for (const auto &[key, value] : replace)
+      left += "  set " + key + " = " + value + "\n";
     std::ofstream(dir / "bad.prm") << bonding_deck(dir, left);
     try
       {
@@ -821,15 +825,9 @@ TEST(GenericStudy, BadStageBondsNameTheKey)
       }
     return std::string();
   };
-  const std::pair<std::string, std::string> cases[] = {
-    {"  set bond region = right\n", "bond region"},
-    {"  set bond materials = rock, clay\n", "bond materials"},
-    {"  set bond effective modulus = 0\n", "bond effective modulus"}};
-  for (const auto &[entry, key] : cases)
-    {
-      const auto what = error_of("generic_bonds_bad", entry);
-      EXPECT_NE(what.find("section 'stage left'"), std::string::npos) << what;
-      EXPECT_NE(what.find("key '" + key + "'"), std::string::npos) << what;
-      EXPECT_NE(what.find("bad.prm"), std::string::npos) << what;
-    }
+  expect_deck_errors(error_of, "generic_bonds_bad",
+                     {{{{"bond region", "right"}}, "bond region", "the name of a region of the deck ('left')"},
+                      {{{"bond materials", "rock, clay"}}, "bond materials", "names of materials"},
+                      {{{"bond effective modulus", "0"}}, "bond effective modulus", "a positive modulus"}},
+                     "stage left", "bad.prm");
 }
