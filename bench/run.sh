@@ -54,14 +54,16 @@ raw=$raw_dir/raw.txt
 # thread count, the step count and the cache). Another engine reads the same name
 # and builds the same model in its own input language.
 # ---------------------------------------------------------------------------
+# The 1M beds are the 10k beds mirrored 10 x 10 times side by side, then settled with
+# friction (bench/README.md: settling a 1M bed from a lattice takes hours here).
 all_cases=(
   "3d-linear-10k   --dim 3 --n 10000  --law linear"
   "3d-linear-100k  --dim 3 --n 100000 --law linear"
   "2d-linear-10k   --dim 2 --n 10000  --law linear"
   "3d-hertz-10k    --dim 3 --n 10000  --law hertz"
-  "3d-linear-1m    --dim 3 --n 1000000 --law linear"
+  "3d-linear-1m    --dim 3 --n 1000000 --law linear --tile 10 --tile-from $CACHE_DIR/3d-linear-10k.csv"
   "3d-hertz-100k   --dim 3 --n 100000 --law hertz"
-  "3d-hertz-1m     --dim 3 --n 1000000 --law hertz"
+  "3d-hertz-1m     --dim 3 --n 1000000 --law hertz --tile 10 --tile-from $CACHE_DIR/3d-hertz-10k.csv"
   "2d-linear-100k  --dim 2 --n 100000 --law linear"
   "3d-wide-100k    --dim 3 --n 100000 --law linear --radius-ratio 10"
 )

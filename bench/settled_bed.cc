@@ -49,6 +49,7 @@
 
 #include <dem/contact/contact_laws.h>
 #include <dem/core/deterministic_reduction.h>
+#include <dem/search/neighbour_search.h>
 #include <dem/simulation.h>
 
 #include <omp.h>
@@ -125,6 +126,9 @@ namespace
     std::size_t   resettle_steps = 500;
     double        settle_friction = 0;
     double        settle_damping  = 0.7;
+    bool          pair_forces     = false; // SimulationSettings::record_pair_forces
+    std::size_t   tile            = 1;  // mirror copies of a base bed per horizontal axis
+    std::string   tile_from;            // the base bed's cache
   };
 
   [[noreturn]] void usage(const std::string &message)
@@ -141,6 +145,11 @@ namespace
          "  --seed S               random seed of radii and lattice jitter [1]\n"
          "  --radius-ratio Q       r_max / r_min, mean radius 1 mm [1.5: 0.8..1.2 mm]\n"
          "  --cache FILE           read the settled packing from FILE, or write it there\n"
+ "  --tile K --tile-from F  the bed of N / K^(dim-1) particles (cache F, settled if\n"
+         "                         missing) mirrored K times along each horizontal axis,\n"
+         "                         then settled with friction [1: no tiling]\n"
+         "  --pair-forces 0|1      keep each pair's contact force (what stress measurements\n"
+         "                         read) [0, like the other codes' runs]\n"
          "  --settle-cap S         most settling cycles per phase [500000]\n"
          "  --settle-ratio X       frictionless settling ends at unbalanced ratio < X [1e-2]\n"
          "  --final-ratio X        settling with friction ends at ratio < X [1e-3]\n"
@@ -212,6 +221,12 @@ namespace
           o.resettle_steps = parse_number<std::size_t>(key, value);
         else if (key == "--settle-gravity")
           o.settle_gravity = parse_number<double>(key, value);
+        else if (key == "--tile")
+          o.tile = parse_number<std::size_t>(key, value);
+        else if (key == "--tile-from")
+          o.tile_from = value;
+        else if (key == "--pair-forces")
+          o.pair_forces = parse_number<int>(key, value) != 0;
         else
           usage("unknown option " + key);
       }
@@ -225,6 +240,17 @@ namespace
       usage("--radius-ratio must be >= 1");
     if (o.threads < 0)
       usage("--threads must be >= 0");
+    if (o.tile < 1)
+      usage("--tile must be >= 1");
+    if (o.tile > 1)
+      {
+        const std::size_t copies = o.dim == 2 ? o.tile : o.tile * o.tile;
+        if (o.n % copies != 0)
+          usage("--n must be a multiple of " + std::to_string(copies) + " for --tile " +
+                std::to_string(o.tile));
+        if (o.tile_from.empty())
+          usage("--tile needs --tile-from FILE (the base bed's cache)");
+      }
     if (!(o.settle_ratio > 0) || !(o.final_ratio > 0))
       usage("--settle-ratio and --final-ratio must be > 0");
     if (o.settle_gravity < 0)
@@ -377,6 +403,9 @@ namespace
     // No energy account, like the other codes' runs (they compute none unless
     // asked): the same forces and motion to the bit, less work per contact.
     s.track_energies      = false;
+    // Nor a record of each pair's force (the other codes keep none unless a
+    // compute asks): the same motion to the bit, 24 bytes less per pair.
+    s.record_pair_forces  = o.pair_forces;
     auto sim              = std::make_unique<dem::Simulation<dim>>(s);
     sim->materials.push_back(make_material(o.law, mu));
     add_box_walls(sim->walls, p.box_upper);
@@ -657,6 +686,46 @@ namespace
     return sim->n_steps();
   }
 
+  /// K^(dim-1) copies of `base` side by side, every other copy mirrored across
+  /// the shared side wall (so that the two layers that met a wall face each
+  /// other), in the cell order of the whole bed.
+  template <int dim>
+  Packing<dim> mirror_tiles(const Packing<dim> &base, const std::size_t k)
+  {
+    Packing<dim> out;
+    out.box_upper = base.box_upper;
+    for (int d = 0; d < dim - 1; ++d)
+      out.box_upper[d] *= double(k);
+    const std::size_t copies = dim == 2 ? k : k * k;
+    out.position.reserve(copies * base.radius.size());
+    out.radius.reserve(copies * base.radius.size());
+    for (std::size_t c = 0; c < copies; ++c)
+      {
+        const std::size_t a[2] = {c % k, c / k};
+        for (std::size_t i = 0; i < base.radius.size(); ++i)
+          {
+            Vector<dim> x = base.position[i];
+            for (int d = 0; d < dim - 1; ++d)
+              {
+                const double w = base.box_upper[d];
+                x[d]           = double(a[d]) * w + (a[d] % 2 ? w - x[d] : x[d]);
+              }
+            out.position.push_back(x);
+            out.radius.push_back(base.radius[i]);
+          }
+      }
+    const auto order =
+      dem::NeighbourSearch<dim>::cell_order(out.position, out.radius, 0.25 * mean_radius);
+    Packing<dim> sorted;
+    sorted.box_upper = out.box_upper;
+    for (const auto i : order)
+      {
+        sorted.position.push_back(out.position[i]);
+        sorted.radius.push_back(out.radius[i]);
+      }
+    return sorted;
+  }
+
   // ---------------------------------------------------------------------------
   // The cache
   // ---------------------------------------------------------------------------
@@ -671,6 +740,8 @@ namespace
       << " settle_friction=" << o.settle_friction << " settle_damping=" << o.settle_damping
       << " settle_gravity=" << o.settle_gravity << " settle_ratio=" << o.settle_ratio
       << " final_ratio=" << o.final_ratio << " settle_cap=" << o.settle_cap;
+    if (o.tile > 1)
+      s << " tile=" << o.tile;
     return s.str();
   }
 
@@ -799,7 +870,40 @@ namespace
     std::string  source      = "cache";
     std::size_t  settle_steps = 0;
     double       settle_seconds = 0, gravity_factor = 1;
-    if (o.cache.empty() || !read_cache(o.cache, o, packing))
+    const bool cached = !o.cache.empty() && read_cache(o.cache, o, packing);
+    if (!cached && o.tile > 1)
+      {
+        // The base bed, from its cache or settled into it.
+        Options base = o;
+        base.n       = o.n / (dim == 2 ? o.tile : o.tile * o.tile);
+        base.tile    = 1;
+        base.cache   = o.tile_from;
+        Packing<dim> one;
+        if (!read_cache(base.cache, base, one))
+          {
+            one = initial_lattice<dim>(base);
+            settle_steps += settle_packing(base, one,
+                                           base.settle_gravity > 0 ? base.settle_gravity :
+                                                                     automatic_gravity_factor<dim>(base));
+            write_cache(base.cache, base, one);
+          }
+        source        = "tiled";
+        const auto t0 = std::chrono::steady_clock::now();
+        packing       = mirror_tiles(one, o.tile);
+        std::cerr << "bench_settled_bed: " << (dim == 2 ? o.tile : o.tile * o.tile)
+                  << " mirrored copies of "
+                  << o.tile_from << ": " << packing.radius.size()
+                  << " particles in a box of " << packing.box_upper.transpose()
+                  << " m; settling with friction" << std::endl;
+        auto sim = make_simulation(o, packing, gravity, o.settle_damping, friction);
+        settle(*sim, "(tiled, 1 g, friction)", o.settle_cap, o.final_ratio);
+        settle_steps += sim->n_steps();
+        packing        = packing_of(*sim, packing.box_upper);
+        settle_seconds = seconds_since(t0);
+        if (!o.cache.empty())
+          write_cache(o.cache, o, packing);
+      }
+    else if (!cached)
       {
         source        = "settled";
         const auto t0 = std::chrono::steady_clock::now();
@@ -839,6 +943,7 @@ namespace
     const std::size_t n  = sim->particles.size();
     const auto        hwm = proc_status_bytes("VmHWM");
     const auto        rss = proc_status_bytes("VmRSS");
+    const auto        memory = sim->memory_use();
     std::cout << std::setprecision(6) << "dim=" << dim << " n=" << n << " law=" << o.law
               << " threads=" << omp_get_max_threads() << " wait_policy="
               << (std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "default")
@@ -849,6 +954,12 @@ namespace
               << " particle_steps_per_second="
               << (seconds > 0 ? double(n) * o.steps / seconds : 0.0)
               << " bytes_per_particle=" << double(sim->memory_bytes()) / n
+              << " bytes_per_particle_particles=" << double(memory.particles) / n
+              << " bytes_per_particle_pair_contacts=" << double(memory.pair_contacts) / n
+              << " bytes_per_particle_wall_contacts=" << double(memory.wall_contacts) / n
+              << " bytes_per_particle_search=" << double(memory.search) / n
+              << " pair_forces=" << o.pair_forces
+              << " bytes_per_candidate_pair=" << double(memory.pair_contacts) / std::max<std::size_t>(1, sim->contacts().size())
               << " peak_rss_bytes_per_particle=" << double(hwm) / n
               << " peak_rss_net_bytes_per_particle=" << (double(hwm) - double(baseline_rss)) / n
               << " rss_bytes_per_particle=" << double(rss) / n

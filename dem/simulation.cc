@@ -64,6 +64,11 @@ namespace dem
     force_model_->check_pairs(particle_materials_, wall_materials_);
     contacts_.with_rolling      = force_model_->rolling();
     wall_contacts_.with_rolling = force_model_->rolling();
+    if (contacts_.record_forces != settings_.record_pair_forces)
+      {
+        contacts_.record_forces = settings_.record_pair_forces;
+        contacts_.force.assign(contacts_.record_forces ? contacts_.size() : 0, Vector<dim>::Zero());
+      }
   }
 
   template <int dim>
@@ -92,6 +97,7 @@ namespace dem
           sum += particles.radius[i];
         skin_ = n ? 0.25 * sum / n : 1e-3;
       }
+    particles.shrink_to_fit();
     initialized_ = true;
     max_speed_   = 0;
     for (std::size_t i = 0; i < n; ++i)
@@ -118,7 +124,10 @@ namespace dem
     if (initialized_ && (s.contact_law != settings_.contact_law || s.skin != settings_.skin))
       throw std::logic_error("the contact law and the Verlet skin of a Simulation cannot change "
                              "after initialize()");
+    const bool record_changed = s.record_pair_forces != settings_.record_pair_forces;
     settings_ = std::move(s);
+    if (initialized_ && record_changed)
+      set_up_force_model(); // sizes contacts_.force
     if (initialized_)
       choose_time_step();
   }
@@ -199,7 +208,7 @@ namespace dem
   template <int dim>
   bool Simulation<dim>::needs_rebuild() const
   {
-    return rebuild_requested_ || contacts_.column_start.size() != particles.size() + 1 ||
+    return rebuild_requested_ || !contacts_.indexed_for(particles.size()) ||
            2.0 * particle_travel_ >= skin_ || particle_travel_ + wall_travel_ >= skin_;
   }
 
@@ -208,7 +217,7 @@ namespace dem
   {
     const std::size_t          n = particles.size();
     std::vector<std::uint32_t> old_to_new;
-    const bool                 same_particles = contacts_.column_start.size() == n + 1;
+    const bool                 same_particles = contacts_.indexed_for(n);
     std::vector<CarriedHistory<dim>> pair_history, wall_history;
     if (same_particles)
       {
@@ -229,6 +238,14 @@ namespace dem
       }
     else
       {
+        // The first list of a large model: put the particles in cell order
+        // now rather than at the reorder_interval-th rebuild (the pair
+        // kernel's blocks, ContactList, need partners close in index to run
+        // in parallel). Bonds and pebbles are found by id below.
+        if (n_rebuilds_ == 0 && n > parallel_threshold && settings_.reorder_interval > 0 &&
+            carried_pair_history_.empty() && carried_wall_history_.empty())
+          particles.permute(
+            NeighbourSearch<dim>::cell_order(particles.position, particles.radius, skin_));
         // Particles were added or removed: find the bonds' ends and the
         // pebbles by id.
         if (!bonds_.empty())
@@ -301,7 +318,16 @@ namespace dem
   {
     const std::size_t n = particles.size();
     const bool energies = settings_.track_energies;
-    const auto tp = force_model_->particle_contacts(particles, contacts_, dt_, energies);
+    // The pairs' forces and moments are summed straight into the particles'
+    // (ContactList's blocks fix the order of the terms).
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        particles.force[i].setZero();
+        particles.moment[i].setZero();
+      }
+    const auto tp = force_model_->particle_contacts(particles, contacts_, dt_, energies,
+                                                    particles.force, particles.moment);
     // Bonds after the contacts: the contact bonds stand in for the contacts
     // they hold (flagged in contacts_.bonded, skipped by the contact law).
     const bool with_bonds = !bonds_.empty();
@@ -309,24 +335,12 @@ namespace dem
     if (with_bonds)
       tb = compute_bond_forces(particles, bonds_, dt_);
 
-    // Gather the pair forces per particle in a fixed order.
+    // The bonds' forces and gravity, per particle in a fixed order.
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       {
-        Vector<dim>   f = Vector<dim>::Zero();
-        Rotation<dim> m = Rotation<dim>::Zero();
-        for (std::uint32_t k = contacts_.pairs.row_start[i]; k < contacts_.pairs.row_start[i + 1];
-             ++k)
-          {
-            f += contacts_.force[k];
-            m += contacts_.moment_i[k];
-          }
-        for (std::uint32_t c = contacts_.column_start[i]; c < contacts_.column_start[i + 1]; ++c)
-          {
-            const std::uint32_t k = contacts_.column_pairs[c];
-            f -= contacts_.force[k];
-            m += contacts_.moment_j[k];
-          }
+        Vector<dim>   f = particles.force[i];
+        Rotation<dim> m = particles.moment[i];
         if (with_bonds)
           for (std::uint32_t e = bonds_.particle_start[i]; e < bonds_.particle_start[i + 1]; ++e)
             {
@@ -624,11 +638,15 @@ namespace dem
   }
 
   template <int dim>
-  std::size_t Simulation<dim>::memory_bytes() const
+  typename Simulation<dim>::MemoryUse Simulation<dim>::memory_use() const
   {
-    return particles.memory_bytes() + contacts_.memory_bytes() + search_.memory_bytes() +
-           bonds_.memory_bytes() + clumps.memory_bytes() +
-           wall_contacts_.particle.capacity() * (8 + 2 * sizeof(Vector<dim>) + 1);
+    MemoryUse m;
+    m.particles        = particles.memory_bytes();
+    m.pair_contacts    = contacts_.memory_bytes();
+    m.wall_contacts    = wall_contacts_.memory_bytes();
+    m.search           = search_.memory_bytes();
+    m.bonds_and_clumps = bonds_.memory_bytes() + clumps.memory_bytes();
+    return m;
   }
 
   template <int dim>

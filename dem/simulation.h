@@ -47,7 +47,8 @@ namespace dem
     double time_step_safety = 0.8;
     /// Verlet skin [m]; 0 = a quarter of the mean particle radius.
     double skin = 0.0;
-    /// Reorder the particle arrays into cell order every this many rebuilds (0: never).
+    /// Reorder the particle arrays into cell order every this many rebuilds,
+    /// and at the first one of a model of more than 4096 particles (0: never).
     unsigned int reorder_interval = 10;
     /// Stop with DivergenceError if an overlap exceeds this fraction of the smaller radius.
     double max_overlap_ratio = 0.5;
@@ -61,6 +62,12 @@ namespace dem
     /// bit; energy() then refuses. (The damping's dissipation and the bonds'
     /// energies, small shares of the step, are kept either way.)
     bool track_energies = true;
+    /// Keep each particle pair's contact force of the last step
+    /// (contacts().force: 24 bytes per pair of the neighbour list in 3D), which
+    /// the measurements of contact forces read (stress in a measurement
+    /// region, force chains, the crushing criterion). Off, they refuse; the
+    /// motion is the same to the bit either way.
+    bool record_pair_forces = true;
   };
 
   /**
@@ -186,8 +193,23 @@ namespace dem
     /// Mean coordination number: 2 x particle contacts + wall contacts, per particle.
     double coordination_number() const;
 
-    /// Bytes held by particles, contacts and search grids.
-    std::size_t memory_bytes() const;
+    /// Bytes held by the model's arrays, by part.
+    struct MemoryUse
+    {
+      std::size_t particles = 0;     ///< ParticleStore
+      std::size_t pair_contacts = 0; ///< ContactList: pair index, history, this step's forces
+      std::size_t wall_contacts = 0; ///< WallContactList
+      std::size_t search = 0;        ///< NeighbourSearch grids
+      std::size_t bonds_and_clumps = 0;
+      std::size_t total() const
+      {
+        return particles + pair_contacts + wall_contacts + search + bonds_and_clumps;
+      }
+    };
+    MemoryUse memory_use() const;
+
+    /// Bytes held by particles, contacts and search grids: memory_use().total().
+    std::size_t memory_bytes() const { return memory_use().total(); }
 
     /**
      * Write the whole state of the model to `file` (atomically): settings,

@@ -17,8 +17,10 @@ namespace dem
     /// energies, the contacts' bonded flags; 4: the contact bonds' stiffness
     /// in compression; 5: rigid clumps and the particles' clump indices;
     /// 6: whether the energy account is kept, the breakage events' bond axis
-    /// and radius. Older versions are still read.
-    constexpr std::uint32_t version = 6;
+    /// and radius; 7: whether the pair forces are recorded, no per-pair
+    /// moments and no transposed pair list (the force kernel sums into the
+    /// particles). Older versions are still read.
+    constexpr std::uint32_t version = 7;
 
     /// A breakage event of versions 3 to 5, without the bond's axis and radius.
     template <int dim>
@@ -220,6 +222,7 @@ namespace dem
     w.value(s.domain_lower);
     w.value(s.domain_upper);
     w.value(s.track_energies);
+    w.value(s.record_pair_forces);
 
     w.value<std::uint64_t>(materials.size());
     for (const auto &m : materials)
@@ -278,10 +281,7 @@ namespace dem
     w.vector(c.touching);
     w.vector(c.rolling_moment);
     w.vector(c.force);
-    w.vector(c.moment_i);
-    w.vector(c.moment_j);
-    w.vector(c.column_start);
-    w.vector(c.column_pairs);
+    w.value<std::uint64_t>(c.n_indexed);
     const auto &wc = wall_contacts_;
     w.vector(wc.particle);
     w.vector(wc.wall);
@@ -359,6 +359,8 @@ namespace dem
     r.value(s.domain_upper);
     if (file_version >= 6)
       r.value(s.track_energies);
+    if (file_version >= 7)
+      r.value(s.record_pair_forces);
 
     std::vector<Material> mats(r.value<std::uint64_t>());
     for (auto &m : mats)
@@ -425,10 +427,27 @@ namespace dem
     r.vector(c.touching);
     r.vector(c.rolling_moment);
     r.vector(c.force);
-    r.vector(c.moment_i);
-    r.vector(c.moment_j);
-    r.vector(c.column_start);
-    r.vector(c.column_pairs);
+    if (file_version >= 7)
+      c.n_indexed = r.value<std::uint64_t>();
+    else
+      {
+        // The per-pair moments and the transposed list of older versions;
+        // the list was built for column_start.size() - 1 particles (none if
+        // empty).
+        std::vector<Rotation<dim>> moment_i, moment_j;
+        std::vector<std::uint32_t> column_start, column_pairs;
+        r.vector(moment_i);
+        r.vector(moment_j);
+        r.vector(column_start);
+        r.vector(column_pairs);
+        c.n_indexed = column_start.empty() ? ContactList<dim>::unindexed : column_start.size() - 1;
+      }
+    c.record_forces = s.record_pair_forces;
+    if (!c.record_forces)
+      c.force.clear();
+    else if (c.force.size() != c.pairs.n_pairs())
+      r.fail("the contact arrays differ in length");
+    c.make_blocks();
     WallContactList<dim> wc;
     r.vector(wc.particle);
     r.vector(wc.wall);

@@ -161,7 +161,7 @@ namespace dem
     place_pebbles();
     // The particles changed even if their number did not (one-pebble clumps):
     // the next rebuild must find bonds by id and carry no pair history by index.
-    contacts_.column_start.clear();
+    contacts_.invalidate();
     rebuild_requested_ = true;
     return balls.size();
   }

@@ -127,7 +127,7 @@ namespace dem
       {
         // The set of particles changed: find bonds and pebbles by id, carry
         // the kept contacts' history, and choose the time step again.
-        contacts_.column_start.clear();
+        contacts_.invalidate();
         rebuild();
         // rebuild() chooses the step again only once the run has started.
         if (settings_.time_step <= 0)

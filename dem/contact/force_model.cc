@@ -41,9 +41,12 @@ namespace dem
       bool rolling() const override { return Law::rolling; }
 
       ContactTotals particle_contacts(const ParticleStore<dim> &p, ContactList<dim> &c,
-                                      const double dt, const bool energies) const override
+                                      const double dt, const bool energies,
+                                      std::vector<Vector<dim>>   &force_sum,
+                                      std::vector<Rotation<dim>> &moment_sum) const override
       {
-        return energies ? pair_kernel<true>(p, c, dt) : pair_kernel<false>(p, c, dt);
+        return energies ? pair_kernel<true>(p, c, dt, force_sum, moment_sum)
+                        : pair_kernel<false>(p, c, dt, force_sum, moment_sum);
       }
 
       ContactTotals wall_contacts(const ParticleStore<dim> &p, const std::vector<Wall<dim>> &walls,
@@ -56,104 +59,144 @@ namespace dem
       /// The kernels, with or without the energy terms (those of the laws'
       /// outputs are then dead code, left out by the compiler).
       template <bool energies>
-      ContactTotals pair_kernel(const ParticleStore<dim> &p, ContactList<dim> &c, const double dt) const
+      ContactTotals pair_kernel(const ParticleStore<dim> &p, ContactList<dim> &c, const double dt,
+                                std::vector<Vector<dim>>   &force_sum,
+                                std::vector<Rotation<dim>> &moment_sum) const
       {
-        return deterministic_sum<ContactTotals>(c.size(), [&](std::size_t begin,
-                                                              std::size_t end) {
-          // Raw pointers in locals of the block (not captured by reference):
-          // the stores of the loop (the touching flags are bytes, which may
-          // alias anything) then do not make the compiler reload every
-          // array's address for the next contact.
-          const std::uint32_t *const row_of   = c.pairs.row_of.data();
-          const std::uint32_t *const column   = c.pairs.column.data();
-          const Vector<dim> *const   position = p.position.data();
-          const Vector<dim> *const   velocity = p.velocity.data();
-          const Rotation<dim> *const spin     = p.spin.data();
-          const double *const        radius   = p.radius.data();
-          const double *const        mass     = p.mass.data();
-          const double *const        inv_mass = p.inverse_mass.data();
-          const std::uint16_t *const material = p.material.data();
-          const std::uint8_t *const  fixed    = p.fixity.data();
-          const std::uint8_t *const  bonded   = c.bonded.data();
-          std::uint8_t *const        touching = c.touching.data();
-          Vector<dim> *const         shear    = c.shear_force.data();
-          Rotation<dim> *const       rolling  = c.rolling_moment.data();
-          Vector<dim> *const         force    = c.force.data();
-          Rotation<dim> *const       moment_i = c.moment_i.data();
-          Rotation<dim> *const       moment_j = c.moment_j.data();
-          const PairEntry<Law> *const table   = particle_pairs_.data();
-          const std::size_t           n_mat   = n_;
-          const double                step    = dt;
-          constexpr std::uint8_t translations = (1u << dim) - 1; // bits of fixity::translation
-          ContactTotals t;
-          for (std::size_t k = begin; k < end; ++k)
-            {
-              const std::uint32_t i = row_of[k], j = column[k];
-              const Vector<dim>   d = position[j] - position[i];
-              const double        reach = radius[i] + radius[j];
-              const double        dist2 = d.squaredNorm();
-              // A pair held by an intact contact bond gets its force from the
-              // bond kernel (dem/bonds/bond_forces.h), which then stands for
-              // this law; the contact keeps no history meanwhile.
-              if (dist2 >= reach * reach || bonded[k])
-                {
-                  touching[k] = bonded[k] && dist2 < reach * reach;
-                  shear[k].setZero();
-                  if constexpr (Law::rolling)
-                    rolling[k].setZero();
-                  force[k].setZero();
-                  moment_i[k].setZero();
-                  moment_j[k].setZero();
-                  continue;
-                }
-              const double dist = std::sqrt(dist2);
-              Vector<dim>  n    = Vector<dim>::Unit(0);
-              if (dist > 0)
-                n = d / dist;
-              ContactInput<dim> in;
-              in.normal   = n;
-              in.overlap  = reach - dist;
-              in.radius_i = radius[i];
-              in.radius_j = radius[j];
-              in.dt       = step;
-              // Contact point in the middle of the overlap; lever arms from each centre.
-              const double l_i = radius[i] - 0.5 * in.overlap;
-              const double l_j = radius[j] - 0.5 * in.overlap;
-              // (v_j + w_j x (-l_j n)) - (v_i + w_i x (l_i n)) with the two
-              // lever arms along n: one cross product.
-              in.relative_velocity =
-                (velocity[j] - velocity[i]) -
-                Dimension<dim>::cross(Rotation<dim>(l_i * spin[i] + l_j * spin[j]), n);
-              // m_i m_j / (m_i + m_j), a body whose translations are all fixed
-              // counting as infinitely heavy; the masses' own value if both are.
-              const double inv = ((fixed[i] & translations) == translations ? 0.0 : inv_mass[i]) +
-                                 ((fixed[j] & translations) == translations ? 0.0 : inv_mass[j]);
-              in.effective_mass = inv > 0 ? 1.0 / inv : mass[i] * mass[j] / (mass[i] + mass[j]);
-              if constexpr (Law::rolling)
-                in.relative_spin = spin[j] - spin[i];
-              const auto &params  = table[material[i] * n_mat + material[j]].parameters;
-              const auto  out     = Law::evaluate(params, in, shear[k]);
-              touching[k]             = 1;
-              force[k]                = out.force_on_i;
-              const Rotation<dim> nxf = Dimension<dim>::cross(n, out.force_on_i);
-              moment_i[k]             = l_i * nxf;
-              moment_j[k]             = l_j * nxf;
-              add<energies>(t, out);
-              if constexpr (Law::rolling)
-                {
-                  const double f_n = Law::template stiffness<dim>(params, in.radius_i, in.radius_j).first * in.overlap;
-                  const auto   r   = Law::template rolling_moment<dim>(params, in, f_n, rolling[k]);
-                  moment_i[k] += rolling[k];
-                  moment_j[k] -= rolling[k];
-                  if constexpr (energies)
-                    {
-                      t.strain_energy += r.strain_energy;
-                      t.slip_dissipation += r.slip_dissipation;
-                    }
-                }
-            }
-          return t;
-        });
+        // The even blocks, then the odd ones (ContactList's comment): a block
+        // writes to its own particles and those of the next block only.
+        const std::size_t n_blocks = c.n_blocks();
+        thread_local std::vector<ContactTotals> scratch; // kept: no allocation per step
+        std::vector<ContactTotals> &partial = scratch;
+        partial.assign(n_blocks, ContactTotals{});
+        Vector<dim> *const   f_sum = force_sum.data();
+        Rotation<dim> *const m_sum = moment_sum.data();
+#pragma omp parallel if (n_blocks > 1 && c.size() > parallel_threshold)
+        for (std::size_t phase = 0; phase < 2; ++phase)
+          {
+#pragma omp for schedule(dynamic, 1)
+            for (std::size_t s = phase; s < n_blocks; s += 2)
+              partial[s] = pair_block<energies>(p, c, dt, c.block_start[s], c.block_start[s + 1],
+                                                f_sum, m_sum);
+          }
+        ContactTotals total{};
+        for (const auto &t : partial)
+          total += t;
+        return total;
+      }
+
+      /// The pairs of rows [row_begin, row_end), in list order, their forces
+      /// and moments added to f_sum and m_sum.
+      template <bool energies>
+      ContactTotals pair_block(const ParticleStore<dim> &p, ContactList<dim> &c, const double dt,
+                               const std::size_t row_begin, const std::size_t row_end,
+                               Vector<dim> *const f_sum, Rotation<dim> *const m_sum) const
+      {
+        // Raw pointers in locals (not members read through `c` and `p`): the
+        // stores of the loop (the touching flags are bytes, which may alias
+        // anything) then do not make the compiler reload every array's
+        // address for the next contact.
+        const std::uint32_t *const row_start = c.pairs.row_start.data();
+        const std::uint32_t *const column    = c.pairs.column.data();
+        const Vector<dim> *const   position  = p.position.data();
+        const Vector<dim> *const   velocity  = p.velocity.data();
+        const Rotation<dim> *const spin      = p.spin.data();
+        const double *const        radius    = p.radius.data();
+        const double *const        mass      = p.mass.data();
+        const double *const        inv_mass  = p.inverse_mass.data();
+        const std::uint16_t *const material  = p.material.data();
+        const std::uint8_t *const  fixed     = p.fixity.data();
+        const std::uint8_t *const  bonded    = c.bonded.data();
+        std::uint8_t *const        touching  = c.touching.data();
+        Vector<dim> *const         shear     = c.shear_force.data();
+        Rotation<dim> *const       rolling   = c.rolling_moment.data();
+        Vector<dim> *const         force     = c.record_forces ? c.force.data() : nullptr;
+        const PairEntry<Law> *const table    = particle_pairs_.data();
+        const std::size_t           n_mat    = n_;
+        const double                step     = dt;
+        constexpr std::uint8_t translations = (1u << dim) - 1; // bits of fixity::translation
+        ContactTotals t;
+        for (std::size_t i = row_begin; i < row_end; ++i)
+          {
+            // The row's terms on i summed here, added to f_sum[i] at its end.
+            Vector<dim>   f_i = Vector<dim>::Zero();
+            Rotation<dim> m_i = Rotation<dim>::Zero();
+            const Vector<dim>   x_i = position[i];
+            const double        r_i = radius[i];
+            for (std::size_t k = row_start[i]; k < row_start[i + 1]; ++k)
+              {
+                const std::uint32_t j     = column[k];
+                const Vector<dim>   d     = position[j] - x_i;
+                const double        reach = r_i + radius[j];
+                const double        dist2 = d.squaredNorm();
+                // A pair held by an intact contact bond gets its force from the
+                // bond kernel (dem/bonds/bond_forces.h), which then stands for
+                // this law; the contact keeps no history meanwhile.
+                if (dist2 >= reach * reach || bonded[k])
+                  {
+                    touching[k] = bonded[k] && dist2 < reach * reach;
+                    shear[k].setZero();
+                    if constexpr (Law::rolling)
+                      rolling[k].setZero();
+                    if (force)
+                      force[k].setZero();
+                    continue;
+                  }
+                const double dist = std::sqrt(dist2);
+                Vector<dim>  n    = Vector<dim>::Unit(0);
+                if (dist > 0)
+                  n = d / dist;
+                ContactInput<dim> in;
+                in.normal   = n;
+                in.overlap  = reach - dist;
+                in.radius_i = r_i;
+                in.radius_j = radius[j];
+                in.dt       = step;
+                // Contact point in the middle of the overlap; lever arms from each centre.
+                const double l_i = r_i - 0.5 * in.overlap;
+                const double l_j = radius[j] - 0.5 * in.overlap;
+                // (v_j + w_j x (-l_j n)) - (v_i + w_i x (l_i n)) with the two
+                // lever arms along n: one cross product.
+                in.relative_velocity =
+                  (velocity[j] - velocity[i]) -
+                  Dimension<dim>::cross(Rotation<dim>(l_i * spin[i] + l_j * spin[j]), n);
+                // m_i m_j / (m_i + m_j), a body whose translations are all fixed
+                // counting as infinitely heavy; the masses' own value if both are.
+                const double inv = ((fixed[i] & translations) == translations ? 0.0 : inv_mass[i]) +
+                                   ((fixed[j] & translations) == translations ? 0.0 : inv_mass[j]);
+                in.effective_mass = inv > 0 ? 1.0 / inv : mass[i] * mass[j] / (mass[i] + mass[j]);
+                if constexpr (Law::rolling)
+                  in.relative_spin = spin[j] - spin[i];
+                const auto &params = table[material[i] * n_mat + material[j]].parameters;
+                const auto  out    = Law::evaluate(params, in, shear[k]);
+                touching[k]        = 1;
+                if (force)
+                  force[k] = out.force_on_i;
+                const Rotation<dim> nxf = Dimension<dim>::cross(n, out.force_on_i);
+                Rotation<dim>       mi  = l_i * nxf;
+                Rotation<dim>       mj  = l_j * nxf;
+                add<energies>(t, out);
+                if constexpr (Law::rolling)
+                  {
+                    const double f_n = Law::template stiffness<dim>(params, in.radius_i, in.radius_j).first * in.overlap;
+                    const auto   r   = Law::template rolling_moment<dim>(params, in, f_n, rolling[k]);
+                    mi += rolling[k];
+                    mj -= rolling[k];
+                    if constexpr (energies)
+                      {
+                        t.strain_energy += r.strain_energy;
+                        t.slip_dissipation += r.slip_dissipation;
+                      }
+                  }
+                f_i += out.force_on_i;
+                m_i += mi;
+                f_sum[j] -= out.force_on_i;
+                m_sum[j] += mj;
+              }
+            f_sum[i] += f_i;
+            m_sum[i] += m_i;
+          }
+        return t;
       }
 
       template <bool energies>

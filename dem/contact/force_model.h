@@ -54,14 +54,17 @@ namespace dem
     /// then keep its history).
     virtual bool rolling() const = 0;
 
-    /// Forces of all particle pairs into `contacts.force`/`moment_i`/`moment_j`;
+    /// Forces of all particle pairs, added to each particle's `force_sum` and
+    /// `moment_sum` in the order of ContactList's blocks (the same bits for
+    /// any thread count), and into `contacts.force` if it records them;
     /// updates the shear history and the touching flags. With `energies` false
     /// the totals' strain energy and dissipations are left 0 (the forces, the
     /// history, the force sum and the count of touching contacts are the same
     /// to the bit).
     virtual ContactTotals particle_contacts(const ParticleStore<dim> &particles,
                                             ContactList<dim> &contacts, double dt,
-                                            bool energies) const = 0;
+                                            bool energies, std::vector<Vector<dim>> &force_sum,
+                                            std::vector<Rotation<dim>> &moment_sum) const = 0;
 
     /// Forces of all particle-wall contacts into `contacts.force` and
     /// `contacts.contact_point`; `energies` as for particle_contacts().

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 namespace dem
@@ -60,9 +61,16 @@ namespace dem
   }
 
   /**
-   * Particle-particle contacts, one per pair of the half neighbour list. The
-   * force of each contact is stored per pair and gathered per particle in a
-   * fixed order, so results do not depend on the number of threads.
+   * Particle-particle contacts, one per pair of the half neighbour list.
+   *
+   * The force kernel adds each pair's force and moments straight into the two
+   * particles' sums, without storing them per pair, and the sums come out the
+   * same to the bit for any number of threads. For that the rows are cut into
+   * blocks (block_start) that depend on the pair list only: every partner of a
+   * row of block s lies in block s or s + 1. The even blocks then run in
+   * parallel (block s writes to blocks s and s + 1 only, so no two write to the
+   * same particle), then the odd ones; inside a block the pairs go in list
+   * order. Each particle so receives its terms in an order fixed by the list.
    */
   template <int dim>
   struct ContactList
@@ -80,12 +88,65 @@ namespace dem
     /// the pair's force and the contact law skips it (dem/bonds/). Cleared by
     /// adopt(); the Simulation marks the bonded pairs again after each rebuild.
     std::vector<std::uint8_t> bonded;
-    /// This step: force on i, moment on i and on j.
-    std::vector<Vector<dim>>   force;
-    std::vector<Rotation<dim>> moment_i, moment_j;
-    /// Transpose: the pairs in which particle p is the second particle are
-    /// column_pairs[column_start[p]..column_start[p+1]).
-    std::vector<std::uint32_t> column_start, column_pairs;
+    /// If true, force holds each pair's force on its first particle at the
+    /// last step (what measurements of contact forces read); if false it is
+    /// empty and the list keeps 24 (3D) bytes less per pair.
+    bool                     record_forces = true;
+    std::vector<Vector<dim>> force;
+    /// Rows of the blocks of the force kernel: block s is rows
+    /// block_start[s]..block_start[s+1]-1.
+    std::vector<std::uint32_t> block_start;
+    /// Number of particles the pair list was built for; `unindexed` if it must
+    /// be built anew (particles added or removed, or none built yet).
+    static constexpr std::size_t unindexed = std::size_t(-1);
+    std::size_t                  n_indexed = unindexed;
+
+    /// Blocks of at least this many pairs (fewer blocks than max_blocks).
+    static constexpr std::size_t min_block_pairs = 1024;
+    static constexpr std::size_t max_blocks      = 64;
+
+    /// True if the list was built for n particles and is still theirs.
+    bool indexed_for(const std::size_t n) const { return n_indexed == n; }
+
+    /// Forget the pair list's particle indices: the next rebuild starts afresh.
+    void invalidate() { n_indexed = unindexed; }
+
+    /// The pair forces of the last step; throws std::logic_error if they are
+    /// not recorded.
+    const std::vector<Vector<dim>> &pair_forces() const
+    {
+      if (!record_forces || force.size() != size())
+        throw std::logic_error("the model does not record the pairs' contact forces "
+                               "(SimulationSettings::record_pair_forces is false)");
+      return force;
+    }
+
+    /// Cut the rows into the force kernel's blocks (see the class comment):
+    /// a block ends once it has at least max(pairs / max_blocks,
+    /// min_block_pairs) pairs and holds every partner of the block before it.
+    void make_blocks()
+    {
+      const std::size_t n = pairs.row_start.empty() ? 0 : pairs.row_start.size() - 1;
+      const std::size_t target = std::max(size() / max_blocks, min_block_pairs);
+      block_start.assign(1, 0);
+      std::size_t begin = 0, reach = 0;
+      while (begin < n)
+        {
+          std::size_t end = begin, next_reach = 0;
+          while (end < n && (end < reach || pairs.row_start[end] - pairs.row_start[begin] < target))
+            {
+              if (pairs.row_start[end + 1] > pairs.row_start[end])
+                next_reach = std::max<std::size_t>(next_reach, pairs.column[pairs.row_start[end + 1] - 1] + 1);
+              ++end;
+            }
+          block_start.push_back(static_cast<std::uint32_t>(end));
+          reach = next_reach;
+          begin = end;
+        }
+    }
+
+    /// Number of blocks of the force kernel.
+    std::size_t n_blocks() const { return block_start.empty() ? 0 : block_start.size() - 1; }
 
     std::size_t size() const { return pairs.n_pairs(); }
 
@@ -146,18 +207,9 @@ namespace dem
         keys[k] = contact_key(pairs.row_of[k], pairs.column[k]);
       merge_history(history, keys, shear_force, touching, with_rolling ? &rolling_moment : nullptr);
       bonded.assign(size(), 0);
-      force.assign(size(), Vector<dim>::Zero());
-      moment_i.assign(size(), Rotation<dim>::Zero());
-      moment_j.assign(size(), Rotation<dim>::Zero());
-      column_start.assign(n_particles + 1, 0);
-      for (std::size_t k = 0; k < size(); ++k)
-        ++column_start[pairs.column[k] + 1];
-      for (std::size_t p = 1; p <= n_particles; ++p)
-        column_start[p] += column_start[p - 1];
-      column_pairs.resize(size());
-      std::vector<std::uint32_t> fill(column_start.begin(), column_start.end() - 1);
-      for (std::size_t k = 0; k < size(); ++k)
-        column_pairs[fill[pairs.column[k]]++] = static_cast<std::uint32_t>(k);
+      force.assign(record_forces ? size() : 0, Vector<dim>::Zero());
+      make_blocks();
+      n_indexed = n_particles;
     }
 
     std::size_t memory_bytes() const
@@ -166,8 +218,7 @@ namespace dem
              pairs.column.capacity() * 4 + shear_force.capacity() * sizeof(Vector<dim>) +
              rolling_moment.capacity() * sizeof(Rotation<dim>) +
              touching.capacity() + bonded.capacity() + force.capacity() * sizeof(Vector<dim>) +
-             (moment_i.capacity() + moment_j.capacity()) * sizeof(Rotation<dim>) +
-             (column_start.capacity() + column_pairs.capacity()) * 4;
+             block_start.capacity() * 4;
     }
   };
 
@@ -216,6 +267,15 @@ namespace dem
       force.assign(size(), Vector<dim>::Zero());
       contact_point.assign(size(), Vector<dim>::Zero());
       normal_stiffness.assign(size(), 0.0);
+    }
+
+    std::size_t memory_bytes() const
+    {
+      return (particle.capacity() + wall.capacity()) * 4 + touching.capacity() +
+             (shear_force.capacity() + force.capacity() + contact_point.capacity()) *
+               sizeof(Vector<dim>) +
+             rolling_moment.capacity() * sizeof(Rotation<dim>) +
+             normal_stiffness.capacity() * sizeof(double);
     }
   };
 } // namespace dem

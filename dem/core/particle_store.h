@@ -102,25 +102,39 @@ namespace dem
     /// Reorder all arrays: new index k holds the particle that was at order[k].
     void permute(const std::vector<std::uint32_t> &order)
     {
-      apply(position, order);
-      apply(velocity, order);
-      apply(spin, order);
-      apply(force, order);
-      apply(moment, order);
-      apply(radius, order);
-      apply(mass, order);
-      apply(inverse_mass, order);
-      apply(inertia, order);
-      apply(inverse_inertia, order);
-      apply(material, order);
-      apply(fixity, order);
-      apply(groups, order);
-      apply(id, order);
-      apply(clump, order);
+      for_each_array([&](auto &v) { apply(v, order); });
+    }
+
+    /// Call f(v) for every per-particle array v.
+    template <typename F>
+    void for_each_array(F &&f)
+    {
+      f(position);
+      f(velocity);
+      f(spin);
+      f(force);
+      f(moment);
+      f(radius);
+      f(mass);
+      f(inverse_mass);
+      f(inertia);
+      f(inverse_inertia);
+      f(material);
+      f(fixity);
+      f(groups);
+      f(id);
+      f(clump);
     }
 
     /// Remove all particles.
     void clear() { permute({}); }
+
+    /// Give back the arrays' spare capacity (adding particles one by one
+    /// leaves up to as much again).
+    void shrink_to_fit()
+    {
+      for_each_array([](auto &v) { v.shrink_to_fit(); });
+    }
 
     /// Memory held by the arrays, in bytes.
     std::size_t memory_bytes() const

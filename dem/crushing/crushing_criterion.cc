@@ -42,6 +42,7 @@ namespace dem
     const auto &p = sim.particles;
     std::vector<StressTensor<dim>> sum(p.size(), StressTensor<dim>::Zero());
     const auto &c = sim.contacts();
+    const auto &force = c.pair_forces();
     for (std::size_t k = 0; k < c.size(); ++k)
       {
         if (!c.touching[k])
@@ -56,8 +57,8 @@ namespace dem
         // The middle of the overlap, from each centre.
         const Vector<dim> branch_i = (p.radius[i] - 0.5 * overlap) * n;
         const Vector<dim> branch_j = -(p.radius[j] - 0.5 * overlap) * n;
-        sum[i] += branch_i * c.force[k].transpose();
-        sum[j] -= branch_j * c.force[k].transpose();
+        sum[i] += branch_i * force[k].transpose();
+        sum[j] -= branch_j * force[k].transpose();
       }
     const auto &w = sim.wall_contacts();
     for (std::size_t k = 0; k < w.size(); ++k)
@@ -79,10 +80,11 @@ namespace dem
   {
     std::vector<double> f(sim.particles.size(), 0.0);
     const auto         &c = sim.contacts();
+    const auto         &force = c.pair_forces();
     for (std::size_t k = 0; k < c.size(); ++k)
       if (c.touching[k])
         {
-          const double a = c.force[k].norm();
+          const double a = force[k].norm();
           f[c.pairs.row_of[k]] = std::max(f[c.pairs.row_of[k]], a);
           f[c.pairs.column[k]] = std::max(f[c.pairs.column[k]], a);
         }

@@ -15,6 +15,7 @@ namespace dem
     io::ContactChains<dim> out;
     const auto            &p = sim.particles;
     const auto            &c = sim.contacts();
+    const auto            &force = c.pair_forces();
     for (std::size_t k = 0; k < c.size(); ++k)
       if (c.touching[k])
         {
@@ -22,8 +23,8 @@ namespace dem
           const Vector<dim> n = (p.position[j] - p.position[i]).normalized();
           out.from.push_back(p.position[i]);
           out.to.push_back(p.position[j]);
-          out.force.push_back(c.force[k]);
-          out.normal_force.push_back(-c.force[k].dot(n));
+          out.force.push_back(force[k]);
+          out.normal_force.push_back(-force[k].dot(n));
         }
     const auto &w = sim.wall_contacts();
     for (std::size_t k = 0; k < w.size(); ++k)

@@ -87,6 +87,7 @@ namespace dem
     Tensor      moment_sum = Tensor::Zero();
     std::size_t contacts_of_inside = 0;
     const auto &c = sim.contacts();
+    const auto &force = c.pair_forces();
     for (std::size_t k = 0; k < c.size(); ++k)
       {
         if (!c.touching[k])
@@ -99,12 +100,12 @@ namespace dem
         const Vector<dim>   x_c  = p.position[i] + (p.radius[i] - 0.5 * u) * n;
         if (in[i])
           {
-            moment_sum += (x_c - p.position[i]) * c.force[k].transpose();
+            moment_sum += (x_c - p.position[i]) * force[k].transpose();
             ++contacts_of_inside;
           }
         if (in[j])
           {
-            moment_sum -= (x_c - p.position[j]) * c.force[k].transpose();
+            moment_sum -= (x_c - p.position[j]) * force[k].transpose();
             ++contacts_of_inside;
           }
         if (inside(x_c))

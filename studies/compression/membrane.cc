@@ -228,6 +228,7 @@ namespace studies::compression
   double Membrane::lateral_load(const dem::Simulation<2> &sim) const
   {
     const auto &c     = sim.contacts();
+    const auto &force = c.pair_forces();
     double      load  = 0;
     const double middle = 0.5 * (inner_edge(sim, false) + inner_edge(sim, true));
     for (std::size_t k = 0; k < c.touching.size(); ++k)
@@ -238,7 +239,7 @@ namespace studies::compression
           if (mi == mj)
             continue;
           // The force on the membrane disc, and which side it is on.
-          const dem::Vector<2> f    = mi ? c.force[k] : dem::Vector<2>(-c.force[k]);
+          const dem::Vector<2> f    = mi ? force[k] : dem::Vector<2>(-force[k]);
           const auto           disc = mi ? i : j;
           load += sim.particles.position[disc][0] < middle ? -f[0] : f[0];
         }

@@ -656,15 +656,17 @@ namespace
    * and contact bonds in the right half (pairs across the middle unbonded), with
    * random strengths; random velocities and spins of a size that loads the bonds
    * to about their mean strength, so that some break in tension and in shear, on
-   * a drift of skin / (8 dt) that rebuilds (and reorders: reorder interval 1)
-   * the neighbour list every few steps. Automatic time step, no damping.
+   * a drift of skin / (8 dt) that rebuilds (and, once the bonds are in,
+   * reorders: reorder interval 1) the neighbour list every few steps. Automatic time step, no damping.
    * Returns the ids (i, j) of every bond as installed.
    */
   template <int dim>
   std::vector<std::pair<std::uint64_t, std::uint64_t>> build_cluster(Simulation<dim> &sim)
   {
+    // No reordering until the bonds are in (initialize() would put the
+    // shuffled particles in cell order before they are), then at every rebuild.
     SimulationSettings<dim> s;
-    s.reorder_interval = 1;
+    s.reorder_interval = 0;
     sim.set_settings(s);
     sim.materials = {linear_material(2e6, 1e6, 0.5, 0.0, density)};
     const int                n_side  = dim == 2 ? 70 : 17;
@@ -720,6 +722,8 @@ namespace
     const double drift = sim.skin() / (8 * sim.time_step());
     for (auto &vel : sim.particles.velocity)
       vel[0] += drift;
+    s.reorder_interval = 1;
+    sim.set_settings(s);
     std::vector<std::pair<std::uint64_t, std::uint64_t>> ends;
     for (std::size_t b = 0; b < sim.bonds().size(); ++b)
       ends.emplace_back(sim.bonds().id_i[b], sim.bonds().id_j[b]);

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <random>
 #include <vector>
@@ -43,7 +44,7 @@ namespace
     std::vector<Rotation<dim>> spin;
     EnergyAccount              energy;
     double                     time = 0, time_step = 0;
-    std::size_t                n_rebuilds = 0, n_pairs = 0, n_touching = 0;
+    std::size_t                n_rebuilds = 0, n_pairs = 0, n_touching = 0, n_blocks = 0;
     int                        n_threads  = 0;
   };
 
@@ -65,18 +66,21 @@ namespace
    * random velocities up to 0.5 m/s and spins, under gravity, friction 0.5,
    * dashpots at 10 % and local damping 0.1, automatic time step: 120 steps with
    * `n_threads` threads. The neighbour list holds 5066 (2D) and 5877 (3D)
-   * pairs at the end, so the contact kernels sum three blocks of
+   * pairs at the end, which the pair kernel cuts into at least 4 blocks (both of its
+   * phases run blocks side by side); the wall kernel sums three blocks of
    * reduction_block contacts, and the particle sums two blocks of particles;
    * the particles move enough to rebuild (and reorder) 34 and 32 times, and
    * 639 and 728 contacts touch at the end.
    */
   template <int dim>
   Result<dim> run_model(const int n_threads, const bool track_energies = true,
-                        const std::string &checkpoint = "")
+                        const std::string &checkpoint = "", const bool record_pair_forces = true,
+                        const std::function<void(Simulation<dim> &)> &prepare = {})
   {
     ThreadCount             threads(n_threads);
     SimulationSettings<dim> s;
-    s.track_energies   = track_energies;
+    s.track_energies     = track_energies;
+    s.record_pair_forces = record_pair_forces;
     s.gravity[up<dim>] = -g;
     s.local_damping    = 0.1;
     s.reorder_interval = 1;
@@ -110,6 +114,8 @@ namespace
     upper[up<dim>] *= 2;
     sim.walls = box_walls<dim>(Vector<dim>::Zero(), upper, 0, {"upper " + std::to_string(up<dim>)});
     sim.initialize();
+    if (prepare)
+      prepare(sim);
     if (checkpoint.empty())
       sim.run(120);
     else
@@ -140,6 +146,7 @@ namespace
     r.time_step  = sim.time_step();
     r.n_rebuilds = sim.n_rebuilds();
     r.n_pairs    = sim.contacts().size();
+    r.n_blocks   = sim.contacts().n_blocks();
     r.n_touching = sim.n_touching();
     return r;
   }
@@ -159,6 +166,7 @@ TYPED_TEST(Determinism, OneAndTwoThreadsGiveIdenticalResults)
   // The model exercises what it should: several blocks of contacts and of
   // particles in the reductions, rebuilds with reordering, many contacts.
   EXPECT_GT(one.n_pairs, 2 * reduction_block);
+  EXPECT_GE(one.n_blocks, 4u);
   EXPECT_GT(one.id.size(), reduction_block);
   EXPECT_GE(one.n_rebuilds, 3u);
   EXPECT_GT(one.n_touching, one.id.size() / 10);
@@ -270,5 +278,95 @@ TYPED_TEST(Determinism, AutomaticTimeStepIsTheCriticalStepOfTheContacts)
         }
       EXPECT_NEAR(sim.critical_time_step(), expected, 1e-12 * expected);
       EXPECT_NEAR(sim.time_step(), sim.settings().time_step_safety * expected, 1e-12 * expected);
+    }
+}
+
+// The pair kernel adds each pair's force and moments straight into the two
+// particles' sums (ContactList's blocks, in two phases). At every step those
+// sums, before damping, are what the recorded pair forces give: + F on the
+// first particle, - F on the second, the moments l n x F with the lever arms
+// to the middle of the overlap, plus gravity and the walls' forces, to
+// rounding (1e-12 of the largest force and moment), on two threads.
+TYPED_TEST(Determinism, ParticleSumsAreThePairForces)
+{
+  constexpr int dim = TypeParam::value;
+  double        worst_force = 0, worst_moment = 0;
+  std::size_t   checked = 0, touching = 0;
+  run_model<dim>(2, true, "", true, [&](Simulation<dim> &model) {
+    model.add_hook(HookPoint::post_force, [&](Simulation<dim> &sim) {
+      const auto &p     = sim.particles;
+      const auto &c     = sim.contacts();
+      const auto &force = c.pair_forces();
+      std::vector<Vector<dim>>   f(p.size());
+      std::vector<Rotation<dim>> m(p.size(), Rotation<dim>::Zero());
+      for (std::size_t i = 0; i < p.size(); ++i)
+        f[i] = p.mass[i] * sim.settings().gravity;
+      for (std::size_t k = 0; k < c.size(); ++k)
+        if (c.touching[k])
+          {
+            const std::uint32_t i = c.pairs.row_of[k], j = c.pairs.column[k];
+            const Vector<dim>   d = p.position[j] - p.position[i];
+            const double        dist = d.norm();
+            const Vector<dim>   n    = d / dist;
+            const double        u    = p.radius[i] + p.radius[j] - dist;
+            const Rotation<dim> nxf  = Dimension<dim>::cross(n, force[k]);
+            f[i] += force[k];
+            f[j] -= force[k];
+            m[i] += (p.radius[i] - 0.5 * u) * nxf;
+            m[j] += (p.radius[j] - 0.5 * u) * nxf;
+            ++touching;
+          }
+      const auto &w = sim.wall_contacts();
+      for (std::size_t k = 0; k < w.size(); ++k)
+        if (w.touching[k])
+          {
+            const std::uint32_t i = w.particle[k];
+            f[i] += w.force[k];
+            m[i] += Dimension<dim>::cross(Vector<dim>(w.contact_point[k] - p.position[i]), w.force[k]);
+          }
+      double f_max = 0, m_max = 0, df = 0, dm = 0;
+      for (std::size_t i = 0; i < p.size(); ++i)
+        {
+          f_max = std::max(f_max, f[i].norm());
+          m_max = std::max(m_max, Rotation<dim>(m[i]).norm());
+          df    = std::max(df, (p.force[i] - f[i]).norm());
+          dm    = std::max(dm, Rotation<dim>(p.moment[i] - m[i]).norm());
+        }
+      worst_force  = std::max(worst_force, df / f_max);
+      worst_moment = std::max(worst_moment, dm / m_max);
+      ++checked;
+    });
+  });
+  EXPECT_EQ(checked, 120u);
+  EXPECT_GT(touching, 120u * 100);
+  EXPECT_LT(worst_force, 1e-12);
+  EXPECT_LT(worst_moment, 1e-12);
+}
+
+// Without the record of the pair forces (SimulationSettings::record_pair_forces
+// off) the particles move the same to the bit, on one thread and on two, and
+// what reads the pair forces refuses.
+TYPED_TEST(Determinism, PairForceRecordOffChangesNoBitOfTheMotion)
+{
+  constexpr int     dim = TypeParam::value;
+  const Result<dim> on  = run_model<dim>(1);
+  for (const int threads : {1, 2})
+    {
+      bool refused = false;
+      const Result<dim> off =
+        run_model<dim>(threads, true, "", false, [&](Simulation<dim> &sim) {
+          try
+            {
+              sim.contacts().pair_forces();
+            }
+          catch (const std::logic_error &)
+            {
+              refused = true;
+            }
+        });
+      EXPECT_TRUE(refused);
+      ASSERT_EQ(on.id, off.id);
+      EXPECT_EQ(n_different(on, off), 0u) << threads << " thread(s)";
+      EXPECT_EQ(on.energy.strain, off.energy.strain);
     }
 }

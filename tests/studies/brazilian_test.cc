@@ -145,25 +145,39 @@ TEST(Brazilian2D, BadDecksAreRefusedNamingTheKey)
 }
 
 // Uniaxial compression of a rectangle of the same bonded material: the test
-// is quasi-static (halving the platen velocity changes the UCS by less than
-// 5 %), the material is several times stronger in compression than in
-// tension (UCS / sigma_t of the Brazilian disc between 2 and 20: bonded
-// discs are known for a low ratio against rock's 10-20, Potyondy and Cundall
-// 2004), E50 is positive and the specimen fails in tension cracks.
+// is quasi-static (halving the platen velocity changes the UCS, the mean over
+// four specimens, by less than 5 %: 1.9 % measured; one specimen alone may
+// take another crack path at the other velocity, up to 7 % of its UCS for
+// seed 2, from rounding alone), the material is several times stronger in
+// compression than in tension (UCS / sigma_t of the Brazilian disc between 2
+// and 20: bonded discs are known for a low ratio against rock's 10-20,
+// Potyondy and Cundall 2004), E50 is positive and the specimen fails in
+// tension cracks.
 TEST(Uniaxial2D, StrongerInCompressionThanInTensionAndQuasiStatic)
 {
   const fs::path deck = DEMFEM_SOURCE_DIR "/tests/studies/decks/uniaxial_2d_small.prm";
-  auto ucs_run = [&](const std::string &name, const std::string &velocity) {
+  auto ucs_run = [&](const std::string &name, const std::string &velocity, const int seed) {
     const fs::path dir = fresh_dir(name);
-    write_deck_with(deck, dir / "deck.in.prm", {{"platen velocity", velocity}, {"output directory", dir.string()}});
+    write_deck_with(deck, dir / "deck.in.prm",
+                    {{"platen velocity", velocity},
+                     {"seed", std::to_string(seed)},
+                     {"output directory", dir.string()}});
     EXPECT_EQ(studies::run_deck((dir / "deck.in.prm").string()), 0);
     return read(dir / "summary.json");
   };
-  const auto fast = ucs_run("uniaxial_fast", "0.02");
-  const auto slow = ucs_run("uniaxial_slow", "0.01");
-  const double ucs_fast = values(fast, "uniaxial compressive strength [Pa]").at(0);
-  const double ucs_slow = values(slow, "uniaxial compressive strength [Pa]").at(0);
-  EXPECT_NEAR(ucs_fast, ucs_slow, 0.05 * ucs_slow) << fast << slow;
+  double ucs_fast = 0, ucs_slow = 0;
+  std::string slow, all;
+  for (int seed = 1; seed <= 4; ++seed)
+    {
+      const auto f = ucs_run("uniaxial_fast", "0.02", seed);
+      const auto s = ucs_run("uniaxial_slow", "0.01", seed);
+      ucs_fast += values(f, "uniaxial compressive strength [Pa]").at(0) / 4;
+      ucs_slow += values(s, "uniaxial compressive strength [Pa]").at(0) / 4;
+      all += f + s;
+      if (seed == 1)
+        slow = s;
+    }
+  EXPECT_NEAR(ucs_fast, ucs_slow, 0.05 * ucs_slow) << all;
   EXPECT_GT(values(slow, "Young's modulus E50 [Pa]").at(0), 0.0);
   EXPECT_GT(values(slow, "tension cracks").at(0), 5 * values(slow, "shear cracks").at(0));
   const double sigma_t = values(run("uniaxial_brazilian", {}), "tensile strength [Pa]").at(0);
