@@ -966,6 +966,7 @@ namespace
               << " contacts_per_particle=" << sim->coordination_number()
               << " touching=" << sim->n_touching()
               << " candidate_pairs=" << sim->contacts().size()
+              << " kernel_blocks=" << sim->contacts().n_blocks()
               << " rebuilds=" << sim->n_rebuilds() - rebuilds_start
               << " time_step=" << sim->time_step() << " time_step_start=" << dt_start
               << " kinetic_energy=" << sim->kinetic_energy()

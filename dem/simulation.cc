@@ -318,14 +318,11 @@ namespace dem
   {
     const std::size_t n = particles.size();
     const bool energies = settings_.track_energies;
+    if (!contacts_.indexed_for(n))
+      rebuild(); // a pre-force hook added or removed particles
     // The pairs' forces and moments are summed straight into the particles'
-    // (ContactList's blocks fix the order of the terms).
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-    for (std::size_t i = 0; i < n; ++i)
-      {
-        particles.force[i].setZero();
-        particles.moment[i].setZero();
-      }
+    // (ContactList's blocks fix the order of the terms; the kernel clears
+    // the sums first).
     const auto tp = force_model_->particle_contacts(particles, contacts_, dt_, energies,
                                                     particles.force, particles.moment);
     // Bonds after the contacts: the contact bonds stand in for the contacts

@@ -2,6 +2,7 @@
 #include <dem/contact/force_model.h>
 #include <dem/core/deterministic_reduction.h>
 
+#include <algorithm>
 #include <stdexcept>
 #include <type_traits>
 
@@ -71,13 +72,25 @@ namespace dem
         partial.assign(n_blocks, ContactTotals{});
         Vector<dim> *const   f_sum = force_sum.data();
         Rotation<dim> *const m_sum = moment_sum.data();
+        // Block s of the first phase clears its particles' sums and those of
+        // block s + 1 before it adds to them: the second phase adds to sums
+        // already begun, nothing else writes to them.
 #pragma omp parallel if (n_blocks > 1 && c.size() > parallel_threshold)
         for (std::size_t phase = 0; phase < 2; ++phase)
           {
 #pragma omp for schedule(dynamic, 1)
             for (std::size_t s = phase; s < n_blocks; s += 2)
-              partial[s] = pair_block<energies>(p, c, dt, c.block_start[s], c.block_start[s + 1],
-                                                f_sum, m_sum);
+              {
+                if (phase == 0)
+                  for (std::size_t i = c.block_start[s], end = c.block_start[std::min(s + 2, n_blocks)];
+                       i < end; ++i)
+                    {
+                      f_sum[i].setZero();
+                      m_sum[i].setZero();
+                    }
+                partial[s] = pair_block<energies>(p, c, dt, c.block_start[s], c.block_start[s + 1],
+                                                  f_sum, m_sum);
+              }
           }
         ContactTotals total{};
         for (const auto &t : partial)

@@ -54,9 +54,10 @@ namespace dem
     /// then keep its history).
     virtual bool rolling() const = 0;
 
-    /// Forces of all particle pairs, added to each particle's `force_sum` and
-    /// `moment_sum` in the order of ContactList's blocks (the same bits for
-    /// any thread count), and into `contacts.force` if it records them;
+    /// Forces of all particle pairs, summed into each particle's `force_sum`
+    /// and `moment_sum` (of one entry per row of the pair list; cleared
+    /// first) in the order of ContactList's blocks (the same bits for any
+    /// thread count), and into `contacts.force` if it records them;
     /// updates the shear history and the touching flags. With `energies` false
     /// the totals' strain energy and dissipations are left 0 (the forces, the
     /// history, the force sum and the count of touching contacts are the same
