@@ -65,10 +65,7 @@ namespace dem
     contacts_.with_rolling      = force_model_->rolling();
     wall_contacts_.with_rolling = force_model_->rolling();
     if (contacts_.record_forces != settings_.record_pair_forces)
-      {
-        contacts_.record_forces = settings_.record_pair_forces;
-        contacts_.force.assign(contacts_.record_forces ? contacts_.size() : 0, Vector<dim>::Zero());
-      }
+      contacts_.set_record_forces(settings_.record_pair_forces);
   }
 
   template <int dim>
@@ -127,7 +124,7 @@ namespace dem
     const bool record_changed = s.record_pair_forces != settings_.record_pair_forces;
     settings_ = std::move(s);
     if (initialized_ && record_changed)
-      set_up_force_model(); // sizes contacts_.force
+      contacts_.set_record_forces(settings_.record_pair_forces);
     if (initialized_)
       choose_time_step();
   }

@@ -442,11 +442,11 @@ namespace dem
         r.vector(column_pairs);
         c.n_indexed = column_start.empty() ? ContactList<dim>::unindexed : column_start.size() - 1;
       }
+    if (s.record_pair_forces && c.force.size() != c.pairs.n_pairs())
+      r.fail("the contact arrays differ in length");
     c.record_forces = s.record_pair_forces;
     if (!c.record_forces)
       c.force.clear();
-    else if (c.force.size() != c.pairs.n_pairs())
-      r.fail("the contact arrays differ in length");
     c.make_blocks();
     WallContactList<dim> wc;
     r.vector(wc.particle);

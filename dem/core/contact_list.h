@@ -145,6 +145,13 @@ namespace dem
         }
     }
 
+    /// Record the pairs' forces (force sized to the list) or not (empty).
+    void set_record_forces(const bool on)
+    {
+      record_forces = on;
+      force.assign(on ? size() : 0, Vector<dim>::Zero());
+    }
+
     /// Number of blocks of the force kernel.
     std::size_t n_blocks() const { return block_start.empty() ? 0 : block_start.size() - 1; }
 
@@ -207,7 +214,7 @@ namespace dem
         keys[k] = contact_key(pairs.row_of[k], pairs.column[k]);
       merge_history(history, keys, shear_force, touching, with_rolling ? &rolling_moment : nullptr);
       bonded.assign(size(), 0);
-      force.assign(record_forces ? size() : 0, Vector<dim>::Zero());
+      set_record_forces(record_forces);
       make_blocks();
       n_indexed = n_particles;
     }

@@ -78,7 +78,7 @@ TEST(Biaxial2D, DenseSpecimenUnderTwoPressures)
 
 // The example study's specimen at 100 kPa, dense and loose (a sweep of the
 // consolidation friction, as two processes), to 25 % axial strain: the servo
-// holds the confining pressure within 1.5 %, the dense specimen dilates and
+// holds the confining pressure within 1 %, the dense specimen dilates and
 // softens, the loose one contracts, and both end at the same critical-state
 // friction angle within 2 degrees.
 TEST(Biaxial2D, DenseAndLooseReachTheSameCriticalState)
@@ -98,10 +98,8 @@ TEST(Biaxial2D, DenseAndLooseReachTheSameCriticalState)
   // Per run: one test and the envelope (NaN with one test: not matched).
   ASSERT_EQ(servo.size(), 2u) << sweep;
   ASSERT_EQ(phi_cs.size(), 2u) << sweep;
-  // 0.3-0.8 % in the example's table (studies/biaxial_2d/README.md); up to
-  // 1.2 % for other roundings of the same specimens' force sums.
   for (const double e : servo)
-    EXPECT_LT(e, 0.015);
+    EXPECT_LT(e, 0.01);
   EXPECT_LT(ev[0], -0.01);                 // dense: dilates
   EXPECT_LT(critical[0], 0.8 * peak[0]);   // ... and softens
   EXPECT_GT(ev[1], 0.005);                 // loose: contracts
