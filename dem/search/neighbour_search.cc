@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -249,7 +250,6 @@ namespace dem
       }
     Level level;
     level.cell_size = 2.0 * r_min + skin;
-    std::size_t total;
     for (;;)
       {
         double cells = 1; // in floating point, as in build()
@@ -260,17 +260,46 @@ namespace dem
             cells *= static_cast<double>(level.n_cells[d]);
           }
         if (cells <= std::max(min_cell_budget, max_cells_per_particle * n))
-          {
-            total = static_cast<std::size_t>(cells);
-            break;
-          }
+          break;
         level.cell_size *= 1.5;
       }
-    std::vector<std::uint32_t> start(total + 1, 0);
+    // Slabs of `thick` cell layers across the axis with the most cells (the
+    // slab axis); inside a slab the cells go in rows along the slab axis, the
+    // rows by the remaining axes, the one with fewer cells fastest. So a
+    // particle's partners lie a few rows ahead (2 thick n_fast cells, not a
+    // whole layer of the box: they stay in cache), or in the next slab, which
+    // keeps the pair kernel's blocks (ContactList) at least a slab long. The
+    // slabs are thin enough that there are some 16 of them, for the threads.
+    int axis = 0;
+    for (int d = 1; d < dim; ++d)
+      if (level.n_cells[d] > level.n_cells[axis])
+        axis = d;
+    std::array<int, dim - 1> others{};
+    for (int d = 0, o = 0; d < dim; ++d)
+      if (d != axis)
+        others[o++] = d;
+    if constexpr (dim == 3)
+      if (level.n_cells[others[0]] < level.n_cells[others[1]])
+        std::swap(others[0], others[1]); // others[0] slower, others[1] fastest
+    const long thick    = std::clamp(level.n_cells[axis] / 16, 2L, 8L);
+    const long n_slabs  = (level.n_cells[axis] + thick - 1) / thick;
+    long       per_slab = thick;
+    for (const int d : others)
+      per_slab *= level.n_cells[d];
+    std::vector<std::uint32_t> start(static_cast<std::size_t>(n_slabs * per_slab) + 1, 0);
     std::vector<std::uint32_t> cell(n);
     for (std::size_t p = 0; p < n; ++p)
       {
-        cell[p] = static_cast<std::uint32_t>(grid.cell_of(level, position[p]));
+        std::array<long, dim> c{};
+        for (int d = 0; d < dim; ++d)
+          c[d] = std::clamp(static_cast<long>(std::floor((position[p][d] - grid.lower_[d]) /
+                                                         level.cell_size)),
+                            0L, level.n_cells[d] - 1);
+        long key = c[axis] / thick;
+        for (const int d : others)
+          key = key * level.n_cells[d] + c[d];
+        key     = key * thick + c[axis] % thick;
+        cell[p] = static_cast<std::uint32_t>(key);
         ++start[cell[p] + 1];
       }
     for (std::size_t c = 1; c < start.size(); ++c)
