@@ -69,6 +69,21 @@ namespace dem
     double force_magnitude;
   };
 
+  /**
+   * The normal spring of a contact law at overlap u: what the vectorised pair
+   * kernel (force_model.cc) asks of a law, next to its evaluate(). A law gives
+   * spring_constants(params, r_i, r_j), two numbers per pair found before the
+   * kernel's vector loop, and normal_spring(c0, c1, r_i, r_j, u), without
+   * branches, inside it; evaluate() uses the same two functions.
+   */
+  struct NormalSpring
+  {
+    double force;            ///< spring force F_n (> 0 in compression) [N]
+    double normal_stiffness; ///< tangent k_n [N/m]
+    double shear_stiffness;  ///< tangent k_s [N/m]
+    double strain_energy;    ///< energy in the normal spring [J]
+  };
+
   /// Tangential part of v: v - (v.n) n.
   template <int dim>
   DEMFEM_ALWAYS_INLINE Vector<dim> tangential(const Vector<dim> &v, const Vector<dim> &n)

@@ -88,8 +88,12 @@ namespace dem
                       f_sum[i].setZero();
                       m_sum[i].setZero();
                     }
-                partial[s] = pair_block<energies>(p, c, dt, c.block_start[s], c.block_start[s + 1],
-                                                  f_sum, m_sum);
+                if constexpr (Law::rolling)
+                  partial[s] = pair_block<energies>(p, c, dt, c.block_start[s],
+                                                    c.block_start[s + 1], f_sum, m_sum);
+                else
+                  partial[s] = pair_lanes<energies>(p, c, dt, c.block_start[s],
+                                                    c.block_start[s + 1], f_sum, m_sum);
               }
           }
         ContactTotals total{};
@@ -208,6 +212,309 @@ namespace dem
               }
             f_sum[i] += f_i;
             m_sum[i] += m_i;
+          }
+        return t;
+      }
+
+      /// Pairs in contact per chunk of pair_lanes(): the chunk's inputs and
+      /// outputs, as arrays of one number per pair, stay in the first-level
+      /// cache.
+      static constexpr std::size_t lanes = 64;
+      static constexpr int         n_rot = n_rotations<dim>;
+      /// How many pairs ahead pair_lanes() asks for a partner's data.
+      static constexpr std::size_t prefetch_distance = 24;
+
+      /// The chunk of pair_lanes(): the pairs' inputs, then their outputs.
+      struct Lanes
+      {
+        std::uint32_t      pair[lanes];    // index k in the pair list
+        alignas(64) double d[dim][lanes];  // x_j - x_i
+        alignas(64) double dv[dim][lanes]; // v_j - v_i
+        alignas(64) double w_i[n_rot][lanes], w_j[n_rot][lanes];
+        alignas(64) double r_i[lanes], r_j[lanes];
+        alignas(64) double inv_mass[lanes]; // 1/m_i + 1/m_j, a fixed body counting 0
+        alignas(64) double m_i[lanes], m_j[lanes];
+        alignas(64) double c0[lanes], c1[lanes]; // Law::spring_constants
+        alignas(64) double friction[lanes], beta_n[lanes], beta_s[lanes];
+        alignas(64) double shear[dim][lanes]; // history in, new history out
+        alignas(64) double f[dim][lanes];     // force on i
+        alignas(64) double moment_i[n_rot][lanes], moment_j[n_rot][lanes];
+        alignas(64) double magnitude[lanes];
+        alignas(64) double strain[lanes], slip[lanes], dashpot[lanes];
+      };
+
+      /// w x r (a spin times a lever arm) and r x f (the moment of a force) on
+      /// plain arrays, for the vector loop.
+      DEMFEM_ALWAYS_INLINE static void spin_cross(const double *w, const double *r, double *out)
+      {
+        if constexpr (dim == 2)
+          {
+            out[0] = -w[0] * r[1];
+            out[1] = w[0] * r[0];
+          }
+        else
+          {
+            out[0] = w[1] * r[2] - w[2] * r[1];
+            out[1] = w[2] * r[0] - w[0] * r[2];
+            out[2] = w[0] * r[1] - w[1] * r[0];
+          }
+      }
+
+      DEMFEM_ALWAYS_INLINE static void moment_cross(const double *r, const double *f, double *out)
+      {
+        if constexpr (dim == 2)
+          out[0] = r[0] * f[1] - r[1] * f[0];
+        else
+          spin_cross(r, f, out);
+      }
+
+      /**
+       * pair_block() for the laws without rolling resistance, in passes over
+       * chunks of up to `lanes` pairs in contact: find the pairs in contact
+       * (clearing the history of the others), gather their inputs into
+       * arrays, compute their forces in one loop without branches (each
+       * choice of the law is computed both ways and selected, so the compiler
+       * turns the loop into vector instructions, several pairs at a time),
+       * then add the forces to the particles in list order. The formulas are
+       * those of Law::evaluate() and update_shear_force(), term by term
+       * (tests/dem/pair_kernel_test.cc compares the two).
+       */
+      template <bool energies>
+      ContactTotals pair_lanes(const ParticleStore<dim> &p, ContactList<dim> &c, const double dt,
+                               const std::size_t row_begin, const std::size_t row_end,
+                               Vector<dim> *const f_sum, Rotation<dim> *const m_sum) const
+      {
+        const std::uint32_t *const row_start = c.pairs.row_start.data();
+        const std::uint32_t *const row_of    = c.pairs.row_of.data();
+        const std::uint32_t *const column    = c.pairs.column.data();
+        const Vector<dim> *const   position  = p.position.data();
+        const Vector<dim> *const   velocity  = p.velocity.data();
+        const Rotation<dim> *const spin      = p.spin.data();
+        const double *const        radius    = p.radius.data();
+        const double *const        mass      = p.mass.data();
+        const double *const        inv_mass  = p.inverse_mass.data();
+        const std::uint16_t *const material  = p.material.data();
+        const std::uint8_t *const  fixed     = p.fixity.data();
+        const std::uint8_t *const  bonded    = c.bonded.data();
+        std::uint8_t *const        touching  = c.touching.data();
+        Vector<dim> *const         shear     = c.shear_force.data();
+        Vector<dim> *const         force     = c.record_forces ? c.force.data() : nullptr;
+        const PairEntry<Law> *const table    = particle_pairs_.data();
+        const std::size_t           n_mat    = n_;
+        const double                step     = dt;
+        constexpr std::uint8_t translations = (1u << dim) - 1; // bits of fixity::translation
+        Lanes L; // on the stack (26 kB in 3D): no allocation per step
+        ContactTotals t;
+        const std::size_t k_end = row_start[row_end];
+        for (std::size_t k = row_start[row_begin]; k < k_end;)
+          {
+            // 1. The next pairs in contact, up to `lanes` of them. Every pair's
+            // history is cleared here; those in contact get theirs back in
+            // step 3. A pair held by an intact contact bond gets its force
+            // from the bond kernel (dem/bonds/bond_forces.h), which then stands
+            // for this law; the contact keeps no history meanwhile.
+            std::size_t m = 0;
+            for (; k < k_end && m < lanes; ++k)
+              {
+                const std::uint32_t i = row_of[k], j = column[k];
+                {
+                  // The partner of a pair further on: its data on their way
+                  // from memory while these pairs are worked on.
+                  const std::uint32_t q = column[std::min(k + prefetch_distance, k_end - 1)];
+                  __builtin_prefetch(&position[q]);
+                  __builtin_prefetch(&velocity[q]);
+                  __builtin_prefetch(&spin[q]);
+                  __builtin_prefetch(&radius[q]);
+                  __builtin_prefetch(&mass[q]);
+                  __builtin_prefetch(&inv_mass[q]);
+                  __builtin_prefetch(&f_sum[q], 1);
+                  __builtin_prefetch(&m_sum[q], 1);
+                }
+                double              dist2 = 0;
+                for (int a = 0; a < dim; ++a)
+                  {
+                    const double d = position[j][a] - position[i][a];
+                    L.d[a][m]      = d;
+                    L.shear[a][m]  = shear[k][a];
+                    dist2 += d * d;
+                  }
+                shear[k].setZero();
+                if (force)
+                  force[k].setZero();
+                const double reach = radius[i] + radius[j];
+                const bool   within = dist2 < reach * reach;
+                touching[k]         = within;
+                L.r_i[m]            = radius[i];
+                L.r_j[m]            = radius[j];
+                L.pair[m]           = static_cast<std::uint32_t>(k);
+                m += within && !bonded[k];
+              }
+            // 2. Gather the rest of their inputs.
+            for (std::size_t l = 0; l < m; ++l)
+              {
+                const std::uint32_t kk = L.pair[l];
+                const std::uint32_t i = row_of[kk], j = column[kk];
+                for (int a = 0; a < dim; ++a)
+                  L.dv[a][l] = velocity[j][a] - velocity[i][a];
+                for (int a = 0; a < n_rot; ++a)
+                  {
+                    L.w_i[a][l] = spin[i][a];
+                    L.w_j[a][l] = spin[j][a];
+                  }
+                // m_i m_j / (m_i + m_j), a body whose translations are all
+                // fixed counting as infinitely heavy (the vector loop).
+                L.inv_mass[l] = ((fixed[i] & translations) == translations ? 0.0 : inv_mass[i]) +
+                                ((fixed[j] & translations) == translations ? 0.0 : inv_mass[j]);
+                L.m_i[l] = mass[i];
+                L.m_j[l] = mass[j];
+                const auto &params = table[material[i] * n_mat + material[j]].parameters;
+                const auto  cst    = Law::template spring_constants<dim>(params, L.r_i[l], L.r_j[l]);
+                L.c0[l]       = cst[0];
+                L.c1[l]       = cst[1];
+                L.friction[l] = params.friction;
+                L.beta_n[l]   = params.normal_damping;
+                L.beta_s[l]   = params.shear_damping;
+              }
+            // 3. The forces, without branches.
+#pragma GCC ivdep
+            for (std::size_t l = 0; l < m; ++l)
+              {
+                double d[dim], dv[dim], s[dim];
+                double dist2 = 0;
+                for (int a = 0; a < dim; ++a)
+                  {
+                    d[a]  = L.d[a][l];
+                    dv[a] = L.dv[a][l];
+                    s[a]  = L.shear[a][l];
+                    dist2 += d[a] * d[a];
+                  }
+                const double r_i   = L.r_i[l], r_j = L.r_j[l];
+                const double reach = r_i + r_j;
+                const double dist  = std::sqrt(dist2);
+                double       n[dim];
+                for (int a = 0; a < dim; ++a)
+                  {
+                    const double q = d[a] / dist;
+                    n[a]           = dist > 0 ? q : (a == 0 ? 1.0 : 0.0);
+                  }
+                const double u = reach - dist;
+                // Contact point in the middle of the overlap; lever arms from
+                // each centre: (v_j + w_j x (-l_j n)) - (v_i + w_i x (l_i n)).
+                const double l_i = r_i - 0.5 * u;
+                const double l_j = r_j - 0.5 * u;
+                double       w[n_rot], wxn[dim], v[dim];
+                for (int a = 0; a < n_rot; ++a)
+                  w[a] = l_i * L.w_i[a][l] + l_j * L.w_j[a][l];
+                spin_cross(w, n, wxn);
+                double v_n = 0;
+                for (int a = 0; a < dim; ++a)
+                  {
+                    v[a] = dv[a] - wxn[a];
+                    v_n += v[a] * n[a]; // < 0 approaching
+                  }
+                const double inv     = L.inv_mass[l];
+                const double m_free  = 1.0 / inv;
+                const double m_fixed = L.m_i[l] * L.m_j[l] / (L.m_i[l] + L.m_j[l]);
+                const double m_c     = inv > 0 ? m_free : m_fixed;
+                const NormalSpring spring =
+                  Law::normal_spring(L.c0[l], L.c1[l], r_i, r_j, u);
+                const double k_s    = spring.shear_stiffness;
+                const double c_n    = dashpot_coefficient(L.beta_n[l], m_c, spring.normal_stiffness);
+                const double f_dash = -c_n * v_n;
+                double       f[dim];
+                for (int a = 0; a < dim; ++a)
+                  f[a] = -(spring.force + f_dash) * n[a];
+                double dashpot = c_n * v_n * v_n * step;
+                // Shear (update_shear_force): the history turned into the
+                // tangent plane with its magnitude kept, then the increment.
+                double v_t[dim], proj[dim];
+                double old2 = 0, s_n = 0;
+                for (int a = 0; a < dim; ++a)
+                  {
+                    v_t[a] = v[a] - v_n * n[a];
+                    old2 += s[a] * s[a];
+                    s_n += s[a] * n[a];
+                  }
+                double new2 = 0;
+                for (int a = 0; a < dim; ++a)
+                  {
+                    proj[a] = s[a] - s_n * n[a];
+                    new2 += proj[a] * proj[a];
+                  }
+                const double keep = std::sqrt(old2 / new2);
+                double       s_old[dim], s_trial[dim];
+                double       trial2 = 0;
+                for (int a = 0; a < dim; ++a)
+                  {
+                    const double turned = new2 == 0.0 ? 0.0 : proj[a] * keep;
+                    s_old[a]            = old2 == 0.0 ? s[a] : turned;
+                    s_trial[a]          = s_old[a] + k_s * step * v_t[a];
+                    trial2 += s_trial[a] * s_trial[a];
+                  }
+                const double limit  = L.friction[l] * spring.force;
+                const bool   slips  = trial2 > limit * limit;
+                const double scale  = limit / std::sqrt(trial2);
+                const double c_s    = dashpot_coefficient(L.beta_s[l], m_c, k_s);
+                double       s_new[dim];
+                double       slip = 0, dash_work = 0, s2 = 0;
+                for (int a = 0; a < dim; ++a)
+                  {
+                    s_new[a] = slips ? s_trial[a] * scale : s_trial[a];
+                    slip += (s_old[a] + s_new[a]) * (s_trial[a] - s_new[a]);
+                    const double dash = c_s * v_t[a];
+                    dash_work += dash * v_t[a];
+                    f[a] += slips ? s_new[a] : s_new[a] + dash;
+                    s2 += s_new[a] * s_new[a];
+                  }
+                dashpot += slips ? 0.0 : dash_work * step;
+                double nxf[n_rot];
+                moment_cross(n, f, nxf);
+                for (int a = 0; a < dim; ++a)
+                  {
+                    L.f[a][l]     = f[a];
+                    L.shear[a][l] = s_new[a];
+                  }
+                for (int a = 0; a < n_rot; ++a)
+                  {
+                    L.moment_i[a][l] = l_i * nxf[a];
+                    L.moment_j[a][l] = l_j * nxf[a];
+                  }
+                L.magnitude[l] = std::sqrt(spring.force * spring.force + s2);
+                if constexpr (energies)
+                  {
+                    L.strain[l]  = spring.strain_energy + s2 / (2.0 * k_s);
+                    L.slip[l]    = slips ? 0.5 * slip / k_s : 0.0;
+                    L.dashpot[l] = dashpot;
+                  }
+              }
+            // 4. Scatter, in list order (what fixes the order of the terms).
+            for (std::size_t l = 0; l < m; ++l)
+              {
+                const std::uint32_t k = L.pair[l];
+                const std::uint32_t i = row_of[k], j = column[k];
+                for (int a = 0; a < dim; ++a)
+                  {
+                    shear[k][a] = L.shear[a][l];
+                    f_sum[i][a] += L.f[a][l];
+                    f_sum[j][a] -= L.f[a][l];
+                  }
+                if (force)
+                  for (int a = 0; a < dim; ++a)
+                    force[k][a] = L.f[a][l];
+                for (int a = 0; a < n_rot; ++a)
+                  {
+                    m_sum[i][a] += L.moment_i[a][l];
+                    m_sum[j][a] += L.moment_j[a][l];
+                  }
+                t.force_sum += L.magnitude[l];
+                if constexpr (energies)
+                  {
+                    t.strain_energy += L.strain[l];
+                    t.slip_dissipation += L.slip[l];
+                    t.dashpot_dissipation += L.dashpot[l];
+                  }
+              }
+            t.n_touching += m;
           }
         return t;
       }

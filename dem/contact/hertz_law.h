@@ -5,6 +5,7 @@
 #include <dem/core/material.h>
 
 #include <algorithm>
+#include <array>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -80,9 +81,11 @@ namespace dem
       return p;
     }
 
-    static double effective_radius(const double r_i, const double r_j)
+    DEMFEM_ALWAYS_INLINE static double effective_radius(const double r_i, const double r_j)
     {
-      return r_j == wall_radius ? r_i : r_i * r_j / (r_i + r_j);
+      // Both sides computed, then chosen: no branch in the vector loop.
+      const double pair = r_i * r_j / (r_i + r_j);
+      return r_j == wall_radius ? r_i : pair;
     }
 
     /// Tangent stiffnesses at 1 % overlap of R*, for the time-step estimate of
@@ -96,21 +99,39 @@ namespace dem
       return {2.0 * p.effective_modulus * a, 8.0 * p.effective_shear_modulus * a};
     }
 
+    /// The constants of normal_spring(): E* and G*.
+    template <int dim>
+    static std::array<double, 2> spring_constants(const PairParameters &p, double, double)
+    {
+      return {p.effective_modulus, p.effective_shear_modulus};
+    }
+
+    /// F_n = 4/3 E* a u with a = sqrt(R* u); k_n = 2 E* a, k_s = 8 G* a.
+    DEMFEM_ALWAYS_INLINE static NormalSpring normal_spring(const double e_star, const double g_star,
+                                                           const double r_i, const double r_j,
+                                                           const double u)
+    {
+      const double a = std::sqrt(effective_radius(r_i, r_j) * u);
+      const double f = 4.0 / 3.0 * e_star * a * u;
+      return {f, 2.0 * e_star * a, 8.0 * g_star * a, 0.4 * f * u}; // integral of F_n du_n
+    }
+
     template <int dim>
     DEMFEM_ALWAYS_INLINE static ContactOutput<dim> evaluate(const PairParameters &p, const ContactInput<dim> &in,
                                        Vector<dim> &shear_force)
     {
       ContactOutput<dim> out{};
-      const double a        = std::sqrt(effective_radius(in.radius_i, in.radius_j) * in.overlap);
-      const double f_spring = 4.0 / 3.0 * p.effective_modulus * a * in.overlap;
-      const double k_n      = 2.0 * p.effective_modulus * a;
-      const double k_s      = 8.0 * p.effective_shear_modulus * a;
+      const auto         c      = spring_constants<dim>(p, in.radius_i, in.radius_j);
+      const NormalSpring spring = normal_spring(c[0], c[1], in.radius_i, in.radius_j, in.overlap);
+      const double       f_spring = spring.force;
+      const double       k_n      = spring.normal_stiffness;
+      const double       k_s      = spring.shear_stiffness;
       const double v_n      = in.relative_velocity.dot(in.normal);
       const double c_n      = dashpot_coefficient(p.normal_damping, in.effective_mass, k_n);
       const double f_dash   = -c_n * v_n;
       out.force_on_i          = -(f_spring + f_dash) * in.normal;
       out.dashpot_dissipation = c_n * v_n * v_n * in.dt;
-      out.strain_energy       = 0.4 * f_spring * in.overlap; // integral of F_n du_n
+      out.strain_energy       = spring.strain_energy;
       out.normal_stiffness    = k_n;
       update_shear_force(in, k_s, dashpot_coefficient(p.shear_damping, in.effective_mass, k_s),
                          p.friction, f_spring, shear_force, out);

@@ -5,6 +5,7 @@
 #include <dem/core/material.h>
 
 #include <algorithm>
+#include <array>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -123,20 +124,39 @@ namespace dem
       return stiffness<dim>(p, r_i, r_j);
     }
 
+    /// The constants of normal_spring(): k_n and k_s (NormalSpring).
+    template <int dim>
+    static std::array<double, 2> spring_constants(const PairParameters &p, const double r_i,
+                                                  const double r_j)
+    {
+      const auto [k_n, k_s] = stiffness<dim>(p, r_i, r_j);
+      return {k_n, k_s};
+    }
+
+    /// F_n = k_n u with the constant stiffnesses c0 = k_n, c1 = k_s.
+    DEMFEM_ALWAYS_INLINE static NormalSpring normal_spring(const double k_n, const double k_s,
+                                                           double, double, const double u)
+    {
+      const double f = k_n * u;
+      return {f, k_n, k_s, f * f / (2.0 * k_n)};
+    }
+
     /// Force of one contact; `shear_force` is the contact's history.
     template <int dim>
     DEMFEM_ALWAYS_INLINE static ContactOutput<dim> evaluate(const PairParameters &p, const ContactInput<dim> &in,
                                        Vector<dim> &shear_force)
     {
-      const auto [k_n, k_s] = stiffness<dim>(p, in.radius_i, in.radius_j);
+      const auto         c      = spring_constants<dim>(p, in.radius_i, in.radius_j);
+      const NormalSpring spring = normal_spring(c[0], c[1], in.radius_i, in.radius_j, in.overlap);
+      const double       k_n = spring.normal_stiffness, k_s = spring.shear_stiffness;
       ContactOutput<dim> out{};
-      const double f_spring = k_n * in.overlap;
+      const double f_spring = spring.force;
       const double v_n      = in.relative_velocity.dot(in.normal); // < 0 approaching
       const double c_n      = dashpot_coefficient(p.normal_damping, in.effective_mass, k_n);
       const double f_dash   = -c_n * v_n;
       out.force_on_i          = -(f_spring + f_dash) * in.normal;
       out.dashpot_dissipation = c_n * v_n * v_n * in.dt;
-      out.strain_energy       = f_spring * f_spring / (2.0 * k_n);
+      out.strain_energy       = spring.strain_energy;
       out.normal_stiffness    = k_n;
       update_shear_force(in, k_s, dashpot_coefficient(p.shear_damping, in.effective_mass, k_s),
                          p.friction, f_spring, shear_force, out);

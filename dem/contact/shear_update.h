@@ -54,6 +54,8 @@ namespace dem
   DEMFEM_ALWAYS_INLINE double dashpot_coefficient(const double ratio, const double effective_mass,
                                     const double stiffness)
   {
-    return ratio == 0.0 ? 0.0 : 2.0 * ratio * std::sqrt(effective_mass * stiffness);
+    // Both sides computed, then chosen: no branch in the pair kernel's vector loop.
+    const double c = 2.0 * ratio * std::sqrt(effective_mass * stiffness);
+    return ratio == 0.0 ? 0.0 : c;
   }
 } // namespace dem
