@@ -30,7 +30,7 @@ namespace
   }
 } // namespace
 
-// Two tests of the same specimen of agglomerates, 100 and 400 kPa, to 5 %
+// Two tests of the same specimen of agglomerates, 200 and 400 kPa, to 5 %
 // axial strain: more bonds break and Br is larger at the higher pressure;
 // along each history the broken-bond fraction, the split agglomerates, Br and
 // B never decrease and stay within [0, 1]; the pebbles' mass at the end is the
@@ -73,7 +73,7 @@ TEST(AgglomerateBiaxial2D, BreakageGrowsWithPressureAndAlongTheLoading)
   // bonds, so the rows are in the ratio of the broken-bond fractions), and as
   // many crack glyphs.
   std::vector<double> cracks;
-  for (const std::string test : {"confining_100kPa", "confining_400kPa"})
+  for (const std::string test : {"confining_200kPa", "confining_400kPa"})
     {
       std::ifstream in(dir / test / "cracks.csv");
       std::size_t   rows = 0;
@@ -88,7 +88,7 @@ TEST(AgglomerateBiaxial2D, BreakageGrowsWithPressureAndAlongTheLoading)
   EXPECT_GT(cracks[0], 0.0);
   EXPECT_NEAR(cracks[1] / cracks[0], broken[1] / broken[0], 1e-9 * broken[1] / broken[0]);
 
-  for (const std::string test : {"confining_100kPa", "confining_400kPa"})
+  for (const std::string test : {"confining_200kPa", "confining_400kPa"})
     {
       SCOPED_TRACE(test);
       const auto rows = all_rows(dir / test / "history.csv");
