@@ -303,7 +303,7 @@ namespace dem
         const std::size_t           n_mat    = n_;
         const double                step     = dt;
         constexpr std::uint8_t translations = (1u << dim) - 1; // bits of fixity::translation
-        Lanes L; // on the stack (26 kB in 3D): no allocation per step
+        Lanes L; // on the stack (20 kB in 3D): no allocation per step
         ContactTotals t;
         const std::size_t k_end = row_start[row_end];
         for (std::size_t k = row_start[row_begin]; k < k_end;)
