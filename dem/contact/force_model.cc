@@ -341,13 +341,15 @@ namespace dem
                 shear[k].setZero();
                 if (force)
                   force[k].setZero();
-                const double reach = radius[i] + radius[j];
-                const bool   within = dist2 < reach * reach;
-                touching[k]         = within;
-                L.r_i[m]            = radius[i];
-                L.r_j[m]            = radius[j];
-                L.pair[m]           = static_cast<std::uint32_t>(k);
-                m += within && !bonded[k];
+                const double   reach  = radius[i] + radius[j];
+                const unsigned within = dist2 < reach * reach;
+                touching[k]           = static_cast<std::uint8_t>(within);
+                L.r_i[m]              = radius[i];
+                L.r_j[m]              = radius[j];
+                L.pair[m]             = static_cast<std::uint32_t>(k);
+                // & of 0/1 integers, not &&: no branch on whether the pair
+                // touches (a third of the candidates do not, in no pattern).
+                m += within & static_cast<unsigned>(bonded[k] == 0);
               }
             // 2. Gather the rest of their inputs.
             for (std::size_t l = 0; l < m; ++l)
