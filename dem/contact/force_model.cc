@@ -309,8 +309,8 @@ namespace dem
         for (std::size_t k = row_start[row_begin]; k < k_end;)
           {
             // 1. The next pairs in contact, up to `lanes` of them. Every pair's
-            // history is cleared here; those in contact get theirs back in
-            // step 3. A pair held by an intact contact bond gets its force
+            // history is cleared here; those in contact get their new one in
+            // step 4. A pair held by an intact contact bond gets its force
             // from the bond kernel (dem/bonds/bond_forces.h), which then stands
             // for this law; the contact keeps no history meanwhile.
             std::size_t m = 0;

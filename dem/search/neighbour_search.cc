@@ -20,15 +20,23 @@ namespace dem
   } // namespace
 
   template <int dim>
+  std::array<long, dim> NeighbourSearch<dim>::cell_coordinates(const Level &level,
+                                                               const Vector<dim> &x) const
+  {
+    std::array<long, dim> c{};
+    for (int d = 0; d < dim; ++d)
+      c[d] = std::clamp(static_cast<long>(std::floor((x[d] - lower_[d]) / level.cell_size)), 0L,
+                        level.n_cells[d] - 1);
+    return c;
+  }
+
+  template <int dim>
   long NeighbourSearch<dim>::cell_of(const Level &level, const Vector<dim> &x) const
   {
-    long index = 0;
+    const auto c     = cell_coordinates(level, x);
+    long       index = 0;
     for (int d = dim - 1; d >= 0; --d)
-      {
-        long c = static_cast<long>(std::floor((x[d] - lower_[d]) / level.cell_size));
-        c      = std::clamp(c, 0L, level.n_cells[d] - 1);
-        index  = index * level.n_cells[d] + c;
-      }
+      index = index * level.n_cells[d] + c[d];
     return index;
   }
 
@@ -290,12 +298,8 @@ namespace dem
     std::vector<std::uint32_t> cell(n);
     for (std::size_t p = 0; p < n; ++p)
       {
-        std::array<long, dim> c{};
-        for (int d = 0; d < dim; ++d)
-          c[d] = std::clamp(static_cast<long>(std::floor((position[p][d] - grid.lower_[d]) /
-                                                         level.cell_size)),
-                            0L, level.n_cells[d] - 1);
-        long key = c[axis] / thick;
+        const auto c   = grid.cell_coordinates(level, position[p]);
+        long       key = c[axis] / thick;
         for (const int d : others)
           key = key * level.n_cells[d] + c[d];
         key     = key * thick + c[axis] % thick;

@@ -68,6 +68,9 @@ namespace dem
       std::vector<std::uint32_t> particles;  // particle indices sorted by cell
     };
 
+    /// The cell of x in each direction (clamped to the grid).
+    std::array<long, dim> cell_coordinates(const Level &level, const Vector<dim> &x) const;
+    /// The cell of x as one index, x fastest.
     long cell_of(const Level &level, const Vector<dim> &x) const;
 
     std::vector<Level>         levels_;
