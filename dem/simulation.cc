@@ -425,8 +425,10 @@ namespace dem
         {
           if (particles.in_clump(i))
             continue; // a pebble moves with its clump
-          Vector<dim>        &v     = particles.velocity[i];
-          Rotation<dim>      &w     = particles.spin[i];
+          // Updated in locals and stored once: the norms below read them
+          // from registers (a vector load of a just-stored component stalls).
+          Vector<dim>         v     = particles.velocity[i];
+          Rotation<dim>       w     = particles.spin[i];
           const Vector<dim>   f     = particles.force[i];
           const Rotation<dim> m     = particles.moment[i];
           const std::uint8_t  fixed = particles.fixity[i];
@@ -474,7 +476,9 @@ namespace dem
                   t.n_free += 1;
                 }
             }
-          const double speed2 = v.squaredNorm();
+          particles.velocity[i] = v;
+          particles.spin[i]     = w;
+          const double speed2   = v.squaredNorm();
           if (!std::isfinite(speed2) || !std::isfinite(w.squaredNorm()))
             {
               if (t.bad_particle < 0)
