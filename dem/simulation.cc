@@ -162,20 +162,28 @@ namespace dem
   }
 
   template <int dim>
+  const std::vector<std::size_t> *Simulation<dim>::particle_shares() const
+  {
+    if (!contacts_.indexed_for(particles.size()))
+      return nullptr;
+    return &contacts_.thread_shares(omp_get_max_threads()).row;
+  }
+
+  template <int dim>
   void Simulation<dim>::move()
   {
     const std::size_t n  = particles.size();
     const double      dt = dt_;
     const Vector<dim> g  = settings_.gravity;
+    const auto       *shares = particle_shares();
     if (!settings_.track_energies)
-      {
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-        for (std::size_t i = 0; i < n; ++i)
+      for_each_share(n, shares, [&](const std::size_t b, const std::size_t e) {
+        for (std::size_t i = b; i < e; ++i)
           if (!particles.in_clump(i))
             particles.position[i] += particles.velocity[i] * dt;
-      }
+      });
     else
-      accumulated_.body_work += deterministic_sum<double>(n, [&](std::size_t b, std::size_t e) {
+      accumulated_.body_work += deterministic_sum<double>(n, shares, [&](std::size_t b, std::size_t e) {
       double work = 0;
       for (std::size_t i = b; i < e; ++i)
         {
@@ -319,43 +327,46 @@ namespace dem
       rebuild(); // a pre-force hook added or removed particles
     // The pairs' forces and moments are summed straight into the particles'
     // (ContactList's blocks fix the order of the terms; the kernel clears
-    // the sums first).
+    // the sums first), then gravity: by the kernel, unless the bonds' forces
+    // come first (in the loop below).
+    const bool with_bonds = !bonds_.empty();
     const auto tp = force_model_->particle_contacts(particles, contacts_, dt_, energies,
-                                                    particles.force, particles.moment);
+                                                    particles.force, particles.moment,
+                                                    with_bonds ? nullptr : &settings_.gravity);
     // Bonds after the contacts: the contact bonds stand in for the contacts
     // they hold (flagged in contacts_.bonded, skipped by the contact law).
-    const bool with_bonds = !bonds_.empty();
     BondTotals tb;
     if (with_bonds)
       tb = compute_bond_forces(particles, bonds_, dt_);
 
     // The bonds' forces and gravity, per particle in a fixed order.
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-    for (std::size_t i = 0; i < n; ++i)
-      {
-        Vector<dim>   f = particles.force[i];
-        Rotation<dim> m = particles.moment[i];
-        if (with_bonds)
-          for (std::uint32_t e = bonds_.particle_start[i]; e < bonds_.particle_start[i + 1]; ++e)
-            {
-              const std::uint32_t b = bonds_.particle_entries[e] >> 1;
-              if (bonds_.particle_entries[e] & 1u)
-                {
-                  f -= bonds_.force[b];
-                  m += bonds_.moment_j[b];
-                }
-              else
-                {
-                  f += bonds_.force[b];
-                  m += bonds_.moment_i[b];
-                }
-            }
-        // Gravity on a pebble acts on its clump (gather_clump_forces()).
-        if (!particles.in_clump(i))
-          f += particles.mass[i] * settings_.gravity;
-        particles.force[i]  = f;
-        particles.moment[i] = m;
-      }
+    if (with_bonds)
+      for_each_share(n, particle_shares(), [&](const std::size_t begin, const std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i)
+          {
+            Vector<dim>   f = particles.force[i];
+            Rotation<dim> m = particles.moment[i];
+            for (std::uint32_t e = bonds_.particle_start[i]; e < bonds_.particle_start[i + 1]; ++e)
+              {
+                const std::uint32_t b = bonds_.particle_entries[e] >> 1;
+                if (bonds_.particle_entries[e] & 1u)
+                  {
+                    f -= bonds_.force[b];
+                    m += bonds_.moment_j[b];
+                  }
+                else
+                  {
+                    f += bonds_.force[b];
+                    m += bonds_.moment_i[b];
+                  }
+              }
+            // Gravity on a pebble acts on its clump (gather_clump_forces()).
+            if (!particles.in_clump(i))
+              f += particles.mass[i] * settings_.gravity;
+            particles.force[i]  = f;
+            particles.moment[i] = m;
+          }
+      });
 
     const auto tw = force_model_->wall_contacts(particles, walls, wall_contacts_, dt_, energies);
     for (auto &w : walls)
@@ -419,7 +430,7 @@ namespace dem
     // forces to pebbles.
     if (!clumps.empty())
       gather_clump_forces();
-    auto t = deterministic_sum<ParticleTotals>(n, [&](std::size_t b, std::size_t e) {
+    auto t = deterministic_sum<ParticleTotals>(n, particle_shares(), [&](std::size_t b, std::size_t e) {
       ParticleTotals t;
       for (std::size_t i = b; i < e; ++i)
         {

@@ -349,6 +349,11 @@ namespace dem
     void set_up_force_model();
     /// The fixed time step, or the safety factor times the critical estimate.
     void choose_time_step();
+    /// The threads' shares of the particles: those of the pair kernel's
+    /// blocks (ContactList::thread_shares), so that each thread updates the
+    /// particles whose forces it summed; null (even shares) while the list is
+    /// not built for the particles.
+    const std::vector<std::size_t> *particle_shares() const;
     void move();
     bool needs_rebuild() const;
     void rebuild();

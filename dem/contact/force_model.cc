@@ -44,10 +44,11 @@ namespace dem
       ContactTotals particle_contacts(const ParticleStore<dim> &p, ContactList<dim> &c,
                                       const double dt, const bool energies,
                                       std::vector<Vector<dim>>   &force_sum,
-                                      std::vector<Rotation<dim>> &moment_sum) const override
+                                      std::vector<Rotation<dim>> &moment_sum,
+                                      const Vector<dim>          *gravity) const override
       {
-        return energies ? pair_kernel<true>(p, c, dt, force_sum, moment_sum)
-                        : pair_kernel<false>(p, c, dt, force_sum, moment_sum);
+        return energies ? pair_kernel<true>(p, c, dt, force_sum, moment_sum, gravity)
+                        : pair_kernel<false>(p, c, dt, force_sum, moment_sum, gravity);
       }
 
       ContactTotals wall_contacts(const ParticleStore<dim> &p, const std::vector<Wall<dim>> &walls,
@@ -62,39 +63,55 @@ namespace dem
       template <bool energies>
       ContactTotals pair_kernel(const ParticleStore<dim> &p, ContactList<dim> &c, const double dt,
                                 std::vector<Vector<dim>>   &force_sum,
-                                std::vector<Rotation<dim>> &moment_sum) const
+                                std::vector<Rotation<dim>> &moment_sum,
+                                const Vector<dim>          *gravity) const
       {
         // The even blocks, then the odd ones (ContactList's comment): a block
-        // writes to its own particles and those of the next block only.
+        // writes to its own particles and those of the next block only. Each
+        // thread takes the blocks of its share (ContactList::thread_shares),
+        // whose particles it also updates in the loops over particles.
         const std::size_t n_blocks = c.n_blocks();
         thread_local std::vector<ContactTotals> scratch; // kept: no allocation per step
         std::vector<ContactTotals> &partial = scratch;
         partial.assign(n_blocks, ContactTotals{});
         Vector<dim> *const   f_sum = force_sum.data();
         Rotation<dim> *const m_sum = moment_sum.data();
-        // Block s of the first phase clears its particles' sums and those of
-        // block s + 1 before it adds to them: the second phase adds to sums
-        // already begun, nothing else writes to them.
-#pragma omp parallel if (n_blocks > 1 && c.size() > parallel_threshold)
+        const auto run_block = [&](const std::size_t s, const std::size_t phase) {
+          // Block s of the first phase clears its particles' sums and those of
+          // block s + 1 before it adds to them: the second phase adds to sums
+          // already begun, nothing else writes to them.
+          if (phase == 0)
+            for (std::size_t i = c.block_start[s], end = c.block_start[std::min(s + 2, n_blocks)];
+                 i < end; ++i)
+              {
+                f_sum[i].setZero();
+                m_sum[i].setZero();
+              }
+          if constexpr (Law::rolling)
+            partial[s] = pair_block<energies>(p, c, dt, c.block_start[s], c.block_start[s + 1],
+                                              f_sum, m_sum);
+          else
+            partial[s] = pair_lanes<energies>(p, c, dt, c.block_start[s], c.block_start[s + 1],
+                                              f_sum, m_sum);
+          // The particles of block k have their last pair term once blocks k
+          // and k - 1 ran: block 0's after the first phase, the others' after
+          // the odd block of k and k - 1 in the second; their weight then.
+          if (gravity && (phase == 1 || s == 0))
+            for (std::size_t i = c.block_start[s],
+                             end = c.block_start[phase == 0 ? 1 : std::min(s + 2, n_blocks)];
+                 i < end; ++i)
+              if (!p.in_clump(i))
+                f_sum[i] += p.mass[i] * *gravity;
+        };
+        const auto &share  = c.thread_shares(omp_get_max_threads()).block;
+        const int   shares = static_cast<int>(share.size()) - 1;
+#pragma omp parallel num_threads(shares) if (shares > 1 && c.size() > parallel_threshold)
         for (std::size_t phase = 0; phase < 2; ++phase)
           {
-#pragma omp for schedule(dynamic, 1)
-            for (std::size_t s = phase; s < n_blocks; s += 2)
-              {
-                if (phase == 0)
-                  for (std::size_t i = c.block_start[s], end = c.block_start[std::min(s + 2, n_blocks)];
-                       i < end; ++i)
-                    {
-                      f_sum[i].setZero();
-                      m_sum[i].setZero();
-                    }
-                if constexpr (Law::rolling)
-                  partial[s] = pair_block<energies>(p, c, dt, c.block_start[s],
-                                                    c.block_start[s + 1], f_sum, m_sum);
-                else
-                  partial[s] = pair_lanes<energies>(p, c, dt, c.block_start[s],
-                                                    c.block_start[s + 1], f_sum, m_sum);
-              }
+            for (int t = omp_get_thread_num(); t < shares; t += omp_get_num_threads())
+              for (std::size_t s = share[t] + (share[t] % 2 != phase); s < share[t + 1]; s += 2)
+                run_block(s, phase);
+#pragma omp barrier
           }
         ContactTotals total{};
         for (const auto &t : partial)

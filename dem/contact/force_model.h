@@ -61,11 +61,15 @@ namespace dem
     /// updates the shear history and the touching flags. With `energies` false
     /// the totals' strain energy and dissipations are left 0 (the forces, the
     /// history, the force sum and the count of touching contacts are the same
-    /// to the bit).
+    /// to the bit). With `gravity`, each particle's weight m g is added to its
+    /// force sum after its last pair term, while the sum is still in cache
+    /// (pebbles of clumps get none: gravity acts on their clump); the sums are
+    /// then those without it plus m g, to the bit.
     virtual ContactTotals particle_contacts(const ParticleStore<dim> &particles,
                                             ContactList<dim> &contacts, double dt,
                                             bool energies, std::vector<Vector<dim>> &force_sum,
-                                            std::vector<Rotation<dim>> &moment_sum) const = 0;
+                                            std::vector<Rotation<dim>> &moment_sum,
+                                            const Vector<dim> *gravity = nullptr) const = 0;
 
     /// Forces of all particle-wall contacts into `contacts.force` and
     /// `contacts.contact_point`; `energies` as for particle_contacts().

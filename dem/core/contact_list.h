@@ -3,6 +3,7 @@
 #pragma once
 
 #include <dem/core/dimension.h>
+#include <dem/core/thread_shares.h>
 #include <dem/search/neighbour_search.h>
 
 #include <algorithm>
@@ -96,6 +97,16 @@ namespace dem
     /// Rows of the blocks of the force kernel: block s is rows
     /// block_start[s]..block_start[s+1]-1.
     std::vector<std::uint32_t> block_start;
+    /// The threads' shares of the blocks and rows for a team of `threads`
+    /// (balance_shares()): thread t runs blocks block[t]..block[t+1]-1 of each
+    /// phase of the kernel and the particles row[t]..row[t+1]-1 of the loops
+    /// over particles. Kept until the blocks change.
+    struct Shares
+    {
+      unsigned int               threads = 0;
+      std::vector<std::uint32_t> block;
+      std::vector<std::size_t>   row;
+    };
     /// Number of particles the pair list was built for; `unindexed` if it must
     /// be built anew (particles added or removed, or none built yet).
     static constexpr std::size_t unindexed = std::size_t(-1);
@@ -103,7 +114,7 @@ namespace dem
 
     /// Blocks of at least this many pairs (fewer blocks than max_blocks).
     static constexpr std::size_t min_block_pairs = 1024;
-    static constexpr std::size_t max_blocks      = 64;
+    static constexpr std::size_t max_blocks      = 256;
 
     /// True if the list was built for n particles and is still theirs.
     bool indexed_for(const std::size_t n) const { return n_indexed == n; }
@@ -143,6 +154,29 @@ namespace dem
           reach = next_reach;
           begin = end;
         }
+      shares_ = Shares{};
+    }
+
+    /// The shares of a team of `threads` (computed on the first call after
+    /// the blocks changed; not to be called inside a parallel region).
+    const Shares &thread_shares(const unsigned int threads) const
+    {
+      if (shares_.threads != threads || shares_.block.empty())
+        {
+          const std::size_t        n_b = n_blocks();
+          std::vector<std::size_t> block_pairs(n_b), block_rows(n_b);
+          for (std::size_t s = 0; s < n_b; ++s)
+            {
+              block_pairs[s] = pairs.row_start[block_start[s + 1]] - pairs.row_start[block_start[s]];
+              block_rows[s]  = block_start[s + 1] - block_start[s];
+            }
+          shares_.threads = threads;
+          shares_.block   = balance_shares(block_pairs, block_rows, threads);
+          shares_.row.resize(shares_.block.size());
+          for (std::size_t t = 0; t < shares_.block.size(); ++t)
+            shares_.row[t] = n_b > 0 ? block_start[shares_.block[t]] : 0;
+        }
+      return shares_;
     }
 
     /// Record the pairs' forces (force sized to the list) or not (empty).
@@ -225,8 +259,12 @@ namespace dem
              pairs.column.capacity() * 4 + shear_force.capacity() * sizeof(Vector<dim>) +
              rolling_moment.capacity() * sizeof(Rotation<dim>) +
              touching.capacity() + bonded.capacity() + force.capacity() * sizeof(Vector<dim>) +
-             block_start.capacity() * 4;
+             block_start.capacity() * 4 + shares_.block.capacity() * 4 +
+             shares_.row.capacity() * sizeof(std::size_t);
     }
+
+  private:
+    mutable Shares shares_;
   };
 
   /// Particle-wall contacts: candidates within the skin, sorted by (particle, wall).

@@ -250,11 +250,13 @@ namespace dem
     grid.lower_         = position[0];
     Vector<dim> upper   = position[0];
     double      r_min   = radius[0];
+    double      r_max   = radius[0];
     for (std::size_t p = 1; p < n; ++p)
       {
         grid.lower_ = grid.lower_.cwiseMin(position[p]);
         upper       = upper.cwiseMax(position[p]);
         r_min       = std::min(r_min, radius[p]);
+        r_max       = std::max(r_max, radius[p]);
       }
     Level level;
     level.cell_size = 2.0 * r_min + skin;
@@ -271,13 +273,15 @@ namespace dem
           break;
         level.cell_size *= 1.5;
       }
-    // Slabs of `thick` cell layers across the axis with the most cells (the
-    // slab axis); inside a slab the cells go in rows along the slab axis, the
-    // rows by the remaining axes, the one with fewer cells fastest. So a
-    // particle's partners lie a few rows ahead (2 thick n_fast cells, not a
-    // whole layer of the box: they stay in cache), or in the next slab, which
-    // keeps the pair kernel's blocks (ContactList) at least a slab long. The
-    // slabs are thin enough that there are some 16 of them, for the threads.
+    // Slabs across the axis with the most cells (the slab axis), each at
+    // least as wide as the reach of a contact (2 r_max + skin): a particle's
+    // partners then lie in its own slab or the next, and the pair kernel's
+    // blocks (ContactList) can be one slab each. As many slabs as fit, from
+    // 16 on a multiple of 4, so that each of the kernel's two phases has an
+    // even number of blocks (shares of two threads alike). Inside a slab the
+    // cells go in rows along the slab axis (the slab's width in cells), the
+    // rows by the remaining axes, the one with fewer cells fastest: a
+    // particle's partners in its slab lie a few rows ahead and stay in cache.
     int axis = 0;
     for (int d = 1; d < dim; ++d)
       if (level.n_cells[d] > level.n_cells[axis])
@@ -289,20 +293,32 @@ namespace dem
     if constexpr (dim == 3)
       if (level.n_cells[others[0]] < level.n_cells[others[1]])
         std::swap(others[0], others[1]); // others[0] slower, others[1] fastest
-    const long thick    = std::clamp(level.n_cells[axis] / 16, 2L, 8L);
-    const long n_slabs  = (level.n_cells[axis] + thick - 1) / thick;
-    long       per_slab = thick;
+    const double length  = upper[axis] - grid.lower_[axis];
+    // (No more slabs than cells along the axis: the grid's cell budget holds.)
+    long n_slabs = static_cast<long>(std::min(std::floor(length / (2.0 * r_max + skin)),
+                                              static_cast<double>(level.n_cells[axis])));
+    n_slabs      = std::max(1L, n_slabs);
+    if (n_slabs >= 16)
+      n_slabs -= n_slabs % 4;
+    const double slab_width = length / static_cast<double>(n_slabs);
+    const long   n_rows     = std::max(1L, static_cast<long>(std::ceil(slab_width / level.cell_size)));
+    long         per_slab   = n_rows;
     for (const int d : others)
       per_slab *= level.n_cells[d];
     std::vector<std::uint32_t> start(static_cast<std::size_t>(n_slabs * per_slab) + 1, 0);
     std::vector<std::uint32_t> cell(n);
     for (std::size_t p = 0; p < n; ++p)
       {
-        const auto c   = grid.cell_coordinates(level, position[p]);
-        long       key = c[axis] / thick;
+        const auto   c      = grid.cell_coordinates(level, position[p]);
+        const double along  = slab_width > 0 ? (position[p][axis] - grid.lower_[axis]) / slab_width : 0.0;
+        const long   slab   = std::clamp(static_cast<long>(std::floor(along)), 0L, n_slabs - 1);
+        const long   in_row = std::clamp(
+          static_cast<long>(std::floor((along - static_cast<double>(slab)) * slab_width / level.cell_size)),
+          0L, n_rows - 1);
+        long key = slab;
         for (const int d : others)
           key = key * level.n_cells[d] + c[d];
-        key     = key * thick + c[axis] % thick;
+        key     = key * n_rows + in_row;
         cell[p] = static_cast<std::uint32_t>(key);
         ++start[cell[p] + 1];
       }

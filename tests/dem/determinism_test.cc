@@ -152,16 +152,15 @@ namespace
   }
 } // namespace
 
-// One thread and two threads give the same bits: positions, velocities and
+// One, two and three threads give the same bits: positions, velocities and
 // spins compared with ==, in the same (deterministic) order of the arrays, and
-// the energy account and time step too.
-TYPED_TEST(Determinism, OneAndTwoThreadsGiveIdenticalResults)
+// the energy account and time step too. (Three threads split the kernel's
+// blocks into shares of other sizes, ContactList::thread_shares.)
+TYPED_TEST(Determinism, OneTwoAndThreeThreadsGiveIdenticalResults)
 {
   constexpr int     dim = TypeParam::value;
   const Result<dim> one = run_model<dim>(1);
-  const Result<dim> two = run_model<dim>(2);
   ASSERT_EQ(one.n_threads, 1);
-  ASSERT_EQ(two.n_threads, 2);
 
   // The model exercises what it should: several blocks of contacts and of
   // particles in the reductions, rebuilds with reordering, many contacts.
@@ -171,20 +170,26 @@ TYPED_TEST(Determinism, OneAndTwoThreadsGiveIdenticalResults)
   EXPECT_GE(one.n_rebuilds, 3u);
   EXPECT_GT(one.n_touching, one.id.size() / 10);
 
-  EXPECT_EQ(one.n_rebuilds, two.n_rebuilds);
-  EXPECT_EQ(one.n_pairs, two.n_pairs);
-  EXPECT_EQ(one.n_touching, two.n_touching);
-  EXPECT_EQ(one.time_step, two.time_step);
-  EXPECT_EQ(one.time, two.time);
-  ASSERT_EQ(one.id, two.id);
-  EXPECT_EQ(n_different(one, two), 0u) << "particles whose state depends on the thread count";
-  EXPECT_EQ(one.energy.kinetic, two.energy.kinetic);
-  EXPECT_EQ(one.energy.strain, two.energy.strain);
-  EXPECT_EQ(one.energy.slip, two.energy.slip);
-  EXPECT_EQ(one.energy.dashpot, two.energy.dashpot);
-  EXPECT_EQ(one.energy.damping, two.energy.damping);
-  EXPECT_EQ(one.energy.body_work, two.energy.body_work);
-  EXPECT_EQ(one.energy.wall_work, two.energy.wall_work);
+  for (const int threads : {2, 3})
+    {
+      SCOPED_TRACE(std::to_string(threads) + " threads");
+      const Result<dim> other = run_model<dim>(threads);
+      ASSERT_EQ(other.n_threads, threads);
+      EXPECT_EQ(one.n_rebuilds, other.n_rebuilds);
+      EXPECT_EQ(one.n_pairs, other.n_pairs);
+      EXPECT_EQ(one.n_touching, other.n_touching);
+      EXPECT_EQ(one.time_step, other.time_step);
+      EXPECT_EQ(one.time, other.time);
+      ASSERT_EQ(one.id, other.id);
+      EXPECT_EQ(n_different(one, other), 0u) << "particles whose state depends on the thread count";
+      EXPECT_EQ(one.energy.kinetic, other.energy.kinetic);
+      EXPECT_EQ(one.energy.strain, other.energy.strain);
+      EXPECT_EQ(one.energy.slip, other.energy.slip);
+      EXPECT_EQ(one.energy.dashpot, other.energy.dashpot);
+      EXPECT_EQ(one.energy.damping, other.energy.damping);
+      EXPECT_EQ(one.energy.body_work, other.energy.body_work);
+      EXPECT_EQ(one.energy.wall_work, other.energy.wall_work);
+    }
 }
 
 // Without the energy account (SimulationSettings::track_energies off) the

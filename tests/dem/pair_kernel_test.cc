@@ -84,8 +84,8 @@ namespace
     // A cloud dense enough that most candidate pairs overlap, some deeply.
     std::mt19937                           rng(seed);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
-    const std::size_t                      n = dim == 2 ? 400 : 1500;
-    const double                           box = dim == 2 ? 0.030 : 0.0115;
+    const std::size_t                      n = dim == 2 ? 1600 : 1500;
+    const double                           box = dim == 2 ? 0.060 : 0.0115;
     ParticleStore<dim>                     p;
     for (std::size_t i = 0; i < n; ++i)
       {
@@ -101,6 +101,9 @@ namespace
         if (unit(rng) < 0.05) // fixed in translation: infinitely heavy in a contact
           p.fixity[i] = dim == 2 ? 0x3 : 0x7;
       }
+    // In cell order, as a Simulation puts them: partners close in index, so
+    // that the kernel cuts the list into several blocks.
+    p.permute(NeighbourSearch<dim>::cell_order(p.position, p.radius, 2e-4));
     PairIndex         index;
     NeighbourSearch<dim> search;
     search.build(p.position, p.radius, 2e-4, index);
@@ -124,6 +127,9 @@ namespace
       }
     const auto history = c.shear_force;
     const auto bonded  = c.bonded;
+    for (std::size_t i = 3; i < n; i += 17)
+      p.clump[i] = 0; // pebbles of a clump: no weight of their own
+    const ContactList<dim> c_start = c;
 
     const double               dt = 1e-6;
     std::vector<Vector<dim>>   force_sum(n, Vector<dim>::Constant(7.0)); // the kernel clears them
@@ -208,6 +214,32 @@ namespace
         EXPECT_LT(off(moment_sum[i][a], m_ref[i][a], f_scale * 1e-3), 1e-10) << "particle " << i;
     EXPECT_EQ(t.n_touching, ref.n_touching);
     EXPECT_NEAR(t.force_sum, ref.force_sum, 1e-12 * ref.force_sum);
+
+    // With gravity the kernel adds each particle's weight after its last pair
+    // term: the sums above plus m g, to the bit, and none on the pebbles (in
+    // every block of the two phases).
+    ASSERT_GE(c.n_blocks(), 3u);
+    Vector<dim> g;
+    for (int a = 0; a < dim; ++a)
+      g[a] = -9.81 * (a + 1);
+    ContactList<dim>           c_g = c_start;
+    std::vector<Vector<dim>>   force_g(n, Vector<dim>::Constant(7.0));
+    std::vector<Rotation<dim>> moment_g(n, Rotation<dim>::Constant(7.0));
+    model->particle_contacts(p, c_g, dt, energies, force_g, moment_g, &g);
+    std::size_t n_other = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        Vector<dim> expected = force_sum[i];
+        if (!p.in_clump(i))
+          for (int a = 0; a < dim; ++a)
+            {
+              volatile double weight = p.mass[i] * g[a]; // rounded on its own, as in the kernel
+              expected[a] += weight;
+            }
+        n_other += force_g[i] != expected || moment_g[i] != moment_sum[i];
+      }
+    EXPECT_EQ(n_other, 0u) << "particles whose sum is not the pairs' sum plus their weight";
+    EXPECT_EQ(c_g.shear_force, c.shear_force);
     if (energies)
       {
         EXPECT_NEAR(t.strain_energy, ref.strain_energy, 1e-12 * ref.strain_energy);

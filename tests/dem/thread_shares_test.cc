@@ -1,0 +1,150 @@
+// The threads' shares of the pair kernel's blocks (dem/core/thread_shares.h).
+#include <dem/core/deterministic_reduction.h>
+#include <dem/core/thread_shares.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <vector>
+
+using namespace dem;
+
+namespace
+{
+  /// The step time the shares minimise, computed directly from its definition.
+  double step_cost(const std::vector<std::size_t> &pairs, const std::vector<std::size_t> &rows,
+                   const std::vector<std::uint32_t> &bound)
+  {
+    double e = 0, o = 0, r = 0;
+    for (std::size_t t = 0; t + 1 < bound.size(); ++t)
+      {
+        double even = 0, odd = 0, row = 0;
+        for (std::size_t s = bound[t]; s < bound[t + 1]; ++s)
+          {
+            (s % 2 == 0 ? even : odd) += double(pairs[s]);
+            row += double(rows[s]);
+          }
+        e = std::max(e, even);
+        o = std::max(o, odd);
+        r = std::max(r, row);
+      }
+    return e + o + share_row_weight * r;
+  }
+
+  void expect_cover(const std::vector<std::uint32_t> &bound, const unsigned threads,
+                    const std::size_t n_blocks)
+  {
+    ASSERT_EQ(bound.size(), threads + 1u);
+    EXPECT_EQ(bound.front(), 0u);
+    EXPECT_EQ(bound.back(), n_blocks);
+    EXPECT_TRUE(std::is_sorted(bound.begin(), bound.end()));
+  }
+} // namespace
+
+// Equal blocks: each thread gets the same number of even and of odd blocks.
+TEST(ThreadShares, EqualBlocksSplitEvenly)
+{
+  const std::vector<std::size_t> pairs(8, 1000), rows(8, 200);
+  EXPECT_EQ(balance_shares(pairs, rows, 1), (std::vector<std::uint32_t>{0, 8}));
+  EXPECT_EQ(balance_shares(pairs, rows, 2), (std::vector<std::uint32_t>{0, 4, 8}));
+  EXPECT_EQ(balance_shares(pairs, rows, 4), (std::vector<std::uint32_t>{0, 2, 4, 6, 8}));
+}
+
+// An odd count of equal blocks: a cut in the middle would give one thread
+// three even blocks and the other two, whatever the cut; the best cut costs
+// one block more than perfect balance in one phase only.
+TEST(ThreadShares, OddBlockCountCostsOneBlockInOnePhase)
+{
+  const std::vector<std::size_t> pairs(9, 1000), rows(9, 0);
+  const auto                     bound = balance_shares(pairs, rows, 2);
+  expect_cover(bound, 2, 9);
+  // Perfect balance would be 2.5 + 2 blocks; the best is 3 (even) + 2 (odd).
+  EXPECT_DOUBLE_EQ(step_cost(pairs, rows, bound), 5000.0);
+}
+
+// Two threads: the shares are as good as the best of all cuts, on random
+// blocks with an even/odd pattern that defeats a cut at half the total.
+TEST(ThreadShares, TwoThreadsFindTheBestCut)
+{
+  std::mt19937_64 rng(7);
+  for (int trial = 0; trial < 200; ++trial)
+    {
+      const std::size_t        n = 1 + rng() % 40;
+      std::vector<std::size_t> pairs(n), rows(n);
+      for (std::size_t s = 0; s < n; ++s)
+        {
+          pairs[s] = (s % 2 ? 500 : 3000) + rng() % 2000;
+          rows[s]  = 100 + rng() % 800;
+        }
+      const auto bound = balance_shares(pairs, rows, 2);
+      expect_cover(bound, 2, n);
+      double best = std::numeric_limits<double>::infinity();
+      for (std::uint32_t k = 0; k <= n; ++k)
+        best = std::min(best, step_cost(pairs, rows, {0, k, static_cast<std::uint32_t>(n)}));
+      EXPECT_DOUBLE_EQ(step_cost(pairs, rows, bound), best) << "trial " << trial;
+    }
+}
+
+// More threads: the shares cover the blocks and, with many blocks alike, come
+// within three blocks' cost of the perfect balance (each of the three maxima
+// exceeds its mean by about one block at most).
+TEST(ThreadShares, ManyThreadsCoverAndBalance)
+{
+  std::mt19937_64 rng(11);
+  for (const unsigned threads : {3u, 4u, 7u, 16u})
+    for (int trial = 0; trial < 20; ++trial)
+      {
+        const std::size_t        n = 64;
+        std::vector<std::size_t> pairs(n), rows(n);
+        double                   sum = 0, largest = 0;
+        for (std::size_t s = 0; s < n; ++s)
+          {
+            pairs[s] = 8000 + rng() % 4000;
+            rows[s]  = 2000 + rng() % 400;
+            sum += pairs[s] + share_row_weight * rows[s];
+            largest = std::max(largest, pairs[s] + share_row_weight * rows[s]);
+          }
+        const auto bound = balance_shares(pairs, rows, threads);
+        expect_cover(bound, threads, n);
+        EXPECT_LE(step_cost(pairs, rows, bound), sum / threads + 3 * largest)
+          << threads << " threads, trial " << trial;
+      }
+  // More threads than blocks: some shares are empty, all blocks are covered.
+  const std::vector<std::size_t> pairs(3, 100), rows(3, 10);
+  expect_cover(balance_shares(pairs, rows, 8), 8, 3);
+}
+
+// for_each_share visits every item once, in its share's range, also when the
+// team has fewer threads than shares.
+TEST(ThreadShares, ForEachShareVisitsEveryItemOnce)
+{
+  const std::size_t              n = 3 * parallel_threshold + 17;
+  const std::vector<std::size_t> bound{0, 100, 100, 5000, n};
+  std::vector<std::atomic<int>>  seen(n);
+  for_each_share(n, &bound, [&](const std::size_t b, const std::size_t e) {
+    for (std::size_t i = b; i < e; ++i)
+      seen[i].fetch_add(1);
+  });
+  for_each_share(n, nullptr, [&](const std::size_t b, const std::size_t e) {
+    for (std::size_t i = b; i < e; ++i)
+      seen[i].fetch_add(1);
+  });
+  std::size_t twice = 0;
+  for (const auto &s : seen)
+    twice += s.load() == 2;
+  EXPECT_EQ(twice, n);
+  // The sums over shares give the bits of the sums over even shares.
+  const auto sum = [&](const std::vector<std::size_t> *b) {
+    return deterministic_sum<double>(n, b, [](const std::size_t begin, const std::size_t end) {
+      double s = 0;
+      for (std::size_t i = begin; i < end; ++i)
+        s += 1.0 / (1.0 + double(i));
+      return s;
+    });
+  };
+  EXPECT_EQ(sum(&bound), sum(nullptr));
+}
