@@ -1,6 +1,7 @@
 #include <dem/contact/contact_laws.h>
 #include <dem/contact/force_model.h>
 #include <dem/core/deterministic_reduction.h>
+#include <dem/core/thread_shares.h>
 
 #include <algorithm>
 #include <stdexcept>
@@ -103,16 +104,62 @@ namespace dem
               if (!p.in_clump(i))
                 f_sum[i] += p.mass[i] * *gravity;
         };
+        // A share's blocks run in the order 0, 2, 1, 4, 3, ... (each odd
+        // block right after the even one that follows it): every particle
+        // gets its terms in the order of ContactList, and a large model's
+        // particles come from memory once a step, not once per pass over the
+        // even and over the odd blocks. A block that writes to a neighbouring
+        // share's particles after that share's block (waiting_blocks()) runs
+        // last, once that block is done, and that block, if it is a share's
+        // last, first; the blocks waited for are even ones, which never wait,
+        // so no thread waits for ever (also when one thread runs several
+        // shares).
         const auto &share  = c.thread_shares(omp_get_max_threads()).block;
         const int   shares = static_cast<int>(share.size()) - 1;
+        signals_.start(n_blocks);
+        const auto run = [&](const std::size_t s) {
+          run_block(s, s % 2);
+          if (s % 2 == 0)
+            signals_.signal(s);
+        };
 #pragma omp parallel num_threads(shares) if (shares > 1 && c.size() > parallel_threshold)
-        for (std::size_t phase = 0; phase < 2; ++phase)
-          {
-            for (int t = omp_get_thread_num(); t < shares; t += omp_get_num_threads())
-              for (std::size_t s = share[t] + (share[t] % 2 != phase); s < share[t + 1]; s += 2)
-                run_block(s, phase);
-#pragma omp barrier
-          }
+        {
+          const int first_share = omp_get_thread_num(), team = omp_get_num_threads();
+          for (int t = first_share; t < shares; t += team)
+            {
+              const std::size_t a = share[t], e = share[t + 1];
+              const auto        waits = waiting_blocks(a, e, n_blocks);
+              // An even last block first: the next share's first block, odd,
+              // waits for it (an even block follows no other).
+              const bool early = e > a && (e - 1) % 2 == 0 && e < n_blocks;
+              if (early)
+                run(e - 1);
+              for (std::size_t s = a + a % 2; s < e; s += 2)
+                {
+                  if (!(early && s == e - 1))
+                    run(s);
+                  if (s > a && !(s - 1 == a && waits.first))
+                    run(s - 1);
+                }
+              // An odd last block: the model's last, unless it waits.
+              if (e % 2 == 0 && e > a && !waits.second && !(e - 1 == a && waits.first))
+                run(e - 1);
+            }
+          for (int t = first_share; t < shares; t += team)
+            {
+              const auto waits = waiting_blocks(share[t], share[t + 1], n_blocks);
+              if (waits.first)
+                {
+                  signals_.wait(share[t] - 1);
+                  run(share[t]);
+                }
+              if (waits.second)
+                {
+                  signals_.wait(share[t + 1]);
+                  run(share[t + 1] - 1);
+                }
+            }
+        }
         ContactTotals total{};
         for (const auto &t : partial)
           total += t;
@@ -759,6 +806,8 @@ namespace dem
       std::size_t                  n_;
       std::vector<PairEntry<Law>>  particle_pairs_;
       std::vector<PairEntry<Law>>  wall_pairs_;
+      /// The pair kernel's blocks done, for the threads that wait for them.
+      mutable BlockSignals signals_;
     };
   } // namespace
 

@@ -68,10 +68,14 @@ namespace dem
    * particles' sums, without storing them per pair, and the sums come out the
    * same to the bit for any number of threads. For that the rows are cut into
    * blocks (block_start) that depend on the pair list only: every partner of a
-   * row of block s lies in block s or s + 1. The even blocks then run in
-   * parallel (block s writes to blocks s and s + 1 only, so no two write to the
-   * same particle), then the odd ones; inside a block the pairs go in list
-   * order. Each particle so receives its terms in an order fixed by the list.
+   * row of block s lies in block s or s + 1, so block s writes to blocks s
+   * and s + 1 only. A particle of an even block s gets the terms of block s,
+   * then those of block s - 1; one of an odd block those of block s - 1, then
+   * those of block s; inside a block the pairs go in list order. Each
+   * particle so receives its terms in an order fixed by the list. The kernel
+   * keeps that order by running the blocks 0, 2, 1, 4, 3, ... within a
+   * thread's share of them, and a block that shares particles with the next
+   * or the previous share once that share's block is done (waiting_blocks()).
    */
   template <int dim>
   struct ContactList
@@ -98,9 +102,9 @@ namespace dem
     /// block_start[s]..block_start[s+1]-1.
     std::vector<std::uint32_t> block_start;
     /// The threads' shares of the blocks and rows for a team of `threads`
-    /// (balance_shares()): thread t runs blocks block[t]..block[t+1]-1 of each
-    /// phase of the kernel and the particles row[t]..row[t+1]-1 of the loops
-    /// over particles. Kept until the blocks change.
+    /// (balance_shares()): thread t runs blocks block[t]..block[t+1]-1 of the
+    /// kernel and the particles row[t]..row[t+1]-1 of the loops over
+    /// particles. Kept until the blocks change.
     struct Shares
     {
       unsigned int               threads = 0;

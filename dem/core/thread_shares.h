@@ -2,8 +2,12 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <thread>
+#include <utility>
 #include <vector>
 
 namespace dem
@@ -14,20 +18,72 @@ namespace dem
   constexpr double share_row_weight = 0.7;
 
   /**
+   * A flag per block of the pair kernel that one thread raises when the block
+   * is done and another waits for. Each run of the kernel calls start(),
+   * which lowers all flags at once (a flag is up if it holds the run's
+   * number).
+   */
+  class BlockSignals
+  {
+  public:
+    /// A new run over n blocks (called outside the parallel region).
+    void start(const std::size_t n)
+    {
+      if (n > size_)
+        {
+          flags_.reset(new std::atomic<std::uint64_t>[n]);
+          for (std::size_t s = 0; s < n; ++s)
+            flags_[s].store(0, std::memory_order_relaxed);
+          size_ = n;
+        }
+      ++run_;
+    }
+
+    void signal(const std::size_t s) { flags_[s].store(run_, std::memory_order_release); }
+
+    /// Return once block s is done in this run (what it wrote then visible).
+    void wait(const std::size_t s) const
+    {
+      for (unsigned spins = 0; flags_[s].load(std::memory_order_acquire) != run_; ++spins)
+        if (spins % 1024 == 1023)
+          std::this_thread::yield();
+    }
+
+  private:
+    std::unique_ptr<std::atomic<std::uint64_t>[]> flags_;
+    std::size_t                                   size_ = 0;
+    std::uint64_t                                 run_  = 0;
+  };
+
+  /**
+   * Which blocks of the share [begin, end) of the pair kernel's n_blocks
+   * blocks wait for the other shares (ContactList): its first block if it is
+   * odd (block begin - 1 of the share before adds to the same particles, and
+   * first), and its last block if it is odd and not the model's last (the
+   * next share's first block adds to the same particles, and first).
+   */
+  inline std::pair<bool, bool> waiting_blocks(const std::size_t begin, const std::size_t end,
+                                              const std::size_t n_blocks)
+  {
+    const bool first = end > begin && begin % 2 == 1;
+    const bool last  = end > begin + 1 && end % 2 == 0 && end < n_blocks;
+    return {first, last};
+  }
+
+  /**
    * Cut the kernel's blocks into `threads` contiguous shares: share t is
    * blocks bound[t]..bound[t+1]-1 (bound has threads + 1 entries, bound[0] = 0,
-   * bound[threads] = pairs.size(); shares may be empty). Thread t runs the even
-   * blocks of its share in the kernel's first phase, the odd ones in the
-   * second, and the particles of its share's rows in the loops over
-   * particles, so each thread works on the particles whose data its own core
-   * wrote last.
+   * bound[threads] = pairs.size(); shares may be empty). Thread t runs its
+   * share's blocks in the kernel (the waiting_blocks() last, once the
+   * neighbouring share's block they follow is done) and the particles of its
+   * share's rows in the loops over particles, so each thread works on the
+   * particles whose data its own core wrote last.
    *
    * The shares minimise the time of a step, taken as
-   *   max_t E_t + max_t O_t + share_row_weight * max_t R_t,
-   * with E_t and O_t the candidate pairs of share t's even and odd blocks
-   * (the two phases of the kernel each wait for their slowest thread) and R_t
-   * its rows: cut at even fractions of the total, then each cut moved to its
-   * best place with the others fixed, in sweeps until none moves.
+   *   max_t P_t + share_row_weight * max_t R_t,
+   * with P_t the candidate pairs of share t's blocks and R_t its rows: cut at
+   * even fractions of the total, then each cut moved to its best place with
+   * the others fixed, in sweeps until none moves.
    *
    * The shares decide only which thread computes what: the result of a step
    * does not depend on them.
@@ -38,17 +94,14 @@ namespace dem
   {
     const std::size_t n_blocks = pairs.size();
     const unsigned    T        = std::max(1u, threads);
-    // Prefix sums: even[s], odd[s], row[s], total[s] over blocks 0..s-1.
-    std::vector<double> even(n_blocks + 1, 0), odd(n_blocks + 1, 0), row(n_blocks + 1, 0);
+    // Prefix sums: pair[s] and row[s] over blocks 0..s-1.
+    std::vector<double> pair(n_blocks + 1, 0), row(n_blocks + 1, 0);
     for (std::size_t s = 0; s < n_blocks; ++s)
       {
-        even[s + 1] = even[s] + (s % 2 == 0 ? double(pairs[s]) : 0.0);
-        odd[s + 1]  = odd[s] + (s % 2 == 1 ? double(pairs[s]) : 0.0);
+        pair[s + 1] = pair[s] + double(pairs[s]);
         row[s + 1]  = row[s] + double(rows[s]);
       }
-    const auto total = [&](const std::size_t s) {
-      return even[s] + odd[s] + share_row_weight * row[s];
-    };
+    const auto total = [&](const std::size_t s) { return pair[s] + share_row_weight * row[s]; };
     std::vector<std::uint32_t> bound(T + 1, 0);
     bound[T] = static_cast<std::uint32_t>(n_blocks);
     for (unsigned t = 1; t < T; ++t)
@@ -60,14 +113,13 @@ namespace dem
         bound[t] = static_cast<std::uint32_t>(s);
       }
     const auto cost = [&]() {
-      double e = 0, o = 0, r = 0;
+      double p = 0, r = 0;
       for (unsigned t = 0; t < T; ++t)
         {
-          e = std::max(e, even[bound[t + 1]] - even[bound[t]]);
-          o = std::max(o, odd[bound[t + 1]] - odd[bound[t]]);
+          p = std::max(p, pair[bound[t + 1]] - pair[bound[t]]);
           r = std::max(r, row[bound[t + 1]] - row[bound[t]]);
         }
-      return e + o + share_row_weight * r;
+      return p + share_row_weight * r;
     };
     double best = cost();
     for (bool moved = true; moved;)

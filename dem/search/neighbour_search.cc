@@ -277,8 +277,8 @@ namespace dem
     // least as wide as the reach of a contact (2 r_max + skin): a particle's
     // partners then lie in its own slab or the next, and the pair kernel's
     // blocks (ContactList) can be one slab each. As many slabs as fit, from
-    // 16 on a multiple of 4, so that each of the kernel's two phases has an
-    // even number of blocks (shares of two threads alike). Inside a slab the
+    // 16 on a multiple of 4, so that the blocks split evenly between two or
+    // four threads (ContactList::thread_shares). Inside a slab the
     // cells go in rows along the slab axis (the slab's width in cells), the
     // rows by the remaining axes, the one with fewer cells fastest: a
     // particle's partners in its slab lie a few rows ahead and stay in cache.

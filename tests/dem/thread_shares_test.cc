@@ -19,20 +19,19 @@ namespace
   double step_cost(const std::vector<std::size_t> &pairs, const std::vector<std::size_t> &rows,
                    const std::vector<std::uint32_t> &bound)
   {
-    double e = 0, o = 0, r = 0;
+    double p = 0, r = 0;
     for (std::size_t t = 0; t + 1 < bound.size(); ++t)
       {
-        double even = 0, odd = 0, row = 0;
+        double pair = 0, row = 0;
         for (std::size_t s = bound[t]; s < bound[t + 1]; ++s)
           {
-            (s % 2 == 0 ? even : odd) += double(pairs[s]);
+            pair += double(pairs[s]);
             row += double(rows[s]);
           }
-        e = std::max(e, even);
-        o = std::max(o, odd);
+        p = std::max(p, pair);
         r = std::max(r, row);
       }
-    return e + o + share_row_weight * r;
+    return p + share_row_weight * r;
   }
 
   void expect_cover(const std::vector<std::uint32_t> &bound, const unsigned threads,
@@ -45,7 +44,7 @@ namespace
   }
 } // namespace
 
-// Equal blocks: each thread gets the same number of even and of odd blocks.
+// Equal blocks: each thread gets the same number of blocks.
 TEST(ThreadShares, EqualBlocksSplitEvenly)
 {
   const std::vector<std::size_t> pairs(8, 1000), rows(8, 200);
@@ -54,20 +53,18 @@ TEST(ThreadShares, EqualBlocksSplitEvenly)
   EXPECT_EQ(balance_shares(pairs, rows, 4), (std::vector<std::uint32_t>{0, 2, 4, 6, 8}));
 }
 
-// An odd count of equal blocks: a cut in the middle would give one thread
-// three even blocks and the other two, whatever the cut; the best cut costs
-// one block more than perfect balance in one phase only.
-TEST(ThreadShares, OddBlockCountCostsOneBlockInOnePhase)
+// An odd count of equal blocks: the best of two shares has one block more
+// than the other.
+TEST(ThreadShares, OddBlockCountCostsHalfABlock)
 {
   const std::vector<std::size_t> pairs(9, 1000), rows(9, 0);
   const auto                     bound = balance_shares(pairs, rows, 2);
   expect_cover(bound, 2, 9);
-  // Perfect balance would be 2.5 + 2 blocks; the best is 3 (even) + 2 (odd).
   EXPECT_DOUBLE_EQ(step_cost(pairs, rows, bound), 5000.0);
 }
 
 // Two threads: the shares are as good as the best of all cuts, on random
-// blocks with an even/odd pattern that defeats a cut at half the total.
+// blocks where the pairs and the rows favour different cuts.
 TEST(ThreadShares, TwoThreadsFindTheBestCut)
 {
   std::mt19937_64 rng(7);
@@ -78,7 +75,7 @@ TEST(ThreadShares, TwoThreadsFindTheBestCut)
       for (std::size_t s = 0; s < n; ++s)
         {
           pairs[s] = (s % 2 ? 500 : 3000) + rng() % 2000;
-          rows[s]  = 100 + rng() % 800;
+          rows[s]  = 100 + rng() % 2500;
         }
       const auto bound = balance_shares(pairs, rows, 2);
       expect_cover(bound, 2, n);
@@ -89,8 +86,34 @@ TEST(ThreadShares, TwoThreadsFindTheBestCut)
     }
 }
 
+// A block waits for another share exactly when a block it must follow (an
+// odd block follows both its even neighbours, which write to its particles
+// too) lies in another share: checked against that rule on every share of up
+// to 12 blocks.
+TEST(ThreadShares, WaitingBlocksAreThoseThatFollowAnotherShare)
+{
+  for (std::size_t n = 1; n <= 12; ++n)
+    for (std::size_t a = 0; a <= n; ++a)
+      for (std::size_t e = a; e <= n; ++e)
+        {
+          std::size_t expect_first = 0, expect_last = 0;
+          for (std::size_t s = a; s < e; ++s)
+            {
+              if (s % 2 == 0)
+                continue;
+              const bool before = s < a + 1;                // block s - 1 elsewhere
+              const bool after  = s + 1 < n && s + 1 >= e;  // block s + 1 elsewhere
+              if (before || after)
+                (s == a ? expect_first : expect_last) += 1;
+            }
+          const auto waits = waiting_blocks(a, e, n);
+          EXPECT_EQ(waits.first, expect_first == 1) << n << " " << a << " " << e;
+          EXPECT_EQ(waits.second, expect_last == 1) << n << " " << a << " " << e;
+        }
+}
+
 // More threads: the shares cover the blocks and, with many blocks alike, come
-// within three blocks' cost of the perfect balance (each of the three maxima
+// within two blocks' cost of the perfect balance (each of the two maxima
 // exceeds its mean by about one block at most).
 TEST(ThreadShares, ManyThreadsCoverAndBalance)
 {
@@ -110,7 +133,7 @@ TEST(ThreadShares, ManyThreadsCoverAndBalance)
           }
         const auto bound = balance_shares(pairs, rows, threads);
         expect_cover(bound, threads, n);
-        EXPECT_LE(step_cost(pairs, rows, bound), sum / threads + 3 * largest)
+        EXPECT_LE(step_cost(pairs, rows, bound), sum / threads + 2 * largest)
           << threads << " threads, trial " << trial;
       }
   // More threads than blocks: some shares are empty, all blocks are covered.
