@@ -77,11 +77,12 @@ namespace dem
         partial.assign(n_blocks, ContactTotals{});
         Vector<dim> *const   f_sum = force_sum.data();
         Rotation<dim> *const m_sum = moment_sum.data();
-        const auto run_block = [&](const std::size_t s, const std::size_t phase) {
-          // Block s of the first phase clears its particles' sums and those of
-          // block s + 1 before it adds to them: the second phase adds to sums
-          // already begun, nothing else writes to them.
-          if (phase == 0)
+        const auto run_block = [&](const std::size_t s) {
+          const bool even = s % 2 == 0;
+          // An even block clears its particles' sums and those of block s + 1
+          // before it adds to them: the odd blocks, which run after both even
+          // neighbours, add to sums already begun; nothing else writes to them.
+          if (even)
             for (std::size_t i = c.block_start[s], end = c.block_start[std::min(s + 2, n_blocks)];
                  i < end; ++i)
               {
@@ -95,14 +96,16 @@ namespace dem
             partial[s] = pair_lanes<energies>(p, c, dt, c.block_start[s], c.block_start[s + 1],
                                               f_sum, m_sum);
           // The particles of block k have their last pair term once blocks k
-          // and k - 1 ran: block 0's after the first phase, the others' after
-          // the odd block of k and k - 1 in the second; their weight then.
-          if (gravity && (phase == 1 || s == 0))
+          // and k - 1 ran: block 0's after it, the others' after the odd one
+          // of k and k - 1; their weight then.
+          if (gravity && (!even || s == 0))
             for (std::size_t i = c.block_start[s],
-                             end = c.block_start[phase == 0 ? 1 : std::min(s + 2, n_blocks)];
+                             end = c.block_start[even ? 1 : std::min(s + 2, n_blocks)];
                  i < end; ++i)
               if (!p.in_clump(i))
                 f_sum[i] += p.mass[i] * *gravity;
+          if (even)
+            signals_.signal(s);
         };
         // A share's blocks run in the order 0, 2, 1, 4, 3, ... (each odd
         // block right after the even one that follows it): every particle
@@ -117,11 +120,6 @@ namespace dem
         const auto &share  = c.thread_shares(omp_get_max_threads()).block;
         const int   shares = static_cast<int>(share.size()) - 1;
         signals_.start(n_blocks);
-        const auto run = [&](const std::size_t s) {
-          run_block(s, s % 2);
-          if (s % 2 == 0)
-            signals_.signal(s);
-        };
 #pragma omp parallel num_threads(shares) if (shares > 1 && c.size() > parallel_threshold)
         {
           const int first_share = omp_get_thread_num(), team = omp_get_num_threads();
@@ -133,17 +131,17 @@ namespace dem
               // waits for it (an even block follows no other).
               const bool early = e > a && (e - 1) % 2 == 0 && e < n_blocks;
               if (early)
-                run(e - 1);
+                run_block(e - 1);
               for (std::size_t s = a + a % 2; s < e; s += 2)
                 {
                   if (!(early && s == e - 1))
-                    run(s);
+                    run_block(s);
                   if (s > a && !(s - 1 == a && waits.first))
-                    run(s - 1);
+                    run_block(s - 1);
                 }
               // An odd last block: the model's last, unless it waits.
               if (e % 2 == 0 && e > a && !waits.second && !(e - 1 == a && waits.first))
-                run(e - 1);
+                run_block(e - 1);
             }
           for (int t = first_share; t < shares; t += team)
             {
@@ -151,12 +149,12 @@ namespace dem
               if (waits.first)
                 {
                   signals_.wait(share[t] - 1);
-                  run(share[t]);
+                  run_block(share[t]);
                 }
               if (waits.second)
                 {
                   signals_.wait(share[t + 1]);
-                  run(share[t + 1] - 1);
+                  run_block(share[t + 1] - 1);
                 }
             }
         }
