@@ -126,7 +126,10 @@ namespace dem
           for (int t = first_share; t < shares; t += team)
             {
               const std::size_t a = share[t], e = share[t + 1];
-              const auto        waits = waiting_blocks(a, e, n_blocks);
+              const auto        waits   = waiting_blocks(a, e, n_blocks);
+              const auto        waiting = [&](const std::size_t s) {
+                return (s == a && waits.first) || (s == e - 1 && waits.second);
+              };
               // An even last block first: the next share's first block, odd,
               // waits for it (an even block follows no other).
               const bool early = e > a && (e - 1) % 2 == 0 && e < n_blocks;
@@ -136,11 +139,11 @@ namespace dem
                 {
                   if (!(early && s == e - 1))
                     run_block(s);
-                  if (s > a && !(s - 1 == a && waits.first))
+                  if (s > a && !waiting(s - 1))
                     run_block(s - 1);
                 }
-              // An odd last block: the model's last, unless it waits.
-              if (e % 2 == 0 && e > a && !waits.second && !(e - 1 == a && waits.first))
+              // An odd last block (the loop ran its even neighbour).
+              if (e > a && (e - 1) % 2 == 1 && !waiting(e - 1))
                 run_block(e - 1);
             }
           for (int t = first_share; t < shares; t += team)
