@@ -275,6 +275,7 @@ namespace dem
       }
     build_wall_candidates();
     wall_contacts_.carry(wall_history);
+    wall_contacts_.index_blocks(contacts_.block_start);
 
     particle_travel_   = 0;
     wall_travel_       = 0;
@@ -368,48 +369,16 @@ namespace dem
           }
       });
 
-    const auto tw = force_model_->wall_contacts(particles, walls, wall_contacts_, dt_, energies);
-    for (auto &w : walls)
-      {
-        w.force.setZero();
-        w.moment.setZero();
-        w.normal_stiffness = 0;
-        w.n_contacts       = 0;
-        w.radial_load      = 0;
-      }
-    double wall_work = 0;
-    for (std::size_t k = 0; k < wall_contacts_.size(); ++k)
-      if (wall_contacts_.touching[k])
-        {
-          const std::uint32_t i    = wall_contacts_.particle[k];
-          Wall<dim>          &wall = walls[wall_contacts_.wall[k]];
-          const Vector<dim>  &f    = wall_contacts_.force[k];
-          const Vector<dim>  &x_c  = wall_contacts_.contact_point[k];
-          particles.force[i] += f;
-          particles.moment[i] += Dimension<dim>::cross(Vector<dim>(x_c - particles.position[i]), f);
-          wall.force -= f;
-          wall.radial_load -= f.dot(wall.outward_radial(x_c));
-          wall.normal_stiffness += wall_contacts_.normal_stiffness[k];
-          ++wall.n_contacts;
-          wall.moment += Dimension<dim>::cross(Vector<dim>(x_c - wall.centre), Vector<dim>(-f));
-          if (energies)
-            wall_work += f.dot(wall.velocity_at(x_c)) * dt_;
-          if (wall_contacts_.with_rolling)
-            {
-              const Rotation<dim> &m = wall_contacts_.rolling_moment[k];
-              particles.moment[i] += m;
-              wall.moment -= m;
-              if (energies)
-                wall_work += m.dot(wall.spin) * dt_;
-            }
-        }
+    // The walls' contacts last, into the particles' sums and the walls' loads.
+    const auto tw = force_model_->wall_contacts(particles, walls, wall_contacts_, contacts_, dt_,
+                                                energies, particles.force, particles.moment);
 
     strain_energy_ = tp.strain_energy + tw.strain_energy;
     bond_strain_energy_ = tb.strain_energy;
     accumulated_.bond_breakage += tb.released_energy;
     accumulated_.slip += tp.slip_dissipation + tw.slip_dissipation;
     accumulated_.dashpot += tp.dashpot_dissipation + tw.dashpot_dissipation;
-    accumulated_.wall_work += wall_work;
+    accumulated_.wall_work += tw.wall_work;
     n_touching_ = tp.n_touching + tw.n_touching;
     // The mean contact force of the unbalanced ratio counts the intact bonds too.
     const std::size_t n_loaded = n_touching_ + tb.n_loaded;

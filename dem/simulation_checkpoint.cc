@@ -457,6 +457,21 @@ namespace dem
     r.vector(wc.force);
     r.vector(wc.contact_point);
     r.vector(wc.normal_stiffness);
+    {
+      const std::size_t n_wc = wc.particle.size();
+      if (wc.wall.size() != n_wc || wc.shear_force.size() != n_wc || wc.touching.size() != n_wc ||
+          wc.force.size() != n_wc || wc.contact_point.size() != n_wc ||
+          wc.normal_stiffness.size() != n_wc ||
+          (!wc.rolling_moment.empty() && wc.rolling_moment.size() != n_wc))
+        r.fail("the wall contact arrays differ in length");
+      for (std::size_t k = 0; k < n_wc; ++k)
+        if (wc.particle[k] >= p.position.size() || wc.wall[k] >= ws.size() ||
+            (k > 0 && contact_key(wc.particle[k - 1], wc.wall[k - 1]) >=
+                        contact_key(wc.particle[k], wc.wall[k])))
+          r.fail("the wall contacts are not sorted by particle and wall, or name a particle or "
+                 "a wall that does not exist");
+      wc.index_blocks(c.block_start);
+    }
 
     double      time, dt, critical_dt, skin, particle_travel, wall_travel, max_speed, ratio,
       mean_force, strain;

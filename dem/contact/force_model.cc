@@ -52,11 +52,14 @@ namespace dem
                         : pair_kernel<false>(p, c, dt, force_sum, moment_sum, gravity);
       }
 
-      ContactTotals wall_contacts(const ParticleStore<dim> &p, const std::vector<Wall<dim>> &walls,
-                                  WallContactList<dim> &c, const double dt,
-                                  const bool energies) const override
+      ContactTotals wall_contacts(const ParticleStore<dim> &p, std::vector<Wall<dim>> &walls,
+                                  WallContactList<dim> &c, const ContactList<dim> &pairs,
+                                  const double dt, const bool energies,
+                                  std::vector<Vector<dim>>   &force_sum,
+                                  std::vector<Rotation<dim>> &moment_sum) const override
       {
-        return energies ? wall_kernel<true>(p, walls, c, dt) : wall_kernel<false>(p, walls, c, dt);
+        return energies ? wall_kernel<true>(p, walls, c, pairs, dt, force_sum, moment_sum)
+                        : wall_kernel<false>(p, walls, c, pairs, dt, force_sum, moment_sum);
       }
 
       /// The kernels, with or without the energy terms (those of the laws'
@@ -586,12 +589,35 @@ namespace dem
         return t;
       }
 
-      template <bool energies>
-      ContactTotals wall_kernel(const ParticleStore<dim> &p, const std::vector<Wall<dim>> &walls,
-                                WallContactList<dim> &c, const double dt) const
+      /// A wall's load from the contacts of one block.
+      struct WallLoad
       {
-        return deterministic_sum<ContactTotals>(c.size(), [&](std::size_t begin,
-                                                              std::size_t end) {
+        Vector<dim>   force            = Vector<dim>::Zero();
+        Rotation<dim> moment           = Rotation<dim>::Zero();
+        double        radial_load      = 0;
+        double        normal_stiffness = 0;
+        std::size_t   n_contacts       = 0;
+      };
+
+      template <bool energies>
+      ContactTotals wall_kernel(const ParticleStore<dim> &p, std::vector<Wall<dim>> &walls,
+                                WallContactList<dim> &c, const ContactList<dim> &pairs,
+                                const double dt, std::vector<Vector<dim>> &force_sum,
+                                std::vector<Rotation<dim>> &moment_sum) const
+      {
+        const std::size_t n_blocks = c.n_blocks(), n_walls = walls.size();
+        if (n_blocks != pairs.n_blocks())
+          throw std::logic_error("the wall contacts are not cut along the pair kernel's blocks "
+                                 "(WallContactList::index_blocks())");
+        // Kept between calls: no allocation per step.
+        thread_local std::vector<ContactTotals> totals_scratch;
+        thread_local std::vector<WallLoad>      load_scratch;
+        std::vector<ContactTotals> &block_totals = totals_scratch;
+        std::vector<WallLoad>      &block_loads  = load_scratch;
+        block_totals.assign(n_blocks, ContactTotals{});
+        block_loads.assign(n_blocks * n_walls, WallLoad{});
+
+        const auto run_block = [&](const std::size_t s) {
           // Array addresses in locals, as in pair_kernel().
           const Vector<dim> *const   position = p.position.data();
           const Vector<dim> *const   velocity = p.velocity.data();
@@ -607,15 +633,19 @@ namespace dem
           Vector<dim> *const         force    = c.force.data();
           Vector<dim> *const         point    = c.contact_point.data();
           double *const              stiffness_n = c.normal_stiffness.data();
+          Vector<dim> *const         f_sum       = force_sum.data();
+          Rotation<dim> *const       m_sum       = moment_sum.data();
           const Wall<dim> *const     wall_list   = walls.data();
+          WallLoad *const            load        = block_loads.data() + s * n_walls;
           const PairEntry<Law> *const table      = wall_pairs_.data();
           const std::size_t           n_mat      = n_;
           const double                step       = dt;
           ContactTotals t;
-          for (std::size_t k = begin; k < end; ++k)
+          for (std::size_t k = c.block_start[s]; k < c.block_start[s + 1]; ++k)
             {
               const std::uint32_t i    = particle[k];
-              const Wall<dim>    &wall = wall_list[wall_of[k]];
+              const std::uint32_t w    = wall_of[k];
+              const Wall<dim>    &wall = wall_list[w];
               const auto          prox = wall.proximity(position[i]);
               const double        u    = radius[i] - prox.distance;
               if (!prox.found || u <= 0)
@@ -636,18 +666,31 @@ namespace dem
               in.dt                    = step;
               const double      l      = radius[i] - 0.5 * u;
               const Vector<dim> x_c    = position[i] + l * in.normal;
-              in.relative_velocity     = wall.velocity_at(x_c) -
-                                     (velocity[i] +
-                                      Dimension<dim>::cross(spin[i], Vector<dim>(l * in.normal)));
+              const Vector<dim> v_wall = wall.velocity_at(x_c);
+              in.relative_velocity =
+                v_wall - (velocity[i] + Dimension<dim>::cross(spin[i], Vector<dim>(l * in.normal)));
               in.effective_mass  = mass[i];
               in.relative_spin   = wall.spin - spin[i];
               const auto &params = table[material[i] * n_mat + wall.material].parameters;
               const auto  out    = Law::evaluate(params, in, shear[k]);
-              touching[k]         = 1;
-              force[k]            = out.force_on_i;
-              point[k]    = x_c;
-              stiffness_n[k] = out.normal_stiffness;
+              const Vector<dim> &f = out.force_on_i;
+              touching[k]          = 1;
+              force[k]             = f;
+              point[k]             = x_c;
+              stiffness_n[k]       = out.normal_stiffness;
               add<energies>(t, out);
+              // The particle's sums (its other terms are in: pairs, bonds,
+              // gravity) and the wall's load.
+              f_sum[i] += f;
+              m_sum[i] += Dimension<dim>::cross(Vector<dim>(x_c - position[i]), f);
+              WallLoad &l_w = load[w];
+              l_w.force -= f;
+              l_w.radial_load -= f.dot(wall.outward_radial(x_c));
+              l_w.normal_stiffness += out.normal_stiffness;
+              ++l_w.n_contacts;
+              l_w.moment += Dimension<dim>::cross(Vector<dim>(x_c - wall.centre), Vector<dim>(-f));
+              if constexpr (energies)
+                t.wall_work += f.dot(v_wall) * step;
               if constexpr (Law::rolling)
                 {
                   // The moment on the particle is gathered from the history.
@@ -658,10 +701,45 @@ namespace dem
                       t.strain_energy += r.strain_energy;
                       t.slip_dissipation += r.slip_dissipation;
                     }
+                  m_sum[i] += rolling[k];
+                  l_w.moment -= rolling[k];
+                  if constexpr (energies)
+                    t.wall_work += rolling[k].dot(wall.spin) * step;
                 }
             }
-          return t;
-        });
+          block_totals[s] = t;
+        };
+        // Each thread the blocks of its share, whose particles it owns: no
+        // two threads add to the same particle.
+        const auto &share  = pairs.thread_shares(omp_get_max_threads()).block;
+        const int   shares = static_cast<int>(share.size()) - 1;
+#pragma omp parallel num_threads(shares) if (shares > 1 && p.size() > parallel_threshold)
+        for (int t = omp_get_thread_num(); t < shares; t += omp_get_num_threads())
+          for (std::size_t s = share[t]; s < share[t + 1]; ++s)
+            run_block(s);
+
+        ContactTotals total{};
+        for (const auto &t : block_totals)
+          total += t;
+        for (std::size_t w = 0; w < n_walls; ++w)
+          {
+            Wall<dim> &wall       = walls[w];
+            wall.force            = Vector<dim>::Zero();
+            wall.moment           = Rotation<dim>::Zero();
+            wall.radial_load      = 0;
+            wall.normal_stiffness = 0;
+            wall.n_contacts       = 0;
+            for (std::size_t s = 0; s < n_blocks; ++s)
+              {
+                const WallLoad &l = block_loads[s * n_walls + w];
+                wall.force += l.force;
+                wall.moment += l.moment;
+                wall.radial_load += l.radial_load;
+                wall.normal_stiffness += l.normal_stiffness;
+                wall.n_contacts += l.n_contacts;
+              }
+          }
+        return total;
       }
 
       void add_contact_stiffness(const ParticleStore<dim> &p, const ContactList<dim> &c,

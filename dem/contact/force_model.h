@@ -24,9 +24,13 @@ namespace dem
     /// Sum of contact force magnitudes, and the number of touching contacts.
     double      force_sum  = 0;
     std::size_t n_touching = 0;
+    /// Work of the walls on the particles during this step [J] (wall
+    /// contacts, with energies; 0 otherwise).
+    double wall_work = 0;
 
     ContactTotals &operator+=(const ContactTotals &o)
     {
+      wall_work += o.wall_work;
       strain_energy += o.strain_energy;
       slip_dissipation += o.slip_dissipation;
       dashpot_dissipation += o.dashpot_dissipation;
@@ -71,12 +75,24 @@ namespace dem
                                             std::vector<Rotation<dim>> &moment_sum,
                                             const Vector<dim> *gravity = nullptr) const = 0;
 
-    /// Forces of all particle-wall contacts into `contacts.force` and
-    /// `contacts.contact_point`; `energies` as for particle_contacts().
-    virtual ContactTotals wall_contacts(const ParticleStore<dim>       &particles,
-                                        const std::vector<Wall<dim>> &walls,
-                                        WallContactList<dim> &contacts, double dt,
-                                        bool energies) const = 0;
+    /// Forces of all particle-wall contacts: stored in `contacts.force`,
+    /// `contacts.contact_point` and `contacts.normal_stiffness`, added to each
+    /// particle's `force_sum` and `moment_sum` after what these hold (in list
+    /// order), and summed per wall into its load (force, moment, radial_load,
+    /// normal_stiffness and n_contacts, set anew). The contacts go by the
+    /// blocks of the pair kernel (contacts.block_start, aligned with
+    /// pairs.block_start): thread t takes those of its share's particles
+    /// (pairs.thread_shares()), and the walls' loads are summed block by
+    /// block in block order, the same bits for any thread count. `energies`
+    /// as for particle_contacts(); with it, the totals' wall_work is the work
+    /// of the walls on the particles over the step.
+    virtual ContactTotals wall_contacts(const ParticleStore<dim>   &particles,
+                                        std::vector<Wall<dim>>     &walls,
+                                        WallContactList<dim>       &contacts,
+                                        const ContactList<dim>     &pairs, double dt,
+                                        bool                        energies,
+                                        std::vector<Vector<dim>>   &force_sum,
+                                        std::vector<Rotation<dim>> &moment_sum) const = 0;
 
     /// Add each particle's translational and rotational contact stiffness to
     /// k_translation and k_rotation (time-step estimate): tangent stiffness of its

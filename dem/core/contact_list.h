@@ -287,8 +287,22 @@ namespace dem
     std::vector<Vector<dim>> force;
     std::vector<Vector<dim>> contact_point;
     std::vector<double>      normal_stiffness;
+    /// The contacts of the particles of the pair kernel's block s
+    /// (ContactList::block_start): block_start[s]..block_start[s+1]-1.
+    std::vector<std::uint32_t> block_start;
 
     std::size_t size() const { return particle.size(); }
+    std::size_t n_blocks() const { return block_start.empty() ? 0 : block_start.size() - 1; }
+
+    /// Cut the contacts (sorted by particle) along the pair kernel's blocks
+    /// of rows `row_block_start`.
+    void index_blocks(const std::vector<std::uint32_t> &row_block_start)
+    {
+      block_start.resize(row_block_start.size());
+      for (std::size_t s = 0; s < row_block_start.size(); ++s)
+        block_start[s] = static_cast<std::uint32_t>(
+          std::lower_bound(particle.begin(), particle.end(), row_block_start[s]) - particle.begin());
+    }
 
     std::vector<CarriedHistory<dim>>
     touching_history(const std::vector<std::uint32_t> &old_to_new) const
@@ -324,7 +338,7 @@ namespace dem
              (shear_force.capacity() + force.capacity() + contact_point.capacity()) *
                sizeof(Vector<dim>) +
              rolling_moment.capacity() * sizeof(Rotation<dim>) +
-             normal_stiffness.capacity() * sizeof(double);
+             normal_stiffness.capacity() * sizeof(double) + block_start.capacity() * 4;
     }
   };
 } // namespace dem

@@ -43,6 +43,11 @@ namespace
     std::vector<Vector<dim>>   position, velocity;
     std::vector<Rotation<dim>> spin;
     EnergyAccount              energy;
+    /// The walls' loads: force, moment, normal stiffness and contact count.
+    std::vector<Vector<dim>>   wall_force;
+    std::vector<Rotation<dim>> wall_moment;
+    std::vector<double>        wall_stiffness;
+    std::vector<std::size_t>   wall_contacts;
     double                     time = 0, time_step = 0;
     std::size_t                n_rebuilds = 0, n_pairs = 0, n_touching = 0, n_blocks = 0;
     int                        n_threads  = 0;
@@ -66,9 +71,9 @@ namespace
    * random velocities up to 0.5 m/s and spins, under gravity, friction 0.5,
    * dashpots at 10 % and local damping 0.1, automatic time step: 120 steps with
    * `n_threads` threads. The neighbour list holds 5066 (2D) and 5877 (3D)
-   * pairs at the end, which the pair kernel cuts into at least 4 blocks (both of its
-   * phases run blocks side by side); the wall kernel sums three blocks of
-   * reduction_block contacts, and the particle sums two blocks of particles;
+   * pairs at the end, which the pair kernel cuts into at least 4 blocks (the
+   * wall kernel takes the walls' contacts by the same blocks), and the
+   * particle sums two blocks of particles;
    * the particles move enough to rebuild (and reorder) 34 and 32 times, and
    * 639 and 728 contacts touch at the end.
    */
@@ -135,6 +140,13 @@ namespace
     r.position   = sim.particles.position;
     r.velocity   = sim.particles.velocity;
     r.spin       = sim.particles.spin;
+    for (const auto &w : sim.walls)
+      {
+        r.wall_force.push_back(w.force);
+        r.wall_moment.push_back(w.moment);
+        r.wall_stiffness.push_back(w.normal_stiffness);
+        r.wall_contacts.push_back(w.n_contacts);
+      }
     if (sim.settings().track_energies)
       r.energy = sim.energy();
     else
@@ -154,7 +166,7 @@ namespace
 
 // One, two and three threads give the same bits: positions, velocities and
 // spins compared with ==, in the same (deterministic) order of the arrays, and
-// the energy account and time step too. (Three threads split the kernel's
+// the energy account, the walls' loads and the time step too. (Three threads split the kernel's
 // blocks into shares of other sizes, ContactList::thread_shares.)
 TYPED_TEST(Determinism, OneTwoAndThreeThreadsGiveIdenticalResults)
 {
@@ -169,6 +181,10 @@ TYPED_TEST(Determinism, OneTwoAndThreeThreadsGiveIdenticalResults)
   EXPECT_GT(one.id.size(), reduction_block);
   EXPECT_GE(one.n_rebuilds, 3u);
   EXPECT_GT(one.n_touching, one.id.size() / 10);
+  std::size_t wall_touching = 0;
+  for (const auto n : one.wall_contacts)
+    wall_touching += n;
+  EXPECT_GT(wall_touching, 20u);
 
   for (const int threads : {2, 3})
     {
@@ -189,6 +205,10 @@ TYPED_TEST(Determinism, OneTwoAndThreeThreadsGiveIdenticalResults)
       EXPECT_EQ(one.energy.damping, other.energy.damping);
       EXPECT_EQ(one.energy.body_work, other.energy.body_work);
       EXPECT_EQ(one.energy.wall_work, other.energy.wall_work);
+      EXPECT_EQ(one.wall_force, other.wall_force);
+      EXPECT_EQ(one.wall_moment, other.wall_moment);
+      EXPECT_EQ(one.wall_stiffness, other.wall_stiffness);
+      EXPECT_EQ(one.wall_contacts, other.wall_contacts);
     }
 }
 
@@ -287,16 +307,21 @@ TYPED_TEST(Determinism, AutomaticTimeStepIsTheCriticalStepOfTheContacts)
 }
 
 // The pair kernel adds each pair's force and moments straight into the two
-// particles' sums (ContactList's blocks, in two phases). At every step those
-// sums, before damping, are what the recorded pair forces give: + F on the
-// first particle, - F on the second, the moments l n x F with the lever arms
-// to the middle of the overlap, plus gravity and the walls' forces, to
-// rounding (1e-12 of the largest force and moment), on two threads.
+// particles' sums (ContactList's blocks), and the wall kernel the walls'
+// forces. At every step those sums, before damping, are what the recorded
+// pair forces give: + F on the first particle, - F on the second, the
+// moments l n x F with the lever arms to the middle of the overlap, plus
+// gravity and the walls' forces, to rounding (1e-12 of the largest force and
+// moment), on two threads. Each wall's load is minus the sum of its contacts'
+// forces, its moment about its centre that of those forces, with their
+// normal stiffnesses and number (to rounding: 1e-12 of the sum of the
+// terms' magnitudes).
 TYPED_TEST(Determinism, ParticleSumsAreThePairForces)
 {
   constexpr int dim = TypeParam::value;
-  double        worst_force = 0, worst_moment = 0;
-  std::size_t   checked = 0, touching = 0;
+  double        worst_force = 0, worst_moment = 0, worst_wall = 0;
+  std::size_t   checked = 0, touching = 0, wall_touching = 0;
+  bool          wall_count_differs = false;
   run_model<dim>(2, true, "", true, [&](Simulation<dim> &model) {
     model.add_hook(HookPoint::post_force, [&](Simulation<dim> &sim) {
       const auto &p     = sim.particles;
@@ -322,13 +347,41 @@ TYPED_TEST(Determinism, ParticleSumsAreThePairForces)
             ++touching;
           }
       const auto &w = sim.wall_contacts();
+      std::vector<Vector<dim>>   wall_f(sim.walls.size(), Vector<dim>::Zero());
+      std::vector<Rotation<dim>> wall_m(sim.walls.size(), Rotation<dim>::Zero());
+      std::vector<double>        wall_k(sim.walls.size(), 0.0);
+      std::vector<std::size_t>   wall_n(sim.walls.size(), 0);
+      std::vector<double>        scale_f(sim.walls.size(), 0.0), scale_m(sim.walls.size(), 0.0);
       for (std::size_t k = 0; k < w.size(); ++k)
         if (w.touching[k])
           {
             const std::uint32_t i = w.particle[k];
             f[i] += w.force[k];
             m[i] += Dimension<dim>::cross(Vector<dim>(w.contact_point[k] - p.position[i]), w.force[k]);
+            const auto &wall = sim.walls[w.wall[k]];
+            const Rotation<dim> arm_f = Dimension<dim>::cross(Vector<dim>(w.contact_point[k] - wall.centre), w.force[k]);
+            wall_f[w.wall[k]] -= w.force[k];
+            wall_m[w.wall[k]] -= arm_f;
+            scale_f[w.wall[k]] += w.force[k].norm();
+            scale_m[w.wall[k]] += arm_f.norm();
+            wall_k[w.wall[k]] += w.normal_stiffness[k];
+            ++wall_n[w.wall[k]];
           }
+      for (std::size_t v = 0; v < sim.walls.size(); ++v)
+        {
+          const auto &wall = sim.walls[v];
+          if (wall_n[v] == 0)
+            {
+              wall_count_differs = wall_count_differs || wall.n_contacts != 0 ||
+                                   wall.force != Vector<dim>::Zero() || wall.normal_stiffness != 0;
+              continue;
+            }
+          worst_wall = std::max(worst_wall, (wall.force - wall_f[v]).norm() / scale_f[v]);
+          worst_wall = std::max(worst_wall, Rotation<dim>(wall.moment - wall_m[v]).norm() / scale_m[v]);
+          worst_wall = std::max(worst_wall, std::abs(wall.normal_stiffness - wall_k[v]) / wall_k[v]);
+          wall_count_differs = wall_count_differs || wall.n_contacts != wall_n[v];
+          wall_touching += wall_n[v];
+        }
       double f_max = 0, m_max = 0, df = 0, dm = 0;
       for (std::size_t i = 0; i < p.size(); ++i)
         {
@@ -346,6 +399,9 @@ TYPED_TEST(Determinism, ParticleSumsAreThePairForces)
   EXPECT_GT(touching, 120u * 100);
   EXPECT_LT(worst_force, 1e-12);
   EXPECT_LT(worst_moment, 1e-12);
+  EXPECT_GT(wall_touching, 120u * 20);
+  EXPECT_LT(worst_wall, 1e-12);
+  EXPECT_FALSE(wall_count_differs);
 }
 
 // Without the record of the pair forces (SimulationSettings::record_pair_forces
