@@ -65,7 +65,7 @@ all_cases=(
   "3d-hertz-100k   --dim 3 --n 100000 --law hertz"
   "3d-hertz-1m     --dim 3 --n 1000000 --law hertz --tile 10 --tile-from $CACHE_DIR/3d-hertz-10k.csv"
   "2d-linear-100k  --dim 2 --n 100000 --law linear"
-  "3d-wide-100k    --dim 3 --n 100000 --law linear --radius-ratio 10"
+  "3d-wide-100k    --dim 3 --n 100000 --law linear --radius-ratio 10 --settle-mass-floor 0.8 --settle-gravity 20"
 )
 CASES=${CASES:-"3d-linear-10k 3d-linear-100k 2d-linear-10k 3d-hertz-10k"}
 if [[ -n ${SIZES:-} ]]; then

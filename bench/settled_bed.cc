@@ -32,6 +32,9 @@
 //        settles, still frictionless, at 1 g until the ratio < 5 x --settle-ratio;
 //     b. with the case's friction 0.5 (Simulation::update_materials) at 1 g, until the
 //        ratio < --final-ratio (1e-3): the dense packing jams where it is.
+//     With --settle-mass-floor F (case D, a wide gradation) the particles smaller than F
+//     mean radii settle with the mass of one of F mean radii (mass scaling), so that the
+//     time step of the settling is that of a narrow gradation, not of the finest grains.
 //  2. Restart (not timed). SimulationSettings (local damping among them) are fixed when a
 //     Simulation is built, so the timed model is a new Simulation made from the settled
 //     positions and radii, at rest. Its shear forces start from zero, so it first runs
@@ -126,6 +129,7 @@ namespace
     std::size_t   resettle_steps = 500;
     double        settle_friction = 0;
     double        settle_damping  = 0.7;
+    double        settle_mass_floor = 0; // mass scaling while settling; 0: none
     bool          pair_forces     = false; // SimulationSettings::record_pair_forces
     std::size_t   tile            = 1;  // mirror copies of a base bed per horizontal axis
     std::string   tile_from;            // the base bed's cache
@@ -156,6 +160,8 @@ namespace
          "  --settle-gravity G     gravity factor of the first settling phase [auto]\n"
          "  --settle-friction MU   friction coefficient while settling [0]\n"
          "  --settle-damping A     local damping while settling [0.7]\n"
+         "  --settle-mass-floor F  while settling, particles smaller than F mean radii get\n"
+         "                         the mass of one of F mean radii (mass scaling) [0: none]\n"
          "  --resettle-steps S     damped cycles before the timed ones [500]\n";
     std::exit(message.empty() ? 0 : 2);
   }
@@ -215,6 +221,8 @@ namespace
           o.settle_ratio = parse_number<double>(key, value);
         else if (key == "--settle-damping")
           o.settle_damping = parse_number<double>(key, value);
+        else if (key == "--settle-mass-floor")
+          o.settle_mass_floor = parse_number<double>(key, value);
         else if (key == "--settle-friction")
           o.settle_friction = parse_number<double>(key, value);
         else if (key == "--resettle-steps")
@@ -255,6 +263,8 @@ namespace
       usage("--settle-ratio and --final-ratio must be > 0");
     if (o.settle_gravity < 0)
       usage("--settle-gravity must be >= 0");
+    if (!(o.settle_mass_floor >= 0))
+      usage("--settle-mass-floor must be >= 0");
     return o;
   }
 
@@ -391,9 +401,16 @@ namespace
 
   /// A simulation of `packing` at rest with the given gravity and local damping.
   template <int dim>
+  /// The model of a packing. With `settling`, the particles smaller than
+  /// --settle-mass-floor mean radii have the mass (and inertia) of one of that
+  /// radius: their density is raised by (floor / r)^dim. The time step then
+  /// follows the particles of that size, not the smallest ones; the packing
+  /// at rest is that of the heavier fines, which the timed model (true
+  /// masses) brings to rest again in its untimed cycles.
   std::unique_ptr<dem::Simulation<dim>> make_simulation(const Options &o, const Packing<dim> &p,
                                                         const double g, const double damping,
-                                                        const double mu = friction)
+                                                        const double mu = friction,
+                                                        const bool settling = false)
   {
     dem::SimulationSettings<dim> s;
     s.contact_law         = o.law;
@@ -409,8 +426,13 @@ namespace
     auto sim              = std::make_unique<dem::Simulation<dim>>(s);
     sim->materials.push_back(make_material(o.law, mu));
     add_box_walls(sim->walls, p.box_upper);
+    const double floor = settling ? o.settle_mass_floor * mean_radius : 0.0;
     for (std::size_t i = 0; i < p.radius.size(); ++i)
-      sim->particles.add(p.position[i], p.radius[i], density, 0, i);
+      {
+        const double r = p.radius[i];
+        sim->particles.add(p.position[i], r,
+                           r < floor ? density * std::pow(floor / r, dim) : density, 0, i);
+      }
     sim->initialize();
     return sim;
   }
@@ -661,7 +683,7 @@ namespace
   template <int dim>
   std::size_t settle_packing(const Options &o, Packing<dim> &packing, const double factor)
   {
-    auto sim = make_simulation(o, packing, gravity, o.settle_damping, o.settle_friction);
+    auto sim = make_simulation(o, packing, gravity, o.settle_damping, o.settle_friction, true);
     ExtraGravity<dim> extra;
     extra.factor = factor;
     extra.attach(*sim);
@@ -742,6 +764,8 @@ namespace
       << " final_ratio=" << o.final_ratio << " settle_cap=" << o.settle_cap;
     if (o.tile > 1)
       s << " tile=" << o.tile;
+    if (o.settle_mass_floor > 0)
+      s << " settle_mass_floor=" << o.settle_mass_floor;
     return s.str();
   }
 
@@ -895,7 +919,7 @@ namespace
                   << o.tile_from << ": " << packing.radius.size()
                   << " particles in a box of " << packing.box_upper.transpose()
                   << " m; settling with friction" << std::endl;
-        auto sim = make_simulation(o, packing, gravity, o.settle_damping, friction);
+        auto sim = make_simulation(o, packing, gravity, o.settle_damping, friction, true);
         settle(*sim, "(tiled, 1 g, friction)", o.settle_cap, o.final_ratio);
         settle_steps += sim->n_steps();
         packing        = packing_of(*sim, packing.box_upper);
