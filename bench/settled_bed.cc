@@ -400,13 +400,13 @@ namespace
   }
 
   /// A simulation of `packing` at rest with the given gravity and local damping.
+  /// With `settling`, the particles smaller than --settle-mass-floor mean radii
+  /// have the mass (and inertia) of one of that radius: their density is raised
+  /// by (floor / r)^dim. The time step then follows the particles of that size,
+  /// not the smallest ones; the packing at rest is that of the heavier fines,
+  /// which the timed model (true masses) brings to rest again in its untimed
+  /// cycles.
   template <int dim>
-  /// The model of a packing. With `settling`, the particles smaller than
-  /// --settle-mass-floor mean radii have the mass (and inertia) of one of that
-  /// radius: their density is raised by (floor / r)^dim. The time step then
-  /// follows the particles of that size, not the smallest ones; the packing
-  /// at rest is that of the heavier fines, which the timed model (true
-  /// masses) brings to rest again in its untimed cycles.
   std::unique_ptr<dem::Simulation<dim>> make_simulation(const Options &o, const Packing<dim> &p,
                                                         const double g, const double damping,
                                                         const double mu = friction,

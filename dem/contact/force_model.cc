@@ -70,8 +70,8 @@ namespace dem
                                 std::vector<Rotation<dim>> &moment_sum,
                                 const Vector<dim>          *gravity) const
       {
-        // The even blocks, then the odd ones (ContactList's comment): a block
-        // writes to its own particles and those of the next block only. Each
+        // A block writes to its own particles and those of the next block
+        // only (ContactList's comment; the order of the blocks below). Each
         // thread takes the blocks of its share (ContactList::thread_shares),
         // whose particles it also updates in the loops over particles.
         const std::size_t n_blocks = c.n_blocks();
