@@ -87,7 +87,7 @@ def tsuji_input_for(alpha):
 
 def case_options(args):
     """The options of bench_settled_bed that matter here."""
-    o = {"dim": 3, "n": 10000, "law": "linear", "radius_ratio": 1.5}
+    o = {"dim": 3, "n": 10000, "law": "linear", "radius_ratio": 1.5, "resettle_steps": 500}
     i = 0
     while i < len(args):
         key = args[i]
@@ -100,6 +100,8 @@ def case_options(args):
             o["law"] = val
         elif key == "--radius-ratio":
             o["radius_ratio"] = float(val)
+        elif key == "--resettle-steps":
+            o["resettle_steps"] = int(val)
         i += 2
     return o
 
@@ -480,7 +482,7 @@ def parse_log(text, steps):
 def run(engine, workdir, threads, steps, opts):
     with open(os.path.join(workdir, "config.json")) as f:
         cfg = json.load(f)
-    resettle = 500
+    resettle = opts["resettle_steps"]
     wrapper = rss_wrapper(workdir)
     env = dict(os.environ, OMP_NUM_THREADS="1")
     if engine == "lammps":

@@ -55,7 +55,8 @@ raw=$raw_dir/raw.txt
 # and builds the same model in its own input language.
 # ---------------------------------------------------------------------------
 # The 1M beds are the 10k beds mirrored 10 x 10 times side by side, then settled with
-# friction (bench/README.md: settling a 1M bed from a lattice takes hours here).
+# friction (bench/README.md: settling a 1M bed from a lattice takes hours here); the 2D
+# 100k bed is the 2D 10k bed mirrored 10 times, a bed as deep as the 10k one (bench/README.md).
 all_cases=(
   "3d-linear-10k   --dim 3 --n 10000  --law linear"
   "3d-linear-100k  --dim 3 --n 100000 --law linear"
@@ -64,7 +65,7 @@ all_cases=(
   "3d-linear-1m    --dim 3 --n 1000000 --law linear --tile 10 --tile-from $CACHE_DIR/3d-linear-10k.csv"
   "3d-hertz-100k   --dim 3 --n 100000 --law hertz"
   "3d-hertz-1m     --dim 3 --n 1000000 --law hertz --tile 10 --tile-from $CACHE_DIR/3d-hertz-10k.csv"
-  "2d-linear-100k  --dim 2 --n 100000 --law linear"
+  "2d-linear-100k  --dim 2 --n 100000 --law linear --tile 10 --tile-from $CACHE_DIR/2d-linear-10k.csv"
   "3d-wide-100k    --dim 3 --n 100000 --law linear --radius-ratio 10 --settle-mass-floor 0.8 --settle-gravity 20"
 )
 CASES=${CASES:-"3d-linear-10k 3d-linear-100k 2d-linear-10k 3d-hertz-10k"}
