@@ -131,6 +131,7 @@ namespace
     double        settle_damping  = 0.7;
     double        settle_mass_floor = 0; // mass scaling while settling; 0: none
     bool          pair_forces     = false; // SimulationSettings::record_pair_forces
+    bool          phase_times     = false; // wall time of each phase of the timed steps
     std::size_t   tile            = 1;  // mirror copies of a base bed per horizontal axis
     std::string   tile_from;            // the base bed's cache
   };
@@ -162,7 +163,9 @@ namespace
          "  --settle-damping A     local damping while settling [0.7]\n"
          "  --settle-mass-floor F  while settling, particles smaller than F mean radii get\n"
          "                         the mass of one of F mean radii (mass scaling) [0: none]\n"
-         "  --resettle-steps S     damped cycles before the timed ones [500]\n";
+         "  --resettle-steps S     damped cycles before the timed ones [500]\n"
+         "  --phase-times 0|1      time the phases of the timed steps (motion and rebuild,\n"
+         "                         forces, velocities) by hooks [0]\n";
     std::exit(message.empty() ? 0 : 2);
   }
 
@@ -233,6 +236,8 @@ namespace
           o.tile = parse_number<std::size_t>(key, value);
         else if (key == "--tile-from")
           o.tile_from = value;
+        else if (key == "--phase-times")
+          o.phase_times = parse_number<int>(key, value) != 0;
         else if (key == "--pair-forces")
           o.pair_forces = parse_number<int>(key, value) != 0;
         else
@@ -633,6 +638,53 @@ namespace
     }
   };
 
+  /// Wall time of the phases of each step, by hooks (Simulation::step runs move() and,
+  /// when due, rebuild() before the pre-force hooks, the forces between the pre- and the
+  /// post-force hooks, the velocities before the end-of-step hooks). The motion is timed
+  /// apart for the steps that rebuilt the neighbour list.
+  template <int dim>
+  struct PhaseTimes
+  {
+    using Clock = std::chrono::steady_clock;
+    Clock::time_point mark{};
+    std::size_t       rebuilds = 0;
+    double            motion = 0, motion_rebuild = 0, forces = 0, velocities = 0;
+    bool              attached = false;
+
+    static double since(Clock::time_point &t)
+    {
+      const auto   now = Clock::now();
+      const double s   = std::chrono::duration<double>(now - t).count();
+      t                = now;
+      return s;
+    }
+
+    void attach(dem::Simulation<dim> &sim)
+    {
+      attached = true;
+      rebuilds = sim.n_rebuilds();
+      sim.add_hook(dem::HookPoint::pre_force, [this](dem::Simulation<dim> &s) {
+        const bool rebuilt = s.n_rebuilds() != rebuilds;
+        rebuilds           = s.n_rebuilds();
+        (rebuilt ? motion_rebuild : motion) += since(mark);
+      });
+      sim.add_hook(dem::HookPoint::post_force,
+                   [this](dem::Simulation<dim> &) { forces += since(mark); });
+      sim.add_hook(dem::HookPoint::end_of_step,
+                   [this](dem::Simulation<dim> &) { velocities += since(mark); });
+    }
+
+    std::string report() const
+    {
+      if (!attached)
+        return "";
+      std::ostringstream s;
+      s << " phase_motion_seconds=" << motion << " phase_motion_rebuild_seconds=" << motion_rebuild
+        << " phase_forces_seconds=" << forces << " phase_velocities_seconds=" << velocities;
+      return s.str();
+    }
+  };
+
   /// Run until the unbalanced ratio is below the limit or `cap` more steps.
   template <int dim>
   void settle(dem::Simulation<dim> &sim, const char *phase, const std::size_t cap,
@@ -960,7 +1012,11 @@ namespace
     const std::size_t rebuilds_start = sim->n_rebuilds();
 
     // 3. The timed cycles.
+    PhaseTimes<dim> phases;
+    if (o.phase_times)
+      phases.attach(*sim);
     const auto t0 = std::chrono::steady_clock::now();
+    phases.mark = t0;
     sim->run(o.steps);
     const double seconds = seconds_since(t0);
 
@@ -1001,6 +1057,7 @@ namespace
               << " solid_fraction=" << core_solid_fraction(sim->particles, box)
               << " packing=" << source << " settle_steps=" << settle_steps
               << " settle_seconds=" << settle_seconds << " settle_gravity_factor=" << gravity_factor
+              << phases.report()
               << " checksum=" << std::hex << std::setw(16) << std::setfill('0')
               << checksum(sim->particles) << std::dec << std::endl;
     return 0;
