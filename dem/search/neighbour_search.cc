@@ -1,3 +1,4 @@
+#include <dem/core/buffers.h>
 #include <dem/core/deterministic_reduction.h>
 #include <dem/search/neighbour_search.h>
 
@@ -51,9 +52,11 @@ namespace dem
     pairs.row_start.assign(n + 1, 0);
     pairs.row_of.clear();
     pairs.column.clear();
-    levels_.clear();
     if (n == 0)
-      return;
+      {
+        levels_.clear();
+        return;
+      }
 
     // Extent and size range.
     Vector<dim> lower = position[0], upper = position[0];
@@ -144,74 +147,163 @@ namespace dem
         }
     }
 
-    // Search. Each thread handles a contiguous block of particles and keeps its
-    // (p, q) finds in order; concatenating the blocks in thread order gives the
-    // same list whatever the number of threads.
-    std::vector<std::vector<std::uint32_t>> found_by_thread;
+    // Search. Pairs within a level, cell by cell: a particle's partners in
+    // its own cell after it and in the forward half of the 3^dim - 1 cells
+    // around (those after its cell in the grid's order), so that each pair
+    // is met once (a level's cells are at least the reach of its pairs).
+    // Pairs across levels: each particle looks for partners in every coarser
+    // level, over the cells its reach covers. The pairs come out in an order
+    // that depends on the threads, but the list made of them below (rows
+    // sorted) does not. The threads' arrays are kept from one build to the
+    // next. Each candidate is written after the finds so far, which grow by
+    // it if it is a pair: no branch on a test whose outcome no predictor
+    // guesses.
+    auto &found_by_thread = found_;
+    // The forward half of the neighbour cells: offsets in {-1, 0, 1}^dim
+    // whose last nonzero component (the slowest axis) is +1.
+    constexpr int n_forward_offsets = dim == 2 ? 4 : 13;
+    std::array<std::array<int, dim>, n_forward_offsets> forward_offsets{};
+    for (int code = 0, f = 0; code < (dim == 2 ? 9 : 27); ++code)
+      {
+        std::array<int, dim> o{};
+        for (int d = 0, rest = code; d < dim; ++d, rest /= 3)
+          o[d] = rest % 3 - 1;
+        int lead = dim - 1;
+        while (lead >= 0 && o[lead] == 0)
+          --lead;
+        if (lead >= 0 && o[lead] > 0)
+          forward_offsets[f++] = o;
+      }
 #pragma omp parallel if (n > parallel_threshold)
     {
 #pragma omp single
       found_by_thread.resize(omp_get_num_threads());
       std::vector<std::uint32_t> &found = found_by_thread[omp_get_thread_num()];
-      found.clear();
-#pragma omp for schedule(static)
-      for (std::size_t p = 0; p < n; ++p)
+      std::size_t                 used  = 0;
+      // Room for `more` candidates after the finds; grown by a quarter at a
+      // time (the arrays stay, so they should not hold much more than a
+      // build's finds).
+      const auto room = [&](const std::size_t more) {
+        if (found.size() < used + 2 * more)
+          {
+            const std::size_t size = std::max(
+              {found.capacity(), found.size() + found.size() / 4, used + 2 * more + 4096});
+            found.reserve(size); // (resize alone would double the capacity)
+            found.resize(size);
+          }
+      };
+      // The candidates q of particle p (at x, radius rp) in [begin, end) of
+      // a level's particles.
+      const auto visit = [&](const std::uint32_t p, const Vector<dim> &x, const double rp,
+                             const Level &level, const std::uint32_t begin, const std::uint32_t end) {
+        room(end - begin);
+        std::uint32_t *out = found.data();
+        for (std::uint32_t k = begin; k < end; ++k)
+          {
+            const std::uint32_t q      = level.particles[k];
+            const double        cutoff = rp + radius[q] + skin;
+            const bool          hit    = (position[q] - x).squaredNorm() < cutoff * cutoff;
+            out[used]                  = p;
+            out[used + 1]              = q;
+            used += 2 * static_cast<std::size_t>(hit);
+          }
+      };
+      for (const Level &level : levels_)
         {
-          const Vector<dim> &x  = position[p];
-          const double       rp = radius[p];
-          for (std::size_t l = level_of_[p]; l < levels_.size(); ++l)
+          if (level.particles.empty())
+            continue;
+          std::array<long, dim> stride{};
+          stride[0] = 1;
+          for (int d = 1; d < dim; ++d)
+            stride[d] = stride[d - 1] * level.n_cells[d - 1];
+          const long n_cells = static_cast<long>(level.cell_start.size()) - 1;
+#pragma omp for schedule(dynamic, 64) nowait
+          for (long cell = 0; cell < n_cells; ++cell)
             {
-              const Level &level = levels_[l];
-              if (level.particles.empty())
+              const std::uint32_t first = level.cell_start[cell], last = level.cell_start[cell + 1];
+              if (first == last)
                 continue;
-              const double       reach = rp + level.max_radius + skin;
-              std::array<long, dim> lo, hi;
+              std::array<long, dim> c{};
               for (int d = 0; d < dim; ++d)
+                c[d] = (cell / stride[d]) % level.n_cells[d];
+              std::array<long, n_forward_offsets> forward{};
+              int                                 n_forward = 0;
+              for (const auto &o : forward_offsets)
                 {
-                  lo[d] = std::max(
-                    0L, static_cast<long>(std::floor((x[d] - reach - lower_[d]) / level.cell_size)));
-                  hi[d] = std::min(level.n_cells[d] - 1,
-                                   static_cast<long>(
-                                     std::floor((x[d] + reach - lower_[d]) / level.cell_size)));
+                  long other  = 0;
+                  bool inside = true;
+                  for (int d = 0; d < dim; ++d)
+                    {
+                      const long cd = c[d] + o[d];
+                      inside        = inside && cd >= 0 && cd < level.n_cells[d];
+                      other += cd * stride[d];
+                    }
+                  if (inside)
+                    forward[n_forward++] = other;
                 }
-              const bool same_level = l == level_of_[p];
-              auto       visit_cell = [&](const long cell) {
-                for (std::uint32_t k = level.cell_start[cell]; k < level.cell_start[cell + 1]; ++k)
-                  {
-                    const std::uint32_t q = level.particles[k];
-                    if (same_level && q <= p)
-                      continue;
-                    const double cutoff = rp + radius[q] + skin;
-                    if ((position[q] - x).squaredNorm() < cutoff * cutoff)
-                      {
-                        found.push_back(static_cast<std::uint32_t>(p));
-                        found.push_back(q);
-                      }
-                  }
-              };
-              if constexpr (dim == 2)
+              for (std::uint32_t k = first; k < last; ++k)
                 {
-                  for (long cy = lo[1]; cy <= hi[1]; ++cy)
-                    for (long cx = lo[0]; cx <= hi[0]; ++cx)
-                      visit_cell(cy * level.n_cells[0] + cx);
-                }
-              else
-                {
-                  for (long cz = lo[2]; cz <= hi[2]; ++cz)
-                    for (long cy = lo[1]; cy <= hi[1]; ++cy)
-                      for (long cx = lo[0]; cx <= hi[0]; ++cx)
-                        visit_cell((cz * level.n_cells[1] + cy) * level.n_cells[0] + cx);
+                  const std::uint32_t p = level.particles[k];
+                  visit(p, position[p], radius[p], level, k + 1, last);
+                  for (int f = 0; f < n_forward; ++f)
+                    visit(p, position[p], radius[p], level, level.cell_start[forward[f]],
+                          level.cell_start[forward[f] + 1]);
                 }
             }
         }
+      // Across levels (none if there is one).
+      for (std::size_t l = 0; l + 1 < levels_.size(); ++l)
+        {
+          const auto &own = levels_[l].particles;
+#pragma omp for schedule(dynamic, 256) nowait
+          for (std::size_t k = 0; k < own.size(); ++k)
+            {
+              const std::uint32_t p  = own[k];
+              const Vector<dim>  &x  = position[p];
+              const double        rp = radius[p];
+              for (std::size_t m = l + 1; m < levels_.size(); ++m)
+                {
+                  const Level &level = levels_[m];
+                  if (level.particles.empty())
+                    continue;
+                  const double          reach = rp + level.max_radius + skin;
+                  std::array<long, dim> lo, hi;
+                  for (int d = 0; d < dim; ++d)
+                    {
+                      lo[d] = std::max(0L, static_cast<long>(std::floor((x[d] - reach - lower_[d]) /
+                                                                        level.cell_size)));
+                      hi[d] = std::min(level.n_cells[d] - 1,
+                                       static_cast<long>(std::floor((x[d] + reach - lower_[d]) /
+                                                                    level.cell_size)));
+                    }
+                  const auto cells = [&](const long cell) {
+                    visit(p, x, rp, level, level.cell_start[cell], level.cell_start[cell + 1]);
+                  };
+                  if constexpr (dim == 2)
+                    {
+                      for (long cy = lo[1]; cy <= hi[1]; ++cy)
+                        for (long cx = lo[0]; cx <= hi[0]; ++cx)
+                          cells(cy * level.n_cells[0] + cx);
+                    }
+                  else
+                    {
+                      for (long cz = lo[2]; cz <= hi[2]; ++cz)
+                        for (long cy = lo[1]; cy <= hi[1]; ++cy)
+                          for (long cx = lo[0]; cx <= hi[0]; ++cx)
+                            cells((cz * level.n_cells[1] + cy) * level.n_cells[0] + cx);
+                    }
+                }
+            }
+        }
+      found.resize(used); // (keeps the capacity)
     }
 
     // Rows by the smaller index, columns sorted: the list is ordered by (i, j).
     std::size_t n_found = 0;
     for (const auto &f : found_by_thread)
       n_found += f.size() / 2;
-    pairs.column.resize(n_found);
-    pairs.row_of.resize(n_found);
+    resize_for_overwrite(pairs.column, n_found);
+    resize_for_overwrite(pairs.row_of, n_found);
     for (const auto &f : found_by_thread)
       for (std::size_t k = 0; k < f.size(); k += 2)
         ++pairs.row_start[std::min(f[k], f[k + 1]) + 1];
@@ -230,8 +322,14 @@ namespace dem
 #pragma omp parallel for schedule(dynamic, 256) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       {
-        std::sort(pairs.column.begin() + pairs.row_start[i],
-                  pairs.column.begin() + pairs.row_start[i + 1]);
+        const auto first = pairs.column.begin() + pairs.row_start[i];
+        const auto last  = pairs.column.begin() + pairs.row_start[i + 1];
+        if (last - first > 16)
+          std::sort(first, last);
+        else // a few partners: by insertion
+          for (auto it = first + (first != last); it < last; ++it)
+            for (auto q = it; q > first && *(q - 1) > *q; --q)
+              std::iter_swap(q - 1, q);
         for (std::uint32_t k = pairs.row_start[i]; k < pairs.row_start[i + 1]; ++k)
           pairs.row_of[k] = static_cast<std::uint32_t>(i);
       }
@@ -333,6 +431,8 @@ namespace dem
   std::size_t NeighbourSearch<dim>::memory_bytes() const
   {
     std::size_t bytes = level_of_.capacity() + cell_index_.capacity() * 4;
+    for (const auto &f : found_)
+      bytes += f.capacity() * 4;
     for (const auto &level : levels_)
       bytes += (level.cell_start.capacity() + level.particles.capacity()) * 4;
     return bytes;

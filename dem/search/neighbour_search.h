@@ -33,9 +33,10 @@ namespace dem
    * for wide gradings. Here particles are sorted into levels by size; level l has
    * cells of edge h_l = h_0 2^l with h_0 = 2 R_min + skin, and a particle lives in the
    * finest level whose cells are at least its diameter plus the skin. A particle
-   * looks for partners in its own level (3^dim cells, partners of larger index)
-   * and in every coarser level (at most 3^dim cells each), so each pair is found
-   * exactly once and the work per particle is bounded by the number of levels.
+   * looks for partners in its own level (its own cell and half of the cells
+   * around it, the other half looking for it) and in every coarser level (at
+   * most 3^dim cells each), so each pair is found exactly once and the work per
+   * particle is bounded by the number of levels.
    * (The idea of hierarchical grids: Ogarko and Luding, Comput. Phys. Commun. 183,
    * 2012.)
    */
@@ -77,7 +78,8 @@ namespace dem
     std::vector<std::uint8_t>  level_of_;
     Vector<dim>                lower_;
     // Scratch, kept to avoid allocation at each rebuild.
-    std::vector<std::uint32_t> found_start_, found_;
     std::vector<std::uint32_t> cell_index_;
+    /// Each thread's finds of the last build, (p, q) after one another.
+    std::vector<std::vector<std::uint32_t>> found_;
   };
 } // namespace dem
