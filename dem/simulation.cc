@@ -223,7 +223,8 @@ namespace dem
     const std::size_t          n = particles.size();
     std::vector<std::uint32_t> old_to_new;
     const bool                 same_particles = contacts_.indexed_for(n);
-    std::vector<CarriedHistory<dim>> pair_history, wall_history;
+    HistoryRows<dim>                 pair_history;
+    std::vector<CarriedHistory<dim>> wall_history;
     if (same_particles)
       {
         if (settings_.reorder_interval > 0 && n_rebuilds_ % settings_.reorder_interval == 0)
@@ -238,7 +239,7 @@ namespace dem
             for (auto &i : clumps.pebble_index)
               i = old_to_new[i];
           }
-        pair_history = contacts_.touching_history(old_to_new);
+        contacts_.touching_rows(old_to_new, pair_history);
         wall_history = wall_contacts_.touching_history(old_to_new);
       }
     else
@@ -258,16 +259,17 @@ namespace dem
         if (!clumps.empty())
           link_pebbles();
         // What replace_by_fragments() carried over (empty otherwise).
-        pair_history.swap(carried_pair_history_);
+        if (!carried_pair_history_.empty())
+          pair_history.assign_sorted(carried_pair_history_, n, contacts_.with_rolling);
+        std::vector<CarriedHistory<dim>>().swap(carried_pair_history_);
         wall_history.swap(carried_wall_history_);
-        carried_pair_history_.clear();
         carried_wall_history_.clear();
       }
-    PairIndex index;
-    search_.build(particles.position, particles.radius, skin_, index);
+    // The list is rebuilt in place (its arrays keep their capacity).
+    search_.build(particles.position, particles.radius, skin_, contacts_.pairs);
     if (!clumps.empty())
-      remove_pairs_within_clumps(index); // the pebbles of a clump never touch
-    contacts_.adopt(std::move(index), pair_history, n);
+      remove_pairs_within_clumps(contacts_.pairs); // the pebbles of a clump never touch
+    contacts_.adopt(pair_history, n);
     if (!bonds_.empty())
       {
         bonds_.index_particles(n);
@@ -507,6 +509,8 @@ namespace dem
     if (!bonds_.empty())
       add_bond_stiffness(particles, bonds_, k_tran, k_rot);
     double dt = std::numeric_limits<double>::infinity();
+    // (A minimum: the same whatever the number of threads.)
+#pragma omp parallel for schedule(static) reduction(min : dt) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       {
         if ((particles.fixity[i] & fixity::all) == fixity::all || particles.in_clump(i))
@@ -535,38 +539,58 @@ namespace dem
   template <int dim>
   void Simulation<dim>::check_state() const
   {
-    const std::size_t n = particles.size();
+    // The first bad particle and the first bad pair (minima: the same report
+    // whatever the number of threads), then the report.
+    const std::size_t n         = particles.size();
+    const auto        left      = [&](const std::size_t i) {
+      if (settings_.check_domain)
+        for (int d = 0; d < dim; ++d)
+          if (particles.position[i][d] < settings_.domain_lower[d] ||
+              particles.position[i][d] > settings_.domain_upper[d])
+            return true;
+      return false;
+    };
+    std::size_t bad = n;
+#pragma omp parallel for schedule(static) reduction(min : bad) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
+      if (!particles.position[i].allFinite() || left(i))
+        bad = std::min(bad, i);
+    if (bad < n)
       {
-        if (!particles.position[i].allFinite())
+        if (!particles.position[bad].allFinite())
           throw DivergenceError("the run diverged at step " + std::to_string(n_steps_) + ": " +
-                                describe(particles, i) + " has a non-finite position");
-        if (settings_.check_domain)
-          for (int d = 0; d < dim; ++d)
-            if (particles.position[i][d] < settings_.domain_lower[d] ||
-                particles.position[i][d] > settings_.domain_upper[d])
-              throw DivergenceError("at step " + std::to_string(n_steps_) + ", time " +
-                                    std::to_string(time_) + " s, " + describe(particles, i) +
-                                    " left the domain");
+                                describe(particles, bad) + " has a non-finite position");
+        throw DivergenceError("at step " + std::to_string(n_steps_) + ", time " +
+                              std::to_string(time_) + " s, " + describe(particles, bad) +
+                              " left the domain");
       }
     // Pairs held by an intact contact bond are the bond's: its spring carries
     // them whatever their overlap (a bonded chain shortening).
-    for (std::size_t k = 0; k < contacts_.size(); ++k)
+    const auto overlap = [&](const std::size_t k) {
+      const std::uint32_t i = contacts_.pairs.row_of[k], j = contacts_.pairs.column[k];
+      return particles.radius[i] + particles.radius[j] -
+             (particles.position[j] - particles.position[i]).norm();
+    };
+    const auto limit = [&](const std::size_t k) {
+      return settings_.max_overlap_ratio * std::min(particles.radius[contacts_.pairs.row_of[k]],
+                                                    particles.radius[contacts_.pairs.column[k]]);
+    };
+    const std::size_t m = contacts_.size();
+    std::size_t       bad_pair = m;
+#pragma omp parallel for schedule(static) reduction(min : bad_pair) if (m > parallel_threshold)
+    for (std::size_t k = 0; k < m; ++k)
+      if (!contacts_.bonded[k] && overlap(k) > limit(k))
+        bad_pair = std::min(bad_pair, k);
+    if (bad_pair < m)
       {
-        if (contacts_.bonded[k])
-          continue;
-        const std::uint32_t i = contacts_.pairs.row_of[k], j = contacts_.pairs.column[k];
-        const double        u = particles.radius[i] + particles.radius[j] -
-                         (particles.position[j] - particles.position[i]).norm();
-        const double limit =
-          settings_.max_overlap_ratio * std::min(particles.radius[i], particles.radius[j]);
-        if (u > limit)
-          throw DivergenceError(
-            "at step " + std::to_string(n_steps_) + ", time " + std::to_string(time_) +
-            " s, the overlap of " + describe(particles, i) + " and " + describe(particles, j) +
-            " is " + std::to_string(u / std::min(particles.radius[i], particles.radius[j])) +
-            " of the smaller radius (limit " + std::to_string(settings_.max_overlap_ratio) +
-            "): the time step is too large or the stiffness too small");
+        const std::uint32_t i = contacts_.pairs.row_of[bad_pair], j = contacts_.pairs.column[bad_pair];
+        const double        r = std::min(particles.radius[i], particles.radius[j]);
+        throw DivergenceError(
+          "at step " + std::to_string(n_steps_) + ", time " + std::to_string(time_) +
+          " s, the overlap of " + describe(particles, i) + " and " + describe(particles, j) +
+          " is " + std::to_string(overlap(bad_pair) / r) + " of the smaller radius (limit " +
+          std::to_string(settings_.max_overlap_ratio) +
+          "): the time step is too large or the stiffness too small");
       }
   }
 

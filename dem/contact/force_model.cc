@@ -747,45 +747,88 @@ namespace dem
                                  const WallContactList<dim> &wc, std::vector<double> &k_tran,
                                  std::vector<double> &k_rot) const override
       {
-        for (std::size_t k = 0; k < c.size(); ++k)
-          {
-            if (c.bonded[k])
-              continue; // the bond's stiffness is counted by add_bond_stiffness()
-            const std::uint32_t i = c.pairs.row_of[k], j = c.pairs.column[k];
-            const double dist  = (p.position[j] - p.position[i]).norm();
-            const double u     = p.radius[i] + p.radius[j] - dist;
-            // A pair of the neighbour list that does not touch yet may touch
-            // before the next rebuild: count it with the law's reference stiffness.
-            const auto &entry = particle_pairs_[p.material[i] * n_ + p.material[j]];
-            const auto [kn, ks] =
-              u > 0 ? stiffness(entry, u, p.radius[i], p.radius[j])
-                    : Law::template reference_stiffness<dim>(entry.parameters, p.radius[i], p.radius[j]);
-            k_tran[i] += kn + ks;
-            k_tran[j] += kn + ks;
-            k_rot[i] += ks * p.radius[i] * p.radius[i];
-            k_rot[j] += ks * p.radius[j] * p.radius[j];
-            if constexpr (Law::rolling)
-              {
-                const double kr = Law::template rolling_stiffness<dim>(entry.parameters, p.radius[i], p.radius[j]);
+        // Each particle's sums take their terms in the order of the pair
+        // list, then of the wall list, whatever the number of threads: the
+        // partners of block s's rows lie in blocks s and s + 1
+        // (ContactList), so a particle of block s gets the terms of block
+        // s - 1 (pass 1, the partners beyond each block), then those of its
+        // own block (pass 2, rows and partners inside it), then its walls'.
+        const std::size_t n = p.size();
+        const bool blocked = c.n_blocks() > 0 && c.block_start.back() == n &&
+                             wc.n_blocks() == c.n_blocks();
+        if (c.pairs.row_start.empty() && wc.size() == 0)
+          return;
+        const std::size_t n_blocks = blocked ? c.n_blocks() : 1;
+        const auto row_begin = [&](const std::size_t s) -> std::size_t {
+          return blocked ? c.block_start[s] : 0;
+        };
+        const auto row_end = [&](const std::size_t s) -> std::size_t {
+          return blocked ? c.block_start[s + 1]
+                         : (c.pairs.row_start.empty() ? 0 : c.pairs.row_start.size() - 1);
+        };
+        // The stiffness terms of pair k, added to the ends `to_i`, `to_j`.
+        const auto add_pair = [&](const std::size_t k, const bool to_i, const bool to_j) {
+          if (c.bonded[k])
+            return; // the bond's stiffness is counted by add_bond_stiffness()
+          const std::uint32_t i = c.pairs.row_of[k], j = c.pairs.column[k];
+          const double dist  = (p.position[j] - p.position[i]).norm();
+          const double u     = p.radius[i] + p.radius[j] - dist;
+          // A pair of the neighbour list that does not touch yet may touch
+          // before the next rebuild: count it with the law's reference stiffness.
+          const auto &entry = particle_pairs_[p.material[i] * n_ + p.material[j]];
+          const auto [kn, ks] =
+            u > 0 ? stiffness(entry, u, p.radius[i], p.radius[j])
+                  : Law::template reference_stiffness<dim>(entry.parameters, p.radius[i], p.radius[j]);
+          double kr = 0;
+          if constexpr (Law::rolling)
+            kr = Law::template rolling_stiffness<dim>(entry.parameters, p.radius[i], p.radius[j]);
+          if (to_i)
+            {
+              k_tran[i] += kn + ks;
+              k_rot[i] += ks * p.radius[i] * p.radius[i];
+              if constexpr (Law::rolling)
                 k_rot[i] += kr;
+            }
+          if (to_j)
+            {
+              k_tran[j] += kn + ks;
+              k_rot[j] += ks * p.radius[j] * p.radius[j];
+              if constexpr (Law::rolling)
                 k_rot[j] += kr;
-              }
-          }
-        for (std::size_t k = 0; k < wc.size(); ++k)
+            }
+        };
+        const bool parallel = blocked && c.size() > parallel_threshold;
+        if (blocked)
+#pragma omp parallel for schedule(static) if (parallel)
+          for (std::size_t s = 0; s < n_blocks; ++s)
+            for (std::size_t k = c.pairs.row_start[row_begin(s)]; k < c.pairs.row_start[row_end(s)]; ++k)
+              if (c.pairs.column[k] >= row_end(s))
+                add_pair(k, false, true);
+        const std::size_t n_pair_rows = c.pairs.row_start.empty() ? 0 : c.pairs.row_start.size() - 1;
+#pragma omp parallel for schedule(static) if (parallel)
+        for (std::size_t s = 0; s < n_blocks; ++s)
           {
-            const std::uint32_t i    = wc.particle[k];
-            const auto          prox = walls[wc.wall[k]].proximity(p.position[i]);
-            const double        u    = p.radius[i] - prox.distance;
-            if (!prox.found)
-              continue;
-            const auto &entry = wall_pairs_[p.material[i] * n_ + walls[wc.wall[k]].material];
-            const auto [kn, ks] =
-              u > 0 ? stiffness(entry, u, p.radius[i], wall_radius)
-                    : Law::template reference_stiffness<dim>(entry.parameters, p.radius[i], wall_radius);
-            k_tran[i] += kn + ks;
-            k_rot[i] += ks * p.radius[i] * p.radius[i];
-            if constexpr (Law::rolling)
-              k_rot[i] += Law::template rolling_stiffness<dim>(entry.parameters, p.radius[i], wall_radius);
+            if (n_pair_rows > 0)
+              for (std::size_t k = c.pairs.row_start[row_begin(s)]; k < c.pairs.row_start[row_end(s)]; ++k)
+                add_pair(k, true, !blocked || c.pairs.column[k] < row_end(s));
+            const std::size_t w_begin = blocked ? wc.block_start[s] : 0;
+            const std::size_t w_end   = blocked ? wc.block_start[s + 1] : wc.size();
+            for (std::size_t k = w_begin; k < w_end; ++k)
+              {
+                const std::uint32_t i    = wc.particle[k];
+                const auto          prox = walls[wc.wall[k]].proximity(p.position[i]);
+                const double        u    = p.radius[i] - prox.distance;
+                if (!prox.found)
+                  continue;
+                const auto &entry = wall_pairs_[p.material[i] * n_ + walls[wc.wall[k]].material];
+                const auto [kn, ks] =
+                  u > 0 ? stiffness(entry, u, p.radius[i], wall_radius)
+                        : Law::template reference_stiffness<dim>(entry.parameters, p.radius[i], wall_radius);
+                k_tran[i] += kn + ks;
+                k_rot[i] += ks * p.radius[i] * p.radius[i];
+                if constexpr (Law::rolling)
+                  k_rot[i] += Law::template rolling_stiffness<dim>(entry.parameters, p.radius[i], wall_radius);
+              }
           }
       }
 

@@ -2,13 +2,18 @@
 // with the neighbour list, with the shear history carried across rebuilds.
 #pragma once
 
+#include <dem/core/buffers.h>
+#include <dem/core/deterministic_reduction.h>
 #include <dem/core/dimension.h>
 #include <dem/core/thread_shares.h>
 #include <dem/search/neighbour_search.h>
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace dem
@@ -28,6 +33,50 @@ namespace dem
   {
     return (std::uint64_t(first) << 32) | second;
   }
+
+  /**
+   * The history of the touching contacts between particles, by rows like a
+   * PairIndex: the contacts of particle i with partners of larger index are
+   * row_start[i]..row_start[i+1]-1, their columns ascending. Made from the
+   * old pair list before the neighbour list is rebuilt in place, and merged
+   * row by row into the new one (ContactList::adopt()).
+   */
+  template <int dim>
+  struct HistoryRows
+  {
+    std::vector<std::uint32_t> row_start;
+    std::vector<std::uint32_t> column;
+    std::vector<Vector<dim>>   shear_force;
+    /// Empty for laws without rolling resistance.
+    std::vector<Rotation<dim>> rolling_moment;
+
+    bool        empty() const { return column.empty(); }
+    std::size_t rows() const { return row_start.empty() ? 0 : row_start.size() - 1; }
+
+    /// The rows of a list of histories sorted by key, for n particles.
+    void assign_sorted(const std::vector<CarriedHistory<dim>> &sorted, const std::size_t n,
+                       const bool with_rolling)
+    {
+      row_start.assign(n + 1, 0);
+      column.resize(sorted.size());
+      shear_force.resize(sorted.size());
+      rolling_moment.resize(with_rolling ? sorted.size() : 0);
+      for (std::size_t o = 0; o < sorted.size(); ++o)
+        {
+          const auto i = static_cast<std::size_t>(sorted[o].key >> 32);
+          if (i >= n || (o > 0 && sorted[o].key <= sorted[o - 1].key))
+            throw std::logic_error("HistoryRows: the carried history is not sorted by key or "
+                                   "names a particle beyond the model");
+          ++row_start[i + 1];
+          column[o]      = static_cast<std::uint32_t>(sorted[o].key & 0xffffffffu);
+          shear_force[o] = sorted[o].shear_force;
+          if (with_rolling)
+            rolling_moment[o] = sorted[o].rolling_moment;
+        }
+      for (std::size_t i = 0; i < n; ++i)
+        row_start[i + 1] += row_start[i];
+    }
+  };
 
   /**
    * Give each new contact (keys sorted ascending) the history of the old contact
@@ -209,50 +258,140 @@ namespace dem
       return it != last && *it == b ? static_cast<std::size_t>(it - pairs.column.begin()) : size();
     }
 
-    /// The touching contacts' history, with indices mapped by `old_to_new`
-    /// (empty: unchanged), sorted by key.
-    std::vector<CarriedHistory<dim>>
-    touching_history(const std::vector<std::uint32_t> &old_to_new) const
+    /// The touching contacts' history by rows (`out`), with the particle
+    /// indices mapped by `old_to_new` (empty: unchanged). Rows run in
+    /// parallel; the result does not depend on the number of threads.
+    void touching_rows(const std::vector<std::uint32_t> &old_to_new, HistoryRows<dim> &out) const
     {
-      std::vector<CarriedHistory<dim>> out;
+      const std::size_t n_rows = pairs.row_start.empty() ? 0 : pairs.row_start.size() - 1;
+      const bool        rolling = with_rolling;
+      out.row_start.resize(n_rows + 1);
+      out.row_start[0] = 0;
+      if (old_to_new.empty())
+        {
+          // The old rows are the new ones: copy the touching contacts of
+          // each row (counted first, then filled at the counts' offsets).
+#pragma omp parallel for schedule(static) if (size() > parallel_threshold)
+          for (std::size_t i = 0; i < n_rows; ++i)
+            {
+              std::uint32_t c = 0;
+              for (std::uint32_t k = pairs.row_start[i]; k < pairs.row_start[i + 1]; ++k)
+                c += touching[k];
+              out.row_start[i + 1] = c;
+            }
+          for (std::size_t i = 0; i < n_rows; ++i)
+            out.row_start[i + 1] += out.row_start[i];
+          resize_rows(out, rolling);
+#pragma omp parallel for schedule(static) if (size() > parallel_threshold)
+          for (std::size_t i = 0; i < n_rows; ++i)
+            {
+              std::uint32_t o = out.row_start[i];
+              for (std::uint32_t k = pairs.row_start[i]; k < pairs.row_start[i + 1]; ++k)
+                if (touching[k])
+                  {
+                    out.column[o]      = pairs.column[k];
+                    out.shear_force[o] = shear_force[k];
+                    if (rolling)
+                      out.rolling_moment[o] = rolling_moment[k];
+                    ++o;
+                  }
+            }
+          return;
+        }
+      // Renumbered: each contact goes to the row of its smaller new index,
+      // its history's sign flipped if the two ends swap places (the history
+      // is the force and moment on the first particle); then each row is put
+      // in column order.
+      std::fill(out.row_start.begin(), out.row_start.end(), 0);
       for (std::size_t k = 0; k < size(); ++k)
         if (touching[k])
-          {
-            std::uint32_t i = pairs.row_of[k], j = pairs.column[k];
-            Vector<dim>   f = shear_force[k];
-            Rotation<dim> m = with_rolling ? rolling_moment[k] : Rotation<dim>::Zero();
-            if (!old_to_new.empty())
-              {
-                i = old_to_new[i];
-                j = old_to_new[j];
-                if (i > j)
-                  {
-                    // The history is the force (and moment) on the first
-                    // particle: it changes sign when the two swap places.
-                    std::swap(i, j);
-                    f = -f;
-                    m = -m;
-                  }
-              }
-            out.push_back({contact_key(i, j), f, m});
-          }
-      if (!old_to_new.empty())
-        std::sort(out.begin(), out.end(),
-                  [](const auto &a, const auto &b) { return a.key < b.key; });
-      return out;
+          ++out.row_start[std::min(old_to_new[pairs.row_of[k]], old_to_new[pairs.column[k]]) + 1];
+      for (std::size_t i = 0; i < n_rows; ++i)
+        out.row_start[i + 1] += out.row_start[i];
+      resize_rows(out, rolling);
+      {
+        std::vector<std::uint32_t> fill(out.row_start.begin(), out.row_start.end() - 1);
+        for (std::size_t k = 0; k < size(); ++k)
+          if (touching[k])
+            {
+              const std::uint32_t i = old_to_new[pairs.row_of[k]], j = old_to_new[pairs.column[k]];
+              const double        sign = i < j ? 1.0 : -1.0;
+              const std::uint32_t o    = fill[std::min(i, j)]++;
+              out.column[o]            = std::max(i, j);
+              out.shear_force[o]       = sign * shear_force[k];
+              if (rolling)
+                out.rolling_moment[o] = sign * rolling_moment[k];
+            }
+      }
+#pragma omp parallel for schedule(static) if (size() > parallel_threshold)
+      for (std::size_t i = 0; i < n_rows; ++i)
+        // Insertion sort: a row holds a few contacts.
+        for (std::uint32_t o = out.row_start[i] + 1; o < out.row_start[i + 1]; ++o)
+          for (std::uint32_t q = o; q > out.row_start[i] && out.column[q - 1] > out.column[q]; --q)
+            {
+              std::swap(out.column[q - 1], out.column[q]);
+              std::swap(out.shear_force[q - 1], out.shear_force[q]);
+              if (rolling)
+                std::swap(out.rolling_moment[q - 1], out.rolling_moment[q]);
+            }
     }
 
     /// Adopt a new pair index (for `n_particles` particles), carrying `history`.
-    void adopt(PairIndex &&new_pairs, const std::vector<CarriedHistory<dim>> &history,
-               const std::size_t n_particles)
+    void adopt(PairIndex &&new_pairs, const HistoryRows<dim> &history, const std::size_t n_particles)
     {
       pairs = std::move(new_pairs);
-      std::vector<std::uint64_t> keys(size());
-      for (std::size_t k = 0; k < size(); ++k)
-        keys[k] = contact_key(pairs.row_of[k], pairs.column[k]);
-      merge_history(history, keys, shear_force, touching, with_rolling ? &rolling_moment : nullptr);
-      bonded.assign(size(), 0);
-      set_record_forces(record_forces);
+      adopt(history, n_particles);
+    }
+
+    /// The pair index was rebuilt in place (for `n_particles` particles):
+    /// give each pair the history of the same pair in `history` (empty, or
+    /// one row per particle), zero for a new one, row by row in parallel;
+    /// clear the bond flags and the force record, and cut the blocks.
+    void adopt(const HistoryRows<dim> &history, const std::size_t n_particles)
+    {
+      const std::size_t n_rows = pairs.row_start.empty() ? 0 : pairs.row_start.size() - 1;
+      const bool        carried = !history.row_start.empty();
+      if (carried && history.rows() != n_rows)
+        throw std::logic_error("ContactList::adopt: the history has " +
+                               std::to_string(history.rows()) + " rows, the pair index " +
+                               std::to_string(n_rows));
+      const std::size_t m = size();
+      resize_for_overwrite(shear_force, m);
+      resize_for_overwrite(touching, m);
+      resize_for_overwrite(rolling_moment, with_rolling ? m : 0);
+      resize_for_overwrite(bonded, m);
+      resize_for_overwrite(force, record_forces ? m : 0);
+      const bool rolling = with_rolling, record = record_forces;
+#pragma omp parallel for schedule(static) if (m > parallel_threshold)
+      for (std::size_t i = 0; i < n_rows; ++i)
+        {
+          std::uint32_t       o     = carried ? history.row_start[i] : 0;
+          const std::uint32_t o_end = carried ? history.row_start[i + 1] : 0;
+          for (std::uint32_t k = pairs.row_start[i]; k < pairs.row_start[i + 1]; ++k)
+            {
+              const std::uint32_t j = pairs.column[k];
+              while (o < o_end && history.column[o] < j)
+                ++o;
+              if (o < o_end && history.column[o] == j)
+                {
+                  shear_force[k] = history.shear_force[o];
+                  if (rolling)
+                    rolling_moment[k] = history.rolling_moment[o];
+                  touching[k] = 1;
+                  ++o;
+                }
+              else
+                {
+                  shear_force[k].setZero();
+                  if (rolling)
+                    rolling_moment[k].setZero();
+                  touching[k] = 0;
+                }
+              bonded[k] = 0;
+              if (record)
+                force[k].setZero();
+            }
+        }
       make_blocks();
       n_indexed = n_particles;
     }
@@ -269,6 +408,14 @@ namespace dem
 
   private:
     mutable Shares shares_;
+
+    static void resize_rows(HistoryRows<dim> &out, const bool rolling)
+    {
+      const std::size_t total = out.row_start.back();
+      out.column.resize(total);
+      out.shear_force.resize(total);
+      out.rolling_moment.resize(rolling ? total : 0);
+    }
   };
 
   /// Particle-wall contacts: candidates within the skin, sorted by (particle, wall).

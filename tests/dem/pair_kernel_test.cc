@@ -14,6 +14,7 @@
 #include <dem/search/neighbour_search.h>
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -247,6 +248,33 @@ namespace
         EXPECT_NEAR(t.dashpot_dissipation, ref.dashpot_dissipation,
                     1e-12 * ref.dashpot_dissipation);
       }
+
+    // The stiffness sums of the time-step estimate (add_contact_stiffness)
+    // run block by block, in parallel, and give each particle its terms in
+    // the order of the pair list: the same bits as the whole list in one
+    // block, on 1, 2 and 3 threads.
+    const std::vector<Wall<dim>> no_walls;
+    ContactList<dim>             one_block = c;
+    one_block.block_start                  = {0, static_cast<std::uint32_t>(n)};
+    WallContactList<dim>         wc_blocks, wc_one;
+    wc_blocks.index_blocks(c.block_start);
+    wc_one.index_blocks(one_block.block_start);
+    std::vector<double> kt_ref(n, 0.0), kr_ref(n, 0.0);
+    model->add_contact_stiffness(p, one_block, no_walls, wc_one, kt_ref, kr_ref);
+    std::size_t n_stiff = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      n_stiff += kt_ref[i] > 0 && kr_ref[i] > 0;
+    EXPECT_GT(n_stiff, n / 2);
+    const int threads_before = omp_get_max_threads();
+    for (const int threads : {1, 2, 3})
+      {
+        omp_set_num_threads(threads);
+        std::vector<double> kt(n, 0.0), kr(n, 0.0);
+        model->add_contact_stiffness(p, c, no_walls, wc_blocks, kt, kr);
+        EXPECT_EQ(kt, kt_ref) << threads << " threads";
+        EXPECT_EQ(kr, kr_ref) << threads << " threads";
+      }
+    omp_set_num_threads(threads_before);
   }
 } // namespace
 
