@@ -128,6 +128,7 @@ namespace dem
           const int first_share = omp_get_thread_num(), team = omp_get_num_threads();
           for (int t = first_share; t < shares; t += team)
             {
+              const double      start = omp_get_wtime();
               const std::size_t a = share[t], e = share[t + 1];
               const auto        waits   = waiting_blocks(a, e, n_blocks);
               const auto        waiting = [&](const std::size_t s) {
@@ -148,6 +149,7 @@ namespace dem
               // An odd last block (the loop ran its even neighbour).
               if (e > a && (e - 1) % 2 == 1 && !waiting(e - 1))
                 run_block(e - 1);
+              c.add_share_seconds(t, omp_get_wtime() - start);
             }
           for (int t = first_share; t < shares; t += team)
             {
@@ -155,15 +157,21 @@ namespace dem
               if (waits.first)
                 {
                   signals_.wait(share[t] - 1);
+                  const double start = omp_get_wtime();
                   run_block(share[t]);
+                  c.add_share_seconds(t, omp_get_wtime() - start);
                 }
               if (waits.second)
                 {
                   signals_.wait(share[t + 1]);
+                  const double start = omp_get_wtime();
                   run_block(share[t + 1] - 1);
+                  c.add_share_seconds(t, omp_get_wtime() - start);
                 }
             }
         }
+        if (shares > 1 && c.size() > parallel_threshold)
+          c.retune_shares(); // (the threads' speeds, measured above)
         ContactTotals total{};
         for (const auto &t : partial)
           total += t;

@@ -208,6 +208,8 @@ namespace dem
           begin = end;
         }
       shares_ = Shares{};
+      std::fill(share_seconds_.begin(), share_seconds_.end(), 0.0);
+      timed_runs_ = 0;
     }
 
     /// The shares of a team of `threads` (computed on the first call after
@@ -216,20 +218,60 @@ namespace dem
     {
       if (shares_.threads != threads || shares_.block.empty())
         {
-          const std::size_t        n_b = n_blocks();
-          std::vector<std::size_t> block_pairs(n_b), block_rows(n_b);
-          for (std::size_t s = 0; s < n_b; ++s)
+          if (speed_.size() != threads)
             {
-              block_pairs[s] = pairs.row_start[block_start[s + 1]] - pairs.row_start[block_start[s]];
-              block_rows[s]  = block_start[s + 1] - block_start[s];
+              speed_.assign(threads, 1.0);
+              share_seconds_.assign(threads, 0.0);
+              timed_runs_ = 0;
             }
-          shares_.threads = threads;
-          shares_.block   = balance_shares(block_pairs, block_rows, threads);
-          shares_.row.resize(shares_.block.size());
-          for (std::size_t t = 0; t < shares_.block.size(); ++t)
-            shares_.row[t] = n_b > 0 ? block_start[shares_.block[t]] : 0;
+          balance(threads);
         }
       return shares_;
+    }
+
+    /// Add the seconds the pair kernel took over the blocks of share t (each
+    /// thread its own share's; waiting not counted).
+    void add_share_seconds(const unsigned int t, const double seconds) const
+    {
+      if (t < share_seconds_.size())
+        share_seconds_[t] += seconds;
+    }
+
+    /// Runs of the pair kernel between two measurements of the threads' speeds.
+    static constexpr unsigned int retune_runs = 64;
+
+    /// After a run of the pair kernel (outside the parallel region): every
+    /// retune_runs runs, each thread's speed is measured as its share's
+    /// weighted pairs and rows (balance_shares()) per second, and the shares
+    /// are balanced again on those speeds, so that a thread that runs slower
+    /// (its core shared with other work) gets less. Only which thread
+    /// computes what changes, never the result.
+    void retune_shares() const
+    {
+      const unsigned int T = shares_.threads;
+      if (T < 2 || share_seconds_.size() != T || shares_.block.size() != T + 1 ||
+          ++timed_runs_ < retune_runs)
+        return;
+      timed_runs_ = 0;
+      std::vector<double> rate(T);
+      double              mean = 0;
+      for (unsigned int t = 0; t < T; ++t)
+        {
+          const std::size_t first = block_start[shares_.block[t]], last = block_start[shares_.block[t + 1]];
+          const double      work  = double(pairs.row_start[last] - pairs.row_start[first]) +
+                                share_row_weight * double(last - first);
+          if (share_seconds_[t] <= 0 || work <= 0)
+            {
+              std::fill(share_seconds_.begin(), share_seconds_.end(), 0.0);
+              return;
+            }
+          rate[t] = work / share_seconds_[t];
+          mean += rate[t] / T;
+        }
+      std::fill(share_seconds_.begin(), share_seconds_.end(), 0.0);
+      for (unsigned int t = 0; t < T; ++t) // half way to the measured speeds
+        speed_[t] = 0.5 * speed_[t] + 0.5 * rate[t] / mean;
+      balance(T);
     }
 
     /// Record the pairs' forces (force sized to the list) or not (empty).
@@ -408,6 +450,27 @@ namespace dem
 
   private:
     mutable Shares shares_;
+    /// The threads' measured speeds (relative, 1 at first), the kernel's
+    /// seconds per share since they were last measured, and the runs since.
+    mutable std::vector<double> speed_, share_seconds_;
+    mutable unsigned int        timed_runs_ = 0;
+
+    /// The shares of a team of `threads` on the threads' speeds.
+    void balance(const unsigned int threads) const
+    {
+      const std::size_t        n_b = n_blocks();
+      std::vector<std::size_t> block_pairs(n_b), block_rows(n_b);
+      for (std::size_t s = 0; s < n_b; ++s)
+        {
+          block_pairs[s] = pairs.row_start[block_start[s + 1]] - pairs.row_start[block_start[s]];
+          block_rows[s]  = block_start[s + 1] - block_start[s];
+        }
+      shares_.threads = threads;
+      shares_.block   = balance_shares(block_pairs, block_rows, threads, &speed_);
+      shares_.row.resize(shares_.block.size());
+      for (std::size_t t = 0; t < shares_.block.size(); ++t)
+        shares_.row[t] = n_b > 0 ? block_start[shares_.block[t]] : 0;
+    }
 
     static void resize_rows(HistoryRows<dim> &out, const bool rolling)
     {

@@ -85,15 +85,26 @@ namespace dem
    * even fractions of the total, then each cut moved to its best place with
    * the others fixed, in sweeps until none moves.
    *
+   * With `speed` (one entry per thread, null: all 1) thread t's P_t and R_t
+   * count as P_t / speed[t] and R_t / speed[t]: a thread measured slower
+   * gets less.
+   *
    * The shares decide only which thread computes what: the result of a step
    * does not depend on them.
    */
   inline std::vector<std::uint32_t> balance_shares(const std::vector<std::size_t> &pairs,
                                                    const std::vector<std::size_t> &rows,
-                                                   const unsigned int           threads)
+                                                   const unsigned int           threads,
+                                                   const std::vector<double>   *speed = nullptr)
   {
     const std::size_t n_blocks = pairs.size();
     const unsigned    T        = std::max(1u, threads);
+    const auto        rate     = [&](const unsigned t) {
+      return speed && speed->size() == T && (*speed)[t] > 0 ? (*speed)[t] : 1.0;
+    };
+    double rate_sum = 0;
+    for (unsigned t = 0; t < T; ++t)
+      rate_sum += rate(t);
     // Prefix sums: pair[s] and row[s] over blocks 0..s-1.
     std::vector<double> pair(n_blocks + 1, 0), row(n_blocks + 1, 0);
     for (std::size_t s = 0; s < n_blocks; ++s)
@@ -104,9 +115,11 @@ namespace dem
     const auto total = [&](const std::size_t s) { return pair[s] + share_row_weight * row[s]; };
     std::vector<std::uint32_t> bound(T + 1, 0);
     bound[T] = static_cast<std::uint32_t>(n_blocks);
+    double rate_before = 0; // of the threads before t
     for (unsigned t = 1; t < T; ++t)
       {
-        const double goal = total(n_blocks) * t / T;
+        rate_before += rate(t - 1);
+        const double goal = total(n_blocks) * rate_before / rate_sum;
         std::size_t  s    = bound[t - 1];
         while (s < n_blocks && total(s) < goal)
           ++s;
@@ -116,8 +129,8 @@ namespace dem
       double p = 0, r = 0;
       for (unsigned t = 0; t < T; ++t)
         {
-          p = std::max(p, pair[bound[t + 1]] - pair[bound[t]]);
-          r = std::max(r, row[bound[t + 1]] - row[bound[t]]);
+          p = std::max(p, (pair[bound[t + 1]] - pair[bound[t]]) / rate(t));
+          r = std::max(r, (row[bound[t + 1]] - row[bound[t]]) / rate(t));
         }
       return p + share_row_weight * r;
     };

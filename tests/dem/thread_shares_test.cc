@@ -1,4 +1,5 @@
 // The threads' shares of the pair kernel's blocks (dem/core/thread_shares.h).
+#include <dem/core/contact_list.h>
 #include <dem/core/deterministic_reduction.h>
 #include <dem/core/thread_shares.h>
 
@@ -51,6 +52,61 @@ TEST(ThreadShares, EqualBlocksSplitEvenly)
   EXPECT_EQ(balance_shares(pairs, rows, 1), (std::vector<std::uint32_t>{0, 8}));
   EXPECT_EQ(balance_shares(pairs, rows, 2), (std::vector<std::uint32_t>{0, 4, 8}));
   EXPECT_EQ(balance_shares(pairs, rows, 4), (std::vector<std::uint32_t>{0, 2, 4, 6, 8}));
+}
+
+// Threads of different measured speeds: a thread three times as fast gets
+// three times the blocks; speeds of the wrong size count as even.
+TEST(ThreadShares, FasterThreadsGetMoreBlocks)
+{
+  const std::vector<std::size_t> pairs(8, 1000), rows(8, 200);
+  const std::vector<double>      speed{1.0, 3.0}, three{1.0, 1.0, 1.0};
+  EXPECT_EQ(balance_shares(pairs, rows, 2, &speed), (std::vector<std::uint32_t>{0, 2, 8}));
+  const std::vector<double> reverse{3.0, 1.0};
+  EXPECT_EQ(balance_shares(pairs, rows, 2, &reverse), (std::vector<std::uint32_t>{0, 6, 8}));
+  EXPECT_EQ(balance_shares(pairs, rows, 2, &three), (std::vector<std::uint32_t>{0, 4, 8}));
+}
+
+// A ContactList measures the threads' speeds from the kernel's seconds per
+// share: a thread that takes twice as long for the same work gets less after
+// retune_runs runs of the kernel, and the shares still cover all blocks.
+TEST(ThreadShares, ContactListGivesLessToASlowerThread)
+{
+  // A chain of 8000 particles: pairs (i, i + 1), several blocks.
+  const std::size_t n = 8000;
+  PairIndex         index;
+  index.row_start.resize(n + 1);
+  for (std::size_t i = 0; i <= n; ++i)
+    index.row_start[i] = static_cast<std::uint32_t>(std::min(i, n - 1));
+  for (std::uint32_t i = 0; i + 1 < n; ++i)
+    {
+      index.row_of.push_back(i);
+      index.column.push_back(i + 1);
+    }
+  ContactList<3> c;
+  c.adopt(std::move(index), {}, n);
+  ASSERT_GE(c.n_blocks(), 4u);
+  const auto even = c.thread_shares(2);
+  expect_cover(even.block, 2, c.n_blocks());
+  const auto work = [&](const ContactList<3>::Shares &s, const unsigned t) {
+    const std::size_t a = c.block_start[s.block[t]], e = c.block_start[s.block[t + 1]];
+    return double(c.pairs.row_start[e] - c.pairs.row_start[a]) + share_row_weight * double(e - a);
+  };
+  // Seconds in proportion to the work, thread 0 at half the speed.
+  for (unsigned run = 0; run + 1 < ContactList<3>::retune_runs; ++run)
+    {
+      c.add_share_seconds(0, 2e-9 * work(even, 0));
+      c.add_share_seconds(1, 1e-9 * work(even, 1));
+      c.retune_shares();
+      EXPECT_EQ(c.thread_shares(2).block, even.block) << "retuned after " << run + 1 << " runs";
+    }
+  c.add_share_seconds(0, 2e-9 * work(even, 0));
+  c.add_share_seconds(1, 1e-9 * work(even, 1));
+  c.retune_shares();
+  const auto tuned = c.thread_shares(2);
+  expect_cover(tuned.block, 2, c.n_blocks());
+  EXPECT_LT(tuned.block[1], even.block[1]);
+  EXPECT_LT(work(tuned, 0), 0.9 * work(tuned, 1));
+  EXPECT_EQ(tuned.row[1], c.block_start[tuned.block[1]]);
 }
 
 // An odd count of equal blocks: the best of two shares has one block more
