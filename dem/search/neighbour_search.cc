@@ -154,11 +154,10 @@ namespace dem
     // Pairs across levels: each particle looks for partners in every coarser
     // level, over the cells its reach covers. The pairs come out in an order
     // that depends on the threads, but the list made of them below (rows
-    // sorted) does not. The threads' arrays are kept from one build to the
-    // next. Each candidate is written after the finds so far, which grow by
-    // it if it is a pair: no branch on a test whose outcome no predictor
-    // guesses.
-    auto &found_by_thread = found_;
+    // sorted) does not. Each candidate is written after the finds so far,
+    // which grow by it if it is a pair: no branch on a test whose outcome no
+    // predictor guesses.
+    std::vector<std::vector<std::uint32_t>> found_by_thread;
     // The forward half of the neighbour cells: offsets in {-1, 0, 1}^dim
     // whose last nonzero component (the slowest axis) is +1.
     constexpr int n_forward_offsets = dim == 2 ? 4 : 13;
@@ -180,9 +179,10 @@ namespace dem
       found_by_thread.resize(omp_get_num_threads());
       std::vector<std::uint32_t> &found = found_by_thread[omp_get_thread_num()];
       std::size_t                 used  = 0;
-      // Room for `more` candidates after the finds; grown by a quarter at a
-      // time (the arrays stay, so they should not hold much more than a
-      // build's finds).
+      // Room for a share of the last build's pairs and a tenth more; then
+      // room for `more` candidates after the finds, grown by a quarter at a
+      // time.
+      found.reserve(2 * (last_pairs_ + last_pairs_ / 10) / omp_get_num_threads() + 4096);
       const auto room = [&](const std::size_t more) {
         if (found.size() < used + 2 * more)
           {
@@ -302,6 +302,7 @@ namespace dem
     std::size_t n_found = 0;
     for (const auto &f : found_by_thread)
       n_found += f.size() / 2;
+    last_pairs_ = n_found;
     resize_for_overwrite(pairs.column, n_found);
     resize_for_overwrite(pairs.row_of, n_found);
     for (const auto &f : found_by_thread)
@@ -431,8 +432,6 @@ namespace dem
   std::size_t NeighbourSearch<dim>::memory_bytes() const
   {
     std::size_t bytes = level_of_.capacity() + cell_index_.capacity() * 4;
-    for (const auto &f : found_)
-      bytes += f.capacity() * 4;
     for (const auto &level : levels_)
       bytes += (level.cell_start.capacity() + level.particles.capacity()) * 4;
     return bytes;

@@ -79,7 +79,7 @@ namespace dem
     Vector<dim>                lower_;
     // Scratch, kept to avoid allocation at each rebuild.
     std::vector<std::uint32_t> cell_index_;
-    /// Each thread's finds of the last build, (p, q) after one another.
-    std::vector<std::vector<std::uint32_t>> found_;
+    /// Pairs of the last build (the threads' arrays of finds are sized on it).
+    std::size_t last_pairs_ = 0;
   };
 } // namespace dem
