@@ -365,17 +365,43 @@ namespace dem
                 out.rolling_moment[o] = sign * rolling_moment[k];
             }
       }
-#pragma omp parallel for schedule(static) if (size() > parallel_threshold)
+#pragma omp parallel for schedule(dynamic, 256) if (size() > parallel_threshold)
       for (std::size_t i = 0; i < n_rows; ++i)
-        // Insertion sort: a row holds a few contacts.
-        for (std::uint32_t o = out.row_start[i] + 1; o < out.row_start[i + 1]; ++o)
-          for (std::uint32_t q = o; q > out.row_start[i] && out.column[q - 1] > out.column[q]; --q)
+        {
+          const std::uint32_t first = out.row_start[i], last = out.row_start[i + 1];
+          if (last - first <= 16) // a few contacts: by insertion
+            for (std::uint32_t o = first + 1; o < last; ++o)
+              for (std::uint32_t q = o; q > first && out.column[q - 1] > out.column[q]; --q)
+                {
+                  std::swap(out.column[q - 1], out.column[q]);
+                  std::swap(out.shear_force[q - 1], out.shear_force[q]);
+                  if (rolling)
+                    std::swap(out.rolling_moment[q - 1], out.rolling_moment[q]);
+                }
+          else // many (a large particle): through a sorted index
             {
-              std::swap(out.column[q - 1], out.column[q]);
-              std::swap(out.shear_force[q - 1], out.shear_force[q]);
+              std::vector<std::uint32_t> order(last - first);
+              for (std::uint32_t o = 0; o < order.size(); ++o)
+                order[o] = first + o;
+              std::sort(order.begin(), order.end(), [&](const std::uint32_t a, const std::uint32_t b) {
+                return out.column[a] < out.column[b];
+              });
+              const std::vector<std::uint32_t> column(out.column.begin() + first,
+                                                      out.column.begin() + last);
+              const std::vector<Vector<dim>>   shear(out.shear_force.begin() + first,
+                                                     out.shear_force.begin() + last);
+              std::vector<Rotation<dim>>       moment;
               if (rolling)
-                std::swap(out.rolling_moment[q - 1], out.rolling_moment[q]);
+                moment.assign(out.rolling_moment.begin() + first, out.rolling_moment.begin() + last);
+              for (std::uint32_t o = 0; o < order.size(); ++o)
+                {
+                  out.column[first + o]      = column[order[o] - first];
+                  out.shear_force[first + o] = shear[order[o] - first];
+                  if (rolling)
+                    out.rolling_moment[first + o] = moment[order[o] - first];
+                }
             }
+        }
     }
 
     /// Adopt a new pair index (for `n_particles` particles), carrying `history`.

@@ -362,3 +362,105 @@ TYPED_TEST(ContactHistory, ShearForceChangesSignWhenAPairSwapsItsOrder)
   EXPECT_LE((swapped.particles.spin[i] - reference.particles.spin[0]).norm(),
             1e-12 * (1e-3 / radius));
 }
+
+// The rows of the touching contacts' history after a renumbering of the
+// particles (ContactList::touching_rows): every touching pair lands in the row
+// of its smaller new index, its history negated if its ends swapped, the rows
+// in column order, also a row of many contacts (particle 0 touches 40 others;
+// rows of more than 16 are sorted another way than short ones); untouched
+// pairs are left out. Then adopt() gives each pair of the renumbered list its
+// history back.
+TEST(ContactHistoryRows, RenumberedRowsHoldEveryTouchingPairOnce)
+{
+  const std::uint32_t n = 60;
+  PairIndex           index;
+  index.row_start.assign(n + 1, 0);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> list;
+  for (std::uint32_t j = 1; j <= 40; ++j)
+    list.push_back({0, j}); // a large particle
+  for (std::uint32_t i = 1; i + 3 < n; i += 2)
+    list.push_back({i, i + 3});
+  std::sort(list.begin(), list.end());
+  for (const auto &[i, j] : list)
+    {
+      ++index.row_start[i + 1];
+      index.row_of.push_back(i);
+      index.column.push_back(j);
+    }
+  for (std::uint32_t i = 0; i < n; ++i)
+    index.row_start[i + 1] += index.row_start[i];
+  ContactList<3> c;
+  c.adopt(std::move(index), {}, n);
+  std::map<std::pair<std::uint32_t, std::uint32_t>, Vector<3>> old;
+  for (std::size_t k = 0; k < c.size(); ++k)
+    if (k % 5 != 3) // some pairs do not touch
+      {
+        c.touching[k]    = 1;
+        c.shear_force[k] = Vector<3>(double(k) + 0.25, -double(k), 1.0 / (k + 1));
+        old[{c.pairs.row_of[k], c.pairs.column[k]}] = c.shear_force[k];
+      }
+  std::vector<std::uint32_t> old_to_new(n);
+  for (std::uint32_t i = 0; i < n; ++i)
+    old_to_new[i] = (37 * i + 11) % n; // a permutation (37 and 60 coprime)
+  ASSERT_NE(old_to_new[0], 0u);
+
+  HistoryRows<3> rows;
+  c.touching_rows(old_to_new, rows);
+  ASSERT_EQ(rows.rows(), n);
+  ASSERT_EQ(rows.column.size(), old.size());
+  std::size_t n_swapped = 0, longest = 0;
+  for (std::uint32_t a = 0; a < n; ++a)
+    {
+      longest = std::max<std::size_t>(longest, rows.row_start[a + 1] - rows.row_start[a]);
+      for (std::uint32_t o = rows.row_start[a]; o < rows.row_start[a + 1]; ++o)
+        {
+          if (o > rows.row_start[a])
+            {
+              EXPECT_LT(rows.column[o - 1], rows.column[o]) << "row " << a;
+            }
+          const std::uint32_t b = rows.column[o];
+          EXPECT_LT(a, b);
+          // The old pair of these two particles.
+          const auto     i = std::find(old_to_new.begin(), old_to_new.end(), a) - old_to_new.begin();
+          const auto     j = std::find(old_to_new.begin(), old_to_new.end(), b) - old_to_new.begin();
+          const bool     swapped = i > j;
+          const auto     it = old.find({std::uint32_t(std::min(i, j)), std::uint32_t(std::max(i, j))});
+          ASSERT_NE(it, old.end()) << "pair " << a << " " << b;
+          EXPECT_EQ(rows.shear_force[o], swapped ? Vector<3>(-it->second) : it->second);
+          n_swapped += swapped;
+        }
+    }
+  EXPECT_GT(longest, 16u); // (27: particle 0's partners of a larger new index)
+  EXPECT_GT(n_swapped, 5u);
+
+  // The same pairs in the new numbering, rebuilt, get their history back.
+  PairIndex renumbered;
+  renumbered.row_start.assign(n + 1, 0);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> new_list;
+  for (const auto &[i, j] : list)
+    new_list.push_back({std::min(old_to_new[i], old_to_new[j]), std::max(old_to_new[i], old_to_new[j])});
+  std::sort(new_list.begin(), new_list.end());
+  for (const auto &[i, j] : new_list)
+    {
+      ++renumbered.row_start[i + 1];
+      renumbered.row_of.push_back(i);
+      renumbered.column.push_back(j);
+    }
+  for (std::uint32_t i = 0; i < n; ++i)
+    renumbered.row_start[i + 1] += renumbered.row_start[i];
+  c.adopt(std::move(renumbered), rows, n);
+  std::size_t n_touching = 0;
+  for (std::size_t k = 0; k < c.size(); ++k)
+    {
+      const std::uint32_t a = c.pairs.row_of[k], b = c.pairs.column[k];
+      const auto i = std::find(old_to_new.begin(), old_to_new.end(), a) - old_to_new.begin();
+      const auto j = std::find(old_to_new.begin(), old_to_new.end(), b) - old_to_new.begin();
+      const auto it = old.find({std::uint32_t(std::min(i, j)), std::uint32_t(std::max(i, j))});
+      EXPECT_EQ(c.touching[k], it != old.end() ? 1 : 0);
+      const Vector<3> expected =
+        it == old.end() ? Vector<3>::Zero() : (i > j ? Vector<3>(-it->second) : it->second);
+      EXPECT_EQ(c.shear_force[k], expected);
+      n_touching += c.touching[k];
+    }
+  EXPECT_EQ(n_touching, old.size());
+}
