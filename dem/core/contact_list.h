@@ -50,7 +50,6 @@ namespace dem
     /// Empty for laws without rolling resistance.
     std::vector<Rotation<dim>> rolling_moment;
 
-    bool        empty() const { return column.empty(); }
     std::size_t rows() const { return row_start.empty() ? 0 : row_start.size() - 1; }
 
     /// The rows of a list of histories sorted by key, for n particles.

@@ -373,24 +373,29 @@ TYPED_TEST(ContactHistory, ShearForceChangesSignWhenAPairSwapsItsOrder)
 TEST(ContactHistoryRows, RenumberedRowsHoldEveryTouchingPairOnce)
 {
   const std::uint32_t n = 60;
-  PairIndex           index;
-  index.row_start.assign(n + 1, 0);
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> list;
+  using Pairs = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+  // The pair index of a list of pairs (i < j), sorted here.
+  const auto index_of = [&](Pairs pairs) {
+    std::sort(pairs.begin(), pairs.end());
+    PairIndex index;
+    index.row_start.assign(n + 1, 0);
+    for (const auto &[i, j] : pairs)
+      {
+        ++index.row_start[i + 1];
+        index.row_of.push_back(i);
+        index.column.push_back(j);
+      }
+    for (std::uint32_t i = 0; i < n; ++i)
+      index.row_start[i + 1] += index.row_start[i];
+    return index;
+  };
+  Pairs list;
   for (std::uint32_t j = 1; j <= 40; ++j)
     list.push_back({0, j}); // a large particle
   for (std::uint32_t i = 1; i + 3 < n; i += 2)
     list.push_back({i, i + 3});
-  std::sort(list.begin(), list.end());
-  for (const auto &[i, j] : list)
-    {
-      ++index.row_start[i + 1];
-      index.row_of.push_back(i);
-      index.column.push_back(j);
-    }
-  for (std::uint32_t i = 0; i < n; ++i)
-    index.row_start[i + 1] += index.row_start[i];
   ContactList<3> c;
-  c.adopt(std::move(index), {}, n);
+  c.adopt(index_of(list), {}, n);
   std::map<std::pair<std::uint32_t, std::uint32_t>, Vector<3>> old;
   for (std::size_t k = 0; k < c.size(); ++k)
     if (k % 5 != 3) // some pairs do not touch
@@ -434,21 +439,10 @@ TEST(ContactHistoryRows, RenumberedRowsHoldEveryTouchingPairOnce)
   EXPECT_GT(n_swapped, 5u);
 
   // The same pairs in the new numbering, rebuilt, get their history back.
-  PairIndex renumbered;
-  renumbered.row_start.assign(n + 1, 0);
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> new_list;
+  Pairs renumbered;
   for (const auto &[i, j] : list)
-    new_list.push_back({std::min(old_to_new[i], old_to_new[j]), std::max(old_to_new[i], old_to_new[j])});
-  std::sort(new_list.begin(), new_list.end());
-  for (const auto &[i, j] : new_list)
-    {
-      ++renumbered.row_start[i + 1];
-      renumbered.row_of.push_back(i);
-      renumbered.column.push_back(j);
-    }
-  for (std::uint32_t i = 0; i < n; ++i)
-    renumbered.row_start[i + 1] += renumbered.row_start[i];
-  c.adopt(std::move(renumbered), rows, n);
+    renumbered.push_back({std::min(old_to_new[i], old_to_new[j]), std::max(old_to_new[i], old_to_new[j])});
+  c.adopt(index_of(renumbered), rows, n);
   std::size_t n_touching = 0;
   for (std::size_t k = 0; k < c.size(); ++k)
     {
