@@ -107,68 +107,24 @@ namespace dem
                  i < end; ++i)
               if (!p.in_clump(i))
                 f_sum[i] += p.mass[i] * *gravity;
-          if (even)
-            signals_.signal(s);
         };
-        // A share's blocks run in the order 0, 2, 1, 4, 3, ... (each odd
-        // block right after the even one that follows it): every particle
-        // gets its terms in the order of ContactList, and a large model's
-        // particles come from memory once a step, not once per pass over the
-        // even and over the odd blocks. A block that writes to a neighbouring
-        // share's particles after that share's block (waiting_blocks()) runs
-        // last, once that block is done, and that block, if it is a share's
-        // last, first; the blocks waited for are even ones, which never wait,
-        // so no thread waits for ever (also when one thread runs several
-        // shares).
+        // Each thread runs the blocks of its share (their particles are
+        // those it updates in the loops over particles), then takes the end
+        // of another share if that share's thread is behind (run_blocks());
+        // each block's seconds and work measure the thread's speed.
         const auto &share  = c.thread_shares(omp_get_max_threads()).block;
         const int   shares = static_cast<int>(share.size()) - 1;
-        signals_.start(n_blocks);
+        schedule_.start(n_blocks);
 #pragma omp parallel num_threads(shares) if (shares > 1 && c.size() > parallel_threshold)
         {
-          const int first_share = omp_get_thread_num(), team = omp_get_num_threads();
-          for (int t = first_share; t < shares; t += team)
-            {
-              const double      start = omp_get_wtime();
-              const std::size_t a = share[t], e = share[t + 1];
-              const auto        waits   = waiting_blocks(a, e, n_blocks);
-              const auto        waiting = [&](const std::size_t s) {
-                return (s == a && waits.first) || (s == e - 1 && waits.second);
-              };
-              // An even last block first: the next share's first block, odd,
-              // waits for it (an even block follows no other).
-              const bool early = e > a && (e - 1) % 2 == 0 && e < n_blocks;
-              if (early)
-                run_block(e - 1);
-              for (std::size_t s = a + a % 2; s < e; s += 2)
-                {
-                  if (!(early && s == e - 1))
-                    run_block(s);
-                  if (s > a && !waiting(s - 1))
-                    run_block(s - 1);
-                }
-              // An odd last block (the loop ran its even neighbour).
-              if (e > a && (e - 1) % 2 == 1 && !waiting(e - 1))
-                run_block(e - 1);
-              c.add_share_seconds(t, omp_get_wtime() - start);
-            }
-          for (int t = first_share; t < shares; t += team)
-            {
-              const auto waits = waiting_blocks(share[t], share[t + 1], n_blocks);
-              if (waits.first)
-                {
-                  signals_.wait(share[t] - 1);
-                  const double start = omp_get_wtime();
-                  run_block(share[t]);
-                  c.add_share_seconds(t, omp_get_wtime() - start);
-                }
-              if (waits.second)
-                {
-                  signals_.wait(share[t + 1]);
-                  const double start = omp_get_wtime();
-                  run_block(share[t + 1] - 1);
-                  c.add_share_seconds(t, omp_get_wtime() - start);
-                }
-            }
+          const int                              thread = omp_get_thread_num();
+          thread_local std::vector<std::size_t> deferred;
+          run_blocks(schedule_, share, n_blocks, thread, omp_get_num_threads(), deferred,
+                     [&](const std::size_t s) {
+                       const double start = omp_get_wtime();
+                       run_block(s);
+                       c.add_thread_work(thread, omp_get_wtime() - start, c.block_work(s));
+                     });
         }
         if (shares > 1 && c.size() > parallel_threshold)
           c.retune_shares(); // (the threads' speeds, measured above)
@@ -937,7 +893,7 @@ namespace dem
       std::vector<PairEntry<Law>>  particle_pairs_;
       std::vector<PairEntry<Law>>  wall_pairs_;
       /// The pair kernel's blocks done, for the threads that wait for them.
-      mutable BlockSignals signals_;
+      mutable BlockSchedule schedule_;
     };
   } // namespace
 

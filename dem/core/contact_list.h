@@ -121,9 +121,8 @@ namespace dem
    * then those of block s - 1; one of an odd block those of block s - 1, then
    * those of block s; inside a block the pairs go in list order. Each
    * particle so receives its terms in an order fixed by the list. The kernel
-   * keeps that order by running the blocks 0, 2, 1, 4, 3, ... within a
-   * thread's share of them, and a block that shares particles with the next
-   * or the previous share once that share's block is done (waiting_blocks()).
+   * keeps that order by running each odd block after both even blocks beside
+   * it, whichever threads run them (run_blocks()).
    */
   template <int dim>
   struct ContactList
@@ -207,7 +206,8 @@ namespace dem
           begin = end;
         }
       shares_ = Shares{};
-      std::fill(share_seconds_.begin(), share_seconds_.end(), 0.0);
+      std::fill(thread_seconds_.begin(), thread_seconds_.end(), 0.0);
+      std::fill(thread_work_.begin(), thread_work_.end(), 0.0);
       timed_runs_ = 0;
     }
 
@@ -217,10 +217,11 @@ namespace dem
     {
       if (shares_.threads != threads || shares_.block.empty())
         {
-          if (speed_.size() != threads)
+          if (threads > 1 && speed_.size() != threads) // (one thread needs no speeds)
             {
               speed_.assign(threads, 1.0);
-              share_seconds_.assign(threads, 0.0);
+              thread_seconds_.assign(threads, 0.0);
+              thread_work_.assign(threads, 0.0);
               timed_runs_ = 0;
             }
           balance(threads);
@@ -228,46 +229,54 @@ namespace dem
       return shares_;
     }
 
-    /// Add the seconds the pair kernel took over the blocks of share t (each
-    /// thread its own share's; waiting not counted).
-    void add_share_seconds(const unsigned int t, const double seconds) const
+    /// The work of block s in the units of balance_shares(): its candidate
+    /// pairs and share_row_weight per row.
+    double block_work(const std::size_t s) const
     {
-      if (t < share_seconds_.size())
-        share_seconds_[t] += seconds;
+      return double(pairs.row_start[block_start[s + 1]] - pairs.row_start[block_start[s]]) +
+             share_row_weight * double(block_start[s + 1] - block_start[s]);
+    }
+
+    /// Add that thread t ran blocks of the given work (block_work()) in the
+    /// given seconds in the pair kernel (waiting not counted).
+    void add_thread_work(const unsigned int t, const double seconds, const double work) const
+    {
+      if (shares_.threads > 1 && t < thread_seconds_.size())
+        {
+          thread_seconds_[t] += seconds;
+          thread_work_[t] += work;
+        }
     }
 
     /// Runs of the pair kernel between two measurements of the threads' speeds.
     static constexpr unsigned int retune_runs = 64;
 
     /// After a run of the pair kernel (outside the parallel region): every
-    /// retune_runs runs, each thread's speed is measured as its share's
-    /// weighted pairs and rows (balance_shares()) per second, and the shares
-    /// are balanced again on those speeds, so that a thread that runs slower
+    /// retune_runs runs, each thread's speed is measured as the work of the
+    /// blocks it ran per second (add_thread_work()), and the shares are
+    /// balanced again on those speeds, so that a thread that runs slower
     /// (its core shared with other work) gets less. Only which thread
     /// computes what changes, never the result.
     void retune_shares() const
     {
       const unsigned int T = shares_.threads;
-      if (T < 2 || share_seconds_.size() != T || shares_.block.size() != T + 1 ||
+      if (T < 2 || thread_seconds_.size() != T || shares_.block.size() != T + 1 ||
           ++timed_runs_ < retune_runs)
         return;
       timed_runs_ = 0;
       std::vector<double> rate(T);
       double              mean = 0;
+      bool                measured = true;
       for (unsigned int t = 0; t < T; ++t)
         {
-          const std::size_t first = block_start[shares_.block[t]], last = block_start[shares_.block[t + 1]];
-          const double      work  = double(pairs.row_start[last] - pairs.row_start[first]) +
-                                share_row_weight * double(last - first);
-          if (share_seconds_[t] <= 0 || work <= 0)
-            {
-              std::fill(share_seconds_.begin(), share_seconds_.end(), 0.0);
-              return;
-            }
-          rate[t] = work / share_seconds_[t];
+          measured = measured && thread_seconds_[t] > 0 && thread_work_[t] > 0;
+          rate[t]  = measured ? thread_work_[t] / thread_seconds_[t] : 0.0;
           mean += rate[t] / T;
         }
-      std::fill(share_seconds_.begin(), share_seconds_.end(), 0.0);
+      std::fill(thread_seconds_.begin(), thread_seconds_.end(), 0.0);
+      std::fill(thread_work_.begin(), thread_work_.end(), 0.0);
+      if (!measured)
+        return;
       for (unsigned int t = 0; t < T; ++t) // half way to the measured speeds
         speed_[t] = 0.5 * speed_[t] + 0.5 * rate[t] / mean;
       balance(T);
@@ -476,8 +485,9 @@ namespace dem
   private:
     mutable Shares shares_;
     /// The threads' measured speeds (relative, 1 at first), the kernel's
-    /// seconds per share since they were last measured, and the runs since.
-    mutable std::vector<double> speed_, share_seconds_;
+    /// seconds and work per thread since they were last measured, and the
+    /// runs since.
+    mutable std::vector<double> speed_, thread_seconds_, thread_work_;
     mutable unsigned int        timed_runs_ = 0;
 
     /// The shares of a team of `threads` on the threads' speeds.

@@ -4,6 +4,7 @@
 #include <dem/core/thread_shares.h>
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <atomic>
@@ -66,8 +67,8 @@ TEST(ThreadShares, FasterThreadsGetMoreBlocks)
   EXPECT_EQ(balance_shares(pairs, rows, 2, &three), (std::vector<std::uint32_t>{0, 4, 8}));
 }
 
-// A ContactList measures the threads' speeds from the kernel's seconds per
-// share: a thread that takes twice as long for the same work gets less after
+// A ContactList measures the threads' speeds from the kernel's seconds and
+// work per thread: a thread that takes twice as long for the same work gets less after
 // retune_runs runs of the kernel, and the shares still cover all blocks.
 TEST(ThreadShares, ContactListGivesLessToASlowerThread)
 {
@@ -94,13 +95,13 @@ TEST(ThreadShares, ContactListGivesLessToASlowerThread)
   // Seconds in proportion to the work, thread 0 at half the speed.
   for (unsigned run = 0; run + 1 < ContactList<3>::retune_runs; ++run)
     {
-      c.add_share_seconds(0, 2e-9 * work(even, 0));
-      c.add_share_seconds(1, 1e-9 * work(even, 1));
+      c.add_thread_work(0, 2e-9 * work(even, 0), work(even, 0));
+      c.add_thread_work(1, 1e-9 * work(even, 1), work(even, 1));
       c.retune_shares();
       EXPECT_EQ(c.thread_shares(2).block, even.block) << "retuned after " << run + 1 << " runs";
     }
-  c.add_share_seconds(0, 2e-9 * work(even, 0));
-  c.add_share_seconds(1, 1e-9 * work(even, 1));
+  c.add_thread_work(0, 2e-9 * work(even, 0), work(even, 0));
+  c.add_thread_work(1, 1e-9 * work(even, 1), work(even, 1));
   c.retune_shares();
   const auto tuned = c.thread_shares(2);
   expect_cover(tuned.block, 2, c.n_blocks());
@@ -142,30 +143,117 @@ TEST(ThreadShares, TwoThreadsFindTheBestCut)
     }
 }
 
-// A block waits for another share exactly when a block it must follow (an
-// odd block follows both its even neighbours, which write to its particles
-// too) lies in another share: checked against that rule on every share of up
-// to 12 blocks.
-TEST(ThreadShares, WaitingBlocksAreThoseThatFollowAnotherShare)
+namespace
 {
-  for (std::size_t n = 1; n <= 12; ++n)
-    for (std::size_t a = 0; a <= n; ++a)
-      for (std::size_t e = a; e <= n; ++e)
+  /// Runs run_blocks() on `team` threads over the shares `bound` of n blocks,
+  /// each block taking `delay(thread, s)` microseconds of spinning; returns,
+  /// per block, the number of runs, the thread that ran it and the stamps
+  /// (of one counter shared by all threads) of its start and end.
+  struct BlockRuns
+  {
+    std::vector<int>           runs, thread;
+    std::vector<std::uint64_t> begin, end;
+    int                        team = 0;
+  };
+
+  template <class Delay>
+  BlockRuns run_all(BlockSchedule &schedule, const std::vector<std::uint32_t> &bound,
+                    const std::size_t n, const int team, Delay &&delay)
+  {
+    std::vector<std::atomic<int>> runs(n);
+    BlockRuns                     out;
+    out.thread.assign(n, -1);
+    out.begin.assign(n, 0);
+    out.end.assign(n, 0);
+    std::atomic<std::uint64_t> clock{0};
+    schedule.start(n);
+#pragma omp parallel num_threads(team)
+    {
+      const int                t = omp_get_thread_num();
+      std::vector<std::size_t> deferred;
+#pragma omp single
+      out.team = omp_get_num_threads();
+      run_blocks(schedule, bound, n, t, omp_get_num_threads(), deferred, [&](const std::size_t s) {
+        out.begin[s] = clock.fetch_add(1) + 1;
+        runs[s].fetch_add(1);
+        out.thread[s]    = t;
+        const double end = omp_get_wtime() + 1e-6 * delay(t, s);
+        while (omp_get_wtime() < end)
+          {
+          }
+        out.end[s] = clock.fetch_add(1) + 1;
+      });
+    }
+    for (std::size_t s = 0; s < n; ++s)
+      out.runs.push_back(runs[s].load());
+    return out;
+  }
+} // namespace
+
+// Every block runs once, and each odd block after both its even neighbours
+// have ended (the order that fixes each particle's sums): on 1 to 4 threads,
+// every share cut of up to 9 blocks and random ones of up to 40, the blocks
+// taking random times, so that threads take blocks of other shares.
+TEST(ThreadShares, RunBlocksRunsEachBlockOnceAfterItsEvenNeighbours)
+{
+  std::mt19937_64 rng(5);
+  BlockSchedule   schedule;
+  const auto      check = [&](const std::vector<std::uint32_t> &bound, const std::size_t n,
+                         const int team) {
+    std::vector<int> cost(n);
+    for (auto &c : cost)
+      c = static_cast<int>(rng() % 40);
+    const BlockRuns r = run_all(schedule, bound, n, team, [&](int, std::size_t s) { return cost[s]; });
+    for (std::size_t s = 0; s < n; ++s)
+      {
+        ASSERT_EQ(r.runs[s], 1) << "block " << s << " of " << n << ", team " << team;
+        if (s % 2 == 1)
+          {
+            EXPECT_GT(r.begin[s], r.end[s - 1]) << "block " << s << " of " << n;
+            if (s + 1 < n)
+              {
+                EXPECT_GT(r.begin[s], r.end[s + 1]) << "block " << s << " of " << n;
+              }
+          }
+      }
+  };
+  for (const int team : {1, 2, 3, 4})
+    {
+      for (std::uint32_t n = 1; n <= 9; ++n)
+        for (std::uint32_t k = 0; k <= n; ++k)
+          {
+            check({0, k, n}, n, team);
+            check({0, k / 2, k, n}, n, team);
+          }
+      for (int trial = 0; trial < 20; ++trial)
         {
-          std::size_t expect_first = 0, expect_last = 0;
-          for (std::size_t s = a; s < e; ++s)
-            {
-              if (s % 2 == 0)
-                continue;
-              const bool before = s < a + 1;                // block s - 1 elsewhere
-              const bool after  = s + 1 < n && s + 1 >= e;  // block s + 1 elsewhere
-              if (before || after)
-                (s == a ? expect_first : expect_last) += 1;
-            }
-          const auto waits = waiting_blocks(a, e, n);
-          EXPECT_EQ(waits.first, expect_first == 1) << n << " " << a << " " << e;
-          EXPECT_EQ(waits.second, expect_last == 1) << n << " " << a << " " << e;
+          const std::uint32_t        n = 10 + rng() % 31;
+          std::vector<std::uint32_t> bound{0, static_cast<std::uint32_t>(rng() % (n + 1)),
+                                           static_cast<std::uint32_t>(rng() % (n + 1)),
+                                           static_cast<std::uint32_t>(rng() % (n + 1)), n};
+          std::sort(bound.begin(), bound.end());
+          check(bound, n, team);
         }
+    }
+}
+
+// A thread slowed down (its blocks take 300 times as long) gets help: the
+// other thread, done with its share, runs most of the slow thread's share.
+TEST(ThreadShares, RunBlocksLetsAThreadTakeTheEndOfASlowerShare)
+{
+  BlockSchedule   schedule;
+  const std::size_t n = 16;
+  const BlockRuns r = run_all(schedule, {0, 8, 16}, n, 2,
+                              [](const int t, std::size_t) { return t == 0 ? 10000 : 30; });
+  if (r.team < 2)
+    GTEST_SKIP() << "one thread only";
+  int by_1 = 0;
+  for (std::size_t s = 0; s < n; ++s)
+    {
+      EXPECT_EQ(r.runs[s], 1);
+      by_1 += r.thread[s] == 1;
+    }
+  EXPECT_GE(by_1, 12);
 }
 
 // More threads: the shares cover the blocks and, with many blocks alike, come
