@@ -58,11 +58,11 @@ def main(raw, first_t, last_t):
         if r["engine"] not in engines:
             engines.append(r["engine"])
     print("| case | engine | N | law | dt [s] | particle-steps/s, %s thread(s) | particle-steps/s, %s threads "
-          "| speed-up %s/%s | range [M/s], %s / %s | demfem / this, %s thread(s) | demfem / this, %s threads "
+          "| speed-up %s/%s | speed-up %s/%s, interleaved | range [M/s], %s / %s | demfem / this, %s thread(s) | demfem / this, %s threads "
           "| peak RSS bytes/particle, %s thread(s) | bytes/particle (model), %s thread(s) | contacts/particle | kinetic energy [J] "
           "| rebuilds | sanity | same result for all thread counts |"
-          % (first_t, last_t, last_t, first_t, first_t, last_t, first_t, last_t, first_t, first_t))
-    print("|---|---|---:|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---|")
+          % (first_t, last_t, last_t, first_t, last_t, first_t, first_t, last_t, first_t, last_t, first_t, first_t))
+    print("|---|---|---:|---|---:|---:|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---|---|")
     for c in cases:
         by_engine = {e: [r for r in runs if r["case"] == c and r["engine"] == e] for e in engines}
         speed = {}
@@ -85,6 +85,10 @@ def main(raw, first_t, last_t):
             r1 = rng([num(r, "particle_steps_per_second") for r in ok if r["threads_requested"] == first_t])
             r2 = rng([num(r, "particle_steps_per_second") for r in ok if r["threads_requested"] == last_t])
             up = p2 / p1 if p1 > 0 else math.nan
+            # Runs whose timed steps alternate the two thread counts: median (range).
+            inter = [num(r, "interleaved_speed_up") for r in ok if r["threads_requested"] == "interleaved"]
+            inter = [v for v in inter if not math.isnan(v)]
+            inter = "%.2f (%.2f-%.2f)" % (median(inter), min(inter), max(inter)) if inter else "-"
             d1, d2 = speed.get("demfem", (math.nan, math.nan))
             ratio1 = d1 / p1 if e != "demfem" and p1 > 0 else math.nan
             ratio2 = d2 / p2 if e != "demfem" and p2 > 0 else math.nan
@@ -109,9 +113,9 @@ def main(raw, first_t, last_t):
             if e == "demfem":
                 sums = {r.get("checksum") for r in ok}
                 same = "yes" if len(sums) == 1 else "NO (%d different)" % len(sums)
-            print("| %s | %s | %d | %s | %s | %s | %s | %s | %s / %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |"
+            print("| %s | %s | %d | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |"
                   % (c, label, n, law, fmt(median([num(r, "time_step") for r in ok])),
-                     fmt(p1), fmt(p2), fmt(up, "%.2f"), r1, r2, fmt(ratio1, "%.2f"), fmt(ratio2, "%.2f"),
+                     fmt(p1), fmt(p2), fmt(up, "%.2f"), inter, r1, r2, fmt(ratio1, "%.2f"), fmt(ratio2, "%.2f"),
                      fmt(median([num(r, "peak_rss_bytes_per_particle") for r in first]), "%.0f"),
                      fmt(median([num(r, "bytes_per_particle") for r in first]), "%.0f"),
                      fmt(cn, "%.3f"), fmt(ke, "%.2g"),

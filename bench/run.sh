@@ -7,6 +7,10 @@
 #   REPS=3             repetitions of each (case, thread count); the table shows the median
 #   THREADS="1 2"      thread counts; the speed-up column is last / first
 #   STEPS=2000         timed cycles per run
+#   INTERLEAVE=100     demfem also runs each case once per repetition with its timed steps
+#                      alternating 1 and LAST threads every INTERLEAVE steps (THREADS must
+#                      begin with 1): the speed-up of one run, which a machine whose speed
+#                      drifts between runs does not skew; 0: no such runs
 #   CASES="..."        case names below [the four 10k/100k cases of the original set]
 #   SIZES="..."        keep only the cases of these sizes, e.g. SIZES="10k" or "10k 100k"
 #   ENGINES="demfem"   codes to run (each is a set of engine_* functions below), e.g.
@@ -38,6 +42,7 @@ if [[ -z ${OMP_WAIT_POLICY:-} && -z ${GOMP_SPINCOUNT:-} ]]; then
   export GOMP_SPINCOUNT=2000
 fi
 REPS=${REPS:-3}
+INTERLEAVE=${INTERLEAVE:-100}
 THREADS=${THREADS:-"1 2"}
 STEPS=${STEPS:-2000}
 ENGINES=${ENGINES:-demfem}
@@ -139,10 +144,10 @@ engine_demfem_time_step() { # case -> demfem's time step of the packing at rest
   sed -n 's/.* time_step=\([^ ]*\).*/\1/p' "$(engine_demfem_cache "$1").start"
 }
 
-engine_demfem_run() {
+engine_demfem_run() { # case threads [more options]
   # shellcheck disable=SC2046
   "$demfem_bin" $(case_args "$1") --threads "$2" --steps "$STEPS" \
-    --cache "$(engine_demfem_cache "$1")" 2>>"$raw_dir/run-$1.log"
+    --cache "$(engine_demfem_cache "$1")" "${@:3}" 2>>"$raw_dir/run-$1.log"
 }
 
 # LAMMPS, LIGGGHTS, YADE -----------------------------------------------------
@@ -208,6 +213,11 @@ for rep in $(seq 1 "$([[ ${REPORT_ONLY:-0} == 1 ]] && echo 0 || echo "$REPS")");
           | tee -a "$raw" >&2
       done
     done
+    if (( INTERLEAVE > 0 )) && [[ " ${engines[*]} " == *" demfem "* && ${THREADS%% *} == 1 ]]; then
+      line=$(engine_demfem_run "$c" "${THREADS##* }" --interleave "$INTERLEAVE") || true
+      echo "engine=demfem case=$c rep=$rep threads_requested=interleaved load=$(cut -d' ' -f1 /proc/loadavg) $line" \
+        | tee -a "$raw" >&2
+    fi
   done
 done
 

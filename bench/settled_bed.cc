@@ -132,6 +132,7 @@ namespace
     double        settle_mass_floor = 0; // mass scaling while settling; 0: none
     bool          pair_forces     = false; // SimulationSettings::record_pair_forces
     bool          phase_times     = false; // wall time of each phase of the timed steps
+    std::size_t   interleave      = 0; // > 0: timed steps alternate 1 and T threads in chunks
     std::size_t   tile            = 1;  // mirror copies of a base bed per horizontal axis
     std::string   tile_from;            // the base bed's cache
   };
@@ -165,7 +166,11 @@ namespace
          "                         the mass of one of F mean radii (mass scaling) [0: none]\n"
          "  --resettle-steps S     damped cycles before the timed ones [500]\n"
          "  --phase-times 0|1      time the phases of the timed steps (motion and rebuild,\n"
-         "                         forces, velocities) by hooks [0]\n";
+         "                         forces, velocities) by hooks [0]\n"
+         "  --interleave K         the timed steps alternate between 1 thread and --threads T\n"
+         "                         threads every K steps, each timed on its own: the speed-up\n"
+         "                         T/1 of one run, insensitive to the machine's speed drifting\n"
+         "                         between runs (the result is that of one thread count) [0: off]\n";
     std::exit(message.empty() ? 0 : 2);
   }
 
@@ -238,6 +243,8 @@ namespace
           o.tile_from = value;
         else if (key == "--phase-times")
           o.phase_times = parse_number<int>(key, value) != 0;
+        else if (key == "--interleave")
+          o.interleave = parse_number<std::size_t>(key, value);
         else if (key == "--pair-forces")
           o.pair_forces = parse_number<int>(key, value) != 0;
         else
@@ -1017,8 +1024,35 @@ namespace
       phases.attach(*sim);
     const auto t0 = std::chrono::steady_clock::now();
     phases.mark = t0;
-    sim->run(o.steps);
+    // Interleaved: chunks of 1 and T threads in turn, each count timed apart.
+    const int   team = omp_get_max_threads();
+    double      chunk_seconds[2] = {0, 0};
+    std::size_t chunk_steps[2]   = {0, 0};
+    if (o.interleave > 0)
+      for (std::size_t done = 0, k = 0; done < o.steps; k = 1 - k)
+        {
+          const std::size_t chunk = std::min(o.interleave, o.steps - done);
+          omp_set_num_threads(k == 0 ? 1 : team);
+          const auto start = std::chrono::steady_clock::now();
+          sim->run(chunk);
+          chunk_seconds[k] += seconds_since(start);
+          chunk_steps[k] += chunk;
+          done += chunk;
+        }
+    else
+      sim->run(o.steps);
+    omp_set_num_threads(team);
     const double seconds = seconds_since(t0);
+    std::ostringstream interleaved;
+    if (o.interleave > 0)
+      {
+        const auto rate = [&](const int k) {
+          return chunk_seconds[k] > 0 ? double(sim->particles.size()) * chunk_steps[k] / chunk_seconds[k] : 0.0;
+        };
+        interleaved << " interleave=" << o.interleave << " interleaved_particle_steps_per_second_1="
+                    << rate(0) << " interleaved_particle_steps_per_second_" << team << "="
+                    << rate(1) << " interleaved_speed_up=" << (rate(0) > 0 ? rate(1) / rate(0) : 0.0);
+      }
 
     const std::size_t n  = sim->particles.size();
     const auto        hwm = proc_status_bytes("VmHWM");
@@ -1057,7 +1091,7 @@ namespace
               << " solid_fraction=" << core_solid_fraction(sim->particles, box)
               << " packing=" << source << " settle_steps=" << settle_steps
               << " settle_seconds=" << settle_seconds << " settle_gravity_factor=" << gravity_factor
-              << phases.report()
+              << phases.report() << interleaved.str()
               << " checksum=" << std::hex << std::setw(16) << std::setfill('0')
               << checksum(sim->particles) << std::dec << std::endl;
     return 0;
