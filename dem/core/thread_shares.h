@@ -104,21 +104,14 @@ namespace dem
     const int  shares   = static_cast<int>(share.size()) - 1;
     const auto ready    = [&](const std::size_t s) { return s >= n_blocks || schedule.done(s); };
     const auto try_even = [&](const std::size_t s) {
-      if (schedule.claim(s))
-        {
-          run(s);
-          schedule.signal(s);
-        }
+      if (!schedule.claim(s))
+        return false;
+      run(s);
+      schedule.signal(s);
+      return true;
     };
     const auto need_even = [&](const std::size_t s) {
-      if (s >= n_blocks)
-        return;
-      if (schedule.claim(s))
-        {
-          run(s);
-          schedule.signal(s);
-        }
-      else
+      if (s < n_blocks && !try_even(s))
         schedule.wait(s);
     };
     const auto try_odd = [&](const std::size_t s) {
