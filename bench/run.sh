@@ -10,7 +10,8 @@
 #   INTERLEAVE=100     demfem also runs each case once per repetition with its timed steps
 #                      alternating 1 and LAST threads every INTERLEAVE steps (THREADS must
 #                      begin with 1): the speed-up of one run, which a machine whose speed
-#                      drifts between runs does not skew; 0: no such runs
+#                      drifts between runs does not skew; 0: no such runs (none either
+#                      with one thread count)
 #   CASES="..."        case names below [the four 10k/100k cases of the original set]
 #   SIZES="..."        keep only the cases of these sizes, e.g. SIZES="10k" or "10k 100k"
 #   ENGINES="demfem"   codes to run (each is a set of engine_* functions below), e.g.
@@ -213,7 +214,8 @@ for rep in $(seq 1 "$([[ ${REPORT_ONLY:-0} == 1 ]] && echo 0 || echo "$REPS")");
           | tee -a "$raw" >&2
       done
     done
-    if (( INTERLEAVE > 0 )) && [[ " ${engines[*]} " == *" demfem "* && ${THREADS%% *} == 1 ]]; then
+    if (( INTERLEAVE > 0 )) && [[ " ${engines[*]} " == *" demfem "* && ${THREADS%% *} == 1 &&
+      ${THREADS##* } != 1 ]]; then
       line=$(engine_demfem_run "$c" "${THREADS##* }" --interleave "$INTERLEAVE") || true
       echo "engine=demfem case=$c rep=$rep threads_requested=interleaved load=$(cut -d' ' -f1 /proc/loadavg) $line" \
         | tee -a "$raw" >&2
