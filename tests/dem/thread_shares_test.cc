@@ -237,14 +237,15 @@ TEST(ThreadShares, RunBlocksRunsEachBlockOnceAfterItsEvenNeighbours)
     }
 }
 
-// A thread slowed down (its blocks take 300 times as long) gets help: the
-// other thread, done with its share, runs most of the slow thread's share.
+// A thread slowed down (its blocks take 20 ms, the other's 30 us) gets help:
+// the other thread, done with its share, runs most of the slow thread's share
+// (at least 3 of its 8 blocks even if it starts 80 ms late).
 TEST(ThreadShares, RunBlocksLetsAThreadTakeTheEndOfASlowerShare)
 {
   BlockSchedule   schedule;
   const std::size_t n = 16;
   const BlockRuns r = run_all(schedule, {0, 8, 16}, n, 2,
-                              [](const int t, std::size_t) { return t == 0 ? 10000 : 30; });
+                              [](const int t, std::size_t) { return t == 0 ? 20000 : 30; });
   if (r.team < 2)
     GTEST_SKIP() << "one thread only";
   int by_1 = 0;
@@ -253,7 +254,7 @@ TEST(ThreadShares, RunBlocksLetsAThreadTakeTheEndOfASlowerShare)
       EXPECT_EQ(r.runs[s], 1);
       by_1 += r.thread[s] == 1;
     }
-  EXPECT_GE(by_1, 12);
+  EXPECT_GE(by_1, 11);
 }
 
 // More threads: the shares cover the blocks and, with many blocks alike, come
