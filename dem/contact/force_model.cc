@@ -117,9 +117,8 @@ namespace dem
         schedule_.start(n_blocks);
 #pragma omp parallel num_threads(shares) if (shares > 1 && c.size() > parallel_threshold)
         {
-          const int                              thread = omp_get_thread_num();
-          thread_local std::vector<std::size_t> deferred;
-          run_blocks(schedule_, share, n_blocks, thread, omp_get_num_threads(), deferred,
+          const int thread = omp_get_thread_num();
+          run_blocks(schedule_, share, n_blocks, thread, omp_get_num_threads(),
                      [&](const std::size_t s) {
                        const double start = omp_get_wtime();
                        run_block(s);
@@ -892,7 +891,7 @@ namespace dem
       std::size_t                  n_;
       std::vector<PairEntry<Law>>  particle_pairs_;
       std::vector<PairEntry<Law>>  wall_pairs_;
-      /// The pair kernel's blocks done, for the threads that wait for them.
+      /// Which of the pair kernel's blocks are claimed and done (run_blocks()).
       mutable BlockSchedule schedule_;
     };
   } // namespace

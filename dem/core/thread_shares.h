@@ -92,15 +92,14 @@ namespace dem
    * block's even neighbours that nobody has claimed are run by its thread;
    * one claimed by another thread is waited for. Even blocks never wait, so
    * no thread waits for ever.
-   *
-   * `deferred` is scratch space of the thread (kept between runs: no
-   * allocation once it has grown).
    */
   template <class RunBlock>
   void run_blocks(BlockSchedule &schedule, const std::vector<std::uint32_t> &share,
-                  const std::size_t n_blocks, const int thread, const int team,
-                  std::vector<std::size_t> &deferred, RunBlock &&run)
+                  const std::size_t n_blocks, const int thread, const int team, RunBlock &&run)
   {
+    // The odd blocks put off (each thread's own, kept: no allocation per run
+    // once it has grown).
+    thread_local std::vector<std::size_t> deferred;
     const int  shares   = static_cast<int>(share.size()) - 1;
     const auto ready    = [&](const std::size_t s) { return s >= n_blocks || schedule.done(s); };
     const auto try_even = [&](const std::size_t s) {

@@ -169,11 +169,10 @@ namespace
     schedule.start(n);
 #pragma omp parallel num_threads(team)
     {
-      const int                t = omp_get_thread_num();
-      std::vector<std::size_t> deferred;
+      const int t = omp_get_thread_num();
 #pragma omp single
       out.team = omp_get_num_threads();
-      run_blocks(schedule, bound, n, t, omp_get_num_threads(), deferred, [&](const std::size_t s) {
+      run_blocks(schedule, bound, n, t, omp_get_num_threads(), [&](const std::size_t s) {
         out.begin[s] = clock.fetch_add(1) + 1;
         runs[s].fetch_add(1);
         out.thread[s]    = t;
