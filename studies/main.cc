@@ -1,48 +1,73 @@
 // demfem: one executable for every study.
 #include <dem/simulation.h>
 #include <studies/deck/deck.h>
-#include <studies/far_field/far_field_study.h>
 #include <studies/study_runner.h>
 
 #include <deal.II/base/parameter_handler.h>
 
 #include <cstring>
 #include <iostream>
+#include <sstream>
 #include <string>
 
 namespace
 {
-  const char *usage = R"(demfem: discrete element studies for geomechanics.
+  std::string usage()
+  {
+    std::ostringstream text;
+    text << R"(demfem: discrete element studies for geomechanics.
 
 Usage:
   demfem run DECK.prm          run the study described by a deck
-  demfem print-parameters [--study generic|"direct shear"|biaxial|triaxial|brazilian|
-                           "uniaxial compression"|tunnel|"shallow tunnel"|slope|
-                           "site response"|embankment]
-                          [--dim 2|3]
-                          [--format reference|prm]
-                               print every deck entry with its default, allowed
-                               values, unit and description (prm: a deck of
-                               all defaults to start from)
+  demfem list-studies          the studies a deck can choose ('set study = ...'),
+                               with their dimensions
+  demfem print-parameters [--study NAME] [--dim 2|3] [--format reference|prm]
+                               print every deck entry of a study (default
+                               generic) with its default, allowed values, unit
+                               and description (prm: a deck of all defaults to
+                               start from)
   demfem --help                this text
 
+Studies: )" << studies::study_names(", ") << R"(.
 A deck is a deal.II parameter file; see docs/ and the decks in studies/.
 Results go to the deck's 'output directory' (history.csv, summary.json,
 particles.xdmf with particles_*.h5 for ParaView).
 )";
+    return text.str();
+  }
+
+  int list_studies(int argc, char **argv)
+  {
+    if (argc == 3 && std::string(argv[2]) == "--references")
+      studies::print_reference_list(std::cout);
+    else if (argc == 2)
+      studies::print_study_list(std::cout);
+    else
+      {
+        std::cerr << "demfem list-studies: expected no option or --references\n";
+        return 1;
+      }
+    return 0;
+  }
 
   int print_parameters(int argc, char **argv)
   {
     int         dim       = 2;
     bool        dim_given = false;
     bool        prm       = false;
-    std::string study = "generic";
+    std::string study     = "generic";
     for (int a = 2; a < argc; ++a)
       {
         const std::string arg = argv[a];
         if (arg == "--dim" && a + 1 < argc)
           {
-            dim       = std::stoi(argv[++a]);
+            const std::string d = argv[++a];
+            if (d != "2" && d != "3")
+              {
+                std::cerr << "demfem print-parameters: --dim must be 2 or 3\n";
+                return 1;
+              }
+            dim       = std::stoi(d);
             dim_given = true;
           }
         else if (arg == "--study" && a + 1 < argc)
@@ -59,32 +84,26 @@ particles.xdmf with particles_*.h5 for ParaView).
           }
         else
           {
-            std::cerr << "demfem print-parameters: unknown option '" << arg << "'\n" << usage;
+            std::cerr << "demfem print-parameters: unknown option '" << arg << "'\n" << usage();
             return 1;
           }
       }
-    if (study != "generic" && study != "direct shear" && study != "biaxial" && study != "triaxial" &&
-        study != "brazilian" && study != "uniaxial compression" && !studies::is_far_field_study(study))
+    const studies::StudyEntry *entry = studies::find_study(study);
+    if (!entry)
       {
-        std::cerr << "demfem print-parameters: --study must be generic, \"direct shear\", biaxial, "
-                     "triaxial, brazilian, \"uniaxial compression\", tunnel, \"shallow tunnel\", slope, \"site "
-                     "response\" or embankment\n";
+        std::cerr << "demfem print-parameters: --study must be one of " << studies::study_names(", ", "\"")
+                  << "\n";
         return 1;
       }
-    if (study == "biaxial" || study == "triaxial" || studies::is_far_field_study(study))
+    if (!entry->run(dim))
       {
-        const int needed = study == "triaxial" ? 3 : 2;
-        if (dim_given && dim != needed)
+        if (dim_given)
           {
-            std::cerr << "demfem print-parameters: the " << study << " study is " << needed << "D\n";
+            std::cerr << "demfem print-parameters: the " << study << " study is " << entry->dimensions_text()
+                      << " only\n";
             return 1;
           }
-        dim = needed;
-      }
-    if (dim != 2 && dim != 3)
-      {
-        std::cerr << "demfem print-parameters: --dim must be 2 or 3\n";
-        return 1;
+        dim = entry->dimensions().front();
       }
     studies::print_parameter_reference(std::cout, dim, prm, study);
     return 0;
@@ -96,7 +115,7 @@ int main(int argc, char **argv)
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
       !std::strcmp(argv[1], "help"))
     {
-      std::cout << usage;
+      std::cout << usage();
       return argc < 2 ? 1 : 0;
     }
   const std::string command = argv[1];
@@ -106,14 +125,16 @@ int main(int argc, char **argv)
         {
           if (argc != 3)
             {
-              std::cerr << "demfem run: expected one deck file\n" << usage;
+              std::cerr << "demfem run: expected one deck file\n" << usage();
               return 1;
             }
           return studies::run_deck(argv[2]);
         }
       if (command == "print-parameters")
         return print_parameters(argc, argv);
-      std::cerr << "demfem: unknown command '" << command << "'\n" << usage;
+      if (command == "list-studies")
+        return list_studies(argc, argv);
+      std::cerr << "demfem: unknown command '" << command << "'\n" << usage();
       return 1;
     }
   catch (const studies::DeckError &e)

@@ -1,9 +1,5 @@
 #include <dem/io/atomic_file.h>
 #include <studies/common/plot_script.h>
-#include <studies/brazilian/brazilian_study.h>
-#include <studies/compression/compression_study.h>
-#include <studies/direct_shear/direct_shear_study.h>
-#include <studies/far_field/far_field_study.h>
 #include <studies/study_runner.h>
 
 #include <sys/wait.h>
@@ -23,16 +19,11 @@ namespace studies
 {
   void declare_top_level(Deck &deck)
   {
-    deck.declare("study", "generic", dealii::Patterns::Selection("generic|direct shear|biaxial|triaxial|brazilian|uniaxial compression|tunnel|shallow tunnel|slope|site response|embankment"), "",
-                 "Kind of study: generic (particles and walls from the deck), direct shear "
-                 "(the PFC textbook's shear box test, 2D or 3D), biaxial (2D) or triaxial (3D, "
-                 "cylindrical or cubical specimen) compression under a confining pressure, "
-                 "brazilian (the splitting test of a bonded disc, 2D, or cylinder, 3D), uniaxial "
-                 "compression (of a bonded rectangle, 2D, or cylinder, 3D); on the finite-element far field alone (plane strain): tunnel (a "
-                 "circular opening under in-situ stress), shallow tunnel (staged excavation under a "
-                 "ground surface: settlement trough), slope (factor of safety by strength "
-                 "reduction), site response (a soil column on rock under vertically incident shear "
-                 "waves), embankment (an embankment on layered ground under seismic input).");
+    std::string kinds;
+    for (const auto &entry : study_registry())
+      kinds += (kinds.empty() ? "" : "; ") + entry.name + " (" + entry.dimensions_text() + ": " + entry.summary + ")";
+    deck.declare("study", "generic", dealii::Patterns::Selection(study_names("|")), "",
+                 "Kind of study (see 'demfem list-studies'): " + kinds + ".");
     deck.declare("dimension", "2", dealii::Patterns::Integer(2, 3), "",
                  "2: discs of unit thickness; 3: spheres.");
     deck.declare("materials", "", dealii::Patterns::Anything(), "",
@@ -79,39 +70,25 @@ namespace studies
     declare_top_level(first);
     first.parse(true);
     LoadedDeck loaded;
-    loaded.names.materials = first.get_names("materials");
-    loaded.names.walls     = first.get_names("walls");
-    loaded.names.regions   = first.get_names("measurement regions");
-    loaded.names.stages    = first.get_names("stages");
-    loaded.dimension = static_cast<int>(first.get_integer("dimension"));
-    loaded.study     = first.get("study");
-    if (loaded.names.materials.empty() && !is_far_field_study(loaded.study))
+    StudySetup &setup     = loaded.setup;
+    setup.names.materials = first.get_names("materials");
+    setup.names.walls     = first.get_names("walls");
+    setup.names.regions   = first.get_names("measurement regions");
+    setup.names.stages    = first.get_names("stages");
+    setup.dimension       = static_cast<int>(first.get_integer("dimension"));
+    setup.study           = first.get("study");
+    loaded.entry          = find_study(setup.study); // the pattern admits registered names only
+    if (!loaded.entry->run(setup.dimension))
+      first.fail("dimension", loaded.entry->dimensions_text() + " for the " + setup.study +
+                                " study (studies in " + std::to_string(setup.dimension) +
+                                "D: " + study_names_in(setup.dimension) + ")");
+    if (setup.names.materials.empty() && loaded.entry->needs_materials)
       first.fail("materials", "at least one material name");
-    if (is_far_field_study(loaded.study) && loaded.dimension != 2)
-      first.fail("dimension", "2 for the " + loaded.study + " study (plane strain)");
 
     // Pass 2: everything, strictly (an unknown key is an error).
     loaded.deck = std::make_unique<Deck>(file);
     declare_top_level(*loaded.deck);
-    if (loaded.study == "biaxial" || loaded.study == "triaxial")
-      {
-        const std::string expected = loaded.dimension == 2 ? "biaxial" : "triaxial";
-        if (loaded.study != expected)
-          first.fail("study", "'" + expected + "' for a compression test in " +
-                                std::to_string(loaded.dimension) + "D (biaxial: 2D, triaxial: 3D)");
-      }
-    if (is_far_field_study(loaded.study))
-      declare_far_field_study(*loaded.deck, loaded.study);
-    else if (loaded.study == "direct shear")
-      declare_direct_shear_study(*loaded.deck, loaded.dimension, loaded.names.materials,
-                                 loaded.names.regions);
-    else if (loaded.study == "brazilian" || loaded.study == "uniaxial compression")
-      declare_brazilian_study(*loaded.deck, loaded.dimension, loaded.names.materials, loaded.study);
-    else if (loaded.study == "biaxial" || loaded.study == "triaxial")
-      declare_compression_study(*loaded.deck, loaded.dimension, loaded.names.materials,
-                                loaded.names.regions);
-    else
-      declare_generic_study(*loaded.deck, loaded.dimension, loaded.names);
+    loaded.entry->declare(*loaded.deck, setup);
     loaded.deck->parse(false);
     return loaded;
   }
@@ -120,30 +97,7 @@ namespace studies
   {
     int run_loaded(LoadedDeck &loaded)
     {
-      if (is_far_field_study(loaded.study))
-        return run_far_field_study(*loaded.deck, loaded.study);
-      if (loaded.study == "direct shear")
-        return loaded.dimension == 2
-                 ? run_direct_shear_study<2>(*loaded.deck, loaded.names.materials, loaded.names.regions)
-                 : run_direct_shear_study<3>(*loaded.deck, loaded.names.materials, loaded.names.regions);
-      if (loaded.study == "brazilian" || loaded.study == "uniaxial compression")
-        return loaded.dimension == 2 ? run_brazilian_study<2>(*loaded.deck, loaded.names.materials, loaded.study)
-                                     : run_brazilian_study<3>(*loaded.deck, loaded.names.materials, loaded.study);
-      if (loaded.study == "biaxial" || loaded.study == "triaxial")
-        return loaded.dimension == 2
-                 ? run_compression_study<2>(*loaded.deck, loaded.names.materials, loaded.names.regions)
-                 : run_compression_study<3>(*loaded.deck, loaded.names.materials, loaded.names.regions);
-      return loaded.dimension == 2 ? run_generic_study<2>(*loaded.deck, loaded.names)
-                                   : run_generic_study<3>(*loaded.deck, loaded.names);
-    }
-
-    /// Where a study's results go: section and key.
-    std::pair<std::string, std::string> output_entry(const std::string &study)
-    {
-      if (study == "direct shear" || study == "biaxial" || study == "triaxial" || study == "brazilian" ||
-          study == "uniaxial compression" || is_far_field_study(study))
-        return {study, "output directory"};
-      return {"run", "output directory"};
+      return loaded.entry->run(loaded.setup.dimension)(*loaded.deck, loaded.setup);
     }
 
     /// Call f() inside the subsections `sections` of the parsed deck.
@@ -236,7 +190,7 @@ namespace studies
       fail("entry", "'section/key' of a deck entry in a subsection");
     const std::string key = path.back();
     path.pop_back();
-    const auto [out_section, out_key] = output_entry(loaded.study);
+    const std::string out_section = loaded.entry->output_section, out_key = "output directory";
     if (path.front() == "sweep" || (path.size() == 1 && path[0] == out_section && key == out_key))
       fail("entry", "an entry of the model, not of the sweep or the output directory");
     if (!deck.declares(path, key))
@@ -373,19 +327,16 @@ namespace studies
   void print_parameter_reference(std::ostream &out, const int dim, const bool prm,
                                  const std::string &study)
   {
+    const StudyEntry *entry = find_study(study);
+    if (!entry || !entry->run(dim))
+      throw std::invalid_argument("no " + std::to_string(dim) + "D study '" + study + "' (studies in " +
+                                  std::to_string(dim) + "D: " + study_names_in(dim) + ")");
     Deck deck("(reference)");
     declare_top_level(deck);
-    DeckNames names; // one example material and wall
-    if (is_far_field_study(study))
-      declare_far_field_study(deck, study);
-    else if (study == "direct shear")
-      declare_direct_shear_study(deck, dim, names.materials, names.regions);
-    else if (study == "biaxial" || study == "triaxial")
-      declare_compression_study(deck, dim, names.materials, names.regions);
-    else if (study == "brazilian" || study == "uniaxial compression")
-      declare_brazilian_study(deck, dim, names.materials, study);
-    else
-      declare_generic_study(deck, dim, names);
+    StudySetup setup; // one example name of each kind
+    setup.study     = study;
+    setup.dimension = dim;
+    entry->declare(deck, setup);
     out << "# demfem deck reference, " << study << " study, " << dim
         << "D (generated by 'demfem print-parameters'; do not edit)\n";
     if (prm)

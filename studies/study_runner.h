@@ -2,7 +2,7 @@
 #pragma once
 
 #include <studies/deck/deck.h>
-#include <studies/generic/generic_study.h>
+#include <studies/study_registry.h>
 
 #include <memory>
 #include <string>
@@ -13,12 +13,11 @@ namespace studies
   struct LoadedDeck
   {
     std::unique_ptr<Deck> deck;
-    DeckNames             names;
-    int                   dimension = 2;
-    std::string           study     = "generic";
+    StudySetup            setup;
+    const StudyEntry     *entry = nullptr; ///< the setup's study in the registry
   };
 
-  /// Declare the top-level entries (study, dimension, materials, walls).
+  /// Declare the top-level entries (study, dimension, materials, walls, sweep).
   void declare_top_level(Deck &deck);
 
   /// Read `file` (both passes); throws DeckError with file, section and key.
@@ -27,8 +26,9 @@ namespace studies
   /// Read and run `file`; returns the process exit code (0 done, 2 diverged).
   int run_deck(const std::string &file);
 
-  /// The reference of every deck entry for a `dim`-dimensional generic study.
-  /// With `prm` true, a deck of all defaults instead (a starting point).
+  /// The reference of every deck entry of `study` (a name of the registry)
+  /// in `dim` dimensions. With `prm` true, a deck of all defaults instead (a
+  /// starting point).
   void print_parameter_reference(std::ostream &out, int dim, bool prm,
                                  const std::string &study = "generic");
 } // namespace studies

@@ -50,9 +50,11 @@ namespace studies
     }
   } // namespace
 
-  void declare_brazilian_study(Deck &deck, const int dim, const std::vector<std::string> &materials,
-                               const std::string &study)
+  void declare_brazilian_study(Deck &deck, const StudySetup &setup)
   {
+    const int          dim       = setup.dimension;
+    const auto        &materials = setup.names.materials;
+    const std::string &study     = setup.study;
     const bool uniaxial = study == "uniaxial compression";
     declare_model_sections(deck, dim, materials);
     deck.enter(study);
@@ -113,8 +115,10 @@ namespace studies
   }
 
   template <int dim>
-  int run_brazilian_study(Deck &deck, const std::vector<std::string> &material_names, const std::string &study)
+  int run_brazilian_study(Deck &deck, const StudySetup &setup)
   {
+    const auto        &material_names = setup.names.materials;
+    const std::string &study          = setup.study;
     const bool uniaxial = study == "uniaxial compression";
     dem::SimulationSettings<dim>  settings;
     std::vector<dem::Vector<dim>> domain;
@@ -570,6 +574,6 @@ namespace studies
     return exit_code;
   }
 
-  template int run_brazilian_study<2>(Deck &, const std::vector<std::string> &, const std::string &);
-  template int run_brazilian_study<3>(Deck &, const std::vector<std::string> &, const std::string &);
+  template int run_brazilian_study<2>(Deck &, const StudySetup &);
+  template int run_brazilian_study<3>(Deck &, const StudySetup &);
 } // namespace studies

@@ -4,19 +4,15 @@
 // or a cylinder (3D), UCS and Young's modulus; crack patterns.
 #pragma once
 
-#include <studies/deck/deck.h>
-
-#include <string>
-#include <vector>
+#include <studies/study_setup.h>
 
 namespace studies
 {
-  /// Declare the entries of `study`, "brazilian" or "uniaxial compression"
-  /// (its section has the same name), in `dim` dimensions.
-  void declare_brazilian_study(Deck &deck, int dim, const std::vector<std::string> &materials,
-                               const std::string &study);
+  /// Declare the entries of the setup's study, "brazilian" or "uniaxial
+  /// compression" (its section has the same name), in its dimension.
+  void declare_brazilian_study(Deck &deck, const StudySetup &setup);
 
   /// Run it; returns the process exit code.
   template <int dim>
-  int run_brazilian_study(Deck &deck, const std::vector<std::string> &materials, const std::string &study);
+  int run_brazilian_study(Deck &deck, const StudySetup &setup);
 } // namespace studies

@@ -40,9 +40,11 @@ namespace studies
 {
   std::string compression_section(const int dim) { return dim == 2 ? "biaxial" : "triaxial"; }
 
-  void declare_compression_study(Deck &deck, const int dim, const std::vector<std::string> &materials,
-                                 const std::vector<std::string> &regions)
+  void declare_compression_study(Deck &deck, const StudySetup &setup)
   {
+    const int   dim       = setup.dimension;
+    const auto &materials = setup.names.materials;
+    const auto &regions   = setup.names.regions;
     declare_model_sections(deck, dim, materials);
     declare_region_sections(deck, dim, regions,
                             "from the centre of the specimen at the end of consolidation; the "
@@ -505,9 +507,10 @@ namespace studies
   } // namespace
 
   template <int dim>
-  int run_compression_study(Deck &deck, const std::vector<std::string> &material_names,
-                            const std::vector<std::string> &region_names)
+  int run_compression_study(Deck &deck, const StudySetup &setup)
   {
+    const auto &material_names = setup.names.materials;
+    const auto &region_names   = setup.names.regions;
     constexpr int axial = SpecimenBox<dim>::axial;
     dem::SimulationSettings<dim>  settings;
     std::vector<dem::Vector<dim>> domain;
@@ -1640,6 +1643,6 @@ namespace studies
     return exit_code;
   }
 
-  template int run_compression_study<2>(Deck &, const std::vector<std::string> &, const std::vector<std::string> &);
-  template int run_compression_study<3>(Deck &, const std::vector<std::string> &, const std::vector<std::string> &);
+  template int run_compression_study<2>(Deck &, const StudySetup &);
+  template int run_compression_study<3>(Deck &, const StudySetup &);
 } // namespace studies

@@ -2,23 +2,20 @@
 // constant confining pressure, the calibration tests of DEM micro-parameters.
 #pragma once
 
-#include <studies/deck/deck.h>
+#include <studies/study_setup.h>
 
 #include <string>
-#include <vector>
 
 namespace studies
 {
   /// The deck section of the study: "biaxial" in 2D, "triaxial" in 3D.
   std::string compression_section(int dim);
 
-  /// Declare the entries of a compression study in `dim` dimensions, with the
-  /// deck's material and measurement-region names.
-  void declare_compression_study(Deck &deck, int dim, const std::vector<std::string> &materials,
-                                 const std::vector<std::string> &regions);
+  /// Declare the entries of a compression study in the setup's dimension,
+  /// with the deck's material and measurement-region names.
+  void declare_compression_study(Deck &deck, const StudySetup &setup);
 
   /// Run it; returns the process exit code.
   template <int dim>
-  int run_compression_study(Deck &deck, const std::vector<std::string> &materials,
-                            const std::vector<std::string> &regions);
+  int run_compression_study(Deck &deck, const StudySetup &setup);
 } // namespace studies

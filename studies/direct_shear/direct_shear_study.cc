@@ -24,9 +24,11 @@
 
 namespace studies
 {
-  void declare_direct_shear_study(Deck &deck, const int dim, const std::vector<std::string> &materials,
-                                  const std::vector<std::string> &regions)
+  void declare_direct_shear_study(Deck &deck, const StudySetup &setup)
   {
+    const int   dim       = setup.dimension;
+    const auto &materials = setup.names.materials;
+    const auto &regions   = setup.names.regions;
     declare_model_sections(deck, dim, materials);
     declare_region_sections(deck, dim, regions,
                             "from the centre of the specimen (mid-width, mid-height) at the end "
@@ -256,9 +258,10 @@ namespace studies
   } // namespace
 
   template <int dim>
-  int run_direct_shear_study(Deck &deck, const std::vector<std::string> &material_names,
-                             const std::vector<std::string> &region_names)
+  int run_direct_shear_study(Deck &deck, const StudySetup &setup)
   {
+    const auto &material_names = setup.names.materials;
+    const auto &region_names   = setup.names.regions;
     using G = ShearGeometry<dim>;
     dem::SimulationSettings<dim> settings;
     std::vector<dem::Vector<dim>> domain;
@@ -686,8 +689,6 @@ namespace studies
     return exit_code;
   }
 
-  template int run_direct_shear_study<2>(Deck &, const std::vector<std::string> &,
-                                         const std::vector<std::string> &);
-  template int run_direct_shear_study<3>(Deck &, const std::vector<std::string> &,
-                                         const std::vector<std::string> &);
+  template int run_direct_shear_study<2>(Deck &, const StudySetup &);
+  template int run_direct_shear_study<3>(Deck &, const StudySetup &);
 } // namespace studies

@@ -1,20 +1,15 @@
 // The direct shear test of a granular specimen (PFC textbook, chapter 2).
 #pragma once
 
-#include <studies/deck/deck.h>
-
-#include <string>
-#include <vector>
+#include <studies/study_setup.h>
 
 namespace studies
 {
-  /// Declare the entries of a direct shear study in `dim` dimensions, with
-  /// the deck's material and measurement-region names.
-  void declare_direct_shear_study(Deck &deck, int dim, const std::vector<std::string> &materials,
-                                  const std::vector<std::string> &regions);
+  /// Declare the entries of a direct shear study in the setup's dimension,
+  /// with the deck's material and measurement-region names.
+  void declare_direct_shear_study(Deck &deck, const StudySetup &setup);
 
   /// Run it; returns the process exit code.
   template <int dim>
-  int run_direct_shear_study(Deck &deck, const std::vector<std::string> &materials,
-                             const std::vector<std::string> &regions);
+  int run_direct_shear_study(Deck &deck, const StudySetup &setup);
 } // namespace studies

@@ -12,6 +12,7 @@
 #include <studies/common/plot_script.h>
 #include <studies/deck/deck.h>
 #include <studies/far_field/far_field_common.h>
+#include <studies/far_field/far_field_study.h>
 
 #include <deal.II/base/mpi.h>
 

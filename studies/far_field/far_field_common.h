@@ -58,10 +58,4 @@ namespace studies::far_field
   InputMotion read_input_motion(Deck &deck);
 
   double seconds_since(std::chrono::steady_clock::time_point start);
-
-  // The studies of their own files (entries inside the study's subsection).
-  void declare_shallow_tunnel(Deck &deck);
-  int  run_shallow_tunnel(Deck &deck);
-  void declare_embankment(Deck &deck);
-  int  run_embankment(Deck &deck);
 } // namespace studies::far_field

@@ -32,7 +32,7 @@ namespace studies
 
   using namespace far_field;
 
-  namespace
+  namespace far_field
   {
     // ---------------------------------------------------------------- tunnel
 
@@ -462,39 +462,13 @@ namespace studies
         run_plot_script("plot_far_field.py", {out});
       return 0;
     }
-  } // namespace
+  } // namespace far_field
 
-  bool is_far_field_study(const std::string &study)
+  int run_far_field_study(Deck &deck, const StudySetup &setup, int (*run)(Deck &))
   {
-    return study == "tunnel" || study == "shallow tunnel" || study == "slope" || study == "site response" ||
-           study == "embankment";
-  }
-
-  void declare_far_field_study(Deck &deck, const std::string &study)
-  {
-    deck.enter(study);
-    if (study == "tunnel")
-      declare_tunnel(deck);
-    else if (study == "shallow tunnel")
-      declare_shallow_tunnel(deck);
-    else if (study == "embankment")
-      declare_embankment(deck);
-    else if (study == "slope")
-      declare_slope(deck);
-    else
-      declare_site_response(deck);
-    deck.leave();
-  }
-
-  int run_far_field_study(Deck &deck, const std::string &study)
-  {
-    ensure_mpi();
-    deck.enter(study);
-    const int code = study == "tunnel"           ? run_tunnel(deck)
-                     : study == "shallow tunnel" ? run_shallow_tunnel(deck)
-                     : study == "embankment"     ? run_embankment(deck)
-                     : study == "slope"          ? run_slope(deck)
-                                                 : run_site_response(deck);
+    far_field::ensure_mpi();
+    deck.enter(setup.study);
+    const int code = run(deck);
     deck.leave();
     return code;
   }

@@ -33,8 +33,10 @@ namespace studies
     std::string zero_vector(const int dim) { return dim == 2 ? "0, 0" : "0, 0, 0"; }
   } // namespace
 
-  void declare_generic_study(Deck &deck, const int dim, const DeckNames &names)
+  void declare_generic_study(Deck &deck, const StudySetup &setup)
   {
+    const int   dim   = setup.dimension;
+    const auto &names = setup.names;
     declare_model_sections(deck, dim, names.materials);
 
     for (const auto &wall : names.walls)
@@ -253,8 +255,9 @@ namespace studies
   } // namespace
 
   template <int dim>
-  int run_generic_study(Deck &deck, const DeckNames &names)
+  int run_generic_study(Deck &deck, const StudySetup &setup)
   {
+    const auto &names = setup.names;
     // ---- settings and materials
     dem::SimulationSettings<dim> settings;
     std::vector<dem::Vector<dim>> domain;
@@ -751,6 +754,6 @@ namespace studies
     return exit_code;
   }
 
-  template int run_generic_study<2>(Deck &, const DeckNames &);
-  template int run_generic_study<3>(Deck &, const DeckNames &);
+  template int run_generic_study<2>(Deck &, const StudySetup &);
+  template int run_generic_study<3>(Deck &, const StudySetup &);
 } // namespace studies

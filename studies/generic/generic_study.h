@@ -3,26 +3,14 @@
 // trajectories.
 #pragma once
 
-#include <studies/deck/deck.h>
-
-#include <string>
-#include <vector>
+#include <studies/study_setup.h>
 
 namespace studies
 {
-  /// Names of the named subsections a deck uses (learnt in the first pass).
-  struct DeckNames
-  {
-    std::vector<std::string> materials{"example"};
-    std::vector<std::string> walls{"example"};
-    std::vector<std::string> regions{"example"};
-    std::vector<std::string> stages{"example"};
-  };
-
   /// Declare every entry of the generic study for a model of `dim` dimensions.
-  void declare_generic_study(Deck &deck, int dim, const DeckNames &names);
+  void declare_generic_study(Deck &deck, const StudySetup &setup);
 
   /// Build and run the model of a parsed deck; returns the process exit code.
   template <int dim>
-  int run_generic_study(Deck &deck, const DeckNames &names);
+  int run_generic_study(Deck &deck, const StudySetup &setup);
 } // namespace studies

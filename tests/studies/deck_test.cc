@@ -1,9 +1,11 @@
 // Decks: every deck in studies/ reads, and bad decks fail with file, section,
 // key and what was expected.
+#include <studies/generic/generic_study.h>
 #include <studies/study_runner.h>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -103,7 +105,7 @@ end
   auto       loaded = studies::load_deck(file);
   try
     {
-      studies::run_generic_study<2>(*loaded.deck, loaded.names);
+      studies::run_generic_study<2>(*loaded.deck, loaded.setup);
       FAIL() << "an undefined material was accepted";
     }
   catch (const studies::DeckError &e)
@@ -126,20 +128,10 @@ TEST(Deck, MissingFileIsReported)
 // this fails when a declaration changed and the reference was not regenerated.
 TEST(Deck, ParameterReferenceInDocsIsCurrent)
 {
-  const std::vector<std::tuple<std::string, int, std::string>> references = {
-    {"generic", 2, "generic_2d.txt"},
-    {"generic", 3, "generic_3d.txt"},
-    {"direct shear", 2, "direct_shear_2d.txt"},
-    {"direct shear", 3, "direct_shear_3d.txt"},
-    {"biaxial", 2, "biaxial_2d.txt"},
-    {"triaxial", 3, "triaxial_3d.txt"},
-    {"brazilian", 2, "brazilian_2d.txt"},
-    {"uniaxial compression", 2, "uniaxial_compression_2d.txt"},
-    {"brazilian", 3, "brazilian_3d.txt"},
-    {"uniaxial compression", 3, "uniaxial_compression_3d.txt"},
-    {"tunnel", 2, "tunnel_2d.txt"},
-    {"slope", 2, "slope_2d.txt"},
-    {"site response", 2, "site_response_2d.txt"}};
+  std::vector<std::tuple<std::string, int, std::string>> references;
+  for (const auto &entry : studies::study_registry())
+    for (const int dim : entry.dimensions())
+      references.emplace_back(entry.name, dim, entry.reference_file(dim));
   for (const auto &[study, dim, name] : references)
     {
       std::ostringstream now;
@@ -150,6 +142,11 @@ TEST(Deck, ParameterReferenceInDocsIsCurrent)
       stored << in.rdbuf();
       EXPECT_EQ(now.str(), stored.str()) << file << " is out of date: run scripts/update_docs.sh";
     }
+  // and no reference of a study or dimension the registry no longer has
+  for (const auto &file : fs::directory_iterator(DEMFEM_SOURCE_DIR "/docs/parameters"))
+    EXPECT_TRUE(std::any_of(references.begin(), references.end(),
+                            [&](const auto &r) { return std::get<2>(r) == file.path().filename().string(); }))
+      << file.path() << " belongs to no study of the registry";
 }
 
 // A compression test names its dimension: biaxial is 2D, triaxial 3D.

@@ -1,0 +1,111 @@
+#include <studies/brazilian/brazilian_study.h>
+#include <studies/compression/compression_study.h>
+#include <studies/direct_shear/direct_shear_study.h>
+#include <studies/far_field/far_field_study.h>
+#include <studies/generic/generic_study.h>
+#include <studies/study_registry.h>
+
+#include <algorithm>
+#include <iomanip>
+
+namespace studies
+{
+  const std::vector<StudyEntry> &study_registry()
+  {
+    using namespace far_field;
+    // name, summary, output section, needs materials, declare, run in 2D, run in 3D
+    static const std::vector<StudyEntry> registry = {
+      {"generic", "particles and walls from the deck, run in stages", "run", true, declare_generic_study,
+       run_generic_study<2>, run_generic_study<3>},
+      {"direct shear", "the PFC textbook's shear box test", "direct shear", true, declare_direct_shear_study,
+       run_direct_shear_study<2>, run_direct_shear_study<3>},
+      {"biaxial", "compression of a specimen under a confining pressure, rigid walls or a membrane",
+       "biaxial", true, declare_compression_study, run_compression_study<2>, nullptr},
+      {"triaxial", "compression of a cylindrical or cubical specimen under a confining pressure", "triaxial",
+       true, declare_compression_study, nullptr, run_compression_study<3>},
+      {"brazilian", "the splitting test of a bonded disc (2D) or cylinder (3D)", "brazilian", true,
+       declare_brazilian_study, run_brazilian_study<2>, run_brazilian_study<3>},
+      {"uniaxial compression", "unconfined compression of a bonded rectangle (2D) or cylinder (3D)", "uniaxial compression", true,
+       declare_brazilian_study, run_brazilian_study<2>, run_brazilian_study<3>},
+      {"tunnel", "all-FE: a circular opening under in-situ stress", "tunnel", false,
+       declare_far_field_study<declare_tunnel>, run_far_field_study<run_tunnel>, nullptr},
+      {"shallow tunnel", "all-FE: staged excavation under a ground surface, the settlement trough",
+       "shallow tunnel", false, declare_far_field_study<declare_shallow_tunnel>,
+       run_far_field_study<run_shallow_tunnel>, nullptr},
+      {"slope", "all-FE: the factor of safety by strength reduction", "slope", false,
+       declare_far_field_study<declare_slope>, run_far_field_study<run_slope>, nullptr},
+      {"site response", "all-FE: a soil column on rock under vertically incident shear waves",
+       "site response", false, declare_far_field_study<declare_site_response>,
+       run_far_field_study<run_site_response>, nullptr},
+      {"embankment", "all-FE: an embankment on layered ground under seismic input", "embankment", false,
+       declare_far_field_study<declare_embankment>, run_far_field_study<run_embankment>, nullptr},
+    };
+    return registry;
+  }
+
+  std::vector<int> StudyEntry::dimensions() const
+  {
+    std::vector<int> dims;
+    for (const int dim : {2, 3})
+      if (run(dim))
+        dims.push_back(dim);
+    return dims;
+  }
+
+  std::string StudyEntry::dimensions_text() const
+  {
+    std::string text;
+    for (const int dim : dimensions())
+      text += (text.empty() ? "" : ", ") + std::to_string(dim) + "D";
+    return text;
+  }
+
+  std::string StudyEntry::reference_file(const int dim) const
+  {
+    std::string file = name;
+    std::replace(file.begin(), file.end(), ' ', '_');
+    return file + "_" + std::to_string(dim) + "d.txt";
+  }
+
+  const StudyEntry *find_study(const std::string &name)
+  {
+    for (const auto &entry : study_registry())
+      if (entry.name == name)
+        return &entry;
+    return nullptr;
+  }
+
+  std::string study_names(const std::string &separator, const std::string &quote)
+  {
+    std::string names;
+    for (const auto &entry : study_registry())
+      names += (names.empty() ? "" : separator) + quote + entry.name + quote;
+    return names;
+  }
+
+  std::string study_names_in(const int dim)
+  {
+    std::string names;
+    for (const auto &entry : study_registry())
+      if (entry.run(dim))
+        names += (names.empty() ? "'" : ", '") + entry.name + "'";
+    return names;
+  }
+
+  void print_study_list(std::ostream &out)
+  {
+    std::size_t width = 0;
+    for (const auto &entry : study_registry())
+      width = std::max(width, entry.name.size());
+    for (const auto &entry : study_registry())
+      out << std::left << std::setw(static_cast<int>(width) + 2) << entry.name << std::setw(8)
+          << entry.dimensions_text() << "  " << entry.summary << "\n";
+  }
+
+  void print_reference_list(std::ostream &out)
+  {
+    for (const auto &entry : study_registry())
+      for (const int dim : entry.dimensions())
+        out << entry.name << "\t" << dim << "\t" << entry.reference_file(dim) << "\n";
+  }
+} // namespace studies
