@@ -166,6 +166,15 @@ namespace studies
     return s.empty() ? "top level" : "section '" + s + "'";
   }
 
+  std::string Deck::get_path(const std::string &name) const
+  {
+    const std::string file = get(name);
+    if (file.empty() || file[0] == '/')
+      return file;
+    const auto slash = file_.find_last_of('/');
+    return (slash == std::string::npos ? std::string(".") : file_.substr(0, slash)) + "/" + file;
+  }
+
   void Deck::fail(const std::string &name, const std::string &expected) const
   {
     std::string value;

@@ -68,6 +68,10 @@ namespace studies
     /// A list of names (comma separated, may be empty).
     std::vector<std::string> get_names(const std::string &name) const;
 
+    /// The file that entry `name` names, relative to the deck's folder unless
+    /// absolute; empty if the entry is.
+    std::string get_path(const std::string &name) const;
+
     /// A list of points separated by ';', each of `dim` comma-separated numbers.
     template <int dim>
     std::vector<dem::Vector<dim>> get_points(const std::string &name) const;

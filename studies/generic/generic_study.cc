@@ -105,6 +105,9 @@ namespace studies
     deck.declare("velocity", zero_vector(dim), vector_pattern(dim), "m/s",
                  "Initial velocity of generated particles.");
     deck.declare("seed", "1", Integer(0), "-", "Random seed of the generation.");
+    deck.declare("fix spin", "false", dealii::Patterns::Bool(), "",
+                 "Hold each particle's spin at its initial value (PFC's ball fix spin): the "
+                 "particles slide on their contacts and do not roll.");
     deck.leave();
 
     declare_clump_section(deck, dim);
@@ -246,12 +249,6 @@ namespace studies
       return w;
     }
 
-    std::string folder_of(const std::string &file)
-    {
-      const auto slash = file.find_last_of('/');
-      return slash == std::string::npos ? "." : file.substr(0, slash);
-    }
-
   } // namespace
 
   template <int dim>
@@ -304,11 +301,9 @@ namespace studies
     const auto source = deck.get("source");
     if (source == "file")
       {
-        std::string file = deck.get("file");
+        const std::string file = deck.get_path("file");
         if (file.empty())
           deck.fail("file", "the path of a particle CSV file");
-        if (file[0] != '/')
-          file = folder_of(deck.file()) + "/" + file;
         const std::string default_material = deck.get("material");
         std::vector<dem::io::ParticleRecord<dim>> records;
         try
@@ -407,6 +402,10 @@ namespace studies
             sim.particles.velocity[i] = velocity;
           }
       }
+    if (deck.get_bool("fix spin"))
+      for (auto &f : sim.particles.fixity)
+        for (int r = 0; r < dem::n_rotations<dim>; ++r)
+          f |= dem::fixity::rotation(r);
     deck.leave();
     // The gradation is that of the grains: a clump counts with the radius of
     // the particle it replaces (its volume-equivalent radius).

@@ -180,6 +180,40 @@ namespace studies
       return {n, std::abs(area_vector.dot(f->unit_normal))};
     }
 
+    /// The stage's base motion entries, checked, into `s`.
+    template <int dim>
+    void read_base_motion(const Deck &deck, const WallNames &walls, Stage<dim> &s)
+    {
+      for (const auto &w : deck.get_names("base motion walls"))
+        for (const auto i : walls_named(deck, "base motion walls", walls, w))
+          s.base_motion_walls.push_back(i);
+      const std::string file = deck.get_path("base motion file");
+      if (s.base_motion_walls.empty())
+        {
+          if (!file.empty())
+            deck.fail("base motion walls", "the walls that the base motion of 'base motion file' moves");
+          return;
+        }
+      if (file.empty())
+        deck.fail("base motion file", "an acceleration record (CSV) for the base motion walls");
+      try
+        {
+          const auto record = dem::read_acceleration_record(file, deck.get("base motion unit"),
+                                                            deck.get("base motion column"));
+          const double unit = deck.get("base motion unit") == "g" ? dem::standard_gravity : 1.0;
+          s.base_motion.emplace(record, deck.get_double("base motion peak") * unit,
+                                deck.get("base motion baseline") == "none" ? dem::GroundMotion::Baseline::none
+                                                                           : dem::GroundMotion::Baseline::linear);
+        }
+      catch (const std::exception &e)
+        {
+          deck.fail("base motion file", std::string("a readable acceleration record (") + e.what() + ")");
+        }
+      const auto direction = deck.get_vector<dim>("base motion direction");
+      if (!(direction.norm() > 0))
+        deck.fail("base motion direction", "a direction of non-zero length");
+      s.base_motion_direction = direction.normalized();
+    }
   } // namespace
 
   void declare_stage_sections(Deck &deck, const int dim, const std::vector<std::string> &stages)
@@ -219,6 +253,29 @@ namespace studies
                      "Gravity from the start of the stage; empty: unchanged.");
         deck.declare("local damping", "", Anything(), "-",
                      "Local damping coefficient from the start of the stage; empty: unchanged.");
+        deck.declare("base motion walls", "", Anything(), "",
+                     "Walls shaken together by the base motion of 'base motion file' from the start "
+                     "of the stage, like a shaking table (a deck wall's name moves all the walls it "
+                     "made); empty: none. The stage ends with the record unless it has an end "
+                     "condition of its own.");
+        deck.declare("base motion file", "", Anything(), "",
+                     "Acceleration record of the base motion: a CSV file, relative to the deck's "
+                     "folder, of time [s] and acceleration (lines starting with '#' are comments, "
+                     "a header line names the columns); e.g. the El Centro 1940 NS record, "
+                     "studies/data/ground_motions/elcentro_1940_ns.csv.");
+        deck.declare("base motion column", "", Anything(), "",
+                     "Header name of the acceleration column; empty: the second column.");
+        deck.declare("base motion unit", "g", Selection("g|m/s^2"), "",
+                     "Unit of the record's accelerations (g = 9.80665 m/s^2).");
+        deck.declare("base motion peak", "0", Double(0, max_double), "record unit",
+                     "The record is scaled so that its largest |acceleration| is this (in the "
+                     "record's unit); 0: as recorded.");
+        deck.declare("base motion direction", dim == 2 ? "1, 0" : "1, 0, 0", vector_pattern(dim), "-",
+                     "Direction of the base motion (normalised): horizontal, vertical or between.");
+        deck.declare("base motion baseline", "linear", Selection("linear|none"), "",
+                     "linear: the acceleration less a baseline linear in time, fitted so that the "
+                     "base ends the record at rest where it started (docs/decks.md); none: the "
+                     "record as it is (the base may end moving).");
         deck.declare("duration", "0", Double(0, max_double), "s",
                      "End condition: simulated time of the stage; 0: not used.");
         deck.declare("maximum steps", "0", Integer(0), "-",
@@ -293,6 +350,7 @@ namespace studies
               deck.fail("local damping", "one coefficient in [0, 1), or nothing");
             s.local_damping = v[0];
           }
+        read_base_motion(deck, walls, s);
         s.duration        = deck.get_double("duration");
         s.steps           = static_cast<std::size_t>(deck.get_integer("maximum steps"));
         s.target_ratio    = deck.get_double("target unbalanced ratio");
@@ -329,10 +387,14 @@ namespace studies
                 s.bond_region_radius = it->radius();
               }
           }
-        if (s.duration <= 0 && s.steps == 0 && s.target_ratio <= 0 && s.displacements.empty() &&
-            s.strain == 0)
+        const bool ends = s.duration > 0 || s.steps > 0 || s.target_ratio > 0 || !s.displacements.empty() ||
+                          s.strain != 0;
+        if (!ends && s.base_motion) // the stage lasts as long as the record
+          s.duration = s.base_motion->end_time() - s.base_motion->start_time();
+        else if (!ends)
           deck.fail("duration", "an end condition for the stage: a duration, a maximum number of "
-                                "steps, a target unbalanced ratio, a wall displacement or a strain");
+                                "steps, a target unbalanced ratio, a wall displacement, a strain or "
+                                "a base motion");
         deck.leave();
         stages.push_back(std::move(s));
       }
@@ -425,6 +487,8 @@ namespace studies
 
     start_time_ = sim.time();
     start_step_ = sim.n_steps();
+    driven_walls_.insert(driven_walls_.end(), stage.base_motion_walls.begin(), stage.base_motion_walls.end());
+    drive_base(sim);
     start_displacement_.clear();
     for (const auto &w : sim.walls)
       start_displacement_.push_back(w.displacement);
@@ -439,6 +503,23 @@ namespace studies
       servo.update(sim);
     for (auto &rate : strain_rates_)
       rate.update(sim);
+    drive_base(sim);
+  }
+
+  template <int dim>
+  void StageControl<dim>::drive_base(dem::Simulation<dim> &sim) const
+  {
+    if (!stage_->base_motion)
+      return;
+    // The walls move from t to t + dt at the velocity of t + dt / 2 (central
+    // difference): their displacement is the record's by the midpoint rule,
+    // and the change of velocity over a step is the record's acceleration
+    // averaged over the step.
+    const dem::GroundMotion &motion = *stage_->base_motion;
+    const double t = motion.start_time() + sim.time() - start_time_ + 0.5 * sim.time_step();
+    const dem::Vector<dim> v = motion.velocity(t) * stage_->base_motion_direction;
+    for (const auto w : stage_->base_motion_walls)
+      sim.walls[w].velocity = v;
   }
 
   template <int dim>

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <dem/simulation.h>
+#include <dem/walls/ground_motion.h>
 #include <dem/walls/servo_controller.h>
 #include <studies/common/bond_entries.h>
 #include <studies/common/model_sections.h>
@@ -46,6 +47,12 @@ namespace studies
     double                   strain_rate = 0;
     std::optional<dem::Vector<dim>> gravity;
     std::optional<double>           local_damping;
+    /// Walls shaken together by a base motion (a shaking table) from the
+    /// start of the stage: each moves at base_motion->velocity(t) along
+    /// base_motion_direction, t the record's time.
+    std::vector<std::size_t>          base_motion_walls;
+    std::optional<dem::GroundMotion> base_motion;
+    dem::Vector<dim>                  base_motion_direction = dem::Vector<dim>::Unit(0);
     /// Bonds installed at the start of the stage (PFC's `contact method
     /// bond`); none when empty: pairs within the gap of the entries whose two
     /// particles are of `bond_materials` (empty: any) and have their centres
@@ -91,7 +98,7 @@ namespace studies
     /// Bonds the stage installed at its start.
     std::size_t bonds_installed() const { return bonds_installed_; }
 
-    /// Drive the stage's servos (call at the end of each step).
+    /// Drive the stage's servos and its base motion (call at the end of each step).
     void update(dem::Simulation<dim> &sim);
 
     /// Empty while the stage goes on; otherwise the reason it ended.
@@ -107,6 +114,9 @@ namespace studies
     const Stage<dim> *stage() const { return stage_; }
 
   private:
+    /// The base motion's walls moved at its velocity over the next step.
+    void drive_base(dem::Simulation<dim> &sim) const;
+
     const Stage<dim>                       *stage_ = nullptr;
     std::vector<dem::ServoController<dim>>  servos_;
     std::vector<dem::StrainRateController<dim>> strain_rates_;
