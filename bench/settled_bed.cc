@@ -81,18 +81,18 @@ namespace
   // The case's fixed parameters
   // ---------------------------------------------------------------------------
 
-  constexpr double mean_radius        = 1e-3;  // [m]
-  constexpr double density            = 2630;  // [kg/m^3]
-  constexpr double friction           = 0.5;   // [-]
-  constexpr double gravity            = 9.81;  // [m/s^2]
-  constexpr double contact_stiffness  = 1e5;   // linear k_n = k_s of a contact [N/m]
-  constexpr double young_modulus      = 70e6;  // hertz E [Pa]
-  constexpr double poisson_ratio      = 0.3;   // hertz nu [-]
-  constexpr double restitution        = 0.5;   // target coefficient of restitution
-  constexpr double restart_damping    = 0.7;   // PFC local damping of the restart cycles
-  constexpr double lattice_gap        = 0.05;  // lattice spacing = 2 r_max (1 + gap)
-  constexpr double max_gravity_factor = 1000;  // cap of the settling gravity factor
-  constexpr double overlap_target     = 2e-2;  // self-weight overlap / mean radius, settling
+  constexpr double mean_radius        = 1e-3; // [m]
+  constexpr double density            = 2630; // [kg/m^3]
+  constexpr double friction           = 0.5;  // [-]
+  constexpr double gravity            = 9.81; // [m/s^2]
+  constexpr double contact_stiffness  = 1e5;  // linear k_n = k_s of a contact [N/m]
+  constexpr double young_modulus      = 70e6; // hertz E [Pa]
+  constexpr double poisson_ratio      = 0.3;  // hertz nu [-]
+  constexpr double restitution        = 0.5;  // target coefficient of restitution
+  constexpr double restart_damping    = 0.7;  // PFC local damping of the restart cycles
+  constexpr double lattice_gap        = 0.05; // lattice spacing = 2 r_max (1 + gap)
+  constexpr double max_gravity_factor = 1000; // cap of the settling gravity factor
+  constexpr double overlap_target     = 2e-2; // self-weight overlap / mean radius, settling
 
   /// Solid fraction assumed for the settled bed when the box is sized.
   template <int dim>
@@ -122,55 +122,54 @@ namespace
     std::uint64_t seed         = 1;
     double        radius_ratio = 1.5; // r_max / r_min
     std::string   cache;
-    std::size_t   settle_cap     = 500000;
-    double        settle_ratio   = 1e-2;
-    double        final_ratio    = 1e-3;
-    double        settle_gravity = 0; // gravity factor while settling; 0: automatic
-    std::size_t   resettle_steps = 500;
-    double        settle_friction = 0;
-    double        settle_damping  = 0.7;
-    double        settle_mass_floor = 0; // mass scaling while settling; 0: none
-    bool          pair_forces     = false; // SimulationSettings::record_pair_forces
-    bool          phase_times     = false; // wall time of each phase of the timed steps
-    std::size_t   interleave      = 0; // > 0: timed steps alternate 1 and T threads in chunks
-    std::size_t   tile            = 1;  // mirror copies of a base bed per horizontal axis
-    std::string   tile_from;            // the base bed's cache
+    std::size_t   settle_cap        = 500000;
+    double        settle_ratio      = 1e-2;
+    double        final_ratio       = 1e-3;
+    double        settle_gravity    = 0; // gravity factor while settling; 0: automatic
+    std::size_t   resettle_steps    = 500;
+    double        settle_friction   = 0;
+    double        settle_damping    = 0.7;
+    double        settle_mass_floor = 0;     // mass scaling while settling; 0: none
+    bool          pair_forces       = false; // SimulationSettings::record_pair_forces
+    bool          phase_times       = false; // wall time of each phase of the timed steps
+    std::size_t   interleave        = 0;     // > 0: timed steps alternate 1 and T threads in chunks
+    std::size_t   tile              = 1;     // mirror copies of a base bed per horizontal axis
+    std::string   tile_from;                 // the base bed's cache
   };
 
   [[noreturn]] void usage(const std::string &message)
   {
     if (!message.empty())
       std::cerr << "bench_settled_bed: " << message << "\n\n";
-    std::cerr
-      << "usage: bench_settled_bed [options]\n"
-         "  --dim 2|3              discs (2) or spheres (3) [3]\n"
-         "  --n N                  number of particles [10000]\n"
-         "  --steps S              timed cycles [2000]\n"
-         "  --threads T            OpenMP threads (omp_set_num_threads) [OpenMP default]\n"
-         "  --law linear|hertz     contact law [linear]\n"
-         "  --seed S               random seed of radii and lattice jitter [1]\n"
-         "  --radius-ratio Q       r_max / r_min, mean radius 1 mm [1.5: 0.8..1.2 mm]\n"
-         "  --cache FILE           read the settled packing from FILE, or write it there\n"
- "  --tile K --tile-from F  the bed of N / K^(dim-1) particles (cache F, settled if\n"
-         "                         missing) mirrored K times along each horizontal axis,\n"
-         "                         then settled with friction [1: no tiling]\n"
-         "  --pair-forces 0|1      keep each pair's contact force (what stress measurements\n"
-         "                         read) [0, like the other codes' runs]\n"
-         "  --settle-cap S         most settling cycles per phase [500000]\n"
-         "  --settle-ratio X       frictionless settling ends at unbalanced ratio < X [1e-2]\n"
-         "  --final-ratio X        settling with friction ends at ratio < X [1e-3]\n"
-         "  --settle-gravity G     gravity factor of the first settling phase [auto]\n"
-         "  --settle-friction MU   friction coefficient while settling [0]\n"
-         "  --settle-damping A     local damping while settling [0.7]\n"
-         "  --settle-mass-floor F  while settling, particles smaller than F mean radii get\n"
-         "                         the mass of one of F mean radii (mass scaling) [0: none]\n"
-         "  --resettle-steps S     damped cycles before the timed ones [500]\n"
-         "  --phase-times 0|1      time the phases of the timed steps (motion and rebuild,\n"
-         "                         forces, velocities) by hooks [0]\n"
-         "  --interleave K         the timed steps alternate between 1 thread and --threads T\n"
-         "                         threads every K steps, each timed on its own: the speed-up\n"
-         "                         T/1 of one run, insensitive to the machine's speed drifting\n"
-         "                         between runs (the result is that of one thread count) [0: off]\n";
+    std::cerr << "usage: bench_settled_bed [options]\n"
+                 "  --dim 2|3              discs (2) or spheres (3) [3]\n"
+                 "  --n N                  number of particles [10000]\n"
+                 "  --steps S              timed cycles [2000]\n"
+                 "  --threads T            OpenMP threads (omp_set_num_threads) [OpenMP default]\n"
+                 "  --law linear|hertz     contact law [linear]\n"
+                 "  --seed S               random seed of radii and lattice jitter [1]\n"
+                 "  --radius-ratio Q       r_max / r_min, mean radius 1 mm [1.5: 0.8..1.2 mm]\n"
+                 "  --cache FILE           read the settled packing from FILE, or write it there\n"
+                 "  --tile K --tile-from F  the bed of N / K^(dim-1) particles (cache F, settled if\n"
+                 "                         missing) mirrored K times along each horizontal axis,\n"
+                 "                         then settled with friction [1: no tiling]\n"
+                 "  --pair-forces 0|1      keep each pair's contact force (what stress measurements\n"
+                 "                         read) [0, like the other codes' runs]\n"
+                 "  --settle-cap S         most settling cycles per phase [500000]\n"
+                 "  --settle-ratio X       frictionless settling ends at unbalanced ratio < X [1e-2]\n"
+                 "  --final-ratio X        settling with friction ends at ratio < X [1e-3]\n"
+                 "  --settle-gravity G     gravity factor of the first settling phase [auto]\n"
+                 "  --settle-friction MU   friction coefficient while settling [0]\n"
+                 "  --settle-damping A     local damping while settling [0.7]\n"
+                 "  --settle-mass-floor F  while settling, particles smaller than F mean radii get\n"
+                 "                         the mass of one of F mean radii (mass scaling) [0: none]\n"
+                 "  --resettle-steps S     damped cycles before the timed ones [500]\n"
+                 "  --phase-times 0|1      time the phases of the timed steps (motion and rebuild,\n"
+                 "                         forces, velocities) by hooks [0]\n"
+                 "  --interleave K         the timed steps alternate between 1 thread and --threads T\n"
+                 "                         threads every K steps, each timed on its own: the speed-up\n"
+                 "                         T/1 of one run, insensitive to the machine's speed drifting\n"
+                 "                         between runs (the result is that of one thread count) [0: off]\n";
     std::exit(message.empty() ? 0 : 2);
   }
 
@@ -351,9 +350,9 @@ namespace
   dem::Material make_material(const std::string &law, const double mu)
   {
     dem::Material m;
-    m.name     = law == "linear" ? "bed-linear" : "bed-hertz";
-    m.density  = density;
-    m.friction = mu;
+    m.name            = law == "linear" ? "bed-linear" : "bed-hertz";
+    m.density         = density;
+    m.friction        = mu;
     const double beta = damping_ratio_for(restitution);
     if (law == "linear")
       {
@@ -378,10 +377,9 @@ namespace
   /// The walls of the closed box [0, upper].
   void add_box_walls(std::vector<dem::Wall<2>> &walls, const Vector<2> &u)
   {
-    using Segment = dem::WallShape<2>::Segment;
-    const Vector<2> c[4] = {Vector<2>(0, 0), Vector<2>(u[0], 0), Vector<2>(u[0], u[1]),
-                            Vector<2>(0, u[1])};
-    const char *names[4] = {"floor", "right", "lid", "left"};
+    using Segment        = dem::WallShape<2>::Segment;
+    const Vector<2> c[4] = {Vector<2>(0, 0), Vector<2>(u[0], 0), Vector<2>(u[0], u[1]), Vector<2>(0, u[1])};
+    const char     *names[4] = {"floor", "right", "lid", "left"};
     for (int s = 0; s < 4; ++s)
       {
         const Vector<2> a = c[s], b = c[(s + 1) % 4];
@@ -394,20 +392,19 @@ namespace
     const double X = u[0], Y = u[1], Z = u[2];
     // Corners counter-clockwise seen from inside the box (normals point inwards).
     const std::vector<std::pair<const char *, std::vector<Vector<3>>>> faces = {
-      {"floor", {{0, 0, 0}, {X, 0, 0}, {X, Y, 0}, {0, Y, 0}}},
-      {"lid", {{0, 0, Z}, {0, Y, Z}, {X, Y, Z}, {X, 0, Z}}},
-      {"x-", {{0, 0, 0}, {0, Y, 0}, {0, Y, Z}, {0, 0, Z}}},
-      {"x+", {{X, 0, 0}, {X, 0, Z}, {X, Y, Z}, {X, Y, 0}}},
-      {"y-", {{0, 0, 0}, {0, 0, Z}, {X, 0, Z}, {X, 0, 0}}},
-      {"y+", {{0, Y, 0}, {X, Y, 0}, {X, Y, Z}, {0, Y, Z}}},
+        {"floor", {{0, 0, 0}, {X, 0, 0}, {X, Y, 0}, {0, Y, 0}}},
+        {"lid", {{0, 0, Z}, {0, Y, Z}, {X, Y, Z}, {X, 0, Z}}},
+        {"x-", {{0, 0, 0}, {0, Y, 0}, {0, Y, Z}, {0, 0, Z}}},
+        {"x+", {{X, 0, 0}, {X, 0, Z}, {X, Y, Z}, {X, Y, 0}}},
+        {"y-", {{0, 0, 0}, {0, 0, Z}, {X, 0, Z}, {X, 0, 0}}},
+        {"y+", {{0, Y, 0}, {X, Y, 0}, {X, Y, Z}, {0, Y, Z}}},
     };
     for (const auto &[name, corners] : faces)
       {
         Vector<3> centre = Vector<3>::Zero();
         for (const auto &v : corners)
           centre += v;
-        walls.emplace_back(name, dem::walls::make_convex_facet(corners), Vector<3>(centre / 4.0),
-                           0);
+        walls.emplace_back(name, dem::walls::make_convex_facet(corners), Vector<3>(centre / 4.0), 0);
       }
   }
 
@@ -419,31 +416,29 @@ namespace
   /// which the timed model (true masses) brings to rest again in its untimed
   /// cycles.
   template <int dim>
-  std::unique_ptr<dem::Simulation<dim>> make_simulation(const Options &o, const Packing<dim> &p,
-                                                        const double g, const double damping,
-                                                        const double mu = friction,
-                                                        const bool settling = false)
+  std::unique_ptr<dem::Simulation<dim>>
+  make_simulation(const Options &o, const Packing<dim> &p, const double g, const double damping,
+                  const double mu = friction, const bool settling = false)
   {
     dem::SimulationSettings<dim> s;
-    s.contact_law         = o.law;
-    s.gravity             = Vector<dim>::Zero();
-    s.gravity[dim - 1]    = -g;
-    s.local_damping       = damping;
+    s.contact_law      = o.law;
+    s.gravity          = Vector<dim>::Zero();
+    s.gravity[dim - 1] = -g;
+    s.local_damping    = damping;
     // No energy account, like the other codes' runs (they compute none unless
     // asked): the same forces and motion to the bit, less work per contact.
-    s.track_energies      = false;
+    s.track_energies = false;
     // Nor a record of each pair's force (the other codes keep none unless a
     // compute asks): the same motion to the bit, 24 bytes less per pair.
-    s.record_pair_forces  = o.pair_forces;
-    auto sim              = std::make_unique<dem::Simulation<dim>>(s);
+    s.record_pair_forces = o.pair_forces;
+    auto sim             = std::make_unique<dem::Simulation<dim>>(s);
     sim->materials.push_back(make_material(o.law, mu));
     add_box_walls(sim->walls, p.box_upper);
     const double floor = settling ? o.settle_mass_floor * mean_radius : 0.0;
     for (std::size_t i = 0; i < p.radius.size(); ++i)
       {
         const double r = p.radius[i];
-        sim->particles.add(p.position[i], r,
-                           r < floor ? density * std::pow(floor / r, dim) : density, 0, i);
+        sim->particles.add(p.position[i], r, r < floor ? density * std::pow(floor / r, dim) : density, 0, i);
       }
     sim->initialize();
     return sim;
@@ -463,9 +458,9 @@ namespace
   template <int dim>
   double box_width(const Options &o)
   {
-    const auto [a, b] = radius_range(o.radius_ratio);
-    const double solid = o.n * (dim == 2 ? dem::pi * radius_moment(a, b, 2) :
-                                           4.0 / 3.0 * dem::pi * radius_moment(a, b, 3));
+    const auto [a, b]  = radius_range(o.radius_ratio);
+    const double solid = o.n * (dim == 2 ? dem::pi * radius_moment(a, b, 2)
+                                         : 4.0 / 3.0 * dem::pi * radius_moment(a, b, 3));
     return std::pow(solid / expected_solid_fraction<dim>, 1.0 / dim);
   }
 
@@ -474,14 +469,14 @@ namespace
   template <int dim>
   Packing<dim> initial_lattice(const Options &o)
   {
-    Random       random(o.seed);
+    Random random(o.seed);
     const auto [r_min, r_max] = radius_range(o.radius_ratio);
     const double width        = box_width<dim>(o);
     const double spacing      = 2.0 * r_max * (1.0 + lattice_gap);
     // Each centre moves by at most half the gap, so no two particles overlap.
-    const double jitter       = 0.5 * (spacing - 2.0 * r_max) / std::sqrt(double(dim));
-    const double row_pitch    = spacing * std::sqrt(3.0) / 2.0;
-    const double layer_pitch  = spacing * std::sqrt(2.0 / 3.0);
+    const double jitter      = 0.5 * (spacing - 2.0 * r_max) / std::sqrt(double(dim));
+    const double row_pitch   = spacing * std::sqrt(3.0) / 2.0;
+    const double layer_pitch = spacing * std::sqrt(2.0 / 3.0);
     const double lo = r_max + jitter, hi = width - r_max - jitter;
     if (hi - lo < 2 * spacing)
       throw std::invalid_argument("too few particles for a box");
@@ -521,8 +516,8 @@ namespace
             top = std::max(top, x[dim - 1]);
           }
       }
-    p.box_upper           = Vector<dim>::Constant(width);
-    p.box_upper[dim - 1]  = top + 3.0 * r_max;
+    p.box_upper          = Vector<dim>::Constant(width);
+    p.box_upper[dim - 1] = top + 3.0 * r_max;
     return p;
   }
 
@@ -531,10 +526,9 @@ namespace
   double bed_layers(const Options &o)
   {
     const auto [a, b]  = radius_range(o.radius_ratio);
-    const double solid = o.n * (dim == 2 ? dem::pi * radius_moment(a, b, 2) :
-                                           4.0 / 3.0 * dem::pi * radius_moment(a, b, 3));
-    const double depth =
-      solid / expected_solid_fraction<dim> / std::pow(box_width<dim>(o), dim - 1);
+    const double solid = o.n * (dim == 2 ? dem::pi * radius_moment(a, b, 2)
+                                         : 4.0 / 3.0 * dem::pi * radius_moment(a, b, 3));
+    const double depth = solid / expected_solid_fraction<dim> / std::pow(box_width<dim>(o), dim - 1);
     return depth / (2.0 * mean_radius);
   }
 
@@ -544,9 +538,9 @@ namespace
   template <int dim>
   double automatic_gravity_factor(const Options &o)
   {
-    const auto [a, b]  = radius_range(o.radius_ratio);
-    const double mass  = density * (dim == 2 ? dem::pi * radius_moment(a, b, 2) :
-                                               4.0 / 3.0 * dem::pi * radius_moment(a, b, 3));
+    const auto [a, b]   = radius_range(o.radius_ratio);
+    const double mass   = density * (dim == 2 ? dem::pi * radius_moment(a, b, 2)
+                                              : 4.0 / 3.0 * dem::pi * radius_moment(a, b, 3));
     const double force  = bed_layers<dim>(o) * mass * gravity;
     const double target = overlap_target * mean_radius;
     double       factor;
@@ -613,7 +607,7 @@ namespace
       sim.add_hook(dem::HookPoint::post_force, [this](dem::Simulation<dim> &s) {
         if (alpha == 0)
           return;
-        auto      &p   = s.particles;
+        auto      &p    = s.particles;
         const auto sums = dem::deterministic_sum<Sums>(p.size(), [&](std::size_t b, std::size_t e) {
           Sums t;
           for (std::size_t i = b; i < e; ++i)
@@ -632,7 +626,7 @@ namespace
           return t;
         });
         sum_before = sums.before;
-        sum_after  = sums.after;
+        sum_after       = sums.after;
       });
     }
 
@@ -640,8 +634,8 @@ namespace
     /// seeing it as part of the force, includes).
     double unbalanced_ratio(const dem::Simulation<dim> &sim) const
     {
-      return alpha != 0 && sum_after > 0 ? sim.unbalanced_ratio() * sum_before / sum_after :
-                                           sim.unbalanced_ratio();
+      return alpha != 0 && sum_after > 0 ? sim.unbalanced_ratio() * sum_before / sum_after
+                                         : sim.unbalanced_ratio();
     }
   };
 
@@ -675,8 +669,7 @@ namespace
         rebuilds           = s.n_rebuilds();
         (rebuilt ? motion_rebuild : motion) += since(mark);
       });
-      sim.add_hook(dem::HookPoint::post_force,
-                   [this](dem::Simulation<dim> &) { forces += since(mark); });
+      sim.add_hook(dem::HookPoint::post_force, [this](dem::Simulation<dim> &) { forces += since(mark); });
       sim.add_hook(dem::HookPoint::end_of_step,
                    [this](dem::Simulation<dim> &) { velocities += since(mark); });
     }
@@ -694,8 +687,7 @@ namespace
 
   /// Run until the unbalanced ratio is below the limit or `cap` more steps.
   template <int dim>
-  void settle(dem::Simulation<dim> &sim, const char *phase, const std::size_t cap,
-              const double limit)
+  void settle(dem::Simulation<dim> &sim, const char *phase, const std::size_t cap, const double limit)
   {
     const auto        t0    = std::chrono::steady_clock::now();
     const std::size_t end   = sim.n_steps() + cap;
@@ -709,12 +701,11 @@ namespace
         if (done || t - shown > 15 || sim.n_steps() >= end)
           {
             shown = t;
-            std::cerr << "  settle " << phase << ": step " << sim.n_steps() << ", t = "
-                      << std::setprecision(4) << sim.time() << " s, ratio "
-                      << sim.unbalanced_ratio() << ", Ek " << sim.kinetic_energy()
-                      << " J, Cn " << sim.coordination_number() << ", dt " << sim.time_step()
-                      << " s, rebuilds " << sim.n_rebuilds() << " (" << std::setprecision(3)
-                      << t << " s wall)" << std::endl;
+            std::cerr << "  settle " << phase << ": step " << sim.n_steps()
+                      << ", t = " << std::setprecision(4) << sim.time() << " s, ratio "
+                      << sim.unbalanced_ratio() << ", Ek " << sim.kinetic_energy() << " J, Cn "
+                      << sim.coordination_number() << ", dt " << sim.time_step() << " s, rebuilds "
+                      << sim.n_rebuilds() << " (" << std::setprecision(3) << t << " s wall)" << std::endl;
           }
         if (done)
           return;
@@ -742,7 +733,7 @@ namespace
   template <int dim>
   std::size_t settle_packing(const Options &o, Packing<dim> &packing, const double factor)
   {
-    auto sim = make_simulation(o, packing, gravity, o.settle_damping, o.settle_friction, true);
+    auto              sim = make_simulation(o, packing, gravity, o.settle_damping, o.settle_friction, true);
     ExtraGravity<dim> extra;
     extra.factor = factor;
     extra.attach(*sim);
@@ -795,8 +786,7 @@ namespace
             out.radius.push_back(base.radius[i]);
           }
       }
-    const auto order =
-      dem::NeighbourSearch<dim>::cell_order(out.position, out.radius, 0.25 * mean_radius);
+    const auto   order = dem::NeighbourSearch<dim>::cell_order(out.position, out.radius, 0.25 * mean_radius);
     Packing<dim> sorted;
     sorted.box_upper = out.box_upper;
     for (const auto i : order)
@@ -895,9 +885,8 @@ namespace
       }
     if (!tag_ok || !box_ok || p.radius.size() != o.n)
       {
-        std::cerr << "bench_settled_bed: " << file << " is not a packing for "
-                  << cache_tag<dim>(o) << "; settling again (it will be overwritten)"
-                  << std::endl;
+        std::cerr << "bench_settled_bed: " << file << " is not a packing for " << cache_tag<dim>(o)
+                  << "; settling again (it will be overwritten)" << std::endl;
         p = Packing<dim>();
         return false;
       }
@@ -950,10 +939,10 @@ namespace
   {
     // 1. The settled packing (not timed).
     Packing<dim> packing;
-    std::string  source      = "cache";
-    std::size_t  settle_steps = 0;
+    std::string  source         = "cache";
+    std::size_t  settle_steps   = 0;
     double       settle_seconds = 0, gravity_factor = 1;
-    const bool cached = !o.cache.empty() && read_cache(o.cache, o, packing);
+    const bool   cached = !o.cache.empty() && read_cache(o.cache, o, packing);
     if (!cached && o.tile > 1)
       {
         // The base bed, from its cache or settled into it.
@@ -966,18 +955,16 @@ namespace
           {
             one = initial_lattice<dim>(base);
             settle_steps += settle_packing(base, one,
-                                           base.settle_gravity > 0 ? base.settle_gravity :
-                                                                     automatic_gravity_factor<dim>(base));
+                                           base.settle_gravity > 0 ? base.settle_gravity
+                                                                   : automatic_gravity_factor<dim>(base));
             write_cache(base.cache, base, one);
           }
         source        = "tiled";
         const auto t0 = std::chrono::steady_clock::now();
         packing       = mirror_tiles(one, o.tile);
-        std::cerr << "bench_settled_bed: " << (dim == 2 ? o.tile : o.tile * o.tile)
-                  << " mirrored copies of "
-                  << o.tile_from << ": " << packing.radius.size()
-                  << " particles in a box of " << packing.box_upper.transpose()
-                  << " m; settling with friction" << std::endl;
+        std::cerr << "bench_settled_bed: " << (dim == 2 ? o.tile : o.tile * o.tile) << " mirrored copies of "
+                  << o.tile_from << ": " << packing.radius.size() << " particles in a box of "
+                  << packing.box_upper.transpose() << " m; settling with friction" << std::endl;
         auto sim = make_simulation(o, packing, gravity, o.settle_damping, friction, true);
         settle(*sim, "(tiled, 1 g, friction)", o.settle_cap, o.final_ratio);
         settle_steps += sim->n_steps();
@@ -988,13 +975,12 @@ namespace
       }
     else if (!cached)
       {
-        source        = "settled";
-        const auto t0 = std::chrono::steady_clock::now();
-        packing       = initial_lattice<dim>(o);
+        source         = "settled";
+        const auto t0  = std::chrono::steady_clock::now();
+        packing        = initial_lattice<dim>(o);
         gravity_factor = o.settle_gravity > 0 ? o.settle_gravity : automatic_gravity_factor<dim>(o);
         std::cerr << "bench_settled_bed: settling " << o.n << " particles in a box of "
-                  << packing.box_upper.transpose() << " m, gravity x " << gravity_factor
-                  << std::endl;
+                  << packing.box_upper.transpose() << " m, gravity x " << gravity_factor << std::endl;
         settle_steps   = settle_packing(o, packing, gravity_factor);
         settle_seconds = seconds_since(t0);
         if (!o.cache.empty())
@@ -1012,9 +998,9 @@ namespace
     damping.attach(*sim);
     if (o.steps > 0) // --steps 0 only prepares the cache
       sim->run(o.resettle_steps);
-    const double resettle_ratio = damping.unbalanced_ratio(*sim);
-    damping.alpha               = 0;
-    const double kinetic_start  = sim->kinetic_energy();
+    const double resettle_ratio      = damping.unbalanced_ratio(*sim);
+    damping.alpha                    = 0;
+    const double      kinetic_start  = sim->kinetic_energy();
     const double      dt_start       = sim->time_step();
     const std::size_t rebuilds_start = sim->n_rebuilds();
 
@@ -1023,9 +1009,9 @@ namespace
     if (o.phase_times)
       phases.attach(*sim);
     const auto t0 = std::chrono::steady_clock::now();
-    phases.mark = t0;
+    phases.mark   = t0;
     // Interleaved: chunks of 1 and T threads in turn, each count timed apart.
-    const int   team = omp_get_max_threads();
+    const int   team             = omp_get_max_threads();
     double      chunk_seconds[2] = {0, 0};
     std::size_t chunk_steps[2]   = {0, 0};
     if (o.interleave > 0)
@@ -1042,65 +1028,60 @@ namespace
     else
       sim->run(o.steps);
     omp_set_num_threads(team);
-    const double seconds = seconds_since(t0);
+    const double       seconds = seconds_since(t0);
     std::ostringstream interleaved;
     if (o.interleave > 0)
       {
         const auto rate = [&](const int k) {
-          return chunk_seconds[k] > 0 ? double(sim->particles.size()) * chunk_steps[k] / chunk_seconds[k] : 0.0;
+          return chunk_seconds[k] > 0 ? double(sim->particles.size()) * chunk_steps[k] / chunk_seconds[k]
+                                      : 0.0;
         };
-        interleaved << " interleave=" << o.interleave << " interleaved_particle_steps_per_second_1="
-                    << rate(0) << " interleaved_particle_steps_per_second_" << team << "="
-                    << rate(1) << " interleaved_speed_up=" << (rate(0) > 0 ? rate(1) / rate(0) : 0.0);
+        interleaved << " interleave=" << o.interleave
+                    << " interleaved_particle_steps_per_second_1=" << rate(0)
+                    << " interleaved_particle_steps_per_second_" << team << "=" << rate(1)
+                    << " interleaved_speed_up=" << (rate(0) > 0 ? rate(1) / rate(0) : 0.0);
       }
 
-    const std::size_t n  = sim->particles.size();
-    const auto        hwm = proc_status_bytes("VmHWM");
-    const auto        rss = proc_status_bytes("VmRSS");
+    const std::size_t n      = sim->particles.size();
+    const auto        hwm    = proc_status_bytes("VmHWM");
+    const auto        rss    = proc_status_bytes("VmRSS");
     const auto        memory = sim->memory_use();
     std::cout << std::setprecision(6) << "dim=" << dim << " n=" << n << " law=" << o.law
               << " threads=" << omp_get_max_threads() << " wait_policy="
               << (std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "default")
-              << " spin_count="
-              << (std::getenv("GOMP_SPINCOUNT") ? std::getenv("GOMP_SPINCOUNT") : "default")
-              << " steps=" << o.steps
-              << " seconds=" << seconds
-              << " particle_steps_per_second="
-              << (seconds > 0 ? double(n) * o.steps / seconds : 0.0)
+              << " spin_count=" << (std::getenv("GOMP_SPINCOUNT") ? std::getenv("GOMP_SPINCOUNT") : "default")
+              << " steps=" << o.steps << " seconds=" << seconds
+              << " particle_steps_per_second=" << (seconds > 0 ? double(n) * o.steps / seconds : 0.0)
               << " bytes_per_particle=" << double(sim->memory_bytes()) / n
               << " bytes_per_particle_particles=" << double(memory.particles) / n
               << " bytes_per_particle_pair_contacts=" << double(memory.pair_contacts) / n
               << " bytes_per_particle_wall_contacts=" << double(memory.wall_contacts) / n
               << " bytes_per_particle_search=" << double(memory.search) / n
-              << " pair_forces=" << o.pair_forces
-              << " bytes_per_candidate_pair=" << double(memory.pair_contacts) / std::max<std::size_t>(1, sim->contacts().size())
+              << " pair_forces=" << o.pair_forces << " bytes_per_candidate_pair="
+              << double(memory.pair_contacts) / std::max<std::size_t>(1, sim->contacts().size())
               << " peak_rss_bytes_per_particle=" << double(hwm) / n
               << " peak_rss_net_bytes_per_particle=" << (double(hwm) - double(baseline_rss)) / n
               << " rss_bytes_per_particle=" << double(rss) / n
-              << " contacts_per_particle=" << sim->coordination_number()
-              << " touching=" << sim->n_touching()
+              << " contacts_per_particle=" << sim->coordination_number() << " touching=" << sim->n_touching()
               << " candidate_pairs=" << sim->contacts().size()
               << " kernel_blocks=" << sim->contacts().n_blocks()
-              << " rebuilds=" << sim->n_rebuilds() - rebuilds_start
-              << " time_step=" << sim->time_step() << " time_step_start=" << dt_start
-              << " kinetic_energy=" << sim->kinetic_energy()
+              << " rebuilds=" << sim->n_rebuilds() - rebuilds_start << " time_step=" << sim->time_step()
+              << " time_step_start=" << dt_start << " kinetic_energy=" << sim->kinetic_energy()
               << " kinetic_energy_start=" << kinetic_start
               << " resettle_steps=" << (o.steps > 0 ? o.resettle_steps : 0)
-              << " resettle_ratio=" << resettle_ratio
-              << " unbalanced_ratio=" << sim->unbalanced_ratio()
-              << " solid_fraction=" << core_solid_fraction(sim->particles, box)
-              << " packing=" << source << " settle_steps=" << settle_steps
-              << " settle_seconds=" << settle_seconds << " settle_gravity_factor=" << gravity_factor
-              << phases.report() << interleaved.str()
-              << " checksum=" << std::hex << std::setw(16) << std::setfill('0')
-              << checksum(sim->particles) << std::dec << std::endl;
+              << " resettle_ratio=" << resettle_ratio << " unbalanced_ratio=" << sim->unbalanced_ratio()
+              << " solid_fraction=" << core_solid_fraction(sim->particles, box) << " packing=" << source
+              << " settle_steps=" << settle_steps << " settle_seconds=" << settle_seconds
+              << " settle_gravity_factor=" << gravity_factor << phases.report() << interleaved.str()
+              << " checksum=" << std::hex << std::setw(16) << std::setfill('0') << checksum(sim->particles)
+              << std::dec << std::endl;
     return 0;
   }
 } // namespace
 
 int main(int argc, char **argv)
 {
-  const Options o           = parse(argc, argv);
+  const Options o            = parse(argc, argv);
   const auto    baseline_rss = proc_status_bytes("VmRSS");
   if (o.threads > 0)
     omp_set_num_threads(o.threads);

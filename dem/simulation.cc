@@ -53,12 +53,11 @@ namespace dem
     particle_materials_.clear();
     wall_materials_.clear();
     for (std::size_t i = 0; i < particles.size(); ++i)
-      if (std::find(particle_materials_.begin(), particle_materials_.end(),
-                    particles.material[i]) == particle_materials_.end())
+      if (std::find(particle_materials_.begin(), particle_materials_.end(), particles.material[i]) ==
+          particle_materials_.end())
         particle_materials_.push_back(particles.material[i]);
     for (const auto &w : walls)
-      if (std::find(wall_materials_.begin(), wall_materials_.end(), w.material) ==
-          wall_materials_.end())
+      if (std::find(wall_materials_.begin(), wall_materials_.end(), w.material) == wall_materials_.end())
         wall_materials_.push_back(w.material);
     force_model_ = make_force_model<dim>(settings_.contact_law, materials);
     force_model_->check_pairs(particle_materials_, wall_materials_);
@@ -77,8 +76,7 @@ namespace dem
     set_up_force_model();
     for (std::size_t i = 0; i < n; ++i)
       if (!(particles.radius[i] > 0) || !(particles.mass[i] > 0))
-        throw std::invalid_argument(describe(particles, i) +
-                                    ": radius and mass must be positive");
+        throw std::invalid_argument(describe(particles, i) + ": radius and mass must be positive");
     check_clumps();
     if (!clumps.empty())
       {
@@ -122,7 +120,7 @@ namespace dem
       throw std::logic_error("the contact law and the Verlet skin of a Simulation cannot change "
                              "after initialize()");
     const bool record_changed = s.record_pair_forces != settings_.record_pair_forces;
-    settings_ = std::move(s);
+    settings_                 = std::move(s);
     if (initialized_ && record_changed)
       contacts_.set_record_forces(settings_.record_pair_forces);
     if (initialized_)
@@ -172,9 +170,9 @@ namespace dem
   template <int dim>
   void Simulation<dim>::move()
   {
-    const std::size_t n  = particles.size();
-    const double      dt = dt_;
-    const Vector<dim> g  = settings_.gravity;
+    const std::size_t n      = particles.size();
+    const double      dt     = dt_;
+    const Vector<dim> g      = settings_.gravity;
     const auto       *shares = particle_shares();
     if (!settings_.track_energies)
       for_each_share(n, shares, [&](const std::size_t b, const std::size_t e) {
@@ -184,19 +182,19 @@ namespace dem
       });
     else
       accumulated_.body_work += deterministic_sum<double>(n, shares, [&](std::size_t b, std::size_t e) {
-      double work = 0;
-      for (std::size_t i = b; i < e; ++i)
-        {
-          if (particles.in_clump(i))
-            continue; // moved with its clump
-          const Vector<dim> dx = particles.velocity[i] * dt;
-          particles.position[i] += dx;
-          for (int d = 0; d < dim; ++d)
-            if (!(particles.fixity[i] & fixity::translation(d)))
-              work += particles.mass[i] * g[d] * dx[d];
-        }
-      return work;
-    });
+        double work = 0;
+        for (std::size_t i = b; i < e; ++i)
+          {
+            if (particles.in_clump(i))
+              continue; // moved with its clump
+            const Vector<dim> dx = particles.velocity[i] * dt;
+            particles.position[i] += dx;
+            for (int d = 0; d < dim; ++d)
+              if (!(particles.fixity[i] & fixity::translation(d)))
+                work += particles.mass[i] * g[d] * dx[d];
+          }
+        return work;
+      });
     double clump_travel = 0;
     if (!clumps.empty())
       accumulated_.body_work += move_clumps(clump_travel);
@@ -220,17 +218,16 @@ namespace dem
   template <int dim>
   void Simulation<dim>::rebuild()
   {
-    const std::size_t          n = particles.size();
-    std::vector<std::uint32_t> old_to_new;
-    const bool                 same_particles = contacts_.indexed_for(n);
+    const std::size_t                n = particles.size();
+    std::vector<std::uint32_t>       old_to_new;
+    const bool                       same_particles = contacts_.indexed_for(n);
     HistoryRows<dim>                 pair_history;
     std::vector<CarriedHistory<dim>> wall_history;
     if (same_particles)
       {
         if (settings_.reorder_interval > 0 && n_rebuilds_ % settings_.reorder_interval == 0)
           {
-            const auto order =
-              NeighbourSearch<dim>::cell_order(particles.position, particles.radius, skin_);
+            const auto order = NeighbourSearch<dim>::cell_order(particles.position, particles.radius, skin_);
             particles.permute(order);
             old_to_new.resize(n);
             for (std::size_t k = 0; k < n; ++k)
@@ -250,8 +247,7 @@ namespace dem
         // in parallel). Bonds and pebbles are found by id below.
         if (n_rebuilds_ == 0 && n > parallel_threshold && settings_.reorder_interval > 0 &&
             carried_pair_history_.empty() && carried_wall_history_.empty())
-          particles.permute(
-            NeighbourSearch<dim>::cell_order(particles.position, particles.radius, skin_));
+          particles.permute(NeighbourSearch<dim>::cell_order(particles.position, particles.radius, skin_));
         // Particles were added or removed: find the bonds' ends and the
         // pebbles by id.
         if (!bonds_.empty())
@@ -291,7 +287,7 @@ namespace dem
   template <int dim>
   void Simulation<dim>::build_wall_candidates()
   {
-    const std::size_t n = particles.size();
+    const std::size_t                       n = particles.size();
     std::vector<std::vector<std::uint32_t>> by_thread;
 #pragma omp parallel if (n > parallel_threshold)
     {
@@ -324,8 +320,8 @@ namespace dem
   template <int dim>
   void Simulation<dim>::compute_forces()
   {
-    const std::size_t n = particles.size();
-    const bool energies = settings_.track_energies;
+    const std::size_t n        = particles.size();
+    const bool        energies = settings_.track_energies;
     if (!contacts_.indexed_for(n))
       rebuild(); // a pre-force hook added or removed particles
     // The pairs' forces and moments are summed straight into the particles'
@@ -333,8 +329,8 @@ namespace dem
     // the sums first), then gravity: by the kernel, unless the bonds' forces
     // come first (in the loop below).
     const bool with_bonds = !bonds_.empty();
-    const auto tp = force_model_->particle_contacts(particles, contacts_, dt_, energies,
-                                                    particles.force, particles.moment,
+    const auto tp = force_model_->particle_contacts(particles, contacts_, dt_, energies, particles.force,
+                                                    particles.moment,
                                                     with_bonds ? nullptr : &settings_.gravity);
     // Bonds after the contacts: the contact bonds stand in for the contacts
     // they hold (flagged in contacts_.bonded, skipped by the contact law).
@@ -372,10 +368,10 @@ namespace dem
       });
 
     // The walls' contacts last, into the particles' sums and the walls' loads.
-    const auto tw = force_model_->wall_contacts(particles, walls, wall_contacts_, contacts_, dt_,
-                                                energies, particles.force, particles.moment);
+    const auto tw = force_model_->wall_contacts(particles, walls, wall_contacts_, contacts_, dt_, energies,
+                                                particles.force, particles.moment);
 
-    strain_energy_ = tp.strain_energy + tw.strain_energy;
+    strain_energy_      = tp.strain_energy + tw.strain_energy;
     bond_strain_energy_ = tb.strain_energy;
     accumulated_.bond_breakage += tb.released_energy;
     accumulated_.slip += tp.slip_dissipation + tw.slip_dissipation;
@@ -384,7 +380,7 @@ namespace dem
     n_touching_ = tp.n_touching + tw.n_touching;
     // The mean contact force of the unbalanced ratio counts the intact bonds too.
     const std::size_t n_loaded = n_touching_ + tb.n_loaded;
-    mean_contact_force_ = n_loaded ? (tp.force_sum + tw.force_sum + tb.force_sum) / n_loaded : 0.0;
+    mean_contact_force_        = n_loaded ? (tp.force_sum + tw.force_sum + tb.force_sum) / n_loaded : 0.0;
     if (tb.n_broken > 0)
       record_breakages();
   }
@@ -420,7 +416,7 @@ namespace dem
               // path below adds a damping force of +-0 and a damping work of 0,
               // which change no bit of v and w: left out.
               const double inv_m = particles.inverse_mass[i], inv_i = particles.inverse_inertia[i];
-              double       f2    = 0;
+              double       f2 = 0;
               for (int d = 0; d < dim; ++d)
                 {
                   f2 += f[d] * f[d];
@@ -433,24 +429,24 @@ namespace dem
             }
           else
             {
-              double              f2    = 0;
-              bool                free  = false;
+              double f2   = 0;
+              bool   free = false;
               for (int d = 0; d < dim; ++d)
                 {
                   if (fixed & fixity::translation(d))
                     continue;
                   free = true;
                   f2 += f[d] * f[d];
-                  t.damping += damped_update(f[d], v[d], particles.mass[i], particles.inverse_mass[i],
-                                             alpha, viscous, dt);
+                  t.damping += damped_update(f[d], v[d], particles.mass[i], particles.inverse_mass[i], alpha,
+                                             viscous, dt);
                 }
               for (int r = 0; r < n_rotations<dim>; ++r)
                 {
                   if (fixed & fixity::rotation(r))
                     continue;
                   free = true;
-                  t.damping += damped_update(m[r], w[r], particles.inertia[i],
-                                             particles.inverse_inertia[i], alpha, viscous, dt);
+                  t.damping += damped_update(m[r], w[r], particles.inertia[i], particles.inverse_inertia[i],
+                                             alpha, viscous, dt);
                 }
               if (free)
                 {
@@ -475,8 +471,8 @@ namespace dem
       {
         const ClumpTotals tc = update_clump_velocities();
         if (tc.bad_clump >= 0)
-          throw DivergenceError("the run diverged at step " + std::to_string(n_steps_) +
-                                ", time " + std::to_string(time_) + " s: clump id " +
+          throw DivergenceError("the run diverged at step " + std::to_string(n_steps_) + ", time " +
+                                std::to_string(time_) + " s: clump id " +
                                 std::to_string(clumps.id[tc.bad_clump]) +
                                 " has a non-finite velocity or spin (time step too large for "
                                 "the stiffness, or a bad input)");
@@ -487,12 +483,12 @@ namespace dem
       }
     if (t.bad_particle >= 0)
       throw DivergenceError("the run diverged at step " + std::to_string(n_steps_) + ", time " +
-                            std::to_string(time_) + " s: " +
-                            describe(particles, static_cast<std::size_t>(t.bad_particle)) +
+                            std::to_string(time_) +
+                            " s: " + describe(particles, static_cast<std::size_t>(t.bad_particle)) +
                             " has a non-finite velocity or spin (time step too large for the "
                             "stiffness, or a bad input)");
     accumulated_.damping += t.damping;
-    max_speed_ = std::sqrt(t.max_speed2);
+    max_speed_                   = std::sqrt(t.max_speed2);
     const double mean_unbalanced = t.n_free > 0 ? t.unbalanced_sum / t.n_free : 0.0;
     if (mean_contact_force_ > 0)
       unbalanced_ratio_ = mean_unbalanced / mean_contact_force_;
@@ -541,8 +537,8 @@ namespace dem
   {
     // The first bad particle and the first bad pair (minima: the same report
     // whatever the number of threads), then the report.
-    const std::size_t n         = particles.size();
-    const auto        left      = [&](const std::size_t i) {
+    const std::size_t n    = particles.size();
+    const auto        left = [&](const std::size_t i) {
       if (settings_.check_domain)
         for (int d = 0; d < dim; ++d)
           if (particles.position[i][d] < settings_.domain_lower[d] ||
@@ -560,9 +556,8 @@ namespace dem
         if (!particles.position[bad].allFinite())
           throw DivergenceError("the run diverged at step " + std::to_string(n_steps_) + ": " +
                                 describe(particles, bad) + " has a non-finite position");
-        throw DivergenceError("at step " + std::to_string(n_steps_) + ", time " +
-                              std::to_string(time_) + " s, " + describe(particles, bad) +
-                              " left the domain");
+        throw DivergenceError("at step " + std::to_string(n_steps_) + ", time " + std::to_string(time_) +
+                              " s, " + describe(particles, bad) + " left the domain");
       }
     // Pairs held by an intact contact bond are the bond's: its spring carries
     // them whatever their overlap (a bonded chain shortening).
@@ -575,7 +570,7 @@ namespace dem
       return settings_.max_overlap_ratio * std::min(particles.radius[contacts_.pairs.row_of[k]],
                                                     particles.radius[contacts_.pairs.column[k]]);
     };
-    const std::size_t m = contacts_.size();
+    const std::size_t m        = contacts_.size();
     std::size_t       bad_pair = m;
 #pragma omp parallel for schedule(static) reduction(min : bad_pair) if (m > parallel_threshold)
     for (std::size_t k = 0; k < m; ++k)
@@ -585,12 +580,11 @@ namespace dem
       {
         const std::uint32_t i = contacts_.pairs.row_of[bad_pair], j = contacts_.pairs.column[bad_pair];
         const double        r = std::min(particles.radius[i], particles.radius[j]);
-        throw DivergenceError(
-          "at step " + std::to_string(n_steps_) + ", time " + std::to_string(time_) +
-          " s, the overlap of " + describe(particles, i) + " and " + describe(particles, j) +
-          " is " + std::to_string(overlap(bad_pair) / r) + " of the smaller radius (limit " +
-          std::to_string(settings_.max_overlap_ratio) +
-          "): the time step is too large or the stiffness too small");
+        throw DivergenceError("at step " + std::to_string(n_steps_) + ", time " + std::to_string(time_) +
+                              " s, the overlap of " + describe(particles, i) + " and " +
+                              describe(particles, j) + " is " + std::to_string(overlap(bad_pair) / r) +
+                              " of the smaller radius (limit " + std::to_string(settings_.max_overlap_ratio) +
+                              "): the time step is too large or the stiffness too small");
       }
   }
 

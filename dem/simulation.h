@@ -5,8 +5,8 @@
 #include <dem/bonds/bond_parameters.h>
 #include <dem/bonds/breakage_events.h>
 #include <dem/clumps/clump_template.h>
-#include <dem/core/clump_store.h>
 #include <dem/contact/force_model.h>
+#include <dem/core/clump_store.h>
 #include <dem/core/contact_list.h>
 #include <dem/core/material.h>
 #include <dem/core/particle_store.h>
@@ -43,7 +43,7 @@ namespace dem
     /// Mass-proportional viscous damping: F_d = -c m v, M_d = -c I w [1/s].
     double viscous_damping = 0.0;
     /// Fixed time step [s]; 0 = automatic critical estimate times the safety factor.
-    double time_step = 0.0;
+    double time_step        = 0.0;
     double time_step_safety = 0.8;
     /// Verlet skin [m]; 0 = a quarter of the mean particle radius.
     double skin = 0.0;
@@ -78,13 +78,13 @@ namespace dem
    */
   struct EnergyAccount
   {
-    double kinetic   = 0;
-    double strain    = 0;
-    double slip      = 0; ///< dissipated by friction
-    double dashpot   = 0; ///< dissipated by contact dashpots
-    double damping   = 0; ///< dissipated by local and viscous damping
-    double body_work = 0; ///< work of the body forces (gravity)
-    double wall_work = 0; ///< work of the walls on the particles
+    double kinetic       = 0;
+    double strain        = 0;
+    double slip          = 0; ///< dissipated by friction
+    double dashpot       = 0; ///< dissipated by contact dashpots
+    double damping       = 0; ///< dissipated by local and viscous damping
+    double body_work     = 0; ///< work of the body forces (gravity)
+    double wall_work     = 0; ///< work of the walls on the particles
     double bond_strain   = 0; ///< elastic energy in the intact bonds
     double bond_breakage = 0; ///< strain energy released by bond breakage
   };
@@ -154,8 +154,7 @@ namespace dem
     void remove_hook(const std::size_t h)
     {
       for (auto &list : hooks_)
-        list.erase(std::remove_if(list.begin(), list.end(),
-                                  [h](const auto &e) { return e.first == h; }),
+        list.erase(std::remove_if(list.begin(), list.end(), [h](const auto &e) { return e.first == h; }),
                    list.end());
     }
 
@@ -196,10 +195,10 @@ namespace dem
     /// Bytes held by the model's arrays, by part.
     struct MemoryUse
     {
-      std::size_t particles = 0;     ///< ParticleStore
-      std::size_t pair_contacts = 0; ///< ContactList: pair index, history, this step's forces
-      std::size_t wall_contacts = 0; ///< WallContactList
-      std::size_t search = 0;        ///< NeighbourSearch grids
+      std::size_t particles        = 0; ///< ParticleStore
+      std::size_t pair_contacts    = 0; ///< ContactList: pair index, history, this step's forces
+      std::size_t wall_contacts    = 0; ///< WallContactList
+      std::size_t search           = 0; ///< NeighbourSearch grids
       std::size_t bonds_and_clumps = 0;
       std::size_t total() const
       {
@@ -261,7 +260,8 @@ namespace dem
     std::size_t n_broken_bonds(const BreakageMode mode) const
     {
       return mode == BreakageMode::tension ? n_broken_tension_
-                                           : mode == BreakageMode::shear ? n_broken_shear_ : 0;
+             : mode == BreakageMode::shear ? n_broken_shear_
+                                           : 0;
     }
 
     /**
@@ -274,8 +274,8 @@ namespace dem
      * std::invalid_argument for an unknown material.
      */
     std::size_t add_clump(const ClumpTemplate<dim> &shape, const Vector<dim> &centroid,
-                          const Orientation &orientation, std::uint16_t material,
-                          double density = 0, std::uint64_t first_id = 0);
+                          const Orientation &orientation, std::uint16_t material, double density = 0,
+                          std::uint64_t first_id = 0);
 
     /**
      * Replace free particles (balls) by clumps of `shape`, each scaled to the
@@ -286,9 +286,9 @@ namespace dem
      * velocity and spin. Only balls that pass `filter` (empty: all) are
      * replaced. Their bonds are dropped. Returns the number of balls replaced.
      */
-    std::size_t replace_balls_by_clumps(
-      const ClumpTemplate<dim> &shape, std::uint64_t seed,
-      const std::function<bool(const ParticleStore<dim> &, std::size_t)> &filter = {});
+    std::size_t
+    replace_balls_by_clumps(const ClumpTemplate<dim> &shape, std::uint64_t seed,
+                            const std::function<bool(const ParticleStore<dim> &, std::size_t)> &filter = {});
 
     /**
      * Replace each free particle of local index in `parents` (a crushed grain,
@@ -308,8 +308,7 @@ namespace dem
      * at once. Returns the number of fragments made. Throws std::invalid_argument for a pebble of a clump,
      * an index out of range or twice, or an unknown fragment count.
      */
-    std::size_t replace_by_fragments(const std::vector<std::size_t> &parents,
-                                     unsigned int                    n_fragments,
+    std::size_t replace_by_fragments(const std::vector<std::size_t> &parents, unsigned int n_fragments,
                                      const std::vector<Vector<dim>> &axes = {});
 
     /// Mass of all bodies, free particles and clumps [kg].
@@ -322,8 +321,8 @@ namespace dem
     /// Sums over clumps for the velocity update.
     struct ClumpTotals
     {
-      double unbalanced_sum = 0, n_free = 0, damping = 0, max_speed2 = 0;
-      long   bad_clump = -1;
+      double       unbalanced_sum = 0, n_free = 0, damping = 0, max_speed2 = 0;
+      long         bad_clump = -1;
       ClumpTotals &operator+=(const ClumpTotals &o);
     };
     /// Local pebble indices and ParticleStore::clump from the pebbles' ids.
@@ -354,15 +353,15 @@ namespace dem
     /// particles whose forces it summed; null (even shares) while the list is
     /// not built for the particles.
     const std::vector<std::size_t> *particle_shares() const;
-    void move();
-    bool needs_rebuild() const;
-    void rebuild();
-    void build_wall_candidates();
-    void compute_forces();
-    void update_velocities();
-    double estimate_time_step() const;
-    void check_state() const;
-    void run_hooks(HookPoint where);
+    void                            move();
+    bool                            needs_rebuild() const;
+    void                            rebuild();
+    void                            build_wall_candidates();
+    void                            compute_forces();
+    void                            update_velocities();
+    double                          estimate_time_step() const;
+    void                            check_state() const;
+    void                            run_hooks(HookPoint where);
     /// Pairs (i, j) to bond, i the smaller id, sorted by ids.
     std::vector<std::pair<std::uint32_t, std::uint32_t>>
     bond_candidates(const BondSelection<dim> &selection) const;
@@ -373,17 +372,17 @@ namespace dem
     /// Record the bonds that broke in the last force evaluation.
     void record_breakages();
 
-    SimulationSettings<dim>                          settings_;
-    std::unique_ptr<ForceModel<dim>>                 force_model_;
-    NeighbourSearch<dim>                             search_;
-    ContactList<dim>                                 contacts_;
-    WallContactList<dim>                             wall_contacts_;
-    BondList<dim>                                    bonds_;
-    std::vector<BreakageEvent<dim>>                  breakage_events_;
-    std::size_t                                      n_broken_tension_ = 0, n_broken_shear_ = 0;
+    SimulationSettings<dim>          settings_;
+    std::unique_ptr<ForceModel<dim>> force_model_;
+    NeighbourSearch<dim>             search_;
+    ContactList<dim>                 contacts_;
+    WallContactList<dim>             wall_contacts_;
+    BondList<dim>                    bonds_;
+    std::vector<BreakageEvent<dim>>  breakage_events_;
+    std::size_t                      n_broken_tension_ = 0, n_broken_shear_ = 0;
     std::vector<std::pair<std::size_t, std::function<void(Simulation &)>>> hooks_[3];
-    std::size_t                                      last_hook_ = 0;
-    std::vector<std::uint16_t>                       particle_materials_, wall_materials_;
+    std::size_t                                                            last_hook_ = 0;
+    std::vector<std::uint16_t> particle_materials_, wall_materials_;
 
     double      time_ = 0, dt_ = 0, critical_dt_ = 0, skin_ = 0;
     std::size_t n_steps_ = 0, n_rebuilds_ = 0, n_touching_ = 0;
@@ -392,9 +391,9 @@ namespace dem
     /// Bounds of the travel since the last rebuild [m].
     double particle_travel_ = 0, wall_travel_ = 0;
     /// Largest speed of the last velocity update [m/s].
-    double max_speed_ = 0;
-    double unbalanced_ratio_ = 0, mean_contact_force_ = 0;
-    double strain_energy_ = 0, bond_strain_energy_ = 0;
+    double        max_speed_        = 0;
+    double        unbalanced_ratio_ = 0, mean_contact_force_ = 0;
+    double        strain_energy_ = 0, bond_strain_energy_ = 0;
     EnergyAccount accumulated_;
     /// Shear history of the contacts a replace_by_fragments() keeps, for the
     /// rebuild that follows it (keys in the new particle indices).

@@ -11,7 +11,7 @@ namespace dem
   std::vector<std::pair<std::uint32_t, std::uint32_t>>
   Simulation<dim>::bond_candidates(const BondSelection<dim> &selection) const
   {
-    const std::size_t n = particles.size();
+    const std::size_t                                    n = particles.size();
     std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
     if (n < 2)
       return out;
@@ -23,9 +23,8 @@ namespace dem
         passes[i] = selection.filter(particles, i) ? 1 : 0;
 
     // A search whose skin covers the largest tolerance finds every candidate.
-    const double r_max = *std::max_element(particles.radius.begin(), particles.radius.end());
-    const double largest_gap =
-      std::max(0.0, selection.gap + std::max(0.0, selection.gap_ratio) * r_max);
+    const double r_max       = *std::max_element(particles.radius.begin(), particles.radius.end());
+    const double largest_gap = std::max(0.0, selection.gap + std::max(0.0, selection.gap_ratio) * r_max);
     NeighbourSearch<dim> search;
     PairIndex            index;
     search.build(particles.position, particles.radius, largest_gap + 1e-6 * r_max, index);
@@ -47,10 +46,10 @@ namespace dem
           continue; // pebbles of one clump are one rigid body
         if (selection.pair_filter && !selection.pair_filter(particles, i, j))
           continue;
-        const double gap = (particles.position[j] - particles.position[i]).norm() -
-                           particles.radius[i] - particles.radius[j];
-        const double tolerance =
-          selection.gap + selection.gap_ratio * std::min(particles.radius[i], particles.radius[j]);
+        const double gap = (particles.position[j] - particles.position[i]).norm() - particles.radius[i] -
+                           particles.radius[j];
+        const double tolerance = selection.gap +
+                                 selection.gap_ratio * std::min(particles.radius[i], particles.radius[j]);
         if (!(gap <= tolerance))
           continue;
         if (particles.id[i] > particles.id[j])
@@ -79,13 +78,12 @@ namespace dem
     RandomStream stream(p.seed);
     for (const auto &[i, j] : pairs)
       {
-        const std::size_t b =
-          bonds_.add(BondKind::parallel, i, j, particles.id[i], particles.id[j]);
-        const double r_i = particles.radius[i], r_j = particles.radius[j];
+        const std::size_t b   = bonds_.add(BondKind::parallel, i, j, particles.id[i], particles.id[j]);
+        const double      r_i = particles.radius[i], r_j = particles.radius[j];
         bonds_.radius[b] = p.radius_multiplier * std::min(r_i, r_j);
         if (p.effective_modulus > 0)
           std::tie(bonds_.normal_stiffness[b], bonds_.shear_stiffness[b]) =
-            parallel_bond_stiffness_from_modulus(p.effective_modulus, p.stiffness_ratio, r_i, r_j);
+              parallel_bond_stiffness_from_modulus(p.effective_modulus, p.stiffness_ratio, r_i, r_j);
         else
           {
             bonds_.normal_stiffness[b] = p.normal_stiffness;
@@ -112,19 +110,19 @@ namespace dem
     for (const auto &[i, j] : pairs)
       {
         const double r_i = particles.radius[i], r_j = particles.radius[j];
-        auto [kn, ks] = force_model_->linear_stiffness(particles.material[i], particles.material[j], r_i, r_j);
+        auto [kn, ks] = force_model_->linear_stiffness(particles.material[i], particles.material[j], r_i,
+                                                       r_j);
         if (p.normal_stiffness > 0)
           kn = p.normal_stiffness;
         if (p.shear_stiffness > 0)
           ks = p.shear_stiffness;
-        const std::size_t b =
-          bonds_.add(BondKind::contact, i, j, particles.id[i], particles.id[j]);
-        bonds_.normal_stiffness[b]      = kn;
-        bonds_.shear_stiffness[b]       = ks;
+        const std::size_t b        = bonds_.add(BondKind::contact, i, j, particles.id[i], particles.id[j]);
+        bonds_.normal_stiffness[b] = kn;
+        bonds_.shear_stiffness[b]  = ks;
         bonds_.compression_stiffness[b] = p.compression_stiffness < 0 ? kn : p.compression_stiffness;
         // Glued as it is: a touching pair keeps its normal and shear force, a
         // pair across a gap is unloaded at that gap.
-        const double overlap = r_i + r_j - (particles.position[j] - particles.position[i]).norm();
+        const double overlap        = r_i + r_j - (particles.position[j] - particles.position[i]).norm();
         bonds_.reference_overlap[b] = std::min(overlap, 0.0);
         const double shortening     = overlap - bonds_.reference_overlap[b];
         bonds_.normal_force[b]      = -(shortening > 0 ? bonds_.compression_stiffness[b] : kn) * shortening;
@@ -173,7 +171,7 @@ namespace dem
         if (bonds_.state[b] != bond_state::breaking)
           continue;
         const std::uint32_t i = bonds_.particle_i[b], j = bonds_.particle_j[b];
-        const Vector<dim>   d = particles.position[j] - particles.position[i];
+        const Vector<dim>   d       = particles.position[j] - particles.position[i];
         const double        dist    = d.norm();
         const Vector<dim>   n       = dist > 0 ? Vector<dim>(d / dist) : Vector<dim>::Unit(0);
         const double        overlap = particles.radius[i] + particles.radius[j] - dist;
@@ -201,25 +199,25 @@ namespace dem
                 contacts_.bonded[k] = 0;
                 if (e.mode == BreakageMode::shear && overlap > 0)
                   {
-                    contacts_.shear_force[k] =
-                      i < j ? bonds_.shear_force[b] : Vector<dim>(-bonds_.shear_force[b]);
-                    contacts_.touching[k] = 1;
+                    contacts_.shear_force[k] = i < j ? bonds_.shear_force[b]
+                                                     : Vector<dim>(-bonds_.shear_force[b]);
+                    contacts_.touching[k]    = 1;
                   }
               }
           }
       }
   }
 
-#define DEMFEM_INSTANTIATE_BONDS(dim)                                                       \
-  template std::vector<std::pair<std::uint32_t, std::uint32_t>>                              \
-  Simulation<dim>::bond_candidates(const BondSelection<dim> &) const;                        \
-  template std::size_t Simulation<dim>::install_parallel_bonds(const ParallelBondParameters &, \
-                                                               const BondSelection<dim> &);  \
-  template std::size_t Simulation<dim>::install_contact_bonds(const ContactBondParameters &, \
-                                                              const BondSelection<dim> &);   \
-  template void Simulation<dim>::bonds_added();                                              \
-  template void Simulation<dim>::mark_bonded_contacts();                                     \
-  template void Simulation<dim>::record_breakages();
+#define DEMFEM_INSTANTIATE_BONDS(dim)                                                                        \
+  template std::vector<std::pair<std::uint32_t, std::uint32_t>> Simulation<dim>::bond_candidates(            \
+      const BondSelection<dim> &) const;                                                                     \
+  template std::size_t Simulation<dim>::install_parallel_bonds(const ParallelBondParameters &,               \
+                                                               const BondSelection<dim> &);                  \
+  template std::size_t Simulation<dim>::install_contact_bonds(const ContactBondParameters &,                 \
+                                                              const BondSelection<dim> &);                   \
+  template void        Simulation<dim>::bonds_added();                                                       \
+  template void        Simulation<dim>::mark_bonded_contacts();                                              \
+  template void        Simulation<dim>::record_breakages();
   DEMFEM_INSTANTIATE_BONDS(2)
   DEMFEM_INSTANTIATE_BONDS(3)
 #undef DEMFEM_INSTANTIATE_BONDS

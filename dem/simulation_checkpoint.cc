@@ -12,7 +12,7 @@ namespace dem
 {
   namespace
   {
-    constexpr char          magic[8] = {'D', 'E', 'M', 'F', 'E', 'M', 'C', 'K'};
+    constexpr char magic[8] = {'D', 'E', 'M', 'F', 'E', 'M', 'C', 'K'};
     /// 2: the walls' radial motion; 3: bonds, breakage events and the bond
     /// energies, the contacts' bonded flags; 4: the contact bonds' stiffness
     /// in compression; 5: rigid clumps and the particles' clump indices;
@@ -338,9 +338,8 @@ namespace dem
       r.fail("not a demfem checkpoint");
     const auto file_version = r.value<std::uint32_t>();
     if (file_version < 1 || file_version > version)
-      r.fail("written by another version of the checkpoint format (version " +
-             std::to_string(file_version) + "; this build reads versions 1 to " +
-             std::to_string(version) + ")");
+      r.fail("written by another version of the checkpoint format (version " + std::to_string(file_version) +
+             "; this build reads versions 1 to " + std::to_string(version) + ")");
     if (r.value<std::int32_t>() != dim)
       r.fail("a model of another dimension");
 
@@ -380,8 +379,8 @@ namespace dem
     const auto             n_walls = r.value<std::uint64_t>();
     for (std::uint64_t k = 0; k < n_walls; ++k)
       {
-        const std::string     name  = r.text();
-        const auto            index = r.value<std::uint32_t>();
+        const std::string         name  = r.text();
+        const auto                index = r.value<std::uint32_t>();
         typename Wall<dim>::Shape shape;
         read_alternative<0>(r, index, shape);
         const auto centre = r.value<Vector<dim>>();
@@ -460,21 +459,19 @@ namespace dem
     {
       const std::size_t n_wc = wc.particle.size();
       if (wc.wall.size() != n_wc || wc.shear_force.size() != n_wc || wc.touching.size() != n_wc ||
-          wc.force.size() != n_wc || wc.contact_point.size() != n_wc ||
-          wc.normal_stiffness.size() != n_wc ||
+          wc.force.size() != n_wc || wc.contact_point.size() != n_wc || wc.normal_stiffness.size() != n_wc ||
           (!wc.rolling_moment.empty() && wc.rolling_moment.size() != n_wc))
         r.fail("the wall contact arrays differ in length");
       for (std::size_t k = 0; k < n_wc; ++k)
         if (wc.particle[k] >= p.position.size() || wc.wall[k] >= ws.size() ||
-            (k > 0 && contact_key(wc.particle[k - 1], wc.wall[k - 1]) >=
-                        contact_key(wc.particle[k], wc.wall[k])))
+            (k > 0 &&
+             contact_key(wc.particle[k - 1], wc.wall[k - 1]) >= contact_key(wc.particle[k], wc.wall[k])))
           r.fail("the wall contacts are not sorted by particle and wall, or name a particle or "
                  "a wall that does not exist");
       wc.index_blocks(c.block_start);
     }
 
-    double      time, dt, critical_dt, skin, particle_travel, wall_travel, max_speed, ratio,
-      mean_force, strain;
+    double time, dt, critical_dt, skin, particle_travel, wall_travel, max_speed, ratio, mean_force, strain;
     std::uint64_t n_steps, n_rebuilds, n_touching;
     bool          rebuild_requested, initialized;
     EnergyAccount accumulated;
@@ -541,7 +538,7 @@ namespace dem
                 if (o.bond < bonds.size() && bonds.particle_j[o.bond] < p.position.size())
                   {
                     const std::uint32_t i = bonds.particle_i[o.bond], j = bonds.particle_j[o.bond];
-                    const Vector<dim>   d = p.position[j] - p.position[i];
+                    const Vector<dim>   d    = p.position[j] - p.position[i];
                     const double        dist = d.norm();
                     if (dist > 0)
                       e.normal = d / dist;
@@ -567,15 +564,16 @@ namespace dem
     if (std::memcmp(tail, magic, sizeof magic) != 0)
       r.fail("the file is damaged (no end mark)");
     const std::size_t n = p.position.size();
-    for (const std::size_t size : {p.velocity.size(), p.spin.size(), p.radius.size(), p.mass.size(),
-                                   p.id.size(), p.material.size(), p.fixity.size(), p.groups.size(),
-                                   p.clump.size()})
+    for (const std::size_t size :
+         {p.velocity.size(), p.spin.size(), p.radius.size(), p.mass.size(), p.id.size(), p.material.size(),
+          p.fixity.size(), p.groups.size(), p.clump.size()})
       if (size != n)
         r.fail("the particle arrays differ in length");
     if (c.bonded.size() != c.pairs.n_pairs())
       r.fail("the contact arrays differ in length");
-    for (const std::size_t size : {bonds.particle_j.size(), bonds.id_i.size(), bonds.state.size(), bonds.compression_stiffness.size(),
-                                   bonds.normal_force.size(), bonds.force.size()})
+    for (const std::size_t size :
+         {bonds.particle_j.size(), bonds.id_i.size(), bonds.state.size(), bonds.compression_stiffness.size(),
+          bonds.normal_force.size(), bonds.force.size()})
       if (size != bonds.size())
         r.fail("the bond arrays differ in length");
     for (std::size_t b = 0; b < bonds.size(); ++b)
@@ -585,12 +583,10 @@ namespace dem
     if (clump_store.pebble_start.empty())
       r.fail("the clump arrays differ in length");
     for (const std::size_t size :
-         {clump_store.velocity.size(), clump_store.orientation.size(),
-          clump_store.half_orientation.size(), clump_store.spin.size(),
-          clump_store.angular_momentum.size(), clump_store.force.size(),
-          clump_store.moment.size(), clump_store.inverse_mass.size(),
-          clump_store.principal_inertia.size(), clump_store.fixity.size(),
-          clump_store.id.size(), clump_store.pebble_start.size() - 1})
+         {clump_store.velocity.size(), clump_store.orientation.size(), clump_store.half_orientation.size(),
+          clump_store.spin.size(), clump_store.angular_momentum.size(), clump_store.force.size(),
+          clump_store.moment.size(), clump_store.inverse_mass.size(), clump_store.principal_inertia.size(),
+          clump_store.fixity.size(), clump_store.id.size(), clump_store.pebble_start.size() - 1})
       if (size != clump_store.size())
         r.fail("the clump arrays differ in length");
     if (clump_store.pebble_start.back() != clump_store.n_pebbles() ||
@@ -602,34 +598,34 @@ namespace dem
         r.fail("a clump refers to a particle that does not exist");
 
     // All read: take it.
-    settings_          = std::move(s);
-    materials          = std::move(mats);
-    walls              = std::move(ws);
-    particles          = std::move(p);
-    contacts_          = std::move(c);
-    wall_contacts_     = std::move(wc);
-    time_              = time;
-    dt_                = dt;
-    critical_dt_       = critical_dt;
-    skin_              = skin;
-    n_steps_           = n_steps;
-    n_rebuilds_        = n_rebuilds;
-    n_touching_        = n_touching;
-    rebuild_requested_ = rebuild_requested;
-    initialized_       = initialized;
-    particle_travel_   = particle_travel;
-    wall_travel_       = wall_travel;
-    max_speed_         = max_speed;
-    unbalanced_ratio_  = ratio;
+    settings_           = std::move(s);
+    materials           = std::move(mats);
+    walls               = std::move(ws);
+    particles           = std::move(p);
+    contacts_           = std::move(c);
+    wall_contacts_      = std::move(wc);
+    time_               = time;
+    dt_                 = dt;
+    critical_dt_        = critical_dt;
+    skin_               = skin;
+    n_steps_            = n_steps;
+    n_rebuilds_         = n_rebuilds;
+    n_touching_         = n_touching;
+    rebuild_requested_  = rebuild_requested;
+    initialized_        = initialized;
+    particle_travel_    = particle_travel;
+    wall_travel_        = wall_travel;
+    max_speed_          = max_speed;
+    unbalanced_ratio_   = ratio;
     mean_contact_force_ = mean_force;
-    strain_energy_     = strain;
-    accumulated_       = accumulated;
-    bonds_             = std::move(bonds);
-    breakage_events_   = std::move(events);
-    n_broken_tension_  = n_tension;
-    n_broken_shear_    = n_shear;
+    strain_energy_      = strain;
+    accumulated_        = accumulated;
+    bonds_              = std::move(bonds);
+    breakage_events_    = std::move(events);
+    n_broken_tension_   = n_tension;
+    n_broken_shear_     = n_shear;
     bond_strain_energy_ = bond_strain;
-    clumps             = std::move(clump_store);
+    clumps              = std::move(clump_store);
     if (initialized_)
       set_up_force_model();
   }

@@ -49,8 +49,7 @@ namespace dem
   } // namespace
 
   template <int dim>
-  typename Simulation<dim>::ClumpTotals &
-  Simulation<dim>::ClumpTotals::operator+=(const ClumpTotals &o)
+  typename Simulation<dim>::ClumpTotals &Simulation<dim>::ClumpTotals::operator+=(const ClumpTotals &o)
   {
     unbalanced_sum += o.unbalanced_sum;
     n_free += o.n_free;
@@ -62,15 +61,13 @@ namespace dem
   }
 
   template <int dim>
-  std::size_t Simulation<dim>::add_clump(const ClumpTemplate<dim> &shape,
-                                         const Vector<dim> &centroid, const Orientation &orientation,
-                                         const std::uint16_t material, const double density,
-                                         std::uint64_t first_id)
+  std::size_t Simulation<dim>::add_clump(const ClumpTemplate<dim> &shape, const Vector<dim> &centroid,
+                                         const Orientation &orientation, const std::uint16_t material,
+                                         const double density, std::uint64_t first_id)
   {
     if (material >= materials.size())
-      throw std::invalid_argument("add_clump: material " + std::to_string(material) +
-                                  " does not exist (" + std::to_string(materials.size()) +
-                                  " materials)");
+      throw std::invalid_argument("add_clump: material " + std::to_string(material) + " does not exist (" +
+                                  std::to_string(materials.size()) + " materials)");
     if (shape.pebbles().empty())
       throw std::invalid_argument("add_clump: the template '" + shape.name() + "' has no pebble");
     const double rho = density > 0 ? density : materials[material].density;
@@ -86,19 +83,19 @@ namespace dem
     for (const auto id : clumps.id)
       clump_id = std::max(clump_id, id + 1);
 
-    const Orientation q    = RigidRotation<dim>::compose(orientation, shape.reference_orientation());
-    const auto        r    = RigidRotation<dim>::matrix(q);
-    const double      m    = rho * shape.volume();
-    const Rotation<dim> in = rho * shape.principal_inertia();
-    const auto c           = static_cast<std::uint32_t>(clumps.size());
+    const Orientation          q  = RigidRotation<dim>::compose(orientation, shape.reference_orientation());
+    const auto                 r  = RigidRotation<dim>::matrix(q);
+    const double               m  = rho * shape.volume();
+    const Rotation<dim>        in = rho * shape.principal_inertia();
+    const auto                 c  = static_cast<std::uint32_t>(clumps.size());
     std::vector<Vector<dim>>   offsets;
     std::vector<std::uint64_t> ids;
     std::vector<std::uint32_t> indices;
     for (std::size_t k = 0; k < shape.pebbles().size(); ++k)
       {
-        const auto &p = shape.pebbles()[k];
-        const std::size_t i =
-          particles.add(Vector<dim>(centroid + r * p.centre), p.radius, rho, material, first_id + k);
+        const auto       &p = shape.pebbles()[k];
+        const std::size_t i = particles.add(Vector<dim>(centroid + r * p.centre), p.radius, rho, material,
+                                            first_id + k);
         // A pebble carries its clump's mass (the contact dashpots and the time
         // step see the body it belongs to) and smallest principal inertia.
         particles.mass[i]            = m;
@@ -117,8 +114,8 @@ namespace dem
 
   template <int dim>
   std::size_t Simulation<dim>::replace_balls_by_clumps(
-    const ClumpTemplate<dim> &shape, const std::uint64_t seed,
-    const std::function<bool(const ParticleStore<dim> &, std::size_t)> &filter)
+      const ClumpTemplate<dim> &shape, const std::uint64_t seed,
+      const std::function<bool(const ParticleStore<dim> &, std::size_t)> &filter)
   {
     std::vector<std::uint32_t> chosen, kept;
     for (std::size_t i = 0; i < particles.size(); ++i)
@@ -145,12 +142,12 @@ namespace dem
     for (std::size_t b = 0; b < balls.size(); ++b)
       {
         const double u1 = random.uniform(), u2 = random.uniform(), u3 = random.uniform();
-        const double r  = balls.radius[b];
+        const double r = balls.radius[b];
         // The ball's density, so that the clump of the ball's volume has its mass.
         const double      rho = balls.mass[b] / Dimension<dim>::volume(r);
-        const std::size_t c =
-          add_clump(shape.with_equivalent_diameter(2.0 * r), balls.position[b],
-                    RigidRotation<dim>::uniform(u1, u2, u3), balls.material[b], rho, next_id);
+        const std::size_t c   = add_clump(shape.with_equivalent_diameter(2.0 * r), balls.position[b],
+                                          RigidRotation<dim>::uniform(u1, u2, u3), balls.material[b], rho,
+                                          next_id);
         next_id += shape.pebbles().size();
         clumps.velocity[c] = balls.velocity[b];
         clumps.fixity[c]   = balls.fixity[b];
@@ -177,16 +174,15 @@ namespace dem
     for (std::size_t i = 0; i < particles.size(); ++i)
       n_in_clumps += particles.in_clump(i);
     if (n_in_clumps != clumps.n_pebbles())
-      throw std::logic_error("the clumps have " + std::to_string(clumps.n_pebbles()) +
-                             " pebbles but " + std::to_string(n_in_clumps) +
+      throw std::logic_error("the clumps have " + std::to_string(clumps.n_pebbles()) + " pebbles but " +
+                             std::to_string(n_in_clumps) +
                              " particles are pebbles: pebbles were removed or added by hand");
     for (std::size_t c = 0; c < clumps.size(); ++c)
       for (std::uint32_t k = clumps.pebble_start[c]; k < clumps.pebble_start[c + 1]; ++k)
         {
           const auto it = std::lower_bound(by_id.begin(), by_id.end(),
                                            std::make_pair(clumps.pebble_id[k], std::uint32_t(0)));
-          if (it == by_id.end() || it->first != clumps.pebble_id[k] ||
-              particles.clump[it->second] != c)
+          if (it == by_id.end() || it->first != clumps.pebble_id[k] || particles.clump[it->second] != c)
             throw std::logic_error("pebble id " + std::to_string(clumps.pebble_id[k]) + " of " +
                                    describe_clump(clumps, c) + " is not a particle of it");
           clumps.pebble_index[k] = it->second;
@@ -201,13 +197,12 @@ namespace dem
         const auto r = clumps.rotation_matrix(c);
         for (std::uint32_t k = clumps.pebble_start[c]; k < clumps.pebble_start[c + 1]; ++k)
           {
-            const std::uint32_t i = clumps.pebble_index[k];
+            const std::uint32_t i   = clumps.pebble_index[k];
             const Vector<dim>   arm = r * clumps.pebble_offset[k];
             particles.position[i]   = clumps.position[c] + arm;
-            particles.velocity[i] =
-              clumps.velocity[c] + Dimension<dim>::cross(clumps.spin[c], arm);
-            particles.spin[i]   = clumps.spin[c];
-            particles.fixity[i] = clumps.fixity[c];
+            particles.velocity[i]   = clumps.velocity[c] + Dimension<dim>::cross(clumps.spin[c], arm);
+            particles.spin[i]       = clumps.spin[c];
+            particles.fixity[i]     = clumps.fixity[c];
           }
       }
   }
@@ -215,8 +210,8 @@ namespace dem
   template <int dim>
   void Simulation<dim>::remove_pairs_within_clumps(PairIndex &index) const
   {
-    const std::size_t n    = index.row_start.size() - 1;
-    std::size_t       kept = 0;
+    const std::size_t n     = index.row_start.size() - 1;
+    std::size_t       kept  = 0;
     std::uint32_t     begin = 0;
     for (std::size_t i = 0; i < n; ++i)
       {
@@ -229,7 +224,7 @@ namespace dem
             index.row_of[kept]   = index.row_of[k];
             index.column[kept++] = j;
           }
-        begin                = end;
+        begin                  = end;
         index.row_start[i + 1] = static_cast<std::uint32_t>(kept);
       }
     index.row_of.resize(kept);
@@ -241,8 +236,7 @@ namespace dem
   {
     const double      dt = dt_;
     const Vector<dim> g  = settings_.gravity;
-    const auto        t  = deterministic_sum<MoveTotals>(clumps.size(), [&](std::size_t b,
-                                                                    std::size_t e) {
+    const auto        t  = deterministic_sum<MoveTotals>(clumps.size(), [&](std::size_t b, std::size_t e) {
       MoveTotals t;
       for (std::size_t c = b; c < e; ++c)
         {
@@ -251,9 +245,10 @@ namespace dem
           for (int d = 0; d < dim; ++d)
             if (!(clumps.fixity[c] & fixity::translation(d)))
               t.work += clumps.mass[c] * g[d] * dx[d];
-          clumps.orientation[c] = RigidRotation<dim>::advance(
-            clumps.principal_inertia[c], clumps.orientation[c], clumps.half_orientation[c],
-            clumps.angular_momentum[c], clumps.spin[c], dt);
+          clumps.orientation[c] = RigidRotation<dim>::advance(clumps.principal_inertia[c],
+                                                                      clumps.orientation[c],
+                                                                      clumps.half_orientation[c],
+                                                                      clumps.angular_momentum[c], clumps.spin[c], dt);
           // The pebbles where the rigid body puts them; their velocity is their
           // displacement over the step, what the contact laws integrate.
           const auto r = clumps.rotation_matrix(c);
@@ -269,7 +264,7 @@ namespace dem
         }
       return t;
     });
-    travel = std::max(travel, t.travel);
+    travel               = std::max(travel, t.travel);
     return t.work;
   }
 
@@ -309,19 +304,19 @@ namespace dem
       ClumpTotals t;
       for (std::size_t c = b; c < e; ++c)
         {
-          Vector<dim>        &v     = clumps.velocity[c];
-          const Vector<dim>   f     = clumps.force[c];
-          const std::uint8_t  fixed = clumps.fixity[c];
-          double              f2    = 0;
-          bool                free  = false;
+          Vector<dim>       &v     = clumps.velocity[c];
+          const Vector<dim>  f     = clumps.force[c];
+          const std::uint8_t fixed = clumps.fixity[c];
+          double             f2    = 0;
+          bool               free  = false;
           for (int d = 0; d < dim; ++d)
             {
               if (fixed & fixity::translation(d))
                 continue;
               free = true;
               f2 += f[d] * f[d];
-              t.damping += damped_update(f[d], v[d], clumps.mass[c], clumps.inverse_mass[c], alpha,
-                                         viscous, dt);
+              t.damping += damped_update(f[d], v[d], clumps.mass[c], clumps.inverse_mass[c], alpha, viscous,
+                                         dt);
             }
           const Rotation<dim> &inertia = clumps.principal_inertia[c];
           if (fixed & rotation_bits<dim>())
@@ -360,11 +355,11 @@ namespace dem
           for (std::uint32_t k = clumps.pebble_start[c]; k < clumps.pebble_start[c + 1]; ++k)
             {
               const std::uint32_t i = clumps.pebble_index[k];
-              particles.velocity[i] =
-                v + Dimension<dim>::cross(clumps.spin[c], Vector<dim>(r * clumps.pebble_offset[k]));
-              particles.spin[i]   = clumps.spin[c];
-              particles.fixity[i] = fixed;
-              t.max_speed2        = std::max(t.max_speed2, particles.velocity[i].squaredNorm());
+              particles.velocity[i] = v + Dimension<dim>::cross(clumps.spin[c],
+                                                                Vector<dim>(r * clumps.pebble_offset[k]));
+              particles.spin[i]     = clumps.spin[c];
+              particles.fixity[i]   = fixed;
+              t.max_speed2          = std::max(t.max_speed2, particles.velocity[i].squaredNorm());
             }
         }
       return t;
@@ -372,8 +367,8 @@ namespace dem
   }
 
   template <int dim>
-  void Simulation<dim>::clump_time_step(const std::vector<double> &k_tran,
-                                        const std::vector<double> &k_rot, double &dt) const
+  void Simulation<dim>::clump_time_step(const std::vector<double> &k_tran, const std::vector<double> &k_rot,
+                                        double &dt) const
   {
     for (std::size_t c = 0; c < clumps.size(); ++c)
       {
@@ -387,12 +382,12 @@ namespace dem
         double kt = 0, kr = 0, kt_ref = 0, kr_ref = 0;
         for (std::uint32_t k = clumps.pebble_start[c]; k < clumps.pebble_start[c + 1]; ++k)
           {
-            const std::uint32_t i   = clumps.pebble_index[k];
-            const std::uint16_t a   = particles.material[i];
-            const double        rad = particles.radius[i];
+            const std::uint32_t i     = clumps.pebble_index[k];
+            const std::uint16_t a     = particles.material[i];
+            const double        rad   = particles.radius[i];
             const double        lever = (particles.position[i] - clumps.position[c]).norm() + rad;
             const double        arm2  = lever * lever;
-            double k_ref = force_model_->reference_stiffness(a, a, rad, rad, false);
+            double              k_ref = force_model_->reference_stiffness(a, a, rad, rad, false);
             for (const auto w : wall_materials_)
               k_ref = std::max(k_ref, force_model_->reference_stiffness(a, w, rad, rad, true));
             kt += k_tran[i];
@@ -414,16 +409,13 @@ namespace dem
   template <int dim>
   void Simulation<dim>::check_clumps() const
   {
-    if (clumps.pebble_start.size() != clumps.size() + 1 ||
-        clumps.pebble_start.back() != clumps.n_pebbles() ||
-        clumps.pebble_offset.size() != clumps.n_pebbles() ||
-        clumps.pebble_index.size() != clumps.n_pebbles())
+    if (clumps.pebble_start.size() != clumps.size() + 1 || clumps.pebble_start.back() != clumps.n_pebbles() ||
+        clumps.pebble_offset.size() != clumps.n_pebbles() || clumps.pebble_index.size() != clumps.n_pebbles())
       throw std::logic_error("the clump arrays differ in length");
     for (std::size_t c = 0; c < clumps.size(); ++c)
       {
         if (!(clumps.mass[c] > 0) || !(clumps.principal_inertia[c].minCoeff() > 0))
-          throw std::invalid_argument(describe_clump(clumps, c) +
-                                      ": mass and inertia must be positive");
+          throw std::invalid_argument(describe_clump(clumps, c) + ": mass and inertia must be positive");
         const std::uint8_t held = clumps.fixity[c] & rotation_bits<dim>();
         if (held != 0 && held != rotation_bits<dim>())
           throw std::invalid_argument(describe_clump(clumps, c) +
@@ -456,26 +448,25 @@ namespace dem
     return p;
   }
 
-#define DEMFEM_INSTANTIATE_CLUMPS(dim)                                                       \
-  template std::size_t Simulation<dim>::add_clump(const ClumpTemplate<dim> &,                \
-                                                  const Vector<dim> &, const Orientation &,  \
-                                                  std::uint16_t, double, std::uint64_t);     \
-  template std::size_t Simulation<dim>::replace_balls_by_clumps(                             \
-    const ClumpTemplate<dim> &, std::uint64_t,                                               \
-    const std::function<bool(const ParticleStore<dim> &, std::size_t)> &);                   \
-  template void        Simulation<dim>::link_pebbles();                                      \
-  template void        Simulation<dim>::place_pebbles();                                     \
-  template void        Simulation<dim>::remove_pairs_within_clumps(PairIndex &) const;       \
-  template double      Simulation<dim>::move_clumps(double &);                               \
-  template void        Simulation<dim>::gather_clump_forces();                               \
-  template Simulation<dim>::ClumpTotals Simulation<dim>::update_clump_velocities();          \
-  template void Simulation<dim>::clump_time_step(const std::vector<double> &,                \
-                                                 const std::vector<double> &, double &) const; \
-  template void        Simulation<dim>::check_clumps() const;                                \
-  template double      Simulation<dim>::total_mass() const;                                  \
-  template Vector<dim> Simulation<dim>::linear_momentum() const;                             \
-  template Simulation<dim>::ClumpTotals &Simulation<dim>::ClumpTotals::operator+=(           \
-    const ClumpTotals &);
+#define DEMFEM_INSTANTIATE_CLUMPS(dim)                                                                       \
+  template std::size_t Simulation<dim>::add_clump(const ClumpTemplate<dim> &, const Vector<dim> &,           \
+                                                  const Orientation &, std::uint16_t, double,                \
+                                                  std::uint64_t);                                            \
+  template std::size_t Simulation<dim>::replace_balls_by_clumps(                                             \
+      const ClumpTemplate<dim> &, std::uint64_t,                                                             \
+      const std::function<bool(const ParticleStore<dim> &, std::size_t)> &);                                 \
+  template void                         Simulation<dim>::link_pebbles();                                     \
+  template void                         Simulation<dim>::place_pebbles();                                    \
+  template void                         Simulation<dim>::remove_pairs_within_clumps(PairIndex &) const;      \
+  template double                       Simulation<dim>::move_clumps(double &);                              \
+  template void                         Simulation<dim>::gather_clump_forces();                              \
+  template Simulation<dim>::ClumpTotals Simulation<dim>::update_clump_velocities();                          \
+  template void   Simulation<dim>::clump_time_step(const std::vector<double> &, const std::vector<double> &, \
+                                                   double &) const;                                          \
+  template void   Simulation<dim>::check_clumps() const;                                                     \
+  template double Simulation<dim>::total_mass() const;                                                       \
+  template Vector<dim>                   Simulation<dim>::linear_momentum() const;                           \
+  template Simulation<dim>::ClumpTotals &Simulation<dim>::ClumpTotals::operator+=(const ClumpTotals &);
   DEMFEM_INSTANTIATE_CLUMPS(2)
   DEMFEM_INSTANTIATE_CLUMPS(3)
 #undef DEMFEM_INSTANTIATE_CLUMPS

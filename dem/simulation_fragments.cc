@@ -17,7 +17,7 @@ namespace dem
     if (!axes.empty() && axes.size() != parents.size())
       throw std::invalid_argument("replace_by_fragments: one axis per parent, or none");
     fragment_pattern<dim>(n_fragments, Vector<dim>::UnitX()); // checks the count
-    constexpr std::uint32_t removed = std::numeric_limits<std::uint32_t>::max();
+    constexpr std::uint32_t    removed = std::numeric_limits<std::uint32_t>::max();
     std::vector<std::uint32_t> old_to_new(n, 0);
     for (const auto p : parents)
       {
@@ -25,8 +25,7 @@ namespace dem
           throw std::invalid_argument("replace_by_fragments: a parent index is out of range or "
                                       "given twice");
         if (particles.in_clump(p))
-          throw std::invalid_argument("replace_by_fragments: particle id " +
-                                      std::to_string(particles.id[p]) +
+          throw std::invalid_argument("replace_by_fragments: particle id " + std::to_string(particles.id[p]) +
                                       " is a pebble of a clump");
         old_to_new[p] = removed;
       }
@@ -61,8 +60,8 @@ namespace dem
             if (!contacts_.touching[k] || i == removed || j == removed)
               continue;
             carried_pair_history_.push_back(
-              {contact_key(std::min(i, j), std::max(i, j)), contacts_.shear_force[k],
-               contacts_.with_rolling ? contacts_.rolling_moment[k] : Rotation<dim>::Zero()});
+                {contact_key(std::min(i, j), std::max(i, j)), contacts_.shear_force[k],
+                 contacts_.with_rolling ? contacts_.rolling_moment[k] : Rotation<dim>::Zero()});
           }
         carried_wall_history_.clear();
         for (std::size_t k = 0; k < wall_contacts_.size(); ++k)
@@ -71,9 +70,8 @@ namespace dem
             if (!wall_contacts_.touching[k] || i == removed)
               continue;
             carried_wall_history_.push_back(
-              {contact_key(i, wall_contacts_.wall[k]), wall_contacts_.shear_force[k],
-               wall_contacts_.with_rolling ? wall_contacts_.rolling_moment[k]
-                                           : Rotation<dim>::Zero()});
+                {contact_key(i, wall_contacts_.wall[k]), wall_contacts_.shear_force[k],
+                 wall_contacts_.with_rolling ? wall_contacts_.rolling_moment[k] : Rotation<dim>::Zero()});
           }
         const auto by_key = [](const auto &a, const auto &b) { return a.key < b.key; };
         std::sort(carried_pair_history_.begin(), carried_pair_history_.end(), by_key);
@@ -92,33 +90,31 @@ namespace dem
     std::size_t made = 0;
     for (const auto k : order)
       {
-        const std::size_t p = parents[k];
-        const auto pattern  = fragment_pattern<dim>(n_fragments, axes.empty() ? Vector<dim>::UnitX()
-                                                                              : axes[k]);
-        const double R = parent_store.radius[p], m = parent_store.mass[p];
-        const double r = pattern.radius * R;
-        double       assigned = 0;
+        const std::size_t p       = parents[k];
+        const auto        pattern = fragment_pattern<dim>(n_fragments,
+                                                   axes.empty() ? Vector<dim>::UnitX() : axes[k]);
+        const double      R = parent_store.radius[p], m = parent_store.mass[p];
+        const double      r        = pattern.radius * R;
+        double            assigned = 0;
         for (unsigned int f = 0; f < n_fragments; ++f)
           {
             // The last fragment takes what is left, so that the masses sum to
             // the parent's mass in this order exactly (Sterbenz: m - assigned
             // is exact for assigned in [m/2, m]).
-            const double      mf = f + 1 < n_fragments ? m / n_fragments : m - assigned;
+            const double mf = f + 1 < n_fragments ? m / n_fragments : m - assigned;
             assigned += mf;
-            const Vector<dim> d  = R * pattern.offsets[f];
-            const std::size_t q =
-              particles.add(Vector<dim>(parent_store.position[p] + d), r, 1.0,
-                            parent_store.material[p], next_id++);
+            const Vector<dim> d          = R * pattern.offsets[f];
+            const std::size_t q          = particles.add(Vector<dim>(parent_store.position[p] + d), r, 1.0,
+                                                         parent_store.material[p], next_id++);
             particles.mass[q]            = mf;
             particles.inverse_mass[q]    = 1.0 / mf;
             particles.inertia[q]         = Dimension<dim>::inertia(mf, r);
             particles.inverse_inertia[q] = 1.0 / particles.inertia[q];
             // Rigid-body velocity of the parent at the fragment's centre.
-            particles.velocity[q] = parent_store.velocity[p] +
-                                    Dimension<dim>::cross(parent_store.spin[p], d);
-            particles.spin[q]   = parent_store.spin[p];
-            particles.groups[q] = parent_store.groups[p];
-            particles.fixity[q] = parent_store.fixity[p];
+            particles.velocity[q] = parent_store.velocity[p] + Dimension<dim>::cross(parent_store.spin[p], d);
+            particles.spin[q]     = parent_store.spin[p];
+            particles.groups[q]   = parent_store.groups[p];
+            particles.fixity[q]   = parent_store.fixity[p];
             ++made;
           }
       }
@@ -141,10 +137,8 @@ namespace dem
     return made;
   }
 
-  template std::size_t Simulation<2>::replace_by_fragments(const std::vector<std::size_t> &,
-                                                           unsigned int,
+  template std::size_t Simulation<2>::replace_by_fragments(const std::vector<std::size_t> &, unsigned int,
                                                            const std::vector<Vector<2>> &);
-  template std::size_t Simulation<3>::replace_by_fragments(const std::vector<std::size_t> &,
-                                                           unsigned int,
+  template std::size_t Simulation<3>::replace_by_fragments(const std::vector<std::size_t> &, unsigned int,
                                                            const std::vector<Vector<3>> &);
 } // namespace dem

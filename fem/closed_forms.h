@@ -46,7 +46,8 @@ namespace fem::closed_form
     double hoop_displacement(double r, double theta) const
     {
       const double q = a * a / (r * r);
-      return -a * a / (4 * shear_modulus * r) * (s_x - s_y) * (2 * (1 - 2 * poisson_ratio) + q) * std::sin(2 * theta);
+      return -a * a / (4 * shear_modulus * r) * (s_x - s_y) * (2 * (1 - 2 * poisson_ratio) + q) *
+             std::sin(2 * theta);
     }
   };
 
@@ -57,12 +58,12 @@ namespace fem::closed_form
   /// v* = v_s sqrt(1 + 2 i xi), alpha* = rho v* / (rho_r v_r) (Kramer,
   /// Geotechnical Earthquake Engineering, 1996, section 7.2.1). At rest
   /// (omega = 0) it is 2: the free surface doubles the incident wave.
-  inline std::complex<double> layer_on_half_space(double frequency, double h, double v_s, double rho, double xi,
-                                                  double v_r, double rho_r)
+  inline std::complex<double> layer_on_half_space(double frequency, double h, double v_s, double rho,
+                                                  double xi, double v_r, double rho_r)
   {
     const std::complex<double> i(0, 1);
-    const std::complex<double> v = v_s * std::sqrt(1.0 + 2.0 * i * xi);
-    const std::complex<double> k = 2 * M_PI * frequency / v;
+    const std::complex<double> v     = v_s * std::sqrt(1.0 + 2.0 * i * xi);
+    const std::complex<double> k     = 2 * M_PI * frequency / v;
     const std::complex<double> alpha = rho * v / (rho_r * v_r);
     return 2.0 / (std::cos(k * h) + i * alpha * std::sin(k * h));
   }
@@ -82,8 +83,8 @@ namespace fem::closed_form
   ///   B_{m+1} = ((1 - a_m) A_m e^{i k_m h_m} + (1 + a_m) B_m e^{-i k_m h_m}) / 2,
   /// a_m = rho_m v*_m / (rho_{m+1} v*_{m+1}), and the ratio is 2 / A_{N+1}.
   /// One layer gives layer_on_half_space.
-  inline std::complex<double> layers_on_half_space(double frequency, const std::vector<Layer> &layers, double v_r,
-                                                   double rho_r)
+  inline std::complex<double> layers_on_half_space(double frequency, const std::vector<Layer> &layers,
+                                                   double v_r, double rho_r)
   {
     const std::complex<double> i(0, 1);
     std::complex<double>       A = 1, B = 1;

@@ -60,9 +60,15 @@ namespace fem
     class LambdaField : public Function<dim>
     {
     public:
-      explicit LambdaField(std::function<Tensor<1, dim>(const Point<dim> &)> f) : Function<dim>(dim), f_(std::move(f)) {}
-      double value(const Point<dim> &p, const unsigned int component) const override { return f_(p)[component]; }
-      void   vector_value(const Point<dim> &p, Vector<double> &values) const override
+      explicit LambdaField(std::function<Tensor<1, dim>(const Point<dim> &)> f)
+          : Function<dim>(dim), f_(std::move(f))
+      {
+      }
+      double value(const Point<dim> &p, const unsigned int component) const override
+      {
+        return f_(p)[component];
+      }
+      void vector_value(const Point<dim> &p, Vector<double> &values) const override
       {
         const Tensor<1, dim> v = f_(p);
         for (unsigned int d = 0; d < dim; ++d)
@@ -90,7 +96,8 @@ namespace fem
     {
       double density, p_speed, s_speed;
     };
-    Medium medium_beyond(const double density, const double p_speed, const double s_speed, const Zone &cell_zone)
+    Medium medium_beyond(const double density, const double p_speed, const double s_speed,
+                         const Zone &cell_zone)
     {
       if (density > 0)
         return {density, p_speed, s_speed};
@@ -108,12 +115,9 @@ namespace fem
 
   template <int dim>
   FarField<dim>::FarField(MPI_Comm communicator, unsigned int degree)
-    : communicator_(communicator)
-    , degree_(degree)
-    , triangulation_(communicator)
-    , fe_(FE_Q<dim>(degree), dim)
-    , mapping_(std::make_unique<MappingQ<dim>>(degree))
-    , dof_handler_(triangulation_)
+      : communicator_(communicator), degree_(degree), triangulation_(communicator),
+        fe_(FE_Q<dim>(degree), dim), mapping_(std::make_unique<MappingQ<dim>>(degree)),
+        dof_handler_(triangulation_)
   {
     if (degree < 1 || degree > 2)
       throw std::invalid_argument("far field: element degree must be 1 (Q1) or 2 (Q2), got " +
@@ -151,8 +155,9 @@ namespace fem
   }
 
   template <int dim>
-  void FarField<dim>::prescribe(types::boundary_id b, std::function<Tensor<1, dim>(const Point<dim> &)> displacement,
-                                const std::vector<unsigned int> &components)
+  void FarField<dim>::prescribe(types::boundary_id                                b,
+                                std::function<Tensor<1, dim>(const Point<dim> &)> displacement,
+                                const std::vector<unsigned int>                  &components)
   {
     std::vector<bool> mask(dim, components.empty());
     for (unsigned int c : components)
@@ -195,8 +200,9 @@ namespace fem
         std::vector<bool> mask(dim, false);
         for (unsigned int c : components)
           mask[c] = true;
-        VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, b, Functions::ZeroFunction<dim>(dim),
-                                                 constraints_, ComponentMask(mask));
+        VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, b,
+                                                 Functions::ZeroFunction<dim>(dim), constraints_,
+                                                 ComponentMask(mask));
       }
     constraints_.close();
 
@@ -218,7 +224,7 @@ namespace fem
   }
 
   template <int dim>
-  std::size_t FarField<dim>::assemble_system(const AffineConstraints<double> &constraints,
+  std::size_t FarField<dim>::assemble_system(const AffineConstraints<double>  &constraints,
                                              PETScWrappers::MPI::SparseMatrix *matrix,
                                              PETScWrappers::MPI::Vector       *rhs,
                                              const PETScWrappers::MPI::Vector *increment, bool internal)
@@ -227,14 +233,15 @@ namespace fem
     std::vector<SymmetricTensor<2, dim>> strain(QGauss<dim>(degree_ + 1).size());
     std::vector<SymmetricTensor<4, dim>> tangent(strain.size());
     std::vector<bool>                    plastic_q(strain.size(), false);
-    const QGauss<dim>     quadrature(degree_ + 1);
-    const QGauss<dim - 1> face_quadrature(degree_ + 1);
-    FEValues<dim>         fe_values(*mapping_, fe_, quadrature, update_values | update_gradients | update_JxW_values);
-    FEFaceValues<dim>     fe_face(*mapping_, fe_, face_quadrature,
-                                  update_values | update_quadrature_points | update_normal_vectors | update_JxW_values);
-    const unsigned int    n = fe_.n_dofs_per_cell();
-    FullMatrix<double>    local_matrix(n, n);
-    Vector<double>        local_rhs(n);
+    const QGauss<dim>                    quadrature(degree_ + 1);
+    const QGauss<dim - 1>                face_quadrature(degree_ + 1);
+    FEValues<dim> fe_values(*mapping_, fe_, quadrature, update_values | update_gradients | update_JxW_values);
+    FEFaceValues<dim>                    fe_face(*mapping_, fe_, face_quadrature,
+                                                 update_values | update_quadrature_points | update_normal_vectors |
+                                                     update_JxW_values);
+    const unsigned int                   n = fe_.n_dofs_per_cell();
+    FullMatrix<double>                   local_matrix(n, n);
+    Vector<double>                       local_rhs(n);
     std::vector<types::global_dof_index> indices(n);
     const FEValuesExtractors::Vector     u(0);
     std::vector<SymmetricTensor<2, dim>> eps(n);
@@ -249,9 +256,9 @@ namespace fem
         if (!cell->is_locally_owned())
           continue;
         fe_values.reinit(cell);
-        const bool   gone   = !removed_.empty() && removed_[cell->active_cell_index()];
-        Zone         z      = zone(cell->material_id());
-        double       weight = 1;
+        const bool gone   = !removed_.empty() && removed_[cell->active_cell_index()];
+        Zone       z      = zone(cell->material_id());
+        double     weight = 1;
         if (gone)
           {
             // An excavated cell: a little stiffness, no strength, the rest
@@ -261,8 +268,8 @@ namespace fem
             weight    = 1 - release_;
           }
         const double lambda = z.lame_lambda(), mu = z.shear_modulus();
-        local_matrix        = 0;
-        local_rhs           = 0;
+        local_matrix            = 0;
+        local_rhs               = 0;
         const std::size_t first = cell->active_cell_index() * n_q_points_;
         std::fill(plastic_q.begin(), plastic_q.end(), false);
         if (increment)
@@ -272,9 +279,9 @@ namespace fem
               {
                 const Stress       de     = embed<dim>(strain[q]);
                 const StressUpdate update = mohr_coulomb_update(stress_[first + q] + z.elastic_stress(de), z);
-                trial_stress_[first + q]          = update.stress;
-                trial_plastic_strain_[first + q]  = update.plastic_strain;
-                plastic_q[q]                      = update.plastic;
+                trial_stress_[first + q]  = update.stress;
+                trial_plastic_strain_[first + q] = update.plastic_strain;
+                plastic_q[q]                     = update.plastic;
                 if (update.plastic)
                   {
                     ++yielding;
@@ -349,7 +356,8 @@ namespace fem
   }
 
   template <int dim>
-  void FarField<dim>::excavate(const std::function<bool(const Point<dim> &)> &inside, double remaining_stiffness)
+  void FarField<dim>::excavate(const std::function<bool(const Point<dim> &)> &inside,
+                               double                                         remaining_stiffness)
   {
     if (stress_.empty())
       throw std::logic_error("far field: excavate before setup()");
@@ -443,13 +451,14 @@ namespace fem
         std::vector<bool> mask(dim, false);
         for (unsigned int c : components)
           mask[c] = true;
-        VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, b, Functions::ZeroFunction<dim>(dim), first,
+        VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, b,
+                                                 Functions::ZeroFunction<dim>(dim), first,
                                                  ComponentMask(mask));
       }
     first.close();
 
-    PETScWrappers::MPI::Vector       rhs(owned_, communicator_), correction(owned_, communicator_),
-      increment(owned_, communicator_), increment_ghosted(owned_, relevant_, communicator_);
+    PETScWrappers::MPI::Vector rhs(owned_, communicator_), correction(owned_, communicator_),
+        increment(owned_, communicator_), increment_ghosted(owned_, relevant_, communicator_);
     PETScWrappers::MPI::SparseMatrix matrix;
     {
       DynamicSparsityPattern dsp(relevant_);
@@ -462,15 +471,15 @@ namespace fem
     candidate_load_.reinit(owned_, communicator_);
 
     SolveReport report;
-    increment_ghosted      = increment;
-    report.yielding_points = assemble_system(first, &matrix, &rhs, &increment_ghosted);
+    increment_ghosted           = increment;
+    report.yielding_points      = assemble_system(first, &matrix, &rhs, &increment_ghosted);
     const double first_residual = rhs.l2_norm();
     if (first_residual == 0)
       return report;
     assemble_system(constraints_, nullptr, &candidate_load_, nullptr, false);
-    const double reference = std::max(first_residual, candidate_load_.l2_norm());
-    const bool debug    = std::getenv("DEMFEM_FEM_DEBUG") != nullptr;
-    double     residual = first_residual;
+    const double               reference = std::max(first_residual, candidate_load_.l2_norm());
+    const bool                 debug     = std::getenv("DEMFEM_FEM_DEBUG") != nullptr;
+    double                     residual  = first_residual;
     PETScWrappers::MPI::Vector candidate(owned_, communicator_);
     // Newton with the consistent tangent; where its steps keep needing a
     // short line search (points flipping between the face and edge returns
@@ -478,7 +487,7 @@ namespace fem
     // out-of-plane stress equals the horizontal one), iterations go on with
     // the elastic stiffness (the initial-stiffness method: slower, but it
     // does not depend on the tangent).
-    bool                                                  newton = true;
+    bool                                                  newton      = true;
     unsigned int                                          short_steps = 0;
     std::unique_ptr<PETScWrappers::PreconditionBoomerAMG> elastic_preconditioner;
     for (unsigned int iteration = 0;; ++iteration)
@@ -487,8 +496,8 @@ namespace fem
         // Krylov tolerance: tight for the first solve, looser than the
         // remaining imbalance afterwards (inexact Newton).
         const double  krylov = iteration == 0 ? std::min(1e-3, relative_tolerance) * residual
-                               : newton       ? std::max(1e-3 * residual, 0.1 * relative_tolerance * reference)
-                                              : std::max(1e-2 * residual, 0.1 * relative_tolerance * reference);
+                               : newton ? std::max(1e-3 * residual, 0.1 * relative_tolerance * reference)
+                                        : std::max(1e-2 * residual, 0.1 * relative_tolerance * reference);
         SolverControl control(std::max<types::global_dof_index>(1000, dof_handler_.n_dofs()), krylov);
         // Converge on the true residual, not the preconditioned one (PETSc's
         // default for CG), so that the tolerance means out-of-balance force.
@@ -503,7 +512,8 @@ namespace fem
                 if (!elastic_preconditioner)
                   {
                     amg.symmetric_operator = true;
-                    elastic_preconditioner = std::make_unique<PETScWrappers::PreconditionBoomerAMG>(stiffness_, amg);
+                    elastic_preconditioner =
+                        std::make_unique<PETScWrappers::PreconditionBoomerAMG>(stiffness_, amg);
                   }
                 PETScWrappers::SolverCG cg(control, communicator_);
                 cg.solve(stiffness_, correction, rhs, *elastic_preconditioner);
@@ -545,10 +555,12 @@ namespace fem
             candidate = increment;
             candidate.add(alpha, correction);
             increment_ghosted      = candidate;
-            report.yielding_points = assemble_system(constraints_, newton ? &matrix : nullptr, &rhs, &increment_ghosted);
+            report.yielding_points = assemble_system(constraints_, newton ? &matrix : nullptr, &rhs,
+                                                     &increment_ghosted);
             trial_residual         = rhs.l2_norm();
             if (iteration == 0 || !newton ||
-                (std::isfinite(trial_residual) && trial_residual < (1 - 1e-4 * alpha) * residual) || search == 5)
+                (std::isfinite(trial_residual) && trial_residual < (1 - 1e-4 * alpha) * residual) ||
+                search == 5)
               break;
             alpha /= 2;
           }
@@ -556,8 +568,9 @@ namespace fem
         residual                 = trial_residual;
         report.relative_residual = residual / reference;
         if (debug)
-          std::fprintf(stderr, "  %s %u: residual %.3e (step %.3g), yielding %zu\n", newton ? "newton" : "elastic",
-                       iteration + 1, report.relative_residual, alpha, report.yielding_points);
+          std::fprintf(stderr, "  %s %u: residual %.3e (step %.3g), yielding %zu\n",
+                       newton ? "newton" : "elastic", iteration + 1, report.relative_residual, alpha,
+                       report.yielding_points);
         if (report.relative_residual <= relative_tolerance)
           break;
         short_steps = alpha < 0.25 ? short_steps + 1 : 0;
@@ -584,7 +597,7 @@ namespace fem
   template <int dim>
   void FarField<dim>::reset_state()
   {
-    displacement_ = 0;
+    displacement_         = 0;
     displacement_ghosted_ = displacement_;
     std::fill(stress_.begin(), stress_.end(), Stress());
     std::fill(plastic_strain_.begin(), plastic_strain_.end(), 0.0);
@@ -615,8 +628,9 @@ namespace fem
   {
     const bool from_zones = boundary.density == 0 && boundary.p_speed == 0 && boundary.s_speed == 0;
     if (!from_zones && (!(boundary.density > 0) || !(boundary.p_speed > 0) || !(boundary.s_speed > 0)))
-      throw std::invalid_argument("far field: an absorbing boundary needs density and wave speeds > 0 (or all 0: "
-                                  "those of the zones along it)");
+      throw std::invalid_argument(
+          "far field: an absorbing boundary needs density and wave speeds > 0 (or all 0: "
+          "those of the zones along it)");
     absorbing_.push_back(boundary);
   }
 
@@ -659,7 +673,8 @@ namespace fem
   {
     ProbedPoint out;
     if (!probe_if_owned(p, out))
-      throw std::invalid_argument("far field: the free-field column does not reach the depth of a point of its side");
+      throw std::invalid_argument(
+          "far field: the free-field column does not reach the depth of a point of its side");
     return out;
   }
 
@@ -716,24 +731,24 @@ namespace fem
     const QGaussLobatto<dim - 1>         face_nodal(degree_ + 1);
     FEFaceValues<dim>                    fe_face(*mapping_, fe_, face_nodal,
                                                  update_values | update_quadrature_points | update_normal_vectors |
-                                                   update_JxW_values);
+                                                     update_JxW_values);
     const unsigned int                   n = fe_.n_dofs_per_cell();
     Vector<double>                       local(n);
     std::vector<types::global_dof_index> indices(n);
     const FEValuesExtractors::Vector     u(0);
     for (auto &ff : free_fields_)
       {
-        const bool first_time = ff.points.empty();
-        std::size_t k          = 0;
-        PETScWrappers::MPI::Vector &cv = ff.column->velocity_ghosted_;
-        cv                             = ff.column->velocity_;
+        const bool                  first_time = ff.points.empty();
+        std::size_t                 k          = 0;
+        PETScWrappers::MPI::Vector &cv         = ff.column->velocity_ghosted_;
+        cv                                     = ff.column->velocity_;
         PETScWrappers::MPI::Vector cu(ff.column->owned_, ff.column->relevant_, ff.column->communicator_);
         cu = ff.column->dynamic_u_;
         for_each_boundary_face(dof_handler_, ff.boundary, [&](const auto &cell, const unsigned int f) {
           fe_face.reinit(cell, f);
-          local = 0;
-          const auto [density, p_speed, s_speed] =
-            medium_beyond(ff.density, ff.p_speed, ff.s_speed, zone(cell->material_id()));
+          local                                  = 0;
+          const auto [density, p_speed, s_speed] = medium_beyond(ff.density, ff.p_speed, ff.s_speed,
+                                                                 zone(cell->material_id()));
           for (unsigned int q = 0; q < face_nodal.size(); ++q, ++k)
             {
               if (first_time)
@@ -753,7 +768,7 @@ namespace fem
                   v += static_cast<double>(cv(pt.dofs[i])) * pt.values[i];
                   e += static_cast<double>(cu(pt.dofs[i])) * pt.strains[i];
                 }
-              const Stress s = pt.zone->elastic_stress(embed<dim>(e));
+              const Stress         s  = pt.zone->elastic_stress(embed<dim>(e));
               const Tensor<1, dim> n_ = fe_face.normal_vector(q);
               const double         vn = v * n_;
               Tensor<1, dim>       t;
@@ -785,7 +800,7 @@ namespace fem
   {
     if (stress_.empty())
       throw std::logic_error("far field: start_dynamics before setup()");
-    const unsigned int n = fe_.n_dofs_per_cell();
+    const unsigned int                   n = fe_.n_dofs_per_cell();
     std::vector<types::global_dof_index> indices(n);
     const FEValuesExtractors::Vector     u(0);
 
@@ -851,11 +866,11 @@ namespace fem
     }
     input_loads_.clear();
     input_loads_.resize(absorbing_.size());
-    const QGaussLobatto<dim - 1> face_nodal(degree_ + 1);
-    FEFaceValues<dim>            fe_face(*mapping_, fe_, face_nodal,
-                                         update_values | update_normal_vectors | update_JxW_values);
-    FullMatrix<double>           local(n, n);
-    Vector<double>               local_diag(n);
+    const QGaussLobatto<dim - 1>    face_nodal(degree_ + 1);
+    FEFaceValues<dim>               fe_face(*mapping_, fe_, face_nodal,
+                                            update_values | update_normal_vectors | update_JxW_values);
+    FullMatrix<double>              local(n, n);
+    Vector<double>                  local_diag(n);
     std::array<Vector<double>, dim> local_input;
     for (auto &v : local_input)
       v.reinit(n);
@@ -870,8 +885,8 @@ namespace fem
           local = 0;
           for (auto &v : local_input)
             v = 0;
-          const auto [density, p_speed, s_speed] =
-            medium_beyond(ab.density, ab.p_speed, ab.s_speed, zone(cell->material_id()));
+          const auto [density, p_speed, s_speed] = medium_beyond(ab.density, ab.p_speed, ab.s_speed,
+                                                                 zone(cell->material_id()));
           for (unsigned int q = 0; q < face_nodal.size(); ++q)
             {
               const Tensor<1, dim> normal = fe_face.normal_vector(q);
@@ -889,8 +904,8 @@ namespace fem
                       local(i, j) += w * (p_speed * ni * nj + s_speed * (phi_i * phi_j - ni * nj));
                     }
                   for (unsigned int d = 0; d < dim; ++d)
-                    local_input[d](i) +=
-                      2 * w * (p_speed * normal[d] * ni + s_speed * (phi_i[d] - normal[d] * ni));
+                    local_input[d](i) += 2 * w *
+                                         (p_speed * normal[d] * ni + s_speed * (phi_i[d] - normal[d] * ni));
                 }
             }
           cell->get_dof_indices(indices);
@@ -962,7 +977,7 @@ namespace fem
     if (dt != factors_dt_)
       {
         PETScWrappers::MPI::Vector d(owned_, communicator_), plus(owned_, communicator_),
-          minus(owned_, communicator_), dt_vec(owned_, communicator_);
+            minus(owned_, communicator_), dt_vec(owned_, communicator_);
         d = dashpot_diagonal_;
         d.add(rayleigh_alpha_, mass_);
         plus = mass_;
@@ -1039,7 +1054,8 @@ namespace fem
   // ---------------------------------------------------------------- evaluation
 
   template <int dim>
-  Tensor<1, dim> FarField<dim>::evaluate_at(const PETScWrappers::MPI::Vector &ghosted, const Point<dim> &p) const
+  Tensor<1, dim> FarField<dim>::evaluate_at(const PETScWrappers::MPI::Vector &ghosted,
+                                            const Point<dim>                 &p) const
   {
     Tensor<1, dim> value;
     int            found = 0;
@@ -1083,7 +1099,7 @@ namespace fem
 
   template <int dim>
   void FarField<dim>::for_each_quadrature_point(
-    const std::function<void(const Point<dim> &, const Stress &, double)> &f) const
+      const std::function<void(const Point<dim> &, const Stress &, double)> &f) const
   {
     const QGauss<dim> quadrature(degree_ + 1);
     FEValues<dim>     fe_values(*mapping_, fe_, quadrature, update_quadrature_points | update_JxW_values);
@@ -1095,7 +1111,8 @@ namespace fem
             {
               const std::size_t k = cell->active_cell_index() * n_q_points_ + q;
               if (!removed_.empty() && removed_[cell->active_cell_index()])
-                f(fe_values.quadrature_point(q), stress_[k] + (1 - release_) * removal_stress_[k], fe_values.JxW(q));
+                f(fe_values.quadrature_point(q), stress_[k] + (1 - release_) * removal_stress_[k],
+                  fe_values.JxW(q));
               else
                 f(fe_values.quadrature_point(q), stress_[k], fe_values.JxW(q));
             }
@@ -1104,7 +1121,7 @@ namespace fem
 
   template <int dim>
   void FarField<dim>::for_each_boundary_vertex(
-    types::boundary_id b, const std::function<void(const Point<dim> &, const Tensor<1, dim> &)> &f) const
+      types::boundary_id b, const std::function<void(const Point<dim> &, const Tensor<1, dim> &)> &f) const
   {
     displacement_ghosted_ = displacement_;
     std::set<unsigned int> seen;
@@ -1138,7 +1155,7 @@ namespace fem
     DataOut<dim> out;
     out.attach_dof_handler(dof_handler_);
     const std::vector<DataComponentInterpretation::DataComponentInterpretation> vector(
-      dim, DataComponentInterpretation::component_is_part_of_vector);
+        dim, DataComponentInterpretation::component_is_part_of_vector);
     out.add_data_vector(displacement_ghosted_, std::vector<std::string>(dim, "displacement"),
                         DataOut<dim>::type_dof_data, vector);
     if (dynamic_)
@@ -1148,15 +1165,15 @@ namespace fem
                             DataOut<dim>::type_dof_data, vector);
       }
     // Cell averages of the stress (tension positive) and its invariants.
-    const unsigned int        n_cells = triangulation_.n_active_cells();
-    const char               *names[3][3] = {{"stress_xx", "stress_xy", "stress_xz"},
-                                             {"", "stress_yy", "stress_yz"},
-                                             {"", "", "stress_zz"}};
+    const unsigned int         n_cells     = triangulation_.n_active_cells();
+    const char                *names[3][3] = {{"stress_xx", "stress_xy", "stress_xz"},
+                                              {"", "stress_yy", "stress_yz"},
+                                              {"", "", "stress_zz"}};
     std::vector<Vector<float>> components(6, Vector<float>(n_cells));
-    Vector<float>             mean(n_cells), deviatoric(n_cells), zone_id(n_cells), rank(n_cells), plastic(n_cells);
-    const QGauss<dim>         quadrature(degree_ + 1);
-    FEValues<dim>             fe_values(*mapping_, fe_, quadrature, update_JxW_values);
-    const unsigned int        index[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
+    Vector<float>      mean(n_cells), deviatoric(n_cells), zone_id(n_cells), rank(n_cells), plastic(n_cells);
+    const QGauss<dim>  quadrature(degree_ + 1);
+    FEValues<dim>      fe_values(*mapping_, fe_, quadrature, update_JxW_values);
+    const unsigned int index[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
     for (const auto &cell : dof_handler_.active_cell_iterators())
       {
         if (!cell->is_locally_owned())
@@ -1167,7 +1184,8 @@ namespace fem
         for (unsigned int q = 0; q < quadrature.size(); ++q)
           {
             average += fe_values.JxW(q) * stress_[cell->active_cell_index() * n_q_points_ + q];
-            plastic_average += fe_values.JxW(q) * plastic_strain_[cell->active_cell_index() * n_q_points_ + q];
+            plastic_average += fe_values.JxW(q) *
+                               plastic_strain_[cell->active_cell_index() * n_q_points_ + q];
             volume += fe_values.JxW(q);
           }
         average /= volume;

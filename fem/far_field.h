@@ -28,7 +28,7 @@ namespace fem
   /// Traction on a boundary from the point and the outward unit normal [Pa].
   template <int dim>
   using TractionFunction =
-    std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &, const dealii::Tensor<1, dim> &)>;
+      std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &, const dealii::Tensor<1, dim> &)>;
 
   /// A stress field (3D components; in 2D the zz entry is the out-of-plane stress).
   template <int dim>
@@ -57,10 +57,10 @@ namespace fem
     dealii::types::boundary_id boundary = 0;
     /// Of the medium beyond the boundary; density and speeds all 0: those of
     /// the zone of each face's cell (layered ground).
-    double                     density  = 0;
-    double                     p_speed  = 0;
-    double                     s_speed  = 0;
-    VelocityHistory<dim>       incident_velocity; ///< empty: only dashpots
+    double               density = 0;
+    double               p_speed = 0;
+    double               s_speed = 0;
+    VelocityHistory<dim> incident_velocity; ///< empty: only dashpots
   };
 
   /**
@@ -75,24 +75,24 @@ namespace fem
   public:
     FarField(MPI_Comm communicator, unsigned int degree);
 
-    dealii::parallel::distributed::Triangulation<dim> &triangulation() { return triangulation_; }
+    dealii::parallel::distributed::Triangulation<dim>       &triangulation() { return triangulation_; }
     const dealii::parallel::distributed::Triangulation<dim> &triangulation() const { return triangulation_; }
-    const dealii::DoFHandler<dim> &dof_handler() const { return dof_handler_; }
-    const dealii::Mapping<dim>    &mapping() const { return *mapping_; }
-    MPI_Comm                       communicator() const { return communicator_; }
-    unsigned int                   degree() const { return degree_; }
+    const dealii::DoFHandler<dim>                           &dof_handler() const { return dof_handler_; }
+    const dealii::Mapping<dim>                              &mapping() const { return *mapping_; }
+    MPI_Comm                                                 communicator() const { return communicator_; }
+    unsigned int                                             degree() const { return degree_; }
 
     /// The zone of cells with material id `id`.
-    void set_zone(dealii::types::material_id id, const Zone &zone);
+    void        set_zone(dealii::types::material_id id, const Zone &zone);
     const Zone &zone(dealii::types::material_id id) const;
 
     /// Zero displacement of `components` (0 = x, ...) on boundary `b`.
     void fix(dealii::types::boundary_id b, const std::vector<unsigned int> &components);
     /// Prescribed total displacement (of `components`, empty: all) on
     /// boundary `b`, reached in the next static solve; fixed during dynamics.
-    void prescribe(dealii::types::boundary_id b,
+    void prescribe(dealii::types::boundary_id                                        b,
                    std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> displacement,
-                   const std::vector<unsigned int> &components = {});
+                   const std::vector<unsigned int>                                  &components = {});
     /// A traction on boundary `b` (static loads and, if kept, dynamic ones).
     void set_traction(dealii::types::boundary_id b, TractionFunction<dim> traction);
     /// Gravitational acceleration [m/s^2] (body force rho g).
@@ -104,7 +104,8 @@ namespace fem
     /// they keep `remaining_stiffness` of their stiffness, no plasticity, and
     /// their stress and weight at this moment are released by set_release()
     /// (0: all still there, 1: all gone), reached in the next static solve.
-    void excavate(const std::function<bool(const dealii::Point<dim> &)> &inside, double remaining_stiffness = 1e-6);
+    void excavate(const std::function<bool(const dealii::Point<dim> &)> &inside,
+                  double                                                 remaining_stiffness = 1e-6);
     void set_release(double fraction);
     /// Number of excavated cells (all ranks).
     unsigned int n_excavated_cells() const;
@@ -153,8 +154,9 @@ namespace fem
     double time() const { return time_; }
     /// Set the velocity (at the current half step) and displacement of the
     /// dynamic motion from fields (for waves started as initial conditions).
-    void set_dynamic_state(const std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> &displacement,
-                           const std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> &velocity);
+    void
+    set_dynamic_state(const std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> &displacement,
+                      const std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> &velocity);
     double kinetic_energy() const;
     /// Elastic energy of the dynamic motion, 1/2 u^T K u.
     double strain_energy() const;
@@ -188,17 +190,18 @@ namespace fem
     dealii::Tensor<1, dim> velocity_at(const dealii::Point<dim> &p) const;
     /// Call f(point, stress, JxW) at every quadrature point of the locally owned cells.
     void for_each_quadrature_point(
-      const std::function<void(const dealii::Point<dim> &, const Stress &, double)> &f) const;
+        const std::function<void(const dealii::Point<dim> &, const Stress &, double)> &f) const;
     /// Total displacement at every locally owned vertex on boundary `b`:
     /// f(vertex, displacement).
-    void for_each_boundary_vertex(dealii::types::boundary_id b,
-                                  const std::function<void(const dealii::Point<dim> &,
-                                                           const dealii::Tensor<1, dim> &)> &f) const;
+    void for_each_boundary_vertex(
+        dealii::types::boundary_id                                                             b,
+        const std::function<void(const dealii::Point<dim> &, const dealii::Tensor<1, dim> &)> &f) const;
     dealii::types::global_dof_index n_dofs() const { return dof_handler_.n_dofs(); }
 
     /// Write the fields (displacement, velocity, cell stress, zones, ranks) as
     /// `stem_NNNN.pvtu` with its pieces in `directory`; returns the .pvtu name.
-    std::string write_fields(const std::string &directory, const std::string &stem, unsigned int counter) const;
+    std::string write_fields(const std::string &directory, const std::string &stem,
+                             unsigned int counter) const;
 
   private:
     /// Stiffness and out-of-balance load (body force + tractions - internal
@@ -206,12 +209,12 @@ namespace fem
     /// an `increment` (ghosted), the stress is the update of the stored one by
     /// that displacement increment, kept in trial_stress_, and the stiffness
     /// is its tangent; returns the number of yielding points.
-    std::size_t assemble_system(const dealii::AffineConstraints<double> &constraints,
-                                dealii::PETScWrappers::MPI::SparseMatrix *matrix,
-                                dealii::PETScWrappers::MPI::Vector       *rhs,
-                                const dealii::PETScWrappers::MPI::Vector *increment = nullptr,
-                                bool                                      internal  = true);
-        dealii::Tensor<1, dim> evaluate_at(const dealii::PETScWrappers::MPI::Vector &ghosted,
+    std::size_t            assemble_system(const dealii::AffineConstraints<double>  &constraints,
+                                           dealii::PETScWrappers::MPI::SparseMatrix *matrix,
+                                           dealii::PETScWrappers::MPI::Vector       *rhs,
+                                           const dealii::PETScWrappers::MPI::Vector *increment = nullptr,
+                                           bool                                      internal  = true);
+    dealii::Tensor<1, dim> evaluate_at(const dealii::PETScWrappers::MPI::Vector &ghosted,
                                        const dealii::Point<dim>                 &p) const;
 
     MPI_Comm                                          communicator_;
@@ -223,31 +226,31 @@ namespace fem
     dealii::IndexSet                                  owned_, relevant_;
     dealii::AffineConstraints<double>                 constraints_;
 
-    std::map<dealii::types::material_id, Zone>                    zones_;
-    std::map<dealii::types::boundary_id, std::vector<unsigned>>   fixed_;
-    std::map<dealii::types::boundary_id, TractionFunction<dim>>   tractions_;
+    std::map<dealii::types::material_id, Zone>                  zones_;
+    std::map<dealii::types::boundary_id, std::vector<unsigned>> fixed_;
+    std::map<dealii::types::boundary_id, TractionFunction<dim>> tractions_;
     struct Prescribed
     {
       std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> displacement;
       std::vector<bool>                                                 mask;
     };
     std::map<dealii::types::boundary_id, Prescribed> prescribed_;
-    dealii::Tensor<1, dim>                                        gravity_;
+    dealii::Tensor<1, dim>                           gravity_;
 
-    dealii::PETScWrappers::MPI::SparseMatrix stiffness_;
-    dealii::PETScWrappers::MPI::Vector       displacement_;         // owned, total
+    dealii::PETScWrappers::MPI::SparseMatrix   stiffness_;
+    dealii::PETScWrappers::MPI::Vector         displacement_; // owned, total
     mutable dealii::PETScWrappers::MPI::Vector displacement_ghosted_;
-    std::vector<Stress>                      stress_; // per cell (active index) and quadrature point
-    std::vector<Stress>                      trial_stress_, trial_plastic_strain_; // of the Newton iterate
-    std::vector<double>                      plastic_strain_; // accumulated equivalent
-    std::vector<bool>                        removed_;        // per active cell
-    std::vector<Stress>                      removal_stress_; // per point: stress when excavated
-    double                                   release_ = 0, remaining_stiffness_ = 1e-6;
-    dealii::PETScWrappers::MPI::Vector       candidate_load_;  // external load of a solve
-    unsigned int                             n_q_points_ = 0;
+    std::vector<Stress>                        stress_; // per cell (active index) and quadrature point
+    std::vector<Stress>                        trial_stress_, trial_plastic_strain_; // of the Newton iterate
+    std::vector<double>                        plastic_strain_;                      // accumulated equivalent
+    std::vector<bool>                          removed_;                             // per active cell
+    std::vector<Stress>                        removal_stress_; // per point: stress when excavated
+    double                                     release_ = 0, remaining_stiffness_ = 1e-6;
+    dealii::PETScWrappers::MPI::Vector         candidate_load_; // external load of a solve
+    unsigned int                               n_q_points_ = 0;
 
     // dynamics
-    std::vector<AbsorbingBoundary<dim>>  absorbing_;
+    std::vector<AbsorbingBoundary<dim>> absorbing_;
     struct FreeField
     {
       dealii::types::boundary_id     boundary;
@@ -256,22 +259,22 @@ namespace fem
       std::vector<ProbedPoint> points; // column points per face quadrature point of the side, in loop order
     };
     std::vector<FreeField> free_fields_;
-    void add_free_field_loads(dealii::PETScWrappers::MPI::Vector &force);
+    void                   add_free_field_loads(dealii::PETScWrappers::MPI::Vector &force);
     /// Shape functions of this (column) field at a point, for free-field
     /// probes; throws where the point is outside the locally owned cells.
     ProbedPoint probe(const dealii::Point<dim> &p) const;
     /// The same where the point lies in a locally owned cell (false elsewhere).
-    bool probe_if_owned(const dealii::Point<dim> &p, ProbedPoint &out) const;
-    double                               rayleigh_alpha_ = 0, rayleigh_beta_ = 0;
-    bool                                 dynamic_        = false;
-    double                               time_           = 0;
-    dealii::PETScWrappers::MPI::Vector   mass_, dashpot_diagonal_, dynamic_u_, velocity_;
+    bool                               probe_if_owned(const dealii::Point<dim> &p, ProbedPoint &out) const;
+    double                             rayleigh_alpha_ = 0, rayleigh_beta_ = 0;
+    bool                               dynamic_ = false;
+    double                             time_    = 0;
+    dealii::PETScWrappers::MPI::Vector mass_, dashpot_diagonal_, dynamic_u_, velocity_;
     mutable dealii::PETScWrappers::MPI::Vector velocity_ghosted_;
-    double                               omega_max_ = 0; // bound of the highest angular frequency
-    double                               factors_dt_ = -1;
-    dealii::PETScWrappers::MPI::Vector   keep_factor_, force_factor_; // update factors for factors_dt_
-    dealii::PETScWrappers::MPI::SparseMatrix dashpot_off_diagonal_;
-    bool                                     has_off_diagonal_ = false;
+    double                                     omega_max_  = 0; // bound of the highest angular frequency
+    double                                     factors_dt_ = -1;
+    dealii::PETScWrappers::MPI::Vector         keep_factor_, force_factor_; // update factors for factors_dt_
+    dealii::PETScWrappers::MPI::SparseMatrix   dashpot_off_diagonal_;
+    bool                                       has_off_diagonal_ = false;
     std::vector<std::array<dealii::PETScWrappers::MPI::Vector, dim>> input_loads_; // per absorbing boundary
   };
 } // namespace fem

@@ -18,7 +18,8 @@ namespace fem
   using namespace dealii;
 
   template <int dim>
-  void distribute_coarse_mesh(const Triangulation<dim> &serial, parallel::distributed::Triangulation<dim> &mesh)
+  void distribute_coarse_mesh(const Triangulation<dim>                  &serial,
+                              parallel::distributed::Triangulation<dim> &mesh)
   {
     mesh.clear();
     mesh.copy_triangulation(serial);
@@ -66,13 +67,15 @@ namespace fem
           const double area = 0.5 * ((p0[0] * p1[1] - p1[0] * p0[1]) + (p1[0] * p3[1] - p3[0] * p1[1]) +
                                      (p3[0] * p2[1] - p2[0] * p3[1]) + (p2[0] * p0[1] - p0[0] * p2[1]));
           if (!(area > 0))
-            throw std::logic_error(std::string(who) + ": a cell would be inverted; the geometry is too tight");
+            throw std::logic_error(std::string(who) +
+                                   ": a cell would be inverted; the geometry is too tight");
         }
       serial.create_triangulation(vertices, cells, SubCellData());
     }
 
     /// Boundary ids of a serial mesh from the centres of its boundary faces.
-    void set_boundary_ids(Triangulation<2> &serial, const std::function<types::boundary_id(const Point<2> &)> &id)
+    void set_boundary_ids(Triangulation<2>                                          &serial,
+                          const std::function<types::boundary_id(const Point<2> &)> &id)
     {
       for (auto &c : serial.active_cell_iterators())
         for (const unsigned int f : c->face_indices())
@@ -81,8 +84,8 @@ namespace fem
     }
   } // namespace
 
-  void quarter_opening(parallel::distributed::Triangulation<2> &mesh, double a, double outer, unsigned int n_radial,
-                       unsigned int n_hoop)
+  void quarter_opening(parallel::distributed::Triangulation<2> &mesh, double a, double outer,
+                       unsigned int n_radial, unsigned int n_hoop)
   {
     if (!(a > 0) || !(outer > a) || n_radial == 0 || n_hoop == 0)
       throw std::invalid_argument("quarter_opening: needs 0 < a < outer and at least one cell each way");
@@ -95,11 +98,11 @@ namespace fem
     for (auto &cell : serial.active_cell_iterators())
       cell->set_material_id(0);
     GridTools::transform(
-      [a, outer](const Point<2> &p) {
-        const double r = a * std::pow(outer / a, p[0]);
-        return Point<2>(r * std::cos(p[1]), r * std::sin(p[1]));
-      },
-      serial);
+        [a, outer](const Point<2> &p) {
+          const double r = a * std::pow(outer / a, p[0]);
+          return Point<2>(r * std::cos(p[1]), r * std::sin(p[1]));
+        },
+        serial);
     // Exact values on the axes (cos(pi/2) is not zero in floating point).
     for (auto &cell : serial.active_cell_iterators())
       for (unsigned int v = 0; v < 4; ++v)
@@ -119,16 +122,20 @@ namespace fem
              double foundation, double toe, double cell)
   {
     if (!(height > 0) || !(run >= 0) || !(crest > 0) || !(foundation >= 0) || !(toe >= 0) || !(cell > 0))
-      throw std::invalid_argument("slope: height, crest and cell size must be > 0, run, foundation and toe >= 0");
+      throw std::invalid_argument(
+          "slope: height, crest and cell size must be > 0, run, foundation and toe >= 0");
     if (foundation == 0 && toe > 0)
-      throw std::invalid_argument("slope: level ground in front of the toe needs a foundation layer under it");
-    const double       right = run + crest;
-    const auto         count = [cell](double length) { return std::max(1u, unsigned(std::ceil(length / cell - 1e-9))); };
+      throw std::invalid_argument(
+          "slope: level ground in front of the toe needs a foundation layer under it");
+    const double right = run + crest;
+    const auto   count = [cell](double length) {
+      return std::max(1u, unsigned(std::ceil(length / cell - 1e-9)));
+    };
     const unsigned int nx = count(right), nt = toe > 0 ? count(toe) : 0, ny = count(height),
                        nf = foundation > 0 ? count(foundation) : 0;
     // Columns of vertices: nt + nx + 1 in the foundation, nx + 1 above it.
-    std::vector<Point<2>>      vertices;
-    std::vector<CellData<2>>   cells;
+    std::vector<Point<2>>                  vertices;
+    std::vector<CellData<2>>               cells;
     std::vector<std::vector<unsigned int>> foundation_index(nf + 1), slope_index(ny + 1);
     for (unsigned int j = 0; j <= nf; ++j)
       {
@@ -164,7 +171,8 @@ namespace fem
     };
     for (unsigned int j = 0; j < nf; ++j)
       for (unsigned int i = 0; i < nt + nx; ++i)
-        add(foundation_index[j][i], foundation_index[j][i + 1], foundation_index[j + 1][i], foundation_index[j + 1][i + 1]);
+        add(foundation_index[j][i], foundation_index[j][i + 1], foundation_index[j + 1][i],
+            foundation_index[j + 1][i + 1]);
     for (unsigned int j = 0; j < ny; ++j)
       for (unsigned int i = 0; i < nx; ++i)
         add(slope_index[j][i], slope_index[j][i + 1], slope_index[j + 1][i], slope_index[j + 1][i + 1]);
@@ -188,18 +196,21 @@ namespace fem
                        double bottom, unsigned int n_hoop, bool interior, double growth)
   {
     if (!(a > 0) || !(depth > a))
-      throw std::invalid_argument("shallow_opening: needs a radius > 0 and the centre deeper than the radius");
+      throw std::invalid_argument(
+          "shallow_opening: needs a radius > 0 and the centre deeper than the radius");
     if (n_hoop < 4 || n_hoop % 4 != 0)
-      throw std::invalid_argument("shallow_opening: the cells around the half circle must be a multiple of 4");
+      throw std::invalid_argument(
+          "shallow_opening: the cells around the half circle must be a multiple of 4");
     if (!(growth >= 1))
       throw std::invalid_argument("shallow_opening: cell growth must be at least 1");
     const double b = a + std::min(a, 0.5 * (depth - a)); // half side of the block
     if (!(width > b) || !(bottom > depth + b))
-      throw std::invalid_argument("shallow_opening: the model must reach beyond the block around the opening (" +
-                                  std::to_string(b) + " m from the centre)");
-    const unsigned int K = n_hoop / 4; // levels inside the circle
-    const unsigned int M = std::max(1u, unsigned(std::lround((b - a) / (M_PI * a / n_hoop))));
-    const unsigned int N = K + M; // cells per half side of the block
+      throw std::invalid_argument(
+          "shallow_opening: the model must reach beyond the block around the opening (" + std::to_string(b) +
+          " m from the centre)");
+    const unsigned int K  = n_hoop / 4; // levels inside the circle
+    const unsigned int M  = std::max(1u, unsigned(std::lround((b - a) / (M_PI * a / n_hoop))));
+    const unsigned int N  = K + M; // cells per half side of the block
     const double       h0 = b / N;
     const double       yc = -depth;
 
@@ -212,7 +223,7 @@ namespace fem
     const std::vector<double> below = graded_offsets(h0, bottom - depth - b, growth);
     for (auto it = below.rbegin(); it != below.rend(); ++it)
       Y.push_back(yc - b - *it);
-    Y.front() = -bottom; // the deepest row first, up to the block's bottom edge
+    Y.front()                  = -bottom;  // the deepest row first, up to the block's bottom edge
     const unsigned int j_block = Y.size(); // row of the block's bottom edge
     for (unsigned int j = 0; j <= 2 * N; ++j)
       Y.push_back(yc - b + b * double(j) / N);
@@ -221,7 +232,7 @@ namespace fem
     Y.back() = 0;
 
     const unsigned int nx = X.size(), ny = Y.size();
-    auto block_point = [&](int i, int j) {
+    auto               block_point = [&](int i, int j) {
       // O-grid: level k = max(|i|, |j|); direction d on the unit square.
       const int k = std::max(std::abs(i), std::abs(j));
       if (k == 0)
@@ -237,14 +248,14 @@ namespace fem
       else
         {
           const double s = double(k - K) / M;
-          px = (1 - s) * a * dx / dn + s * b * dx;
-          py = (1 - s) * a * dy / dn + s * b * dy;
+          px             = (1 - s) * a * dx / dn + s * b * dx;
+          py             = (1 - s) * a * dy / dn + s * b * dy;
         }
       return Point<2>(px, yc + py);
     };
     std::vector<Point<2>>     vertices;
     std::vector<unsigned int> index(nx * ny, numbers::invalid_unsigned_int);
-    auto                      id = [&](unsigned int I, unsigned int J) -> unsigned int & { return index[J * nx + I]; };
+    auto id            = [&](unsigned int I, unsigned int J) -> unsigned int            &{ return index[J * nx + I]; };
     auto inside_circle = [&](unsigned int I, unsigned int J) { // the cell (I, J) lies in the tunnel
       if (I >= N || J < j_block || J >= j_block + 2 * N)
         return false;
@@ -258,7 +269,7 @@ namespace fem
           const bool tunnel = inside_circle(I, J);
           if (tunnel && !interior)
             continue;
-          CellData<2> c;
+          CellData<2>  c;
           unsigned int corner = 0;
           for (unsigned int dj = 0; dj < 2; ++dj)
             for (unsigned int di = 0; di < 2; ++di)
@@ -266,7 +277,7 @@ namespace fem
                 const unsigned int vi = I + di, vj = J + dj;
                 if (id(vi, vj) == numbers::invalid_unsigned_int)
                   {
-                    id(vi, vj) = vertices.size();
+                    id(vi, vj)   = vertices.size();
                     const int  i = int(vi), j = int(vj) - int(j_block) - int(N);
                     const bool in_block = vi < N && vj > j_block && vj < j_block + 2 * N;
                     vertices.push_back(in_block ? block_point(i, j) : Point<2>(X[vi], Y[vj]));
@@ -302,8 +313,11 @@ namespace fem
     const bool   embankment = height > 0;
     const double base       = crest / 2 + run; // half width of the embankment's base
     if (embankment && (!(crest > 0) || !(run >= 0) || !(base < half_width)))
-      throw std::invalid_argument("layered_ground: the embankment needs a crest > 0 and must fit on the ground");
-    const auto count = [cell](double length) { return std::max(1u, unsigned(std::ceil(length / cell - 1e-9))); };
+      throw std::invalid_argument(
+          "layered_ground: the embankment needs a crest > 0 and must fit on the ground");
+    const auto count = [cell](double length) {
+      return std::max(1u, unsigned(std::ceil(length / cell - 1e-9)));
+    };
     // Columns of vertices: the footprint [-base, base] is a segment of its own.
     std::vector<double> X;
     auto                segment = [&](double from, double to) {
@@ -353,7 +367,8 @@ namespace fem
           }
       }
     std::vector<CellData<2>> cells;
-    auto add = [&](unsigned int v0, unsigned int v1, unsigned int v2, unsigned int v3, unsigned int material) {
+    auto                     add = [&](unsigned int v0, unsigned int v1, unsigned int v2, unsigned int v3,
+                   unsigned int material) {
       CellData<2> c;
       c.vertices    = {v0, v1, v2, v3};
       c.material_id = material;
@@ -364,7 +379,7 @@ namespace fem
         add(rows[j][i], rows[j][i + 1], rows[j + 1][i], rows[j + 1][i + 1], layer_of_row[j]);
     if (embankment)
       {
-        const unsigned int nh = count(height), nb = foot_end - foot_begin;
+        const unsigned int        nh = count(height), nb = foot_end - foot_begin;
         std::vector<unsigned int> below(rows.back().begin() + foot_begin, rows.back().begin() + foot_end + 1);
         for (unsigned int j = 1; j <= nh; ++j)
           {
@@ -447,18 +462,18 @@ namespace fem
       }
     catch (const std::exception &e)
       {
-        throw std::invalid_argument("mesh file '" + file + "' is not a Gmsh mesh of quadrilaterals/hexahedra: " +
-                                    e.what());
+        throw std::invalid_argument("mesh file '" + file +
+                                    "' is not a Gmsh mesh of quadrilaterals/hexahedra: " + e.what());
       }
     distribute_coarse_mesh(serial, mesh);
   }
 
   template void distribute_coarse_mesh(const Triangulation<2> &, parallel::distributed::Triangulation<2> &);
   template void distribute_coarse_mesh(const Triangulation<3> &, parallel::distributed::Triangulation<3> &);
-  template void box(parallel::distributed::Triangulation<2> &, const Point<2> &, const std::vector<unsigned int> &,
-                    double);
-  template void box(parallel::distributed::Triangulation<3> &, const Point<3> &, const std::vector<unsigned int> &,
-                    double);
+  template void box(parallel::distributed::Triangulation<2> &, const Point<2> &,
+                    const std::vector<unsigned int> &, double);
+  template void box(parallel::distributed::Triangulation<3> &, const Point<3> &,
+                    const std::vector<unsigned int> &, double);
   template void read_gmsh(parallel::distributed::Triangulation<2> &, const std::string &);
   template void read_gmsh(parallel::distributed::Triangulation<3> &, const std::string &);
 } // namespace fem

@@ -14,7 +14,7 @@ namespace fem
   /// Copy a coarse serial mesh (with its boundary and material ids) into the
   /// distributed one.
   template <int dim>
-  void distribute_coarse_mesh(const dealii::Triangulation<dim> &serial,
+  void distribute_coarse_mesh(const dealii::Triangulation<dim>                  &serial,
                               dealii::parallel::distributed::Triangulation<dim> &mesh);
 
   /// A quarter of the plane around a circular opening of radius `a`, out to

@@ -18,7 +18,8 @@ namespace fem
     Vec3 stiff(const Zone &z, const Vec3 &v)
     {
       const double t = z.lame_lambda() * (v[0] + v[1] + v[2]);
-      return {t + 2 * z.shear_modulus() * v[0], t + 2 * z.shear_modulus() * v[1], t + 2 * z.shear_modulus() * v[2]};
+      return {t + 2 * z.shear_modulus() * v[0], t + 2 * z.shear_modulus() * v[1],
+              t + 2 * z.shear_modulus() * v[2]};
     }
 
     /// Gradient of (s_i - s_j) + (s_i + s_j) sin(angle) for the pair i > j (s_i the larger).
@@ -50,8 +51,8 @@ namespace fem
     auto yield = [&](const Vec3 &s, unsigned int i, unsigned int j) {
       return (s[i] - s[j]) + (s[i] + s[j]) * sin_phi - 2 * c * cos_phi;
     };
-    auto ordered = [&](const Vec3 &s) { return s[0] >= s[1] - tol && s[1] >= s[2] - tol; };
-    const double apex = sin_phi > 0 ? c * cos_phi / sin_phi : std::numeric_limits<double>::infinity();
+    auto         ordered = [&](const Vec3 &s) { return s[0] >= s[1] - tol && s[1] >= s[2] - tol; };
+    const double apex    = sin_phi > 0 ? c * cos_phi / sin_phi : std::numeric_limits<double>::infinity();
 
     Vec3 s = s_trial;
     if (yield(s_trial, 0, 2) > tol)
@@ -99,8 +100,8 @@ namespace fem
             const double excess = (s[k] - zone.tensile_strength) / de[k];
             for (unsigned int m = 0; m < 3; ++m)
               s[m] -= excess * de[m];
-            s[k]        = zone.tensile_strength;
-            out.plastic = true;
+            s[k]         = zone.tensile_strength;
+            out.plastic  = true;
             out.surfaces = std::max(out.surfaces, 1);
           }
     if (!out.plastic)
@@ -112,7 +113,8 @@ namespace fem
     // Plastic strain: what the elastic law does not explain, D^-1 (trial - s).
     const Stress released = trial - out.stress;
     const double g = zone.shear_modulus(), l = zone.lame_lambda();
-    out.plastic_strain = (released - l / (3 * l + 2 * g) * trace(released) * unit_symmetric_tensor<3>()) / (2 * g);
+    out.plastic_strain = (released - l / (3 * l + 2 * g) * trace(released) * unit_symmetric_tensor<3>()) /
+                         (2 * g);
     return out;
   }
 

@@ -11,10 +11,10 @@ namespace fem
   /// What a stress update did at one point.
   struct StressUpdate
   {
-    Stress stress;                 ///< the admissible stress
-    Stress plastic_strain;         ///< plastic strain increment
-    bool   plastic = false;        ///< the trial stress was outside the yield surface
-    int    surfaces = 0;           ///< 0 elastic, 1 a face, 2 an edge, 3 the apex
+    Stress stress;           ///< the admissible stress
+    Stress plastic_strain;   ///< plastic strain increment
+    bool   plastic  = false; ///< the trial stress was outside the yield surface
+    int    surfaces = 0;     ///< 0 elastic, 1 a face, 2 an edge, 3 the apex
   };
 
   /**
@@ -34,6 +34,6 @@ namespace fem
   /// stiffness where the update is elastic), in `dim` dimensions (plane strain
   /// for 2).
   template <int dim>
-  dealii::SymmetricTensor<4, dim> mohr_coulomb_tangent(const Stress &start, const Stress &strain, const Zone &zone,
-                                                       const StressUpdate &update);
+  dealii::SymmetricTensor<4, dim> mohr_coulomb_tangent(const Stress &start, const Stress &strain,
+                                                       const Zone &zone, const StressUpdate &update);
 } // namespace fem

@@ -19,13 +19,15 @@ namespace fem
   }
 
   template <int dim>
-  StrengthReductionResult strength_reduction(FarField<dim> &field, const std::map<dealii::types::material_id, Zone> &zones,
-                                             const dealii::Tensor<1, dim> &gravity, const dealii::Point<dim> &monitor,
-                                             const StrengthReductionSettings                           &settings,
-                                             const std::function<void(const StrengthReductionTrial &)> &progress)
+  StrengthReductionResult
+  strength_reduction(FarField<dim> &field, const std::map<dealii::types::material_id, Zone> &zones,
+                     const dealii::Tensor<1, dim> &gravity, const dealii::Point<dim> &monitor,
+                     const StrengthReductionSettings                           &settings,
+                     const std::function<void(const StrengthReductionTrial &)> &progress)
   {
     if (!(settings.first_factor > 0) || !(settings.tolerance > 0) || settings.gravity_steps == 0)
-      throw std::invalid_argument("strength reduction: needs a first factor > 0, a tolerance > 0 and a gravity step");
+      throw std::invalid_argument(
+          "strength reduction: needs a first factor > 0, a tolerance > 0 and a gravity step");
     auto trial = [&](double factor) {
       field.reset_state();
       for (const auto &[id, zone] : zones)
@@ -84,7 +86,7 @@ namespace fem
         high = factor;
         for (;;)
           {
-            factor = std::max(factor - 0.25, factor / 2);
+            factor                         = std::max(factor - 0.25, factor / 2);
             const StrengthReductionTrial t = trial(factor);
             result.trials.push_back(t);
             if (t.stable)
@@ -115,12 +117,14 @@ namespace fem
     return result;
   }
 
-  template StrengthReductionResult strength_reduction<2>(FarField<2> &, const std::map<dealii::types::material_id, Zone> &,
-                                                         const dealii::Tensor<1, 2> &, const dealii::Point<2> &,
-                                                         const StrengthReductionSettings &,
-                                                         const std::function<void(const StrengthReductionTrial &)> &);
-  template StrengthReductionResult strength_reduction<3>(FarField<3> &, const std::map<dealii::types::material_id, Zone> &,
-                                                         const dealii::Tensor<1, 3> &, const dealii::Point<3> &,
-                                                         const StrengthReductionSettings &,
-                                                         const std::function<void(const StrengthReductionTrial &)> &);
+  template StrengthReductionResult
+  strength_reduction<2>(FarField<2> &, const std::map<dealii::types::material_id, Zone> &,
+                        const dealii::Tensor<1, 2> &, const dealii::Point<2> &,
+                        const StrengthReductionSettings &,
+                        const std::function<void(const StrengthReductionTrial &)> &);
+  template StrengthReductionResult
+  strength_reduction<3>(FarField<3> &, const std::map<dealii::types::material_id, Zone> &,
+                        const dealii::Tensor<1, 3> &, const dealii::Point<3> &,
+                        const StrengthReductionSettings &,
+                        const std::function<void(const StrengthReductionTrial &)> &);
 } // namespace fem

@@ -13,11 +13,11 @@ namespace fem
 {
   struct StrengthReductionSettings
   {
-    double       first_factor    = 1.0;  ///< the first trial
-    double       tolerance       = 0.01; ///< width of the final bracket [-]
-    unsigned int gravity_steps   = 4;    ///< gravity applied in this many steps (halved where needed)
-    unsigned int max_iterations  = 60;   ///< Newton iterations per step before "no equilibrium"
-    double       residual        = 1e-5; ///< out-of-balance force that is equilibrium (of the weight)
+    double       first_factor   = 1.0;  ///< the first trial
+    double       tolerance      = 0.01; ///< width of the final bracket [-]
+    unsigned int gravity_steps  = 4;    ///< gravity applied in this many steps (halved where needed)
+    unsigned int max_iterations = 60;   ///< Newton iterations per step before "no equilibrium"
+    double       residual       = 1e-5; ///< out-of-balance force that is equilibrium (of the weight)
   };
 
   /// One trial factor.
@@ -52,8 +52,9 @@ namespace fem
    * mechanism). `progress` is told of every trial.
    */
   template <int dim>
-  StrengthReductionResult strength_reduction(FarField<dim> &field, const std::map<dealii::types::material_id, Zone> &zones,
-                                             const dealii::Tensor<1, dim> &gravity, const dealii::Point<dim> &monitor,
-                                             const StrengthReductionSettings                       &settings,
-                                             const std::function<void(const StrengthReductionTrial &)> &progress = {});
+  StrengthReductionResult
+  strength_reduction(FarField<dim> &field, const std::map<dealii::types::material_id, Zone> &zones,
+                     const dealii::Tensor<1, dim> &gravity, const dealii::Point<dim> &monitor,
+                     const StrengthReductionSettings                           &settings,
+                     const std::function<void(const StrengthReductionTrial &)> &progress = {});
 } // namespace fem

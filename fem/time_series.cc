@@ -9,13 +9,14 @@
 namespace fem
 {
   TimeSeries::TimeSeries(std::vector<double> times, std::vector<double> values)
-    : times_(std::move(times)), values_(std::move(values))
+      : times_(std::move(times)), values_(std::move(values))
   {
     if (times_.size() != values_.size() || times_.size() < 2)
       throw std::invalid_argument("time series: needs at least two samples, as many times as values");
     for (std::size_t k = 1; k < times_.size(); ++k)
       if (!(times_[k] > times_[k - 1]))
-        throw std::invalid_argument("time series: times must increase (sample " + std::to_string(k + 1) + ")");
+        throw std::invalid_argument("time series: times must increase (sample " + std::to_string(k + 1) +
+                                    ")");
   }
 
   TimeSeries TimeSeries::read_csv(const std::string &file)
@@ -47,8 +48,8 @@ namespace fem
           }
         header = false;
         if (!t.empty() && !(a > t.back()))
-          throw std::invalid_argument(file + ", line " + std::to_string(number) + ": time " + std::to_string(a) +
-                                      " does not increase");
+          throw std::invalid_argument(file + ", line " + std::to_string(number) + ": time " +
+                                      std::to_string(a) + " does not increase");
         t.push_back(a);
         v.push_back(b);
       }
@@ -61,7 +62,7 @@ namespace fem
   {
     if (times_.empty() || t < times_.front() || t > times_.back())
       return 0;
-    const auto   it = std::upper_bound(times_.begin(), times_.end(), t);
+    const auto it = std::upper_bound(times_.begin(), times_.end(), t);
     if (it == times_.end())
       return values_.back();
     const std::size_t k = static_cast<std::size_t>(it - times_.begin());

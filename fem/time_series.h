@@ -19,8 +19,8 @@ namespace fem
 
     /// The value at time t: linear between samples, 0 before the first and
     /// after the last (a record that has ended).
-    double operator()(double t) const;
-    double end_time() const { return times_.empty() ? 0 : times_.back(); }
+    double                     operator()(double t) const;
+    double                     end_time() const { return times_.empty() ? 0 : times_.back(); }
     const std::vector<double> &times() const { return times_; }
     const std::vector<double> &values() const { return values_; }
 

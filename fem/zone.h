@@ -21,10 +21,10 @@ namespace fem
     double      density        = 2000;  ///< rho [kg/m^3]
     /// Mohr-Coulomb perfect plasticity (else linear elastic).
     bool   plastic          = false;
-    double cohesion         = 0;   ///< c [Pa]
-    double friction_angle   = 30;  ///< phi [degrees]
-    double dilation_angle   = 0;   ///< psi [degrees], at most phi
-    double tensile_strength = -1;  ///< tension cutoff [Pa]; negative: c cot(phi) (the apex)
+    double cohesion         = 0;  ///< c [Pa]
+    double friction_angle   = 30; ///< phi [degrees]
+    double dilation_angle   = 0;  ///< psi [degrees], at most phi
+    double tensile_strength = -1; ///< tension cutoff [Pa]; negative: c cot(phi) (the apex)
 
     double shear_modulus() const { return youngs_modulus / (2 * (1 + poisson_ratio)); }
     double lame_lambda() const

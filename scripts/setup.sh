@@ -19,6 +19,7 @@ packages=(
   libgtest-dev
   openmpi-bin             # mpiexec for the far field's two-rank test (label mpi)
   python3-matplotlib      # the figures of the studies (docs/adr/0004)
+  clang-format            # the style check of the tree (test 'format')
 )
 
 missing=()

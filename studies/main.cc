@@ -28,7 +28,8 @@ Usage:
                                start from)
   demfem --help                this text
 
-Studies: )" << studies::study_names(", ") << R"(.
+Studies: )"
+         << studies::study_names(", ") << R"(.
 A deck is a deal.II parameter file; see docs/ and the decks in studies/.
 Results go to the deck's 'output directory' (history.csv, summary.json,
 particles.xdmf with particles_*.h5 for ParaView).

@@ -26,8 +26,9 @@ namespace studies
   {
   public:
     RunMonitor(const RunLimits &limits, const double interval)
-      : limits_(limits), interval_(interval), start_(clock::now()), last_(start_)
-    {}
+        : limits_(limits), interval_(interval), start_(clock::now()), last_(start_)
+    {
+    }
 
     /// True once a limit is reached; reason() then says which.
     bool done(const double time, const std::size_t steps, const double ratio)
@@ -49,8 +50,7 @@ namespace studies
     /// True when a progress line would be printed now (cheap to ask every step).
     bool due(const std::size_t steps) const
     {
-      return interval_ > 0 && (steps & 63) == 0 &&
-             seconds(clock::now() - last_) >= interval_;
+      return interval_ > 0 && (steps & 63) == 0 && seconds(clock::now() - last_) >= interval_;
     }
 
     /// Print the progress line if `interval` seconds have passed since the last.
@@ -61,9 +61,8 @@ namespace studies
         return;
       const auto now = clock::now();
       // Speed since the last line (a study may restart its step count per stage).
-      const double rate = steps > last_steps_
-                            ? (steps - last_steps_) / std::max(seconds(now - last_), 1e-9)
-                            : steps / std::max(seconds(now - start_), 1e-9);
+      const double rate = steps > last_steps_ ? (steps - last_steps_) / std::max(seconds(now - last_), 1e-9)
+                                              : steps / std::max(seconds(now - start_), 1e-9);
       last_             = now;
       last_steps_       = steps;
       const double wall = seconds(now - start_);
@@ -79,8 +78,8 @@ namespace studies
           std::snprintf(line, sizeof line,
                         "step %zu | t = %.4e s (%.1f %%) | %.3g steps/s | unbalanced ratio %.3e | "
                         "%02d:%02d:%02d left",
-                        steps, time, 100 * fraction, rate, ratio, int(left / 3600),
-                        int(left / 60) % 60, int(left) % 60);
+                        steps, time, 100 * fraction, rate, ratio, int(left / 3600), int(left / 60) % 60,
+                        int(left) % 60);
         }
       else
         std::snprintf(line, sizeof line, "step %zu | t = %.4e s | %.3g steps/s | unbalanced ratio %.3e",

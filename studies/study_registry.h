@@ -16,13 +16,13 @@ namespace studies
   /// One study: a row of the registry.
   struct StudyEntry
   {
-    std::string  name;           ///< the deck's `study` value
-    std::string  summary;        ///< what it is, for the deck reference and the usage text
-    std::string  output_section; ///< the section whose `output directory` holds its results
+    std::string  name;            ///< the deck's `study` value
+    std::string  summary;         ///< what it is, for the deck reference and the usage text
+    std::string  output_section;  ///< the section whose `output directory` holds its results
     bool         needs_materials; ///< false for the continuum (all-FE) studies
-    DeclareStudy declare;        ///< its entries (second pass of the deck)
-    RunStudy     run_2d;         ///< its driver in 2D, or nullptr
-    RunStudy     run_3d;         ///< its driver in 3D, or nullptr
+    DeclareStudy declare;         ///< its entries (second pass of the deck)
+    RunStudy     run_2d;          ///< its driver in 2D, or nullptr
+    RunStudy     run_3d;          ///< its driver in 3D, or nullptr
 
     /// The driver in `dim` dimensions, or nullptr where the study has none.
     RunStudy run(int dim) const { return dim == 2 ? run_2d : dim == 3 ? run_3d : nullptr; }

@@ -21,7 +21,8 @@ namespace studies
   {
     std::string kinds;
     for (const auto &entry : study_registry())
-      kinds += (kinds.empty() ? "" : "; ") + entry.name + " (" + entry.dimensions_text() + ": " + entry.summary + ")";
+      kinds += (kinds.empty() ? "" : "; ") + entry.name + " (" + entry.dimensions_text() + ": " +
+               entry.summary + ")";
     deck.declare("study", "generic", dealii::Patterns::Selection(study_names("|")), "",
                  "Kind of study (see 'demfem list-studies'): " + kinds + ".");
     deck.declare("dimension", "2", dealii::Patterns::Integer(2, 3), "",
@@ -69,7 +70,7 @@ namespace studies
     Deck first(file);
     declare_top_level(first);
     first.parse(true);
-    LoadedDeck loaded;
+    LoadedDeck  loaded;
     StudySetup &setup     = loaded.setup;
     setup.names.materials = first.get_names("materials");
     setup.names.walls     = first.get_names("walls");
@@ -80,8 +81,8 @@ namespace studies
     loaded.entry          = find_study(setup.study); // the pattern admits registered names only
     if (!loaded.entry->run(setup.dimension))
       first.fail("dimension", loaded.entry->dimensions_text() + " for the " + setup.study +
-                                " study (studies in " + std::to_string(setup.dimension) +
-                                "D: " + study_names_in(setup.dimension) + ")");
+                                  " study (studies in " + std::to_string(setup.dimension) +
+                                  "D: " + study_names_in(setup.dimension) + ")");
     if (setup.names.materials.empty() && loaded.entry->needs_materials)
       first.fail("materials", "at least one material name");
 
@@ -175,7 +176,7 @@ namespace studies
     const auto        values = split(deck.get("values"), '|');
     const std::string plot_x = deck.get("plot x"), plot_y = deck.get("plot y");
     const std::string plot_summary = deck.get("plot summary");
-    const auto        processes = static_cast<std::size_t>(deck.get_integer("processes"));
+    const auto        processes    = static_cast<std::size_t>(deck.get_integer("processes"));
     deck.leave();
     if (entry.empty())
       return run_loaded(loaded);
@@ -200,18 +201,18 @@ namespace studies
       fail("values", "at least one value, separated by '|'");
     for (std::size_t k = 0; k < values.size(); ++k)
       if (!set_entry(deck.prm(), path, key, values[k]))
-        fail("values", "values allowed for '" + entry + "' (value " + std::to_string(k + 1) +
-                              ", '" + values[k] + "', is not)");
+        fail("values", "values allowed for '" + entry + "' (value " + std::to_string(k + 1) + ", '" +
+                           values[k] + "', is not)");
     set_entry(deck.prm(), path, key, base);
 
-    const std::string out = get_entry(deck.prm(), {out_section}, out_key);
+    const std::string        out = get_entry(deck.prm(), {out_section}, out_key);
     std::vector<std::string> folders(values.size());
     std::vector<int>         codes(values.size(), 0);
     for (std::size_t k = 0; k < values.size(); ++k)
       folders[k] = case_folder(k + 1, values[k]);
     auto run_case = [&](const std::size_t k) {
-      std::cout << "sweep " << k + 1 << "/" << values.size() << ": " << entry << " = "
-                << values[k] << std::endl;
+      std::cout << "sweep " << k + 1 << "/" << values.size() << ": " << entry << " = " << values[k]
+                << std::endl;
       set_entry(deck.prm(), path, key, values[k]);
       set_entry(deck.prm(), {out_section}, out_key, out + "/" + folders[k]);
       try
@@ -239,7 +240,7 @@ namespace studies
                << ", \"folder\": " << std::quoted(folders[k]) << ", \"exit code\": " << codes[k]
                << ", \"summary\": " << (summary.empty() ? "null" : summary) << "}";
           // The table: the summary's top-level numbers, one row per value.
-          static const std::regex number(R"re(\n  "([^"]+)": ([-+0-9.eE]+),?(?=\n))re");
+          static const std::regex            number(R"re(\n  "([^"]+)": ([-+0-9.eE]+),?(?=\n))re");
           std::map<std::string, std::string> row;
           std::vector<std::string>           order;
           for (auto it = std::sregex_iterator(summary.begin(), summary.end(), number);
@@ -280,7 +281,7 @@ namespace studies
         // share of the cores.
         std::cout.flush();
         std::map<pid_t, std::size_t> running;
-        auto wait_one = [&] {
+        auto                         wait_one = [&] {
           int         status = 0;
           const pid_t pid    = ::waitpid(-1, &status, 0);
           const auto  it     = running.find(pid);
@@ -295,8 +296,7 @@ namespace studies
               wait_one();
             const pid_t pid = ::fork();
             if (pid < 0)
-              throw std::runtime_error("sweep: no process could be started for run " +
-                                       std::to_string(k + 1));
+              throw std::runtime_error("sweep: no process could be started for run " + std::to_string(k + 1));
             if (pid == 0)
               {
                 omp_set_num_threads(std::max(1, omp_get_num_procs() / static_cast<int>(processes)));
@@ -324,8 +324,7 @@ namespace studies
     return exit_code;
   }
 
-  void print_parameter_reference(std::ostream &out, const int dim, const bool prm,
-                                 const std::string &study)
+  void print_parameter_reference(std::ostream &out, const int dim, const bool prm, const std::string &study)
   {
     const StudyEntry *entry = find_study(study);
     if (!entry || !entry->run(dim))

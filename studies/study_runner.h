@@ -29,6 +29,5 @@ namespace studies
   /// The reference of every deck entry of `study` (a name of the registry)
   /// in `dim` dimensions. With `prm` true, a deck of all defaults instead (a
   /// starting point).
-  void print_parameter_reference(std::ostream &out, int dim, bool prm,
-                                 const std::string &study = "generic");
+  void print_parameter_reference(std::ostream &out, int dim, bool prm, const std::string &study = "generic");
 } // namespace studies

@@ -59,3 +59,10 @@ if(fem_mpi_sources)
   set_tests_properties(fem_two_ranks PROPERTIES LABELS mpi TIMEOUT 600
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
 endif()
+
+# The tree is formatted with .clang-format (scripts/format.sh applies it).
+find_program(DEMFEM_CLANG_FORMAT NAMES clang-format-14 clang-format)
+if(DEMFEM_CLANG_FORMAT)
+  add_test(NAME format COMMAND ${CMAKE_SOURCE_DIR}/scripts/check_format.sh ${DEMFEM_CLANG_FORMAT})
+  set_tests_properties(format PROPERTIES LABELS unit TIMEOUT 300)
+endif()

@@ -12,16 +12,16 @@ namespace dem
     template <int dim>
     struct BondKinematics
     {
-      Vector<dim>   normal;    // from i to j
-      double        overlap;   // r_i + r_j - distance (< 0: a gap) [m]
-      double        lever_i, lever_j; // centre to contact point [m]
+      Vector<dim>   normal;                // from i to j
+      double        overlap;               // r_i + r_j - distance (< 0: a gap) [m]
+      double        lever_i, lever_j;      // centre to contact point [m]
       Vector<dim>   relative_displacement; // of j relative to i at the contact point [m]
       Rotation<dim> relative_rotation;     // of j relative to i [rad]
     };
 
     template <int dim>
-    BondKinematics<dim> kinematics(const ParticleStore<dim> &p, const std::uint32_t i,
-                                   const std::uint32_t j, const double dt)
+    BondKinematics<dim> kinematics(const ParticleStore<dim> &p, const std::uint32_t i, const std::uint32_t j,
+                                   const double dt)
     {
       BondKinematics<dim> k;
       const Vector<dim>   d    = p.position[j] - p.position[i];
@@ -32,8 +32,8 @@ namespace dem
       k.lever_i = p.radius[i] - 0.5 * k.overlap;
       k.lever_j = p.radius[j] - 0.5 * k.overlap;
       const Vector<dim> v_rel =
-        (p.velocity[j] + Dimension<dim>::cross(p.spin[j], Vector<dim>(-k.lever_j * k.normal))) -
-        (p.velocity[i] + Dimension<dim>::cross(p.spin[i], Vector<dim>(k.lever_i * k.normal)));
+          (p.velocity[j] + Dimension<dim>::cross(p.spin[j], Vector<dim>(-k.lever_j * k.normal))) -
+          (p.velocity[i] + Dimension<dim>::cross(p.spin[i], Vector<dim>(k.lever_i * k.normal)));
       k.relative_displacement = v_rel * dt;
       k.relative_rotation     = (p.spin[j] - p.spin[i]) * dt;
       return k;
@@ -60,8 +60,7 @@ namespace dem
 
     /// A parallel bond (see compute_bond_forces()).
     template <int dim>
-    void parallel_bond(BondList<dim> &bonds, const std::size_t b, const BondKinematics<dim> &k,
-                       BondTotals &t)
+    void parallel_bond(BondList<dim> &bonds, const std::size_t b, const BondKinematics<dim> &k, BondTotals &t)
     {
       const Vector<dim> &n   = k.normal;
       const double       r   = bonds.radius[b];
@@ -134,8 +133,7 @@ namespace dem
 
     /// A contact bond (see compute_bond_forces()).
     template <int dim>
-    void contact_bond(BondList<dim> &bonds, const std::size_t b, const BondKinematics<dim> &k,
-                      BondTotals &t)
+    void contact_bond(BondList<dim> &bonds, const std::size_t b, const BondKinematics<dim> &k, BondTotals &t)
     {
       const Vector<dim> &n  = k.normal;
       const double       kn = bonds.normal_stiffness[b];
@@ -188,8 +186,7 @@ namespace dem
   } // namespace
 
   template <int dim>
-  BondTotals compute_bond_forces(const ParticleStore<dim> &particles, BondList<dim> &bonds,
-                                 const double dt)
+  BondTotals compute_bond_forces(const ParticleStore<dim> &particles, BondList<dim> &bonds, const double dt)
   {
     return deterministic_sum<BondTotals>(bonds.size(), [&](std::size_t begin, std::size_t end) {
       BondTotals t;
@@ -219,7 +216,7 @@ namespace dem
         if (bonds.state[b] != bond_state::intact)
           continue;
         const std::uint32_t i = bonds.particle_i[b], j = bonds.particle_j[b];
-        const double        u = p.radius[i] + p.radius[j] - (p.position[j] - p.position[i]).norm();
+        const double        u   = p.radius[i] + p.radius[j] - (p.position[j] - p.position[i]).norm();
         const double        l_i = p.radius[i] - 0.5 * u, l_j = p.radius[j] - 0.5 * u;
         double              kn = bonds.normal_stiffness[b], ks = bonds.shear_stiffness[b];
         double              k_bend = 0;
@@ -240,8 +237,8 @@ namespace dem
 
   template BondTotals compute_bond_forces<2>(const ParticleStore<2> &, BondList<2> &, double);
   template BondTotals compute_bond_forces<3>(const ParticleStore<3> &, BondList<3> &, double);
-  template void add_bond_stiffness<2>(const ParticleStore<2> &, const BondList<2> &,
-                                      std::vector<double> &, std::vector<double> &);
-  template void add_bond_stiffness<3>(const ParticleStore<3> &, const BondList<3> &,
-                                      std::vector<double> &, std::vector<double> &);
+  template void add_bond_stiffness<2>(const ParticleStore<2> &, const BondList<2> &, std::vector<double> &,
+                                      std::vector<double> &);
+  template void add_bond_stiffness<3>(const ParticleStore<3> &, const BondList<3> &, std::vector<double> &,
+                                      std::vector<double> &);
 } // namespace dem

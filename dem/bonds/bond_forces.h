@@ -75,8 +75,7 @@ namespace dem
    * Deterministic: fixed blocks, each bond written by one thread.
    */
   template <int dim>
-  BondTotals compute_bond_forces(const ParticleStore<dim> &particles, BondList<dim> &bonds,
-                                 double dt);
+  BondTotals compute_bond_forces(const ParticleStore<dim> &particles, BondList<dim> &bonds, double dt);
 
   /**
    * Add the stiffness of the intact bonds to each particle's translational and

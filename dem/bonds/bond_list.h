@@ -112,13 +112,12 @@ namespace dem
     /// Number of intact bonds.
     std::size_t n_intact() const
     {
-      return static_cast<std::size_t>(
-        std::count(state.begin(), state.end(), bond_state::intact));
+      return static_cast<std::size_t>(std::count(state.begin(), state.end(), bond_state::intact));
     }
 
     /// Append one intact, unloaded bond; returns its index.
-    std::size_t add(const BondKind k, const std::uint32_t i, const std::uint32_t j,
-                    const std::uint64_t i_id, const std::uint64_t j_id)
+    std::size_t add(const BondKind k, const std::uint32_t i, const std::uint32_t j, const std::uint64_t i_id,
+                    const std::uint64_t j_id)
     {
       particle_i.push_back(i);
       particle_j.push_back(j);
@@ -128,8 +127,8 @@ namespace dem
       state.push_back(bond_state::intact);
       mode.push_back(BreakageMode::none);
       for (auto *v : {&radius, &normal_stiffness, &shear_stiffness, &compression_stiffness, &tensile_strength,
-                      &shear_strength, &friction_tangent, &moment_factor, &reference_overlap,
-                      &normal_force, &twisting_moment})
+                      &shear_strength, &friction_tangent, &moment_factor, &reference_overlap, &normal_force,
+                      &twisting_moment})
         v->push_back(0.0);
       shear_force.push_back(Vector<dim>::Zero());
       bending_moment.push_back(Rotation<dim>::Zero());
@@ -161,8 +160,7 @@ namespace dem
         by_id[p] = {ids[p], static_cast<std::uint32_t>(p)};
       std::sort(by_id.begin(), by_id.end());
       auto find = [&](const std::uint64_t id, std::uint32_t &index) {
-        const auto it = std::lower_bound(by_id.begin(), by_id.end(),
-                                         std::make_pair(id, std::uint32_t(0)));
+        const auto it = std::lower_bound(by_id.begin(), by_id.end(), std::make_pair(id, std::uint32_t(0)));
         if (it == by_id.end() || it->first != id)
           return false;
         index = it->second;
@@ -203,8 +201,7 @@ namespace dem
 
     std::size_t memory_bytes() const
     {
-      return size() * (4 * 2 + 8 * 2 + 3 + 8 * 10 + sizeof(Vector<dim>) * 2 +
-                       sizeof(Rotation<dim>) * 3) +
+      return size() * (4 * 2 + 8 * 2 + 3 + 8 * 10 + sizeof(Vector<dim>) * 2 + sizeof(Rotation<dim>) * 3) +
              (particle_start.capacity() + particle_entries.capacity()) * 4;
     }
 

@@ -78,11 +78,11 @@ namespace dem
      * [Pa]. A bond breaks when sigma > pb_nstren or tau > pb_sstren; that is
      * the PFC 5 rule with pb_ten = pb_nstren, pb_coh = pb_sstren and pb_fa = 0.
      */
-    static ParallelBondParameters
-    from_normal_and_shear_strength(const double pb_kn, const double pb_ks,
-                                   const StrengthDistribution &pb_nstren,
-                                   const StrengthDistribution &pb_sstren,
-                                   const double pb_rmul = 1, const double pb_mcf = 1)
+    static ParallelBondParameters from_normal_and_shear_strength(const double pb_kn, const double pb_ks,
+                                                                 const StrengthDistribution &pb_nstren,
+                                                                 const StrengthDistribution &pb_sstren,
+                                                                 const double                pb_rmul = 1,
+                                                                 const double                pb_mcf  = 1)
     {
       ParallelBondParameters p;
       p.normal_stiffness    = pb_kn;
@@ -98,9 +98,7 @@ namespace dem
     /// Throw std::invalid_argument naming the first bad parameter.
     void check() const
     {
-      auto fail = [](const std::string &what) {
-        throw std::invalid_argument("parallel bond: " + what);
-      };
+      auto fail = [](const std::string &what) { throw std::invalid_argument("parallel bond: " + what); };
       if (effective_modulus > 0)
         {
           if (!(stiffness_ratio > 0))
@@ -127,10 +125,9 @@ namespace dem
    * "Deformability"; the same formula in 2D, where the bond has unit
    * thickness). Returns {pb_kn, pb_ks} [Pa/m].
    */
-  inline std::pair<double, double>
-  parallel_bond_stiffness_from_modulus(const double effective_modulus,
-                                       const double stiffness_ratio, const double r_i,
-                                       const double r_j)
+  inline std::pair<double, double> parallel_bond_stiffness_from_modulus(const double effective_modulus,
+                                                                        const double stiffness_ratio,
+                                                                        const double r_i, const double r_j)
   {
     const double kn = effective_modulus / (r_i + r_j);
     return {kn, kn / stiffness_ratio};
@@ -161,8 +158,7 @@ namespace dem
     {
       if (!(normal_strength.mean >= 0) || !(shear_strength.mean >= 0) ||
           !(normal_strength.standard_deviation >= 0) || !(shear_strength.standard_deviation >= 0))
-        throw std::invalid_argument(
-          "contact bond: the strengths (mean and standard deviation) must be >= 0");
+        throw std::invalid_argument("contact bond: the strengths (mean and standard deviation) must be >= 0");
       if (!(normal_stiffness >= 0) || !(shear_stiffness >= 0))
         throw std::invalid_argument("contact bond: the stiffnesses must be >= 0");
     }

@@ -14,12 +14,9 @@ namespace dem
   {
     switch (mode)
       {
-        case BreakageMode::tension:
-          return "tension";
-        case BreakageMode::shear:
-          return "shear";
-        default:
-          return "none";
+      case BreakageMode::tension: return "tension";
+      case BreakageMode::shear: return "shear";
+      default: return "none";
       }
   }
 
@@ -31,8 +28,7 @@ namespace dem
   namespace io
   {
     template <int dim>
-    void write_breakage_events(const std::string                     &path,
-                               const std::vector<BreakageEvent<dim>> &events)
+    void write_breakage_events(const std::string &path, const std::vector<BreakageEvent<dim>> &events)
     {
       std::ostringstream out;
       out << "# bond breakage events, one row per broken bond\n"
@@ -48,8 +44,8 @@ namespace dem
           out << e.time;
           for (int d = 0; d < dim; ++d)
             out << ',' << e.position[d];
-          out << ',' << breakage_mode_name(e.mode) << ',' << bond_kind_name(e.kind) << ','
-              << e.id_i << ',' << e.id_j << ',' << e.bond;
+          out << ',' << breakage_mode_name(e.mode) << ',' << bond_kind_name(e.kind) << ',' << e.id_i << ','
+              << e.id_j << ',' << e.bond;
           for (int d = 0; d < dim; ++d)
             out << ',' << e.normal[d];
           out << ',' << e.radius << '\n';
@@ -92,8 +88,8 @@ namespace dem
                 }
             }
         }
-      const std::size_t per   = dim == 2 ? 2 : sides;
-      const char       *cells = dim == 2 ? "Lines" : "Polys";
+      const std::size_t  per   = dim == 2 ? 2 : sides;
+      const char        *cells = dim == 2 ? "Lines" : "Polys";
       std::ostringstream out;
       out << std::setprecision(17);
       out << "<?xml version=\"1.0\"?>\n"
@@ -139,9 +135,7 @@ namespace dem
     template void write_crack_files<3>(const std::string &, const std::vector<BreakageEvent<3>> &);
     template void write_crack_glyphs<2>(const std::string &, const std::vector<BreakageEvent<2>> &);
     template void write_crack_glyphs<3>(const std::string &, const std::vector<BreakageEvent<3>> &);
-    template void write_breakage_events<2>(const std::string &,
-                                           const std::vector<BreakageEvent<2>> &);
-    template void write_breakage_events<3>(const std::string &,
-                                           const std::vector<BreakageEvent<3>> &);
+    template void write_breakage_events<2>(const std::string &, const std::vector<BreakageEvent<2>> &);
+    template void write_breakage_events<3>(const std::string &, const std::vector<BreakageEvent<3>> &);
   } // namespace io
 } // namespace dem

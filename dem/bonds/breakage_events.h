@@ -17,9 +17,9 @@ namespace dem
     /// Time of the step in which the bond broke [s].
     double time = 0;
     /// The bond's centre (the contact point, mid-way across the gap) [m].
-    Vector<dim> position = Vector<dim>::Zero();
-    BreakageMode mode = BreakageMode::none;
-    BondKind     kind = BondKind::parallel;
+    Vector<dim>  position = Vector<dim>::Zero();
+    BreakageMode mode     = BreakageMode::none;
+    BondKind     kind     = BondKind::parallel;
     /// Ids of the two particles.
     std::uint64_t id_i = 0, id_j = 0;
     /// Index of the bond in the bond list.
@@ -57,8 +57,7 @@ namespace dem
      * std::runtime_error if the file cannot be written.
      */
     template <int dim>
-    void write_breakage_events(const std::string                     &path,
-                               const std::vector<BreakageEvent<dim>> &events);
+    void write_breakage_events(const std::string &path, const std::vector<BreakageEvent<dim>> &events);
 
     /**
      * Write `events` as crack glyphs for ParaView, a VTK XML PolyData file

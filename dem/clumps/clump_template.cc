@@ -10,7 +10,7 @@ namespace dem
   template <int dim>
   ClumpTemplate<dim>::ClumpTemplate(const std::vector<Pebble<dim>> &reference_pebbles,
                                     const unsigned int resolution, std::string name)
-    : name_(std::move(name))
+      : name_(std::move(name))
   {
     set_frame(reference_pebbles, union_mass_properties(reference_pebbles, resolution));
   }
@@ -18,19 +18,18 @@ namespace dem
   template <int dim>
   ClumpTemplate<dim>::ClumpTemplate(const std::vector<Pebble<dim>> &reference_pebbles,
                                     const MassProperties<dim> &given, std::string name)
-    : name_(std::move(name))
+      : name_(std::move(name))
   {
     if (reference_pebbles.empty())
       throw std::invalid_argument("clump template '" + name_ + "': no pebble");
     for (const auto &p : reference_pebbles)
       if (!(p.radius > 0) || !p.centre.allFinite())
-        throw std::invalid_argument("clump template '" + name_ +
-                                    "': a pebble radius must be positive");
+        throw std::invalid_argument("clump template '" + name_ + "': a pebble radius must be positive");
     if (!(given.volume > 0) || !given.centroid.allFinite())
       throw std::invalid_argument("clump template '" + name_ +
                                   "': the given volume must be positive, the centroid finite");
-    if (!given.inertia.allFinite() || (given.inertia - given.inertia.transpose()).norm() >
-                                        1e-12 * given.inertia.norm())
+    if (!given.inertia.allFinite() ||
+        (given.inertia - given.inertia.transpose()).norm() > 1e-12 * given.inertia.norm())
       throw std::invalid_argument("clump template '" + name_ +
                                   "': the given inertia tensor must be symmetric");
     set_frame(reference_pebbles, given);
@@ -45,8 +44,7 @@ namespace dem
     if constexpr (dim == 2)
       {
         if (!(properties.inertia(0, 0) > 0))
-          throw std::invalid_argument("clump template '" + name_ +
-                                      "': the inertia must be positive");
+          throw std::invalid_argument("clump template '" + name_ + "': the inertia must be positive");
         principal_inertia_[0]  = properties.inertia(0, 0);
         reference_orientation_ = 0.0;
         for (const auto &p : reference_pebbles)
@@ -67,8 +65,7 @@ namespace dem
         principal_inertia_     = eigen.eigenvalues();
         reference_orientation_ = Eigen::Quaterniond(axes).normalized();
         for (const auto &p : reference_pebbles)
-          pebbles_.push_back({Vector<3>(axes.transpose() * (p.centre - properties.centroid)),
-                              p.radius});
+          pebbles_.push_back({Vector<3>(axes.transpose() * (p.centre - properties.centroid)), p.radius});
       }
   }
 
@@ -95,8 +92,7 @@ namespace dem
   ClumpTemplate<dim> ClumpTemplate<dim>::scaled(const double factor) const
   {
     if (!(factor > 0) || !std::isfinite(factor))
-      throw std::invalid_argument("clump template '" + name_ +
-                                  "': the scale factor must be positive");
+      throw std::invalid_argument("clump template '" + name_ + "': the scale factor must be positive");
     ClumpTemplate out = *this;
     for (auto &p : out.pebbles_)
       {

@@ -37,15 +37,15 @@ namespace dem
     /// Pebbles in the reference frame; the mass properties of their union by
     /// union_mass_properties() at `resolution` rows per axis.
     explicit ClumpTemplate(const std::vector<Pebble<dim>> &reference_pebbles,
-                           unsigned int resolution = default_mass_resolution<dim>,
-                           std::string name = "clump");
+                           unsigned int                    resolution = default_mass_resolution<dim>,
+                           std::string                     name       = "clump");
 
     /// Pebbles in the reference frame with mass properties given by the user
     /// (per unit density, in the reference frame: PFC lets the user give
     /// them instead of computing them). Throws std::invalid_argument unless the
     /// volume is positive and the inertia symmetric positive definite.
-    ClumpTemplate(const std::vector<Pebble<dim>> &reference_pebbles,
-                  const MassProperties<dim> &given, std::string name = "clump");
+    ClumpTemplate(const std::vector<Pebble<dim>> &reference_pebbles, const MassProperties<dim> &given,
+                  std::string name = "clump");
 
     const std::string &name() const { return name_; }
 
@@ -80,13 +80,12 @@ namespace dem
 
   private:
     /// Shift to the centroid, rotate to the principal axes.
-    void set_frame(const std::vector<Pebble<dim>> &reference_pebbles,
-                   const MassProperties<dim>      &properties);
+    void set_frame(const std::vector<Pebble<dim>> &reference_pebbles, const MassProperties<dim> &properties);
 
     std::string              name_ = "clump";
     std::vector<Pebble<dim>> pebbles_;
-    double                   volume_            = 0;
-    Rotation<dim>            principal_inertia_ = Rotation<dim>::Zero();
+    double                   volume_                = 0;
+    Rotation<dim>            principal_inertia_     = Rotation<dim>::Zero();
     Orientation              reference_orientation_ = RigidRotation<dim>::identity();
   };
 } // namespace dem

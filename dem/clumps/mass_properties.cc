@@ -17,7 +17,8 @@ namespace dem
       throw std::invalid_argument("clump mass properties: no pebble");
     if (resolution < 8)
       throw std::invalid_argument("clump mass properties: the resolution must be at least 8 rows, "
-                                  "not " + std::to_string(resolution));
+                                  "not " +
+                                  std::to_string(resolution));
     Vector<dim> lower = pebbles[0].centre, upper = pebbles[0].centre;
     for (const auto &p : pebbles)
       {
@@ -29,13 +30,13 @@ namespace dem
       }
     // Coordinates relative to the box centre keep the second moments free of
     // cancellation.
-    const Vector<dim> origin = 0.5 * (lower + upper);
-    const double      h      = (upper - lower).maxCoeff() / resolution;
+    const Vector<dim> origin   = 0.5 * (lower + upper);
+    const double      h        = (upper - lower).maxCoeff() / resolution;
     const double      row_area = std::pow(h, dim - 1); // the cross-section of a row
 
     // Rows: lines parallel to x through the centres of a grid of cells of side
     // h over the box's other sides, centred on the box.
-    std::array<long, dim> n_rows{};
+    std::array<long, dim>   n_rows{};
     std::array<double, dim> first{};
     for (int d = 1; d < dim; ++d)
       {
@@ -50,9 +51,9 @@ namespace dem
     for (std::size_t k = 0; k < pebbles.size(); ++k)
       centre[k] = pebbles[k].centre - origin;
 
-    double                               s0 = 0;
-    Vector<dim>                          s1 = Vector<dim>::Zero();
-    Eigen::Matrix<double, dim, dim>      s2 = Eigen::Matrix<double, dim, dim>::Zero();
+    double                                 s0 = 0;
+    Vector<dim>                            s1 = Vector<dim>::Zero();
+    Eigen::Matrix<double, dim, dim>        s2 = Eigen::Matrix<double, dim, dim>::Zero();
     std::vector<std::pair<double, double>> intervals;
     intervals.reserve(pebbles.size());
     Vector<dim> t = Vector<dim>::Zero();
@@ -116,9 +117,9 @@ namespace dem
         s2(e, d) = s2(d, e);
 
     MassProperties<dim> out;
-    out.volume                  = s0;
-    const Vector<dim> c         = s1 / s0;
-    out.centroid                = origin + c;
+    out.volume          = s0;
+    const Vector<dim> c = s1 / s0;
+    out.centroid        = origin + c;
     // Second moments about the centroid, C = int x x^T - V c c^T.
     const Eigen::Matrix<double, dim, dim> central = s2 - s0 * c * c.transpose();
     if constexpr (dim == 2)

@@ -59,9 +59,8 @@ namespace dem
 
     /// Velocity update with the moment `m` of the step: L += dt m; the spin
     /// at the mid-step is L / I. `half` gets the mid-step orientation.
-    static void update_momentum(const Rotation<2> &inertia, const Orientation q,
-                                const Rotation<2> &m, const double dt, Rotation<2> &momentum,
-                                Rotation<2> &spin, Orientation &half)
+    static void update_momentum(const Rotation<2> &inertia, const Orientation q, const Rotation<2> &m,
+                                const double dt, Rotation<2> &momentum, Rotation<2> &spin, Orientation &half)
     {
       momentum[0] += dt * m[0];
       spin[0] = momentum[0] / inertia[0];
@@ -78,8 +77,8 @@ namespace dem
     }
 
     /// Position update: the orientation at the next step, a += w dt.
-    static Orientation advance(const Rotation<2> &, const Orientation q, Orientation,
-                               const Rotation<2> &, const Rotation<2> &spin, const double dt)
+    static Orientation advance(const Rotation<2> &, const Orientation q, Orientation, const Rotation<2> &,
+                               const Rotation<2> &spin, const double dt)
     {
       return q + spin[0] * dt;
     }
@@ -95,10 +94,7 @@ namespace dem
     static Orientation identity() { return Orientation::Identity(); }
 
     /// First b, then a.
-    static Orientation compose(const Orientation &a, const Orientation &b)
-    {
-      return (a * b).normalized();
-    }
+    static Orientation compose(const Orientation &a, const Orientation &b) { return (a * b).normalized(); }
 
     /// A uniformly random rotation from three uniform variates in [0, 1)
     /// (K. Shoemake, "Uniform random rotations", Graphics Gems III, 1992).
@@ -112,8 +108,7 @@ namespace dem
     static Matrix matrix(const Orientation &q) { return q.toRotationMatrix(); }
 
     /// Angular momentum R I R^T w in the world frame.
-    static Rotation<3> momentum(const Rotation<3> &inertia, const Orientation &q,
-                                const Rotation<3> &spin)
+    static Rotation<3> momentum(const Rotation<3> &inertia, const Orientation &q, const Rotation<3> &spin)
     {
       const Matrix r = matrix(q);
       return r * inertia.cwiseProduct(r.transpose() * spin);
@@ -143,9 +138,8 @@ namespace dem
     ///   q_{n+1/2} = q_n + dt/2 q_n (0, w_n) / 2            (normalised)
     ///   L_{n+1/2} = L_{n-1/2} + dt M_n,     w_{n+1/2} = I^-1 R(q_{n+1/2})^T L_{n+1/2}
     /// `spin` gets the world angular velocity at n + 1/2, `half` q_{n+1/2}.
-    static void update_momentum(const Rotation<3> &inertia, const Orientation &q,
-                                const Rotation<3> &m, const double dt, Rotation<3> &momentum,
-                                Rotation<3> &spin, Orientation &half)
+    static void update_momentum(const Rotation<3> &inertia, const Orientation &q, const Rotation<3> &m,
+                                const double dt, Rotation<3> &momentum, Rotation<3> &spin, Orientation &half)
     {
       const Rotation<3> l_n = momentum + 0.5 * dt * m;
       const Rotation<3> w_n = (matrix(q).transpose() * l_n).cwiseQuotient(inertia);
@@ -166,9 +160,8 @@ namespace dem
 
     /// Position update: q_{n+1} = q_n + dt q_{n+1/2} (0, w_{n+1/2}) / 2
     /// (normalised), w_{n+1/2} = I^-1 R(q_{n+1/2})^T L_{n+1/2}.
-    static Orientation advance(const Rotation<3> &inertia, const Orientation &q,
-                               const Orientation &half, const Rotation<3> &momentum,
-                               const Rotation<3> &, const double dt)
+    static Orientation advance(const Rotation<3> &inertia, const Orientation &q, const Orientation &half,
+                               const Rotation<3> &momentum, const Rotation<3> &, const double dt)
     {
       const Rotation<3> w = (matrix(half).transpose() * momentum).cwiseQuotient(inertia);
       return add(q, dt, rate(half, w));

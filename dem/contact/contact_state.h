@@ -9,9 +9,9 @@
 /// compiler's size heuristics say, so that the kernel keeps its contact in
 /// registers instead of passing structures through memory.
 #if defined(__GNUC__)
-#  define DEMFEM_ALWAYS_INLINE inline __attribute__((always_inline))
+#define DEMFEM_ALWAYS_INLINE inline __attribute__((always_inline))
 #else
-#  define DEMFEM_ALWAYS_INLINE inline
+#define DEMFEM_ALWAYS_INLINE inline
 #endif
 
 namespace dem
@@ -98,7 +98,7 @@ namespace dem
    */
   template <int dim>
   DEMFEM_ALWAYS_INLINE Vector<dim> rotate_into_tangent_plane(const Vector<dim> &shear_force,
-                                               const Vector<dim> &n)
+                                                             const Vector<dim> &n)
   {
     const double old_norm2 = shear_force.squaredNorm();
     if (old_norm2 == 0.0)

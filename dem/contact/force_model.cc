@@ -24,7 +24,7 @@ namespace dem
     {
     public:
       explicit ForceModelFor(std::vector<Material> materials)
-        : materials_(std::move(materials)), n_(materials_.size())
+          : materials_(std::move(materials)), n_(materials_.size())
       {
         for (auto &m : materials_)
           m.contact.fill_defaults(Law::entries());
@@ -42,9 +42,8 @@ namespace dem
 
       bool rolling() const override { return Law::rolling; }
 
-      ContactTotals particle_contacts(const ParticleStore<dim> &p, ContactList<dim> &c,
-                                      const double dt, const bool energies,
-                                      std::vector<Vector<dim>>   &force_sum,
+      ContactTotals particle_contacts(const ParticleStore<dim> &p, ContactList<dim> &c, const double dt,
+                                      const bool energies, std::vector<Vector<dim>> &force_sum,
                                       std::vector<Rotation<dim>> &moment_sum,
                                       const Vector<dim>          *gravity) const override
       {
@@ -53,9 +52,8 @@ namespace dem
       }
 
       ContactTotals wall_contacts(const ParticleStore<dim> &p, std::vector<Wall<dim>> &walls,
-                                  WallContactList<dim> &c, const ContactList<dim> &pairs,
-                                  const double dt, const bool energies,
-                                  std::vector<Vector<dim>>   &force_sum,
+                                  WallContactList<dim> &c, const ContactList<dim> &pairs, const double dt,
+                                  const bool energies, std::vector<Vector<dim>> &force_sum,
                                   std::vector<Rotation<dim>> &moment_sum) const override
       {
         return energies ? wall_kernel<true>(p, walls, c, pairs, dt, force_sum, moment_sum)
@@ -66,44 +64,40 @@ namespace dem
       /// outputs are then dead code, left out by the compiler).
       template <bool energies>
       ContactTotals pair_kernel(const ParticleStore<dim> &p, ContactList<dim> &c, const double dt,
-                                std::vector<Vector<dim>>   &force_sum,
-                                std::vector<Rotation<dim>> &moment_sum,
-                                const Vector<dim>          *gravity) const
+                                std::vector<Vector<dim>> &force_sum, std::vector<Rotation<dim>> &moment_sum,
+                                const Vector<dim> *gravity) const
       {
         // A block writes to its own particles and those of the next block
         // only (ContactList's comment; the order of the blocks below). Each
         // thread takes the blocks of its share (ContactList::thread_shares),
         // whose particles it also updates in the loops over particles.
-        const std::size_t n_blocks = c.n_blocks();
+        const std::size_t                       n_blocks = c.n_blocks();
         thread_local std::vector<ContactTotals> scratch; // kept: no allocation per step
-        std::vector<ContactTotals> &partial = scratch;
+        std::vector<ContactTotals>             &partial = scratch;
         partial.assign(n_blocks, ContactTotals{});
-        Vector<dim> *const   f_sum = force_sum.data();
-        Rotation<dim> *const m_sum = moment_sum.data();
-        const auto run_block = [&](const std::size_t s) {
+        Vector<dim> *const   f_sum     = force_sum.data();
+        Rotation<dim> *const m_sum     = moment_sum.data();
+        const auto           run_block = [&](const std::size_t s) {
           const bool even = s % 2 == 0;
           // An even block clears its particles' sums and those of block s + 1
           // before it adds to them: the odd blocks, which run after both even
           // neighbours, add to sums already begun; nothing else writes to them.
           if (even)
-            for (std::size_t i = c.block_start[s], end = c.block_start[std::min(s + 2, n_blocks)];
-                 i < end; ++i)
+            for (std::size_t i = c.block_start[s], end = c.block_start[std::min(s + 2, n_blocks)]; i < end;
+                 ++i)
               {
                 f_sum[i].setZero();
                 m_sum[i].setZero();
               }
           if constexpr (Law::rolling)
-            partial[s] = pair_block<energies>(p, c, dt, c.block_start[s], c.block_start[s + 1],
-                                              f_sum, m_sum);
+            partial[s] = pair_block<energies>(p, c, dt, c.block_start[s], c.block_start[s + 1], f_sum, m_sum);
           else
-            partial[s] = pair_lanes<energies>(p, c, dt, c.block_start[s], c.block_start[s + 1],
-                                              f_sum, m_sum);
+            partial[s] = pair_lanes<energies>(p, c, dt, c.block_start[s], c.block_start[s + 1], f_sum, m_sum);
           // The particles of block k have their last pair term once blocks k
           // and k - 1 ran: block 0's after it, the others' after the odd one
           // of k and k - 1; their weight then.
           if (gravity && (!even || s == 0))
-            for (std::size_t i = c.block_start[s],
-                             end = c.block_start[even ? 1 : std::min(s + 2, n_blocks)];
+            for (std::size_t i = c.block_start[s], end = c.block_start[even ? 1 : std::min(s + 2, n_blocks)];
                  i < end; ++i)
               if (!p.in_clump(i))
                 f_sum[i] += p.mass[i] * *gravity;
@@ -118,12 +112,11 @@ namespace dem
 #pragma omp parallel num_threads(shares) if (shares > 1 && c.size() > parallel_threshold)
         {
           const int thread = omp_get_thread_num();
-          run_blocks(schedule_, share, n_blocks, thread, omp_get_num_threads(),
-                     [&](const std::size_t s) {
-                       const double start = omp_get_wtime();
-                       run_block(s);
-                       c.add_thread_work(thread, omp_get_wtime() - start, c.block_work(s));
-                     });
+          run_blocks(schedule_, share, n_blocks, thread, omp_get_num_threads(), [&](const std::size_t s) {
+            const double start = omp_get_wtime();
+            run_block(s);
+            c.add_thread_work(thread, omp_get_wtime() - start, c.block_work(s));
+          });
         }
         if (shares > 1 && c.size() > parallel_threshold)
           c.retune_shares(); // (the threads' speeds, measured above)
@@ -144,33 +137,33 @@ namespace dem
         // stores of the loop (the touching flags are bytes, which may alias
         // anything) then do not make the compiler reload every array's
         // address for the next contact.
-        const std::uint32_t *const row_start = c.pairs.row_start.data();
-        const std::uint32_t *const column    = c.pairs.column.data();
-        const Vector<dim> *const   position  = p.position.data();
-        const Vector<dim> *const   velocity  = p.velocity.data();
-        const Rotation<dim> *const spin      = p.spin.data();
-        const double *const        radius    = p.radius.data();
-        const double *const        mass      = p.mass.data();
-        const double *const        inv_mass  = p.inverse_mass.data();
-        const std::uint16_t *const material  = p.material.data();
-        const std::uint8_t *const  fixed     = p.fixity.data();
-        const std::uint8_t *const  bonded    = c.bonded.data();
-        std::uint8_t *const        touching  = c.touching.data();
-        Vector<dim> *const         shear     = c.shear_force.data();
-        Rotation<dim> *const       rolling   = c.rolling_moment.data();
-        Vector<dim> *const         force     = c.record_forces ? c.force.data() : nullptr;
-        const PairEntry<Law> *const table    = particle_pairs_.data();
-        const std::size_t           n_mat    = n_;
-        const double                step     = dt;
-        constexpr std::uint8_t translations = (1u << dim) - 1; // bits of fixity::translation
-        ContactTotals t;
+        const std::uint32_t *const  row_start    = c.pairs.row_start.data();
+        const std::uint32_t *const  column       = c.pairs.column.data();
+        const Vector<dim> *const    position     = p.position.data();
+        const Vector<dim> *const    velocity     = p.velocity.data();
+        const Rotation<dim> *const  spin         = p.spin.data();
+        const double *const         radius       = p.radius.data();
+        const double *const         mass         = p.mass.data();
+        const double *const         inv_mass     = p.inverse_mass.data();
+        const std::uint16_t *const  material     = p.material.data();
+        const std::uint8_t *const   fixed        = p.fixity.data();
+        const std::uint8_t *const   bonded       = c.bonded.data();
+        std::uint8_t *const         touching     = c.touching.data();
+        Vector<dim> *const          shear        = c.shear_force.data();
+        Rotation<dim> *const        rolling      = c.rolling_moment.data();
+        Vector<dim> *const          force        = c.record_forces ? c.force.data() : nullptr;
+        const PairEntry<Law> *const table        = particle_pairs_.data();
+        const std::size_t           n_mat        = n_;
+        const double                step         = dt;
+        constexpr std::uint8_t      translations = (1u << dim) - 1; // bits of fixity::translation
+        ContactTotals               t;
         for (std::size_t i = row_begin; i < row_end; ++i)
           {
             // The row's terms on i summed here, added to f_sum[i] at its end.
-            Vector<dim>   f_i = Vector<dim>::Zero();
-            Rotation<dim> m_i = Rotation<dim>::Zero();
-            const Vector<dim>   x_i = position[i];
-            const double        r_i = radius[i];
+            Vector<dim>       f_i = Vector<dim>::Zero();
+            Rotation<dim>     m_i = Rotation<dim>::Zero();
+            const Vector<dim> x_i = position[i];
+            const double      r_i = radius[i];
             for (std::size_t k = row_start[i]; k < row_start[i + 1]; ++k)
               {
                 const std::uint32_t j     = column[k];
@@ -205,9 +198,8 @@ namespace dem
                 const double l_j = radius[j] - 0.5 * in.overlap;
                 // (v_j + w_j x (-l_j n)) - (v_i + w_i x (l_i n)) with the two
                 // lever arms along n: one cross product.
-                in.relative_velocity =
-                  (velocity[j] - velocity[i]) -
-                  Dimension<dim>::cross(Rotation<dim>(l_i * spin[i] + l_j * spin[j]), n);
+                in.relative_velocity = (velocity[j] - velocity[i]) -
+                                       Dimension<dim>::cross(Rotation<dim>(l_i * spin[i] + l_j * spin[j]), n);
                 // m_i m_j / (m_i + m_j), a body whose translations are all fixed
                 // counting as infinitely heavy; the masses' own value if both are.
                 const double inv = ((fixed[i] & translations) == translations ? 0.0 : inv_mass[i]) +
@@ -226,8 +218,9 @@ namespace dem
                 add<energies>(t, out);
                 if constexpr (Law::rolling)
                   {
-                    const double f_n = Law::template stiffness<dim>(params, in.radius_i, in.radius_j).first * in.overlap;
-                    const auto   r   = Law::template rolling_moment<dim>(params, in, f_n, rolling[k]);
+                    const double f_n = Law::template stiffness<dim>(params, in.radius_i, in.radius_j).first *
+                                       in.overlap;
+                    const auto r = Law::template rolling_moment<dim>(params, in, f_n, rolling[k]);
                     mi += rolling[k];
                     mj -= rolling[k];
                     if constexpr (energies)
@@ -258,7 +251,7 @@ namespace dem
       /// The chunk of pair_lanes(): the pairs' inputs, then their outputs.
       struct Lanes
       {
-        std::uint32_t      pair[lanes];    // index k in the pair list
+        std::uint32_t pair[lanes];         // index k in the pair list
         alignas(64) double d[dim][lanes];  // x_j - x_i
         alignas(64) double dv[dim][lanes]; // v_j - v_i
         alignas(64) double w_i[n_rot][lanes], w_j[n_rot][lanes];
@@ -315,28 +308,28 @@ namespace dem
                                const std::size_t row_begin, const std::size_t row_end,
                                Vector<dim> *const f_sum, Rotation<dim> *const m_sum) const
       {
-        const std::uint32_t *const row_start = c.pairs.row_start.data();
-        const std::uint32_t *const row_of    = c.pairs.row_of.data();
-        const std::uint32_t *const column    = c.pairs.column.data();
-        const Vector<dim> *const   position  = p.position.data();
-        const Vector<dim> *const   velocity  = p.velocity.data();
-        const Rotation<dim> *const spin      = p.spin.data();
-        const double *const        radius    = p.radius.data();
-        const double *const        mass      = p.mass.data();
-        const double *const        inv_mass  = p.inverse_mass.data();
-        const std::uint16_t *const material  = p.material.data();
-        const std::uint8_t *const  fixed     = p.fixity.data();
-        const std::uint8_t *const  bonded    = c.bonded.data();
-        std::uint8_t *const        touching  = c.touching.data();
-        Vector<dim> *const         shear     = c.shear_force.data();
-        Vector<dim> *const         force     = c.record_forces ? c.force.data() : nullptr;
-        const PairEntry<Law> *const table    = particle_pairs_.data();
-        const std::size_t           n_mat    = n_;
-        const double                step     = dt;
-        constexpr std::uint8_t translations = (1u << dim) - 1; // bits of fixity::translation
-        Lanes L; // on the stack (20 kB in 3D): no allocation per step
-        ContactTotals t;
-        const std::size_t k_end = row_start[row_end];
+        const std::uint32_t *const  row_start    = c.pairs.row_start.data();
+        const std::uint32_t *const  row_of       = c.pairs.row_of.data();
+        const std::uint32_t *const  column       = c.pairs.column.data();
+        const Vector<dim> *const    position     = p.position.data();
+        const Vector<dim> *const    velocity     = p.velocity.data();
+        const Rotation<dim> *const  spin         = p.spin.data();
+        const double *const         radius       = p.radius.data();
+        const double *const         mass         = p.mass.data();
+        const double *const         inv_mass     = p.inverse_mass.data();
+        const std::uint16_t *const  material     = p.material.data();
+        const std::uint8_t *const   fixed        = p.fixity.data();
+        const std::uint8_t *const   bonded       = c.bonded.data();
+        std::uint8_t *const         touching     = c.touching.data();
+        Vector<dim> *const          shear        = c.shear_force.data();
+        Vector<dim> *const          force        = c.record_forces ? c.force.data() : nullptr;
+        const PairEntry<Law> *const table        = particle_pairs_.data();
+        const std::size_t           n_mat        = n_;
+        const double                step         = dt;
+        constexpr std::uint8_t      translations = (1u << dim) - 1; // bits of fixity::translation
+        Lanes                       L; // on the stack (20 kB in 3D): no allocation per step
+        ContactTotals               t;
+        const std::size_t           k_end = row_start[row_end];
         for (std::size_t k = row_start[row_begin]; k < k_end;)
           {
             // 1. The next pairs in contact, up to `lanes` of them. Every pair's
@@ -361,7 +354,7 @@ namespace dem
                   __builtin_prefetch(&f_sum[q], 1);
                   __builtin_prefetch(&m_sum[q], 1);
                 }
-                double              dist2 = 0;
+                double dist2 = 0;
                 for (int a = 0; a < dim; ++a)
                   {
                     const double d = position[j][a] - position[i][a];
@@ -398,17 +391,17 @@ namespace dem
                 // fixed counting as infinitely heavy (the vector loop).
                 L.inv_mass[l] = ((fixed[i] & translations) == translations ? 0.0 : inv_mass[i]) +
                                 ((fixed[j] & translations) == translations ? 0.0 : inv_mass[j]);
-                L.m_i[l] = mass[i];
-                L.m_j[l] = mass[j];
+                L.m_i[l]           = mass[i];
+                L.m_j[l]           = mass[j];
                 const auto &params = table[material[i] * n_mat + material[j]].parameters;
                 const auto  cst    = Law::template spring_constants<dim>(params, L.r_i[l], L.r_j[l]);
-                L.c0[l]       = cst[0];
-                L.c1[l]       = cst[1];
-                L.friction[l] = params.friction;
-                L.beta_n[l]   = params.normal_damping;
-                L.beta_s[l]   = params.shear_damping;
+                L.c0[l]            = cst[0];
+                L.c1[l]            = cst[1];
+                L.friction[l]      = params.friction;
+                L.beta_n[l]        = params.normal_damping;
+                L.beta_s[l]        = params.shear_damping;
               }
-            // 3. The forces, without branches.
+              // 3. The forces, without branches.
 #pragma GCC ivdep
             for (std::size_t l = 0; l < m; ++l)
               {
@@ -421,7 +414,7 @@ namespace dem
                     s[a]  = L.shear[a][l];
                     dist2 += d[a] * d[a];
                   }
-                const double r_i   = L.r_i[l], r_j = L.r_j[l];
+                const double r_i = L.r_i[l], r_j = L.r_j[l];
                 const double reach = r_i + r_j;
                 const double dist  = std::sqrt(dist2);
                 double       n[dim];
@@ -445,16 +438,15 @@ namespace dem
                     v[a] = dv[a] - wxn[a];
                     v_n += v[a] * n[a]; // < 0 approaching
                   }
-                const double inv     = L.inv_mass[l];
-                const double m_free  = 1.0 / inv;
-                const double m_fixed = L.m_i[l] * L.m_j[l] / (L.m_i[l] + L.m_j[l]);
-                const double m_c     = inv > 0 ? m_free : m_fixed;
-                const NormalSpring spring =
-                  Law::normal_spring(L.c0[l], L.c1[l], r_i, r_j, u);
-                const double k_s    = spring.shear_stiffness;
-                const double c_n    = dashpot_coefficient(L.beta_n[l], m_c, spring.normal_stiffness);
-                const double f_dash = -c_n * v_n;
-                double       f[dim];
+                const double       inv     = L.inv_mass[l];
+                const double       m_free  = 1.0 / inv;
+                const double       m_fixed = L.m_i[l] * L.m_j[l] / (L.m_i[l] + L.m_j[l]);
+                const double       m_c     = inv > 0 ? m_free : m_fixed;
+                const NormalSpring spring  = Law::normal_spring(L.c0[l], L.c1[l], r_i, r_j, u);
+                const double       k_s     = spring.shear_stiffness;
+                const double       c_n     = dashpot_coefficient(L.beta_n[l], m_c, spring.normal_stiffness);
+                const double       f_dash  = -c_n * v_n;
+                double             f[dim];
                 for (int a = 0; a < dim; ++a)
                   f[a] = -(spring.force + f_dash) * n[a];
                 double dashpot = c_n * v_n * v_n * step;
@@ -484,10 +476,10 @@ namespace dem
                     s_trial[a]          = s_old[a] + k_s * step * v_t[a];
                     trial2 += s_trial[a] * s_trial[a];
                   }
-                const double limit  = L.friction[l] * spring.force;
-                const bool   slips  = trial2 > limit * limit;
-                const double scale  = limit / std::sqrt(trial2);
-                const double c_s    = dashpot_coefficient(L.beta_s[l], m_c, k_s);
+                const double limit = L.friction[l] * spring.force;
+                const bool   slips = trial2 > limit * limit;
+                const double scale = limit / std::sqrt(trial2);
+                const double c_s   = dashpot_coefficient(L.beta_s[l], m_c, k_s);
                 double       s_new[dim];
                 double       slip = 0, dash_work = 0, s2 = 0;
                 for (int a = 0; a < dim; ++a)
@@ -564,8 +556,8 @@ namespace dem
 
       template <bool energies>
       ContactTotals wall_kernel(const ParticleStore<dim> &p, std::vector<Wall<dim>> &walls,
-                                WallContactList<dim> &c, const ContactList<dim> &pairs,
-                                const double dt, std::vector<Vector<dim>> &force_sum,
+                                WallContactList<dim> &c, const ContactList<dim> &pairs, const double dt,
+                                std::vector<Vector<dim>>   &force_sum,
                                 std::vector<Rotation<dim>> &moment_sum) const
       {
         const std::size_t n_blocks = c.n_blocks(), n_walls = walls.size();
@@ -575,35 +567,35 @@ namespace dem
         // Kept between calls: no allocation per step.
         thread_local std::vector<ContactTotals> totals_scratch;
         thread_local std::vector<WallLoad>      load_scratch;
-        std::vector<ContactTotals> &block_totals = totals_scratch;
-        std::vector<WallLoad>      &block_loads  = load_scratch;
+        std::vector<ContactTotals>             &block_totals = totals_scratch;
+        std::vector<WallLoad>                  &block_loads  = load_scratch;
         block_totals.assign(n_blocks, ContactTotals{});
         block_loads.assign(n_blocks * n_walls, WallLoad{});
 
         const auto run_block = [&](const std::size_t s) {
           // Array addresses in locals, as in pair_kernel().
-          const Vector<dim> *const   position = p.position.data();
-          const Vector<dim> *const   velocity = p.velocity.data();
-          const Rotation<dim> *const spin     = p.spin.data();
-          const double *const        radius   = p.radius.data();
-          const double *const        mass     = p.mass.data();
-          const std::uint16_t *const material = p.material.data();
-          const std::uint32_t *const particle = c.particle.data();
-          const std::uint32_t *const wall_of  = c.wall.data();
-          std::uint8_t *const        touching = c.touching.data();
-          Vector<dim> *const         shear    = c.shear_force.data();
-          Rotation<dim> *const       rolling  = c.rolling_moment.data();
-          Vector<dim> *const         force    = c.force.data();
-          Vector<dim> *const         point    = c.contact_point.data();
-          double *const              stiffness_n = c.normal_stiffness.data();
-          Vector<dim> *const         f_sum       = force_sum.data();
-          Rotation<dim> *const       m_sum       = moment_sum.data();
-          const Wall<dim> *const     wall_list   = walls.data();
-          WallLoad *const            load        = block_loads.data() + s * n_walls;
-          const PairEntry<Law> *const table      = wall_pairs_.data();
-          const std::size_t           n_mat      = n_;
-          const double                step       = dt;
-          ContactTotals t;
+          const Vector<dim> *const    position    = p.position.data();
+          const Vector<dim> *const    velocity    = p.velocity.data();
+          const Rotation<dim> *const  spin        = p.spin.data();
+          const double *const         radius      = p.radius.data();
+          const double *const         mass        = p.mass.data();
+          const std::uint16_t *const  material    = p.material.data();
+          const std::uint32_t *const  particle    = c.particle.data();
+          const std::uint32_t *const  wall_of     = c.wall.data();
+          std::uint8_t *const         touching    = c.touching.data();
+          Vector<dim> *const          shear       = c.shear_force.data();
+          Rotation<dim> *const        rolling     = c.rolling_moment.data();
+          Vector<dim> *const          force       = c.force.data();
+          Vector<dim> *const          point       = c.contact_point.data();
+          double *const               stiffness_n = c.normal_stiffness.data();
+          Vector<dim> *const          f_sum       = force_sum.data();
+          Rotation<dim> *const        m_sum       = moment_sum.data();
+          const Wall<dim> *const      wall_list   = walls.data();
+          WallLoad *const             load        = block_loads.data() + s * n_walls;
+          const PairEntry<Law> *const table       = wall_pairs_.data();
+          const std::size_t           n_mat       = n_;
+          const double                step        = dt;
+          ContactTotals               t;
           for (std::size_t k = c.block_start[s]; k < c.block_start[s + 1]; ++k)
             {
               const std::uint32_t i    = particle[k];
@@ -622,25 +614,25 @@ namespace dem
                   continue;
                 }
               ContactInput<dim> in;
-              in.normal                = -prox.normal; // from the particle towards the wall
-              in.overlap               = u;
-              in.radius_i              = radius[i];
-              in.radius_j              = wall_radius;
-              in.dt                    = step;
-              const double      l      = radius[i] - 0.5 * u;
-              const Vector<dim> x_c    = position[i] + l * in.normal;
-              const Vector<dim> v_wall = wall.velocity_at(x_c);
-              in.relative_velocity =
-                v_wall - (velocity[i] + Dimension<dim>::cross(spin[i], Vector<dim>(l * in.normal)));
-              in.effective_mass  = mass[i];
-              in.relative_spin   = wall.spin - spin[i];
-              const auto &params = table[material[i] * n_mat + wall.material].parameters;
-              const auto  out    = Law::evaluate(params, in, shear[k]);
-              const Vector<dim> &f = out.force_on_i;
-              touching[k]          = 1;
-              force[k]             = f;
-              point[k]             = x_c;
-              stiffness_n[k]       = out.normal_stiffness;
+              in.normal                 = -prox.normal; // from the particle towards the wall
+              in.overlap                = u;
+              in.radius_i               = radius[i];
+              in.radius_j               = wall_radius;
+              in.dt                     = step;
+              const double      l       = radius[i] - 0.5 * u;
+              const Vector<dim> x_c     = position[i] + l * in.normal;
+              const Vector<dim> v_wall  = wall.velocity_at(x_c);
+              in.relative_velocity      = v_wall - (velocity[i] +
+                                               Dimension<dim>::cross(spin[i], Vector<dim>(l * in.normal)));
+              in.effective_mass         = mass[i];
+              in.relative_spin          = wall.spin - spin[i];
+              const auto        &params = table[material[i] * n_mat + wall.material].parameters;
+              const auto         out    = Law::evaluate(params, in, shear[k]);
+              const Vector<dim> &f      = out.force_on_i;
+              touching[k]               = 1;
+              force[k]                  = f;
+              point[k]                  = x_c;
+              stiffness_n[k]            = out.normal_stiffness;
               add<energies>(t, out);
               // The particle's sums (its other terms are in: pairs, bonds,
               // gravity) and the wall's load.
@@ -706,9 +698,8 @@ namespace dem
       }
 
       void add_contact_stiffness(const ParticleStore<dim> &p, const ContactList<dim> &c,
-                                 const std::vector<Wall<dim>>  &walls,
-                                 const WallContactList<dim> &wc, std::vector<double> &k_tran,
-                                 std::vector<double> &k_rot) const override
+                                 const std::vector<Wall<dim>> &walls, const WallContactList<dim> &wc,
+                                 std::vector<double> &k_tran, std::vector<double> &k_rot) const override
       {
         // Each particle's sums take their terms in the order of the pair
         // list, then of the wall list, whatever the number of threads: the
@@ -717,12 +708,11 @@ namespace dem
         // s - 1 (pass 1, the partners beyond each block), then those of its
         // own block (pass 2, rows and partners inside it), then its walls'.
         const std::size_t n = p.size();
-        const bool blocked = c.n_blocks() > 0 && c.block_start.back() == n &&
-                             wc.n_blocks() == c.n_blocks();
+        const bool blocked  = c.n_blocks() > 0 && c.block_start.back() == n && wc.n_blocks() == c.n_blocks();
         if (c.pairs.row_start.empty() && wc.size() == 0)
           return;
-        const std::size_t n_blocks = blocked ? c.n_blocks() : 1;
-        const auto row_begin = [&](const std::size_t s) -> std::size_t {
+        const std::size_t n_blocks  = blocked ? c.n_blocks() : 1;
+        const auto        row_begin = [&](const std::size_t s) -> std::size_t {
           return blocked ? c.block_start[s] : 0;
         };
         const auto row_end = [&](const std::size_t s) -> std::size_t {
@@ -734,15 +724,15 @@ namespace dem
           if (c.bonded[k])
             return; // the bond's stiffness is counted by add_bond_stiffness()
           const std::uint32_t i = c.pairs.row_of[k], j = c.pairs.column[k];
-          const double dist  = (p.position[j] - p.position[i]).norm();
-          const double u     = p.radius[i] + p.radius[j] - dist;
+          const double        dist = (p.position[j] - p.position[i]).norm();
+          const double        u    = p.radius[i] + p.radius[j] - dist;
           // A pair of the neighbour list that does not touch yet may touch
           // before the next rebuild: count it with the law's reference stiffness.
-          const auto &entry = particle_pairs_[p.material[i] * n_ + p.material[j]];
-          const auto [kn, ks] =
-            u > 0 ? stiffness(entry, u, p.radius[i], p.radius[j])
-                  : Law::template reference_stiffness<dim>(entry.parameters, p.radius[i], p.radius[j]);
-          double kr = 0;
+          const auto &entry   = particle_pairs_[p.material[i] * n_ + p.material[j]];
+          const auto [kn, ks] = u > 0 ? stiffness(entry, u, p.radius[i], p.radius[j])
+                                      : Law::template reference_stiffness<dim>(entry.parameters, p.radius[i],
+                                                                               p.radius[j]);
+          double kr           = 0;
           if constexpr (Law::rolling)
             kr = Law::template rolling_stiffness<dim>(entry.parameters, p.radius[i], p.radius[j]);
           if (to_i)
@@ -768,76 +758,76 @@ namespace dem
               if (c.pairs.column[k] >= row_end(s))
                 add_pair(k, false, true);
         const std::size_t n_pair_rows = c.pairs.row_start.empty() ? 0 : c.pairs.row_start.size() - 1;
-#pragma omp parallel for schedule(static) if (parallel)
+#pragma omp          parallel for schedule(static) if (parallel)
         for (std::size_t s = 0; s < n_blocks; ++s)
           {
-            if (n_pair_rows > 0)
+                     if (n_pair_rows > 0)
               for (std::size_t k = c.pairs.row_start[row_begin(s)]; k < c.pairs.row_start[row_end(s)]; ++k)
                 add_pair(k, true, !blocked || c.pairs.column[k] < row_end(s));
             const std::size_t w_begin = blocked ? wc.block_start[s] : 0;
-            const std::size_t w_end   = blocked ? wc.block_start[s + 1] : wc.size();
-            for (std::size_t k = w_begin; k < w_end; ++k)
+                     const std::size_t w_end   = blocked ? wc.block_start[s + 1] : wc.size();
+                     for (std::size_t k = w_begin; k < w_end; ++k)
               {
-                const std::uint32_t i    = wc.particle[k];
-                const auto          prox = walls[wc.wall[k]].proximity(p.position[i]);
-                const double        u    = p.radius[i] - prox.distance;
-                if (!prox.found)
+                         const std::uint32_t i    = wc.particle[k];
+                         const auto          prox = walls[wc.wall[k]].proximity(p.position[i]);
+                         const double        u    = p.radius[i] - prox.distance;
+                         if (!prox.found)
                   continue;
-                const auto &entry = wall_pairs_[p.material[i] * n_ + walls[wc.wall[k]].material];
-                const auto [kn, ks] =
-                  u > 0 ? stiffness(entry, u, p.radius[i], wall_radius)
-                        : Law::template reference_stiffness<dim>(entry.parameters, p.radius[i], wall_radius);
-                k_tran[i] += kn + ks;
-                k_rot[i] += ks * p.radius[i] * p.radius[i];
-                if constexpr (Law::rolling)
-                  k_rot[i] += Law::template rolling_stiffness<dim>(entry.parameters, p.radius[i], wall_radius);
+                const auto &entry   = wall_pairs_[p.material[i] * n_ + walls[wc.wall[k]].material];
+                         const auto [kn, ks] = u > 0
+                                                   ? stiffness(entry, u, p.radius[i], wall_radius)
+                                                   : Law::template reference_stiffness<dim>(entry.parameters,
+                                                                                   p.radius[i], wall_radius);
+                         k_tran[i] += kn + ks;
+                         k_rot[i] += ks * p.radius[i] * p.radius[i];
+                         if constexpr (Law::rolling)
+                  k_rot[i] += Law::template rolling_stiffness<dim>(entry.parameters, p.radius[i],
+                                                                   wall_radius);
               }
           }
       }
 
       std::pair<double, double> linear_stiffness(const std::uint16_t a, const std::uint16_t b,
-                                                 const double r_a, const double r_b) const override
+                                                          const double r_a, const double r_b) const override
       {
         if constexpr (std::is_base_of_v<LinearLaw, Law>)
           {
-            const auto &entry = particle_pairs_[a * n_ + b];
-            if (!entry.error.empty())
+                     const auto &entry = particle_pairs_[a * n_ + b];
+                     if (!entry.error.empty())
               throw std::invalid_argument(entry.error);
             return Law::template stiffness<dim>(entry.parameters, r_a, r_b);
           }
         else
           throw std::invalid_argument(std::string("the contact law '") + Law::name +
-                                      "' has no linear springs (contact bonds need linear or "
-                                      "rrlinear)");
+                                               "' has no linear springs (contact bonds need linear or "
+                                                        "rrlinear)");
       }
 
       double reference_stiffness(const std::uint16_t a, const std::uint16_t b, const double r_a,
-                                 const double r_b, const bool b_is_wall) const override
+                                          const double r_b, const bool b_is_wall) const override
       {
         const auto &entry = (b_is_wall ? wall_pairs_ : particle_pairs_)[a * n_ + b];
         if (!entry.error.empty())
           return 0;
-        const auto [kn, ks] = Law::template reference_stiffness<dim>(
-          entry.parameters, r_a, b_is_wall ? wall_radius : r_b);
+        const auto [kn, ks] = Law::template reference_stiffness<dim>(entry.parameters, r_a,
+                                                                     b_is_wall ? wall_radius : r_b);
         return kn + ks;
       }
 
       void check_pairs(const std::vector<std::uint16_t> &particle_materials,
-                       const std::vector<std::uint16_t> &wall_materials) const override
+                                const std::vector<std::uint16_t> &wall_materials) const override
       {
         for (const auto a : particle_materials)
           {
-            if (a >= n_)
-              throw std::invalid_argument("material index " + std::to_string(a) +
-                                          " is not defined");
+                     if (a >= n_)
+              throw std::invalid_argument("material index " + std::to_string(a) + " is not defined");
             for (const auto b : particle_materials)
               if (!particle_pairs_[a * n_ + b].error.empty())
                 throw std::invalid_argument(particle_pairs_[a * n_ + b].error);
             for (const auto b : wall_materials)
               {
-                if (b >= n_)
-                  throw std::invalid_argument("wall material index " + std::to_string(b) +
-                                              " is not defined");
+                         if (b >= n_)
+                  throw std::invalid_argument("wall material index " + std::to_string(b) + " is not defined");
                 if (!wall_pairs_[a * n_ + b].error.empty())
                   throw std::invalid_argument(wall_pairs_[a * n_ + b].error);
               }
@@ -845,52 +835,52 @@ namespace dem
       }
 
     private:
-      static void fill(PairEntry<Law> &e, const Material &a, const Material &b, const bool wall)
+               static void fill(PairEntry<Law> &e, const Material &a, const Material &b, const bool wall)
       {
-        try
+                 try
           {
-            e.parameters = Law::combine(a, b, wall);
+                     e.parameters = Law::combine(a, b, wall);
           }
-        catch (const std::exception &x)
+                 catch (const std::exception &x)
           {
-            e.error = std::string(Law::name) + " law: " + x.what();
+                     e.error = std::string(Law::name) + " law: " + x.what();
           }
       }
 
-      /// Tangent stiffnesses at overlap u, through the law itself (no history change).
+               /// Tangent stiffnesses at overlap u, through the law itself (no history change).
       std::pair<double, double> stiffness(const PairEntry<Law> &e, const double u, const double r_i,
-                                          const double r_j) const
+                                                   const double r_j) const
       {
-        ContactInput<dim> in{};
-        in.normal            = Vector<dim>::Unit(0);
-        in.overlap           = u;
-        in.relative_velocity = Vector<dim>::Zero();
-        in.effective_mass    = 1;
-        in.radius_i          = r_i;
-        in.radius_j          = r_j;
-        in.dt                = 0;
-        Vector<dim> shear    = Vector<dim>::Zero();
-        const auto  out      = Law::evaluate(e.parameters, in, shear);
-        return {out.normal_stiffness, out.shear_stiffness};
+                 ContactInput<dim> in{};
+                 in.normal            = Vector<dim>::Unit(0);
+                 in.overlap           = u;
+                 in.relative_velocity = Vector<dim>::Zero();
+                 in.effective_mass    = 1;
+                 in.radius_i          = r_i;
+                 in.radius_j          = r_j;
+                 in.dt                = 0;
+                 Vector<dim> shear    = Vector<dim>::Zero();
+                 const auto  out      = Law::evaluate(e.parameters, in, shear);
+                 return {out.normal_stiffness, out.shear_stiffness};
       }
 
       template <bool energies>
       static void add(ContactTotals &t, const ContactOutput<dim> &out)
       {
-        if constexpr (energies)
+                 if constexpr (energies)
           {
-            t.strain_energy += out.strain_energy;
-            t.slip_dissipation += out.slip_dissipation;
-            t.dashpot_dissipation += out.dashpot_dissipation;
+                     t.strain_energy += out.strain_energy;
+                     t.slip_dissipation += out.slip_dissipation;
+                     t.dashpot_dissipation += out.dashpot_dissipation;
           }
         t.force_sum += out.force_magnitude;
-        ++t.n_touching;
+                 ++t.n_touching;
       }
 
-      std::vector<Material>        materials_;
-      std::size_t                  n_;
-      std::vector<PairEntry<Law>>  particle_pairs_;
-      std::vector<PairEntry<Law>>  wall_pairs_;
+      std::vector<Material>       materials_;
+      std::size_t                 n_;
+      std::vector<PairEntry<Law>> particle_pairs_;
+      std::vector<PairEntry<Law>> wall_pairs_;
       /// Which of the pair kernel's blocks are claimed and done (run_blocks()).
       mutable BlockSchedule schedule_;
     };
@@ -898,17 +888,17 @@ namespace dem
 
   template <int dim>
   std::unique_ptr<ForceModel<dim>> make_force_model(const std::string           &law,
-                                                    const std::vector<Material> &materials)
+                                                             const std::vector<Material> &materials)
   {
-    std::unique_ptr<ForceModel<dim>> model;
-    for_each_contact_law([&](auto l) {
+             std::unique_ptr<ForceModel<dim>> model;
+             for_each_contact_law([&](auto l) {
       using Law = decltype(l);
       if (law == Law::name)
         model = std::make_unique<ForceModelFor<dim, Law>>(materials);
     });
-    if (!model)
+             if (!model)
       throw std::invalid_argument("unknown contact law '" + law + "' (expected one of " +
-                                  contact_law_names() + ")");
+                                           contact_law_names() + ")");
     return model;
   }
 

@@ -69,11 +69,10 @@ namespace dem
     /// force sum after its last pair term, while the sum is still in cache
     /// (pebbles of clumps get none: gravity acts on their clump); the sums are
     /// then those without it plus m g, to the bit.
-    virtual ContactTotals particle_contacts(const ParticleStore<dim> &particles,
-                                            ContactList<dim> &contacts, double dt,
-                                            bool energies, std::vector<Vector<dim>> &force_sum,
+    virtual ContactTotals particle_contacts(const ParticleStore<dim> &particles, ContactList<dim> &contacts,
+                                            double dt, bool energies, std::vector<Vector<dim>> &force_sum,
                                             std::vector<Rotation<dim>> &moment_sum,
-                                            const Vector<dim> *gravity = nullptr) const = 0;
+                                            const Vector<dim>          *gravity = nullptr) const = 0;
 
     /// Forces of all particle-wall contacts: stored in `contacts.force`,
     /// `contacts.contact_point` and `contacts.normal_stiffness`, added to each
@@ -86,31 +85,27 @@ namespace dem
     /// block in block order, the same bits for any thread count. `energies`
     /// as for particle_contacts(); with it, the totals' wall_work is the work
     /// of the walls on the particles over the step.
-    virtual ContactTotals wall_contacts(const ParticleStore<dim>   &particles,
-                                        std::vector<Wall<dim>>     &walls,
-                                        WallContactList<dim>       &contacts,
-                                        const ContactList<dim>     &pairs, double dt,
-                                        bool                        energies,
-                                        std::vector<Vector<dim>>   &force_sum,
+    virtual ContactTotals wall_contacts(const ParticleStore<dim> &particles, std::vector<Wall<dim>> &walls,
+                                        WallContactList<dim> &contacts, const ContactList<dim> &pairs,
+                                        double dt, bool energies, std::vector<Vector<dim>> &force_sum,
                                         std::vector<Rotation<dim>> &moment_sum) const = 0;
 
     /// Add each particle's translational and rotational contact stiffness to
     /// k_translation and k_rotation (time-step estimate): tangent stiffness of its
     /// touching contacts, reference stiffness of the neighbour-list pairs and wall
     /// candidates that may touch before the next rebuild.
-    virtual void add_contact_stiffness(const ParticleStore<dim>       &particles,
-                                       const ContactList<dim>         &contacts,
-                                       const std::vector<Wall<dim>>   &walls,
-                                       const WallContactList<dim>     &wall_contacts,
-                                       std::vector<double> &k_translation,
-                                       std::vector<double> &k_rotation) const = 0;
+    virtual void add_contact_stiffness(const ParticleStore<dim> &particles, const ContactList<dim> &contacts,
+                                       const std::vector<Wall<dim>> &walls,
+                                       const WallContactList<dim>   &wall_contacts,
+                                       std::vector<double>          &k_translation,
+                                       std::vector<double>          &k_rotation) const = 0;
 
     /// Normal and shear stiffness {k_n, k_s} [N/m] of the linear springs of a
     /// contact between particles of materials a and b and radii r_a, r_b (what
     /// a contact bond uses); throws std::invalid_argument for a law without
     /// linear springs.
-    virtual std::pair<double, double> linear_stiffness(std::uint16_t a, std::uint16_t b,
-                                                       double r_a, double r_b) const = 0;
+    virtual std::pair<double, double> linear_stiffness(std::uint16_t a, std::uint16_t b, double r_a,
+                                                       double r_b) const = 0;
 
     /// Normal plus shear stiffness assumed for a contact between materials a and b
     /// (b a wall material if `b_is_wall`) before any contact exists.

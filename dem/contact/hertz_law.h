@@ -38,13 +38,13 @@ namespace dem
     {
       const double inf = std::numeric_limits<double>::max();
       return {
-        real_entry("shear modulus", "1e8", 0, inf, "Pa",
-                   "Shear modulus G of the body (0 on a wall: rigid)."),
-        real_entry("poisson ratio", "0.3", -0.99, 0.5, "-", "Poisson's ratio nu of the body."),
-        real_entry("normal damping ratio", "0", 0, 1, "-",
-                   "Normal dashpot as a fraction beta_n of critical damping."),
-        real_entry("shear damping ratio", "0", 0, 1, "-",
-                   "Shear dashpot as a fraction beta_s of critical damping."),
+          real_entry("shear modulus", "1e8", 0, inf, "Pa",
+                     "Shear modulus G of the body (0 on a wall: rigid)."),
+          real_entry("poisson ratio", "0.3", -0.99, 0.5, "-", "Poisson's ratio nu of the body."),
+          real_entry("normal damping ratio", "0", 0, 1, "-",
+                     "Normal dashpot as a fraction beta_n of critical damping."),
+          real_entry("shear damping ratio", "0", 0, 1, "-",
+                     "Shear dashpot as a fraction beta_s of critical damping."),
       };
     }
 
@@ -59,10 +59,9 @@ namespace dem
     {
       PairParameters p;
       p.friction       = std::min(a.friction, b.friction);
-      p.normal_damping = 0.5 * (a.contact.get("normal damping ratio") +
-                                b.contact.get("normal damping ratio"));
-      p.shear_damping  = 0.5 * (a.contact.get("shear damping ratio") +
-                               b.contact.get("shear damping ratio"));
+      p.normal_damping = 0.5 *
+                         (a.contact.get("normal damping ratio") + b.contact.get("normal damping ratio"));
+      p.shear_damping = 0.5 * (a.contact.get("shear damping ratio") + b.contact.get("shear damping ratio"));
       const double ga = a.contact.get("shear modulus"), na = a.contact.get("poisson ratio");
       const double gb = b.contact.get("shear modulus"), nb = b.contact.get("poisson ratio");
       if (!(ga > 0) || (!b_is_wall && !(gb > 0)))
@@ -91,8 +90,8 @@ namespace dem
     /// Tangent stiffnesses at 1 % overlap of R*, for the time-step estimate of
     /// bodies that do not touch yet.
     template <int dim>
-    static std::pair<double, double> reference_stiffness(const PairParameters &p,
-                                                         const double r_i, const double r_j)
+    static std::pair<double, double> reference_stiffness(const PairParameters &p, const double r_i,
+                                                         const double r_j)
     {
       const double r = effective_radius(r_i, r_j);
       const double a = std::sqrt(r * 0.01 * r);
@@ -108,8 +107,7 @@ namespace dem
 
     /// F_n = 4/3 E* a u with a = sqrt(R* u); k_n = 2 E* a, k_s = 8 G* a.
     DEMFEM_ALWAYS_INLINE static NormalSpring normal_spring(const double e_star, const double g_star,
-                                                           const double r_i, const double r_j,
-                                                           const double u)
+                                                           const double r_i, const double r_j, const double u)
     {
       const double a = std::sqrt(effective_radius(r_i, r_j) * u);
       const double f = 4.0 / 3.0 * e_star * a * u;
@@ -117,24 +115,24 @@ namespace dem
     }
 
     template <int dim>
-    DEMFEM_ALWAYS_INLINE static ContactOutput<dim> evaluate(const PairParameters &p, const ContactInput<dim> &in,
-                                       Vector<dim> &shear_force)
+    DEMFEM_ALWAYS_INLINE static ContactOutput<dim>
+    evaluate(const PairParameters &p, const ContactInput<dim> &in, Vector<dim> &shear_force)
     {
       ContactOutput<dim> out{};
-      const auto         c      = spring_constants<dim>(p, in.radius_i, in.radius_j);
-      const NormalSpring spring = normal_spring(c[0], c[1], in.radius_i, in.radius_j, in.overlap);
+      const auto         c        = spring_constants<dim>(p, in.radius_i, in.radius_j);
+      const NormalSpring spring   = normal_spring(c[0], c[1], in.radius_i, in.radius_j, in.overlap);
       const double       f_spring = spring.force;
       const double       k_n      = spring.normal_stiffness;
       const double       k_s      = spring.shear_stiffness;
-      const double v_n      = in.relative_velocity.dot(in.normal);
-      const double c_n      = dashpot_coefficient(p.normal_damping, in.effective_mass, k_n);
-      const double f_dash   = -c_n * v_n;
-      out.force_on_i          = -(f_spring + f_dash) * in.normal;
-      out.dashpot_dissipation = c_n * v_n * v_n * in.dt;
-      out.strain_energy       = spring.strain_energy;
-      out.normal_stiffness    = k_n;
-      update_shear_force(in, k_s, dashpot_coefficient(p.shear_damping, in.effective_mass, k_s),
-                         p.friction, f_spring, shear_force, out);
+      const double       v_n      = in.relative_velocity.dot(in.normal);
+      const double       c_n      = dashpot_coefficient(p.normal_damping, in.effective_mass, k_n);
+      const double       f_dash   = -c_n * v_n;
+      out.force_on_i              = -(f_spring + f_dash) * in.normal;
+      out.dashpot_dissipation     = c_n * v_n * v_n * in.dt;
+      out.strain_energy           = spring.strain_energy;
+      out.normal_stiffness        = k_n;
+      update_shear_force(in, k_s, dashpot_coefficient(p.shear_damping, in.effective_mass, k_s), p.friction,
+                         f_spring, shear_force, out);
       out.force_magnitude = std::sqrt(f_spring * f_spring + shear_force.squaredNorm());
       return out;
     }

@@ -15,12 +15,12 @@ namespace dem
    */
   template <int dim>
   DEMFEM_ALWAYS_INLINE void update_shear_force(const ContactInput<dim> &in, const double shear_stiffness,
-                                 const double shear_damping, const double friction,
-                                 const double normal_spring_force, Vector<dim> &shear_force,
-                                 ContactOutput<dim> &out)
+                                               const double shear_damping, const double friction,
+                                               const double normal_spring_force, Vector<dim> &shear_force,
+                                               ContactOutput<dim> &out)
   {
-    const Vector<dim> v_t = tangential(in.relative_velocity, in.normal);
-    shear_force           = rotate_into_tangent_plane(shear_force, in.normal);
+    const Vector<dim> v_t       = tangential(in.relative_velocity, in.normal);
+    shear_force                 = rotate_into_tangent_plane(shear_force, in.normal);
     const Vector<dim> old_force = shear_force;
     shear_force += shear_stiffness * in.dt * v_t;
 
@@ -36,8 +36,7 @@ namespace dem
         // (F_old + F_new)/2 . dU_s. (The elastic energy above the limit,
         // (|trial|^2 - limit^2) / (2 k_s), would count k_s dU_s^2 / 2 per step
         // too much: with zero friction, energy that was never stored.)
-        out.slip_dissipation +=
-          0.5 * (old_force + shear_force).dot(trial - shear_force) / shear_stiffness;
+        out.slip_dissipation += 0.5 * (old_force + shear_force).dot(trial - shear_force) / shear_stiffness;
         out.force_on_i += shear_force;
       }
     else
@@ -52,7 +51,7 @@ namespace dem
 
   /// Critical-damping coefficient 2 beta sqrt(m_c k) of a dashpot.
   DEMFEM_ALWAYS_INLINE double dashpot_coefficient(const double ratio, const double effective_mass,
-                                    const double stiffness)
+                                                  const double stiffness)
   {
     // Both sides computed, then chosen: no branch in the pair kernel's vector loop.
     const double c = 2.0 * ratio * std::sqrt(effective_mass * stiffness);

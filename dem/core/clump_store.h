@@ -48,7 +48,7 @@ namespace dem
     std::vector<Rotation<dim>> principal_inertia;
     /// Fixity bits as ParticleStore::fixity; in 3D the rotations are held all
     /// together or not at all (a held rotation keeps its world spin).
-    std::vector<std::uint8_t>  fixity;
+    std::vector<std::uint8_t> fixity;
     /// Stable identifier.
     std::vector<std::uint64_t> id;
 
@@ -67,11 +67,9 @@ namespace dem
 
     /// Append a clump at rest with the given mass, principal inertia and
     /// pebbles (body-frame centres, particle ids and local indices).
-    std::size_t add(const Vector<dim> &x, const Orientation &q, const double m,
-                    const Rotation<dim> &inertia, const std::uint64_t clump_id,
-                    const std::vector<Vector<dim>>   &offsets,
-                    const std::vector<std::uint64_t> &ids,
-                    const std::vector<std::uint32_t> &indices)
+    std::size_t add(const Vector<dim> &x, const Orientation &q, const double m, const Rotation<dim> &inertia,
+                    const std::uint64_t clump_id, const std::vector<Vector<dim>> &offsets,
+                    const std::vector<std::uint64_t> &ids, const std::vector<std::uint32_t> &indices)
     {
       position.push_back(x);
       velocity.push_back(Vector<dim>::Zero());
@@ -115,9 +113,8 @@ namespace dem
     std::size_t memory_bytes() const
     {
       return position.capacity() * sizeof(Vector<dim>) * 3 +
-             orientation.capacity() * sizeof(Orientation) * 2 +
-             spin.capacity() * sizeof(Rotation<dim>) * 4 + mass.capacity() * 16 +
-             fixity.capacity() + id.capacity() * 8 + pebble_start.capacity() * 4 +
+             orientation.capacity() * sizeof(Orientation) * 2 + spin.capacity() * sizeof(Rotation<dim>) * 4 +
+             mass.capacity() * 16 + fixity.capacity() + id.capacity() * 8 + pebble_start.capacity() * 4 +
              pebble_offset.capacity() * sizeof(Vector<dim>) + pebble_id.capacity() * 8 +
              pebble_index.capacity() * 4;
     }

@@ -84,8 +84,7 @@ namespace dem
    * too unless it is null (laws without rolling resistance keep none).
    */
   template <int dim>
-  void merge_history(const std::vector<CarriedHistory<dim>> &old,
-                     const std::vector<std::uint64_t> &new_keys,
+  void merge_history(const std::vector<CarriedHistory<dim>> &old, const std::vector<std::uint64_t> &new_keys,
                      std::vector<Vector<dim>> &shear_force, std::vector<std::uint8_t> &touching,
                      std::vector<Rotation<dim>> *rolling_moment = nullptr)
   {
@@ -188,7 +187,7 @@ namespace dem
     /// min_block_pairs) pairs and holds every partner of the block before it.
     void make_blocks()
     {
-      const std::size_t n = pairs.row_start.empty() ? 0 : pairs.row_start.size() - 1;
+      const std::size_t n      = pairs.row_start.empty() ? 0 : pairs.row_start.size() - 1;
       const std::size_t target = std::max(size() / max_blocks, min_block_pairs);
       block_start.assign(1, 0);
       std::size_t begin = 0, reach = 0;
@@ -198,7 +197,8 @@ namespace dem
           while (end < n && (end < reach || pairs.row_start[end] - pairs.row_start[begin] < target))
             {
               if (pairs.row_start[end + 1] > pairs.row_start[end])
-                next_reach = std::max<std::size_t>(next_reach, pairs.column[pairs.row_start[end + 1] - 1] + 1);
+                next_reach = std::max<std::size_t>(next_reach,
+                                                   pairs.column[pairs.row_start[end + 1] - 1] + 1);
               ++end;
             }
           block_start.push_back(static_cast<std::uint32_t>(end));
@@ -265,7 +265,7 @@ namespace dem
         return;
       timed_runs_ = 0;
       std::vector<double> rate(T);
-      double              mean = 0;
+      double              mean     = 0;
       bool                measured = true;
       for (unsigned int t = 0; t < T; ++t)
         {
@@ -313,7 +313,7 @@ namespace dem
     /// parallel; the result does not depend on the number of threads.
     void touching_rows(const std::vector<std::uint32_t> &old_to_new, HistoryRows<dim> &out) const
     {
-      const std::size_t n_rows = pairs.row_start.empty() ? 0 : pairs.row_start.size() - 1;
+      const std::size_t n_rows  = pairs.row_start.empty() ? 0 : pairs.row_start.size() - 1;
       const bool        rolling = with_rolling;
       out.row_start.resize(n_rows + 1);
       out.row_start[0] = 0;
@@ -394,8 +394,7 @@ namespace dem
               std::sort(order.begin(), order.end(), [&](const std::uint32_t a, const std::uint32_t b) {
                 return out.column[a] < out.column[b];
               });
-              const std::vector<std::uint32_t> column(out.column.begin() + first,
-                                                      out.column.begin() + last);
+              const std::vector<std::uint32_t> column(out.column.begin() + first, out.column.begin() + last);
               const std::vector<Vector<dim>>   shear(out.shear_force.begin() + first,
                                                      out.shear_force.begin() + last);
               std::vector<Rotation<dim>>       moment;
@@ -425,12 +424,11 @@ namespace dem
     /// clear the bond flags and the force record, and cut the blocks.
     void adopt(const HistoryRows<dim> &history, const std::size_t n_particles)
     {
-      const std::size_t n_rows = pairs.row_start.empty() ? 0 : pairs.row_start.size() - 1;
+      const std::size_t n_rows  = pairs.row_start.empty() ? 0 : pairs.row_start.size() - 1;
       const bool        carried = !history.row_start.empty();
       if (carried && history.rows() != n_rows)
-        throw std::logic_error("ContactList::adopt: the history has " +
-                               std::to_string(history.rows()) + " rows, the pair index " +
-                               std::to_string(n_rows));
+        throw std::logic_error("ContactList::adopt: the history has " + std::to_string(history.rows()) +
+                               " rows, the pair index " + std::to_string(n_rows));
       const std::size_t m = size();
       resize_for_overwrite(shear_force, m);
       resize_for_overwrite(touching, m);
@@ -474,12 +472,11 @@ namespace dem
 
     std::size_t memory_bytes() const
     {
-      return pairs.row_start.capacity() * 4 + pairs.row_of.capacity() * 4 +
-             pairs.column.capacity() * 4 + shear_force.capacity() * sizeof(Vector<dim>) +
-             rolling_moment.capacity() * sizeof(Rotation<dim>) +
-             touching.capacity() + bonded.capacity() + force.capacity() * sizeof(Vector<dim>) +
-             block_start.capacity() * 4 + shares_.block.capacity() * 4 +
-             shares_.row.capacity() * sizeof(std::size_t);
+      return pairs.row_start.capacity() * 4 + pairs.row_of.capacity() * 4 + pairs.column.capacity() * 4 +
+             shear_force.capacity() * sizeof(Vector<dim>) +
+             rolling_moment.capacity() * sizeof(Rotation<dim>) + touching.capacity() + bonded.capacity() +
+             force.capacity() * sizeof(Vector<dim>) + block_start.capacity() * 4 +
+             shares_.block.capacity() * 4 + shares_.row.capacity() * sizeof(std::size_t);
     }
 
   private:
@@ -546,22 +543,18 @@ namespace dem
       block_start.resize(row_block_start.size());
       for (std::size_t s = 0; s < row_block_start.size(); ++s)
         block_start[s] = static_cast<std::uint32_t>(
-          std::lower_bound(particle.begin(), particle.end(), row_block_start[s]) - particle.begin());
+            std::lower_bound(particle.begin(), particle.end(), row_block_start[s]) - particle.begin());
     }
 
-    std::vector<CarriedHistory<dim>>
-    touching_history(const std::vector<std::uint32_t> &old_to_new) const
+    std::vector<CarriedHistory<dim>> touching_history(const std::vector<std::uint32_t> &old_to_new) const
     {
       std::vector<CarriedHistory<dim>> out;
       for (std::size_t k = 0; k < size(); ++k)
         if (touching[k])
-          out.push_back({contact_key(old_to_new.empty() ? particle[k] : old_to_new[particle[k]],
-                                     wall[k]),
-                         shear_force[k],
-                         with_rolling ? rolling_moment[k] : Rotation<dim>::Zero()});
+          out.push_back({contact_key(old_to_new.empty() ? particle[k] : old_to_new[particle[k]], wall[k]),
+                         shear_force[k], with_rolling ? rolling_moment[k] : Rotation<dim>::Zero()});
       if (!old_to_new.empty())
-        std::sort(out.begin(), out.end(),
-                  [](const auto &a, const auto &b) { return a.key < b.key; });
+        std::sort(out.begin(), out.end(), [](const auto &a, const auto &b) { return a.key < b.key; });
       return out;
     }
 
@@ -580,8 +573,7 @@ namespace dem
     std::size_t memory_bytes() const
     {
       return (particle.capacity() + wall.capacity()) * 4 + touching.capacity() +
-             (shear_force.capacity() + force.capacity() + contact_point.capacity()) *
-               sizeof(Vector<dim>) +
+             (shear_force.capacity() + force.capacity() + contact_point.capacity()) * sizeof(Vector<dim>) +
              rolling_moment.capacity() * sizeof(Rotation<dim>) +
              normal_stiffness.capacity() * sizeof(double) + block_start.capacity() * 4;
     }

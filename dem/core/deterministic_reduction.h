@@ -27,7 +27,7 @@ namespace dem
   template <typename Range>
   void for_each_share(const std::size_t n, const std::vector<std::size_t> *bound, Range &&range)
   {
-    const int shares = bound ? static_cast<int>(bound->size()) - 1 : omp_get_max_threads();
+    const int  shares      = bound ? static_cast<int>(bound->size()) - 1 : omp_get_max_threads();
     const auto share_begin = [&](const int s) {
       return bound ? (*bound)[s] : n * static_cast<std::size_t>(s) / static_cast<std::size_t>(shares);
     };
@@ -49,8 +49,7 @@ namespace dem
    * threads take the blocks that begin in their shares (for_each_share).
    */
   template <typename T, typename BlockSum>
-  T deterministic_sum(const std::size_t n, const std::vector<std::size_t> *bound,
-                      BlockSum &&block_sum)
+  T deterministic_sum(const std::size_t n, const std::vector<std::size_t> *bound, BlockSum &&block_sum)
   {
     const std::size_t n_blocks = (n + reduction_block - 1) / reduction_block;
     // Kept between calls: this runs several times per time step, which must not
@@ -58,9 +57,7 @@ namespace dem
     thread_local std::vector<T> scratch;
     std::vector<T>             &partial = scratch; // the calling thread's, shared by the team
     partial.assign(n_blocks, T{});
-    const auto first_block = [](const std::size_t i) {
-      return (i + reduction_block - 1) / reduction_block;
-    };
+    const auto first_block = [](const std::size_t i) { return (i + reduction_block - 1) / reduction_block; };
     for_each_share(n, bound, [&](const std::size_t begin, const std::size_t end) {
       for (std::size_t b = first_block(begin); b < first_block(end); ++b)
         partial[b] = block_sum(b * reduction_block, std::min(n, (b + 1) * reduction_block));

@@ -37,10 +37,7 @@ namespace dem
     static double volume(const double radius) { return pi * radius * radius; }
 
     /// Moment of inertia of a solid disc about its axis: m r^2 / 2.
-    static double inertia(const double mass, const double radius)
-    {
-      return 0.5 * mass * radius * radius;
-    }
+    static double inertia(const double mass, const double radius) { return 0.5 * mass * radius * radius; }
 
     /// spin x r: the velocity of a point at offset r of a body with spin w.
     static Vector<2> cross(const Rotation<2> &w, const Vector<2> &r)
@@ -69,21 +66,12 @@ namespace dem
   struct Dimension<3>
   {
     /// Volume of a sphere: 4/3 pi r^3.
-    static double volume(const double radius)
-    {
-      return 4.0 / 3.0 * pi * radius * radius * radius;
-    }
+    static double volume(const double radius) { return 4.0 / 3.0 * pi * radius * radius * radius; }
 
     /// Moment of inertia of a solid sphere: 2/5 m r^2.
-    static double inertia(const double mass, const double radius)
-    {
-      return 0.4 * mass * radius * radius;
-    }
+    static double inertia(const double mass, const double radius) { return 0.4 * mass * radius * radius; }
 
-    static Vector<3> cross(const Vector<3> &a, const Vector<3> &b)
-    {
-      return a.cross(b);
-    }
+    static Vector<3> cross(const Vector<3> &a, const Vector<3> &b) { return a.cross(b); }
 
     /// Cross-section of a bond of radius R (a disc; PFC 3D parallel bond):
     /// area A = pi R^2 [m^2].

@@ -37,8 +37,8 @@ namespace dem
   };
 
   /// Helper to declare a real entry.
-  inline EntrySpec real_entry(std::string name, std::string default_value, double minimum,
-                              double maximum, std::string unit, std::string description)
+  inline EntrySpec real_entry(std::string name, std::string default_value, double minimum, double maximum,
+                              std::string unit, std::string description)
   {
     EntrySpec e;
     e.name          = std::move(name);

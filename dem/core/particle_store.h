@@ -139,12 +139,9 @@ namespace dem
     /// Memory held by the arrays, in bytes.
     std::size_t memory_bytes() const
     {
-      return position.capacity() * sizeof(VectorType) * 3 +
-             spin.capacity() * sizeof(RotationType) * 2 +
-             radius.capacity() * sizeof(double) * 5 +
-             material.capacity() * sizeof(std::uint16_t) +
-             fixity.capacity() * sizeof(std::uint8_t) +
-             groups.capacity() * sizeof(std::uint32_t) +
+      return position.capacity() * sizeof(VectorType) * 3 + spin.capacity() * sizeof(RotationType) * 2 +
+             radius.capacity() * sizeof(double) * 5 + material.capacity() * sizeof(std::uint16_t) +
+             fixity.capacity() * sizeof(std::uint8_t) + groups.capacity() * sizeof(std::uint32_t) +
              id.capacity() * sizeof(std::uint64_t) + clump.capacity() * sizeof(std::uint32_t);
     }
 

@@ -53,10 +53,7 @@ namespace dem
 
     void signal(const std::size_t s) { done_[s].store(run_, std::memory_order_release); }
 
-    bool done(const std::size_t s) const
-    {
-      return done_[s].load(std::memory_order_acquire) == run_;
-    }
+    bool done(const std::size_t s) const { return done_[s].load(std::memory_order_acquire) == run_; }
 
     /// Return once block s is done in this run (what it wrote then visible).
     void wait(const std::size_t s) const
@@ -100,7 +97,7 @@ namespace dem
     // The odd blocks put off (each thread's own, kept: no allocation per run
     // once it has grown).
     thread_local std::vector<std::size_t> deferred;
-    const int  shares   = static_cast<int>(share.size()) - 1;
+    const int                             shares = static_cast<int>(share.size()) - 1;
     const auto ready    = [&](const std::size_t s) { return s >= n_blocks || schedule.done(s); };
     const auto try_even = [&](const std::size_t s) {
       if (!schedule.claim(s))
@@ -149,7 +146,7 @@ namespace dem
     // What the other threads have not begun yet, each share from its end.
     for (int k = 1; k < shares; ++k)
       {
-        const int t = (thread + k) % shares;
+        const int         t = (thread + k) % shares;
         const std::size_t a = share[t], e = share[t + 1];
         if (e == a)
           continue;
@@ -189,8 +186,8 @@ namespace dem
    */
   inline std::vector<std::uint32_t> balance_shares(const std::vector<std::size_t> &pairs,
                                                    const std::vector<std::size_t> &rows,
-                                                   const unsigned int           threads,
-                                                   const std::vector<double>   *speed = nullptr)
+                                                   const unsigned int              threads,
+                                                   const std::vector<double>      *speed = nullptr)
   {
     const std::size_t n_blocks = pairs.size();
     const unsigned    T        = std::max(1u, threads);
@@ -209,7 +206,7 @@ namespace dem
       }
     const auto total = [&](const std::size_t s) { return pair[s] + share_row_weight * row[s]; };
     std::vector<std::uint32_t> bound(T + 1, 0);
-    bound[T] = static_cast<std::uint32_t>(n_blocks);
+    bound[T]           = static_cast<std::uint32_t>(n_blocks);
     double rate_before = 0; // of the threads before t
     for (unsigned t = 1; t < T; ++t)
       {

@@ -39,16 +39,16 @@ namespace dem
   template <int dim>
   std::vector<StressTensor<dim>> particle_stresses(const Simulation<dim> &sim)
   {
-    const auto &p = sim.particles;
+    const auto                    &p = sim.particles;
     std::vector<StressTensor<dim>> sum(p.size(), StressTensor<dim>::Zero());
-    const auto &c = sim.contacts();
-    const auto &force = c.pair_forces();
+    const auto                    &c     = sim.contacts();
+    const auto                    &force = c.pair_forces();
     for (std::size_t k = 0; k < c.size(); ++k)
       {
         if (!c.touching[k])
           continue;
         const std::size_t i = c.pairs.row_of[k], j = c.pairs.column[k];
-        Vector<dim>       n = p.position[j] - p.position[i];
+        Vector<dim>       n        = p.position[j] - p.position[i];
         const double      distance = n.norm();
         if (!(distance > 0))
           continue;
@@ -79,12 +79,12 @@ namespace dem
   std::vector<double> max_contact_forces(const Simulation<dim> &sim)
   {
     std::vector<double> f(sim.particles.size(), 0.0);
-    const auto         &c = sim.contacts();
+    const auto         &c     = sim.contacts();
     const auto         &force = c.pair_forces();
     for (std::size_t k = 0; k < c.size(); ++k)
       if (c.touching[k])
         {
-          const double a = force[k].norm();
+          const double a       = force[k].norm();
           f[c.pairs.row_of[k]] = std::max(f[c.pairs.row_of[k]], a);
           f[c.pairs.column[k]] = std::max(f[c.pairs.column[k]], a);
         }
@@ -111,8 +111,7 @@ namespace dem
     const auto s = particle_stresses(sim);
     for (std::size_t i = 0; i < p.size(); ++i)
       {
-        const StressTensor<dim> dev =
-          s[i] - (s[i].trace() / dim) * StressTensor<dim>::Identity();
+        const StressTensor<dim> dev = s[i] - (s[i].trace() / dim) * StressTensor<dim>::Identity();
         // 3D: sqrt(s:s/3), the octahedral shear stress; 2D: sqrt(s:s/2) =
         // (sigma_1 - sigma_2)/2.
         out[i] = std::sqrt(dev.squaredNorm() / (dim == 3 ? 3.0 : 2.0));
@@ -121,11 +120,10 @@ namespace dem
   }
 
   template <int dim>
-  std::vector<std::size_t> particles_to_crush(const Simulation<dim>   &sim,
-                                              const CrushingCriterion &criterion)
+  std::vector<std::size_t> particles_to_crush(const Simulation<dim> &sim, const CrushingCriterion &criterion)
   {
-    const auto &p      = sim.particles;
-    const auto  stress = characteristic_stresses(sim, criterion.measure);
+    const auto              &p      = sim.particles;
+    const auto               stress = characteristic_stresses(sim, criterion.measure);
     std::vector<std::size_t> out;
     for (std::size_t i = 0; i < p.size(); ++i)
       {
@@ -171,15 +169,13 @@ namespace dem
     return chosen.size();
   }
 
-#define DEMFEM_INSTANTIATE_CRUSHING(dim)                                                      \
-  template std::vector<StressTensor<dim>> particle_stresses(const Simulation<dim> &);         \
-  template std::vector<double>            max_contact_forces(const Simulation<dim> &);        \
-  template std::vector<double> characteristic_stresses(const Simulation<dim> &,               \
-                                                       CrushingCriterion::Measure);           \
-  template std::vector<std::size_t> particles_to_crush(const Simulation<dim> &,               \
-                                                       const CrushingCriterion &);            \
-  template std::vector<Vector<dim>> minor_principal_directions(                               \
-    const Simulation<dim> &, const std::vector<std::size_t> &);                               \
+#define DEMFEM_INSTANTIATE_CRUSHING(dim)                                                                     \
+  template std::vector<StressTensor<dim>> particle_stresses(const Simulation<dim> &);                        \
+  template std::vector<double>            max_contact_forces(const Simulation<dim> &);                       \
+  template std::vector<double> characteristic_stresses(const Simulation<dim> &, CrushingCriterion::Measure); \
+  template std::vector<std::size_t> particles_to_crush(const Simulation<dim> &, const CrushingCriterion &);  \
+  template std::vector<Vector<dim>> minor_principal_directions(const Simulation<dim> &,                      \
+                                                               const std::vector<std::size_t> &);            \
   template std::size_t crush_particles(Simulation<dim> &, const CrushingCriterion &, unsigned int);
   DEMFEM_INSTANTIATE_CRUSHING(2)
   DEMFEM_INSTANTIATE_CRUSHING(3)

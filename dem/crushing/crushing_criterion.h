@@ -79,14 +79,12 @@ namespace dem
 
   /// Each particle's stress in the criterion's measure [Pa].
   template <int dim>
-  std::vector<double> characteristic_stresses(const Simulation<dim>        &sim,
-                                              CrushingCriterion::Measure measure);
+  std::vector<double> characteristic_stresses(const Simulation<dim> &sim, CrushingCriterion::Measure measure);
 
   /// The free particles (not pebbles) whose characteristic stress reaches their
   /// strength and whose diameter is above the minimum, in order of their ids.
   template <int dim>
-  std::vector<std::size_t> particles_to_crush(const Simulation<dim>   &sim,
-                                              const CrushingCriterion &criterion);
+  std::vector<std::size_t> particles_to_crush(const Simulation<dim> &sim, const CrushingCriterion &criterion);
 
   /// The direction of the smallest principal stress of each listed particle
   /// (the x axis for an unloaded one): two fragments split along it.

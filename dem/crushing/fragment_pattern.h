@@ -50,7 +50,7 @@ namespace dem
     FragmentPattern<dim> p;
     if (n == 2)
       {
-        p.radius = 0.5;
+        p.radius  = 0.5;
         p.offsets = {Vector<dim>(0.5 * axis), Vector<dim>(-0.5 * axis)};
         return p;
       }
@@ -58,8 +58,8 @@ namespace dem
       if (n == 3)
         {
           // Three touching discs in the unit disc: (1 - r) sqrt(3) = 2 r.
-          p.radius         = 2.0 * std::sqrt(3.0) - 3.0;
-          const double rho = 1.0 - p.radius;
+          p.radius            = 2.0 * std::sqrt(3.0) - 3.0;
+          const double    rho = 1.0 - p.radius;
           const Vector<2> normal(-axis[1], axis[0]);
           const double    c = -0.5, s = 0.5 * std::sqrt(3.0);
           p.offsets = {Vector<2>(rho * axis), Vector<2>(rho * (c * axis + s * normal)),
@@ -89,8 +89,7 @@ namespace dem
           p.offsets[0] = -(p.offsets[1] + p.offsets[2] + p.offsets[3]); // zero sum
           return p;
         }
-    throw std::invalid_argument("a particle cannot be split into " + std::to_string(n) +
-                                " fragments in " + std::to_string(dim) +
-                                "D (2 or 3 discs, 2 or 4 spheres)");
+    throw std::invalid_argument("a particle cannot be split into " + std::to_string(n) + " fragments in " +
+                                std::to_string(dim) + "D (2 or 3 discs, 2 or 4 spheres)");
   }
 } // namespace dem

@@ -42,11 +42,11 @@ namespace dem
     std::vector<Vector<3>> lattice_points(const Vector<3> &, const double spacing, const double reach)
     {
       // Face-centred cubic: a cube of side a = sqrt(2) s and its four-point basis.
-      const double                a = std::sqrt(2.0) * spacing;
+      const double                   a     = std::sqrt(2.0) * spacing;
       const std::array<Vector<3>, 4> basis = {Vector<3>(0, 0, 0), Vector<3>(0.5 * a, 0.5 * a, 0),
                                               Vector<3>(0.5 * a, 0, 0.5 * a), Vector<3>(0, 0.5 * a, 0.5 * a)};
-      std::vector<Vector<3>> out;
-      const int              n = static_cast<int>(std::ceil(reach / a)) + 2;
+      std::vector<Vector<3>>         out;
+      const int                      n = static_cast<int>(std::ceil(reach / a)) + 2;
       for (int l = -n; l <= n; ++l)
         for (int j = -n; j <= n; ++j)
           for (int i = -n; i <= n; ++i)
@@ -75,16 +75,15 @@ namespace dem
   } // namespace
 
   template <int dim>
-  ParticleStore<dim> build_agglomerates(const ParticleStore<dim> &grains, const AgglomerateParameters &parameters,
-                                        AgglomerateMap &map)
+  ParticleStore<dim> build_agglomerates(const ParticleStore<dim>    &grains,
+                                        const AgglomerateParameters &parameters, AgglomerateMap &map)
   {
     parameters.check();
     map = AgglomerateMap();
     std::vector<std::size_t> order(grains.size());
     std::iota(order.begin(), order.end(), std::size_t(0));
-    std::sort(order.begin(), order.end(), [&](const std::size_t a, const std::size_t b) {
-      return grains.id[a] < grains.id[b];
-    });
+    std::sort(order.begin(), order.end(),
+              [&](const std::size_t a, const std::size_t b) { return grains.id[a] < grains.id[b]; });
     RandomStream       stream(parameters.seed);
     ParticleStore<dim> out;
     std::uint64_t      next_id = 1;
@@ -96,8 +95,8 @@ namespace dem
         const double R = grains.radius[g], r = R / parameters.pebbles_per_diameter;
         // Lattice points within R - r (a relative tolerance keeps the rings
         // that touch the grain's surface exactly).
-        const auto  points   = lattice_points(Vector<dim>(), 2 * r, (R - r) * (1 + 1e-12));
-        const auto  rotation = random_rotation(Vector<dim>(), stream);
+        const auto          points   = lattice_points(Vector<dim>(), 2 * r, (R - r) * (1 + 1e-12));
+        const auto          rotation = random_rotation(Vector<dim>(), stream);
         std::vector<double> radii(points.size());
         double              volume = 0;
         for (auto &x : radii)
@@ -115,7 +114,8 @@ namespace dem
         for (std::size_t k = 0; k < points.size(); ++k)
           {
             const Vector<dim> offset = rotation * points[k];
-            const std::size_t i = out.add(grains.position[g] + offset, radii[k], density, grains.material[g], next_id);
+            const std::size_t i = out.add(grains.position[g] + offset, radii[k], density, grains.material[g],
+                                          next_id);
             // The grain's rigid-body velocity at the pebble's centre.
             out.velocity[i] = grains.velocity[g] + Dimension<dim>::cross(grains.spin[g], offset);
             out.spin[i]     = grains.spin[g];
@@ -150,8 +150,8 @@ namespace dem
                                                   AgglomerateMap &);
   template ParticleStore<3> build_agglomerates<3>(const ParticleStore<3> &, const AgglomerateParameters &,
                                                   AgglomerateMap &);
-  template std::size_t install_agglomerate_bonds<2>(Simulation<2> &, const AgglomerateMap &,
+  template std::size_t      install_agglomerate_bonds<2>(Simulation<2> &, const AgglomerateMap &,
                                                     const ParallelBondParameters &, double);
-  template std::size_t install_agglomerate_bonds<3>(Simulation<3> &, const AgglomerateMap &,
+  template std::size_t      install_agglomerate_bonds<3>(Simulation<3> &, const AgglomerateMap &,
                                                     const ParallelBondParameters &, double);
 } // namespace dem

@@ -70,8 +70,8 @@ namespace dem
    * Particles that are not free are refused (std::invalid_argument).
    */
   template <int dim>
-  ParticleStore<dim> build_agglomerates(const ParticleStore<dim> &grains, const AgglomerateParameters &parameters,
-                                        AgglomerateMap &map);
+  ParticleStore<dim> build_agglomerates(const ParticleStore<dim>    &grains,
+                                        const AgglomerateParameters &parameters, AgglomerateMap &map);
 
   /**
    * Install parallel bonds between the touching pebbles of each agglomerate and

@@ -1,8 +1,8 @@
 #include <dem/generate/random_packing.h>
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <stdexcept>
 
 namespace dem
@@ -91,8 +91,7 @@ namespace dem
     class PlacementGrid
     {
     public:
-      PlacementGrid(const Vector<dim> &lower, const Vector<dim> &upper, const double h)
-        : lower_(lower), h_(h)
+      PlacementGrid(const Vector<dim> &lower, const Vector<dim> &upper, const double h) : lower_(lower), h_(h)
       {
         long total = 1;
         for (int d = 0; d < dim; ++d)
@@ -159,9 +158,8 @@ namespace dem
 
   template <int dim>
   std::vector<PlacedParticle<dim>>
-  place_without_overlap(const std::size_t n, const RadiusDistribution &radii,
-                        const Vector<dim> &lower, const Vector<dim> &upper,
-                        const std::uint64_t seed, const std::size_t max_attempts,
+  place_without_overlap(const std::size_t n, const RadiusDistribution &radii, const Vector<dim> &lower,
+                        const Vector<dim> &upper, const std::uint64_t seed, const std::size_t max_attempts,
                         const std::function<bool(const Vector<dim> &, double)> &inside)
   {
     RandomStream        random(seed);
@@ -210,11 +208,10 @@ namespace dem
 
   template <int dim>
   std::vector<PlacedParticle<dim>>
-  distribute_with_overlap(const double porosity, const RadiusDistribution &radii,
-                          const Vector<dim> &lower, const Vector<dim> &upper,
-                          const std::uint64_t seed, const double max_overlap,
+  distribute_with_overlap(const double porosity, const RadiusDistribution &radii, const Vector<dim> &lower,
+                          const Vector<dim> &upper, const std::uint64_t seed, const double max_overlap,
                           const std::function<bool(const Vector<dim> &, double)> &inside,
-                          double region_volume)
+                          double                                                  region_volume)
   {
     if (!(porosity > 0 && porosity < 1))
       throw std::invalid_argument("the porosity of a distribution must lie in (0, 1)");
@@ -270,28 +267,29 @@ namespace dem
               }
           }
         if (!done)
-          throw std::runtime_error("could not distribute particle " + std::to_string(k + 1) +
-                                   " of " + std::to_string(r.size()) + " within the overlap limit: "
+          throw std::runtime_error("could not distribute particle " + std::to_string(k + 1) + " of " +
+                                   std::to_string(r.size()) +
+                                   " within the overlap limit: "
                                    "the porosity is too low for the limit");
       }
     return placed;
   }
 
   template std::vector<PlacedParticle<2>>
-  distribute_with_overlap<2>(double, const RadiusDistribution &, const Vector<2> &,
-                             const Vector<2> &, std::uint64_t, double,
-                             const std::function<bool(const Vector<2> &, double)> &, double);
+  distribute_with_overlap<2>(double, const RadiusDistribution &, const Vector<2> &, const Vector<2> &,
+                             std::uint64_t, double, const std::function<bool(const Vector<2> &, double)> &,
+                             double);
   template std::vector<PlacedParticle<3>>
-  distribute_with_overlap<3>(double, const RadiusDistribution &, const Vector<3> &,
-                             const Vector<3> &, std::uint64_t, double,
-                             const std::function<bool(const Vector<3> &, double)> &, double);
+  distribute_with_overlap<3>(double, const RadiusDistribution &, const Vector<3> &, const Vector<3> &,
+                             std::uint64_t, double, const std::function<bool(const Vector<3> &, double)> &,
+                             double);
 
   template std::vector<PlacedParticle<2>>
-  place_without_overlap<2>(std::size_t, const RadiusDistribution &, const Vector<2> &,
-                           const Vector<2> &, std::uint64_t, std::size_t,
+  place_without_overlap<2>(std::size_t, const RadiusDistribution &, const Vector<2> &, const Vector<2> &,
+                           std::uint64_t, std::size_t,
                            const std::function<bool(const Vector<2> &, double)> &);
   template std::vector<PlacedParticle<3>>
-  place_without_overlap<3>(std::size_t, const RadiusDistribution &, const Vector<3> &,
-                           const Vector<3> &, std::uint64_t, std::size_t,
+  place_without_overlap<3>(std::size_t, const RadiusDistribution &, const Vector<3> &, const Vector<3> &,
+                           std::uint64_t, std::size_t,
                            const std::function<bool(const Vector<3> &, double)> &);
 } // namespace dem

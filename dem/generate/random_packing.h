@@ -60,10 +60,10 @@ namespace dem
    * inside(centre, radius) holds are taken (e.g. a cylinder within the box).
    */
   template <int dim>
-  std::vector<PlacedParticle<dim>> place_without_overlap(
-    std::size_t n, const RadiusDistribution &radii, const Vector<dim> &lower,
-    const Vector<dim> &upper, std::uint64_t seed, std::size_t max_attempts = 2000,
-    const std::function<bool(const Vector<dim> &, double)> &inside = {});
+  std::vector<PlacedParticle<dim>>
+  place_without_overlap(std::size_t n, const RadiusDistribution &radii, const Vector<dim> &lower,
+                        const Vector<dim> &upper, std::uint64_t seed, std::size_t max_attempts = 2000,
+                        const std::function<bool(const Vector<dim> &, double)> &inside = {});
 
   /**
    * PFC's `ball distribute`: radii drawn from `radii` until the particles'
@@ -77,9 +77,9 @@ namespace dem
    * seed; throws std::runtime_error if a particle finds no place.
    */
   template <int dim>
-  std::vector<PlacedParticle<dim>> distribute_with_overlap(
-    double porosity, const RadiusDistribution &radii, const Vector<dim> &lower,
-    const Vector<dim> &upper, std::uint64_t seed, double max_overlap = 0.5,
-    const std::function<bool(const Vector<dim> &, double)> &inside = {},
-    double region_volume = 0);
+  std::vector<PlacedParticle<dim>>
+  distribute_with_overlap(double porosity, const RadiusDistribution &radii, const Vector<dim> &lower,
+                          const Vector<dim> &upper, std::uint64_t seed, double max_overlap = 0.5,
+                          const std::function<bool(const Vector<dim> &, double)> &inside        = {},
+                          double                                                  region_volume = 0);
 } // namespace dem

@@ -15,9 +15,8 @@ namespace dem
     for (std::size_t k = 0; k < pairs.n_pairs(); ++k)
       {
         const auto   i = pairs.row_of[k], j = pairs.column[k];
-        const double overlap =
-          p.radius[i] + p.radius[j] - (p.position[i] - p.position[j]).norm();
-        largest = std::max(largest, overlap / std::min(p.radius[i], p.radius[j]));
+        const double overlap = p.radius[i] + p.radius[j] - (p.position[i] - p.position[j]).norm();
+        largest              = std::max(largest, overlap / std::min(p.radius[i], p.radius[j]));
       }
     const auto &w = sim.wall_contacts();
     for (std::size_t k = 0; k < w.particle.size(); ++k)
@@ -33,8 +32,8 @@ namespace dem
   template <int dim>
   std::size_t relax_overlaps(Simulation<dim> &sim, const double tolerance, const std::size_t max_steps)
   {
-    auto       settings = sim.settings();
-    const auto original = settings;
+    auto       settings        = sim.settings();
+    const auto original        = settings;
     settings.max_overlap_ratio = std::numeric_limits<double>::infinity();
     settings.local_damping     = std::max(settings.local_damping, 0.7);
     sim.set_settings(settings);

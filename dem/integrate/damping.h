@@ -13,8 +13,8 @@ namespace dem
    * viscous damping with coefficient c [1/s] (m: the mass, or the inertia for a
    * rotation; pass 0 to leave the viscous part out).
    */
-  inline double damping_force(const double f, const double v, const double mass,
-                              const double alpha, const double viscous)
+  inline double damping_force(const double f, const double v, const double mass, const double alpha,
+                              const double viscous)
   {
     double d = -viscous * mass * v;
     if (alpha > 0 && v != 0)
@@ -29,9 +29,8 @@ namespace dem
    * force's power at the mid-point of the update, as in the kinetic-energy
    * change: -F_d (v_old + v_new) / 2 dt.
    */
-  inline double damped_update(const double f, double &v, const double mass,
-                              const double inverse_mass, const double alpha,
-                              const double viscous, const double dt)
+  inline double damped_update(const double f, double &v, const double mass, const double inverse_mass,
+                              const double alpha, const double viscous, const double dt)
   {
     const double damp  = damping_force(f, v, mass, alpha, viscous);
     const double v_old = v;

@@ -14,16 +14,11 @@ namespace dem::io
   namespace
   {
     /// The text of the current errno.
-    std::string errno_text()
-    {
-      return std::error_code(errno, std::generic_category()).message();
-    }
+    std::string errno_text() { return std::error_code(errno, std::generic_category()).message(); }
 
-    [[noreturn]] void fail(const std::string &what, const std::string &path,
-                           const std::string &why)
+    [[noreturn]] void fail(const std::string &what, const std::string &path, const std::string &why)
     {
-      throw std::runtime_error("demfem io: " + what + " failed for '" + path +
-                               "': " + why);
+      throw std::runtime_error("demfem io: " + what + " failed for '" + path + "': " + why);
     }
 
     /// Close a file descriptor once (on Linux it is released even when close
@@ -112,7 +107,7 @@ namespace dem::io
     create_parent_directories(path);
 
     const std::string tmp = temporary_path_for(path);
-    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    const int         fd  = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0)
       fail("creating temporary '" + tmp + "'", path, errno_text());
 

@@ -11,7 +11,7 @@ namespace dem::io
     /// Append `x` with 17 significant digits.
     void append_value(std::string &out, const double x)
     {
-      char buffer[32];
+      char      buffer[32];
       const int n = std::snprintf(buffer, sizeof(buffer), "%.17g", x);
       out.append(buffer, static_cast<std::size_t>(n));
     }
@@ -25,12 +25,10 @@ namespace dem::io
     }
   } // namespace
 
-  HistoryWriter::HistoryWriter(const std::string &path,
+  HistoryWriter::HistoryWriter(const std::string                               &path,
                                std::vector<std::pair<std::string, std::string>> columns,
-                               std::vector<std::string> header_comments,
-                               const double flush_interval_seconds)
-    : file_path(path)
-    , n_cols(columns.size())
+                               std::vector<std::string> header_comments, const double flush_interval_seconds)
+      : file_path(path), n_cols(columns.size())
   {
     if (path.empty())
       throw std::invalid_argument("demfem io: HistoryWriter needs a file path");
@@ -44,10 +42,9 @@ namespace dem::io
         std::size_t begin = 0;
         while (true)
           {
-            const std::size_t end = comment.find('\n', begin);
-            std::string line = comment.substr(begin, end == std::string::npos ?
-                                                       std::string::npos :
-                                                       end - begin);
+            const std::size_t end  = comment.find('\n', begin);
+            std::string       line = comment.substr(begin,
+                                              end == std::string::npos ? std::string::npos : end - begin);
             if (!line.empty() && line.back() == '\r')
               line.pop_back();
             content += "# " + line + "\n";
@@ -72,13 +69,9 @@ namespace dem::io
   }
 
   HistoryWriter::HistoryWriter(HistoryWriter &&other) noexcept
-    : file_path(std::move(other.file_path))
-    , n_cols(other.n_cols)
-    , rows(other.rows)
-    , interval(other.interval)
-    , content(std::move(other.content))
-    , dirty(other.dirty)
-    , last_flush(other.last_flush)
+      : file_path(std::move(other.file_path)), n_cols(other.n_cols), rows(other.rows),
+        interval(other.interval), content(std::move(other.content)), dirty(other.dirty),
+        last_flush(other.last_flush)
   {
     other.file_path.clear();
     other.content.clear();
@@ -112,8 +105,8 @@ namespace dem::io
   {
     if (values.size() != n_cols)
       throw std::invalid_argument("demfem io: history '" + file_path + "': a row of " +
-                                  std::to_string(values.size()) + " values for " +
-                                  std::to_string(n_cols) + " columns");
+                                  std::to_string(values.size()) + " values for " + std::to_string(n_cols) +
+                                  " columns");
     for (std::size_t c = 0; c < values.size(); ++c)
       {
         if (c > 0)
@@ -144,8 +137,8 @@ namespace dem::io
     template <int dim>
     std::vector<std::pair<std::string, std::string>> trajectory_columns()
     {
-      std::vector<std::pair<std::string, std::string>> c = {{"time", "s"}, {"id", ""}};
-      const char *axes[] = {"x", "y", "z"};
+      std::vector<std::pair<std::string, std::string>> c      = {{"time", "s"}, {"id", ""}};
+      const char                                      *axes[] = {"x", "y", "z"};
       for (int d = 0; d < dim; ++d)
         c.emplace_back(axes[d], "m");
       for (int d = 0; d < dim; ++d)
@@ -161,7 +154,7 @@ namespace dem::io
     /// `ids` without repetitions, first occurrence kept.
     std::vector<std::uint64_t> unique_in_order(const std::vector<std::uint64_t> &ids)
     {
-      std::vector<std::uint64_t>        out;
+      std::vector<std::uint64_t>              out;
       std::unordered_map<std::uint64_t, bool> seen;
       for (const auto id : ids)
         if (seen.emplace(id, true).second)
@@ -171,13 +164,11 @@ namespace dem::io
   } // namespace
 
   template <int dim>
-  TrajectoryWriter<dim>::TrajectoryWriter(const std::string &path,
-                                          std::vector<std::uint64_t> ids,
+  TrajectoryWriter<dim>::TrajectoryWriter(const std::string &path, std::vector<std::uint64_t> ids,
                                           std::vector<std::string> header_comments,
-                                          const double flush_interval_seconds)
-    : followed(unique_in_order(ids))
-    , history(path, trajectory_columns<dim>(), std::move(header_comments),
-              flush_interval_seconds)
+                                          const double             flush_interval_seconds)
+      : followed(unique_in_order(ids)),
+        history(path, trajectory_columns<dim>(), std::move(header_comments), flush_interval_seconds)
   {
     for (std::size_t k = 0; k < followed.size(); ++k)
       slot_of_id.emplace(followed[k], k);
@@ -187,8 +178,8 @@ namespace dem::io
   void TrajectoryWriter<dim>::write(const ParticleStore<dim> &p, const double time)
   {
     // One pass over the store finds the current local index of every followed id.
-    constexpr std::size_t     absent = static_cast<std::size_t>(-1);
-    std::vector<std::size_t>  index(followed.size(), absent);
+    constexpr std::size_t    absent = static_cast<std::size_t>(-1);
+    std::vector<std::size_t> index(followed.size(), absent);
     for (std::size_t i = 0; i < p.id.size(); ++i)
       {
         const auto it = slot_of_id.find(p.id[i]);

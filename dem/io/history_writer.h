@@ -37,10 +37,8 @@ namespace dem::io
     /// conventions). Throws std::invalid_argument if there are no columns or a
     /// name or unit holds a comma or a line break, std::runtime_error if the
     /// file cannot be written.
-    HistoryWriter(const std::string &path,
-                  std::vector<std::pair<std::string, std::string>> columns,
-                  std::vector<std::string> header_comments = {},
-                  double flush_interval_seconds = 5.0);
+    HistoryWriter(const std::string &path, std::vector<std::pair<std::string, std::string>> columns,
+                  std::vector<std::string> header_comments = {}, double flush_interval_seconds = 5.0);
 
     HistoryWriter(const HistoryWriter &)            = delete;
     HistoryWriter &operator=(const HistoryWriter &) = delete;
@@ -102,8 +100,7 @@ namespace dem::io
   public:
     /// Follow the particles `ids` (duplicates ignored), writing to `path`.
     TrajectoryWriter(const std::string &path, std::vector<std::uint64_t> ids,
-                     std::vector<std::string> header_comments = {},
-                     double flush_interval_seconds = 5.0);
+                     std::vector<std::string> header_comments = {}, double flush_interval_seconds = 5.0);
 
     /// Append the rows of the followed particles of `p` at time `time` [s].
     void write(const ParticleStore<dim> &p, double time);
@@ -118,8 +115,8 @@ namespace dem::io
     const std::vector<std::uint64_t> &ids() const { return followed; }
 
   private:
-    std::vector<std::uint64_t>                   followed;
+    std::vector<std::uint64_t>                     followed;
     std::unordered_map<std::uint64_t, std::size_t> slot_of_id;
-    HistoryWriter                                history;
+    HistoryWriter                                  history;
   };
 } // namespace dem::io

@@ -33,9 +33,9 @@ namespace dem::io
     const char *vels[3]  = {"vx", "vy", "vz"};
     const char *spins[3] = {"wx", "wy", "wz"};
 
-    std::string                line;
-    std::size_t                line_no = 0;
-    std::map<std::string, int> column;
+    std::string                      line;
+    std::size_t                      line_no = 0;
+    std::map<std::string, int>       column;
     std::vector<ParticleRecord<dim>> out;
     while (std::getline(in, line))
       {
@@ -54,9 +54,8 @@ namespace dem::io
             for (const auto &r : required)
               if (!column.count(r))
                 throw std::runtime_error(path + ", line " + std::to_string(line_no) +
-                                         ": the header lacks the column '" + r +
-                                         "' (required: x, y" + (dim == 3 ? ", z" : "") +
-                                         ", radius)");
+                                         ": the header lacks the column '" + r + "' (required: x, y" +
+                                         (dim == 3 ? ", z" : "") + ", radius)");
             continue;
           }
         auto number = [&](const std::string &name, const double fallback) {
@@ -64,21 +63,20 @@ namespace dem::io
           if (it == column.end())
             return fallback;
           if (static_cast<std::size_t>(it->second) >= cells.size() || cells[it->second].empty())
-            throw std::runtime_error(path + ", line " + std::to_string(line_no) +
-                                     ": no value in column '" + name + "'");
+            throw std::runtime_error(path + ", line " + std::to_string(line_no) + ": no value in column '" +
+                                     name + "'");
           try
             {
-              std::size_t used = 0;
-              const double v   = std::stod(cells[it->second], &used);
+              std::size_t  used = 0;
+              const double v    = std::stod(cells[it->second], &used);
               if (used != cells[it->second].size())
                 throw std::invalid_argument("trailing text");
               return v;
             }
           catch (const std::exception &)
             {
-              throw std::runtime_error(path + ", line " + std::to_string(line_no) +
-                                       ", column '" + name + "': expected a number, got '" +
-                                       cells[it->second] + "'");
+              throw std::runtime_error(path + ", line " + std::to_string(line_no) + ", column '" + name +
+                                       "': expected a number, got '" + cells[it->second] + "'");
             }
         };
         ParticleRecord<dim> p;

@@ -35,8 +35,7 @@ namespace dem::io
       /// Take ownership of `id`; throw naming `what` and `path` if it is invalid.
       H5Handle(const hid_t handle, const Closer close_function, const std::string &what,
                const std::string &path)
-        : id(handle)
-        , closer(close_function)
+          : id(handle), closer(close_function)
       {
         if (id < 0)
           fail(what, path);
@@ -45,12 +44,7 @@ namespace dem::io
       H5Handle(const H5Handle &)            = delete;
       H5Handle &operator=(const H5Handle &) = delete;
 
-      H5Handle(H5Handle &&other) noexcept
-        : id(other.id)
-        , closer(other.closer)
-      {
-        other.id = H5I_INVALID_HID;
-      }
+      H5Handle(H5Handle &&other) noexcept : id(other.id), closer(other.closer) { other.id = H5I_INVALID_HID; }
 
       ~H5Handle()
       {
@@ -74,22 +68,20 @@ namespace dem::io
     };
 
     /// Write an array of `dims` elements of `mem_type` as dataset `name`.
-    void write_dataset(const hid_t file, const std::string &name, const hid_t mem_type,
-                       const hid_t file_type, const std::vector<hsize_t> &dims,
-                       const void *data, const std::string &path)
+    void write_dataset(const hid_t file, const std::string &name, const hid_t mem_type, const hid_t file_type,
+                       const std::vector<hsize_t> &dims, const void *data, const std::string &path)
     {
       const std::string what = "writing dataset '" + name + "'";
-      H5Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
-                     H5Sclose, what + " (H5Screate_simple)", path);
-      H5Handle set(H5Dcreate2(file, name.c_str(), file_type, space.get(), H5P_DEFAULT,
-                              H5P_DEFAULT, H5P_DEFAULT),
-                   H5Dclose, what + " (H5Dcreate2)", path);
-      hsize_t n = 1;
+      H5Handle          space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose,
+                              what + " (H5Screate_simple)", path);
+      H5Handle          set(H5Dcreate2(file, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                                       H5P_DEFAULT),
+                            H5Dclose, what + " (H5Dcreate2)", path);
+      hsize_t           n = 1;
       for (const auto d : dims)
         n *= d;
       if (n > 0)
-        check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
-              what + " (H5Dwrite)", path);
+        check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), what + " (H5Dwrite)", path);
       set.close(what + " (H5Dclose)", path);
       space.close(what + " (H5Sclose)", path);
     }
@@ -99,9 +91,8 @@ namespace dem::io
                          const hid_t file_type, const void *value, const std::string &path)
     {
       const std::string what = "writing attribute '" + name + "'";
-      H5Handle space(H5Screate(H5S_SCALAR), H5Sclose, what + " (H5Screate)", path);
-      H5Handle attribute(H5Acreate2(owner, name.c_str(), file_type, space.get(),
-                                    H5P_DEFAULT, H5P_DEFAULT),
+      H5Handle          space(H5Screate(H5S_SCALAR), H5Sclose, what + " (H5Screate)", path);
+      H5Handle attribute(H5Acreate2(owner, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
                          H5Aclose, what + " (H5Acreate2)", path);
       check(H5Awrite(attribute.get(), mem_type, value), what + " (H5Awrite)", path);
       attribute.close(what + " (H5Aclose)", path);
@@ -109,18 +100,16 @@ namespace dem::io
     }
 
     /// Read the scalar attribute `name` of the object `owner`.
-    void read_attribute(const hid_t owner, const std::string &name, const hid_t mem_type,
-                        void *value, const std::string &path)
+    void read_attribute(const hid_t owner, const std::string &name, const hid_t mem_type, void *value,
+                        const std::string &path)
     {
-      const std::string what = "reading attribute '" + name + "'";
+      const std::string what   = "reading attribute '" + name + "'";
       const htri_t      exists = H5Aexists(owner, name.c_str());
       check(exists, what + " (H5Aexists)", path);
       if (exists == 0)
         fail(what + " (no such attribute)", path);
-      H5Handle attribute(H5Aopen(owner, name.c_str(), H5P_DEFAULT), H5Aclose,
-                         what + " (H5Aopen)", path);
-      H5Handle space(H5Aget_space(attribute.get()), H5Sclose, what + " (H5Aget_space)",
-                     path);
+      H5Handle attribute(H5Aopen(owner, name.c_str(), H5P_DEFAULT), H5Aclose, what + " (H5Aopen)", path);
+      H5Handle space(H5Aget_space(attribute.get()), H5Sclose, what + " (H5Aget_space)", path);
       const hssize_t n = H5Sget_simple_extent_npoints(space.get());
       if (n != 1)
         fail(what + " (not a scalar)", path);
@@ -129,17 +118,16 @@ namespace dem::io
 
     /// Open dataset `name` of `file` and check that it has exactly the extents
     /// `dims`.
-    H5Handle open_dataset(const hid_t file, const std::string &name,
-                          const std::vector<hsize_t> &dims, const std::string &path)
+    H5Handle open_dataset(const hid_t file, const std::string &name, const std::vector<hsize_t> &dims,
+                          const std::string &path)
     {
       const std::string what   = "reading dataset '" + name + "'";
       const htri_t      exists = H5Lexists(file, name.c_str(), H5P_DEFAULT);
       check(exists, what + " (H5Lexists)", path);
       if (exists == 0)
         fail(what + " (no such dataset)", path);
-      H5Handle set(H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose,
-                   what + " (H5Dopen2)", path);
-      H5Handle space(H5Dget_space(set.get()), H5Sclose, what + " (H5Dget_space)", path);
+      H5Handle  set(H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose, what + " (H5Dopen2)", path);
+      H5Handle  space(H5Dget_space(set.get()), H5Sclose, what + " (H5Dget_space)", path);
       const int rank = H5Sget_simple_extent_ndims(space.get());
       check(rank, what + " (H5Sget_simple_extent_ndims)", path);
       std::vector<hsize_t> actual(static_cast<std::size_t>(rank));
@@ -211,23 +199,12 @@ namespace dem::io
       for (const char c : s)
         switch (c)
           {
-            case '&':
-              out += "&amp;";
-              break;
-            case '<':
-              out += "&lt;";
-              break;
-            case '>':
-              out += "&gt;";
-              break;
-            case '"':
-              out += "&quot;";
-              break;
-            case '\'':
-              out += "&apos;";
-              break;
-            default:
-              out += c;
+          case '&': out += "&amp;"; break;
+          case '<': out += "&lt;"; break;
+          case '>': out += "&gt;"; break;
+          case '"': out += "&quot;"; break;
+          case '\'': out += "&apos;"; break;
+          default: out += c;
           }
       return out;
     }
@@ -241,28 +218,26 @@ namespace dem::io
     }
 
     /// One HDF5 DataItem element.
-    std::string data_item(const std::string &dimensions, const std::string &number_type,
-                          const int precision, const std::string &file_name,
-                          const std::string &dataset, const std::string &indent)
+    std::string data_item(const std::string &dimensions, const std::string &number_type, const int precision,
+                          const std::string &file_name, const std::string &dataset, const std::string &indent)
     {
-      return indent + "<DataItem Dimensions=\"" + dimensions + "\" NumberType=\"" +
-             number_type + "\" Precision=\"" + std::to_string(precision) +
-             "\" Format=\"HDF\">" + xml_escape(file_name) + ":/" + dataset +
-             "</DataItem>\n";
+      return indent + "<DataItem Dimensions=\"" + dimensions + "\" NumberType=\"" + number_type +
+             "\" Precision=\"" + std::to_string(precision) + "\" Format=\"HDF\">" + xml_escape(file_name) +
+             ":/" + dataset + "</DataItem>\n";
     }
 
     /// Create `path` through a temporary file: `fill(file)` writes the datasets,
     /// then time and step attributes are added, the file is closed and renamed.
     /// On failure the temporary is removed and `path` is left as it was.
     template <typename Fill>
-    void write_hdf5_atomically(const std::string &path, const double time,
-                               const std::uint64_t step, Fill &&fill)
+    void write_hdf5_atomically(const std::string &path, const double time, const std::uint64_t step,
+                               Fill &&fill)
     {
       const std::string tmp = temporary_path_for(path);
       try
         {
-          H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
-                        H5Fclose, "creating HDF5 temporary '" + tmp + "' (H5Fcreate)", path);
+          H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+                        "creating HDF5 temporary '" + tmp + "' (H5Fcreate)", path);
           fill(file.get());
           write_attribute(file.get(), "time", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, &time, path);
           write_attribute(file.get(), "step", H5T_NATIVE_UINT64, H5T_STD_U64LE, &step, path);
@@ -279,10 +254,8 @@ namespace dem::io
   } // namespace
 
   template <int dim>
-  SnapshotWriter<dim>::SnapshotWriter(const std::string &output_directory,
-                                      const std::string &file_basename)
-    : directory(output_directory)
-    , basename(file_basename)
+  SnapshotWriter<dim>::SnapshotWriter(const std::string &output_directory, const std::string &file_basename)
+      : directory(output_directory), basename(file_basename)
   {
     if (basename.empty() || basename.find_first_of("/:\\") != std::string::npos)
       throw std::invalid_argument("demfem io: SnapshotWriter basename '" + basename +
@@ -290,8 +263,8 @@ namespace dem::io
     std::error_code ec;
     std::filesystem::create_directories(directory.empty() ? "." : directory, ec);
     if (ec)
-      throw std::runtime_error("demfem io: creating snapshot directory failed for '" +
-                               directory + "': " + ec.message());
+      throw std::runtime_error("demfem io: creating snapshot directory failed for '" + directory +
+                               "': " + ec.message());
   }
 
   template <int dim>
@@ -309,25 +282,24 @@ namespace dem::io
   }
 
   template <int dim>
-  void SnapshotWriter<dim>::write(const ParticleStore<dim> &p, const double time,
-                                  const std::uint64_t step)
+  void SnapshotWriter<dim>::write(const ParticleStore<dim> &p, const double time, const std::uint64_t step)
   {
     const std::size_t n = p.size();
     // A second snapshot at the same time replaces the first: a time series with
     // two grids at one time shows nothing at that time in ParaView.
     const bool        again = !entries.empty() && entries.back().time == time;
     const std::string path  = snapshot_path(entries.size() - (again ? 1 : 0));
-    if (p.position.size() != n || p.velocity.size() != n || p.spin.size() != n ||
-        p.force.size() != n || p.id.size() != n || p.material.size() != n)
+    if (p.position.size() != n || p.velocity.size() != n || p.spin.size() != n || p.force.size() != n ||
+        p.id.size() != n || p.material.size() != n)
       throw std::runtime_error("demfem io: writing snapshot failed for '" + path +
                                "': the particle arrays have different sizes");
 
-    const std::vector<double> position = pack3(p.position);
-    const std::vector<double> velocity = pack3(p.velocity);
-    const std::vector<double> spin     = pack3(p.spin);
-    const std::vector<double> force    = pack3(p.force);
+    const std::vector<double>       position = pack3(p.position);
+    const std::vector<double>       velocity = pack3(p.velocity);
+    const std::vector<double>       spin     = pack3(p.spin);
+    const std::vector<double>       force    = pack3(p.force);
     const std::vector<std::int32_t> material(p.material.begin(), p.material.end());
-    std::vector<std::int64_t> connectivity(n);
+    std::vector<std::int64_t>       connectivity(n);
     for (std::size_t i = 0; i < n; ++i)
       connectivity[i] = static_cast<std::int64_t>(i);
     // The clump of each pebble (ParaView colours by it), -1 for a free particle.
@@ -338,32 +310,24 @@ namespace dem::io
           clump[i] = static_cast<std::int64_t>(p.clump[i]);
 
     write_hdf5_atomically(path, time, step, [&](const hid_t f) {
-        const hsize_t nn = n;
-        write_dataset(f, "position", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {nn, 3},
-                      position.data(), path);
-        write_dataset(f, "radius", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {nn},
-                      p.radius.data(), path);
-        write_dataset(f, "velocity", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {nn, 3},
-                      velocity.data(), path);
-        write_dataset(f, "spin", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {nn, 3}, spin.data(),
-                      path);
-        write_dataset(f, "force", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {nn, 3},
-                      force.data(), path);
-        write_dataset(f, "id", H5T_NATIVE_UINT64, H5T_STD_U64LE, {nn}, p.id.data(), path);
-        write_dataset(f, "material", H5T_NATIVE_INT32, H5T_STD_I32LE, {nn},
-                      material.data(), path);
-        write_dataset(f, "connectivity", H5T_NATIVE_INT64, H5T_STD_I64LE, {nn},
-                      connectivity.data(), path);
-        write_dataset(f, "clump", H5T_NATIVE_INT64, H5T_STD_I64LE, {nn}, clump.data(), path);
+      const hsize_t nn = n;
+      write_dataset(f, "position", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {nn, 3}, position.data(), path);
+      write_dataset(f, "radius", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {nn}, p.radius.data(), path);
+      write_dataset(f, "velocity", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {nn, 3}, velocity.data(), path);
+      write_dataset(f, "spin", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {nn, 3}, spin.data(), path);
+      write_dataset(f, "force", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {nn, 3}, force.data(), path);
+      write_dataset(f, "id", H5T_NATIVE_UINT64, H5T_STD_U64LE, {nn}, p.id.data(), path);
+      write_dataset(f, "material", H5T_NATIVE_INT32, H5T_STD_I32LE, {nn}, material.data(), path);
+      write_dataset(f, "connectivity", H5T_NATIVE_INT64, H5T_STD_I64LE, {nn}, connectivity.data(), path);
+      write_dataset(f, "clump", H5T_NATIVE_INT64, H5T_STD_I64LE, {nn}, clump.data(), path);
 
-        const std::int32_t dimension = dim;
-        write_attribute(f, "dimension", H5T_NATIVE_INT32, H5T_STD_I32LE, &dimension, path);
-      });
+      const std::int32_t dimension = dim;
+      write_attribute(f, "dimension", H5T_NATIVE_INT32, H5T_STD_I32LE, &dimension, path);
+    });
 
     if (again)
       entries.pop_back();
-    entries.push_back(
-      {std::filesystem::path(path).filename().string(), time, step, n});
+    entries.push_back({std::filesystem::path(path).filename().string(), time, step, n});
     write_file_atomically(xdmf_path(), xdmf_text());
   }
 
@@ -380,19 +344,16 @@ namespace dem::io
     const std::string in = "          ";
     for (const Entry &e : entries)
       {
-        const std::string n  = std::to_string(e.n_particles);
-        const std::string n3 = n + " 3";
-        const std::string stem =
-          std::filesystem::path(e.file_name).stem().string(); // without ".h5"
+        const std::string n    = std::to_string(e.n_particles);
+        const std::string n3   = n + " 3";
+        const std::string stem = std::filesystem::path(e.file_name).stem().string(); // without ".h5"
         x << "      <Grid Name=\"" << xml_escape(stem) << "\" GridType=\"Uniform\">\n"
           << "        <Time Value=\"" << exact(e.time) << "\"/>\n"
           << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
           << "\" NodesPerElement=\"1\">\n"
-          << data_item(n, "Int", 8, e.file_name, "connectivity", in)
-          << "        </Topology>\n"
+          << data_item(n, "Int", 8, e.file_name, "connectivity", in) << "        </Topology>\n"
           << "        <Geometry GeometryType=\"XYZ\">\n"
-          << data_item(n3, "Float", 8, e.file_name, "position", in)
-          << "        </Geometry>\n";
+          << data_item(n3, "Float", 8, e.file_name, "position", in) << "        </Geometry>\n";
         struct Field
         {
           const char *name;
@@ -411,8 +372,7 @@ namespace dem::io
         for (const Field &f : fields)
           x << "        <Attribute Name=\"" << f.name << "\" AttributeType=\"" << f.type
             << "\" Center=\"Node\">\n"
-            << data_item(f.vector ? n3 : n, f.number_type, f.precision, e.file_name,
-                         f.name, in)
+            << data_item(f.vector ? n3 : n, f.number_type, f.precision, e.file_name, f.name, in)
             << "        </Attribute>\n";
         x << "      </Grid>\n";
       }
@@ -427,8 +387,8 @@ namespace dem::io
     std::error_code ec;
     if (!std::filesystem::is_regular_file(h5_path, ec))
       fail("opening snapshot (no such file)", h5_path);
-    H5Handle file(H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
-                  "opening snapshot (H5Fopen)", h5_path);
+    H5Handle       file(H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+                        "opening snapshot (H5Fopen)", h5_path);
     SnapshotHeader header;
     std::int32_t   dimension = 0;
     read_attribute(file.get(), "time", H5T_NATIVE_DOUBLE, &header.time, h5_path);
@@ -440,10 +400,9 @@ namespace dem::io
     check(exists, "reading dataset 'radius' (H5Lexists)", h5_path);
     if (exists == 0)
       fail("reading dataset 'radius' (no such dataset)", h5_path);
-    H5Handle set(H5Dopen2(file.get(), "radius", H5P_DEFAULT), H5Dclose,
-                 "reading dataset 'radius' (H5Dopen2)", h5_path);
-    H5Handle space(H5Dget_space(set.get()), H5Sclose,
-                   "reading dataset 'radius' (H5Dget_space)", h5_path);
+    H5Handle set(H5Dopen2(file.get(), "radius", H5P_DEFAULT), H5Dclose, "reading dataset 'radius' (H5Dopen2)",
+                 h5_path);
+    H5Handle space(H5Dget_space(set.get()), H5Sclose, "reading dataset 'radius' (H5Dget_space)", h5_path);
     if (H5Sget_simple_extent_ndims(space.get()) != 1)
       fail("reading dataset 'radius' (not one-dimensional)", h5_path);
     hsize_t n = 0;
@@ -458,18 +417,18 @@ namespace dem::io
   {
     const SnapshotHeader header = read_snapshot_header(h5_path);
     if (header.dimension != dim)
-      fail("reading snapshot (its dimension " + std::to_string(header.dimension) +
-             " differs from " + std::to_string(dim) + ")",
+      fail("reading snapshot (its dimension " + std::to_string(header.dimension) + " differs from " +
+               std::to_string(dim) + ")",
            h5_path);
     const std::size_t n  = header.n_particles;
     const hsize_t     nn = n;
 
-    H5Handle file(H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
-                  "opening snapshot (H5Fopen)", h5_path);
+    H5Handle    file(H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+                     "opening snapshot (H5Fopen)", h5_path);
     const hid_t f = file.get();
 
-    std::vector<double> position(3 * n), velocity(3 * n), spin(3 * n), force(3 * n);
-    std::vector<double> radius(n);
+    std::vector<double>        position(3 * n), velocity(3 * n), spin(3 * n), force(3 * n);
+    std::vector<double>        radius(n);
     std::vector<std::uint64_t> id(n);
     std::vector<std::int32_t>  material(n);
     read_dataset(f, "position", H5T_NATIVE_DOUBLE, {nn, 3}, position.data(), h5_path);
@@ -483,9 +442,7 @@ namespace dem::io
 
     for (const auto m : material)
       if (m < 0 || m > std::numeric_limits<std::uint16_t>::max())
-        fail("reading dataset 'material' (index " + std::to_string(m) +
-               " outside 0..65535)",
-             h5_path);
+        fail("reading dataset 'material' (index " + std::to_string(m) + " outside 0..65535)", h5_path);
 
     using V = typename ParticleStore<dim>::VectorType;
     using R = typename ParticleStore<dim>::RotationType;
@@ -513,7 +470,7 @@ namespace dem::io
   template <int dim>
   ContactSnapshotWriter<dim>::ContactSnapshotWriter(const std::string &output_directory,
                                                     const std::string &name)
-    : directory(output_directory), basename(name)
+      : directory(output_directory), basename(name)
   {
     if (basename.empty() || basename.find_first_of("/:\\") != std::string::npos)
       throw std::invalid_argument("demfem io: bad contact snapshot basename '" + basename + "'");
@@ -528,8 +485,7 @@ namespace dem::io
     const bool        again = !entries.empty() && entries.back().time == time; // replaces
     char              number[16];
     std::snprintf(number, sizeof(number), "%06zu", entries.size() - (again ? 1 : 0));
-    const std::string path =
-      (std::filesystem::path(directory) / (basename + "_" + number + ".h5")).string();
+    const std::string path = (std::filesystem::path(directory) / (basename + "_" + number + ".h5")).string();
     // Two points per contact; the line cells join points 2k and 2k+1.
     std::vector<Vector<dim>> points;
     points.reserve(2 * m);
@@ -544,15 +500,12 @@ namespace dem::io
     for (std::size_t k = 0; k < 2 * m; ++k)
       connectivity[k] = static_cast<std::int64_t>(k);
     write_hdf5_atomically(path, time, step, [&](const hid_t f) {
-        const hsize_t mm = m;
-        write_dataset(f, "position", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {2 * mm, 3},
-                      position.data(), path);
-        write_dataset(f, "connectivity", H5T_NATIVE_INT64, H5T_STD_I64LE, {mm, 2},
-                      connectivity.data(), path);
-        write_dataset(f, "force", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {mm, 3}, force.data(), path);
-        write_dataset(f, "normal force", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {mm},
-                      c.normal_force.data(), path);
-      });
+      const hsize_t mm = m;
+      write_dataset(f, "position", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {2 * mm, 3}, position.data(), path);
+      write_dataset(f, "connectivity", H5T_NATIVE_INT64, H5T_STD_I64LE, {mm, 2}, connectivity.data(), path);
+      write_dataset(f, "force", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {mm, 3}, force.data(), path);
+      write_dataset(f, "normal force", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {mm}, c.normal_force.data(), path);
+    });
     if (again)
       entries.pop_back();
     entries.push_back({std::filesystem::path(path).filename().string(), time, m});
@@ -572,19 +525,16 @@ namespace dem::io
           << "\" NodesPerElement=\"2\">\n"
           << data_item(n + " 2", "Int", 8, e.file_name, "connectivity", in)
           << "        </Topology>\n        <Geometry GeometryType=\"XYZ\">\n"
-          << data_item(std::to_string(2 * e.n_contacts) + " 3", "Float", 8, e.file_name,
-                       "position", in)
+          << data_item(std::to_string(2 * e.n_contacts) + " 3", "Float", 8, e.file_name, "position", in)
           << "        </Geometry>\n"
           << "        <Attribute Name=\"force\" AttributeType=\"Vector\" Center=\"Cell\">\n"
-          << data_item(n + " 3", "Float", 8, e.file_name, "force", in)
-          << "        </Attribute>\n"
+          << data_item(n + " 3", "Float", 8, e.file_name, "force", in) << "        </Attribute>\n"
           << "        <Attribute Name=\"normal force\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
           << data_item(n, "Float", 8, e.file_name, "normal force", in)
           << "        </Attribute>\n      </Grid>\n";
       }
     x << "    </Grid>\n  </Domain>\n</Xdmf>\n";
-    write_file_atomically((std::filesystem::path(directory) / (basename + ".xdmf")).string(),
-                          x.str());
+    write_file_atomically((std::filesystem::path(directory) / (basename + ".xdmf")).string(), x.str());
   }
 
   template class ContactSnapshotWriter<2>;

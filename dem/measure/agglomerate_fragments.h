@@ -47,7 +47,8 @@ namespace dem
     for (std::size_t i = 0; i < p.size(); ++i)
       if (map.of(p.id[i]) != AgglomerateMap::none)
         order.push_back(i);
-    std::sort(order.begin(), order.end(), [&](const std::size_t a, const std::size_t b) { return p.id[a] < p.id[b]; });
+    std::sort(order.begin(), order.end(),
+              [&](const std::size_t a, const std::size_t b) { return p.id[a] < p.id[b]; });
     // Position in `order` of each local index.
     std::vector<std::size_t> rank(p.size(), order.size());
     for (std::size_t k = 0; k < order.size(); ++k)
@@ -121,7 +122,8 @@ namespace dem
     std::vector<Fragment>    whole(map.n_agglomerates());
     std::vector<std::size_t> order(p.size());
     std::iota(order.begin(), order.end(), std::size_t(0));
-    std::sort(order.begin(), order.end(), [&](const std::size_t a, const std::size_t b) { return p.id[a] < p.id[b]; });
+    std::sort(order.begin(), order.end(),
+              [&](const std::size_t a, const std::size_t b) { return p.id[a] < p.id[b]; });
     for (const std::size_t i : order)
       {
         const auto a = map.of(p.id[i]);
@@ -132,7 +134,8 @@ namespace dem
         whole[a].volume += Dimension<dim>::volume(p.radius[i]);
         whole[a].mass += p.mass[i];
       }
-    whole.erase(std::remove_if(whole.begin(), whole.end(), [](const Fragment &f) { return f.n_pebbles == 0; }),
+    whole.erase(std::remove_if(whole.begin(), whole.end(),
+                               [](const Fragment &f) { return f.n_pebbles == 0; }),
                 whole.end());
     return fragment_gradation<dim>(whole);
   }

@@ -65,21 +65,19 @@ namespace dem
     /// `lower_size`: Hardin's lower size [m]; `minimum_size`: d_m of Einav's
     /// ultimate gradation [m], below the largest particle; `fractal_dimension`
     /// of that gradation. Throws std::invalid_argument for bad sizes.
-    BreakageMonitor(const Simulation<dim> &sim, const double minimum_size,
-                    const double lower_size = 0.074e-3, const double fractal_dimension = 2.5)
-      : BreakageMonitor(particle_gradation(sim), &particle_gradation<dim>, minimum_size, lower_size,
-                        fractal_dimension)
-    {}
+    BreakageMonitor(const Simulation<dim> &sim, const double minimum_size, const double lower_size = 0.074e-3,
+                    const double fractal_dimension = 2.5)
+        : BreakageMonitor(particle_gradation(sim), &particle_gradation<dim>, minimum_size, lower_size,
+                          fractal_dimension)
+    {
+    }
 
     /// Against the gradation `initial`, measuring the gradation `gradation`
     /// gives (the same kind of curve as `initial`); the sizes as above.
     BreakageMonitor(GradationCurve initial, Gradation gradation, const double minimum_size,
                     const double lower_size = 0.074e-3, const double fractal_dimension = 2.5)
-      : initial_(std::move(initial))
-      , gradation_(std::move(gradation))
-      , minimum_size_(minimum_size)
-      , lower_size_(lower_size)
-      , fractal_dimension_(fractal_dimension)
+        : initial_(std::move(initial)), gradation_(std::move(gradation)), minimum_size_(minimum_size),
+          lower_size_(lower_size), fractal_dimension_(fractal_dimension)
     {
       // Checks the sizes once, here, rather than at the first measurement.
       hardin_relative_breakage(initial_, initial_, lower_size_);
@@ -92,7 +90,7 @@ namespace dem
       BreakageState        s;
       s.broken_bond_fraction = broken_bond_fraction(sim);
       s.relative_breakage    = hardin_relative_breakage(initial_, now, lower_size_);
-      s.breakage_index = einav_breakage_index(initial_, now, minimum_size_, fractal_dimension_);
+      s.breakage_index       = einav_breakage_index(initial_, now, minimum_size_, fractal_dimension_);
       return s;
     }
 

@@ -13,8 +13,8 @@ namespace dem
   io::ContactChains<dim> force_chains(const Simulation<dim> &sim)
   {
     io::ContactChains<dim> out;
-    const auto            &p = sim.particles;
-    const auto            &c = sim.contacts();
+    const auto            &p     = sim.particles;
+    const auto            &c     = sim.contacts();
     const auto            &force = c.pair_forces();
     for (std::size_t k = 0; k < c.size(); ++k)
       if (c.touching[k])

@@ -14,8 +14,7 @@ namespace dem
     std::vector<std::size_t> order(sizes.size());
     std::iota(order.begin(), order.end(), std::size_t(0));
     for (std::size_t k = 0; k < sizes.size(); ++k)
-      if (!(sizes[k] > 0) || !(weights[k] > 0) || !std::isfinite(sizes[k]) ||
-          !std::isfinite(weights[k]))
+      if (!(sizes[k] > 0) || !(weights[k] > 0) || !std::isfinite(sizes[k]) || !std::isfinite(weights[k]))
         throw std::invalid_argument("a gradation's sizes and weights must be positive");
     std::sort(order.begin(), order.end(), [&](const std::size_t a, const std::size_t b) {
       return sizes[a] < sizes[b] || (sizes[a] == sizes[b] && weights[a] < weights[b]);
@@ -67,19 +66,19 @@ namespace dem
     if (!(lower_size > 0))
       throw std::invalid_argument("Hardin's relative breakage: the lower size must be positive");
     // Above the largest size of both curves b = 0: the integrals end there.
-    const double top = std::max(initial.max_size(), current.max_size());
+    const double top  = std::max(initial.max_size(), current.max_size());
     const double span = top > lower_size ? std::log(top / lower_size) : 0.0;
     // int b dlogD = span - int passing dlogD.
     const double potential = span - initial.integral_log(lower_size, top);
     if (!(potential > 0))
       throw std::invalid_argument(
-        "Hardin's relative breakage: the initial gradation has no grain above the lower size");
+          "Hardin's relative breakage: the initial gradation has no grain above the lower size");
     const double total = current.integral_log(lower_size, top) - initial.integral_log(lower_size, top);
     return total / potential;
   }
 
-  double ultimate_fractal_passing(const double d, const double minimum_size,
-                                  const double maximum_size, const double fractal_dimension)
+  double ultimate_fractal_passing(const double d, const double minimum_size, const double maximum_size,
+                                  const double fractal_dimension)
   {
     if (d <= minimum_size)
       return 0.0;
@@ -102,8 +101,8 @@ namespace dem
     // int_{d_m}^{d_M} F_u dlog d in closed form, with int d^a dlog d = d^a / a:
     // [(d_M^a - d_m^a) / a - d_m^a log(d_M / d_m)] / (d_M^a - d_m^a).
     const double a = 3.0 - fractal_dimension, pm = std::pow(d_m, a), pM = std::pow(d_M, a);
-    const double ultimate = ((pM - pm) / a - pm * std::log(d_M / d_m)) / (pM - pm);
-    const double f0       = initial.integral_log(d_m, d_M);
+    const double ultimate  = ((pM - pm) / a - pm * std::log(d_M / d_m)) / (pM - pm);
+    const double f0        = initial.integral_log(d_m, d_M);
     const double potential = ultimate - f0;
     if (!(potential > 0))
       throw std::invalid_argument("Einav's breakage index: the initial gradation is not coarser "

@@ -38,9 +38,8 @@ namespace dem
   } // namespace
 
   template <int dim>
-  MeasurementRegion<dim>::MeasurementRegion(std::string name, const Vector<dim> &centre,
-                                            const double radius)
-    : name_(std::move(name)), centre_(centre), radius_(radius)
+  MeasurementRegion<dim>::MeasurementRegion(std::string name, const Vector<dim> &centre, const double radius)
+      : name_(std::move(name)), centre_(centre), radius_(radius)
   {
     if (!(radius > 0))
       throw std::invalid_argument("measurement region '" + name_ + "': the radius must be > 0");
@@ -57,7 +56,7 @@ namespace dem
   RegionMeasurement<dim> MeasurementRegion<dim>::measure(const Simulation<dim> &sim) const
   {
     using Tensor        = typename RegionMeasurement<dim>::Tensor;
-    const auto &p       = sim.particles;
+    const auto  &p      = sim.particles;
     const double r2     = radius_ * radius_;
     auto         inside = [&](const Vector<dim> &x) { return (x - centre_).squaredNorm() <= r2; };
 
@@ -84,10 +83,10 @@ namespace dem
     mean_v /= static_cast<double>(m.n_particles);
 
     // Contact sums: sum_c (x_c - x_p) F_c over the particles inside.
-    Tensor      moment_sum = Tensor::Zero();
+    Tensor      moment_sum         = Tensor::Zero();
     std::size_t contacts_of_inside = 0;
-    const auto &c = sim.contacts();
-    const auto &force = c.pair_forces();
+    const auto &c                  = sim.contacts();
+    const auto &force              = c.pair_forces();
     for (std::size_t k = 0; k < c.size(); ++k)
       {
         if (!c.touching[k])
@@ -140,8 +139,8 @@ namespace dem
         }
     if (m.n_particles > static_cast<std::size_t>(dim) && std::abs(xx.determinant()) > 0)
       {
-        const Tensor l  = vx * xx.inverse();
-        m.strain_rate   = -0.5 * (l + l.transpose()); // compression positive
+        const Tensor l = vx * xx.inverse();
+        m.strain_rate  = -0.5 * (l + l.transpose()); // compression positive
       }
     return m;
   }

@@ -21,8 +21,7 @@ namespace dem
   } // namespace
 
   template <int dim>
-  std::array<long, dim> NeighbourSearch<dim>::cell_coordinates(const Level &level,
-                                                               const Vector<dim> &x) const
+  std::array<long, dim> NeighbourSearch<dim>::cell_coordinates(const Level &level, const Vector<dim> &x) const
   {
     std::array<long, dim> c{};
     for (int d = 0; d < dim; ++d)
@@ -43,8 +42,7 @@ namespace dem
 
   template <int dim>
   void NeighbourSearch<dim>::build(const std::vector<Vector<dim>> &position,
-                                   const std::vector<double> &radius, const double skin,
-                                   PairIndex &pairs)
+                                   const std::vector<double> &radius, const double skin, PairIndex &pairs)
   {
     const std::size_t n = position.size();
     if (n >= std::numeric_limits<std::uint32_t>::max())
@@ -91,10 +89,9 @@ namespace dem
     levels_.resize(level_count.size());
     for (std::size_t l = 0; l < levels_.size(); ++l)
       {
-        Level &level    = levels_[l];
-        level.cell_size = h0 * std::ldexp(1.0, static_cast<int>(l));
-        const std::size_t budget =
-          std::max(min_cell_budget, max_cells_per_particle * level_count[l]);
+        Level &level             = levels_[l];
+        level.cell_size          = h0 * std::ldexp(1.0, static_cast<int>(l));
+        const std::size_t budget = std::max(min_cell_budget, max_cells_per_particle * level_count[l]);
         for (;;)
           {
             // Counted in floating point: for a far-flung assembly the product
@@ -102,8 +99,7 @@ namespace dem
             double total = 1;
             for (int d = 0; d < dim; ++d)
               {
-                level.n_cells[d] =
-                  static_cast<long>(std::floor((upper[d] - lower[d]) / level.cell_size)) + 1;
+                level.n_cells[d] = static_cast<long>(std::floor((upper[d] - lower[d]) / level.cell_size)) + 1;
                 total *= static_cast<double>(level.n_cells[d]);
               }
             if (total <= budget)
@@ -125,7 +121,7 @@ namespace dem
       }
     for (std::size_t p = 0; p < n; ++p)
       {
-        Level &level  = levels_[level_of_[p]];
+        Level &level   = levels_[level_of_[p]];
         cell_index_[p] = static_cast<std::uint32_t>(cell_of(level, position[p]));
         ++level.cell_start[cell_index_[p] + 1];
         level.max_radius = std::max(level.max_radius, radius[p]);
@@ -142,7 +138,7 @@ namespace dem
         fill[l].assign(levels_[l].cell_start.begin(), levels_[l].cell_start.end() - 1);
       for (std::size_t p = 0; p < n; ++p)
         {
-          const auto l = level_of_[p];
+          const auto l                                    = level_of_[p];
           levels_[l].particles[fill[l][cell_index_[p]]++] = static_cast<std::uint32_t>(p);
         }
     }
@@ -160,7 +156,7 @@ namespace dem
     std::vector<std::vector<std::uint32_t>> found_by_thread;
     // The forward half of the neighbour cells: offsets in {-1, 0, 1}^dim
     // whose last nonzero component (the slowest axis) is +1.
-    constexpr int n_forward_offsets = dim == 2 ? 4 : 13;
+    constexpr int                                       n_forward_offsets = dim == 2 ? 4 : 13;
     std::array<std::array<int, dim>, n_forward_offsets> forward_offsets{};
     for (int code = 0, f = 0; code < (dim == 2 ? 9 : 27); ++code)
       {
@@ -187,15 +183,15 @@ namespace dem
         if (found.size() < used + 2 * more)
           {
             const std::size_t size = std::max(
-              {found.capacity(), found.size() + found.size() / 4, used + 2 * more + 4096});
+                {found.capacity(), found.size() + found.size() / 4, used + 2 * more + 4096});
             found.reserve(size); // (resize alone would double the capacity)
             found.resize(size);
           }
       };
       // The candidates q of particle p (at x, radius rp) in [begin, end) of
       // a level's particles.
-      const auto visit = [&](const std::uint32_t p, const Vector<dim> &x, const double rp,
-                             const Level &level, const std::uint32_t begin, const std::uint32_t end) {
+      const auto visit = [&](const std::uint32_t p, const Vector<dim> &x, const double rp, const Level &level,
+                             const std::uint32_t begin, const std::uint32_t end) {
         room(end - begin);
         std::uint32_t *out = found.data();
         for (std::uint32_t k = begin; k < end; ++k)
@@ -270,11 +266,11 @@ namespace dem
                   std::array<long, dim> lo, hi;
                   for (int d = 0; d < dim; ++d)
                     {
-                      lo[d] = std::max(0L, static_cast<long>(std::floor((x[d] - reach - lower_[d]) /
-                                                                        level.cell_size)));
+                      lo[d] = std::max(0L, static_cast<long>(
+                                               std::floor((x[d] - reach - lower_[d]) / level.cell_size)));
                       hi[d] = std::min(level.n_cells[d] - 1,
-                                       static_cast<long>(std::floor((x[d] + reach - lower_[d]) /
-                                                                    level.cell_size)));
+                                       static_cast<long>(
+                                           std::floor((x[d] + reach - lower_[d]) / level.cell_size)));
                     }
                   const auto cells = [&](const long cell) {
                     visit(p, x, rp, level, level.cell_start[cell], level.cell_start[cell + 1]);
@@ -315,8 +311,8 @@ namespace dem
       for (const auto &f : found_by_thread)
         for (std::size_t k = 0; k < f.size(); k += 2)
           {
-            const std::uint32_t i = std::min(f[k], f[k + 1]);
-            const std::uint32_t j = std::max(f[k], f[k + 1]);
+            const std::uint32_t i   = std::min(f[k], f[k + 1]);
+            const std::uint32_t j   = std::max(f[k], f[k + 1]);
             pairs.column[fill[i]++] = j;
           }
     }
@@ -337,19 +333,19 @@ namespace dem
   }
 
   template <int dim>
-  std::vector<std::uint32_t>
-  NeighbourSearch<dim>::cell_order(const std::vector<Vector<dim>> &position,
-                                   const std::vector<double> &radius, const double skin)
+  std::vector<std::uint32_t> NeighbourSearch<dim>::cell_order(const std::vector<Vector<dim>> &position,
+                                                              const std::vector<double>      &radius,
+                                                              const double                    skin)
   {
     const std::size_t          n = position.size();
     std::vector<std::uint32_t> order(n);
     if (n == 0)
       return order;
     NeighbourSearch<dim> grid;
-    grid.lower_         = position[0];
-    Vector<dim> upper   = position[0];
-    double      r_min   = radius[0];
-    double      r_max   = radius[0];
+    grid.lower_       = position[0];
+    Vector<dim> upper = position[0];
+    double      r_min = radius[0];
+    double      r_max = radius[0];
     for (std::size_t p = 1; p < n; ++p)
       {
         grid.lower_ = grid.lower_.cwiseMin(position[p]);
@@ -364,8 +360,8 @@ namespace dem
         double cells = 1; // in floating point, as in build()
         for (int d = 0; d < dim; ++d)
           {
-            level.n_cells[d] =
-              static_cast<long>(std::floor((upper[d] - grid.lower_[d]) / level.cell_size)) + 1;
+            level.n_cells[d] = static_cast<long>(std::floor((upper[d] - grid.lower_[d]) / level.cell_size)) +
+                               1;
             cells *= static_cast<double>(level.n_cells[d]);
           }
         if (cells <= std::max(min_cell_budget, max_cells_per_particle * n))
@@ -392,11 +388,11 @@ namespace dem
     if constexpr (dim == 3)
       if (level.n_cells[others[0]] < level.n_cells[others[1]])
         std::swap(others[0], others[1]); // others[0] slower, others[1] fastest
-    const double length  = upper[axis] - grid.lower_[axis];
+    const double length = upper[axis] - grid.lower_[axis];
     // (No more slabs than cells along the axis: the grid's cell budget holds.)
-    long n_slabs = static_cast<long>(std::min(std::floor(length / (2.0 * r_max + skin)),
-                                              static_cast<double>(level.n_cells[axis])));
-    n_slabs      = std::max(1L, n_slabs);
+    long n_slabs = static_cast<long>(
+        std::min(std::floor(length / (2.0 * r_max + skin)), static_cast<double>(level.n_cells[axis])));
+    n_slabs = std::max(1L, n_slabs);
     if (n_slabs >= 16)
       n_slabs -= n_slabs % 4;
     const double slab_width = length / static_cast<double>(n_slabs);
@@ -411,10 +407,10 @@ namespace dem
         const auto   c      = grid.cell_coordinates(level, position[p]);
         const double along  = slab_width > 0 ? (position[p][axis] - grid.lower_[axis]) / slab_width : 0.0;
         const long   slab   = std::clamp(static_cast<long>(std::floor(along)), 0L, n_slabs - 1);
-        const long   in_row = std::clamp(
-          static_cast<long>(std::floor((along - static_cast<double>(slab)) * slab_width / level.cell_size)),
-          0L, n_rows - 1);
-        long key = slab;
+        const long   in_row = std::clamp(static_cast<long>(std::floor((along - static_cast<double>(slab)) *
+                                                                      slab_width / level.cell_size)),
+                                         0L, n_rows - 1);
+        long         key    = slab;
         for (const int d : others)
           key = key * level.n_cells[d] + c[d];
         key     = key * n_rows + in_row;

@@ -45,8 +45,8 @@ namespace dem
   {
   public:
     /// Build `pairs` for the given positions and radii.
-    void build(const std::vector<Vector<dim>> &position, const std::vector<double> &radius,
-               double skin, PairIndex &pairs);
+    void build(const std::vector<Vector<dim>> &position, const std::vector<double> &radius, double skin,
+               PairIndex &pairs);
 
     /// An ordering of the particles by cell of a grid of the smallest particles'
     /// size (for memory locality): order[k] is the index of the particle to put at k.
@@ -62,7 +62,7 @@ namespace dem
   private:
     struct Level
     {
-      double                     cell_size = 0;
+      double                     cell_size  = 0;
       double                     max_radius = 0;
       std::array<long, dim>      n_cells{};
       std::vector<std::uint32_t> cell_start; // size n_cells + 1
@@ -74,9 +74,9 @@ namespace dem
     /// The cell of x as one index, x fastest.
     long cell_of(const Level &level, const Vector<dim> &x) const;
 
-    std::vector<Level>         levels_;
-    std::vector<std::uint8_t>  level_of_;
-    Vector<dim>                lower_;
+    std::vector<Level>        levels_;
+    std::vector<std::uint8_t> level_of_;
+    Vector<dim>               lower_;
     // Scratch, kept to avoid allocation at each rebuild.
     std::vector<std::uint32_t> cell_index_;
     /// Pairs of the last build (the threads' arrays of finds are sized on it).

@@ -62,13 +62,11 @@ namespace dem::walls
    * found is false only when the segment is degenerate (a == b) and x == a; the
    * normal is then zero.
    */
-  inline WallProximity<2> segment_proximity(const Vector<2> &a,
-                                            const Vector<2> &b,
-                                            const Vector<2> &x)
+  inline WallProximity<2> segment_proximity(const Vector<2> &a, const Vector<2> &b, const Vector<2> &x)
   {
     WallProximity<2> p;
-    const Vector<2> d      = b - a;
-    const double    length2 = d.squaredNorm();
+    const Vector<2>  d       = b - a;
+    const double     length2 = d.squaredNorm();
 
     // Parameter of the foot of the perpendicular on the line a + t d, clamped to
     // the segment t in [0, 1]. The end points are taken as they are (not
@@ -136,8 +134,7 @@ namespace dem::walls
     const std::string where = "make_convex_facet: ";
     const std::size_t n     = vertices.size();
     if (n < 3 || n > std::size_t(max_facet_vertices))
-      throw std::invalid_argument(where + "a facet needs 3 to " +
-                                  std::to_string(max_facet_vertices) +
+      throw std::invalid_argument(where + "a facet needs 3 to " + std::to_string(max_facet_vertices) +
                                   " vertices, got " + std::to_string(n));
     for (const Vector<3> &v : vertices)
       if (!v.allFinite())
@@ -155,8 +152,7 @@ namespace dem::walls
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t j = i + 1; j < n; ++j)
         if (!((vertices[i] - vertices[j]).norm() > coincidence))
-          throw std::invalid_argument(where + "vertices " + std::to_string(i) +
-                                      " and " + std::to_string(j) +
+          throw std::invalid_argument(where + "vertices " + std::to_string(i) + " and " + std::to_string(j) +
                                       " coincide (degenerate facet)");
 
     // Newell's normal: the sum over the edges of w_i x w_{i+1} is twice the
@@ -170,8 +166,7 @@ namespace dem::walls
     // Twice the area against the square of the size: a sliver below 1e-12 of
     // that has no meaningful normal.
     if (!(area2.norm() > 1e-12 * size * size))
-      throw std::invalid_argument(where +
-                                  "the vertices enclose no area (degenerate facet)");
+      throw std::invalid_argument(where + "the vertices enclose no area (degenerate facet)");
     const Vector<3> normal = area2.normalized();
 
     // Planarity: every vertex within tolerance of the plane through the
@@ -194,9 +189,8 @@ namespace dem::walls
         const Vector<3>  e = vertices[(i + 1) % n] - a;
         for (std::size_t j = 0; j < n; ++j)
           if (normal.dot(e.cross(vertices[j] - a)) / e.norm() < -tolerance)
-            throw std::invalid_argument(
-              where + "vertex " + std::to_string(j) + " lies outside edge " +
-              std::to_string(i) + " (non-convex or self-intersecting facet)");
+            throw std::invalid_argument(where + "vertex " + std::to_string(j) + " lies outside edge " +
+                                        std::to_string(i) + " (non-convex or self-intersecting facet)");
       }
 
     // Simplicity: the turning angles at the corners add up to one full turn.
@@ -233,16 +227,15 @@ namespace dem::walls
    * its opposite, whichever side x is on (the facet normal if x is in the
    * facet). Otherwise the closest point is on the boundary. found is always true.
    */
-  inline WallProximity<3> facet_proximity(const ConvexFacet &facet,
-                                          const Vector<3>   &x)
+  inline WallProximity<3> facet_proximity(const ConvexFacet &facet, const Vector<3> &x)
   {
     WallProximity<3> p;
     p.found            = true;
     const Vector<3> &n = facet.unit_normal;
     const int        m = facet.n_vertices;
 
-    bool   inside    = true;
-    double best_d2   = std::numeric_limits<double>::infinity();
+    bool   inside  = true;
+    double best_d2 = std::numeric_limits<double>::infinity();
     for (int i = 0; i < m; ++i)
       {
         const Vector<3> &a  = facet.vertices[i];
@@ -342,19 +335,17 @@ namespace dem::walls
    * with contact from inside takes detail::perpendicular(axis) as its radial
    * direction.
    */
-  inline WallProximity<3> cylinder_proximity(const Cylinder  &c,
-                                             const Vector<3> &x)
+  inline WallProximity<3> cylinder_proximity(const Cylinder &c, const Vector<3> &x)
   {
     WallProximity<3> p;
-    const Vector<3> d = x - c.base_centre;
+    const Vector<3>  d = x - c.base_centre;
     // Axial coordinate s and the radial offset of x from the axis.
     const double    s      = d.dot(c.axis);
     const Vector<3> radial = d - s * c.axis;
     const double    rho    = radial.norm();
     // Unit radial direction; arbitrary but fixed on the axis.
-    const Vector<3> u = rho > std::numeric_limits<double>::min() ?
-                          Vector<3>(radial / rho) :
-                          detail::perpendicular(c.axis);
+    const Vector<3> u = rho > std::numeric_limits<double>::min() ? Vector<3>(radial / rho)
+                                                                 : detail::perpendicular(c.axis);
 
     // On the surface point (z, theta) the squared distance is
     // (s - z)^2 + rho^2 + R^2 - 2 rho R cos(theta - theta_x): it separates, and

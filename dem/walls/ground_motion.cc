@@ -56,9 +56,10 @@ namespace dem
     AccelerationRecord record;
     std::string        line;
     std::size_t        number = 0, used = column.empty() ? 1 : 0;
-    bool               first  = true;
-    auto fail = [&](const std::string &what) {
-      throw std::runtime_error(file + ", line " + std::to_string(number) + ": " + what + " (line '" + line + "')");
+    bool               first = true;
+    auto               fail  = [&](const std::string &what) {
+      throw std::runtime_error(file + ", line " + std::to_string(number) + ": " + what + " (line '" + line +
+                                              "')");
     };
     while (std::getline(in, line))
       {
@@ -100,13 +101,15 @@ namespace dem
   }
 
   GroundMotion::GroundMotion(const AccelerationRecord &record, const double peak, const Baseline baseline)
-    : time_(record.time), acceleration_(record.acceleration)
+      : time_(record.time), acceleration_(record.acceleration)
   {
     if (time_.size() < 2 || time_.size() != acceleration_.size())
-      throw std::invalid_argument("ground motion: needs at least two samples, as many times as accelerations");
+      throw std::invalid_argument(
+          "ground motion: needs at least two samples, as many times as accelerations");
     for (std::size_t k = 1; k < time_.size(); ++k)
       if (!(time_[k] > time_[k - 1]))
-        throw std::invalid_argument("ground motion: times must increase (sample " + std::to_string(k + 1) + ")");
+        throw std::invalid_argument("ground motion: times must increase (sample " + std::to_string(k + 1) +
+                                    ")");
     if (!(peak >= 0) || !std::isfinite(peak))
       throw std::invalid_argument("ground motion: the peak acceleration must be finite and >= 0");
     double recorded = 0;

@@ -56,11 +56,10 @@ namespace dem
     /// The loaded area (3D) or length (2D, unit thickness) now [m^2] or [m].
     using AreaFunction = std::function<double(const Simulation<dim> &)>;
 
-    ServoController(std::vector<std::size_t> walls, const Vector<dim> &direction,
-                    AreaFunction area, const double target_stress, const double max_velocity,
-                    const double gain_factor = 0.5)
-      : walls_(std::move(walls)), direction_(direction.normalized()), area_(std::move(area)),
-        target_(target_stress), max_velocity_(max_velocity), alpha_(gain_factor)
+    ServoController(std::vector<std::size_t> walls, const Vector<dim> &direction, AreaFunction area,
+                    const double target_stress, const double max_velocity, const double gain_factor = 0.5)
+        : walls_(std::move(walls)), direction_(direction.normalized()), area_(std::move(area)),
+          target_(target_stress), max_velocity_(max_velocity), alpha_(gain_factor)
     {
       if (walls_.empty())
         throw std::invalid_argument("a servo needs at least one wall");
@@ -75,8 +74,9 @@ namespace dem
      * positive v shrinks the radius. The gain is the same: a radius change of
      * v dt changes every contact's overlap by v dt.
      */
-    static ServoController radial(std::vector<std::size_t> walls, AreaFunction area, const double target_stress,
-                                  const double max_velocity, const double gain_factor = 0.5)
+    static ServoController radial(std::vector<std::size_t> walls, AreaFunction area,
+                                  const double target_stress, const double max_velocity,
+                                  const double gain_factor = 0.5)
     {
       ServoController s(std::move(walls), Vector<dim>::Unit(0), std::move(area), target_stress, max_velocity,
                         gain_factor);
@@ -156,7 +156,7 @@ namespace dem
     double                   target_, max_velocity_, alpha_;
     double                   measured_ = 0, velocity_ = 0;
     double                   integral_steps_ = 0, drift_ = 0;
-    bool                     radial_         = false;
+    bool                     radial_ = false;
   };
 
   /**
@@ -172,10 +172,10 @@ namespace dem
   public:
     using LengthFunction = std::function<double(const Simulation<dim> &)>;
 
-    StrainRateController(std::vector<std::size_t> walls, const Vector<dim> &direction,
-                         LengthFunction length, const double rate, const double share = 1.0)
-      : walls_(std::move(walls)), direction_(direction.normalized()), length_(std::move(length)),
-        rate_(rate), share_(share)
+    StrainRateController(std::vector<std::size_t> walls, const Vector<dim> &direction, LengthFunction length,
+                         const double rate, const double share = 1.0)
+        : walls_(std::move(walls)), direction_(direction.normalized()), length_(std::move(length)),
+          rate_(rate), share_(share)
     {
       if (walls_.empty())
         throw std::invalid_argument("a strain-rate controller needs at least one wall");

@@ -48,13 +48,14 @@ namespace dem
     using Shape = typename WallShape<dim>::type;
 
     Wall(std::string name, Shape shape, const Vector<dim> &centre, const std::uint16_t material)
-      : name(std::move(name)), shape(std::move(shape)), centre(centre), material(material)
-    {}
+        : name(std::move(name)), shape(std::move(shape)), centre(centre), material(material)
+    {
+    }
 
-    std::string  name;
-    Shape        shape;
+    std::string name;
+    Shape       shape;
     /// Point about which the wall spins, moving with it [m].
-    Vector<dim>  centre;
+    Vector<dim>   centre;
     std::uint16_t material;
     /// Prescribed motion [m/s], [rad/s].
     Vector<dim>   velocity = Vector<dim>::Zero();
@@ -151,14 +152,12 @@ namespace dem
     }
 
     /// Rotate x about the centre (before the shift), then shift.
-    Vector<dim> transform(const Vector<dim> &x, const Vector<dim> &shift,
-                          const RotationMatrix &r) const
+    Vector<dim> transform(const Vector<dim> &x, const Vector<dim> &shift, const RotationMatrix &r) const
     {
       return centre + r * (x - centre) + shift;
     }
 
-    static walls::WallProximity<2> proximity_of(const typename WallShape<2>::Segment &s,
-                                                const Vector<2> &x)
+    static walls::WallProximity<2> proximity_of(const typename WallShape<2>::Segment &s, const Vector<2> &x)
     {
       return walls::segment_proximity(s.a, s.b, x);
     }
@@ -193,8 +192,7 @@ namespace dem
       s.a = transform(s.a, shift, r);
       s.b = transform(s.b, shift, r);
     }
-    void move_shape(walls::ConvexFacet &f, const Vector<dim> &shift,
-                    const RotationMatrix &r) const
+    void move_shape(walls::ConvexFacet &f, const Vector<dim> &shift, const RotationMatrix &r) const
     {
       for (int v = 0; v < f.n_vertices; ++v)
         f.vertices[v] = transform(f.vertices[v], shift, r);

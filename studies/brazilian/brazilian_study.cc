@@ -40,13 +40,14 @@ namespace studies
     /// A flat wall through the segment a-b of the x-y plane: the segment in
     /// 2D; in 3D the rectangle it sweeps from z0 to z1.
     template <int dim>
-    typename dem::WallShape<dim>::type flat_wall(const dem::Vector<2> &a, const dem::Vector<2> &b, const double z0,
-                                                 const double z1)
+    typename dem::WallShape<dim>::type flat_wall(const dem::Vector<2> &a, const dem::Vector<2> &b,
+                                                 const double z0, const double z1)
     {
       if constexpr (dim == 2)
         return typename dem::WallShape<2>::Segment{a, b};
       else
-        return dem::walls::make_convex_facet({lift<3>(a, z0), lift<3>(b, z0), lift<3>(b, z1), lift<3>(a, z1)});
+        return dem::walls::make_convex_facet(
+            {lift<3>(a, z0), lift<3>(b, z0), lift<3>(b, z1), lift<3>(a, z1)});
     }
   } // namespace
 
@@ -55,7 +56,7 @@ namespace studies
     const int          dim       = setup.dimension;
     const auto        &materials = setup.names.materials;
     const std::string &study     = setup.study;
-    const bool uniaxial = study == "uniaxial compression";
+    const bool         uniaxial  = study == "uniaxial compression";
     declare_model_sections(deck, dim, materials);
     deck.enter(study);
     if (uniaxial)
@@ -77,10 +78,11 @@ namespace studies
                        "the radius); sigma_t = 2 F / (pi D t).");
       }
     declare_distribution_entries(deck, dim == 2 ? "0.18" : "0.45",
-                                 uniaxial ? (dim == 2 ? "the specimen (inside four walls)"
-                                                      : "the specimen (inside a cylinder and two end walls)")
-                                          : (dim == 2 ? "the disc (inside a ring of walls)"
-                                                      : "the disc (inside a ring of walls and two end walls)"));
+                                 uniaxial
+                                     ? (dim == 2 ? "the specimen (inside four walls)"
+                                                 : "the specimen (inside a cylinder and two end walls)")
+                                     : (dim == 2 ? "the disc (inside a ring of walls)"
+                                                 : "the disc (inside a ring of walls and two end walls)"));
     declare_specimen_entries(deck, "0.25e-3", "0.4e-3", "platens");
     declare_bond_entries(deck);
     if (!uniaxial)
@@ -108,7 +110,8 @@ namespace studies
                  "the peak.");
     deck.declare("maximum platen displacement", "0.02", Double(0, 1), "-",
                  std::string("The test ends at the latest when the platens have approached by this share of "
-                             "the ") + (uniaxial ? "height." : "diameter."));
+                             "the ") +
+                     (uniaxial ? "height." : "diameter."));
     declare_lab_test_entries(deck, uniaxial ? "results/uniaxial_compression" : "results/brazilian",
                              "plot_brazilian.py");
     deck.leave();
@@ -117,9 +120,9 @@ namespace studies
   template <int dim>
   int run_brazilian_study(Deck &deck, const StudySetup &setup)
   {
-    const auto        &material_names = setup.names.materials;
-    const std::string &study          = setup.study;
-    const bool uniaxial = study == "uniaxial compression";
+    const auto                   &material_names = setup.names.materials;
+    const std::string            &study          = setup.study;
+    const bool                    uniaxial       = study == "uniaxial compression";
     dem::SimulationSettings<dim>  settings;
     std::vector<dem::Vector<dim>> domain;
     read_simulation_section(deck, settings, domain, Energies::not_reported);
@@ -129,27 +132,27 @@ namespace studies
     deck.enter(study);
     // The disc's diameter, or the rectangle's (2D) or cylinder's (3D) width
     // and height; the disc's thickness (3D; 1 m in 2D).
-    const double d         = uniaxial ? deck.get_double("specimen width") : deck.get_double("specimen diameter");
-    const double height    = uniaxial ? deck.get_double("specimen height") : d;
-    const double thickness = dim == 3 && !uniaxial ? deck.get_double("specimen thickness") : 1.0;
-    const auto            distribution = read_distribution_entries(deck);
-    const SpecimenEntries specimen     = read_specimen_entries(deck, table);
-    const auto &radii             = specimen.radii;
-    const auto  particle_material = specimen.particle_material, wall_material = specimen.wall_material;
-    const auto  seed              = specimen.seed;
+    const double d      = uniaxial ? deck.get_double("specimen width") : deck.get_double("specimen diameter");
+    const double height = uniaxial ? deck.get_double("specimen height") : d;
+    const double thickness         = dim == 3 && !uniaxial ? deck.get_double("specimen thickness") : 1.0;
+    const auto   distribution      = read_distribution_entries(deck);
+    const SpecimenEntries specimen = read_specimen_entries(deck, table);
+    const auto           &radii    = specimen.radii;
+    const auto particle_material = specimen.particle_material, wall_material = specimen.wall_material;
+    const auto seed = specimen.seed;
     if (20 * radii.maximum > d)
       deck.fail("maximum radius", "a radius below a twentieth of the diameter (a disc of many particles)");
     if (dim == 3 && !uniaxial && thickness < 4 * radii.maximum)
       deck.fail("specimen thickness", "a disc at least two particles thick (4 'maximum radius' or more)");
-    const BondEntries   bonds             = read_bond_entries(deck, seed);
-    const double        velocity          = deck.get_double("platen velocity");
-    const bool          jaws              = !uniaxial && deck.get("loading") == "curved jaws";
-    const double        jaw_angle         = uniaxial ? 0.0 : deck.get_double("jaw angle") * dem::pi / 180;
-    const bool          flattened         = !uniaxial && deck.get("loading") == "flattened disc";
+    const BondEntries bonds     = read_bond_entries(deck, seed);
+    const double      velocity  = deck.get_double("platen velocity");
+    const bool        jaws      = !uniaxial && deck.get("loading") == "curved jaws";
+    const double      jaw_angle = uniaxial ? 0.0 : deck.get_double("jaw angle") * dem::pi / 180;
+    const bool        flattened = !uniaxial && deck.get("loading") == "flattened disc";
     // alpha: half the angle a flat spans from the centre.
-    const double        flat_alpha        = flattened ? 0.5 * deck.get_double("flattening angle") * dem::pi / 180 : 0.0;
-    const double        post_peak         = deck.get_double("post-peak load ratio");
-    const double        max_displacement  = deck.get_double("maximum platen displacement") * height;
+    const double flat_alpha = flattened ? 0.5 * deck.get_double("flattening angle") * dem::pi / 180 : 0.0;
+    const double post_peak  = deck.get_double("post-peak load ratio");
+    const double max_displacement = deck.get_double("maximum platen displacement") * height;
     if (!(velocity > 0))
       deck.fail("platen velocity", "a positive velocity");
     if (flattened && d * std::sin(flat_alpha) < 4 * radii.maximum)
@@ -181,32 +184,32 @@ namespace studies
       {
         dem::Vector<dim> upper = lift<dim>(dem::Vector<2>(d, height), uniaxial ? d : thickness);
         if (uniaxial && dim == 2)
-          placed = dem::distribute_with_overlap<dim>(distribution.porosity, radii, dem::Vector<dim>::Zero(), upper, seed,
-                                                     distribution.overlap_limit);
+          placed = dem::distribute_with_overlap<dim>(distribution.porosity, radii, dem::Vector<dim>::Zero(),
+                                                     upper, seed, distribution.overlap_limit);
         else if (uniaxial)
           placed = dem::distribute_with_overlap<dim>(
-            distribution.porosity, radii, dem::Vector<dim>::Zero(), upper, seed, distribution.overlap_limit,
-            [&](const dem::Vector<dim> &x, const double r) {
-              return std::hypot(x[0] - middle[0], x[dim - 1] - middle[dim - 1]) + r <= radius && x[1] - r >= 0 &&
-                     x[1] + r <= height;
-            },
-            area);
+              distribution.porosity, radii, dem::Vector<dim>::Zero(), upper, seed, distribution.overlap_limit,
+              [&](const dem::Vector<dim> &x, const double r) {
+                return std::hypot(x[0] - middle[0], x[dim - 1] - middle[dim - 1]) + r <= radius &&
+                       x[1] - r >= 0 && x[1] + r <= height;
+              },
+              area);
         else
           placed = dem::distribute_with_overlap<dim>(
-            distribution.porosity, radii, dem::Vector<dim>::Zero(), upper, seed, distribution.overlap_limit,
-            [&](const dem::Vector<dim> &x, const double r) {
-              const bool across = dim == 2 || (x[dim - 1] - r >= 0 && x[dim - 1] + r <= thickness);
-              return std::hypot(x[0] - centre[0], x[1] - centre[1]) + r <= radius &&
-                     std::abs(x[1] - centre[1]) + r <= flat_level && across;
-            },
-            area);
+              distribution.porosity, radii, dem::Vector<dim>::Zero(), upper, seed, distribution.overlap_limit,
+              [&](const dem::Vector<dim> &x, const double r) {
+                const bool across = dim == 2 || (x[dim - 1] - r >= 0 && x[dim - 1] + r <= thickness);
+                return std::hypot(x[0] - centre[0], x[1] - centre[1]) + r <= radius &&
+                       std::abs(x[1] - centre[1]) + r <= flat_level && across;
+              },
+              area);
       }
     catch (const std::exception &e)
       {
         throw DeckError("bad deck " + deck.file() + ", section '" + study + "': " + e.what() +
                         " (raise 'porosity' or 'overlap limit')");
       }
-    const double friction = materials[particle_material].friction;
+    const double friction                 = materials[particle_material].friction;
     materials[particle_material].friction = 0;
     dem::Simulation<dim> prep(settings);
     prep.materials = materials;
@@ -215,21 +218,23 @@ namespace studies
       {
         const dem::Vector<2> corners[] = {{0, 0}, {d, 0}, {d, height}, {0, height}};
         for (int k = 0; k < 4; ++k)
-          prep.walls.emplace_back("box", flat_wall<dim>(corners[k], corners[(k + 1) % 4], 0, 0), middle, wall_material);
+          prep.walls.emplace_back("box", flat_wall<dim>(corners[k], corners[(k + 1) % 4], 0, 0), middle,
+                                  wall_material);
       }
     if constexpr (dim == 3)
       {
         if (uniaxial)
           // A cylinder about the y axis and the two ends.
           prep.walls.emplace_back("cylinder",
-                                  dem::walls::Cylinder{lift<3>(dem::Vector<2>(radius, 0), radius), dem::Vector<3>::Unit(1),
-                                                       radius, height, true},
+                                  dem::walls::Cylinder{lift<3>(dem::Vector<2>(radius, 0), radius),
+                                                       dem::Vector<3>::Unit(1), radius, height, true},
                                   middle, wall_material);
         for (const double level : {0.0, uniaxial ? height : thickness})
           {
             // The ends: y = 0 and H (uniaxial), z = 0 and t (the disc).
             std::vector<dem::Vector<3>> corners;
-            for (const auto &[u, v] : {std::pair(0.0, 0.0), std::pair(d, 0.0), std::pair(d, d), std::pair(0.0, d)})
+            for (const auto &[u, v] :
+                 {std::pair(0.0, 0.0), std::pair(d, 0.0), std::pair(d, d), std::pair(0.0, d)})
               corners.push_back(uniaxial ? dem::Vector<3>(u, level, v) : dem::Vector<3>(u, v, level));
             prep.walls.emplace_back("end", dem::walls::make_convex_facet(corners), middle, wall_material);
           }
@@ -240,7 +245,8 @@ namespace studies
         const double a = 2 * dem::pi * k / ring, b = 2 * dem::pi * (k + 1) / ring;
         prep.walls.emplace_back("ring",
                                 flat_wall<dim>(centre + radius * dem::Vector<2>(std::cos(a), std::sin(a)),
-                                               centre + radius * dem::Vector<2>(std::cos(b), std::sin(b)), 0, thickness),
+                                               centre + radius * dem::Vector<2>(std::cos(b), std::sin(b)), 0,
+                                               thickness),
                                 middle, wall_material);
       }
     if (flattened)
@@ -249,26 +255,29 @@ namespace studies
         {
           const dem::Vector<2> a = centre + dem::Vector<2>(-radius * std::sin(flat_alpha), side * flat_level);
           const dem::Vector<2> b = centre + dem::Vector<2>(radius * std::sin(flat_alpha), side * flat_level);
-          prep.walls.emplace_back("flat", flat_wall<dim>(side < 0 ? a : b, side < 0 ? b : a, 0, thickness), middle,
-                                  wall_material);
+          prep.walls.emplace_back("flat", flat_wall<dim>(side < 0 ? a : b, side < 0 ? b : a, 0, thickness),
+                                  middle, wall_material);
         }
     std::uint64_t id = 1;
     for (const auto &p : placed)
       prep.particles.add(p.centre, p.radius, materials[particle_material].density, particle_material, id++);
     set_domain(prep, domain);
     prep.initialize();
-    const std::size_t relaxed_in = dem::relax_overlaps(prep, distribution.relaxation_tolerance, distribution.relaxation_steps);
+    const std::size_t relaxed_in = dem::relax_overlaps(prep, distribution.relaxation_tolerance,
+                                                       distribution.relaxation_steps);
     const std::size_t n          = prep.particles.size();
     double            solid      = 0;
     for (const double r : prep.particles.radius)
       solid += dem::Dimension<dim>::volume(r);
-    const std::string shape = uniaxial ? (dim == 2 ? "a rectangle of " : "a cylinder of diameter ") + json_number(d * 1e3) +
-                                           (dim == 2 ? " x " : " and height ") + json_number(height * 1e3)
+    const std::string shape = uniaxial ? (dim == 2 ? "a rectangle of " : "a cylinder of diameter ") +
+                                             json_number(d * 1e3) + (dim == 2 ? " x " : " and height ") +
+                                             json_number(height * 1e3)
                                        : "a disc of diameter " + json_number(d * 1e3) +
-                                           (dim == 3 ? " and thickness " + json_number(thickness * 1e3) : std::string());
-    std::cout << "demfem " << (uniaxial ? "uniaxial compression test" : "Brazilian test") << ", " << dim << "D: " << n
-              << (dim == 2 ? " discs in " : " spheres in ") << shape << " mm (porosity " << 1 - solid / area
-              << "), relaxed in " << relaxed_in << " steps\n";
+                                             (dim == 3 ? " and thickness " + json_number(thickness * 1e3)
+                                                       : std::string());
+    std::cout << "demfem " << (uniaxial ? "uniaxial compression test" : "Brazilian test") << ", " << dim
+              << "D: " << n << (dim == 2 ? " discs in " : " spheres in ") << shape << " mm (porosity "
+              << 1 - solid / area << "), relaxed in " << relaxed_in << " steps\n";
     write_gradation<dim>(out + "/gradation.csv", prep.particles.radius);
 
     // ---- the test: the ring gone, the bonds installed, two platens.
@@ -292,30 +301,34 @@ namespace studies
     std::size_t  n_per_side = 1;
     if (jaws)
       {
-        n_per_side            = 24;
-        const double arc      = 1.5 * radius;
+        n_per_side       = 24;
+        const double arc = 1.5 * radius;
         for (const bool upper : {false, true})
           for (std::size_t k = 0; k < n_per_side; ++k)
             {
               auto point = [&](const std::size_t q) {
-                const double t = -0.5 * jaw_angle + jaw_angle * static_cast<double>(q) / static_cast<double>(n_per_side);
+                const double t = -0.5 * jaw_angle +
+                                 jaw_angle * static_cast<double>(q) / static_cast<double>(n_per_side);
                 const double y = arc * (1 - std::cos(t));
                 return dem::Vector<2>(centre[0] + arc * std::sin(t), upper ? high - y : low + y);
               };
-              sim.walls.emplace_back(upper ? "top jaw" : "bottom jaw", flat_wall<dim>(point(k), point(k + 1), z_low, z_high),
-                                     middle, wall_material);
+              sim.walls.emplace_back(upper ? "top jaw" : "bottom jaw",
+                                     flat_wall<dim>(point(k), point(k + 1), z_low, z_high), middle,
+                                     wall_material);
             }
       }
     else
       {
         // Wide enough for a specimen that spreads (a whole width beyond it).
         const double reach = uniaxial ? 1.0 : 0.25;
-        sim.walls.emplace_back(
-          "bottom", flat_wall<dim>(dem::Vector<2>(-reach * d, low), dem::Vector<2>((1 + reach) * d, low), z_low, z_high),
-          middle, wall_material);
-        sim.walls.emplace_back(
-          "top", flat_wall<dim>(dem::Vector<2>((1 + reach) * d, high), dem::Vector<2>(-reach * d, high), z_low, z_high),
-          middle, wall_material);
+        sim.walls.emplace_back("bottom",
+                               flat_wall<dim>(dem::Vector<2>(-reach * d, low),
+                                              dem::Vector<2>((1 + reach) * d, low), z_low, z_high),
+                               middle, wall_material);
+        sim.walls.emplace_back("top",
+                               flat_wall<dim>(dem::Vector<2>((1 + reach) * d, high),
+                                              dem::Vector<2>(-reach * d, high), z_low, z_high),
+                               middle, wall_material);
       }
     set_domain(sim, domain);
     sim.initialize();
@@ -335,8 +348,9 @@ namespace studies
     // The bonded disc settles (the ring's last push released), the platens still.
     RunLimits  no_limits;
     RunMonitor monitor(no_limits, control.progress_interval);
-    run_until(sim, control.max_stage_steps, [&] { return sim.unbalanced_ratio() < control.equilibrium_ratio; }, [] {},
-              monitor, [&] { return std::string("settling"); });
+    run_until(
+        sim, control.max_stage_steps, [&] { return sim.unbalanced_ratio() < control.equilibrium_ratio; },
+        [] {}, monitor, [&] { return std::string("settling"); });
     for (auto &w : sim.walls)
       w.displacement.setZero();
     for (std::size_t w = 0; w < 2 * n_per_side; ++w)
@@ -368,82 +382,84 @@ namespace studies
     auto         stress  = [&](const double f) {
       return uniaxial ? f / section : flattening_factor * 2 * f / (dem::pi * d * thickness);
     };
-    const std::string force_unit = dim == 2 ? "N/m" : "N";
-    auto tension      = [&] { return sim.n_broken_bonds(dem::BreakageMode::tension); };
-    auto shear        = [&] { return sim.n_broken_bonds(dem::BreakageMode::shear); };
-    dem::io::HistoryWriter history(out + "/history.csv",
-                                   {{"time", "s"},
-                                    {"platen displacement", "m"},
-                                    {"load", force_unit},
-                                    {uniaxial ? "axial stress" : "splitting stress", "Pa"},
-                                    {"tension cracks", "-"},
-                                    {"shear cracks", "-"},
-                                    {"unbalanced ratio", "-"}},
-                                   {"demfem " + std::string(uniaxial ? "uniaxial compression test" : "Brazilian test") + ", " +
-                                      std::to_string(dim) + "D: " + shape + " mm" + (dim == 2 ? ", unit thickness" : ""),
-                                    std::string("platen displacement: how far the platens approached; load: the mean of the "
-                                                "platens' loads") +
-                                      (dim == 2 ? " per metre of thickness" : ""),
-                                    std::string(uniaxial    ? (dim == 2 ? "axial stress F / (W t)" : "axial stress F / (pi R^2)")
-                                                : flattened ? "splitting stress k 2 F / (pi D t), k = " +
-                                                                json_number(flattening_factor) + " (flattened disc)"
-                                                            : "splitting stress 2 F / (pi D t)") +
-                                      (dim == 2 ? ", t = 1 m" : "") + "; cracks: broken bonds so far"});
+    const std::string      force_unit = dim == 2 ? "N/m" : "N";
+    auto                   tension    = [&] { return sim.n_broken_bonds(dem::BreakageMode::tension); };
+    auto                   shear      = [&] { return sim.n_broken_bonds(dem::BreakageMode::shear); };
+    dem::io::HistoryWriter history(
+        out + "/history.csv",
+        {{"time", "s"},
+         {"platen displacement", "m"},
+         {"load", force_unit},
+         {uniaxial ? "axial stress" : "splitting stress", "Pa"},
+         {"tension cracks", "-"},
+         {"shear cracks", "-"},
+         {"unbalanced ratio", "-"}},
+        {"demfem " + std::string(uniaxial ? "uniaxial compression test" : "Brazilian test") + ", " +
+             std::to_string(dim) + "D: " + shape + " mm" + (dim == 2 ? ", unit thickness" : ""),
+         std::string("platen displacement: how far the platens approached; load: the mean of the "
+                     "platens' loads") +
+             (dim == 2 ? " per metre of thickness" : ""),
+         std::string(uniaxial    ? (dim == 2 ? "axial stress F / (W t)" : "axial stress F / (pi R^2)")
+                     : flattened ? "splitting stress k 2 F / (pi D t), k = " +
+                                       json_number(flattening_factor) + " (flattened disc)"
+                                 : "splitting stress 2 F / (pi D t)") +
+             (dim == 2 ? ", t = 1 m" : "") + "; cracks: broken bonds so far"});
     dem::io::SnapshotWriter<dim>        snapshots(out);
     dem::io::ContactSnapshotWriter<dim> chains(out);
-    auto snapshot = [&] {
+    auto                                snapshot = [&] {
       snapshots.write(sim.particles, sim.time(), sim.n_steps());
       chains.write(dem::force_chains(sim), sim.time(), sim.n_steps());
     };
-    double      peak = 0, peak_displacement = 0, peak_time = 0;
-    std::size_t peak_tension = 0, peak_shear = 0;
+    double                                 peak = 0, peak_displacement = 0, peak_time = 0;
+    std::size_t                            peak_tension = 0, peak_shear = 0;
     std::vector<std::pair<double, double>> curve; // platen displacement, stress
-    auto record = [&] {
+    auto                                   record = [&] {
       const double f = load();
       curve.emplace_back(displacement(), stress(f));
       history.add_row({sim.time(), displacement(), f, stress(f), static_cast<double>(tension()),
                        static_cast<double>(shear()), sim.unbalanced_ratio()});
     };
     const double snapshot_every = control.snapshots_per_test > 0
-                                    ? max_displacement / static_cast<double>(control.snapshots_per_test)
-                                    : max_double;
+                                      ? max_displacement / static_cast<double>(control.snapshots_per_test)
+                                      : max_double;
     double       next_snapshot  = snapshot_every;
-    std::string  status = "completed: the load fell below the post-peak ratio";
-    int          exit_code = 0;
+    std::string  status         = "completed: the load fell below the post-peak ratio";
+    int          exit_code      = 0;
     record();
     snapshot();
     try
       {
         const bool ended = run_until(
-          sim, control.max_stage_steps,
-          [&] {
-            return displacement() >= max_displacement || (peak > 0 && tension() + shear() > 0 && load() < post_peak * peak);
-          },
-          [&] {
-            const double f = load();
-            if (f > peak)
-              {
-                peak              = f;
-                peak_displacement = displacement();
-                peak_time         = sim.time();
-                peak_tension      = tension();
-                peak_shear        = shear();
-              }
-            if (sim.n_steps() % control.history_interval == 0)
-              record();
-            if (displacement() >= next_snapshot)
-              {
-                snapshot();
-                next_snapshot += snapshot_every;
-              }
-          },
-          monitor,
-          [&] {
-            std::ostringstream s;
-            s << "loading | load " << load() << " " << force_unit << ", peak " << peak << " " << force_unit << " | cracks " << tension() << " tension, "
-              << shear() << " shear";
-            return s.str();
-          });
+            sim, control.max_stage_steps,
+            [&] {
+              return displacement() >= max_displacement ||
+                     (peak > 0 && tension() + shear() > 0 && load() < post_peak * peak);
+            },
+            [&] {
+              const double f = load();
+              if (f > peak)
+                {
+                  peak              = f;
+                  peak_displacement = displacement();
+                  peak_time         = sim.time();
+                  peak_tension      = tension();
+                  peak_shear        = shear();
+                }
+              if (sim.n_steps() % control.history_interval == 0)
+                record();
+              if (displacement() >= next_snapshot)
+                {
+                  snapshot();
+                  next_snapshot += snapshot_every;
+                }
+            },
+            monitor,
+            [&] {
+              std::ostringstream s;
+              s << "loading | load " << load() << " " << force_unit << ", peak " << peak << " " << force_unit
+                << " | cracks " << tension() << " tension, " << shear() << " shear";
+              return s.str();
+            });
         if (!ended)
           status = "ended at the step cap ('maximum stage steps') before the load fell";
         else if (displacement() >= max_displacement)
@@ -465,8 +481,8 @@ namespace studies
     // the first tenth), by their distance from the loading axis (the vertical
     // diameter) and from the centre, over the radius.
     // 3D: by the distances from the disc's axis and from the loading plane.
-    const auto &events = sim.breakage_events();
-    auto        planar = [](const dem::Vector<dim> &x) { return dem::Vector<2>(x[0], x[1]); };
+    const auto &events       = sim.breakage_events();
+    auto        planar       = [](const dem::Vector<dim> &x) { return dem::Vector<2>(x[0], x[1]); };
     double      axis_at_peak = 0, central_at_peak = 0, axis_all = 0;
     std::size_t at_peak = 0;
     for (const auto &e : events)
@@ -484,7 +500,7 @@ namespace studies
     // the first k are the first k cracks.
     struct FirstCracks
     {
-      std::size_t n = 0;
+      std::size_t n           = 0;
       double      from_centre = 0, from_axis = 0; // means, over R
     };
     auto first_cracks = [&](const std::size_t wanted) {
@@ -499,7 +515,7 @@ namespace studies
     };
     const FirstCracks first_ten   = first_cracks(10);
     const FirstCracks first_tenth = first_cracks((events.size() + 9) / 10);
-    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double      nan         = std::numeric_limits<double>::quiet_NaN();
     // Uniaxial: Young's modulus E50, the secant at half the peak stress on the
     // way up (strain = platen displacement / height).
     double e50 = nan;
@@ -517,7 +533,10 @@ namespace studies
     else
       json << "  \"specimen diameter [m]\": " << json_number(d) << ",\n"
            << (dim == 3 ? "  \"specimen thickness [m]\": " + json_number(thickness) + ",\n" : std::string())
-           << "  \"loading\": " << std::quoted(jaws ? "curved jaws" : flattened ? "flattened disc" : "flat platens")
+           << "  \"loading\": "
+           << std::quoted(jaws        ? "curved jaws"
+                          : flattened ? "flattened disc"
+                                      : "flat platens")
            << ",\n";
     if (flattened)
       json << "  \"flattening angle [deg]\": " << json_number(2 * flat_alpha * 180 / dem::pi) << ",\n"
@@ -536,8 +555,8 @@ namespace studies
     else
       json << "  \"tensile strength [Pa]\": " << json_number(stress(peak)) << ",\n";
     if (flattened)
-      json << "  \"2 F / (pi D t) at peak, without k [Pa]\": " << json_number(2 * peak / (dem::pi * d * thickness))
-           << ",\n";
+      json << "  \"2 F / (pi D t) at peak, without k [Pa]\": "
+           << json_number(2 * peak / (dem::pi * d * thickness)) << ",\n";
     json << "  \"platen displacement at peak [m]\": " << json_number(peak_displacement) << ",\n"
          << "  \"time at peak [s]\": " << json_number(peak_time) << ",\n"
          << "  \"tension cracks at peak\": " << peak_tension << ",\n"
@@ -552,23 +571,26 @@ namespace studies
            << "  \"all cracks: mean distance from the loading axis / R\": "
            << json_number(events.empty() ? nan : axis_all) << ",\n";
     if (!uniaxial)
-      for (const auto &[name, f] : {std::pair<std::string, FirstCracks>("first 10 cracks", first_ten),
-                                    std::pair<std::string, FirstCracks>("first 10 % of the cracks", first_tenth)})
+      for (const auto &[name, f] :
+           {std::pair<std::string, FirstCracks>("first 10 cracks", first_ten),
+            std::pair<std::string, FirstCracks>("first 10 % of the cracks", first_tenth)})
         json << "  \"" << name << ": count\": " << f.n << ",\n"
-           << "  \"" << name << ": mean distance from the centre / R\": " << json_number(f.n ? f.from_centre : nan)
-           << ",\n"
-           << "  \"" << name << ": mean distance from the loading axis / R\": "
-           << json_number(f.n ? f.from_axis : nan) << ",\n";
+             << "  \"" << name
+             << ": mean distance from the centre / R\": " << json_number(f.n ? f.from_centre : nan) << ",\n"
+             << "  \"" << name
+             << ": mean distance from the loading axis / R\": " << json_number(f.n ? f.from_axis : nan)
+             << ",\n";
     json << "  \"inertial check: platen speed x time to peak / specimen height\": "
          << json_number(velocity * peak_time / height) << ",\n"
          << "  \"wall clock [s]\": " << json_number(monitor.elapsed()) << ",\n"
-         << "  \"history\": \"history.csv\",\n  \"cracks\": \"cracks.csv\",\n  \"crack glyphs\": \"cracks.vtp\",\n"
+         << "  \"history\": \"history.csv\",\n  \"cracks\": \"cracks.csv\",\n  \"crack glyphs\": "
+            "\"cracks.vtp\",\n"
          << "  \"status\": " << std::quoted(status) << "\n}\n";
     dem::io::write_file_atomically(out + "/summary.json", json.str());
     std::cout << (uniaxial ? "uniaxial compressive strength " : "tensile strength ") << stress(peak) / 1e6
-              << " MPa (peak load " << peak << " " << force_unit << " at "
-              << peak_displacement * 1e6 << " um), cracks " << tension() << " tension, " << shear() << " shear; "
-              << monitor.elapsed() << " s wall clock\nresults in " << out << "/\n";
+              << " MPa (peak load " << peak << " " << force_unit << " at " << peak_displacement * 1e6
+              << " um), cracks " << tension() << " tension, " << shear() << " shear; " << monitor.elapsed()
+              << " s wall clock\nresults in " << out << "/\n";
     if (control.plots)
       run_plot_script("plot_brazilian.py", {out});
     return exit_code;

@@ -24,7 +24,8 @@ namespace studies
   /// section: descriptions start with `who` ("" or e.g. "Agglomerates: "),
   /// the strengths default to `strength` [Pa]; `pfc34` mentions the PFC 3/4
   /// strengths given through the same entries.
-  void declare_parallel_bond_entries(Deck &deck, const std::string &who, const std::string &strength, bool pfc34);
+  void declare_parallel_bond_entries(Deck &deck, const std::string &who, const std::string &strength,
+                                     bool pfc34);
   /// Read them (pb_fa as given; the seed is left to the caller).
   dem::ParallelBondParameters read_parallel_bond_entries(Deck &deck);
 

@@ -17,10 +17,10 @@ namespace studies
                  "clumps do not overlap. docs/clumps.md.");
     deck.declare("pebbles", "", points_pattern(dim + 1, 0, 10000), "m (any scale)",
                  std::string("The template's pebbles in its own frame, '") +
-                   (dim == 2 ? "x, y, radius" : "x, y, z, radius") +
-                   "' separated by ';' (PFC clump template); only their shape counts, the "
-                   "template is scaled to each particle. Mass, centroid and inertia are those of "
-                   "the union of the pebbles (overlaps counted once).");
+                     (dim == 2 ? "x, y, radius" : "x, y, z, radius") +
+                     "' separated by ';' (PFC clump template); only their shape counts, the "
+                     "template is scaled to each particle. Mass, centroid and inertia are those of "
+                     "the union of the pebbles (overlaps counted once).");
     deck.declare("mass resolution", "0", Integer(0), "-",
                  "Rows per axis of the integration of the union's mass properties; 0: the "
                  "default (20000 in 2D, 500 in 3D: relative error below 1e-6 and 1e-4).");
@@ -50,8 +50,7 @@ namespace studies
         const auto resolution = static_cast<unsigned int>(deck.get_integer("mass resolution"));
         if (resolution != 0 && resolution < 8)
           deck.fail("mass resolution", "0 (the default) or at least 8 rows");
-        c.shape.emplace(pebbles, resolution ? resolution : dem::default_mass_resolution<dim>,
-                        "deck");
+        c.shape.emplace(pebbles, resolution ? resolution : dem::default_mass_resolution<dim>, "deck");
       }
     deck.leave();
     return c;

@@ -13,13 +13,9 @@
 namespace studies
 {
 
-  dealii::Patterns::List vector_pattern(const int n)
-  {
-    return dealii::Patterns::List(Double(), n, n, ",");
-  }
+  dealii::Patterns::List vector_pattern(const int n) { return dealii::Patterns::List(Double(), n, n, ","); }
 
-  dealii::Patterns::List points_pattern(const int dim, const unsigned int min,
-                                        const unsigned int max)
+  dealii::Patterns::List points_pattern(const int dim, const unsigned int min, const unsigned int max)
   {
     return dealii::Patterns::List(vector_pattern(dim), min, max, ";");
   }
@@ -73,7 +69,6 @@ namespace studies
         });
         deck.leave();
       }
-
   }
 
   template <int dim>
@@ -92,8 +87,7 @@ namespace studies
     settings.reorder_interval  = static_cast<unsigned int>(deck.get_integer("reorder interval"));
     settings.max_overlap_ratio = deck.get_double("maximum overlap ratio");
     domain                     = deck.get_points<dim>("domain");
-    if (domain.size() == 1 ||
-        (domain.size() == 2 && !(domain[1].array() > domain[0].array()).all()))
+    if (domain.size() == 1 || (domain.size() == 2 && !(domain[1].array() > domain[0].array()).all()))
       deck.fail("domain", "'lower; upper' corners, upper > lower, or nothing");
     const long threads = deck.get_integer("threads");
     deck.leave();
@@ -200,8 +194,8 @@ namespace studies
                  "Draw the figures with scripts/" + plot_script + " (python3-matplotlib).");
   }
 
-  void declare_specimen_entries(Deck &deck, const std::string &minimum_radius, const std::string &maximum_radius,
-                                const std::string &walls)
+  void declare_specimen_entries(Deck &deck, const std::string &minimum_radius,
+                                const std::string &maximum_radius, const std::string &walls)
   {
     deck.declare("minimum radius", minimum_radius, Double(1e-12, max_double), "m", "Smallest radius.");
     deck.declare("maximum radius", maximum_radius, Double(1e-12, max_double), "m",
@@ -214,8 +208,9 @@ namespace studies
   void declare_distribution_entries(Deck &deck, const std::string &porosity, const std::string &what)
   {
     deck.declare("porosity", porosity, Double(0.01, 0.99), "-",
-                 "Porosity " + what + " is filled to by PFC's ball distribute (overlaps allowed, then "
-                 "relaxed without friction).");
+                 "Porosity " + what +
+                     " is filled to by PFC's ball distribute (overlaps allowed, then "
+                     "relaxed without friction).");
     deck.declare("overlap limit", "0.5", Double(0, 2), "-",
                  "Largest overlap of two distributed particles, over the smaller radius.");
     deck.declare("relaxation tolerance", "0.01", Double(0, 2), "-",
@@ -255,13 +250,13 @@ namespace studies
         c.servo_integral_steps = deck.get_double("servo integral steps");
         c.servo_max_velocity   = deck.get_double("servo maximum velocity");
       }
-    c.equilibrium_ratio    = deck.get_double("equilibrium ratio");
-    c.max_stage_steps      = static_cast<std::size_t>(deck.get_integer("maximum stage steps"));
-    c.history_interval     = static_cast<std::size_t>(deck.get_integer("history interval"));
-    c.snapshots_per_test   = deck.get_integer("snapshots per test");
-    c.output               = deck.get("output directory");
-    c.progress_interval    = deck.get_double("progress interval");
-    c.plots                = deck.get_bool("plots");
+    c.equilibrium_ratio  = deck.get_double("equilibrium ratio");
+    c.max_stage_steps    = static_cast<std::size_t>(deck.get_integer("maximum stage steps"));
+    c.history_interval   = static_cast<std::size_t>(deck.get_integer("history interval"));
+    c.snapshots_per_test = deck.get_integer("snapshots per test");
+    c.output             = deck.get("output directory");
+    c.progress_interval  = deck.get_double("progress interval");
+    c.plots              = deck.get_bool("plots");
     return c;
   }
 
@@ -273,14 +268,14 @@ namespace studies
         deck.enter("region " + region);
         deck.declare("centre", dim == 2 ? "0, 0" : "0, 0, 0", vector_pattern(dim), "m",
                      "Centre of the measurement circle (2D) or sphere (3D)" +
-                       (centre.empty() ? std::string(".") : ", " + centre + "."));
+                         (centre.empty() ? std::string(".") : ", " + centre + "."));
         deck.declare("radius", "1e-2", Double(1e-12, max_double), "m", "Its radius.");
         deck.leave();
       }
   }
 
   template <int dim>
-  std::vector<dem::MeasurementRegion<dim>> read_region_sections(Deck &deck,
+  std::vector<dem::MeasurementRegion<dim>> read_region_sections(Deck                           &deck,
                                                                 const std::vector<std::string> &names)
   {
     std::vector<dem::MeasurementRegion<dim>> regions;
@@ -314,10 +309,10 @@ namespace studies
 
   template void write_gradation<2>(const std::string &, std::vector<double>);
   template void write_gradation<3>(const std::string &, std::vector<double>);
-  template std::vector<dem::MeasurementRegion<2>>
-  read_region_sections<2>(Deck &, const std::vector<std::string> &);
-  template std::vector<dem::MeasurementRegion<3>>
-  read_region_sections<3>(Deck &, const std::vector<std::string> &);
+  template std::vector<dem::MeasurementRegion<2>> read_region_sections<2>(Deck &,
+                                                                          const std::vector<std::string> &);
+  template std::vector<dem::MeasurementRegion<3>> read_region_sections<3>(Deck &,
+                                                                          const std::vector<std::string> &);
   template void read_simulation_section<2>(Deck &, dem::SimulationSettings<2> &,
                                            std::vector<dem::Vector<2>> &, Energies);
   template void read_simulation_section<3>(Deck &, dem::SimulationSettings<3> &,

@@ -46,8 +46,8 @@ namespace studies
   /// Declare the specimen entries of a lab-test study: minimum and maximum
   /// radius (uniform by number; defaults given), particle material, wall
   /// material (of `walls`), seed.
-  void declare_specimen_entries(Deck &deck, const std::string &minimum_radius, const std::string &maximum_radius,
-                                const std::string &walls);
+  void declare_specimen_entries(Deck &deck, const std::string &minimum_radius,
+                                const std::string &maximum_radius, const std::string &walls);
 
   /// PFC's ball distribute of a lab-test specimen: porosity (default and
   /// what fills to it), overlap limit, relaxation tolerance and steps.
@@ -71,7 +71,7 @@ namespace studies
     long        snapshots_per_test = 0;
     std::string output;
     double      progress_interval = 0;
-    bool        plots = false;
+    bool        plots             = false;
   };
 
   /// Read them (in the study's section); without `servo` the servo entries
@@ -127,7 +127,7 @@ namespace studies
 
   /// The regions of the region sections, centres as given.
   template <int dim>
-  std::vector<dem::MeasurementRegion<dim>> read_region_sections(Deck &deck,
+  std::vector<dem::MeasurementRegion<dim>> read_region_sections(Deck                           &deck,
                                                                 const std::vector<std::string> &names);
 
   /// Write the gradation curve of particles of radii `radii` to `file`

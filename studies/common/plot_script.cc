@@ -20,14 +20,13 @@ namespace studies
 
   bool run_plot_script(const std::string &script, const std::vector<std::string> &arguments)
   {
-    const std::string python = std::ifstream("/usr/bin/python3").good() ? "/usr/bin/python3" : "python3";
+    const std::string python  = std::ifstream("/usr/bin/python3").good() ? "/usr/bin/python3" : "python3";
     std::string       command = python + " " + quoted(DEMFEM_SOURCE_DIR "/scripts/" + script);
     for (const auto &a : arguments)
       command += " " + quoted(a);
     if (std::system(command.c_str()) == 0)
       return true;
-    std::cerr << "demfem: the figures could not be drawn (needs python3-matplotlib): " << command
-              << "\n";
+    std::cerr << "demfem: the figures could not be drawn (needs python3-matplotlib): " << command << "\n";
     return false;
   }
 } // namespace studies

@@ -57,7 +57,7 @@ namespace studies
 
     StateIn &operator>>(double &x)
     {
-      const std::string t = token();
+      const std::string t   = token();
       char             *end = nullptr;
       x                     = std::strtod(t.c_str(), &end);
       if (end == t.c_str() || *end != '\0')
@@ -66,7 +66,7 @@ namespace studies
     }
     StateIn &operator>>(std::int64_t &x)
     {
-      const std::string t = token();
+      const std::string t   = token();
       char             *end = nullptr;
       x                     = std::strtoll(t.c_str(), &end, 10);
       if (end == t.c_str() || *end != '\0')

@@ -27,7 +27,7 @@ namespace studies::compression
     if (n < 2 || c.lateral_strain.size() != n || c.volumetric_strain.size() != n ||
         c.axial_stress.size() != n || c.lateral_stress.size() != n)
       throw std::invalid_argument("a compression test needs at least two rows of equal length");
-    TestResults r;
+    TestResults         r;
     std::vector<double> q(n);
     for (std::size_t k = 0; k < n; ++k)
       q[k] = c.axial_stress[k] - c.lateral_stress[k];
@@ -40,8 +40,9 @@ namespace studies::compression
     r.peak_lateral_stress  = c.lateral_stress[peak];
 
     // Critical state: mean stresses over the last share of the axial strain.
-    const double from = c.axial_strain.back() - critical_share * (c.axial_strain.back() - c.axial_strain.front());
-    double       s1 = 0, s3 = 0, count = 0;
+    const double from = c.axial_strain.back() -
+                        critical_share * (c.axial_strain.back() - c.axial_strain.front());
+    double s1 = 0, s3 = 0, count = 0;
     for (std::size_t k = 0; k < n; ++k)
       if (c.axial_strain[k] >= from)
         {
@@ -59,9 +60,10 @@ namespace studies::compression
     std::size_t  k50  = 1;
     while (k50 < peak && q[k50] < half)
       ++k50;
-    const double t   = q[k50] > q[k50 - 1] ? std::clamp((half - q[k50 - 1]) / (q[k50] - q[k50 - 1]), 0.0, 1.0) : 1.0;
-    auto         at  = [&](const std::vector<double> &v) { return v[k50 - 1] + t * (v[k50] - v[k50 - 1]); };
-    const double de  = at(c.axial_strain) - c.axial_strain[0];
+    const double t  = q[k50] > q[k50 - 1] ? std::clamp((half - q[k50 - 1]) / (q[k50] - q[k50 - 1]), 0.0, 1.0)
+                                          : 1.0;
+    auto         at = [&](const std::vector<double> &v) { return v[k50 - 1] + t * (v[k50] - v[k50 - 1]); };
+    const double de = at(c.axial_strain) - c.axial_strain[0];
     r.secant_modulus_50 = de > 0 ? (half - q[0]) / de : std::numeric_limits<double>::quiet_NaN();
     r.poisson_ratio_50  = de > 0 ? -(at(c.lateral_strain) - c.lateral_strain[0]) / de
                                  : std::numeric_limits<double>::quiet_NaN();
@@ -80,8 +82,9 @@ namespace studies::compression
           continue;
         least = std::min(least, fit_line(x, y).second);
       }
-    r.dilatancy_angle = std::isfinite(least) ? std::asin(std::clamp(-least / (2 - least), -1.0, 1.0)) * degrees
-                                             : std::numeric_limits<double>::quiet_NaN();
+    r.dilatancy_angle           = std::isfinite(least)
+                                      ? std::asin(std::clamp(-least / (2 - least), -1.0, 1.0)) * degrees
+                                      : std::numeric_limits<double>::quiet_NaN();
     r.final_volumetric_strain   = c.volumetric_strain.back();
     r.largest_volumetric_strain = *std::max_element(c.volumetric_strain.begin(), c.volumetric_strain.end());
     return r;
@@ -101,7 +104,7 @@ namespace studies::compression
         if (cycle[begin] > 0 && end - begin >= 4)
           {
             CycleResult c;
-            c.cycle = cycle[begin];
+            c.cycle             = cycle[begin];
             const auto &control = stress_controlled ? q : e;
             std::size_t hi = begin, lo = begin;
             for (std::size_t k = begin; k < end; ++k)
@@ -111,8 +114,8 @@ namespace studies::compression
                 if (control[k] < control[lo])
                   lo = k;
               }
-            c.deviator_maximum = *std::max_element(q.begin() + begin, q.begin() + end);
-            c.deviator_minimum = *std::min_element(q.begin() + begin, q.begin() + end);
+            c.deviator_maximum   = *std::max_element(q.begin() + begin, q.begin() + end);
+            c.deviator_minimum   = *std::min_element(q.begin() + begin, q.begin() + end);
             c.axial_strain_range = e[hi] - e[lo];
             const double dq      = q[hi] - q[lo];
             c.secant_modulus     = c.axial_strain_range != 0 ? dq / c.axial_strain_range
@@ -125,8 +128,8 @@ namespace studies::compression
                 area += 0.5 * (q[k] + q[next]) * (e[next] - e[k]);
               }
             const double energy = 0.5 * (0.5 * dq) * (0.5 * c.axial_strain_range);
-            c.damping_ratio     = energy != 0 ? std::abs(area) / (4 * 3.14159265358979323846 * std::abs(energy))
-                                              : std::numeric_limits<double>::quiet_NaN();
+            c.damping_ratio = energy != 0 ? std::abs(area) / (4 * 3.14159265358979323846 * std::abs(energy))
+                                          : std::numeric_limits<double>::quiet_NaN();
             c.accumulated_axial_strain      = e[end - 1];
             c.accumulated_volumetric_strain = ev[end - 1];
             out.push_back(c);

@@ -34,7 +34,7 @@ namespace studies::compression
     /// From the steepest dilation, the least slope s = d eps_v / d eps_a over
     /// windows of `window` axial strain: sin psi = -s / (2 - s) (negative while
     /// the specimen contracts throughout).
-    double dilatancy_angle = 0;
+    double dilatancy_angle         = 0;
     double final_volumetric_strain = 0;
     /// Largest contraction (the largest volumetric strain) on the way.
     double largest_volumetric_strain = 0;
@@ -50,11 +50,11 @@ namespace studies::compression
   /// against axial strain.
   struct CycleResult
   {
-    int    cycle = 0;
+    int    cycle                         = 0;
     double accumulated_axial_strain      = 0; ///< at the end of the cycle
     double accumulated_volumetric_strain = 0;
     double deviator_maximum = 0, deviator_minimum = 0; ///< [Pa]
-    double axial_strain_range = 0; ///< between the loop's tips
+    double axial_strain_range = 0;                     ///< between the loop's tips
     /// Secant modulus between the tips, the rows where the controlled
     /// quantity (q under stress control, the strain under strain control) is
     /// largest and least: (q_hi - q_lo) / (eps_hi - eps_lo) [Pa].
@@ -71,7 +71,8 @@ namespace studies::compression
   /// than four rows are left out.
   std::vector<CycleResult> analyse_cycles(const std::vector<int> &cycle, const std::vector<double> &deviator,
                                           const std::vector<double> &axial_strain,
-                                          const std::vector<double> &volumetric_strain, bool stress_controlled);
+                                          const std::vector<double> &volumetric_strain,
+                                          bool                       stress_controlled);
 
   /// The Mohr-Coulomb envelope through the circles (sigma_1, sigma_3) of
   /// several tests: least squares of t = (sigma_1 - sigma_3) / 2 against

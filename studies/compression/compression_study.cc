@@ -1,6 +1,6 @@
+#include <dem/bonds/breakage_events.h>
 #include <dem/contact/contact_laws.h>
 #include <dem/crushing/crushing_criterion.h>
-#include <dem/bonds/breakage_events.h>
 #include <dem/generate/agglomerate.h>
 #include <dem/generate/random_packing.h>
 #include <dem/generate/relaxation.h>
@@ -29,11 +29,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <iomanip>
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace studies
@@ -93,8 +93,7 @@ namespace studies
                      "cylinder takes its width.");
       }
     deck.declare("specimen height", "80e-3", Double(1e-9, max_double), "m",
-                 std::string("Height of the specimen between the platens (") + (dim == 2 ? "y" : "z") +
-                   ").");
+                 std::string("Height of the specimen between the platens (") + (dim == 2 ? "y" : "z") + ").");
     declare_distribution_entries(deck, "0.2", "the specimen (consolidation then compacts it)");
     declare_specimen_entries(deck, "0.4e-3", "0.6e-3", "walls and platens");
     deck.declare("confining pressures", "100e3, 200e3, 300e3, 400e3",
@@ -264,21 +263,21 @@ namespace studies
     {
       static const char *names2[] = {"left", "right", "bottom", "top"};
       static const char *names3[] = {"left", "right", "front", "back", "bottom", "top"};
-      SpecimenBox<dim> box;
-      box.lower                    = lo;
-      box.upper                    = hi;
-      box.cylinder                 = cylinder;
-      const dem::Vector<dim> size  = hi - lo;
-      const dem::Vector<dim> c     = 0.5 * (lo + hi);
+      SpecimenBox<dim>   box;
+      box.lower                   = lo;
+      box.upper                   = hi;
+      box.cylinder                = cylinder;
+      const dem::Vector<dim> size = hi - lo;
+      const dem::Vector<dim> c    = 0.5 * (lo + hi);
       for (int k = 0; k < 2 * dim; ++k)
         {
-          const int    a = k / 2;
-          const double x = k % 2 == 0 ? lo[a] : hi[a];
+          const int    a    = k / 2;
+          const double x    = k % 2 == 0 ? lo[a] : hi[a];
           const char  *name = dim == 2 ? names2[k] : names3[k];
           if constexpr (dim == 2)
             {
-              const int        b = 1 - a;
-              dem::Vector<2>   p, q;
+              const int      b = 1 - a;
+              dem::Vector<2> p, q;
               p[a] = q[a] = x;
               p[b]        = lo[b] - reach * size[b];
               q[b]        = hi[b] + reach * size[b];
@@ -289,11 +288,12 @@ namespace studies
               if (cylinder && a != SpecimenBox<dim>::axial)
                 {
                   if (k == 0)
-                    sim.walls.emplace_back(
-                      "cylinder",
-                      dem::walls::Cylinder{dem::Vector<3>(c[0], c[1], lo[2] - reach * size[2]), dem::Vector<3>::Unit(2),
-                                           0.5 * size[0], (1 + 2 * reach) * size[2], true},
-                      c, material);
+                    sim.walls.emplace_back("cylinder",
+                                           dem::walls::Cylinder{dem::Vector<3>(c[0], c[1],
+                                                                               lo[2] - reach * size[2]),
+                                                                dem::Vector<3>::Unit(2), 0.5 * size[0],
+                                                                (1 + 2 * reach) * size[2], true},
+                                           c, material);
                   box.walls[k] = sim.walls.size() - 1;
                   continue;
                 }
@@ -354,34 +354,35 @@ namespace studies
     /// One test's numbers for the summary.
     struct Result
     {
-      double                     confining = 0;
-      compression::TestResults   macro;
+      double                                confining = 0;
+      compression::TestResults              macro;
       std::vector<compression::CycleResult> cycles;
-      double                     consolidated_porosity = 0, consolidated_coordination = 0;
-      double                     max_servo_error = 0, inertial_number = 0, wall_clock = 0;
+      double                                consolidated_porosity = 0, consolidated_coordination = 0;
+      double                                max_servo_error = 0, inertial_number = 0, wall_clock = 0;
       /// Mean (sigma_y - sigma_x) / (sigma_z - sigma_x) over the critical state (3D cube).
-      double                     intermediate_ratio = std::numeric_limits<double>::quiet_NaN();
+      double intermediate_ratio = std::numeric_limits<double>::quiet_NaN();
       /// 2D membrane: particles of the specimen outside the membrane at the end.
-      double                     escaped = 0;
+      double escaped = 0;
       /// Crushable grains: grains crushed, Hardin's Br, Einav's B and the
       /// broken-bond fraction at the end, the particles' mass at the start of
       /// the loading and at the end [kg], the particles at the end.
-      double                     crushed = 0, relative_breakage = 0, breakage_index = 0, broken_bonds = 0;
-      double                     mass_start = 0, mass_end = 0, particles_end = 0;
-      std::string                status = "completed";
+      double      crushed = 0, relative_breakage = 0, breakage_index = 0, broken_bonds = 0;
+      double      mass_start = 0, mass_end = 0, particles_end = 0;
+      std::string status = "completed";
     };
 
     // ---- the state of a run, for checkpoints and restarts.
     void write(StateOut &o, const Result &r)
     {
       const auto &m = r.macro;
-      o << r.confining << m.peak_deviator << m.axial_strain_at_peak << m.peak_friction_angle << m.peak_axial_stress
-        << m.peak_lateral_stress << m.critical_deviator << m.critical_friction_angle << m.critical_axial_stress
-        << m.critical_lateral_stress << m.secant_modulus_50 << m.poisson_ratio_50 << m.dilatancy_angle
-        << m.final_volumetric_strain << m.largest_volumetric_strain << r.consolidated_porosity
-        << r.consolidated_coordination << r.max_servo_error << r.inertial_number << r.wall_clock << r.status
-        << r.intermediate_ratio << r.escaped << r.crushed << r.relative_breakage << r.breakage_index
-        << r.broken_bonds << r.mass_start << r.mass_end << r.particles_end << r.cycles.size();
+      o << r.confining << m.peak_deviator << m.axial_strain_at_peak << m.peak_friction_angle
+        << m.peak_axial_stress << m.peak_lateral_stress << m.critical_deviator << m.critical_friction_angle
+        << m.critical_axial_stress << m.critical_lateral_stress << m.secant_modulus_50 << m.poisson_ratio_50
+        << m.dilatancy_angle << m.final_volumetric_strain << m.largest_volumetric_strain
+        << r.consolidated_porosity << r.consolidated_coordination << r.max_servo_error << r.inertial_number
+        << r.wall_clock << r.status << r.intermediate_ratio << r.escaped << r.crushed << r.relative_breakage
+        << r.breakage_index << r.broken_bonds << r.mass_start << r.mass_end << r.particles_end
+        << r.cycles.size();
       for (const auto &c : r.cycles)
         o << c.cycle << c.accumulated_axial_strain << c.accumulated_volumetric_strain << c.deviator_maximum
           << c.deviator_minimum << c.axial_strain_range << c.secant_modulus << c.damping_ratio;
@@ -390,51 +391,52 @@ namespace studies
     void read(StateIn &in, Result &r)
     {
       auto &m = r.macro;
-      in >> r.confining >> m.peak_deviator >> m.axial_strain_at_peak >> m.peak_friction_angle >> m.peak_axial_stress >>
-        m.peak_lateral_stress >> m.critical_deviator >> m.critical_friction_angle >> m.critical_axial_stress >>
-        m.critical_lateral_stress >> m.secant_modulus_50 >> m.poisson_ratio_50 >> m.dilatancy_angle >>
-        m.final_volumetric_strain >> m.largest_volumetric_strain >> r.consolidated_porosity >>
-        r.consolidated_coordination >> r.max_servo_error >> r.inertial_number >> r.wall_clock >> r.status >>
-        r.intermediate_ratio >> r.escaped >> r.crushed >> r.relative_breakage >> r.breakage_index >>
-        r.broken_bonds >> r.mass_start >> r.mass_end >> r.particles_end;
+      in >> r.confining >> m.peak_deviator >> m.axial_strain_at_peak >> m.peak_friction_angle >>
+          m.peak_axial_stress >> m.peak_lateral_stress >> m.critical_deviator >> m.critical_friction_angle >>
+          m.critical_axial_stress >> m.critical_lateral_stress >> m.secant_modulus_50 >> m.poisson_ratio_50 >>
+          m.dilatancy_angle >> m.final_volumetric_strain >> m.largest_volumetric_strain >>
+          r.consolidated_porosity >> r.consolidated_coordination >> r.max_servo_error >> r.inertial_number >>
+          r.wall_clock >> r.status >> r.intermediate_ratio >> r.escaped >> r.crushed >> r.relative_breakage >>
+          r.breakage_index >> r.broken_bonds >> r.mass_start >> r.mass_end >> r.particles_end;
       std::size_t n = 0;
       in >> n;
       r.cycles.resize(n);
       for (auto &c : r.cycles)
-        in >> c.cycle >> c.accumulated_axial_strain >> c.accumulated_volumetric_strain >> c.deviator_maximum >>
-          c.deviator_minimum >> c.axial_strain_range >> c.secant_modulus >> c.damping_ratio;
+        in >> c.cycle >> c.accumulated_axial_strain >> c.accumulated_volumetric_strain >>
+            c.deviator_maximum >> c.deviator_minimum >> c.axial_strain_range >> c.secant_modulus >>
+            c.damping_ratio;
     }
 
     /// A test under way at a checkpoint: what its loading loop carries.
     template <int dim>
     struct Running
     {
-      std::size_t                     test = 0;
-      std::string                     model; ///< the model checkpoint file
-      std::uint64_t                   loading_start_step = 0;
-      double                          t0 = 0, h0 = 0, v0 = 0, next_snapshot = 0;
-      std::vector<double>             l0, face0;
-      int                             cycle_now = 0;
-      Result                          r;
-      std::vector<double>             servo_states; ///< measured, velocity, drift of each servo
-      std::vector<double>             rotation, start; ///< by id, flattened
-      std::vector<double>             region_centres;  ///< the deck regions', flattened
-      std::vector<std::vector<double>> rows; ///< the history so far (the curves are read off it)
-      std::vector<std::string>        snapshot_files, chain_files;
-      std::vector<double>             snapshot_times, chain_times;
-      std::vector<std::uint64_t>      snapshot_steps, snapshot_sizes, chain_sizes;
+      std::size_t                      test = 0;
+      std::string                      model; ///< the model checkpoint file
+      std::uint64_t                    loading_start_step = 0;
+      double                           t0 = 0, h0 = 0, v0 = 0, next_snapshot = 0;
+      std::vector<double>              l0, face0;
+      int                              cycle_now = 0;
+      Result                           r;
+      std::vector<double>              servo_states;    ///< measured, velocity, drift of each servo
+      std::vector<double>              rotation, start; ///< by id, flattened
+      std::vector<double>              region_centres;  ///< the deck regions', flattened
+      std::vector<std::vector<double>> rows;            ///< the history so far (the curves are read off it)
+      std::vector<std::string>         snapshot_files, chain_files;
+      std::vector<double>              snapshot_times, chain_times;
+      std::vector<std::uint64_t>       snapshot_steps, snapshot_sizes, chain_sizes;
       /// Crushable grains: the gradation curves so far (gradation.csv's rows)
       /// and the share of the loading at which the next one is due.
-      std::string                     gradation_rows;
-      double                          next_gradation = 0;
+      std::string gradation_rows;
+      double      next_gradation = 0;
     };
 
     template <int dim>
     struct RunState
     {
-      std::string                  relaxation;
-      std::vector<Result>          done;
-      std::optional<Running<dim>>  running;
+      std::string                 relaxation;
+      std::vector<Result>         done;
+      std::optional<Running<dim>> running;
     };
 
     constexpr const char *state_magic = "demfem-compression-state-2";
@@ -456,9 +458,8 @@ namespace studies
           o << u.servo_states << u.rotation << u.start << u.region_centres << u.rows.size();
           for (const auto &row : u.rows)
             o << row;
-          o << u.snapshot_files
-            << u.snapshot_times << u.snapshot_steps << u.snapshot_sizes << u.chain_files << u.chain_times
-            << u.chain_sizes << u.gradation_rows << u.next_gradation;
+          o << u.snapshot_files << u.snapshot_times << u.snapshot_steps << u.snapshot_sizes << u.chain_files
+            << u.chain_times << u.chain_sizes << u.gradation_rows << u.next_gradation;
         }
       return o.str();
     }
@@ -489,17 +490,16 @@ namespace studies
       if (running)
         {
           Running<dim> u;
-          in >> u.test >> u.model >> u.loading_start_step >> u.t0 >> u.h0 >> u.v0 >> u.next_snapshot >> u.l0 >>
-            u.face0 >> u.cycle_now;
+          in >> u.test >> u.model >> u.loading_start_step >> u.t0 >> u.h0 >> u.v0 >> u.next_snapshot >>
+              u.l0 >> u.face0 >> u.cycle_now;
           read(in, u.r);
           std::size_t rows = 0;
           in >> u.servo_states >> u.rotation >> u.start >> u.region_centres >> rows;
           u.rows.resize(rows);
           for (auto &row : u.rows)
             in >> row;
-          in >> u.snapshot_files >>
-            u.snapshot_times >> u.snapshot_steps >> u.snapshot_sizes >> u.chain_files >> u.chain_times >>
-            u.chain_sizes >> u.gradation_rows >> u.next_gradation;
+          in >> u.snapshot_files >> u.snapshot_times >> u.snapshot_steps >> u.snapshot_sizes >>
+              u.chain_files >> u.chain_times >> u.chain_sizes >> u.gradation_rows >> u.next_gradation;
           st.running = std::move(u);
         }
       return st;
@@ -509,9 +509,9 @@ namespace studies
   template <int dim>
   int run_compression_study(Deck &deck, const StudySetup &setup)
   {
-    const auto &material_names = setup.names.materials;
-    const auto &region_names   = setup.names.regions;
-    constexpr int axial = SpecimenBox<dim>::axial;
+    const auto                   &material_names = setup.names.materials;
+    const auto                   &region_names   = setup.names.regions;
+    constexpr int                 axial          = SpecimenBox<dim>::axial;
     dem::SimulationSettings<dim>  settings;
     std::vector<dem::Vector<dim>> domain;
     read_simulation_section(deck, settings, domain, Energies::not_reported);
@@ -522,14 +522,14 @@ namespace studies
     const std::string section = compression_section(dim);
     deck.enter(section);
     dem::Vector<dim> size;
-    size[0]     = deck.get_double("specimen width");
-    size[axial] = deck.get_double("specimen height");
-    const bool cylinder = dim == 3 && deck.get("specimen shape") == "cylinder";
-    const bool membrane = dim == 2 && deck.get("confinement") == "membrane";
-    const double membrane_radius =
-      membrane ? (deck.get_double("membrane particle radius") > 0 ? deck.get_double("membrane particle radius")
-                                                                  : 0.5 * deck.get_double("minimum radius"))
-               : 0.0;
+    size[0]                          = deck.get_double("specimen width");
+    size[axial]                      = deck.get_double("specimen height");
+    const bool   cylinder            = dim == 3 && deck.get("specimen shape") == "cylinder";
+    const bool   membrane            = dim == 2 && deck.get("confinement") == "membrane";
+    const double membrane_radius     = membrane ? (deck.get_double("membrane particle radius") > 0
+                                                       ? deck.get_double("membrane particle radius")
+                                                       : 0.5 * deck.get_double("minimum radius"))
+                                                : 0.0;
     const double membrane_ratio      = membrane ? deck.get_double("membrane stiffness ratio") : 0.0;
     const double membrane_link_ratio = membrane ? deck.get_double("membrane link stiffness ratio") : 0.0;
     if (membrane && settings.contact_law == "hertz")
@@ -545,47 +545,48 @@ namespace studies
     const auto            distribution = read_distribution_entries(deck);
     const double          porosity     = distribution.porosity;
     const SpecimenEntries specimen     = read_specimen_entries(deck, table);
-    const auto &radii             = specimen.radii;
-    const auto  particle_material = specimen.particle_material, wall_material = specimen.wall_material;
-    const auto  seed              = specimen.seed;
+    const auto           &radii        = specimen.radii;
+    const auto particle_material = specimen.particle_material, wall_material = specimen.wall_material;
+    const auto seed = specimen.seed;
     if (2 * radii.maximum >= size.minCoeff())
       deck.fail("maximum radius", "a radius well below half the specimen's smallest side");
-    const compression::CrushingEntries crushing =
-      compression::read_crushing_entries(deck, dim, radii.minimum, radii.maximum, seed);
+    const compression::CrushingEntries crushing = compression::read_crushing_entries(deck, dim, radii.minimum,
+                                                                                     radii.maximum, seed);
     if (crushing.enabled && membrane)
       {
         deck.enter("crushing");
         deck.fail("enabled", "false with 'confinement = membrane' (the membrane's discs would crush and "
                              "count in the gradation), or 'confinement = walls'");
       }
-    const auto   pressures       = deck.get_numbers("confining pressures");
-    const double mu_consolidate  = deck.get_double("consolidation friction");
-    const double mu_shear        = deck.get_double("shearing friction");
-    const double rate            = deck.get_double("axial strain rate");
-    const double final_strain    = deck.get_double("axial strain");
-    const double critical_share  = deck.get_double("critical state share");
-    const std::string loading    = deck.get("loading");
-    const bool   cyclic          = loading != "monotonic";
-    const bool   stress_cycles   = loading == "cyclic stress";
-    const auto   n_cycles        = static_cast<int>(deck.get_integer("cycles"));
-    const double period          = deck.get_double("cycle period");
-    const bool   sine            = deck.get("waveform") == "sine";
-    const double q_min           = deck.get_double("minimum deviator");
-    const double q_max           = deck.get_double("maximum deviator");
-    const double amplitude       = deck.get_double("strain amplitude");
+    const auto        pressures      = deck.get_numbers("confining pressures");
+    const double      mu_consolidate = deck.get_double("consolidation friction");
+    const double      mu_shear       = deck.get_double("shearing friction");
+    const double      rate           = deck.get_double("axial strain rate");
+    const double      final_strain   = deck.get_double("axial strain");
+    const double      critical_share = deck.get_double("critical state share");
+    const std::string loading        = deck.get("loading");
+    const bool        cyclic         = loading != "monotonic";
+    const bool        stress_cycles  = loading == "cyclic stress";
+    const auto        n_cycles       = static_cast<int>(deck.get_integer("cycles"));
+    const double      period         = deck.get_double("cycle period");
+    const bool        sine           = deck.get("waveform") == "sine";
+    const double      q_min          = deck.get_double("minimum deviator");
+    const double      q_max          = deck.get_double("maximum deviator");
+    const double      amplitude      = deck.get_double("strain amplitude");
     if (stress_cycles && !(q_max > q_min))
       deck.fail("maximum deviator", "a deviator above 'minimum deviator'");
     if (loading == "cyclic strain" && !(amplitude > 0))
       deck.fail("strain amplitude", "a positive amplitude");
     const LabTestControls control = read_lab_test_entries(deck);
-    const double alpha = control.servo_gain, integral = control.servo_integral_steps, v_max = control.servo_max_velocity;
-    const double ratio = control.equilibrium_ratio, progress_every = control.progress_interval;
-    const auto   max_steps = control.max_stage_steps, every = control.history_interval;
-    const auto   n_snapshots = control.snapshots_per_test;
-    const std::string out   = control.output;
-    const bool        plots = control.plots;
-    const auto   checkpoint_every = static_cast<std::uint64_t>(deck.get_integer("checkpoint interval"));
-    const bool   restart          = deck.get_bool("restart");
+    const double          alpha = control.servo_gain, integral = control.servo_integral_steps,
+                 v_max      = control.servo_max_velocity;
+    const double      ratio = control.equilibrium_ratio, progress_every = control.progress_interval;
+    const auto        max_steps = control.max_stage_steps, every = control.history_interval;
+    const auto        n_snapshots      = control.snapshots_per_test;
+    const std::string out              = control.output;
+    const bool        plots            = control.plots;
+    const auto        checkpoint_every = static_cast<std::uint64_t>(deck.get_integer("checkpoint interval"));
+    const bool        restart          = deck.get_bool("restart");
     if (pressures.empty())
       deck.fail("confining pressures", "at least one confining pressure");
     for (const double p : pressures)
@@ -615,16 +616,17 @@ namespace studies
           }
         catch (const std::runtime_error &e)
           {
-            throw DeckError("bad deck " + deck.file() + ", section '" + section + "', key 'restart': " + e.what());
+            throw DeckError("bad deck " + deck.file() + ", section '" + section +
+                            "', key 'restart': " + e.what());
           }
         std::cout << "restart: " << resumed->done.size() << " tests done"
                   << (resumed->running ? ", one under way" : "") << "\n";
       }
 
     // ---- the specimen: PFC's ball distribute in the box, relaxed without friction.
-    const dem::Vector<dim> lo = dem::Vector<dim>::Zero(), hi = size;
+    const dem::Vector<dim>                lo = dem::Vector<dim>::Zero(), hi = size;
     std::vector<dem::PlacedParticle<dim>> placed;
-    dem::Simulation<dim> prep(settings);
+    dem::Simulation<dim>                  prep(settings);
     // A membrane lets the specimen spread along the (frictionless) platens:
     // they reach a whole width beyond the specimen then.
     SpecimenBox<dim> box = build_box(prep, lo, hi, membrane ? 1.0 : 0.25, wall_material, cylinder);
@@ -632,11 +634,12 @@ namespace studies
       {
         if (!resumed && cylinder)
           placed = dem::distribute_with_overlap<dim>(
-            porosity, radii, lo, hi, seed, distribution.overlap_limit,
-            [&box](const dem::Vector<dim> &x, const double r) { return box.inside(x, r); },
-            0.25 * dem::pi * size[0] * size[0] * size[axial]);
+              porosity, radii, lo, hi, seed, distribution.overlap_limit,
+              [&box](const dem::Vector<dim> &x, const double r) { return box.inside(x, r); },
+              0.25 * dem::pi * size[0] * size[0] * size[axial]);
         else if (!resumed)
-          placed = dem::distribute_with_overlap<dim>(porosity, radii, lo, hi, seed, distribution.overlap_limit);
+          placed = dem::distribute_with_overlap<dim>(porosity, radii, lo, hi, seed,
+                                                     distribution.overlap_limit);
       }
     catch (const std::exception &e)
       {
@@ -649,7 +652,7 @@ namespace studies
     double     link_stiffness    = 0;
     if (membrane)
       {
-        const auto &grain = materials[particle_material].contact;
+        const auto   &grain = materials[particle_material].contact;
         dem::Material m;
         m.name     = "membrane";
         m.density  = materials[particle_material].density;
@@ -664,8 +667,8 @@ namespace studies
         materials.push_back(m);
       }
     materials[particle_material].friction = 0;
-    prep.materials = materials;
-    std::uint64_t          id  = 1;
+    prep.materials                        = materials;
+    std::uint64_t id                      = 1;
     for (const auto &p : placed)
       prep.particles.add(p.centre, p.radius, materials[particle_material].density, particle_material, id++);
     set_domain(prep, domain);
@@ -682,18 +685,19 @@ namespace studies
       }
     const std::size_t n = prep.particles.size();
     std::cout << "demfem " << section << " compression, " << dim << "D: " << n
-              << (dim == 2 ? " discs" : " spheres") << " distributed at porosity " << porosity
-              << " in " << (cylinder ? "a cylinder of diameter " : "") << size[0] * 1e3
+              << (dim == 2 ? " discs" : " spheres") << " distributed at porosity " << porosity << " in "
+              << (cylinder ? "a cylinder of diameter " : "") << size[0] * 1e3
               << (dim == 3 && !cylinder ? " x " + json_number(size[1] * 1e3) : std::string()) << " x "
               << size[axial] * 1e3 << " mm, time step " << prep.time_step() << " s\n";
     std::string relaxation = resumed ? resumed->relaxation : std::string();
     if (!resumed)
       {
-        const std::size_t  relaxed_in =
-          dem::relax_overlaps(prep, distribution.relaxation_tolerance, distribution.relaxation_steps);
+        const std::size_t  relaxed_in = dem::relax_overlaps(prep, distribution.relaxation_tolerance,
+                                                            distribution.relaxation_steps);
         std::ostringstream s;
         s << "distribution relaxed in " << relaxed_in << " steps, largest overlap "
-          << dem::largest_overlap_ratio(prep) << " of a radius" << (relaxed_in >= distribution.relaxation_steps ? " (step cap reached)" : "");
+          << dem::largest_overlap_ratio(prep) << " of a radius"
+          << (relaxed_in >= distribution.relaxation_steps ? " (step cap reached)" : "");
         relaxation = s.str();
         std::filesystem::create_directories(out);
         prep.save_checkpoint(specimen_file);
@@ -709,8 +713,8 @@ namespace studies
     // Crushable grains by agglomerates: every grain a cluster of pebbles of its
     // mass (the same pebbles for every test and after a restart: they depend on
     // the specimen and the seed only); each test bonds them afresh.
-    dem::AgglomerateMap           agglomerates;
-    dem::ParticleStore<dim>       pebbles;
+    dem::AgglomerateMap     agglomerates;
+    dem::ParticleStore<dim> pebbles;
     if (crushing.agglomerates())
       {
         pebbles = dem::build_agglomerates(prep.particles, crushing.agglomerate, agglomerates);
@@ -737,18 +741,19 @@ namespace studies
           {
             if (crushing.agglomerates())
               breakage.emplace(
-                dem::whole_agglomerate_gradation(pebbles, agglomerates),
-                [&agglomerates](const dem::Simulation<dim> &s) {
-                  return dem::fragment_gradation<dim>(dem::agglomerate_fragments(s, agglomerates));
-                },
-                crushing.einav_minimum_size, crushing.hardin_lower_size, crushing.fractal_dimension);
+                  dem::whole_agglomerate_gradation(pebbles, agglomerates),
+                  [&agglomerates](const dem::Simulation<dim> &s) {
+                    return dem::fragment_gradation<dim>(dem::agglomerate_fragments(s, agglomerates));
+                  },
+                  crushing.einav_minimum_size, crushing.hardin_lower_size, crushing.fractal_dimension);
             else
               breakage.emplace(prep, crushing.einav_minimum_size, crushing.hardin_lower_size,
                                crushing.fractal_dimension);
           }
         catch (const std::invalid_argument &e)
           {
-            throw DeckError("bad deck " + deck.file() + ", section '" + section + " / crushing': " + e.what());
+            throw DeckError("bad deck " + deck.file() + ", section '" + section +
+                            " / crushing': " + e.what());
           }
         for (const double m : prep.particles.mass)
           initial_mass += m;
@@ -760,11 +765,11 @@ namespace studies
       return m;
     };
 
-    RunLimits  no_limits;
-    RunMonitor monitor(no_limits, progress_every);
+    RunLimits           no_limits;
+    RunMonitor          monitor(no_limits, progress_every);
     std::vector<Result> results;
     int                 exit_code = 0;
-    std::string last_model;
+    std::string         last_model;
     // The time step of the tests' model (with agglomerates the pebbles' and
     // bonds', smaller than the grains' of the preparation), after the
     // consolidation (or the restore) of the first test this run simulates.
@@ -777,12 +782,13 @@ namespace studies
             results.push_back(resumed->done[test]);
             continue;
           }
-        const Running<dim> *resume =
-          resumed && resumed->running && resumed->running->test == test ? &*resumed->running : nullptr;
-        const std::string name = case_name(sigma);
-        const std::string dir  = out + "/" + name;
-        const double      started = monitor.elapsed();
-        Result            r;
+        const Running<dim> *resume  = resumed && resumed->running && resumed->running->test == test
+                                          ? &*resumed->running
+                                          : nullptr;
+        const std::string   name    = case_name(sigma);
+        const std::string   dir     = out + "/" + name;
+        const double        started = monitor.elapsed();
+        Result              r;
         r.confining = sigma;
 
         materials[particle_material].friction = mu_consolidate;
@@ -793,7 +799,8 @@ namespace studies
         sim.initialize();
         // Agglomerates: the bonds within each (a restart finds them in the model).
         if (crushing.agglomerates() && !resume)
-          dem::install_agglomerate_bonds(sim, agglomerates, crushing.bond, crushing.agglomerate.radius_variation);
+          dem::install_agglomerate_bonds(sim, agglomerates, crushing.bond,
+                                         crushing.agglomerate.radius_variation);
 
         // Every wall servoed to the confining pressure along its inward normal
         // (a cylinder by its radius): the lateral servos first, then the
@@ -801,26 +808,27 @@ namespace studies
         std::vector<dem::ServoController<dim>> servos;
         if (cylinder)
           servos.push_back(dem::ServoController<dim>::radial(
-            {box.walls[0]}, [&box](const dem::Simulation<dim> &s) { return box.area(s, 0); }, sigma, v_max, alpha));
+              {box.walls[0]}, [&box](const dem::Simulation<dim> &s) { return box.area(s, 0); }, sigma, v_max,
+              alpha));
         for (int k = cylinder ? 2 * axial : 0; k < 2 * dim; ++k)
           {
             const int              a      = k / 2;
             const dem::Vector<dim> inward = (k % 2 == 0 ? 1.0 : -1.0) * dem::Vector<dim>::Unit(a);
-            servos.emplace_back(std::vector<std::size_t>{box.walls[k]}, inward,
-                                [&box, a](const dem::Simulation<dim> &s) { return box.area(s, a); },
-                                sigma, v_max, alpha);
+            servos.emplace_back(
+                std::vector<std::size_t>{box.walls[k]}, inward,
+                [&box, a](const dem::Simulation<dim> &s) { return box.area(s, a); }, sigma, v_max, alpha);
           }
         for (auto &servo : servos)
           servo.set_integral_steps(integral);
         const std::size_t n_lateral = servos.size() - 2;
-        const auto consolidation = sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
+        const auto consolidation    = sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
           for (auto &servo : servos)
             servo.update(s);
         });
         // Servos that act while the platens load the specimen: the lateral ones
         // (in plane strain the y walls stand still instead).
-        const std::size_t n_loading = membrane ? 0 : plane_strain ? 2 : n_lateral;
-        auto worst_error = [&](const bool lateral_only) {
+        const std::size_t n_loading   = membrane ? 0 : plane_strain ? 2 : n_lateral;
+        auto              worst_error = [&](const bool lateral_only) {
           double e = 0;
           for (std::size_t k = 0; k < (lateral_only ? n_loading : servos.size()); ++k)
             e = std::max(e, servos[k].relative_error());
@@ -847,9 +855,10 @@ namespace studies
             else
               {
                 std::cout << name << ": consolidation\n";
-                if (!run_until(sim, max_steps,
-                               [&] { return sim.unbalanced_ratio() < ratio && worst_error(false) < 0.01; }, [] {},
-                               monitor, label("consolidation")))
+                if (!run_until(
+                        sim, max_steps,
+                        [&] { return sim.unbalanced_ratio() < ratio && worst_error(false) < 0.01; }, [] {},
+                        monitor, label("consolidation")))
                   r.status = "consolidation did not reach equilibrium within the step cap";
                 r.consolidated_porosity     = 1 - solid / box.volume(sim);
                 r.consolidated_coordination = sim.coordination_number();
@@ -869,12 +878,14 @@ namespace studies
               if (membrane)
                 {
                   if (resume)
-                    sides = compression::Membrane::recover(sim, membrane_material, sigma, box.walls[2], box.walls[3]);
+                    sides = compression::Membrane::recover(sim, membrane_material, sigma, box.walls[2],
+                                                           box.walls[3]);
                   else
                     {
-                      sides = compression::Membrane::build(sim, box.face(sim, 0), box.face(sim, 1), box.face(sim, 2),
-                                                            box.face(sim, 3), membrane_radius, membrane_material,
-                                                            link_stiffness, sigma, box.walls[2], box.walls[3]);
+                      sides = compression::Membrane::build(sim, box.face(sim, 0), box.face(sim, 1),
+                                                           box.face(sim, 2), box.face(sim, 3),
+                                                           membrane_radius, membrane_material, link_stiffness,
+                                                           sigma, box.walls[2], box.walls[3]);
                       for (int k = 0; k < 2; ++k)
                         {
                           auto &w = sim.walls[box.walls[k]];
@@ -885,7 +896,8 @@ namespace studies
                       sim.request_rebuild();
                     }
                   box.membrane = &*sides;
-                  sim.add_hook(dem::HookPoint::post_force, [&](dem::Simulation<dim> &s) { sides->apply_pressure(s); });
+                  sim.add_hook(dem::HookPoint::post_force,
+                               [&](dem::Simulation<dim> &s) { sides->apply_pressure(s); });
                   if (!resume)
                     {
                       // The specimen settles against the membrane, the platens
@@ -895,22 +907,24 @@ namespace studies
                         w.velocity.setZero();
                       const std::size_t settle_start = sim.n_steps();
                       if (!run_until(
-                            sim, max_steps,
-                            [&] { // every 100 steps: the lateral stress sums over the contacts
-                              return sim.n_steps() >= settle_start + 100 && (sim.n_steps() - settle_start) % 100 == 0 &&
-                                     sim.unbalanced_ratio() < ratio && std::abs(box.stress(sim, 0) - sigma) < 0.01 * sigma;
-                            },
-                            [] {}, monitor, label("membrane settling")))
+                              sim, max_steps,
+                              [&] { // every 100 steps: the lateral stress sums over the contacts
+                                return sim.n_steps() >= settle_start + 100 &&
+                                       (sim.n_steps() - settle_start) % 100 == 0 &&
+                                       sim.unbalanced_ratio() < ratio &&
+                                       std::abs(box.stress(sim, 0) - sigma) < 0.01 * sigma;
+                              },
+                              [] {}, monitor, label("membrane settling")))
                         r.status = "the specimen did not settle against the membrane within the step cap";
                     }
                 }
             std::vector<dem::StrainRateController<dim>> platens;
             if (!cyclic)
               for (int k = 2 * axial; k < 2 * dim; ++k)
-                platens.emplace_back(std::vector<std::size_t>{box.walls[k]},
-                                     (k % 2 == 0 ? 1.0 : -1.0) * dem::Vector<dim>::Unit(axial),
-                                     [&box](const dem::Simulation<dim> &s) { return box.length(s, axial); },
-                                     rate, 0.5);
+                platens.emplace_back(
+                    std::vector<std::size_t>{box.walls[k]},
+                    (k % 2 == 0 ? 1.0 : -1.0) * dem::Vector<dim>::Unit(axial),
+                    [&box](const dem::Simulation<dim> &s) { return box.length(s, axial); }, rate, 0.5);
             if (!resume)
               for (auto &w : sim.walls)
                 w.velocity.setZero();
@@ -918,7 +932,7 @@ namespace studies
             // ramp to the minimum deviator), and the target of the platens.
             const double t0   = resume ? resume->t0 : sim.time();
             const double ramp = stress_cycles && q_min > 0 ? 0.25 * period : 0.0;
-            auto wave = [&](const double phase) { // 0..1 -> 0..1..0
+            auto         wave = [&](const double phase) { // 0..1 -> 0..1..0
               return sine ? 0.5 * (1 - std::cos(2 * dem::pi * phase)) : 1 - std::abs(1 - 2 * phase);
             };
             auto strain_wave = [&](const double phase) { // 0..1 -> 0, 1, 0, -1, 0
@@ -933,10 +947,11 @@ namespace studies
             auto target_at = [&](const double t) { // deviator [Pa] or axial strain
               const double s = t - t0 - ramp;
               if (stress_cycles)
-                return s < 0 ? q_min * (t - t0) / ramp : q_min + (q_max - q_min) * wave(std::fmod(s, period) / period);
+                return s < 0 ? q_min * (t - t0) / ramp
+                             : q_min + (q_max - q_min) * wave(std::fmod(s, period) / period);
               return amplitude * strain_wave(std::fmod(std::max(s, 0.0), period) / period);
             };
-            const double cyclic_end = t0 + ramp + n_cycles * period;
+            const double                           cyclic_end = t0 + ramp + n_cycles * period;
             std::vector<dem::ServoController<dim>> platen_servos;
             std::array<double, 2>                  platen_face0{};
             for (int k = 2 * axial; k < 2 * dim; ++k)
@@ -944,10 +959,11 @@ namespace studies
                 platen_face0[k - 2 * axial] = resume ? resume->face0.at(k - 2 * axial) : box.face(sim, k);
                 if (stress_cycles)
                   {
-                    platen_servos.emplace_back(std::vector<std::size_t>{box.walls[k]},
-                                               (k % 2 == 0 ? 1.0 : -1.0) * dem::Vector<dim>::Unit(axial),
-                                               [&box](const dem::Simulation<dim> &s) { return box.area(s, axial); },
-                                               sigma, v_max, alpha);
+                    platen_servos.emplace_back(
+                        std::vector<std::size_t>{box.walls[k]},
+                        (k % 2 == 0 ? 1.0 : -1.0) * dem::Vector<dim>::Unit(axial),
+                        [&box](const dem::Simulation<dim> &s) { return box.area(s, axial); }, sigma, v_max,
+                        alpha);
                     platen_servos.back().set_integral_steps(integral);
                   }
               }
@@ -994,7 +1010,8 @@ namespace studies
                 for (int k = 2 * axial; k < 2 * dim; ++k)
                   {
                     const double sign = k % 2 == 0 ? 1.0 : -1.0;
-                    const double face = platen_face0[k - 2 * axial] + sign * 0.5 * target_at(std::min(next, cyclic_end)) * h0;
+                    const double face = platen_face0[k - 2 * axial] +
+                                        sign * 0.5 * target_at(std::min(next, cyclic_end)) * h0;
                     dem::set_wall_velocity_along<dim>(s, {box.walls[k]}, dem::Vector<dim>::Unit(axial),
                                                       (face - box.face(s, k)) / s.time_step());
                   }
@@ -1003,7 +1020,7 @@ namespace studies
             std::uint64_t largest_id = 0;
             for (const auto pid : sim.particles.id)
               largest_id = std::max(largest_id, pid);
-            const std::size_t               n_ids = largest_id + 1; // with the membrane's discs
+            const std::size_t n_ids = largest_id + 1; // with the membrane's discs
             // (fragments of crushed grains, with new ids, extend both tables)
             std::vector<dem::Rotation<dim>> rotation(n_ids, dem::Rotation<dim>::Zero());
             std::vector<dem::Vector<dim>>   start(n_ids, dem::Vector<dim>::Zero());
@@ -1029,7 +1046,8 @@ namespace studies
             // Agglomerates: those split into two fragments or more.
             auto crushed_so_far = [&] {
               if (crushing.agglomerates())
-                return static_cast<double>(dem::n_split_agglomerates(dem::agglomerate_fragments(sim, agglomerates)));
+                return static_cast<double>(
+                    dem::n_split_agglomerates(dem::agglomerate_fragments(sim, agglomerates)));
               return static_cast<double>((sim.particles.size() - n) / (crushing.n_fragments - 1));
             };
             auto crush = [&] {
@@ -1049,7 +1067,8 @@ namespace studies
             sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
               if (b_control)
                 for (std::size_t k = 2; k < 4; ++k)
-                  servos[k].set_target(box.stress(s, 0) + b_ratio * (box.stress(s, axial) - box.stress(s, 0)));
+                  servos[k].set_target(box.stress(s, 0) +
+                                       b_ratio * (box.stress(s, axial) - box.stress(s, 0)));
               for (std::size_t k = 0; k < n_loading; ++k)
                 servos[k].update(s);
               drive_platens(s);
@@ -1062,7 +1081,7 @@ namespace studies
             dem::Vector<dim> l0;
             for (int a = 0; a < dim; ++a)
               l0[a] = resume ? resume->l0.at(a) : box.length(sim, a);
-            const double v0 = resume ? resume->v0 : box.volume(sim);
+            const double        v0                 = resume ? resume->v0 : box.volume(sim);
             const std::uint64_t loading_start_step = resume ? resume->loading_start_step : sim.n_steps();
             std::vector<dem::MeasurementRegion<dim>> deck_regions;
             for (const auto &r0 : region_offsets)
@@ -1076,13 +1095,13 @@ namespace studies
                     dem::Vector<dim> c;
                     for (int a = 0; a < dim; ++a)
                       c[a] = resume->region_centres[dim * k + a];
-                    deck_regions[k] = dem::MeasurementRegion<dim>(deck_regions[k].name(), c, deck_regions[k].radius());
+                    deck_regions[k] = dem::MeasurementRegion<dim>(deck_regions[k].name(), c,
+                                                                  deck_regions[k].radius());
                   }
               }
 
-            std::vector<std::pair<std::string, std::string>> columns = {
-              {"time", "s"}, {"axial strain", "-"}};
-            const int lateral_axes = box.lateral_axes();
+            std::vector<std::pair<std::string, std::string>> columns = {{"time", "s"}, {"axial strain", "-"}};
+            const int                                        lateral_axes = box.lateral_axes();
             if (lateral_axes == 1)
               columns.push_back({"lateral strain", "-"});
             else
@@ -1100,9 +1119,11 @@ namespace studies
                                            {"unbalanced ratio", "-"},
                                            {"confining servo error", "-"}});
             if (cyclic)
-              columns.insert(columns.end(), {{"cycle", "-"},
-                                             stress_cycles ? std::pair<std::string, std::string>{"target deviator stress", "Pa"}
-                                                           : std::pair<std::string, std::string>{"target axial strain", "-"}});
+              columns.insert(columns.end(),
+                             {{"cycle", "-"},
+                              stress_cycles
+                                  ? std::pair<std::string, std::string>{"target deviator stress", "Pa"}
+                                  : std::pair<std::string, std::string>{"target axial strain", "-"}});
             if (membrane)
               columns.push_back({"membrane axial load share", "-"});
             if (crushing.enabled)
@@ -1111,38 +1132,48 @@ namespace studies
                                              {"relative breakage Br", "-"},
                                              {"breakage index B", "-"}});
             for (const auto &region : deck_regions)
-              for (const auto &[column, unit] : std::vector<std::pair<std::string, std::string>>{
-                     {"axial stress", "Pa"}, {"lateral stress", "Pa"}, {"porosity", "-"}, {"coordination number", "-"}})
+              for (const auto &[column, unit] :
+                   std::vector<std::pair<std::string, std::string>>{{"axial stress", "Pa"},
+                                                                    {"lateral stress", "Pa"},
+                                                                    {"porosity", "-"},
+                                                                    {"coordination number", "-"}})
                 columns.push_back({region.name() + " " + column, unit});
             std::vector<std::string> comments = {
-              "demfem " + section + " compression test, " + std::to_string(dim) + "D, confining pressure " +
-                 json_number(sigma) + " Pa",
-               std::string("strains from the start of the axial compression, compression positive (dilation "
-                           "negative): axial (h0 - h) / h0, lateral (w0 - w) / w0") +
-                 (cylinder ? " with w the diameter" : "") + ", volumetric (V0 - V) / V0",
-               std::string("stresses compression positive: wall loads over the current face areas (2D: unit "
-                           "thickness") +
-                 (cylinder ? "; lateral: the cylinder's radial load over its area 2 pi R h" : "") +
-                 (membrane ? "; axial: the platens' load over the mean width (the membrane chains' own axial "
-                             "load, their share in 'membrane axial load share', does not reach the platens); "
-                             "lateral: the specimen's load on the chains over the height"
-                           : "") +
-                 "); deviator = axial - mean lateral",
-               membrane ? "confining servo error: the relative error of the lateral stress (the specimen's load "
-                          "on the membrane chains over the height) against the confining pressure"
-                        : "confining servo error: the largest relative error of the lateral walls' servos"};
+                "demfem " + section + " compression test, " + std::to_string(dim) + "D, confining pressure " +
+                    json_number(sigma) + " Pa",
+                std::string("strains from the start of the axial compression, compression positive (dilation "
+                            "negative): axial (h0 - h) / h0, lateral (w0 - w) / w0") +
+                    (cylinder ? " with w the diameter" : "") + ", volumetric (V0 - V) / V0",
+                std::string("stresses compression positive: wall loads over the current face areas (2D: unit "
+                            "thickness") +
+                    (cylinder ? "; lateral: the cylinder's radial load over its area 2 pi R h" : "") +
+                    (membrane
+                         ? "; axial: the platens' load over the mean width (the membrane chains' own axial "
+                           "load, their share in 'membrane axial load share', does not reach the platens); "
+                           "lateral: the specimen's load on the chains over the height"
+                         : "") +
+                    "); deviator = axial - mean lateral",
+                membrane
+                    ? "confining servo error: the relative error of the lateral stress (the specimen's load "
+                      "on the membrane chains over the height) against the confining pressure"
+                    : "confining servo error: the largest relative error of the lateral walls' servos"};
             if (crushing.replacement())
-              comments.push_back(
-                "crushable grains: crushed grains so far; broken bonds over all bonds; Hardin's relative breakage "
-                "Br and Einav's breakage index B of the gradation by mass against the specimen's (docs/breakage.md); "
-                "porosity from the particles' volume now (fragments keep their parent's mass, not its volume: "
-                "docs/breakage.md)");
+              comments.push_back("crushable grains: crushed grains so far; broken bonds over all bonds; "
+                                 "Hardin's relative breakage "
+                                 "Br and Einav's breakage index B of the gradation by mass against the "
+                                 "specimen's (docs/breakage.md); "
+                                 "porosity from the particles' volume now (fragments keep their parent's "
+                                 "mass, not its volume: "
+                                 "docs/breakage.md)");
             if (crushing.agglomerates())
-              comments.push_back(
-                "crushable grains (agglomerates): crushed grains = agglomerates split into two fragments or more "
-                "(pebbles joined by intact bonds); broken bonds over all bonds; Hardin's relative breakage Br and "
-                "Einav's breakage index B of the fragments' gradation by mass against the whole agglomerates' "
-                "(docs/breakage.md); porosity from the pebbles' volume (the voids within agglomerates count)");
+              comments.push_back("crushable grains (agglomerates): crushed grains = agglomerates split into "
+                                 "two fragments or more "
+                                 "(pebbles joined by intact bonds); broken bonds over all bonds; Hardin's "
+                                 "relative breakage Br and "
+                                 "Einav's breakage index B of the fragments' gradation by mass against the "
+                                 "whole agglomerates' "
+                                 "(docs/breakage.md); porosity from the pebbles' volume (the voids within "
+                                 "agglomerates count)");
             dem::io::HistoryWriter history(dir + "/history.csv", columns, comments);
 
             std::vector<std::vector<double>> rows_so_far;
@@ -1156,14 +1187,14 @@ namespace studies
             // lateral strain and stress are the means over the lateral axes (x
             // alone when the y walls follow a b value or stand still).
             const int curve_axes = intermediate == "confining" ? lateral_axes : 1;
-            auto column = [&](const std::string &name) {
-              return static_cast<std::size_t>(
-                std::find_if(columns.begin(), columns.end(), [&](const auto &c) { return c.first == name; }) -
-                columns.begin());
+            auto      column     = [&](const std::string &name) {
+              return static_cast<std::size_t>(std::find_if(columns.begin(), columns.end(),
+                                                                    [&](const auto &c) { return c.first == name; }) -
+                                              columns.begin());
             };
             const std::size_t i_strain = column("axial strain"), i_volumetric = column("volumetric strain");
             const std::size_t i_stress = column("axial stress"), i_cycle = column("cycle");
-            auto curves_of = [&](const std::vector<std::vector<double>> &rows) {
+            auto              curves_of = [&](const std::vector<std::vector<double>> &rows) {
               compression::Curves c;
               for (const auto &row : rows)
                 {
@@ -1182,7 +1213,7 @@ namespace studies
               return c;
             };
             // A row; `cycle` labels it (cyclic loading; -1: the cycle of now).
-            auto   record = [&](int cycle = -1) {
+            auto record = [&](int cycle = -1) {
               dem::Vector<dim> strain, stress;
               for (int a = 0; a < dim; ++a)
                 {
@@ -1192,9 +1223,9 @@ namespace studies
               double lateral_stress = 0;
               for (int a = 0; a < axial; ++a)
                 lateral_stress += stress[a] / axial;
-              const double volumetric = (v0 - box.volume(sim)) / v0;
-              const double mean       = stress.sum() / dim;
-              std::vector<double> row = {sim.time(), strain[axial]};
+              const double        volumetric = (v0 - box.volume(sim)) / v0;
+              const double        mean       = stress.sum() / dim;
+              std::vector<double> row        = {sim.time(), strain[axial]};
               for (int a = 0; a < lateral_axes; ++a)
                 row.push_back(strain[a]);
               row.push_back(volumetric);
@@ -1215,7 +1246,8 @@ namespace studies
               if (cycle < 0)
                 cycle = cycle_at(sim.time());
               if (cyclic)
-                row.insert(row.end(), {static_cast<double>(cycle), target_at(std::min(sim.time(), cyclic_end))});
+                row.insert(row.end(),
+                           {static_cast<double>(cycle), target_at(std::min(sim.time(), cyclic_end))});
               if constexpr (dim == 2)
                 if (sides)
                   {
@@ -1231,7 +1263,7 @@ namespace studies
                 }
               for (const auto &region : deck_regions)
                 {
-                  const auto q = region.measure(sim);
+                  const auto q       = region.measure(sim);
                   double     lateral = 0;
                   for (int a = 0; a < axial; ++a)
                     lateral += q.stress(a, a) / axial;
@@ -1252,7 +1284,8 @@ namespace studies
                   particle_index.push_back({resume->snapshot_files[k], resume->snapshot_times.at(k),
                                             resume->snapshot_steps.at(k), resume->snapshot_sizes.at(k)});
                 for (std::size_t k = 0; k < resume->chain_files.size(); ++k)
-                  chain_index.push_back({resume->chain_files[k], resume->chain_times.at(k), resume->chain_sizes.at(k)});
+                  chain_index.push_back(
+                      {resume->chain_files[k], resume->chain_times.at(k), resume->chain_sizes.at(k)});
                 snapshots.resume(particle_index);
                 chains.resume(chain_index);
               }
@@ -1266,7 +1299,8 @@ namespace studies
               return cyclic ? (sim.time() - t0) / (cyclic_end - t0)
                             : (l0[axial] - box.length(sim, axial)) / l0[axial] / final_strain;
             };
-            const double snapshot_step = n_snapshots > 0 ? 1.0 / static_cast<double>(n_snapshots) : max_double;
+            const double snapshot_step = n_snapshots > 0 ? 1.0 / static_cast<double>(n_snapshots)
+                                                         : max_double;
             double       next_snapshot = resume ? resume->next_snapshot : snapshot_step;
 
             // Crushable grains: the gradation by mass at the start and after every
@@ -1281,24 +1315,28 @@ namespace studies
               std::ostringstream rows;
               rows << std::setprecision(10);
               for (std::size_t k = 0; k < g.sizes().size(); ++k)
-                rows << curve << "," << strain << "," << g.sizes()[k] << "," << 100 * g.cumulative()[k] << "\n";
+                rows << curve << "," << strain << "," << g.sizes()[k] << "," << 100 * g.cumulative()[k]
+                     << "\n";
               gradation_rows += rows.str();
               std::ostringstream head;
               head << "# demfem " << section << " test, confining pressure " << json_number(sigma)
-                   << (crushing.agglomerates()
-                         ? " Pa: gradation by mass of the agglomerates' fragments (pebbles joined by intact bonds; "
-                           "sizes the diameters of the discs or spheres of their pebbles' volume) at the start of the "
-                         : " Pa: gradation by mass of the particles (fragments with their mass) at the start of the ")
-                   << "loading and after every 1/"
-                   << crushing.gradations_per_test << " of it\n"
-                   << "# per curve: the axial strain (compression positive), the distinct diameters ascending and "
-                      "the mass percentage of the particles of that diameter or less\n"
+                   << (crushing.agglomerates() ? " Pa: gradation by mass of the agglomerates' fragments "
+                                                              "(pebbles joined by intact bonds; "
+                                                              "sizes the diameters of the discs or spheres of their "
+                                                              "pebbles' volume) at the start of the "
+                                                            : " Pa: gradation by mass of the particles (fragments with "
+                                                              "their mass) at the start of the ")
+                   << "loading and after every 1/" << crushing.gradations_per_test << " of it\n"
+                   << "# per curve: the axial strain (compression positive), the distinct diameters "
+                                   "ascending and "
+                                   "the mass percentage of the particles of that diameter or less\n"
                    << "curve,axial strain [-],diameter [m],passing [%]\n";
               dem::io::write_file_atomically(dir + "/gradation.csv", head.str() + gradation_rows);
               next_gradation += gradation_step;
             };
 
-            std::cout << name << ": " << (cyclic ? loading + " loading" : std::string("axial compression")) << "\n";
+            std::cout << name << ": " << (cyclic ? loading + " loading" : std::string("axial compression"))
+                      << "\n";
             if (!resume)
               {
                 record(0);
@@ -1337,7 +1375,7 @@ namespace studies
               for (const auto &region : deck_regions)
                 for (int a = 0; a < dim; ++a)
                   u.region_centres.push_back(region.centre()[a]);
-              u.rows = rows_so_far;
+              u.rows           = rows_so_far;
               u.gradation_rows = gradation_rows;
               u.next_gradation = next_gradation;
               for (const auto &e : snapshots.index())
@@ -1364,35 +1402,37 @@ namespace studies
               last_model = st.running->model;
             };
             run_until(
-              sim, std::numeric_limits<std::size_t>::max(),
-              [&] { return cyclic ? sim.time() >= cyclic_end - 1e-3 * sim.time_step() : progress() >= 1; },
-              [&] {
-                if (crushing.replacement() && (sim.n_steps() - loading_start_step) % crushing.check_interval == 0)
-                  crush();
-                if (cyclic && cycle_at(sim.time()) != cycle_now)
-                  {
-                    record(cycle_now);
-                    cycle_now = cycle_at(sim.time());
-                  }
-                else if (sim.n_steps() % every == 0)
-                  record();
-                if (progress() >= next_snapshot * (1 - 1e-12))
-                  {
-                    snapshot();
-                    next_snapshot += snapshot_step;
-                  }
-                if (crushing.enabled && progress() >= next_gradation * (1 - 1e-12))
-                  gradation();
-                if (checkpoint_every > 0 && (sim.n_steps() - loading_start_step) % checkpoint_every == 0)
-                  checkpoint();
-              },
-              monitor, [&] {
-                std::ostringstream s;
-                s << label("compression")();
-                if (cyclic)
-                  s << " | cycle " << cycle_at(sim.time()) << "/" << n_cycles;
-                return s.str();
-              });
+                sim, std::numeric_limits<std::size_t>::max(),
+                [&] { return cyclic ? sim.time() >= cyclic_end - 1e-3 * sim.time_step() : progress() >= 1; },
+                [&] {
+                  if (crushing.replacement() &&
+                      (sim.n_steps() - loading_start_step) % crushing.check_interval == 0)
+                    crush();
+                  if (cyclic && cycle_at(sim.time()) != cycle_now)
+                    {
+                      record(cycle_now);
+                      cycle_now = cycle_at(sim.time());
+                    }
+                  else if (sim.n_steps() % every == 0)
+                    record();
+                  if (progress() >= next_snapshot * (1 - 1e-12))
+                    {
+                      snapshot();
+                      next_snapshot += snapshot_step;
+                    }
+                  if (crushing.enabled && progress() >= next_gradation * (1 - 1e-12))
+                    gradation();
+                  if (checkpoint_every > 0 && (sim.n_steps() - loading_start_step) % checkpoint_every == 0)
+                    checkpoint();
+                },
+                monitor,
+                [&] {
+                  std::ostringstream s;
+                  s << label("compression")();
+                  if (cyclic)
+                    s << " | cycle " << cycle_at(sim.time()) << "/" << n_cycles;
+                  return s.str();
+                });
             record();
             if (next_snapshot <= 1 + 1e-9)
               snapshot();
@@ -1431,9 +1471,9 @@ namespace studies
               {
                 if (membrane && sim.particles.material[i] == membrane_material)
                   continue;
-                const auto        pid = sim.particles.id[i];
-                const auto       &x   = sim.particles.position[i];
-                const dem::Vector<dim> u = x - start[pid];
+                const auto             pid = sim.particles.id[i];
+                const auto            &x   = sim.particles.position[i];
+                const dem::Vector<dim> u   = x - start[pid];
                 fields << pid;
                 for (int a = 0; a < dim; ++a)
                   fields << "," << x[a];
@@ -1472,7 +1512,8 @@ namespace studies
                 // b = (sigma_y - sigma_x) / (sigma_z - sigma_x) over the critical state.
                 double sum = 0, count = 0;
                 for (const auto &row : rows_so_far)
-                  if (row[i_strain] >= (1 - critical_share) * final_strain && row[i_stress] > row[i_stress + 1])
+                  if (row[i_strain] >= (1 - critical_share) * final_strain &&
+                      row[i_stress] > row[i_stress + 1])
                     {
                       sum += (row[i_stress + 2] - row[i_stress + 1]) / (row[i_stress] - row[i_stress + 1]);
                       count += 1;
@@ -1493,16 +1534,16 @@ namespace studies
         r.wall_clock = monitor.elapsed() - started;
         if (cyclic)
           std::cout << name << ": " << r.cycles.size() << " cycles, accumulated axial strain "
-                    << (r.cycles.empty() ? 0.0 : r.cycles.back().accumulated_axial_strain) << ", secant modulus "
-                    << (r.cycles.empty() ? 0.0 : r.cycles.back().secant_modulus / 1e6) << " MPa, damping ratio "
-                    << (r.cycles.empty() ? 0.0 : r.cycles.back().damping_ratio) << " (last cycle); "
-                    << r.wall_clock << " s\n";
+                    << (r.cycles.empty() ? 0.0 : r.cycles.back().accumulated_axial_strain)
+                    << ", secant modulus " << (r.cycles.empty() ? 0.0 : r.cycles.back().secant_modulus / 1e6)
+                    << " MPa, damping ratio " << (r.cycles.empty() ? 0.0 : r.cycles.back().damping_ratio)
+                    << " (last cycle); " << r.wall_clock << " s\n";
         else
-        std::cout << name << ": peak deviator " << r.macro.peak_deviator / 1e3 << " kPa at axial strain "
-                  << r.macro.axial_strain_at_peak << ", friction angle " << r.macro.peak_friction_angle
-                  << " deg (critical state " << r.macro.critical_friction_angle << " deg), E50 "
-                  << r.macro.secant_modulus_50 / 1e6 << " MPa, dilatancy angle " << r.macro.dilatancy_angle
-                  << " deg; " << r.wall_clock << " s\n";
+          std::cout << name << ": peak deviator " << r.macro.peak_deviator / 1e3 << " kPa at axial strain "
+                    << r.macro.axial_strain_at_peak << ", friction angle " << r.macro.peak_friction_angle
+                    << " deg (critical state " << r.macro.critical_friction_angle << " deg), E50 "
+                    << r.macro.secant_modulus_50 / 1e6 << " MPa, dilatancy angle " << r.macro.dilatancy_angle
+                    << " deg; " << r.wall_clock << " s\n";
         if (crushing.enabled)
           std::cout << name << ": " << r.crushed << " grains crushed, Br " << r.relative_breakage << ", B "
                     << r.breakage_index << "\n";
@@ -1531,10 +1572,12 @@ namespace studies
           c3.push_back(r.macro.critical_lateral_stress);
         }
     // Means over the tests, for calibration sweeps (sweep.csv tabulates them).
-    std::vector<std::pair<std::string, double>> means = {
-      {"secant modulus E50 [Pa]", 0}, {"poisson ratio", 0}, {"dilatancy angle [deg]", 0},
-      {"peak friction angle [deg]", 0}, {"critical state friction angle [deg]", 0}};
-    std::size_t completed = 0;
+    std::vector<std::pair<std::string, double>> means     = {{"secant modulus E50 [Pa]", 0},
+                                                             {"poisson ratio", 0},
+                                                             {"dilatancy angle [deg]", 0},
+                                                             {"peak friction angle [deg]", 0},
+                                                             {"critical state friction angle [deg]", 0}};
+    std::size_t                                 completed = 0;
     for (const auto &r : results)
       if (!cyclic && r.status.rfind("diverged", 0) != 0)
         {
@@ -1544,23 +1587,29 @@ namespace studies
             means[k].second += v[k];
           ++completed;
         }
-    const auto peak_fit     = compression::fit_mohr_coulomb(p1, p3);
-    const auto critical_fit = compression::fit_mohr_coulomb(c1, c3);
+    const auto         peak_fit     = compression::fit_mohr_coulomb(p1, p3);
+    const auto         critical_fit = compression::fit_mohr_coulomb(c1, c3);
     std::ostringstream json;
     json << "{\n  \"study\": \"" << section << "\",\n  \"dimension\": " << dim << ",\n"
          << "  \"particles\": " << n << ",\n"
-         << "  \"specimen shape\": \"" << (dim == 2 ? "rectangle" : cylinder ? "cylinder" : "cube") << "\",\n"
+         << "  \"specimen shape\": \""
+         << (dim == 2   ? "rectangle"
+             : cylinder ? "cylinder"
+                        : "cube")
+         << "\",\n"
          << (dim == 3 ? "  \"intermediate stress\": \"" + intermediate + "\",\n" : std::string())
-         << (dim == 2 ? std::string("  \"confinement\": \"") + (membrane ? "membrane" : "walls") + "\",\n" : std::string())
+         << (dim == 2 ? std::string("  \"confinement\": \"") + (membrane ? "membrane" : "walls") + "\",\n"
+                      : std::string())
          << (crushing.replacement() ? "  \"crushable grains\": \"fragment replacement, " +
-                                        std::to_string(crushing.n_fragments) + " fragments per grain\",\n"
-             : crushing.agglomerates()
-               ? "  \"crushable grains\": \"agglomerates, " + std::to_string(pebbles.size()) + " pebbles\",\n"
-               : std::string())
+                                          std::to_string(crushing.n_fragments) + " fragments per grain\",\n"
+             : crushing.agglomerates() ? "  \"crushable grains\": \"agglomerates, " +
+                                             std::to_string(pebbles.size()) + " pebbles\",\n"
+                                       : std::string())
          << "  \"specimen porosity after relaxation\": " << json_number(1 - solid / box.volume(prep)) << ",\n"
          << "  \"relaxation\": " << std::quoted(relaxation) << ",\n"
          << "  \"restarted from a checkpoint\": " << (resumed ? "true" : "false") << ",\n"
-         << "  \"time step [s]\": " << json_number(test_time_step > 0 ? test_time_step : prep.time_step()) << ",\n"
+         << "  \"time step [s]\": " << json_number(test_time_step > 0 ? test_time_step : prep.time_step())
+         << ",\n"
          << "  \"peak friction angle [deg]\": " << json_number(peak_fit.friction_angle) << ",\n"
          << "  \"peak cohesion [Pa]\": " << json_number(peak_fit.cohesion) << ",\n"
          << "  \"critical state friction angle [deg]\": " << json_number(critical_fit.friction_angle) << ",\n"
@@ -1568,7 +1617,8 @@ namespace studies
          << "  \"wall clock [s]\": " << json_number(monitor.elapsed()) << ",\n";
     for (const auto &[key, sum] : means)
       json << "  \"mean of the tests: " << key << "\": "
-           << json_number(completed > 0 ? sum / completed : std::numeric_limits<double>::quiet_NaN()) << ",\n";
+           << json_number(completed > 0 ? sum / completed : std::numeric_limits<double>::quiet_NaN())
+           << ",\n";
     json << "  \"tests\": [\n";
     for (std::size_t k = 0; k < results.size(); ++k)
       {
@@ -1580,36 +1630,40 @@ namespace studies
              << ", \"coordination number after consolidation\": " << json_number(r.consolidated_coordination);
         if (cyclic)
           {
-            const auto   nan   = std::numeric_limits<double>::quiet_NaN();
-            const auto  *first = r.cycles.empty() ? nullptr : &r.cycles.front();
-            const auto  *last  = r.cycles.empty() ? nullptr : &r.cycles.back();
-            json << ", \"cycles\": " << r.cycles.size()
-                 << ", \"accumulated axial strain\": " << json_number(last ? last->accumulated_axial_strain : nan)
-                 << ", \"accumulated volumetric strain\": " << json_number(last ? last->accumulated_volumetric_strain : nan)
-                 << ", \"secant modulus of the first cycle [Pa]\": " << json_number(first ? first->secant_modulus : nan)
-                 << ", \"secant modulus of the last cycle [Pa]\": " << json_number(last ? last->secant_modulus : nan)
-                 << ", \"damping ratio of the first cycle\": " << json_number(first ? first->damping_ratio : nan)
+            const auto  nan   = std::numeric_limits<double>::quiet_NaN();
+            const auto *first = r.cycles.empty() ? nullptr : &r.cycles.front();
+            const auto *last  = r.cycles.empty() ? nullptr : &r.cycles.back();
+            json << ", \"cycles\": " << r.cycles.size() << ", \"accumulated axial strain\": "
+                 << json_number(last ? last->accumulated_axial_strain : nan)
+                 << ", \"accumulated volumetric strain\": "
+                 << json_number(last ? last->accumulated_volumetric_strain : nan)
+                 << ", \"secant modulus of the first cycle [Pa]\": "
+                 << json_number(first ? first->secant_modulus : nan)
+                 << ", \"secant modulus of the last cycle [Pa]\": "
+                 << json_number(last ? last->secant_modulus : nan)
+                 << ", \"damping ratio of the first cycle\": "
+                 << json_number(first ? first->damping_ratio : nan)
                  << ", \"damping ratio of the last cycle\": " << json_number(last ? last->damping_ratio : nan)
                  << ", \"cycles file\": " << std::quoted(case_name(r.confining) + "/cycles.csv");
           }
         else
-          json
-             << ", \"peak deviator stress [Pa]\": " << json_number(m.peak_deviator)
-             << ", \"axial strain at peak\": " << json_number(m.axial_strain_at_peak)
-             << ", \"peak friction angle [deg]\": " << json_number(m.peak_friction_angle)
-             << ", \"axial stress at peak [Pa]\": " << json_number(m.peak_axial_stress)
-             << ", \"lateral stress at peak [Pa]\": " << json_number(m.peak_lateral_stress)
-             << ", \"critical state deviator stress [Pa]\": " << json_number(m.critical_deviator)
-             << ", \"critical state friction angle [deg]\": " << json_number(m.critical_friction_angle)
-             << ", \"critical state axial stress [Pa]\": " << json_number(m.critical_axial_stress)
-             << ", \"critical state lateral stress [Pa]\": " << json_number(m.critical_lateral_stress)
-             << ", \"secant modulus E50 [Pa]\": " << json_number(m.secant_modulus_50)
-             << ", \"poisson ratio\": " << json_number(m.poisson_ratio_50)
-             << ", \"dilatancy angle [deg]\": " << json_number(m.dilatancy_angle)
-             << ", \"final volumetric strain\": " << json_number(m.final_volumetric_strain)
-             << ", \"largest volumetric strain\": " << json_number(m.largest_volumetric_strain);
+          json << ", \"peak deviator stress [Pa]\": " << json_number(m.peak_deviator)
+               << ", \"axial strain at peak\": " << json_number(m.axial_strain_at_peak)
+               << ", \"peak friction angle [deg]\": " << json_number(m.peak_friction_angle)
+               << ", \"axial stress at peak [Pa]\": " << json_number(m.peak_axial_stress)
+               << ", \"lateral stress at peak [Pa]\": " << json_number(m.peak_lateral_stress)
+               << ", \"critical state deviator stress [Pa]\": " << json_number(m.critical_deviator)
+               << ", \"critical state friction angle [deg]\": " << json_number(m.critical_friction_angle)
+               << ", \"critical state axial stress [Pa]\": " << json_number(m.critical_axial_stress)
+               << ", \"critical state lateral stress [Pa]\": " << json_number(m.critical_lateral_stress)
+               << ", \"secant modulus E50 [Pa]\": " << json_number(m.secant_modulus_50)
+               << ", \"poisson ratio\": " << json_number(m.poisson_ratio_50)
+               << ", \"dilatancy angle [deg]\": " << json_number(m.dilatancy_angle)
+               << ", \"final volumetric strain\": " << json_number(m.final_volumetric_strain)
+               << ", \"largest volumetric strain\": " << json_number(m.largest_volumetric_strain);
         if (dim == 3 && !cylinder && !cyclic)
-          json << ", \"intermediate stress ratio b at the critical state\": " << json_number(r.intermediate_ratio);
+          json << ", \"intermediate stress ratio b at the critical state\": "
+               << json_number(r.intermediate_ratio);
         if (membrane)
           json << ", \"particles outside the membrane at the end\": " << json_number(r.escaped);
         if (crushing.enabled)
@@ -1629,14 +1683,15 @@ namespace studies
              << ", \"wall clock [s]\": " << json_number(r.wall_clock)
              << ", \"history\": " << std::quoted(case_name(r.confining) + "/history.csv")
              << ", \"fields\": " << std::quoted(case_name(r.confining) + "/fields.csv")
-             << ", \"status\": " << std::quoted(r.status) << "}" << (k + 1 < results.size() ? "," : "") << "\n";
+             << ", \"status\": " << std::quoted(r.status) << "}" << (k + 1 < results.size() ? "," : "")
+             << "\n";
       }
     json << "  ]\n}\n";
     dem::io::write_file_atomically(out + "/summary.json", json.str());
     if (!cyclic)
       std::cout << "Mohr-Coulomb: peak friction angle " << peak_fit.friction_angle << " deg, cohesion "
-              << peak_fit.cohesion / 1e3 << " kPa; critical state " << critical_fit.friction_angle << " deg, "
-              << critical_fit.cohesion / 1e3 << " kPa; ";
+                << peak_fit.cohesion / 1e3 << " kPa; critical state " << critical_fit.friction_angle
+                << " deg, " << critical_fit.cohesion / 1e3 << " kPa; ";
     std::cout << monitor.elapsed() << " s wall clock\nresults in " << out << "/\n";
     if (plots)
       run_plot_script("plot_compression.py", {out});

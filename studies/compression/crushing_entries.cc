@@ -1,6 +1,6 @@
 #include <dem/crushing/fragment_pattern.h>
-#include <studies/common/model_sections.h>
 #include <studies/common/bond_entries.h>
+#include <studies/common/model_sections.h>
 #include <studies/compression/crushing_entries.h>
 
 #include <string>
@@ -39,23 +39,24 @@ namespace studies::compression
                  std::string("e, the exponent of d/d_0 in the survival probability exp(-(d/d_0)^e "
                              "(sigma/sigma_0)^m): 3 by volume (McDowell & Bolton 1998), 2 by the area of "
                              "a disc; the default here: ") +
-                   (dim == 2 ? "2 (discs)." : "3 (spheres)."));
+                     (dim == 2 ? "2 (discs)." : "3 (spheres)."));
     deck.declare("minimum diameter", "0.2e-3", Double(0, max_double), "m",
                  "Comminution limit: grains of this diameter or smaller never crush; positive, and "
                  "below the largest grain (2 x 'maximum radius').");
     deck.declare("fragments per grain", "2", dealii::Patterns::Integer(2, 4), "-",
                  std::string("Equal fragments that replace a crushed grain: ") +
-                   (dim == 2 ? "2 or 3 discs." : "2 or 4 spheres.") +
-                   " Two split along the grain's minor principal stress direction.");
+                     (dim == 2 ? "2 or 3 discs." : "2 or 4 spheres.") +
+                     " Two split along the grain's minor principal stress direction.");
     deck.declare("check interval", "100", Integer(1), "steps",
                  "Steps between two checks of the criterion (and replacements) during the loading.");
     deck.declare("pebbles per diameter", "5", Double(0, max_double), "-",
                  "Agglomerates: k >= 2, the pebble radius is R / k for a grain of radius R (k pebbles span a "
                  "diameter; 2D: k = 3 gives 7 pebbles per grain, 5 gives 19, 7 gives 37).");
-    deck.declare("pebble radius variation", "0", Double(0, max_double), "-",
-                 "Agglomerates: delta in [0, 0.5), each pebble's radius is (R / k)(1 - delta u), u uniform in [0, 1) "
-                 "from the seed; the pebbles of a grain are bonded to their lattice neighbours (gaps up "
-                 "to 2 delta R / k).");
+    deck.declare(
+        "pebble radius variation", "0", Double(0, max_double), "-",
+        "Agglomerates: delta in [0, 0.5), each pebble's radius is (R / k)(1 - delta u), u uniform in [0, 1) "
+        "from the seed; the pebbles of a grain are bonded to their lattice neighbours (gaps up "
+        "to 2 delta R / k).");
     declare_parallel_bond_entries(deck, "Agglomerates: ", "0", false);
     deck.declare("hardin lower size", "0.074e-3", Double(0, max_double), "m",
                  "Lower size of Hardin's breakage potential (Hardin 1985: the No. 200 sieve), below the "
@@ -83,8 +84,8 @@ namespace studies::compression
         deck.leave();
         return e;
       }
-    e.method = deck.get("method") == "agglomerates" ? CrushingEntries::Method::agglomerates
-                                                    : CrushingEntries::Method::replacement;
+    e.method              = deck.get("method") == "agglomerates" ? CrushingEntries::Method::agglomerates
+                                                                 : CrushingEntries::Method::replacement;
     e.hardin_lower_size   = deck.get_double("hardin lower size");
     e.einav_minimum_size  = deck.get_double("einav minimum size");
     e.fractal_dimension   = deck.get_double("einav fractal dimension");
@@ -104,8 +105,9 @@ namespace studies::compression
         if (!(a.radius_variation < 0.5))
           deck.fail("pebble radius variation", "a variation in [0, 0.5)");
         if (!(p.effective_modulus > 0) && !(p.normal_stiffness > 0 && p.shear_stiffness > 0))
-          deck.fail("bond effective modulus", "a positive modulus, or positive 'bond normal stiffness' and 'bond "
-                                              "shear stiffness'");
+          deck.fail("bond effective modulus",
+                    "a positive modulus, or positive 'bond normal stiffness' and 'bond "
+                    "shear stiffness'");
         if (!(p.tensile_strength.mean > 0))
           deck.fail("bond tensile strength", "a positive tensile strength with 'method = agglomerates'");
         if (!(p.cohesion.mean > 0))
@@ -115,20 +117,22 @@ namespace studies::compression
         if (e.einav_minimum_size == 0)
           e.einav_minimum_size = smallest_pebble;
         if (!(e.einav_minimum_size < largest))
-          deck.fail("einav minimum size", "a size below the largest grain's diameter, 2 x 'maximum radius' = " +
-                                            std::to_string(largest) + " m");
+          deck.fail("einav minimum size",
+                    "a size below the largest grain's diameter, 2 x 'maximum radius' = " +
+                        std::to_string(largest) + " m");
         if (!(e.hardin_lower_size > 0 && e.hardin_lower_size < largest))
           deck.fail("hardin lower size", "a positive size below the largest grain's diameter, 2 x 'maximum "
                                          "radius' = " +
-                                           std::to_string(largest) + " m");
+                                             std::to_string(largest) + " m");
         if (!(e.fractal_dimension > 0 && e.fractal_dimension < 3))
           deck.fail("einav fractal dimension", "a fractal dimension in (0, 3)");
         deck.leave();
         return e;
       }
-    auto &c   = e.criterion;
-    c.measure = deck.get("measure") == "octahedral shear" ? dem::CrushingCriterion::Measure::octahedral_shear
-                                                           : dem::CrushingCriterion::Measure::max_contact_force;
+    auto &c              = e.criterion;
+    c.measure            = deck.get("measure") == "octahedral shear"
+                               ? dem::CrushingCriterion::Measure::octahedral_shear
+                               : dem::CrushingCriterion::Measure::max_contact_force;
     c.strength           = deck.get_double("characteristic strength");
     c.reference_diameter = deck.get_double("reference diameter");
     c.weibull_modulus    = deck.get_double("weibull modulus");
@@ -147,26 +151,27 @@ namespace studies::compression
                                     "again and again to ever smaller sizes)");
     if (!(c.minimum_diameter < largest))
       deck.fail("minimum diameter", "a diameter below the largest grain's, 2 x 'maximum radius' = " +
-                                      std::to_string(largest) + " m (else no grain can crush)");
+                                        std::to_string(largest) + " m (else no grain can crush)");
     const bool allowed = e.n_fragments == 2 || (dim == 2 ? e.n_fragments == 3 : e.n_fragments == 4);
     if (!allowed)
       deck.fail("fragments per grain", dim == 2 ? "2 or 3 (discs in 2D)" : "2 or 4 (spheres in 3D)");
     if (e.einav_minimum_size == 0)
       {
         // The smallest fragment: a grain just above the limit, split.
-        const double ratio = dim == 2 ? dem::fragment_pattern<2>(e.n_fragments, dem::Vector<2>::UnitX()).radius
-                                      : dem::fragment_pattern<3>(e.n_fragments, dem::Vector<3>::UnitX()).radius;
+        const double ratio   = dim == 2
+                                   ? dem::fragment_pattern<2>(e.n_fragments, dem::Vector<2>::UnitX()).radius
+                                   : dem::fragment_pattern<3>(e.n_fragments, dem::Vector<3>::UnitX()).radius;
         e.einav_minimum_size = ratio * c.minimum_diameter;
       }
     if (!(e.einav_minimum_size < largest))
       deck.fail("einav minimum size", "a size below the largest grain's diameter, 2 x 'maximum radius' = " +
-                                        std::to_string(largest) + " m");
+                                          std::to_string(largest) + " m");
     if (!(e.fractal_dimension > 0 && e.fractal_dimension < 3))
       deck.fail("einav fractal dimension", "a fractal dimension in (0, 3)");
     if (!(e.hardin_lower_size > 0 && e.hardin_lower_size < largest))
       deck.fail("hardin lower size", "a positive size below the largest grain's diameter, 2 x 'maximum "
                                      "radius' = " +
-                                       std::to_string(largest) + " m");
+                                         std::to_string(largest) + " m");
     deck.leave();
     return e;
   }

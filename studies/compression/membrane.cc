@@ -24,14 +24,14 @@ namespace studies::compression
     const double height = y_top - y_bottom;
     if (!(radius > 0) || !(height > 4 * radius))
       throw std::invalid_argument("the membrane discs must be well below a quarter of the specimen's height");
-    Membrane m;
+    Membrane   m;
     const auto n_discs = static_cast<std::size_t>(std::ceil(height / (2 * radius)));
-    m.radius   = height / (2.0 * static_cast<double>(n_discs)); // a whole number of touching discs
-    m.pressure = pressure;
-    m.material = material;
-    m.bottom   = bottom_platen;
-    m.top      = top_platen;
-    std::uint64_t id = 0;
+    m.radius           = height / (2.0 * static_cast<double>(n_discs)); // a whole number of touching discs
+    m.pressure         = pressure;
+    m.material         = material;
+    m.bottom           = bottom_platen;
+    m.top              = top_platen;
+    std::uint64_t id   = 0;
     for (const auto i : sim.particles.id)
       id = std::max(id, i);
     const double density = sim.materials.at(material).density;
@@ -61,17 +61,18 @@ namespace studies::compression
     bond.normal_stiffness      = link_stiffness;
     bond.shear_stiffness       = link_stiffness;
     bond.compression_stiffness = 0;
-    auto selection            = dem::BondSelection<2>::in_group(membrane_group);
-    selection.gap_ratio       = 1e-6;
-    const std::size_t n_bonds = sim.install_contact_bonds(bond, selection);
+    auto selection             = dem::BondSelection<2>::in_group(membrane_group);
+    selection.gap_ratio        = 1e-6;
+    const std::size_t n_bonds  = sim.install_contact_bonds(bond, selection);
     if (n_bonds != 2 * (n_discs - 1))
       throw std::logic_error("the membrane chains got " + std::to_string(n_bonds) + " bonds instead of " +
                              std::to_string(2 * (n_discs - 1)));
     return m;
   }
 
-  Membrane Membrane::recover(const dem::Simulation<2> &sim, const std::uint16_t material, const double pressure,
-                             const std::size_t bottom_platen, const std::size_t top_platen)
+  Membrane Membrane::recover(const dem::Simulation<2> &sim, const std::uint16_t material,
+                             const double pressure, const std::size_t bottom_platen,
+                             const std::size_t top_platen)
   {
     Membrane                                      m;
     std::vector<std::pair<std::uint64_t, double>> discs;
@@ -143,7 +144,8 @@ namespace studies::compression
     const double middle = 0.5 * (platen_level(sim, bottom) + platen_level(sim, top));
     for (std::size_t i = 0; i < sim.particles.size(); ++i)
       if (sim.particles.material[i] == material && (sim.particles.fixity[i] & dem::fixity::translation(1)))
-        sim.particles.velocity[i][1] = sim.walls[sim.particles.position[i][1] > middle ? top : bottom].velocity[1];
+        sim.particles.velocity[i][1] =
+            sim.walls[sim.particles.position[i][1] > middle ? top : bottom].velocity[1];
   }
 
   double Membrane::inner_edge(const dem::Simulation<2> &sim, const bool right_side) const
@@ -178,9 +180,9 @@ namespace studies::compression
 
   std::size_t Membrane::escaped(const dem::Simulation<2> &sim) const
   {
-    const auto x       = positions_by_id(sim);
-    const auto polygon = outline(*this, x, platen_level(sim, bottom), platen_level(sim, top), 0.0);
-    std::size_t out    = 0;
+    const auto  x       = positions_by_id(sim);
+    const auto  polygon = outline(*this, x, platen_level(sim, bottom), platen_level(sim, top), 0.0);
+    std::size_t out     = 0;
     for (std::size_t i = 0; i < sim.particles.size(); ++i)
       {
         if (contains(sim, i))
@@ -202,9 +204,9 @@ namespace studies::compression
   double Membrane::area(const dem::Simulation<2> &sim) const
   {
     // The polygon of the chains' inner edges and the platens.
-    const auto polygon =
-      outline(*this, positions_by_id(sim), platen_level(sim, bottom), platen_level(sim, top), radius);
-    double twice = 0;
+    const auto polygon = outline(*this, positions_by_id(sim), platen_level(sim, bottom),
+                                 platen_level(sim, top), radius);
+    double     twice   = 0;
     for (std::size_t k = 0; k < polygon.size(); ++k)
       {
         const auto &a = polygon[k], &b = polygon[(k + 1) % polygon.size()];
@@ -221,15 +223,16 @@ namespace studies::compression
     double       load   = 0;
     for (std::size_t i = 0; i < sim.particles.size(); ++i)
       if (contains(sim, i) && (sim.particles.fixity[i] & dem::fixity::translation(1)))
-        load += sim.particles.position[i][1] > middle ? sim.particles.force[i][1] : -sim.particles.force[i][1];
+        load += sim.particles.position[i][1] > middle ? sim.particles.force[i][1]
+                                                      : -sim.particles.force[i][1];
     return 0.5 * load;
   }
 
   double Membrane::lateral_load(const dem::Simulation<2> &sim) const
   {
-    const auto &c     = sim.contacts();
-    const auto &force = c.pair_forces();
-    double      load  = 0;
+    const auto  &c      = sim.contacts();
+    const auto  &force  = c.pair_forces();
+    double       load   = 0;
     const double middle = 0.5 * (inner_edge(sim, false) + inner_edge(sim, true));
     for (std::size_t k = 0; k < c.touching.size(); ++k)
       if (c.touching[k])

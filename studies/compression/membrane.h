@@ -39,9 +39,9 @@ namespace studies::compression
   public:
     /// The chains' discs by id, bottom to top; left (x below the centre) and right.
     std::vector<std::uint64_t> left, right;
-    double                     radius   = 0; ///< of the membrane discs [m]
-    double                     pressure = 0; ///< confining pressure [Pa]
-    std::uint16_t              material = 0; ///< the membrane discs' material
+    double                     radius   = 0;        ///< of the membrane discs [m]
+    double                     pressure = 0;        ///< confining pressure [Pa]
+    std::uint16_t              material = 0;        ///< the membrane discs' material
     std::size_t                bottom = 0, top = 0; ///< the platens' wall indices
 
     /**

@@ -69,17 +69,17 @@ namespace studies
     catch (const std::exception &e)
       {
         // deal.II names the line; add the section it is in and drop the noise.
-        std::string       what = e.what();
-        std::smatch       m;
-        std::string       where = file_;
-        const std::regex  line_re("Line <([0-9]+)>");
+        std::string      what = e.what();
+        std::smatch      m;
+        std::string      where = file_;
+        const std::regex line_re("Line <([0-9]+)>");
         if (std::regex_search(what, m, line_re))
           {
             const unsigned long line = std::stoul(m[1]);
             where += ", line " + std::to_string(line) + ", " + section_at_line(file_, line);
           }
-        const auto        start = what.find("Line <");
-        std::string       detail = start == std::string::npos ? what : what.substr(start);
+        const auto  start  = what.find("Line <");
+        std::string detail = start == std::string::npos ? what : what.substr(start);
         for (const char *end : {"\n--------", "Stacktrace"})
           {
             const auto tail = detail.find(end);
@@ -97,15 +97,14 @@ namespace studies
                      const dealii::Patterns::PatternBase &pattern, const std::string &unit,
                      const std::string &description)
   {
-    const std::string doc = unit.empty() || unit == "-" ? description
-                                                         : description + " [" + unit + "]";
+    const std::string doc = unit.empty() || unit == "-" ? description : description + " [" + unit + "]";
     prm_.declare_entry(name, default_value, pattern, doc);
     std::string section;
     for (const auto &p : path_)
       section += (section.empty() ? "" : " / ") + p;
     declared_.push_back({section, name, default_value,
-                         pattern.description(dealii::Patterns::PatternBase::Text),
-                         unit.empty() ? "-" : unit, description});
+                         pattern.description(dealii::Patterns::PatternBase::Text), unit.empty() ? "-" : unit,
+                         description});
   }
 
   void Deck::declare(const dem::EntrySpec &e)
@@ -113,26 +112,25 @@ namespace studies
     using K = dem::EntrySpec::Kind;
     switch (e.kind)
       {
-        case K::real:
-          declare(e.name, e.default_value, dealii::Patterns::Double(e.minimum, e.maximum), e.unit,
-                  e.description);
-          break;
-        case K::integer:
-          declare(e.name, e.default_value,
-                  dealii::Patterns::Integer(static_cast<int>(std::max(e.minimum, -2e9)),
-                                            static_cast<int>(std::min(e.maximum, 2e9))),
-                  e.unit, e.description);
-          break;
-        case K::boolean:
-          declare(e.name, e.default_value, dealii::Patterns::Bool(), e.unit, e.description);
-          break;
-        case K::selection:
-          declare(e.name, e.default_value, dealii::Patterns::Selection(e.choices), e.unit,
-                  e.description);
-          break;
-        case K::text:
-          declare(e.name, e.default_value, dealii::Patterns::Anything(), e.unit, e.description);
-          break;
+      case K::real:
+        declare(e.name, e.default_value, dealii::Patterns::Double(e.minimum, e.maximum), e.unit,
+                e.description);
+        break;
+      case K::integer:
+        declare(e.name, e.default_value,
+                dealii::Patterns::Integer(static_cast<int>(std::max(e.minimum, -2e9)),
+                                          static_cast<int>(std::min(e.maximum, 2e9))),
+                e.unit, e.description);
+        break;
+      case K::boolean:
+        declare(e.name, e.default_value, dealii::Patterns::Bool(), e.unit, e.description);
+        break;
+      case K::selection:
+        declare(e.name, e.default_value, dealii::Patterns::Selection(e.choices), e.unit, e.description);
+        break;
+      case K::text:
+        declare(e.name, e.default_value, dealii::Patterns::Anything(), e.unit, e.description);
+        break;
       }
   }
 
@@ -153,9 +151,8 @@ namespace studies
     std::string section;
     for (const auto &p : sections)
       section += (section.empty() ? "" : " / ") + p;
-    return std::any_of(declared_.begin(), declared_.end(), [&](const Declared &d) {
-      return d.section == section && d.name == name;
-    });
+    return std::any_of(declared_.begin(), declared_.end(),
+                       [&](const Declared &d) { return d.section == section && d.name == name; });
   }
 
   std::string Deck::section() const
@@ -183,9 +180,10 @@ namespace studies
         value = prm_.get(name);
       }
     catch (...)
-      {}
-    throw DeckError("bad deck " + file_ + ", " + section() + ", key '" + name + "': expected " +
-                    expected + ", got '" + value + "'");
+      {
+      }
+    throw DeckError("bad deck " + file_ + ", " + section() + ", key '" + name + "': expected " + expected +
+                    ", got '" + value + "'");
   }
 
   void Deck::print_reference(std::ostream &out) const
@@ -205,9 +203,9 @@ namespace studies
       }
   }
 
-  double Deck::get_double(const std::string &name) const { return prm_.get_double(name); }
-  long   Deck::get_integer(const std::string &name) const { return prm_.get_integer(name); }
-  bool   Deck::get_bool(const std::string &name) const { return prm_.get_bool(name); }
+  double      Deck::get_double(const std::string &name) const { return prm_.get_double(name); }
+  long        Deck::get_integer(const std::string &name) const { return prm_.get_integer(name); }
+  bool        Deck::get_bool(const std::string &name) const { return prm_.get_bool(name); }
   std::string Deck::get(const std::string &name) const { return prm_.get(name); }
 
   std::vector<double> Deck::get_numbers(const std::string &name) const
@@ -240,8 +238,7 @@ namespace studies
   {
     const auto v = get_numbers(name);
     if (v.size() != dim)
-      fail(name, std::to_string(dim) + " comma-separated numbers (a " + std::to_string(dim) +
-                   "D vector)");
+      fail(name, std::to_string(dim) + " comma-separated numbers (a " + std::to_string(dim) + "D vector)");
     dem::Vector<dim> out;
     for (int d = 0; d < dim; ++d)
       out[d] = v[d];
@@ -256,8 +253,7 @@ namespace studies
       {
         const auto c = split(point, ',');
         if (c.size() != dim)
-          fail(name, "points separated by ';', each of " + std::to_string(dim) +
-                       " comma-separated numbers");
+          fail(name, "points separated by ';', each of " + std::to_string(dim) + " comma-separated numbers");
         dem::Vector<dim> x;
         for (int d = 0; d < dim; ++d)
           {
@@ -275,8 +271,8 @@ namespace studies
     return out;
   }
 
-  template dem::Vector<2> Deck::get_vector<2>(const std::string &) const;
-  template dem::Vector<3> Deck::get_vector<3>(const std::string &) const;
+  template dem::Vector<2>              Deck::get_vector<2>(const std::string &) const;
+  template dem::Vector<3>              Deck::get_vector<3>(const std::string &) const;
   template std::vector<dem::Vector<2>> Deck::get_points<2>(const std::string &) const;
   template std::vector<dem::Vector<3>> Deck::get_points<3>(const std::string &) const;
   // Pebbles of a clump template: x, y[, z], radius.

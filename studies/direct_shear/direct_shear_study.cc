@@ -57,7 +57,8 @@ namespace studies
                  "A specimen.checkpoint that an earlier run of this deck wrote after its "
                  "preparation: the tests start from it instead of preparing the specimen again "
                  "(the box and the materials must be those of the deck). Empty: prepare.");
-    deck.declare("normal stresses", "100e3, 200e3, 300e3, 400e3", dealii::Patterns::List(Double(0, max_double)), "Pa",
+    deck.declare("normal stresses", "100e3, 200e3, 300e3, 400e3",
+                 dealii::Patterns::List(Double(0, max_double)), "Pa",
                  "Normal stresses on the lid, one test each, from the same specimen.");
     deck.declare("preparation stress", "10e3", Double(0, max_double), "Pa",
                  "Stress of the top and bottom servos while the specimen is compressed.");
@@ -95,8 +96,8 @@ namespace studies
 
       /// Eight walls: lid, bottom, two sides of each box and two wing walls at
       /// the level `gap` where the boxes part. Width w, lid at `top`.
-      static ShearBox build(dem::Simulation<2> &sim, const double w, const double top,
-                            const double gap, const double wing, const std::uint16_t material)
+      static ShearBox build(dem::Simulation<2> &sim, const double w, const double top, const double gap,
+                            const double wing, const std::uint16_t material)
       {
         using S = dem::WallShape<2>::Segment;
         using V = dem::Vector<2>;
@@ -109,11 +110,10 @@ namespace studies
         box.lid    = add("lid", V(-wing, top), V(w + wing, top));
         box.bottom = add("bottom", V(-wing, 0), V(w + wing, 0));
         box.upper  = {box.lid, add("upper left", V(0, gap), V(0, gap + 2 * top)),
-                     add("upper right", V(w, gap), V(w, gap + 2 * top)),
-                     add("upper wing", V(w, gap), V(w + wing, gap))};
+                      add("upper right", V(w, gap), V(w, gap + 2 * top)),
+                      add("upper wing", V(w, gap), V(w + wing, gap))};
         box.lower  = {box.bottom, add("lower left", V(0, -top), V(0, gap)),
-                     add("lower right", V(w, -top), V(w, gap)),
-                     add("lower wing", V(-wing, gap), V(0, gap))};
+                      add("lower right", V(w, -top), V(w, gap)), add("lower wing", V(-wing, gap), V(0, gap))};
         return box;
       }
 
@@ -159,13 +159,13 @@ namespace studies
         const double ri = r / std::cos(dem::pi / n), ro = ri + width;
         for (int k = 0; k < n; ++k)
           {
-            const double a = 2 * dem::pi * k / n, b = 2 * dem::pi * (k + 1) / n;
+            const double         a = 2 * dem::pi * k / n, b = 2 * dem::pi * (k + 1) / n;
             const dem::Vector<3> p0(ri * std::cos(a), ri * std::sin(a), z),
-              p1(ro * std::cos(a), ro * std::sin(a), z), p2(ro * std::cos(b), ro * std::sin(b), z),
-              p3(ri * std::cos(b), ri * std::sin(b), z);
+                p1(ro * std::cos(a), ro * std::sin(a), z), p2(ro * std::cos(b), ro * std::sin(b), z),
+                p3(ri * std::cos(b), ri * std::sin(b), z);
             sim.walls.emplace_back(name + " " + std::to_string(k),
-                                   dem::walls::make_convex_facet({p0, p1, p2, p3}),
-                                   dem::Vector<3>(0, 0, z), material);
+                                   dem::walls::make_convex_facet({p0, p1, p2, p3}), dem::Vector<3>(0, 0, z),
+                                   material);
             into.push_back(sim.walls.size() - 1);
           }
       }
@@ -173,15 +173,15 @@ namespace studies
       /// The cylindrical box of diameter w: upper ring and lower cup (cylinders,
       /// contact from inside), lid and bottom (square facets), and two annular
       /// wing walls at the level `gap`.
-      static ShearBox build(dem::Simulation<3> &sim, const double w, const double top,
-                            const double gap, const double wing, const std::uint16_t material)
+      static ShearBox build(dem::Simulation<3> &sim, const double w, const double top, const double gap,
+                            const double wing, const std::uint16_t material)
       {
         const double r = 0.5 * w, e = r + wing;
-        using V        = dem::Vector<3>;
-        auto square    = [&](const std::string &name, const double z) {
+        using V     = dem::Vector<3>;
+        auto square = [&](const std::string &name, const double z) {
           sim.walls.emplace_back(name,
                                  dem::walls::make_convex_facet(
-                                   {V(-e, -e, z), V(e, -e, z), V(e, e, z), V(-e, e, z)}),
+                                     {V(-e, -e, z), V(e, -e, z), V(e, e, z), V(-e, e, z)}),
                                  V(0, 0, z), material);
           return sim.walls.size() - 1;
         };
@@ -220,9 +220,7 @@ namespace studies
       }
       static std::function<bool(const dem::Vector<3> &, double)> inside(const double w)
       {
-        return [w](const dem::Vector<3> &x, const double r) {
-          return std::hypot(x[0], x[1]) + r <= 0.5 * w;
-        };
+        return [w](const dem::Vector<3> &x, const double r) { return std::hypot(x[0], x[1]) + r <= 0.5 * w; };
       }
 
       /// Default measurement spheres: nineteen on a hexagonal pattern in the
@@ -235,8 +233,8 @@ namespace studies
       /// high in the loose specimen).
       static std::vector<dem::Vector<3>> circle_offsets(const double w)
       {
-        std::vector<dem::Vector<3>> out = {dem::Vector<3>::Zero()};
-        const double                s   = 0.2 * w;
+        std::vector<dem::Vector<3>>     out      = {dem::Vector<3>::Zero()};
+        const double                    s        = 0.2 * w;
         const std::pair<double, double> shells[] = {{s, 0.0}, {std::sqrt(3.0) * s, 0.5}, {2 * s, 0.0}};
         for (const auto &[distance, turn] : shells)
           for (int k = 0; k < 6; ++k)
@@ -262,8 +260,8 @@ namespace studies
   {
     const auto &material_names = setup.names.materials;
     const auto &region_names   = setup.names.regions;
-    using G = ShearGeometry<dim>;
-    dem::SimulationSettings<dim> settings;
+    using G                    = ShearGeometry<dim>;
+    dem::SimulationSettings<dim>  settings;
     std::vector<dem::Vector<dim>> domain;
     read_simulation_section(deck, settings, domain, Energies::not_reported);
     std::vector<dem::Material> materials;
@@ -272,24 +270,24 @@ namespace studies
     const auto region_offsets = read_region_sections<dim>(deck, region_names);
 
     deck.enter("direct shear");
-    const double w = deck.get_double("box width"), h = deck.get_double("specimen height");
-    const double hg = deck.get_double("generation height"), porosity = deck.get_double("porosity");
-    const bool   method_2 = deck.get("specimen method") == "servo compression";
-    const SpecimenEntries entries = read_specimen_entries(deck, table);
-    const auto           &radii   = entries.radii;
+    const double          w = deck.get_double("box width"), h = deck.get_double("specimen height");
+    const double          hg = deck.get_double("generation height"), porosity = deck.get_double("porosity");
+    const bool            method_2 = deck.get("specimen method") == "servo compression";
+    const SpecimenEntries entries  = read_specimen_entries(deck, table);
+    const auto           &radii    = entries.radii;
     const auto particle_material = entries.particle_material, wall_material = entries.wall_material;
-    const auto seed              = entries.seed;
+    const auto seed = entries.seed;
     if (method_2 && hg <= h)
       deck.fail("generation height", "a height above the specimen height");
-    const std::string specimen_from = deck.get("specimen from");
-    const auto   sigmas        = deck.get_numbers("normal stresses");
-    const double sigma_prepare = deck.get_double("preparation stress");
-    const double mu_prepare    = deck.get_double("preparation friction");
-    const double mu_shear      = deck.get_double("shearing friction");
-    const double velocity      = deck.get_double("shear velocity");
-    const double displacement  = deck.get_double("shear displacement");
-    const LabTestControls control = read_lab_test_entries(deck);
-    const std::string     out     = control.output;
+    const std::string     specimen_from = deck.get("specimen from");
+    const auto            sigmas        = deck.get_numbers("normal stresses");
+    const double          sigma_prepare = deck.get_double("preparation stress");
+    const double          mu_prepare    = deck.get_double("preparation friction");
+    const double          mu_shear      = deck.get_double("shearing friction");
+    const double          velocity      = deck.get_double("shear velocity");
+    const double          displacement  = deck.get_double("shear displacement");
+    const LabTestControls control       = read_lab_test_entries(deck);
+    const std::string     out           = control.output;
     if (sigmas.empty())
       deck.fail("normal stresses", "at least one normal stress");
     deck.leave();
@@ -297,8 +295,8 @@ namespace studies
     // ---- specimen: as many particles as give the porosity at the specimen height
     // (mean of r^dim over the uniform distribution).
     const double a = radii.minimum, b = radii.maximum;
-    const double mean_rd = b > a ? (std::pow(b, dim + 1) - std::pow(a, dim + 1)) / ((dim + 1) * (b - a))
-                                 : std::pow(a, dim);
+    const double mean_rd     = b > a ? (std::pow(b, dim + 1) - std::pow(a, dim + 1)) / ((dim + 1) * (b - a))
+                                     : std::pow(a, dim);
     const double mean_volume = dem::Dimension<dim>::volume(1.0) * mean_rd;
     const auto   n = static_cast<std::size_t>(std::llround((1 - porosity) * G::area(w) * h / mean_volume));
     materials[particle_material].friction = mu_prepare;
@@ -308,7 +306,7 @@ namespace studies
     // method 1: generated smaller in the specimen's place, then expanded.
     const double   top = method_2 ? hg : h;
     const ShearBox box = G::build(prep, w, top, 0.5 * top, displacement + 4 * radii.maximum, wall_material);
-    const double shrink = method_2 ? 1.0 : 0.7;
+    const double   shrink         = method_2 ? 1.0 : 0.7;
     dem::RadiusDistribution small = radii;
     small.minimum *= shrink;
     small.maximum *= shrink;
@@ -318,8 +316,8 @@ namespace studies
       {
         const auto region = G::region(w, top);
         if (!restored)
-        placed = dem::place_without_overlap<dim>(n, small, region.first, region.second, seed, 2000,
-                                                 G::inside(w));
+          placed = dem::place_without_overlap<dim>(n, small, region.first, region.second, seed, 2000,
+                                                   G::inside(w));
       }
     catch (const std::exception &e)
       {
@@ -328,8 +326,7 @@ namespace studies
       }
     std::uint64_t id = 1;
     for (const auto &p : placed)
-      prep.particles.add(p.centre, p.radius, materials[particle_material].density,
-                         particle_material, id++);
+      prep.particles.add(p.centre, p.radius, materials[particle_material].density, particle_material, id++);
     set_domain(prep, domain);
     try
       {
@@ -343,7 +340,8 @@ namespace studies
             for (std::size_t k = 0; same && k < walls.size(); ++k)
               same = prep.walls[k].name == walls[k].name;
             if (!same || prep.materials.size() != materials.size())
-              throw std::runtime_error(specimen_from + " holds another box or other materials than the deck's");
+              throw std::runtime_error(specimen_from +
+                                       " holds another box or other materials than the deck's");
           }
       }
     catch (const std::invalid_argument &e)
@@ -357,12 +355,12 @@ namespace studies
         throw DeckError("bad deck " + deck.file() + ", section 'direct shear', key 'specimen from': " +
                         e.what() + " (expected a specimen.checkpoint written by a run of this deck)");
       }
-    std::cout << "demfem direct shear, " << dim << "D: " << prep.particles.size() << " " << G::particles << " (porosity " << porosity << " at "
-              << h * 1e3 << " mm), box " << w * 1e3 << " mm wide, time step " << prep.time_step()
-              << " s\n";
+    std::cout << "demfem direct shear, " << dim << "D: " << prep.particles.size() << " " << G::particles
+              << " (porosity " << porosity << " at " << h * 1e3 << " mm), box " << w * 1e3
+              << " mm wide, time step " << prep.time_step() << " s\n";
 
-    const dem::Vector<dim> up = dem::Vector<dim>::Unit(dim - 1);
-    auto area = [w](const dem::Simulation<dim> &) { return G::area(w); };
+    const dem::Vector<dim> up   = dem::Vector<dim>::Unit(dim - 1);
+    auto                   area = [w](const dem::Simulation<dim> &) { return G::area(w); };
     if (shrink < 1 && !restored)
       {
         // Radius expansion back to the deck's radii, in steps with relaxation.
@@ -377,8 +375,10 @@ namespace studies
             prep.run(2000);
           }
       }
-    dem::ServoController<dim> lid_servo({box.lid}, -up, area, sigma_prepare, control.servo_max_velocity, control.servo_gain);
-    dem::ServoController<dim> bottom_servo({box.bottom}, up, area, sigma_prepare, control.servo_max_velocity, control.servo_gain);
+    dem::ServoController<dim> lid_servo({box.lid}, -up, area, sigma_prepare, control.servo_max_velocity,
+                                        control.servo_gain);
+    dem::ServoController<dim> bottom_servo({box.bottom}, up, area, sigma_prepare, control.servo_max_velocity,
+                                           control.servo_gain);
     lid_servo.set_integral_steps(control.servo_integral_steps);
     bottom_servo.set_integral_steps(control.servo_integral_steps);
     prep.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
@@ -388,19 +388,23 @@ namespace studies
     });
     RunLimits  no_limits;
     RunMonitor monitor(no_limits, control.progress_interval);
-    auto settled = [&](const dem::Simulation<dim> &s, const dem::ServoController<dim> &servo) {
+    auto       settled = [&](const dem::Simulation<dim> &s, const dem::ServoController<dim> &servo) {
       return s.unbalanced_ratio() < control.equilibrium_ratio && servo.relative_error() < 0.01;
     };
     const bool prepared = restored || run_until(
-      prep, control.max_stage_steps,
-      [&] { return settled(prep, lid_servo) && (!method_2 || bottom_servo.relative_error() < 0.01); }, [] {}, monitor,
-      [&] {
-        std::ostringstream s;
-        s << "preparation | lid " << lid_servo.measured_stress() / 1e3 << " kPa, bottom "
-          << bottom_servo.measured_stress() / 1e3 << " kPa, target " << sigma_prepare / 1e3
-          << " kPa";
-        return s.str();
-      });
+                                          prep, control.max_stage_steps,
+                                          [&] {
+                                            return settled(prep, lid_servo) &&
+                                                   (!method_2 || bottom_servo.relative_error() < 0.01);
+                                          },
+                                          [] {}, monitor,
+                                          [&] {
+                                            std::ostringstream s;
+                                            s << "preparation | lid " << lid_servo.measured_stress() / 1e3
+                                              << " kPa, bottom " << bottom_servo.measured_stress() / 1e3
+                                              << " kPa, target " << sigma_prepare / 1e3 << " kPa";
+                                            return s.str();
+                                          });
     auto height = [&](const dem::Simulation<dim> &s) {
       return G::level(s, box.lid) - G::level(s, box.bottom);
     };
@@ -410,13 +414,13 @@ namespace studies
     const double prepared_height   = height(prep);
     const double prepared_porosity = 1 - solid / (G::area(w) * prepared_height);
     std::cout << "specimen prepared" << (prepared ? "" : " (stage cap reached)") << ": height "
-              << prepared_height * 1e3 << " mm, porosity " << prepared_porosity
-              << ", coordination number " << prep.coordination_number() << "\n";
+              << prepared_height * 1e3 << " mm, porosity " << prepared_porosity << ", coordination number "
+              << prep.coordination_number() << "\n";
     {
       dem::io::SnapshotWriter<dim> specimen(out, "specimen");
       specimen.write(prep.particles, prep.time(), prep.n_steps());
       dem::io::ContactSnapshotWriter<dim>(out, "specimen_contacts")
-        .write(dem::force_chains(prep), prep.time(), prep.n_steps());
+          .write(dem::force_chains(prep), prep.time(), prep.n_steps());
       write_gradation<dim>(out + "/gradation.csv", prep.particles.radius);
       if (!restored)
         prep.save_checkpoint(out + "/specimen.checkpoint");
@@ -425,17 +429,17 @@ namespace studies
     // ---- one test per normal stress, each from the prepared specimen.
     struct Result
     {
-      double sigma, peak, residual, peak_displacement, max_servo_error, inertial_number;
-      double region_stress_after_consolidation;
-      double initial_stiffness;
+      double      sigma, peak, residual, peak_displacement, max_servo_error, inertial_number;
+      double      region_stress_after_consolidation;
+      double      initial_stiffness;
       std::string status;
     };
     std::vector<Result> results;
     int                 exit_code = 0;
     for (const double sigma : sigmas)
       {
-        const std::string name = case_name(sigma);
-        const std::string dir  = out + "/" + name;
+        const std::string name                = case_name(sigma);
+        const std::string dir                 = out + "/" + name;
         materials[particle_material].friction = mu_shear;
         dem::Simulation<dim> sim(prep.settings());
         sim.materials = materials;
@@ -449,7 +453,8 @@ namespace studies
         for (auto &wall : sim.walls)
           wall.velocity.setZero();
         sim.initialize();
-        dem::ServoController<dim> servo({box.lid}, -up, area, sigma, control.servo_max_velocity, control.servo_gain);
+        dem::ServoController<dim> servo({box.lid}, -up, area, sigma, control.servo_max_velocity,
+                                        control.servo_gain);
         servo.set_integral_steps(control.servo_integral_steps);
         sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) { servo.update(s); });
 
@@ -458,17 +463,17 @@ namespace studies
         // The default measurement circles (spheres) at mid-height; the history
         // reports their mean.
         const auto offsets = G::circle_offsets(w);
-        auto region = [&] {
-          const double      hh = height(sim);
-          const double      z  = G::level(sim, box.lid) - 0.5 * hh;
-          const double      radius = G::circle_radius(w, hh);
-          const double      share  = 1.0 / static_cast<double>(offsets.size());
+        auto       region  = [&] {
+          const double                hh     = height(sim);
+          const double                z      = G::level(sim, box.lid) - 0.5 * hh;
+          const double                radius = G::circle_radius(w, hh);
+          const double                share  = 1.0 / static_cast<double>(offsets.size());
           dem::RegionMeasurement<dim> mean;
           mean.porosity = 0;
           for (const auto &offset : offsets)
             {
-              const auto m = dem::MeasurementRegion<dim>("centre", G::axis_point(w, z) + offset, radius)
-                               .measure(sim);
+              const auto m =
+                  dem::MeasurementRegion<dim>("centre", G::axis_point(w, z) + offset, radius).measure(sim);
               mean.stress += share * m.stress;
               mean.porosity += share * m.porosity;
               mean.coordination_number += share * m.coordination_number;
@@ -484,36 +489,36 @@ namespace studies
                 return s.str();
               };
             };
-            if (!run_until(sim, control.max_stage_steps, [&] { return settled(sim, servo); }, [] {}, monitor,
-                           label("consolidation")))
+            if (!run_until(
+                    sim, control.max_stage_steps, [&] { return settled(sim, servo); }, [] {}, monitor,
+                    label("consolidation")))
               r.status = "consolidation did not reach equilibrium within the step cap";
             r.region_stress_after_consolidation = region().stress(dim - 1, dim - 1);
 
             // Shearing: the lower box moves at the shear velocity.
             for (const auto wall : box.lower)
               sim.walls[wall].velocity = velocity * dem::Vector<dim>::Unit(0);
-            const double x0 = sim.walls[box.bottom].displacement[0];
-            const double y0 = sim.walls[box.lid].displacement[dim - 1];
+            const double                             x0 = sim.walls[box.bottom].displacement[0];
+            const double                             y0 = sim.walls[box.lid].displacement[dim - 1];
             std::vector<dem::MeasurementRegion<dim>> deck_regions;
-            const dem::Vector<dim> specimen_centre =
-              G::axis_point(w, G::level(sim, box.lid) - 0.5 * height(sim));
+            const dem::Vector<dim> specimen_centre = G::axis_point(w, G::level(sim, box.lid) -
+                                                                          0.5 * height(sim));
             for (const auto &r0 : region_offsets)
               deck_regions.emplace_back(r0.name(), specimen_centre + r0.centre(), r0.radius());
-            std::vector<std::pair<std::string, std::string>> columns = {
-              {"time", "s"},
-               {"shear displacement", "m"},
-               {"vertical displacement", "m"},
-               {"normal stress", "Pa"},
-               {"shear stress", "Pa"},
-               {"stress ratio", "-"},
-               {"porosity", "-"},
-               {"coordination number", "-"},
-               {"unbalanced ratio", "-"},
-               {"circle normal stress", "Pa"},
-               {"circle shear stress", "Pa"},
-               {"circle porosity", "-"},
-               {"circle coordination number", "-"},
-               {"bottom normal stress", "Pa"}};
+            std::vector<std::pair<std::string, std::string>> columns = {{"time", "s"},
+                                                                        {"shear displacement", "m"},
+                                                                        {"vertical displacement", "m"},
+                                                                        {"normal stress", "Pa"},
+                                                                        {"shear stress", "Pa"},
+                                                                        {"stress ratio", "-"},
+                                                                        {"porosity", "-"},
+                                                                        {"coordination number", "-"},
+                                                                        {"unbalanced ratio", "-"},
+                                                                        {"circle normal stress", "Pa"},
+                                                                        {"circle shear stress", "Pa"},
+                                                                        {"circle porosity", "-"},
+                                                                        {"circle coordination number", "-"},
+                                                                        {"bottom normal stress", "Pa"}};
             for (const auto &region : deck_regions)
               for (const auto &[column, unit] :
                    std::vector<std::pair<std::string, std::string>>{{"normal stress", "Pa"},
@@ -522,54 +527,63 @@ namespace studies
                                                                     {"coordination number", "-"}})
                 columns.push_back({region.name() + " " + column, unit});
             dem::io::HistoryWriter history(
-              dir + "/history.csv", columns,
-              {"demfem direct shear test, " + std::to_string(dim) + "D, normal stress " + json_number(sigma) + " Pa",
-               "vertical displacement of the lid: compression positive, dilation negative",
-               "bottom normal stress: the vertical load of the particles on the bottom wall / nominal area "
-               "(the lid's plus what the box walls carry)",
-               "shear stress: horizontal load of the particles on the upper box / nominal area "
-               "(2D: box width)",
-               dim == 2 ? "circle: mean of three measurement circles at mid-height, a quarter of "
-                          "the width apart; stresses compression positive"
-                        : "circle: mean of nineteen measurement spheres at mid-height on a "
-                          "hexagonal pattern filling the cross-section, radius a tenth of the "
-                          "diameter; stresses compression positive",
-               dim == 2 ? "2D: discs of unit thickness" : "3D: spheres"});
+                dir + "/history.csv", columns,
+                {"demfem direct shear test, " + std::to_string(dim) + "D, normal stress " +
+                     json_number(sigma) + " Pa",
+                 "vertical displacement of the lid: compression positive, dilation negative",
+                 "bottom normal stress: the vertical load of the particles on the bottom wall / nominal area "
+                 "(the lid's plus what the box walls carry)",
+                 "shear stress: horizontal load of the particles on the upper box / nominal area "
+                 "(2D: box width)",
+                 dim == 2 ? "circle: mean of three measurement circles at mid-height, a quarter of "
+                            "the width apart; stresses compression positive"
+                          : "circle: mean of nineteen measurement spheres at mid-height on a "
+                            "hexagonal pattern filling the cross-section, radius a tenth of the "
+                            "diameter; stresses compression positive",
+                 dim == 2 ? "2D: discs of unit thickness" : "3D: spheres"});
             dem::io::SnapshotWriter<dim>        snapshots(dir);
             dem::io::ContactSnapshotWriter<dim> chains(dir);
-            auto snapshot = [&] {
+            auto                                snapshot = [&] {
               snapshots.write(sim.particles, sim.time(), sim.n_steps());
               chains.write(dem::force_chains(sim), sim.time(), sim.n_steps());
             };
             snapshot();
-            const double snapshot_step =
-              control.snapshots_per_test > 0 ? displacement / static_cast<double>(control.snapshots_per_test) : max_double;
-            double next_snapshot = snapshot_step;
+            const double        snapshot_step = control.snapshots_per_test > 0
+                                                    ? displacement / static_cast<double>(control.snapshots_per_test)
+                                                    : max_double;
+            double              next_snapshot = snapshot_step;
             std::vector<double> dx_series, tau_series;
-            auto shear_stress = [&] {
+            auto                shear_stress = [&] {
               double f = 0;
               for (const auto wall : box.upper)
                 f += sim.walls[wall].force[0];
               return f / G::area(w);
             };
             auto record = [&] {
-              const double dx  = sim.walls[box.bottom].displacement[0] - x0;
-              const double dy  = -(sim.walls[box.lid].displacement[dim - 1] - y0);
-              const double tau = shear_stress();
-              const double hh  = height(sim);
-              const auto   m   = region();
-              std::vector<double> row = {sim.time(), dx, dy, servo.measured_stress(), tau,
+              const double        dx  = sim.walls[box.bottom].displacement[0] - x0;
+              const double        dy  = -(sim.walls[box.lid].displacement[dim - 1] - y0);
+              const double        tau = shear_stress();
+              const double        hh  = height(sim);
+              const auto          m   = region();
+              std::vector<double> row = {sim.time(),
+                                         dx,
+                                         dy,
+                                         servo.measured_stress(),
+                                         tau,
                                          tau / std::max(servo.measured_stress(), 1e-300),
-                                         1 - solid / (G::area(w) * hh), sim.coordination_number(),
-                                         sim.unbalanced_ratio(), m.stress(dim - 1, dim - 1),
-                                         m.stress(0, dim - 1), m.porosity,
+                                         1 - solid / (G::area(w) * hh),
+                                         sim.coordination_number(),
+                                         sim.unbalanced_ratio(),
+                                         m.stress(dim - 1, dim - 1),
+                                         m.stress(0, dim - 1),
+                                         m.porosity,
                                          m.coordination_number,
                                          -sim.walls[box.bottom].force[dim - 1] / G::area(w)};
               for (const auto &region : deck_regions)
                 {
                   const auto q = region.measure(sim);
-                  row.insert(row.end(), {q.stress(dim - 1, dim - 1), q.stress(0, dim - 1),
-                                         q.porosity, q.coordination_number});
+                  row.insert(row.end(), {q.stress(dim - 1, dim - 1), q.stress(0, dim - 1), q.porosity,
+                                         q.coordination_number});
                 }
               history.add_row(row);
               dx_series.push_back(dx);
@@ -580,23 +594,23 @@ namespace studies
             std::cout << name << ": shearing\n";
             record();
             run_until(
-              sim, std::numeric_limits<std::size_t>::max(),
-              [&] { return sim.walls[box.bottom].displacement[0] - x0 >= displacement; },
-              [&] {
-                if (sim.n_steps() % control.history_interval == 0)
-                  record();
-                if (sim.walls[box.bottom].displacement[0] - x0 >= next_snapshot)
-                  {
-                    snapshot();
-                    next_snapshot += snapshot_step;
-                  }
-              },
-              monitor, label("shearing"));
+                sim, std::numeric_limits<std::size_t>::max(),
+                [&] { return sim.walls[box.bottom].displacement[0] - x0 >= displacement; },
+                [&] {
+                  if (sim.n_steps() % control.history_interval == 0)
+                    record();
+                  if (sim.walls[box.bottom].displacement[0] - x0 >= next_snapshot)
+                    {
+                      snapshot();
+                      next_snapshot += snapshot_step;
+                    }
+                },
+                monitor, label("shearing"));
             record();
             snapshot();
             history.flush();
             // Peak, and residual as the mean over the last 10 % of the displacement.
-            const auto peak = std::max_element(tau_series.begin(), tau_series.end());
+            const auto peak     = std::max_element(tau_series.begin(), tau_series.end());
             r.peak              = *peak;
             r.peak_displacement = dx_series[peak - tau_series.begin()];
             double sum = 0, count = 0;
@@ -629,8 +643,8 @@ namespace studies
             exit_code = 2;
             std::cerr << "demfem: " << e.what() << "\n";
           }
-        std::cout << name << ": peak shear stress " << r.peak / 1e3 << " kPa, residual "
-                  << r.residual / 1e3 << " kPa\n";
+        std::cout << name << ": peak shear stress " << r.peak / 1e3 << " kPa, residual " << r.residual / 1e3
+                  << " kPa\n";
         results.push_back(r);
       }
 
@@ -642,22 +656,28 @@ namespace studies
         peaks.push_back(r.peak);
         residuals.push_back(r.residual);
       }
-    const auto peak_fit     = fit_line(s, peaks);
-    const auto residual_fit = fit_line(s, residuals);
-    const double deg        = 180.0 / dem::pi;
+    const auto         peak_fit     = fit_line(s, peaks);
+    const auto         residual_fit = fit_line(s, residuals);
+    const double       deg          = 180.0 / dem::pi;
     std::ostringstream json;
     json << "{\n  \"study\": \"direct shear\",\n  \"dimension\": " << dim << ",\n"
          << "  \"particles\": " << n << ",\n"
          << "  \"specimen height [m]\": " << json_number(prepared_height) << ",\n"
          << "  \"specimen porosity\": " << json_number(prepared_porosity) << ",\n"
          << "  \"specimen method\": \"" << (method_2 ? "servo compression" : "radius expansion") << "\",\n"
-         << "  \"specimen prepared to equilibrium\": " << (restored ? "null" : prepared ? "true" : "false") << ",\n"
-         << "  \"specimen checkpoint\": " << std::quoted(restored ? specimen_from : out + "/specimen.checkpoint")
+         << "  \"specimen prepared to equilibrium\": "
+         << (restored   ? "null"
+             : prepared ? "true"
+                        : "false")
+         << ",\n"
+         << "  \"specimen checkpoint\": "
+         << std::quoted(restored ? specimen_from : out + "/specimen.checkpoint")
          << ",\n  \"specimen restored from the checkpoint\": " << (restored ? "true" : "false") << ",\n"
          << "  \"time step [s]\": " << json_number(prep.time_step()) << ",\n"
          << "  \"peak friction angle [deg]\": " << json_number(std::atan(peak_fit.second) * deg) << ",\n"
          << "  \"peak cohesion [Pa]\": " << json_number(peak_fit.first) << ",\n"
-         << "  \"residual friction angle [deg]\": " << json_number(std::atan(residual_fit.second) * deg) << ",\n"
+         << "  \"residual friction angle [deg]\": " << json_number(std::atan(residual_fit.second) * deg)
+         << ",\n"
          << "  \"residual cohesion [Pa]\": " << json_number(residual_fit.first) << ",\n"
          << "  \"wall clock [s]\": " << json_number(monitor.elapsed()) << ",\n"
          << "  \"tests\": [\n";
@@ -674,15 +694,15 @@ namespace studies
              << ", \"circle normal stress after consolidation [Pa]\": "
              << json_number(r.region_stress_after_consolidation)
              << ", \"history\": " << std::quoted(case_name(r.sigma) + "/history.csv")
-             << ", \"status\": " << std::quoted(r.status) << "}"
-             << (k + 1 < results.size() ? "," : "") << "\n";
+             << ", \"status\": " << std::quoted(r.status) << "}" << (k + 1 < results.size() ? "," : "")
+             << "\n";
       }
     json << "  ]\n}\n";
     dem::io::write_file_atomically(out + "/summary.json", json.str());
     std::cout << "peak friction angle " << std::atan(peak_fit.second) * deg << " deg, cohesion "
-              << peak_fit.first / 1e3 << " kPa; residual " << std::atan(residual_fit.second) * deg
-              << " deg, " << residual_fit.first / 1e3 << " kPa; " << monitor.elapsed()
-              << " s wall clock\nresults in " << out << "/\n";
+              << peak_fit.first / 1e3 << " kPa; residual " << std::atan(residual_fit.second) * deg << " deg, "
+              << residual_fit.first / 1e3 << " kPa; " << monitor.elapsed() << " s wall clock\nresults in "
+              << out << "/\n";
 
     if (control.plots)
       run_plot_script("plot_direct_shear.py", {out});

@@ -38,7 +38,8 @@ namespace studies::far_field
                  "Density of each layer.");
     deck.declare("layer poisson's ratios", "0.3, 0.3", Patterns::List(Double(0, 0.4999)), "-",
                  "Poisson's ratio of each layer.");
-    deck.declare("height", "8", Double(0, max_double), "m", "Height of the embankment (0: level ground only).");
+    deck.declare("height", "8", Double(0, max_double), "m",
+                 "Height of the embankment (0: level ground only).");
     deck.declare("crest width", "10", Double(1e-6, max_double), "m", "Width of the embankment's crest.");
     deck.declare("side slope", "2", Double(0, max_double), "-",
                  "Horizontal run of each face per unit height (2: a 2H:1V face).");
@@ -84,36 +85,37 @@ namespace studies::far_field
 
   int run_embankment(Deck &deck)
   {
-    const auto                start  = std::chrono::steady_clock::now();
-    const std::vector<double> thick  = deck.get_numbers("layer thicknesses");
-    const std::size_t         nl     = thick.size();
+    const auto                start = std::chrono::steady_clock::now();
+    const std::vector<double> thick = deck.get_numbers("layer thicknesses");
+    const std::size_t         nl    = thick.size();
     if (nl == 0)
       deck.fail("layer thicknesses", "at least one layer");
-    const std::vector<double> vs     = per_layer(deck, "layer shear wave speeds", nl);
-    const std::vector<double> rho    = per_layer(deck, "layer densities", nl);
-    const std::vector<double> nu     = per_layer(deck, "layer poisson's ratios", nl);
-    const double              height = deck.get_double("height");
-    const double              crest  = deck.get_double("crest width");
-    const double              run    = deck.get_double("side slope") * height;
-    const double              half   = deck.get_double("model half width");
-    const double              xi     = deck.get_double("damping ratio");
-    const double              vr     = deck.get_double("rock shear wave speed");
-    const double              rho_r  = deck.get_double("rock density");
+    const std::vector<double> vs       = per_layer(deck, "layer shear wave speeds", nl);
+    const std::vector<double> rho      = per_layer(deck, "layer densities", nl);
+    const std::vector<double> nu       = per_layer(deck, "layer poisson's ratios", nl);
+    const double              height   = deck.get_double("height");
+    const double              crest    = deck.get_double("crest width");
+    const double              run      = deck.get_double("side slope") * height;
+    const double              half     = deck.get_double("model half width");
+    const double              xi       = deck.get_double("damping ratio");
+    const double              vr       = deck.get_double("rock shear wave speed");
+    const double              rho_r    = deck.get_double("rock density");
     const double              duration = deck.get_double("duration");
-    const double              f_max  = deck.get_double("maximum frequency");
+    const double              f_max    = deck.get_double("maximum frequency");
     const auto                n_fields = static_cast<unsigned int>(deck.get_integer("field outputs"));
-    const double              base   = crest / 2 + run;
+    const double              base     = crest / 2 + run;
     if (height > 0 && !(half > base + 2 * thick[0]))
       deck.fail("model half width", "more than the embankment's half base plus two top-layer thicknesses (" +
-                                      std::to_string(base + 2 * thick[0]) + " m)");
+                                        std::to_string(base + 2 * thick[0]) + " m)");
     auto zone_of = [](const std::string &name, double v, double r, double n) {
       return fem::Zone{name, 2 * r * v * v * (1 + n), n, r};
     };
     std::vector<fem::Zone> zones;
     for (std::size_t l = 0; l < nl; ++l)
       zones.push_back(zone_of("layer " + std::to_string(l + 1), vs[l], rho[l], nu[l]));
-    const fem::Zone fill = zone_of("embankment", deck.get_double("embankment shear wave speed"),
-                                   deck.get_double("embankment density"), deck.get_double("embankment poisson's ratio"));
+    const fem::Zone   fill  = zone_of("embankment", deck.get_double("embankment shear wave speed"),
+                                      deck.get_double("embankment density"),
+                                      deck.get_double("embankment poisson's ratio"));
     const InputMotion input = read_input_motion(deck);
     const bool        plots = deck.get_bool("plots");
     const std::string out   = output_folder(deck);
@@ -138,8 +140,8 @@ namespace studies::far_field
         if (a > a1)
           a1 = a, f1 = f;
       }
-    const double cell = slowest / (5 * f_max);
-    const double rock_p = vr * std::sqrt(2 * (1 - 0.25) / (1 - 2 * 0.25));
+    const double cell     = slowest / (5 * f_max);
+    const double rock_p   = vr * std::sqrt(2 * (1 - 0.25) / (1 - 2 * 0.25));
     auto         incident = [&](double t) { return Tensor<1, 2>({input.incident(t), 0.0}); };
     const double wa = 2 * M_PI * f1, wb = 5 * wa;
     const double alpha = 2 * xi * wa * wb / (wa + wb), beta = 2 * xi / (wa + wb);
@@ -191,12 +193,12 @@ namespace studies::far_field
     for (const auto &m : monitors)
       history << "," << m.name << " velocity [m/s]," << m.name << " acceleration [m/s^2]";
     history << ",column velocity [m/s],column acceleration [m/s^2]\n";
-    std::vector<double>                          times;
-    std::vector<std::pair<double, std::string>>  fields;
+    std::vector<double>                         times;
+    std::vector<std::pair<double, std::string>> fields;
     const double field_every = n_fields > 0 ? duration / n_fields : 2 * duration;
     double       next_field = 0, last_report = 0;
-    unsigned int counter    = 0;
-    auto record = [&](Monitor &m, double v) {
+    unsigned int counter = 0;
+    auto         record  = [&](Monitor &m, double v) {
       if (!m.velocity.empty())
         m.peak_acceleration = std::max(m.peak_acceleration, std::abs(v - m.velocity.back()) / dt);
       m.velocity.push_back(v);
@@ -220,7 +222,8 @@ namespace studies::far_field
           {
             history << t << "," << input.incident(t);
             for (const auto &m : monitors)
-              history << "," << m.velocity[k] << "," << (k > 0 ? (m.velocity[k] - m.velocity[k - 1]) / dt : 0.0);
+              history << "," << m.velocity[k] << ","
+                      << (k > 0 ? (m.velocity[k] - m.velocity[k - 1]) / dt : 0.0);
             history << "," << column_top.velocity[k] << ","
                     << (k > 0 ? (column_top.velocity[k] - column_top.velocity[k - 1]) / dt : 0.0) << "\n";
           }
@@ -258,7 +261,8 @@ namespace studies::far_field
         const double a = input.amplification(times, column_top.velocity, f);
         if (f < 2 * f1 && a > col_peak)
           col_peak = a, col_f = f;
-        spectrum << "," << a << "," << std::abs(fem::closed_form::layers_on_half_space(f, layers, vr, rho_r)) << "\n";
+        spectrum << "," << a << "," << std::abs(fem::closed_form::layers_on_half_space(f, layers, vr, rho_r))
+                 << "\n";
       }
     if (root())
       {
@@ -275,21 +279,23 @@ namespace studies::far_field
              << "  \"closed-form first peak amplification\": " << json_number(a1) << ",\n"
              << "  \"free-field first resonance [Hz]\": " << json_number(col_f) << ",\n"
              << "  \"free-field first peak amplification\": " << json_number(col_peak) << ",\n"
-             << "  \"free-field peak acceleration [m/s^2]\": " << json_number(column_top.peak_acceleration) << ",\n";
+             << "  \"free-field peak acceleration [m/s^2]\": " << json_number(column_top.peak_acceleration)
+             << ",\n";
         for (std::size_t k = 0; k < monitors.size(); ++k)
           json << "  " << std::quoted(monitors[k].name + " peak acceleration [m/s^2]") << ": "
                << json_number(monitors[k].peak_acceleration) << ",\n"
-               << "  " << std::quoted(monitors[k].name + " first peak amplification") << ": " << json_number(peak[k])
-               << ",\n"
-               << "  " << std::quoted(monitors[k].name + " first resonance [Hz]") << ": " << json_number(peak_f[k])
-               << ",\n";
-        json << "  \"time step [s]\": " << json_number(dt) << ",\n  \"degrees of freedom\": " << field.n_dofs()
+               << "  " << std::quoted(monitors[k].name + " first peak amplification") << ": "
+               << json_number(peak[k]) << ",\n"
+               << "  " << std::quoted(monitors[k].name + " first resonance [Hz]") << ": "
+               << json_number(peak_f[k]) << ",\n";
+        json << "  \"time step [s]\": " << json_number(dt)
+             << ",\n  \"degrees of freedom\": " << field.n_dofs()
              << ",\n  \"fields\": \"fields.pvd\",\n  \"history\": \"history.csv\",\n"
              << "  \"amplification\": \"amplification.csv\",\n"
              << "  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
         dem::io::write_file_atomically(out + "/summary.json", json.str());
-        std::cout << "embankment: free field resonates at " << col_f << " Hz with " << col_peak << " (closed form "
-                  << f1 << " Hz, " << a1 << ")";
+        std::cout << "embankment: free field resonates at " << col_f << " Hz with " << col_peak
+                  << " (closed form " << f1 << " Hz, " << a1 << ")";
         for (std::size_t k = 0; k < monitors.size(); ++k)
           std::cout << "; " << monitors[k].name << " peak acceleration " << monitors[k].peak_acceleration;
         std::cout << " m/s^2\nresults in " << out << "/\n";

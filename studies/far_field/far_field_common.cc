@@ -20,7 +20,7 @@ namespace studies::far_field
   void ensure_mpi()
   {
     static std::unique_ptr<Utilities::MPI::MPI_InitFinalize> mpi;
-    int                                                    started = 0;
+    int                                                      started = 0;
     MPI_Initialized(&started);
     if (started)
       return;
@@ -65,7 +65,8 @@ namespace studies::far_field
     z.dilation_angle   = deck.get_double("dilation angle");
     z.tensile_strength = deck.get_double("tensile strength");
     if (z.dilation_angle > z.friction_angle)
-      deck.fail("dilation angle", "at most the friction angle (" + std::to_string(z.friction_angle) + " deg)");
+      deck.fail("dilation angle",
+                "at most the friction angle (" + std::to_string(z.friction_angle) + " deg)");
     if (z.plastic && z.cohesion == 0 && z.friction_angle == 0)
       deck.fail("cohesion", "> 0 where the friction angle is 0 (a material with no strength)");
     deck.leave();
@@ -109,13 +110,13 @@ namespace studies::far_field
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
-
   void declare_input_motion(Deck &deck)
   {
     deck.declare("input motion", "pulse", Selection("pulse|file"), "",
                  "pulse: a Gaussian velocity pulse; file: a record read from 'input file'.");
     deck.declare("pulse width", "0.05", Double(1e-6, max_double), "s", "Width of the Gaussian pulse.");
-    deck.declare("pulse peak velocity", "1", Double(1e-12, max_double), "m/s", "Peak velocity of the Gaussian pulse.");
+    deck.declare("pulse peak velocity", "1", Double(1e-12, max_double), "m/s",
+                 "Peak velocity of the Gaussian pulse.");
     deck.declare("input file", "", Patterns::Anything(), "",
                  "CSV file of the record: time [s], value (velocity [m/s] or acceleration [m/s^2]).");
     deck.declare("input quantity", "velocity", Selection("velocity|acceleration"), "",
@@ -153,14 +154,14 @@ namespace studies::far_field
             std::vector<double> v(record.times().size(), 0.0);
             for (std::size_t k = 1; k < v.size(); ++k)
               v[k] = v[k - 1] + 0.5 * (record.values()[k] + record.values()[k - 1]) *
-                                  (record.times()[k] - record.times()[k - 1]);
+                                    (record.times()[k] - record.times()[k - 1]);
             record = fem::TimeSeries(record.times(), v);
           }
       }
     else
       {
         const double        width = deck.get_double("pulse width"), delay = 6 * width;
-        const double        peak  = deck.get_double("pulse peak velocity");
+        const double        peak = deck.get_double("pulse peak velocity");
         std::vector<double> t, v;
         for (double s = 0; s <= 12 * width; s += width / 50)
           {
@@ -187,10 +188,10 @@ namespace studies::far_field
 
   std::string gather_rows(const std::string &header, const std::string &rows)
   {
-  const std::vector<std::string> parts = Utilities::MPI::gather(MPI_COMM_WORLD, rows, 0);
-  std::string                    all   = header;
-  for (const auto &part : parts)
-    all += part;
-  return root() ? all : std::string();
+    const std::vector<std::string> parts = Utilities::MPI::gather(MPI_COMM_WORLD, rows, 0);
+    std::string                    all   = header;
+    for (const auto &part : parts)
+      all += part;
+    return root() ? all : std::string();
   }
 } // namespace studies::far_field

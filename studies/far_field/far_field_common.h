@@ -23,9 +23,9 @@ namespace studies::far_field
   bool root();
 
   /// Entries of a material zone in `subsection name` (defaults as given).
-  void declare_zone(Deck &deck, const std::string &name, const std::string &e, const std::string &nu,
-                    const std::string &density, const std::string &model, const std::string &c,
-                    const std::string &phi, const std::string &psi);
+  void      declare_zone(Deck &deck, const std::string &name, const std::string &e, const std::string &nu,
+                         const std::string &density, const std::string &model, const std::string &c,
+                         const std::string &phi, const std::string &psi);
   fem::Zone read_zone(Deck &deck, const std::string &name);
 
   /// `output directory` (results/<study>) and `plots`.
@@ -49,11 +49,12 @@ namespace studies::far_field
   void declare_rock(Deck &deck, const std::string &shear_wave_speed);
   struct InputMotion
   {
-    fem::TimeSeries velocity; ///< of the record [m/s] (an acceleration record integrated)
+    fem::TimeSeries velocity;  ///< of the record [m/s] (an acceleration record integrated)
     double          scale = 1; ///< incident wave / record: 1/2 for an outcrop record
     double          incident(double t) const { return scale * velocity(t); }
     /// |F[response](f) / F[incident](f)| by direct Fourier sums over the samples.
-    double amplification(const std::vector<double> &times, const std::vector<double> &response, double f) const;
+    double amplification(const std::vector<double> &times, const std::vector<double> &response,
+                         double f) const;
   };
   InputMotion read_input_motion(Deck &deck);
 

@@ -63,14 +63,14 @@ namespace studies
 
     int run_tunnel(Deck &deck)
     {
-      const auto   start  = std::chrono::steady_clock::now();
-      const double a      = deck.get_double("radius");
-      const double outer  = deck.get_double("outer radius");
-      const double p      = deck.get_double("vertical stress");
-      const double k0     = deck.get_double("k0");
-      const auto   degree = static_cast<unsigned int>(deck.get_integer("element degree"));
-      const auto   hoop   = static_cast<unsigned int>(deck.get_integer("hoop cells"));
-      const auto   steps  = static_cast<unsigned int>(deck.get_integer("release steps"));
+      const auto                start  = std::chrono::steady_clock::now();
+      const double              a      = deck.get_double("radius");
+      const double              outer  = deck.get_double("outer radius");
+      const double              p      = deck.get_double("vertical stress");
+      const double              k0     = deck.get_double("k0");
+      const auto                degree = static_cast<unsigned int>(deck.get_integer("element degree"));
+      const auto                hoop   = static_cast<unsigned int>(deck.get_integer("hoop cells"));
+      const auto                steps  = static_cast<unsigned int>(deck.get_integer("release steps"));
       std::vector<unsigned int> levels;
       for (const std::string &s : split(deck.get("refinements"), ','))
         levels.push_back(static_cast<unsigned int>(std::stoul(s)));
@@ -78,9 +78,9 @@ namespace studies
         deck.fail("refinements", "at least one refinement level");
       if (outer < 10 * a)
         deck.fail("outer radius", "at least 10 radii (" + std::to_string(10 * a) + " m)");
-      const fem::Zone ground = read_zone(deck, "ground");
-      const bool      plots  = deck.get_bool("plots");
-      const std::string out  = output_folder(deck);
+      const fem::Zone   ground = read_zone(deck, "ground");
+      const bool        plots  = deck.get_bool("plots");
+      const std::string out    = output_folder(deck);
 
       // Tension positive inside: sigma_xx = -K0 p, sigma_yy = -p.
       fem::Stress in_situ;
@@ -89,8 +89,8 @@ namespace studies
       in_situ[2][2] = -k0 * p; // out of plane: as the horizontal stress
       const fem::closed_form::Kirsch exact{a, in_situ[0][0], in_situ[1][1], ground.shear_modulus(),
                                            ground.poisson_ratio};
-      const auto radial_n = static_cast<unsigned int>(
-        std::max(1.0, std::round(std::log(outer / a) / (M_PI / 2 / hoop))));
+      const auto                     radial_n = static_cast<unsigned int>(
+          std::max(1.0, std::round(std::log(outer / a) / (M_PI / 2 / hoop))));
 
       std::ostringstream history;
       history << "# demfem tunnel: mesh convergence (errors against Kirsch's closed form; elastic ground)\n"
@@ -120,7 +120,7 @@ namespace studies
           const unsigned int n_steps = ground.plastic ? steps : 1;
           for (unsigned int s = 1; s <= n_steps; ++s)
             {
-              released                = double(s) / n_steps;
+              released                 = double(s) / n_steps;
               const fem::SolveReport r = field.solve_static(1e-10, 50);
               if (!r.converged)
                 {
@@ -136,8 +136,9 @@ namespace studies
           // Errors against the closed form (meaningful for an elastic ground).
           double largest = std::max(std::abs(exact.radial_displacement(a, 0)),
                                     std::abs(exact.radial_displacement(a, M_PI / 2)));
-          error_u = std::max(std::abs(side - exact.radial_displacement(a, 0)),
-                             std::abs(crown - exact.radial_displacement(a, M_PI / 2))) / largest;
+          error_u        = std::max(std::abs(side - exact.radial_displacement(a, 0)),
+                                    std::abs(crown - exact.radial_displacement(a, M_PI / 2))) /
+                    largest;
           error_s = 0;
           profile.str("");
           profile << "# demfem tunnel: stress at the quadrature points within 2 deg of the axes (tension "
@@ -146,7 +147,7 @@ namespace studies
                      "[Pa],closed-form hoop stress [Pa],plastic strain [-]\n";
           std::vector<std::pair<Point<2>, double>> plastic;
           field.for_each_plastic_strain([&](const Point<2> &x, double e) { plastic.emplace_back(x, e); });
-          std::size_t k = 0;
+          std::size_t k       = 0;
           plastic_radius_side = plastic_radius_crown = a;
           field.for_each_quadrature_point([&](const Point<2> &x, const fem::Stress &s, double) {
             const double r = x.norm(), t = std::atan2(x[1], x[0]), c = std::cos(t), sn = std::sin(t);
@@ -156,7 +157,7 @@ namespace studies
             if (r < 5 * a)
               error_s = std::max({error_s, std::abs(srr - exact.radial_stress(r, t)) / p,
                                   std::abs(stt - exact.hoop_stress(r, t)) / p});
-            const bool side_axis = t < 2 * M_PI / 180, crown_axis = t > 88 * M_PI / 180;
+            const bool side_axis = t<2 * M_PI / 180, crown_axis = t> 88 * M_PI / 180;
             if (e > 0 && side_axis)
               plastic_radius_side = std::max(plastic_radius_side, r);
             if (e > 0 && crown_axis)
@@ -166,11 +167,12 @@ namespace studies
                       << exact.radial_stress(r, side_axis ? 0 : M_PI / 2) << ","
                       << exact.hoop_stress(r, side_axis ? 0 : M_PI / 2) << "," << e << "\n";
           });
-          error_s = Utilities::MPI::max(error_s, MPI_COMM_WORLD);
+          error_s              = Utilities::MPI::max(error_s, MPI_COMM_WORLD);
           plastic_radius_side  = Utilities::MPI::max(plastic_radius_side, MPI_COMM_WORLD);
           plastic_radius_crown = Utilities::MPI::max(plastic_radius_crown, MPI_COMM_WORLD);
-          history << level << "," << field.triangulation().n_global_active_cells() << "," << field.n_dofs() << ","
-                  << crown << "," << side << "," << error_u << "," << error_s << "," << yielding << "\n";
+          history << level << "," << field.triangulation().n_global_active_cells() << "," << field.n_dofs()
+                  << "," << crown << "," << side << "," << error_u << "," << error_s << "," << yielding
+                  << "\n";
           if (root())
             std::cout << "tunnel: refinement " << level << ", " << field.n_dofs() << " dofs: crown " << crown
                       << " m, sidewall " << side << " m; against Kirsch: displacement " << 100 * error_u
@@ -196,7 +198,8 @@ namespace studies
           json << "{\n  \"study\": \"tunnel\",\n  \"model\": \"fe\",\n  \"dimension\": 2,\n"
                << "  \"ground\": " << std::quoted(ground.plastic ? "mohr-coulomb" : "elastic") << ",\n"
                << "  \"radius [m]\": " << json_number(a) << ",\n"
-               << "  \"vertical stress [Pa]\": " << json_number(p) << ",\n  \"k0\": " << json_number(k0) << ",\n"
+               << "  \"vertical stress [Pa]\": " << json_number(p) << ",\n  \"k0\": " << json_number(k0)
+               << ",\n"
                << "  \"element degree\": " << degree << ",\n"
                << "  \"crown displacement [m]\": " << json_number(crown) << ",\n"
                << "  \"sidewall displacement [m]\": " << json_number(side) << ",\n"
@@ -204,13 +207,16 @@ namespace studies
                << json_number(exact.radial_displacement(a, M_PI / 2)) << ",\n"
                << "  \"closed-form sidewall displacement (elastic) [m]\": "
                << json_number(exact.radial_displacement(a, 0)) << ",\n"
-               << "  \"displacement error against the elastic closed form\": " << json_number(error_u) << ",\n"
-               << "  \"stress error against the elastic closed form, of p, r < 5 a\": " << json_number(error_s)
+               << "  \"displacement error against the elastic closed form\": " << json_number(error_u)
                << ",\n"
+               << "  \"stress error against the elastic closed form, of p, r < 5 a\": "
+               << json_number(error_s) << ",\n"
                << "  \"yielding points\": " << yielding << ",\n"
-               << "  \"plastic zone radius at the sidewall [m]\": " << json_number(plastic_radius_side) << ",\n"
+               << "  \"plastic zone radius at the sidewall [m]\": " << json_number(plastic_radius_side)
+               << ",\n"
                << "  \"plastic zone radius at the crown [m]\": " << json_number(plastic_radius_crown) << ",\n"
-               << "  \"fields\": \"fields.pvd\",\n  \"history\": \"history.csv\",\n  \"profile\": \"profile.csv\",\n"
+               << "  \"fields\": \"fields.pvd\",\n  \"history\": \"history.csv\",\n  \"profile\": "
+                  "\"profile.csv\",\n"
                << "  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
           dem::io::write_file_atomically(out + "/summary.json", json.str());
           std::cout << "results in " << out << "/\n";
@@ -250,16 +256,16 @@ namespace studies
 
     int run_slope(Deck &deck)
     {
-      const auto   start   = std::chrono::steady_clock::now();
-      const double height  = deck.get_double("height");
-      const double angle   = deck.get_double("slope angle");
-      const double run     = height / std::tan(angle * M_PI / 180);
-      const double crest   = deck.get_double("crest length");
-      const double found   = deck.get_double("foundation depth");
-      const double toe     = deck.get_double("toe length");
-      const double cell    = deck.get_double("cell size");
-      const auto   degree  = static_cast<unsigned int>(deck.get_integer("element degree"));
-      const double g       = deck.get_double("gravity");
+      const auto   start  = std::chrono::steady_clock::now();
+      const double height = deck.get_double("height");
+      const double angle  = deck.get_double("slope angle");
+      const double run    = height / std::tan(angle * M_PI / 180);
+      const double crest  = deck.get_double("crest length");
+      const double found  = deck.get_double("foundation depth");
+      const double toe    = deck.get_double("toe length");
+      const double cell   = deck.get_double("cell size");
+      const auto   degree = static_cast<unsigned int>(deck.get_integer("element degree"));
+      const double g      = deck.get_double("gravity");
       if (found == 0 && toe > 0)
         deck.fail("toe length", "0 where the foundation depth is 0");
       if (g == 0)
@@ -288,22 +294,29 @@ namespace studies
       history << "# demfem slope: strength reduction trials\n"
               << "factor [-],equilibrium [-],newton iterations [-],crest displacement [m],wall clock [s]\n";
       const Point<2> crest_point(run, height);
-      const auto     result = fem::strength_reduction<2>(
-        field, {{0, soil}}, Tensor<1, 2>({0, -g}), crest_point, settings, [&](const fem::StrengthReductionTrial &t) {
-          history << t.factor << "," << (t.stable ? 1 : 0) << "," << t.newton_iterations << "," << t.displacement
-                  << "," << seconds_since(start) << "\n";
-          if (root())
-            std::cout << "slope: F = " << t.factor << ": " << (t.stable ? "equilibrium" : "no equilibrium")
-                      << " (" << t.newton_iterations << " iterations, crest moves " << t.displacement * 1e3
-                      << " mm; " << seconds_since(start) << " s)\n"
-                      << std::flush;
-        });
+      const auto result = fem::strength_reduction<2>(field, {{0, soil}}, Tensor<1, 2>({0, -g}), crest_point,
+                                                     settings, [&](const fem::StrengthReductionTrial &t) {
+                                                       history << t.factor << "," << (t.stable ? 1 : 0) << ","
+                                                               << t.newton_iterations << "," << t.displacement
+                                                               << "," << seconds_since(start) << "\n";
+                                                       if (root())
+                                                         std::cout
+                                                             << "slope: F = " << t.factor << ": "
+                                                             << (t.stable ? "equilibrium" : "no equilibrium")
+                                                             << " (" << t.newton_iterations
+                                                             << " iterations, crest moves "
+                                                             << t.displacement * 1e3 << " mm; "
+                                                             << seconds_since(start) << " s)\n"
+                                                             << std::flush;
+                                                     });
       const std::string field_file = field.write_fields(out, "fields", 0);
       // Plastic strain at the largest stable factor (the mechanism), per point.
       std::ostringstream plastic;
-      field.for_each_plastic_strain([&](const Point<2> &x, double e) { plastic << x[0] << "," << x[1] << "," << e << "\n"; });
+      field.for_each_plastic_strain(
+          [&](const Point<2> &x, double e) { plastic << x[0] << "," << x[1] << "," << e << "\n"; });
       const std::string all = gather_rows(
-        "# demfem slope: plastic strain at the largest stable factor\nx [m],y [m],plastic strain [-]\n", plastic.str());
+          "# demfem slope: plastic strain at the largest stable factor\nx [m],y [m],plastic strain [-]\n",
+          plastic.str());
       if (root())
         {
           dem::io::write_file_atomically(out + "/plastic_strain.csv", all);
@@ -341,7 +354,8 @@ namespace studies
     void declare_site_response(Deck &deck)
     {
       deck.declare("layer thickness", "30", Double(1e-6, max_double), "m", "Thickness H of the soil layer.");
-      deck.declare("shear wave speed", "200", Double(1e-6, max_double), "m/s", "Shear wave speed Vs of the soil.");
+      deck.declare("shear wave speed", "200", Double(1e-6, max_double), "m/s",
+                   "Shear wave speed Vs of the soil.");
       deck.declare("density", "1800", Double(1e-6, max_double), "kg/m^3", "Density of the soil.");
       deck.declare("poisson's ratio", "0.25", Double(0, 0.4999), "-", "Poisson's ratio of the soil.");
       deck.declare("damping ratio", "0", Double(0, 0.5), "-",
@@ -357,19 +371,19 @@ namespace studies
 
     int run_site_response(Deck &deck)
     {
-      const auto   start    = std::chrono::steady_clock::now();
-      const double h        = deck.get_double("layer thickness");
-      const double vs       = deck.get_double("shear wave speed");
-      const double rho      = deck.get_double("density");
-      const double nu       = deck.get_double("poisson's ratio");
-      const double xi       = deck.get_double("damping ratio");
-      const double vr       = deck.get_double("rock shear wave speed");
-      const double rho_r    = deck.get_double("rock density");
-      const double duration = deck.get_double("duration");
-      const double f_max    = deck.get_double("maximum frequency");
-      const InputMotion input  = read_input_motion(deck);
-      const bool        plots = deck.get_bool("plots");
-      const std::string out   = output_folder(deck);
+      const auto        start    = std::chrono::steady_clock::now();
+      const double      h        = deck.get_double("layer thickness");
+      const double      vs       = deck.get_double("shear wave speed");
+      const double      rho      = deck.get_double("density");
+      const double      nu       = deck.get_double("poisson's ratio");
+      const double      xi       = deck.get_double("damping ratio");
+      const double      vr       = deck.get_double("rock shear wave speed");
+      const double      rho_r    = deck.get_double("rock density");
+      const double      duration = deck.get_double("duration");
+      const double      f_max    = deck.get_double("maximum frequency");
+      const InputMotion input    = read_input_motion(deck);
+      const bool        plots    = deck.get_bool("plots");
+      const std::string out      = output_folder(deck);
 
       // A column one cell wide; horizontal motion only (vertically
       // propagating S waves in a laterally uniform layer).
@@ -394,7 +408,7 @@ namespace studies
         }
       column.setup();
       column.start_dynamics();
-      const double dt = column.stable_time_step();
+      const double       dt = column.stable_time_step();
       std::ostringstream history;
       history << "# demfem site response: surface and incident motion\n"
               << "time [s],incident velocity [m/s],surface velocity [m/s],surface acceleration [m/s^2]\n";
@@ -416,7 +430,8 @@ namespace studies
           if (root() && seconds_since(start) - last_report > 10)
             {
               last_report = seconds_since(start);
-              std::cout << "site response: t = " << t << " of " << duration << " s (" << last_report << " s)\n"
+              std::cout << "site response: t = " << t << " of " << duration << " s (" << last_report
+                        << " s)\n"
                         << std::flush;
             }
         }
@@ -443,7 +458,8 @@ namespace studies
           json << "{\n  \"study\": \"site response\",\n  \"model\": \"fe\",\n  \"dimension\": 2,\n"
                << "  \"layer thickness [m]\": " << json_number(h) << ",\n"
                << "  \"shear wave speed [m/s]\": " << json_number(vs) << ",\n"
-               << "  \"impedance ratio rho Vs / (rho_r Vr)\": " << json_number(rho * vs / (rho_r * vr)) << ",\n"
+               << "  \"impedance ratio rho Vs / (rho_r Vr)\": " << json_number(rho * vs / (rho_r * vr))
+               << ",\n"
                << "  \"damping ratio\": " << json_number(xi) << ",\n"
                << "  \"first resonance [Hz]\": " << json_number(f_peak) << ",\n"
                << "  \"first peak amplification\": " << json_number(a_peak) << ",\n"
@@ -455,8 +471,8 @@ namespace studies
                << "  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
           dem::io::write_file_atomically(out + "/summary.json", json.str());
           std::cout << "site response: first resonance " << f_peak << " Hz (closed form " << f_exact
-                    << "), peak amplification " << a_peak << " (closed form " << a_exact << ")\nresults in " << out
-                    << "/\n";
+                    << "), peak amplification " << a_peak << " (closed form " << a_exact << ")\nresults in "
+                    << out << "/\n";
         }
       if (plots && root())
         run_plot_script("plot_far_field.py", {out});

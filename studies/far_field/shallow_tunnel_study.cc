@@ -40,7 +40,8 @@ namespace studies::far_field
     deck.declare("hoop cells", "32", Integer(8, 4096), "-",
                  "Cells around the half tunnel (a multiple of 4); the mesh grows from there by 'cell "
                  "growth'.");
-    deck.declare("cell growth", "1.15", Double(1, 2), "-", "Size ratio of neighbouring cells away from the tunnel.");
+    deck.declare("cell growth", "1.15", Double(1, 2), "-",
+                 "Size ratio of neighbouring cells away from the tunnel.");
     deck.declare("element degree", "2", Integer(1, 2), "-", "1: Q1 elements, 2: Q2.");
     deck.declare("gravity", "9.81", Double(0, max_double), "m/s^2", "Gravitational acceleration.");
     deck.declare("k0", "-1", Double(-1, max_double), "-",
@@ -59,11 +60,11 @@ namespace studies::far_field
     /// The surface settlement trough of one stage (the half x >= 0).
     struct Trough
     {
-      std::vector<std::pair<double, double>> points; // x, settlement (down positive)
-      double max_settlement = 0;                     // at x = 0
-      double volume         = 0;                     // of the whole trough (both halves) [m^3/m]
-      double width          = 0;                     // i of the Gaussian with that volume and maximum
-      double inflection     = 0;                     // x where the settlement is exp(-1/2) of the maximum
+      std::vector<std::pair<double, double>> points;             // x, settlement (down positive)
+      double                                 max_settlement = 0; // at x = 0
+      double                                 volume         = 0; // of the whole trough (both halves) [m^3/m]
+      double                                 width = 0; // i of the Gaussian with that volume and maximum
+      double inflection                            = 0; // x where the settlement is exp(-1/2) of the maximum
     };
 
     Trough surface_trough(const fem::FarField<2> &field)
@@ -82,7 +83,7 @@ namespace studies::far_field
           std::string        line;
           while (std::getline(in, line))
             {
-              const auto comma = line.find(',');
+              const auto comma                         = line.find(',');
               sorted[std::stod(line.substr(0, comma))] = std::stod(line.substr(comma + 1));
             }
         }
@@ -90,7 +91,8 @@ namespace studies::far_field
       t.points.assign(sorted.begin(), sorted.end());
       t.max_settlement = t.points.front().second;
       for (std::size_t k = 1; k < t.points.size(); ++k)
-        t.volume += 2 * 0.5 * (t.points[k].second + t.points[k - 1].second) * (t.points[k].first - t.points[k - 1].first);
+        t.volume += 2 * 0.5 * (t.points[k].second + t.points[k - 1].second) *
+                    (t.points[k].first - t.points[k - 1].first);
       if (t.max_settlement > 0)
         {
           t.width            = t.volume / (std::sqrt(2 * M_PI) * t.max_settlement);
@@ -120,14 +122,17 @@ namespace studies::far_field
     const auto   degree = static_cast<unsigned int>(deck.get_integer("element degree"));
     const double g      = deck.get_double("gravity");
     if (!(z0 > a))
-      deck.fail("axis depth", "more than the radius (" + std::to_string(a) + " m): the tunnel must lie in the ground");
+      deck.fail("axis depth",
+                "more than the radius (" + std::to_string(a) + " m): the tunnel must lie in the ground");
     if (hoop % 4 != 0)
       deck.fail("hoop cells", "a multiple of 4");
     const double block = a + std::min(a, 0.5 * (z0 - a));
     if (!(width > block + a))
-      deck.fail("model width", "more than " + std::to_string(block + a) + " m (the tunnel and its mesh block)");
+      deck.fail("model width",
+                "more than " + std::to_string(block + a) + " m (the tunnel and its mesh block)");
     if (!(bottom > z0 + block + a))
-      deck.fail("model depth", "more than " + std::to_string(z0 + block + a) + " m (below the tunnel's mesh block)");
+      deck.fail("model depth",
+                "more than " + std::to_string(z0 + block + a) + " m (below the tunnel's mesh block)");
     const std::vector<double> stages = deck.get_numbers("release stages");
     if (stages.empty())
       deck.fail("release stages", "at least one fraction");
@@ -158,9 +163,9 @@ namespace studies::far_field
       s[0][0] = s[2][2] = k0 * s[1][1];
       return s;
     });
-    const Point<2>     centre(0, -z0);
-    const fem::SolveReport geostatic = field.solve_static(1e-10, 30);
-    const double       initial_settlement = -field.displacement_at(Point<2>(0, 0))[1];
+    const Point<2>         centre(0, -z0);
+    const fem::SolveReport geostatic          = field.solve_static(1e-10, 30);
+    const double           initial_settlement = -field.displacement_at(Point<2>(0, 0))[1];
     if (!geostatic.converged)
       {
         if (root())
@@ -182,10 +187,10 @@ namespace studies::far_field
     trough_rows << "# demfem shallow tunnel: surface settlement (down positive) at the end of each stage\n"
                 << "release [-],x [m],settlement [m]\n";
     std::vector<std::pair<double, std::string>> fields{{0.0, field.write_fields(out, "fields", 0)}};
-    Trough       trough;
-    double       crown = 0, invert = 0, side = 0, released = 0;
-    std::size_t  yielding = 0;
-    bool         collapsed = false;
+    Trough                                      trough;
+    double                                      crown = 0, invert = 0, side = 0, released = 0;
+    std::size_t                                 yielding  = 0;
+    bool                                        collapsed = false;
     for (std::size_t k = 0; k < stages.size(); ++k)
       {
         field.set_release(stages[k]);
@@ -199,25 +204,25 @@ namespace studies::far_field
                         << 100 * released << " % are written)\n";
             break;
           }
-        released = stages[k];
-        yielding = r.yielding_points;
-        crown    = field.displacement_at(centre + Tensor<1, 2>({0, a}))[1];
-        invert   = field.displacement_at(centre - Tensor<1, 2>({0, a}))[1];
-        side     = field.displacement_at(centre + Tensor<1, 2>({a, 0}))[0];
-        trough   = surface_trough(field);
+        released          = stages[k];
+        yielding          = r.yielding_points;
+        crown             = field.displacement_at(centre + Tensor<1, 2>({0, a}))[1];
+        invert            = field.displacement_at(centre - Tensor<1, 2>({0, a}))[1];
+        side              = field.displacement_at(centre + Tensor<1, 2>({a, 0}))[0];
+        trough            = surface_trough(field);
         const double loss = 100 * trough.volume / (M_PI * a * a);
-        history << released << "," << crown << "," << invert << "," << side << "," << trough.max_settlement << ","
-                << trough.volume << "," << loss << "," << trough.width << "," << trough.inflection << ","
-                << yielding << "," << r.newton_iterations << "," << seconds_since(start) << "\n";
+        history << released << "," << crown << "," << invert << "," << side << "," << trough.max_settlement
+                << "," << trough.volume << "," << loss << "," << trough.width << "," << trough.inflection
+                << "," << yielding << "," << r.newton_iterations << "," << seconds_since(start) << "\n";
         for (const auto &[x, s] : trough.points)
           trough_rows << released << "," << x << "," << s << "\n";
         fields.emplace_back(double(k + 1), field.write_fields(out, "fields", unsigned(k + 1)));
         if (root())
           std::cout << "shallow tunnel: " << 100 * released << " % released: crown " << crown * 1e3
-                    << " mm, sidewall " << side * 1e3 << " mm, surface settlement " << trough.max_settlement * 1e3
-                    << " mm, volume loss " << loss << " %, i = " << trough.width << " m, " << yielding
-                    << " yielding points (" << r.newton_iterations << " iterations, " << seconds_since(start)
-                    << " s)\n"
+                    << " mm, sidewall " << side * 1e3 << " mm, surface settlement "
+                    << trough.max_settlement * 1e3 << " mm, volume loss " << loss
+                    << " %, i = " << trough.width << " m, " << yielding << " yielding points ("
+                    << r.newton_iterations << " iterations, " << seconds_since(start) << " s)\n"
                     << std::flush;
       }
     std::ostringstream plastic;
@@ -226,9 +231,9 @@ namespace studies::far_field
         plastic << x[0] << "," << x[1] << "," << e << "\n";
     });
     const std::string plastic_csv =
-      gather_rows("# demfem shallow tunnel: plastic strain at the last stage in equilibrium (points that "
-                  "yielded)\nx [m],y [m],plastic strain [-]\n",
-                  plastic.str());
+        gather_rows("# demfem shallow tunnel: plastic strain at the last stage in equilibrium (points that "
+                    "yielded)\nx [m],y [m],plastic strain [-]\n",
+                    plastic.str());
     if (root())
       {
         dem::io::write_file_atomically(out + "/history.csv", history.str());
@@ -241,7 +246,8 @@ namespace studies::far_field
              << "  \"axis depth [m]\": " << json_number(z0) << ",\n"
              << "  \"cover to diameter C/D\": " << json_number((z0 - a) / (2 * a)) << ",\n"
              << "  \"k0\": " << json_number(k0) << ",\n"
-             << "  \"element degree\": " << degree << ",\n  \"degrees of freedom\": " << field.n_dofs() << ",\n"
+             << "  \"element degree\": " << degree << ",\n  \"degrees of freedom\": " << field.n_dofs()
+             << ",\n"
              << "  \"excavated cells\": " << removed << ",\n"
              << "  \"geostatic surface displacement [m]\": " << json_number(initial_settlement) << ",\n"
              << "  \"released\": " << json_number(released) << ",\n"
@@ -256,13 +262,15 @@ namespace studies::far_field
              << "  \"inflection point [m]\": " << json_number(trough.inflection) << ",\n"
              << "  \"trough width parameter K = i / z0\": " << json_number(trough.width / z0) << ",\n"
              << "  \"yielding points\": " << yielding << ",\n"
-             << "  \"fields\": \"fields.pvd\",\n  \"history\": \"history.csv\",\n  \"trough\": \"trough.csv\",\n"
+             << "  \"fields\": \"fields.pvd\",\n  \"history\": \"history.csv\",\n  \"trough\": "
+                "\"trough.csv\",\n"
              << "  \"plastic strain\": \"plastic_strain.csv\",\n"
              << "  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
         dem::io::write_file_atomically(out + "/summary.json", json.str());
-        std::cout << "shallow tunnel: surface settlement " << trough.max_settlement * 1e3 << " mm, volume loss "
-                  << 100 * trough.volume / (M_PI * a * a) << " %, trough width i = " << trough.width
-                  << " m (K = " << trough.width / z0 << ")\nresults in " << out << "/\n";
+        std::cout << "shallow tunnel: surface settlement " << trough.max_settlement * 1e3
+                  << " mm, volume loss " << 100 * trough.volume / (M_PI * a * a)
+                  << " %, trough width i = " << trough.width << " m (K = " << trough.width / z0
+                  << ")\nresults in " << out << "/\n";
       }
     write_pvd(out, fields);
     if (plots && root())

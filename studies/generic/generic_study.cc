@@ -51,8 +51,7 @@ namespace studies
         deck.declare("points", "", points_pattern(dim, 0, 8), "m",
                      "Points separated by ';', each with one coordinate per axis.");
         deck.declare("material", "", Anything(), "", "Material name of the wall.");
-        deck.declare("velocity", zero_vector(dim), vector_pattern(dim), "m/s",
-                     "Translation velocity.");
+        deck.declare("velocity", zero_vector(dim), vector_pattern(dim), "m/s", "Translation velocity.");
         deck.declare("spin", (dim == 2 ? "0" : "0, 0, 0"), vector_pattern(dim == 2 ? 1 : 3), "rad/s",
                      "Angular velocity about the centre.");
         deck.declare("centre", "", points_pattern(dim, 0, 1), "m",
@@ -94,8 +93,7 @@ namespace studies
                  "Mass fraction finer than each sieve diameter, from 0 to 1.");
     deck.declare("minimum radius", "1e-3", Double(1e-12, max_double), "m", "Smallest radius.");
     deck.declare("maximum radius", "1e-3", Double(1e-12, max_double), "m", "Largest radius.");
-    deck.declare("mean radius", "1e-3", Double(1e-12, max_double), "m",
-                 "Mean of the gaussian distribution.");
+    deck.declare("mean radius", "1e-3", Double(1e-12, max_double), "m", "Mean of the gaussian distribution.");
     deck.declare("radius standard deviation", "0", Double(0, max_double), "m",
                  "Standard deviation of the gaussian distribution.");
     deck.declare("region", "", points_pattern(dim, 0, 2), "m",
@@ -130,8 +128,7 @@ namespace studies
                  "Simulated time between particle snapshots; 0: first and last only.");
     deck.declare("trajectory ids", "", dealii::Patterns::List(Integer(1)), "",
                  "Particle ids (comma separated) whose trajectories are written.");
-    deck.declare("trajectory interval", "100", Integer(1), "steps",
-                 "Steps between trajectory rows.");
+    deck.declare("trajectory interval", "100", Integer(1), "steps", "Steps between trajectory rows.");
     deck.declare("progress interval", "2", Double(0, max_double), "s (wall clock)",
                  "Seconds between progress lines on the terminal; 0: none.");
     deck.leave();
@@ -155,15 +152,15 @@ namespace studies
           {
             if (points.size() != 2)
               deck.fail("points", "two points 'x1, y1; x2, y2' for a segment");
-            sim.walls.emplace_back(name, Segment{points[0], points[1]},
-                                   0.5 * (points[0] + points[1]), material);
+            sim.walls.emplace_back(name, Segment{points[0], points[1]}, 0.5 * (points[0] + points[1]),
+                                   material);
           }
         else // box
           {
             if (points.size() != 2 || !(points[1].array() > points[0].array()).all())
               deck.fail("points", "'lower; upper' corners of a box, upper > lower");
             const dem::Vector<2> lo = points[0], hi = points[1];
-            const dem::Vector<2> c  = 0.5 * (lo + hi);
+            const dem::Vector<2> c = 0.5 * (lo + hi);
             const dem::Vector<2> a(lo[0], hi[1]), b(hi[0], lo[1]);
             sim.walls.emplace_back(name + " left", Segment{lo, a}, c, material);
             sim.walls.emplace_back(name + " right", Segment{b, hi}, c, material);
@@ -203,16 +200,22 @@ namespace studies
             if (points.size() != 2 || !(points[1].array() > points[0].array()).all())
               deck.fail("points", "'lower; upper' corners of a box, upper > lower");
             const dem::Vector<3> l = points[0], h = points[1], c = 0.5 * (l + h);
-            auto p = [&](int x, int y, int z) {
+            auto                 p = [&](int x, int y, int z) {
               return dem::Vector<3>(x ? h[0] : l[0], y ? h[1] : l[1], z ? h[2] : l[2]);
             };
             // Counter-clockwise about the inward normal.
-            sim.walls.emplace_back(name + " left", facet({p(0, 0, 0), p(0, 0, 1), p(0, 1, 1), p(0, 1, 0)}), c, material);
-            sim.walls.emplace_back(name + " right", facet({p(1, 0, 0), p(1, 1, 0), p(1, 1, 1), p(1, 0, 1)}), c, material);
-            sim.walls.emplace_back(name + " front", facet({p(0, 0, 0), p(1, 0, 0), p(1, 0, 1), p(0, 0, 1)}), c, material);
-            sim.walls.emplace_back(name + " back", facet({p(0, 1, 0), p(0, 1, 1), p(1, 1, 1), p(1, 1, 0)}), c, material);
-            sim.walls.emplace_back(name + " bottom", facet({p(0, 0, 0), p(0, 1, 0), p(1, 1, 0), p(1, 0, 0)}), c, material);
-            sim.walls.emplace_back(name + " top", facet({p(0, 0, 1), p(1, 0, 1), p(1, 1, 1), p(0, 1, 1)}), c, material);
+            sim.walls.emplace_back(name + " left", facet({p(0, 0, 0), p(0, 0, 1), p(0, 1, 1), p(0, 1, 0)}), c,
+                                   material);
+            sim.walls.emplace_back(name + " right", facet({p(1, 0, 0), p(1, 1, 0), p(1, 1, 1), p(1, 0, 1)}),
+                                   c, material);
+            sim.walls.emplace_back(name + " front", facet({p(0, 0, 0), p(1, 0, 0), p(1, 0, 1), p(0, 0, 1)}),
+                                   c, material);
+            sim.walls.emplace_back(name + " back", facet({p(0, 1, 0), p(0, 1, 1), p(1, 1, 1), p(1, 1, 0)}), c,
+                                   material);
+            sim.walls.emplace_back(name + " bottom", facet({p(0, 0, 0), p(0, 1, 0), p(1, 1, 0), p(1, 0, 0)}),
+                                   c, material);
+            sim.walls.emplace_back(name + " top", facet({p(0, 0, 1), p(1, 0, 1), p(1, 1, 1), p(0, 1, 1)}), c,
+                                   material);
           }
         else // cylinder
           {
@@ -231,8 +234,7 @@ namespace studies
             if (!(cyl.height > 0))
               deck.fail("height", "a positive cylinder height");
             cyl.contact_from_inside = deck.get("contact from") == "inside";
-            sim.walls.emplace_back(name, cyl, cyl.base_centre + 0.5 * cyl.height * cyl.axis,
-                                   material);
+            sim.walls.emplace_back(name, cyl, cyl.base_centre + 0.5 * cyl.height * cyl.axis, material);
           }
       }
     };
@@ -256,12 +258,12 @@ namespace studies
   {
     const auto &names = setup.names;
     // ---- settings and materials
-    dem::SimulationSettings<dim> settings;
+    dem::SimulationSettings<dim>  settings;
     std::vector<dem::Vector<dim>> domain;
     read_simulation_section(deck, settings, domain, Energies::reported);
     dem::Simulation<dim> sim(settings);
-    const MaterialTable materials = read_material_sections(deck, names.materials, sim.materials);
-    auto material_of = [&](const std::string &key) { return materials.index(deck, key); };
+    const MaterialTable  materials   = read_material_sections(deck, names.materials, sim.materials);
+    auto                 material_of = [&](const std::string &key) { return materials.index(deck, key); };
 
     // ---- walls
     WallNames wall_names;
@@ -304,7 +306,7 @@ namespace studies
         const std::string file = deck.get_path("file");
         if (file.empty())
           deck.fail("file", "the path of a particle CSV file");
-        const std::string default_material = deck.get("material");
+        const std::string                         default_material = deck.get("material");
         std::vector<dem::io::ParticleRecord<dim>> records;
         try
           {
@@ -325,9 +327,8 @@ namespace studies
               throw DeckError("bad particle file " + file + ": material '" + mname +
                               "' is not defined in the deck (section particles, key "
                               "'material' gives the default)");
-            const auto i = sim.particles.add(r.position, r.radius,
-                                             sim.materials[it->second].density, it->second,
-                                             r.id ? r.id : next_id++);
+            const auto i = sim.particles.add(r.position, r.radius, sim.materials[it->second].density,
+                                             it->second, r.id ? r.id : next_id++);
             sim.particles.velocity[i] = r.velocity;
             sim.particles.spin[i]     = r.spin;
           }
@@ -335,7 +336,7 @@ namespace studies
     else
       {
         dem::RadiusDistribution radii;
-        radii.kind = dem::RadiusDistribution::kind_from_string(deck.get("radius distribution"));
+        radii.kind               = dem::RadiusDistribution::kind_from_string(deck.get("radius distribution"));
         radii.minimum            = deck.get_double("minimum radius");
         radii.maximum            = deck.get_double("maximum radius");
         radii.mean               = deck.get_double("mean radius");
@@ -371,24 +372,22 @@ namespace studies
             for (auto &d : radii.sieve_diameters)
               d *= bounding;
           }
-        const auto material = material_of("material");
-        const auto velocity = deck.get_vector<dim>("velocity");
+        const auto                            material = material_of("material");
+        const auto                            velocity = deck.get_vector<dim>("velocity");
         std::vector<dem::PlacedParticle<dim>> placed;
-        const auto seed = static_cast<std::uint64_t>(deck.get_integer("seed"));
+        const auto                            seed = static_cast<std::uint64_t>(deck.get_integer("seed"));
         try
           {
             if (source == "distribute")
               {
-                placed = dem::distribute_with_overlap<dim>(deck.get_double("porosity"), radii,
-                                                           region[0], region[1], seed,
-                                                           deck.get_double("overlap limit"));
+                placed = dem::distribute_with_overlap<dim>(deck.get_double("porosity"), radii, region[0],
+                                                           region[1], seed, deck.get_double("overlap limit"));
                 relaxation.tolerance = deck.get_double("relaxation tolerance");
                 relaxation.max_steps = static_cast<std::size_t>(deck.get_integer("relaxation steps"));
               }
             else
-              placed = dem::place_without_overlap<dim>(
-                static_cast<std::size_t>(deck.get_integer("count")), radii, region[0], region[1],
-                seed);
+              placed = dem::place_without_overlap<dim>(static_cast<std::size_t>(deck.get_integer("count")),
+                                                       radii, region[0], region[1], seed);
           }
         catch (const std::exception &e)
           {
@@ -397,8 +396,8 @@ namespace studies
         std::uint64_t id = 1;
         for (const auto &p : placed)
           {
-            const auto i = sim.particles.add(p.centre, p.radius / bounding,
-                                             sim.materials[material].density, material, id++);
+            const auto i = sim.particles.add(p.centre, p.radius / bounding, sim.materials[material].density,
+                                             material, id++);
             sim.particles.velocity[i] = velocity;
           }
       }
@@ -414,20 +413,22 @@ namespace studies
       sim.replace_balls_by_clumps(*clumps.shape, clumps.seed);
 
     // ---- run control
-    const auto regions = read_region_sections<dim>(deck, names.regions);
-    const std::vector<Stage<dim>> stages = read_stages<dim>(deck, names.stages, materials, wall_names, regions);
-    const bool bonded = std::any_of(stages.begin(), stages.end(), [](const auto &s) { return s.bonds.has_value(); });
+    const auto                    regions = read_region_sections<dim>(deck, names.regions);
+    const std::vector<Stage<dim>> stages  = read_stages<dim>(deck, names.stages, materials, wall_names,
+                                                            regions);
+    const bool                    bonded  = std::any_of(stages.begin(), stages.end(),
+                                                        [](const auto &s) { return s.bonds.has_value(); });
     deck.enter("run");
     RunLimits limits;
-    limits.end_time        = deck.get_double("end time");
-    limits.max_steps       = static_cast<std::size_t>(deck.get_integer("maximum steps"));
-    limits.target_ratio    = deck.get_double("target unbalanced ratio");
-    const std::string out  = deck.get("output directory");
-    const auto history_every     = static_cast<std::size_t>(deck.get_integer("history interval"));
-    const double snapshot_every  = deck.get_double("snapshot interval");
-    const auto   trajectory_ids  = deck.get_numbers("trajectory ids");
-    const auto trajectory_every  = static_cast<std::size_t>(deck.get_integer("trajectory interval"));
-    const double progress_every  = deck.get_double("progress interval");
+    limits.end_time                    = deck.get_double("end time");
+    limits.max_steps                   = static_cast<std::size_t>(deck.get_integer("maximum steps"));
+    limits.target_ratio                = deck.get_double("target unbalanced ratio");
+    const std::string out              = deck.get("output directory");
+    const auto        history_every    = static_cast<std::size_t>(deck.get_integer("history interval"));
+    const double      snapshot_every   = deck.get_double("snapshot interval");
+    const auto        trajectory_ids   = deck.get_numbers("trajectory ids");
+    const auto        trajectory_every = static_cast<std::size_t>(deck.get_integer("trajectory interval"));
+    const double      progress_every   = deck.get_double("progress interval");
     if (stages.empty() && limits.end_time <= 0 && limits.max_steps == 0 && limits.target_ratio <= 0)
       deck.fail("end time", "a positive end time, or a maximum number of steps or a target "
                             "unbalanced ratio to end the run");
@@ -445,7 +446,7 @@ namespace studies
     std::string relaxation_report;
     if (relaxation.tolerance >= 0)
       {
-        const std::size_t steps = dem::relax_overlaps(sim, relaxation.tolerance, relaxation.max_steps);
+        const std::size_t  steps = dem::relax_overlaps(sim, relaxation.tolerance, relaxation.max_steps);
         std::ostringstream r;
         r << "distribution relaxed in " << steps << " steps, largest overlap "
           << dem::largest_overlap_ratio(sim) << " of a radius"
@@ -462,13 +463,22 @@ namespace studies
       deck.prm().print_parameters(s, dealii::ParameterHandler::ShortPRM);
       return s.str();
     }());
-    std::vector<std::pair<std::string, std::string>> columns = {
-      {"time", "s"},           {"step", "-"},           {"stage", "-"},  {"time step", "s"},
-      {"kinetic energy", "J"}, {"strain energy", "J"},  {"slip dissipation", "J"},
-      {"dashpot dissipation", "J"}, {"damping dissipation", "J"}, {"body work", "J"},
-      {"wall work", "J"},      {"energy balance error", "J"}, {"unbalanced ratio", "-"},
-      {"coordination number", "-"}, {"touching contacts", "-"}};
-    const char *axis[3] = {"x", "y", "z"};
+    std::vector<std::pair<std::string, std::string>> columns = {{"time", "s"},
+                                                                {"step", "-"},
+                                                                {"stage", "-"},
+                                                                {"time step", "s"},
+                                                                {"kinetic energy", "J"},
+                                                                {"strain energy", "J"},
+                                                                {"slip dissipation", "J"},
+                                                                {"dashpot dissipation", "J"},
+                                                                {"damping dissipation", "J"},
+                                                                {"body work", "J"},
+                                                                {"wall work", "J"},
+                                                                {"energy balance error", "J"},
+                                                                {"unbalanced ratio", "-"},
+                                                                {"coordination number", "-"},
+                                                                {"touching contacts", "-"}};
+    const char                                      *axis[3] = {"x", "y", "z"};
     for (const auto &w : sim.walls)
       for (int d = 0; d < dim; ++d)
         columns.push_back({w.name + " force " + axis[d], "N"});
@@ -508,25 +518,25 @@ namespace studies
             columns.push_back({name + " strain rate " + axis[a] + axis[b], "1/s"});
       }
     std::vector<std::string> comments = {
-      "measurement regions: stresses and strain rates compression positive",
-      "demfem history: generic study, " + std::to_string(dim) + "D, deck " + deck.file(),
-      "energy balance error = kinetic + strain + dissipated - work of body forces and walls - "
-      "initial energy, all counted from the first row",
-      "wall forces: load of the particles on each wall; wall displacements: travel since the "
-      "start"};
+        "measurement regions: stresses and strain rates compression positive",
+        "demfem history: generic study, " + std::to_string(dim) + "D, deck " + deck.file(),
+        "energy balance error = kinetic + strain + dissipated - work of body forces and walls - "
+        "initial energy, all counted from the first row",
+        "wall forces: load of the particles on each wall; wall displacements: travel since the "
+        "start"};
     if (!stages.empty())
       comments.push_back("stage: number of the loading stage in the deck's list (1, 2, ...)");
     if (dim == 2)
       comments.push_back("2D: discs of unit thickness; forces and energies per metre of "
                          "thickness");
-    dem::io::HistoryWriter           history(out + "/history.csv", columns, comments);
+    dem::io::HistoryWriter              history(out + "/history.csv", columns, comments);
     dem::io::SnapshotWriter<dim>        snapshots(out);
     dem::io::ContactSnapshotWriter<dim> chains(out);
     auto                                snapshot = [&] {
       snapshots.write(sim.particles, sim.time(), sim.n_steps());
       chains.write(dem::force_chains(sim), sim.time(), sim.n_steps());
     };
-    std::vector<std::uint64_t>       ids;
+    std::vector<std::uint64_t> ids;
     for (const auto id : trajectory_ids)
       ids.push_back(static_cast<std::uint64_t>(id));
     std::unique_ptr<dem::io::TrajectoryWriter<dim>> trajectories;
@@ -538,21 +548,27 @@ namespace studies
     if (!stages.empty())
       sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) { control.update(s); });
 
-    const auto   e0             = sim.energy();
+    const auto e0 = sim.energy();
     // The balance from here on (a relaxation before may have spent energy).
-    const double initial_energy = e0.kinetic + e0.strain + e0.slip + e0.dashpot + e0.damping -
-                                  e0.body_work - e0.wall_work;
-    auto         record         = [&] {
-      const auto e = sim.energy();
-      std::vector<double> row = {sim.time(),      static_cast<double>(sim.n_steps()),
+    const double initial_energy = e0.kinetic + e0.strain + e0.slip + e0.dashpot + e0.damping - e0.body_work -
+                                  e0.wall_work;
+    auto record = [&] {
+      const auto          e   = sim.energy();
+      std::vector<double> row = {sim.time(),
+                                 static_cast<double>(sim.n_steps()),
                                  static_cast<double>(stage_number),
-                                 sim.time_step(), e.kinetic,
-                                 e.strain,        e.slip,
-                                 e.dashpot,       e.damping,
-                                 e.body_work,     e.wall_work,
-                                 e.kinetic + e.strain + e.slip + e.dashpot + e.damping -
-                                   e.body_work - e.wall_work - initial_energy,
-                                 sim.unbalanced_ratio(), sim.coordination_number(),
+                                 sim.time_step(),
+                                 e.kinetic,
+                                 e.strain,
+                                 e.slip,
+                                 e.dashpot,
+                                 e.damping,
+                                 e.body_work,
+                                 e.wall_work,
+                                 e.kinetic + e.strain + e.slip + e.dashpot + e.damping - e.body_work -
+                                     e.wall_work - initial_energy,
+                                 sim.unbalanced_ratio(),
+                                 sim.coordination_number(),
                                  static_cast<double>(sim.n_touching())};
       for (const auto &w : sim.walls)
         for (int d = 0; d < dim; ++d)
@@ -596,14 +612,13 @@ namespace studies
       history.add_row(row);
     };
 
-    std::cout << "demfem generic study, " << dim << "D: " << sim.particles.size()
-              << " particles, " << sim.walls.size() << " walls, contact law "
-              << settings.contact_law << ", " << omp_get_max_threads() << " thread(s)\n"
+    std::cout << "demfem generic study, " << dim << "D: " << sim.particles.size() << " particles, "
+              << sim.walls.size() << " walls, contact law " << settings.contact_law << ", "
+              << omp_get_max_threads() << " thread(s)\n"
               << "time step " << sim.time_step() << " s"
               << (settings.time_step > 0 ? " (fixed)"
-                                         : " (" + std::to_string(settings.time_step_safety) +
-                                             " x critical " +
-                                             std::to_string(sim.critical_time_step()) + " s)")
+                                         : " (" + std::to_string(settings.time_step_safety) + " x critical " +
+                                               std::to_string(sim.critical_time_step()) + " s)")
               << ", verlet skin " << sim.skin() << " m\n"
               << "results in " << out << "/\n";
 
@@ -614,8 +629,8 @@ namespace studies
     double next_snapshot = snapshot_every > 0 ? snapshot_every : max_double;
 
     RunMonitor  monitor(stages.empty() ? limits : RunLimits{}, progress_every);
-    std::string status = "completed", message;
-    int         exit_code = 0;
+    std::string status     = "completed", message;
+    int         exit_code  = 0;
     auto        after_step = [&] {
       if (sim.n_steps() % history_every == 0)
         record();
@@ -659,7 +674,8 @@ namespace studies
             const std::size_t first_step = sim.n_steps();
             std::cout << "stage " << stage_number << " '" << stage.name << "'";
             if (stage.bonds)
-              std::cout << ": " << control.bonds_installed() << " " << stage.bonds->model << " bonds installed";
+              std::cout << ": " << control.bonds_installed() << " " << stage.bonds->model
+                        << " bonds installed";
             std::cout << "\n";
             std::string reason;
             while ((reason = control.finished(sim)).empty() || sim.n_steps() == first_step)
@@ -671,8 +687,8 @@ namespace studies
                     std::ostringstream label;
                     label << "stage '" << stage.name << "'";
                     for (const auto &servo : control.servos())
-                      label << " | servo " << servo.measured_stress() << " Pa (target "
-                            << servo.target() << ")";
+                      label << " | servo " << servo.measured_stress() << " Pa (target " << servo.target()
+                            << ")";
                     monitor.progress(std::cout, sim.time(), sim.n_steps(), sim.unbalanced_ratio(),
                                      label.str());
                   }
@@ -682,8 +698,8 @@ namespace studies
             write_cracks();
             stage_results.push_back({stage.name, reason, sim.n_steps() - first_step, sim.time(),
                                      control.servo_error(), control.bonds_installed()});
-            std::cout << "stage '" << stage.name << "': " << reason << " after "
-                      << sim.n_steps() - first_step << " steps, t = " << sim.time() << " s\n";
+            std::cout << "stage '" << stage.name << "': " << reason << " after " << sim.n_steps() - first_step
+                      << " steps, t = " << sim.time() << " s\n";
             message = "stage '" + stage.name + "' " + reason;
           }
       }
@@ -705,7 +721,7 @@ namespace studies
       }
     history.flush();
 
-    const auto         e = sim.energy();
+    const auto         e             = sim.energy();
     const double       particle_mass = sim.total_mass();
     std::ostringstream json;
     json << "{\n"
@@ -715,8 +731,7 @@ namespace studies
          << "  \"stop reason\": " << std::quoted(message) << ",\n"
          << "  \"particles\": " << sim.particles.size() << ",\n"
          << "  \"clumps\": " << sim.clumps.size() << ",\n"
-         << (relaxation_report.empty() ? std::string()
-                                       : "  \"relaxation\": \"" + relaxation_report + "\",\n")
+         << (relaxation_report.empty() ? std::string() : "  \"relaxation\": \"" + relaxation_report + "\",\n")
          << "  \"walls\": " << sim.walls.size() << ",\n"
          << "  \"particle mass [kg]\": " << json_number(particle_mass) << ",\n"
          << "  \"steps\": " << sim.n_steps() << ",\n"
@@ -748,8 +763,7 @@ namespace studies
     json << (stage_results.empty() ? "" : "\n  ") << "]\n}\n";
     dem::io::write_file_atomically(out + "/summary.json", json.str());
     std::cout << "done: " << (message.empty() ? status : message) << " after " << sim.n_steps()
-              << " steps, t = " << sim.time() << " s, unbalanced ratio "
-              << sim.unbalanced_ratio() << "\n";
+              << " steps, t = " << sim.time() << " s, unbalanced ratio " << sim.unbalanced_ratio() << "\n";
     return exit_code;
   }
 

@@ -12,12 +12,11 @@ namespace studies
     /// "key: value; key: value" with the value matching `value`.
     dealii::Patterns::Map named_values(const dealii::Patterns::PatternBase &value)
     {
-      return dealii::Patterns::Map(Anything(), value, 0, dealii::Patterns::Map::max_int_value, ";",
-                                   ":");
+      return dealii::Patterns::Map(Anything(), value, 0, dealii::Patterns::Map::max_int_value, ";", ":");
     }
 
     /// The (name, value) pairs of a named_values entry, in the deck's order.
-    std::vector<std::pair<std::string, std::string>> read_named_values(const Deck &deck,
+    std::vector<std::pair<std::string, std::string>> read_named_values(const Deck        &deck,
                                                                        const std::string &key)
     {
       std::vector<std::pair<std::string, std::string>> out;
@@ -49,7 +48,8 @@ namespace studies
             }
         }
       catch (const std::exception &)
-        {}
+        {
+        }
       deck.fail(key, "a number after each ':'");
     }
 
@@ -81,7 +81,7 @@ namespace studies
       const auto it = walls.find(name);
       if (it == walls.end())
         deck.fail(key, "names of walls (" + known_names(walls, [](const auto &w) { return w.first; }) +
-                         "), not '" + name + "'");
+                           "), not '" + name + "'");
       return it->second;
     }
 
@@ -122,8 +122,8 @@ namespace studies
       for (std::size_t i = 0; i < sim.particles.size(); ++i)
         {
           const double x = sim.particles.position[i].dot(t), r = sim.particles.radius[i];
-          lo             = std::min(lo, x - r);
-          hi             = std::max(hi, x + r);
+          lo = std::min(lo, x - r);
+          hi = std::max(hi, x + r);
         }
       return hi > lo ? hi - lo : 0.0;
     }
@@ -148,12 +148,11 @@ namespace studies
 
     /// Unit normal of wall w pointing to `towards`, and its area (3D) or length (2D).
     template <int dim>
-    std::pair<dem::Vector<dim>, double> loaded_face(const dem::Wall<dim> &wall,
+    std::pair<dem::Vector<dim>, double> loaded_face(const dem::Wall<dim>   &wall,
                                                     const dem::Vector<dim> &towards);
 
     template <>
-    std::pair<dem::Vector<2>, double> loaded_face(const dem::Wall<2> &wall,
-                                                  const dem::Vector<2> &towards)
+    std::pair<dem::Vector<2>, double> loaded_face(const dem::Wall<2> &wall, const dem::Vector<2> &towards)
     {
       const auto    &s = std::get<dem::WallShape<2>::Segment>(wall.shape);
       const auto     t = s.b - s.a;
@@ -165,8 +164,7 @@ namespace studies
     }
 
     template <>
-    std::pair<dem::Vector<3>, double> loaded_face(const dem::Wall<3> &wall,
-                                                  const dem::Vector<3> &towards)
+    std::pair<dem::Vector<3>, double> loaded_face(const dem::Wall<3> &wall, const dem::Vector<3> &towards)
     {
       const auto *f = std::get_if<dem::walls::ConvexFacet>(&wall.shape);
       if (!f)
@@ -198,12 +196,13 @@ namespace studies
         deck.fail("base motion file", "an acceleration record (CSV) for the base motion walls");
       try
         {
-          const auto record = dem::read_acceleration_record(file, deck.get("base motion unit"),
-                                                            deck.get("base motion column"));
-          const double unit = deck.get("base motion unit") == "g" ? dem::standard_gravity : 1.0;
+          const auto   record = dem::read_acceleration_record(file, deck.get("base motion unit"),
+                                                              deck.get("base motion column"));
+          const double unit   = deck.get("base motion unit") == "g" ? dem::standard_gravity : 1.0;
           s.base_motion.emplace(record, deck.get_double("base motion peak") * unit,
-                                deck.get("base motion baseline") == "none" ? dem::GroundMotion::Baseline::none
-                                                                           : dem::GroundMotion::Baseline::linear);
+                                deck.get("base motion baseline") == "none"
+                                    ? dem::GroundMotion::Baseline::none
+                                    : dem::GroundMotion::Baseline::linear);
         }
       catch (const std::exception &e)
         {
@@ -226,11 +225,11 @@ namespace studies
                      "Friction coefficients set at the start of the stage, by material, as "
                      "'sand: 0.5; steel: 0' (the friction of a contact is the smaller of its two "
                      "bodies'). Materials not named keep theirs.");
-        deck.declare("wall velocities", "",
-                     named_values(dealii::Patterns::List(Double(), dim, dim, ",")), "m/s",
+        deck.declare("wall velocities", "", named_values(dealii::Patterns::List(Double(), dim, dim, ",")),
+                     "m/s",
                      "Velocities set at the start of the stage, as " + vector_example +
-                       "; a deck wall's name sets all the walls it made. Walls not named keep "
-                       "their velocity, except those under servo in the stage before, which stop.");
+                         "; a deck wall's name sets all the walls it made. Walls not named keep "
+                         "their velocity, except those under servo in the stage before, which stop.");
         deck.declare("servos", "", named_values(Double(0, max_double)), "Pa",
                      "Walls held at a compressive stress by a PFC servo during the stage, as "
                      "'box top: 100e3; box right: 100e3'. Each wall moves along its own normal "
@@ -324,7 +323,8 @@ namespace studies
         Stage<dim> s;
         s.name = name;
         for (const auto &[m, value] : read_named_values(deck, "friction"))
-          s.friction.emplace_back(material_named(deck, "friction", materials, m), to_number(deck, "friction", value));
+          s.friction.emplace_back(material_named(deck, "friction", materials, m),
+                                  to_number(deck, "friction", value));
         for (const auto &[w, value] : read_named_values(deck, "wall velocities"))
           for (const auto i : walls_named(deck, "wall velocities", walls, w))
             s.velocities.emplace_back(i, to_vector<dim>(deck, "wall velocities", value));
@@ -332,9 +332,9 @@ namespace studies
           for (const auto i : walls_named(deck, "servos", walls, w))
             s.servos.emplace_back(i, to_number(deck, "servos", value));
         s.servo_area_from_specimen = deck.get("servo area") == "specimen";
-        s.servo_gain         = deck.get_double("servo gain factor");
-        s.servo_integral_steps = deck.get_double("servo integral steps");
-        s.servo_max_velocity = deck.get_double("servo maximum velocity");
+        s.servo_gain               = deck.get_double("servo gain factor");
+        s.servo_integral_steps     = deck.get_double("servo integral steps");
+        s.servo_max_velocity       = deck.get_double("servo maximum velocity");
         for (const auto &w : deck.get_names("strain rate walls"))
           for (const auto i : walls_named(deck, "strain rate walls", walls, w))
             s.strain_rate_walls.push_back(i);
@@ -363,8 +363,8 @@ namespace studies
           {
             const auto &i = walls_named(deck, "strain walls", walls, w);
             if (i.size() != 1)
-              deck.fail("strain walls", "names of single walls ('" + w + "' makes " +
-                                          std::to_string(i.size()) + ")");
+              deck.fail("strain walls",
+                        "names of single walls ('" + w + "' makes " + std::to_string(i.size()) + ")");
             s.strain_walls.push_back(i[0]);
           }
         if (s.strain != 0 && s.strain_walls.size() != 2)
@@ -381,8 +381,8 @@ namespace studies
                                              [&](const auto &r) { return r.name() == s.bond_region; });
                 if (it == regions.end())
                   deck.fail("bond region", "the name of a region of the deck (" +
-                                             known_names(regions, [](const auto &r) { return r.name(); }) +
-                                             "), not '" + s.bond_region + "'");
+                                               known_names(regions, [](const auto &r) { return r.name(); }) +
+                                               "), not '" + s.bond_region + "'");
                 s.bond_region_centre = it->centre();
                 s.bond_region_radius = it->radius();
               }
@@ -459,9 +459,9 @@ namespace studies
       {
         const auto normal = loaded_face(sim.walls[w], centroid).first;
         strain_rates_.emplace_back(
-          std::vector<std::size_t>{w}, normal,
-          [n = normal](const dem::Simulation<dim> &s) { return extent_along(s, n); },
-          stage.strain_rate, 1.0 / static_cast<double>(stage.strain_rate_walls.size()));
+            std::vector<std::size_t>{w}, normal,
+            [n = normal](const dem::Simulation<dim> &s) { return extent_along(s, n); }, stage.strain_rate,
+            1.0 / static_cast<double>(stage.strain_rate_walls.size()));
         driven_walls_.push_back(w);
       }
 
@@ -469,20 +469,20 @@ namespace studies
     if (stage.bonds)
       {
         dem::BondSelection<dim> selection;
-        selection.gap_ratio = stage.bonds->gap_ratio;
-        const auto &materials = stage.bond_materials;
-        const auto  centre    = stage.bond_region_centre;
-        const double radius   = stage.bond_region_radius;
-        const bool   anywhere = stage.bond_region.empty();
-        selection.filter      = [materials, centre, radius, anywhere](const dem::ParticleStore<dim> &p,
-                                                                      const std::size_t i) {
-          const bool material =
-            materials.empty() || std::find(materials.begin(), materials.end(), p.material[i]) != materials.end();
+        selection.gap_ratio    = stage.bonds->gap_ratio;
+        const auto  &materials = stage.bond_materials;
+        const auto   centre    = stage.bond_region_centre;
+        const double radius    = stage.bond_region_radius;
+        const bool   anywhere  = stage.bond_region.empty();
+        selection.filter       = [materials, centre, radius, anywhere](const dem::ParticleStore<dim> &p,
+                                                                 const std::size_t              i) {
+          const bool material = materials.empty() || std::find(materials.begin(), materials.end(),
+                                                                     p.material[i]) != materials.end();
           return material && (anywhere || (p.position[i] - centre).norm() <= radius);
         };
         bonds_installed_ = stage.bonds->model == "parallel"
-                             ? sim.install_parallel_bonds(stage.bonds->parallel, selection)
-                             : sim.install_contact_bonds(stage.bonds->contact, selection);
+                               ? sim.install_parallel_bonds(stage.bonds->parallel, selection)
+                               : sim.install_contact_bonds(stage.bonds->contact, selection);
       }
 
     start_time_ = sim.time();
@@ -516,8 +516,8 @@ namespace studies
     // and the change of velocity over a step is the record's acceleration
     // averaged over the step.
     const dem::GroundMotion &motion = *stage_->base_motion;
-    const double t = motion.start_time() + sim.time() - start_time_ + 0.5 * sim.time_step();
-    const dem::Vector<dim> v = motion.velocity(t) * stage_->base_motion_direction;
+    const double             t      = motion.start_time() + sim.time() - start_time_ + 0.5 * sim.time_step();
+    const dem::Vector<dim>   v      = motion.velocity(t) * stage_->base_motion_direction;
     for (const auto w : stage_->base_motion_walls)
       sim.walls[w].velocity = v;
   }
@@ -539,8 +539,8 @@ namespace studies
       return "reached the stage duration";
     if (s.steps > 0 && sim.n_steps() - start_step_ >= s.steps)
       return "reached the maximum number of steps";
-    if (s.target_ratio > 0 && sim.n_steps() > start_step_ &&
-        sim.unbalanced_ratio() < s.target_ratio && servo_error() <= s.servo_tolerance)
+    if (s.target_ratio > 0 && sim.n_steps() > start_step_ && sim.unbalanced_ratio() < s.target_ratio &&
+        servo_error() <= s.servo_tolerance)
       return "reached the target unbalanced ratio";
     for (const auto &[w, distance] : s.displacements)
       if ((sim.walls[w].displacement - start_displacement_[w]).norm() >= distance)

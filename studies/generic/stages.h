@@ -38,30 +38,30 @@ namespace studies
     std::vector<std::pair<std::size_t, double>> servos;
     /// A servo wall's stress is its load over the specimen's extent across the
     /// wall's normal (true), or over the wall's own length or area (false).
-    bool                            servo_area_from_specimen = true;
-    double                          servo_gain         = 0.5;
-    double                          servo_integral_steps = 0;
-    double                          servo_max_velocity = 1;
+    bool   servo_area_from_specimen = true;
+    double servo_gain               = 0.5;
+    double servo_integral_steps     = 0;
+    double servo_max_velocity       = 1;
     /// Walls driven at a constant strain rate [1/s] along their normals.
-    std::vector<std::size_t> strain_rate_walls;
-    double                   strain_rate = 0;
+    std::vector<std::size_t>        strain_rate_walls;
+    double                          strain_rate = 0;
     std::optional<dem::Vector<dim>> gravity;
     std::optional<double>           local_damping;
     /// Walls shaken together by a base motion (a shaking table) from the
     /// start of the stage: each moves at base_motion->velocity(t) along
     /// base_motion_direction, t the record's time.
-    std::vector<std::size_t>          base_motion_walls;
+    std::vector<std::size_t>         base_motion_walls;
     std::optional<dem::GroundMotion> base_motion;
-    dem::Vector<dim>                  base_motion_direction = dem::Vector<dim>::Unit(0);
+    dem::Vector<dim>                 base_motion_direction = dem::Vector<dim>::Unit(0);
     /// Bonds installed at the start of the stage (PFC's `contact method
     /// bond`); none when empty: pairs within the gap of the entries whose two
     /// particles are of `bond_materials` (empty: any) and have their centres
     /// inside the region `bond_region` (a circle or sphere; empty: anywhere).
-    std::optional<BondEntries>  bonds;
-    std::vector<std::uint16_t>  bond_materials;
-    std::string                 bond_region;
-    dem::Vector<dim>            bond_region_centre = dem::Vector<dim>::Zero();
-    double                      bond_region_radius = 0;
+    std::optional<BondEntries> bonds;
+    std::vector<std::uint16_t> bond_materials;
+    std::string                bond_region;
+    dem::Vector<dim>           bond_region_centre = dem::Vector<dim>::Zero();
+    double                     bond_region_radius = 0;
 
     // End conditions: whichever comes first (0 or empty: not used).
     double      duration        = 0; ///< simulated time [s]
@@ -117,16 +117,16 @@ namespace studies
     /// The base motion's walls moved at its velocity over the next step.
     void drive_base(dem::Simulation<dim> &sim) const;
 
-    const Stage<dim>                       *stage_ = nullptr;
-    std::vector<dem::ServoController<dim>>  servos_;
+    const Stage<dim>                           *stage_ = nullptr;
+    std::vector<dem::ServoController<dim>>      servos_;
     std::vector<dem::StrainRateController<dim>> strain_rates_;
-    std::vector<std::size_t>                servo_walls_;
+    std::vector<std::size_t>                    servo_walls_;
     /// Walls under servo or strain-rate control: they stop when the stage ends.
-    std::vector<std::size_t>                driven_walls_;
-    std::vector<dem::Vector<dim>>           start_displacement_;
-    double                                  start_time_   = 0;
-    std::size_t                             start_step_   = 0;
-    double                                  start_length_ = 0;
-    std::size_t                             bonds_installed_ = 0;
+    std::vector<std::size_t>      driven_walls_;
+    std::vector<dem::Vector<dim>> start_displacement_;
+    double                        start_time_      = 0;
+    std::size_t                   start_step_      = 0;
+    double                        start_length_    = 0;
+    std::size_t                   bonds_installed_ = 0;
   };
 } // namespace studies

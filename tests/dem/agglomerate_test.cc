@@ -20,7 +20,8 @@ namespace
 {
   template <typename Dim>
   class Agglomerate : public ::testing::Test
-  {};
+  {
+  };
   using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
   TYPED_TEST_SUITE(Agglomerate, Dimensions);
 
@@ -60,7 +61,7 @@ namespace
 // three rings) in 2D.
 TYPED_TEST(Agglomerate, KeepsTheMassAndLiesInsideTheGrain)
 {
-  constexpr int dim = TypeParam::value;
+  constexpr int dim    = TypeParam::value;
   const auto    grains = touching_grains<dim>(6);
   for (const double variation : {0.0, 0.1})
     {
@@ -68,8 +69,8 @@ TYPED_TEST(Agglomerate, KeepsTheMassAndLiesInsideTheGrain)
       a.pebbles_per_diameter = dim == 2 ? 5 : 4;
       a.radius_variation     = variation;
       a.seed                 = 3;
-      AgglomerateMap     map;
-      const auto         pebbles = build_agglomerates(grains, a, map);
+      AgglomerateMap map;
+      const auto     pebbles = build_agglomerates(grains, a, map);
       ASSERT_EQ(map.n_agglomerates(), grains.size());
       std::vector<double>      mass(grains.size(), 0.0);
       std::vector<std::size_t> count(grains.size(), 0);
@@ -107,7 +108,7 @@ TYPED_TEST(Agglomerate, KeepsTheMassAndLiesInsideTheGrain)
 // breakage then.
 TYPED_TEST(Agglomerate, BondsStayWithinAnAgglomerate)
 {
-  constexpr int         dim = TypeParam::value;
+  constexpr int         dim    = TypeParam::value;
   const auto            grains = touching_grains<dim>(5);
   AgglomerateParameters a;
   a.pebbles_per_diameter = 3;
@@ -125,8 +126,8 @@ TYPED_TEST(Agglomerate, BondsStayWithinAnAgglomerate)
     for (std::size_t j = i + 1; j < sim.particles.size(); ++j)
       if (map.of(sim.particles.id[i]) != map.of(sim.particles.id[j]) &&
           (sim.particles.position[i] - sim.particles.position[j]).norm() - sim.particles.radius[i] -
-              sim.particles.radius[j] <=
-            tolerance * std::min(sim.particles.radius[i], sim.particles.radius[j]))
+                  sim.particles.radius[j] <=
+              tolerance * std::min(sim.particles.radius[i], sim.particles.radius[j]))
         ++across;
   EXPECT_GT(across, 0u);
   const std::size_t n_bonds = install_agglomerate_bonds(sim, map, weak_bonds(), wide);
@@ -136,11 +137,10 @@ TYPED_TEST(Agglomerate, BondsStayWithinAnAgglomerate)
   const auto fragments = agglomerate_fragments(sim, map);
   ASSERT_EQ(fragments.size(), grains.size());
   EXPECT_EQ(n_split_agglomerates(fragments), 0u);
-  BreakageMonitor<dim> monitor(whole_agglomerate_gradation(sim.particles, map),
-                               [&map](const Simulation<dim> &s) {
-                                 return fragment_gradation<dim>(agglomerate_fragments(s, map));
-                               },
-                               0.1e-3, 0.074e-3);
+  BreakageMonitor<dim> monitor(
+      whole_agglomerate_gradation(sim.particles, map),
+      [&map](const Simulation<dim> &s) { return fragment_gradation<dim>(agglomerate_fragments(s, map)); },
+      0.1e-3, 0.074e-3);
   const auto state = monitor.measure(sim);
   EXPECT_EQ(state.broken_bond_fraction, 0.0);
   EXPECT_NEAR(state.relative_breakage, 0.0, 1e-14);
@@ -152,9 +152,9 @@ TYPED_TEST(Agglomerate, BondsStayWithinAnAgglomerate)
 // up to the grain's; Br and B grow from 0.
 TYPED_TEST(Agglomerate, CrushedBetweenTwoWallsItBreaksIntoFragments)
 {
-  constexpr int         dim = TypeParam::value;
-  const double          R   = 1e-3;
-  ParticleStore<dim>    grain;
+  constexpr int      dim = TypeParam::value;
+  const double       R   = 1e-3;
+  ParticleStore<dim> grain;
   grain.add(Vector<dim>::Zero(), R, density, 0, 7);
   AgglomerateParameters a;
   a.pebbles_per_diameter = dim == 2 ? 5 : 4;
@@ -163,8 +163,9 @@ TYPED_TEST(Agglomerate, CrushedBetweenTwoWallsItBreaksIntoFragments)
   SimulationSettings<dim> s;
   s.local_damping = 0.7;
   Simulation<dim> sim(s);
-  sim.materials = {linear_material(1e6, 1e6, 0.5, 0.0, density), linear_material(1e6, 1e6, 0.0, 0.0, density)};
-  sim.particles = build_agglomerates(grain, a, map);
+  sim.materials        = {linear_material(1e6, 1e6, 0.5, 0.0, density),
+                          linear_material(1e6, 1e6, 0.0, 0.0, density)};
+  sim.particles        = build_agglomerates(grain, a, map);
   double pebble_volume = 0, pebble_mass = 0;
   double top = -1, bottom = 1;
   for (std::size_t i = 0; i < sim.particles.size(); ++i)
@@ -177,22 +178,22 @@ TYPED_TEST(Agglomerate, CrushedBetweenTwoWallsItBreaksIntoFragments)
   // Platens (y) just touching the agglomerate's top and bottom pebbles.
   const Vector<dim> lower = Vector<dim>::Constant(-2 * R), upper = Vector<dim>::Constant(2 * R);
   Vector<dim>       lo = lower, hi = upper;
-  lo[1] = bottom;
-  hi[1] = top;
-  sim.walls = box_walls<dim>(lo, hi, 1, dim == 2 ? std::vector<std::string>{"lower 0", "upper 0"}
-                                                : std::vector<std::string>{"lower 0", "upper 0", "lower 2", "upper 2"});
+  lo[1]     = bottom;
+  hi[1]     = top;
+  sim.walls = box_walls<dim>(lo, hi, 1,
+                             dim == 2 ? std::vector<std::string>{"lower 0", "upper 0"}
+                                      : std::vector<std::string>{"lower 0", "upper 0", "lower 2", "upper 2"});
   ASSERT_EQ(sim.walls.size(), 2u);
   sim.initialize();
   install_agglomerate_bonds(sim, map, weak_bonds(), a.radius_variation);
   const std::size_t    n_bonds = sim.bonds().size();
-  BreakageMonitor<dim> monitor(whole_agglomerate_gradation(sim.particles, map),
-                               [&map](const Simulation<dim> &x) {
-                                 return fragment_gradation<dim>(agglomerate_fragments(x, map));
-                               },
-                               0.2e-3, 0.074e-3);
+  BreakageMonitor<dim> monitor(
+      whole_agglomerate_gradation(sim.particles, map),
+      [&map](const Simulation<dim> &x) { return fragment_gradation<dim>(agglomerate_fragments(x, map)); },
+      0.2e-3, 0.074e-3);
   sim.walls[0].velocity[1] = 0.05;
   sim.walls[1].velocity[1] = -0.05;
-  double br_before = 0;
+  double br_before         = 0;
   while (sim.walls[1].centre[1] - sim.walls[0].centre[1] > 0.6 * (top - bottom))
     {
       sim.run(200);
@@ -209,7 +210,7 @@ TYPED_TEST(Agglomerate, CrushedBetweenTwoWallsItBreaksIntoFragments)
   const auto fragments = agglomerate_fragments(sim, map);
   EXPECT_GE(fragments.size(), 2u);
   EXPECT_EQ(n_split_agglomerates(fragments), 1u);
-  double volume = 0, mass = 0;
+  double      volume = 0, mass = 0;
   std::size_t n = 0;
   for (const auto &f : fragments)
     {

@@ -16,8 +16,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 #include <random>
+#include <sstream>
 #include <vector>
 
 using namespace dem;
@@ -28,7 +28,8 @@ namespace
 {
   template <typename Dim>
   class Bond : public ::testing::Test
-  {};
+  {
+  };
   using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
   TYPED_TEST_SUITE(Bond, Dimensions);
 
@@ -48,7 +49,6 @@ namespace
     return dim == 2 ? 2 * r * r * r / 3 : pi * r * r * r * r / 4;
   }
   double polar_inertia(const double r) { return pi * r * r * r * r / 2; }
-
 
   /// Pairs within a gap of 1e-3 R whose particles are both left (or both
   /// right) of x = middle.
@@ -95,7 +95,7 @@ namespace
   void impose(Simulation<dim> &sim, const std::uint64_t id, const Vector<dim> &v,
               const Rotation<dim> &w = Rotation<dim>::Zero())
   {
-    const std::size_t i    = index_of(sim, id);
+    const std::size_t i       = index_of(sim, id);
     sim.particles.velocity[i] = v;
     sim.particles.spin[i]     = w;
   }
@@ -141,7 +141,7 @@ namespace
   template <int dim>
   Rotation<dim> spin_about(const int r, const double w)
   {
-    Rotation<dim> s = Rotation<dim>::Zero();
+    Rotation<dim> s     = Rotation<dim>::Zero();
     s[dim == 2 ? 0 : r] = w;
     return s;
   }
@@ -180,9 +180,9 @@ TYPED_TEST(Bond, ParallelBondStiffnessesAreTheClosedForms)
           impose<dim>(sim, 2, Vector<dim>::Zero(), spin_about<dim>(axis, w));
         }
       sim.run(n_steps);
-      const auto  &b    = sim.bonds();
-      const double du   = v * n_steps * dt;
-      const double dth  = 2 * w * n_steps * dt;
+      const auto  &b   = sim.bonds();
+      const double du  = v * n_steps * dt;
+      const double dth = 2 * w * n_steps * dt;
       const auto   i1 = index_of(sim, 1), i2 = index_of(sim, 2);
       if (motion == 0)
         {
@@ -194,8 +194,7 @@ TYPED_TEST(Bond, ParallelBondStiffnessesAreTheClosedForms)
         }
       else if (motion == 1)
         {
-          EXPECT_NEAR(b.shear_force[0].norm() / du, p.shear_stiffness * a,
-                      1e-6 * p.shear_stiffness * a);
+          EXPECT_NEAR(b.shear_force[0].norm() / du, p.shear_stiffness * a, 1e-6 * p.shear_stiffness * a);
           EXPECT_GT(b.shear_force[0][1], 0.0); // particle 1 is dragged along
           EXPECT_LT(sim.particles.force[i2][1], 0.0);
         }
@@ -220,8 +219,7 @@ TYPED_TEST(Bond, ParallelBondStiffnessesAreTheClosedForms)
       const double e = b.normal_force[0] * b.normal_force[0] / (2 * p.normal_stiffness * a) +
                        b.shear_force[0].squaredNorm() / (2 * p.shear_stiffness * a) +
                        b.bending_moment[0].squaredNorm() / (2 * p.normal_stiffness * in) +
-                       (dim == 3 ? std::pow(b.twisting_moment[0], 2) / (2 * p.shear_stiffness * j)
-                                 : 0.0);
+                       (dim == 3 ? std::pow(b.twisting_moment[0], 2) / (2 * p.shear_stiffness * j) : 0.0);
       EXPECT_NEAR(sim.energy().bond_strain, e, 1e-12 * e);
     }
 }
@@ -242,9 +240,9 @@ TYPED_TEST(Bond, ParallelBondBreaksInTensionAtItsTensileStrength)
   ASSERT_EQ(sim.install_parallel_bonds(p, within<dim>(2 * gap)), 1u);
   const double v = 1e-3;
   impose<dim>(sim, 2, Vector<dim>(v * Vector<dim>::Unit(0)));
-  const double a       = area<dim>(radius);
-  double       largest = 0;
-  const int    steps   = run_until_broken(sim, 2000, [&](const Simulation<dim> &s) {
+  const double a        = area<dim>(radius);
+  double       largest  = 0;
+  const int    steps    = run_until_broken(sim, 2000, [&](const Simulation<dim> &s) {
     largest = std::max(largest, s.bonds().normal_force[0]);
   });
   const double expected = p.tensile_strength.mean * a;
@@ -286,11 +284,11 @@ TYPED_TEST(Bond, ParallelBondBreaksInBendingAtTheMomentLimit)
   ASSERT_EQ(sim.install_parallel_bonds(p, within<dim>(2e-3 * radius)), 1u);
   impose<dim>(sim, 1, Vector<dim>::Zero(), spin_about<dim>(1, -1.0));
   impose<dim>(sim, 2, Vector<dim>::Zero(), spin_about<dim>(1, 1.0));
-  double    largest = 0, largest_force = 0;
-  const int steps   = run_until_broken(sim, 4000, [&](const Simulation<dim> &s) {
+  double       largest = 0, largest_force = 0;
+  const int    steps    = run_until_broken(sim, 4000, [&](const Simulation<dim> &s) {
     largest       = std::max(largest, s.bonds().bending_moment[0].norm());
-    largest_force = std::max({largest_force, std::abs(s.bonds().normal_force[0]),
-                              s.bonds().shear_force[0].norm()});
+    largest_force = std::max(
+              {largest_force, std::abs(s.bonds().normal_force[0]), s.bonds().shear_force[0].norm()});
   });
   const double expected = p.tensile_strength.mean * inertia<dim>(radius) / (0.5 * radius);
   EXPECT_LT(steps, 4000);
@@ -323,17 +321,15 @@ TYPED_TEST(Bond, ParallelBondBreaksInShearUnderCompression)
   EXPECT_NEAR(sigma_n, 0.5e6, 1e-9 * 0.5e6);
   impose<dim>(sim, 2, Vector<dim>(v * Vector<dim>::Unit(1)));
   double    largest = 0, sigma_at_break = 0;
-  const int steps   = run_until_broken(sim, 10000, [&](const Simulation<dim> &s) {
+  const int steps = run_until_broken(sim, 10000, [&](const Simulation<dim> &s) {
     largest        = std::max(largest, s.bonds().shear_force[0].norm());
     sigma_at_break = -s.bonds().normal_force[0] / a;
   });
   EXPECT_LT(steps, 10000);
   const double s_break = largest / (p.shear_stiffness * a);
   const double d       = 2.1 * radius - 5e-7;
-  EXPECT_NEAR(sigma_at_break, sigma_n - p.normal_stiffness * s_break * s_break / (2 * d),
-              1e-3 * sigma_n);
-  const double expected =
-    a * (p.cohesion.mean + sigma_at_break * std::tan(p.friction_angle * pi / 180));
+  EXPECT_NEAR(sigma_at_break, sigma_n - p.normal_stiffness * s_break * s_break / (2 * d), 1e-3 * sigma_n);
+  const double expected = a * (p.cohesion.mean + sigma_at_break * std::tan(p.friction_angle * pi / 180));
   EXPECT_NEAR(largest, expected, 0.01 * expected);
   EXPECT_GT(largest, expected * (1 - 2e-3));
   ASSERT_EQ(sim.breakage_events().size(), 1u);
@@ -355,8 +351,8 @@ TEST(Bond3D, ParallelBondBreaksInTwistAtTheCohesion) // 2D has no twist
   ASSERT_EQ(sim.install_parallel_bonds(p, within<dim>(2e-3 * radius)), 1u);
   impose<dim>(sim, 1, Vector<dim>::Zero(), spin_about<dim>(0, -2.0));
   impose<dim>(sim, 2, Vector<dim>::Zero(), spin_about<dim>(0, 2.0));
-  double    largest = 0;
-  const int steps   = run_until_broken(sim, 4000, [&](const Simulation<dim> &s) {
+  double       largest  = 0;
+  const int    steps    = run_until_broken(sim, 4000, [&](const Simulation<dim> &s) {
     largest = std::max(largest, std::abs(s.bonds().twisting_moment[0]));
   });
   const double expected = p.cohesion.mean * polar_inertia(radius) / (0.8 * radius);
@@ -374,9 +370,10 @@ TEST(Bond3D, ParallelBondBreaksInTwistAtTheCohesion) // 2D has no twist
 TYPED_TEST(Bond, OlderStrengthDialectBreaksAtNormalAndShearStrength)
 {
   constexpr int dim = TypeParam::value;
-  const auto    p   = ParallelBondParameters::from_normal_and_shear_strength(
-    1e12, 5e11, StrengthDistribution{1.5e6, 0}, StrengthDistribution{1e6, 0});
-  const double a = area<dim>(radius), v = 1e-3, gap = 0.1 * radius;
+  const auto    p   = ParallelBondParameters::from_normal_and_shear_strength(1e12, 5e11,
+                                                                             StrengthDistribution{1.5e6, 0},
+                                                                             StrengthDistribution{1e6, 0});
+  const double  a = area<dim>(radius), v = 1e-3, gap = 0.1 * radius;
   {
     Simulation<dim> sim;
     two_particles(sim, gap);
@@ -412,11 +409,11 @@ TYPED_TEST(Bond, OlderStrengthDialectBreaksAtNormalAndShearStrength)
 // R = pb_rmul min(R_1, R_2) with pb_rmul = 0.7).
 TYPED_TEST(Bond, DeformabilityGivesTheStiffnessesFromTheModulus)
 {
-  constexpr int dim = TypeParam::value;
+  constexpr int dim   = TypeParam::value;
   const auto [kn, ks] = parallel_bond_stiffness_from_modulus(5e9, 2.5, 1e-3, 1.5e-3);
   EXPECT_DOUBLE_EQ(kn, 5e9 / 2.5e-3);
   EXPECT_DOUBLE_EQ(ks, kn / 2.5);
-  Simulation<dim> sim;
+  Simulation<dim>         sim;
   SimulationSettings<dim> s;
   s.time_step = dt;
   sim.set_settings(s);
@@ -511,9 +508,9 @@ TYPED_TEST(Bond, ContactBondBreaksInShearThenSlides)
     {
       sim.step();
       const std::size_t i1 = index_of(sim, 1), i2 = index_of(sim, 2);
-      const Vector<dim> d  = sim.particles.position[i2] - sim.particles.position[i1];
-      const Vector<dim> n  = d / d.norm();
-      const Vector<dim> f  = sim.particles.force[i2];
+      const Vector<dim> d   = sim.particles.position[i2] - sim.particles.position[i1];
+      const Vector<dim> n   = d / d.norm();
+      const Vector<dim> f   = sim.particles.force[i2];
       const double      f_n = f.dot(n);
       const double      f_t = (f - f_n * n).norm();
       EXPECT_NEAR(f_n, 1e6 * (2 * radius - d.norm()), 1e-9);
@@ -539,12 +536,11 @@ TYPED_TEST(Bond, RandomStrengthsHaveTheirMeanAndDeviation)
     sim.set_settings(s);
     sim.materials = {linear_material(2e6, 1e6, 0.5, 0.0, density)};
     for (int k = 0; k <= 2000; ++k)
-      sim.particles.add(Vector<dim>(2 * radius * k * Vector<dim>::Unit(0)), radius, density, 0,
-                        k + 1);
+      sim.particles.add(Vector<dim>(2 * radius * k * Vector<dim>::Unit(0)), radius, density, 0, k + 1);
   };
   BondSelection<dim> touching;
   touching.gap_ratio = 1e-9;
-  auto check = [](const std::vector<double> &x, const StrengthDistribution &s) {
+  auto check         = [](const std::vector<double> &x, const StrengthDistribution &s) {
     double mean = 0, var = 0;
     for (const double v : x)
       mean += v;
@@ -668,7 +664,7 @@ namespace
     SimulationSettings<dim> s;
     s.reorder_interval = 0;
     sim.set_settings(s);
-    sim.materials = {linear_material(2e6, 1e6, 0.5, 0.0, density)};
+    sim.materials                    = {linear_material(2e6, 1e6, 0.5, 0.0, density)};
     const int                n_side  = dim == 2 ? 70 : 17;
     const double             spacing = 2 * radius * (1 + 1e-4);
     std::vector<Vector<dim>> sites;
@@ -704,8 +700,8 @@ namespace
           sim.particles.spin[i][q] = random.uniform(-v, v) / radius;
       }
     sim.initialize();
-    const double middle = spacing * (n_side - 1) / 2;
-    auto         half   = [middle](const bool left) { return half_of<dim>(middle, left); };
+    const double           middle = spacing * (n_side - 1) / 2;
+    auto                   half   = [middle](const bool left) { return half_of<dim>(middle, left); };
     ParallelBondParameters pb;
     pb.normal_stiffness = k_bond / a;
     pb.shear_stiffness  = 0.5 * k_bond / a;
@@ -741,8 +737,9 @@ namespace
 // kinds broke in both modes (2D: 3370 of 9590 bonds, 3D: 7371 of 13583).
 TYPED_TEST(Bond, BondedClusterIsDeterministicAndRestartsBitForBit)
 {
-  constexpr int dim = TypeParam::value;
-  const fs::path file = fs::temp_directory_path() / ("demfem_bond_checkpoint_" + std::to_string(dim) + ".bin");
+  constexpr int  dim  = TypeParam::value;
+  const fs::path file = fs::temp_directory_path() /
+                        ("demfem_bond_checkpoint_" + std::to_string(dim) + ".bin");
   ClusterResult<dim>                                   one, two, restarted;
   std::vector<std::pair<std::uint64_t, std::uint64_t>> ends;
   {
@@ -768,8 +765,8 @@ TYPED_TEST(Bond, BondedClusterIsDeterministicAndRestartsBitForBit)
     for (const int kind : {0, 1})
       for (const int mode : {1, 2})
         EXPECT_GT(broken[kind][mode], 0u) << "kind " << kind << ", mode " << mode;
-    std::cout << "broken " << ends.size() - sim.bonds().n_intact() << " of " << ends.size()
-              << " bonds, " << sim.n_rebuilds() << " rebuilds\n";
+    std::cout << "broken " << ends.size() - sim.bonds().n_intact() << " of " << ends.size() << " bonds, "
+              << sim.n_rebuilds() << " rebuilds\n";
     EXPECT_GT(sim.bonds().n_intact(), ends.size() / 4);
     EXPECT_EQ(sim.breakage_events().size(), ends.size() - sim.bonds().n_intact());
     EXPECT_GT(sim.energy().bond_breakage, 0.0);
@@ -814,12 +811,12 @@ TYPED_TEST(Bond, BondedClusterIsDeterministicAndRestartsBitForBit)
 // and the slip (2.6e-4 (2D) and 5.4 % (3D) of the energy) is counted.
 TYPED_TEST(Bond, OscillatingBondedPairConservesEnergy)
 {
-  constexpr int           dim = TypeParam::value;
-  auto                    p   = parallel_parameters();
-  p.tensile_strength.mean     = 1e30;
-  p.cohesion.mean             = 1e30;
-  const double            m   = density * Dimension<dim>::volume(radius);
-  const double            k   = (p.normal_stiffness + 0.0) * area<dim>(radius) + 1e6;
+  constexpr int dim              = TypeParam::value;
+  auto          p                = parallel_parameters();
+  p.tensile_strength.mean        = 1e30;
+  p.cohesion.mean                = 1e30;
+  const double            m      = density * Dimension<dim>::volume(radius);
+  const double            k      = (p.normal_stiffness + 0.0) * area<dim>(radius) + 1e6;
   const double            period = 2 * pi * std::sqrt(0.5 * m / k);
   SimulationSettings<dim> s;
   s.time_step = period / 10000;
@@ -830,21 +827,21 @@ TYPED_TEST(Bond, OscillatingBondedPairConservesEnergy)
   BondSelection<dim> touching;
   touching.gap_ratio = 1e-9;
   ASSERT_EQ(sim.install_parallel_bonds(p, touching), 1u);
-  const double v = 0.02;
+  const double v            = 0.02;
   sim.particles.velocity[0] = Vector<dim>(-v * Vector<dim>::Unit(0));
   sim.particles.velocity[1] = Vector<dim>(v * Vector<dim>::Unit(0) + 0.5 * v * Vector<dim>::Unit(1));
   sim.particles.spin[0]     = Rotation<dim>::Constant(-3 * v / radius);
   sim.particles.spin[1]     = Rotation<dim>::Constant(v / radius);
-  const auto   e_start = sim.energy();
-  const double e0      = e_start.kinetic;
+  const auto   e_start      = sim.energy();
+  const double e0           = e_start.kinetic;
   ASSERT_EQ(e_start.bond_strain, 0.0);
-  double worst = 0;
+  double worst   = 0;
   bool   touched = false;
   for (int step = 0; step < 20000; ++step)
     {
       sim.step();
       const auto e = sim.energy();
-      worst = std::max(worst, std::abs(e.kinetic + e.strain + e.bond_strain + e.slip - e0) / e0);
+      worst        = std::max(worst, std::abs(e.kinetic + e.strain + e.bond_strain + e.slip - e0) / e0);
       touched      = touched || e.strain > 0;
     }
   EXPECT_TRUE(touched);
@@ -873,8 +870,8 @@ TYPED_TEST(Bond, BreakageEventsAreWrittenAsCsv)
       lines.push_back(line);
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_EQ(lines[0], std::string("time [s],x [m],y [m]") + (dim == 3 ? ",z [m]" : "") +
-                        ",mode,kind,id_1,id_2,bond," + (dim == 3 ? "n_x,n_y,n_z" : "n_x,n_y") +
-                        ",radius [m]");
+                          ",mode,kind,id_1,id_2,bond," + (dim == 3 ? "n_x,n_y,n_z" : "n_x,n_y") +
+                          ",radius [m]");
   EXPECT_NE(lines[1].find(",tension,parallel,1,2,0,1,0"), std::string::npos) << lines[1];
   // The crack lies across the bond's axis (particle 1 to 2: +x), half as
   // wide as the bond (pb_rmul 1: the particles' radius).
@@ -898,17 +895,17 @@ TYPED_TEST(Bond, CrackGlyphsLieAcrossTheBondAxis)
 {
   constexpr int                   dim = TypeParam::value;
   std::vector<BreakageEvent<dim>> events(2);
-  events[0].time     = 1.5;
-  events[0].position = Vector<dim>::Constant(2.0);
-  events[0].mode     = BreakageMode::tension;
-  events[0].normal   = Vector<dim>::Unit(0);
-  events[0].radius   = 0.5;
-  events[1].time     = 2.5;
-  events[1].position = Vector<dim>::Constant(-1.0);
-  events[1].mode     = BreakageMode::shear;
-  events[1].kind     = BondKind::contact;
-  events[1].normal   = Vector<dim>::Constant(1.0 / std::sqrt(double(dim)));
-  events[1].radius   = 0.25;
+  events[0].time      = 1.5;
+  events[0].position  = Vector<dim>::Constant(2.0);
+  events[0].mode      = BreakageMode::tension;
+  events[0].normal    = Vector<dim>::Unit(0);
+  events[0].radius    = 0.5;
+  events[1].time      = 2.5;
+  events[1].position  = Vector<dim>::Constant(-1.0);
+  events[1].mode      = BreakageMode::shear;
+  events[1].kind      = BondKind::contact;
+  events[1].normal    = Vector<dim>::Constant(1.0 / std::sqrt(double(dim)));
+  events[1].radius    = 0.25;
   const fs::path file = fs::temp_directory_path() / ("demfem_cracks_" + std::to_string(dim) + ".vtp");
   io::write_crack_glyphs(file.string(), events);
   std::ifstream     f(file);
@@ -979,10 +976,10 @@ TYPED_TEST(Bond, EnergyAccountClosesThroughBreakage)
 {
   constexpr int   dim = TypeParam::value;
   Simulation<dim> sim;
-  sim.materials                = {linear_material(2e6, 1e6, 0.5, 0.0, density)};
-  const double spacing         = 2 * radius * (1 + 1e-4);
-  const int    n_side          = dim == 2 ? 10 : 5;
-  const double v               = 0.05;
+  sim.materials         = {linear_material(2e6, 1e6, 0.5, 0.0, density)};
+  const double  spacing = 2 * radius * (1 + 1e-4);
+  const int     n_side  = dim == 2 ? 10 : 5;
+  const double  v       = 0.05;
   RandomStream  random(5);
   std::uint64_t id = 0;
   for (int a = 0; a < n_side; ++a)
@@ -1001,10 +998,10 @@ TYPED_TEST(Bond, EnergyAccountClosesThroughBreakage)
             sim.particles.spin[i][q] = random.uniform(-v, v) / radius;
         }
   sim.initialize();
-  const double m = density * Dimension<dim>::volume(radius), k = 2e6, a = area<dim>(radius);
-  const double f      = v * std::sqrt(m * k);
-  const double middle = spacing * (n_side - 1) / 2;
-  auto         half   = [middle](const bool left) { return half_of<dim>(middle, left); };
+  const double           m = density * Dimension<dim>::volume(radius), k = 2e6, a = area<dim>(radius);
+  const double           f      = v * std::sqrt(m * k);
+  const double           middle = spacing * (n_side - 1) / 2;
+  auto                   half   = [middle](const bool left) { return half_of<dim>(middle, left); };
   ParallelBondParameters pb;
   pb.normal_stiffness = k / a;
   pb.shear_stiffness  = 0.5 * k / a;
@@ -1020,8 +1017,8 @@ TYPED_TEST(Bond, EnergyAccountClosesThroughBreakage)
   s.time_step = sim.critical_time_step() / 500;
   sim.set_settings(s);
   auto balance = [](const EnergyAccount &e) {
-    return e.kinetic + e.strain + e.bond_strain + e.slip + e.dashpot + e.damping +
-           e.bond_breakage - e.body_work - e.wall_work;
+    return e.kinetic + e.strain + e.bond_strain + e.slip + e.dashpot + e.damping + e.bond_breakage -
+           e.body_work - e.wall_work;
   };
   const double e0    = balance(sim.energy());
   double       worst = 0;
@@ -1048,8 +1045,7 @@ TYPED_TEST(Bond, EnergyAccountClosesThroughBreakage)
 TEST(BondCheckpoint, VersionOneCheckpointsAreStillRead)
 {
   Simulation<2> sim;
-  sim.restore_checkpoint(std::string(DEMFEM_SOURCE_DIR) +
-                         "/tests/dem/data/checkpoint_version1_2d.bin");
+  sim.restore_checkpoint(std::string(DEMFEM_SOURCE_DIR) + "/tests/dem/data/checkpoint_version1_2d.bin");
   EXPECT_EQ(sim.particles.size(), 144u);
   EXPECT_EQ(sim.n_steps(), 1400u);
   EXPECT_TRUE(sim.bonds().empty());
@@ -1074,8 +1070,8 @@ TEST(BondCheckpoint, VersionOneCheckpointsAreStillRead)
 // the bonds 1-2, 4-5 and 5-6 remain, on the right particles.
 TYPED_TEST(Bond, BondsFollowTheirParticlesWhenParticlesAreRemoved)
 {
-  constexpr int   dim = TypeParam::value;
-  Simulation<dim> sim;
+  constexpr int           dim = TypeParam::value;
+  Simulation<dim>         sim;
   SimulationSettings<dim> s;
   s.time_step = dt;
   sim.set_settings(s);
@@ -1141,7 +1137,8 @@ TYPED_TEST(Bond, ContactBondWithItsOwnStiffnessCarriesLargeOverlaps)
   impose<dim>(sim, 2, Vector<dim>(-v * Vector<dim>::Unit(0)));
   EXPECT_NO_THROW(sim.run(2000));
   const std::size_t i2      = index_of(sim, 2);
-  const double      overlap = 2 * radius - (sim.particles.position[i2] - sim.particles.position[index_of(sim, 1)]).norm();
+  const double      overlap = 2 * radius -
+                         (sim.particles.position[i2] - sim.particles.position[index_of(sim, 1)]).norm();
   EXPECT_GT(overlap, 0.6 * radius);
   EXPECT_NEAR(sim.particles.force[i2][0], 1e4 * overlap, 1e-6 * 1e4 * overlap);
   EXPECT_EQ(sim.bonds().state[0], bond_state::intact);
@@ -1160,7 +1157,8 @@ TYPED_TEST(Bond, TieResistsSeparationOnly)
   sim.run(1000);
   const std::size_t i2  = index_of(sim, 2);
   auto              gap = [&] {
-    return (sim.particles.position[index_of(sim, 2)] - sim.particles.position[index_of(sim, 1)]).norm() - 2 * radius;
+    return (sim.particles.position[index_of(sim, 2)] - sim.particles.position[index_of(sim, 1)]).norm() -
+           2 * radius;
   };
   EXPECT_NEAR(sim.particles.force[i2][0], -1e4 * gap(), 1e-6 * 1e4 * gap());
   impose<dim>(sim, 2, Vector<dim>(-v * Vector<dim>::Unit(0))); // together, past contact

@@ -18,14 +18,13 @@ namespace dem::testing
    */
   template <int dim>
   std::vector<Wall<dim>> box_walls(const Vector<dim> &lower, const Vector<dim> &upper,
-                                   const std::uint16_t               material,
-                                   const std::vector<std::string> &skip = {})
+                                   const std::uint16_t material, const std::vector<std::string> &skip = {})
   {
     std::vector<Wall<dim>> out;
     for (int a = 0; a < dim; ++a)
       for (int side = 0; side < 2; ++side)
         {
-          const std::string name = std::string(side ? "upper " : "lower ") + std::to_string(a);
+          const std::string name    = std::string(side ? "upper " : "lower ") + std::to_string(a);
           bool              skipped = false;
           for (const auto &s : skip)
             skipped = skipped || s == name;
@@ -39,15 +38,14 @@ namespace dem::testing
               p[a] = q[a] = at;
               p[b]        = lower[b];
               q[b]        = upper[b];
-              out.emplace_back(name, WallShape<2>::Segment{p, q}, Vector<2>(0.5 * (p + q)),
-                               material);
+              out.emplace_back(name, WallShape<2>::Segment{p, q}, Vector<2>(0.5 * (p + q)), material);
             }
           else
             {
               const int              b = (a + 1) % 3, c = (a + 2) % 3;
               std::vector<Vector<3>> corners(4, Vector<3>::Zero());
-              const double           bs[4] = {lower[b], upper[b], upper[b], lower[b]};
-              const double           cs[4] = {lower[c], lower[c], upper[c], upper[c]};
+              const double           bs[4]  = {lower[b], upper[b], upper[b], lower[b]};
+              const double           cs[4]  = {lower[c], lower[c], upper[c], upper[c]};
               Vector<3>              centre = Vector<3>::Zero();
               for (int v = 0; v < 4; ++v)
                 {

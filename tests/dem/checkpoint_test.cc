@@ -18,7 +18,8 @@ namespace
 {
   template <typename Dim>
   class Checkpoint : public ::testing::Test
-  {};
+  {
+  };
   using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
   TYPED_TEST_SUITE(Checkpoint, Dimensions);
 
@@ -33,7 +34,7 @@ namespace
   {
     const double            r = 1e-3;
     SimulationSettings<dim> s;
-    s.contact_law      = "rrlinear";
+    s.contact_law = "rrlinear";
     // Spheres are light for these springs: strong gravity packs them within the run.
     s.gravity[up<dim>] = dim == 2 ? -9.81 : -300;
     s.local_damping    = 0.1;
@@ -42,10 +43,10 @@ namespace
     Material m = linear_material(1e5, 1e5, 0.5, 0.1);
     m.contact.set("rolling friction", 0.1);
     m.contact.fill_defaults(RollingLinearLaw::entries());
-    sim.materials = {m};
-    const double side = 0.03;
-    sim.walls         = box_walls<dim>(Vector<dim>::Zero(), Vector<dim>::Constant(side), 0);
-    Wall<dim> &piston = sim.walls[sim.wall_index("upper 0")];
+    sim.materials      = {m};
+    const double side  = 0.03;
+    sim.walls          = box_walls<dim>(Vector<dim>::Zero(), Vector<dim>::Constant(side), 0);
+    Wall<dim> &piston  = sim.walls[sim.wall_index("upper 0")];
     piston.velocity[0] = -0.05;
     std::mt19937                           rng(dim == 2 ? 5 : 6);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -113,12 +114,12 @@ TYPED_TEST(Checkpoint, RestartContinuesBitForBit)
   first.run(1400);
   first.save_checkpoint(file.string());
   const std::size_t touching_at_checkpoint = first.n_touching();
-  const std::size_t rebuilds_before = first.n_rebuilds();
+  const std::size_t rebuilds_before        = first.n_rebuilds();
   Simulation<dim>   restarted;
   restarted.restore_checkpoint(file.string());
   restarted.run(1600);
   EXPECT_GT(straight.n_rebuilds(), rebuilds_before + 2); // the restart rebuilt and reordered
-  EXPECT_GT(touching_at_checkpoint, 10u); // shear and rolling history were saved
+  EXPECT_GT(touching_at_checkpoint, 10u);                // shear and rolling history were saved
   expect_identical(straight, restarted);
 }
 
@@ -136,8 +137,8 @@ TYPED_TEST(Checkpoint, DamagedOrForeignFilesAreRefused)
     return std::string(std::istreambuf_iterator<char>(in), {});
   };
   sim.save_checkpoint(file.string());
-  const std::string bytes = saved();
-  auto refused = [&](const std::string &content, const std::string &why) {
+  const std::string bytes   = saved();
+  auto              refused = [&](const std::string &content, const std::string &why) {
     std::ofstream(file, std::ios::binary) << content;
     Simulation<dim> other;
     try

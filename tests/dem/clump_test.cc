@@ -41,8 +41,8 @@ namespace
     const double al = std::acos(a / r), s = std::sin(al);
     return {r * r * (al - s * std::cos(al)), 2.0 / 3.0 * r * r * r * s * s * s,
             std::pow(r, 4) / 4.0 * (al - std::sin(4 * al) / 4.0) +
-              2.0 / 3.0 * std::pow(r, 4) *
-                (3.0 * al / 8.0 - std::sin(2 * al) / 4.0 + std::sin(4 * al) / 32.0)};
+                2.0 / 3.0 * std::pow(r, 4) *
+                    (3.0 * al / 8.0 - std::sin(2 * al) / 4.0 + std::sin(4 * al) / 32.0)};
   }
 
   /// Union of discs (r1 at the origin, r2 at (d, 0)), |r1 - r2| < d < r1 + r2:
@@ -81,9 +81,7 @@ namespace
     auto         m  = [&](double z) { return pi * (r2 * z * z / 2 - std::pow(z, 4) / 4); };
     auto         zz = [&](double z) { return pi * (r2 * z * z * z / 3 - std::pow(z, 5) / 5); };
     // (pi/2) int (r^2 - z^2)^2 dz
-    auto ax = [&](double z) {
-      return pi / 2 * (r2 * r2 * z - 2 * r2 * z * z * z / 3 + std::pow(z, 5) / 5);
-    };
+    auto ax = [&](double z) { return pi / 2 * (r2 * r2 * z - 2 * r2 * z * z * z / 3 + std::pow(z, 5) / 5); };
     return {v(r) - v(a), m(r) - m(a), zz(r) - zz(a), ax(r) - ax(a)};
   }
 
@@ -124,7 +122,8 @@ namespace
 
   template <typename Dim>
   class Clump : public ::testing::Test
-  {};
+  {
+  };
   using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
   TYPED_TEST_SUITE(Clump, Dimensions);
 
@@ -156,7 +155,7 @@ namespace
             const double d0 = (sim.clumps.pebble_offset[a] - sim.clumps.pebble_offset[b]).norm();
             const double d  = (sim.particles.position[sim.clumps.pebble_index[a]] -
                               sim.particles.position[sim.clumps.pebble_index[b]])
-                               .norm();
+                                 .norm();
             worst = std::max(worst, std::abs(d - d0) / d0);
           }
     return worst;
@@ -171,11 +170,11 @@ namespace
 // default resolution.
 TEST(ClumpMassProperties, TwoOverlappingDiscs)
 {
-  for (const auto &[r1, r2, d] : {std::tuple{1.0, 1.0, 1.2}, std::tuple{1.0, 0.6, 1.1},
-                                  std::tuple{0.5, 0.9, 0.5}})
+  for (const auto &[r1, r2, d] :
+       {std::tuple{1.0, 1.0, 1.2}, std::tuple{1.0, 0.6, 1.1}, std::tuple{0.5, 0.9, 0.5}})
     {
       const Union2 exact = two_discs(r1, r2, d);
-      const auto   m = union_mass_properties<2>({{Vector<2>(0, 0), r1}, {Vector<2>(d, 0), r2}});
+      const auto   m     = union_mass_properties<2>({{Vector<2>(0, 0), r1}, {Vector<2>(d, 0), r2}});
       EXPECT_NEAR(m.volume / exact.area, 1.0, 1e-6) << r1 << " " << r2 << " " << d;
       EXPECT_NEAR(m.centroid[0], exact.centroid, 1e-6 * d);
       EXPECT_NEAR(m.centroid[1], 0.0, 1e-12);
@@ -200,17 +199,17 @@ TEST(ClumpMassProperties, OverlappingSpheres)
         std::pair<std::vector<double>, std::vector<double>>{{1.0, 0.7}, {0.0, 1.2}},
         std::pair<std::vector<double>, std::vector<double>>{{1.0, 0.8, 0.9}, {0.0, 1.2, 2.3}}})
     {
-      const UnionOnAxis        exact = spheres_on_axis(r, z);
-      std::vector<Pebble<3>>   pebbles;
+      const UnionOnAxis      exact = spheres_on_axis(r, z);
+      std::vector<Pebble<3>> pebbles;
       for (std::size_t k = 0; k < r.size(); ++k)
         pebbles.push_back({Vector<3>(base + z[k] * axis), r[k]});
       const auto m = union_mass_properties<3>(pebbles);
       EXPECT_NEAR(m.volume / exact.volume, 1.0, 1e-4);
       EXPECT_LT((m.centroid - (base + exact.centroid * axis)).norm(), 1e-4);
       // The tensor about the centroid: axial on the axis, transverse across it.
-      const double axial      = axis.dot(m.inertia * axis);
-      const Vector<3> across  = axis.cross(Vector<3>::UnitZ()).normalized();
-      const double transverse = across.dot(m.inertia * across);
+      const double    axial      = axis.dot(m.inertia * axis);
+      const Vector<3> across     = axis.cross(Vector<3>::UnitZ()).normalized();
+      const double    transverse = across.dot(m.inertia * across);
       EXPECT_NEAR(axial / exact.axial, 1.0, 1e-4);
       EXPECT_NEAR(transverse / exact.transverse, 1.0, 1e-4);
       EXPECT_LT((m.inertia * axis - axial * axis).norm(), 1e-4 * axial); // a principal axis
@@ -258,8 +257,7 @@ TYPED_TEST(Clump, TemplateScalingAndGivenProperties)
   EXPECT_NEAR(s.equivalent_diameter(), 4e-3, 1e-15);
   const double f = 4e-3 / t.equivalent_diameter();
   EXPECT_NEAR(s.volume() / (t.volume() * std::pow(f, dim)), 1.0, 1e-14);
-  EXPECT_NEAR(s.principal_inertia()[0] / (t.principal_inertia()[0] * std::pow(f, dim + 2)), 1.0,
-              1e-14);
+  EXPECT_NEAR(s.principal_inertia()[0] / (t.principal_inertia()[0] * std::pow(f, dim + 2)), 1.0, 1e-14);
   EXPECT_NEAR(s.bounding_radius() / t.bounding_radius(), f, 1e-14);
   EXPECT_NEAR(s.volume(), Dimension<dim>::volume(2e-3), 1e-14 * s.volume());
 
@@ -289,18 +287,18 @@ TYPED_TEST(Clump, FreeFlightConservesMomentumAndEnergy)
   constexpr int dim = TypeParam::value;
   for (int about_axis = 0; about_axis < 2; ++about_axis)
     {
-      Simulation<dim> sim;
+      Simulation<dim>         sim;
       SimulationSettings<dim> s;
       s.time_step = 1e-5;
       sim.set_settings(s);
-      sim.materials = {linear_material(1e5, 1e5, 0.5)};
-      const auto q = RigidRotation<dim>::uniform(0.3, 0.6, 0.2);
-      const std::size_t c = sim.add_clump(asymmetric_template<dim>(), Vector<dim>::Zero(), q, 0);
-      Vector<dim> v = Vector<dim>::Zero();
-      v[0]          = 0.3;
-      v[1]          = -0.1;
+      sim.materials          = {linear_material(1e5, 1e5, 0.5)};
+      const auto        q    = RigidRotation<dim>::uniform(0.3, 0.6, 0.2);
+      const std::size_t c    = sim.add_clump(asymmetric_template<dim>(), Vector<dim>::Zero(), q, 0);
+      Vector<dim>       v    = Vector<dim>::Zero();
+      v[0]                   = 0.3;
+      v[1]                   = -0.1;
       sim.clumps.velocity[c] = v;
-      Rotation<dim> w = Rotation<dim>::Constant(20.0);
+      Rotation<dim> w        = Rotation<dim>::Constant(20.0);
       if constexpr (dim == 3)
         {
           if (about_axis)
@@ -310,9 +308,9 @@ TYPED_TEST(Clump, FreeFlightConservesMomentumAndEnergy)
         }
       sim.clumps.set_spin(c, w);
       sim.initialize();
-      const Rotation<dim> l0 = sim.clumps.angular_momentum[c];
-      const double        e0 = sim.energy().kinetic;
-      const std::size_t   n  = 20000; // 3 to 9 turns
+      const Rotation<dim> l0           = sim.clumps.angular_momentum[c];
+      const double        e0           = sim.energy().kinetic;
+      const std::size_t   n            = 20000; // 3 to 9 turns
       double              worst_energy = 0, worst_axis = 0;
       for (std::size_t k = 0; k < n; ++k)
         {
@@ -320,8 +318,7 @@ TYPED_TEST(Clump, FreeFlightConservesMomentumAndEnergy)
           worst_energy = std::max(worst_energy, std::abs(sim.energy().kinetic / e0 - 1));
           if constexpr (dim == 3)
             if (about_axis)
-              worst_axis = std::max(worst_axis,
-                                    sim.clumps.spin[c].cross(l0).norm() / (w.norm() * l0.norm()));
+              worst_axis = std::max(worst_axis, sim.clumps.spin[c].cross(l0).norm() / (w.norm() * l0.norm()));
         }
       EXPECT_EQ(sim.clumps.angular_momentum[c], l0);
       EXPECT_EQ(sim.clumps.velocity[c], v);
@@ -338,7 +335,7 @@ TYPED_TEST(Clump, FreeFlightConservesMomentumAndEnergy)
           EXPECT_LT((sim.particles.velocity[i] -
                      (v + Dimension<dim>::cross(sim.clumps.spin[c],
                                                 Vector<dim>(r * sim.clumps.pebble_offset[k]))))
-                      .norm(),
+                        .norm(),
                     1e-12);
           EXPECT_EQ(sim.particles.spin[i], sim.clumps.spin[c]);
         }
@@ -360,12 +357,12 @@ namespace
     s.local_damping    = local_damping;
     s.time_step_safety = safety;
     sim.set_settings(s);
-    sim.materials = {linear_material(2e4, 1e4, friction)};
-    sim.walls     = {floor_wall<dim>(1.0, 0)};
-    Vector<dim> x = Vector<dim>::Zero();
-    x[up<dim>]    = 4e-3;
-    const std::size_t c =
-      sim.add_clump(asymmetric_template<dim>(), x, RigidRotation<dim>::uniform(0.7, 0.1, 0.4), 0);
+    sim.materials             = {linear_material(2e4, 1e4, friction)};
+    sim.walls                 = {floor_wall<dim>(1.0, 0)};
+    Vector<dim> x             = Vector<dim>::Zero();
+    x[up<dim>]                = 4e-3;
+    const std::size_t c       = sim.add_clump(asymmetric_template<dim>(), x,
+                                              RigidRotation<dim>::uniform(0.7, 0.1, 0.4), 0);
     sim.clumps.velocity[c][0] = 0.01;
     sim.clumps.set_spin(c, Rotation<dim>::Constant(15.0));
     sim.initialize();
@@ -375,18 +372,18 @@ namespace
   /// and the wall on the clump summed over the steps and the largest
   /// rigidity error, and counts the steps with a wall contact.
   template <int dim>
-  Vector<dim> run_counting_impulse(Simulation<dim> &sim, const double duration,
-                                   std::size_t &touching_steps, double &worst_rigidity)
+  Vector<dim> run_counting_impulse(Simulation<dim> &sim, const double duration, std::size_t &touching_steps,
+                                   double &worst_rigidity)
   {
     const double m       = sim.clumps.mass[0];
     Vector<dim>  impulse = Vector<dim>::Zero();
     touching_steps       = 0;
     worst_rigidity       = 0;
-    const auto h1 = sim.add_hook(HookPoint::post_force, [&](Simulation<dim> &s) {
+    const auto h1        = sim.add_hook(HookPoint::post_force, [&](Simulation<dim> &s) {
       impulse += (m * s.settings().gravity - s.walls[0].force) * s.time_step();
       touching_steps += s.walls[0].n_contacts > 0;
     });
-    const auto h2 = sim.add_hook(HookPoint::end_of_step, [&](Simulation<dim> &s) {
+    const auto h2        = sim.add_hook(HookPoint::end_of_step, [&](Simulation<dim> &s) {
       worst_rigidity = std::max(worst_rigidity, rigidity_error(s));
     });
     while (sim.time() < duration)
@@ -408,13 +405,12 @@ TYPED_TEST(Clump, DropOnFloorConservesMomentumAndEnergy)
   constexpr int   dim = TypeParam::value;
   Simulation<dim> sim;
   drop_model(sim, 0.0, 0.0, 0.05);
-  const double      m  = sim.clumps.mass[0];
-  const Vector<dim> p0 = m * sim.clumps.velocity[0];
-  const double      e0 = sim.energy().kinetic;
+  const double      m              = sim.clumps.mass[0];
+  const Vector<dim> p0             = m * sim.clumps.velocity[0];
+  const double      e0             = sim.energy().kinetic;
   std::size_t       touching_steps = 0;
   double            worst_rigidity = 0;
-  const Vector<dim> impulse =
-    run_counting_impulse(sim, 0.15, touching_steps, worst_rigidity);
+  const Vector<dim> impulse        = run_counting_impulse(sim, 0.15, touching_steps, worst_rigidity);
   EXPECT_GT(touching_steps, 100u);
   const Vector<dim> dp = m * sim.clumps.velocity[0] - p0;
   EXPECT_LT((dp - impulse).norm(), 1e-9 * impulse.norm());
@@ -422,9 +418,8 @@ TYPED_TEST(Clump, DropOnFloorConservesMomentumAndEnergy)
   EXPECT_LT(worst_rigidity, 1e-12);
   const auto   e       = sim.energy();
   const double balance = e.kinetic + e.strain - (e0 + e.body_work + e.wall_work);
-  EXPECT_LT(std::abs(balance), 1e-2 * e.body_work)
-    << "kinetic " << e.kinetic << ", strain " << e.strain << ", initial " << e0
-    << ", gravity work " << e.body_work;
+  EXPECT_LT(std::abs(balance), 1e-2 * e.body_work) << "kinetic " << e.kinetic << ", strain " << e.strain
+                                                   << ", initial " << e0 << ", gravity work " << e.body_work;
 }
 
 // A clump dropped on a floor with friction and local damping comes to rest on
@@ -476,7 +471,7 @@ TYPED_TEST(Clump, OnePebbleClumpMovesAsItsBall)
       sim->materials = {linear_material(2e4, 1e4, 0.4)};
       sim->walls     = {floor_wall<dim>(0.05, 0)};
     }
-  const std::size_t i       = ball.particles.add(x, r, 2630, 0, 1);
+  const std::size_t i           = ball.particles.add(x, r, 2630, 0, 1);
   ball.particles.velocity[i][0] = 0.1;
   ball.particles.spin[i]        = Rotation<dim>::Constant(-40.0);
   const std::size_t c           = clump.add_clump(one, x, RigidRotation<dim>::identity(), 0, 2630);
@@ -558,7 +553,7 @@ TYPED_TEST(Clump, ReplacingBallsKeepsMassAndCentroid)
   ball_box(sim, dim == 2 ? 10 : 5);
   const std::size_t n      = sim.particles.size();
   auto              totals = [](const Simulation<dim> &s) {
-    double      m = 0;
+    double      m     = 0;
     Vector<dim> first = Vector<dim>::Zero();
     for (std::size_t i = 0; i < s.particles.size(); ++i)
       if (!s.particles.in_clump(i))
@@ -580,8 +575,10 @@ TYPED_TEST(Clump, ReplacingBallsKeepsMassAndCentroid)
   std::vector<double>      masses  = sim.particles.mass;
 
   // Half of them first (group 0 bit), then the rest.
-  const std::size_t first_half = sim.replace_balls_by_clumps(
-    pair_template<dim>(), 7, [](const ParticleStore<dim> &p, std::size_t i) { return (p.groups[i] & 1u) != 0; });
+  const std::size_t first_half = sim.replace_balls_by_clumps(pair_template<dim>(), 7,
+                                                             [](const ParticleStore<dim> &p, std::size_t i) {
+                                                               return (p.groups[i] & 1u) != 0;
+                                                             });
   EXPECT_GT(first_half, 0u);
   EXPECT_LT(first_half, n);
   EXPECT_EQ(sim.clumps.size(), first_half);
@@ -596,8 +593,7 @@ TYPED_TEST(Clump, ReplacingBallsKeepsMassAndCentroid)
   std::size_t in_place = 0;
   for (std::size_t c = 0; c < sim.clumps.size(); ++c)
     for (std::size_t i = 0; i < n; ++i)
-      if (sim.clumps.position[c] == centres[i] &&
-          std::abs(sim.clumps.mass[c] / masses[i] - 1) < 1e-13)
+      if (sim.clumps.position[c] == centres[i] && std::abs(sim.clumps.mass[c] / masses[i] - 1) < 1e-13)
         ++in_place;
   EXPECT_EQ(in_place, n);
   for (std::size_t i = 0; i < sim.particles.size(); ++i)
@@ -690,9 +686,10 @@ TYPED_TEST(Clump, OneAndTwoThreadsGiveIdenticalResults)
 TYPED_TEST(Clump, RestartContinuesBitForBit)
 {
   constexpr int  dim  = TypeParam::value;
-  const fs::path file = fs::temp_directory_path() / ("demfem_clump_checkpoint_" + std::to_string(dim) + ".bin");
-  const auto     straight = clump_box<dim>(dim == 2 ? 10 : 5, 1, 1200);
-  auto           first    = clump_box<dim>(dim == 2 ? 10 : 5, 1, 500);
+  const fs::path file = fs::temp_directory_path() /
+                        ("demfem_clump_checkpoint_" + std::to_string(dim) + ".bin");
+  const auto straight = clump_box<dim>(dim == 2 ? 10 : 5, 1, 1200);
+  auto       first    = clump_box<dim>(dim == 2 ? 10 : 5, 1, 500);
   first.save_checkpoint(file.string());
   Simulation<dim> restarted;
   restarted.restore_checkpoint(file.string());
@@ -712,12 +709,11 @@ TEST(ClumpBonds, NoBondWithinAClump)
   ContactBondParameters p;
   p.normal_strength.mean = p.shear_strength.mean = 1.0;
   BondSelection<2> all;
-  all.gap = 1e-3;
+  all.gap             = 1e-3;
   const std::size_t n = sim.install_contact_bonds(p, all);
   EXPECT_GT(n, 0u);
   for (std::size_t b = 0; b < sim.bonds().size(); ++b)
-    EXPECT_NE(sim.particles.clump[sim.bonds().particle_i[b]],
-              sim.particles.clump[sim.bonds().particle_j[b]]);
+    EXPECT_NE(sim.particles.clump[sim.bonds().particle_i[b]], sim.particles.clump[sim.bonds().particle_j[b]]);
 }
 
 // Snapshots carry each pebble's clump (-1 for a free particle), for ParaView.

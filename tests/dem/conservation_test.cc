@@ -22,7 +22,8 @@ namespace
 {
   template <typename Dim>
   class Conservation : public ::testing::Test
-  {};
+  {
+  };
   using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
   TYPED_TEST_SUITE(Conservation, Dimensions);
 
@@ -45,8 +46,7 @@ namespace
    */
   template <int dim>
   bool add_random_particles(Simulation<dim> &sim, std::mt19937 &rng, const std::size_t n,
-                            const Vector<dim> &lower, const Vector<dim> &upper,
-                            const double speed)
+                            const Vector<dim> &lower, const Vector<dim> &upper, const double speed)
   {
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     for (std::size_t p = 0; p < n; ++p)
@@ -114,10 +114,8 @@ namespace
     double        scale = 0;
     for (std::size_t i = 0; i < p.size(); ++i)
       {
-        total += p.mass[i] * Dimension<dim>::cross(p.position[i], p.velocity[i]) +
-                 p.inertia[i] * p.spin[i];
-        scale += p.mass[i] * p.position[i].norm() * p.velocity[i].norm() +
-                 p.inertia[i] * p.spin[i].norm();
+        total += p.mass[i] * Dimension<dim>::cross(p.position[i], p.velocity[i]) + p.inertia[i] * p.spin[i];
+        scale += p.mass[i] * p.position[i].norm() * p.velocity[i].norm() + p.inertia[i] * p.spin[i].norm();
       }
     return {total, scale};
   }
@@ -147,7 +145,7 @@ TYPED_TEST(Conservation, ElasticGasInAClosedBoxConservesEnergy)
   // Peak overlap u = v sqrt(m_c / k) = 0.05 R at v = 1 m/s.
   const double k = m_c * std::pow(1.0 / (0.05 * radius), 2);
   // Shortest collision: the smallest particles, m = 0.8^dim of the reference.
-  const double t_collision = pi * std::sqrt(std::pow(0.8, dim) * m_c / k);
+  const double            t_collision = pi * std::sqrt(std::pow(0.8, dim) * m_c / k);
   SimulationSettings<dim> s;
   s.time_step = t_collision / 100;
   Simulation<dim> sim(s);
@@ -156,13 +154,12 @@ TYPED_TEST(Conservation, ElasticGasInAClosedBoxConservesEnergy)
   const double side = box_side<dim>(n, dim == 2 ? 0.4 : 0.25);
   sim.walls         = box_walls<dim>(Vector<dim>::Zero(), Vector<dim>::Constant(side), 0);
   std::mt19937 rng(dim == 2 ? 17 : 23);
-  ASSERT_TRUE(add_random_particles<dim>(sim, rng, n, Vector<dim>::Zero(),
-                                        Vector<dim>::Constant(side), 1.0));
+  ASSERT_TRUE(add_random_particles<dim>(sim, rng, n, Vector<dim>::Zero(), Vector<dim>::Constant(side), 1.0));
   sim.initialize();
 
   const EnergyAccount start = sim.energy();
   ASSERT_EQ(start.strain, 0.0);
-  const double e0 = start.kinetic;
+  const double e0    = start.kinetic;
   double       worst = 0, contact_time = 0;
   for (int step = 0; step < 6000; ++step)
     {
@@ -174,8 +171,8 @@ TYPED_TEST(Conservation, ElasticGasInAClosedBoxConservesEnergy)
   const EnergyAccount e = sim.energy();
   // Many collisions: each lasts about pi sqrt(m_c / k) at the mean size, and
   // each involves two particles (a wall contact one).
-  const double collisions_per_particle =
-    2 * contact_time / (pi * std::sqrt(m_c / k)) / static_cast<double>(n);
+  const double collisions_per_particle = 2 * contact_time / (pi * std::sqrt(m_c / k)) /
+                                         static_cast<double>(n);
   EXPECT_GT(collisions_per_particle, 5.0);
   EXPECT_LT(worst, 1e-3);
   EXPECT_EQ(e.wall_work, 0.0);
@@ -203,16 +200,16 @@ TYPED_TEST(Conservation, ElasticGasInAClosedBoxConservesEnergy)
 // (3D), rounding; bounds 1e-12.
 TYPED_TEST(Conservation, FreeParticlesConserveLinearAndAngularMomentum)
 {
-  constexpr int     dim = TypeParam::value;
-  const std::size_t n   = 200;
-  const double      m_c = 0.5 * reference_mass<dim>();
-  const double      k   = m_c * std::pow(1.0 / (0.05 * radius), 2);
+  constexpr int           dim = TypeParam::value;
+  const std::size_t       n   = 200;
+  const double            m_c = 0.5 * reference_mass<dim>();
+  const double            k   = m_c * std::pow(1.0 / (0.05 * radius), 2);
   SimulationSettings<dim> s;
   s.time_step = pi * std::sqrt(std::pow(0.8, dim) * m_c / k) / 50;
   Simulation<dim> sim(s);
   sim.materials.push_back(linear_material(2 * k, 2 * k, 0.5, 0.3, density));
-  const double      side   = box_side<dim>(n, 0.25);
-  Vector<dim>       lower  = Vector<dim>::Constant(0.02);
+  const double side        = box_side<dim>(n, 0.25);
+  Vector<dim>  lower       = Vector<dim>::Constant(0.02);
   lower[0]                 = -0.05;
   const Vector<dim> upper  = lower + Vector<dim>::Constant(side);
   const Vector<dim> centre = 0.5 * (lower + upper);
@@ -229,7 +226,7 @@ TYPED_TEST(Conservation, FreeParticlesConserveLinearAndAngularMomentum)
 
   const auto [p0, p_scale] = linear_momentum(sim.particles);
   const auto [l0, l_scale] = angular_momentum(sim.particles);
-  double     worst_p = 0, worst_l = 0;
+  double worst_p = 0, worst_l = 0;
   for (int step = 0; step < 2000; ++step)
     {
       sim.step();
@@ -284,8 +281,8 @@ namespace
   template <int dim>
   std::pair<double, EnergyAccount> settling_pile(const std::string &law, const Material &material)
   {
-    const std::size_t       n = 200;
-    const double            m = reference_mass<dim>();
+    const std::size_t n = 200;
+    const double      m = reference_mass<dim>();
     // The weight alone compresses a contact by 0.1 % of R.
     const double            k = m * g / (1e-3 * radius);
     SimulationSettings<dim> s;
@@ -299,8 +296,8 @@ namespace
     sim.materials[0].contact.set("shear stiffness", 2 * k);
     const double side  = box_side<dim>(n, 0.15);
     Vector<dim>  upper = Vector<dim>::Constant(side);
-    sim.walls = box_walls<dim>(Vector<dim>::Zero(), upper, 0, {"upper " + std::to_string(up<dim>)});
-    upper[up<dim>] = 0.5 * side;
+    sim.walls          = box_walls<dim>(Vector<dim>::Zero(), upper, 0, {"upper " + std::to_string(up<dim>)});
+    upper[up<dim>]     = 0.5 * side;
     std::mt19937 rng(dim == 2 ? 41 : 43);
     EXPECT_TRUE(add_random_particles<dim>(sim, rng, n, Vector<dim>::Zero(), upper, 0.0));
     sim.initialize();
@@ -312,9 +309,8 @@ namespace
 
 TYPED_TEST(Conservation, SettlingPileBalancesItsEnergyAccount)
 {
-  constexpr int dim = TypeParam::value;
-  const auto [worst, e] =
-    settling_pile<dim>("linear", linear_material(1, 1, 0.5, 0.1, density));
+  constexpr int dim     = TypeParam::value;
+  const auto [worst, e] = settling_pile<dim>("linear", linear_material(1, 1, 0.5, 0.1, density));
   // Every term took part.
   EXPECT_GT(e.body_work, 0.0);
   EXPECT_GT(e.slip, 0.0);
@@ -332,7 +328,7 @@ TYPED_TEST(Conservation, SettlingPileBalancesItsEnergyAccount)
 // same bound.
 TYPED_TEST(Conservation, SettlingPileWithRollingResistanceBalancesItsEnergyAccount)
 {
-  constexpr int dim = TypeParam::value;
+  constexpr int dim     = TypeParam::value;
   Material      rolling = linear_material(1, 1, 0.5, 0.1, density);
   rolling.contact.set("rolling friction", 0.2);
   rolling.contact.fill_defaults(RollingLinearLaw::entries());
@@ -366,16 +362,15 @@ TYPED_TEST(Conservation, MovingWallWorkEntersTheEnergyAccount)
   const double side = box_side<dim>(n, 0.25);
   sim.walls         = box_walls<dim>(Vector<dim>::Zero(), Vector<dim>::Constant(side), 0);
   std::mt19937 rng(dim == 2 ? 3 : 4);
-  ASSERT_TRUE(add_random_particles<dim>(sim, rng, n, Vector<dim>::Zero(),
-                                        Vector<dim>::Constant(side), 0.0));
+  ASSERT_TRUE(add_random_particles<dim>(sim, rng, n, Vector<dim>::Zero(), Vector<dim>::Constant(side), 0.0));
   // Speed: a third of the box in 3000 steps.
-  const double speed = side / 3 / (3000 * s.time_step);
-  Wall<dim> &piston  = sim.walls[sim.wall_index("upper 0")];
-  piston.velocity[0] = -speed;
+  const double speed  = side / 3 / (3000 * s.time_step);
+  Wall<dim>   &piston = sim.walls[sim.wall_index("upper 0")];
+  piston.velocity[0]  = -speed;
   sim.initialize();
 
-  double worst = largest_balance_error(sim, 3000);
-  const EnergyAccount e = sim.energy();
+  double              worst = largest_balance_error(sim, 3000);
+  const EnergyAccount e     = sim.energy();
   worst /= e.wall_work;
   EXPECT_GT(e.wall_work, 0.0);
   EXPECT_EQ(e.body_work, 0.0);

@@ -22,7 +22,8 @@ namespace
 {
   template <typename Dim>
   class ContactHistory : public ::testing::Test
-  {};
+  {
+  };
   using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
   TYPED_TEST_SUITE(ContactHistory, Dimensions);
 
@@ -105,7 +106,7 @@ namespace
     for (std::size_t i = 0; i < a.particles.size(); ++i)
       {
         const std::size_t j = in_b.at(a.particles.id[i]);
-        diff = std::max(diff, (a.particles.position[i] - b.particles.position[j]).norm());
+        diff                = std::max(diff, (a.particles.position[i] - b.particles.position[j]).norm());
       }
     return diff;
   }
@@ -113,8 +114,7 @@ namespace
   /// The shear force of each touching contact, keyed by (id of the first
   /// particle, id of the second), as the force on the particle with the smaller id.
   template <int dim>
-  std::map<std::pair<std::uint64_t, std::uint64_t>, Vector<dim>>
-  shear_by_ids(const Simulation<dim> &sim)
+  std::map<std::pair<std::uint64_t, std::uint64_t>, Vector<dim>> shear_by_ids(const Simulation<dim> &sim)
   {
     std::map<std::pair<std::uint64_t, std::uint64_t>, Vector<dim>> m;
     const auto                                                    &c = sim.contacts();
@@ -124,8 +124,7 @@ namespace
           const std::uint64_t a = sim.particles.id[c.pairs.row_of[k]];
           const std::uint64_t b = sim.particles.id[c.pairs.column[k]];
           // The history is the force on the pair's first particle.
-          m[{std::min(a, b), std::max(a, b)}] =
-            a < b ? c.shear_force[k] : Vector<dim>(-c.shear_force[k]);
+          m[{std::min(a, b), std::max(a, b)}] = a < b ? c.shear_force[k] : Vector<dim>(-c.shear_force[k]);
         }
     return m;
   }
@@ -164,8 +163,8 @@ TYPED_TEST(ContactHistory, SurvivesRebuildsAndReorderingAtEveryStep)
     for (std::size_t k = 0; k < c.size(); ++k)
       if (c.touching[k])
         {
-          const std::uint64_t a = sim.particles.id[c.pairs.row_of[k]];
-          const std::uint64_t b = sim.particles.id[c.pairs.column[k]];
+          const std::uint64_t a               = sim.particles.id[c.pairs.row_of[k]];
+          const std::uint64_t b               = sim.particles.id[c.pairs.column[k]];
           o[{std::min(a, b), std::max(a, b)}] = a;
         }
     return o;
@@ -257,9 +256,9 @@ TYPED_TEST(ContactHistory, OneForcedRebuildLeavesTheForcesUnchanged)
     {
       const std::size_t j = in_b.at(a.particles.id[i]);
       EXPECT_LT((a.particles.force[i] - b.particles.force[j]).norm(), 1e-12 * f_max)
-        << "particle id " << a.particles.id[i];
+          << "particle id " << a.particles.id[i];
       EXPECT_LT((a.particles.moment[i] - b.particles.moment[j]).norm(), 1e-12 * m_max)
-        << "particle id " << a.particles.id[i];
+          << "particle id " << a.particles.id[i];
     }
   for (std::size_t w = 0; w < a.walls.size(); ++w)
     EXPECT_LT((a.walls[w].force - b.walls[w].force).norm(), 1e-12 * f_max) << a.walls[w].name;
@@ -275,7 +274,7 @@ TYPED_TEST(ContactHistory, OneForcedRebuildLeavesTheForcesUnchanged)
     {
       ASSERT_EQ(shear_b.count(key), 1u);
       EXPECT_LT((f - shear_b.at(key)).norm(), 1e-12 * s_max)
-        << "contact of ids " << key.first << ", " << key.second;
+          << "contact of ids " << key.first << ", " << key.second;
     }
 }
 
@@ -295,8 +294,8 @@ TYPED_TEST(ContactHistory, ShearForceChangesSignWhenAPairSwapsItsOrder)
   const double  big  = 3 * radius;
   const double  mass = density * Dimension<dim>::volume(radius);
   // Contact stiffness for a static overlap of 0.1 % of the radius.
-  const double  k    = mass * g / (1e-3 * radius);
-  auto          make = [&](const double skin) {
+  const double k    = mass * g / (1e-3 * radius);
+  auto         make = [&](const double skin) {
     SimulationSettings<dim> s;
     s.gravity[0]       = -g;
     s.skin             = skin;
@@ -310,7 +309,7 @@ TYPED_TEST(ContactHistory, ShearForceChangesSignWhenAPairSwapsItsOrder)
     x[0]          = radius + big - mass * g / k;
     sim.particles.add(x, radius, density, 0, 1);
     sim.particles.add(Vector<dim>::Zero(), big, density, 0, 2);
-    sim.particles.fixity[1]      = fixity::all;
+    sim.particles.fixity[1] = fixity::all;
     // Tangential, along y: the shear spring force stays below the slip limit
     // 0.8 m g (checked below), so the contact force is pure history.
     sim.particles.velocity[0][1] = 1e-3;
@@ -356,11 +355,9 @@ TYPED_TEST(ContactHistory, ShearForceChangesSignWhenAPairSwapsItsOrder)
   EXPECT_EQ(swapped.contacts().touching[0], 1);
   const auto   i   = index_by_id(swapped.particles).at(1);
   const double v_t = reference.particles.velocity[0][1];
-  EXPECT_LT((swapped.particles.position[i] - reference.particles.position[0]).norm(),
-            1e-12 * radius);
+  EXPECT_LT((swapped.particles.position[i] - reference.particles.position[0]).norm(), 1e-12 * radius);
   EXPECT_LE(std::abs(swapped.particles.velocity[i][1] - v_t), 1e-12 * 1e-3);
-  EXPECT_LE((swapped.particles.spin[i] - reference.particles.spin[0]).norm(),
-            1e-12 * (1e-3 / radius));
+  EXPECT_LE((swapped.particles.spin[i] - reference.particles.spin[0]).norm(), 1e-12 * (1e-3 / radius));
 }
 
 // The rows of the touching contacts' history after a renumbering of the
@@ -373,7 +370,7 @@ TYPED_TEST(ContactHistory, ShearForceChangesSignWhenAPairSwapsItsOrder)
 TEST(ContactHistoryRows, RenumberedRowsHoldEveryTouchingPairOnce)
 {
   const std::uint32_t n = 60;
-  using Pairs = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+  using Pairs           = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
   // The pair index of a list of pairs (i < j), sorted here.
   const auto index_of = [&](Pairs pairs) {
     std::sort(pairs.begin(), pairs.end());
@@ -400,8 +397,8 @@ TEST(ContactHistoryRows, RenumberedRowsHoldEveryTouchingPairOnce)
   for (std::size_t k = 0; k < c.size(); ++k)
     if (k % 5 != 3) // some pairs do not touch
       {
-        c.touching[k]    = 1;
-        c.shear_force[k] = Vector<3>(double(k) + 0.25, -double(k), 1.0 / (k + 1));
+        c.touching[k]                               = 1;
+        c.shear_force[k]                            = Vector<3>(double(k) + 0.25, -double(k), 1.0 / (k + 1));
         old[{c.pairs.row_of[k], c.pairs.column[k]}] = c.shear_force[k];
       }
   std::vector<std::uint32_t> old_to_new(n);
@@ -426,10 +423,10 @@ TEST(ContactHistoryRows, RenumberedRowsHoldEveryTouchingPairOnce)
           const std::uint32_t b = rows.column[o];
           EXPECT_LT(a, b);
           // The old pair of these two particles.
-          const auto     i = std::find(old_to_new.begin(), old_to_new.end(), a) - old_to_new.begin();
-          const auto     j = std::find(old_to_new.begin(), old_to_new.end(), b) - old_to_new.begin();
-          const bool     swapped = i > j;
-          const auto     it = old.find({std::uint32_t(std::min(i, j)), std::uint32_t(std::max(i, j))});
+          const auto i       = std::find(old_to_new.begin(), old_to_new.end(), a) - old_to_new.begin();
+          const auto j       = std::find(old_to_new.begin(), old_to_new.end(), b) - old_to_new.begin();
+          const bool swapped = i > j;
+          const auto it      = old.find({std::uint32_t(std::min(i, j)), std::uint32_t(std::max(i, j))});
           ASSERT_NE(it, old.end()) << "pair " << a << " " << b;
           EXPECT_EQ(rows.shear_force[o], swapped ? Vector<3>(-it->second) : it->second);
           n_swapped += swapped;
@@ -447,12 +444,12 @@ TEST(ContactHistoryRows, RenumberedRowsHoldEveryTouchingPairOnce)
   for (std::size_t k = 0; k < c.size(); ++k)
     {
       const std::uint32_t a = c.pairs.row_of[k], b = c.pairs.column[k];
-      const auto i = std::find(old_to_new.begin(), old_to_new.end(), a) - old_to_new.begin();
-      const auto j = std::find(old_to_new.begin(), old_to_new.end(), b) - old_to_new.begin();
-      const auto it = old.find({std::uint32_t(std::min(i, j)), std::uint32_t(std::max(i, j))});
+      const auto          i  = std::find(old_to_new.begin(), old_to_new.end(), a) - old_to_new.begin();
+      const auto          j  = std::find(old_to_new.begin(), old_to_new.end(), b) - old_to_new.begin();
+      const auto          it = old.find({std::uint32_t(std::min(i, j)), std::uint32_t(std::max(i, j))});
       EXPECT_EQ(c.touching[k], it != old.end() ? 1 : 0);
-      const Vector<3> expected =
-        it == old.end() ? Vector<3>::Zero() : (i > j ? Vector<3>(-it->second) : it->second);
+      const Vector<3> expected = it == old.end() ? Vector<3>::Zero()
+                                                 : (i > j ? Vector<3>(-it->second) : it->second);
       EXPECT_EQ(c.shear_force[k], expected);
       n_touching += c.touching[k];
     }

@@ -13,7 +13,8 @@ namespace
 {
   template <typename Dim>
   class ContactLaw : public ::testing::Test
-  {};
+  {
+  };
   using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
   TYPED_TEST_SUITE(ContactLaw, Dimensions);
 
@@ -39,8 +40,7 @@ namespace
     for (int s = 0; s < 2000000; ++s)
       {
         sim.step();
-        const double gap =
-          (sim.particles.position[1] - sim.particles.position[0]).norm() - 2 * radius;
+        const double gap = (sim.particles.position[1] - sim.particles.position[0]).norm() - 2 * radius;
         if (gap < 0)
           {
             touched = true;
@@ -51,11 +51,10 @@ namespace
           break;
       }
     // Arrays may have been reordered: use the difference of the two, by id.
-    const int a = sim.particles.id[0] == 1 ? 0 : 1;
-    r.rebound_speed =
-      (sim.particles.velocity[1 - a] - sim.particles.velocity[a]).dot(ex) *
-      (sim.particles.position[1 - a] - sim.particles.position[a]).dot(ex) /
-      std::abs((sim.particles.position[1 - a] - sim.particles.position[a]).dot(ex));
+    const int a     = sim.particles.id[0] == 1 ? 0 : 1;
+    r.rebound_speed = (sim.particles.velocity[1 - a] - sim.particles.velocity[a]).dot(ex) *
+                      (sim.particles.position[1 - a] - sim.particles.position[a]).dot(ex) /
+                      std::abs((sim.particles.position[1 - a] - sim.particles.position[a]).dot(ex));
     return r;
   }
 } // namespace
@@ -69,7 +68,7 @@ TYPED_TEST(ContactLaw, LinearRestitutionFromDampingRatio)
   for (const double beta : {0.05, 0.2, 0.5})
     {
       SimulationSettings<dim> s;
-      s.time_step = 0; // automatic
+      s.time_step        = 0; // automatic
       s.time_step_safety = 0.005;
       Simulation<dim> sim(s);
       // Two bodies of k each in series: the contact has k/2.

@@ -15,8 +15,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
-#include <string>
 #include <random>
+#include <string>
 #include <vector>
 
 using namespace dem;
@@ -26,14 +26,14 @@ namespace
 {
   template <typename Dim>
   class Determinism : public ::testing::Test
-  {};
+  {
+  };
   using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
   TYPED_TEST_SUITE(Determinism, Dimensions);
 
   constexpr double radius  = 1e-3;
   constexpr double density = 2630;
   constexpr double g       = 9.81;
-
 
   /// What a run leaves: the particle state and the energy account.
   template <int dim>
@@ -50,7 +50,7 @@ namespace
     std::vector<std::size_t>   wall_contacts;
     double                     time = 0, time_step = 0;
     std::size_t                n_rebuilds = 0, n_pairs = 0, n_touching = 0, n_blocks = 0;
-    int                        n_threads  = 0;
+    int                        n_threads = 0;
   };
 
   /// The particles whose position, velocity or spin differ (same order).
@@ -59,8 +59,7 @@ namespace
   {
     std::size_t n = 0;
     for (std::size_t i = 0; i < a.id.size(); ++i)
-      if (!(a.position[i] == b.position[i]) || !(a.velocity[i] == b.velocity[i]) ||
-          !(a.spin[i] == b.spin[i]))
+      if (!(a.position[i] == b.position[i]) || !(a.velocity[i] == b.velocity[i]) || !(a.spin[i] == b.spin[i]))
         ++n;
     return n;
   }
@@ -86,19 +85,19 @@ namespace
     SimulationSettings<dim> s;
     s.track_energies     = track_energies;
     s.record_pair_forces = record_pair_forces;
-    s.gravity[up<dim>] = -g;
-    s.local_damping    = 0.1;
-    s.reorder_interval = 1;
+    s.gravity[up<dim>]   = -g;
+    s.local_damping      = 0.1;
+    s.reorder_interval   = 1;
     Simulation<dim> sim(s);
     const double    m = density * Dimension<dim>::volume(radius);
     const double    k = m * g / (1e-3 * radius);
     sim.materials.push_back(linear_material(2 * k, 2 * k, 0.5, 0.1, density));
 
-    const int    n_side  = dim == 2 ? 56 : 14;
-    const double spacing = 2.02 * radius;
-    std::mt19937 rng(dim == 2 ? 2024 : 2025);
+    const int                              n_side  = dim == 2 ? 56 : 14;
+    const double                           spacing = 2.02 * radius;
+    std::mt19937                           rng(dim == 2 ? 2024 : 2025);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
-    std::uint64_t id = 0;
+    std::uint64_t                          id = 0;
     for (int a = 0; a < n_side; ++a)
       for (int b = 0; b < n_side; ++b)
         for (int c = 0; c < (dim == 2 ? 1 : n_side); ++c)
@@ -135,11 +134,11 @@ namespace
       }
 
     Result<dim> r;
-    r.n_threads  = ThreadCount::in_parallel();
-    r.id         = sim.particles.id;
-    r.position   = sim.particles.position;
-    r.velocity   = sim.particles.velocity;
-    r.spin       = sim.particles.spin;
+    r.n_threads = ThreadCount::in_parallel();
+    r.id        = sim.particles.id;
+    r.position  = sim.particles.position;
+    r.velocity  = sim.particles.velocity;
+    r.spin      = sim.particles.spin;
     for (const auto &w : sim.walls)
       {
         r.wall_force.push_back(w.force);
@@ -229,8 +228,9 @@ TYPED_TEST(Determinism, EnergyAccountOffChangesNoBitOfTheMotion)
       EXPECT_EQ(on.n_touching, off.n_touching);
       EXPECT_GT(on.energy.slip, 0.0); // the model has something to leave out
     }
-  const std::string file =
-    (std::filesystem::temp_directory_path() / ("demfem_energy_off_" + std::to_string(dim) + ".ckpt")).string();
+  const std::string file = (std::filesystem::temp_directory_path() /
+                            ("demfem_energy_off_" + std::to_string(dim) + ".ckpt"))
+                               .string();
   const Result<dim> restored = run_model<dim>(1, false, file); // refuses energy() after the restore
   ASSERT_EQ(on.id, restored.id);
   EXPECT_EQ(n_different(on, restored), 0u) << "through the checkpoint";
@@ -273,8 +273,8 @@ TYPED_TEST(Determinism, AutomaticTimeStepIsTheCriticalStepOfTheContacts)
       sim.walls.push_back(floor_wall<dim>(1.0, 1));
       if (ceiling)
         {
-          Wall<dim> top = floor_wall<dim>(1.0, 1);
-          top.name      = "ceiling";
+          Wall<dim> top     = floor_wall<dim>(1.0, 1);
+          top.name          = "ceiling";
           Vector<dim> shift = Vector<dim>::Zero();
           shift[up<dim>]    = 1.998 * radius;
           top.velocity      = shift;
@@ -318,15 +318,15 @@ TYPED_TEST(Determinism, AutomaticTimeStepIsTheCriticalStepOfTheContacts)
 // terms' magnitudes).
 TYPED_TEST(Determinism, ParticleSumsAreThePairForces)
 {
-  constexpr int dim = TypeParam::value;
+  constexpr int dim         = TypeParam::value;
   double        worst_force = 0, worst_moment = 0, worst_wall = 0;
   std::size_t   checked = 0, touching = 0, wall_touching = 0;
   bool          wall_count_differs = false;
   run_model<dim>(2, true, "", true, [&](Simulation<dim> &model) {
     model.add_hook(HookPoint::post_force, [&](Simulation<dim> &sim) {
-      const auto &p     = sim.particles;
-      const auto &c     = sim.contacts();
-      const auto &force = c.pair_forces();
+      const auto                &p     = sim.particles;
+      const auto                &c     = sim.contacts();
+      const auto                &force = c.pair_forces();
       std::vector<Vector<dim>>   f(p.size());
       std::vector<Rotation<dim>> m(p.size(), Rotation<dim>::Zero());
       for (std::size_t i = 0; i < p.size(); ++i)
@@ -335,7 +335,7 @@ TYPED_TEST(Determinism, ParticleSumsAreThePairForces)
         if (c.touching[k])
           {
             const std::uint32_t i = c.pairs.row_of[k], j = c.pairs.column[k];
-            const Vector<dim>   d = p.position[j] - p.position[i];
+            const Vector<dim>   d    = p.position[j] - p.position[i];
             const double        dist = d.norm();
             const Vector<dim>   n    = d / dist;
             const double        u    = p.radius[i] + p.radius[j] - dist;
@@ -346,7 +346,7 @@ TYPED_TEST(Determinism, ParticleSumsAreThePairForces)
             m[j] += (p.radius[j] - 0.5 * u) * nxf;
             ++touching;
           }
-      const auto &w = sim.wall_contacts();
+      const auto                &w = sim.wall_contacts();
       std::vector<Vector<dim>>   wall_f(sim.walls.size(), Vector<dim>::Zero());
       std::vector<Rotation<dim>> wall_m(sim.walls.size(), Rotation<dim>::Zero());
       std::vector<double>        wall_k(sim.walls.size(), 0.0);
@@ -358,8 +358,9 @@ TYPED_TEST(Determinism, ParticleSumsAreThePairForces)
             const std::uint32_t i = w.particle[k];
             f[i] += w.force[k];
             m[i] += Dimension<dim>::cross(Vector<dim>(w.contact_point[k] - p.position[i]), w.force[k]);
-            const auto &wall = sim.walls[w.wall[k]];
-            const Rotation<dim> arm_f = Dimension<dim>::cross(Vector<dim>(w.contact_point[k] - wall.centre), w.force[k]);
+            const auto         &wall  = sim.walls[w.wall[k]];
+            const Rotation<dim> arm_f = Dimension<dim>::cross(Vector<dim>(w.contact_point[k] - wall.centre),
+                                                              w.force[k]);
             wall_f[w.wall[k]] -= w.force[k];
             wall_m[w.wall[k]] -= arm_f;
             scale_f[w.wall[k]] += w.force[k].norm();
@@ -413,18 +414,17 @@ TYPED_TEST(Determinism, PairForceRecordOffChangesNoBitOfTheMotion)
   const Result<dim> on  = run_model<dim>(1);
   for (const int threads : {1, 2})
     {
-      bool refused = false;
-      const Result<dim> off =
-        run_model<dim>(threads, true, "", false, [&](Simulation<dim> &sim) {
-          try
-            {
-              sim.contacts().pair_forces();
-            }
-          catch (const std::logic_error &)
-            {
-              refused = true;
-            }
-        });
+      bool              refused = false;
+      const Result<dim> off     = run_model<dim>(threads, true, "", false, [&](Simulation<dim> &sim) {
+        try
+          {
+            sim.contacts().pair_forces();
+          }
+        catch (const std::logic_error &)
+          {
+            refused = true;
+          }
+      });
       EXPECT_TRUE(refused);
       ASSERT_EQ(on.id, off.id);
       EXPECT_EQ(n_different(on, off), 0u) << threads << " thread(s)";

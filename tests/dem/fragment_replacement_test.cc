@@ -23,7 +23,8 @@ namespace
 {
   template <typename Dim>
   class FragmentReplacement : public ::testing::Test
-  {};
+  {
+  };
   using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
   TYPED_TEST_SUITE(FragmentReplacement, Dimensions);
 
@@ -68,9 +69,9 @@ namespace
     s.local_damping = local_damping;
     Simulation<dim> sim(s);
     sim.materials.push_back(linear_material(stiffness, stiffness, 0.5));
-    const int    n_side  = dim == 2 ? 16 : 6;
-    const double spacing = 2 * radius - overlap;
-    std::uint64_t id = 1;
+    const int     n_side  = dim == 2 ? 16 : 6;
+    const double  spacing = 2 * radius - overlap;
+    std::uint64_t id      = 1;
     for (int a = 0; a < n_side; ++a)
       for (int b = 0; b < n_side; ++b)
         for (int c = 0; c < (dim == 2 ? 1 : n_side); ++c)
@@ -82,7 +83,7 @@ namespace
             sim.particles.add(x, radius, 2630, 0, id++);
           }
     const double upper = 2 * (radius - overlap) + (n_side - 1) * spacing;
-    sim.walls = box_walls<dim>(Vector<dim>::Zero(), Vector<dim>::Constant(upper), 0);
+    sim.walls          = box_walls<dim>(Vector<dim>::Zero(), Vector<dim>::Constant(upper), 0);
     sim.initialize();
     return sim;
   }
@@ -97,11 +98,11 @@ namespace
 
 TYPED_TEST(FragmentReplacement, PatternsLieInsideTheParentWithoutOverlap)
 {
-  constexpr int dim = TypeParam::value;
+  constexpr int     dim  = TypeParam::value;
   const Vector<dim> axis = Vector<dim>::Ones();
   for (const unsigned int n : fragment_counts<dim>())
     {
-      const auto  p = fragment_pattern<dim>(n, axis);
+      const auto  p   = fragment_pattern<dim>(n, axis);
       Vector<dim> sum = Vector<dim>::Zero();
       ASSERT_EQ(p.offsets.size(), n);
       for (unsigned int a = 0; a < n; ++a)
@@ -143,10 +144,10 @@ TYPED_TEST(FragmentReplacement, ConservesMassAndMomentum)
   const auto sim = make();
   for (const unsigned int n : fragment_counts<dim>())
     {
-      auto              s = make();
-      const double      mass = s.total_mass();
+      auto              s        = make();
+      const double      mass     = s.total_mass();
       const Vector<dim> momentum = s.linear_momentum();
-      const double      energy = kinetic_energy(s.particles);
+      const double      energy   = kinetic_energy(s.particles);
       // Parents 2, 5 and 9 (local indices), each with its own axis.
       const std::vector<std::size_t> parents = {9, 2, 5};
       std::vector<Vector<dim>>       axes;
@@ -158,11 +159,11 @@ TYPED_TEST(FragmentReplacement, ConservesMassAndMomentum)
         }
       // The angular momentum of parent 2 about its centre: the fragments keep
       // the fraction (sum I_k + m_k |d_k|^2) / I_parent.
-      const double ip = s.particles.inertia[2];
-      const auto   x2 = s.particles.position[2];
-      const auto   w2 = s.particles.spin[2];
+      const double ip  = s.particles.inertia[2];
+      const auto   x2  = s.particles.position[2];
+      const auto   w2  = s.particles.spin[2];
       const auto   id2 = s.particles.id[2];
-      const double dt = s.time_step();
+      const double dt  = s.time_step();
       EXPECT_EQ(s.replace_by_fragments(parents, n, axes), 3 * n);
       // Lighter fragments, same stiffness: a shorter automatic step at once.
       EXPECT_LT(s.time_step(), dt);
@@ -171,9 +172,9 @@ TYPED_TEST(FragmentReplacement, ConservesMassAndMomentum)
       EXPECT_LT((s.linear_momentum() - momentum).norm(), 1e-14 * momentum.norm());
       EXPECT_LE(kinetic_energy(s.particles), energy * (1 + 1e-14));
       // The fragments come last, parents by id (2, 5, 9), with new ids.
-      const std::size_t first = 12 - 3;
-      double            fragment_mass = 0;
-      Rotation<dim>     l = Rotation<dim>::Zero();
+      const std::size_t first            = 12 - 3;
+      double            fragment_mass    = 0;
+      Rotation<dim>     l                = Rotation<dim>::Zero();
       double            fraction_inertia = 0;
       for (unsigned int f = 0; f < n; ++f)
         {
@@ -224,8 +225,8 @@ TYPED_TEST(FragmentReplacement, OtherContactsKeepTheirShearHistory)
   sim.initialize();
   sim.run(3);
   const auto shear = [&] {
-    const auto  &p = sim.particles;
-    const auto   k = sim.contacts().find(std::uint32_t(index_of(p, 1)), std::uint32_t(index_of(p, 2)));
+    const auto &p = sim.particles;
+    const auto  k = sim.contacts().find(std::uint32_t(index_of(p, 1)), std::uint32_t(index_of(p, 2)));
     EXPECT_LT(k, sim.contacts().size());
     // The shear force on the grain of id 1.
     return Vector<dim>(sim.contacts().pairs.row_of[k] == index_of(p, 1) ? sim.contacts().shear_force[k]
@@ -276,8 +277,7 @@ TEST(CrushingCriterion, WeibullStrengthWithSizeEffect)
   EXPECT_EQ(grain_strength(c, 1e-3, 5), 10e6); // no modulus: sigma_0
   c.weibull_modulus = 3.3;
   // Same grain (id), twice the size: 2^(-3/m) times the strength.
-  EXPECT_NEAR(grain_strength(c, 4e-3, 17) / grain_strength(c, 2e-3, 17), std::pow(2.0, -3 / 3.3),
-              1e-14);
+  EXPECT_NEAR(grain_strength(c, 4e-3, 17) / grain_strength(c, 2e-3, 17), std::pow(2.0, -3 / 3.3), 1e-14);
   // 37 % (1/e) of the grains of size d_0 survive sigma_0; the median is
   // sigma_0 (ln 2)^(1/m).
   std::vector<double> s;
@@ -311,11 +311,11 @@ TYPED_TEST(FragmentReplacement, NoKineticEnergyGainedInAPrestressedPacking)
   const auto   momentum = sim.linear_momentum();
 
   CrushingCriterion c;
-  c.measure         = CrushingCriterion::Measure::max_contact_force;
-  c.strength        = 1.5 * contact_force / std::pow(2 * radius, dim - 1);
-  c.weibull_modulus = 5;
-  c.reference_diameter = 2 * radius;
-  c.seed            = 3;
+  c.measure                  = CrushingCriterion::Measure::max_contact_force;
+  c.strength                 = 1.5 * contact_force / std::pow(2 * radius, dim - 1);
+  c.weibull_modulus          = 5;
+  c.reference_diameter       = 2 * radius;
+  c.seed                     = 3;
   const std::size_t n_before = sim.particles.size();
   const std::size_t crushed  = crush_particles(sim, c, 2);
   EXPECT_GT(crushed, n_before / 20);
@@ -346,7 +346,7 @@ TYPED_TEST(FragmentReplacement, NoKineticEnergyGainedInAPrestressedPacking)
 TYPED_TEST(FragmentReplacement, SameResultOnOneAndTwoThreads)
 {
   constexpr int dim = TypeParam::value;
-  auto run = [](const int n_threads) {
+  auto          run = [](const int n_threads) {
     ThreadCount threads(n_threads);
     auto        sim = prestressed_lattice<dim>(0.7);
     sim.run(5);
@@ -421,6 +421,6 @@ TYPED_TEST(FragmentReplacement, BreakageGrowsAsGrainsCrush)
       last_br = now.relative_breakage;
       last_b  = now.breakage_index;
     }
-  EXPECT_LT(sim.bonds().size(), n_bonds); // the parents' bonds went
+  EXPECT_LT(sim.bonds().size(), n_bonds);    // the parents' bonds went
   EXPECT_EQ(broken_bond_fraction(sim), 0.0); // none broke: they were dropped
 }

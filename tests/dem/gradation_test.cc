@@ -21,8 +21,7 @@ namespace
   /// Half the mass at 1 mm, half at 0.5 mm.
   GradationCurve split_in_halves()
   {
-    return GradationCurve({1e-3, 1e-3, 0.5e-3, 0.5e-3, 0.5e-3, 0.5e-3},
-                          {1.0, 1.0, 0.5, 0.5, 0.5, 0.5});
+    return GradationCurve({1e-3, 1e-3, 0.5e-3, 0.5e-3, 0.5e-3, 0.5e-3}, {1.0, 1.0, 0.5, 0.5, 0.5, 0.5});
   }
 } // namespace
 
@@ -97,14 +96,13 @@ TEST(Gradation, EinavBreakageIndexIsZeroForNoChangeAndOneAtTheUltimateGradation)
   std::vector<double> mixed_sizes = sizes, mixed_masses(n, 1.0);
   mixed_sizes.push_back(d_M);
   mixed_masses.push_back(double(n));
-  EXPECT_NEAR(einav_breakage_index(initial, GradationCurve(mixed_sizes, mixed_masses), d_m, alpha),
-              0.5, 1e-4);
+  EXPECT_NEAR(einav_breakage_index(initial, GradationCurve(mixed_sizes, mixed_masses), d_m, alpha), 0.5,
+              1e-4);
 
   // The split in halves by hand: Bt = 1/2 log 2; int F_u dlog d in closed form.
   const double pm = std::pow(d_m, a), pM = std::pow(d_M, a);
   const double bp = ((pM - pm) / a - pm * std::log(d_M / d_m)) / (pM - pm);
-  EXPECT_NEAR(einav_breakage_index(initial, split_in_halves(), d_m, alpha),
-              0.5 * std::log(2.0) / bp, 1e-13);
+  EXPECT_NEAR(einav_breakage_index(initial, split_in_halves(), d_m, alpha), 0.5 * std::log(2.0) / bp, 1e-13);
   EXPECT_THROW(einav_breakage_index(initial, initial, 2e-3), std::invalid_argument);
   EXPECT_THROW(einav_breakage_index(initial, initial, d_m, 3.0), std::invalid_argument);
 }

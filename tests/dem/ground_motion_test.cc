@@ -20,7 +20,8 @@ namespace
   /// A CSV file with `text` in a folder of this process.
   std::string record_file(const std::string &name, const std::string &text)
   {
-    const fs::path dir = fs::temp_directory_path() / ("demfem_ground_motion_test_" + std::to_string(::getpid()));
+    const fs::path dir = fs::temp_directory_path() /
+                         ("demfem_ground_motion_test_" + std::to_string(::getpid()));
     fs::create_directories(dir);
     std::ofstream(dir / name) << text;
     return (dir / name).string();
@@ -118,7 +119,7 @@ TEST(GroundMotion, ElCentroScaledAndCorrectedEndsAtRestWhereItStarted)
 TEST(GroundMotion, VelocityDifferencedOverAStepIsTheAccelerationOfTheRecord)
 {
   const dem::GroundMotion motion(dem::read_acceleration_record(el_centro, "g"), 0.2 * dem::standard_gravity);
-  const double            dt = 1e-4;
+  const double            dt    = 1e-4;
   double                  worst = 0;
   // steps that stay inside one sample interval (where the acceleration is linear)
   for (std::size_t k = 0; k + 1 < motion.times().size(); k += 7)
@@ -152,14 +153,14 @@ TEST(GroundMotion, BadRecordsNameTheFileAndTheLine)
     std::string name, text, column, expected;
   };
   const std::vector<Case> cases = {
-    {"back.csv", "time,a\n0,0.1\n0.02,0.2\n0.01,0.3\n", "", "line 4: the time 0.01 does not increase"},
-    {"same.csv", "time,a\n0,0.1\n0,0.2\n", "", "line 3: the time 0 does not increase"},
-    {"short.csv", "time,a\n0,0.1\n0.02\n", "", "line 3: expected 2 cells"},
-    {"nan.csv", "time,a\n0,0.1\n0.02,nan\n", "", "line 3: the acceleration 'nan' is not a finite number"},
-    {"text.csv", "time,a\n0,0.1\n0.0x2,1\n", "", "line 3: the time '0.0x2' is not a finite number"},
-    {"column.csv", "time,a_ns\n0,0.1\n1,0.2\n", "a_ew", "line 1: no column named 'a_ew'"},
-    {"one.csv", "# only one\ntime,a\n0,0.1\n", "", "expected at least two samples"},
-    {"empty.csv", "", "", "expected at least two samples"},
+      {"back.csv", "time,a\n0,0.1\n0.02,0.2\n0.01,0.3\n", "", "line 4: the time 0.01 does not increase"},
+      {"same.csv", "time,a\n0,0.1\n0,0.2\n", "", "line 3: the time 0 does not increase"},
+      {"short.csv", "time,a\n0,0.1\n0.02\n", "", "line 3: expected 2 cells"},
+      {"nan.csv", "time,a\n0,0.1\n0.02,nan\n", "", "line 3: the acceleration 'nan' is not a finite number"},
+      {"text.csv", "time,a\n0,0.1\n0.0x2,1\n", "", "line 3: the time '0.0x2' is not a finite number"},
+      {"column.csv", "time,a_ns\n0,0.1\n1,0.2\n", "a_ew", "line 1: no column named 'a_ew'"},
+      {"one.csv", "# only one\ntime,a\n0,0.1\n", "", "expected at least two samples"},
+      {"empty.csv", "", "", "expected at least two samples"},
   };
   for (const auto &c : cases)
     {

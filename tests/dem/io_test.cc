@@ -30,8 +30,7 @@ namespace
     void SetUp() override
     {
       const auto *info = ::testing::UnitTest::GetInstance()->current_test_info();
-      dir = fs::temp_directory_path() /
-            ("demfem_io_test_" + std::to_string(::getpid()) + "_" + info->name());
+      dir = fs::temp_directory_path() / ("demfem_io_test_" + std::to_string(::getpid()) + "_" + info->name());
       fs::remove_all(dir);
       fs::create_directories(dir);
     }
@@ -106,8 +105,7 @@ namespace
     std::vector<double> out(static_cast<std::size_t>(n));
     if (n > 0)
       {
-        EXPECT_GE(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()),
-                  0);
+        EXPECT_GE(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), 0);
       }
     H5Sclose(space);
     H5Dclose(set);
@@ -231,8 +229,8 @@ namespace
 
   TEST_F(IoTest, SnapshotRoundTrip2D)
   {
-    const ParticleStore<2>  original = make_store_2d();
-    io::SnapshotWriter<2>   writer(at("out2d"));
+    const ParticleStore<2> original = make_store_2d();
+    io::SnapshotWriter<2>  writer(at("out2d"));
     writer.write(original, 0.125, 17);
     EXPECT_EQ(writer.n_snapshots(), 1u);
 
@@ -328,8 +326,7 @@ namespace
         // Referenced by bare file name (relative), once per dataset.
         EXPECT_EQ(count(xdmf, std::string(">") + name + ":/position<"), 1u) << name;
         for (const char *field : {"radius", "velocity", "spin", "force", "id", "material", "clump"})
-          EXPECT_EQ(count(xdmf, std::string(name) + ":/" + field + "<"), 1u)
-            << name << " " << field;
+          EXPECT_EQ(count(xdmf, std::string(name) + ":/" + field + "<"), 1u) << name << " " << field;
       }
     EXPECT_EQ(xdmf.find(dir.string()), std::string::npos) << "absolute path in the XDMF";
     EXPECT_EQ(count(xdmf, "Center=\"Node\""), 3u * 7u);
@@ -413,15 +410,15 @@ namespace
 
   TEST_F(IoTest, HistoryValuesReadBackExactly)
   {
-    const std::string         path   = at("exact.csv");
-    const std::vector<double> values = {0.1,
-                                        1e-300,
-                                        1.0 / 3.0,
-                                        -2.5e300,
-                                        std::numeric_limits<double>::max(),
-                                        std::numeric_limits<double>::denorm_min(),
-                                        -0.0,
-                                        123456789012345678.0};
+    const std::string                                path   = at("exact.csv");
+    const std::vector<double>                        values = {0.1,
+                                                               1e-300,
+                                                               1.0 / 3.0,
+                                                               -2.5e300,
+                                                               std::numeric_limits<double>::max(),
+                                                               std::numeric_limits<double>::denorm_min(),
+                                                               -0.0,
+                                                               123456789012345678.0};
     std::vector<std::pair<std::string, std::string>> columns;
     for (std::size_t c = 0; c < values.size(); ++c)
       columns.emplace_back("c" + std::to_string(c), "m");
@@ -516,7 +513,7 @@ namespace
 
   TEST_F(IoTest, TrajectoryColumns3D)
   {
-    ParticleStore<3> p = make_store_3d();
+    ParticleStore<3>  p    = make_store_3d();
     const std::string path = at("trajectory3d.csv");
     {
       io::TrajectoryWriter<3> t(path, {6}, {"followed: one grain"});

@@ -23,9 +23,9 @@ namespace
     for (std::size_t i = 0; i < sim.particles.size(); ++i)
       if ((sim.particles.position[i] - centre).norm() < (sim.particles.position[p] - centre).norm())
         p = i;
-    Eigen::Matrix<double, dim, dim> moment = Eigen::Matrix<double, dim, dim>::Zero();
-    const auto                     &c      = sim.contacts();
-    const auto                     &x      = sim.particles.position;
+    Eigen::Matrix<double, dim, dim> moment     = Eigen::Matrix<double, dim, dim>::Zero();
+    const auto                     &c          = sim.contacts();
+    const auto                     &x          = sim.particles.position;
     int                             n_contacts = 0;
     for (std::size_t k = 0; k < c.size(); ++k)
       {
@@ -84,17 +84,17 @@ TEST(LatticeElasticity, HexagonalDiscPackingHasTheLatticeModulusAndPoissonRatio)
         SimulationSettings<2> s;
         s.time_step = 1e-6;
         sim.set_settings(s);
-        sim.materials = {linear_material(k_body, ratio * k_body, 10.0)};
+        sim.materials    = {linear_material(k_body, ratio * k_body, 10.0)};
         std::uint64_t id = 0;
         for (int row = 0; row < 9; ++row)
           for (int col = 0; col < 9; ++col)
             sim.particles.add(squeeze * Vector<2>(d * (col + 0.5 * (row % 2)), d * std::sqrt(3.0) / 2 * row),
-                              r, 2630, 0, ++id);
+                                      r, 2630, 0, ++id);
         sim.initialize();
       };
       const Vector<2> centre = squeeze * Vector<2>(4.25 * d, 4 * d * std::sqrt(3.0) / 2);
       const double    cell   = std::sqrt(3.0) / 2 * std::pow(squeeze * d, 2);
-      const double    e    = -1e-6; // compression along y
+      const double    e      = -1e-6; // compression along y
       Eigen::Matrix2d eps_y;
       eps_y << 0, 0, 0, e;
       Simulation<2> a;
@@ -102,9 +102,9 @@ TEST(LatticeElasticity, HexagonalDiscPackingHasTheLatticeModulusAndPoissonRatio)
       const auto s1 = affine_stress(a, eps_y, centre, cell);
       // sigma (compression positive) = -(lambda tr(eps) I + 2 mu eps)
       const double lambda = -s1(0, 0) / e, lambda_2mu = -s1(1, 1) / e;
-      const double mu     = 0.5 * (lambda_2mu - lambda);
-      const double E      = 4 * mu * (lambda + mu) / (lambda + 2 * mu);
-      const double nu     = lambda / (lambda + 2 * mu);
+      const double mu        = 0.5 * (lambda_2mu - lambda);
+      const double E         = 4 * mu * (lambda + mu) / (lambda + 2 * mu);
+      const double nu        = lambda / (lambda + 2 * mu);
       const double E_theory  = 2 * std::sqrt(3.0) * k_n * (k_n + k_s) / (3 * k_n + k_s);
       const double nu_theory = (k_n - k_s) / (3 * k_n + k_s);
       EXPECT_NEAR(E, E_theory, 0.02 * E_theory) << "k_s/k_n = " << ratio;
@@ -130,7 +130,7 @@ TEST(LatticeElasticity, SimpleCubicSpherePackingHasTheLatticeModuli)
     SimulationSettings<3> s;
     s.time_step = 1e-6;
     sim.set_settings(s);
-    sim.materials = {linear_material(k_body, 0.3 * k_body, 10.0)};
+    sim.materials    = {linear_material(k_body, 0.3 * k_body, 10.0)};
     std::uint64_t id = 0;
     for (int a = 0; a < 7; ++a)
       for (int b = 0; b < 7; ++b)
@@ -146,8 +146,8 @@ TEST(LatticeElasticity, SimpleCubicSpherePackingHasTheLatticeModuli)
   Simulation<3> a;
   build(a);
   const auto s1 = affine_stress(a, axial, centre, cell);
-  EXPECT_NEAR(-s1(0, 0) / e, k_n / d, 0.02 * k_n / d);               // C11 = E
-  EXPECT_NEAR(s1(1, 1), 0.0, 1e-3 * std::abs(s1(0, 0)));             // C12 = 0: nu = 0
+  EXPECT_NEAR(-s1(0, 0) / e, k_n / d, 0.02 * k_n / d);   // C11 = E
+  EXPECT_NEAR(s1(1, 1), 0.0, 1e-3 * std::abs(s1(0, 0))); // C12 = 0: nu = 0
   Eigen::Matrix3d shear = Eigen::Matrix3d::Zero();
   shear(0, 1) = shear(1, 0) = e;
   Simulation<3> b;

@@ -37,8 +37,8 @@ namespace
       for (int b = 0; b < n; ++b)
         l.sim.particles.add(Vector<2>(a * l.spacing, b * l.spacing), r, 2630, 0, id++);
     const double lo = -(r - delta), hi = (n - 1) * l.spacing + (r - delta);
-    l.side          = hi - lo;
-    using Segment   = WallShape<2>::Segment;
+    l.side        = hi - lo;
+    using Segment = WallShape<2>::Segment;
     const Vector<2> c(0.5 * (lo + hi), 0.5 * (lo + hi));
     l.sim.walls.emplace_back("left", Segment{Vector<2>(lo, lo - r), Vector<2>(lo, hi + r)}, c, 0);
     l.sim.walls.emplace_back("right", Segment{Vector<2>(hi, lo - r), Vector<2>(hi, hi + r)}, c, 0);
@@ -58,9 +58,9 @@ TEST(MeasurementRegion, PorosityOfCutParticlesIsExact)
     const MeasurementRegion<2> region("c", Vector<2>::Zero(), 1.0);
     EXPECT_NEAR(region.volume_inside(Vector<2>(0.2, 0.1), 0.3), pi * 0.09, 1e-14);
     // Grid count of the part of a disc (centre (0.9, 0), radius 0.3) inside the unit circle.
-    const int    n = 4000;
+    const int    n     = 4000;
     double       count = 0;
-    const double h = 0.6 / n;
+    const double h     = 0.6 / n;
     for (int a = 0; a < n; ++a)
       for (int b = 0; b < n; ++b)
         {
@@ -72,15 +72,14 @@ TEST(MeasurementRegion, PorosityOfCutParticlesIsExact)
   }
   {
     const MeasurementRegion<3> region("s", Vector<3>::Zero(), 1.0);
-    EXPECT_NEAR(region.volume_inside(Vector<3>(0.1, 0.2, 0.1), 0.3), 4.0 / 3.0 * pi * 0.027,
-                1e-14);
+    EXPECT_NEAR(region.volume_inside(Vector<3>(0.1, 0.2, 0.1), 0.3), 4.0 / 3.0 * pi * 0.027, 1e-14);
     // A sphere of radius 0.5 centred on the boundary of a unit sphere: two caps,
     // V = pi h1^2 (3 R - h1)/3 + pi h2^2 (3 r - h2)/3 with the plane of the circle
     // of intersection at x = (d^2 - r^2 + R^2)/(2 d).
     const double d = 1.0, rr = 0.5, big = 1.0;
     const double xi = (d * d - rr * rr + big * big) / (2 * d);
     const double h1 = big - xi, h2 = rr - (d - xi);
-    const double v  = pi * h1 * h1 * (3 * big - h1) / 3 + pi * h2 * h2 * (3 * rr - h2) / 3;
+    const double v = pi * h1 * h1 * (3 * big - h1) / 3 + pi * h2 * h2 * (3 * rr - h2) / 3;
     EXPECT_NEAR(region.volume_inside(Vector<3>(d, 0, 0), rr), v, 1e-14);
   }
 }
@@ -90,12 +89,12 @@ TEST(MeasurementRegion, PorosityOfCutParticlesIsExact)
 // per wall length; the fabric of a square lattice is I/2 and Cn = 4.
 TEST(MeasurementRegion, StressFabricAndCoordinationOfSquareLattice)
 {
-  const double r = 1e-3, delta = 1e-6;
-  auto         l = square_lattice(21, r, delta);
-  const double f = l.k * delta;
-  const double centre = 10 * l.spacing;
+  const double               r = 1e-3, delta = 1e-6;
+  auto                       l      = square_lattice(21, r, delta);
+  const double               f      = l.k * delta;
+  const double               centre = 10 * l.spacing;
   const MeasurementRegion<2> region("c", Vector<2>(centre, centre), 6 * l.spacing);
-  const auto                 m = region.measure(l.sim);
+  const auto                 m     = region.measure(l.sim);
   const double               sigma = f / l.spacing;
   EXPECT_NEAR(m.stress(0, 0), sigma, 0.02 * sigma);
   EXPECT_NEAR(m.stress(1, 1), sigma, 0.02 * sigma);
@@ -127,12 +126,12 @@ TEST(MeasurementRegion, StrainRateOfAffineMotion)
       for (int c = 0; c < 6; ++c)
         {
           const Vector<3> x(a * 3e-3, b * 3e-3, c * 3e-3);
-          const auto      i    = sim.particles.add(x, 1e-3, 2630, 0, id++);
+          const auto      i         = sim.particles.add(x, 1e-3, 2630, 0, id++);
           sim.particles.velocity[i] = l * x + Vector<3>(0.5, 0, 0);
         }
   sim.initialize();
   const MeasurementRegion<3> region("s", Vector<3>::Constant(7.5e-3), 0.02);
-  const auto                 m = region.measure(sim);
+  const auto                 m        = region.measure(sim);
   const Eigen::Matrix3d      expected = -0.5 * (l + l.transpose());
   EXPECT_LT((m.strain_rate - expected).norm(), 1e-12);
   EXPECT_EQ(m.n_particles, 216u);
@@ -144,7 +143,7 @@ TEST(MeasurementRegion, StrainRateOfAffineMotion)
 TEST(ForceChains, SquareLatticeChainsAreWrittenForParaView)
 {
   const double r = 1e-3, delta = 1e-6;
-  auto         l = square_lattice(21, r, delta);
+  auto         l      = square_lattice(21, r, delta);
   const auto   chains = force_chains(l.sim);
   // 2 x 21 x 20 disc-disc contacts and 4 x 21 disc-wall contacts.
   ASSERT_EQ(chains.size(), 2u * 21 * 20 + 4u * 21);
@@ -172,5 +171,5 @@ TEST(ForceChains, SquareLatticeChainsAreWrittenForParaView)
   xdmf << in.rdbuf();
   EXPECT_NE(xdmf.str().find("TopologyType=\"Polyline\" NumberOfElements=\"924\" NodesPerElement=\"2\""),
             std::string::npos)
-    << xdmf.str();
+      << xdmf.str();
 }

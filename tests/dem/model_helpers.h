@@ -27,8 +27,8 @@ namespace dem::testing
   }
 
   /// A material for the Hertz law.
-  inline Material hertz_material(const double shear_modulus, const double poisson,
-                                 const double friction, const double density = 2630)
+  inline Material hertz_material(const double shear_modulus, const double poisson, const double friction,
+                                 const double density = 2630)
   {
     Material m;
     m.name     = "hertz";
@@ -47,8 +47,7 @@ namespace dem::testing
   template <>
   inline Wall<2> floor_wall<2>(const double half_width, const std::uint16_t material)
   {
-    return Wall<2>("floor",
-                   WallShape<2>::Segment{Vector<2>(-half_width, 0), Vector<2>(half_width, 0)},
+    return Wall<2>("floor", WallShape<2>::Segment{Vector<2>(-half_width, 0), Vector<2>(half_width, 0)},
                    Vector<2>::Zero(), material);
   }
 
@@ -57,8 +56,8 @@ namespace dem::testing
   {
     const double h = half_width;
     return Wall<3>("floor",
-                   walls::make_convex_facet({Vector<3>(-h, -h, 0), Vector<3>(h, -h, 0),
-                                             Vector<3>(h, h, 0), Vector<3>(-h, h, 0)}),
+                   walls::make_convex_facet(
+                       {Vector<3>(-h, -h, 0), Vector<3>(h, -h, 0), Vector<3>(h, h, 0), Vector<3>(-h, h, 0)}),
                    Vector<3>::Zero(), material);
   }
 

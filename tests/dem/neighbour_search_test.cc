@@ -21,7 +21,8 @@ namespace
 {
   template <typename Dim>
   class NeighbourSearchTest : public ::testing::Test
-  {};
+  {
+  };
   using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
   TYPED_TEST_SUITE(NeighbourSearchTest, Dimensions);
 
@@ -74,8 +75,7 @@ namespace
       }
     const double side = std::pow(volume / fraction, 1.0 / dim);
     for (std::size_t p = 0; p < n; ++p)
-      a.position.push_back(
-        random_point<dim>(rng, Vector<dim>::Zero(), Vector<dim>::Constant(side)));
+      a.position.push_back(random_point<dim>(rng, Vector<dim>::Zero(), Vector<dim>::Constant(side)));
     return a;
   }
 
@@ -138,20 +138,17 @@ namespace
     const PairList expected = brute_force_pairs(a, skin);
     EXPECT_EQ(found.size(), expected.size());
     // Name the first difference rather than dumping two long lists.
-    const auto mismatch =
-      std::mismatch(found.begin(), found.end(), expected.begin(), expected.end());
+    const auto mismatch = std::mismatch(found.begin(), found.end(), expected.begin(), expected.end());
     if (mismatch.first != found.end() || mismatch.second != expected.end())
       {
         std::string msg = "first difference: search ";
-        msg += mismatch.first == found.end() ?
-                 "(end)" :
-                 "(" + std::to_string(mismatch.first->first) + ", " +
-                   std::to_string(mismatch.first->second) + ")";
+        msg += mismatch.first == found.end() ? "(end)"
+                                             : "(" + std::to_string(mismatch.first->first) + ", " +
+                                                   std::to_string(mismatch.first->second) + ")";
         msg += ", brute force ";
-        msg += mismatch.second == expected.end() ?
-                 "(end)" :
-                 "(" + std::to_string(mismatch.second->first) + ", " +
-                   std::to_string(mismatch.second->second) + ")";
+        msg += mismatch.second == expected.end() ? "(end)"
+                                                 : "(" + std::to_string(mismatch.second->first) + ", " +
+                                                       std::to_string(mismatch.second->second) + ")";
         ADD_FAILURE() << msg;
       }
     return expected.size();
@@ -199,13 +196,12 @@ TYPED_TEST(NeighbourSearchTest, FindsTheBruteForcePairsForUniformAndWideGradings
   for (const double ratio : {1.0, 10.0, 20.0})
     for (const double fraction : {0.6, 0.02})
       {
-        const std::size_t n    = 3000;
-        const auto        a    = random_assembly<dim>(rng, n, r_min, ratio, fraction);
-        const double      skin = 0.5 * r_min;
-        const std::size_t n_pairs =
-          expect_same_as_brute_force(search, a, skin,
-                                     "ratio " + std::to_string(ratio) + ", fraction " +
-                                       std::to_string(fraction));
+        const std::size_t n       = 3000;
+        const auto        a       = random_assembly<dim>(rng, n, r_min, ratio, fraction);
+        const double      skin    = 0.5 * r_min;
+        const std::size_t n_pairs = expect_same_as_brute_force(search, a, skin,
+                                                               "ratio " + std::to_string(ratio) +
+                                                                   ", fraction " + std::to_string(fraction));
         // The cases are not trivial: the dense ones have about one to four pairs
         // per particle (measured: 2922 to 12666), the sparse ones 99 to 432 in
         // all, and the wide gradings use 5 and 6 levels.
@@ -252,8 +248,7 @@ TYPED_TEST(NeighbourSearchTest, FindsTheBruteForcePairsForAClusterInACornerOfABi
   a.add(Vector<dim>::Constant(1000 * side), r_min);
   a.add(Vector<dim>::Constant(1000 * side + r_min), r_min);
   expect_same_as_brute_force(search, a, 0.5 * r_min, "cluster in a corner");
-  expect_permutation(NeighbourSearch<dim>::cell_order(a.position, a.radius, 0.5 * r_min),
-                     a.radius.size());
+  expect_permutation(NeighbourSearch<dim>::cell_order(a.position, a.radius, 0.5 * r_min), a.radius.size());
 }
 
 // One particle with a radius of a fifth of the box (about 8 (3D) and 34 (2D)
@@ -278,8 +273,7 @@ TYPED_TEST(NeighbourSearchTest, FindsTheBruteForcePairsAroundASingleHugeParticle
   EXPECT_GT(n_pairs, 3000u);
   EXPECT_EQ(search.n_levels(), expected_levels(a, 0.5 * r_min));
   EXPECT_GE(search.n_levels(), 4u);
-  expect_permutation(NeighbourSearch<dim>::cell_order(a.position, a.radius, 0.5 * r_min),
-                     a.radius.size());
+  expect_permutation(NeighbourSearch<dim>::cell_order(a.position, a.radius, 0.5 * r_min), a.radius.size());
 }
 
 // A particle that escaped far from the assembly (10 km away, as a diverging run
@@ -293,8 +287,7 @@ TYPED_TEST(NeighbourSearchTest, FindsTheBruteForcePairsWithAParticleFarAway)
   auto                 a = random_assembly<dim>(rng, 1000, 1e-3, 2.0, 0.5);
   a.add(Vector<dim>::Constant(1e4), 1e-3);
   expect_same_as_brute_force(search, a, 0.5e-3, "particle far away");
-  expect_permutation(NeighbourSearch<dim>::cell_order(a.position, a.radius, 0.5e-3),
-                     a.radius.size());
+  expect_permutation(NeighbourSearch<dim>::cell_order(a.position, a.radius, 0.5e-3), a.radius.size());
 }
 
 // A far-flung assembly whose grid, at the particle size, would have 2^64 (2D)

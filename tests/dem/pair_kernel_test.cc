@@ -69,23 +69,19 @@ namespace
   };
 
   /// Relative difference of two numbers on the scale `scale`.
-  double off(const double a, const double b, const double scale)
-  {
-    return std::abs(a - b) / scale;
-  }
+  double off(const double a, const double b, const double scale) { return std::abs(a - b) / scale; }
 
   template <int dim, typename L>
   void check_kernel(const bool deformability, const bool energies, const unsigned seed)
   {
     using Law = typename L::Law;
-    const std::vector<Material> materials{L::material(0, deformability),
-                                          L::material(1, deformability)};
-    const auto model = make_force_model<dim>(Law::name, materials);
+    const std::vector<Material> materials{L::material(0, deformability), L::material(1, deformability)};
+    const auto                  model = make_force_model<dim>(Law::name, materials);
 
     // A cloud dense enough that most candidate pairs overlap, some deeply.
     std::mt19937                           rng(seed);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
-    const std::size_t                      n = dim == 2 ? 1600 : 1500;
+    const std::size_t                      n   = dim == 2 ? 1600 : 1500;
     const double                           box = dim == 2 ? 0.060 : 0.0115;
     ParticleStore<dim>                     p;
     for (std::size_t i = 0; i < n; ++i)
@@ -105,7 +101,7 @@ namespace
     // In cell order, as a Simulation puts them: partners close in index, so
     // that the kernel cuts the list into several blocks.
     p.permute(NeighbourSearch<dim>::cell_order(p.position, p.radius, 2e-4));
-    PairIndex         index;
+    PairIndex            index;
     NeighbourSearch<dim> search;
     search.build(p.position, p.radius, 2e-4, index);
     ContactList<dim> c;
@@ -135,7 +131,7 @@ namespace
     const double               dt = 1e-6;
     std::vector<Vector<dim>>   force_sum(n, Vector<dim>::Constant(7.0)); // the kernel clears them
     std::vector<Rotation<dim>> moment_sum(n, Rotation<dim>::Constant(7.0));
-    const ContactTotals t = model->particle_contacts(p, c, dt, energies, force_sum, moment_sum);
+    const ContactTotals        t = model->particle_contacts(p, c, dt, energies, force_sum, moment_sum);
 
     // The reference: evaluate() on each pair, the kinematics as the law's
     // documentation gives them (contact point mid-overlap).
@@ -143,11 +139,11 @@ namespace
     std::vector<Rotation<dim>> m_ref(n, Rotation<dim>::Zero());
     ContactTotals              ref;
     std::size_t                n_bonded_touching = 0;
-    double                     f_scale = 0;
+    double                     f_scale           = 0;
     for (std::size_t k = 0; k < c.size(); ++k)
       {
         const std::uint32_t i = c.pairs.row_of[k], j = c.pairs.column[k];
-        const Vector<dim>   d = p.position[j] - p.position[i];
+        const Vector<dim>   d    = p.position[j] - p.position[i];
         const double        dist = d.norm(), reach = p.radius[i] + p.radius[j];
         const bool          within = dist < reach;
         EXPECT_EQ(c.touching[k], within ? 1 : 0) << "pair " << k;
@@ -159,25 +155,26 @@ namespace
             continue;
           }
         ContactInput<dim> in;
-        in.normal   = d / dist;
-        in.overlap  = reach - dist;
-        in.radius_i = p.radius[i];
-        in.radius_j = p.radius[j];
-        in.dt       = dt;
-        const double l_i = p.radius[i] - 0.5 * in.overlap, l_j = p.radius[j] - 0.5 * in.overlap;
-        const Vector<dim> v_i =
-          p.velocity[i] + Dimension<dim>::cross(p.spin[i], Vector<dim>(l_i * in.normal));
-        const Vector<dim> v_j =
-          p.velocity[j] + Dimension<dim>::cross(p.spin[j], Vector<dim>(-l_j * in.normal));
+        in.normal             = d / dist;
+        in.overlap            = reach - dist;
+        in.radius_i           = p.radius[i];
+        in.radius_j           = p.radius[j];
+        in.dt                 = dt;
+        const double      l_i = p.radius[i] - 0.5 * in.overlap, l_j = p.radius[j] - 0.5 * in.overlap;
+        const Vector<dim> v_i = p.velocity[i] +
+                                Dimension<dim>::cross(p.spin[i], Vector<dim>(l_i * in.normal));
+        const Vector<dim> v_j = p.velocity[j] +
+                                Dimension<dim>::cross(p.spin[j], Vector<dim>(-l_j * in.normal));
         in.relative_velocity = v_j - v_i;
-        const auto m_of = [&](std::uint32_t b) {
+        const auto m_of      = [&](std::uint32_t b) {
           return p.fixity[b] ? std::numeric_limits<double>::infinity() : p.mass[b];
         };
         const double m_a = m_of(i), m_b = m_of(j);
-        in.effective_mass = std::isinf(m_a) && std::isinf(m_b) ? p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j])
-                            : std::isinf(m_a)                  ? m_b
-                            : std::isinf(m_b)                  ? m_a
-                                                               : m_a * m_b / (m_a + m_b);
+        in.effective_mass  = std::isinf(m_a) && std::isinf(m_b)
+                                 ? p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j])
+                             : std::isinf(m_a) ? m_b
+                             : std::isinf(m_b) ? m_a
+                                               : m_a * m_b / (m_a + m_b);
         const auto  params = Law::combine(materials[p.material[i]], materials[p.material[j]], false);
         Vector<dim> shear  = history[k];
         const auto  out    = Law::evaluate(params, in, shear);
@@ -245,8 +242,7 @@ namespace
       {
         EXPECT_NEAR(t.strain_energy, ref.strain_energy, 1e-12 * ref.strain_energy);
         EXPECT_NEAR(t.slip_dissipation, ref.slip_dissipation, 1e-12 * ref.slip_dissipation);
-        EXPECT_NEAR(t.dashpot_dissipation, ref.dashpot_dissipation,
-                    1e-12 * ref.dashpot_dissipation);
+        EXPECT_NEAR(t.dashpot_dissipation, ref.dashpot_dissipation, 1e-12 * ref.dashpot_dissipation);
       }
 
     // The stiffness sums of the time-step estimate (add_contact_stiffness)
@@ -256,7 +252,7 @@ namespace
     const std::vector<Wall<dim>> no_walls;
     ContactList<dim>             one_block = c;
     one_block.block_start                  = {0, static_cast<std::uint32_t>(n)};
-    WallContactList<dim>         wc_blocks, wc_one;
+    WallContactList<dim> wc_blocks, wc_one;
     wc_blocks.index_blocks(c.block_start);
     wc_one.index_blocks(one_block.block_start);
     std::vector<double> kt_ref(n, 0.0), kr_ref(n, 0.0);

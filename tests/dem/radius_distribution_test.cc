@@ -33,7 +33,7 @@ TEST(RadiusDistribution, GradationCurveIsReproducedByMass)
             if (2 * x < g.sieve_diameters[k])
               finer += std::pow(x, dim);
           EXPECT_NEAR(finer / total, g.passing_fractions[k], 0.02)
-            << "dim " << dim << ", sieve " << g.sieve_diameters[k];
+              << "dim " << dim << ", sieve " << g.sieve_diameters[k];
         }
     }
 }

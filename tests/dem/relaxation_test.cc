@@ -20,11 +20,11 @@ namespace
   void distribute_and_relax(const double porosity, const double size)
   {
     RadiusDistribution radii;
-    radii.minimum   = 0.4e-3;
-    radii.maximum   = 0.6e-3;
-    radii.dimension = dim;
+    radii.minimum           = 0.4e-3;
+    radii.maximum           = 0.6e-3;
+    radii.dimension         = dim;
     const Vector<dim> lower = Vector<dim>::Zero(), upper = Vector<dim>::Constant(size);
-    const auto placed = distribute_with_overlap<dim>(porosity, radii, lower, upper, 7);
+    const auto        placed = distribute_with_overlap<dim>(porosity, radii, lower, upper, 7);
 
     double box = 1, solid = 0;
     for (int d = 0; d < dim; ++d)

@@ -14,7 +14,8 @@ namespace
 {
   template <typename Dim>
   class RollingResistance : public ::testing::Test
-  {};
+  {
+  };
   using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
   TYPED_TEST_SUITE(RollingResistance, Dimensions);
 
@@ -50,9 +51,9 @@ namespace
 // along the bending rotation (PFC rrlinear model documentation).
 TYPED_TEST(RollingResistance, RollingStiffnessAndMomentLimit)
 {
-  constexpr int dim = TypeParam::value;
-  const Material a = rolling_material(2e6, 1e6, 0.5, 0.3), b = rolling_material(2e6, 3e6, 0.5, 0.2);
-  const auto     p = RollingLinearLaw::combine(a, b, false);
+  constexpr int     dim = TypeParam::value;
+  const Material    a = rolling_material(2e6, 1e6, 0.5, 0.3), b = rolling_material(2e6, 3e6, 0.5, 0.2);
+  const auto        p = RollingLinearLaw::combine(a, b, false);
   ContactInput<dim> in;
   in.normal            = Vector<dim>::Unit(0);
   in.overlap           = 1e-5;
@@ -61,11 +62,11 @@ TYPED_TEST(RollingResistance, RollingStiffnessAndMomentLimit)
   in.radius_i          = 1e-3;
   in.radius_j          = 3e-3;
   in.dt                = 1e-6;
-  const double r_eff = 1e-3 * 3e-3 / 4e-3;
-  const double k_s   = 1e6 * 3e6 / 4e6;
-  const double k_r   = k_s * r_eff * r_eff;
-  const double f_n   = (2e6 / 2) * in.overlap;
-  const double limit = 0.2 * r_eff * f_n; // the smaller rolling friction
+  const double r_eff   = 1e-3 * 3e-3 / 4e-3;
+  const double k_s     = 1e6 * 3e6 / 4e6;
+  const double k_r     = k_s * r_eff * r_eff;
+  const double f_n     = (2e6 / 2) * in.overlap;
+  const double limit   = 0.2 * r_eff * f_n; // the smaller rolling friction
   EXPECT_DOUBLE_EQ(RollingLinearLaw::rolling_stiffness<dim>(p, in.radius_i, in.radius_j), k_r);
 
   // Two small steps: the spring builds up linearly, the twist is not resisted.

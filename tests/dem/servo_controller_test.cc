@@ -13,7 +13,8 @@ namespace
 {
   template <typename Dim>
   class Servo : public ::testing::Test
-  {};
+  {
+  };
   using Dimensions = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
   TYPED_TEST_SUITE(Servo, Dimensions);
 
@@ -64,27 +65,27 @@ TYPED_TEST(Servo, HoldsTheStressTarget)
   const double w = dim == 2 ? 0.02 : 0.008, h = dim == 2 ? 0.02 : 0.01;
   add_box<dim>(sim, w, h);
   RadiusDistribution radii;
-  radii.minimum = 0.4e-3;
-  radii.maximum = 0.6e-3;
+  radii.minimum     = 0.4e-3;
+  radii.maximum     = 0.6e-3;
   Vector<dim> upper = Vector<dim>::Constant(w);
   upper[dim - 1]    = h;
   std::uint64_t id  = 1;
-  for (const auto &p : place_without_overlap<dim>(dim == 2 ? 200 : 300, radii,
-                                                   Vector<dim>::Zero(), upper, 7))
+  for (const auto &p : place_without_overlap<dim>(dim == 2 ? 200 : 300, radii, Vector<dim>::Zero(), upper, 7))
     sim.particles.add(p.centre, p.radius, 2630, 0, id++);
   const double volume = dim == 2 ? w * h : w * w * h;
   const double area   = dim == 2 ? w : w * w;
   const double target = 1e5;
   Vector<dim>  down   = Vector<dim>::Zero();
   down[dim - 1]       = -1;
-  ServoController<dim> servo({sim.walls.size() - 1}, down,
-                             [&](const Simulation<dim> &) { return area; }, target, 1.0);
+  ServoController<dim> servo(
+      {sim.walls.size() - 1}, down, [&](const Simulation<dim> &) { return area; }, target, 1.0);
   for (auto &wall : sim.walls)
     wall.material = 1;
   sim.add_hook(HookPoint::end_of_step, [&](Simulation<dim> &m) { servo.update(m); });
   sim.initialize();
   // A dense start (PFC method 1): expand the radii in steps, relaxing between.
-  for (const double porosity : dim == 2 ? std::vector<double>{0.42} : std::vector<double>{0.6, 0.52, 0.45, 0.40})
+  for (const double porosity :
+       dim == 2 ? std::vector<double>{0.42} : std::vector<double>{0.6, 0.52, 0.45, 0.40})
     {
       expand_radii_to_porosity(sim.particles, sim.materials, volume, porosity);
       sim.request_rebuild();
@@ -101,8 +102,8 @@ TYPED_TEST(Servo, HoldsTheStressTarget)
           worst = std::max(worst, servo.relative_error());
         }
     }
-  EXPECT_LT(worst, 0.01) << "lid at " << sim.walls.back().displacement.transpose()
-                         << ", lid contacts " << sim.walls.back().n_contacts << ", t = " << sim.time();
+  EXPECT_LT(worst, 0.01) << "lid at " << sim.walls.back().displacement.transpose() << ", lid contacts "
+                         << sim.walls.back().n_contacts << ", t = " << sim.time();
   const double floor_stress = sim.walls[sim.walls.size() - 2].force.dot(down) / area;
   EXPECT_NEAR(floor_stress, target, 0.02 * target);
 }
@@ -116,8 +117,8 @@ TEST(StrainRate, PlatenGapShrinksExponentially)
   s.time_step = 1e-4;
   Simulation<3> sim(s);
   sim.materials.push_back(linear_material(1e6, 1e6, 0.5));
-  auto top = floor_wall<3>(1.0, 0);
-  top.name = "top";
+  auto top     = floor_wall<3>(1.0, 0);
+  top.name     = "top";
   top.velocity = Vector<3>(0, 0, 1.0);
   top.move(0.1); // from z = 0 up to L0 = 0.1
   top.velocity.setZero();
@@ -125,8 +126,8 @@ TEST(StrainRate, PlatenGapShrinksExponentially)
   auto gap = [](const Simulation<3> &m) {
     return std::get<walls::ConvexFacet>(m.walls[0].shape).vertices[0][2];
   };
-  const double              rate = 2.0;
-  StrainRateController<3>   control({0}, Vector<3>(0, 0, -1), gap, rate);
+  const double            rate = 2.0;
+  StrainRateController<3> control({0}, Vector<3>(0, 0, -1), gap, rate);
   sim.add_hook(HookPoint::end_of_step, [&](Simulation<3> &m) { control.update(m); });
   sim.initialize();
   control.update(sim);
@@ -151,15 +152,15 @@ TEST(Servo, IntegralTermRemovesTheLagOfAMovingWall)
     sim.particles.add(Vector<2>(0, 0), r, 2630, 0, 1);
     sim.particles.fixity[0]   = fixity::all;
     sim.particles.velocity[0] = Vector<2>(0, -u);
-    auto top = floor_wall<2>(0.01, 0); // y = 0, normal +y
-    top.name = "top";
+    auto top                  = floor_wall<2>(0.01, 0); // y = 0, normal +y
+    top.name                  = "top";
     sim.walls.push_back(top);
     sim.walls[0].velocity = Vector<2>(0, r - 0.02 * r); // place it with a small overlap
     sim.walls[0].move(1.0);
     sim.walls[0].velocity.setZero();
-    const double area = 1e-3, target = 1e5;
-    ServoController<2> servo({0}, Vector<2>(0, -1), [=](const Simulation<2> &) { return area; }, target,
-                             1.0, 0.5);
+    const double       area = 1e-3, target = 1e5;
+    ServoController<2> servo(
+        {0}, Vector<2>(0, -1), [=](const Simulation<2> &) { return area; }, target, 1.0, 0.5);
     servo.set_integral_steps(integral_steps);
     sim.add_hook(HookPoint::end_of_step, [&](Simulation<2> &m) { servo.update(m); });
     sim.initialize();
@@ -173,8 +174,9 @@ TEST(Servo, IntegralTermRemovesTheLagOfAMovingWall)
   const auto [pi_lag, unused] = run(100);
   (void)unused;
   EXPECT_LT(std::abs(pi_lag), 1e-6 * 1e5);
-  EXPECT_THROW(ServoController<2>({0}, Vector<2>(0, 1), [](const Simulation<2> &) { return 1.0; }, 1, 1)
-                 .set_integral_steps(-1),
+  EXPECT_THROW(ServoController<2>(
+                   {0}, Vector<2>(0, 1), [](const Simulation<2> &) { return 1.0; }, 1, 1)
+                   .set_integral_steps(-1),
                std::invalid_argument);
 }
 
@@ -199,10 +201,12 @@ TEST(RadialServo, CylinderRadiusSettlesWhereTheContactsCarryTheTarget)
       sim.particles.fixity[q] = fixity::all;
     }
   const double radius0 = e + r + 0.2e-3; // not touching yet
-  sim.walls.emplace_back("cylinder", walls::Cylinder{Vector<3>(0, 0, 0), Vector<3>(0, 0, 1), radius0, 2e-3, true},
+  sim.walls.emplace_back("cylinder",
+                         walls::Cylinder{Vector<3>(0, 0, 0), Vector<3>(0, 0, 1), radius0, 2e-3, true},
                          Vector<3>::Zero(), 0);
   const double area = 2 * dem::pi * e * 2e-3, target = 1e5;
-  auto servo = ServoController<3>::radial({0}, [=](const Simulation<3> &) { return area; }, target, 0.5, 0.5);
+  auto         servo = ServoController<3>::radial(
+              {0}, [=](const Simulation<3> &) { return area; }, target, 0.5, 0.5);
   servo.set_integral_steps(100);
   EXPECT_TRUE(servo.is_radial());
   sim.add_hook(HookPoint::end_of_step, [&](Simulation<3> &m) { servo.update(m); });
@@ -218,7 +222,7 @@ TEST(RadialServo, CylinderRadiusSettlesWhereTheContactsCarryTheTarget)
 
   // Without the servo the radius changes at the set rate, and the surface's
   // material points move radially at that speed.
-  Wall<3> wall = sim.walls[0];
+  Wall<3> wall         = sim.walls[0];
   wall.radial_velocity = -0.01;
   const double before  = std::get<walls::Cylinder>(wall.shape).radius;
   for (int step = 0; step < 1000; ++step)

@@ -37,17 +37,17 @@ TEST(SimulationSettings, ContactLawAndSkinAreFixedAfterInitialize)
   Simulation<3> sim;
   sim.materials = {linear_material(1e5, 1e5, 0.5)};
   sim.particles.add(Vector<3>(0, 0, 1), 1e-2, 2630, 0, 1);
-  auto s = sim.settings();
+  auto s      = sim.settings();
   s.time_step = 1e-4;
   sim.set_settings(s); // before initialize(): anything goes
   sim.initialize();
   s.contact_law = "hertz";
   EXPECT_THROW(sim.set_settings(s), std::logic_error);
-  s             = sim.settings();
-  s.skin        = 1e-3;
+  s      = sim.settings();
+  s.skin = 1e-3;
   EXPECT_THROW(sim.set_settings(s), std::logic_error);
-  s             = sim.settings();
-  s.time_step   = 2e-4;
+  s           = sim.settings();
+  s.time_step = 2e-4;
   sim.set_settings(s);
   EXPECT_EQ(sim.time_step(), 2e-4);
 }

@@ -157,8 +157,8 @@ namespace
   };
 
   template <class Delay>
-  BlockRuns run_all(BlockSchedule &schedule, const std::vector<std::uint32_t> &bound,
-                    const std::size_t n, const int team, Delay &&delay)
+  BlockRuns run_all(BlockSchedule &schedule, const std::vector<std::uint32_t> &bound, const std::size_t n,
+                    const int team, Delay &&delay)
   {
     std::vector<std::atomic<int>> runs(n);
     BlockRuns                     out;
@@ -197,8 +197,7 @@ TEST(ThreadShares, RunBlocksRunsEachBlockOnceAfterItsEvenNeighbours)
 {
   std::mt19937_64 rng(5);
   BlockSchedule   schedule;
-  const auto      check = [&](const std::vector<std::uint32_t> &bound, const std::size_t n,
-                         const int team) {
+  const auto      check = [&](const std::vector<std::uint32_t> &bound, const std::size_t n, const int team) {
     std::vector<int> cost(n);
     for (auto &c : cost)
       c = static_cast<int>(rng() % 40);
@@ -241,10 +240,10 @@ TEST(ThreadShares, RunBlocksRunsEachBlockOnceAfterItsEvenNeighbours)
 // (at least 3 of its 8 blocks even if it starts 80 ms late).
 TEST(ThreadShares, RunBlocksLetsAThreadTakeTheEndOfASlowerShare)
 {
-  BlockSchedule   schedule;
+  BlockSchedule     schedule;
   const std::size_t n = 16;
-  const BlockRuns r = run_all(schedule, {0, 8, 16}, n, 2,
-                              [](const int t, std::size_t) { return t == 0 ? 20000 : 30; });
+  const BlockRuns   r = run_all(schedule, {0, 8, 16}, n, 2,
+                                [](const int t, std::size_t) { return t == 0 ? 20000 : 30; });
   if (r.team < 2)
     GTEST_SKIP() << "one thread only";
   int by_1 = 0;
@@ -278,7 +277,7 @@ TEST(ThreadShares, ManyThreadsCoverAndBalance)
         const auto bound = balance_shares(pairs, rows, threads);
         expect_cover(bound, threads, n);
         EXPECT_LE(step_cost(pairs, rows, bound), sum / threads + 2 * largest)
-          << threads << " threads, trial " << trial;
+            << threads << " threads, trial " << trial;
       }
   // More threads than blocks: some shares are empty, all blocks are covered.
   const std::vector<std::size_t> pairs(3, 100), rows(3, 10);

@@ -28,10 +28,7 @@ namespace
     std::vector<double> coordinates;
     double              resolution = 0.0;
 
-    void add(const Vector<3> &q)
-    {
-      coordinates.insert(coordinates.end(), {q[0], q[1], q[2]});
-    }
+    void add(const Vector<3> &q) { coordinates.insert(coordinates.end(), {q[0], q[1], q[2]}); }
   };
 
   /// The smallest distance from x to a sample.
@@ -69,8 +66,7 @@ namespace
   // Segment
   // ---------------------------------------------------------------------------
 
-  void check_segment_against_samples(const Vector<2> &a, const Vector<2> &b,
-                                     std::mt19937 &rng)
+  void check_segment_against_samples(const Vector<2> &a, const Vector<2> &b, std::mt19937 &rng)
   {
     constexpr int n_samples = 2000;
     const double  length    = (b - a).norm();
@@ -86,9 +82,9 @@ namespace
     int n_end = 0, n_middle = 0;
     for (int k = 0; k < 300; ++k)
       {
-        const Vector<2> lo = a.cwiseMin(b) - Vector<2>::Constant(length);
-        const Vector<2> hi = a.cwiseMax(b) + Vector<2>::Constant(length);
-        const Vector<2> x(uniform(rng, lo[0], hi[0]), uniform(rng, lo[1], hi[1]));
+        const Vector<2>        lo = a.cwiseMin(b) - Vector<2>::Constant(length);
+        const Vector<2>        hi = a.cwiseMax(b) + Vector<2>::Constant(length);
+        const Vector<2>        x(uniform(rng, lo[0], hi[0]), uniform(rng, lo[1], hi[1]));
         const WallProximity<2> p = dem::walls::segment_proximity(a, b, x);
         ASSERT_TRUE(p.found);
 
@@ -97,9 +93,7 @@ namespace
         const double    t = d.dot(p.closest_point - a) / length;
         EXPECT_GE(t, -1e-12);
         EXPECT_LE(t, 1.0 + 1e-12);
-        EXPECT_LE(std::abs(d[0] * (p.closest_point - a)[1] -
-                           d[1] * (p.closest_point - a)[0]),
-                  tight);
+        EXPECT_LE(std::abs(d[0] * (p.closest_point - a)[1] - d[1] * (p.closest_point - a)[0]), tight);
         (t < 1e-12 || t > 1 - 1e-12 ? n_end : n_middle) += 1;
 
         // Distance and normal agree with the closest point.
@@ -204,8 +198,8 @@ namespace
     return samples;
   }
 
-  void check_facet_against_samples(const std::vector<Vector<3>> &vertices,
-                                   const int n_grid, std::mt19937 &rng)
+  void check_facet_against_samples(const std::vector<Vector<3>> &vertices, const int n_grid,
+                                   std::mt19937 &rng)
   {
     const ConvexFacet facet   = dem::walls::make_convex_facet(vertices);
     const Samples     samples = sample_polygon(vertices, n_grid);
@@ -240,8 +234,7 @@ namespace
                 u = 1 - u;
                 v = 1 - v;
               }
-            x = vertices[0] + u * (vertices[t] - vertices[0]) +
-                v * (vertices[t + 1] - vertices[0]) +
+            x = vertices[0] + u * (vertices[t] - vertices[0]) + v * (vertices[t + 1] - vertices[0]) +
                 uniform(rng, -0.5, 0.5) * size * n;
           }
 
@@ -281,8 +274,7 @@ namespace
 
   /// A regular polygon of m corners and circumradius r, centred at c, in the
   /// plane spanned by the orthonormal u, v (counter-clockwise about u x v).
-  std::vector<Vector<3>> regular_polygon(const int m, const double r,
-                                         const Vector<3> &c, const Vector<3> &u,
+  std::vector<Vector<3>> regular_polygon(const int m, const double r, const Vector<3> &c, const Vector<3> &u,
                                          const Vector<3> &v)
   {
     std::vector<Vector<3>> vertices;
@@ -301,20 +293,18 @@ namespace
                                  Vector<3>(0.3, 1.1, 0.9)},
                                 400, rng);
     // An obtuse sliver of a triangle.
-    check_facet_against_samples({Vector<3>(0, 0, 0), Vector<3>(2, 0.1, 0),
-                                 Vector<3>(1.0, 0.3, 0.2)},
-                                400, rng);
+    check_facet_against_samples({Vector<3>(0, 0, 0), Vector<3>(2, 0.1, 0), Vector<3>(1.0, 0.3, 0.2)}, 400,
+                                rng);
   }
 
   TEST(WallGeometryFacet, QuadMatchesBruteForce)
   {
-    std::mt19937    rng(11);
+    std::mt19937 rng(11);
     // A convex quad that is not a parallelogram, tilted in space.
     const Vector<3> u = Vector<3>(1, 1, 0).normalized();
     const Vector<3> v = Vector<3>(-1, 1, 2).normalized();
     const Vector<3> o(0.5, -1.0, 2.0);
-    check_facet_against_samples({o, o + 2.0 * u, o + 1.6 * u + 1.2 * v, o + 0.3 * u + 0.9 * v},
-                                400, rng);
+    check_facet_against_samples({o, o + 2.0 * u, o + 1.6 * u + 1.2 * v, o + 0.3 * u + 0.9 * v}, 400, rng);
   }
 
   TEST(WallGeometryFacet, HexagonMatchesBruteForce)
@@ -322,14 +312,13 @@ namespace
     std::mt19937    rng(13);
     const Vector<3> u = Vector<3>(0, 0.6, 0.8);
     const Vector<3> v = Vector<3>(1, 0, 0);
-    check_facet_against_samples(regular_polygon(6, 0.7, Vector<3>(3, 2, 1), u, v), 250,
-                                rng);
+    check_facet_against_samples(regular_polygon(6, 0.7, Vector<3>(3, 2, 1), u, v), 250, rng);
   }
 
   TEST(WallGeometryFacet, InteriorGivesThePlaneDistanceExactly)
   {
     const ConvexFacet f = dem::walls::make_convex_facet(
-      {Vector<3>(0, 0, 0.5), Vector<3>(1, 0, 0.5), Vector<3>(0, 1, 0.5)});
+        {Vector<3>(0, 0, 0.5), Vector<3>(1, 0, 0.5), Vector<3>(0, 1, 0.5)});
     EXPECT_EQ(f.unit_normal, Vector<3>(0, 0, 1));
 
     const WallProximity<3> above = dem::walls::facet_proximity(f, Vector<3>(0.2, 0.3, 1.75));
@@ -353,7 +342,7 @@ namespace
 
     // A tilted facet: the distance is that to the plane.
     const ConvexFacet t = dem::walls::make_convex_facet(
-      {Vector<3>(0, 0, 0), Vector<3>(1, 0, 1), Vector<3>(0, 1, 0)});
+        {Vector<3>(0, 0, 0), Vector<3>(1, 0, 1), Vector<3>(0, 1, 0)});
     const Vector<3>        n(-1 / std::sqrt(2.0), 0, 1 / std::sqrt(2.0));
     const Vector<3>        x = Vector<3>(0.2, 0.2, 0.2) + 0.6 * n;
     const WallProximity<3> q = dem::walls::facet_proximity(t, x);
@@ -364,7 +353,7 @@ namespace
   TEST(WallGeometryFacet, EdgeAndVertexRegions)
   {
     const ConvexFacet f = dem::walls::make_convex_facet(
-      {Vector<3>(0, 0, 0), Vector<3>(1, 0, 0), Vector<3>(0, 1, 0)});
+        {Vector<3>(0, 0, 0), Vector<3>(1, 0, 0), Vector<3>(0, 1, 0)});
 
     // Past a corner: the corner itself.
     const WallProximity<3> corner = dem::walls::facet_proximity(f, Vector<3>(-1, -1, 0.5));
@@ -408,37 +397,33 @@ namespace
     // Two vertices.
     EXPECT_THROW(make_convex_facet({a, b}), std::invalid_argument);
     // Nine vertices.
-    EXPECT_THROW(make_convex_facet(regular_polygon(9, 1.0, a, Vector<3>(1, 0, 0),
-                                                   Vector<3>(0, 1, 0))),
+    EXPECT_THROW(make_convex_facet(regular_polygon(9, 1.0, a, Vector<3>(1, 0, 0), Vector<3>(0, 1, 0))),
                  std::invalid_argument);
     // Non-planar quads, grossly and slightly (still a million times the
     // tolerance) warped.
     EXPECT_THROW(make_convex_facet({a, b, Vector<3>(1, 1, 0.1), d}), std::invalid_argument);
     EXPECT_THROW(make_convex_facet({a, b, Vector<3>(1, 1, 1e-3), d}), std::invalid_argument);
     // A non-convex pentagon (a reflex corner at (1, 0.5)).
-    EXPECT_THROW(make_convex_facet({a, Vector<3>(2, 0, 0), Vector<3>(2, 2, 0),
-                                    Vector<3>(1, 0.5, 0), Vector<3>(0, 2, 0)}),
+    EXPECT_THROW(make_convex_facet(
+                     {a, Vector<3>(2, 0, 0), Vector<3>(2, 2, 0), Vector<3>(1, 0.5, 0), Vector<3>(0, 2, 0)}),
                  std::invalid_argument);
     // A pentagram (every corner turns the same way, but it is self-intersecting).
-    const std::vector<Vector<3>> pentagon =
-      regular_polygon(5, 1.0, a, Vector<3>(1, 0, 0), Vector<3>(0, 1, 0));
-    EXPECT_THROW(make_convex_facet({pentagon[0], pentagon[2], pentagon[4], pentagon[1],
-                                    pentagon[3]}),
+    const std::vector<Vector<3>> pentagon = regular_polygon(5, 1.0, a, Vector<3>(1, 0, 0),
+                                                            Vector<3>(0, 1, 0));
+    EXPECT_THROW(make_convex_facet({pentagon[0], pentagon[2], pentagon[4], pentagon[1], pentagon[3]}),
                  std::invalid_argument);
     // A triangle traversed twice, on the same corners and on corners moved by
     // 1e-10 (distinct, and within the convexity tolerance).
     EXPECT_THROW(make_convex_facet({a, b, d, a, b, d}), std::invalid_argument);
     const Vector<3> shift(1e-10, 2e-10, 0);
-    EXPECT_THROW(make_convex_facet({a, b, d, a + shift, b - shift, d + shift}),
-                 std::invalid_argument);
+    EXPECT_THROW(make_convex_facet({a, b, d, a + shift, b - shift, d + shift}), std::invalid_argument);
     // Collinear points; a repeated corner; a repeated point on an edge; a
     // non-finite coordinate.
     EXPECT_THROW(make_convex_facet({a, b, Vector<3>(2, 0, 0)}), std::invalid_argument);
     EXPECT_THROW(make_convex_facet({a, b, b, c}), std::invalid_argument);
     const Vector<3> m(0.5, 0, 0);
     EXPECT_THROW(make_convex_facet({a, m, m, b, c, d}), std::invalid_argument);
-    EXPECT_THROW(make_convex_facet({a, b, Vector<3>(1, std::nan(""), 0)}),
-                 std::invalid_argument);
+    EXPECT_THROW(make_convex_facet({a, b, Vector<3>(1, std::nan(""), 0)}), std::invalid_argument);
 
     // The message says what is wrong.
     try
@@ -448,8 +433,7 @@ namespace
       }
     catch (const std::invalid_argument &e)
       {
-        EXPECT_NE(std::string(e.what()).find("3 to 8 vertices"), std::string::npos)
-          << e.what();
+        EXPECT_NE(std::string(e.what()).find("3 to 8 vertices"), std::string::npos) << e.what();
       }
   }
 
@@ -480,20 +464,20 @@ namespace
 
   void check_cylinder_against_samples(const Cylinder &c, std::mt19937 &rng)
   {
-    const Samples samples = sample_cylinder(c, 720, 200);
-    const double  scale   = std::max(c.radius, c.height);
-    const double  tight   = 1e-12 * scale;
-    const Vector<3> e1    = dem::walls::detail::perpendicular(c.axis);
-    const Vector<3> e2    = c.axis.cross(e1);
+    const Samples   samples = sample_cylinder(c, 720, 200);
+    const double    scale   = std::max(c.radius, c.height);
+    const double    tight   = 1e-12 * scale;
+    const Vector<3> e1      = dem::walls::detail::perpendicular(c.axis);
+    const Vector<3> e2      = c.axis.cross(e1);
 
     int n_side = 0, n_rim = 0;
     for (int k = 0; k < 300; ++k)
       {
         // On the contact side of the surface, some past the ends.
-        const double rho = c.contact_from_inside ? c.radius * std::sqrt(uniform(rng, 0, 0.999)) :
-                                                   c.radius * uniform(rng, 1.001, 2.5);
-        const double    angle = uniform(rng, 0, 2 * dem::pi);
-        const double    s     = uniform(rng, -0.3, 1.3) * c.height;
+        const double    rho    = c.contact_from_inside ? c.radius * std::sqrt(uniform(rng, 0, 0.999))
+                                                       : c.radius * uniform(rng, 1.001, 2.5);
+        const double    angle  = uniform(rng, 0, 2 * dem::pi);
+        const double    s      = uniform(rng, -0.3, 1.3) * c.height;
         const Vector<3> radial = std::cos(angle) * e1 + std::sin(angle) * e2;
         const Vector<3> x      = c.base_centre + s * c.axis + rho * radial;
 
@@ -534,16 +518,16 @@ namespace
   TEST(WallGeometryCylinder, InsideMatchesBruteForce)
   {
     std::mt19937 rng(3);
-    check_cylinder_against_samples({Vector<3>(0.2, -0.1, 0.4), Vector<3>(1, 2, -0.5).normalized(),
-                                    0.8, 2.0, true},
+    check_cylinder_against_samples({Vector<3>(0.2, -0.1, 0.4), Vector<3>(1, 2, -0.5).normalized(), 0.8, 2.0,
+                                    true},
                                    rng);
   }
 
   TEST(WallGeometryCylinder, OutsideMatchesBruteForce)
   {
     std::mt19937 rng(5);
-    check_cylinder_against_samples({Vector<3>(-1.0, 0.5, 0.0), Vector<3>(0.3, -0.2, 0.9).normalized(),
-                                    0.5, 1.5, false},
+    check_cylinder_against_samples({Vector<3>(-1.0, 0.5, 0.0), Vector<3>(0.3, -0.2, 0.9).normalized(), 0.5,
+                                    1.5, false},
                                    rng);
   }
 
@@ -590,7 +574,7 @@ namespace
 
   TEST(WallGeometryCylinder, OutsideContact)
   {
-    const Cylinder post{Vector<3>(0, 0, 0), Vector<3>(0, 0, 1), 1.0, 2.0, false};
+    const Cylinder         post{Vector<3>(0, 0, 0), Vector<3>(0, 0, 1), 1.0, 2.0, false};
     const WallProximity<3> p = dem::walls::cylinder_proximity(post, Vector<3>(1.5, 0, 1));
     EXPECT_TRUE(p.found);
     EXPECT_DOUBLE_EQ(p.distance, 0.5);
@@ -634,7 +618,6 @@ namespace
         EXPECT_NEAR(p.dot(axis), 0.0, 1e-15);
       }
     for (int i = 0; i < 3; ++i)
-      EXPECT_NEAR(dem::walls::detail::perpendicular(Vector<3>::Unit(i)).dot(Vector<3>::Unit(i)),
-                  0.0, 0.0);
+      EXPECT_NEAR(dem::walls::detail::perpendicular(Vector<3>::Unit(i)).dot(Vector<3>::Unit(i)), 0.0, 0.0);
   }
 } // namespace

@@ -39,17 +39,17 @@ namespace
     auto         f  = [&](double s) { return amplitude * std::exp(-s * s / (2 * spread * spread)); };
     auto         df = [&](double s) { return -s / (spread * spread) * f(s); };
     column.set_dynamic_state(
-      [&](const Point<2> &x) {
-        Tensor<1, 2> u;
-        u[component] = f(x[1] - y0);
-        return u;
-      },
-      [&](const Point<2> &x) {
-        // The velocity at t = -dt/2 (the scheme's half step).
-        Tensor<1, 2> v;
-        v[component] = c * df(x[1] - y0 - c * dt / 2);
-        return v;
-      });
+        [&](const Point<2> &x) {
+          Tensor<1, 2> u;
+          u[component] = f(x[1] - y0);
+          return u;
+        },
+        [&](const Point<2> &x) {
+          // The velocity at t = -dt/2 (the scheme's half step).
+          Tensor<1, 2> v;
+          v[component] = c * df(x[1] - y0 - c * dt / 2);
+          return v;
+        });
     const double initial = column.kinetic_energy() + column.strain_energy();
     // The pulse (6 spreads wide) is out of the column after (y0 + 6 spread) / c.
     const double end = (y0 + 6 * spread) / c;
@@ -65,9 +65,10 @@ namespace
 
   /// First peak of |surface velocity / incident velocity| of an elastic
   /// layer on a compliant base, found on a fine frequency grid.
-  Amplification column_amplification(double height, const fem::Zone &soil, double rock_speed, double rock_density)
+  Amplification column_amplification(double height, const fem::Zone &soil, double rock_speed,
+                                     double rock_density)
   {
-    fem::FarField<2> column(MPI_COMM_WORLD, 2);
+    fem::FarField<2>   column(MPI_COMM_WORLD, 2);
     const unsigned int cells = static_cast<unsigned int>(height / 1.0);
     fem::box<2>(column.triangulation(), Point<2>(1.0, height), {1, cells});
     column.set_zone(0, soil);
@@ -79,8 +80,10 @@ namespace
       const double s = (t - delay) / pulse;
       return std::exp(-s * s);
     };
-    column.add_absorbing_boundary({2, rock_density, rock_speed * std::sqrt(2 * (1 - 0.25) / (1 - 2 * 0.25)),
-                                   rock_speed, [&](double t) { return Tensor<1, 2>({incident(t), 0.0}); }});
+    column.add_absorbing_boundary(
+        {2, rock_density, rock_speed * std::sqrt(2 * (1 - 0.25) / (1 - 2 * 0.25)), rock_speed, [&](double t) {
+           return Tensor<1, 2>({incident(t), 0.0});
+         }});
     column.setup();
     column.start_dynamics();
     const double dt = column.stable_time_step();
@@ -98,7 +101,8 @@ namespace
       std::complex<double> out = 0, in = 0;
       for (std::size_t k = 0; k < surface.size(); ++k)
         {
-          const std::complex<double> phase = std::exp(std::complex<double>(0, -2 * M_PI * frequency * times[k]));
+          const std::complex<double> phase = std::exp(
+              std::complex<double>(0, -2 * M_PI * frequency * times[k]));
           out += surface[k] * phase;
           in += incident(times[k]) * phase;
         }
@@ -139,21 +143,22 @@ TEST(AbsorbingBoundary, SWaveReflectsUnderTwoPercent)
 TEST(SoilColumn, AmplificationMatchesTransferFunction)
 {
   // 30 m of soft soil (Vs 200 m/s) on rock (Vs 1000 m/s): impedance ratio 0.15.
-  const double    height = 30, rock_speed = 1000, rock_density = 2400;
-  const fem::Zone soil{"soil", 2 * 1800 * 200.0 * 200.0 * 1.25, 0.25, 1800};
+  const double        height = 30, rock_speed = 1000, rock_density = 2400;
+  const fem::Zone     soil{"soil", 2 * 1800 * 200.0 * 200.0 * 1.25, 0.25, 1800};
   const Amplification measured = column_amplification(height, soil, rock_speed, rock_density);
   // The closed form's first peak on the same grid.
-  const double f1 = soil.s_wave_speed() / (4 * height);
+  const double  f1 = soil.s_wave_speed() / (4 * height);
   Amplification exact{0, 0};
   for (double frequency = 0.5 * f1; frequency < 1.5 * f1; frequency += 0.001 * f1)
     {
       const double a = std::abs(fem::closed_form::layer_on_half_space(frequency, height, soil.s_wave_speed(),
-                                                                      soil.density, 0, rock_speed, rock_density));
+                                                                      soil.density, 0, rock_speed,
+                                                                      rock_density));
       if (a > exact.peak)
         exact = {frequency, a};
     }
-  std::printf("first resonance %.4f Hz (closed form %.4f), peak %.3f (closed form %.3f)\n", measured.peak_frequency,
-              exact.peak_frequency, measured.peak, exact.peak);
+  std::printf("first resonance %.4f Hz (closed form %.4f), peak %.3f (closed form %.3f)\n",
+              measured.peak_frequency, exact.peak_frequency, measured.peak, exact.peak);
   EXPECT_NEAR(measured.peak_frequency, exact.peak_frequency, 0.02 * exact.peak_frequency);
   EXPECT_NEAR(measured.peak, exact.peak, 0.05 * exact.peak);
 }
@@ -177,7 +182,7 @@ namespace
       return Tensor<1, 2>({std::exp(-s * s), 0.0});
     };
     const fem::AbsorbingBoundary<2> base{2, rock_density, rock_speed * std::sqrt(3.0), rock_speed, incident};
-    auto column = std::make_shared<fem::FarField<2>>(MPI_COMM_SELF, 2);
+    auto                            column = std::make_shared<fem::FarField<2>>(MPI_COMM_SELF, 2);
     fem::box<2>(column->triangulation(), Point<2>(2, height), {1, 10});
     column->set_zone(0, soil);
     column->fix(0, {1});
@@ -232,10 +237,10 @@ TEST(FreeField, WideLayerMovesAsTheColumn)
 {
   // With free-field sides the whole wide layer moves as the laterally
   // infinite one, up to its edges; with plain dashpots the edges do not.
-  const Histories with = layer_with_free_field(true);
-  const double    middle = largest_difference(with.wide_middle, with.column);
-  const double    edge   = largest_difference(with.wide_edge, with.column);
-  const Histories without = layer_with_free_field(false);
+  const Histories with          = layer_with_free_field(true);
+  const double    middle        = largest_difference(with.wide_middle, with.column);
+  const double    edge          = largest_difference(with.wide_edge, with.column);
+  const Histories without       = layer_with_free_field(false);
   const double    edge_dashpots = largest_difference(without.wide_edge, without.column);
   std::printf("free field: middle %.2e, edge %.2e of the peak; dashpots only: edge %.2e\n", middle, edge,
               edge_dashpots);
@@ -256,9 +261,10 @@ TEST(ClosedForm, LayeredTransferFunctionReducesToOneLayer)
     {
       const std::complex<double> one = layer_on_half_space(f, 30, 200, 1800, 0.05, 1000, 2400);
       const std::complex<double> a   = layers_on_half_space(f, {{30, 200, 1800, 0.05}}, 1000, 2400);
-      const std::complex<double> b   = layers_on_half_space(f, {{12, 200, 1800, 0.05}, {18, 200, 1800, 0.05}}, 1000, 2400);
-      const std::complex<double> c =
-        layers_on_half_space(f, {{30, 200, 1800, 0.05}, {25, 1000, 2400, 0}}, 1000, 2400);
+      const std::complex<double> b   = layers_on_half_space(f, {{12, 200, 1800, 0.05}, {18, 200, 1800, 0.05}},
+                                                            1000, 2400);
+      const std::complex<double> c   = layers_on_half_space(f, {{30, 200, 1800, 0.05}, {25, 1000, 2400, 0}},
+                                                            1000, 2400);
       EXPECT_NEAR(std::abs(a - one), 0, 1e-12 * std::abs(one));
       EXPECT_NEAR(std::abs(b - one), 0, 1e-12 * std::abs(one));
       EXPECT_NEAR(std::abs(c), std::abs(one), 1e-12 * std::abs(one));

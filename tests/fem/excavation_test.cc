@@ -32,13 +32,18 @@ namespace
     field.fix(0, {0});
     field.fix(2, {1});
     const fem::Stress s = in_situ();
-    field.set_traction(1, [s](const Point<2> &, const Tensor<1, 2> &n) { return Tensor<1, 2>({s[0][0] * n[0], 0.0}); });
-    field.set_traction(3, [s](const Point<2> &, const Tensor<1, 2> &n) { return Tensor<1, 2>({0.0, s[1][1] * n[1]}); });
+    field.set_traction(1, [s](const Point<2> &, const Tensor<1, 2> &n) {
+      return Tensor<1, 2>({s[0][0] * n[0], 0.0});
+    });
+    field.set_traction(3, [s](const Point<2> &, const Tensor<1, 2> &n) {
+      return Tensor<1, 2>({0.0, s[1][1] * n[1]});
+    });
   }
 
   bool in_opening(const Point<2> &c) { return c[0] < 2 && c[1] < 2; }
 
-  const std::vector<Point<2>> probes = {Point<2>(2, 0), Point<2>(0, 2), Point<2>(2, 2), Point<2>(4, 1), Point<2>(1, 5)};
+  const std::vector<Point<2>> probes = {Point<2>(2, 0), Point<2>(0, 2), Point<2>(2, 2), Point<2>(4, 1),
+                                        Point<2>(1, 5)};
 } // namespace
 
 TEST(Excavation, RemovedCellsActAsAnOpening)
@@ -60,8 +65,8 @@ TEST(Excavation, RemovedCellsActAsAnOpening)
   ASSERT_TRUE(dug.solve_static(1e-12).converged);
 
   // Meshed without the opening: its faces are free.
-  fem::FarField<2>                                   cut(MPI_COMM_WORLD, 2);
-  Triangulation<2>                                   full, holed;
+  fem::FarField<2> cut(MPI_COMM_WORLD, 2);
+  Triangulation<2> full, holed;
   GridGenerator::subdivided_hyper_rectangle(full, {20, 20}, Point<2>(), Point<2>(20, 20), true);
   std::set<Triangulation<2>::active_cell_iterator> remove;
   for (const auto &c : full.active_cell_iterators())
@@ -75,8 +80,12 @@ TEST(Excavation, RemovedCellsActAsAnOpening)
     for (const unsigned int f : c->face_indices())
       if (c->face(f)->at_boundary())
         {
-          const Point<2> m = c->face(f)->center();
-          types::boundary_id id = m[0] < 1e-9 ? 0 : m[0] > 20 - 1e-9 ? 1 : m[1] < 1e-9 ? 2 : m[1] > 20 - 1e-9 ? 3 : 9;
+          const Point<2>     m  = c->face(f)->center();
+          types::boundary_id id = m[0] < 1e-9        ? 0
+                                  : m[0] > 20 - 1e-9 ? 1
+                                  : m[1] < 1e-9      ? 2
+                                  : m[1] > 20 - 1e-9 ? 3
+                                                     : 9;
           c->face(f)->set_boundary_id(id);
         }
   fem::distribute_coarse_mesh(holed, cut.triangulation());

@@ -33,7 +33,7 @@ TEST(Gmsh, PhysicalTagsBecomeBoundariesAndZones)
   field.solve_static(1e-12);
   const double top = field.displacement_at(Point<2>(1, 2))[1];
   const double mid = field.displacement_at(Point<2>(1, 1))[1];
-  EXPECT_LT(std::abs(mid) , std::abs(top));
+  EXPECT_LT(std::abs(mid), std::abs(top));
   EXPECT_NEAR(top - mid, mid * 0.25, 1e-9 * std::abs(mid)); // the stiff half strains a quarter as much
   EXPECT_NEAR(mid, -1e5 / 1e7, 1e-12);
 }

@@ -95,8 +95,8 @@ TEST(MohrCoulomb, EdgesAndApex)
 
 TEST(MohrCoulomb, TensionCutoff)
 {
-  fem::Zone z        = sand(50e3, 30, 0);
-  z.tensile_strength = 5e3;
+  fem::Zone z               = sand(50e3, 30, 0);
+  z.tensile_strength        = 5e3;
   const fem::StressUpdate u = fem::mohr_coulomb_update(diagonal(20e3, -10e3, -20e3), z);
   ASSERT_TRUE(u.plastic);
   EXPECT_NEAR(eigenvalues(u.stress)[0], 5e3, 1e-6);
@@ -126,7 +126,7 @@ TEST(MohrCoulomb, PlaneStrainCompressionReachesTheStrength)
   double       vertical = 0;
   for (unsigned int step = 1; step <= 30; ++step)
     {
-      top                     = -2e-3 * step;
+      top                      = -2e-3 * step;
       const fem::SolveReport r = field.solve_static(1e-9);
       ASSERT_TRUE(r.converged) << "step " << step;
       double force = 0, area = 0;

@@ -1,7 +1,7 @@
 // A shallow circular tunnel under a level ground surface: the mesh, and the
 // opening dug out of a deep one, against Kirsch's plate.
-#include <fem/far_field.h>
 #include <fem/closed_forms.h>
+#include <fem/far_field.h>
 #include <fem/meshes.h>
 
 #include <deal.II/base/quadrature_lib.h>
@@ -76,13 +76,14 @@ TEST(ShallowOpening, DeepOpeningDugOutMatchesKirsch)
   // stress (no gravity), the opening dug out of the mesh (its cells left
   // with 1e-6 of their stiffness) and the mesh without them both move as
   // Kirsch's plate: wall displacements within 2 %.
-  const double a = 1, h = 30, width = 30, bottom = 60, p = 1e6;
+  const double    a = 1, h = 30, width = 30, bottom = 60, p = 1e6;
   const fem::Zone ground{"ground", 1e9, 0.25, 2600};
   fem::Stress     in_situ;
   in_situ[0][0] = -0.5 * p;
   in_situ[1][1] = -p;
   in_situ[2][2] = -0.5 * p;
-  const fem::closed_form::Kirsch exact{a, in_situ[0][0], in_situ[1][1], ground.shear_modulus(), ground.poisson_ratio};
+  const fem::closed_form::Kirsch exact{a, in_situ[0][0], in_situ[1][1], ground.shear_modulus(),
+                                       ground.poisson_ratio};
   const Point<2>                 centre(0, -h);
   // Kirsch's displacement at a point, Cartesian components.
   auto kirsch = [&](const Point<2> &x) {
@@ -114,12 +115,12 @@ TEST(ShallowOpening, DeepOpeningDugOutMatchesKirsch)
       // (Without the interior the opening's faces are free from the start.)
       ASSERT_TRUE(field.solve_static(1e-11).converged);
       // Crown, invert (vertical) and sidewall (horizontal).
-      const double crown = field.displacement_at(centre + Tensor<1, 2>({0, a}))[1];
+      const double crown  = field.displacement_at(centre + Tensor<1, 2>({0, a}))[1];
       const double invert = field.displacement_at(centre - Tensor<1, 2>({0, a}))[1];
       const double side   = field.displacement_at(centre + Tensor<1, 2>({a, 0}))[0];
       std::printf("%s: crown %.5e (Kirsch %.5e), invert %.5e, sidewall %.5e (%.5e); %u dofs\n",
-                  interior ? "dug out" : "opening", crown, exact.radial_displacement(a, M_PI / 2), invert, side,
-                  exact.radial_displacement(a, 0), unsigned(field.n_dofs()));
+                  interior ? "dug out" : "opening", crown, exact.radial_displacement(a, M_PI / 2), invert,
+                  side, exact.radial_displacement(a, 0), unsigned(field.n_dofs()));
       const double u_crown = exact.radial_displacement(a, M_PI / 2); // inward: down at the crown
       EXPECT_NEAR(crown, u_crown, 0.02 * std::abs(u_crown));
       EXPECT_NEAR(invert, -u_crown, 0.02 * std::abs(u_crown));

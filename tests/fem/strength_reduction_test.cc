@@ -36,15 +36,14 @@ TEST(StrengthReduction, GriffithsLaneSlopeWithinThreePercent)
   field.fix(2, {0, 1}); // a rough base
   field.setup();
   fem::StrengthReductionSettings settings;
-  settings.first_factor = 1.0;
-  settings.tolerance    = 0.01;
-  const fem::StrengthReductionResult r =
-    fem::strength_reduction<2>(field, {{0, soil}}, Tensor<1, 2>({0, -g}), Point<2>(2 * height, height), settings,
-                               [](const fem::StrengthReductionTrial &t) {
-                                 std::printf("F = %.4f: %s after %u iterations, crest displacement %.3e m\n", t.factor,
-                                             t.stable ? "equilibrium" : "no equilibrium", t.newton_iterations,
-                                             t.displacement);
-                               });
+  settings.first_factor                = 1.0;
+  settings.tolerance                   = 0.01;
+  const fem::StrengthReductionResult r = fem::strength_reduction<2>(
+      field, {{0, soil}}, Tensor<1, 2>({0, -g}), Point<2>(2 * height, height), settings,
+      [](const fem::StrengthReductionTrial &t) {
+        std::printf("F = %.4f: %s after %u iterations, crest displacement %.3e m\n", t.factor,
+                    t.stable ? "equilibrium" : "no equilibrium", t.newton_iterations, t.displacement);
+      });
   std::printf("factor of safety %.3f (stable %.3f, failed %.3f)\n", r.factor_of_safety, r.stable_factor,
               r.failed_factor);
   EXPECT_NEAR(r.factor_of_safety, 1.38, 0.03 * 1.38);

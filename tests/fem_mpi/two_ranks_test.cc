@@ -76,8 +76,9 @@ namespace
   std::vector<double> embankment(MPI_Comm comm)
   {
     const std::vector<double> layers{6, 10};
-    const fem::Zone           top{"top", 1.2e8, 0.3, 1800}, deep{"deep", 4.0e8, 0.3, 2000}, fill{"fill", 2e8, 0.3, 1900};
-    auto                      pulse = [](double t) {
+    const fem::Zone           top{"top", 1.2e8, 0.3, 1800}, deep{"deep", 4.0e8, 0.3, 2000},
+        fill{"fill", 2e8, 0.3, 1900};
+    auto pulse = [](double t) {
       const double s = (t - 0.1) / 0.03;
       return Tensor<1, 2>({std::exp(-s * s), 0});
     };

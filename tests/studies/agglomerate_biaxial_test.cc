@@ -82,8 +82,7 @@ TEST(AgglomerateBiaxial2D, BreakageGrowsWithPressureAndAlongTheLoading)
       ASSERT_GT(rows, 0u) << test; // the header
       cracks.push_back(static_cast<double>(rows - 1));
       const std::string glyphs = read(dir / test / "cracks.vtp");
-      EXPECT_NE(glyphs.find("NumberOfLines=\"" + std::to_string(rows - 1) + "\""), std::string::npos)
-        << test;
+      EXPECT_NE(glyphs.find("NumberOfLines=\"" + std::to_string(rows - 1) + "\""), std::string::npos) << test;
     }
   EXPECT_GT(cracks[0], 0.0);
   EXPECT_NEAR(cracks[1] / cracks[0], broken[1] / broken[0], 1e-9 * broken[1] / broken[0]);
@@ -107,7 +106,7 @@ TEST(AgglomerateBiaxial2D, BreakageGrowsWithPressureAndAlongTheLoading)
       EXPECT_NEAR(rows.back().at("relative breakage Br [-]"), br[i], 1e-9 * (1 + br[i]));
       EXPECT_NEAR(rows.back().at("broken bond fraction [-]"), broken[i], 1e-9);
 
-      const auto curve = all_rows(dir / test / "gradation.csv");
+      const auto                                            curve = all_rows(dir / test / "gradation.csv");
       std::map<int, std::vector<std::pair<double, double>>> curves;
       for (const auto &row : curve)
         curves[static_cast<int>(row.at("curve"))].push_back({row.at("diameter [m]"), row.at("passing [%]")});
@@ -136,9 +135,9 @@ TEST(AgglomerateBiaxial2D, BreakageGrowsWithPressureAndAlongTheLoading)
 TEST(AgglomerateBiaxial2D, OneAndTwoThreadsGiveTheSameHistory)
 {
   const std::map<std::string, std::string> entries = {
-    {"specimen width", "27e-3"},      {"specimen height", "54e-3"},     {"confining pressures", "400e3"},
-    {"maximum stage steps", "1000"},  {"axial strain", "0.001"},        {"axial strain rate", "2"},
-    {"history interval", "20"},       {"bond tensile strength", "0.4e6"}, {"bond cohesion", "0.8e6"}};
+      {"specimen width", "27e-3"},     {"specimen height", "54e-3"},       {"confining pressures", "400e3"},
+      {"maximum stage steps", "1000"}, {"axial strain", "0.001"},          {"axial strain rate", "2"},
+      {"history interval", "20"},      {"bond tensile strength", "0.4e6"}, {"bond cohesion", "0.8e6"}};
   fs::path one, two;
   {
     Threads t(1);
@@ -154,7 +153,8 @@ TEST(AgglomerateBiaxial2D, OneAndTwoThreadsGiveTheSameHistory)
   const auto b = read(two / "confining_400kPa" / "history.csv");
   ASSERT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == b) << "the histories on 1 and 2 threads differ";
-  EXPECT_EQ(read(one / "confining_400kPa" / "gradation.csv"), read(two / "confining_400kPa" / "gradation.csv"));
+  EXPECT_EQ(read(one / "confining_400kPa" / "gradation.csv"),
+            read(two / "confining_400kPa" / "gradation.csv"));
   const auto rows = all_rows(one / "confining_400kPa" / "history.csv");
   ASSERT_GT(rows.size(), 10u);
   EXPECT_GT(rows.back().at("broken bond fraction [-]"), 0.0);
@@ -166,14 +166,14 @@ TEST(AgglomerateBiaxial2D, OneAndTwoThreadsGiveTheSameHistory)
 TEST(AgglomerateBiaxial2D, BadAgglomerateEntriesAreDeckErrors)
 {
   const std::vector<BadEntry> cases = {
-    {{{"pebbles per diameter", "1.5"}}, "pebbles per diameter", "at least 2"},
-    {{{"pebble radius variation", "0.5"}}, "pebble radius variation", "[0, 0.5)"},
-    {{{"bond effective modulus", "0"}}, "bond effective modulus", "positive modulus"},
-    {{{"bond tensile strength", "0"}}, "bond tensile strength", "positive tensile strength"},
-    {{{"bond cohesion", "0"}}, "bond cohesion", "positive cohesion"},
-    {{{"einav minimum size", "5e-3"}}, "einav minimum size", "below the largest grain"},
-    {{{"hardin lower size", "5e-3"}}, "hardin lower size", "below the largest grain"},
-    {{{"confinement", "membrane"}}, "enabled", "membrane"},
+      {{{"pebbles per diameter", "1.5"}}, "pebbles per diameter", "at least 2"},
+      {{{"pebble radius variation", "0.5"}}, "pebble radius variation", "[0, 0.5)"},
+      {{{"bond effective modulus", "0"}}, "bond effective modulus", "positive modulus"},
+      {{{"bond tensile strength", "0"}}, "bond tensile strength", "positive tensile strength"},
+      {{{"bond cohesion", "0"}}, "bond cohesion", "positive cohesion"},
+      {{{"einav minimum size", "5e-3"}}, "einav minimum size", "below the largest grain"},
+      {{{"hardin lower size", "5e-3"}}, "hardin lower size", "below the largest grain"},
+      {{{"confinement", "membrane"}}, "enabled", "membrane"},
   };
   expect_deck_errors(deck_error, "agglomerates_bad_deck", cases, "biaxial / crushing", "deck.in.prm");
   const std::string what = deck_error("agglomerates_bad_method", {{"method", "clumps"}});
@@ -194,7 +194,8 @@ TEST(AgglomerateBiaxial2D, BadAgglomerateEntriesAreDeckErrors)
 // breakage events come back from the checkpoint).
 TEST(AgglomerateBiaxial2D, RestartFromACheckpointRepeatsTheRun)
 {
-  const std::map<std::string, std::string> entries = {{"confining pressures", "400e3"}, {"axial strain", "0.02"}};
+  const std::map<std::string, std::string> entries = {{"confining pressures", "400e3"},
+                                                      {"axial strain", "0.02"}};
   const fs::path                           whole   = run_agglomerates("agglomerates_whole", entries);
 
   const fs::path dir = run_killed_and_restarted(agglomerate_deck, "agglomerates_restarted", entries, "3000");
@@ -214,12 +215,12 @@ TEST(AgglomerateBiaxial2D, SummaryGivesThePebblesTimeStep)
 {
   const std::map<std::string, std::string> short_test = {{"confining pressures", "100e3"},
                                                          {"axial strain", "0.001"}};
-  auto with = short_test;
-  with["enabled"] = "false";
-  const double grains = values(read(run_agglomerates("agglomerates_off", with) / "summary.json"),
-                               "time step [s]").at(0);
-  const double pebbles = values(read(run_agglomerates("agglomerates_step", short_test) / "summary.json"),
-                                "time step [s]").at(0);
+  auto                                     with       = short_test;
+  with["enabled"]                                     = "false";
+  const double grains =
+      values(read(run_agglomerates("agglomerates_off", with) / "summary.json"), "time step [s]").at(0);
+  const double pebbles =
+      values(read(run_agglomerates("agglomerates_step", short_test) / "summary.json"), "time step [s]").at(0);
   EXPECT_GT(pebbles, 0.0);
   EXPECT_LT(pebbles, 0.5 * grains) << "grains " << grains << " s, pebbles " << pebbles << " s";
 }

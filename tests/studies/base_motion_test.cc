@@ -76,13 +76,16 @@ subsection stage settle
 end
 subsection stage shake
   set base motion walls = table
-  set base motion file = )" + record + R"(
+  set base motion file = )" +
+           record + R"(
   set base motion unit = m/s^2
   set base motion baseline = none
-)" + extra + R"(
+)" + extra +
+           R"(
 end
 subsection run
-  set output directory = )" + dir.string() + R"(
+  set output directory = )" +
+           dir.string() + R"(
   set history interval = 50
   set trajectory ids = 1
   set trajectory interval = 50
@@ -102,7 +105,8 @@ end
   {
     const fs::path dir = fresh_dir(name);
     write_pulse(dir / "pulse.csv", amplitude);
-    std::ofstream(dir / "deck.prm") << block_deck(dir, "pulse.csv", "  set duration = " + std::to_string(duration));
+    std::ofstream(dir / "deck.prm") << block_deck(dir, "pulse.csv",
+                                                  "  set duration = " + std::to_string(duration));
     EXPECT_EQ(studies::run_deck((dir / "deck.prm").string()), 0);
     const auto rows  = all_rows(dir / "history.csv");
     const auto track = all_rows(dir / "trajectories.csv");
@@ -151,8 +155,10 @@ TEST(BaseMotion, BlockOnAShakenTableSlidesByNewmarksDisplacement)
   EXPECT_NEAR(slide.table_travel, table_travel(strong, 0.8), 1e-3 * slide.table_travel);
   const double expected = newmark_displacement(strong); // 0.1356 m
   EXPECT_NEAR(expected, 0.1356, 1e-3);
-  EXPECT_NEAR(slide.table_travel - slide.block_travel, expected, 0.01 * expected); // (5 % is the acceptance criterion)
-  std::cout << "sliding block: " << slide.table_travel - slide.block_travel << " m, Newmark " << expected << " m\n";
+  EXPECT_NEAR(slide.table_travel - slide.block_travel, expected,
+              0.01 * expected); // (5 % is the acceptance criterion)
+  std::cout << "sliding block: " << slide.table_travel - slide.block_travel << " m, Newmark " << expected
+            << " m\n";
 
   const double weak  = 0.9 * mu * g;
   const Slide  still = shake("base_motion_weak", weak, 0.6);
@@ -165,9 +171,10 @@ TEST(BaseMotion, BlockOnAShakenTableSlidesByNewmarksDisplacement)
 // base acceleration is the scaled, corrected record (to 1e-6 of its peak).
 TEST(BaseMotion, TableFollowsTheScaledCorrectedRecord)
 {
-  const fs::path dir = fresh_dir("base_motion_record");
+  const fs::path    dir    = fresh_dir("base_motion_record");
   const std::string record = DEMFEM_SOURCE_DIR "/studies/data/ground_motions/elcentro_1940_ns.csv";
-  std::ofstream(dir / "deck.prm") << block_deck(dir, record, "  set base motion peak = 3\n  set duration = 0.5");
+  std::ofstream(dir / "deck.prm") << block_deck(dir, record,
+                                                "  set base motion peak = 3\n  set duration = 0.5");
   // the record in g, scaled to 0.3 g, corrected
   {
     std::string deck = read(dir / "deck.prm");
@@ -179,7 +186,7 @@ TEST(BaseMotion, TableFollowsTheScaledCorrectedRecord)
   }
   ASSERT_EQ(studies::run_deck((dir / "deck.prm").string()), 0);
   const dem::GroundMotion motion(dem::read_acceleration_record(record, "g"), 0.3 * dem::standard_gravity);
-  const auto              rows = all_rows(dir / "history.csv");
+  const auto              rows  = all_rows(dir / "history.csv");
   double                  start = 0, previous = 0, worst_velocity = 0, worst_acceleration = 0, dt = 0;
   bool                    begun = false;
   std::size_t             n     = 0;
@@ -195,7 +202,8 @@ TEST(BaseMotion, TableFollowsTheScaledCorrectedRecord)
         }
       // the table moved from the last row to this one at v(t - dt / 2)
       const double t = rows[k].at("time [s]") - start;
-      const double v = (rows[k].at("table displacement x [m]") - rows[k - 1].at("table displacement x [m]")) / dt;
+      const double v = (rows[k].at("table displacement x [m]") - rows[k - 1].at("table displacement x [m]")) /
+                       dt;
       worst_velocity = std::max(worst_velocity, std::abs(v - motion.velocity(t - dt / 2)));
       if (n > 0)
         {
@@ -221,11 +229,14 @@ TEST(BaseMotion, BadBaseMotionNamesTheKey)
     std::string extra, key, expected;
   };
   const std::vector<Case> cases = {
-    {"  set base motion file = back.csv", "base motion file", "line 4: the time 0.1 does not increase"},
-    {"  set base motion file = missing.csv", "base motion file", "cannot be read"},
-    {"  set base motion file = back.csv\n  set base motion column = a_ew", "base motion file", "no column named 'a_ew'"},
-    {"  set base motion file = back.csv\n  set base motion walls = plinth", "base motion walls", "names of walls"},
-    {"  set base motion file = back.csv\n  set base motion walls =", "base motion walls", "the walls that the base motion"},
+      {"  set base motion file = back.csv", "base motion file", "line 4: the time 0.1 does not increase"},
+      {"  set base motion file = missing.csv", "base motion file", "cannot be read"},
+      {"  set base motion file = back.csv\n  set base motion column = a_ew", "base motion file",
+       "no column named 'a_ew'"},
+      {"  set base motion file = back.csv\n  set base motion walls = plinth", "base motion walls",
+       "names of walls"},
+      {"  set base motion file = back.csv\n  set base motion walls =", "base motion walls",
+       "the walls that the base motion"},
   };
   for (const auto &c : cases)
     {

@@ -16,7 +16,7 @@ namespace
 
   std::string run(const std::string &name, std::map<std::string, std::string> replace)
   {
-    const fs::path dir = fresh_dir(name);
+    const fs::path dir          = fresh_dir(name);
     replace["output directory"] = dir.string();
     write_deck_with(small_deck, dir / "deck.in.prm", replace);
     EXPECT_EQ(studies::run_deck((dir / "deck.in.prm").string()), 0);
@@ -35,8 +35,9 @@ namespace
     EXPECT_NEAR(sigma_fast, sigma_slow, 0.05 * sigma_slow) << fast << slow;
     EXPECT_GT(sigma_slow, 0.1 * 1e6);
     EXPECT_LT(sigma_slow, 1.0 * 1e6);
-    EXPECT_NE(slow.find("\"status\": \"completed: the load fell below the post-peak ratio\""), std::string::npos)
-      << slow;
+    EXPECT_NE(slow.find("\"status\": \"completed: the load fell below the post-peak ratio\""),
+              std::string::npos)
+        << slow;
     return sigma_slow;
   }
 } // namespace
@@ -50,8 +51,8 @@ namespace
 // row per broken bond, and the history's last row counts them.
 TEST(Brazilian2D, SplitsAlongTheLoadingAxisAndIsQuasiStatic)
 {
-  const auto fast = run("brazilian_fast", {{"platen velocity", "0.02"}});
-  const auto slow = run("brazilian_slow", {{"platen velocity", "0.01"}});
+  const auto   fast       = run("brazilian_fast", {{"platen velocity", "0.02"}});
+  const auto   slow       = run("brazilian_slow", {{"platen velocity", "0.01"}});
   const double sigma_slow = expect_quasi_static_split(fast, slow);
   EXPECT_LT(values(slow, "cracks at peak: mean distance from the loading axis / R").at(0), 0.2);
   EXPECT_GT(values(slow, "cracks at peak: share within half a radius of the centre").at(0), 0.5);
@@ -59,9 +60,9 @@ TEST(Brazilian2D, SplitsAlongTheLoadingAxisAndIsQuasiStatic)
   const double tension = values(slow, "tension cracks").at(0), shear = values(slow, "shear cracks").at(0);
   EXPECT_GT(tension, 5 * shear);
   EXPECT_GT(tension, 20.0);
-  const fs::path dir = fs::temp_directory_path() / "demfem_brazilian_slow";
-  std::size_t   rows = 0;
-  std::ifstream cracks(dir / "cracks.csv");
+  const fs::path dir  = fs::temp_directory_path() / "demfem_brazilian_slow";
+  std::size_t    rows = 0;
+  std::ifstream  cracks(dir / "cracks.csv");
   for (std::string line; std::getline(cracks, line);)
     rows += !line.empty() && line[0] != '#';
   EXPECT_EQ(rows, static_cast<std::size_t>(tension + shear) + 1); // and the header
@@ -97,13 +98,16 @@ TEST(Brazilian2D, FirstCracksFormNearTheCentreOfTheFlattenedDisc)
     Threads one(1);
     flattened_one_thread = run("brazilian_first_cracks_1", {});
   }
-  const auto jaws = run("brazilian_jaws", {{"loading", "curved jaws"}});
-  const double from_centre = values(flattened, "first 10 % of the cracks: mean distance from the centre / R").at(0);
+  const auto   jaws = run("brazilian_jaws", {{"loading", "curved jaws"}});
+  const double from_centre =
+      values(flattened, "first 10 % of the cracks: mean distance from the centre / R").at(0);
   EXPECT_LT(from_centre, 0.45) << flattened;
-  EXPECT_LT(values(flattened, "first 10 % of the cracks: mean distance from the loading axis / R").at(0), 0.2);
+  EXPECT_LT(values(flattened, "first 10 % of the cracks: mean distance from the loading axis / R").at(0),
+            0.2);
   EXPECT_LT(values(flattened, "first 10 cracks: mean distance from the centre / R").at(0), 0.55);
   EXPECT_GE(values(flattened, "first 10 % of the cracks: count").at(0), 10.0);
-  const double jaws_from_centre = values(jaws, "first 10 % of the cracks: mean distance from the centre / R").at(0);
+  const double jaws_from_centre =
+      values(jaws, "first 10 % of the cracks: mean distance from the centre / R").at(0);
   EXPECT_GT(jaws_from_centre, from_centre + 0.15) << jaws;
   const fs::path tmp = fs::temp_directory_path();
   EXPECT_EQ(read(tmp / "demfem_brazilian_first_cracks" / "cracks.csv"),
@@ -117,8 +121,8 @@ TEST(Brazilian2D, FirstCracksFormNearTheCentreOfTheFlattenedDisc)
 TEST(Brazilian2D, BadDecksAreRefusedNamingTheKey)
 {
   auto error = [](const std::string &name, const std::map<std::string, std::string> &replace) {
-    const fs::path dir = fresh_dir(name);
-    auto           r   = replace;
+    const fs::path dir    = fresh_dir(name);
+    auto           r      = replace;
     r["output directory"] = dir.string();
     write_deck_with(small_deck, dir / "deck.in.prm", r);
     try
@@ -134,14 +138,20 @@ TEST(Brazilian2D, BadDecksAreRefusedNamingTheKey)
   const auto no_stiffness = error("brazilian_soft", {{"bond effective modulus", "0"}});
   EXPECT_NE(no_stiffness.find("bond effective modulus"), std::string::npos) << no_stiffness;
   // Flats of 16 mm x sin(2.5 deg) = 0.7 mm, narrower than two particles.
-  expect_deck_errors([&](const std::string &name, std::map<std::string, std::string> replace) {
-    return deck_error_in(small_deck, name, std::move(replace));
-  }, "brazilian_bad", {{{{"flattening angle", "5"}}, "flattening angle", "flats at least two particles wide"}},
-                     "brazilian", "deck.in.prm");
-  expect_deck_errors([&](const std::string &name, std::map<std::string, std::string> replace) {
-    return deck_error_in(small_deck_3d, name, std::move(replace));
-  }, "brazilian_bad_3d", {{{{"specimen thickness", "1e-3"}}, "specimen thickness", "at least two particles thick"}},
-                     "brazilian", "deck.in.prm");
+  expect_deck_errors(
+      [&](const std::string &name, std::map<std::string, std::string> replace) {
+        return deck_error_in(small_deck, name, std::move(replace));
+      },
+      "brazilian_bad",
+      {{{{"flattening angle", "5"}}, "flattening angle", "flats at least two particles wide"}}, "brazilian",
+      "deck.in.prm");
+  expect_deck_errors(
+      [&](const std::string &name, std::map<std::string, std::string> replace) {
+        return deck_error_in(small_deck_3d, name, std::move(replace));
+      },
+      "brazilian_bad_3d",
+      {{{{"specimen thickness", "1e-3"}}, "specimen thickness", "at least two particles thick"}}, "brazilian",
+      "deck.in.prm");
 }
 
 // Uniaxial compression of a rectangle of the same bonded material: the test
@@ -155,17 +165,17 @@ TEST(Brazilian2D, BadDecksAreRefusedNamingTheKey)
 // tension cracks.
 TEST(Uniaxial2D, StrongerInCompressionThanInTensionAndQuasiStatic)
 {
-  const fs::path deck = DEMFEM_SOURCE_DIR "/tests/studies/decks/uniaxial_2d_small.prm";
-  auto ucs_run = [&](const std::string &name, const std::string &velocity, const int seed) {
+  const fs::path deck    = DEMFEM_SOURCE_DIR "/tests/studies/decks/uniaxial_2d_small.prm";
+  auto           ucs_run = [&](const std::string &name, const std::string &velocity, const int seed) {
     const fs::path dir = fresh_dir(name);
     write_deck_with(deck, dir / "deck.in.prm",
-                    {{"platen velocity", velocity},
+                              {{"platen velocity", velocity},
                      {"seed", std::to_string(seed)},
                      {"output directory", dir.string()}});
     EXPECT_EQ(studies::run_deck((dir / "deck.in.prm").string()), 0);
     return read(dir / "summary.json");
   };
-  double ucs_fast = 0, ucs_slow = 0;
+  double      ucs_fast = 0, ucs_slow = 0;
   std::string slow, all;
   for (int seed = 1; seed <= 4; ++seed)
     {
@@ -198,19 +208,23 @@ TEST(Uniaxial2D, StrongerInCompressionThanInTensionAndQuasiStatic)
 // velocity (0.04 to 0.02 m/s) changes k 2 F / (pi D t) by less than 5 %.
 TEST(Brazilian3D, SplitsAlongTheLoadingPlaneFromTheCentreAndIsQuasiStatic)
 {
-  const auto fast = read(run_deck_in(small_deck_3d, "brazilian_3d_fast", {}) / "summary.json");
-  const auto slow = read(run_deck_in(small_deck_3d, "brazilian_3d_slow", {{"platen velocity", "0.02"}}) / "summary.json");
+  const auto   fast = read(run_deck_in(small_deck_3d, "brazilian_3d_fast", {}) / "summary.json");
+  const auto   slow = read(run_deck_in(small_deck_3d, "brazilian_3d_slow", {{"platen velocity", "0.02"}}) /
+                           "summary.json");
   const double sigma_slow = expect_quasi_static_split(fast, slow);
   EXPECT_EQ(values(slow, "dimension").at(0), 3.0);
   EXPECT_NEAR(sigma_slow,
-              values(slow, "flattening factor k").at(0) * 2 * values(slow, "peak load [N]").at(0) / (M_PI * 10e-3 * 5e-3),
+              values(slow, "flattening factor k").at(0) * 2 * values(slow, "peak load [N]").at(0) /
+                  (M_PI * 10e-3 * 5e-3),
               1e-6 * sigma_slow);
   EXPECT_LT(values(slow, "cracks at peak: mean distance from the loading axis / R").at(0), 0.25);
   EXPECT_LT(values(slow, "all cracks: mean distance from the loading axis / R").at(0), 0.25);
   for (const auto &summary : {fast, slow})
     {
-      EXPECT_LT(values(summary, "first 10 % of the cracks: mean distance from the centre / R").at(0), 0.45) << summary;
-      EXPECT_LT(values(summary, "first 10 % of the cracks: mean distance from the loading axis / R").at(0), 0.25);
+      EXPECT_LT(values(summary, "first 10 % of the cracks: mean distance from the centre / R").at(0), 0.45)
+          << summary;
+      EXPECT_LT(values(summary, "first 10 % of the cracks: mean distance from the loading axis / R").at(0),
+                0.25);
       EXPECT_GE(values(summary, "first 10 % of the cracks: count").at(0), 10.0);
       EXPECT_GT(values(summary, "cracks at peak: share within half a radius of the centre").at(0), 0.5);
     }
@@ -226,16 +240,19 @@ TEST(Brazilian3D, SplitsAlongTheLoadingPlaneFromTheCentreAndIsQuasiStatic)
 // in the Brazilian test (UCS / sigma_t between 2 and 20).
 TEST(Uniaxial3D, StrongerInCompressionThanInTensionAndQuasiStatic)
 {
-  const fs::path deck = DEMFEM_SOURCE_DIR "/tests/studies/decks/uniaxial_3d_small.prm";
-  const auto fast = read(run_deck_in(deck, "uniaxial_3d_fast", {{"platen velocity", "0.08"}}) / "summary.json");
-  const auto slow = read(run_deck_in(deck, "uniaxial_3d_slow", {}) / "summary.json");
-  const double ucs_fast = values(fast, "uniaxial compressive strength [Pa]").at(0);
-  const double ucs_slow = values(slow, "uniaxial compressive strength [Pa]").at(0);
+  const fs::path deck     = DEMFEM_SOURCE_DIR "/tests/studies/decks/uniaxial_3d_small.prm";
+  const auto     fast     = read(run_deck_in(deck, "uniaxial_3d_fast", {{"platen velocity", "0.08"}}) /
+                                 "summary.json");
+  const auto     slow     = read(run_deck_in(deck, "uniaxial_3d_slow", {}) / "summary.json");
+  const double   ucs_fast = values(fast, "uniaxial compressive strength [Pa]").at(0);
+  const double   ucs_slow = values(slow, "uniaxial compressive strength [Pa]").at(0);
   EXPECT_NEAR(ucs_fast, ucs_slow, 0.05 * ucs_slow) << fast << slow;
   EXPECT_GT(values(slow, "Young's modulus E50 [Pa]").at(0), 0.0);
   EXPECT_GT(values(slow, "tension cracks").at(0), 2 * values(slow, "shear cracks").at(0));
-  const double sigma_t =
-    values(read(run_deck_in(small_deck_3d, "uniaxial_3d_brazilian", {}) / "summary.json"), "tensile strength [Pa]").at(0);
+  const double sigma_t = values(read(run_deck_in(small_deck_3d, "uniaxial_3d_brazilian", {}) /
+                                     "summary.json"),
+                                "tensile strength [Pa]")
+                             .at(0);
   EXPECT_GT(ucs_slow / sigma_t, 2.0);
   EXPECT_LT(ucs_slow / sigma_t, 20.0);
 }

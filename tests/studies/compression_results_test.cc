@@ -17,10 +17,10 @@ namespace
                                          const double phi_p, const double phi_c, const double slope,
                                          const double soft_end = 0.1)
   {
-    auto deviator = [p](const double phi) { return 2 * p * std::sin(phi) / (1 - std::sin(phi)); };
+    auto         deviator = [p](const double phi) { return 2 * p * std::sin(phi) / (1 - std::sin(phi)); };
     const double q_p = deviator(phi_p), q_c = deviator(phi_c), E = q_p / e_p;
     studies::compression::Curves c;
-    double ev = 0, el = 0;
+    double                       ev = 0, el = 0;
     for (int k = 0; k <= 2000; ++k)
       {
         const double e    = 1e-4 * k;
@@ -70,15 +70,15 @@ TEST(CompressionResults, ReadsOffTheClosedForms)
   EXPECT_NEAR(r.final_volumetric_strain, c.volumetric_strain.back(), 1e-15);
   EXPECT_NEAR(r.largest_volumetric_strain, (1 - nu) * e_p, 1e-12);
   // A specimen that contracts to the end has a negative dilatancy angle.
-  const auto loose =
-    studies::compression::analyse(synthetic(p, e_p, nu, 30 * deg, 30 * deg, 0.3, 0.2), 0.1, 0.02);
+  const auto loose = studies::compression::analyse(synthetic(p, e_p, nu, 30 * deg, 30 * deg, 0.3, 0.2), 0.1,
+                                                   0.02);
   EXPECT_NEAR(loose.dilatancy_angle, std::asin(-0.3 / 1.7) / deg, 1e-6);
 }
 
 TEST(CompressionResults, MohrCoulombEnvelopeThroughTheCircles)
 {
   // sigma_1 = sigma_3 N + 2 c sqrt(N), N = (1 + sin phi) / (1 - sin phi).
-  const double phi = 32 * deg, c = 15e3, N = (1 + std::sin(phi)) / (1 - std::sin(phi));
+  const double        phi = 32 * deg, c = 15e3, N = (1 + std::sin(phi)) / (1 - std::sin(phi));
   std::vector<double> s1, s3;
   for (const double s : {100e3, 200e3, 300e3, 400e3})
     {
@@ -100,8 +100,8 @@ TEST(CompressionResults, MohrCoulombEnvelopeThroughTheCircles)
 // accumulated strain.
 TEST(CompressionResults, CyclesOfEllipticLoops)
 {
-  const double q_m = 150e3, q_a = 50e3, e_a = 1e-3, delta = 0.2, drift = 2e-4;
-  const int    rows = 2000, cycles = 3;
+  const double        q_m = 150e3, q_a = 50e3, e_a = 1e-3, delta = 0.2, drift = 2e-4;
+  const int           rows = 2000, cycles = 3;
   std::vector<int>    cycle;
   std::vector<double> q, e, ev;
   for (int c = 1; c <= cycles; ++c)
@@ -122,7 +122,8 @@ TEST(CompressionResults, CyclesOfEllipticLoops)
           EXPECT_NEAR(c.damping_ratio, std::tan(delta) / 2, 5e-5); // tips on the rows
           const double secant = stress ? q_a / (e_a * std::cos(delta)) : q_a * std::cos(delta) / e_a;
           EXPECT_NEAR(c.secant_modulus, secant, 2e-3 * secant);
-          EXPECT_NEAR(c.accumulated_axial_strain, drift * c.cycle + e_a * std::sin(-2 * 3.14159265358979323846 / rows - delta), 1e-12);
+          EXPECT_NEAR(c.accumulated_axial_strain,
+                      drift * c.cycle + e_a * std::sin(-2 * 3.14159265358979323846 / rows - delta), 1e-12);
           EXPECT_NEAR(c.accumulated_volumetric_strain, 0.5 * drift * c.cycle, 1e-15);
           EXPECT_NEAR(c.deviator_maximum, q_m + q_a, 1e-6);
           EXPECT_NEAR(c.deviator_minimum, q_m - q_a, 1e-6);
@@ -131,5 +132,5 @@ TEST(CompressionResults, CyclesOfEllipticLoops)
   // Rows before the first cycle (cycle 0) are not a cycle.
   EXPECT_TRUE(studies::compression::analyse_cycles({0, 0, 0, 0, 0}, {1, 2, 3, 2, 1}, {0, 1, 2, 1, 0},
                                                    {0, 0, 0, 0, 0}, true)
-                .empty());
+                  .empty());
 }

@@ -23,7 +23,7 @@ namespace
   std::string run(const fs::path &source, const std::string &name, std::map<std::string, std::string> replace,
                   const std::string &summary = "summary.json")
   {
-    const fs::path dir = fresh_dir(name);
+    const fs::path dir          = fresh_dir(name);
     replace["output directory"] = dir.string();
     write_deck_with(source, dir / "deck.in.prm", replace);
     EXPECT_EQ(studies::run_deck((dir / "deck.in.prm").string()), 0);
@@ -64,7 +64,8 @@ TEST(Biaxial2D, DenseSpecimenUnderTwoPressures)
   EXPECT_GT(e50[1], e50[0]); // stiffer under more pressure
   // No lag of the servos: over the compression the side walls' stress is
   // the confining pressure on average within 0.2 %.
-  const auto rows = all_rows(fs::temp_directory_path() / "demfem_biaxial_dense" / "confining_300kPa" / "history.csv");
+  const auto rows = all_rows(fs::temp_directory_path() / "demfem_biaxial_dense" / "confining_300kPa" /
+                             "history.csv");
   double     sum = 0, count = 0;
   for (const auto &row : rows)
     if (row.at("axial strain [-]") > 0.004)
@@ -83,12 +84,12 @@ TEST(Biaxial2D, DenseSpecimenUnderTwoPressures)
 // friction angle within 2 degrees.
 TEST(Biaxial2D, DenseAndLooseReachTheSameCriticalState)
 {
-  const auto sweep = run(example_deck, "biaxial_dense_loose",
-                         {{"confining pressures", "100e3"},
-                          {"snapshots per test", "1"},
-                          {"progress interval", "0"},
-                          {"plots", "false"}},
-                         "sweep.json");
+  const auto sweep    = run(example_deck, "biaxial_dense_loose",
+                            {{"confining pressures", "100e3"},
+                             {"snapshots per test", "1"},
+                             {"progress interval", "0"},
+                             {"plots", "false"}},
+                            "sweep.json");
   const auto servo    = values(sweep, "largest confining servo error");
   const auto ev       = values(sweep, "final volumetric strain");
   const auto peak     = values(sweep, "peak deviator stress [Pa]");
@@ -100,11 +101,11 @@ TEST(Biaxial2D, DenseAndLooseReachTheSameCriticalState)
   ASSERT_EQ(phi_cs.size(), 2u) << sweep;
   for (const double e : servo)
     EXPECT_LT(e, 0.01);
-  EXPECT_LT(ev[0], -0.01);                 // dense: dilates
-  EXPECT_LT(critical[0], 0.8 * peak[0]);   // ... and softens
-  EXPECT_GT(ev[1], 0.005);                 // loose: contracts
-  EXPECT_GT(phi_p[0], phi_p[1] + 4);       // the dense peak is higher
-  EXPECT_NEAR(phi_cs[0], phi_cs[1], 2.0);  // the same critical state
+  EXPECT_LT(ev[0], -0.01);                // dense: dilates
+  EXPECT_LT(critical[0], 0.8 * peak[0]);  // ... and softens
+  EXPECT_GT(ev[1], 0.005);                // loose: contracts
+  EXPECT_GT(phi_p[0], phi_p[1] + 4);      // the dense peak is higher
+  EXPECT_NEAR(phi_cs[0], phi_cs[1], 2.0); // the same critical state
 }
 
 // Rolling resistance (rrlinear, rolling friction 0.3) raises the friction
@@ -113,12 +114,15 @@ TEST(Biaxial2D, RollingResistanceRaisesTheFrictionAngle)
 {
   double phi[2] = {0, 0};
   int    k      = 0;
-  for (const auto &[law, mu_r] : std::vector<std::pair<std::string, std::string>>{{"linear", "0"}, {"rrlinear", "0.3"}})
+  for (const auto &[law, mu_r] :
+       std::vector<std::pair<std::string, std::string>>{{"linear", "0"}, {"rrlinear", "0.3"}})
     {
       const auto summary = run(small_deck, "biaxial_rolling_" + law,
-                               {{"contact law", law}, {"rolling friction", mu_r}, {"confining pressures", "100e3"},
+                               {{"contact law", law},
+                                {"rolling friction", mu_r},
+                                {"confining pressures", "100e3"},
                                 {"axial strain", "0.08"}});
-      const auto v = values(summary, "peak friction angle [deg]");
+      const auto v       = values(summary, "peak friction angle [deg]");
       ASSERT_FALSE(v.empty()) << summary;
       phi[k++] = v[0];
     }
@@ -140,7 +144,8 @@ TEST(Triaxial3D, CubicalSpecimenBetweenSixWalls)
   EXPECT_LT(phi[0], 45.0);
   EXPECT_GT(e50[0], 0.0);
   EXPECT_LT(ev[0], 0.0);
-  const auto rows = all_rows(fs::temp_directory_path() / "demfem_triaxial_cube" / "confining_100kPa" / "history.csv");
+  const auto rows = all_rows(fs::temp_directory_path() / "demfem_triaxial_cube" / "confining_100kPa" /
+                             "history.csv");
   ASSERT_GT(rows.size(), 50u);
   double sx = 0, sy = 0, count = 0;
   for (const auto &row : rows)
@@ -150,7 +155,8 @@ TEST(Triaxial3D, CubicalSpecimenBetweenSixWalls)
                              (1 - row.at("axial strain [-]"));
       EXPECT_NEAR(row.at("volumetric strain [-]"), 1 - product, 1e-9);
       EXPECT_NEAR(row.at("deviator stress [Pa]"),
-                  row.at("axial stress [Pa]") - 0.5 * (row.at("lateral stress x [Pa]") + row.at("lateral stress y [Pa]")),
+                  row.at("axial stress [Pa]") -
+                      0.5 * (row.at("lateral stress x [Pa]") + row.at("lateral stress y [Pa]")),
                   1e-6 * row.at("axial stress [Pa]"));
       if (row.at("axial strain [-]") > 0.004)
         {
@@ -174,8 +180,9 @@ TEST(Triaxial3D, CubicalSpecimenBetweenSixWalls)
 // drop of the axial stress, its next largest 0.5 %.)
 TEST(Biaxial2D, FlexibleMembrane)
 {
-  const auto summary = run(small_deck, "biaxial_membrane",
-                           {{"confinement", "membrane"}, {"confining pressures", "100e3"}, {"axial strain", "0.15"}});
+  const auto summary =
+      run(small_deck, "biaxial_membrane",
+          {{"confinement", "membrane"}, {"confining pressures", "100e3"}, {"axial strain", "0.15"}});
   EXPECT_NE(summary.find("\"confinement\": \"membrane\""), std::string::npos) << summary;
   const auto servo   = values(summary, "largest confining servo error");
   const auto escaped = values(summary, "particles outside the membrane at the end");
@@ -187,7 +194,8 @@ TEST(Biaxial2D, FlexibleMembrane)
   EXPECT_GT(phi.at(0), 15.0);
   EXPECT_LT(phi.at(0), 45.0);
   EXPECT_LT(ev.at(0), 0.0);
-  const auto rows = all_rows(fs::temp_directory_path() / "demfem_biaxial_membrane" / "confining_100kPa" / "history.csv");
+  const auto rows = all_rows(fs::temp_directory_path() / "demfem_biaxial_membrane" / "confining_100kPa" /
+                             "history.csv");
   ASSERT_GT(rows.size(), 50u);
   std::size_t off_by_1_percent = 0;
   for (const auto &row : rows)
@@ -200,7 +208,8 @@ TEST(Biaxial2D, FlexibleMembrane)
       EXPECT_NEAR(row.at("lateral stress [Pa]"), 100e3, 0.02 * 100e3);
       off_by_1_percent += std::abs(row.at("lateral stress [Pa]") - 100e3) > 0.01 * 100e3;
     }
-  EXPECT_LE(off_by_1_percent, rows.size() / 100) << "records with the load on the chains off by more than 1 %";
+  EXPECT_LE(off_by_1_percent, rows.size() / 100)
+      << "records with the load on the chains off by more than 1 %";
   EXPECT_LT(rows.back().at("lateral strain [-]"), -0.05); // it bulges
 }
 
@@ -225,7 +234,8 @@ TEST(Triaxial3D, CylindricalSpecimenInARadialServoCylinder)
   EXPECT_LT(phi[0], 45.0);
   EXPECT_LT(ev[0], 0.0);
   EXPECT_LT(servo[0], 0.01);
-  const auto rows = all_rows(fs::temp_directory_path() / "demfem_triaxial_cylinder" / "confining_100kPa" / "history.csv");
+  const auto rows = all_rows(fs::temp_directory_path() / "demfem_triaxial_cylinder" / "confining_100kPa" /
+                             "history.csv");
   ASSERT_GT(rows.size(), 50u);
   for (const auto &row : rows)
     {
@@ -251,18 +261,21 @@ TEST(Triaxial3D, CylindricalSpecimenInARadialServoCylinder)
 // key.
 TEST(Triaxial3D, TrueTriaxialBValueAndPlaneStrain)
 {
-  const fs::path deck = DEMFEM_SOURCE_DIR "/tests/studies/decks/triaxial_3d_small.prm";
-  const auto     b    = run(deck, "triaxial_b", {{"intermediate stress", "b value"}, {"intermediate stress ratio", "0.5"}});
+  const fs::path deck     = DEMFEM_SOURCE_DIR "/tests/studies/decks/triaxial_3d_small.prm";
+  const auto     b        = run(deck, "triaxial_b",
+                                {{"intermediate stress", "b value"}, {"intermediate stress ratio", "0.5"}});
   const auto     measured = values(b, "intermediate stress ratio b at the critical state");
   ASSERT_EQ(measured.size(), 1u) << b;
   EXPECT_NEAR(measured[0], 0.5, 0.02);
-  const auto last = last_row(fs::temp_directory_path() / "demfem_triaxial_b" / "confining_100kPa" / "history.csv");
+  const auto last = last_row(fs::temp_directory_path() / "demfem_triaxial_b" / "confining_100kPa" /
+                             "history.csv");
   EXPECT_GT(last.at("axial stress [Pa]"), last.at("lateral stress y [Pa]"));
   EXPECT_GT(last.at("lateral stress y [Pa]"), 1.2 * last.at("lateral stress x [Pa]"));
 
   const auto plane = run(deck, "triaxial_plane_strain", {{"intermediate stress", "plane strain"}});
   EXPECT_LT(values(plane, "largest confining servo error").at(0), 0.01) << plane;
-  const auto rows = all_rows(fs::temp_directory_path() / "demfem_triaxial_plane_strain" / "confining_100kPa" / "history.csv");
+  const auto rows = all_rows(fs::temp_directory_path() / "demfem_triaxial_plane_strain" / "confining_100kPa" /
+                             "history.csv");
   ASSERT_GT(rows.size(), 50u);
   for (const auto &row : rows)
     EXPECT_EQ(row.at("lateral strain y [-]"), 0.0);
@@ -270,7 +283,9 @@ TEST(Triaxial3D, TrueTriaxialBValueAndPlaneStrain)
 
   const fs::path dir = fresh_dir("triaxial_cylinder_b");
   write_deck_with(deck, dir / "deck.in.prm",
-                  {{"specimen shape", "cylinder"}, {"intermediate stress", "b value"}, {"output directory", dir.string()}});
+                  {{"specimen shape", "cylinder"},
+                   {"intermediate stress", "b value"},
+                   {"output directory", dir.string()}});
   try
     {
       studies::run_deck((dir / "deck.in.prm").string());
@@ -292,14 +307,16 @@ TEST(Triaxial3D, TrueTriaxialBValueAndPlaneStrain)
 // large ones.
 TEST(Biaxial2D, CyclicLoadingPerCycleResults)
 {
-  const std::map<std::string, std::string> common = {
-    {"confining pressures", "100e3"}, {"cycles", "4"}, {"cycle period", "0.02"}};
-  auto with = [&](std::map<std::string, std::string> extra) {
+  const std::map<std::string, std::string> common = {{"confining pressures", "100e3"},
+                                                     {"cycles", "4"},
+                                                     {"cycle period", "0.02"}};
+  auto                                     with   = [&](std::map<std::string, std::string> extra) {
     extra.insert(common.begin(), common.end());
     return extra;
   };
-  const auto stress = run(small_deck, "biaxial_cyclic_stress",
-                          with({{"loading", "cyclic stress"}, {"minimum deviator", "20e3"}, {"maximum deviator", "120e3"}}));
+  const auto stress =
+      run(small_deck, "biaxial_cyclic_stress",
+          with({{"loading", "cyclic stress"}, {"minimum deviator", "20e3"}, {"maximum deviator", "120e3"}}));
   auto cycles = [](const std::string &name) {
     return all_rows(fs::temp_directory_path() / ("demfem_" + name) / "confining_100kPa" / "cycles.csv");
   };
@@ -340,28 +357,26 @@ TEST(Biaxial2D, CyclicLoadingPerCycleResults)
 TEST(Biaxial2D, RestartFromACheckpointRepeatsTheRunBitForBit)
 {
   for (const std::string confinement : {"walls", "membrane"})
-  {
-  SCOPED_TRACE(confinement);
-  const std::map<std::string, std::string> cyclic = {{"confining pressures", "100e3"},
-                                                     {"loading", "cyclic stress"},
-                                                     {"cycles", "3"},
-                                                     {"cycle period", "0.02"},
-                                                     {"minimum deviator", "20e3"},
-                                                     {"maximum deviator", "120e3"},
-                                                     {"confinement", confinement}};
-  run(small_deck, "biaxial_whole_" + confinement, cyclic);
-  const fs::path whole = fs::temp_directory_path() / ("demfem_biaxial_whole_" + confinement);
+    {
+      SCOPED_TRACE(confinement);
+      const std::map<std::string, std::string> cyclic = {
+          {"confining pressures", "100e3"}, {"loading", "cyclic stress"}, {"cycles", "3"},
+          {"cycle period", "0.02"},         {"minimum deviator", "20e3"}, {"maximum deviator", "120e3"},
+          {"confinement", confinement}};
+      run(small_deck, "biaxial_whole_" + confinement, cyclic);
+      const fs::path whole = fs::temp_directory_path() / ("demfem_biaxial_whole_" + confinement);
 
-  // The same run with checkpoints, killed as soon as the first is written.
-  const fs::path dir = run_killed_and_restarted(small_deck, "biaxial_restarted_" + confinement, cyclic, "5000");
-  expect_same_results(whole, dir,
-                      {"confining_100kPa/history.csv", "confining_100kPa/cycles.csv",
-                       "confining_100kPa/fields.csv", "confining_100kPa/particles.xdmf"},
-                      {"secant modulus of the last cycle [Pa]", "damping ratio of the last cycle",
-                       "accumulated axial strain", "largest confining servo error"});
-  for (const auto &entry : fs::directory_iterator(dir)) // done: no model checkpoint is left
-    EXPECT_NE(entry.path().extension(), ".model") << entry.path();
-  }
+      // The same run with checkpoints, killed as soon as the first is written.
+      const fs::path dir = run_killed_and_restarted(small_deck, "biaxial_restarted_" + confinement, cyclic,
+                                                    "5000");
+      expect_same_results(whole, dir,
+                          {"confining_100kPa/history.csv", "confining_100kPa/cycles.csv",
+                           "confining_100kPa/fields.csv", "confining_100kPa/particles.xdmf"},
+                          {"secant modulus of the last cycle [Pa]", "damping ratio of the last cycle",
+                           "accumulated axial strain", "largest confining servo error"});
+      for (const auto &entry : fs::directory_iterator(dir)) // done: no model checkpoint is left
+        EXPECT_NE(entry.path().extension(), ".model") << entry.path();
+    }
 }
 
 // Strain-controlled cycles on the cubical specimen (3D): the platens span
@@ -371,8 +386,8 @@ TEST(Triaxial3D, StrainControlledCycles)
 {
   const fs::path deck = DEMFEM_SOURCE_DIR "/tests/studies/decks/triaxial_3d_small.prm";
   run(deck, "triaxial_cycles", {{"loading", "cyclic strain"}});
-  const auto cycles =
-    all_rows(fs::temp_directory_path() / "demfem_triaxial_cycles" / "confining_100kPa" / "cycles.csv");
+  const auto cycles = all_rows(fs::temp_directory_path() / "demfem_triaxial_cycles" / "confining_100kPa" /
+                               "cycles.csv");
   ASSERT_EQ(cycles.size(), 2u);
   for (const auto &c : cycles)
     {

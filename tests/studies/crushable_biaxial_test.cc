@@ -137,13 +137,13 @@ TEST(CrushableBiaxial2D, MassIsConserved)
   for (const std::string n : {"2", "3"})
     {
       SCOPED_TRACE(n + " fragments per grain");
-      const fs::path dir = run_crushable("crushable_mass_" + n, {{"confining pressures", "400e3"},
-                                                                 {"axial strain", "0.04"},
-                                                                 {"fragments per grain", n}});
-      const auto summary   = read(dir / "summary.json");
-      const auto crushed   = values(summary, "crushed grains");
-      const auto start     = values(summary, "particle mass at the start [kg]");
-      const auto end       = values(summary, "particle mass at the end [kg]");
+      const fs::path dir     = run_crushable("crushable_mass_" + n, {{"confining pressures", "400e3"},
+                                                                     {"axial strain", "0.04"},
+                                                                     {"fragments per grain", n}});
+      const auto     summary = read(dir / "summary.json");
+      const auto     crushed = values(summary, "crushed grains");
+      const auto     start   = values(summary, "particle mass at the start [kg]");
+      const auto     end     = values(summary, "particle mass at the end [kg]");
       ASSERT_EQ(crushed.size(), 1u) << summary;
       ASSERT_EQ(start.size(), 1u);
       ASSERT_EQ(end.size(), 1u);
@@ -162,9 +162,9 @@ TEST(CrushableBiaxial2D, MassIsConserved)
 TEST(CrushableBiaxial2D, OneAndTwoThreadsGiveTheSameHistory)
 {
   const std::map<std::string, std::string> entries = {
-    {"specimen width", "50e-3"},       {"specimen height", "100e-3"},       {"confining pressures", "400e3"},
-    {"maximum stage steps", "3000"},   {"axial strain", "0.004"},           {"axial strain rate", "2"},
-    {"history interval", "20"},        {"characteristic strength", "1e6"}};
+      {"specimen width", "50e-3"},     {"specimen height", "100e-3"},     {"confining pressures", "400e3"},
+      {"maximum stage steps", "3000"}, {"axial strain", "0.004"},         {"axial strain rate", "2"},
+      {"history interval", "20"},      {"characteristic strength", "1e6"}};
   fs::path one, two;
   {
     Threads t(1);
@@ -180,12 +180,14 @@ TEST(CrushableBiaxial2D, OneAndTwoThreadsGiveTheSameHistory)
   const auto b = read(two / "confining_400kPa" / "history.csv");
   ASSERT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == b) << "the histories on 1 and 2 threads differ";
-  EXPECT_EQ(read(one / "confining_400kPa" / "gradation.csv"), read(two / "confining_400kPa" / "gradation.csv"));
+  EXPECT_EQ(read(one / "confining_400kPa" / "gradation.csv"),
+            read(two / "confining_400kPa" / "gradation.csv"));
   EXPECT_EQ(read(one / "summary.json").find("\"crushed grains\": 0,"), std::string::npos);
   const auto rows = all_rows(one / "confining_400kPa" / "history.csv");
   ASSERT_GT(rows.size(), 10u);
   EXPECT_GT(rows.back().at("crushed grains [-]"), 50.0);
-  EXPECT_GT(rows.back().at("crushed grains [-]"), rows[1].at("crushed grains [-]")); // also during the loading
+  EXPECT_GT(rows.back().at("crushed grains [-]"),
+            rows[1].at("crushed grains [-]")); // also during the loading
 }
 
 // Bad crushing entries stop the run before any work, naming the section
@@ -193,15 +195,15 @@ TEST(CrushableBiaxial2D, OneAndTwoThreadsGiveTheSameHistory)
 TEST(CrushableBiaxial2D, BadCrushingEntriesAreDeckErrors)
 {
   const std::vector<BadEntry> cases = {
-    {{{"fragments per grain", "4"}}, "fragments per grain", "2 or 3"},
-    {{{"characteristic strength", "0"}}, "characteristic strength", "positive strength"},
-    {{{"minimum diameter", "0"}}, "minimum diameter", "positive comminution limit"},
-    {{{"minimum diameter", "2e-3"}}, "minimum diameter", "below the largest grain"},
-    {{{"reference diameter", "0"}}, "reference diameter", "positive diameter"},
-    {{{"einav minimum size", "5e-3"}}, "einav minimum size", "below the largest grain"},
-    {{{"hardin lower size", "5e-3"}}, "hardin lower size", "below the largest grain"},
-    {{{"einav fractal dimension", "0"}}, "einav fractal dimension", "(0, 3)"},
-    {{{"confinement", "membrane"}}, "enabled", "membrane"},
+      {{{"fragments per grain", "4"}}, "fragments per grain", "2 or 3"},
+      {{{"characteristic strength", "0"}}, "characteristic strength", "positive strength"},
+      {{{"minimum diameter", "0"}}, "minimum diameter", "positive comminution limit"},
+      {{{"minimum diameter", "2e-3"}}, "minimum diameter", "below the largest grain"},
+      {{{"reference diameter", "0"}}, "reference diameter", "positive diameter"},
+      {{{"einav minimum size", "5e-3"}}, "einav minimum size", "below the largest grain"},
+      {{{"hardin lower size", "5e-3"}}, "hardin lower size", "below the largest grain"},
+      {{{"einav fractal dimension", "0"}}, "einav fractal dimension", "(0, 3)"},
+      {{{"confinement", "membrane"}}, "enabled", "membrane"},
   };
   expect_deck_errors(deck_error, "crushable_bad_deck", cases, "biaxial / crushing", "deck.in.prm");
   // A value that its pattern refuses is reported when the deck is read.
@@ -209,10 +211,10 @@ TEST(CrushableBiaxial2D, BadCrushingEntriesAreDeckErrors)
   EXPECT_NE(what.find("measure"), std::string::npos) << what;
   EXPECT_NE(what.find("von mises"), std::string::npos) << what;
   // Off: the entries are not checked (the default strength, 0, is fine).
-  const fs::path dir = run_crushable("crushable_off", {{"enabled", "false"},
-                                                        {"characteristic strength", "0"},
-                                                        {"confining pressures", "100e3"},
-                                                        {"axial strain", "0.002"}});
+  const fs::path dir     = run_crushable("crushable_off", {{"enabled", "false"},
+                                                           {"characteristic strength", "0"},
+                                                           {"confining pressures", "100e3"},
+                                                           {"axial strain", "0.002"}});
   const auto     summary = read(dir / "summary.json");
   EXPECT_EQ(summary.find("crushed grains"), std::string::npos) << summary;
   EXPECT_EQ(read(dir / "confining_100kPa" / "history.csv").find("relative breakage"), std::string::npos);
@@ -224,7 +226,8 @@ TEST(CrushableBiaxial2D, BadCrushingEntriesAreDeckErrors)
 // count come back from the checkpoint).
 TEST(CrushableBiaxial2D, RestartFromACheckpointRepeatsTheRun)
 {
-  const std::map<std::string, std::string> entries = {{"confining pressures", "400e3"}, {"axial strain", "0.03"}};
+  const std::map<std::string, std::string> entries = {{"confining pressures", "400e3"},
+                                                      {"axial strain", "0.03"}};
   const fs::path                           whole   = run_crushable("crushable_whole", entries);
 
   const fs::path dir = run_killed_and_restarted(crushable_deck, "crushable_restarted", entries, "3000");

@@ -66,7 +66,8 @@ TEST(Deck, EveryStudyDeckReads)
 
 TEST(Deck, OutOfRangeValueNamesFileSectionAndKey)
 {
-  const auto file = write_deck("range.prm", minimal + "subsection simulation\n  set local damping = 1.5\nend\n");
+  const auto file = write_deck("range.prm",
+                               minimal + "subsection simulation\n  set local damping = 1.5\nend\n");
   const auto what = error_of(file);
   EXPECT_NE(what.find(file), std::string::npos) << what;
   EXPECT_NE(what.find("section 'simulation'"), std::string::npos) << what;
@@ -76,7 +77,8 @@ TEST(Deck, OutOfRangeValueNamesFileSectionAndKey)
 
 TEST(Deck, UnknownKeyIsAnError)
 {
-  const auto file = write_deck("unknown.prm", minimal + "subsection simulation\n  set local dampng = 0.5\nend\n");
+  const auto file = write_deck("unknown.prm",
+                               minimal + "subsection simulation\n  set local dampng = 0.5\nend\n");
   const auto what = error_of(file);
   EXPECT_NE(what.find("local dampng"), std::string::npos) << what;
   EXPECT_NE(what.find("section 'simulation'"), std::string::npos) << what;
@@ -84,7 +86,8 @@ TEST(Deck, UnknownKeyIsAnError)
 
 TEST(Deck, WrongVectorLengthSaysWhatWasExpected)
 {
-  const auto file = write_deck("gravity.prm", minimal + "subsection simulation\n  set gravity = 0, 0, -9.81\nend\n");
+  const auto file = write_deck("gravity.prm",
+                               minimal + "subsection simulation\n  set gravity = 0, 0, -9.81\nend\n");
   const auto what = error_of(file);
   EXPECT_NE(what.find(file), std::string::npos) << what;
   EXPECT_NE(what.find("section 'simulation'"), std::string::npos) << what;
@@ -94,7 +97,7 @@ TEST(Deck, WrongVectorLengthSaysWhatWasExpected)
 
 TEST(Deck, UndefinedMaterialNameIsReported)
 {
-  const auto file = write_deck("material.prm", R"(
+  const auto file   = write_deck("material.prm", R"(
 set materials = sand
 subsection particles
   set count = 10
@@ -146,7 +149,7 @@ TEST(Deck, ParameterReferenceInDocsIsCurrent)
   for (const auto &file : fs::directory_iterator(DEMFEM_SOURCE_DIR "/docs/parameters"))
     EXPECT_TRUE(std::any_of(references.begin(), references.end(),
                             [&](const auto &r) { return std::get<2>(r) == file.path().filename().string(); }))
-      << file.path() << " belongs to no study of the registry";
+        << file.path() << " belongs to no study of the registry";
 }
 
 // A compression test names its dimension: biaxial is 2D, triaxial 3D.

@@ -44,12 +44,12 @@ namespace
   std::string run_small(const std::string &velocity, const fs::path &out, const int seed = 1)
   {
     std::string deck = read(small_deck);
-    deck = std::regex_replace(deck, std::regex("set shear velocity *= *[0-9.e-]+"),
-                              "set shear velocity = " + velocity);
-    deck = std::regex_replace(deck, std::regex("subsection direct shear\n"),
-                              "subsection direct shear\n  set seed = " + std::to_string(seed) + "\n");
-    deck = std::regex_replace(deck, std::regex("set output directory *= *[^\n]+"),
-                              "set output directory = " + out.string());
+    deck             = std::regex_replace(deck, std::regex("set shear velocity *= *[0-9.e-]+"),
+                                          "set shear velocity = " + velocity);
+    deck             = std::regex_replace(deck, std::regex("subsection direct shear\n"),
+                                          "subsection direct shear\n  set seed = " + std::to_string(seed) + "\n");
+    deck             = std::regex_replace(deck, std::regex("set output directory *= *[^\n]+"),
+                                          "set output directory = " + out.string());
     fs::remove_all(out);
     fs::create_directories(out);
     const fs::path file = out / "deck.in.prm";
@@ -104,8 +104,8 @@ TEST(DirectShear2D, ServoTrendsAndDilatancy)
   // mean is the lid's stress within 10 %, as above (one circle alone may
   // differ by more in a specimen this small).
   {
-    std::ifstream in(out / "sigma_300kPa" / "history.csv");
-    std::string   line;
+    std::ifstream            in(out / "sigma_300kPa" / "history.csv");
+    std::string              line;
     std::vector<std::string> header, first;
     while (std::getline(in, line) && first.empty())
       {
@@ -123,7 +123,8 @@ TEST(DirectShear2D, ServoTrendsAndDilatancy)
       return it == header.end() ? 0.0 : std::stod(first[it - header.begin()]);
     };
     const double mean = (at("left normal stress [Pa]") + at("middle normal stress [Pa]") +
-                         at("right normal stress [Pa]")) / 3;
+                         at("right normal stress [Pa]")) /
+                        3;
     EXPECT_NEAR(mean, at("normal stress [Pa]"), 0.10 * at("normal stress [Pa]"));
     EXPECT_GT(at("left porosity [-]"), 0.05);
     EXPECT_LT(at("left porosity [-]"), 0.3);
@@ -193,10 +194,10 @@ TEST(DirectShear2D, StrengthIsRateIndependent)
 // its strength grows with the normal stress (textbook chapter 2, 3D test).
 TEST(DirectShear3D, LooseSpecimenContractsAndStrengthGrows)
 {
-  const fs::path out = fs::temp_directory_path() / "demfem_direct_shear_3d_test";
+  const fs::path out  = fs::temp_directory_path() / "demfem_direct_shear_3d_test";
   std::string    deck = read(DEMFEM_SOURCE_DIR "/tests/studies/decks/direct_shear_3d_small.prm");
-  deck = std::regex_replace(deck, std::regex("set output directory *= *[^\n]+"),
-                            "set output directory = " + out.string());
+  deck                = std::regex_replace(deck, std::regex("set output directory *= *[^\n]+"),
+                                           "set output directory = " + out.string());
   fs::remove_all(out);
   fs::create_directories(out);
   std::ofstream(out / "deck.in.prm") << deck;
@@ -213,7 +214,7 @@ TEST(DirectShear3D, LooseSpecimenContractsAndStrengthGrows)
   // mean was 1.9e-5 to 1.2e-4 m, seeds 1-4.)
   for (const auto *name : {"sigma_100kPa", "sigma_300kPa"})
     EXPECT_GT(column_mean(out / name / "history.csv", "vertical displacement [m]"), 0.0)
-      << name << ": the loose specimen should have contracted";
+        << name << ": the loose specimen should have contracted";
 }
 
 // The textbook's comparison of the two ways to make the specimen (Fig. 2-4):
@@ -222,20 +223,21 @@ TEST(DirectShear3D, LooseSpecimenContractsAndStrengthGrows)
 TEST(DirectShear2D, SpecimenMethodsAgree)
 {
   std::string deck = read(small_deck);
-  deck = std::regex_replace(deck, std::regex("set normal stresses *= *[^\n]+"),
-                            "set normal stresses = 100e3");
-  deck = std::regex_replace(deck, std::regex("set shear displacement *= *[^\n]+"),
-                            "set shear displacement = 0.1e-3");
-  std::vector<double> porosity;
+  deck             = std::regex_replace(deck, std::regex("set normal stresses *= *[^\n]+"),
+                                        "set normal stresses = 100e3");
+  deck             = std::regex_replace(deck, std::regex("set shear displacement *= *[^\n]+"),
+                                        "set shear displacement = 0.1e-3");
+  std::vector<double>      porosity;
   std::vector<std::string> gradation;
   for (const std::string method : {"servo compression", "radius expansion"})
     {
-      const fs::path out = fs::temp_directory_path() / ("demfem_ds_method_" + std::to_string(porosity.size()));
+      const fs::path out = fs::temp_directory_path() /
+                           ("demfem_ds_method_" + std::to_string(porosity.size()));
       fs::remove_all(out);
       fs::create_directories(out);
       std::string d = std::regex_replace(deck, std::regex("set output directory *= *[^\n]+"),
                                          "set output directory = " + out.string() +
-                                           "\n  set specimen method = " + method);
+                                             "\n  set specimen method = " + method);
       std::ofstream(out / "deck.in.prm") << d;
       ASSERT_EQ(studies::run_deck((out / "deck.in.prm").string()), 0);
       const auto summary = read(out / "summary.json");
@@ -276,10 +278,11 @@ TEST(DirectShear2D, TestsFromASavedSpecimenRepeatExactly)
   ASSERT_EQ(studies::run_deck((first / "deck.prm").string()), 0);
   ASSERT_TRUE(fs::exists(first / "specimen.checkpoint"));
   std::string deck = read(first / "deck.prm");
-  deck = std::regex_replace(deck, std::regex("subsection direct shear"),
-                            "subsection direct shear\n  set specimen from = " + (first / "specimen.checkpoint").string());
-  deck = std::regex_replace(deck, std::regex("set output directory *= *[^\n]+"),
-                            "set output directory = " + second.string());
+  deck             = std::regex_replace(deck, std::regex("subsection direct shear"),
+                                        "subsection direct shear\n  set specimen from = " +
+                                            (first / "specimen.checkpoint").string());
+  deck             = std::regex_replace(deck, std::regex("set output directory *= *[^\n]+"),
+                                        "set output directory = " + second.string());
   std::ofstream(second / "deck.prm") << deck;
   ASSERT_EQ(studies::run_deck((second / "deck.prm").string()), 0);
   const auto a = read(first / "summary.json"), b = read(second / "summary.json");

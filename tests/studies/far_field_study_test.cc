@@ -17,22 +17,25 @@ namespace
   const fs::path source(DEMFEM_SOURCE_DIR);
 
   /// Run `deck` with `replace` (output in a fresh folder, no figures); the summary.
-  std::string run_with(const std::string &name, const fs::path &deck, std::map<std::string, std::string> replace)
+  std::string run_with(const std::string &name, const fs::path &deck,
+                       std::map<std::string, std::string> replace)
   {
-    const fs::path dir         = fresh_dir(name);
+    const fs::path dir          = fresh_dir(name);
     replace["output directory"] = dir.string();
     replace["plots"]            = "false";
     const fs::path file         = dir / "deck.prm";
     std::string    text         = read(deck);
     if (text.find("set plots") == std::string::npos)
-      text = std::regex_replace(text, std::regex("set output directory"), "set plots = false\n  set output directory");
+      text = std::regex_replace(text, std::regex("set output directory"),
+                                "set plots = false\n  set output directory");
     std::ofstream(dir / "base.prm") << text;
     write_deck_with(dir / "base.prm", file, replace);
     EXPECT_EQ(studies::run_deck(file.string()), 0);
     return read(dir / "summary.json");
   }
 
-  std::string error_of(const std::string &name, const fs::path &deck, std::map<std::string, std::string> replace)
+  std::string error_of(const std::string &name, const fs::path &deck,
+                       std::map<std::string, std::string> replace)
   {
     try
       {
@@ -55,8 +58,9 @@ namespace
 
 TEST(SiteResponse, PulseMatchesTheClosedFormTransferFunction)
 {
-  const std::string s = run_with("site_pulse", source / "studies/site_response/soil_column.prm", {{"duration", "20"}});
-  const double      f = value(s, "first resonance [Hz]"), f_exact = value(s, "closed-form first resonance [Hz]");
+  const std::string s = run_with("site_pulse", source / "studies/site_response/soil_column.prm",
+                                 {{"duration", "20"}});
+  const double f = value(s, "first resonance [Hz]"), f_exact = value(s, "closed-form first resonance [Hz]");
   EXPECT_NEAR(f, f_exact, 0.02 * f_exact);
   EXPECT_NEAR(value(s, "first peak amplification"), value(s, "closed-form first peak amplification"),
               0.05 * value(s, "closed-form first peak amplification"));
@@ -76,13 +80,13 @@ TEST(SiteResponse, AccelerationRecordFromAFile)
       csv << t << "," << -2 * s / 0.04 * std::exp(-s * s) * 0.1 << "\n";
     }
   csv.close();
-  const std::string s = run_with("site_record", source / "studies/site_response/soil_column.prm",
-                                 {{"input motion", "file"},
-                                  {"input file", (dir / "record.csv").string()},
-                                  {"input quantity", "acceleration"},
-                                  {"input is", "outcrop"},
-                                  {"duration", "20"}});
-  const double f_exact = value(s, "closed-form first resonance [Hz]");
+  const std::string s       = run_with("site_record", source / "studies/site_response/soil_column.prm",
+                                       {{"input motion", "file"},
+                                        {"input file", (dir / "record.csv").string()},
+                                        {"input quantity", "acceleration"},
+                                        {"input is", "outcrop"},
+                                        {"duration", "20"}});
+  const double      f_exact = value(s, "closed-form first resonance [Hz]");
   EXPECT_NEAR(value(s, "first resonance [Hz]"), f_exact, 0.02 * f_exact);
   EXPECT_NEAR(value(s, "first peak amplification"), value(s, "closed-form first peak amplification"),
               0.05 * value(s, "closed-form first peak amplification"));
@@ -106,14 +110,14 @@ TEST(Tunnel, PlasticZoneOfAMohrCoulombGround)
   // Kp = (1 + sin phi) / (1 - sin phi) (Salencon, Annales des Ponts et
   // Chaussees 1969; e.g. Brady and Brown, Rock Mechanics for Underground
   // Mining, 2004, section 7.7): 4.18 m for a = 3 m.
-  const std::string s = run_with("tunnel_mohr_coulomb", source / "studies/tunnel_fe/tunnel_kirsch.prm",
-                                 {{"refinements", "2"},
-                                  {"k0", "1"},
-                                  {"vertical stress", "5e6"},
-                                  {"model", "mohr-coulomb"},
-                                  {"release steps", "10"}});
-  const double kp = 3, ccot = 1e6 / std::tan(M_PI / 6);
-  const double rp = 3 * std::pow(2 * (5e6 + ccot) / ((kp + 1) * ccot), 1 / (kp - 1));
+  const std::string s  = run_with("tunnel_mohr_coulomb", source / "studies/tunnel_fe/tunnel_kirsch.prm",
+                                  {{"refinements", "2"},
+                                   {"k0", "1"},
+                                   {"vertical stress", "5e6"},
+                                   {"model", "mohr-coulomb"},
+                                   {"release steps", "10"}});
+  const double      kp = 3, ccot = 1e6 / std::tan(M_PI / 6);
+  const double      rp = 3 * std::pow(2 * (5e6 + ccot) / ((kp + 1) * ccot), 1 / (kp - 1));
   EXPECT_NEAR(value(s, "plastic zone radius at the sidewall [m]"), rp, 0.05 * rp);
   EXPECT_NEAR(value(s, "plastic zone radius at the crown [m]"), rp, 0.05 * rp);
   EXPECT_GT(value(s, "yielding points"), 0);
@@ -128,7 +132,8 @@ TEST(Slope, CoarseMeshFactorOfSafety)
 
 TEST(FarFieldStudies, BadDecksNameTheKey)
 {
-  const auto outer = error_of("tunnel_small", source / "studies/tunnel_fe/tunnel_kirsch.prm", {{"outer radius", "10"}});
+  const auto outer = error_of("tunnel_small", source / "studies/tunnel_fe/tunnel_kirsch.prm",
+                              {{"outer radius", "10"}});
   EXPECT_NE(outer.find("outer radius"), std::string::npos) << outer;
   const auto elastic = error_of("slope_elastic", source / "studies/slope_fe/slope_griffiths_lane.prm",
                                 {{"model", "elastic"}});
@@ -136,17 +141,19 @@ TEST(FarFieldStudies, BadDecksNameTheKey)
   const auto no_file = error_of("site_no_file", source / "studies/site_response/soil_column.prm",
                                 {{"input motion", "file"}});
   EXPECT_NE(no_file.find("input file"), std::string::npos) << no_file;
-  const auto in_3d = error_of("site_3d", source / "studies/site_response/soil_column.prm", {{"dimension", "3"}});
+  const auto in_3d = error_of("site_3d", source / "studies/site_response/soil_column.prm",
+                              {{"dimension", "3"}});
   EXPECT_NE(in_3d.find("dimension"), std::string::npos) << in_3d;
 }
 
 TEST(ShallowTunnel, StagedExcavationSettlesTheSurfaceInATrough)
 {
   // A coarse version of the example deck, released in two stages.
-  const fs::path    deck = source / "studies/shallow_tunnel_fe/shallow_tunnel.prm";
-  const std::map<std::string, std::string> coarse{{"hoop cells", "16"}, {"model width", "60"},
+  const fs::path                           deck = source / "studies/shallow_tunnel_fe/shallow_tunnel.prm";
+  const std::map<std::string, std::string> coarse{{"hoop cells", "16"},
+                                                  {"model width", "60"},
                                                   {"release stages", "0.25, 0.5"}};
-  auto with = [&](std::map<std::string, std::string> more) {
+  auto                                     with = [&](std::map<std::string, std::string> more) {
     more.insert(coarse.begin(), coarse.end());
     return more;
   };
@@ -160,7 +167,8 @@ TEST(ShallowTunnel, StagedExcavationSettlesTheSurfaceInATrough)
   const auto el = all_rows(fs::temp_directory_path() / "demfem_shallow_tunnel_elastic" / "history.csv");
   ASSERT_EQ(el.size(), 2u);
   for (const char *key : {"surface settlement [m]", "crown displacement [m]", "sidewall displacement [m]"})
-    EXPECT_NEAR(el[1].at(key), 2 * el[0].at(key), 2e-5 * std::abs(el[1].at(key))) << key; // 6 digits in the CSV
+    EXPECT_NEAR(el[1].at(key), 2 * el[0].at(key), 2e-5 * std::abs(el[1].at(key)))
+        << key; // 6 digits in the CSV
   EXPECT_EQ(el[1].at("yielding points [-]"), 0);
   // Mohr-Coulomb: yielding, more settlement than the elastic ground, growing
   // with the release; the trough is deepest above the axis.
@@ -192,8 +200,10 @@ TEST(ShallowTunnel, StagedExcavationSettlesTheSurfaceInATrough)
 TEST(ShallowTunnel, BadDecksNameTheKey)
 {
   const fs::path deck = source / "studies/shallow_tunnel_fe/shallow_tunnel.prm";
-  for (const auto &[key, bad] : std::map<std::string, std::string>{
-         {"axis depth", "2.5"}, {"hoop cells", "30"}, {"release stages", "0.5, 0.25"}, {"model depth", "20"}})
+  for (const auto &[key, bad] : std::map<std::string, std::string>{{"axis depth", "2.5"},
+                                                                   {"hoop cells", "30"},
+                                                                   {"release stages", "0.5, 0.25"},
+                                                                   {"model depth", "20"}})
     {
       const auto e = error_of("shallow_tunnel_bad", deck, {{key, bad}});
       EXPECT_NE(e.find(key), std::string::npos) << key << ": " << e;
@@ -203,20 +213,23 @@ TEST(ShallowTunnel, BadDecksNameTheKey)
 TEST(Embankment, FreeFieldMatchesTheLayeredGroundAndTheCrestAmplifies)
 {
   // Undamped (radiation into the rock only) and coarse (6 Hz), 12 s.
-  const std::string s = run_with("embankment_pulse", source / "studies/embankment_seismic/embankment.prm",
-                                 {{"damping ratio", "0"}, {"maximum frequency", "6"}, {"duration", "12"},
-                                  {"field outputs", "0"}});
+  const std::string s = run_with(
+      "embankment_pulse", source / "studies/embankment_seismic/embankment.prm",
+      {{"damping ratio", "0"}, {"maximum frequency", "6"}, {"duration", "12"}, {"field outputs", "0"}});
   // The free-field column against the closed-form transfer function of the
   // two layers on rock (Kramer 1996, 7.2.1.5).
   const double f1 = value(s, "closed-form first resonance [Hz]");
   EXPECT_NEAR(value(s, "free-field first resonance [Hz]"), f1, 0.02 * f1);
-  EXPECT_NEAR(value(s, "free-field first peak amplification"), value(s, "closed-form first peak amplification"),
+  EXPECT_NEAR(value(s, "free-field first peak amplification"),
+              value(s, "closed-form first peak amplification"),
               0.05 * value(s, "closed-form first peak amplification"));
   // Far from the embankment the model moves as the free field.
-  EXPECT_NEAR(value(s, "model side first peak amplification"), value(s, "free-field first peak amplification"),
+  EXPECT_NEAR(value(s, "model side first peak amplification"),
+              value(s, "free-field first peak amplification"),
               0.05 * value(s, "free-field first peak amplification"));
   // The embankment amplifies the motion at its crest beyond the free field.
-  EXPECT_GT(value(s, "crest first peak amplification"), 1.2 * value(s, "model side first peak amplification"));
+  EXPECT_GT(value(s, "crest first peak amplification"),
+            1.2 * value(s, "model side first peak amplification"));
   EXPECT_GT(value(s, "crest peak acceleration [m/s^2]"), value(s, "free-field peak acceleration [m/s^2]"));
   const auto bad = error_of("embankment_bad", source / "studies/embankment_seismic/embankment.prm",
                             {{"layer densities", "1800"}});

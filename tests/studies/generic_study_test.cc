@@ -6,8 +6,8 @@
 
 #include <cmath>
 #include <filesystem>
-#include <map>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -29,7 +29,8 @@ end
 subsection simulation
   set gravity = 0, -9.81
   set local damping = 0.7
-)" + extra_simulation + R"(
+)" + extra_simulation +
+           R"(
 end
 subsection material grain
   set normal stiffness = 1e6
@@ -52,7 +53,8 @@ subsection run
   set end time = 0
   set target unbalanced ratio = 1e-4
   set maximum steps = 200000
-  set output directory = )" + dir.string() + R"(
+  set output directory = )" +
+           dir.string() + R"(
   set trajectory ids = 1, 2
   set progress interval = 0
 end
@@ -93,11 +95,11 @@ TEST(GenericStudy, SettledPileRestsItsWeightOnTheFloor)
 
   // Static equilibrium: the walls carry the whole weight M g (per metre of
   // thickness in 2D), once the unbalanced ratio is small.
-  const auto   at    = summary.find("\"particle mass [kg]\": ");
+  const auto at = summary.find("\"particle mass [kg]\": ");
   ASSERT_NE(at, std::string::npos) << summary;
-  const double mass  = std::stod(summary.substr(at + 21));
-  const auto   row   = last_row(dir / "history.csv");
-  const double load  = row.at("box bottom force y [N]") + row.at("box left force y [N]") +
+  const double mass = std::stod(summary.substr(at + 21));
+  const auto   row  = last_row(dir / "history.csv");
+  const double load = row.at("box bottom force y [N]") + row.at("box left force y [N]") +
                       row.at("box right force y [N]") + row.at("box top force y [N]");
   EXPECT_NEAR(load, -mass * 9.81, 2e-3 * mass * 9.81);
   EXPECT_LT(row.at("unbalanced ratio [-]"), 1e-4);
@@ -152,7 +154,8 @@ subsection particles
 end
 subsection run
   set end time = 0.002
-  set output directory = )" + dir.string() + R"(
+  set output directory = )" + dir.string() +
+                             R"(
   set trajectory ids = 7, 9
   set trajectory interval = 1000000
   set progress interval = 0
@@ -160,8 +163,8 @@ end
 )";
   ASSERT_EQ(studies::run_deck(deck.string()), 0);
   // Last two rows of the trajectories: ids 7 and 9 with their x velocities.
-  std::ifstream in(dir / "trajectories.csv");
-  std::string   line;
+  std::ifstream            in(dir / "trajectories.csv");
+  std::string              line;
   std::vector<std::string> rows;
   while (std::getline(in, line))
     if (!line.empty() && line[0] != '#')
@@ -193,7 +196,8 @@ set materials = grain, steel
 set walls = box
 set stages = isotropic, compression
 subsection simulation
-  set contact law = )" + law + R"(
+  set contact law = )" +
+           law + R"(
   set gravity = 0, 0
   set local damping = 0.7
 end
@@ -202,7 +206,8 @@ subsection material grain
   set normal stiffness = 1e7
   set shear stiffness = 1e7
   set friction = 0.5
-  set rolling friction = )" + rolling_friction + R"(
+  set rolling friction = )" +
+           rolling_friction + R"(
 end
 subsection material steel
   set normal stiffness = 1e7
@@ -239,7 +244,8 @@ subsection stage compression
 end
 subsection run
   set history interval = 200
-  set output directory = )" + dir.string() + R"(
+  set output directory = )" +
+           dir.string() + R"(
   set progress interval = 0
 end
 )";
@@ -279,19 +285,16 @@ TEST(GenericStudy, StagedBiaxialCompressionFromTheDeck)
   std::ofstream(deck) << biaxial_deck(dir);
   ASSERT_EQ(studies::run_deck(deck.string()), 0);
   const auto summary = read(dir / "summary.json");
-  EXPECT_NE(summary.find("\"end\": \"reached the target unbalanced ratio\""), std::string::npos)
-    << summary;
+  EXPECT_NE(summary.find("\"end\": \"reached the target unbalanced ratio\""), std::string::npos) << summary;
   EXPECT_NE(summary.find("\"end\": \"reached the stage's strain\""), std::string::npos) << summary;
 
   const auto rows = all_rows(dir / "history.csv");
   ASSERT_GT(rows.size(), 10u);
   const auto width = biaxial_width, height = biaxial_height;
-  auto lateral = [&](const std::map<std::string, double> &r) {
+  auto       lateral = [&](const std::map<std::string, double> &r) {
     return r.at("box right force x [N]") / height(r);
   };
-  auto axial = [&](const std::map<std::string, double> &r) {
-    return r.at("box top force y [N]") / width(r);
-  };
+  auto axial = [&](const std::map<std::string, double> &r) { return r.at("box top force y [N]") / width(r); };
   // End of stage 1: the last row of stage 1, all four walls at 50 kPa.
   std::size_t end_1 = 0;
   while (end_1 + 1 < rows.size() && rows[end_1 + 1].at("stage [-]") == 1)
@@ -348,12 +351,14 @@ subsection particles
 end
 subsection run
   set end time = 0.005
-  set output directory = )" + dir.string() + R"(
+  set output directory = )" +
+           dir.string() + R"(
   set progress interval = 0
 end
 subsection sweep
   set entry = particles/count
-  set values = )" + values + R"(
+  set values = )" +
+           values + R"(
 end
 )";
   }
@@ -372,8 +377,7 @@ TEST(GenericStudy, SweepRunsOncePerValue)
        std::vector<std::pair<std::string, int>>{{"1_12", 12}, {"2_25", 25}, {"3_40", 40}})
     {
       const auto summary = read(dir / "out" / folder / "summary.json");
-      EXPECT_NE(summary.find("\"particles\": " + std::to_string(count) + ","), std::string::npos)
-        << summary;
+      EXPECT_NE(summary.find("\"particles\": " + std::to_string(count) + ","), std::string::npos) << summary;
       EXPECT_NE(sweep.find("\"folder\": \"" + folder + "\""), std::string::npos) << sweep;
       EXPECT_TRUE(fs::exists(dir / "out" / folder / "history.csv"));
     }
@@ -474,7 +478,8 @@ subsection run
   set end time = 0
   set target unbalanced ratio = 1e-3
   set maximum steps = 100000
-  set output directory = )" + dir.string() + R"(
+  set output directory = )" + dir.string() +
+                             R"(
   set progress interval = 0
 end
 )";
@@ -548,25 +553,26 @@ subsection stage isotropic
 end
 subsection run
   set history interval = 1000
-  set output directory = )" + dir.string() + R"(
+  set output directory = )" + dir.string() +
+                             R"(
   set progress interval = 0
 end
 )";
   ASSERT_EQ(studies::run_deck(deck.string()), 0);
   const auto summary = read(dir / "summary.json");
-  EXPECT_NE(summary.find("\"end\": \"reached the target unbalanced ratio\""), std::string::npos)
-    << summary;
-  const auto   last  = last_row(dir / "history.csv");
-  auto         width = [&](const std::string &lower, const std::string &upper, const char *axis) {
+  EXPECT_NE(summary.find("\"end\": \"reached the target unbalanced ratio\""), std::string::npos) << summary;
+  const auto last  = last_row(dir / "history.csv");
+  auto       width = [&](const std::string &lower, const std::string &upper, const char *axis) {
     return 12e-3 + last.at("box " + upper + " displacement " + axis + " [m]") -
            last.at("box " + lower + " displacement " + axis + " [m]");
   };
-  const double box   = width("left", "right", "x") * width("front", "back", "y") *
-                     width("bottom", "top", "z");
+  const double box = width("left", "right", "x") * width("front", "back", "y") * width("bottom", "top", "z");
   const double scale = 4.0 / 3.0 * 3.14159265358979 * std::pow(11e-3, 3) / box;
   for (const char *axis : {"x", "y", "z"})
     {
-      const std::string wall = std::string("box ") + (axis[0] == 'x' ? "right" : axis[0] == 'y' ? "back" : "top");
+      const std::string wall = std::string("box ") + (axis[0] == 'x'   ? "right"
+                                                      : axis[0] == 'y' ? "back"
+                                                                       : "top");
       EXPECT_NEAR(last.at(wall + " servo stress [Pa]"), 100e3, 0.006 * 100e3) << wall;
       const double region = scale * last.at(std::string("all stress ") + axis + axis + " [Pa]");
       EXPECT_NEAR(region, 100e3, 0.01 * 100e3) << axis;
@@ -580,8 +586,8 @@ TEST(GenericStudy, RollingResistanceRaisesTheBiaxialStrength)
 {
   double peak[2] = {0, 0};
   int    k       = 0;
-  for (const auto &[law, mu_r] : std::vector<std::pair<std::string, std::string>>{
-         {"linear", "0"}, {"rrlinear", "0.3"}})
+  for (const auto &[law, mu_r] :
+       std::vector<std::pair<std::string, std::string>>{{"linear", "0"}, {"rrlinear", "0.3"}})
     {
       const auto dir = fresh_dir("generic_rolling_" + law);
       std::ofstream(dir / "biaxial.prm") << biaxial_deck(dir, law, mu_r);
@@ -601,20 +607,22 @@ TEST(GenericStudy, RollingResistanceRaisesTheBiaxialStrength)
 // platens' distance less the wall overlaps; measured 0.6 %).
 TEST(GenericStudy, StrainRateControlledPlatens)
 {
-  const auto  dir  = fresh_dir("generic_strain_rate");
-  std::string deck = biaxial_deck(dir);
+  const auto        dir     = fresh_dir("generic_strain_rate");
+  std::string       deck    = biaxial_deck(dir);
   const std::string platens = "  set wall velocities = box top: 0, -0.0025; box bottom: 0, 0.0025\n"
                               "  set strain walls = box top, box bottom\n  set strain = 0.04\n";
   const auto        at      = deck.find(platens);
   ASSERT_NE(at, std::string::npos);
   const double rate = 5, duration = std::log(1 / (1 - 0.03)) / rate;
-  deck.replace(at, platens.size(), "  set strain rate walls = box top, box bottom\n  set strain rate = 5\n"
-                                   "  set duration = " + std::to_string(duration) + "\n");
+  deck.replace(at, platens.size(),
+               "  set strain rate walls = box top, box bottom\n  set strain rate = 5\n"
+               "  set duration = " +
+                   std::to_string(duration) + "\n");
   std::ofstream(dir / "rate.prm") << deck;
   ASSERT_EQ(studies::run_deck((dir / "rate.prm").string()), 0);
-  const auto rows = all_rows(dir / "history.csv");
-  const auto height = biaxial_height;
-  std::size_t end_1 = 0;
+  const auto  rows   = all_rows(dir / "history.csv");
+  const auto  height = biaxial_height;
+  std::size_t end_1  = 0;
   while (end_1 + 1 < rows.size() && rows[end_1 + 1].at("stage [-]") == 1)
     ++end_1;
   const double log_strain = std::log(height(rows[end_1]) / height(rows.back()));
@@ -748,7 +756,8 @@ subsection stage rest
   set maximum steps = 10
 end
 subsection run
-  set output directory = )" + dir.string() + R"(
+  set output directory = )" +
+           dir.string() + R"(
   set history interval = 10
   set progress interval = 0
 end
@@ -825,9 +834,10 @@ TEST(GenericStudy, BadStageBondsNameTheKey)
       }
     return std::string();
   };
-  expect_deck_errors(error_of, "generic_bonds_bad",
-                     {{{{"bond region", "right"}}, "bond region", "the name of a region of the deck ('left')"},
-                      {{{"bond materials", "rock, clay"}}, "bond materials", "names of materials"},
-                      {{{"bond effective modulus", "0"}}, "bond effective modulus", "a positive modulus"}},
-                     "stage left", "bad.prm");
+  expect_deck_errors(
+      error_of, "generic_bonds_bad",
+      {{{{"bond region", "right"}}, "bond region", "the name of a region of the deck ('left')"},
+       {{{"bond materials", "rock, clay"}}, "bond materials", "names of materials"},
+       {{{"bond effective modulus", "0"}}, "bond effective modulus", "a positive modulus"}},
+      "stage left", "bad.prm");
 }

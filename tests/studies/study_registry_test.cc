@@ -41,7 +41,8 @@ namespace
     std::string name = study + "_" + std::to_string(dim) + "d.prm";
     std::replace(name.begin(), name.end(), ' ', '_');
     const fs::path file = dir / name;
-    std::ofstream(file) << "set study = " << study << "\nset dimension = " << dim << "\nset materials = sand\n";
+    std::ofstream(file) << "set study = " << study << "\nset dimension = " << dim
+                        << "\nset materials = sand\n";
     return file.string();
   }
 } // namespace
@@ -121,8 +122,8 @@ TEST(StudyRegistry, StudyOfAnotherDimensionIsRefusedWithTheStudiesThatFit)
           EXPECT_NE(what.find(file), std::string::npos) << what;
           EXPECT_NE(what.find("key 'dimension'"), std::string::npos) << what;
           EXPECT_NE(what.find("2D for the " + study + " study"), std::string::npos) << what;
-          EXPECT_NE(what.find("'triaxial'"), std::string::npos) << what;         // runs in 3D
-          EXPECT_EQ(what.find("'site response'"), std::string::npos) << what;    // does not
+          EXPECT_NE(what.find("'triaxial'"), std::string::npos) << what;      // runs in 3D
+          EXPECT_EQ(what.find("'site response'"), std::string::npos) << what; // does not
         }
     }
 }
@@ -139,7 +140,7 @@ TEST(StudyRegistry, CommandLineListsEveryStudy)
 {
   const std::string help = output_of("--help"), list = output_of("list-studies"),
                     references = output_of("list-studies --references");
-  std::size_t       lines = 0;
+  std::size_t lines            = 0;
   for (const auto &entry : studies::study_registry())
     {
       SCOPED_TRACE(entry.name);
@@ -148,9 +149,10 @@ TEST(StudyRegistry, CommandLineListsEveryStudy)
       EXPECT_NE(list.find(entry.summary), std::string::npos) << list;
       for (const int dim : entry.dimensions())
         {
-          EXPECT_NE(references.find(entry.name + "\t" + std::to_string(dim) + "\t" + entry.reference_file(dim)),
+          EXPECT_NE(references.find(entry.name + "\t" + std::to_string(dim) + "\t" +
+                                    entry.reference_file(dim)),
                     std::string::npos)
-            << references;
+              << references;
           ++lines;
         }
       // print-parameters picks the study's own dimension when it has one only

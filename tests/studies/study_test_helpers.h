@@ -85,7 +85,7 @@ namespace study_test
   {
     std::vector<double> out;
     const std::regex    re("\"" + std::regex_replace(key, std::regex(R"([\[\]^$.|?*+(){}\\])"), R"(\$&)") +
-                        "\": ([-+0-9.eE]+)");
+                           "\": ([-+0-9.eE]+)");
     for (auto it = std::sregex_iterator(json.begin(), json.end(), re); it != std::sregex_iterator(); ++it)
       out.push_back(std::stod((*it)[1]));
     return out;
@@ -121,7 +121,7 @@ namespace study_test
     posix_spawn_file_actions_t quiet;
     posix_spawn_file_actions_init(&quiet);
     posix_spawn_file_actions_addopen(&quiet, 1, "/dev/null", O_WRONLY, 0);
-    pid_t child = 0;
+    pid_t     child   = 0;
     const int spawned = posix_spawn(&child, executable.c_str(), &quiet, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&quiet);
     if (spawned != 0)
@@ -151,14 +151,16 @@ namespace study_test
   }
   /// Run `deck` with entries replaced (`write_deck_with`) into a fresh folder
   /// demfem_NAME, expecting success; the folder.
-  inline fs::path run_deck_in(const fs::path &deck, const std::string &name, std::map<std::string, std::string> replace)
+  inline fs::path run_deck_in(const fs::path &deck, const std::string &name,
+                              std::map<std::string, std::string> replace)
   {
     const fs::path dir          = fresh_dir(name);
     replace["output directory"] = dir.string();
     write_deck_with(deck, dir / "deck.in.prm", replace);
     const int code = studies::run_deck((dir / "deck.in.prm").string());
     if (code != 0)
-      throw std::runtime_error("the deck " + (dir / "deck.in.prm").string() + " ended with " + std::to_string(code));
+      throw std::runtime_error("the deck " + (dir / "deck.in.prm").string() + " ended with " +
+                               std::to_string(code));
     return dir;
   }
 
@@ -212,8 +214,9 @@ namespace study_test
   /// Every case's error (from `error_of(name, replace)`) names the deck file
   /// `file`, `section`, the key and what was expected.
   inline void expect_deck_errors(
-    const std::function<std::string(const std::string &, std::map<std::string, std::string>)> &error_of,
-    const std::string &name, const std::vector<BadEntry> &cases, const std::string &section, const std::string &file)
+      const std::function<std::string(const std::string &, std::map<std::string, std::string>)> &error_of,
+      const std::string &name, const std::vector<BadEntry> &cases, const std::string &section,
+      const std::string &file)
   {
     for (const auto &c : cases)
       {
@@ -234,7 +237,7 @@ namespace study_test
   /// killed at a checkpoint, or the restart failed or did not say it restarted.
   inline fs::path run_killed_and_restarted(const fs::path &deck, const std::string &name,
                                            std::map<std::string, std::string> entries,
-                                           const std::string &interval)
+                                           const std::string                 &interval)
   {
     const fs::path dir             = fresh_dir(name);
     entries["output directory"]    = dir.string();

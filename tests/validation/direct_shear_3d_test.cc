@@ -18,7 +18,8 @@ TEST(DirectShear3DFullSize, MeasurementSpheresAgreeWithTheLid)
                    {"output directory", dir.string()}});
   {
     // No figures: append to the deck's section.
-    std::ofstream(dir / "deck.in.prm", std::ios::app) << "subsection direct shear\n  set plots = false\nend\n";
+    std::ofstream(dir / "deck.in.prm", std::ios::app)
+        << "subsection direct shear\n  set plots = false\nend\n";
   }
   ASSERT_EQ(studies::run_deck((dir / "deck.in.prm").string()), 0);
   const auto summary = read(dir / "summary.json");
