@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -311,6 +312,17 @@ namespace dem
     std::size_t replace_by_fragments(const std::vector<std::size_t> &parents, unsigned int n_fragments,
                                      const std::vector<Vector<dim>> &axes = {});
 
+    /**
+     * Remove the free particles of local index in `indices` (PFC's ball
+     * delete: an assembly cut to a profile, a tunnel dug out). The others keep
+     * their state, their order, the shear history of their contacts and their
+     * bonds; the removed ones' contacts and bonds go. After initialize(), the
+     * neighbour lists are rebuilt and an automatic time step chosen again at
+     * once. Returns the mass removed [kg]. Throws std::invalid_argument for a
+     * pebble of a clump or an index out of range or given twice.
+     */
+    double remove_particles(const std::vector<std::size_t> &indices);
+
     /// Mass of all bodies, free particles and clumps [kg].
     double total_mass() const;
 
@@ -395,6 +407,21 @@ namespace dem
     double        unbalanced_ratio_ = 0, mean_contact_force_ = 0;
     double        strain_energy_ = 0, bond_strain_energy_ = 0;
     EnergyAccount accumulated_;
+    /// old_to_new of a removal: a removed particle.
+    static constexpr std::uint32_t removed_particle = std::numeric_limits<std::uint32_t>::max();
+    /// The indices of the particles kept when `removed_indices` go, in order,
+    /// and each particle's new index (removed_particle for those that go);
+    /// throws std::invalid_argument (naming `caller`) for a pebble of a clump
+    /// or an index out of range or given twice.
+    std::vector<std::uint32_t> kept_particles(const std::vector<std::size_t> &removed_indices,
+                                              const std::string              &caller,
+                                              std::vector<std::uint32_t>     &old_to_new) const;
+    /// Keep the shear history of the kept particles' contacts for the rebuild
+    /// that follows a removal (after initialize()).
+    void carry_kept_history(const std::vector<std::uint32_t> &old_to_new);
+    /// After particles were removed or added by a method of this class:
+    /// rebuild at once (after initialize()), or forget the carried history.
+    void particle_set_changed();
     /// Shear history of the contacts a replace_by_fragments() keeps, for the
     /// rebuild that follows it (keys in the new particle indices).
     std::vector<CarriedHistory<dim>> carried_pair_history_, carried_wall_history_;

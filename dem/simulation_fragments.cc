@@ -9,26 +9,113 @@
 namespace dem
 {
   template <int dim>
+  std::vector<std::uint32_t> Simulation<dim>::kept_particles(const std::vector<std::size_t> &removed_indices,
+                                                             const std::string              &caller,
+                                                             std::vector<std::uint32_t>     &old_to_new) const
+  {
+    const std::size_t n = particles.size();
+    old_to_new.assign(n, 0);
+    for (const auto p : removed_indices)
+      {
+        if (p >= n || old_to_new[p] == removed_particle)
+          throw std::invalid_argument(caller + ": an index is out of range or given twice");
+        if (particles.in_clump(p))
+          throw std::invalid_argument(caller + ": particle id " + std::to_string(particles.id[p]) +
+                                      " is a pebble of a clump");
+        old_to_new[p] = removed_particle;
+      }
+    std::vector<std::uint32_t> kept;
+    kept.reserve(n);
+    for (std::size_t i = 0; i < n; ++i)
+      if (old_to_new[i] != removed_particle)
+        {
+          old_to_new[i] = static_cast<std::uint32_t>(kept.size());
+          kept.push_back(static_cast<std::uint32_t>(i));
+        }
+    return kept;
+  }
+
+  template <int dim>
+  void Simulation<dim>::carry_kept_history(const std::vector<std::uint32_t> &old_to_new)
+  {
+    // The shear history of the contacts between kept particles and of their
+    // wall contacts, in the new indices (kept particles keep their order).
+    if (!initialized_)
+      return;
+    carried_pair_history_.clear();
+    for (std::size_t k = 0; k < contacts_.size(); ++k)
+      {
+        const std::uint32_t i = old_to_new[contacts_.pairs.row_of[k]];
+        const std::uint32_t j = old_to_new[contacts_.pairs.column[k]];
+        if (!contacts_.touching[k] || i == removed_particle || j == removed_particle)
+          continue;
+        carried_pair_history_.push_back(
+            {contact_key(std::min(i, j), std::max(i, j)), contacts_.shear_force[k],
+             contacts_.with_rolling ? contacts_.rolling_moment[k] : Rotation<dim>::Zero()});
+      }
+    carried_wall_history_.clear();
+    for (std::size_t k = 0; k < wall_contacts_.size(); ++k)
+      {
+        const std::uint32_t i = old_to_new[wall_contacts_.particle[k]];
+        if (!wall_contacts_.touching[k] || i == removed_particle)
+          continue;
+        carried_wall_history_.push_back(
+            {contact_key(i, wall_contacts_.wall[k]), wall_contacts_.shear_force[k],
+             wall_contacts_.with_rolling ? wall_contacts_.rolling_moment[k] : Rotation<dim>::Zero()});
+      }
+    const auto by_key = [](const auto &a, const auto &b) { return a.key < b.key; };
+    std::sort(carried_pair_history_.begin(), carried_pair_history_.end(), by_key);
+    std::sort(carried_wall_history_.begin(), carried_wall_history_.end(), by_key);
+  }
+
+  template <int dim>
+  void Simulation<dim>::particle_set_changed()
+  {
+    if (initialized_)
+      {
+        // The set of particles changed: find bonds and pebbles by id, carry
+        // the kept contacts' history, and choose the time step again.
+        contacts_.invalidate();
+        rebuild();
+        // rebuild() chooses the step again only once the run has started.
+        if (settings_.time_step <= 0)
+          choose_time_step();
+      }
+    else
+      {
+        carried_pair_history_.clear();
+        carried_wall_history_.clear();
+      }
+  }
+
+  template <int dim>
+  double Simulation<dim>::remove_particles(const std::vector<std::size_t> &indices)
+  {
+    std::vector<std::uint32_t> old_to_new;
+    const auto                 kept = kept_particles(indices, "remove_particles", old_to_new);
+    if (indices.empty())
+      return 0;
+    double mass = 0;
+    for (const auto i : indices)
+      mass += particles.mass[i];
+    carry_kept_history(old_to_new);
+    particles.permute(kept);
+    if (!clumps.empty())
+      link_pebbles(); // pebbles moved in the arrays
+    particle_set_changed();
+    return mass;
+  }
+
+  template <int dim>
   std::size_t Simulation<dim>::replace_by_fragments(const std::vector<std::size_t> &parents,
                                                     const unsigned int              n_fragments,
                                                     const std::vector<Vector<dim>> &axes)
   {
-    const std::size_t n = particles.size();
     if (!axes.empty() && axes.size() != parents.size())
       throw std::invalid_argument("replace_by_fragments: one axis per parent, or none");
     fragment_pattern<dim>(n_fragments, Vector<dim>::UnitX()); // checks the count
-    constexpr std::uint32_t    removed = std::numeric_limits<std::uint32_t>::max();
-    std::vector<std::uint32_t> old_to_new(n, 0);
-    for (const auto p : parents)
-      {
-        if (p >= n || old_to_new[p] == removed)
-          throw std::invalid_argument("replace_by_fragments: a parent index is out of range or "
-                                      "given twice");
-        if (particles.in_clump(p))
-          throw std::invalid_argument("replace_by_fragments: particle id " + std::to_string(particles.id[p]) +
-                                      " is a pebble of a clump");
-        old_to_new[p] = removed;
-      }
+    std::vector<std::uint32_t> old_to_new;
+    const auto                 kept = kept_particles(parents, "replace_by_fragments", old_to_new);
     if (parents.empty())
       return 0;
 
@@ -39,44 +126,7 @@ namespace dem
     std::sort(order.begin(), order.end(), [&](const std::size_t a, const std::size_t b) {
       return particles.id[parents[a]] < particles.id[parents[b]];
     });
-    std::vector<std::uint32_t> kept;
-    kept.reserve(n);
-    for (std::size_t i = 0; i < n; ++i)
-      if (old_to_new[i] != removed)
-        {
-          old_to_new[i] = static_cast<std::uint32_t>(kept.size());
-          kept.push_back(static_cast<std::uint32_t>(i));
-        }
-
-    // The shear history of the contacts between kept particles and of their
-    // wall contacts, in the new indices (kept particles keep their order).
-    if (initialized_)
-      {
-        carried_pair_history_.clear();
-        for (std::size_t k = 0; k < contacts_.size(); ++k)
-          {
-            const std::uint32_t i = old_to_new[contacts_.pairs.row_of[k]];
-            const std::uint32_t j = old_to_new[contacts_.pairs.column[k]];
-            if (!contacts_.touching[k] || i == removed || j == removed)
-              continue;
-            carried_pair_history_.push_back(
-                {contact_key(std::min(i, j), std::max(i, j)), contacts_.shear_force[k],
-                 contacts_.with_rolling ? contacts_.rolling_moment[k] : Rotation<dim>::Zero()});
-          }
-        carried_wall_history_.clear();
-        for (std::size_t k = 0; k < wall_contacts_.size(); ++k)
-          {
-            const std::uint32_t i = old_to_new[wall_contacts_.particle[k]];
-            if (!wall_contacts_.touching[k] || i == removed)
-              continue;
-            carried_wall_history_.push_back(
-                {contact_key(i, wall_contacts_.wall[k]), wall_contacts_.shear_force[k],
-                 wall_contacts_.with_rolling ? wall_contacts_.rolling_moment[k] : Rotation<dim>::Zero()});
-          }
-        const auto by_key = [](const auto &a, const auto &b) { return a.key < b.key; };
-        std::sort(carried_pair_history_.begin(), carried_pair_history_.end(), by_key);
-        std::sort(carried_wall_history_.begin(), carried_wall_history_.end(), by_key);
-      }
+    carry_kept_history(old_to_new);
 
     std::uint64_t next_id = 0;
     for (const auto id : particles.id)
@@ -119,24 +169,12 @@ namespace dem
           }
       }
 
-    if (initialized_)
-      {
-        // The set of particles changed: find bonds and pebbles by id, carry
-        // the kept contacts' history, and choose the time step again.
-        contacts_.invalidate();
-        rebuild();
-        // rebuild() chooses the step again only once the run has started.
-        if (settings_.time_step <= 0)
-          choose_time_step();
-      }
-    else
-      {
-        carried_pair_history_.clear();
-        carried_wall_history_.clear();
-      }
+    particle_set_changed();
     return made;
   }
 
+  template double      Simulation<2>::remove_particles(const std::vector<std::size_t> &);
+  template double      Simulation<3>::remove_particles(const std::vector<std::size_t> &);
   template std::size_t Simulation<2>::replace_by_fragments(const std::vector<std::size_t> &, unsigned int,
                                                            const std::vector<Vector<2>> &);
   template std::size_t Simulation<3>::replace_by_fragments(const std::vector<std::size_t> &, unsigned int,

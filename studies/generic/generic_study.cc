@@ -647,7 +647,8 @@ namespace studies
       std::string name, reason;
       std::size_t steps;
       double      end_time, servo_error;
-      std::size_t bonds_installed;
+      std::size_t bonds_installed, particles_deleted;
+      double      mass_deleted;
     };
     // The cracks so far (every broken bond, and glyphs for ParaView).
     auto write_cracks = [&] {
@@ -676,6 +677,9 @@ namespace studies
             if (stage.bonds)
               std::cout << ": " << control.bonds_installed() << " " << stage.bonds->model
                         << " bonds installed";
+            if (control.particles_deleted() > 0)
+              std::cout << ": " << control.particles_deleted() << " particles deleted ("
+                        << control.mass_deleted() << " kg), " << sim.particles.size() << " left";
             std::cout << "\n";
             std::string reason;
             while ((reason = control.finished(sim)).empty() || sim.n_steps() == first_step)
@@ -697,7 +701,8 @@ namespace studies
             snapshot();
             write_cracks();
             stage_results.push_back({stage.name, reason, sim.n_steps() - first_step, sim.time(),
-                                     control.servo_error(), control.bonds_installed()});
+                                     control.servo_error(), control.bonds_installed(),
+                                     control.particles_deleted(), control.mass_deleted()});
             std::cout << "stage '" << stage.name << "': " << reason << " after " << sim.n_steps() - first_step
                       << " steps, t = " << sim.time() << " s\n";
             message = "stage '" + stage.name + "' " + reason;
@@ -758,7 +763,9 @@ namespace studies
              << ", \"end\": " << std::quoted(r.reason) << ", \"steps\": " << r.steps
              << ", \"end time [s]\": " << json_number(r.end_time)
              << ", \"largest servo error at the end\": " << json_number(r.servo_error)
-             << ", \"bonds installed\": " << r.bonds_installed << "}";
+             << ", \"bonds installed\": " << r.bonds_installed
+             << ", \"particles deleted\": " << r.particles_deleted
+             << ", \"mass deleted [kg]\": " << json_number(r.mass_deleted) << "}";
       }
     json << (stage_results.empty() ? "" : "\n  ") << "]\n}\n";
     dem::io::write_file_atomically(out + "/summary.json", json.str());

@@ -178,6 +178,28 @@ namespace studies
       return {n, std::abs(area_vector.dot(f->unit_normal))};
     }
 
+    /// A polygon entry: empty, or at least three points.
+    std::vector<dem::Vector<2>> read_polygon(const Deck &deck, const std::string &key)
+    {
+      const auto points = deck.get_points<2>(key);
+      if (!points.empty() && points.size() < 3)
+        deck.fail(key, "at least three points 'x, y; x, y; x, y' around the polygon, or nothing");
+      return points;
+    }
+
+    /// True if p lies inside the polygon (even-odd rule of a ray along +x).
+    bool inside(const std::vector<dem::Vector<2>> &polygon, const dem::Vector<2> &p)
+    {
+      bool in = false;
+      for (std::size_t k = 0, l = polygon.size() - 1; k < polygon.size(); l = k++)
+        {
+          const auto &a = polygon[k], &b = polygon[l];
+          if ((a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]))
+            in = !in;
+        }
+      return in;
+    }
+
     /// The stage's base motion entries, checked, into `s`.
     template <int dim>
     void read_base_motion(const Deck &deck, const WallNames &walls, Stage<dim> &s)
@@ -252,6 +274,15 @@ namespace studies
                      "Gravity from the start of the stage; empty: unchanged.");
         deck.declare("local damping", "", Anything(), "-",
                      "Local damping coefficient from the start of the stage; empty: unchanged.");
+        const std::string plane = dim == 2 ? "x, y" : "x, z (extruded along y)";
+        deck.declare("delete outside", "", points_pattern(2, 0, 100000), "m",
+                     "Delete the particles whose centres lie outside this polygon at the start of the "
+                     "stage (PFC's ball delete: an assembly cut to the profile of a slope or a dam), as "
+                     "points '" +
+                         plane + "; ...' in order around it; empty: none.");
+        deck.declare("delete inside", "", points_pattern(2, 0, 100000), "m",
+                     "Delete the particles whose centres lie inside this polygon at the start of the "
+                     "stage (a tunnel dug out), points as for 'delete outside'; empty: none.");
         deck.declare("base motion walls", "", Anything(), "",
                      "Walls shaken together by the base motion of 'base motion file' from the start "
                      "of the stage, like a shaking table (a deck wall's name moves all the walls it "
@@ -350,6 +381,8 @@ namespace studies
               deck.fail("local damping", "one coefficient in [0, 1), or nothing");
             s.local_damping = v[0];
           }
+        s.delete_outside = read_polygon(deck, "delete outside");
+        s.delete_inside  = read_polygon(deck, "delete inside");
         read_base_motion(deck, walls, s);
         s.duration        = deck.get_double("duration");
         s.steps           = static_cast<std::size_t>(deck.get_integer("maximum steps"));
@@ -421,6 +454,7 @@ namespace studies
       }
     for (const auto &[w, v] : stage.velocities)
       sim.walls[w].velocity = v;
+    delete_particles(sim);
     if (stage.gravity || stage.local_damping)
       {
         auto settings = sim.settings();
@@ -504,6 +538,34 @@ namespace studies
     for (auto &rate : strain_rates_)
       rate.update(sim);
     drive_base(sim);
+  }
+
+  template <int dim>
+  void StageControl<dim>::delete_particles(dem::Simulation<dim> &sim)
+  {
+    particles_deleted_ = 0;
+    mass_deleted_      = 0;
+    const auto &out = stage_->delete_outside, &in = stage_->delete_inside;
+    if (out.empty() && in.empty())
+      return;
+    std::vector<std::size_t> doomed;
+    for (std::size_t i = 0; i < sim.particles.size(); ++i)
+      {
+        const dem::Vector<2> x(sim.particles.position[i][0], sim.particles.position[i][dim - 1]);
+        if ((!out.empty() && !inside(out, x)) || (!in.empty() && inside(in, x)))
+          doomed.push_back(i);
+      }
+    try
+      {
+        mass_deleted_ = sim.remove_particles(doomed);
+      }
+    catch (const std::invalid_argument &e)
+      {
+        throw DeckError("stage '" + stage_->name +
+                        "': the particles of 'delete outside' and 'delete inside' " + "cannot be deleted (" +
+                        e.what() + "; clumps are not deleted)");
+      }
+    particles_deleted_ = doomed.size();
   }
 
   template <int dim>

@@ -47,6 +47,11 @@ namespace studies
     double                          strain_rate = 0;
     std::optional<dem::Vector<dim>> gravity;
     std::optional<double>           local_damping;
+    /// Particles deleted at the start of the stage (PFC's ball delete): those
+    /// whose centres lie outside the polygon `delete_outside` and those inside
+    /// `delete_inside` (empty: none). The polygons lie in the plane of the
+    /// first and the last axis (x, y in 2D; x, z in 3D, extruded along y).
+    std::vector<dem::Vector<2>> delete_outside, delete_inside;
     /// Walls shaken together by a base motion (a shaking table) from the
     /// start of the stage: each moves at base_motion->velocity(t) along
     /// base_motion_direction, t the record's time.
@@ -98,6 +103,10 @@ namespace studies
     /// Bonds the stage installed at its start.
     std::size_t bonds_installed() const { return bonds_installed_; }
 
+    /// Particles the stage deleted at its start, and their mass [kg].
+    std::size_t particles_deleted() const { return particles_deleted_; }
+    double      mass_deleted() const { return mass_deleted_; }
+
     /// Drive the stage's servos and its base motion (call at the end of each step).
     void update(dem::Simulation<dim> &sim);
 
@@ -114,6 +123,8 @@ namespace studies
     const Stage<dim> *stage() const { return stage_; }
 
   private:
+    /// Delete the particles of the stage's polygons (begin()).
+    void delete_particles(dem::Simulation<dim> &sim);
     /// The base motion's walls moved at its velocity over the next step.
     void drive_base(dem::Simulation<dim> &sim) const;
 
@@ -124,9 +135,11 @@ namespace studies
     /// Walls under servo or strain-rate control: they stop when the stage ends.
     std::vector<std::size_t>      driven_walls_;
     std::vector<dem::Vector<dim>> start_displacement_;
-    double                        start_time_      = 0;
-    std::size_t                   start_step_      = 0;
-    double                        start_length_    = 0;
-    std::size_t                   bonds_installed_ = 0;
+    double                        start_time_        = 0;
+    std::size_t                   start_step_        = 0;
+    double                        start_length_      = 0;
+    std::size_t                   bonds_installed_   = 0;
+    std::size_t                   particles_deleted_ = 0;
+    double                        mass_deleted_      = 0;
   };
 } // namespace studies

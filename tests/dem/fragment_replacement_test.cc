@@ -72,16 +72,8 @@ namespace
     const int     n_side  = dim == 2 ? 16 : 6;
     const double  spacing = 2 * radius - overlap;
     std::uint64_t id      = 1;
-    for (int a = 0; a < n_side; ++a)
-      for (int b = 0; b < n_side; ++b)
-        for (int c = 0; c < (dim == 2 ? 1 : n_side); ++c)
-          {
-            const int   k[3] = {a, b, c};
-            Vector<dim> x;
-            for (int d = 0; d < dim; ++d)
-              x[d] = radius - overlap + k[d] * spacing;
-            sim.particles.add(x, radius, 2630, 0, id++);
-          }
+    for (const auto &x : lattice_sites<dim>(n_side, radius - overlap, spacing))
+      sim.particles.add(x, radius, 2630, 0, id++);
     const double upper = 2 * (radius - overlap) + (n_side - 1) * spacing;
     sim.walls          = box_walls<dim>(Vector<dim>::Zero(), Vector<dim>::Constant(upper), 0);
     sim.initialize();

@@ -7,6 +7,7 @@
 #include <omp.h>
 
 #include <string>
+#include <vector>
 
 namespace dem::testing
 {
@@ -59,6 +60,26 @@ namespace dem::testing
                    walls::make_convex_facet(
                        {Vector<3>(-h, -h, 0), Vector<3>(h, -h, 0), Vector<3>(h, h, 0), Vector<3>(-h, h, 0)}),
                    Vector<3>::Zero(), material);
+  }
+
+  /// The centres of a square (2D) or cubic (3D) lattice of n_side sites per
+  /// side, `first` from the origin along each axis and `spacing` apart, in
+  /// order of the axes (the last varying fastest).
+  template <int dim>
+  std::vector<Vector<dim>> lattice_sites(const int n_side, const double first, const double spacing)
+  {
+    std::vector<Vector<dim>> sites;
+    for (int a = 0; a < n_side; ++a)
+      for (int b = 0; b < n_side; ++b)
+        for (int c = 0; c < (dim == 2 ? 1 : n_side); ++c)
+          {
+            const int   k[3] = {a, b, c};
+            Vector<dim> x;
+            for (int d = 0; d < dim; ++d)
+              x[d] = first + k[d] * spacing;
+            sites.push_back(x);
+          }
+    return sites;
   }
 
   /// The vertical axis: y in 2D, z in 3D.

@@ -244,15 +244,7 @@ TEST(BaseMotion, BadBaseMotionNamesTheKey)
       std::string deck = block_deck(dir, "", c.extra);
       deck.replace(deck.find("  set base motion file = \n"), 26, "");
       std::ofstream(dir / "deck.prm") << deck;
-      std::string what;
-      try
-        {
-          studies::run_deck((dir / "deck.prm").string());
-        }
-      catch (const studies::DeckError &e)
-        {
-          what = e.what();
-        }
+      const std::string what = deck_file_error(dir / "deck.prm");
       EXPECT_NE(what.find("section 'stage shake'"), std::string::npos) << what;
       EXPECT_NE(what.find("key '" + c.key + "'"), std::string::npos) << what;
       EXPECT_NE(what.find(c.expected), std::string::npos) << what;

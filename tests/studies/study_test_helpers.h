@@ -164,6 +164,20 @@ namespace study_test
     return dir;
   }
 
+  /// The message of the DeckError that running the deck file `deck` gives ("" if none).
+  inline std::string deck_file_error(const fs::path &deck)
+  {
+    try
+      {
+        studies::run_deck(deck.string());
+      }
+    catch (const studies::DeckError &e)
+      {
+        return e.what();
+      }
+    return "";
+  }
+
   /// The message of the DeckError that `deck` with entries replaced gives
   /// ("" if none).
   inline std::string deck_error_in(const fs::path &deck, const std::string &name,
@@ -172,15 +186,7 @@ namespace study_test
     const fs::path dir          = fresh_dir(name);
     replace["output directory"] = dir.string();
     write_deck_with(deck, dir / "deck.in.prm", replace);
-    try
-      {
-        studies::run_deck((dir / "deck.in.prm").string());
-      }
-    catch (const studies::DeckError &e)
-      {
-        return e.what();
-      }
-    return "";
+    return deck_file_error(dir / "deck.in.prm");
   }
 
   /// Sets the OpenMP thread count for a scope.
