@@ -318,8 +318,9 @@ namespace dem
      * their state, their order, the shear history of their contacts and their
      * bonds; the removed ones' contacts and bonds go. After initialize(), the
      * neighbour lists are rebuilt and an automatic time step chosen again at
-     * once. Returns the mass removed [kg]. Throws std::invalid_argument for a
-     * pebble of a clump or an index out of range or given twice.
+     * once. Returns the mass removed [kg]. Throws std::invalid_argument, and
+     * changes nothing, for a pebble of a clump, an index out of range or given
+     * twice, or the removal of every particle after initialize().
      */
     double remove_particles(const std::vector<std::size_t> &indices);
 

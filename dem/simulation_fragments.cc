@@ -95,6 +95,8 @@ namespace dem
     const auto                 kept = kept_particles(indices, "remove_particles", old_to_new);
     if (indices.empty())
       return 0;
+    if (kept.empty() && initialized_)
+      throw std::invalid_argument("remove_particles: every particle would go (a model needs one)");
     double mass = 0;
     for (const auto i : indices)
       mass += particles.mass[i];

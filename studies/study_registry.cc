@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <iomanip>
+#include <sstream>
 
 namespace studies
 {
@@ -99,8 +100,12 @@ namespace studies
     for (const auto &entry : study_registry())
       width = std::max(width, entry.name.size());
     for (const auto &entry : study_registry())
-      out << std::left << std::setw(static_cast<int>(width) + 2) << entry.name << std::setw(8)
-          << entry.dimensions_text() << "  " << entry.summary << "\n";
+      {
+        std::ostringstream line; // (the caller's stream keeps its format flags)
+        line << std::left << std::setw(static_cast<int>(width) + 2) << entry.name << std::setw(8)
+             << entry.dimensions_text() << "  " << entry.summary << "\n";
+        out << line.str();
+      }
   }
 
   void print_reference_list(std::ostream &out)

@@ -78,7 +78,9 @@ namespace studies
     setup.names.stages    = first.get_names("stages");
     setup.dimension       = static_cast<int>(first.get_integer("dimension"));
     setup.study           = first.get("study");
-    loaded.entry          = find_study(setup.study); // the pattern admits registered names only
+    loaded.entry          = find_study(setup.study);
+    if (!loaded.entry) // (the deck's pattern admits the registered names only)
+      first.fail("study", "one of " + study_names(", ", "'"));
     if (!loaded.entry->run(setup.dimension))
       first.fail("dimension", loaded.entry->dimensions_text() + " for the " + setup.study +
                                   " study (studies in " + std::to_string(setup.dimension) +

@@ -64,19 +64,24 @@ namespace dem
     while (std::getline(in, line))
       {
         ++number;
-        if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos)
+        const auto start = line.find_first_not_of(" \t\r");
+        if (start == std::string::npos || line[start] == '#')
           continue;
         const auto cells = cells_of(line);
         double     t = 0, a = 0;
         if (first)
           {
+            // A header names the columns: none of its cells is a number.
             first            = false;
-            const bool names = !number_of(cells[0], t);
+            const bool names = std::none_of(cells.begin(), cells.end(),
+                                            [&](const std::string &c) { return number_of(c, a); });
             if (!column.empty())
               {
                 const auto it = std::find(cells.begin(), cells.end(), column);
                 if (!names || it == cells.end())
                   fail("no column named '" + column + "' in the header");
+                if (it == cells.begin())
+                  fail("'" + column + "' is the time column (the first), not an acceleration");
                 used = static_cast<std::size_t>(it - cells.begin());
               }
             if (names)

@@ -19,8 +19,9 @@ namespace dem
   };
 
   /**
-   * Read an acceleration record from a CSV file. Lines starting with '#' are
-   * comments; the first other line is a header if its cells are not numbers.
+   * Read an acceleration record from a CSV file. Lines starting with '#'
+   * (after blanks) are comments; the first other line is a header if none of
+   * its cells is a number.
    * Time is the first column; the acceleration is the column named `column`
    * in the header, or the second column when `column` is empty. `unit` is "g"
    * (multiplied by standard_gravity) or "m/s^2". Throws std::runtime_error

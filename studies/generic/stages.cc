@@ -210,9 +210,22 @@ namespace studies
       const std::string file = deck.get_path("base motion file");
       if (s.base_motion_walls.empty())
         {
-          if (!file.empty())
+          if (!file.empty() || !deck.get("base motion column").empty() ||
+              deck.get_double("base motion peak") != 0)
             deck.fail("base motion walls", "the walls that the base motion of 'base motion file' moves");
           return;
+        }
+      // A wall is driven by one thing at a time.
+      for (const auto w : s.base_motion_walls)
+        {
+          const auto is_w = [w](const auto &entry) { return entry.first == w; };
+          if (std::any_of(s.velocities.begin(), s.velocities.end(), is_w) ||
+              std::any_of(s.servos.begin(), s.servos.end(), is_w) ||
+              std::find(s.strain_rate_walls.begin(), s.strain_rate_walls.end(), w) !=
+                  s.strain_rate_walls.end())
+            deck.fail("base motion walls",
+                      "walls that the stage's 'wall velocities', 'servos' and 'strain rate "
+                      "walls' do not also drive");
         }
       if (file.empty())
         deck.fail("base motion file", "an acceleration record (CSV) for the base motion walls");
@@ -549,22 +562,22 @@ namespace studies
     if (out.empty() && in.empty())
       return;
     std::vector<std::size_t> doomed;
+    const std::string        where = "stage '" + stage_->name + "', 'delete outside' and 'delete inside': ";
     for (std::size_t i = 0; i < sim.particles.size(); ++i)
       {
         const dem::Vector<2> x(sim.particles.position[i][0], sim.particles.position[i][dim - 1]);
         if ((!out.empty() && !inside(out, x)) || (!in.empty() && inside(in, x)))
-          doomed.push_back(i);
+          {
+            if (sim.particles.in_clump(i))
+              throw DeckError(where + "particle id " + std::to_string(sim.particles.id[i]) +
+                              " is a pebble of a clump (clumps are not deleted)");
+            doomed.push_back(i);
+          }
       }
-    try
-      {
-        mass_deleted_ = sim.remove_particles(doomed);
-      }
-    catch (const std::invalid_argument &e)
-      {
-        throw DeckError("stage '" + stage_->name +
-                        "': the particles of 'delete outside' and 'delete inside' " + "cannot be deleted (" +
-                        e.what() + "; clumps are not deleted)");
-      }
+    if (!doomed.empty() && doomed.size() == sim.particles.size())
+      throw DeckError(where + "the polygons delete all " + std::to_string(doomed.size()) +
+                      " particles (their points are " + (dim == 2 ? "x, y" : "x, z") + ")");
+    mass_deleted_      = sim.remove_particles(doomed);
     particles_deleted_ = doomed.size();
   }
 

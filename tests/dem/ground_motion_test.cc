@@ -135,7 +135,7 @@ TEST(GroundMotion, VelocityDifferencedOverAStepIsTheAccelerationOfTheRecord)
 
 TEST(GroundMotion, ColumnsAndUnitsAreChosenByName)
 {
-  const auto file = record_file("two.csv", "# a record\ntime,a_ns,a_ew\n0,0.1,1\n0.5,0.2,2\n1,0.1,3\n");
+  const auto file = record_file("two.csv", "  # a record\ntime,a_ns,a_ew\n0,0.1,1\n0.5,0.2,2\n1,0.1,3\n");
   const auto ns   = dem::read_acceleration_record(file, "g");
   const auto ew   = dem::read_acceleration_record(file, "m/s^2", "a_ew");
   EXPECT_EQ(ns.time, (std::vector<double>{0, 0.5, 1}));
@@ -159,6 +159,8 @@ TEST(GroundMotion, BadRecordsNameTheFileAndTheLine)
       {"nan.csv", "time,a\n0,0.1\n0.02,nan\n", "", "line 3: the acceleration 'nan' is not a finite number"},
       {"text.csv", "time,a\n0,0.1\n0.0x2,1\n", "", "line 3: the time '0.0x2' is not a finite number"},
       {"column.csv", "time,a_ns\n0,0.1\n1,0.2\n", "a_ew", "line 1: no column named 'a_ew'"},
+      {"time.csv", "time,a_ns\n0,0.1\n1,0.2\n", "time", "line 1: 'time' is the time column"},
+      {"first.csv", "0.0x2,1\n0.1,2\n0.2,3\n", "", "line 1: the time '0.0x2' is not a finite number"},
       {"one.csv", "# only one\ntime,a\n0,0.1\n", "", "expected at least two samples"},
       {"empty.csv", "", "", "expected at least two samples"},
   };

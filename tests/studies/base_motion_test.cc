@@ -201,7 +201,7 @@ TEST(BaseMotion, TableFollowsTheScaledCorrectedRecord)
           begun = true;
         }
       // the table moved from the last row to this one at v(t - dt / 2)
-      const double t = rows[k].at("time [s]") - start;
+      const double t = motion.start_time() + rows[k].at("time [s]") - start; // the record's time
       const double v = (rows[k].at("table displacement x [m]") - rows[k - 1].at("table displacement x [m]")) /
                        dt;
       worst_velocity = std::max(worst_velocity, std::abs(v - motion.velocity(t - dt / 2)));
@@ -237,6 +237,10 @@ TEST(BaseMotion, BadBaseMotionNamesTheKey)
        "names of walls"},
       {"  set base motion file = back.csv\n  set base motion walls =", "base motion walls",
        "the walls that the base motion"},
+      {"  set base motion peak = 0.3\n  set base motion walls =", "base motion walls",
+       "the walls that the base motion"},
+      {"  set base motion file = back.csv\n  set wall velocities = table: 1, 0", "base motion walls",
+       "do not also drive"},
   };
   for (const auto &c : cases)
     {

@@ -161,3 +161,14 @@ TEST(StageDeletion, APolygonOfTwoPointsIsRefused)
   EXPECT_NE(what.find("key 'delete outside'"), std::string::npos) << what;
   EXPECT_NE(what.find("at least three points"), std::string::npos) << what;
 }
+
+// A polygon that takes every particle (in 3D a profile given in x, y instead
+// of x, z can) stops the run with the stage and the count.
+TEST(StageDeletion, DeletingEveryParticleIsRefused)
+{
+  const fs::path dir = fresh_dir("stage_delete_all");
+  std::ofstream(dir / "deck.prm") << deposit_deck(dir, "  set delete inside = -1, -1; 1, -1; 1, 1; -1, 1");
+  const std::string what = deck_file_error(dir / "deck.prm");
+  EXPECT_NE(what.find("stage 'cut'"), std::string::npos) << what;
+  EXPECT_NE(what.find("delete all " + std::to_string(n_particles) + " particles"), std::string::npos) << what;
+}
