@@ -61,7 +61,7 @@ namespace dem
     auto         inside = [&](const Vector<dim> &x) { return (x - centre_).squaredNorm() <= r2; };
 
     RegionMeasurement<dim> m;
-    double                 solid = 0, particle_volume = 0;
+    double                 solid = 0, particle_volume = 0, mass = 0;
     Vector<dim>            mean_x = Vector<dim>::Zero(), mean_v = Vector<dim>::Zero();
     std::vector<char>      in(p.size(), 0);
     for (std::size_t i = 0; i < p.size(); ++i)
@@ -74,6 +74,8 @@ namespace dem
             particle_volume += Dimension<dim>::volume(p.radius[i]);
             mean_x += p.position[i];
             mean_v += p.velocity[i];
+            m.velocity += p.mass[i] * p.velocity[i];
+            mass += p.mass[i];
           }
       }
     m.porosity = 1 - solid / volume();
@@ -81,6 +83,7 @@ namespace dem
       return m;
     mean_x /= static_cast<double>(m.n_particles);
     mean_v /= static_cast<double>(m.n_particles);
+    m.velocity /= mass;
 
     // Contact sums: sum_c (x_c - x_p) F_c over the particles inside.
     Tensor      moment_sum         = Tensor::Zero();

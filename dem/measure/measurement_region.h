@@ -24,7 +24,11 @@ namespace dem
     /// Fabric tensor <n_i n_j> of the normals of contacts inside the region.
     Tensor fabric = Tensor::Zero();
     /// Strain rate from a least-squares fit of the particle velocities [1/s].
-    Tensor      strain_rate = Tensor::Zero();
+    Tensor strain_rate = Tensor::Zero();
+    /// Velocity of the particles with their centre in the region, weighted by
+    /// mass: their momentum over their mass [m/s] (what an accelerometer
+    /// there records, once differentiated).
+    Vector<dim> velocity    = Vector<dim>::Zero();
     std::size_t n_particles = 0;
     std::size_t n_contacts  = 0;
   };

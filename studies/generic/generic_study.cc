@@ -486,7 +486,7 @@ namespace studies
       for (int d = 0; d < dim; ++d)
         columns.push_back({w.name + " displacement " + axis[d], "m"});
     // Measurement regions: stress, porosity, coordination number, fabric and
-    // strain rate (upper triangles of the tensors).
+    // strain rate (upper triangles of the tensors), mass-weighted velocity.
     // Servo state of every wall a stage puts under servo: stress measured and
     // target (0 while the wall is not under servo).
     std::vector<std::size_t> servoed;
@@ -516,6 +516,8 @@ namespace studies
         for (int a = 0; a < dim; ++a)
           for (int b = a; b < dim; ++b)
             columns.push_back({name + " strain rate " + axis[a] + axis[b], "1/s"});
+        for (int a = 0; a < dim; ++a)
+          columns.push_back({name + " velocity " + axis[a], "m/s"});
       }
     std::vector<std::string> comments = {
         "measurement regions: stresses and strain rates compression positive",
@@ -608,6 +610,8 @@ namespace studies
           for (int a = 0; a < dim; ++a)
             for (int b = a; b < dim; ++b)
               row.push_back(m.strain_rate(a, b));
+          for (int a = 0; a < dim; ++a)
+            row.push_back(m.velocity[a]);
         }
       history.add_row(row);
     };

@@ -137,6 +137,35 @@ TEST(MeasurementRegion, StrainRateOfAffineMotion)
   EXPECT_EQ(m.n_particles, 216u);
 }
 
+// The region's velocity is the momentum of the particles with their centre in
+// it over their mass: particles of two sizes (masses 1 : 8), half of them at
+// (1, -2, 3) m/s and the large half at (-1, 0, 1): (-7/9, -2/9, 11/9) m/s; those outside
+// (at 10 m/s) do not count.
+TEST(MeasurementRegion, VelocityIsTheMassWeightedMeanOfTheParticlesInside)
+{
+  SimulationSettings<3> s;
+  s.time_step = 1e-9;
+  s.gravity   = Vector<3>::Zero();
+  Simulation<3> sim(s);
+  sim.materials.push_back(linear_material(1e6, 1e6, 0.5));
+  std::uint64_t id = 1;
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b)
+      {
+        const bool      large = (a + b) % 2 == 1;
+        const Vector<3> x(a * 5e-3, b * 5e-3, 0);
+        const auto      i         = sim.particles.add(x, large ? 2e-3 : 1e-3, 2630, 0, id++);
+        sim.particles.velocity[i] = large ? Vector<3>(-1, 0, 1) : Vector<3>(1, -2, 3);
+      }
+  const auto far              = sim.particles.add(Vector<3>(0.5, 0, 0), 1e-3, 2630, 0, id++);
+  sim.particles.velocity[far] = Vector<3>::Constant(10);
+  sim.initialize();
+  const MeasurementRegion<3> region("s", Vector<3>(7.5e-3, 7.5e-3, 0), 0.02);
+  const auto                 m = region.measure(sim);
+  EXPECT_EQ(m.n_particles, 16u);
+  EXPECT_LT((m.velocity - Vector<3>(-7.0 / 9, -2.0 / 9, 11.0 / 9)).norm(), 1e-14);
+}
+
 // Force chains of the square lattice: every contact (disc-disc and disc-wall)
 // carries the normal force k delta; written and read back from the HDF5 file,
 // with one line cell per contact in the XDMF index.
