@@ -105,6 +105,28 @@ namespace dem
     return record;
   }
 
+  AccelerationRecord sine_sweep(const double f0, const double f1, const double duration,
+                                const int samples_per_period)
+  {
+    for (const double x : {f0, f1, duration})
+      if (!(x > 0) || !std::isfinite(x))
+        throw std::invalid_argument("sine sweep: the frequencies and the duration must be > 0 and finite");
+    if (samples_per_period < 4)
+      throw std::invalid_argument("sine sweep: at least 4 samples per period");
+    const double      f_max = std::max(f0, f1);
+    const std::size_t n     = static_cast<std::size_t>(std::ceil(duration * f_max * samples_per_period));
+    if (n > 100000000)
+      throw std::invalid_argument("sine sweep: more than 1e8 samples (duration x frequency too large)");
+    AccelerationRecord record;
+    for (std::size_t k = 0; k <= n; ++k)
+      {
+        const double t = duration * static_cast<double>(k) / static_cast<double>(n);
+        record.time.push_back(t);
+        record.acceleration.push_back(std::sin(2 * M_PI * (f0 * t + (f1 - f0) * t * t / (2 * duration))));
+      }
+    return record;
+  }
+
   GroundMotion::GroundMotion(const AccelerationRecord &record, const double peak, const Baseline baseline)
       : time_(record.time), acceleration_(record.acceleration)
   {

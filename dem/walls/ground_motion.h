@@ -33,6 +33,16 @@ namespace dem
                                               const std::string &column = "");
 
   /**
+   * A sine sweep of unit amplitude, a(t) = sin(2 pi (f0 t + (f1 - f0) t^2 / (2 T)))
+   * for 0 <= t <= T: its frequency grows linearly from f0 to f1 [Hz] (f0 = f1: a
+   * harmonic input), the input of a transfer function or of a resonance test.
+   * Sampled `samples_per_period` times per period of the larger frequency;
+   * GroundMotion scales it to a peak. Throws std::invalid_argument for a
+   * frequency or duration that is not positive and finite.
+   */
+  AccelerationRecord sine_sweep(double f0, double f1, double duration, int samples_per_period = 40);
+
+  /**
    * A base motion from an acceleration record. The samples are scaled so that
    * the largest |a| is the target peak, and corrected by a baseline linear in
    * time, a_c(t) = a(t) - c0 - c1 (t - t0), with c0 and c1 chosen so that the

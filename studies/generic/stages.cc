@@ -207,10 +207,11 @@ namespace studies
       for (const auto &w : deck.get_names("base motion walls"))
         for (const auto i : walls_named(deck, "base motion walls", walls, w))
           s.base_motion_walls.push_back(i);
-      const std::string file = deck.get_path("base motion file");
+      const std::string file  = deck.get_path("base motion file");
+      const auto        sweep = deck.get_numbers("base motion sweep");
       if (s.base_motion_walls.empty())
         {
-          if (!file.empty() || !deck.get("base motion column").empty() ||
+          if (!file.empty() || !sweep.empty() || !deck.get("base motion column").empty() ||
               deck.get_double("base motion peak") != 0)
             deck.fail("base motion walls", "the walls that the base motion of 'base motion file' moves");
           return;
@@ -227,12 +228,20 @@ namespace studies
                       "walls that the stage's 'wall velocities', 'servos' and 'strain rate "
                       "walls' do not also drive");
         }
-      if (file.empty())
-        deck.fail("base motion file", "an acceleration record (CSV) for the base motion walls");
+      if (file.empty() == sweep.empty())
+        deck.fail("base motion file", "an acceleration record (CSV) or else a 'base motion sweep' for the "
+                                      "base motion walls, one of the two");
+      if (!sweep.empty() && (sweep.size() != 3 || !(sweep[0] > 0 && sweep[1] > 0 && sweep[2] > 0)))
+        deck.fail("base motion sweep",
+                  "'f0, f1, duration': two frequencies [Hz] and a duration [s], all > 0");
+      if (!sweep.empty() && !(deck.get_double("base motion peak") > 0))
+        deck.fail("base motion peak", "the amplitude of the sweep (> 0, in the base motion unit)");
       try
         {
-          const auto   record = dem::read_acceleration_record(file, deck.get("base motion unit"),
-                                                              deck.get("base motion column"));
+          const auto   record = sweep.empty()
+                                    ? dem::read_acceleration_record(file, deck.get("base motion unit"),
+                                                                    deck.get("base motion column"))
+                                    : dem::sine_sweep(sweep[0], sweep[1], sweep[2]);
           const double unit   = deck.get("base motion unit") == "g" ? dem::standard_gravity : 1.0;
           s.base_motion.emplace(record, deck.get_double("base motion peak") * unit,
                                 deck.get("base motion baseline") == "none"
@@ -306,6 +315,10 @@ namespace studies
                      "folder, of time [s] and acceleration (lines starting with '#' are comments, "
                      "a header line names the columns); e.g. the El Centro 1940 NS record, "
                      "studies/data/ground_motions/elcentro_1940_ns.csv.");
+        deck.declare("base motion sweep", "", Anything(), "Hz, Hz, s",
+                     "Instead of a file: a sine sweep 'f0, f1, duration', of the amplitude 'base motion "
+                     "peak', its frequency growing linearly from f0 to f1 (f0 = f1: a harmonic input), "
+                     "for a resonance test or a transfer function; empty: the file.");
         deck.declare("base motion column", "", Anything(), "",
                      "Header name of the acceleration column; empty: the second column.");
         deck.declare("base motion unit", "g", Selection("g|m/s^2"), "",

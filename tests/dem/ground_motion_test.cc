@@ -133,6 +133,40 @@ TEST(GroundMotion, VelocityDifferencedOverAStepIsTheAccelerationOfTheRecord)
   EXPECT_LT(worst, 1e-6 * motion.peak_acceleration());
 }
 
+// A harmonic input of 6 cycles, uncorrected: v = (A/w)(1 - cos wt) ends at
+// rest and u = (A/w)(t - sin(wt)/w) drifts to A T / w. Sampled 40 times a
+// period (h = T / 240), the record is the sine's linear interpolant, whose
+// integral at the samples is the trapezoid sum (A h / 2) cot(w h / 2) (1 - cos wt)
+// exactly: 1 - (wh)^2 / 12 = 0.2 % below the sine's. A sweep from 1 to 5 Hz over
+// 4 s makes (1 + 5)/2 x 4 = 12 cycles: 24 sign changes.
+TEST(GroundMotion, SineSweepIsTheHarmonicOrTheChirp)
+{
+  const double            peak = 2.0, f = 2.0, T = 3.0, w = 2 * M_PI * f, h = T / 240;
+  const dem::GroundMotion harmonic(dem::sine_sweep(f, f, T), peak, dem::GroundMotion::Baseline::none);
+  ASSERT_EQ(harmonic.times().size(), 241u);
+  EXPECT_NEAR(harmonic.peak_acceleration(), peak, 1e-12);
+  for (const int k : {24, 88, 236})
+    {
+      const double t = harmonic.times()[static_cast<std::size_t>(k)];
+      EXPECT_NEAR(harmonic.velocity(t), peak * h / 2 / std::tan(w * h / 2) * (1 - std::cos(w * t)),
+                  1e-12 * peak / w);
+      EXPECT_NEAR(harmonic.displacement(t), peak / w * (t - std::sin(w * t) / w), 5e-3 * peak * T / w);
+    }
+  EXPECT_LT(std::abs(harmonic.uncorrected_end_velocity()), 1e-12 * peak / w);
+  EXPECT_NEAR(harmonic.uncorrected_end_displacement(), peak * T / w, 5e-3 * peak * T / w);
+  // corrected, the base ends at rest where it started
+  const dem::GroundMotion corrected(dem::sine_sweep(f, f, T), peak);
+  EXPECT_LT(std::abs(corrected.displacement(T)), 1e-12);
+
+  const auto  chirp   = dem::sine_sweep(1.0, 5.0, 4.0);
+  std::size_t changes = 0;
+  for (std::size_t k = 1; k < chirp.acceleration.size(); ++k)
+    changes += (chirp.acceleration[k] > 0) != (chirp.acceleration[k - 1] > 0);
+  EXPECT_NEAR(static_cast<double>(changes), 24.0, 1.0);
+  EXPECT_THROW(dem::sine_sweep(0, 1, 1), std::invalid_argument);
+  EXPECT_THROW(dem::sine_sweep(1, 1, -1), std::invalid_argument);
+}
+
 TEST(GroundMotion, ColumnsAndUnitsAreChosenByName)
 {
   const auto file = record_file("two.csv", "  # a record\ntime,a_ns,a_ew\n0,0.1,1\n0.5,0.2,2\n1,0.1,3\n");

@@ -219,6 +219,32 @@ TEST(BaseMotion, TableFollowsTheScaledCorrectedRecord)
   EXPECT_LT(worst_acceleration, 1e-6 * motion.peak_acceleration());
 }
 
+// A harmonic sweep of 5 Hz for 1 s (amplitude 1 m/s^2), corrected: the table
+// shakes (farther than the sine's own amplitude A / w^2) and ends where it
+// started.
+TEST(BaseMotion, SweepShakesTheTableAndBringsItBack)
+{
+  const fs::path dir  = fresh_dir("base_motion_sweep");
+  std::string    deck = block_deck(dir, "", "  set base motion sweep = 5, 5, 1\n  set base motion peak = 1");
+  deck.replace(deck.find("  set base motion file = \n"), 26, "");
+  deck.replace(deck.find("baseline = none"), 15, "baseline = linear");
+  std::ofstream(dir / "deck.prm") << deck;
+  ASSERT_EQ(studies::run_deck((dir / "deck.prm").string()), 0);
+  const double w       = 2 * M_PI * 5;
+  double       largest = 0, start = 0, end = 0;
+  for (const auto &r : all_rows(dir / "history.csv"))
+    {
+      const double u = r.at("table displacement x [m]");
+      if (r.at("stage [-]") == 1)
+        start = u;
+      else
+        largest = std::max(largest, std::abs(u - start));
+      end = u;
+    }
+  EXPECT_GT(largest, 1 / (w * w));
+  EXPECT_LT(std::abs(end - start), 1e-3 * largest);
+}
+
 // Bad base motions stop the deck with the section and the key.
 TEST(BaseMotion, BadBaseMotionNamesTheKey)
 {
@@ -241,6 +267,10 @@ TEST(BaseMotion, BadBaseMotionNamesTheKey)
        "the walls that the base motion"},
       {"  set base motion file = back.csv\n  set wall velocities = table: 1, 0", "base motion walls",
        "do not also drive"},
+      {"  set base motion file = back.csv\n  set base motion sweep = 1, 2, 3", "base motion file",
+       "one of the two"},
+      {"  set base motion sweep = 1, 2", "base motion sweep", "'f0, f1, duration'"},
+      {"  set base motion sweep = 1, 2, 3", "base motion peak", "the amplitude of the sweep"},
   };
   for (const auto &c : cases)
     {
