@@ -77,20 +77,12 @@ namespace studies
     return nullptr;
   }
 
-  std::string study_names(const std::string &separator, const std::string &quote)
+  std::string study_names(const std::string &separator, const std::string &quote, const int dim)
   {
     std::string names;
     for (const auto &entry : study_registry())
-      names += (names.empty() ? "" : separator) + quote + entry.name + quote;
-    return names;
-  }
-
-  std::string study_names_in(const int dim)
-  {
-    std::string names;
-    for (const auto &entry : study_registry())
-      if (entry.run(dim))
-        names += (names.empty() ? "'" : ", '") + entry.name + "'";
+      if (dim == 0 || entry.run(dim))
+        names += (names.empty() ? "" : separator) + quote + entry.name + quote;
     return names;
   }
 

@@ -41,11 +41,9 @@ namespace studies
   /// The study named `name`, or nullptr.
   const StudyEntry *find_study(const std::string &name);
 
-  /// The studies' names joined by `separator`, each in `quote` marks.
-  std::string study_names(const std::string &separator, const std::string &quote = "");
-
-  /// The names of the studies that run in `dim` dimensions, quoted, comma separated.
-  std::string study_names_in(int dim);
+  /// The names of the studies (of those that run in `dim` dimensions, with
+  /// `dim` 2 or 3) joined by `separator`, each in `quote` marks.
+  std::string study_names(const std::string &separator, const std::string &quote = "", int dim = 0);
 
   /// `demfem list-studies`: one line per study with its dimensions and summary.
   void print_study_list(std::ostream &out);

@@ -84,7 +84,7 @@ namespace studies
     if (!loaded.entry->run(setup.dimension))
       first.fail("dimension", loaded.entry->dimensions_text() + " for the " + setup.study +
                                   " study (studies in " + std::to_string(setup.dimension) +
-                                  "D: " + study_names_in(setup.dimension) + ")");
+                                  "D: " + study_names(", ", "'", setup.dimension) + ")");
     if (setup.names.materials.empty() && loaded.entry->needs_materials)
       first.fail("materials", "at least one material name");
 
@@ -331,7 +331,7 @@ namespace studies
     const StudyEntry *entry = find_study(study);
     if (!entry || !entry->run(dim))
       throw std::invalid_argument("no " + std::to_string(dim) + "D study '" + study + "' (studies in " +
-                                  std::to_string(dim) + "D: " + study_names_in(dim) + ")");
+                                  std::to_string(dim) + "D: " + study_names(", ", "'", dim) + ")");
     Deck deck("(reference)");
     declare_top_level(deck);
     StudySetup setup; // one example name of each kind

@@ -73,8 +73,10 @@ namespace dem
           {
             // A header names the columns: none of its cells is a number.
             first            = false;
-            const bool names = std::none_of(cells.begin(), cells.end(),
-                                            [&](const std::string &c) { return number_of(c, a); });
+            const bool names = std::none_of(cells.begin(), cells.end(), [](const std::string &c) {
+              double x;
+              return number_of(c, x);
+            });
             if (!column.empty())
               {
                 const auto it = std::find(cells.begin(), cells.end(), column);

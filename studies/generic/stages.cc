@@ -178,6 +178,9 @@ namespace studies
       return {n, std::abs(area_vector.dot(f->unit_normal))};
     }
 
+    /// The coordinates of the points of a deletion polygon.
+    std::string polygon_plane(const int dim) { return dim == 2 ? "x, y" : "x, z"; }
+
     /// A polygon entry: empty, or at least three points.
     std::vector<dem::Vector<2>> read_polygon(const Deck &deck, const std::string &key)
     {
@@ -238,12 +241,13 @@ namespace studies
         deck.fail("base motion peak", "the amplitude of the sweep (> 0, in the base motion unit)");
       try
         {
-          const auto   record = sweep.empty()
-                                    ? dem::read_acceleration_record(file, deck.get("base motion unit"),
-                                                                    deck.get("base motion column"))
-                                    : dem::sine_sweep(sweep[0], sweep[1], sweep[2]);
-          const double unit   = deck.get("base motion unit") == "g" ? dem::standard_gravity : 1.0;
-          s.base_motion.emplace(record, deck.get_double("base motion peak") * unit,
+          const std::string unit   = deck.get("base motion unit");
+          const auto        record = sweep.empty()
+                                         ? dem::read_acceleration_record(file, unit, deck.get("base motion column"))
+                                         : dem::sine_sweep(sweep[0], sweep[1], sweep[2]);
+          const double      peak   = deck.get_double("base motion peak") *
+                              (unit == "g" ? dem::standard_gravity : 1.0);
+          s.base_motion.emplace(record, peak,
                                 deck.get("base motion baseline") == "none"
                                     ? dem::GroundMotion::Baseline::none
                                     : dem::GroundMotion::Baseline::linear);
@@ -296,7 +300,7 @@ namespace studies
                      "Gravity from the start of the stage; empty: unchanged.");
         deck.declare("local damping", "", Anything(), "-",
                      "Local damping coefficient from the start of the stage; empty: unchanged.");
-        const std::string plane = dim == 2 ? "x, y" : "x, z (extruded along y)";
+        const std::string plane = polygon_plane(dim) + (dim == 2 ? "" : " (extruded along y)");
         deck.declare("delete outside", "", points_pattern(2, 0, 100000), "m",
                      "Delete the particles whose centres lie outside this polygon at the start of the "
                      "stage (PFC's ball delete: an assembly cut to the profile of a slope or a dam), as "
@@ -589,7 +593,7 @@ namespace studies
       }
     if (!doomed.empty() && doomed.size() == sim.particles.size())
       throw DeckError(where + "the polygons delete all " + std::to_string(doomed.size()) +
-                      " particles (their points are " + (dim == 2 ? "x, y" : "x, z") + ")");
+                      " particles (their points are " + polygon_plane(dim) + ")");
     mass_deleted_      = sim.remove_particles(doomed);
     particles_deleted_ = doomed.size();
   }

@@ -2,6 +2,7 @@
 // key and what was expected.
 #include <studies/generic/generic_study.h>
 #include <studies/study_runner.h>
+#include <tests/studies/study_test_helpers.h>
 
 #include <gtest/gtest.h>
 
@@ -15,14 +16,10 @@ namespace fs = std::filesystem;
 
 namespace
 {
-  /// A deck in a fresh temporary folder.
+  /// A deck in a temporary folder of this process.
   std::string write_deck(const std::string &name, const std::string &text)
   {
-    const fs::path dir = fs::temp_directory_path() / "demfem_deck_test";
-    fs::create_directories(dir);
-    const fs::path file = dir / name;
-    std::ofstream(file) << text;
-    return file.string();
+    return study_test::write_temp_file(name, text);
   }
 
   const std::string minimal = R"(

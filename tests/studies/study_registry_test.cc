@@ -2,19 +2,14 @@
 // print-parameters, list-studies and the parameter reference are made.
 #include <studies/study_registry.h>
 #include <studies/study_runner.h>
+#include <tests/studies/study_test_helpers.h>
 
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <set>
 #include <sstream>
-
-namespace fs = std::filesystem;
 
 namespace
 {
@@ -33,17 +28,13 @@ namespace
   }
 
   /// A deck choosing `study` in `dim` dimensions, with one material and
-  /// every other entry at its default, in a folder of its own.
+  /// every other entry at its default.
   std::string deck_of(const std::string &study, const int dim)
   {
-    const fs::path dir = fs::temp_directory_path() / ("demfem_registry_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
     std::string name = study + "_" + std::to_string(dim) + "d.prm";
     std::replace(name.begin(), name.end(), ' ', '_');
-    const fs::path file = dir / name;
-    std::ofstream(file) << "set study = " << study << "\nset dimension = " << dim
-                        << "\nset materials = sand\n";
-    return file.string();
+    return study_test::write_temp_file(name, "set study = " + study + "\nset dimension = " +
+                                                 std::to_string(dim) + "\nset materials = sand\n");
   }
 } // namespace
 

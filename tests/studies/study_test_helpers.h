@@ -38,6 +38,16 @@ namespace study_test
     return dir;
   }
 
+  /// The file `name` holding `text`, in a folder of this process in the
+  /// temporary directory (two test runs at once do not share it).
+  inline std::string write_temp_file(const std::string &name, const std::string &text)
+  {
+    const fs::path dir = fs::temp_directory_path() / ("demfem_test_files_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  }
+
   inline std::string read(const fs::path &p)
   {
     std::ifstream      in(p);
