@@ -29,6 +29,7 @@ target_include_directories(demfem_flags INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(dem)
 add_subdirectory(fem)
+add_subdirectory(coupling)
 add_subdirectory(studies)
 
 if(DEMFEM_BUILD_TESTS)

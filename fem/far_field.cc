@@ -25,6 +25,7 @@
 #include <cstdlib>
 #include <limits>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 namespace fem
@@ -235,7 +236,9 @@ namespace fem
     std::vector<bool>                    plastic_q(strain.size(), false);
     const QGauss<dim>                    quadrature(degree_ + 1);
     const QGauss<dim - 1>                face_quadrature(degree_ + 1);
-    FEValues<dim> fe_values(*mapping_, fe_, quadrature, update_values | update_gradients | update_JxW_values);
+    FEValues<dim>                        fe_values(*mapping_, fe_, quadrature,
+                                                   update_values | update_gradients | update_JxW_values |
+                                                       (share_ ? update_quadrature_points : update_default));
     FEFaceValues<dim>                    fe_face(*mapping_, fe_, face_quadrature,
                                                  update_values | update_quadrature_points | update_normal_vectors |
                                                      update_JxW_values);
@@ -300,7 +303,7 @@ namespace fem
                 eps[i] = fe_values[u].symmetric_gradient(i, q);
                 div[i] = trace(eps[i]);
               }
-            const double w             = fe_values.JxW(q);
+            const double w = fe_values.JxW(q) * (share_ ? share_at(fe_values.quadrature_point(q)) : 1.0);
             const bool   plastic_point = plastic_q[q];
             if (matrix)
               {
@@ -811,10 +814,11 @@ namespace fem
     {
       const QGaussLobatto<dim> nodal(degree_ + 1);
       const QGauss<dim>        quadrature(degree_ + 1);
-      FEValues<dim>            fe_mass(*mapping_, fe_, nodal, update_values | update_JxW_values);
-      FEValues<dim>            fe_stiff(*mapping_, fe_, quadrature, update_gradients | update_JxW_values);
-      Vector<double>           local_mass(n), local_abs(n);
-      FullMatrix<double>       k(n, n);
+      const UpdateFlags        at_points = share_ ? update_quadrature_points : update_default;
+      FEValues<dim>            fe_mass(*mapping_, fe_, nodal, update_values | update_JxW_values | at_points);
+      FEValues<dim>  fe_stiff(*mapping_, fe_, quadrature, update_gradients | update_JxW_values | at_points);
+      Vector<double> local_mass(n), local_abs(n);
+      FullMatrix<double> k(n, n);
       for (const auto &cell : dof_handler_.active_cell_iterators())
         {
           if (!cell->is_locally_owned())
@@ -824,19 +828,26 @@ namespace fem
           const Zone &z = zone(cell->material_id());
           local_mass    = 0;
           for (unsigned int q = 0; q < nodal.size(); ++q)
-            for (unsigned int i = 0; i < n; ++i)
-              local_mass(i) += z.density * fe_mass[u].value(i, q).norm_square() * fe_mass.JxW(q);
+            {
+              const double share = share_ ? share_at(fe_mass.quadrature_point(q)) : 1.0;
+              for (unsigned int i = 0; i < n; ++i)
+                local_mass(i) += share * z.density * fe_mass[u].value(i, q).norm_square() * fe_mass.JxW(q);
+            }
           // Row sums of |K_e| bound those of |K| (Gershgorin on M^-1 K).
           k = 0;
           for (unsigned int q = 0; q < quadrature.size(); ++q)
-            for (unsigned int i = 0; i < n; ++i)
-              for (unsigned int j = 0; j < n; ++j)
-                {
-                  const auto ei = fe_stiff[u].symmetric_gradient(i, q);
-                  const auto ej = fe_stiff[u].symmetric_gradient(j, q);
-                  k(i, j) += (z.lame_lambda() * trace(ei) * trace(ej) + 2 * z.shear_modulus() * (ei * ej)) *
-                             fe_stiff.JxW(q);
-                }
+            {
+              const double share = share_ ? share_at(fe_stiff.quadrature_point(q)) : 1.0;
+              for (unsigned int i = 0; i < n; ++i)
+                for (unsigned int j = 0; j < n; ++j)
+                  {
+                    const auto ei = fe_stiff[u].symmetric_gradient(i, q);
+                    const auto ej = fe_stiff[u].symmetric_gradient(j, q);
+                    k(i, j) += share *
+                               (z.lame_lambda() * trace(ei) * trace(ej) + 2 * z.shear_modulus() * (ei * ej)) *
+                               fe_stiff.JxW(q);
+                  }
+            }
           local_abs = 0;
           for (unsigned int i = 0; i < n; ++i)
             for (unsigned int j = 0; j < n; ++j)
@@ -1028,6 +1039,46 @@ namespace fem
         columns.push_back(ff.column.get());
     for (FarField<dim> *column : columns)
       column->advance(dt);
+  }
+
+  template <int dim>
+  double FarField<dim>::share_at(const Point<dim> &x) const
+  {
+    if (!share_)
+      return 1;
+    const double s = share_(x);
+    if (!(s > 0) || !(s <= 1))
+      {
+        std::ostringstream m;
+        m << "far field: the share of mass and stiffness at (" << x << ") is " << s
+          << "; it must lie in (0, 1]";
+        throw std::invalid_argument(m.str());
+      }
+    return s;
+  }
+
+  template <int dim>
+  void FarField<dim>::correct_displacement(const PETScWrappers::MPI::Vector &delta)
+  {
+    if (!dynamic_)
+      throw std::logic_error("far field: correct_displacement before start_dynamics()");
+    PETScWrappers::MPI::Vector change(owned_, communicator_);
+    change = delta;
+    constraints_.set_zero(change);
+    dynamic_u_ += change;
+    displacement_ += change;
+    displacement_ghosted_ = displacement_;
+  }
+
+  template <int dim>
+  void FarField<dim>::correct_velocity(const PETScWrappers::MPI::Vector &delta)
+  {
+    if (!dynamic_)
+      throw std::logic_error("far field: correct_velocity before start_dynamics()");
+    PETScWrappers::MPI::Vector change(owned_, communicator_);
+    change = delta;
+    constraints_.set_zero(change);
+    velocity_ += change;
   }
 
   template <int dim>

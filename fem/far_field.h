@@ -95,6 +95,11 @@ namespace fem
                    const std::vector<unsigned int>                                  &components = {});
     /// A traction on boundary `b` (static loads and, if kept, dynamic ones).
     void set_traction(dealii::types::boundary_id b, TractionFunction<dim> traction);
+    /// The far field's share of mass, stiffness and weight at a point: 1 -
+    /// alpha in an overlap band (COUPLING.md, section 2), in (0, 1]; evaluated
+    /// at the quadrature points for the stiffness and the loads and at the
+    /// nodes for the lumped mass. Set before setup(); empty: 1 everywhere.
+    void set_share(std::function<double(const dealii::Point<dim> &)> share) { share_ = std::move(share); }
     /// Gravitational acceleration [m/s^2] (body force rho g).
     void set_gravity(const dealii::Tensor<1, dim> &g) { gravity_ = g; }
     /// The stress in place before any load (in-situ stress); call after setup().
@@ -158,6 +163,22 @@ namespace fem
     set_dynamic_state(const std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> &displacement,
                       const std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> &velocity);
     double kinetic_energy() const;
+    /// The lumped mass (after start_dynamics()) and the velocity of the
+    /// dynamic motion at the current half step, owned entries.
+    const dealii::PETScWrappers::MPI::Vector &lumped_mass() const { return mass_; }
+    const dealii::PETScWrappers::MPI::Vector &velocity() const { return velocity_; }
+    /// Add `delta` (owned entries) to the velocity of the dynamic motion; the
+    /// constrained entries stay as they are (a coupler's correction).
+    void correct_velocity(const dealii::PETScWrappers::MPI::Vector &delta);
+    /// The displacement of the dynamic motion (owned entries), and a
+    /// correction of it (and of the total displacement) as for the velocity.
+    const dealii::PETScWrappers::MPI::Vector &dynamic_displacement() const { return dynamic_u_; }
+    void correct_displacement(const dealii::PETScWrappers::MPI::Vector &delta);
+    /// The degrees of freedom this rank owns and those it sees, and the
+    /// constraints (fixed and prescribed boundaries).
+    const dealii::IndexSet                  &locally_owned_dofs() const { return owned_; }
+    const dealii::IndexSet                  &locally_relevant_dofs() const { return relevant_; }
+    const dealii::AffineConstraints<double> &constraints() const { return constraints_; }
     /// Elastic energy of the dynamic motion, 1/2 u^T K u.
     double strain_energy() const;
 
@@ -234,8 +255,11 @@ namespace fem
       std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &)> displacement;
       std::vector<bool>                                                 mask;
     };
-    std::map<dealii::types::boundary_id, Prescribed> prescribed_;
-    dealii::Tensor<1, dim>                           gravity_;
+    std::map<dealii::types::boundary_id, Prescribed>  prescribed_;
+    dealii::Tensor<1, dim>                            gravity_;
+    std::function<double(const dealii::Point<dim> &)> share_;
+    /// share_ at x (1 without one); throws where it is outside (0, 1].
+    double share_at(const dealii::Point<dim> &x) const;
 
     dealii::PETScWrappers::MPI::SparseMatrix   stiffness_;
     dealii::PETScWrappers::MPI::Vector         displacement_; // owned, total

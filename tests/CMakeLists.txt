@@ -47,12 +47,21 @@ if(fem_test_sources)
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
 endif()
 
+# The overlap coupler (coupling/): inside MPI too, with the far field's main.
+file(GLOB coupling_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/coupling/*.cc)
+if(coupling_test_sources)
+  add_executable(coupling_tests ${coupling_test_sources} ${CMAKE_CURRENT_SOURCE_DIR}/fem/fem_main.cc)
+  target_link_libraries(coupling_tests PRIVATE demfem_coupling GTest::gtest)
+  gtest_discover_tests(coupling_tests PROPERTIES LABELS unit TIMEOUT 1500
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+endif()
+
 # The same far-field problems on two MPI ranks and on one (label mpi).
 file(GLOB fem_mpi_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fem_mpi/*.cc)
 if(fem_mpi_sources)
   find_package(MPI REQUIRED COMPONENTS C)
   add_executable(fem_mpi_tests ${fem_mpi_sources} ${CMAKE_CURRENT_SOURCE_DIR}/fem/fem_main.cc)
-  target_link_libraries(fem_mpi_tests PRIVATE demfem_fem GTest::gtest)
+  target_link_libraries(fem_mpi_tests PRIVATE demfem_coupling GTest::gtest)
   add_test(NAME fem_two_ranks
     COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe $<TARGET_FILE:fem_mpi_tests>)
   # Open MPI refuses root unless told; CI containers run as root.
