@@ -540,14 +540,13 @@ namespace coupling
       for (std::size_t i = 0; i < n_band; ++i)
         mz[i] = out(i) - settings_.regularisation * projection_diagonal_[i] * z[i];
     }
-    double energy_change = 0;
     for (std::size_t i = 0; i < n_band; ++i)
       {
         report.largest_multiplier = std::max(report.largest_multiplier, std::abs(z[i]));
         if (fixed_[i])
           continue;
         const double dv = mz[i] / fe_masses[i];
-        energy_change += fe_masses[i] * (fe_values[i] * dv + 0.5 * dv * dv);
+        report.fe_energy_change += fe_masses[i] * (fe_values[i] * dv + 0.5 * dv * dv);
         fe_values[i] += dv;
       }
     // DEM: v_p -= N(X_p) z.
@@ -557,16 +556,17 @@ namespace coupling
         for (std::uint32_t a = entry_start_[k]; a < entry_start_[k + 1]; ++a)
           dv[band_dof_components_[entries_[a].dof]] -= entries_[a].value * z[entries_[a].dof];
         Vector &v = particle_values[band_particles_[k]];
-        energy_change += band_particle_mass_[k] * (v * dv + 0.5 * dv * dv);
+        report.dem_energy_change += band_particle_mass_[k] * (v * dv + 0.5 * dv * dv);
         v += dv;
       }
-    report.dissipated_energy = -energy_change;
+    report.dissipated_energy = -(report.fe_energy_change + report.dem_energy_change);
     return report;
   }
 
   template <int dim>
   ConstraintReport OverlapCoupler<dim>::constrain_field(fem::FarField<dim> &field, const bool velocities,
-                                                        std::vector<Vector> &particle_values) const
+                                                        std::vector<Vector> &particle_values,
+                                                        const double         drift_time) const
   {
     std::vector<double> values = band_values(velocities ? field.velocity() : field.dynamic_displacement());
     const std::vector<double> masses = band_values(field.lumped_mass());
@@ -582,10 +582,19 @@ namespace coupling
     PETScWrappers::MPI::Vector delta(field.locally_owned_dofs(), field.communicator());
     add_to(change, delta);
     if (velocities)
-      field.correct_velocity(delta);
+      {
+        field.correct_velocity(delta);
+        if (drift_time != 0)
+          {
+            delta *= drift_time;
+            field.correct_displacement(delta);
+          }
+      }
     else
       field.correct_displacement(delta);
     report.dissipated_energy  = Utilities::MPI::broadcast(communicator_, report.dissipated_energy, 0);
+    report.fe_energy_change   = Utilities::MPI::broadcast(communicator_, report.fe_energy_change, 0);
+    report.dem_energy_change  = Utilities::MPI::broadcast(communicator_, report.dem_energy_change, 0);
     report.mismatch           = Utilities::MPI::broadcast(communicator_, report.mismatch, 0);
     report.largest_multiplier = Utilities::MPI::broadcast(communicator_, report.largest_multiplier, 0);
     report.iterations         = Utilities::MPI::broadcast(communicator_, report.iterations, 0);
@@ -594,9 +603,10 @@ namespace coupling
 
   template <int dim>
   ConstraintReport OverlapCoupler<dim>::constrain_velocities(fem::FarField<dim>  &field,
-                                                             std::vector<Vector> &particle_velocities) const
+                                                             std::vector<Vector> &particle_velocities,
+                                                             const double         drift_time) const
   {
-    return constrain_field(field, true, particle_velocities);
+    return constrain_field(field, true, particle_velocities, drift_time);
   }
 
   template <int dim>
@@ -604,8 +614,8 @@ namespace coupling
   OverlapCoupler<dim>::constrain_displacements(fem::FarField<dim>  &field,
                                                std::vector<Vector> &particle_displacements) const
   {
-    ConstraintReport report  = constrain_field(field, false, particle_displacements);
-    report.dissipated_energy = 0; // (a kinetic energy only for velocities)
+    ConstraintReport report  = constrain_field(field, false, particle_displacements, 0);
+    report.dissipated_energy = report.fe_energy_change = report.dem_energy_change = 0; // (velocities only)
     return report;
   }
 

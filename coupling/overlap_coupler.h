@@ -46,6 +46,8 @@ namespace coupling
   {
     /// Kinetic energy the correction removed (1/2 lambda^T A lambda) [J].
     double dissipated_energy = 0;
+    /// The kinetic-energy change of each side (their sum is -dissipated_energy) [J].
+    double fe_energy_change = 0, dem_energy_change = 0;
     /// Largest |V - P v| over the band's free DoFs before the correction [m/s or m].
     double mismatch = 0;
     /// The multiplier field z = M^-1 G lambda's largest entry (0 where the
@@ -118,9 +120,12 @@ namespace coupling
                                std::vector<Vector> &particle_values) const;
 
     /// The velocity constraint on a far field in dynamics and the particles'
-    /// velocities (given on rank 0); the report is on all ranks.
-    ConstraintReport constrain_velocities(fem::FarField<dim>  &field,
-                                          std::vector<Vector> &particle_velocities) const;
+    /// velocities (given on rank 0); the report is on all ranks. With a
+    /// `drift_time`, the far field's displacement also moves by drift_time
+    /// times its velocity correction (a correction of the velocity that the
+    /// last step's drift used).
+    ConstraintReport constrain_velocities(fem::FarField<dim> &field, std::vector<Vector> &particle_velocities,
+                                          double drift_time = 0) const;
 
     /// The same on displacements (the drift constraint G U - R u_D = 0 of
     /// COUPLING.md, section 4): the far field's dynamic displacement and the
@@ -143,7 +148,7 @@ namespace coupling
                            std::vector<double> &x) const;
     void             build_constraint_matrix(const std::vector<double> &fe_masses) const;
     ConstraintReport constrain_field(fem::FarField<dim> &field, bool velocities,
-                                     std::vector<Vector> &particle_values) const;
+                                     std::vector<Vector> &particle_values, double drift_time) const;
 
     OverlapBand<dim> band_;
     CouplerSettings  settings_;

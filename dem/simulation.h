@@ -75,7 +75,7 @@ namespace dem
    * Energy account [J]. kinetic, strain and bond_strain are the present
    * values; the others accumulate from the start. Balance:
    * kinetic + strain + bond_strain + slip + dashpot + damping + bond_breakage
-   *   = body_work + wall_work + initial energy.
+   *   = body_work + wall_work + external_work + initial energy.
    */
   struct EnergyAccount
   {
@@ -88,6 +88,7 @@ namespace dem
     double wall_work     = 0; ///< work of the walls on the particles
     double bond_strain   = 0; ///< elastic energy in the intact bonds
     double bond_breakage = 0; ///< strain energy released by bond breakage
+    double external_work = 0; ///< work done from outside the model (a coupler's corrections)
   };
 
   /// Where a hook joins the cycle.
@@ -323,6 +324,25 @@ namespace dem
      * twice, or the removal of every particle after initialize().
      */
     double remove_particles(const std::vector<std::size_t> &indices);
+
+    /// The particles' shares of mass and contact stiffness in a coupled model
+    /// (COUPLING.md, section 2): alpha of the overlap band, 1 elsewhere, one
+    /// per particle in (0, 1]. Mass and inertia become the share of the
+    /// particle's own (gravity, the time step, the energies and checkpoints
+    /// follow); each contact carries the mean share of its two particles, a
+    /// wall contact the particle's. Setting them again replaces the old ones.
+    /// Throws std::invalid_argument for a wrong count or value, and for a
+    /// model with bonds or clumps.
+    void set_shares(const std::vector<double> &shares);
+    /// After velocities were set from outside (a coupler's correction): the
+    /// travel bound of the next steps follows the new speeds.
+    void velocities_changed();
+    /// After positions were moved from outside by up to `largest` [m]: the
+    /// move counts in the travel since the last rebuild.
+    void positions_moved(double largest) { particle_travel_ += largest; }
+    /// Work done on the particles from outside the model (a coupler's
+    /// corrections) [J], kept in the energy account.
+    void add_external_work(double work) { accumulated_.external_work += work; }
 
     /// Mass of all bodies, free particles and clumps [kg].
     double total_mass() const;

@@ -19,8 +19,9 @@ namespace dem
     /// 6: whether the energy account is kept, the breakage events' bond axis
     /// and radius; 7: whether the pair forces are recorded, no per-pair
     /// moments and no transposed pair list (the force kernel sums into the
-    /// particles). Older versions are still read.
-    constexpr std::uint32_t version = 7;
+    /// particles); 8: the particles' shares in a coupled model and the
+    /// external work. Older versions are still read.
+    constexpr std::uint32_t version = 8;
 
     /// A breakage event of versions 3 to 5, without the bond's axis and radius.
     template <int dim>
@@ -31,6 +32,13 @@ namespace dem
       BreakageMode  mode = BreakageMode::none;
       BondKind      kind = BondKind::parallel;
       std::uint64_t id_i = 0, id_j = 0, bond = 0;
+    };
+
+    /// The energy account as versions 3 to 8 store it (the external work of
+    /// version 8 is stored at the end).
+    struct StoredEnergyAccount
+    {
+      double kinetic, strain, slip, dashpot, damping, body_work, wall_work, bond_strain, bond_breakage;
     };
 
     /// The energy account of versions 1 and 2, before the bond energies.
@@ -307,7 +315,12 @@ namespace dem
     w.value(unbalanced_ratio_);
     w.value(mean_contact_force_);
     w.value(strain_energy_);
-    w.value(accumulated_);
+    {
+      const EnergyAccount      &a = accumulated_;
+      const StoredEnergyAccount stored{a.kinetic,   a.strain,    a.slip,        a.dashpot,      a.damping,
+                                       a.body_work, a.wall_work, a.bond_strain, a.bond_breakage};
+      w.value(stored);
+    }
 
     w.vector(c.bonded);
     for_each_bond_array(bonds_, [&](const auto &v) { w.vector(v); });
@@ -318,6 +331,8 @@ namespace dem
     w.value(bond_strain_energy_);
     w.vector(p.clump);
     for_each_clump_array(clumps, [&](const auto &v) { w.vector(v); });
+    w.vector(p.share);
+    w.value(accumulated_.external_work);
     w.value(magic); // the end
     io::write_file_atomically(file, w.str());
   }
@@ -510,7 +525,11 @@ namespace dem
       }
     else
       {
-        r.value(accumulated);
+        StoredEnergyAccount stored;
+        r.value(stored);
+        accumulated = EnergyAccount{stored.kinetic,   stored.strain,      stored.slip,
+                                    stored.dashpot,   stored.damping,     stored.body_work,
+                                    stored.wall_work, stored.bond_strain, stored.bond_breakage};
         r.vector(c.bonded);
         for_each_bond_array(bonds, [&](auto &v) { r.vector(v); });
         if (file_version >= 4)
@@ -559,6 +578,14 @@ namespace dem
       }
     else
       p.clump.assign(p.position.size(), no_clump);
+    if (file_version >= 8)
+      {
+        r.vector(p.share);
+        r.value(accumulated.external_work);
+      }
+    else
+      p.share.assign(p.position.size(), 1.0);
+    p.shared = std::any_of(p.share.begin(), p.share.end(), [](const double s) { return s != 1; });
     char tail[8];
     r.value(tail);
     if (std::memcmp(tail, magic, sizeof magic) != 0)
@@ -566,7 +593,7 @@ namespace dem
     const std::size_t n = p.position.size();
     for (const std::size_t size :
          {p.velocity.size(), p.spin.size(), p.radius.size(), p.mass.size(), p.id.size(), p.material.size(),
-          p.fixity.size(), p.groups.size(), p.clump.size()})
+          p.fixity.size(), p.groups.size(), p.clump.size(), p.share.size()})
       if (size != n)
         r.fail("the particle arrays differ in length");
     if (c.bonded.size() != c.pairs.n_pairs())

@@ -115,6 +115,9 @@ namespace dem
   {
     if (!axes.empty() && axes.size() != parents.size())
       throw std::invalid_argument("replace_by_fragments: one axis per parent, or none");
+    if (particles.shared && !parents.empty())
+      throw std::invalid_argument(
+          "replace_by_fragments: grains of a coupled model (with shares) cannot be crushed");
     fragment_pattern<dim>(n_fragments, Vector<dim>::UnitX()); // checks the count
     std::vector<std::uint32_t> old_to_new;
     const auto                 kept = kept_particles(parents, "replace_by_fragments", old_to_new);

@@ -829,7 +829,10 @@ namespace fem
           local_mass    = 0;
           for (unsigned int q = 0; q < nodal.size(); ++q)
             {
-              const double share = share_ ? share_at(fe_mass.quadrature_point(q)) : 1.0;
+              // At the node as seen from this cell (a share may jump across a
+              // cell face: at the edge of an overlap band).
+              const Point<dim> &x     = fe_mass.quadrature_point(q);
+              const double      share = share_ ? share_at(x + 1e-9 * (cell->center() - x)) : 1.0;
               for (unsigned int i = 0; i < n; ++i)
                 local_mass(i) += share * z.density * fe_mass[u].value(i, q).norm_square() * fe_mass.JxW(q);
             }

@@ -98,7 +98,9 @@ namespace fem
     /// The far field's share of mass, stiffness and weight at a point: 1 -
     /// alpha in an overlap band (COUPLING.md, section 2), in (0, 1]; evaluated
     /// at the quadrature points for the stiffness and the loads and at the
-    /// nodes for the lumped mass. Set before setup(); empty: 1 everywhere.
+    /// nodes for the lumped mass, there as seen from inside each cell (the
+    /// share may jump across a cell face). Set before setup(); empty: 1
+    /// everywhere.
     void set_share(std::function<double(const dealii::Point<dim> &)> share) { share_ = std::move(share); }
     /// Gravitational acceleration [m/s^2] (body force rho g).
     void set_gravity(const dealii::Tensor<1, dim> &g) { gravity_ = g; }

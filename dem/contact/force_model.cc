@@ -47,8 +47,13 @@ namespace dem
                                       std::vector<Rotation<dim>> &moment_sum,
                                       const Vector<dim>          *gravity) const override
       {
-        return energies ? pair_kernel<true>(p, c, dt, force_sum, moment_sum, gravity)
-                        : pair_kernel<false>(p, c, dt, force_sum, moment_sum, gravity);
+        // Four kernels: with or without the energy terms, and with or without
+        // the shares of a coupled model (their weights are then dead code).
+        if (p.shared)
+          return energies ? pair_kernel<true, true>(p, c, dt, force_sum, moment_sum, gravity)
+                          : pair_kernel<false, true>(p, c, dt, force_sum, moment_sum, gravity);
+        return energies ? pair_kernel<true, false>(p, c, dt, force_sum, moment_sum, gravity)
+                        : pair_kernel<false, false>(p, c, dt, force_sum, moment_sum, gravity);
       }
 
       ContactTotals wall_contacts(const ParticleStore<dim> &p, std::vector<Wall<dim>> &walls,
@@ -56,13 +61,16 @@ namespace dem
                                   const bool energies, std::vector<Vector<dim>> &force_sum,
                                   std::vector<Rotation<dim>> &moment_sum) const override
       {
-        return energies ? wall_kernel<true>(p, walls, c, pairs, dt, force_sum, moment_sum)
-                        : wall_kernel<false>(p, walls, c, pairs, dt, force_sum, moment_sum);
+        if (p.shared)
+          return energies ? wall_kernel<true, true>(p, walls, c, pairs, dt, force_sum, moment_sum)
+                          : wall_kernel<false, true>(p, walls, c, pairs, dt, force_sum, moment_sum);
+        return energies ? wall_kernel<true, false>(p, walls, c, pairs, dt, force_sum, moment_sum)
+                        : wall_kernel<false, false>(p, walls, c, pairs, dt, force_sum, moment_sum);
       }
 
       /// The kernels, with or without the energy terms (those of the laws'
       /// outputs are then dead code, left out by the compiler).
-      template <bool energies>
+      template <bool energies, bool weighted>
       ContactTotals pair_kernel(const ParticleStore<dim> &p, ContactList<dim> &c, const double dt,
                                 std::vector<Vector<dim>> &force_sum, std::vector<Rotation<dim>> &moment_sum,
                                 const Vector<dim> *gravity) const
@@ -90,9 +98,11 @@ namespace dem
                 m_sum[i].setZero();
               }
           if constexpr (Law::rolling)
-            partial[s] = pair_block<energies>(p, c, dt, c.block_start[s], c.block_start[s + 1], f_sum, m_sum);
+            partial[s] = pair_block<energies, weighted>(p, c, dt, c.block_start[s], c.block_start[s + 1],
+                                                        f_sum, m_sum);
           else
-            partial[s] = pair_lanes<energies>(p, c, dt, c.block_start[s], c.block_start[s + 1], f_sum, m_sum);
+            partial[s] = pair_lanes<energies, weighted>(p, c, dt, c.block_start[s], c.block_start[s + 1],
+                                                        f_sum, m_sum);
           // The particles of block k have their last pair term once blocks k
           // and k - 1 ran: block 0's after it, the others' after the odd one
           // of k and k - 1; their weight then.
@@ -128,7 +138,7 @@ namespace dem
 
       /// The pairs of rows [row_begin, row_end), in list order, their forces
       /// and moments added to f_sum and m_sum.
-      template <bool energies>
+      template <bool energies, bool weighted>
       ContactTotals pair_block(const ParticleStore<dim> &p, ContactList<dim> &c, const double dt,
                                const std::size_t row_begin, const std::size_t row_end,
                                Vector<dim> *const f_sum, Rotation<dim> *const m_sum) const
@@ -148,6 +158,7 @@ namespace dem
         const std::uint16_t *const  material     = p.material.data();
         const std::uint8_t *const   fixed        = p.fixity.data();
         const std::uint8_t *const   bonded       = c.bonded.data();
+        const double *const         part_share   = p.share.data();
         std::uint8_t *const         touching     = c.touching.data();
         Vector<dim> *const          shear        = c.shear_force.data();
         Rotation<dim> *const        rolling      = c.rolling_moment.data();
@@ -205,11 +216,20 @@ namespace dem
                 const double inv = ((fixed[i] & translations) == translations ? 0.0 : inv_mass[i]) +
                                    ((fixed[j] & translations) == translations ? 0.0 : inv_mass[j]);
                 in.effective_mass = inv > 0 ? 1.0 / inv : mass[i] * mass[j] / (mass[i] + mass[j]);
+                // A coupled model's contact carries the mean share of its
+                // particles; its history stays that of the whole contact, and
+                // the dashpot sees the whole mass (the share divided out).
+                const double weight = weighted ? 0.5 * (part_share[i] + part_share[j]) : 1.0;
+                (void)weight;
+                if constexpr (weighted)
+                  in.effective_mass /= weight;
                 if constexpr (Law::rolling)
                   in.relative_spin = spin[j] - spin[i];
                 const auto &params = table[material[i] * n_mat + material[j]].parameters;
-                const auto  out    = Law::evaluate(params, in, shear[k]);
-                touching[k]        = 1;
+                auto        out    = Law::evaluate(params, in, shear[k]);
+                if constexpr (weighted)
+                  scale(out, weight);
+                touching[k] = 1;
                 if (force)
                   force[k] = out.force_on_i;
                 const Rotation<dim> nxf = Dimension<dim>::cross(n, out.force_on_i);
@@ -221,12 +241,12 @@ namespace dem
                     const double f_n = Law::template stiffness<dim>(params, in.radius_i, in.radius_j).first *
                                        in.overlap;
                     const auto r = Law::template rolling_moment<dim>(params, in, f_n, rolling[k]);
-                    mi += rolling[k];
-                    mj -= rolling[k];
+                    mi += weight * rolling[k];
+                    mj -= weight * rolling[k];
                     if constexpr (energies)
                       {
-                        t.strain_energy += r.strain_energy;
-                        t.slip_dissipation += r.slip_dissipation;
+                        t.strain_energy += weight * r.strain_energy;
+                        t.slip_dissipation += weight * r.slip_dissipation;
                       }
                   }
                 f_i += out.force_on_i;
@@ -265,6 +285,7 @@ namespace dem
         alignas(64) double moment_i[n_rot][lanes], moment_j[n_rot][lanes];
         alignas(64) double magnitude[lanes];
         alignas(64) double strain[lanes], slip[lanes], dashpot[lanes];
+        alignas(64) double weight[lanes]; // mean share of the two particles (coupled models)
       };
 
       /// w x r (a spin times a lever arm) and r x f (the moment of a force) on
@@ -303,7 +324,7 @@ namespace dem
        * those of Law::evaluate() and update_shear_force(), term by term
        * (tests/dem/pair_kernel_test.cc compares the two).
        */
-      template <bool energies>
+      template <bool energies, bool weighted>
       ContactTotals pair_lanes(const ParticleStore<dim> &p, ContactList<dim> &c, const double dt,
                                const std::size_t row_begin, const std::size_t row_end,
                                Vector<dim> *const f_sum, Rotation<dim> *const m_sum) const
@@ -319,6 +340,7 @@ namespace dem
         const double *const         inv_mass     = p.inverse_mass.data();
         const std::uint16_t *const  material     = p.material.data();
         const std::uint8_t *const   fixed        = p.fixity.data();
+        const double *const         part_share   = p.share.data();
         const std::uint8_t *const   bonded       = c.bonded.data();
         std::uint8_t *const         touching     = c.touching.data();
         Vector<dim> *const          shear        = c.shear_force.data();
@@ -400,6 +422,8 @@ namespace dem
                 L.friction[l]      = params.friction;
                 L.beta_n[l]        = params.normal_damping;
                 L.beta_s[l]        = params.shear_damping;
+                if constexpr (weighted)
+                  L.weight[l] = 0.5 * (part_share[i] + part_share[j]);
               }
               // 3. The forces, without branches.
 #pragma GCC ivdep
@@ -441,7 +465,7 @@ namespace dem
                 const double       inv     = L.inv_mass[l];
                 const double       m_free  = 1.0 / inv;
                 const double       m_fixed = L.m_i[l] * L.m_j[l] / (L.m_i[l] + L.m_j[l]);
-                const double       m_c     = inv > 0 ? m_free : m_fixed;
+                const double       m_c     = (inv > 0 ? m_free : m_fixed) / (weighted ? L.weight[l] : 1.0);
                 const NormalSpring spring  = Law::normal_spring(L.c0[l], L.c1[l], r_i, r_j, u);
                 const double       k_s     = spring.shear_stiffness;
                 const double       c_n     = dashpot_coefficient(L.beta_n[l], m_c, spring.normal_stiffness);
@@ -492,6 +516,12 @@ namespace dem
                     s2 += s_new[a] * s_new[a];
                   }
                 dashpot += slips ? 0.0 : dash_work * step;
+                // A coupled model's share of the contact (the history is the
+                // whole contact's).
+                const double weight = weighted ? L.weight[l] : 1.0;
+                if constexpr (weighted)
+                  for (int a = 0; a < dim; ++a)
+                    f[a] *= weight;
                 double nxf[n_rot];
                 moment_cross(n, f, nxf);
                 for (int a = 0; a < dim; ++a)
@@ -504,12 +534,12 @@ namespace dem
                     L.moment_i[a][l] = l_i * nxf[a];
                     L.moment_j[a][l] = l_j * nxf[a];
                   }
-                L.magnitude[l] = std::sqrt(spring.force * spring.force + s2);
+                L.magnitude[l] = weight * std::sqrt(spring.force * spring.force + s2);
                 if constexpr (energies)
                   {
-                    L.strain[l]  = spring.strain_energy + s2 / (2.0 * k_s);
-                    L.slip[l]    = slips ? 0.5 * slip / k_s : 0.0;
-                    L.dashpot[l] = dashpot;
+                    L.strain[l]  = weight * (spring.strain_energy + s2 / (2.0 * k_s));
+                    L.slip[l]    = weight * (slips ? 0.5 * slip / k_s : 0.0);
+                    L.dashpot[l] = weight * dashpot;
                   }
               }
             // 4. Scatter, in list order (what fixes the order of the terms).
@@ -554,7 +584,7 @@ namespace dem
         std::size_t   n_contacts       = 0;
       };
 
-      template <bool energies>
+      template <bool energies, bool weighted>
       ContactTotals wall_kernel(const ParticleStore<dim> &p, std::vector<Wall<dim>> &walls,
                                 WallContactList<dim> &c, const ContactList<dim> &pairs, const double dt,
                                 std::vector<Vector<dim>>   &force_sum,
@@ -579,6 +609,7 @@ namespace dem
           const Rotation<dim> *const  spin        = p.spin.data();
           const double *const         radius      = p.radius.data();
           const double *const         mass        = p.mass.data();
+          const double *const         part_share  = p.share.data();
           const std::uint16_t *const  material    = p.material.data();
           const std::uint32_t *const  particle    = c.particle.data();
           const std::uint32_t *const  wall_of     = c.wall.data();
@@ -614,25 +645,30 @@ namespace dem
                   continue;
                 }
               ContactInput<dim> in;
-              in.normal                 = -prox.normal; // from the particle towards the wall
-              in.overlap                = u;
-              in.radius_i               = radius[i];
-              in.radius_j               = wall_radius;
-              in.dt                     = step;
-              const double      l       = radius[i] - 0.5 * u;
-              const Vector<dim> x_c     = position[i] + l * in.normal;
-              const Vector<dim> v_wall  = wall.velocity_at(x_c);
-              in.relative_velocity      = v_wall - (velocity[i] +
+              in.normal                = -prox.normal; // from the particle towards the wall
+              in.overlap               = u;
+              in.radius_i              = radius[i];
+              in.radius_j              = wall_radius;
+              in.dt                    = step;
+              const double      l      = radius[i] - 0.5 * u;
+              const Vector<dim> x_c    = position[i] + l * in.normal;
+              const Vector<dim> v_wall = wall.velocity_at(x_c);
+              in.relative_velocity     = v_wall - (velocity[i] +
                                                Dimension<dim>::cross(spin[i], Vector<dim>(l * in.normal)));
-              in.effective_mass         = mass[i];
-              in.relative_spin          = wall.spin - spin[i];
-              const auto        &params = table[material[i] * n_mat + wall.material].parameters;
-              const auto         out    = Law::evaluate(params, in, shear[k]);
-              const Vector<dim> &f      = out.force_on_i;
-              touching[k]               = 1;
-              force[k]                  = f;
-              point[k]                  = x_c;
-              stiffness_n[k]            = out.normal_stiffness;
+              // A coupled model's particle: its share of the contact, the
+              // dashpot on its whole mass.
+              const double weight = weighted ? part_share[i] : 1.0;
+              in.effective_mass   = weighted ? mass[i] / weight : mass[i];
+              in.relative_spin    = wall.spin - spin[i];
+              const auto &params  = table[material[i] * n_mat + wall.material].parameters;
+              auto        out     = Law::evaluate(params, in, shear[k]);
+              if constexpr (weighted)
+                scale(out, weight);
+              const Vector<dim> &f = out.force_on_i;
+              touching[k]          = 1;
+              force[k]             = f;
+              point[k]             = x_c;
+              stiffness_n[k]       = out.normal_stiffness;
               add<energies>(t, out);
               // The particle's sums (its other terms are in: pairs, bonds,
               // gravity) and the wall's load.
@@ -653,13 +689,13 @@ namespace dem
                   const auto   r   = Law::template rolling_moment<dim>(params, in, f_n, rolling[k]);
                   if constexpr (energies)
                     {
-                      t.strain_energy += r.strain_energy;
-                      t.slip_dissipation += r.slip_dissipation;
+                      t.strain_energy += weight * r.strain_energy;
+                      t.slip_dissipation += weight * r.slip_dissipation;
                     }
-                  m_sum[i] += rolling[k];
-                  l_w.moment -= rolling[k];
+                  m_sum[i] += weight * rolling[k];
+                  l_w.moment -= weight * rolling[k];
                   if constexpr (energies)
-                    t.wall_work += rolling[k].dot(wall.spin) * step;
+                    t.wall_work += weight * rolling[k].dot(wall.spin) * step;
                 }
             }
           block_totals[s] = t;
@@ -728,13 +764,21 @@ namespace dem
           const double        u    = p.radius[i] + p.radius[j] - dist;
           // A pair of the neighbour list that does not touch yet may touch
           // before the next rebuild: count it with the law's reference stiffness.
-          const auto &entry   = particle_pairs_[p.material[i] * n_ + p.material[j]];
-          const auto [kn, ks] = u > 0 ? stiffness(entry, u, p.radius[i], p.radius[j])
-                                      : Law::template reference_stiffness<dim>(entry.parameters, p.radius[i],
-                                                                               p.radius[j]);
-          double kr           = 0;
+          const auto &entry = particle_pairs_[p.material[i] * n_ + p.material[j]];
+          auto [kn, ks]     = u > 0 ? stiffness(entry, u, p.radius[i], p.radius[j])
+                                    : Law::template reference_stiffness<dim>(entry.parameters, p.radius[i],
+                                                                         p.radius[j]);
+          double kr         = 0;
           if constexpr (Law::rolling)
             kr = Law::template rolling_stiffness<dim>(entry.parameters, p.radius[i], p.radius[j]);
+          if (p.shared)
+            {
+              // The contact's share in a coupled model, as in the kernels.
+              const double weight = 0.5 * (p.share[i] + p.share[j]);
+              kn *= weight;
+              ks *= weight;
+              kr *= weight;
+            }
           if (to_i)
             {
               k_tran[i] += kn + ks;
@@ -778,11 +822,12 @@ namespace dem
                                                    ? stiffness(entry, u, p.radius[i], wall_radius)
                                                    : Law::template reference_stiffness<dim>(entry.parameters,
                                                                                    p.radius[i], wall_radius);
-                         k_tran[i] += kn + ks;
-                         k_rot[i] += ks * p.radius[i] * p.radius[i];
+                         const double weight = p.shared ? p.share[i] : 1.0;
+                         k_tran[i] += weight * (kn + ks);
+                         k_rot[i] += weight * ks * p.radius[i] * p.radius[i];
                          if constexpr (Law::rolling)
-                  k_rot[i] += Law::template rolling_stiffness<dim>(entry.parameters, p.radius[i],
-                                                                   wall_radius);
+                  k_rot[i] += weight * Law::template rolling_stiffness<dim>(entry.parameters, p.radius[i],
+                                                                            wall_radius);
               }
           }
       }
@@ -862,6 +907,18 @@ namespace dem
                  Vector<dim> shear    = Vector<dim>::Zero();
                  const auto  out      = Law::evaluate(e.parameters, in, shear);
                  return {out.normal_stiffness, out.shear_stiffness};
+      }
+
+      /// A contact's output times a coupled model's share of it.
+      static void scale(ContactOutput<dim> &out, const double weight)
+      {
+                 out.force_on_i *= weight;
+                 out.strain_energy *= weight;
+                 out.slip_dissipation *= weight;
+                 out.dashpot_dissipation *= weight;
+                 out.normal_stiffness *= weight;
+                 out.shear_stiffness *= weight;
+                 out.force_magnitude *= weight;
       }
 
       template <bool energies>

@@ -57,6 +57,14 @@ namespace dem
     /// The index of the clump this particle is a pebble of (ClumpStore), or
     /// no_clump (0xffffffff) for a free particle.
     std::vector<std::uint32_t> clump;
+    /// The particle's share of mass and contact stiffness in a coupled model:
+    /// alpha of an overlap band (COUPLING.md, section 2), 1 elsewhere. Set
+    /// through Simulation::set_shares(), which scales mass and inertia.
+    std::vector<double> share;
+    /// True when some share is not 1: the contact kernels then weight each
+    /// contact by the mean share of its particles (a wall contact by the
+    /// particle's).
+    bool shared = false;
 
     /// Number of particles.
     std::size_t size() const { return radius.size(); }
@@ -86,6 +94,7 @@ namespace dem
       groups.push_back(0u);
       id.push_back(particle_id);
       clump.push_back(0xffffffffu);
+      share.push_back(1.0);
       return radius.size() - 1;
     }
 
@@ -124,10 +133,15 @@ namespace dem
       f(groups);
       f(id);
       f(clump);
+      f(share);
     }
 
     /// Remove all particles.
-    void clear() { permute({}); }
+    void clear()
+    {
+      permute({});
+      shared = false;
+    }
 
     /// Give back the arrays' spare capacity (adding particles one by one
     /// leaves up to as much again).
@@ -140,9 +154,10 @@ namespace dem
     std::size_t memory_bytes() const
     {
       return position.capacity() * sizeof(VectorType) * 3 + spin.capacity() * sizeof(RotationType) * 2 +
-             radius.capacity() * sizeof(double) * 5 + material.capacity() * sizeof(std::uint16_t) +
-             fixity.capacity() * sizeof(std::uint8_t) + groups.capacity() * sizeof(std::uint32_t) +
-             id.capacity() * sizeof(std::uint64_t) + clump.capacity() * sizeof(std::uint32_t);
+             radius.capacity() * sizeof(double) * 5 + share.capacity() * sizeof(double) +
+             material.capacity() * sizeof(std::uint16_t) + fixity.capacity() * sizeof(std::uint8_t) +
+             groups.capacity() * sizeof(std::uint32_t) + id.capacity() * sizeof(std::uint64_t) +
+             clump.capacity() * sizeof(std::uint32_t);
     }
 
   private:

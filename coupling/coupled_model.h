@@ -1,0 +1,120 @@
+// A DEM zone and a far field advanced together through an overlap band
+// (COUPLING.md, section 5): the step sequence and the energy ledger.
+#pragma once
+
+#include <coupling/overlap_coupler.h>
+#include <dem/simulation.h>
+#include <fem/far_field.h>
+
+#include <vector>
+
+namespace coupling
+{
+  /**
+   * The energy ledger of a coupled model [J], at each step n: kinetic
+   * energies of the velocities at n + 1/2, strain energies at n, and the
+   * central-difference term -dt/2 F_n . v_{n+1/2} of both sides, with which
+   * the sum is what the scheme conserves exactly for linear forces (the
+   * leapfrog's modified energy); and what has left or entered since the
+   * start. Balance: total() + coupling_dissipation + dem_dissipation -
+   * dem_work = its value at the start.
+   */
+  struct EnergyLedger
+  {
+    double fe_kinetic = 0, fe_strain = 0;   ///< weighted by the far field's share
+    double dem_kinetic = 0, dem_strain = 0; ///< weighted by the particles' shares
+    double leapfrog_term = 0;               ///< -dt/2 F_n . v_{n+1/2}, both sides
+    /// Energy the velocity constraints removed: 1/2 lambda^T A lambda less
+    /// what the leapfrog term of the corrected velocities gives back (the
+    /// part that the two sides' split forces put into their mismatch within
+    /// a step, O(dt), is no loss).
+    double coupling_dissipation = 0;
+    double dem_dissipation      = 0; ///< slip, dashpots, damping, bond breakage
+    double dem_work             = 0; ///< of gravity and the walls on the particles
+    double total() const { return fe_kinetic + fe_strain + dem_kinetic + dem_strain + leapfrog_term; }
+    /// What the balance says is the initial energy.
+    double balance() const { return total() + coupling_dissipation + dem_dissipation - dem_work; }
+  };
+
+  /// Settings of a coupled model.
+  struct CoupledSettings
+  {
+    CouplerSettings coupler;
+    /// The far field's share where the DEM zone carries all (inside the
+    /// band's DEM-side edge): small, but above 0 so that its cells stay
+    /// regular.
+    double fe_share_floor = 1e-6;
+    /// Safety factor on the smaller of the two stable time steps.
+    double time_step_safety = 0.8;
+    /// Apply the displacement constraint every this many steps (0: never;
+    /// the velocity constraint alone keeps the drift at round-off).
+    unsigned int displacement_interval = 1;
+  };
+
+  /**
+   * One DEM zone (a dem::Simulation whose particles fill the band's region)
+   * in one far field, advanced with one time step (the DEM's and the far
+   * field's stable steps, the smaller one). setup() sets the far field's
+   * share 1 - alpha and sets it up, ties the particles of the band to it and
+   * sets their shares alpha; then step() advances both:
+   *  1. the far field's central-difference step (velocity at n + 1/2, displacement at n + 1);
+   *  2. the velocity constraint on the band at n + 1/2 (the far field's drift corrected with it);
+   *  3. the DEM step (positions at n + 1 from the corrected velocities, forces, velocities at n + 3/2);
+   *  4. the displacement constraint at n + 1 (the drift of the two sides);
+   *  5. the ledger.
+   * The particles keep their indices (the DEM's reordering is switched off)
+   * and none may be added or deleted while coupled.
+   */
+  template <int dim>
+  class CoupledModel
+  {
+  public:
+    using Vector = dealii::Tensor<1, dim>;
+
+    /// The DEM model with its particles, materials and walls (not
+    /// initialised); the far field with its mesh, zones and boundaries (not
+    /// set up). Both must outlive this.
+    CoupledModel(dem::Simulation<dim> &dem, fem::FarField<dim> &field, OverlapBand<dim> band,
+                 CoupledSettings settings = {});
+
+    /// Set up both sides and the band (dynamics of the far field started);
+    /// returns what the coupler found.
+    const BandReport &setup();
+    /// The initial state of the far field was set (its set_dynamic_state) or
+    /// the particles' velocities: tie the two sides' velocities and
+    /// displacements once, as the steps do.
+    void tie();
+    /// One coupled step.
+    void step();
+
+    double                  time() const { return dem_.time(); }
+    double                  time_step() const { return dt_; }
+    const EnergyLedger     &ledger() const { return ledger_; }
+    const ConstraintReport &last_velocity_constraint() const { return last_velocity_; }
+    /// Largest |G U - R u| of the last displacement constraint (before it).
+    double                     displacement_mismatch() const { return displacement_mismatch_; }
+    const OverlapCoupler<dim> &coupler() const { return coupler_; }
+
+  private:
+    /// The velocity constraint; with a `force` of the far field (its last
+    /// step's) the leapfrog terms F . v of both sides before and after it.
+    void constrain_velocities(double drift_time, const dealii::PETScWrappers::MPI::Vector *force);
+    void constrain_displacements();
+    void update_ledger(double fe_strain);
+
+    dem::Simulation<dim>              &dem_;
+    fem::FarField<dim>                &field_;
+    OverlapBand<dim>                   band_;
+    CoupledSettings                    settings_;
+    OverlapCoupler<dim>                coupler_;
+    std::vector<dealii::Point<dim>>    reference_;
+    std::vector<Vector>                scratch_;
+    double                             dt_      = 0;
+    std::size_t                        n_steps_ = 0;
+    EnergyLedger                       ledger_;
+    ConstraintReport                   last_velocity_;
+    double                             displacement_mismatch_ = 0;
+    dealii::PETScWrappers::MPI::Vector previous_velocity_, force_;
+    double                             force_dot_velocity_ = 0; // F . v of both sides after the constraint
+  };
+} // namespace coupling
