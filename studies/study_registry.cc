@@ -1,5 +1,6 @@
 #include <studies/brazilian/brazilian_study.h>
 #include <studies/compression/compression_study.h>
+#include <studies/coupled_wave_bar/coupled_wave_bar_study.h>
 #include <studies/direct_shear/direct_shear_study.h>
 #include <studies/far_field/far_field_study.h>
 #include <studies/generic/generic_study.h>
@@ -41,6 +42,10 @@ namespace studies
          run_far_field_study<run_site_response>, nullptr},
         {"embankment", "all-FE: an embankment on layered ground under seismic input", "embankment", false,
          declare_far_field_study<declare_embankment>, run_far_field_study<run_embankment>, nullptr},
+        {"coupled wave bar",
+         "coupled: a P pulse through far field - DEM zone - far field, swept over the overlap band",
+         "coupled wave bar", false, declare_far_field_study<coupled::declare_wave_bar_study>,
+         run_far_field_study<coupled::run_wave_bar_study>, nullptr},
     };
     return registry;
   }

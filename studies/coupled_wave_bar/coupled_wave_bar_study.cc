@@ -1,0 +1,195 @@
+#include <dem/io/atomic_file.h>
+#include <studies/common/json.h>
+#include <studies/common/plot_script.h>
+#include <studies/coupled_wave_bar/coupled_wave_bar_study.h>
+#include <studies/coupled_wave_bar/wave_bar.h>
+#include <studies/far_field/far_field_common.h>
+
+#include <deal.II/base/mpi.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+namespace studies::coupled
+{
+  using dealii::Patterns::Double;
+  using far_field::max_double;
+
+  void declare_wave_bar_study(Deck &deck)
+  {
+    deck.declare("disc radius", "0.01", Double(1e-9, max_double), "m", "Radius of the lattice's discs.");
+    deck.declare("contact stiffness", "1e6", Double(1e-9, max_double), "N/m",
+                 "Stiffness k of a contact: the lattice's 1D modulus (the far field gets lambda = mu, "
+                 "lambda + 2 mu = k).");
+    deck.declare("disc density", "2650", Double(1e-9, max_double), "kg/m^3",
+                 "Density of the discs (the lattice's is pi/4 of it).");
+    deck.declare("element size", "0.1", Double(1e-9, max_double), "m",
+                 "Size of the far field's square cells.");
+    deck.declare("strip length", "6", Double(1e-9, max_double), "m", "Length of the strip.");
+    deck.declare("strip height", "0.2", Double(1e-9, max_double), "m",
+                 "Height of the strip (a whole number of elements and of disc diameters).");
+    deck.declare("dem zone begin", "2", Double(0, max_double), "m",
+                 "Where the DEM zone starts along the strip.");
+    deck.declare("dem zone end", "4", Double(0, max_double), "m", "Where it ends.");
+    deck.declare("pulse centre", "1.2", Double(0, max_double), "m", "Start of the pulse's centre.");
+    deck.declare("pulse width", "0.2", Double(1e-9, max_double), "m",
+                 "Standard deviation of the Gaussian pulse of strain.");
+    deck.declare("pulse strain", "1e-3", Double(1e-12, 0.1), "-",
+                 "Peak compressive strain of the pulse (compression only: the lattice's contacts do not "
+                 "pull).");
+    deck.declare("band widths", "1, 2, 4", dealii::Patterns::List(Double(0.5, 100)), "elements",
+                 "Band widths of the sweep, in elements.");
+    deck.declare("alpha min values", "0.01, 0.05, 0.1", dealii::Patterns::List(Double(1e-6, 0.49)), "-",
+                 "Clamps of the band's weight in the sweep.");
+    far_field::declare_output(deck, "coupled wave bar");
+  }
+
+  namespace
+  {
+    WaveBarSetup read_setup(Deck &deck)
+    {
+      WaveBarSetup s;
+      s.radius         = deck.get_double("disc radius");
+      s.stiffness      = deck.get_double("contact stiffness");
+      s.disc_density   = deck.get_double("disc density");
+      s.cell           = deck.get_double("element size");
+      s.length         = deck.get_double("strip length");
+      s.height         = deck.get_double("strip height");
+      s.dem_begin      = deck.get_double("dem zone begin");
+      s.dem_end        = deck.get_double("dem zone end");
+      s.pulse_centre   = deck.get_double("pulse centre");
+      s.pulse_width    = deck.get_double("pulse width");
+      s.pulse_strain   = deck.get_double("pulse strain");
+      const auto whole = [](const double a, const double b) {
+        return std::abs(a / b - std::round(a / b)) < 1e-9;
+      };
+      if (!whole(s.height, s.cell) || !whole(s.height, 2 * s.radius))
+        deck.fail("strip height", "a whole number of elements and of disc diameters");
+      if (!whole(s.length, s.cell))
+        deck.fail("strip length", "a whole number of elements");
+      if (!(s.dem_end > s.dem_begin + 2 * s.cell) || !(s.dem_end < s.length))
+        deck.fail("dem zone end", "beyond 'dem zone begin' by more than two elements and inside the strip");
+      if (!(s.back_probe() > 0) || !(s.pulse_centre + 4 * s.pulse_width <= s.dem_begin + 1e-9))
+        deck.fail("pulse centre", "at least four pulse widths from the strip's start and from the DEM zone");
+      if (!(s.through_probe() < s.length))
+        deck.fail("strip length", "beyond the DEM zone's end by more than 1 m (the transmitted probe)");
+      return s;
+    }
+
+    std::string row(const double band, const double alpha, const WaveBarResult &r)
+    {
+      std::ostringstream o;
+      o.precision(6);
+      o << band << "," << alpha << "," << r.reflected_first << "," << r.reflected_second << "," << r.peak
+        << "," << r.arrival << "," << r.ledger_drift << "," << r.coupling_dissipation << "\n";
+      return o.str();
+    }
+  } // namespace
+
+  int run_wave_bar_study(Deck &deck)
+  {
+    const auto         start  = std::chrono::steady_clock::now();
+    const WaveBarSetup setup  = read_setup(deck);
+    const auto         bands  = deck.get_numbers("band widths");
+    const auto         alphas = deck.get_numbers("alpha min values");
+    if (bands.empty())
+      deck.fail("band widths", "at least one width");
+    if (alphas.empty())
+      deck.fail("alpha min values", "at least one value");
+    const bool        plots = deck.get_bool("plots");
+    const std::string out   = far_field::output_folder(deck);
+    const bool        root  = far_field::root();
+
+    // The reference: the same strip all far field.
+    WaveBarSetup whole_setup  = setup;
+    whole_setup.coupled       = false;
+    const WaveBarResult whole = run_wave_bar(whole_setup, MPI_COMM_WORLD);
+
+    std::ostringstream table;
+    table << "# demfem coupled wave bar: energy reflected at each band over the pulse's, the transmitted "
+             "pulse, "
+             "the ledger\n"
+          << "band width [elements],alpha min [-],reflected first band [-],reflected second band [-],"
+             "transmitted peak [m/s],arrival [s],ledger drift [-],coupling dissipation [-]\n";
+    table << "0,0," << whole.reflected_first << "," << whole.reflected_second << "," << whole.peak << ","
+          << whole.arrival << ",0,0\n";
+    // The default case (2 elements, the middle alpha_min) for the histories.
+    WaveBarResult     shown;
+    double            largest_reflection = 0;
+    const std::size_t n_runs             = bands.size() * alphas.size();
+    std::size_t       done               = 0;
+    for (const double band : bands)
+      for (const double alpha : alphas)
+        {
+          WaveBarSetup s        = setup;
+          s.band_elements       = band;
+          s.alpha_min           = alpha;
+          const WaveBarResult r = run_wave_bar(s, MPI_COMM_WORLD);
+          table << row(band, alpha, r);
+          largest_reflection = std::max({largest_reflection, r.reflected_first, r.reflected_second});
+          if (done == 0 || (std::abs(band - 2) < 1e-9 && std::abs(alpha - alphas[alphas.size() / 2]) < 1e-12))
+            shown = r;
+          ++done;
+          if (root)
+            {
+              const double seconds =
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+              std::cout << "coupled wave bar: run " << done << " of " << n_runs << " (band " << band
+                        << " elements, alpha_min " << alpha << "): reflected " << r.reflected_first << " / "
+                        << r.reflected_second << "; " << seconds << " s, about "
+                        << seconds / done * (n_runs - done) << " s left\n"
+                        << std::flush;
+            }
+        }
+
+    if (root)
+      {
+        std::ostringstream history;
+        history << "# demfem coupled wave bar: probe velocities of the shown case and of the all-FE strip\n"
+                << "time [s],back velocity [m/s],through velocity [m/s],all-FE back velocity [m/s],"
+                   "all-FE through velocity [m/s]\n";
+        for (std::size_t k = 0; k < shown.time.size(); k += 5)
+          {
+            const std::size_t j = std::min(k, whole.time.size() - 1);
+            history << shown.time[k] << "," << shown.back_velocity[k] << "," << shown.through_velocity[k]
+                    << "," << whole.back_velocity[j] << "," << whole.through_velocity[j] << "\n";
+          }
+        dem::io::write_file_atomically(out + "/history.csv", history.str());
+        dem::io::write_file_atomically(out + "/reflection.csv", table.str());
+        std::ostringstream json;
+        json << "{\n  \"study\": \"coupled wave bar\",\n  \"model\": \"coupled\",\n  \"dimension\": 2,\n"
+             << "  \"wave speed [m/s]\": " << json_number(setup.wave_speed()) << ",\n"
+             << "  \"elements per pulse wavelength\": "
+             << json_number(2 * M_PI * setup.pulse_width / setup.cell) << ",\n"
+             << "  \"particles\": " << shown.n_particles << ",\n"
+             << "  \"time step [s]\": " << json_number(shown.time_step) << ",\n"
+             << "  \"steps per run\": " << shown.n_steps << ",\n"
+             << "  \"runs\": " << n_runs << ",\n"
+             << "  \"largest reflected energy\": " << json_number(largest_reflection) << ",\n"
+             << "  \"shown reflected first band\": " << json_number(shown.reflected_first) << ",\n"
+             << "  \"shown reflected second band\": " << json_number(shown.reflected_second) << ",\n"
+             << "  \"shown transmitted peak [m/s]\": " << json_number(shown.peak) << ",\n"
+             << "  \"shown arrival [s]\": " << json_number(shown.arrival) << ",\n"
+             << "  \"shown ledger drift\": " << json_number(shown.ledger_drift) << ",\n"
+             << "  \"shown coupling dissipation\": " << json_number(shown.coupling_dissipation) << ",\n"
+             << "  \"all-FE reflected\": " << json_number(whole.reflected_first + whole.reflected_second)
+             << ",\n"
+             << "  \"all-FE transmitted peak [m/s]\": " << json_number(whole.peak) << ",\n"
+             << "  \"all-FE arrival [s]\": " << json_number(whole.arrival) << ",\n"
+             << "  \"closed-form peak [m/s]\": " << json_number(whole.peak_exact) << ",\n"
+             << "  \"closed-form arrival [s]\": " << json_number(whole.arrival_exact) << ",\n"
+             << "  \"history\": \"history.csv\",\n  \"reflection\": \"reflection.csv\",\n"
+             << "  \"wall clock [s]\": "
+             << json_number(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count())
+             << "\n}\n";
+        dem::io::write_file_atomically(out + "/summary.json", json.str());
+        std::cout << "coupled wave bar: largest reflected energy " << largest_reflection
+                  << " of the pulse\nresults in " << out << "/\n";
+      }
+    if (plots && root)
+      run_plot_script("plot_coupled_wave_bar.py", {out});
+    return 0;
+  }
+} // namespace studies::coupled

@@ -1,0 +1,60 @@
+// The coupled wave bar study (COUPLING.md, T-C3 and T-C4 in short): a P pulse
+// crosses far field - DEM zone - far field reflecting little at each band,
+// arrives as the closed form says (as closely as the all-FE strip does), and
+// the energy ledger closes; a bad deck names its key.
+#include <studies/deck/deck.h>
+#include <studies/study_runner.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "study_test_helpers.h"
+
+namespace
+{
+  using namespace study_test;
+  const fs::path deck = fs::path(DEMFEM_SOURCE_DIR) / "studies/coupled_wave_bar/wave_bar.prm";
+
+  double value(const std::string &json, const std::string &key)
+  {
+    const auto v = values(json, key);
+    EXPECT_EQ(v.size(), 1u) << key;
+    return v.empty() ? NAN : v[0];
+  }
+} // namespace
+
+TEST(CoupledWaveBar, PulseCrossesWithLittleReflectionAndTheLedgerCloses)
+{
+  const fs::path    dir = run_deck_in(deck, "coupled_wave_bar",
+                                      {{"band widths", "2"}, {"alpha min values", "0.05"}, {"plots", "false"}});
+  const std::string s   = read(dir / "summary.json");
+  // T-C3: below 1 % of the pulse's energy at each band for 10 or more
+  // elements per wavelength (here 12.6); measured about 4e-5.
+  EXPECT_GT(value(s, "elements per pulse wavelength"), 10);
+  EXPECT_LT(value(s, "largest reflected energy"), 5e-4);
+  const double peak = value(s, "shown transmitted peak [m/s]"), arrival = value(s, "shown arrival [s]");
+  const double peak_fe       = value(s, "all-FE transmitted peak [m/s]"),
+               arrival_fe    = value(s, "all-FE arrival [s]");
+  const double peak_exact    = value(s, "closed-form peak [m/s]"),
+               arrival_exact = value(s, "closed-form arrival [s]");
+  // As close to the closed form as the all-FE strip (whose dispersion, four
+  // elements per pulse width, is the larger part of the error).
+  EXPECT_LT(std::abs(peak - peak_exact), std::abs(peak_fe - peak_exact) + 0.005 * peak_exact);
+  EXPECT_LT(std::abs(arrival - arrival_exact), std::abs(arrival_fe - arrival_exact) + 0.005 * arrival_exact);
+  EXPECT_LT(std::abs(peak - peak_exact), 0.04 * peak_exact);
+  EXPECT_LT(std::abs(arrival - arrival_exact), 0.02 * arrival_exact);
+  // T-C4 in short: the ledger closes while the pulse is inside, and the
+  // constraints lose next to nothing.
+  EXPECT_LT(value(s, "shown ledger drift"), 1e-4);
+  EXPECT_LT(std::abs(value(s, "shown coupling dissipation")), 1e-3);
+  const auto rows = all_rows(dir / "reflection.csv");
+  EXPECT_EQ(rows.size(), 2u); // the all-FE strip and the one coupled case
+}
+
+TEST(CoupledWaveBar, ABadDeckNamesTheKey)
+{
+  const std::string m = deck_error_in(deck, "coupled_wave_bar_bad", {{"pulse centre", "1.5"}});
+  EXPECT_NE(m.find("key 'pulse centre'"), std::string::npos) << m;
+  EXPECT_NE(m.find("four pulse widths"), std::string::npos) << m;
+}
