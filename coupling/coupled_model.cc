@@ -164,6 +164,18 @@ namespace coupling
     ++n_steps_;
     if (settings_.displacement_interval > 0 && n_steps_ % settings_.displacement_interval == 0)
       constrain_displacements();
+    if (settings_.non_affinity_interval > 0 && n_steps_ % settings_.non_affinity_interval == 0)
+      {
+        for (std::size_t p = 0; p < dem_.particles.size(); ++p)
+          for (unsigned int d = 0; d < dim; ++d)
+            scratch_[p][d] = dem_.particles.position[p][d] - reference_[p][d];
+        non_affinity_        = coupler_.non_affinity(scratch_, largest_deformation_);
+        largest_deformation_ = std::max(largest_deformation_, non_affinity_.largest_deformation);
+        if (non_affinity_.largest > largest_non_affinity_.largest)
+          largest_non_affinity_ = non_affinity_;
+        if (non_affinity_.largest > settings_.non_affinity_warning)
+          ++n_non_affine_;
+      }
   }
 
   template class CoupledModel<2>;

@@ -49,6 +49,10 @@ namespace coupling
     /// Apply the displacement constraint every this many steps (0: never;
     /// the velocity constraint alone keeps the drift at round-off).
     unsigned int displacement_interval = 1;
+    /// Evaluate the non-affinity monitor every this many steps (0: never),
+    /// and the fraction above which the band's motion counts as non-affine.
+    unsigned int non_affinity_interval = 10;
+    double       non_affinity_warning  = 0.2;
   };
 
   /**
@@ -94,6 +98,11 @@ namespace coupling
     /// Largest |G U - R u| of the last displacement constraint (before it).
     double                     displacement_mismatch() const { return displacement_mismatch_; }
     const OverlapCoupler<dim> &coupler() const { return coupler_; }
+    /// The last evaluation of the non-affinity monitor, the largest so far,
+    /// and the number of evaluations above the warning fraction.
+    const NonAffinity<dim> &non_affinity() const { return non_affinity_; }
+    const NonAffinity<dim> &largest_non_affinity() const { return largest_non_affinity_; }
+    std::size_t             n_non_affine() const { return n_non_affine_; }
 
   private:
     /// The velocity constraint; with a `force` of the far field (its last
@@ -114,6 +123,9 @@ namespace coupling
     EnergyLedger                       ledger_;
     ConstraintReport                   last_velocity_;
     double                             displacement_mismatch_ = 0;
+    NonAffinity<dim>                   non_affinity_, largest_non_affinity_;
+    std::size_t                        n_non_affine_        = 0;
+    double                             largest_deformation_ = 0; // of a band cell so far [m]
     dealii::PETScWrappers::MPI::Vector previous_velocity_, force_;
     double                             force_dot_velocity_ = 0; // F . v of both sides after the constraint
   };

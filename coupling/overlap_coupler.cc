@@ -6,12 +6,14 @@
 #include <deal.II/grid/grid_tools.h>
 #include <deal.II/grid/grid_tools_cache.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/petsc_precondition.h>
 #include <deal.II/lac/petsc_solver.h>
 #include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/sparsity_pattern.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -252,8 +254,10 @@ namespace coupling
           const types::global_dof_index *dofs;   // n pairs (dof, fixed)
           const double                  *points; // n support points
           const double                  *values; // n shape values
+          std::uint32_t                  cell;   // the band cell, numbered as received
         };
         std::vector<Record> records;
+        std::uint32_t       n_cells = 0;
         for (std::size_t r = 0; r < all_ints.size(); ++r)
           {
             std::size_t i = 0, x = 0;
@@ -266,11 +270,12 @@ namespace coupling
                 x += n * dim;
                 for (std::size_t k = 0; k < count; ++k)
                   {
-                    records.push_back(
-                        {static_cast<std::size_t>(all_ints[r][i]), cell_dofs, points, &all_reals[r][x]});
+                    records.push_back({static_cast<std::size_t>(all_ints[r][i]), cell_dofs, points,
+                                       &all_reals[r][x], n_cells});
                     ++i;
                     x += n;
                   }
+                ++n_cells;
               }
           }
         std::sort(records.begin(), records.end(),
@@ -279,6 +284,9 @@ namespace coupling
         std::map<types::global_dof_index, std::uint32_t> index;
         band_particles_.clear();
         band_particle_mass_.clear();
+        band_particle_cell_.clear();
+        band_reference_.clear();
+        n_located_cells_ = n_cells;
         entry_start_.assign(1, 0);
         entries_.clear();
         band_dof_points_.clear();
@@ -288,6 +296,8 @@ namespace coupling
           {
             band_particles_.push_back(rec.particle);
             band_particle_mass_.push_back(particle_weights_[rec.particle] * masses[rec.particle]);
+            band_particle_cell_.push_back(rec.cell);
+            band_reference_.push_back(positions[rec.particle]);
             for (unsigned int i = 0; i < n; ++i)
               {
                 const auto [it, added] = index.emplace(rec.dofs[2 * i], band_dofs.size());
@@ -617,6 +627,95 @@ namespace coupling
     ConstraintReport report  = constrain_field(field, false, particle_displacements, 0);
     report.dissipated_energy = report.fe_energy_change = report.dem_energy_change = 0; // (velocities only)
     return report;
+  }
+
+  template <int dim>
+  NonAffinity<dim> OverlapCoupler<dim>::non_affinity(const std::vector<Vector> &particle_displacements,
+                                                     const double               reference_deformation) const
+  {
+    if (!projection_)
+      throw std::logic_error("overlap coupler: non_affinity before setup() (or not on rank 0)");
+    // Per band cell the weighted least-squares affine fit u = a + B (X - X_c)
+    // of its particles' displacements: sums of the normal equations.
+    constexpr unsigned int             m = dim + 1;
+    std::vector<FullMatrix<double>>    normal(n_located_cells_, FullMatrix<double>(m, m));
+    std::vector<std::array<Vector, m>> rhs(n_located_cells_);
+    std::vector<Point<dim>>            centre(n_located_cells_);
+    std::vector<double>                weight(n_located_cells_, 0.0);
+    for (std::size_t k = 0; k < band_particles_.size(); ++k)
+      {
+        const std::uint32_t c = band_particle_cell_[k];
+        centre[c] += band_particle_mass_[k] * band_reference_[k];
+        weight[c] += band_particle_mass_[k];
+      }
+    for (std::uint32_t c = 0; c < n_located_cells_; ++c)
+      centre[c] /= weight[c];
+    const auto basis = [&](const std::size_t k) {
+      std::array<double, m> phi;
+      phi[0] = 1;
+      for (unsigned int d = 0; d < dim; ++d)
+        phi[1 + d] = band_reference_[k][d] - centre[band_particle_cell_[k]][d];
+      return phi;
+    };
+    for (std::size_t k = 0; k < band_particles_.size(); ++k)
+      {
+        const std::uint32_t c   = band_particle_cell_[k];
+        const auto          phi = basis(k);
+        const Vector       &u   = particle_displacements.at(band_particles_[k]);
+        for (unsigned int a = 0; a < m; ++a)
+          {
+            for (unsigned int b = 0; b < m; ++b)
+              normal[c](a, b) += band_particle_mass_[k] * phi[a] * phi[b];
+            rhs[c][a] += band_particle_mass_[k] * phi[a] * u;
+          }
+      }
+    std::vector<std::array<Vector, m>> fit(n_located_cells_);
+    for (std::uint32_t c = 0; c < n_located_cells_; ++c)
+      {
+        FullMatrix<double> inverse(m, m);
+        inverse.invert(normal[c]);
+        for (unsigned int a = 0; a < m; ++a)
+          for (unsigned int b = 0; b < m; ++b)
+            fit[c][a] += inverse(a, b) * rhs[c][b];
+      }
+    // Residual and affine part, RMS over each cell.
+    std::vector<double> residual(n_located_cells_, 0.0), affine(n_located_cells_, 0.0);
+    for (std::size_t k = 0; k < band_particles_.size(); ++k)
+      {
+        const std::uint32_t c   = band_particle_cell_[k];
+        const auto          phi = basis(k);
+        Vector              deformation;
+        for (unsigned int d = 0; d < dim; ++d)
+          deformation += phi[1 + d] * fit[c][1 + d];
+        const Vector misfit = particle_displacements[band_particles_[k]] - fit[c][0] - deformation;
+        residual[c] += band_particle_mass_[k] * misfit.norm_square();
+        affine[c] += band_particle_mass_[k] * deformation.norm_square();
+      }
+    // Each cell's residual against the larger of its own deformation, a
+    // tenth of the band's largest, and the deformation of the strain floor
+    // over an element: cells that hardly deform (ahead of a wave, a
+    // translation) cannot trip the monitor with round-off over round-off.
+    double largest_deformation = 0;
+    for (std::uint32_t c = 0; c < n_located_cells_; ++c)
+      largest_deformation = std::max(largest_deformation, std::sqrt(affine[c] / weight[c]));
+    const double     floor = std::max({0.1 * std::max(largest_deformation, reference_deformation),
+                                       settings_.non_affinity_strain_floor * report_.element_size,
+                                       std::numeric_limits<double>::min()});
+    NonAffinity<dim> out;
+    out.largest_deformation = largest_deformation;
+    for (std::uint32_t c = 0; c < n_located_cells_; ++c)
+      {
+        const double r = std::sqrt(residual[c] / weight[c]), s = std::sqrt(affine[c] / weight[c]);
+        const double fraction = r / std::max(s, floor);
+        if (fraction > out.largest || c == 0)
+          {
+            out.largest     = fraction;
+            out.where       = centre[c];
+            out.residual    = r;
+            out.deformation = s;
+          }
+      }
+    return out;
   }
 
   template class OverlapCoupler<2>;

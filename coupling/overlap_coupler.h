@@ -29,6 +29,10 @@ namespace coupling
     double regularisation = 1e-12;
     /// Relative residual of the conjugate-gradient solves.
     double tolerance = 1e-12;
+    /// Strain below which a band cell counts as not deforming for the
+    /// non-affinity monitor (its residual is then measured against this
+    /// strain over an element).
+    double non_affinity_strain_floor = 1e-5;
   };
 
   /// What setup() found.
@@ -54,6 +58,21 @@ namespace coupling
     /// two sides already agree).
     double       largest_multiplier = 0;
     unsigned int iterations         = 0; ///< conjugate-gradient iterations, both solves
+  };
+
+  /// How far the band's particle motion is from affine, per band cell.
+  template <int dim>
+  struct NonAffinity
+  {
+    /// Largest over the band cells of the RMS residual of the best affine fit
+    /// of the particles' displacements over the RMS of the fit's deformation
+    /// part, at least a tenth of the band's largest and the strain floor over
+    /// an element (0: affine; near or above 1: a motion the far field cannot
+    /// follow, such as a shear band reaching the band).
+    double             largest = 0;
+    dealii::Point<dim> where;                         ///< mass centre of that cell's particles
+    double             residual = 0, deformation = 0; ///< its two RMS values [m]
+    double             largest_deformation = 0;       ///< RMS deformation of the most deformed cell [m]
   };
 
   /**
@@ -134,6 +153,13 @@ namespace coupling
     ConstraintReport constrain_displacements(fem::FarField<dim>  &field,
                                              std::vector<Vector> &particle_displacements) const;
 
+    /// The non-affinity monitor (COUPLING.md, section 3) of per-particle
+    /// displacements from the reference positions (all particles; rank 0).
+    /// `reference_deformation`: a deformation [m] that counts as large (the
+    /// largest seen so far in a run), a tenth of which is the floor as well.
+    NonAffinity<dim> non_affinity(const std::vector<Vector> &particle_displacements,
+                                  double                     reference_deformation = 0) const;
+
     /// Largest |V - P v| over the band's free DoFs (rank 0).
     double mismatch(const std::vector<double> &fe_values, const std::vector<Vector> &particle_values) const;
 
@@ -165,7 +191,10 @@ namespace coupling
     std::vector<double>             particle_weights_;
     std::vector<std::size_t>        band_particles_;
     std::vector<double>             band_particle_mass_; // alpha_p m_p of the band particles
-    std::vector<std::uint32_t>      entry_start_;        // per band particle, into entries_
+    std::vector<std::uint32_t>      band_particle_cell_; // its band cell (numbered as received)
+    std::vector<dealii::Point<dim>> band_reference_;     // its reference position
+    std::uint32_t                   n_located_cells_ = 0;
+    std::vector<std::uint32_t>      entry_start_; // per band particle, into entries_
     std::vector<Entry>              entries_;
     std::vector<dealii::Point<dim>> band_dof_points_;
     std::vector<unsigned int>       band_dof_components_;

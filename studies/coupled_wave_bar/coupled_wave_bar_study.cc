@@ -174,6 +174,7 @@ namespace studies::coupled
              << "  \"shown arrival [s]\": " << json_number(shown.arrival) << ",\n"
              << "  \"shown ledger drift\": " << json_number(shown.ledger_drift) << ",\n"
              << "  \"shown coupling dissipation\": " << json_number(shown.coupling_dissipation) << ",\n"
+             << "  \"shown largest non-affinity\": " << json_number(shown.non_affinity) << ",\n"
              << "  \"all-FE reflected\": " << json_number(whole.reflected_first + whole.reflected_second)
              << ",\n"
              << "  \"all-FE transmitted peak [m/s]\": " << json_number(whole.peak) << ",\n"

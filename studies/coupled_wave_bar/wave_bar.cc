@@ -110,6 +110,9 @@ namespace studies::coupled
                                                                        {true, true, false, false});
         coupling::CoupledSettings settings;
         settings.coupler.min_band_elements = std::min(2.0, s.band_elements);
+        // The monitor looks at strains from a tenth of the pulse's on (the
+        // Gaussian's front is curved within a cell, and tiny).
+        settings.coupler.non_affinity_strain_floor = 0.1 * s.pulse_strain;
         model                              = std::make_unique<coupling::CoupledModel<2>>(
             dem, field, coupling::OverlapBand<2>(region, s.band_elements * s.cell, s.alpha_min), settings);
         model->setup();
@@ -165,7 +168,10 @@ namespace studies::coupled
     r.arrival          = r.time[best - r.through_velocity.begin()];
     r.ledger_drift /= r.initial_energy;
     if (model)
-      r.coupling_dissipation = model->ledger().coupling_dissipation / r.initial_energy;
+      {
+        r.coupling_dissipation = model->ledger().coupling_dissipation / r.initial_energy;
+        r.non_affinity         = model->largest_non_affinity().largest;
+      }
     return r;
   }
 } // namespace studies::coupled

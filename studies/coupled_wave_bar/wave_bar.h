@@ -48,6 +48,7 @@ namespace studies::coupled
     double      peak_exact = 0, arrival_exact = 0;
     double      ledger_drift         = 0; ///< largest change of the ledger's balance, over the pulse's energy
     double      coupling_dissipation = 0; ///< over the pulse's energy
+    double      non_affinity         = 0; ///< the monitor's largest value (a smooth wave: small)
     std::size_t n_particles = 0, n_steps = 0;
     double      time_step = 0, end_time = 0;
   };

@@ -396,6 +396,37 @@ TEST(OverlapCoupler, DisplacementConstraintOnAFarField)
   EXPECT_NEAR(s.field->displacement_at(node)[c] - total0, moved, 1e-12);
 }
 
+TEST(OverlapCoupler, NonAffinityMonitorSeesAJumpButNotAnAffineMotion)
+{
+  BandCase<2>               s(8, 0.2);
+  std::vector<Tensor<1, 2>> u(s.positions.size());
+  // A translation, and an affine motion: nothing the far field cannot follow.
+  for (std::size_t p = 0; p < u.size(); ++p)
+    u[p] = vector2(1e-3, -2e-3);
+  EXPECT_LT(s.coupler->non_affinity(u).largest, 1e-6);
+  for (std::size_t p = 0; p < u.size(); ++p)
+    u[p] = affine(s.positions[p]) * 1e-3;
+  EXPECT_LT(s.coupler->non_affinity(u).largest, 1e-10);
+  // A smooth curved field: small (its curvature over a cell).
+  for (std::size_t p = 0; p < u.size(); ++p)
+    u[p] = vector2(1e-4 * s.positions[p][1] * s.positions[p][1], 0);
+  const double smooth = s.coupler->non_affinity(u).largest;
+  EXPECT_LT(smooth, 0.1);
+  // A slip line through the middle of the band cells at y = 1.5 (a shear
+  // band reaching the band): a step the cells cannot follow, RMS residual over
+  // RMS deformation of the best linear fit 0.25 / 0.43 for a step through a
+  // cell's middle.
+  for (std::size_t p = 0; p < u.size(); ++p)
+    u[p] = vector2(s.positions[p][1] > 1.5 ? 1e-3 : 0, 0);
+  const auto jump = s.coupler->non_affinity(u);
+  EXPECT_GT(jump.largest, 0.4);
+  EXPECT_LT(jump.largest, 0.8);
+  // In the row of cells the slip line crosses (the centre of its particles'
+  // weighted masses, which grow with depth in the band).
+  EXPECT_GT(jump.where[1], 1);
+  EXPECT_LT(jump.where[1], 2);
+}
+
 TEST(OverlapCoupler, SetupStopsWithAClearMessage)
 {
   auto                      field  = unit_cell_field<2>(8);

@@ -48,6 +48,8 @@ TEST(CoupledWaveBar, PulseCrossesWithLittleReflectionAndTheLedgerCloses)
   // constraints lose next to nothing.
   EXPECT_LT(value(s, "shown ledger drift"), 1e-4);
   EXPECT_LT(std::abs(value(s, "shown coupling dissipation")), 1e-3);
+  // A smooth wave: the non-affinity monitor stays below its warning (0.2).
+  EXPECT_LT(value(s, "shown largest non-affinity"), 0.2);
   const auto rows = all_rows(dir / "reflection.csv");
   EXPECT_EQ(rows.size(), 2u); // the all-FE strip and the one coupled case
 }
