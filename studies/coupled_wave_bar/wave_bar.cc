@@ -113,7 +113,7 @@ namespace studies::coupled
         // The monitor looks at strains from a tenth of the pulse's on (the
         // Gaussian's front is curved within a cell, and tiny).
         settings.coupler.non_affinity_strain_floor = 0.1 * s.pulse_strain;
-        model                              = std::make_unique<coupling::CoupledModel<2>>(
+        model                                      = std::make_unique<coupling::CoupledModel<2>>(
             dem, field, coupling::OverlapBand<2>(region, s.band_elements * s.cell, s.alpha_min), settings);
         model->setup();
         dt            = model->time_step();
