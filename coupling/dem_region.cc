@@ -114,6 +114,15 @@ namespace coupling
   }
 
   template <int dim>
+  double DemRegion<dim>::radial_distance(const Point<dim> &x) const
+  {
+    Tensor<1, dim> r = x - points_[0];
+    if (shape_ == Shape::cylinder)
+      r -= (r * axis_) * axis_;
+    return r.norm();
+  }
+
+  template <int dim>
   bool DemRegion<dim>::contains(const Point<dim> &x) const
   {
     switch (shape_)
@@ -140,10 +149,7 @@ namespace coupling
       case Shape::annulus:
       case Shape::cylinder:
         {
-          Tensor<1, dim> r = x - points_[0];
-          if (shape_ == Shape::cylinder)
-            r -= (r * axis_) * axis_;
-          const double radius = r.norm();
+          const double radius = radial_distance(x);
           return radius >= inner_radius_ && radius <= outer_radius_;
         }
       }
@@ -191,10 +197,7 @@ namespace coupling
       case Shape::annulus:
       case Shape::cylinder:
         {
-          Tensor<1, dim> r = x - points_[0];
-          if (shape_ == Shape::cylinder)
-            r -= (r * axis_) * axis_;
-          const double radius = r.norm();
+          const double radius = radial_distance(x);
           if (radius < inner_radius_)
             return radius - inner_radius_;
           return outer_radius_ - radius;

@@ -51,7 +51,9 @@ namespace coupling
     double depth(const dealii::Point<dim> &x) const;
 
   private:
-    DemRegion()                            = default;
+    DemRegion() = default;
+    /// From the centre (annulus) or the axis (cylinder).
+    double                          radial_distance(const dealii::Point<dim> &x) const;
     Shape                           shape_ = Shape::box;
     std::vector<dealii::Point<dim>> points_; // box: lower, upper; polygon: vertices; annulus/cylinder: centre
     std::vector<bool>               coupled_;

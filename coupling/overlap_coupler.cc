@@ -35,6 +35,13 @@ namespace coupling
           throw std::invalid_argument(m);
     }
 
+    /// Each value as rank 0 has it, on every rank.
+    template <typename... T>
+    void broadcast_from_root(const MPI_Comm communicator, T &...values)
+    {
+      ((values = Utilities::MPI::broadcast(communicator, values, 0)), ...);
+    }
+
     template <int dim>
     std::string point_text(const Point<dim> &p)
     {
@@ -362,11 +369,9 @@ namespace coupling
     for (std::size_t k = 0; k < band_dofs_.size(); ++k)
       if (owned.is_element(band_dofs_[k]))
         owned_band_.push_back(k);
-    report_.n_dofs            = band_dofs_.size();
-    report_.n_particles       = Utilities::MPI::broadcast(communicator_, report_.n_particles, 0);
-    report_.n_fixed_dofs      = Utilities::MPI::broadcast(communicator_, report_.n_fixed_dofs, 0);
-    report_.dem_mass          = Utilities::MPI::broadcast(communicator_, report_.dem_mass, 0);
-    report_.weighted_dem_mass = Utilities::MPI::broadcast(communicator_, report_.weighted_dem_mass, 0);
+    report_.n_dofs = band_dofs_.size();
+    broadcast_from_root(communicator_, report_.n_particles, report_.n_fixed_dofs, report_.dem_mass,
+                        report_.weighted_dem_mass);
     return report_;
   }
 
@@ -421,16 +426,38 @@ namespace coupling
   {
     if (!projection_)
       throw std::logic_error("overlap coupler: project before setup() (or not on rank 0)");
-    std::vector<double> rhs(band_dofs_.size(), 0.0), projected;
+    std::vector<double> projected;
+    solve(*projection_, weighted_sum(particle_values), projected);
+    return projected;
+  }
+
+  template <int dim>
+  std::vector<double> OverlapCoupler<dim>::weighted_sum(const std::vector<Vector> &particle_values) const
+  {
+    std::vector<double> sum(band_dofs_.size(), 0.0);
     for (std::size_t k = 0; k < band_particles_.size(); ++k)
       {
         const Vector &v = particle_values.at(band_particles_[k]);
         const double  w = band_particle_mass_[k];
         for (std::uint32_t a = entry_start_[k]; a < entry_start_[k + 1]; ++a)
-          rhs[entries_[a].dof] += w * entries_[a].value * v[band_dof_components_[entries_[a].dof]];
+          sum[entries_[a].dof] += w * entries_[a].value * v[band_dof_components_[entries_[a].dof]];
       }
-    solve(*projection_, rhs, projected);
-    return projected;
+    return sum;
+  }
+
+  template <int dim>
+  std::vector<double> OverlapCoupler<dim>::projection_times(const std::vector<double> &x) const
+  {
+    const std::size_t          n_band = x.size();
+    PETScWrappers::MPI::Vector in(MPI_COMM_SELF, n_band, n_band), out(MPI_COMM_SELF, n_band, n_band);
+    for (std::size_t i = 0; i < n_band; ++i)
+      in(i) = x[i];
+    in.compress(VectorOperation::insert);
+    projection_->vmult(out, in);
+    std::vector<double> y(n_band);
+    for (std::size_t i = 0; i < n_band; ++i)
+      y[i] = out(i);
+    return y;
   }
 
   template <int dim>
@@ -499,14 +526,7 @@ namespace coupling
       build_constraint_matrix(fe_masses);
 
     ConstraintReport    report;
-    std::vector<double> rhs(n_band, 0.0), projected, s(n_band), z;
-    for (std::size_t k = 0; k < band_particles_.size(); ++k)
-      {
-        const Vector &v = particle_values.at(band_particles_[k]);
-        const double  w = band_particle_mass_[k];
-        for (std::uint32_t a = entry_start_[k]; a < entry_start_[k + 1]; ++a)
-          rhs[entries_[a].dof] += w * entries_[a].value * v[band_dof_components_[entries_[a].dof]];
-      }
+    std::vector<double> rhs = weighted_sum(particle_values), projected, s(n_band), z;
     report.iterations += solve(*projection_, rhs, projected);
 
     // (M_r + M_F) z = M_F (V_hat - V) on the free DoFs, z = V_hat - V at
@@ -528,28 +548,17 @@ namespace coupling
       rhs[i] = fixed_[i] ? (*projection_)(i, i) * s[i] : fe_masses[i] * s[i];
     if (any_fixed)
       {
-        PETScWrappers::MPI::Vector f(MPI_COMM_SELF, n_band, n_band), mf(MPI_COMM_SELF, n_band, n_band);
-        for (std::size_t i = 0; i < n_band; ++i)
-          f(i) = fixed_part[i];
-        f.compress(VectorOperation::insert);
-        projection_->vmult(mf, f);
+        const std::vector<double> mf = projection_times(fixed_part);
         for (std::size_t i = 0; i < n_band; ++i)
           if (!fixed_[i])
-            rhs[i] -= mf(i);
+            rhs[i] -= mf[i];
       }
     report.iterations += solve(*constraint_, rhs, z);
 
     // FE: V += M_F^-1 M z (the unregularised M keeps momentum exactly).
-    std::vector<double> mz(n_band, 0.0);
-    {
-      PETScWrappers::MPI::Vector zv(MPI_COMM_SELF, n_band, n_band), out(MPI_COMM_SELF, n_band, n_band);
-      for (std::size_t i = 0; i < n_band; ++i)
-        zv(i) = z[i];
-      zv.compress(VectorOperation::insert);
-      projection_->vmult(out, zv);
-      for (std::size_t i = 0; i < n_band; ++i)
-        mz[i] = out(i) - settings_.regularisation * projection_diagonal_[i] * z[i];
-    }
+    std::vector<double> mz = projection_times(z);
+    for (std::size_t i = 0; i < n_band; ++i)
+      mz[i] -= settings_.regularisation * projection_diagonal_[i] * z[i];
     for (std::size_t i = 0; i < n_band; ++i)
       {
         report.largest_multiplier = std::max(report.largest_multiplier, std::abs(z[i]));
@@ -602,12 +611,9 @@ namespace coupling
       }
     else
       field.correct_displacement(delta);
-    report.dissipated_energy  = Utilities::MPI::broadcast(communicator_, report.dissipated_energy, 0);
-    report.fe_energy_change   = Utilities::MPI::broadcast(communicator_, report.fe_energy_change, 0);
-    report.dem_energy_change  = Utilities::MPI::broadcast(communicator_, report.dem_energy_change, 0);
-    report.mismatch           = Utilities::MPI::broadcast(communicator_, report.mismatch, 0);
-    report.largest_multiplier = Utilities::MPI::broadcast(communicator_, report.largest_multiplier, 0);
-    report.iterations         = Utilities::MPI::broadcast(communicator_, report.iterations, 0);
+    broadcast_from_root(communicator_, report.dissipated_energy, report.fe_energy_change,
+                        report.dem_energy_change, report.mismatch, report.largest_multiplier,
+                        report.iterations);
     return report;
   }
 

@@ -169,6 +169,10 @@ namespace coupling
       std::uint32_t dof; // band index
       double        value;
     };
+    /// N^T W u of per-particle vectors (the projection's right-hand side).
+    std::vector<double> weighted_sum(const std::vector<Vector> &particle_values) const;
+    /// (M + eps diag(M)) x.
+    std::vector<double> projection_times(const std::vector<double> &x) const;
     /// Solve a band system; returns the iterations.
     unsigned int     solve(const dealii::PETScWrappers::SparseMatrix &matrix, const std::vector<double> &rhs,
                            std::vector<double> &x) const;

@@ -1061,13 +1061,21 @@ namespace fem
   }
 
   template <int dim>
-  void FarField<dim>::correct_displacement(const PETScWrappers::MPI::Vector &delta)
+  PETScWrappers::MPI::Vector FarField<dim>::free_part(const PETScWrappers::MPI::Vector &delta,
+                                                      const char                       *what) const
   {
     if (!dynamic_)
-      throw std::logic_error("far field: correct_displacement before start_dynamics()");
+      throw std::logic_error(std::string("far field: ") + what + " before start_dynamics()");
     PETScWrappers::MPI::Vector change(owned_, communicator_);
     change = delta;
     constraints_.set_zero(change);
+    return change;
+  }
+
+  template <int dim>
+  void FarField<dim>::correct_displacement(const PETScWrappers::MPI::Vector &delta)
+  {
+    const PETScWrappers::MPI::Vector change = free_part(delta, "correct_displacement");
     dynamic_u_ += change;
     displacement_ += change;
     displacement_ghosted_ = displacement_;
@@ -1076,12 +1084,7 @@ namespace fem
   template <int dim>
   void FarField<dim>::correct_velocity(const PETScWrappers::MPI::Vector &delta)
   {
-    if (!dynamic_)
-      throw std::logic_error("far field: correct_velocity before start_dynamics()");
-    PETScWrappers::MPI::Vector change(owned_, communicator_);
-    change = delta;
-    constraints_.set_zero(change);
-    velocity_ += change;
+    velocity_ += free_part(delta, "correct_velocity");
   }
 
   template <int dim>

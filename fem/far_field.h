@@ -260,6 +260,9 @@ namespace fem
     std::map<dealii::types::boundary_id, Prescribed>  prescribed_;
     dealii::Tensor<1, dim>                            gravity_;
     std::function<double(const dealii::Point<dim> &)> share_;
+    /// `delta` with its constrained entries zeroed (a correction's free part).
+    dealii::PETScWrappers::MPI::Vector free_part(const dealii::PETScWrappers::MPI::Vector &delta,
+                                                 const char                               *what) const;
     /// share_ at x (1 without one); throws where it is outside (0, 1].
     double share_at(const dealii::Point<dim> &x) const;
 

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "coupling_test_helpers.h"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -11,22 +13,7 @@ using coupling::DemRegion;
 using coupling::OverlapBand;
 using dealii::Point;
 
-namespace
-{
-  template <typename F>
-  std::string error_of(F &&f)
-  {
-    try
-      {
-        f();
-      }
-    catch (const std::invalid_argument &e)
-      {
-        return e.what();
-      }
-    return "";
-  }
-} // namespace
+using coupling_test::error_of;
 
 TEST(DemRegion, BoxDepthIsTheDistanceToTheNearestCoupledFace)
 {

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "coupling_test_helpers.h"
+
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -23,6 +25,7 @@ namespace
   using coupling::DemRegion;
   using coupling::OverlapBand;
   using coupling::OverlapCoupler;
+  using coupling_test::error_of;
 
   /// A far field [0, size]^dim of unit cells (optionally distorted), in dynamics.
   template <int dim>
@@ -125,20 +128,6 @@ namespace
     v[0] = x;
     v[1] = y;
     return v;
-  }
-
-  template <typename F>
-  std::string error_of(F &&f)
-  {
-    try
-      {
-        f();
-      }
-    catch (const std::invalid_argument &e)
-      {
-        return e.what();
-      }
-    return "";
   }
 
   /// A coupled band in a unit-cell far field: the DEM region [1, n - 1]^dim,

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "same_as_one_rank.h"
+
 #include <cmath>
 #include <vector>
 
@@ -69,17 +71,4 @@ namespace
   }
 } // namespace
 
-TEST(TwoRanks, OverlapCouplerMatchesOneRank)
-{
-  ASSERT_EQ(Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u) << "run with mpiexec -np 2";
-  MPI_Comm alone;
-  MPI_Comm_split(MPI_COMM_WORLD, Utilities::MPI::this_mpi_process(MPI_COMM_WORLD), 0, &alone);
-  const std::vector<double> together = coupled_steps(MPI_COMM_WORLD);
-  const std::vector<double> single   = coupled_steps(alone);
-  MPI_Comm_free(&alone);
-  ASSERT_EQ(together.size(), single.size());
-  ASSERT_GT(single.size(), 40u);
-  EXPECT_GT(single[0], 0); // the first constraint removes energy
-  for (std::size_t k = 0; k < single.size(); ++k)
-    EXPECT_NEAR(together[k], single[k], 1e-12 * std::max(std::abs(single[k]), 1e-3)) << "value " << k;
-}
+TEST(TwoRanks, OverlapCouplerMatchesOneRank) { two_ranks::expect_same_as_one_rank(coupled_steps, 1e-12); }

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "same_as_one_rank.h"
+
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -14,6 +16,7 @@
 namespace
 {
   using namespace dealii;
+  using two_ranks::expect_same_as_one_rank;
 
   /// Wall displacements of an excavated opening (K0 = 0.5) at fixed points.
   std::vector<double> opening(MPI_Comm comm)
@@ -112,28 +115,6 @@ namespace
     return values;
   }
 
-  void expect_same(const std::vector<double> &together, const std::vector<double> &alone, double tolerance)
-  {
-    ASSERT_EQ(together.size(), alone.size());
-    double scale = 0;
-    for (double v : alone)
-      scale = std::max(scale, std::abs(v));
-    for (std::size_t k = 0; k < alone.size(); ++k)
-      EXPECT_NEAR(together[k], alone[k], tolerance * scale) << "value " << k;
-  }
-
-  /// `problem` solved on both ranks together and on each rank alone agrees
-  /// within `tolerance` of its largest value.
-  void expect_same_as_one_rank(std::vector<double> (*problem)(MPI_Comm), double tolerance)
-  {
-    ASSERT_EQ(Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 2u) << "run with mpiexec -np 2";
-    MPI_Comm alone;
-    MPI_Comm_split(MPI_COMM_WORLD, Utilities::MPI::this_mpi_process(MPI_COMM_WORLD), 0, &alone);
-    const std::vector<double> together = problem(MPI_COMM_WORLD);
-    const std::vector<double> single   = problem(alone);
-    MPI_Comm_free(&alone);
-    expect_same(together, single, tolerance);
-  }
 } // namespace
 
 TEST(TwoRanks, StaticSolveMatchesOneRank) { expect_same_as_one_rank(opening, 1e-9); }

@@ -16,12 +16,7 @@ namespace
   using namespace study_test;
   const fs::path deck = fs::path(DEMFEM_SOURCE_DIR) / "studies/coupled_wave_bar/wave_bar.prm";
 
-  double value(const std::string &json, const std::string &key)
-  {
-    const auto v = values(json, key);
-    EXPECT_EQ(v.size(), 1u) << key;
-    return v.empty() ? NAN : v[0];
-  }
+  double value(const std::string &json, const std::string &key) { return single_value(json, key); }
 } // namespace
 
 TEST(CoupledWaveBar, PulseCrossesWithLittleReflectionAndTheLedgerCloses)

@@ -48,12 +48,7 @@ namespace
     return "";
   }
 
-  double value(const std::string &json, const std::string &key)
-  {
-    const auto v = values(json, key);
-    EXPECT_EQ(v.size(), 1u) << key;
-    return v.empty() ? NAN : v[0];
-  }
+  double value(const std::string &json, const std::string &key) { return single_value(json, key); }
 } // namespace
 
 TEST(SiteResponse, PulseMatchesTheClosedFormTransferFunction)

@@ -15,6 +15,7 @@
 
 extern char **environ;
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -99,6 +100,15 @@ namespace study_test
     for (auto it = std::sregex_iterator(json.begin(), json.end(), re); it != std::sregex_iterator(); ++it)
       out.push_back(std::stod((*it)[1]));
     return out;
+  }
+
+  /// The one numeric value of `key` in a summary.json (NaN, and a test
+  /// failure, unless there is exactly one).
+  inline double single_value(const std::string &json, const std::string &key)
+  {
+    const auto v = values(json, key);
+    EXPECT_EQ(v.size(), 1u) << key;
+    return v.empty() ? NAN : v[0];
   }
 
   /// A deck file with the entries `set KEY = ...` given in `replace` set to
