@@ -8,7 +8,7 @@ cd "$here"
 if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
   mapfile -t files < <(git ls-files '*.cc' '*.h')
 else
-  mapfile -t files < <(find dem fem studies tests bench -name '*.cc' -o -name '*.h' | sort)
+  mapfile -t files < <(find dem fem coupling studies tests bench -name '*.cc' -o -name '*.h' | sort)
 fi
 bad=()
 for f in "${files[@]}"; do

@@ -15,7 +15,8 @@ namespace two_ranks
   using dealii::Utilities::MPI::n_mpi_processes;
   using dealii::Utilities::MPI::this_mpi_process;
 
-  inline void expect_same(const std::vector<double> &together, const std::vector<double> &alone, double tolerance)
+  inline void expect_same(const std::vector<double> &together, const std::vector<double> &alone,
+                          double tolerance)
   {
     ASSERT_EQ(together.size(), alone.size());
     double scale = 0;
