@@ -8,9 +8,9 @@ namespace coupling
   template <int dim>
   CoupledModel<dim>::CoupledModel(dem::Simulation<dim> &dem, fem::FarField<dim> &field, OverlapBand<dim> band,
                                   CoupledSettings settings)
-      : dem_(dem), field_(field), band_(band), settings_(settings), coupler_(band, settings.coupler)
+      : dem_(dem), field_(field), settings_(settings), coupler_(std::move(band), settings.coupler)
   {
-    if (!(settings_.fe_share_floor > 0) || !(settings_.fe_share_floor <= band_.alpha_min()))
+    if (!(settings_.fe_share_floor > 0) || !(settings_.fe_share_floor <= coupler_.band().alpha_min()))
       throw std::invalid_argument("coupled model: the far field's share floor must lie in (0, alpha_min]");
     if (!(settings_.time_step_safety > 0) || !(settings_.time_step_safety <= 1))
       throw std::invalid_argument("coupled model: the time-step safety factor must lie in (0, 1]");
@@ -30,7 +30,7 @@ namespace coupling
         masses[p] = dem_.particles.mass[p] / dem_.particles.share[p];
       }
 
-    const OverlapBand<dim> band  = band_;
+    const OverlapBand<dim> band  = coupler_.band();
     const double           floor = settings_.fe_share_floor;
     field_.set_share(
         [band, floor](const dealii::Point<dim> &x) { return std::max(band.fe_weight(x), floor); });
@@ -71,24 +71,31 @@ namespace coupling
   void CoupledModel<dim>::constrain_velocities(const double                              drift_time,
                                                const dealii::PETScWrappers::MPI::Vector *force)
   {
-    const double      before = force ? (*force) * field_.velocity() + particle_power(dem_) : 0;
-    const std::size_t n      = dem_.particles.size();
+    const double      fe_before = force ? (*force) * field_.velocity() : 0;
+    const double      dem_power = force ? particle_power(dem_) : 0;
+    const std::size_t n         = dem_.particles.size();
     for (std::size_t p = 0; p < n; ++p)
       for (unsigned int d = 0; d < dim; ++d)
         scratch_[p][d] = dem_.particles.velocity[p][d];
     last_velocity_ = coupler_.constrain_velocities(field_, scratch_, drift_time);
+    // Only the band's particles change: their share of F . v changes with them.
+    double dem_change = 0;
     for (const std::size_t p : coupler_.band_particles())
       for (unsigned int d = 0; d < dim; ++d)
-        dem_.particles.velocity[p][d] = scratch_[p][d];
+        {
+          dem_change += dem_.particles.force[p][d] * (scratch_[p][d] - dem_.particles.velocity[p][d]);
+          dem_.particles.velocity[p][d] = scratch_[p][d];
+        }
     dem_.velocities_changed();
     dem_.add_external_work(last_velocity_.dem_energy_change);
     ledger_.coupling_dissipation += last_velocity_.dissipated_energy;
     if (force)
       {
-        force_dot_velocity_ = (*force) * field_.velocity() + particle_power(dem_);
+        const double fe_after = (*force) * field_.velocity();
+        force_dot_velocity_   = fe_after + dem_power + dem_change;
         // The leapfrog term of the corrected velocities (COUPLING.md's
         // 1/2 lambda^T A lambda less this is what the scheme loses).
-        ledger_.coupling_dissipation += 0.5 * dt_ * (force_dot_velocity_ - before);
+        ledger_.coupling_dissipation += 0.5 * dt_ * (fe_after - fe_before + dem_change);
       }
   }
 

@@ -113,7 +113,6 @@ namespace coupling
 
     dem::Simulation<dim>              &dem_;
     fem::FarField<dim>                &field_;
-    OverlapBand<dim>                   band_;
     CoupledSettings                    settings_;
     OverlapCoupler<dim>                coupler_;
     std::vector<dealii::Point<dim>>    reference_;

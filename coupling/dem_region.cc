@@ -1,4 +1,5 @@
 #include <coupling/dem_region.h>
+#include <dem/core/polygon.h>
 
 #include <algorithm>
 #include <cmath>
@@ -132,20 +133,7 @@ namespace coupling
           if (x[d] < points_[0][d] || x[d] > points_[1][d])
             return false;
         return true;
-      case Shape::polygon:
-        {
-          // Crossings of a ray in +x (even-odd rule).
-          bool              inside = false;
-          const std::size_t n      = points_.size();
-          for (std::size_t i = 0, j = n - 1; i < n; j = i++)
-            {
-              const Point<dim> &a = points_[i], &b = points_[j];
-              if ((a[1] > x[1]) != (b[1] > x[1]) &&
-                  x[0] < (b[0] - a[0]) * (x[1] - a[1]) / (b[1] - a[1]) + a[0])
-                inside = !inside;
-            }
-          return inside;
-        }
+      case Shape::polygon: return dem::inside_polygon(points_, x);
       case Shape::annulus:
       case Shape::cylinder:
         {

@@ -35,6 +35,14 @@ namespace coupling
           throw std::invalid_argument(m);
     }
 
+    /// A sequential PETSc vector's entries from `values`.
+    void set_values(PETScWrappers::MPI::Vector &v, const std::vector<double> &values)
+    {
+      for (std::size_t i = 0; i < values.size(); ++i)
+        v(i) = values[i];
+      v.compress(VectorOperation::insert);
+    }
+
     /// Each value as rank 0 has it, on every rank.
     template <typename... T>
     void broadcast_from_root(const MPI_Comm communicator, T &...values)
@@ -353,6 +361,9 @@ namespace coupling
         for (std::size_t i = 0; i < n_band; ++i)
           projection_->add(i, i, settings_.regularisation * projection_diagonal_[i]);
         projection_->compress(VectorOperation::add);
+        projection_jacobi_ = std::make_unique<PETScWrappers::PreconditionJacobi>(*projection_);
+        work_in_.reinit(MPI_COMM_SELF, n_band, n_band);
+        work_out_.reinit(MPI_COMM_SELF, n_band, n_band);
         constraint_.reset();
         constraint_masses_.clear();
         report_.n_particles  = band_particles_.size();
@@ -364,6 +375,7 @@ namespace coupling
     std::vector<char> fixed(fixed_.begin(), fixed_.end());
     fixed = Utilities::MPI::broadcast(communicator_, fixed, 0);
     fixed_.assign(fixed.begin(), fixed.end());
+    correction_.reinit(field.locally_owned_dofs(), field.communicator());
     owned_band_.clear();
     const IndexSet &owned = field.locally_owned_dofs();
     for (std::size_t k = 0; k < band_dofs_.size(); ++k)
@@ -398,7 +410,8 @@ namespace coupling
   }
 
   template <int dim>
-  unsigned int OverlapCoupler<dim>::solve(const PETScWrappers::SparseMatrix &matrix,
+  unsigned int OverlapCoupler<dim>::solve(const PETScWrappers::SparseMatrix       &matrix,
+                                          const PETScWrappers::PreconditionJacobi &jacobi,
                                           const std::vector<double> &rhs, std::vector<double> &x) const
   {
     const std::size_t n_band = rhs.size();
@@ -408,16 +421,13 @@ namespace coupling
     x.assign(n_band, 0.0);
     if (norm == 0)
       return 0;
-    PETScWrappers::MPI::Vector b(MPI_COMM_SELF, n_band, n_band), solution(MPI_COMM_SELF, n_band, n_band);
+    set_values(work_in_, rhs);
+    work_out_ = 0; // the initial guess
+    SolverControl           control(10 * n_band + 100, settings_.tolerance * std::sqrt(norm));
+    PETScWrappers::SolverCG cg(control, MPI_COMM_SELF);
+    cg.solve(matrix, work_out_, work_in_, jacobi);
     for (std::size_t i = 0; i < n_band; ++i)
-      b(i) = rhs[i];
-    b.compress(VectorOperation::insert);
-    SolverControl                           control(10 * n_band + 100, settings_.tolerance * std::sqrt(norm));
-    PETScWrappers::SolverCG                 cg(control, MPI_COMM_SELF);
-    const PETScWrappers::PreconditionJacobi jacobi(matrix);
-    cg.solve(matrix, solution, b, jacobi);
-    for (std::size_t i = 0; i < n_band; ++i)
-      x[i] = solution(i);
+      x[i] = work_out_(i);
     return control.last_step();
   }
 
@@ -427,7 +437,7 @@ namespace coupling
     if (!projection_)
       throw std::logic_error("overlap coupler: project before setup() (or not on rank 0)");
     std::vector<double> projected;
-    solve(*projection_, weighted_sum(particle_values), projected);
+    solve(*projection_, *projection_jacobi_, weighted_sum(particle_values), projected);
     return projected;
   }
 
@@ -448,15 +458,11 @@ namespace coupling
   template <int dim>
   std::vector<double> OverlapCoupler<dim>::projection_times(const std::vector<double> &x) const
   {
-    const std::size_t          n_band = x.size();
-    PETScWrappers::MPI::Vector in(MPI_COMM_SELF, n_band, n_band), out(MPI_COMM_SELF, n_band, n_band);
-    for (std::size_t i = 0; i < n_band; ++i)
-      in(i) = x[i];
-    in.compress(VectorOperation::insert);
-    projection_->vmult(out, in);
-    std::vector<double> y(n_band);
-    for (std::size_t i = 0; i < n_band; ++i)
-      y[i] = out(i);
+    set_values(work_in_, x);
+    projection_->vmult(work_out_, work_in_);
+    std::vector<double> y(x.size());
+    for (std::size_t i = 0; i < y.size(); ++i)
+      y[i] = work_out_(i);
     return y;
   }
 
@@ -509,6 +515,7 @@ namespace coupling
         constraint_->add(i, i, fe_masses[i]);
       }
     constraint_->compress(VectorOperation::add);
+    constraint_jacobi_ = std::make_unique<PETScWrappers::PreconditionJacobi>(*constraint_);
     constraint_masses_ = fe_masses;
   }
 
@@ -527,7 +534,7 @@ namespace coupling
 
     ConstraintReport    report;
     std::vector<double> rhs = weighted_sum(particle_values), projected, s(n_band), z;
-    report.iterations += solve(*projection_, rhs, projected);
+    report.iterations += solve(*projection_, *projection_jacobi_, rhs, projected);
 
     // (M_r + M_F) z = M_F (V_hat - V) on the free DoFs, z = V_hat - V at
     // prescribed ones (an infinite FE mass); docs/adr/0008.
@@ -553,7 +560,7 @@ namespace coupling
           if (!fixed_[i])
             rhs[i] -= mf[i];
       }
-    report.iterations += solve(*constraint_, rhs, z);
+    report.iterations += solve(*constraint_, *constraint_jacobi_, rhs, z);
 
     // FE: V += M_F^-1 M z (the unregularised M keeps momentum exactly).
     std::vector<double> mz = projection_times(z);
@@ -598,7 +605,8 @@ namespace coupling
         for (std::size_t i = 0; i < change.size(); ++i)
           change[i] = values[i] - before[i];
       }
-    PETScWrappers::MPI::Vector delta(field.locally_owned_dofs(), field.communicator());
+    PETScWrappers::MPI::Vector &delta = correction_;
+    delta                             = 0;
     add_to(change, delta);
     if (velocities)
       {

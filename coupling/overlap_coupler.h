@@ -8,6 +8,7 @@
 
 #include <deal.II/base/point.h>
 #include <deal.II/base/tensor.h>
+#include <deal.II/lac/petsc_precondition.h>
 #include <deal.II/lac/petsc_sparse_matrix.h>
 #include <deal.II/lac/petsc_vector.h>
 
@@ -174,8 +175,9 @@ namespace coupling
     /// (M + eps diag(M)) x.
     std::vector<double> projection_times(const std::vector<double> &x) const;
     /// Solve a band system; returns the iterations.
-    unsigned int     solve(const dealii::PETScWrappers::SparseMatrix &matrix, const std::vector<double> &rhs,
-                           std::vector<double> &x) const;
+    unsigned int     solve(const dealii::PETScWrappers::SparseMatrix       &matrix,
+                           const dealii::PETScWrappers::PreconditionJacobi &jacobi,
+                           const std::vector<double> &rhs, std::vector<double> &x) const;
     void             build_constraint_matrix(const std::vector<double> &fe_masses) const;
     ConstraintReport constrain_field(fem::FarField<dim> &field, bool velocities,
                                      std::vector<Vector> &particle_values, double drift_time) const;
@@ -204,8 +206,13 @@ namespace coupling
     std::vector<unsigned int>       band_dof_components_;
     std::vector<double>             projection_diagonal_; // diag(M), unregularised
 
-    std::unique_ptr<dealii::PETScWrappers::SparseMatrix>         projection_; // M + eps diag(M)
-    mutable std::unique_ptr<dealii::PETScWrappers::SparseMatrix> constraint_; // M + eps diag(M) + M_F
-    mutable std::vector<double>                                  constraint_masses_;
+    std::unique_ptr<dealii::PETScWrappers::SparseMatrix>               projection_; // M + eps diag(M)
+    mutable std::unique_ptr<dealii::PETScWrappers::SparseMatrix>       constraint_; // M + eps diag(M) + M_F
+    std::unique_ptr<dealii::PETScWrappers::PreconditionJacobi>         projection_jacobi_;
+    mutable std::unique_ptr<dealii::PETScWrappers::PreconditionJacobi> constraint_jacobi_;
+    // Kept between calls (no allocation per step): the band solves' vectors
+    // (rank 0) and a correction of the far field (its layout).
+    mutable dealii::PETScWrappers::MPI::Vector work_in_, work_out_, correction_;
+    mutable std::vector<double>                constraint_masses_;
   };
 } // namespace coupling

@@ -1,3 +1,4 @@
+#include <dem/core/polygon.h>
 #include <studies/compression/membrane.h>
 
 #include <algorithm>
@@ -187,16 +188,7 @@ namespace studies::compression
       {
         if (contains(sim, i))
           continue;
-        // Even-odd rule along a ray towards +x.
-        const dem::Vector<2> &p      = sim.particles.position[i];
-        bool                  inside = false;
-        for (std::size_t k = 0, l = polygon.size() - 1; k < polygon.size(); l = k++)
-          {
-            const auto &a = polygon[k], &b = polygon[l];
-            if ((a[1] > p[1]) != (b[1] > p[1]) && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0])
-              inside = !inside;
-          }
-        out += !inside;
+        out += !dem::inside_polygon(polygon, sim.particles.position[i]);
       }
     return out;
   }

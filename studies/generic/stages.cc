@@ -1,3 +1,4 @@
+#include <dem/core/polygon.h>
 #include <studies/generic/stages.h>
 
 #include <algorithm>
@@ -188,19 +189,6 @@ namespace studies
       if (!points.empty() && points.size() < 3)
         deck.fail(key, "at least three points 'x, y; x, y; x, y' around the polygon, or nothing");
       return points;
-    }
-
-    /// True if p lies inside the polygon (even-odd rule of a ray along +x).
-    bool inside(const std::vector<dem::Vector<2>> &polygon, const dem::Vector<2> &p)
-    {
-      bool in = false;
-      for (std::size_t k = 0, l = polygon.size() - 1; k < polygon.size(); l = k++)
-        {
-          const auto &a = polygon[k], &b = polygon[l];
-          if ((a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]))
-            in = !in;
-        }
-      return in;
     }
 
     /// The stage's base motion entries, checked, into `s`.
@@ -583,7 +571,7 @@ namespace studies
     for (std::size_t i = 0; i < sim.particles.size(); ++i)
       {
         const dem::Vector<2> x(sim.particles.position[i][0], sim.particles.position[i][dim - 1]);
-        if ((!out.empty() && !inside(out, x)) || (!in.empty() && inside(in, x)))
+        if ((!out.empty() && !dem::inside_polygon(out, x)) || (!in.empty() && dem::inside_polygon(in, x)))
           {
             if (sim.particles.in_clump(i))
               throw DeckError(where + "particle id " + std::to_string(sim.particles.id[i]) +
