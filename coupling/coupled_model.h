@@ -11,10 +11,11 @@
 namespace coupling
 {
   /**
-   * The energy ledger of a coupled model [J], at each step n: kinetic
-   * energies of the velocities at n + 1/2, strain energies at n, and the
-   * central-difference term -dt/2 F_n . v_{n+1/2} of both sides, with which
-   * the sum is what the scheme conserves exactly for linear forces (the
+   * The energy ledger of a coupled model [J], at each far-field step N (the
+   * DEM at its first substep n): kinetic energies of the velocities at
+   * N + 1/2 and n + 1/2, strain energies at N and n, and the central-difference
+   * terms -dt/2 F_N . V_{N+1/2} and -dt_DEM/2 f_n . v_{n+1/2}, with which the
+   * sum is what the scheme conserves exactly for linear forces (the
    * leapfrog's modified energy); and what has left or entered since the
    * start. Balance: total() + coupling_dissipation + dem_dissipation -
    * dem_work = its value at the start.
@@ -23,7 +24,7 @@ namespace coupling
   {
     double fe_kinetic = 0, fe_strain = 0;   ///< weighted by the far field's share
     double dem_kinetic = 0, dem_strain = 0; ///< weighted by the particles' shares
-    double leapfrog_term = 0;               ///< -dt/2 F_n . v_{n+1/2}, both sides
+    double leapfrog_term = 0;               ///< of both sides
     /// Energy the velocity constraints removed: 1/2 lambda^T A lambda less
     /// what the leapfrog term of the corrected velocities gives back (the
     /// part that the two sides' split forces put into their mismatch within
@@ -44,8 +45,16 @@ namespace coupling
     /// band's DEM-side edge): small, but above 0 so that its cells stay
     /// regular.
     double fe_share_floor = 1e-6;
-    /// Safety factor on the smaller of the two stable time steps.
+    /// Safety factor on the two stable time steps.
     double time_step_safety = 0.8;
+    /// DEM steps per far-field step, m (COUPLING.md, section 5); 0: the
+    /// ratio of the two sides' steps, rounded up.
+    unsigned int subcycles = 1;
+    /// The far field's step [s]; 0: time_step_safety times the smaller of its
+    /// stable step and m times the DEM's. Either way the far field's step may
+    /// not pass its stable one, nor the DEM's step (the far field's over m)
+    /// the DEM's critical one.
+    double time_step = 0;
     /// Apply the displacement constraint every this many steps (0: never;
     /// the velocity constraint alone keeps the drift at round-off).
     unsigned int displacement_interval = 1;
@@ -57,15 +66,20 @@ namespace coupling
 
   /**
    * One DEM zone (a dem::Simulation whose particles fill the band's region)
-   * in one far field, advanced with one time step (the DEM's and the far
-   * field's stable steps, the smaller one). setup() sets the far field's
-   * share 1 - alpha and sets it up, ties the particles of the band to it and
-   * sets their shares alpha; then step() advances both:
-   *  1. the far field's central-difference step (velocity at n + 1/2, displacement at n + 1);
-   *  2. the velocity constraint on the band at n + 1/2 (the far field's drift corrected with it);
-   *  3. the DEM step (positions at n + 1 from the corrected velocities, forces, velocities at n + 3/2);
-   *  4. the displacement constraint at n + 1 (the drift of the two sides);
-   *  5. the ledger.
+   * in one far field, the far field's step divided into m DEM steps.
+   * setup() sets the far field's share 1 - alpha and sets it up, ties the
+   * particles of the band to it and sets their shares alpha; then step()
+   * advances both by one far-field step:
+   *  1. the far field's central-difference step (velocity at N + 1/2, displacement at N + 1);
+   *  2. m times: the velocity constraint on the band (the far field's velocity
+   *     is that of the whole step, so the band's particles follow a far field
+   *     that moves linearly in time; the displacement at N + 1 moves by the
+   *     step's remaining time times the correction), then the DEM step
+   *     (positions from the corrected velocities, forces, velocities);
+   *  3. the displacement constraint at N + 1 (the drift of the two sides);
+   *  4. the ledger (at the first substep).
+   * The far field's internal forces are evaluated once per step; the
+   * multipliers tie the two sides at every DEM step.
    * The particles keep their indices (the DEM's reordering is switched off)
    * and none may be added or deleted while coupled.
    */
@@ -80,6 +94,9 @@ namespace coupling
     /// set up). Both must outlive this.
     CoupledModel(dem::Simulation<dim> &dem, fem::FarField<dim> &field, OverlapBand<dim> band,
                  CoupledSettings settings = {});
+    ~CoupledModel();
+    CoupledModel(const CoupledModel &)            = delete;
+    CoupledModel &operator=(const CoupledModel &) = delete;
 
     /// Set up both sides and the band (dynamics of the far field started);
     /// returns what the coupler found.
@@ -88,11 +105,19 @@ namespace coupling
     /// the particles' velocities: tie the two sides' velocities and
     /// displacements once, as the steps do.
     void tie();
+    /// Hold the particles' present state (at rest, after setup()): the
+    /// residual force of each, such as that of a prestressed zone at its
+    /// coupled boundary, is recorded and its opposite applied at every step
+    /// as a dead load (COUPLING.md, section 7; its work is in the ledger's
+    /// dem_work). Returns the largest residual [N].
+    double hold_current_state();
     /// One coupled step.
     void step();
 
     double                  time() const { return dem_.time(); }
-    double                  time_step() const { return dt_; }
+    double                  time_step() const { return dt_; } ///< the far field's [s]
+    double                  dem_time_step() const { return dem_dt_; }
+    unsigned int            subcycles() const { return subcycles_; }
     const EnergyLedger     &ledger() const { return ledger_; }
     const ConstraintReport &last_velocity_constraint() const { return last_velocity_; }
     /// Largest |G U - R u| of the last displacement constraint (before it).
@@ -105,9 +130,14 @@ namespace coupling
     std::size_t             n_non_affine() const { return n_non_affine_; }
 
   private:
-    /// The velocity constraint; with a `force` of the far field (its last
-    /// step's) the leapfrog terms F . v of both sides before and after it.
-    void constrain_velocities(double drift_time, const dealii::PETScWrappers::MPI::Vector *force);
+    /// The velocity constraint with `drift_time` of the far field's step
+    /// left; with a `force` of the far field (its last step's) the change
+    /// of both sides' leapfrog terms, and at the first substep their F . v.
+    void constrain_velocities(double drift_time, const dealii::PETScWrappers::MPI::Vector *force,
+                              bool first_substep);
+    /// The far field's step, the DEM's and m from the settings and the two
+    /// stable steps.
+    void choose_time_steps();
     void constrain_displacements();
     void update_ledger(double fe_strain);
 
@@ -117,15 +147,21 @@ namespace coupling
     OverlapCoupler<dim>                coupler_;
     std::vector<dealii::Point<dim>>    reference_;
     std::vector<Vector>                scratch_;
-    double                             dt_      = 0;
-    std::size_t                        n_steps_ = 0;
+    double                             dt_ = 0, dem_dt_ = 0;
+    unsigned int                       subcycles_ = 1;
+    std::size_t                        n_steps_   = 0;
     EnergyLedger                       ledger_;
     ConstraintReport                   last_velocity_;
     double                             displacement_mismatch_ = 0;
     NonAffinity<dim>                   non_affinity_, largest_non_affinity_;
     std::size_t                        n_non_affine_        = 0;
     double                             largest_deformation_ = 0; // of a band cell so far [m]
-    dealii::PETScWrappers::MPI::Vector previous_velocity_, force_;
-    double                             force_dot_velocity_ = 0; // F . v of both sides after the constraint
+    dealii::PETScWrappers::MPI::Vector previous_velocity_, force_, stiffness_velocity_;
+    // With substeps: K V_0 at the band DoFs and the step's earlier
+    // corrections, sum (tau_j - dt/2) dV_j and sum tau_j dV_j.
+    std::vector<double>           band_stiffness_velocity_, earlier_a_, earlier_b_;
+    std::vector<dem::Vector<dim>> dead_load_, held_position_; // of hold_current_state()
+    std::size_t                   dead_load_hook_ = 0;
+    double leapfrog_term_ = 0; // -1/2 (dt F . V + dt_DEM f . v) after the first constraint
   };
 } // namespace coupling

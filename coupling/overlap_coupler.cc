@@ -382,6 +382,34 @@ namespace coupling
       if (owned.is_element(band_dofs_[k]))
         owned_band_.push_back(k);
     report_.n_dofs = band_dofs_.size();
+    last_correction_.assign(band_dofs_.size(), 0.0);
+
+    // The band block of the stiffness: each rank its owned rows, all ranks all.
+    {
+      std::map<types::global_dof_index, std::uint32_t> index;
+      for (std::size_t k = 0; k < band_dofs_.size(); ++k)
+        index.emplace(band_dofs_[k], k);
+      const auto         &stiffness = field.stiffness_matrix();
+      std::vector<double> triplets; // row, column, value (band indices: exact in a double)
+      for (const std::uint32_t k : owned_band_)
+        for (auto e = stiffness.begin(band_dofs_[k]); e != stiffness.end(band_dofs_[k]); ++e)
+          {
+            const auto column = index.find(e->column());
+            if (column != index.end() && e->value() != 0)
+              triplets.insert(triplets.end(), {double(k), double(column->second), e->value()});
+          }
+      std::vector<std::vector<Entry>> rows(band_dofs_.size());
+      for (const auto &part : Utilities::MPI::all_gather(communicator_, triplets))
+        for (std::size_t t = 0; t + 2 < part.size(); t += 3)
+          rows[std::size_t(part[t])].push_back({std::uint32_t(part[t + 1]), part[t + 2]});
+      stiffness_start_.assign(1, 0);
+      stiffness_entries_.clear();
+      for (const auto &row : rows)
+        {
+          stiffness_entries_.insert(stiffness_entries_.end(), row.begin(), row.end());
+          stiffness_start_.push_back(stiffness_entries_.size());
+        }
+    }
     broadcast_from_root(communicator_, report_.n_particles, report_.n_fixed_dofs, report_.dem_mass,
                         report_.weighted_dem_mass);
     return report_;
@@ -401,12 +429,30 @@ namespace coupling
   template <int dim>
   void OverlapCoupler<dim>::add_to(const std::vector<double> &values, PETScWrappers::MPI::Vector &v) const
   {
-    std::vector<double> all = Utilities::MPI::broadcast(communicator_, values, 0);
+    add_owned(Utilities::MPI::broadcast(communicator_, values, 0), v);
+  }
+
+  template <int dim>
+  void OverlapCoupler<dim>::add_owned(const std::vector<double> &all, PETScWrappers::MPI::Vector &v) const
+  {
     if (all.size() != band_dofs_.size())
       throw std::logic_error("overlap coupler: add_to needs one value per band DoF");
     for (const std::uint32_t k : owned_band_)
       v(band_dofs_[k]) += all[k];
     v.compress(VectorOperation::add);
+  }
+
+  template <int dim>
+  std::vector<double> OverlapCoupler<dim>::band_stiffness_times(const std::vector<double> &x) const
+  {
+    if (x.size() != band_dofs_.size() || stiffness_start_.size() != band_dofs_.size() + 1)
+      throw std::logic_error(
+          "overlap coupler: band_stiffness_times needs setup() and one value per band DoF");
+    std::vector<double> y(x.size(), 0.0);
+    for (std::size_t i = 0; i < x.size(); ++i)
+      for (std::uint32_t e = stiffness_start_[i]; e < stiffness_start_[i + 1]; ++e)
+        y[i] += stiffness_entries_[e].value * x[stiffness_entries_[e].dof];
+    return y;
   }
 
   template <int dim>
@@ -607,7 +653,8 @@ namespace coupling
       }
     PETScWrappers::MPI::Vector &delta = correction_;
     delta                             = 0;
-    add_to(change, delta);
+    last_correction_                  = Utilities::MPI::broadcast(communicator_, change, 0);
+    add_owned(last_correction_, delta);
     if (velocities)
       {
         field.correct_velocity(delta);

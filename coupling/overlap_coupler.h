@@ -161,6 +161,14 @@ namespace coupling
     NonAffinity<dim> non_affinity(const std::vector<Vector> &particle_displacements,
                                   double                     reference_deformation = 0) const;
 
+    /// The last constraint's correction of the far field at the band DoFs
+    /// (band order, all ranks).
+    const std::vector<double> &last_correction() const { return last_correction_; }
+    /// The far field's stiffness restricted to the band DoFs (rows and
+    /// columns) times band values (all ranks; setup() takes it from the far
+    /// field).
+    std::vector<double> band_stiffness_times(const std::vector<double> &x) const;
+
     /// Largest |V - P v| over the band's free DoFs (rank 0).
     double mismatch(const std::vector<double> &fe_values, const std::vector<Vector> &particle_values) const;
 
@@ -172,6 +180,8 @@ namespace coupling
     };
     /// N^T W u of per-particle vectors (the projection's right-hand side).
     std::vector<double> weighted_sum(const std::vector<Vector> &particle_values) const;
+    /// Add band-order values (the same on all ranks) to a far-field vector's owned entries.
+    void add_owned(const std::vector<double> &all, dealii::PETScWrappers::MPI::Vector &v) const;
     /// (M + eps diag(M)) x.
     std::vector<double> projection_times(const std::vector<double> &x) const;
     /// Solve a band system; returns the iterations.
@@ -214,5 +224,9 @@ namespace coupling
     // (rank 0) and a correction of the far field (its layout).
     mutable dealii::PETScWrappers::MPI::Vector work_in_, work_out_, correction_;
     mutable std::vector<double>                constraint_masses_;
+    mutable std::vector<double>                last_correction_;
+    // all ranks: the band block of the far field's stiffness, by rows
+    std::vector<std::uint32_t> stiffness_start_;
+    std::vector<Entry>         stiffness_entries_;
   };
 } // namespace coupling

@@ -340,6 +340,9 @@ namespace dem
     /// After positions were moved from outside by up to `largest` [m]: the
     /// move counts in the travel since the last rebuild.
     void positions_moved(double largest) { particle_travel_ += largest; }
+    /// The forces of the present positions (particles.force), without moving
+    /// or stepping: at rest, the residual of a state that is to be held.
+    void evaluate_forces();
     /// Work done on the particles from outside the model (a coupler's
     /// corrections) [J], kept in the energy account.
     void add_external_work(double work) { accumulated_.external_work += work; }

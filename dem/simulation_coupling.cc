@@ -54,6 +54,18 @@ namespace dem
     max_speed_ = std::max(max_speed_, fastest);
   }
 
+  template <int dim>
+  void Simulation<dim>::evaluate_forces()
+  {
+    if (!initialized_)
+      initialize();
+    if (needs_rebuild())
+      rebuild();
+    compute_forces();
+  }
+
+  template void Simulation<2>::evaluate_forces();
+  template void Simulation<3>::evaluate_forces();
   template void Simulation<2>::set_shares(const std::vector<double> &);
   template void Simulation<3>::set_shares(const std::vector<double> &);
   template void Simulation<2>::velocities_changed();

@@ -181,6 +181,8 @@ namespace fem
     const dealii::IndexSet                  &locally_owned_dofs() const { return owned_; }
     const dealii::IndexSet                  &locally_relevant_dofs() const { return relevant_; }
     const dealii::AffineConstraints<double> &constraints() const { return constraints_; }
+    /// The stiffness K of the dynamic motion (with the share), owned rows.
+    const dealii::PETScWrappers::MPI::SparseMatrix &stiffness_matrix() const { return stiffness_; }
     /// Elastic energy of the dynamic motion, 1/2 u^T K u.
     double strain_energy() const;
 

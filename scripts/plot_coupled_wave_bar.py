@@ -4,7 +4,8 @@
 plots/reflection.png: energy reflected at each band (over the pulse's) against
 the band's width, one line per alpha_min, with what the all-FE strip sends back
 to the same probe; plots/pulse.png: the probe velocities behind the pulse and
-past the DEM zone, coupled and all FE.
+past the DEM zone, coupled and all FE; plots/ledger.png: the energy ledger over
+ten transits between fixed ends, each part and the balance's change.
 """
 import os
 import sys
@@ -56,6 +57,22 @@ def main(out):
     a2.legend()
     a2.grid(True, alpha=0.3)
     save(fig, os.path.join(plots, "pulse.png"))
+
+    g = read_csv(os.path.join(out, "ledger.csv"))
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    for key, label in (("FE kinetic [-]", "FE kinetic"), ("FE strain [-]", "FE strain"),
+                       ("DEM kinetic [-]", "DEM kinetic"), ("DEM potential [-]", "DEM potential")):
+        a1.plot(g["time [s]"], g[key], lw=0.9, label=label)
+    a1.set_ylabel("energy / pulse energy")
+    a1.legend(fontsize=8, ncol=2)
+    a1.grid(True, alpha=0.3)
+    a2.plot(g["time [s]"], g["balance change [-]"], label="balance change")
+    a2.plot(g["time [s]"], g["coupling dissipation [-]"], "--", label="coupling dissipation")
+    a2.set_ylabel("/ pulse energy")
+    a2.set_xlabel("time [s]")
+    a2.legend(fontsize=8)
+    a2.grid(True, alpha=0.3)
+    save(fig, os.path.join(plots, "ledger.png"))
 
 
 if __name__ == "__main__":

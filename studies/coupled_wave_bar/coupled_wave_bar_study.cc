@@ -7,6 +7,7 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -43,6 +44,11 @@ namespace studies::coupled
                  "Band widths of the sweep, in elements.");
     deck.declare("alpha min values", "0.01, 0.05, 0.1", dealii::Patterns::List(Double(1e-6, 0.49)), "-",
                  "Clamps of the band's weight in the sweep.");
+    deck.declare("subcycle values", "1, 4, 16", dealii::Patterns::List(dealii::Patterns::Integer(1, 4096)),
+                 "-",
+                 "DEM steps per far-field step of the subcycling sweep (the two-element band, the middle "
+                 "alpha_min, the far field's step that of m = 1; the first value is the reference), "
+                 "followed by a run with as many as the stable steps' ratio asks.");
     far_field::declare_output(deck, "coupled wave bar");
   }
 
@@ -102,19 +108,7 @@ namespace studies::coupled
     const std::string out   = far_field::output_folder(deck);
     const bool        root  = far_field::root();
 
-    // The reference: the same strip all far field.
-    WaveBarSetup whole_setup  = setup;
-    whole_setup.coupled       = false;
-    const WaveBarResult whole = run_wave_bar(whole_setup, MPI_COMM_WORLD);
-
-    std::ostringstream table;
-    table << "# demfem coupled wave bar: energy reflected at each band over the pulse's, the transmitted "
-             "pulse, "
-             "the ledger\n"
-          << "band width [elements],alpha min [-],reflected first band [-],reflected second band [-],"
-             "transmitted peak [m/s],arrival [s],ledger drift [-],coupling dissipation [-]\n";
-    table << "0,0," << whole.reflected_first << "," << whole.reflected_second << "," << whole.peak << ","
-          << whole.arrival << ",0,0\n";
+    std::ostringstream rows;
     // The default case (2 elements, the middle alpha_min) for the histories.
     WaveBarResult     shown;
     double            largest_reflection = 0;
@@ -127,7 +121,7 @@ namespace studies::coupled
           s.band_elements       = band;
           s.alpha_min           = alpha;
           const WaveBarResult r = run_wave_bar(s, MPI_COMM_WORLD);
-          table << row(band, alpha, r);
+          rows << row(band, alpha, r);
           largest_reflection = std::max({largest_reflection, r.reflected_first, r.reflected_second});
           if (done == 0 || (std::abs(band - 2) < 1e-9 && std::abs(alpha - alphas[alphas.size() / 2]) < 1e-12))
             shown = r;
@@ -144,8 +138,104 @@ namespace studies::coupled
             }
         }
 
+    // The reference: the same strip all far field, at the coupled step.
+    WaveBarSetup whole_setup  = setup;
+    whole_setup.coupled       = false;
+    whole_setup.time_step     = shown.time_step;
+    const WaveBarResult whole = run_wave_bar(whole_setup, MPI_COMM_WORLD);
+    std::ostringstream  table;
+    table << "# demfem coupled wave bar: energy reflected at each band over the pulse's, the transmitted "
+             "pulse, the ledger\n"
+          << "band width [elements],alpha min [-],reflected first band [-],reflected second band [-],"
+             "transmitted peak [m/s],arrival [s],ledger drift [-],coupling dissipation [-]\n"
+          << "0,0," << whole.reflected_first << "," << whole.reflected_second << "," << whole.peak << ","
+          << whole.arrival << ",0,0\n"
+          << rows.str();
+
+    // T-C5: the shown case with m DEM steps per far-field step, the far
+    // field's step that of m = 1; then with as many as the stable steps ask.
+    const auto         ms = deck.get_numbers("subcycle values");
+    std::ostringstream subcycling;
+    subcycling << "# demfem coupled wave bar: subcycling (band 2 elements, alpha min "
+               << alphas[alphas.size() / 2] << "); L2 differences of the probe histories from the first "
+               << "row's, over its transmitted pulse\n"
+               << "DEM steps per far-field step [-],far-field step [s],DEM step [s],reflected first band [-],"
+                  "reflected second band [-],transmitted peak [m/s],arrival [s],through L2 difference [-],"
+                  "back L2 difference [-],ledger drift [-],coupling dissipation [-],wall clock [s]\n";
+    WaveBarResult reference, automatic, whole_automatic;
+    double        largest_subcycling = 0;
+    for (std::size_t i = 0; i <= ms.size(); ++i)
+      {
+        WaveBarSetup s        = setup;
+        s.band_elements       = 2;
+        s.alpha_min           = alphas[alphas.size() / 2];
+        s.subcycles           = i < ms.size() ? static_cast<unsigned int>(ms[i]) : 0;
+        s.time_step           = i < ms.size() && i > 0 ? reference.time_step : 0;
+        const WaveBarResult r = run_wave_bar(s, MPI_COMM_WORLD);
+        if (i == 0)
+          reference = r;
+        const double through = probe_difference(r, reference, false),
+                     back    = probe_difference(r, reference, true);
+        if (i < ms.size())
+          largest_subcycling = std::max({largest_subcycling, through, back});
+        else
+          automatic = r;
+        subcycling << r.subcycles << "," << r.time_step << "," << r.time_step / r.subcycles << ","
+                   << r.reflected_first << "," << r.reflected_second << "," << r.peak << "," << r.arrival
+                   << "," << through << "," << back << "," << r.ledger_drift << "," << r.coupling_dissipation
+                   << "," << r.wall_clock << "\n";
+        if (root)
+          std::cout << "coupled wave bar: subcycling m = " << r.subcycles << " (far-field step "
+                    << r.time_step << " s): L2 difference " << through << " / " << back
+                    << " from m = " << reference.subcycles << ", " << r.wall_clock << " s\n"
+                    << std::flush;
+      }
+    // The all-FE strip at the automatic run's step: how much of its
+    // difference is the far field's own (dispersion at a larger step).
+    WaveBarSetup s_whole  = whole_setup;
+    s_whole.time_step     = automatic.time_step;
+    whole_automatic       = run_wave_bar(s_whole, MPI_COMM_WORLD);
+    const double fe_alone = probe_difference(whole_automatic, whole, false);
+
+    // T-C4: the ends fixed, the lattice prestressed (held by dead loads, so
+    // that it stays linear where the motion pulls), ten transits; with one
+    // substep and with the automatic number.
+    WaveBarSetup closed                    = setup;
+    closed.band_elements                   = 2;
+    closed.alpha_min                       = alphas[alphas.size() / 2];
+    closed.fixed_ends                      = true;
+    closed.transits                        = 10;
+    closed.prestrain                       = 2 * setup.pulse_strain;
+    const WaveBarResult transits           = run_wave_bar(closed, MPI_COMM_WORLD);
+    closed.subcycles                       = 0;
+    const WaveBarResult transits_automatic = run_wave_bar(closed, MPI_COMM_WORLD);
+    if (root)
+      std::cout << "coupled wave bar: ten transits between fixed ends: ledger drift " << transits.ledger_drift
+                << " (m = 1), " << transits_automatic.ledger_drift << " (m = " << transits_automatic.subcycles
+                << ")\n"
+                << std::flush;
+
     if (root)
       {
+        dem::io::write_file_atomically(out + "/subcycling.csv", subcycling.str());
+        std::ostringstream ledger;
+        ledger
+            << "# demfem coupled wave bar: the energy ledger over ten transits between fixed ends (m = 1), "
+               "over the pulse's energy; the DEM's potential counts from its prestressed state\n"
+            << "time [s],FE kinetic [-],FE strain [-],DEM kinetic [-],DEM potential [-],leapfrog term [-],"
+               "coupling dissipation [-],balance change [-]\n";
+        const coupling::EnergyLedger &l0 = transits.ledger.front();
+        const double                  e  = transits.initial_energy;
+        for (std::size_t k = 0; k < transits.ledger.size(); k += 10)
+          {
+            const coupling::EnergyLedger &l = transits.ledger[k];
+            ledger << transits.time[k] << "," << l.fe_kinetic / e << "," << l.fe_strain / e << ","
+                   << l.dem_kinetic / e << ","
+                   << (l.dem_strain - l.dem_work - l0.dem_strain + l0.dem_work) / e << ","
+                   << l.leapfrog_term / e << "," << l.coupling_dissipation / e << ","
+                   << (l.balance() - l0.balance()) / e << "\n";
+          }
+        dem::io::write_file_atomically(out + "/ledger.csv", ledger.str());
         std::ostringstream history;
         history << "# demfem coupled wave bar: probe velocities of the shown case and of the all-FE strip\n"
                 << "time [s],back velocity [m/s],through velocity [m/s],all-FE back velocity [m/s],"
@@ -181,7 +271,27 @@ namespace studies::coupled
              << "  \"all-FE arrival [s]\": " << json_number(whole.arrival) << ",\n"
              << "  \"closed-form peak [m/s]\": " << json_number(whole.peak_exact) << ",\n"
              << "  \"closed-form arrival [s]\": " << json_number(whole.arrival_exact) << ",\n"
+             << "  \"subcycling largest L2 difference\": " << json_number(largest_subcycling) << ",\n"
+             << "  \"subcycling largest m\": " << json_number(ms.back()) << ",\n"
+             << "  \"automatic subcycles\": " << automatic.subcycles << ",\n"
+             << "  \"automatic far-field step [s]\": " << json_number(automatic.time_step) << ",\n"
+             << "  \"automatic through L2 difference\": "
+             << json_number(probe_difference(automatic, reference, false)) << ",\n"
+             << "  \"automatic largest reflected energy\": "
+             << json_number(std::max(automatic.reflected_first, automatic.reflected_second)) << ",\n"
+             << "  \"automatic ledger drift\": " << json_number(automatic.ledger_drift) << ",\n"
+             << "  \"all-FE through L2 difference at the automatic step\": " << json_number(fe_alone) << ",\n"
+             << "  \"ten transits ledger drift\": " << json_number(transits.ledger_drift) << ",\n"
+             << "  \"ten transits coupling dissipation\": " << json_number(transits.coupling_dissipation)
+             << ",\n"
+             << "  \"ten transits automatic subcycles\": " << transits_automatic.subcycles << ",\n"
+             << "  \"ten transits automatic ledger drift\": " << json_number(transits_automatic.ledger_drift)
+             << ",\n"
+             << "  \"ten transits automatic coupling dissipation\": "
+             << json_number(transits_automatic.coupling_dissipation) << ",\n"
+             << "  \"ledger\": \"ledger.csv\",\n"
              << "  \"history\": \"history.csv\",\n  \"reflection\": \"reflection.csv\",\n"
+             << "  \"subcycling\": \"subcycling.csv\",\n"
              << "  \"wall clock [s]\": "
              << json_number(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count())
              << "\n}\n";

@@ -4,6 +4,7 @@
 #include <studies/coupled_wave_bar/wave_bar.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 
@@ -30,7 +31,10 @@ namespace studies::coupled
       field.fix(2, {1});
       field.fix(3, {1});
       for (const unsigned int b : {0u, 1u})
-        field.add_absorbing_boundary({b, s.density(), s.wave_speed(), std::sqrt(mu / s.density()), {}});
+        if (s.fixed_ends)
+          field.fix(b, {0});
+        else
+          field.add_absorbing_boundary({b, s.density(), s.wave_speed(), std::sqrt(mu / s.density()), {}});
     }
 
     /// u = e w sqrt(pi/2) (1 - erf((x - c t - x0) / (w sqrt 2))): strain -e g,
@@ -41,6 +45,8 @@ namespace studies::coupled
       field.set_dynamic_state(
           [s](const Point<2> &x) {
             Tensor<1, 2> u;
+            if (s.fixed_ends)
+              return u;
             u[0] = s.pulse_strain * s.pulse_width * std::sqrt(M_PI / 2) *
                    (1 - std::erf((x[0] - s.pulse_centre) / (s.pulse_width * std::sqrt(2.0))));
             return u;
@@ -66,7 +72,7 @@ namespace studies::coupled
       sim.materials.push_back(m);
       std::uint64_t id = 1;
       for (double y = s.radius; y < s.height; y += 2 * s.radius)
-        for (double x = s.dem_begin + s.radius; x < s.dem_end; x += 2 * s.radius)
+        for (double x = s.dem_begin + s.radius; x < s.dem_end; x += 2 * s.radius * (1 - s.prestrain))
           {
             const std::size_t i = sim.particles.add(dem::Vector<2>(x, y), s.radius, s.disc_density, 0, id++);
             sim.particles.fixity[i] = dem::fixity::translation(1) | dem::fixity::rotation(0);
@@ -86,14 +92,15 @@ namespace studies::coupled
 
   WaveBarResult run_wave_bar(const WaveBarSetup &s, MPI_Comm communicator)
   {
-    const double c  = s.wave_speed();
+    const auto   start = std::chrono::steady_clock::now();
+    const double c     = s.wave_speed();
     const double x0 = s.pulse_centre, back = s.back_probe();
     // Echo arrivals at the back probe: of the first band, the second, the far end.
     const double  first  = (2 * (s.dem_begin - x0) + x0 - back) / c;
     const double  second = (2 * (s.dem_end - x0) + x0 - back) / c;
     const double  far    = (2 * (s.length - x0) + x0 - back) / c;
     WaveBarResult r;
-    r.end_time      = 0.5 * (second + far);
+    r.end_time      = s.transits > 0 ? s.transits * s.length / c : 0.5 * (second + far);
     r.peak_exact    = c * s.pulse_strain;
     r.arrival_exact = (s.through_probe() - x0) / c;
 
@@ -113,10 +120,15 @@ namespace studies::coupled
         // The monitor looks at strains from a tenth of the pulse's on (the
         // Gaussian's front is curved within a cell, and tiny).
         settings.coupler.non_affinity_strain_floor = 0.1 * s.pulse_strain;
+        settings.subcycles                         = s.subcycles;
+        settings.time_step                         = s.time_step;
         model                                      = std::make_unique<coupling::CoupledModel<2>>(
             dem, field, coupling::OverlapBand<2>(region, s.band_elements * s.cell, s.alpha_min), settings);
         model->setup();
+        if (s.prestrain > 0)
+          model->hold_current_state();
         dt            = model->time_step();
+        r.subcycles   = model->subcycles();
         r.n_particles = dem.particles.size();
       }
     else
@@ -125,7 +137,8 @@ namespace studies::coupled
         field.start_dynamics();
         // The coupled strip's step: that of the lattice.
         const double m = s.disc_density * M_PI * s.radius * s.radius;
-        dt             = 0.8 * std::min(field.stable_time_step(1.0), std::sqrt(m / (2 * s.stiffness)));
+        dt             = s.time_step > 0 ? s.time_step
+                                         : 0.8 * std::min(field.stable_time_step(1.0), std::sqrt(m / (2 * s.stiffness)));
       }
     r.time_step = dt;
     start_pulse(s, field, dt);
@@ -134,7 +147,7 @@ namespace studies::coupled
     r.initial_energy  = field.kinetic_energy() + field.strain_energy();
     const auto probes = field.monitor(
         {Point<2>(back, 0.5 * s.height), Point<2>(s.through_probe(), 0.5 * s.height)});
-    const double ledger_until  = (s.length - x0 - 4.5 * s.pulse_width) / c;
+    const double ledger_until  = s.fixed_ends ? r.end_time : (s.length - x0 - 4.5 * s.pulse_width) / c;
     double       first_balance = NAN;
     double       t             = 0;
     while (t < r.end_time - 0.5 * dt)
@@ -148,6 +161,8 @@ namespace studies::coupled
               first_balance = balance;
             if (t < ledger_until)
               r.ledger_drift = std::max(r.ledger_drift, std::abs(balance - first_balance));
+            r.displacement_residual.push_back(model->displacement_mismatch());
+            r.ledger.push_back(model->ledger());
           }
         else
           {
@@ -155,7 +170,7 @@ namespace studies::coupled
             t = field.time();
           }
         const auto v = field.velocities(probes);
-        r.time.push_back(t);
+        r.time.push_back(t - 0.5 * dt);
         r.back_velocity.push_back(v[0][0]);
         r.through_velocity.push_back(v[1][0]);
         ++r.n_steps;
@@ -172,6 +187,27 @@ namespace studies::coupled
         r.coupling_dissipation = model->ledger().coupling_dissipation / r.initial_energy;
         r.non_affinity         = model->largest_non_affinity().largest;
       }
+    r.wall_clock = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return r;
+  }
+
+  double probe_difference(const WaveBarResult &a, const WaveBarResult &ref, const bool back)
+  {
+    const auto at = [&ref](const std::vector<double> &v, const double t) {
+      const auto   k = std::upper_bound(ref.time.begin(), ref.time.end(), t) - ref.time.begin();
+      const size_t j = std::clamp<std::size_t>(k, 1, ref.time.size() - 1);
+      const double w = (t - ref.time[j - 1]) / (ref.time[j] - ref.time[j - 1]);
+      return (1 - w) * v[j - 1] + w * v[j];
+    };
+    double difference = 0, norm = 0;
+    for (std::size_t k = 0; k < a.time.size(); ++k)
+      {
+        const double va = back ? a.back_velocity[k] : a.through_velocity[k];
+        const double vb = at(back ? ref.back_velocity : ref.through_velocity, a.time[k]);
+        const double vc = at(ref.through_velocity, a.time[k]);
+        difference += (va - vb) * (va - vb);
+        norm += vc * vc;
+      }
+    return std::sqrt(difference / norm);
   }
 } // namespace studies::coupled

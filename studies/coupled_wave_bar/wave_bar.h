@@ -3,6 +3,8 @@
 // pulse) is kept apart from the model that runs it.
 #pragma once
 
+#include <coupling/coupled_model.h>
+
 #include <mpi.h>
 
 #include <cstddef>
@@ -27,6 +29,22 @@ namespace studies::coupled
     double band_elements = 2;                                          ///< band width in elements
     double alpha_min     = 0.05;                                       ///< the weight's clamp
     bool   coupled       = true; ///< false: the same strip all far field
+    /// DEM steps per far-field step (0: as many as the two stable steps'
+    /// ratio asks) and the far field's step (0: the coupled model's choice;
+    /// all FE: that of the lattice).
+    unsigned int subcycles = 1;
+    double       time_step = 0;
+    /// Ends fixed along the strip instead of dashpots (the pulse goes back
+    /// and forth), and the run's length in transits of the strip (0: until
+    /// just before the far end's echo reaches the back probe).
+    bool   fixed_ends = false;
+    double transits   = 0;
+    /// The lattice's spacing along the strip is 2 r (1 - prestrain); the
+    /// prestressed state is held by dead loads, so that contacts do not open
+    /// where the motion pulls (a linear lattice for tensile strains below it).
+    /// With fixed ends the pulse starts as a velocity alone: half of it goes
+    /// each way, the left half in tension.
+    double prestrain = 0;
 
     double density() const;    ///< of the lattice and the far field [kg/m^3]
     double wave_speed() const; ///< P-wave speed [m/s]
@@ -38,22 +56,36 @@ namespace studies::coupled
   /// What a run measured.
   struct WaveBarResult
   {
-    std::vector<double> time, back_velocity, through_velocity; ///< the probes, every step
-    double              initial_energy = 0;                    ///< of the pulse [J]
+    /// The probes every far-field step (the velocities of the half step, at its middle).
+    std::vector<double> time, back_velocity, through_velocity;
+    double              initial_energy = 0; ///< of the pulse [J]
     /// Energy past the back probe in the windows of each band's echo, over
     /// the pulse's (the second band's echo window also holds the first's
     /// second echo, of second order).
-    double      reflected_first = 0, reflected_second = 0;
-    double      peak = 0, arrival = 0; ///< transmitted peak velocity [m/s] and its time [s]
-    double      peak_exact = 0, arrival_exact = 0;
-    double      ledger_drift         = 0; ///< largest change of the ledger's balance, over the pulse's energy
-    double      coupling_dissipation = 0; ///< over the pulse's energy
-    double      non_affinity         = 0; ///< the monitor's largest value (a smooth wave: small)
-    std::size_t n_particles = 0, n_steps = 0;
-    double      time_step = 0, end_time = 0;
+    double reflected_first = 0, reflected_second = 0;
+    double peak = 0, arrival = 0; ///< transmitted peak velocity [m/s] and its time [s]
+    double peak_exact = 0, arrival_exact = 0;
+    /// Largest change of the ledger's balance while the pulse is inside
+    /// (with dashpot ends: before it reaches the far one), over the pulse's energy.
+    double       ledger_drift         = 0;
+    double       coupling_dissipation = 0; ///< over the pulse's energy
+    double       non_affinity         = 0; ///< the monitor's largest value (a smooth wave: small)
+    std::size_t  n_particles = 0, n_steps = 0;
+    double       time_step = 0, end_time = 0; ///< the far field's step [s]
+    unsigned int subcycles  = 1;
+    double       wall_clock = 0; ///< of the run [s]
+    /// Largest |G U - R u| before each displacement constraint [m].
+    std::vector<double> displacement_residual;
+    /// The energy ledger at each far-field step (coupled runs) [J].
+    std::vector<coupling::EnergyLedger> ledger;
   };
 
   /// Run the strip on `communicator` (the DEM zone on its rank 0). The
   /// run ends before the echo of the far end reaches the back probe.
   WaveBarResult run_wave_bar(const WaveBarSetup &setup, MPI_Comm communicator);
+
+  /// sqrt(sum (a - b)^2 / sum c^2) over a's probe times, with b (the
+  /// reference's history at the back or the through probe) and c (its
+  /// through probe) interpolated linearly at them.
+  double probe_difference(const WaveBarResult &a, const WaveBarResult &reference, bool back);
 } // namespace studies::coupled

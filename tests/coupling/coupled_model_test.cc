@@ -31,7 +31,7 @@ namespace
     std::unique_ptr<coupling::CoupledModel<dim>> model;
     const double                                 radius = dim == 2 ? 0.01 : 0.0125;
 
-    Block()
+    explicit Block(const coupling::CoupledSettings &settings = {})
     {
       Point<dim>                size;
       std::vector<unsigned int> cells(dim, 2);
@@ -64,7 +64,7 @@ namespace
       faces[0] = faces[1] = true;
       model               = std::make_unique<coupling::CoupledModel<dim>>(
           dem, field,
-          coupling::OverlapBand<dim>(coupling::DemRegion<dim>::box(lower, upper, faces), 2 * cell));
+          coupling::OverlapBand<dim>(coupling::DemRegion<dim>::box(lower, upper, faces), 2 * cell), settings);
       model->setup();
     }
 
@@ -88,10 +88,18 @@ namespace
     }
   };
 
-  template <int dim>
-  void rigid_motion()
+  coupling::CoupledSettings with_substeps(const unsigned int m)
   {
-    Block<dim>     b;
+    coupling::CoupledSettings s;
+    s.subcycles = m;
+    return s;
+  }
+
+  template <int dim>
+  void rigid_motion(const unsigned int m = 1)
+  {
+    Block<dim> b(with_substeps(m));
+    ASSERT_EQ(b.model->subcycles(), m);
     Tensor<1, dim> v;
     v[0] = 0.3;
     v[1] = -0.2;
@@ -114,9 +122,9 @@ namespace
   }
 
   template <int dim>
-  void momentum_is_kept(const int n_steps)
+  void momentum_is_kept(const int n_steps, const unsigned int m = 1)
   {
-    Block<dim>                             b;
+    Block<dim>                             b(with_substeps(m));
     std::mt19937                           rng(5);
     std::uniform_real_distribution<double> speed(-1e-3, 1e-3);
     for (auto &u : b.dem.particles.velocity)
@@ -134,9 +142,23 @@ namespace
     double               scale = 0;
     for (std::size_t k = 0; k < b.dem.particles.size(); ++k)
       scale += b.dem.particles.mass[k] * b.dem.particles.velocity[k].norm();
+    double first_balance = 0, drift = 0;
     for (int step = 0; step < n_steps; ++step)
-      b.model->step();
+      {
+        b.model->step();
+        if (step == 0)
+          first_balance = b.model->ledger().balance();
+        drift = std::max(drift, std::abs(b.model->ledger().balance() - first_balance));
+      }
     EXPECT_GT(b.model->ledger().dem_strain + b.model->ledger().fe_strain, 0);
+    // The constraints take out part of the particles' random motion (the far
+    // field cannot carry it: about 8 % of the energy), and the ledger says
+    // where it went. It closes to the leapfrog's error for contacts that
+    // open and close (measured 1.2e-3 with one substep, 1.8e-3 with four);
+    // for linear forces it is exact (the wave bar, T-C4).
+    EXPECT_GT(b.model->ledger().coupling_dissipation, 0.04 * first_balance);
+    EXPECT_LT(drift, 4e-3 * first_balance)
+        << "ledger drift over " << n_steps << " steps of " << m << " substeps";
     // Round-off of the sums over the band, step after step.
     EXPECT_LT((b.momentum() - p0).norm(), 1e-10 * scale) << (b.momentum() - p0);
   }
@@ -146,3 +168,53 @@ TEST(CoupledModel, RigidMotionNeedsNoMultipliers2D) { rigid_motion<2>(); }
 TEST(CoupledModel, RigidMotionNeedsNoMultipliers3D) { rigid_motion<3>(); }
 TEST(CoupledModel, MomentumIsKeptOverTenThousandSteps2D) { momentum_is_kept<2>(10000); }
 TEST(CoupledModel, MomentumIsKeptOverManySteps3D) { momentum_is_kept<3>(2000); }
+// T-C5: with m DEM steps per far-field step.
+TEST(CoupledModel, RigidMotionNeedsNoMultipliersWithSubsteps2D) { rigid_motion<2>(4); }
+TEST(CoupledModel, MomentumIsKeptWithSubsteps2D) { momentum_is_kept<2>(2500, 4); }
+TEST(CoupledModel, MomentumIsKeptWithSubsteps3D) { momentum_is_kept<3>(500, 4); }
+
+TEST(CoupledModel, TimeStepsAndSubstepsFromTheStableSteps)
+{
+  // Automatic: the far field's stable step, m its ratio to the DEM's rounded up.
+  coupling::CoupledSettings automatic;
+  automatic.subcycles = 0;
+  Block<2>     a(automatic);
+  Block<2>     one;
+  const double fe = a.field.stable_time_step(0.8), dem = a.dem.critical_time_step() * 0.8;
+  EXPECT_DOUBLE_EQ(one.model->time_step(), std::min(fe, dem));
+  EXPECT_EQ(one.model->subcycles(), 1u);
+  ASSERT_GT(fe, dem); // (elements of 0.1 m, discs of 0.01 m)
+  EXPECT_DOUBLE_EQ(a.model->time_step(), fe);
+  EXPECT_EQ(a.model->subcycles(), static_cast<unsigned int>(std::ceil(fe / dem)));
+  EXPECT_LE(a.model->dem_time_step(), dem * (1 + 1e-12));
+  // The fewest substeps: one fewer would pass the DEM's step.
+  ASSERT_GT(a.model->subcycles(), 1u);
+  EXPECT_GT(a.model->time_step() / (a.model->subcycles() - 1), dem);
+  EXPECT_NEAR(a.model->dem_time_step() * a.model->subcycles(), a.model->time_step(), 1e-15);
+
+  // A far-field step above its stable one, and too few substeps for a given step.
+  coupling::CoupledSettings too_long;
+  too_long.time_step = 2 * fe / 0.8;
+  try
+    {
+      Block<2> b(too_long);
+      FAIL() << "a far-field step above its stable step was taken";
+    }
+  catch (const std::invalid_argument &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("above its stable step"), std::string::npos) << e.what();
+    }
+  coupling::CoupledSettings too_few;
+  too_few.time_step = 0.9 * fe / 0.8;
+  too_few.subcycles = 1;
+  ASSERT_GT(too_few.time_step, dem / 0.8);
+  try
+    {
+      Block<2> b(too_few);
+      FAIL() << "a DEM step above its critical step was taken";
+    }
+  catch (const std::invalid_argument &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("more substeps"), std::string::npos) << e.what();
+    }
+}

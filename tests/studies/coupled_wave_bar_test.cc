@@ -47,6 +47,37 @@ TEST(CoupledWaveBar, PulseCrossesWithLittleReflectionAndTheLedgerCloses)
   EXPECT_LT(value(s, "shown largest non-affinity"), 0.2);
   const auto rows = all_rows(dir / "reflection.csv");
   EXPECT_EQ(rows.size(), 2u); // the all-FE strip and the one coupled case
+
+  // T-C5: 4 and 16 DEM steps per far-field step give the probe histories
+  // of one to 1 % (L2; measured 8e-4 and 7e-4 through, 1.9e-3 and 1.1e-3 of
+  // it behind).
+  EXPECT_EQ(value(s, "subcycling largest m"), 16);
+  EXPECT_LT(value(s, "subcycling largest L2 difference"), 0.01);
+  EXPECT_GT(value(s, "subcycling largest L2 difference"), 0); // (the runs differ)
+  // As many substeps as the stable steps ask (14): the far field at its own
+  // step, the ledger still closing to 1e-3 (T-C4), the reflection as small,
+  // and what differs from one substep is mostly the far field's dispersion at
+  // its larger step, which the all-FE strip shows alone.
+  EXPECT_GT(value(s, "automatic subcycles"), 4);
+  EXPECT_LT(value(s, "automatic ledger drift"), 1e-3);
+  EXPECT_LT(value(s, "automatic largest reflected energy"), 5e-4);
+  EXPECT_LT(value(s, "automatic through L2 difference"),
+            value(s, "all-FE through L2 difference at the automatic step"));
+  // T-C4: undamped, frictionless linear contacts (a prestressed lattice),
+  // the ends fixed, ten transits of the strip (twenty band crossings): the
+  // ledger closes to 1e-3 of the pulse's energy and the constraints lose
+  // less than 1 % of it (measured 1e-6 and 1e-9 with one substep, 2.3e-4
+  // and -6.7e-4 with 14).
+  EXPECT_LT(value(s, "ten transits ledger drift"), 1e-5);
+  EXPECT_LT(std::abs(value(s, "ten transits coupling dissipation")), 1e-6);
+  EXPECT_GT(value(s, "ten transits automatic subcycles"), 4);
+  EXPECT_LT(value(s, "ten transits automatic ledger drift"), 1e-3);
+  EXPECT_LT(std::abs(value(s, "ten transits automatic coupling dissipation")), 0.01);
+  EXPECT_GT(all_rows(dir / "ledger.csv").size(), 100u);
+  const auto sub = all_rows(dir / "subcycling.csv");
+  ASSERT_EQ(sub.size(), 4u); // m = 1, 4, 16 and the automatic one
+  EXPECT_EQ(sub[1].at("DEM steps per far-field step [-]"), 4);
+  EXPECT_DOUBLE_EQ(sub[1].at("far-field step [s]"), sub[0].at("far-field step [s]")); // the same step
 }
 
 TEST(CoupledWaveBar, ABadDeckNamesTheKey)
