@@ -1,5 +1,6 @@
 #include <studies/brazilian/brazilian_study.h>
 #include <studies/compression/compression_study.h>
+#include <studies/coupled_column/coupled_column_study.h>
 #include <studies/coupled_wave_bar/coupled_wave_bar_study.h>
 #include <studies/direct_shear/direct_shear_study.h>
 #include <studies/far_field/far_field_study.h>
@@ -46,6 +47,10 @@ namespace studies
          "coupled: a P pulse through far field - DEM zone - far field, swept over the overlap band",
          "coupled wave bar", false, declare_far_field_study<coupled::declare_wave_bar_study>,
          run_far_field_study<coupled::run_wave_bar_study>, nullptr},
+        {"coupled column",
+         "coupled: a soil column on rock, its middle third DEM, under a shear pulse and a scaled record",
+         "coupled column", false, declare_far_field_study<coupled::declare_column_study>,
+         run_far_field_study<coupled::run_column_study>, nullptr},
     };
     return registry;
   }

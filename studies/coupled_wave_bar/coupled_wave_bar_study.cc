@@ -1,5 +1,6 @@
 #include <dem/io/atomic_file.h>
 #include <studies/common/json.h>
+#include <studies/common/lattice.h>
 #include <studies/common/plot_script.h>
 #include <studies/coupled_wave_bar/coupled_wave_bar_study.h>
 #include <studies/coupled_wave_bar/wave_bar.h>
@@ -20,14 +21,9 @@ namespace studies::coupled
 
   void declare_wave_bar_study(Deck &deck)
   {
-    deck.declare("disc radius", "0.01", Double(1e-9, max_double), "m", "Radius of the lattice's discs.");
-    deck.declare("contact stiffness", "1e6", Double(1e-9, max_double), "N/m",
-                 "Stiffness k of a contact: the lattice's 1D modulus (the far field gets lambda = mu, "
-                 "lambda + 2 mu = k).");
-    deck.declare("disc density", "2650", Double(1e-9, max_double), "kg/m^3",
-                 "Density of the discs (the lattice's is pi/4 of it).");
-    deck.declare("element size", "0.1", Double(1e-9, max_double), "m",
-                 "Size of the far field's square cells.");
+    declare_lattice(deck,
+                    "Stiffness k of a contact: the lattice's 1D modulus (the far field gets lambda = mu, "
+                    "lambda + 2 mu = k).");
     deck.declare("strip length", "6", Double(1e-9, max_double), "m", "Length of the strip.");
     deck.declare("strip height", "0.2", Double(1e-9, max_double), "m",
                  "Height of the strip (a whole number of elements and of disc diameters).");
@@ -57,10 +53,7 @@ namespace studies::coupled
     WaveBarSetup read_setup(Deck &deck)
     {
       WaveBarSetup s;
-      s.radius         = deck.get_double("disc radius");
-      s.stiffness      = deck.get_double("contact stiffness");
-      s.disc_density   = deck.get_double("disc density");
-      s.cell           = deck.get_double("element size");
+      read_lattice(deck, s);
       s.length         = deck.get_double("strip length");
       s.height         = deck.get_double("strip height");
       s.dem_begin      = deck.get_double("dem zone begin");
@@ -68,9 +61,7 @@ namespace studies::coupled
       s.pulse_centre   = deck.get_double("pulse centre");
       s.pulse_width    = deck.get_double("pulse width");
       s.pulse_strain   = deck.get_double("pulse strain");
-      const auto whole = [](const double a, const double b) {
-        return std::abs(a / b - std::round(a / b)) < 1e-9;
-      };
+      const auto whole = whole_multiple;
       if (!whole(s.height, s.cell) || !whole(s.height, 2 * s.radius))
         deck.fail("strip height", "a whole number of elements and of disc diameters");
       if (!whole(s.length, s.cell))

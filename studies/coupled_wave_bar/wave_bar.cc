@@ -1,6 +1,6 @@
 #include <coupling/coupled_model.h>
-#include <dem/contact/linear_law.h>
 #include <fem/meshes.h>
+#include <studies/common/lattice.h>
 #include <studies/coupled_wave_bar/wave_bar.h>
 
 #include <algorithm>
@@ -59,26 +59,6 @@ namespace studies::coupled
           });
     }
 
-    void add_lattice(const WaveBarSetup &s, dem::Simulation<2> &sim)
-    {
-      dem::Material m;
-      m.name     = "lattice";
-      m.density  = s.disc_density;
-      m.friction = 0;
-      // The pair's stiffness is the two sides' in series.
-      m.contact.set("normal stiffness", 2 * s.stiffness);
-      m.contact.set("shear stiffness", 2 * s.stiffness);
-      m.contact.fill_defaults(dem::LinearLaw::entries());
-      sim.materials.push_back(m);
-      std::uint64_t id = 1;
-      for (double y = s.radius; y < s.height; y += 2 * s.radius)
-        for (double x = s.dem_begin + s.radius; x < s.dem_end; x += 2 * s.radius * (1 - s.prestrain))
-          {
-            const std::size_t i = sim.particles.add(dem::Vector<2>(x, y), s.radius, s.disc_density, 0, id++);
-            sim.particles.fixity[i] = dem::fixity::translation(1) | dem::fixity::rotation(0);
-          }
-    }
-
     /// rho c H int v^2 dt over (from, to].
     double passed_energy(const WaveBarSetup &s, const WaveBarResult &r, const double from, const double to)
     {
@@ -111,7 +91,10 @@ namespace studies::coupled
     double dt = 0;
     if (s.coupled)
       {
-        add_lattice(s, dem);
+        dem.materials.push_back(lattice_material(s.stiffness, s.disc_density, 0));
+        add_lattice(dem, dem::Vector<2>(s.dem_begin, 0), dem::Vector<2>(s.dem_end, s.height), s.radius,
+                    s.disc_density, 2 * s.radius * (1 - s.prestrain), 2 * s.radius,
+                    dem::fixity::translation(1) | dem::fixity::rotation(0));
         const auto                region = coupling::DemRegion<2>::box(Point<2>(s.dem_begin, 0),
                                                                        Point<2>(s.dem_end, s.height),
                                                                        {true, true, false, false});
