@@ -1,6 +1,7 @@
 #include <coupling/coupled_model.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -145,10 +146,10 @@ namespace coupling
                                                const dealii::PETScWrappers::MPI::Vector *force,
                                                const bool                                first_substep)
   {
-    const double      fe_before = force ? (*force) * field_.velocity() : 0;
-    const double      dem_power = force && first_substep ? particle_power(dem_) : 0;
-    const std::size_t n         = dem_.particles.size();
-    for (std::size_t p = 0; p < n; ++p)
+    const double fe_before = force ? (*force) * field_.velocity() : 0;
+    const double dem_power = force && first_substep ? particle_power(dem_) : 0;
+    // (The coupler reads and corrects the band's particles alone.)
+    for (const std::size_t p : coupler_.band_particles())
       for (unsigned int d = 0; d < dim; ++d)
         scratch_[p][d] = dem_.particles.velocity[p][d];
     last_velocity_ = coupler_.constrain_velocities(field_, scratch_, drift_time);
@@ -160,7 +161,7 @@ namespace coupling
           dem_change += dem_.particles.force[p][d] * (scratch_[p][d] - dem_.particles.velocity[p][d]);
           dem_.particles.velocity[p][d] = scratch_[p][d];
         }
-    dem_.velocities_changed();
+    dem_.velocities_changed(coupler_.band_particles());
     dem_.add_external_work(last_velocity_.dem_energy_change);
     ledger_.coupling_dissipation += last_velocity_.dissipated_energy;
     if (force)
@@ -182,8 +183,7 @@ namespace coupling
   template <int dim>
   void CoupledModel<dim>::constrain_displacements()
   {
-    const std::size_t n = dem_.particles.size();
-    for (std::size_t p = 0; p < n; ++p)
+    for (const std::size_t p : coupler_.band_particles())
       for (unsigned int d = 0; d < dim; ++d)
         scratch_[p][d] = dem_.particles.position[p][d] - reference_[p][d];
     const ConstraintReport r = coupler_.constrain_displacements(field_, scratch_);
@@ -238,8 +238,15 @@ namespace coupling
   {
     if (dt_ == 0)
       throw std::logic_error("coupled model: step() before setup()");
-    const double fe_strain = field_.strain_energy(); // at n
-    previous_velocity_     = field_.velocity();
+    using clock      = std::chrono::steady_clock;
+    const auto since = [](const clock::time_point t) {
+      return std::chrono::duration<double>(clock::now() - t).count();
+    };
+    auto         t0        = clock::now();
+    const double fe_strain = field_.strain_energy(); // at n (the ledger's)
+    timings_.coupler += since(t0);
+    t0                 = clock::now();
+    previous_velocity_ = field_.velocity();
     field_.advance(dt_);
     // The far field's force at n: M (v_{n+1/2} - v_{n-1/2}) / dt (with any
     // damping and dashpots in it).
@@ -247,6 +254,9 @@ namespace coupling
     force_ -= previous_velocity_;
     force_.scale(field_.lumped_mass());
     force_ /= dt_;
+    timings_.fe += since(t0);
+    ++timings_.fe_steps;
+    t0 = clock::now();
     // With substeps, the far field's corrections dV_k at tau_k of the step
     // left change its modified energy at N + 1 by more than its kinetic
     // energy and -(tau - dt/2) F_N . dV (constrain_velocities()): with
@@ -284,14 +294,19 @@ namespace coupling
           }
         if (k == 0)
           update_ledger(fe_strain); // (the DEM's strain energy is that at n, its velocities at n + 1/2)
+        timings_.coupler += since(t0);
+        t0 = clock::now();
         dem_.step();
+        timings_.dem += since(t0);
+        ++timings_.dem_steps;
+        t0 = clock::now();
       }
     ++n_steps_;
     if (settings_.displacement_interval > 0 && n_steps_ % settings_.displacement_interval == 0)
       constrain_displacements();
     if (settings_.non_affinity_interval > 0 && n_steps_ % settings_.non_affinity_interval == 0)
       {
-        for (std::size_t p = 0; p < dem_.particles.size(); ++p)
+        for (const std::size_t p : coupler_.band_particles())
           for (unsigned int d = 0; d < dim; ++d)
             scratch_[p][d] = dem_.particles.position[p][d] - reference_[p][d];
         non_affinity_        = coupler_.non_affinity(scratch_, largest_deformation_);
@@ -301,6 +316,7 @@ namespace coupling
         if (non_affinity_.largest > settings_.non_affinity_warning)
           ++n_non_affine_;
       }
+    timings_.coupler += since(t0);
   }
 
   template class CoupledModel<2>;

@@ -37,6 +37,15 @@ namespace coupling
     double balance() const { return total() + coupling_dissipation + dem_dissipation - dem_work; }
   };
 
+  /// Where a coupled model's time went [s, wall clock].
+  struct CoupledTimings
+  {
+    double      fe       = 0; ///< the far field's steps (and its K V_0 with substeps)
+    double      dem      = 0; ///< the DEM's steps
+    double      coupler  = 0; ///< constraints, ledger, monitor
+    std::size_t fe_steps = 0, dem_steps = 0;
+  };
+
   /// Settings of a coupled model.
   struct CoupledSettings
   {
@@ -128,6 +137,7 @@ namespace coupling
     const NonAffinity<dim> &non_affinity() const { return non_affinity_; }
     const NonAffinity<dim> &largest_non_affinity() const { return largest_non_affinity_; }
     std::size_t             n_non_affine() const { return n_non_affine_; }
+    const CoupledTimings   &timings() const { return timings_; }
 
   private:
     /// The velocity constraint with `drift_time` of the far field's step
@@ -162,6 +172,7 @@ namespace coupling
     std::vector<double>           band_stiffness_velocity_, earlier_a_, earlier_b_;
     std::vector<dem::Vector<dim>> dead_load_, held_position_; // of hold_current_state()
     std::size_t                   dead_load_hook_ = 0;
-    double leapfrog_term_ = 0; // -1/2 (dt F . V + dt_DEM f . v) after the first constraint
+    double         leapfrog_term_ = 0; // -1/2 (dt F . V + dt_DEM f . v) after the first constraint
+    CoupledTimings timings_;
   };
 } // namespace coupling

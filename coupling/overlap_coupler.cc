@@ -362,6 +362,7 @@ namespace coupling
           projection_->add(i, i, settings_.regularisation * projection_diagonal_[i]);
         projection_->compress(VectorOperation::add);
         projection_jacobi_ = std::make_unique<PETScWrappers::PreconditionJacobi>(*projection_);
+        projection_solver_ = Solver();
         work_in_.reinit(MPI_COMM_SELF, n_band, n_band);
         work_out_.reinit(MPI_COMM_SELF, n_band, n_band);
         constraint_.reset();
@@ -383,6 +384,7 @@ namespace coupling
         owned_band_.push_back(k);
     report_.n_dofs = band_dofs_.size();
     last_correction_.assign(band_dofs_.size(), 0.0);
+    masses_of_ = nullptr;
 
     // The band block of the stiffness: each rank its owned rows, all ranks all.
     {
@@ -469,12 +471,18 @@ namespace coupling
       return 0;
     set_values(work_in_, rhs);
     work_out_ = 0; // the initial guess
-    SolverControl           control(10 * n_band + 100, settings_.tolerance * std::sqrt(norm));
-    PETScWrappers::SolverCG cg(control, MPI_COMM_SELF);
-    cg.solve(matrix, work_out_, work_in_, jacobi);
+    // One solver per matrix, kept between solves (PETSc keeps its set-up).
+    Solver &solver = &matrix == constraint_.get() ? constraint_solver_ : projection_solver_;
+    if (!solver.cg)
+      {
+        solver.control = std::make_unique<SolverControl>(10 * n_band + 100, 0.0);
+        solver.cg      = std::make_unique<PETScWrappers::SolverCG>(*solver.control, MPI_COMM_SELF);
+      }
+    solver.control->set_tolerance(settings_.tolerance * std::sqrt(norm));
+    solver.cg->solve(matrix, work_out_, work_in_, jacobi);
     for (std::size_t i = 0; i < n_band; ++i)
       x[i] = work_out_(i);
-    return control.last_step();
+    return solver.control->last_step();
   }
 
   template <int dim>
@@ -562,6 +570,7 @@ namespace coupling
       }
     constraint_->compress(VectorOperation::add);
     constraint_jacobi_ = std::make_unique<PETScWrappers::PreconditionJacobi>(*constraint_);
+    constraint_solver_ = Solver(); // (a new matrix and preconditioner)
     constraint_masses_ = fe_masses;
   }
 
@@ -641,9 +650,15 @@ namespace coupling
                                                         const double         drift_time) const
   {
     std::vector<double> values = band_values(velocities ? field.velocity() : field.dynamic_displacement());
-    const std::vector<double> masses = band_values(field.lumped_mass());
-    ConstraintReport          report;
-    std::vector<double>       change(band_dofs_.size(), 0.0);
+    // The lumped mass does not change in dynamics: gathered once per field.
+    if (masses_of_ != &field)
+      {
+        band_masses_ = band_values(field.lumped_mass());
+        masses_of_   = &field;
+      }
+    const std::vector<double> &masses = band_masses_;
+    ConstraintReport           report;
+    std::vector<double>        change(band_dofs_.size(), 0.0);
     if (root_)
       {
         const std::vector<double> before = values;
@@ -655,15 +670,10 @@ namespace coupling
     delta                             = 0;
     last_correction_                  = Utilities::MPI::broadcast(communicator_, change, 0);
     add_owned(last_correction_, delta);
-    if (velocities)
-      {
-        field.correct_velocity(delta);
-        if (drift_time != 0)
-          {
-            delta *= drift_time;
-            field.correct_displacement(delta);
-          }
-      }
+    if (velocities && drift_time != 0)
+      field.correct_velocity(delta, drift_time);
+    else if (velocities)
+      field.correct_velocity(delta);
     else
       field.correct_displacement(delta);
     broadcast_from_root(communicator_, report.dissipated_energy, report.fe_energy_change,

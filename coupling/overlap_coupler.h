@@ -9,8 +9,10 @@
 #include <deal.II/base/point.h>
 #include <deal.II/base/tensor.h>
 #include <deal.II/lac/petsc_precondition.h>
+#include <deal.II/lac/petsc_solver.h>
 #include <deal.II/lac/petsc_sparse_matrix.h>
 #include <deal.II/lac/petsc_vector.h>
+#include <deal.II/lac/solver_control.h>
 
 #include <cstdint>
 #include <memory>
@@ -140,7 +142,9 @@ namespace coupling
                                std::vector<Vector> &particle_values) const;
 
     /// The velocity constraint on a far field in dynamics and the particles'
-    /// velocities (given on rank 0); the report is on all ranks. With a
+    /// velocities (given on rank 0; only the band's are read and changed);
+    /// the report is on all ranks. The far field's lumped mass is read at the
+    /// first constraint after setup() (it does not change in dynamics). With a
     /// `drift_time`, the far field's displacement also moves by drift_time
     /// times its velocity correction (a correction of the velocity that the
     /// last step's drift used).
@@ -225,6 +229,14 @@ namespace coupling
     mutable dealii::PETScWrappers::MPI::Vector work_in_, work_out_, correction_;
     mutable std::vector<double>                constraint_masses_;
     mutable std::vector<double>                last_correction_;
+    struct Solver
+    {
+      std::unique_ptr<dealii::SolverControl>           control;
+      std::unique_ptr<dealii::PETScWrappers::SolverCG> cg;
+    };
+    mutable Solver                    projection_solver_, constraint_solver_; // (rank 0)
+    mutable std::vector<double>       band_masses_;         // the lumped mass at the band DoFs
+    mutable const fem::FarField<dim> *masses_of_ = nullptr; // of this field
     // all ranks: the band block of the far field's stiffness, by rows
     std::vector<std::uint32_t> stiffness_start_;
     std::vector<Entry>         stiffness_entries_;

@@ -66,6 +66,17 @@ namespace dem
 
   template void Simulation<2>::evaluate_forces();
   template void Simulation<3>::evaluate_forces();
+  template <int dim>
+  void Simulation<dim>::velocities_changed(const std::vector<std::size_t> &changed)
+  {
+    double fastest = 0;
+    for (const std::size_t i : changed)
+      fastest = std::max(fastest, particles.velocity[i].norm());
+    max_speed_ = std::max(max_speed_, fastest);
+  }
+
+  template void Simulation<2>::velocities_changed(const std::vector<std::size_t> &);
+  template void Simulation<3>::velocities_changed(const std::vector<std::size_t> &);
   template void Simulation<2>::set_shares(const std::vector<double> &);
   template void Simulation<3>::set_shares(const std::vector<double> &);
   template void Simulation<2>::velocities_changed();

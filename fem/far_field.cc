@@ -1061,21 +1061,22 @@ namespace fem
   }
 
   template <int dim>
-  PETScWrappers::MPI::Vector FarField<dim>::free_part(const PETScWrappers::MPI::Vector &delta,
-                                                      const char                       *what) const
+  const PETScWrappers::MPI::Vector &FarField<dim>::free_part(const PETScWrappers::MPI::Vector &delta,
+                                                             const char                       *what) const
   {
     if (!dynamic_)
       throw std::logic_error(std::string("far field: ") + what + " before start_dynamics()");
-    PETScWrappers::MPI::Vector change(owned_, communicator_);
-    change = delta;
-    constraints_.set_zero(change);
-    return change;
+    if (change_.size() != delta.size())
+      change_.reinit(owned_, communicator_);
+    change_ = delta;
+    constraints_.set_zero(change_);
+    return change_;
   }
 
   template <int dim>
   void FarField<dim>::correct_displacement(const PETScWrappers::MPI::Vector &delta)
   {
-    const PETScWrappers::MPI::Vector change = free_part(delta, "correct_displacement");
+    const PETScWrappers::MPI::Vector &change = free_part(delta, "correct_displacement");
     dynamic_u_ += change;
     displacement_ += change;
     displacement_ghosted_ = displacement_;
@@ -1085,6 +1086,16 @@ namespace fem
   void FarField<dim>::correct_velocity(const PETScWrappers::MPI::Vector &delta)
   {
     velocity_ += free_part(delta, "correct_velocity");
+  }
+
+  template <int dim>
+  void FarField<dim>::correct_velocity(const PETScWrappers::MPI::Vector &delta, const double drift_time)
+  {
+    const PETScWrappers::MPI::Vector &change = free_part(delta, "correct_velocity");
+    velocity_ += change;
+    dynamic_u_.add(drift_time, change);
+    displacement_.add(drift_time, change);
+    displacement_ghosted_ = displacement_;
   }
 
   template <int dim>

@@ -172,6 +172,9 @@ namespace fem
     /// Add `delta` (owned entries) to the velocity of the dynamic motion; the
     /// constrained entries stay as they are (a coupler's correction).
     void correct_velocity(const dealii::PETScWrappers::MPI::Vector &delta);
+    /// Both at once: the velocity by `delta` and the displacement by
+    /// drift_time times it (a correction of the velocity of the last drift).
+    void correct_velocity(const dealii::PETScWrappers::MPI::Vector &delta, double drift_time);
     /// The displacement of the dynamic motion (owned entries), and a
     /// correction of it (and of the total displacement) as for the velocity.
     const dealii::PETScWrappers::MPI::Vector &dynamic_displacement() const { return dynamic_u_; }
@@ -263,12 +266,13 @@ namespace fem
     dealii::Tensor<1, dim>                            gravity_;
     std::function<double(const dealii::Point<dim> &)> share_;
     /// `delta` with its constrained entries zeroed (a correction's free part).
-    dealii::PETScWrappers::MPI::Vector free_part(const dealii::PETScWrappers::MPI::Vector &delta,
-                                                 const char                               *what) const;
+    const dealii::PETScWrappers::MPI::Vector &free_part(const dealii::PETScWrappers::MPI::Vector &delta,
+                                                        const char                               *what) const;
     /// share_ at x (1 without one); throws where it is outside (0, 1].
     double share_at(const dealii::Point<dim> &x) const;
 
     dealii::PETScWrappers::MPI::SparseMatrix   stiffness_;
+    mutable dealii::PETScWrappers::MPI::Vector change_;       // free_part()'s result
     dealii::PETScWrappers::MPI::Vector         displacement_; // owned, total
     mutable dealii::PETScWrappers::MPI::Vector displacement_ghosted_;
     std::vector<Stress>                        stress_; // per cell (active index) and quadrature point

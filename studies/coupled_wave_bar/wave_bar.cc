@@ -169,6 +169,7 @@ namespace studies::coupled
       {
         r.coupling_dissipation = model->ledger().coupling_dissipation / r.initial_energy;
         r.non_affinity         = model->largest_non_affinity().largest;
+        r.timings              = model->timings();
       }
     r.wall_clock = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return r;

@@ -75,7 +75,8 @@ namespace studies::coupled
     unsigned int subcycles  = 1;
     double       wall_clock = 0; ///< of the run [s]
     /// Largest |G U - R u| before each displacement constraint [m].
-    std::vector<double> displacement_residual;
+    std::vector<double>      displacement_residual;
+    coupling::CoupledTimings timings; ///< of the coupled model's steps
     /// The energy ledger at each far-field step (coupled runs) [J].
     std::vector<coupling::EnergyLedger> ledger;
   };
