@@ -109,13 +109,9 @@ namespace coupling
       }
     else
       {
-        dt_        = safety * std::min(fe_stable, dem_stable);
-        subcycles_ = 1;
-        if (fe_stable > dem_stable)
-          {
-            dt_        = safety * fe_stable;
-            subcycles_ = ratio(dt_);
-          }
+        // (one substep, at the far field's step, where the DEM's is the larger)
+        dt_        = safety * fe_stable;
+        subcycles_ = ratio(dt_);
       }
     dem_dt_ = dt_ / subcycles_;
     if (dt_ > fe_stable)
@@ -278,9 +274,10 @@ namespace coupling
         constrain_velocities(tau, &force_, k == 0);
         if (substeps)
           {
-            const std::vector<double> &dv     = coupler_.last_correction();
-            const std::vector<double>  kd     = coupler_.band_stiffness_times(dv);
-            double                     change = 0;
+            const std::vector<double> &dv = coupler_.last_correction();
+            std::vector<double>       &kd = band_stiffness_correction_;
+            coupler_.band_stiffness_times(dv, kd);
+            double change = 0;
             for (std::size_t i = 0; i < dv.size(); ++i)
               change += 0.5 * dt_ * (tau - dt_) * dv[i] * band_stiffness_velocity_[i] +
                         0.5 * tau * (tau - dt_) * dv[i] * kd[i] +

@@ -169,7 +169,7 @@ namespace coupling
     dealii::PETScWrappers::MPI::Vector previous_velocity_, force_, stiffness_velocity_;
     // With substeps: K V_0 at the band DoFs and the step's earlier
     // corrections, sum (tau_j - dt/2) dV_j and sum tau_j dV_j.
-    std::vector<double>           band_stiffness_velocity_, earlier_a_, earlier_b_;
+    std::vector<double> band_stiffness_velocity_, earlier_a_, earlier_b_, band_stiffness_correction_;
     std::vector<dem::Vector<dim>> dead_load_, held_position_; // of hold_current_state()
     std::size_t                   dead_load_hook_ = 0;
     double         leapfrog_term_ = 0; // -1/2 (dt F . V + dt_DEM f . v) after the first constraint

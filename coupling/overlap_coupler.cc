@@ -445,21 +445,20 @@ namespace coupling
   }
 
   template <int dim>
-  std::vector<double> OverlapCoupler<dim>::band_stiffness_times(const std::vector<double> &x) const
+  void OverlapCoupler<dim>::band_stiffness_times(const std::vector<double> &x, std::vector<double> &y) const
   {
     if (x.size() != band_dofs_.size() || stiffness_start_.size() != band_dofs_.size() + 1)
       throw std::logic_error(
           "overlap coupler: band_stiffness_times needs setup() and one value per band DoF");
-    std::vector<double> y(x.size(), 0.0);
+    y.assign(x.size(), 0.0);
     for (std::size_t i = 0; i < x.size(); ++i)
       for (std::uint32_t e = stiffness_start_[i]; e < stiffness_start_[i + 1]; ++e)
         y[i] += stiffness_entries_[e].value * x[stiffness_entries_[e].dof];
-    return y;
   }
 
   template <int dim>
   unsigned int OverlapCoupler<dim>::solve(const PETScWrappers::SparseMatrix       &matrix,
-                                          const PETScWrappers::PreconditionJacobi &jacobi,
+                                          const PETScWrappers::PreconditionJacobi &jacobi, Solver &solver,
                                           const std::vector<double> &rhs, std::vector<double> &x) const
   {
     const std::size_t n_band = rhs.size();
@@ -472,7 +471,6 @@ namespace coupling
     set_values(work_in_, rhs);
     work_out_ = 0; // the initial guess
     // One solver per matrix, kept between solves (PETSc keeps its set-up).
-    Solver &solver = &matrix == constraint_.get() ? constraint_solver_ : projection_solver_;
     if (!solver.cg)
       {
         solver.control = std::make_unique<SolverControl>(10 * n_band + 100, 0.0);
@@ -491,7 +489,7 @@ namespace coupling
     if (!projection_)
       throw std::logic_error("overlap coupler: project before setup() (or not on rank 0)");
     std::vector<double> projected;
-    solve(*projection_, *projection_jacobi_, weighted_sum(particle_values), projected);
+    solve(*projection_, *projection_jacobi_, projection_solver_, weighted_sum(particle_values), projected);
     return projected;
   }
 
@@ -589,7 +587,7 @@ namespace coupling
 
     ConstraintReport    report;
     std::vector<double> rhs = weighted_sum(particle_values), projected, s(n_band), z;
-    report.iterations += solve(*projection_, *projection_jacobi_, rhs, projected);
+    report.iterations += solve(*projection_, *projection_jacobi_, projection_solver_, rhs, projected);
 
     // (M_r + M_F) z = M_F (V_hat - V) on the free DoFs, z = V_hat - V at
     // prescribed ones (an infinite FE mass); docs/adr/0008.
@@ -615,7 +613,7 @@ namespace coupling
           if (!fixed_[i])
             rhs[i] -= mf[i];
       }
-    report.iterations += solve(*constraint_, *constraint_jacobi_, rhs, z);
+    report.iterations += solve(*constraint_, *constraint_jacobi_, constraint_solver_, rhs, z);
 
     // FE: V += M_F^-1 M z (the unregularised M keeps momentum exactly).
     std::vector<double> mz = projection_times(z);

@@ -171,7 +171,7 @@ namespace coupling
     /// The far field's stiffness restricted to the band DoFs (rows and
     /// columns) times band values (all ranks; setup() takes it from the far
     /// field).
-    std::vector<double> band_stiffness_times(const std::vector<double> &x) const;
+    void band_stiffness_times(const std::vector<double> &x, std::vector<double> &y) const;
 
     /// Largest |V - P v| over the band's free DoFs (rank 0).
     double mismatch(const std::vector<double> &fe_values, const std::vector<Vector> &particle_values) const;
@@ -188,9 +188,15 @@ namespace coupling
     void add_owned(const std::vector<double> &all, dealii::PETScWrappers::MPI::Vector &v) const;
     /// (M + eps diag(M)) x.
     std::vector<double> projection_times(const std::vector<double> &x) const;
-    /// Solve a band system; returns the iterations.
+    /// A conjugate-gradient solver kept for one band matrix.
+    struct Solver
+    {
+      std::unique_ptr<dealii::SolverControl>           control;
+      std::unique_ptr<dealii::PETScWrappers::SolverCG> cg;
+    };
+    /// Solve a band system with its solver; returns the iterations.
     unsigned int     solve(const dealii::PETScWrappers::SparseMatrix       &matrix,
-                           const dealii::PETScWrappers::PreconditionJacobi &jacobi,
+                           const dealii::PETScWrappers::PreconditionJacobi &jacobi, Solver &solver,
                            const std::vector<double> &rhs, std::vector<double> &x) const;
     void             build_constraint_matrix(const std::vector<double> &fe_masses) const;
     ConstraintReport constrain_field(fem::FarField<dim> &field, bool velocities,
@@ -229,14 +235,9 @@ namespace coupling
     mutable dealii::PETScWrappers::MPI::Vector work_in_, work_out_, correction_;
     mutable std::vector<double>                constraint_masses_;
     mutable std::vector<double>                last_correction_;
-    struct Solver
-    {
-      std::unique_ptr<dealii::SolverControl>           control;
-      std::unique_ptr<dealii::PETScWrappers::SolverCG> cg;
-    };
-    mutable Solver                    projection_solver_, constraint_solver_; // (rank 0)
-    mutable std::vector<double>       band_masses_;         // the lumped mass at the band DoFs
-    mutable const fem::FarField<dim> *masses_of_ = nullptr; // of this field
+    mutable Solver                             projection_solver_, constraint_solver_; // (rank 0)
+    mutable std::vector<double>                band_masses_;         // the lumped mass at the band DoFs
+    mutable const fem::FarField<dim>          *masses_of_ = nullptr; // of this field
     // all ranks: the band block of the far field's stiffness, by rows
     std::vector<std::uint32_t> stiffness_start_;
     std::vector<Entry>         stiffness_entries_;

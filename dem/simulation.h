@@ -334,10 +334,9 @@ namespace dem
     /// Throws std::invalid_argument for a wrong count or value, and for a
     /// model with bonds or clumps.
     void set_shares(const std::vector<double> &shares);
-    /// After velocities were set from outside (a coupler's correction): the
-    /// travel bound of the next steps follows the new speeds (of all
-    /// particles, or of those whose indices are given).
-    void velocities_changed();
+    /// After the velocities of the particles `changed` were set from outside
+    /// (a coupler's correction): the travel bound of the next steps follows
+    /// their new speeds.
     void velocities_changed(const std::vector<std::size_t> &changed);
     /// After positions were moved from outside by up to `largest` [m]: the
     /// move counts in the travel since the last rebuild.

@@ -46,15 +46,6 @@ namespace dem
   }
 
   template <int dim>
-  void Simulation<dim>::velocities_changed()
-  {
-    double fastest = 0;
-    for (std::size_t i = 0; i < particles.size(); ++i)
-      fastest = std::max(fastest, particles.velocity[i].norm());
-    max_speed_ = std::max(max_speed_, fastest);
-  }
-
-  template <int dim>
   void Simulation<dim>::evaluate_forces()
   {
     if (!initialized_)
@@ -79,6 +70,4 @@ namespace dem
   template void Simulation<3>::velocities_changed(const std::vector<std::size_t> &);
   template void Simulation<2>::set_shares(const std::vector<double> &);
   template void Simulation<3>::set_shares(const std::vector<double> &);
-  template void Simulation<2>::velocities_changed();
-  template void Simulation<3>::velocities_changed();
 } // namespace dem

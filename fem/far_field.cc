@@ -1074,12 +1074,17 @@ namespace fem
   }
 
   template <int dim>
+  void FarField<dim>::move_by(const double factor, const PETScWrappers::MPI::Vector &change)
+  {
+    dynamic_u_.add(factor, change);
+    displacement_.add(factor, change);
+    displacement_ghosted_ = displacement_;
+  }
+
+  template <int dim>
   void FarField<dim>::correct_displacement(const PETScWrappers::MPI::Vector &delta)
   {
-    const PETScWrappers::MPI::Vector &change = free_part(delta, "correct_displacement");
-    dynamic_u_ += change;
-    displacement_ += change;
-    displacement_ghosted_ = displacement_;
+    move_by(1, free_part(delta, "correct_displacement"));
   }
 
   template <int dim>
@@ -1093,9 +1098,7 @@ namespace fem
   {
     const PETScWrappers::MPI::Vector &change = free_part(delta, "correct_velocity");
     velocity_ += change;
-    dynamic_u_.add(drift_time, change);
-    displacement_.add(drift_time, change);
-    displacement_ghosted_ = displacement_;
+    move_by(drift_time, change);
   }
 
   template <int dim>

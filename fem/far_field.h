@@ -268,6 +268,8 @@ namespace fem
     /// `delta` with its constrained entries zeroed (a correction's free part).
     const dealii::PETScWrappers::MPI::Vector &free_part(const dealii::PETScWrappers::MPI::Vector &delta,
                                                         const char                               *what) const;
+    /// The dynamic and total displacement moved by factor times `change`.
+    void move_by(double factor, const dealii::PETScWrappers::MPI::Vector &change);
     /// share_ at x (1 without one); throws where it is outside (0, 1].
     double share_at(const dealii::Point<dim> &x) const;
 

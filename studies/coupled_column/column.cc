@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <complex>
 #include <memory>
 #include <stdexcept>
 
@@ -105,7 +104,6 @@ namespace studies::coupled
         r.time.push_back(t - 0.5 * dt);
         r.surface.push_back(v);
         previous = v;
-        ++r.n_steps;
         if (progress && t >= next_report)
           {
             progress(t);
@@ -114,22 +112,9 @@ namespace studies::coupled
       }
     if (model)
       {
-        r.coupling_dissipation = model->ledger().coupling_dissipation;
-        r.non_affinity         = model->largest_non_affinity().largest;
+        r.non_affinity = model->largest_non_affinity().largest;
       }
     r.wall_clock = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return r;
-  }
-
-  double amplification(const ColumnSetup &s, const ColumnResult &r, const double f)
-  {
-    std::complex<double> out = 0, in = 0;
-    for (std::size_t k = 0; k < r.time.size(); ++k)
-      {
-        const std::complex<double> phase = std::exp(std::complex<double>(0, -2 * M_PI * f * r.time[k]));
-        out += r.surface[k] * phase;
-        in += s.incident(r.time[k]) * phase;
-      }
-    return std::abs(out / in);
   }
 } // namespace studies::coupled

@@ -56,19 +56,15 @@ namespace studies::coupled
     /// The surface velocity every far-field step (of the half step, at its middle).
     std::vector<double> time, surface;
     double              peak_velocity = 0, peak_acceleration = 0; ///< at the surface
-    std::size_t         n_particles = 0, n_steps = 0;
+    std::size_t         n_particles = 0;
     double              time_step = 0, wall_clock = 0;
-    unsigned int        subcycles            = 1;
-    double              largest_dead_load    = 0; ///< that holds the prestressed lattice [N]
-    double              coupling_dissipation = 0; ///< [J]
-    double              non_affinity         = 0; ///< the monitor's largest value
+    unsigned int        subcycles         = 1;
+    double              largest_dead_load = 0; ///< that holds the prestressed lattice [N]
+    double              non_affinity      = 0; ///< the monitor's largest value
   };
 
   /// Run the column on `communicator` (the DEM zone on its rank 0); `progress`
   /// (if set) is called now and then with the simulated time.
   ColumnResult run_column(const ColumnSetup &setup, MPI_Comm communicator,
                           const std::function<void(double)> &progress = {});
-
-  /// |F[response](f) / F[incident](f)| by direct Fourier sums over the samples.
-  double amplification(const ColumnSetup &setup, const ColumnResult &result, double frequency);
 } // namespace studies::coupled

@@ -66,19 +66,18 @@ namespace studies::coupled
     {
       ColumnSetup s;
       read_lattice(deck, s);
-      s.friction       = deck.get_double("friction");
-      s.prestrain      = deck.get_double("prestrain");
-      s.height         = deck.get_double("column height");
-      s.width          = deck.get_double("column width");
-      s.rock_speed     = deck.get_double("rock shear wave speed");
-      s.rock_density   = deck.get_double("rock density");
-      s.band_elements  = deck.get_double("band width");
-      s.alpha_min      = deck.get_double("alpha min");
-      s.subcycles      = static_cast<unsigned int>(deck.get_integer("subcycles"));
-      const auto whole = whole_multiple;
-      if (!whole(s.width, s.cell) || !whole(s.width, 2 * s.radius))
+      s.friction      = deck.get_double("friction");
+      s.prestrain     = deck.get_double("prestrain");
+      s.height        = deck.get_double("column height");
+      s.width         = deck.get_double("column width");
+      s.rock_speed    = deck.get_double("rock shear wave speed");
+      s.rock_density  = deck.get_double("rock density");
+      s.band_elements = deck.get_double("band width");
+      s.alpha_min     = deck.get_double("alpha min");
+      s.subcycles     = static_cast<unsigned int>(deck.get_integer("subcycles"));
+      if (!whole_multiple(s.width, s.cell) || !whole_multiple(s.width, 2 * s.radius))
         deck.fail("column width", "a whole number of elements and of disc diameters");
-      if (!whole(s.height, 3 * s.cell))
+      if (!whole_multiple(s.height, 3 * s.cell))
         deck.fail("column height", "a whole number of elements in each third");
       if (!(s.height / 3 >= 2 * (s.band_elements + 1) * s.cell))
         deck.fail("band width", "two bands and two more elements within the DEM zone (the middle third)");
@@ -165,11 +164,15 @@ namespace studies::coupled
                                                             setup.density(), 0, setup.rock_speed,
                                                             setup.rock_density));
     };
-    const auto coupled_peak =
-        first_peak([&](double f) { return amplification(pulse_setup, pulse.coupled, f); }, f1);
-    const auto whole_peak = first_peak([&](double f) { return amplification(pulse_setup, pulse.whole, f); },
-                                       f1);
-    const auto exact_peak = first_peak(exact, f1);
+    const auto coupled = [&](const double f) {
+      return far_field::amplification(pulse.coupled.time, pulse.coupled.surface, pulse_setup.incident, f);
+    };
+    const auto whole = [&](const double f) {
+      return far_field::amplification(pulse.whole.time, pulse.whole.surface, pulse_setup.incident, f);
+    };
+    const auto coupled_peak = first_peak(coupled, f1);
+    const auto whole_peak   = first_peak(whole, f1);
+    const auto exact_peak   = first_peak(exact, f1);
 
     if (with_record)
       {
@@ -187,8 +190,7 @@ namespace studies::coupled
             << "frequency [Hz],coupled amplification [-],all-FE amplification [-],closed-form amplification "
                "[-]\n";
         for (double f = 0.05 * f1; f <= 6 * f1; f += 0.01 * f1)
-          spectrum << f << "," << amplification(pulse_setup, pulse.coupled, f) << ","
-                   << amplification(pulse_setup, pulse.whole, f) << "," << exact(f) << "\n";
+          spectrum << f << "," << coupled(f) << "," << whole(f) << "," << exact(f) << "\n";
         dem::io::write_file_atomically(out + "/amplification.csv", spectrum.str());
         const auto write_history = [&](const std::string &name, const ColumnSetup &s, const Pair &p) {
           std::ostringstream h;

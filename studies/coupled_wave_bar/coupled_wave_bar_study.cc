@@ -54,17 +54,16 @@ namespace studies::coupled
     {
       WaveBarSetup s;
       read_lattice(deck, s);
-      s.length         = deck.get_double("strip length");
-      s.height         = deck.get_double("strip height");
-      s.dem_begin      = deck.get_double("dem zone begin");
-      s.dem_end        = deck.get_double("dem zone end");
-      s.pulse_centre   = deck.get_double("pulse centre");
-      s.pulse_width    = deck.get_double("pulse width");
-      s.pulse_strain   = deck.get_double("pulse strain");
-      const auto whole = whole_multiple;
-      if (!whole(s.height, s.cell) || !whole(s.height, 2 * s.radius))
+      s.length       = deck.get_double("strip length");
+      s.height       = deck.get_double("strip height");
+      s.dem_begin    = deck.get_double("dem zone begin");
+      s.dem_end      = deck.get_double("dem zone end");
+      s.pulse_centre = deck.get_double("pulse centre");
+      s.pulse_width  = deck.get_double("pulse width");
+      s.pulse_strain = deck.get_double("pulse strain");
+      if (!whole_multiple(s.height, s.cell) || !whole_multiple(s.height, 2 * s.radius))
         deck.fail("strip height", "a whole number of elements and of disc diameters");
-      if (!whole(s.length, s.cell))
+      if (!whole_multiple(s.length, s.cell))
         deck.fail("strip length", "a whole number of elements");
       if (!(s.dem_end > s.dem_begin + 2 * s.cell) || !(s.dem_end < s.length))
         deck.fail("dem zone end", "beyond 'dem zone begin' by more than two elements and inside the strip");
@@ -153,7 +152,7 @@ namespace studies::coupled
                << "DEM steps per far-field step [-],far-field step [s],DEM step [s],reflected first band [-],"
                   "reflected second band [-],transmitted peak [m/s],arrival [s],through L2 difference [-],"
                   "back L2 difference [-],ledger drift [-],coupling dissipation [-],wall clock [s]\n";
-    WaveBarResult reference, automatic, whole_automatic;
+    WaveBarResult reference, automatic;
     double        largest_subcycling = 0;
     for (std::size_t i = 0; i <= ms.size(); ++i)
       {
@@ -185,8 +184,7 @@ namespace studies::coupled
     // difference is the far field's own (dispersion at a larger step).
     WaveBarSetup s_whole  = whole_setup;
     s_whole.time_step     = automatic.time_step;
-    whole_automatic       = run_wave_bar(s_whole, MPI_COMM_WORLD);
-    const double fe_alone = probe_difference(whole_automatic, whole, false);
+    const double fe_alone = probe_difference(run_wave_bar(s_whole, MPI_COMM_WORLD), whole, false);
 
     // T-C4: the ends fixed, the lattice prestressed (held by dead loads, so
     // that it stays linear where the motion pulls), ten transits; with one

@@ -173,8 +173,8 @@ namespace studies::far_field
     return {record, deck.get("input is") == "outcrop" ? 0.5 : 1.0};
   }
 
-  double InputMotion::amplification(const std::vector<double> &times, const std::vector<double> &response,
-                                    double f) const
+  double amplification(const std::vector<double> &times, const std::vector<double> &response,
+                       const std::function<double(double)> &incident, const double f)
   {
     std::complex<double> s_out = 0, s_in = 0;
     for (std::size_t k = 0; k < times.size(); ++k)
@@ -184,6 +184,13 @@ namespace studies::far_field
         s_in += incident(times[k]) * phase;
       }
     return std::abs(s_out / s_in);
+  }
+
+  double InputMotion::amplification(const std::vector<double> &times, const std::vector<double> &response,
+                                    double f) const
+  {
+    return far_field::amplification(
+        times, response, [this](const double t) { return incident(t); }, f);
   }
 
   std::string gather_rows(const std::string &header, const std::string &rows)

@@ -7,6 +7,7 @@
 #include <studies/deck/deck.h>
 
 #include <chrono>
+#include <functional>
 #include <limits>
 #include <string>
 #include <utility>
@@ -57,6 +58,9 @@ namespace studies::far_field
                          double f) const;
   };
   InputMotion read_input_motion(Deck &deck);
+  /// |F[response](f) / F[incident](f)| by direct Fourier sums over the samples.
+  double amplification(const std::vector<double> &times, const std::vector<double> &response,
+                       const std::function<double(double)> &incident, double f);
 
   double seconds_since(std::chrono::steady_clock::time_point start);
 } // namespace studies::far_field
