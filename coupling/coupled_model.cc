@@ -34,24 +34,31 @@ namespace coupling
     dem_.evaluate_forces();
     const std::size_t n = dem_.particles.size();
     dead_load_.resize(n);
+    dead_moment_.resize(n);
     held_position_.resize(n);
     double largest = 0;
     for (std::size_t p = 0; p < n; ++p)
       {
         dead_load_[p]     = -dem_.particles.force[p];
+        dead_moment_[p]   = -dem_.particles.moment[p];
         held_position_[p] = dem_.particles.position[p];
         largest           = std::max(largest, dead_load_[p].norm());
       }
     if (dead_load_hook_ == 0)
       dead_load_hook_ = dem_.add_hook(dem::HookPoint::post_force, [this](dem::Simulation<dim> &sim) {
+        // (The spins are those of the drift just made: the dead moments' work over it.)
         for (std::size_t p = 0; p < dead_load_.size(); ++p)
-          sim.particles.force[p] += dead_load_[p];
+          {
+            sim.particles.force[p] += dead_load_[p];
+            sim.particles.moment[p] += dead_moment_[p];
+            dead_moment_work_ += sim.time_step() * dead_moment_[p].dot(sim.particles.spin[p]);
+          }
       });
     return largest;
   }
 
   template <int dim>
-  const BandReport &CoupledModel<dim>::setup()
+  const BandReport &CoupledModel<dim>::setup(const std::function<void(fem::FarField<dim> &)> &static_state)
   {
     // The reference positions and the particles' own masses, before the shares.
     const std::size_t n = dem_.particles.size();
@@ -69,6 +76,8 @@ namespace coupling
     field_.set_share(
         [band, floor](const dealii::Point<dim> &x) { return std::max(band.fe_weight(x), floor); });
     field_.setup();
+    if (static_state)
+      static_state(field_);
     field_.start_dynamics();
     const BandReport &report = coupler_.setup(field_, reference_, masses);
     dem_.set_shares(coupler_.particle_weights());
@@ -213,6 +222,7 @@ namespace coupling
         ledger_.dem_work           = e.body_work + e.wall_work;
         for (std::size_t p = 0; p < dead_load_.size(); ++p)
           ledger_.dem_work += dead_load_[p].dot(dem_.particles.position[p] - held_position_[p]);
+        ledger_.dem_work += dead_moment_work_;
       }
     else
       ledger_.dem_kinetic = dem_.kinetic_energy();

@@ -6,6 +6,7 @@
 #include <dem/simulation.h>
 #include <fem/far_field.h>
 
+#include <functional>
 #include <vector>
 
 namespace coupling
@@ -31,7 +32,7 @@ namespace coupling
     /// a step, O(dt), is no loss).
     double coupling_dissipation = 0;
     double dem_dissipation      = 0; ///< slip, dashpots, damping, bond breakage
-    double dem_work             = 0; ///< of gravity and the walls on the particles
+    double dem_work             = 0; ///< of gravity, the walls and the dead loads on the particles
     double total() const { return fe_kinetic + fe_strain + dem_kinetic + dem_strain + leapfrog_term; }
     /// What the balance says is the initial energy.
     double balance() const { return total() + coupling_dissipation + dem_dissipation - dem_work; }
@@ -108,18 +109,29 @@ namespace coupling
     CoupledModel &operator=(const CoupledModel &) = delete;
 
     /// Set up both sides and the band (dynamics of the far field started);
-    /// returns what the coupler found.
-    const BandReport &setup();
+    /// returns what the coupler found. `static_state`, if given, is called
+    /// with the far field set up and before its dynamics start: there its
+    /// in-situ stress is set (FarField::set_initial_stress; the far field's
+    /// dynamics are measured from that state, so its weight and the stress
+    /// balance each other there whatever the band's share does to them).
+    const BandReport &setup(const std::function<void(fem::FarField<dim> &)> &static_state = {});
     /// The initial state of the far field was set (its set_dynamic_state) or
     /// the particles' velocities: tie the two sides' velocities and
     /// displacements once, as the steps do.
     void tie();
     /// Hold the particles' present state (at rest, after setup()): the
-    /// residual force of each, such as that of a prestressed zone at its
-    /// coupled boundary, is recorded and its opposite applied at every step
-    /// as a dead load (COUPLING.md, section 7; its work is in the ledger's
-    /// dem_work). Returns the largest residual [N].
+    /// residual force and moment of each, such as those of a prestressed
+    /// zone at its coupled boundary or the band's split of the weight and of
+    /// the stresses (the far field's own is held by its dynamics being
+    /// measured from its static state), are recorded and their opposites
+    /// applied at every step as dead loads (COUPLING.md, section 7; their
+    /// work is in the ledger's dem_work). Returns the largest residual force
+    /// [N]. Particles at the band's outer edge then hang on their contacts
+    /// alone: without rolling resistance a disc there may roll away under its
+    /// dead load (tests/coupling/geostatic_test.cc).
     double hold_current_state();
+    /// The dead loads of hold_current_state(), one per particle [N] (empty before).
+    const std::vector<dem::Vector<dim>> &dead_loads() const { return dead_load_; }
     /// One coupled step.
     void step();
 
@@ -170,8 +182,11 @@ namespace coupling
     // With substeps: K V_0 at the band DoFs and the step's earlier
     // corrections, sum (tau_j - dt/2) dV_j and sum tau_j dV_j.
     std::vector<double> band_stiffness_velocity_, earlier_a_, earlier_b_, band_stiffness_correction_;
-    std::vector<dem::Vector<dim>> dead_load_, held_position_; // of hold_current_state()
-    std::size_t                   dead_load_hook_ = 0;
+    // Of hold_current_state(): the dead loads and moments, the held positions.
+    std::vector<dem::Vector<dim>>   dead_load_, held_position_;
+    std::vector<dem::Rotation<dim>> dead_moment_;
+    double                          dead_moment_work_ = 0; // of the dead moments so far [J]
+    std::size_t                     dead_load_hook_   = 0;
     double         leapfrog_term_ = 0; // -1/2 (dt F . V + dt_DEM f . v) after the first constraint
     CoupledTimings timings_;
   };

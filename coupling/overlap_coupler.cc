@@ -87,17 +87,18 @@ namespace coupling
 
     // The band cells of this rank and the largest element size of all.
     std::map<CellId, std::size_t> band_cells; // locally owned -> particles in it
-    double                        element_size = 0;
+    double                        element_size = 0, fe_mass = 0;
     for (const auto &cell : field.dof_handler().active_cell_iterators())
       if (cell->is_locally_owned() && band_.in_band(cell->center()))
         {
           band_cells[cell->id()] = 0;
           element_size += cell->measure();
+          fe_mass += field.zone(cell->material_id()).density * cell->measure();
         }
-    report_.n_cells      = Utilities::MPI::sum(band_cells.size(), communicator_);
-    report_.element_size = std::pow(Utilities::MPI::sum(element_size, communicator_) /
-                                        std::max<std::size_t>(report_.n_cells, 1),
-                                    1.0 / dim);
+    const double band_volume = Utilities::MPI::sum(element_size, communicator_);
+    report_.fe_density       = Utilities::MPI::sum(fe_mass, communicator_) / band_volume;
+    report_.n_cells          = Utilities::MPI::sum(band_cells.size(), communicator_);
+    report_.element_size     = std::pow(band_volume / std::max<std::size_t>(report_.n_cells, 1), 1.0 / dim);
     if (report_.n_cells == 0)
       throw std::invalid_argument(
           "overlap coupler: no cell of the far field has its centre in the overlap band "
@@ -309,6 +310,7 @@ namespace coupling
         fixed_.clear();
         for (const Record &rec : records)
           {
+            report_.dem_density += masses[rec.particle] / band_volume;
             band_particles_.push_back(rec.particle);
             band_particle_mass_.push_back(particle_weights_[rec.particle] * masses[rec.particle]);
             band_particle_cell_.push_back(rec.cell);
@@ -369,6 +371,17 @@ namespace coupling
         constraint_masses_.clear();
         report_.n_particles  = band_particles_.size();
         report_.n_fixed_dofs = std::count(fixed_.begin(), fixed_.end(), true);
+      }
+
+    report_.dem_density = Utilities::MPI::broadcast(communicator_, report_.dem_density, 0);
+    if (std::abs(report_.dem_density - report_.fe_density) > settings_.density_tolerance * report_.fe_density)
+      {
+        std::ostringstream s;
+        s << "the band's DEM density " << report_.dem_density
+          << " kg/m^3 (particle mass over the band cells' "
+          << "volume) differs from the far field's " << report_.fe_density << " kg/m^3 there by more than "
+          << 100 * settings_.density_tolerance << " %: waves reflect at the band";
+        report_.warnings.push_back(s.str());
       }
 
     // All ranks: the band DoFs and the ones owned here.

@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace coupling
@@ -36,6 +37,9 @@ namespace coupling
     /// non-affinity monitor (its residual is then measured against this
     /// strain over an element).
     double non_affinity_strain_floor = 1e-5;
+    /// Relative difference of the band's DEM and far-field densities above
+    /// which setup() warns (a mismatch of impedance reflects waves at the band).
+    double density_tolerance = 0.2;
   };
 
   /// What setup() found.
@@ -46,6 +50,11 @@ namespace coupling
     double       element_size              = 0; ///< of the band cells: (mean measure)^(1/dim) [m]
     double       dem_mass = 0, weighted_dem_mass = 0;
     unsigned int n_fixed_dofs = 0; ///< band DoFs with a prescribed motion
+    /// Mass per volume of the band cells: of the particles whose centres lie
+    /// in them, and of the far field's zones there [kg/m^3].
+    double dem_density = 0, fe_density = 0;
+    /// What setup() found questionable but not wrong (both numbers in each).
+    std::vector<std::string> warnings;
   };
 
   /// What one constraint did.

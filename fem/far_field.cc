@@ -796,6 +796,7 @@ namespace fem
       throw std::invalid_argument("far field: Rayleigh damping coefficients must be >= 0");
     rayleigh_alpha_ = alpha;
     rayleigh_beta_  = beta;
+    factors_dt_     = -1; // (in dynamics: the update factors again at the next step)
   }
 
   template <int dim>

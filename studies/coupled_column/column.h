@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace studies::coupled
@@ -37,6 +38,10 @@ namespace studies::coupled
     bool         coupled   = true; ///< false: the same column all far field
     double       time_step = 0;    ///< the far field's step (0: the coupled model's, or its stable one)
     double       duration  = 6;    ///< [s]
+    /// ParaView output of both sides of a coupled run every this many
+    /// seconds into `paraview_directory` (0 or no directory: none).
+    double      paraview_interval = 0;
+    std::string paraview_directory;
     /// The incident (upgoing) wave's velocity at the base [m/s].
     std::function<double(double)> incident;
 

@@ -57,6 +57,9 @@ namespace studies::coupled
                  "The record scaled to this peak (baseline corrected).");
     deck.declare("record duration", "0", Double(0, max_double), "s",
                  "Simulated time of the record runs (0: the record and 2 s more).");
+    deck.declare("paraview interval", "0.1", Double(0, max_double), "s",
+                 "ParaView output of both sides of the coupled pulse run (the far field's fields and the "
+                 "particles, one time series: paraview/coupled.pvd) every this many seconds; 0: none.");
     far_field::declare_output(deck, "coupled column");
   }
 
@@ -156,8 +159,10 @@ namespace studies::coupled
     pulse_setup.incident     = [width, peak](const double t) {
       return peak * std::exp(-std::pow((t - 6 * width) / width, 2));
     };
-    pulse_setup.duration = deck.get_double("pulse duration");
-    const Pair pulse     = run_pair(pulse_setup, "pulse", start);
+    pulse_setup.duration           = deck.get_double("pulse duration");
+    pulse_setup.paraview_interval  = deck.get_double("paraview interval");
+    pulse_setup.paraview_directory = out + "/paraview";
+    const Pair pulse               = run_pair(pulse_setup, "pulse", start);
 
     const auto exact = [&](const double f) {
       return std::abs(fem::closed_form::layer_on_half_space(f, setup.height, setup.shear_speed(),
@@ -240,6 +245,8 @@ namespace studies::coupled
                << "  \"record coupled run [s]\": " << json_number(record.coupled.wall_clock) << ",\n"
                << "  \"record all-FE run [s]\": " << json_number(record.whole.wall_clock) << ",\n"
                << "  \"history record\": \"history_record.csv\",\n";
+        if (pulse_setup.paraview_interval > 0)
+          json << "  \"paraview\": \"paraview/coupled.pvd\",\n";
         json << "  \"history pulse\": \"history_pulse.csv\",\n  \"amplification\": \"amplification.csv\",\n"
              << "  \"wall clock [s]\": " << json_number(far_field::seconds_since(start)) << "\n}\n";
         dem::io::write_file_atomically(out + "/summary.json", json.str());

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iostream>
 #include <memory>
 
 namespace studies::coupled
@@ -107,7 +108,9 @@ namespace studies::coupled
         settings.time_step                         = s.time_step;
         model                                      = std::make_unique<coupling::CoupledModel<2>>(
             dem, field, coupling::OverlapBand<2>(region, s.band_elements * s.cell, s.alpha_min), settings);
-        model->setup();
+        for (const std::string &w : model->setup().warnings)
+          if (dealii::Utilities::MPI::this_mpi_process(communicator) == 0)
+            std::cerr << "coupled wave bar: warning: " << w << "\n";
         if (s.prestrain > 0)
           model->hold_current_state();
         dt            = model->time_step();

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <complex>
 #include <filesystem>
+#include <iomanip>
 #include <memory>
 #include <sstream>
 
@@ -95,14 +96,26 @@ namespace studies::far_field
 
   void write_pvd(const std::string &out, const std::vector<std::pair<double, std::string>> &files)
   {
+    std::vector<std::pair<double, std::vector<std::string>>> steps;
+    for (const auto &[t, f] : files)
+      steps.push_back({t, {f}});
+    write_pvd_parts(out + "/fields.pvd", steps);
+  }
+
+  void write_pvd_parts(const std::string                                              &path,
+                       const std::vector<std::pair<double, std::vector<std::string>>> &steps)
+  {
     if (!root())
       return;
     std::ostringstream s;
-    s << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
-    for (const auto &[t, f] : files)
-      s << "    <DataSet timestep=\"" << t << "\" group=\"\" part=\"0\" file=\"" << f << "\"/>\n";
+    s << std::setprecision(12)
+      << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
+    for (const auto &[t, files] : steps)
+      for (std::size_t part = 0; part < files.size(); ++part)
+        s << "    <DataSet timestep=\"" << t << "\" group=\"\" part=\"" << part << "\" file=\"" << files[part]
+          << "\"/>\n";
     s << "  </Collection>\n</VTKFile>\n";
-    dem::io::write_file_atomically(out + "/fields.pvd", s.str());
+    dem::io::write_file_atomically(path, s.str());
   }
 
   double seconds_since(std::chrono::steady_clock::time_point start)

@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -455,4 +456,27 @@ TEST(OverlapCoupler, SetupStopsWithAClearMessage)
               std::string::npos)
         << m;
   }
+}
+
+TEST(OverlapCoupler, SetupWarnsWhereTheDensitiesDiffer)
+{
+  auto              field  = unit_cell_field<2>(8); // 2000 kg/m^3
+  const auto        region = DemRegion<2>::box(corner<2>(1), corner<2>(7));
+  const auto        fine   = lattice<2>(corner<2>(1), corner<2>(7), 0.2);
+  OverlapCoupler<2> light(OverlapBand<2>(region, 2.0));
+  const auto       &r     = light.setup(*field, fine, std::vector<double>(fine.size(), 1.0));
+  const double      cells = 32; // the band's unit cells
+  EXPECT_NEAR(r.dem_density, r.n_particles / cells, 1e-12);
+  EXPECT_DOUBLE_EQ(r.fe_density, 2000);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  std::ostringstream dem_density;
+  dem_density << "DEM density " << r.dem_density << " kg/m^3";
+  EXPECT_NE(r.warnings[0].find(dem_density.str()), std::string::npos) << r.warnings[0];
+  EXPECT_NE(r.warnings[0].find("from the far field's 2000 kg/m^3"), std::string::npos) << r.warnings[0];
+  // 10 % heavier than the far field: within the tolerance (20 %).
+  const double      mass = 1.1 * 2000 * cells / r.n_particles;
+  OverlapCoupler<2> close(OverlapBand<2>(region, 2.0));
+  const auto       &q = close.setup(*field, fine, std::vector<double>(fine.size(), mass));
+  EXPECT_NEAR(q.dem_density, 2200, 1e-9);
+  EXPECT_TRUE(q.warnings.empty());
 }

@@ -1,6 +1,7 @@
 // Tests of dem/io: atomic files, HDF5/XDMF snapshots, CSV histories.
 #include <dem/io/atomic_file.h>
 #include <dem/io/history_writer.h>
+#include <dem/io/particle_vtu.h>
 #include <dem/io/snapshot_writer.h>
 
 #include <gtest/gtest.h>
@@ -531,5 +532,24 @@ namespace
     EXPECT_EQ(std::strtod(cells[3].c_str(), nullptr), p.position[1][1]);
     EXPECT_EQ(std::strtod(cells[4].c_str(), nullptr), p.position[1][2]);
     EXPECT_EQ(std::strtod(cells[10].c_str(), nullptr), p.spin[1][2]);
+  }
+  TEST_F(IoTest, ParticleVtuHoldsEveryParticleAndItsDisplacement)
+  {
+    ParticleStore<2> p;
+    p.add(Vector<2>(0.5, 1.0), 0.1, 2650, 0, 7);
+    p.add(Vector<2>(0.25, -2.0), 0.2, 2650, 1, 9);
+    p.velocity[1] = Vector<2>(3.0, -4.0);
+    const std::vector<Vector<2>> reference{Vector<2>(0.5, 1.0), Vector<2>(0.0, -2.5)};
+    const std::string            path = at("particles_0000.vtu");
+    io::write_particle_vtu(path, p, reference);
+    const std::string text = read_text(path);
+    EXPECT_NE(text.find("NumberOfPoints=\"2\" NumberOfCells=\"2\""), std::string::npos) << text;
+    EXPECT_NE(text.find("Name=\"displacement\""), std::string::npos);
+    EXPECT_NE(text.find("          0.25 0.5 0\n"), std::string::npos) << text; // the second's displacement
+    EXPECT_NE(text.find("          3 -4 0\n"), std::string::npos) << text;     // its velocity
+    EXPECT_NE(text.find("          0.25 -2 0\n"), std::string::npos) << text;  // its position
+    EXPECT_NE(text.find("          9\n"), std::string::npos) << text;          // its id
+    EXPECT_TRUE(temporaries().empty());
+    EXPECT_THROW(io::write_particle_vtu(path, p, std::vector<Vector<2>>(3)), std::invalid_argument);
   }
 } // namespace

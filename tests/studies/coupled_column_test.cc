@@ -2,7 +2,7 @@
 // middle third is DEM answers a shear pulse as the all-FE column does and as
 // the closed form of a layer on an elastic half-space says at the first
 // resonance, and the scaled El Centro record gives the all-FE column's surface
-// motion; a bad deck names its key.
+// motion; a bad deck names its key. Both sides are written for ParaView.
 #include <studies/study_runner.h>
 
 #include <gtest/gtest.h>
@@ -52,6 +52,21 @@ TEST(CoupledColumn, SurfaceMotionAsTheAllFeColumnAndTheClosedForm)
   EXPECT_LT(std::abs(a - a_fe), 0.01 * a_fe);
   // A smooth motion: the non-affinity monitor stays low.
   EXPECT_LT(single_value(s, "record largest non-affinity"), 0.2);
+  // ParaView: both sides in one time series, a snapshot every 0.1 s of the
+  // 6 s pulse run (and one at the start), each with its files.
+  const std::string pvd      = read(dir / "paraview/coupled.pvd");
+  std::size_t       parts[2] = {0, 0};
+  for (std::size_t at = pvd.find("part=\""); at != std::string::npos; at = pvd.find("part=\"", at + 1))
+    {
+      const char part = pvd[at + 6];
+      ASSERT_TRUE(part == '0' || part == '1') << pvd;
+      ++parts[part - '0'];
+      const std::size_t file = pvd.find("file=\"", at) + 6;
+      EXPECT_TRUE(fs::exists(dir / "paraview" / pvd.substr(file, pvd.find('"', file) - file)));
+    }
+  EXPECT_EQ(parts[0], 61u);
+  EXPECT_EQ(parts[1], 61u);
+  EXPECT_NE(read(dir / "paraview/particles_0060.vtu").find("NumberOfPoints=\"500\""), std::string::npos);
   EXPECT_GT(all_rows(dir / "amplification.csv").size(), 100u);
   EXPECT_GT(all_rows(dir / "history_record.csv").size(), 100u);
 }
