@@ -27,11 +27,23 @@ namespace coupling
   }
 
   template <int dim>
+  double CoupledModel<dim>::dead_load_work() const
+  {
+    double work = dead_moment_work_;
+    for (std::size_t p = 0; p < dead_load_.size(); ++p)
+      work += dead_load_[p].dot(dem_.particles.position[p] - held_position_[p]);
+    return work;
+  }
+
+  template <int dim>
   double CoupledModel<dim>::hold_current_state()
   {
     if (dt_ == 0)
       throw std::logic_error("coupled model: hold_current_state() before setup()");
     dem_.evaluate_forces();
+    // The work of earlier dead loads stays in the ledger.
+    dead_work_before_ += dead_load_work();
+    dead_moment_work_   = 0;
     const std::size_t n = dem_.particles.size();
     dead_load_.resize(n);
     dead_moment_.resize(n);
@@ -220,9 +232,7 @@ namespace coupling
         ledger_.dem_strain         = e.strain + e.bond_strain;
         ledger_.dem_dissipation    = e.slip + e.dashpot + e.damping + e.bond_breakage;
         ledger_.dem_work           = e.body_work + e.wall_work;
-        for (std::size_t p = 0; p < dead_load_.size(); ++p)
-          ledger_.dem_work += dead_load_[p].dot(dem_.particles.position[p] - held_position_[p]);
-        ledger_.dem_work += dead_moment_work_;
+        ledger_.dem_work += dead_work_before_ + dead_load_work();
       }
     else
       ledger_.dem_kinetic = dem_.kinetic_energy();

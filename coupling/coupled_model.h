@@ -111,9 +111,10 @@ namespace coupling
     /// Set up both sides and the band (dynamics of the far field started);
     /// returns what the coupler found. `static_state`, if given, is called
     /// with the far field set up and before its dynamics start: there its
-    /// in-situ stress is set (FarField::set_initial_stress; the far field's
-    /// dynamics are measured from that state, so its weight and the stress
-    /// balance each other there whatever the band's share does to them).
+    /// in-situ stress is set (FarField::set_initial_stress). The far field's
+    /// dynamics are measured from its static state and see neither that
+    /// stress nor its weight (their balance is assumed): the stress is what
+    /// its output and a later static solve start from.
     const BandReport &setup(const std::function<void(fem::FarField<dim> &)> &static_state = {});
     /// The initial state of the far field was set (its set_dynamic_state) or
     /// the particles' velocities: tie the two sides' velocities and
@@ -185,9 +186,12 @@ namespace coupling
     // Of hold_current_state(): the dead loads and moments, the held positions.
     std::vector<dem::Vector<dim>>   dead_load_, held_position_;
     std::vector<dem::Rotation<dim>> dead_moment_;
-    double                          dead_moment_work_ = 0; // of the dead moments so far [J]
-    std::size_t                     dead_load_hook_   = 0;
-    double         leapfrog_term_ = 0; // -1/2 (dt F . V + dt_DEM f . v) after the first constraint
+    double                          dead_moment_work_ = 0; // of the present dead moments so far [J]
+    double dead_work_before_ = 0; // of the dead loads of earlier hold_current_state() calls [J]
+    /// The work of the present dead loads and moments since they were set.
+    double         dead_load_work() const;
+    std::size_t    dead_load_hook_ = 0;
+    double         leapfrog_term_  = 0; // -1/2 (dt F . V + dt_DEM f . v) after the first constraint
     CoupledTimings timings_;
   };
 } // namespace coupling

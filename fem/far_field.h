@@ -148,7 +148,9 @@ namespace fem
     /// and speeds all 0: those of the zone of each face's cell.
     void add_free_field(dealii::types::boundary_id b, double density, double p_speed, double s_speed,
                         std::shared_ptr<FarField<dim>> column);
-    /// Rayleigh damping C = alpha M + beta K (may change during the dynamics).
+    /// Rayleigh damping C = alpha M + beta K; a change during the dynamics
+    /// takes effect at the next step (a larger beta lowers the stable step,
+    /// which is not checked again).
     void set_rayleigh_damping(double alpha, double beta);
     /// Lumped masses, dashpots and inputs; velocities start at zero and the
     /// dynamic motion is measured from the current (static) state.

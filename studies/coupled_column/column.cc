@@ -69,9 +69,7 @@ namespace studies::coupled
         settings.time_step = s.time_step;
         model              = std::make_unique<coupling::CoupledModel<2>>(
             dem, field, coupling::OverlapBand<2>(region, s.band_elements * s.cell, s.alpha_min), settings);
-        for (const std::string &w : model->setup().warnings)
-          if (dealii::Utilities::MPI::this_mpi_process(communicator) == 0)
-            std::cerr << "coupled column: warning: " << w << "\n";
+        print_warnings(model->setup(), communicator, "coupled column");
         r.largest_dead_load = model->hold_current_state();
         model->tie();
         dt            = model->time_step();
@@ -84,14 +82,9 @@ namespace studies::coupled
         field.start_dynamics();
         dt = s.time_step > 0 ? s.time_step : field.stable_time_step(0.8);
       }
-    std::unique_ptr<CoupledOutput<2>> paraview;
-    double                            next_snapshot = 0;
-    if (model && s.paraview_interval > 0 && !s.paraview_directory.empty())
-      {
-        paraview = std::make_unique<CoupledOutput<2>>(s.paraview_directory, dem);
-        paraview->write(field, dem, 0);
-        next_snapshot = s.paraview_interval;
-      }
+    const auto paraview  = model
+                               ? CoupledOutput<2>::every(s.paraview_interval, s.paraview_directory, field, dem)
+                               : nullptr;
     r.time_step          = dt;
     const auto   surface = field.monitor({Point<2>(0.5 * s.width, s.height)});
     double       t = 0, previous = 0;
@@ -116,11 +109,8 @@ namespace studies::coupled
         r.time.push_back(t - 0.5 * dt);
         r.surface.push_back(v);
         previous = v;
-        if (paraview && t >= next_snapshot - 0.5 * dt)
-          {
-            paraview->write(field, dem, t);
-            next_snapshot += s.paraview_interval;
-          }
+        if (paraview)
+          paraview->write_if_due(field, dem, t, dt);
         if (progress && t >= next_report)
           {
             progress(t);

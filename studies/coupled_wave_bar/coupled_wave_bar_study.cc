@@ -45,6 +45,10 @@ namespace studies::coupled
                  "DEM steps per far-field step of the subcycling sweep (the two-element band, the middle "
                  "alpha_min, the far field's step that of m = 1; the first value is the reference), "
                  "followed by a run with as many as the stable steps' ratio asks.");
+    deck.declare("paraview interval", "0.01", Double(0, max_double), "s",
+                 "ParaView output of both sides of the default case of the sweep (the far field's fields "
+                 "and the particles, one time series: paraview/coupled.pvd) every this many seconds; 0: "
+                 "none.");
     far_field::declare_output(deck, "coupled wave bar");
   }
 
@@ -104,16 +108,29 @@ namespace studies::coupled
     double            largest_reflection = 0;
     const std::size_t n_runs             = bands.size() * alphas.size();
     std::size_t       done               = 0;
+    const auto        is_default         = [&](const double band, const double alpha) {
+      return std::abs(band - 2) < 1e-9 && std::abs(alpha - alphas[alphas.size() / 2]) < 1e-12;
+    };
+    bool has_default = false;
+    for (const double band : bands)
+      for (const double alpha : alphas)
+        has_default = has_default || is_default(band, alpha);
     for (const double band : bands)
       for (const double alpha : alphas)
         {
-          WaveBarSetup s        = setup;
-          s.band_elements       = band;
-          s.alpha_min           = alpha;
+          WaveBarSetup s  = setup;
+          s.band_elements = band;
+          s.alpha_min     = alpha;
+          const bool show = has_default ? is_default(band, alpha) : done == 0;
+          if (show)
+            {
+              s.paraview_interval  = deck.get_double("paraview interval");
+              s.paraview_directory = out + "/paraview";
+            }
           const WaveBarResult r = run_wave_bar(s, MPI_COMM_WORLD);
           rows << row(band, alpha, r);
           largest_reflection = std::max({largest_reflection, r.reflected_first, r.reflected_second});
-          if (done == 0 || (std::abs(band - 2) < 1e-9 && std::abs(alpha - alphas[alphas.size() / 2]) < 1e-12))
+          if (show)
             shown = r;
           ++done;
           if (root)
@@ -251,6 +268,7 @@ namespace studies::coupled
              << "  \"shown reflected second band\": " << json_number(shown.reflected_second) << ",\n"
              << "  \"shown transmitted peak [m/s]\": " << json_number(shown.peak) << ",\n"
              << "  \"shown arrival [s]\": " << json_number(shown.arrival) << ",\n"
+             << "  \"shown end time [s]\": " << json_number(shown.end_time) << ",\n"
              << "  \"shown ledger drift\": " << json_number(shown.ledger_drift) << ",\n"
              << "  \"shown coupling dissipation\": " << json_number(shown.coupling_dissipation) << ",\n"
              << "  \"shown largest non-affinity\": " << json_number(shown.non_affinity) << ",\n"
@@ -278,6 +296,8 @@ namespace studies::coupled
              << ",\n"
              << "  \"ten transits automatic coupling dissipation\": "
              << json_number(transits_automatic.coupling_dissipation) << ",\n"
+             << (deck.get_double("paraview interval") > 0 ? "  \"paraview\": \"paraview/coupled.pvd\",\n"
+                                                          : "")
              << "  \"ledger\": \"ledger.csv\",\n"
              << "  \"history\": \"history.csv\",\n  \"reflection\": \"reflection.csv\",\n"
              << "  \"subcycling\": \"subcycling.csv\",\n"

@@ -1,5 +1,6 @@
 #include <coupling/coupled_model.h>
 #include <fem/meshes.h>
+#include <studies/common/coupled_output.h>
 #include <studies/common/lattice.h>
 #include <studies/coupled_wave_bar/wave_bar.h>
 
@@ -108,9 +109,7 @@ namespace studies::coupled
         settings.time_step                         = s.time_step;
         model                                      = std::make_unique<coupling::CoupledModel<2>>(
             dem, field, coupling::OverlapBand<2>(region, s.band_elements * s.cell, s.alpha_min), settings);
-        for (const std::string &w : model->setup().warnings)
-          if (dealii::Utilities::MPI::this_mpi_process(communicator) == 0)
-            std::cerr << "coupled wave bar: warning: " << w << "\n";
+        print_warnings(model->setup(), communicator, "coupled wave bar");
         if (s.prestrain > 0)
           model->hold_current_state();
         dt            = model->time_step();
@@ -130,9 +129,12 @@ namespace studies::coupled
     start_pulse(s, field, dt);
     if (model)
       model->tie();
-    r.initial_energy  = field.kinetic_energy() + field.strain_energy();
-    const auto probes = field.monitor(
-        {Point<2>(back, 0.5 * s.height), Point<2>(s.through_probe(), 0.5 * s.height)});
+    const auto paraview = model
+                              ? CoupledOutput<2>::every(s.paraview_interval, s.paraview_directory, field, dem)
+                              : nullptr;
+    r.initial_energy    = field.kinetic_energy() + field.strain_energy();
+    const auto probes   = field.monitor(
+          {Point<2>(back, 0.5 * s.height), Point<2>(s.through_probe(), 0.5 * s.height)});
     const double ledger_until  = s.fixed_ends ? r.end_time : (s.length - x0 - 4.5 * s.pulse_width) / c;
     double       first_balance = NAN;
     double       t             = 0;
@@ -160,6 +162,8 @@ namespace studies::coupled
         r.back_velocity.push_back(v[0][0]);
         r.through_velocity.push_back(v[1][0]);
         ++r.n_steps;
+        if (paraview)
+          paraview->write_if_due(field, dem, t, dt);
       }
     const double split = 0.5 * (first + second);
     r.reflected_first  = passed_energy(s, r, 0, split) / r.initial_energy;

@@ -8,6 +8,7 @@
 #include <mpi.h>
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 namespace studies::coupled
@@ -45,6 +46,10 @@ namespace studies::coupled
     /// With fixed ends the pulse starts as a velocity alone: half of it goes
     /// each way, the left half in tension.
     double prestrain = 0;
+    /// ParaView output of both sides of a coupled run every this many
+    /// seconds into `paraview_directory` (0 or no directory: none).
+    double      paraview_interval = 0;
+    std::string paraview_directory;
 
     double density() const;    ///< of the lattice and the far field [kg/m^3]
     double wave_speed() const; ///< P-wave speed [m/s]

@@ -96,6 +96,8 @@ namespace studies::far_field
 
   void write_pvd(const std::string &out, const std::vector<std::pair<double, std::string>> &files)
   {
+    if (!root())
+      return;
     std::vector<std::pair<double, std::vector<std::string>>> steps;
     for (const auto &[t, f] : files)
       steps.push_back({t, {f}});
@@ -105,8 +107,6 @@ namespace studies::far_field
   void write_pvd_parts(const std::string                                              &path,
                        const std::vector<std::pair<double, std::vector<std::string>>> &steps)
   {
-    if (!root())
-      return;
     std::ostringstream s;
     s << std::setprecision(12)
       << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";

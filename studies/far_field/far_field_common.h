@@ -36,8 +36,8 @@ namespace studies::far_field
 
   /// A .pvd file listing the field files (ParaView opens it).
   void write_pvd(const std::string &out, const std::vector<std::pair<double, std::string>> &files);
-  /// The .pvd file `path` (written by rank 0) of a time series of several
-  /// parts: per time the files of each part, in the parts' order.
+  /// The .pvd file `path` (written by the rank that calls it) of a time
+  /// series of several parts: per time the files of each part, in order.
   void write_pvd_parts(const std::string                                              &path,
                        const std::vector<std::pair<double, std::vector<std::string>>> &steps);
 

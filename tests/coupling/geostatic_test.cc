@@ -20,11 +20,14 @@
 
 #include <gtest/gtest.h>
 
+#include "coupling_test_helpers.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <random>
 #include <vector>
 
 namespace
@@ -113,8 +116,13 @@ namespace
       material.contact.fill_defaults(dem::RollingLinearLaw::entries());
       dem.materials.push_back(material);
       std::uint64_t id = 1;
-      for (const auto &site : sites(lower, upper))
-        dem.particles.add(site, radius, disc_density, 0, id++);
+      for (const Point<dim> &x : coupling_test::lattice(lower, upper, 2 * radius))
+        {
+          dem::Vector<dim> site;
+          for (unsigned int d = 0; d < dim; ++d)
+            site[d] = x[d];
+          dem.particles.add(site, radius, disc_density, 0, id++);
+        }
       add_box_walls(lower, upper);
       auto s             = dem.settings();
       s.contact_law      = "rrlinear";
@@ -165,25 +173,7 @@ namespace
       model->tie();
     }
 
-    /// Hexagonal rows (2D) or a cubic lattice (3D) of touching particles in [lower, upper].
-    std::vector<dem::Vector<dim>> sites(const Point<dim> &lower, const Point<dim> &upper) const
-    {
-      std::vector<dem::Vector<dim>> out;
-      const double                  r = radius, eps = 1e-9 * r;
-      if constexpr (dim == 2)
-        for (int j = 0; lower[1] + r + j * std::sqrt(3.0) * r <= upper[1] - r + eps; ++j)
-          for (int i = 0; lower[0] + (2 * i + 1 + j % 2) * r <= upper[0] - r + eps; ++i)
-            out.emplace_back(lower[0] + (2 * i + 1 + j % 2) * r, lower[1] + r + j * std::sqrt(3.0) * r);
-      else
-        for (int i = 0; lower[0] + (2 * i + 1) * r <= upper[0] - r + eps; ++i)
-          for (int j = 0; lower[1] + (2 * j + 1) * r <= upper[1] - r + eps; ++j)
-            for (int k = 0; lower[2] + (2 * k + 1) * r <= upper[2] - r + eps; ++k)
-              out.emplace_back(lower[0] + (2 * i + 1) * r, lower[1] + (2 * j + 1) * r,
-                               lower[2] + (2 * k + 1) * r);
-      return out;
-    }
-
-    /// Frictionless-enough walls touching the lattice: the base and the sides.
+    /// Walls touching the lattice: the base and the sides.
     void add_box_walls(const Point<dim> &lower, const Point<dim> &upper)
     {
       if constexpr (dim == 2)
@@ -257,6 +247,44 @@ namespace
     EXPECT_LT(speed, 1e-6 * cs);
     EXPECT_LT(drift, 1e-4 * d);
     EXPECT_GT(raw_speed, 1e3 * speed);
+
+    // The ledger with the dead loads: a small random motion of the held
+    // block. The dead loads' work over it is many times the motion's energy
+    // (they are of the order of a weight), and the balance holds to a few
+    // per cent of that energy: the contacts' preload (about a hundred
+    // weights at the base) turning with the contacts is not in the strain
+    // energy (measured 3.3e-2 in 2D, 1.7e-2 in 3D; the dead loads worked
+    // 1,500 and 10 times that energy).
+    std::mt19937                           rng(3);
+    std::uniform_real_distribution<double> unit(-1, 1);
+    auto                                  &p      = held.dem.particles;
+    double                                 energy = 0;
+    for (std::size_t k = 0; k < p.size(); ++k)
+      {
+        for (unsigned int c = 0; c < dim; ++c)
+          p.velocity[k][c] = 1e-6 * cs * unit(rng);
+        p.spin[k][0] = 1e-6 * cs / held.radius * unit(rng);
+        energy += 0.5 * p.mass[k] * p.velocity[k].squaredNorm() +
+                  0.5 * p.inertia[k] * p.spin[k].squaredNorm();
+      }
+    held.model->tie();
+    held.model->step();
+    const auto dead_work = [&] {
+      const dem::EnergyAccount e = held.dem.energy();
+      return held.model->ledger().dem_work - e.body_work - e.wall_work;
+    };
+    const double first = held.model->ledger().balance(), first_work = dead_work();
+    double       ledger_drift = 0, work = 0;
+    for (int step = 0; step < n_steps / 5; ++step)
+      {
+        held.model->step();
+        ledger_drift = std::max(ledger_drift, std::abs(held.model->ledger().balance() - first));
+        work         = std::max(work, std::abs(dead_work() - first_work));
+      }
+    std::cout << dim << "D ledger: drift " << ledger_drift / energy << ", dead loads' work up to "
+              << work / energy << " of the motion's energy over " << n_steps / 5 << " steps\n";
+    EXPECT_GT(work, 3 * energy); // (without their term the balance would drift by it)
+    EXPECT_LT(ledger_drift, 0.1 * energy);
   }
 } // namespace
 TEST(CoupledGeostatic, SettledBlockStaysAtRest2D) { geostatic_state_is_held<2>(10000); }

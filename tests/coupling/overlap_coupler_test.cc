@@ -27,6 +27,7 @@ namespace
   using coupling::OverlapBand;
   using coupling::OverlapCoupler;
   using coupling_test::error_of;
+  using coupling_test::lattice;
 
   /// A far field [0, size]^dim of unit cells (optionally distorted), in dynamics.
   template <int dim>
@@ -41,43 +42,6 @@ namespace
     field->setup();
     field->start_dynamics();
     return field;
-  }
-
-  /// Particle centres on a lattice filling the box [lower, upper]: hexagonal
-  /// rows of `spacing` in 2D, simple cubic in 3D, half a spacing from the walls.
-  template <int dim>
-  std::vector<Point<dim>> lattice(const Point<dim> &lower, const Point<dim> &upper, const double spacing)
-  {
-    std::vector<Point<dim>> points;
-    if constexpr (dim == 2)
-      {
-        const double row = spacing * std::sqrt(3.0) / 2;
-        for (unsigned int j = 0;; ++j)
-          {
-            const double y = lower[1] + spacing / 2 + j * row;
-            if (y > upper[1] - spacing / 2)
-              break;
-            for (unsigned int i = 0;; ++i)
-              {
-                const double x = lower[0] + spacing / 2 + i * spacing + (j % 2) * spacing / 2;
-                if (x > upper[0] - spacing / 2)
-                  break;
-                points.emplace_back(x, y);
-              }
-          }
-      }
-    else
-      {
-        const auto n = [&](unsigned int d) {
-          return static_cast<unsigned int>((upper[d] - lower[d]) / spacing + 1e-9);
-        };
-        for (unsigned int k = 0; k < n(2); ++k)
-          for (unsigned int j = 0; j < n(1); ++j)
-            for (unsigned int i = 0; i < n(0); ++i)
-              points.emplace_back(lower[0] + (i + 0.5) * spacing, lower[1] + (j + 0.5) * spacing,
-                                  lower[2] + (k + 0.5) * spacing);
-      }
-    return points;
   }
 
   template <int dim>
@@ -460,23 +424,32 @@ TEST(OverlapCoupler, SetupStopsWithAClearMessage)
 
 TEST(OverlapCoupler, SetupWarnsWhereTheDensitiesDiffer)
 {
-  auto              field  = unit_cell_field<2>(8); // 2000 kg/m^3
-  const auto        region = DemRegion<2>::box(corner<2>(1), corner<2>(7));
-  const auto        fine   = lattice<2>(corner<2>(1), corner<2>(7), 0.2);
-  OverlapCoupler<2> light(OverlapBand<2>(region, 2.0));
-  const auto       &r     = light.setup(*field, fine, std::vector<double>(fine.size(), 1.0));
-  const double      cells = 32; // the band's unit cells
-  EXPECT_NEAR(r.dem_density, r.n_particles / cells, 1e-12);
-  EXPECT_DOUBLE_EQ(r.fe_density, 2000);
-  ASSERT_EQ(r.warnings.size(), 1u);
+  auto         field         = unit_cell_field<2>(8); // 2000 kg/m^3
+  const auto   region        = DemRegion<2>::box(corner<2>(1), corner<2>(7));
+  const auto   fine          = lattice<2>(corner<2>(1), corner<2>(7), 0.2);
+  const double cells         = 32; // the band's unit cells: those of [1, 7]^2 outside [3, 5]^2
+  std::size_t  in_band_cells = 0;
+  for (const auto &x : fine)
+    in_band_cells += std::max(std::abs(x[0] - 4), std::abs(x[1] - 4)) > 1 - 1e-9 ? 1 : 0;
+  const auto setup = [&](const double mass) {
+    OverlapCoupler<2> c(OverlapBand<2>(region, 2.0));
+    return c.setup(*field, fine, std::vector<double>(fine.size(), mass));
+  };
+  const auto light = setup(1.0);
+  EXPECT_EQ(light.n_particles, in_band_cells);
+  EXPECT_NEAR(light.dem_density, in_band_cells / cells, 1e-12);
+  EXPECT_DOUBLE_EQ(light.fe_density, 2000);
+  ASSERT_EQ(light.warnings.size(), 1u);
   std::ostringstream dem_density;
-  dem_density << "DEM density " << r.dem_density << " kg/m^3";
-  EXPECT_NE(r.warnings[0].find(dem_density.str()), std::string::npos) << r.warnings[0];
-  EXPECT_NE(r.warnings[0].find("from the far field's 2000 kg/m^3"), std::string::npos) << r.warnings[0];
-  // 10 % heavier than the far field: within the tolerance (20 %).
-  const double      mass = 1.1 * 2000 * cells / r.n_particles;
-  OverlapCoupler<2> close(OverlapBand<2>(region, 2.0));
-  const auto       &q = close.setup(*field, fine, std::vector<double>(fine.size(), mass));
-  EXPECT_NEAR(q.dem_density, 2200, 1e-9);
-  EXPECT_TRUE(q.warnings.empty());
+  dem_density << "DEM density " << light.dem_density << " kg/m^3";
+  EXPECT_NE(light.warnings[0].find(dem_density.str()), std::string::npos) << light.warnings[0];
+  EXPECT_NE(light.warnings[0].find("from the far field's 2000 kg/m^3"), std::string::npos)
+      << light.warnings[0];
+  // The tolerance, 20 %: 15 % off passes, 25 % (heavier or lighter) warns.
+  const double matched = 2000 * cells / in_band_cells;
+  EXPECT_TRUE(setup(1.15 * matched).warnings.empty());
+  EXPECT_TRUE(setup(0.85 * matched).warnings.empty());
+  EXPECT_EQ(setup(1.25 * matched).warnings.size(), 1u);
+  EXPECT_EQ(setup(0.75 * matched).warnings.size(), 1u);
+  EXPECT_NEAR(setup(1.15 * matched).dem_density, 2300, 1e-9);
 }

@@ -549,6 +549,15 @@ namespace
     EXPECT_NE(text.find("          3 -4 0\n"), std::string::npos) << text;     // its velocity
     EXPECT_NE(text.find("          0.25 -2 0\n"), std::string::npos) << text;  // its position
     EXPECT_NE(text.find("          9\n"), std::string::npos) << text;          // its id
+    // Vertex cells: connectivity 0, 1; offsets 1, 2; types VTK_VERTEX (1).
+    const auto array = [&](const std::string &name) {
+      const std::size_t begin = text.find('>', text.find("Name=\"" + name + "\"")) + 1;
+      return text.substr(begin, text.find("</DataArray>", begin) - begin);
+    };
+    EXPECT_EQ(array("connectivity"), "\n          0\n          1\n        ");
+    EXPECT_EQ(array("offsets"), "\n          1\n          2\n        ");
+    EXPECT_EQ(array("types"), "\n          1\n          1\n        ");
+    EXPECT_NE(text.find("<DataArray type=\"UInt8\" Name=\"types\""), std::string::npos);
     EXPECT_TRUE(temporaries().empty());
     EXPECT_THROW(io::write_particle_vtu(path, p, std::vector<Vector<2>>(3)), std::invalid_argument);
   }

@@ -54,19 +54,7 @@ TEST(CoupledColumn, SurfaceMotionAsTheAllFeColumnAndTheClosedForm)
   EXPECT_LT(single_value(s, "record largest non-affinity"), 0.2);
   // ParaView: both sides in one time series, a snapshot every 0.1 s of the
   // 6 s pulse run (and one at the start), each with its files.
-  const std::string pvd      = read(dir / "paraview/coupled.pvd");
-  std::size_t       parts[2] = {0, 0};
-  for (std::size_t at = pvd.find("part=\""); at != std::string::npos; at = pvd.find("part=\"", at + 1))
-    {
-      const char part = pvd[at + 6];
-      ASSERT_TRUE(part == '0' || part == '1') << pvd;
-      ++parts[part - '0'];
-      const std::size_t file = pvd.find("file=\"", at) + 6;
-      EXPECT_TRUE(fs::exists(dir / "paraview" / pvd.substr(file, pvd.find('"', file) - file)));
-    }
-  EXPECT_EQ(parts[0], 61u);
-  EXPECT_EQ(parts[1], 61u);
-  EXPECT_NE(read(dir / "paraview/particles_0060.vtu").find("NumberOfPoints=\"500\""), std::string::npos);
+  EXPECT_EQ(expect_coupled_series(dir, 500), 61u);
   EXPECT_GT(all_rows(dir / "amplification.csv").size(), 100u);
   EXPECT_GT(all_rows(dir / "history_record.csv").size(), 100u);
 }

@@ -38,6 +38,9 @@ TEST(CoupledWaveBar, PulseCrossesWithLittleReflectionAndTheLedgerCloses)
   EXPECT_LT(std::abs(peak - peak_exact), std::abs(peak_fe - peak_exact) + 0.005 * peak_exact);
   EXPECT_LT(std::abs(arrival - arrival_exact), std::abs(arrival_fe - arrival_exact) + 0.005 * arrival_exact);
   EXPECT_LT(std::abs(peak - peak_exact), 0.04 * peak_exact);
+  // ParaView: both sides of the run every 0.01 s, and at the start.
+  const double snapshots = expect_coupled_series(dir, static_cast<std::size_t>(value(s, "particles")));
+  EXPECT_NEAR(snapshots, value(s, "shown end time [s]") / 0.01 + 1, 1);
   EXPECT_LT(std::abs(arrival - arrival_exact), 0.02 * arrival_exact);
   // T-C4 in short: the ledger closes while the pulse is inside, and the
   // constraints lose next to nothing.

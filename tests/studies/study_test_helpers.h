@@ -289,4 +289,31 @@ namespace study_test
     for (const auto &key : summary_keys)
       EXPECT_EQ(values(summary_a, key), values(summary_b, key)) << key;
   }
+  /// A coupled study's ParaView series `paraview/coupled.pvd` in `dir`: the
+  /// far field (part 0) and the particles (part 1) at each time, each file
+  /// there, the last particle file with `particles` points. Returns the
+  /// number of times.
+  inline std::size_t expect_coupled_series(const fs::path &dir, const std::size_t particles)
+  {
+    const std::string pvd      = read(dir / "paraview/coupled.pvd");
+    std::size_t       parts[2] = {0, 0};
+    std::string       last;
+    for (std::size_t at = pvd.find("part=\""); at != std::string::npos; at = pvd.find("part=\"", at + 1))
+      {
+        const char part = pvd[at + 6];
+        EXPECT_TRUE(part == '0' || part == '1') << pvd;
+        if (part != '0' && part != '1')
+          return 0;
+        ++parts[part - '0'];
+        const std::size_t file = pvd.find("file=\"", at) + 6;
+        const std::string name = pvd.substr(file, pvd.find('"', file) - file);
+        EXPECT_TRUE(fs::exists(dir / "paraview" / name)) << name;
+        if (part == '1')
+          last = name;
+      }
+    EXPECT_EQ(parts[0], parts[1]);
+    EXPECT_NE(read(dir / "paraview" / last).find("NumberOfPoints=\"" + std::to_string(particles) + "\""),
+              std::string::npos);
+    return parts[1];
+  }
 } // namespace study_test
