@@ -147,13 +147,15 @@ namespace coupling
 
   namespace
   {
-    /// F . v of the particles (their forces of the last step).
+    /// F . v + M . omega of the particles (their forces and moments of the
+    /// last step): the power in the leapfrog's modified energy.
     template <int dim>
     double particle_power(const dem::Simulation<dim> &dem)
     {
       double sum = 0;
       for (std::size_t p = 0; p < dem.particles.size(); ++p)
-        sum += dem.particles.force[p].dot(dem.particles.velocity[p]);
+        sum += dem.particles.force[p].dot(dem.particles.velocity[p]) +
+               dem.particles.moment[p].dot(dem.particles.spin[p]);
       return sum;
     }
   } // namespace

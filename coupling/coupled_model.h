@@ -189,9 +189,9 @@ namespace coupling
     double                          dead_moment_work_ = 0; // of the present dead moments so far [J]
     double dead_work_before_ = 0; // of the dead loads of earlier hold_current_state() calls [J]
     /// The work of the present dead loads and moments since they were set.
-    double         dead_load_work() const;
-    std::size_t    dead_load_hook_ = 0;
-    double         leapfrog_term_  = 0; // -1/2 (dt F . V + dt_DEM f . v) after the first constraint
+    double      dead_load_work() const;
+    std::size_t dead_load_hook_ = 0;
+    double      leapfrog_term_ = 0; // -1/2 (dt F . V + dt_DEM (f . v + M . omega)) after the first constraint
     CoupledTimings timings_;
   };
 } // namespace coupling

@@ -310,7 +310,7 @@ namespace coupling
         fixed_.clear();
         for (const Record &rec : records)
           {
-            report_.dem_density += masses[rec.particle] / band_volume;
+            report_.dem_density += masses[rec.particle]; // (over the volume below)
             band_particles_.push_back(rec.particle);
             band_particle_mass_.push_back(particle_weights_[rec.particle] * masses[rec.particle]);
             band_particle_cell_.push_back(rec.cell);
@@ -373,7 +373,7 @@ namespace coupling
         report_.n_fixed_dofs = std::count(fixed_.begin(), fixed_.end(), true);
       }
 
-    report_.dem_density = Utilities::MPI::broadcast(communicator_, report_.dem_density, 0);
+    report_.dem_density = Utilities::MPI::broadcast(communicator_, report_.dem_density, 0) / band_volume;
     if (std::abs(report_.dem_density - report_.fe_density) > settings_.density_tolerance * report_.fe_density)
       {
         std::ostringstream s;

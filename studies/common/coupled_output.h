@@ -35,17 +35,15 @@ namespace studies::coupled
                                                 const dem::Simulation<dim> &dem);
     /// Write both sides if a snapshot of the interval is due at `time`, the
     /// end of a step of `dt` (within dt / 2 of it).
-    void        write_if_due(const fem::FarField<dim> &field, const dem::Simulation<dim> &dem, double time,
-                             double dt);
-    std::size_t n_snapshots() const { return steps_.size(); }
-    const std::string &directory() const { return directory_; }
-    std::string        pvd_path() const { return directory_ + "/" + stem_ + ".pvd"; }
+    void write_if_due(const fem::FarField<dim> &field, const dem::Simulation<dim> &dem, double time,
+                      double dt);
 
   private:
-    std::string                                              directory_, stem_;
-    MPI_Comm                                                 communicator_;
-    bool                                                     root_;
-    std::vector<dem::Vector<dim>>                            reference_;
+    std::string                   pvd_path() const { return directory_ + "/" + stem_ + ".pvd"; }
+    std::string                   directory_, stem_;
+    MPI_Comm                      communicator_;
+    bool                          root_;
+    std::vector<dem::Vector<dim>> reference_;
     std::vector<std::pair<double, std::vector<std::string>>> steps_;
     double                                                   interval_ = 0, next_ = 0;
   };

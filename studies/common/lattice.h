@@ -35,4 +35,13 @@ namespace studies::coupled
 
   /// Whether a is a whole multiple of b (to 1e-9).
   bool whole_multiple(double a, double b);
+
+  /// Stop with a message naming `key` unless `length` is a whole number of
+  /// the set-up's elements and of its disc diameters.
+  template <class Setup>
+  void require_cells_and_discs(const Deck &deck, const std::string &key, const double length, const Setup &s)
+  {
+    if (!whole_multiple(length, s.cell) || !whole_multiple(length, 2 * s.radius))
+      deck.fail(key, "a whole number of elements and of disc diameters");
+  }
 } // namespace studies::coupled

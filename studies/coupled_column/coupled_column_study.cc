@@ -78,8 +78,7 @@ namespace studies::coupled
       s.band_elements = deck.get_double("band width");
       s.alpha_min     = deck.get_double("alpha min");
       s.subcycles     = static_cast<unsigned int>(deck.get_integer("subcycles"));
-      if (!whole_multiple(s.width, s.cell) || !whole_multiple(s.width, 2 * s.radius))
-        deck.fail("column width", "a whole number of elements and of disc diameters");
+      require_cells_and_discs(deck, "column width", s.width, s);
       if (!whole_multiple(s.height, 3 * s.cell))
         deck.fail("column height", "a whole number of elements in each third");
       if (!(s.height / 3 >= 2 * (s.band_elements + 1) * s.cell))

@@ -65,8 +65,7 @@ namespace studies::coupled
       s.pulse_centre = deck.get_double("pulse centre");
       s.pulse_width  = deck.get_double("pulse width");
       s.pulse_strain = deck.get_double("pulse strain");
-      if (!whole_multiple(s.height, s.cell) || !whole_multiple(s.height, 2 * s.radius))
-        deck.fail("strip height", "a whole number of elements and of disc diameters");
+      require_cells_and_discs(deck, "strip height", s.height, s);
       if (!whole_multiple(s.length, s.cell))
         deck.fail("strip length", "a whole number of elements");
       if (!(s.dem_end > s.dem_begin + 2 * s.cell) || !(s.dem_end < s.length))
@@ -108,23 +107,21 @@ namespace studies::coupled
     double            largest_reflection = 0;
     const std::size_t n_runs             = bands.size() * alphas.size();
     std::size_t       done               = 0;
-    const auto        is_default         = [&](const double band, const double alpha) {
-      return std::abs(band - 2) < 1e-9 && std::abs(alpha - alphas[alphas.size() / 2]) < 1e-12;
-    };
-    bool has_default = false;
-    for (const double band : bands)
-      for (const double alpha : alphas)
-        has_default = has_default || is_default(band, alpha);
+    // The default case: two elements and the middle alpha_min (else the first run).
+    const bool   has_default       = std::any_of(bands.begin(), bands.end(),
+                                                 [](double b) { return std::abs(b - 2) < 1e-9; });
+    const double paraview_interval = deck.get_double("paraview interval");
     for (const double band : bands)
       for (const double alpha : alphas)
         {
           WaveBarSetup s  = setup;
           s.band_elements = band;
           s.alpha_min     = alpha;
-          const bool show = has_default ? is_default(band, alpha) : done == 0;
+          const bool show = has_default ? std::abs(band - 2) < 1e-9 && alpha == alphas[alphas.size() / 2]
+                                        : done == 0;
           if (show)
             {
-              s.paraview_interval  = deck.get_double("paraview interval");
+              s.paraview_interval  = paraview_interval;
               s.paraview_directory = out + "/paraview";
             }
           const WaveBarResult r = run_wave_bar(s, MPI_COMM_WORLD);
@@ -296,8 +293,7 @@ namespace studies::coupled
              << ",\n"
              << "  \"ten transits automatic coupling dissipation\": "
              << json_number(transits_automatic.coupling_dissipation) << ",\n"
-             << (deck.get_double("paraview interval") > 0 ? "  \"paraview\": \"paraview/coupled.pvd\",\n"
-                                                          : "")
+             << (paraview_interval > 0 ? "  \"paraview\": \"paraview/coupled.pvd\",\n" : "")
              << "  \"ledger\": \"ledger.csv\",\n"
              << "  \"history\": \"history.csv\",\n  \"reflection\": \"reflection.csv\",\n"
              << "  \"subcycling\": \"subcycling.csv\",\n"

@@ -16,6 +16,7 @@
 #include <coupling/coupled_model.h>
 #include <dem/contact/rolling_linear_law.h>
 #include <fem/meshes.h>
+#include <tests/dem/box_walls.h>
 #include <tests/dem/model_helpers.h>
 
 #include <gtest/gtest.h>
@@ -24,10 +25,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 #include <memory>
-#include <random>
 #include <vector>
 
 namespace
@@ -53,7 +52,7 @@ namespace
     fem::FarField<dim>                           field{MPI_COMM_WORLD, 1};
     dem::Simulation<dim>                         dem;
     std::unique_ptr<coupling::CoupledModel<dim>> model;
-    double                                       density = 0, shear_modulus = 0, largest_dead_load = 0;
+    double                                       density = 0, shear_modulus = 0;
     double                                       largest_band_dead_load = 0, largest_inner_dead_load = 0;
 
     double width() const { return n_side * h; }
@@ -123,7 +122,14 @@ namespace
             site[d] = x[d];
           dem.particles.add(site, radius, disc_density, 0, id++);
         }
-      add_box_walls(lower, upper);
+      dem::Vector<dim> wall_lower, wall_upper;
+      for (unsigned int d = 0; d < dim; ++d)
+        {
+          wall_lower[d] = lower[d];
+          wall_upper[d] = upper[d];
+        }
+      dem.walls          = dem::testing::box_walls<dim>(wall_lower, wall_upper, 0,
+                                               {"upper " + std::to_string(dim - 1)});
       auto s             = dem.settings();
       s.contact_law      = "rrlinear";
       s.gravity[dim - 1] = -g;
@@ -157,7 +163,7 @@ namespace
       });
       if (hold)
         {
-          largest_dead_load = model->hold_current_state();
+          const double largest = model->hold_current_state();
           // Inside: beyond the band and the contacts with its particles.
           const auto &band = model->coupler().band();
           for (std::size_t p = 0; p < dem.particles.size(); ++p)
@@ -165,39 +171,13 @@ namespace
               Point<dim> x;
               for (unsigned int d = 0; d < dim; ++d)
                 x[d] = dem.particles.position[p][d];
-              double &largest = band.region().depth(x) < band.width() + 4 * radius ? largest_band_dead_load
-                                                                                   : largest_inner_dead_load;
-              largest         = std::max(largest, model->dead_loads()[p].norm());
+              double &in = band.region().depth(x) < band.width() + 4 * radius ? largest_band_dead_load
+                                                                              : largest_inner_dead_load;
+              in         = std::max(in, model->dead_loads()[p].norm());
             }
+          EXPECT_DOUBLE_EQ(largest, std::max(largest_band_dead_load, largest_inner_dead_load));
         }
       model->tie();
-    }
-
-    /// Walls touching the lattice: the base and the sides.
-    void add_box_walls(const Point<dim> &lower, const Point<dim> &upper)
-    {
-      if constexpr (dim == 2)
-        {
-          const dem::Vector<2> a(lower[0], lower[1]), b(upper[0], lower[1]), c(upper[0], upper[1]),
-              d(lower[0], upper[1]);
-          dem.walls.emplace_back("base", dem::WallShape<2>::Segment{a, b}, dem::Vector<2>::Zero(), 0);
-          dem.walls.emplace_back("left", dem::WallShape<2>::Segment{d, a}, dem::Vector<2>::Zero(), 0);
-          dem.walls.emplace_back("right", dem::WallShape<2>::Segment{b, c}, dem::Vector<2>::Zero(), 0);
-        }
-      else
-        {
-          const auto corner = [&](const int i, const int j, const int k) {
-            return dem::Vector<3>(i ? upper[0] : lower[0], j ? upper[1] : lower[1], k ? upper[2] : lower[2]);
-          };
-          const auto facet = [&](const char *name, std::vector<dem::Vector<3>> v) {
-            dem.walls.emplace_back(name, dem::walls::make_convex_facet(v), dem::Vector<3>::Zero(), 0);
-          };
-          facet("base", {corner(0, 0, 0), corner(1, 0, 0), corner(1, 1, 0), corner(0, 1, 0)});
-          facet("x-", {corner(0, 0, 0), corner(0, 1, 0), corner(0, 1, 1), corner(0, 0, 1)});
-          facet("x+", {corner(1, 0, 0), corner(1, 1, 0), corner(1, 1, 1), corner(1, 0, 1)});
-          facet("y-", {corner(0, 0, 0), corner(1, 0, 0), corner(1, 0, 1), corner(0, 0, 1)});
-          facet("y+", {corner(0, 1, 0), corner(1, 1, 0), corner(1, 1, 1), corner(0, 1, 1)});
-        }
     }
 
     /// Run n steps; the largest particle speed over them and the largest
@@ -248,22 +228,21 @@ namespace
     EXPECT_LT(drift, 1e-4 * d);
     EXPECT_GT(raw_speed, 1e3 * speed);
 
-    // The ledger with the dead loads: a small random motion of the held
-    // block. The dead loads' work over it is many times the motion's energy
-    // (they are of the order of a weight), and the balance holds to a few
-    // per cent of that energy: the contacts' preload (about a hundred
-    // weights at the base) turning with the contacts is not in the strain
-    // energy (measured 3.3e-2 in 2D, 1.7e-2 in 3D; the dead loads worked
-    // 1,500 and 10 times that energy).
-    std::mt19937                           rng(3);
-    std::uniform_real_distribution<double> unit(-1, 1);
-    auto                                  &p      = held.dem.particles;
-    double                                 energy = 0;
+    // The ledger with the dead loads and moments: a small smooth motion of
+    // the held block (one half sine across and over the depth, the discs
+    // spinning with it). The dead loads work many times its energy (they are
+    // of the order of a weight), and the balance holds to 1e-3 of that
+    // energy in 2D (T-C4's closure; measured 4e-5). In 3D it holds to 1.5e-3
+    // (the same without gravity or spin: not the dead loads'; unexplained),
+    // within the 4e-3 of the 3D coupled block's ledger (coupled_model_test).
+    auto  &p      = held.dem.particles;
+    double energy = 0;
     for (std::size_t k = 0; k < p.size(); ++k)
       {
-        for (unsigned int c = 0; c < dim; ++c)
-          p.velocity[k][c] = 1e-6 * cs * unit(rng);
-        p.spin[k][0] = 1e-6 * cs / held.radius * unit(rng);
+        const double shape = 1e-6 * cs * std::sin(M_PI * p.position[k][0] / held.width()) *
+                             std::sin(M_PI * p.position[k][dim - 1] / held.height());
+        p.velocity[k].setConstant(shape);
+        p.spin[k].setConstant(shape / held.radius);
         energy += 0.5 * p.mass[k] * p.velocity[k].squaredNorm() +
                   0.5 * p.inertia[k] * p.spin[k].squaredNorm();
       }
@@ -283,8 +262,8 @@ namespace
       }
     std::cout << dim << "D ledger: drift " << ledger_drift / energy << ", dead loads' work up to "
               << work / energy << " of the motion's energy over " << n_steps / 5 << " steps\n";
-    EXPECT_GT(work, 3 * energy); // (without their term the balance would drift by it)
-    EXPECT_LT(ledger_drift, 0.1 * energy);
+    EXPECT_GT(work, 100 * energy); // (without their term the balance would drift by it)
+    EXPECT_LT(ledger_drift, (dim == 2 ? 1e-3 : 4e-3) * energy);
   }
 } // namespace
 TEST(CoupledGeostatic, SettledBlockStaysAtRest2D) { geostatic_state_is_held<2>(10000); }
