@@ -1,5 +1,6 @@
 """What the figure scripts share: reading demfem's CSV files, saving a figure atomically."""
 import csv
+import math
 import os
 
 import matplotlib
@@ -29,3 +30,16 @@ def save(fig, path, dpi=150):
     fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
     os.replace(tmp, path)
     plt.close(fig)
+
+
+def draw_bishop_circle(ax, summary, style):
+    """Bishop's critical circle of a slope study's summary, its arc between the ends on the
+    ground, if the summary has one."""
+    if "bishop circle centre [m]" not in summary:
+        return
+    (xc, yc), r = summary["bishop circle centre [m]"], summary["bishop circle radius [m]"]
+    (xa, _), (xb, _) = summary["bishop circle ends [m]"]
+    xs = [xa + (xb - xa) * i / 200 for i in range(201)]
+    ys = [yc - math.sqrt(max(0.0, r * r - (x - xc) ** 2)) for x in xs]
+    ax.plot(xs, ys, style, lw=1.5, label="Bishop, F = %.3f" % summary["bishop factor of safety"])
+    ax.legend(loc="lower right")

@@ -23,7 +23,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from plot_common import read_csv, read_rows, save  # noqa: E402
+from plot_common import draw_bishop_circle, read_csv, read_rows, save  # noqa: E402
 
 
 def tunnel(out, summary, plots):
@@ -67,6 +67,7 @@ def slope(out, summary, plots):
     top = sorted(e)[int(0.95 * (len(e) - 1))] or max(e) or 1
     sc = ax.scatter(pts["x [m]"], pts["y [m]"], c=e, s=6, cmap="magma_r", vmin=0, vmax=top)
     fig.colorbar(sc, ax=ax, label="plastic strain")
+    draw_bishop_circle(ax, summary, "c--")
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")

@@ -5,6 +5,7 @@
 #include <studies/direct_shear/direct_shear_study.h>
 #include <studies/far_field/far_field_study.h>
 #include <studies/generic/generic_study.h>
+#include <studies/slope_sliding/slope_sliding_study.h>
 #include <studies/study_registry.h>
 
 #include <algorithm>
@@ -36,6 +37,9 @@ namespace studies
         {"shallow tunnel", "all-FE: staged excavation under a ground surface, the settlement trough",
          "shallow tunnel", false, declare_far_field_study<declare_shallow_tunnel>,
          run_far_field_study<run_shallow_tunnel>, nullptr},
+        {"slope sliding",
+         "a slope of discs: built by deposit and cut, its factor of safety by strength reduction",
+         "slope sliding", true, declare_slope_sliding_study, run_slope_sliding_study_2d, nullptr},
         {"slope", "all-FE: the factor of safety by strength reduction", "slope", false,
          declare_far_field_study<declare_slope>, run_far_field_study<run_slope>, nullptr},
         {"site response", "all-FE: a soil column on rock under vertically incident shear waves",

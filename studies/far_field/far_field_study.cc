@@ -8,6 +8,8 @@
 #include <studies/common/plot_script.h>
 #include <studies/far_field/far_field_common.h>
 #include <studies/far_field/far_field_study.h>
+#include <studies/slope/limit_equilibrium.h>
+#include <studies/slope/slope_entries.h>
 
 #include <deal.II/base/mpi.h>
 
@@ -232,13 +234,7 @@ namespace studies
     void declare_slope(Deck &deck)
     {
       deck.declare("model", "fe", Selection("fe"), "", "fe: the slope is a continuum (plane strain).");
-      deck.declare("height", "10", Double(1e-6, max_double), "m", "Height of the slope.");
-      deck.declare("slope angle", "26.565", Double(1, 90), "deg", "Inclination of the face.");
-      deck.declare("crest length", "12", Double(1e-6, max_double), "m", "Level ground behind the crest.");
-      deck.declare("foundation depth", "0", Double(0, max_double), "m",
-                   "Depth of the ground under the toe down to a rough, fixed base (0: the base at the toe).");
-      deck.declare("toe length", "0", Double(0, max_double), "m",
-                   "Level ground in front of the toe (needs a foundation).");
+      studies::slope::declare_slope_geometry(deck, "12", "0", "0");
       deck.declare("cell size", "1", Double(1e-6, max_double), "m", "Size of the cells.");
       deck.declare("element degree", "2", Integer(1, 2), "-", "1: Q1 elements, 2: Q2.");
       deck.declare("gravity", "9.81", Double(0, max_double), "m/s^2", "Gravitational acceleration.");
@@ -256,18 +252,17 @@ namespace studies
 
     int run_slope(Deck &deck)
     {
-      const auto   start  = std::chrono::steady_clock::now();
-      const double height = deck.get_double("height");
-      const double angle  = deck.get_double("slope angle");
-      const double run    = height / std::tan(angle * M_PI / 180);
-      const double crest  = deck.get_double("crest length");
-      const double found  = deck.get_double("foundation depth");
-      const double toe    = deck.get_double("toe length");
-      const double cell   = deck.get_double("cell size");
-      const auto   degree = static_cast<unsigned int>(deck.get_integer("element degree"));
-      const double g      = deck.get_double("gravity");
-      if (found == 0 && toe > 0)
-        deck.fail("toe length", "0 where the foundation depth is 0");
+      const auto   start   = std::chrono::steady_clock::now();
+      const double height  = deck.get_double("height");
+      const double angle   = deck.get_double("slope angle");
+      const double run     = height / std::tan(angle * M_PI / 180);
+      const double crest   = deck.get_double("crest length");
+      const double found   = deck.get_double("foundation depth");
+      const double toe     = deck.get_double("toe length");
+      const double cell    = deck.get_double("cell size");
+      const auto   degree  = static_cast<unsigned int>(deck.get_integer("element degree"));
+      const double g       = deck.get_double("gravity");
+      const auto   profile = studies::slope::read_slope_geometry(deck);
       if (g == 0)
         deck.fail("gravity", "> 0 (the slope is loaded by its own weight)");
       fem::StrengthReductionSettings settings;
@@ -309,6 +304,12 @@ namespace studies
                                                              << seconds_since(start) << " s)\n"
                                                              << std::flush;
                                                      });
+      // The limit-equilibrium answer for the same slope and strength.
+      studies::slope::SoilLayer layer;
+      layer.cohesion               = soil.cohesion;
+      layer.friction_angle         = soil.friction_angle;
+      layer.unit_weight            = soil.density * g;
+      const auto        bishop     = studies::slope::critical_circle(profile, {layer});
       const std::string field_file = field.write_fields(out, "fields", 0);
       // Plastic strain at the largest stable factor (the mechanism), per point.
       std::ostringstream plastic;
@@ -333,6 +334,13 @@ namespace studies
                << "  \"factor of safety\": " << json_number(result.factor_of_safety) << ",\n"
                << "  \"largest stable factor\": " << json_number(result.stable_factor) << ",\n"
                << "  \"smallest unstable factor\": " << json_number(result.failed_factor) << ",\n"
+               << "  \"bishop factor of safety\": " << json_number(bishop.result.factor) << ",\n"
+               << "  \"bishop circle centre [m]\": [" << json_number(bishop.circle.x) << ", "
+               << json_number(bishop.circle.y) << "],\n"
+               << "  \"bishop circle radius [m]\": " << json_number(bishop.circle.radius) << ",\n"
+               << "  \"bishop circle ends [m]\": [[" << json_number(bishop.result.left_end[0]) << ", "
+               << json_number(bishop.result.left_end[1]) << "], [" << json_number(bishop.result.right_end[0])
+               << ", " << json_number(bishop.result.right_end[1]) << "]],\n"
                << "  \"trials\": " << result.trials.size() << ",\n"
                << "  \"degrees of freedom\": " << field.n_dofs() << ",\n"
                << "  \"fields\": \"fields.pvd\",\n  \"history\": \"history.csv\",\n"
@@ -340,8 +348,8 @@ namespace studies
                << "  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
           dem::io::write_file_atomically(out + "/summary.json", json.str());
           std::cout << "slope: factor of safety " << result.factor_of_safety << " (stable at "
-                    << result.stable_factor << ", not at " << result.failed_factor << ")\nresults in " << out
-                    << "/\n";
+                    << result.stable_factor << ", not at " << result.failed_factor << "); Bishop "
+                    << bishop.result.factor << "\nresults in " << out << "/\n";
         }
       write_pvd(out, {{0.0, field_file}});
       if (plots && root())

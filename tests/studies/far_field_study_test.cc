@@ -123,6 +123,8 @@ TEST(Slope, CoarseMeshFactorOfSafety)
   const std::string s = run_with("slope_coarse", source / "studies/slope_fe/slope_griffiths_lane.prm",
                                  {{"cell size", "2.5"}, {"factor tolerance", "0.02"}});
   EXPECT_NEAR(value(s, "factor of safety"), 1.38, 0.1 * 1.38);
+  // Bishop's method on the same slope (Bishop and Morgenstern's charts: 1.380).
+  EXPECT_NEAR(value(s, "bishop factor of safety"), 1.38, 0.01 * 1.38);
 }
 
 TEST(FarFieldStudies, BadDecksNameTheKey)

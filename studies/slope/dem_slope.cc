@@ -1,0 +1,210 @@
+#include <dem/generate/relaxation.h>
+#include <studies/slope/dem_slope.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+namespace studies::slope
+{
+  namespace
+  {
+    /// Cycle until the unbalanced ratio is at most `ratio` (checked every
+    /// 100 steps); the steps taken. Throws std::runtime_error naming `what`
+    /// (and `hint`) where it is not reached in `max_steps`.
+    std::size_t settle(dem::Simulation<2> &sim, const double ratio, const std::size_t max_steps,
+                       const std::string &what, const std::string &hint = "")
+    {
+      std::size_t steps = 0;
+      while (steps < max_steps)
+        {
+          sim.run(100);
+          steps += 100;
+          if (sim.unbalanced_ratio() <= ratio)
+            return steps;
+        }
+      std::ostringstream m;
+      m << "slope: " << what << " did not settle to the equilibrium ratio " << ratio << " in " << max_steps
+        << " steps (ratio " << sim.unbalanced_ratio() << ")" << hint;
+      throw std::runtime_error(m.str());
+    }
+  } // namespace
+
+  BuiltSlope build_dem_slope(dem::Simulation<2> &sim, const SlopeProfile &profile, const std::uint16_t soil,
+                             const std::uint16_t wall, const DemSlopeSettings &s)
+  {
+    using Segment     = dem::WallShape<2>::Segment;
+    const double left = profile.left(), right = profile.right(), base = profile.base();
+    const double fill     = base + s.fill_height * (profile.top() - base);
+    const double wall_top = base + 2 * (fill - base);
+    BuiltSlope   built;
+
+    // The box: base and sides, higher than the packing.
+    const dem::Vector<2> centre(0.5 * (left + right), 0.5 * (base + wall_top));
+    sim.walls.emplace_back("slope base", Segment{{left, base}, {right, base}}, centre, wall);
+    sim.walls.emplace_back("slope left", Segment{{left, base}, {left, wall_top}}, centre, wall);
+    sim.walls.emplace_back("slope right", Segment{{right, base}, {right, wall_top}}, centre, wall);
+    const auto   placed  = dem::distribute_with_overlap<2>(s.porosity, s.radii, {left, base}, {right, fill},
+                                                        s.seed, s.overlap_limit);
+    const double density = sim.materials.at(soil).density;
+    for (std::size_t i = 0; i < placed.size(); ++i)
+      sim.particles.add(placed[i].centre, placed[i].radius, density, soil, i + 1);
+    built.n_distributed = placed.size();
+    auto settings       = sim.settings();
+    settings.gravity    = dem::Vector<2>::Zero();
+    // The trials follow the discs by index.
+    settings.reorder_interval = 0;
+    sim.set_settings(settings);
+    sim.initialize();
+    built.mass_distributed = sim.total_mass();
+    built.relaxation_steps = dem::relax_overlaps(sim, s.relaxation_tolerance, s.relaxation_steps);
+
+    settings.gravity = dem::Vector<2>(0, -s.gravity);
+    sim.set_settings(settings);
+    built.deposit_steps = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the deposit");
+    built.deposit_ratio = sim.unbalanced_ratio();
+    // The settled deposit must reach above the ground surface everywhere:
+    // over each stretch of a largest diameter, its highest disc top.
+    const double width = 2 * s.radii.maximum;
+    for (double x = left + 0.5 * width; x < right; x += width)
+      {
+        double highest = base;
+        for (std::size_t i = 0; i < sim.particles.size(); ++i)
+          if (std::abs(sim.particles.position[i][0] - x) <= 0.5 * width)
+            highest = std::max(highest, sim.particles.position[i][1] + sim.particles.radius[i]);
+        if (highest < profile.surface_at(x))
+          {
+            std::ostringstream m;
+            m << "slope: the settled deposit reaches y = " << highest << " at x = " << x
+              << ", below the ground surface (y = " << profile.surface_at(x)
+              << "); raise 'fill height' or lower 'porosity'";
+            throw std::runtime_error(m.str());
+          }
+      }
+
+    // PFC's cut: the discs whose centres lie above the ground surface.
+    std::vector<std::size_t> above;
+    for (std::size_t i = 0; i < sim.particles.size(); ++i)
+      if (sim.particles.position[i][1] > profile.surface_at(sim.particles.position[i][0]))
+        above.push_back(i);
+    built.n_cut       = above.size();
+    built.mass_cut    = above.empty() ? 0 : sim.remove_particles(above);
+    built.cut_steps   = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the cut slope",
+                               ": does it stand at all?");
+    built.ratio       = sim.unbalanced_ratio();
+    built.n_particles = sim.particles.size();
+    built.mass        = sim.total_mass();
+    double solid      = 0;
+    for (const double r : sim.particles.radius)
+      solid += dem::pi * r * r;
+    built.porosity = 1 - solid / profile.area();
+    return built;
+  }
+
+  DemStrengthReductionResult
+  dem_strength_reduction(dem::Simulation<2> &sim, const SlopeProfile &profile, const std::uint16_t soil,
+                         const DemStrengthReductionSettings &s, const std::string &checkpoint,
+                         const std::function<void(const DemStrengthReductionTrial &)> &progress)
+  {
+    if (!(s.displacement_limit > 0) || !(s.surface_layer > 0) || !(s.factor_step > 0) || !(s.tolerance > 0) ||
+        !(s.first_factor > 0) || s.check_interval == 0)
+      throw std::invalid_argument("DEM strength reduction: needs a displacement limit, a surface layer, a "
+                                  "factor step, a tolerance and a first factor above 0");
+    const dem::Material original = sim.materials.at(soil);
+    const bool          rolling  = original.contact.has("rolling friction");
+    sim.save_checkpoint(checkpoint);
+    // The discs of the surface layer, by index (the order does not change).
+    std::vector<std::size_t>    layer;
+    std::vector<dem::Vector<2>> start;
+    for (std::size_t i = 0; i < sim.particles.size(); ++i)
+      {
+        const auto &x = sim.particles.position[i];
+        if (x[1] > profile.surface_at(x[0]) - s.surface_layer)
+          {
+            layer.push_back(i);
+            start.push_back(x);
+          }
+      }
+    if (layer.empty())
+      throw std::invalid_argument("DEM strength reduction: no disc within the surface layer");
+
+    auto trial = [&](const double factor) {
+      sim.restore_checkpoint(checkpoint);
+      dem::Material &m = sim.materials.at(soil);
+      m.friction       = original.friction / factor;
+      if (rolling)
+        m.contact.set("rolling friction", original.contact.get("rolling friction") / factor);
+      sim.update_materials();
+      DemStrengthReductionTrial t;
+      t.factor = factor;
+      for (;;)
+        {
+          sim.run(s.check_interval);
+          t.steps += s.check_interval;
+          double moved = 0;
+          for (std::size_t k = 0; k < layer.size(); ++k)
+            moved += (sim.particles.position[layer[k]] - start[k]).norm();
+          t.displacement = moved / layer.size();
+          t.ratio        = sim.unbalanced_ratio();
+          if (t.displacement > s.displacement_limit)
+            {
+              t.outcome = "displacement limit";
+              break;
+            }
+          if (t.ratio <= s.equilibrium_ratio && t.steps >= s.min_steps)
+            {
+              t.stable  = true;
+              t.outcome = "equilibrium";
+              break;
+            }
+          if (t.steps >= s.max_steps)
+            {
+              t.outcome = "step limit";
+              break;
+            }
+        }
+      if (progress)
+        progress(t);
+      return t;
+    };
+
+    DemStrengthReductionResult result;
+    double                     factor = s.first_factor;
+    double                     low = 0, high = 0;
+    const auto                 first = trial(factor);
+    result.trials.push_back(first);
+    for (bool rising = first.stable;;)
+      {
+        (rising ? low : high) = factor;
+        factor = rising ? factor + s.factor_step : std::max(factor - s.factor_step, factor / 2);
+        if (factor > 100 || factor < 0.01)
+          {
+            std::filesystem::remove(checkpoint);
+            throw std::runtime_error("DEM strength reduction: no change of outcome between F = 0.01 and 100");
+          }
+        const auto t = trial(factor);
+        result.trials.push_back(t);
+        if (t.stable != rising)
+          {
+            (rising ? high : low) = factor;
+            break;
+          }
+      }
+    while (high - low > s.tolerance)
+      {
+        const double middle = 0.5 * (low + high);
+        const auto   t      = trial(middle);
+        result.trials.push_back(t);
+        (t.stable ? low : high) = middle;
+      }
+    result.stable_factor    = low;
+    result.failed_factor    = high;
+    result.factor_of_safety = 0.5 * (low + high);
+    sim.materials.at(soil)  = original;
+    sim.update_materials();
+    std::filesystem::remove(checkpoint);
+    return result;
+  }
+} // namespace studies::slope

@@ -1,0 +1,118 @@
+// A slope of discs: built as PFC users build one (a deposit under gravity in
+// a box, the particles above the ground surface cut away, equilibrium
+// again), and its factor of safety by strength reduction. Plane (2D); the
+// geometry is the model-independent SlopeProfile.
+#pragma once
+
+#include <dem/generate/random_packing.h>
+#include <dem/simulation.h>
+#include <studies/slope/slope_profile.h>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace studies::slope
+{
+  /// How a DEM slope is built.
+  struct DemSlopeSettings
+  {
+    dem::RadiusDistribution radii; ///< of the discs (dimension 2)
+    /// Porosity of the packing distributed with overlaps in the box (PFC's
+    /// ball distribute), and the limit of those overlaps over a radius.
+    double porosity = 0.16, overlap_limit = 0.5;
+    /// Relaxation of the distributed overlaps (dem::relax_overlaps()).
+    double      relaxation_tolerance = 0.02;
+    std::size_t relaxation_steps     = 20000;
+    /// Height of the distributed packing over the height from the base to
+    /// the surface's highest point: enough that the settled deposit still
+    /// covers the ground surface everywhere.
+    double fill_height = 1.1;
+    double gravity     = 9.81; ///< [m/s^2], along -y
+    /// Unbalanced-force ratio that ends each settling (deposit, after the cut).
+    double        equilibrium_ratio = 1e-4;
+    std::size_t   max_settle_steps  = 500000;
+    std::uint64_t seed              = 1;
+  };
+
+  /// What building the slope did.
+  struct BuiltSlope
+  {
+    std::size_t n_distributed = 0, n_cut = 0, n_particles = 0;
+    double      mass_distributed = 0, mass_cut = 0, mass = 0; ///< [kg] (discs of unit thickness)
+    std::size_t relaxation_steps = 0, deposit_steps = 0, cut_steps = 0;
+    double      deposit_ratio = 0, ratio = 0; ///< unbalanced ratios at the end of each settling
+    double      porosity = 0;                 ///< of the slope: 1 - discs' area / the profile's area
+  };
+
+  /**
+   * Build a slope of discs of material `soil` on `profile` in `sim` (its
+   * materials and settings given, no particles or walls yet; it is
+   * initialised here): three fixed walls of material `wall` (the base, the
+   * left and the right side, named "slope base", "slope left", "slope
+   * right"), a packing distributed in the box up to `fill_height` and
+   * relaxed, settled under gravity to the equilibrium ratio, the discs whose
+   * centres lie above the ground surface deleted, settled again. The
+   * particles keep their order from then on (the reordering is switched
+   * off), so that a strength-reduction trial can follow them by index.
+   * Throws std::runtime_error where a settling does not reach the ratio, or
+   * the settled deposit does not cover the ground surface (raise
+   * `fill_height` or lower `porosity`), naming the entry.
+   */
+  BuiltSlope build_dem_slope(dem::Simulation<2> &sim, const SlopeProfile &profile, std::uint16_t soil,
+                             std::uint16_t wall, const DemSlopeSettings &settings);
+
+  /// Settings of a DEM strength reduction.
+  struct DemStrengthReductionSettings
+  {
+    double first_factor = 1, factor_step = 0.25; ///< the first trial, the bracketing step
+    double tolerance = 0.05;                     ///< width of the final bracket [-]
+    /// A trial is stable when, after `min_steps`, the unbalanced ratio
+    /// falls to this...
+    double      equilibrium_ratio = 1e-4;
+    std::size_t min_steps         = 1000;
+    /// ...before the mean displacement of the discs within `surface_layer`
+    /// of the ground surface (at the trial's start) passes this [m]; failure
+    /// otherwise, or after `max_steps` without either.
+    double       displacement_limit = 0, surface_layer = 0;
+    std::size_t  max_steps      = 200000;
+    unsigned int check_interval = 100; ///< steps between checks
+  };
+
+  /// One trial factor of a DEM strength reduction.
+  struct DemStrengthReductionTrial
+  {
+    double      factor       = 0;
+    bool        stable       = false;
+    double      displacement = 0; ///< mean of the surface layer at the trial's end [m]
+    double      ratio        = 0; ///< unbalanced ratio at its end
+    std::size_t steps        = 0;
+    std::string outcome; ///< "equilibrium", "displacement limit" or "step limit"
+  };
+
+  struct DemStrengthReductionResult
+  {
+    double                                 factor_of_safety = 0; ///< middle of the final bracket
+    double                                 stable_factor = 0, failed_factor = 0;
+    std::vector<DemStrengthReductionTrial> trials;
+  };
+
+  /**
+   * Strength reduction of the slope in `sim` (built, at rest): each trial
+   * starts from the built state (saved to `checkpoint`, a file this writes
+   * and removes), divides the friction and the rolling friction of
+   * material `soil` by F (the friction angle's tangent, as the FE study
+   * does) and cycles under gravity until equilibrium, the displacement
+   * limit or the step limit. Factors rise by the step from the first until
+   * one fails (fall until one stands), then the bracket is bisected. `sim`
+   * is left in the state of the last trial, its materials as they were.
+   * Throws std::invalid_argument for settings that cannot bracket (no
+   * displacement limit or surface layer, a step or tolerance not above 0)
+   * and std::runtime_error where F reaches 100 or 0.01 without a change.
+   */
+  DemStrengthReductionResult
+  dem_strength_reduction(dem::Simulation<2> &sim, const SlopeProfile &profile, std::uint16_t soil,
+                         const DemStrengthReductionSettings &settings, const std::string &checkpoint,
+                         const std::function<void(const DemStrengthReductionTrial &)> &progress = {});
+} // namespace studies::slope

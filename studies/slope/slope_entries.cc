@@ -1,0 +1,30 @@
+#include <studies/slope/slope_entries.h>
+
+#include <limits>
+
+namespace studies::slope
+{
+  void declare_slope_geometry(Deck &deck, const std::string &crest, const std::string &toe,
+                              const std::string &foundation)
+  {
+    using dealii::Patterns::Double;
+    const double inf = std::numeric_limits<double>::max();
+    deck.declare("height", "10", Double(1e-9, inf), "m", "Height H of the slope, toe to crest.");
+    deck.declare("slope angle", "26.565", Double(1, 90), "deg", "Inclination of the face.");
+    deck.declare("crest length", crest, Double(1e-9, inf), "m", "Level ground behind the crest.");
+    deck.declare("toe length", toe, Double(0, inf), "m",
+                 "Level ground in front of the toe (needs a foundation).");
+    deck.declare("foundation depth", foundation, Double(0, inf), "m",
+                 "Depth of the ground under the toe down to a rough, fixed base (0: the base at the toe).");
+  }
+
+  SlopeProfile read_slope_geometry(const Deck &deck)
+  {
+    const double toe = deck.get_double("toe length"), foundation = deck.get_double("foundation depth");
+    if (toe > 0 && foundation == 0)
+      deck.fail("toe length", "0 where the foundation depth is 0 (level ground in front of the toe needs a "
+                              "foundation under it)");
+    return SlopeProfile::simple(deck.get_double("height"), deck.get_double("slope angle"),
+                                deck.get_double("crest length"), toe, foundation);
+  }
+} // namespace studies::slope

@@ -1,0 +1,255 @@
+#include <dem/io/atomic_file.h>
+#include <dem/io/particle_vtu.h>
+#include <studies/common/json.h>
+#include <studies/common/model_sections.h>
+#include <studies/common/plot_script.h>
+#include <studies/slope/dem_slope.h>
+#include <studies/slope/limit_equilibrium.h>
+#include <studies/slope/slope_entries.h>
+#include <studies/slope_sliding/slope_sliding_study.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+namespace studies
+{
+  namespace
+  {
+    using slope::SlopeProfile;
+
+    double seconds_since(const std::chrono::steady_clock::time_point start)
+    {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+
+    /// Discs as CSV rows: x, y, radius and the displacement from `reference`.
+    std::string particle_rows(const dem::ParticleStore<2> &p, const std::vector<dem::Vector<2>> &reference)
+    {
+      std::ostringstream s;
+      s.precision(9);
+      s << "# demfem slope sliding: discs\nx [m],y [m],radius [m],displacement [m]\n";
+      for (std::size_t i = 0; i < p.size(); ++i)
+        s << p.position[i][0] << "," << p.position[i][1] << "," << p.radius[i] << ","
+          << (p.position[i] - reference[i]).norm() << "\n";
+      return s.str();
+    }
+  } // namespace
+
+  void declare_slope_sliding_study(Deck &deck, const StudySetup &setup)
+  {
+    declare_model_sections(deck, setup.dimension, setup.names.materials);
+    deck.enter("slope sliding");
+    slope::declare_slope_geometry(deck, "8", "5", "3");
+    declare_specimen_entries(deck, "0.1", "0.15", "base and side walls");
+    declare_distribution_entries(deck, "0.16", "of the box, up to the fill height,");
+    deck.declare("fill height", "1.1", Double(1, 10), "-",
+                 "Height of the distributed packing over the base-to-crest height: the settled deposit must "
+                 "still cover the ground surface before the cut.");
+    deck.declare("gravity", "9.81", Double(1e-9, max_double), "m/s^2", "Gravitational acceleration.");
+    deck.declare("equilibrium ratio", "1e-4", Double(1e-12, 1), "-",
+                 "Unbalanced-force ratio that ends the settling (deposit, after the cut) and that a "
+                 "strength-reduction trial must reach to count as stable.");
+    deck.declare("settling steps", "500000", Integer(1), "-", "Cap on the steps of each settling.");
+    deck.declare("first factor", "1", Double(1e-3, 100), "-",
+                 "First trial factor F of the strength reduction.");
+    deck.declare("factor step", "0.25", Double(1e-6, 10), "-",
+                 "F rises (falls) by this until the outcome changes; then the bracket is bisected.");
+    deck.declare("factor tolerance", "0.05", Double(1e-6, 10), "-", "Width of the final bracket of F.");
+    deck.declare("displacement limit", "1", Double(1e-6, max_double), "mean diameters",
+                 "A trial fails when the mean displacement of the discs of the surface layer passes this.");
+    deck.declare("surface layer", "2", Double(1e-6, max_double), "mean diameters",
+                 "Thickness of the layer under the ground surface whose discs are watched; also the least "
+                 "depth of Bishop's slip circles.");
+    deck.declare("trial steps", "200000", Integer(1), "-",
+                 "A trial that reaches neither equilibrium nor the displacement limit in this many steps "
+                 "fails.");
+    deck.declare("least trial steps", "1000", Integer(1), "-",
+                 "A trial cannot count as stable before this many steps (the friction's drop needs some "
+                 "steps to unbalance the slope).");
+    deck.declare("bishop friction angle", "0", Double(0, 89), "deg",
+                 "Friction angle phi' of the soil as a continuum (from biaxial tests of the same discs) for "
+                 "Bishop's method on the same slope; 0 with a cohesion of 0: no Bishop.");
+    deck.declare("bishop cohesion", "0", Double(0, max_double), "Pa", "Cohesion c' for Bishop's method.");
+    deck.declare("output directory", "results/slope_sliding", Anything(), "",
+                 "Folder for history.csv, summary.json, the discs (.vtu, .csv) and plots/.");
+    deck.declare("plots", "true", dealii::Patterns::Bool(), "",
+                 "Draw the figures into plots/ (python3-matplotlib).");
+    deck.leave();
+  }
+
+  int run_slope_sliding_study_2d(Deck &deck, const StudySetup &setup)
+  {
+    const auto                  start = std::chrono::steady_clock::now();
+    dem::SimulationSettings<2>  settings;
+    std::vector<dem::Vector<2>> domain;
+    read_simulation_section(deck, settings, domain, Energies::reported);
+    std::vector<dem::Material> materials;
+    const MaterialTable        table = read_material_sections(deck, setup.names.materials, materials);
+    deck.enter("slope sliding");
+    const SlopeProfile        profile = slope::read_slope_geometry(deck);
+    const double              angle   = deck.get_double("slope angle");
+    const SpecimenEntries     spec    = read_specimen_entries(deck, table);
+    const DistributionEntries dist    = read_distribution_entries(deck);
+    slope::DemSlopeSettings   build;
+    build.radii                = spec.radii;
+    build.radii.dimension      = 2;
+    build.seed                 = spec.seed;
+    build.porosity             = dist.porosity;
+    build.overlap_limit        = dist.overlap_limit;
+    build.relaxation_tolerance = dist.relaxation_tolerance;
+    build.relaxation_steps     = dist.relaxation_steps;
+    build.fill_height          = deck.get_double("fill height");
+    build.gravity              = deck.get_double("gravity");
+    build.equilibrium_ratio    = deck.get_double("equilibrium ratio");
+    build.max_settle_steps     = static_cast<std::size_t>(deck.get_integer("settling steps"));
+    const double                        diameter = spec.radii.minimum + spec.radii.maximum; // mean
+    slope::DemStrengthReductionSettings reduction;
+    reduction.first_factor       = deck.get_double("first factor");
+    reduction.factor_step        = deck.get_double("factor step");
+    reduction.tolerance          = deck.get_double("factor tolerance");
+    reduction.equilibrium_ratio  = build.equilibrium_ratio;
+    reduction.displacement_limit = deck.get_double("displacement limit") * diameter;
+    reduction.surface_layer      = deck.get_double("surface layer") * diameter;
+    reduction.max_steps          = static_cast<std::size_t>(deck.get_integer("trial steps"));
+    reduction.min_steps          = static_cast<std::size_t>(deck.get_integer("least trial steps"));
+    const double      bishop_phi = deck.get_double("bishop friction angle");
+    const double      bishop_c   = deck.get_double("bishop cohesion");
+    const std::string out        = deck.get("output directory");
+    const bool        plots      = deck.get_bool("plots");
+    if (out.empty())
+      deck.fail("output directory", "a folder name");
+    if (profile.top() - profile.base() < 4 * spec.radii.maximum)
+      deck.fail("height", "a slope and foundation at least two largest diameters high");
+    deck.leave();
+    std::filesystem::create_directories(std::filesystem::path(out) / "plots");
+
+    dem::Simulation<2> sim(settings);
+    sim.materials = materials;
+    slope::BuiltSlope built;
+    try
+      {
+        built = slope::build_dem_slope(sim, profile, spec.particle_material, spec.wall_material, build);
+      }
+    catch (const std::runtime_error &e)
+      {
+        throw DeckError("bad deck " + deck.file() + ", section 'slope sliding': " + e.what());
+      }
+    const double height = profile.top() - profile.bottom();
+    std::cout << "slope sliding: " << built.n_particles << " discs in the slope (" << built.n_cut
+              << " cut of " << built.n_distributed << "), porosity " << built.porosity
+              << ", H / mean diameter " << height / diameter << "; settled in " << built.deposit_steps
+              << " + " << built.cut_steps << " steps (" << seconds_since(start) << " s)\n"
+              << std::flush;
+    std::vector<dem::Vector<2>> reference = sim.particles.position;
+    dem::io::write_particle_vtu(out + "/slope.vtu", sim.particles);
+    dem::io::write_file_atomically(out + "/slope_particles.csv", particle_rows(sim.particles, reference));
+
+    // The strength reduction; each first failure below the earlier ones
+    // leaves its discs, the mechanism, in failure.vtu and failure_particles.csv.
+    std::ostringstream history;
+    history << "# demfem slope sliding: strength reduction trials; outcome 0: equilibrium, 1: displacement "
+               "limit, 2: step limit\nfactor [-],stable [-],outcome [-],steps [-],surface displacement [m],"
+               "unbalanced ratio [-],wall clock [s]\n";
+    double            lowest_failure = std::numeric_limits<double>::infinity();
+    double            last_stable = 0, first_failed = 0;
+    std::size_t       n_trials        = 0;
+    const auto        reduction_start = std::chrono::steady_clock::now();
+    const std::string checkpoint = (std::filesystem::path(out) / ".strength_reduction.checkpoint").string();
+    slope::DemStrengthReductionResult result;
+    try
+      {
+        result = slope::dem_strength_reduction(
+            sim, profile, spec.particle_material, reduction, checkpoint,
+            [&](const slope::DemStrengthReductionTrial &t) {
+              ++n_trials;
+              const int outcome = t.stable ? 0 : t.outcome == "displacement limit" ? 1 : 2;
+              history << t.factor << "," << (t.stable ? 1 : 0) << "," << outcome << "," << t.steps << ","
+                      << t.displacement << "," << t.ratio << "," << seconds_since(start) << "\n";
+              if (t.stable)
+                last_stable = std::max(last_stable, t.factor);
+              else if (t.factor < lowest_failure)
+                {
+                  lowest_failure = first_failed = t.factor;
+                  dem::io::write_particle_vtu(out + "/failure.vtu", sim.particles, reference);
+                  dem::io::write_file_atomically(out + "/failure_particles.csv",
+                                                 particle_rows(sim.particles, reference));
+                }
+              // Time left: the bisections still to go, at the mean trial's time.
+              std::ostringstream left;
+              if (last_stable > 0 && first_failed > 0)
+                {
+                  const double per_trial = seconds_since(reduction_start) / n_trials;
+                  const double remaining = std::max(0.0, std::ceil(std::log2((first_failed - last_stable) /
+                                                                             reduction.tolerance)));
+                  left << "; about " << remaining * per_trial << " s left";
+                }
+              std::cout << "slope sliding: F = " << t.factor << ": " << t.outcome << " after " << t.steps
+                        << " steps (surface layer moved " << t.displacement / diameter << " diameters; "
+                        << seconds_since(start) << " s" << left.str() << ")\n"
+                        << std::flush;
+            });
+      }
+    catch (const std::exception &e)
+      {
+        dem::io::write_file_atomically(out + "/history.csv", history.str());
+        throw;
+      }
+    dem::io::write_file_atomically(out + "/history.csv", history.str());
+
+    // Bishop's method on the same slope with the continuum strength given,
+    // at the DEM slope's bulk unit weight.
+    const double                         gamma = built.mass * build.gravity / profile.area();
+    std::optional<slope::CriticalCircle> bishop;
+    if (bishop_phi > 0 || bishop_c > 0)
+      {
+        slope::SoilLayer layer;
+        layer.cohesion       = bishop_c;
+        layer.friction_angle = bishop_phi;
+        layer.unit_weight    = gamma;
+        slope::BishopSettings s;
+        s.minimum_depth = reduction.surface_layer;
+        bishop          = slope::critical_circle(profile, {layer}, s);
+      }
+
+    std::ostringstream json;
+    json << "{\n  \"study\": \"slope sliding\",\n  \"model\": \"dem\",\n  \"dimension\": 2,\n"
+         << "  \"height [m]\": " << json_number(height) << ",\n"
+         << "  \"slope angle [deg]\": " << json_number(angle) << ",\n"
+         << "  \"discs\": " << built.n_particles << ",\n"
+         << "  \"discs cut\": " << built.n_cut << ",\n"
+         << "  \"discs distributed\": " << built.n_distributed << ",\n"
+         << "  \"mass distributed [kg/m]\": " << json_number(built.mass_distributed) << ",\n"
+         << "  \"mass cut [kg/m]\": " << json_number(built.mass_cut) << ",\n"
+         << "  \"mass [kg/m]\": " << json_number(built.mass) << ",\n"
+         << "  \"porosity\": " << json_number(built.porosity) << ",\n"
+         << "  \"bulk unit weight [N/m^3]\": " << json_number(gamma) << ",\n"
+         << "  \"height over mean diameter\": " << json_number(height / diameter) << ",\n"
+         << "  \"factor of safety\": " << json_number(result.factor_of_safety) << ",\n"
+         << "  \"largest stable factor\": " << json_number(result.stable_factor) << ",\n"
+         << "  \"smallest unstable factor\": " << json_number(result.failed_factor) << ",\n"
+         << "  \"trials\": " << result.trials.size() << ",\n";
+    if (bishop)
+      json << "  \"bishop factor of safety\": " << json_number(bishop->result.factor) << ",\n"
+           << "  \"bishop circle centre [m]\": [" << json_number(bishop->circle.x) << ", "
+           << json_number(bishop->circle.y) << "],\n"
+           << "  \"bishop circle radius [m]\": " << json_number(bishop->circle.radius) << ",\n"
+           << "  \"bishop circle ends [m]\": [[" << json_number(bishop->result.left_end[0]) << ", "
+           << json_number(bishop->result.left_end[1]) << "], [" << json_number(bishop->result.right_end[0])
+           << ", " << json_number(bishop->result.right_end[1]) << "]],\n";
+    json << "  \"slope\": \"slope.vtu\",\n  \"failure\": \"failure.vtu\",\n  \"history\": \"history.csv\",\n"
+         << "  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
+    dem::io::write_file_atomically(out + "/summary.json", json.str());
+    std::cout << "slope sliding: factor of safety " << result.factor_of_safety << " (stable at "
+              << result.stable_factor << ", not at " << result.failed_factor << ")";
+    if (bishop)
+      std::cout << "; Bishop " << bishop->result.factor;
+    std::cout << "\nresults in " << out << "/\n";
+    if (plots)
+      run_plot_script("plot_slope_sliding.py", {out});
+    return 0;
+  }
+} // namespace studies

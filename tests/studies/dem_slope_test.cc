@@ -1,0 +1,77 @@
+// A slope of discs built by deposit and cut, and its strength reduction.
+#include <dem/contact/rolling_linear_law.h>
+#include <studies/slope/dem_slope.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+using namespace studies::slope;
+
+namespace
+{
+  /// Discs of 2-3 mm on a slope 0.1 m high (about 20 diameters), with
+  /// rolling resistance; the sides and base of the same material.
+  struct SmallSlope
+  {
+    SlopeProfile       profile = SlopeProfile::simple(0.1, 26.565, 0.08, 0.05, 0.03);
+    dem::Simulation<2> sim;
+    DemSlopeSettings   settings;
+
+    SmallSlope()
+    {
+      dem::SimulationSettings<2> s;
+      s.contact_law   = "rrlinear";
+      s.local_damping = 0.7;
+      sim.set_settings(s);
+      dem::Material soil;
+      soil.name     = "soil";
+      soil.density  = 2650;
+      soil.friction = 0.5;
+      soil.contact.set("normal stiffness", 2e6);
+      soil.contact.set("shear stiffness", 1e6);
+      soil.contact.set("rolling friction", 0.2);
+      soil.contact.fill_defaults(dem::RollingLinearLaw::entries());
+      sim.materials.push_back(soil);
+      settings.radii.minimum   = 2e-3;
+      settings.radii.maximum   = 3e-3;
+      settings.radii.dimension = 2;
+    }
+  };
+} // namespace
+
+TEST(DemSlope, DepositAndCutKeepTheMassAndFollowTheProfile)
+{
+  SmallSlope       t;
+  const BuiltSlope b = build_dem_slope(t.sim, t.profile, 0, 0, t.settings);
+  std::cout << b.n_distributed << " discs distributed, " << b.n_cut << " cut, " << b.n_particles
+            << " in the slope (porosity " << b.porosity << "); steps: relaxation " << b.relaxation_steps
+            << ", deposit " << b.deposit_steps << ", after the cut " << b.cut_steps << "\n";
+  EXPECT_EQ(b.n_distributed, b.n_cut + b.n_particles);
+  EXPECT_NEAR(b.mass_distributed, b.mass_cut + b.mass, 1e-12 * b.mass_distributed);
+  EXPECT_GT(b.n_cut, 0u);
+  EXPECT_LE(b.ratio, t.settings.equilibrium_ratio);
+  // Every disc inside the profile (a radius of give at the surface after the
+  // second settling), and the surface covered: over each stretch of two
+  // largest diameters, a disc top within two diameters of it.
+  const double d = 2 * t.settings.radii.maximum;
+  for (std::size_t i = 0; i < t.sim.particles.size(); ++i)
+    {
+      const auto &x = t.sim.particles.position[i];
+      EXPECT_LE(x[1], t.profile.surface_at(x[0]) + 0.5 * d) << i;
+      EXPECT_GE(x[0], t.profile.left());
+      EXPECT_LE(x[0], t.profile.right());
+    }
+  for (double x = t.profile.left() + d; x < t.profile.right() - d; x += d)
+    {
+      double highest = t.profile.base();
+      for (std::size_t i = 0; i < t.sim.particles.size(); ++i)
+        if (std::abs(t.sim.particles.position[i][0] - x) <= d)
+          highest = std::max(highest, t.sim.particles.position[i][1] + t.sim.particles.radius[i]);
+      EXPECT_GE(highest, t.profile.surface_at(x) - 2 * d) << x;
+    }
+  // A disc's porosity of a 2D packing: 0.1-0.25.
+  EXPECT_GT(b.porosity, 0.1);
+  EXPECT_LT(b.porosity, 0.25);
+}

@@ -1,0 +1,99 @@
+// The slope-sliding study (DEM) from its deck, at half the resolution of the
+// example: the slope built with its mass kept, the strength reduction's
+// bracket, Bishop's method beside it, and bad decks that name the key.
+#include <studies/deck/deck.h>
+#include <studies/study_runner.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "study_test_helpers.h"
+
+namespace
+{
+  using namespace study_test;
+  const fs::path deck = fs::path(DEMFEM_SOURCE_DIR) / "studies/slope_sliding_2d/slope_sliding_2d.prm";
+  // Discs of twice the example's size: H / d = 20.
+  const std::map<std::string, std::string> coarse{{"minimum radius", "0.2"},
+                                                  {"maximum radius", "0.3"},
+                                                  {"factor tolerance", "0.1"},
+                                                  {"plots", "false"}};
+
+  std::string error_with(const std::string &name, std::map<std::string, std::string> replace)
+  {
+    for (const auto &[k, v] : coarse)
+      replace.insert({k, v});
+    try
+      {
+        run_deck_in(deck, name, replace);
+      }
+    catch (const studies::DeckError &e)
+      {
+        return e.what();
+      }
+    return "";
+  }
+} // namespace
+
+TEST(SlopeSliding, StrengthReductionOfACoarseSlope)
+{
+  auto replace                     = coarse;
+  replace["bishop friction angle"] = "30";
+  std::string text                 = read(deck);
+  // The example gives no Bishop strength: add one for this run.
+  const fs::path dir  = fresh_dir("slope_sliding_deck");
+  const fs::path base = dir / "base.prm";
+  std::ofstream(base) << std::regex_replace(text, std::regex("  set plots"),
+                                            "  set bishop friction angle = 0\n  set plots");
+  const fs::path    out = run_deck_in(base, "slope_sliding", replace);
+  const std::string s   = read(out / "summary.json");
+  // Nothing lost in the cut.
+  EXPECT_EQ(single_value(s, "discs") + single_value(s, "discs cut"), single_value(s, "discs distributed"));
+  EXPECT_NEAR(single_value(s, "mass [kg/m]") + single_value(s, "mass cut [kg/m]"),
+              single_value(s, "mass distributed [kg/m]"), 1e-9 * single_value(s, "mass distributed [kg/m]"));
+  EXPECT_NEAR(single_value(s, "height over mean diameter"), 20, 1e-9);
+  // The bracket: every trial at or below the largest stable factor reached
+  // equilibrium, every one above it failed.
+  const double stable = single_value(s, "largest stable factor"),
+               failed = single_value(s, "smallest unstable factor");
+  EXPECT_GE(stable, 1);
+  EXPECT_LE(failed - stable, 0.1 + 1e-12);
+  const auto rows = all_rows(out / "history.csv");
+  EXPECT_EQ(rows.size(), static_cast<std::size_t>(single_value(s, "trials")));
+  for (const auto &r : rows)
+    {
+      EXPECT_EQ(r.at("stable [-]") == 1, r.at("factor [-]") <= stable) << r.at("factor [-]");
+      if (r.at("stable [-]") == 1)
+        {
+          EXPECT_LE(r.at("unbalanced ratio [-]"), 1e-4);
+        }
+    }
+  for (const char *f : {"slope.vtu", "failure.vtu", "slope_particles.csv", "failure_particles.csv"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_FALSE(fs::exists(out / ".strength_reduction.checkpoint"));
+  // Bishop with c' = 0: the infinite slope's tan(phi) / tan(beta), a little
+  // above it where the circles must be two diameters deep.
+  const double infinite = std::tan(30 * M_PI / 180) / 0.5;
+  EXPECT_GE(single_value(s, "bishop factor of safety"), infinite * (1 - 1e-3));
+  EXPECT_LE(single_value(s, "bishop factor of safety"), infinite * 1.05);
+  std::cout << "DEM factor of safety " << single_value(s, "factor of safety") << " (" << rows.size()
+            << " trials), Bishop " << single_value(s, "bishop factor of safety") << "\n";
+}
+
+TEST(SlopeSliding, BadDecksNameTheKey)
+{
+  const auto toe = error_with("slope_toe", {{"foundation depth", "0"}});
+  EXPECT_NE(toe.find("toe length"), std::string::npos) << toe;
+  const auto material = error_with("slope_material", {{"particle material", "clay"}});
+  EXPECT_NE(material.find("particle material"), std::string::npos) << material;
+  const auto angle = deck_file_error([] {
+    const fs::path dir = fresh_dir("slope_angle");
+    write_deck_with(deck, dir / "deck.prm", {{"slope angle", "0"}});
+    return dir / "deck.prm";
+  }());
+  EXPECT_NE(angle.find("slope angle"), std::string::npos) << angle;
+  // A loose distribution settles below the crest: the cut would leave a hollow.
+  const auto loose = error_with("slope_loose", {{"porosity", "0.45"}, {"fill height", "1"}});
+  EXPECT_NE(loose.find("fill height"), std::string::npos) << loose;
+}
