@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Figures of the slope-sliding study (DEM): plots/mechanism.png (the discs coloured by
 their displacement at the first trial factor that failed, with Bishop's critical circle
-where the deck gave a continuum strength) and plots/strength_reduction.png (the surface
-layer's displacement at each trial factor).
+where the deck gave a continuum strength), plots/strength_reduction.png (the surface
+layer's displacement at each trial factor) and, after a slide, plots/slide.png (the
+deposit against the slope, the sliding mass's path, the energies against time).
 
 Usage: plot_slope_sliding.py RESULTS_FOLDER
 """
@@ -61,12 +62,39 @@ def trials(out, summary, plots):
     save(fig, os.path.join(plots, "strength_reduction.png"))
 
 
+def slide(out, summary, plots):
+    h = read_csv(os.path.join(out, "slide_history.csv"))
+    dep = read_csv(os.path.join(out, "deposit.csv"))
+    fig, (a, b) = plt.subplots(1, 2, figsize=(13, 4))
+    start = read_csv(os.path.join(out, "slope_particles.csv"))
+    a.scatter(start["x [m]"], start["y [m]"], s=1, c="0.8", label="the slope before the slide")
+    a.plot(dep["x [m]"], dep["y [m]"], "k-", lw=1.5, label="ground surface after the slide")
+    a.plot(h["centre x [m]"], h["centre y [m]"], "r.-", ms=3, label="centre of the sliding mass")
+    a.set_aspect("equal")
+    a.set_xlabel("x [m]")
+    a.set_ylabel("y [m]")
+    a.set_title("Slide at F = %.2f: run-out %.2f m beyond the toe" % (summary["sliding factor"],
+                                                                       summary["run-out beyond the toe [m]"]))
+    a.legend(fontsize=8, loc="lower right")
+    b.plot(h["time [s]"], h["gravity work [J/m]"], label="work of gravity")
+    b.plot(h["time [s]"], h["dissipated [J/m]"], label="dissipated (friction, dashpots, damping)")
+    b.plot(h["time [s]"], h["kinetic energy [J/m]"], label="kinetic energy")
+    b.set_xlabel("time since the trigger [s]")
+    b.set_ylabel("energy [J/m]")
+    b.grid(True, alpha=0.3)
+    b.legend(fontsize=8)
+    save(fig, os.path.join(plots, "slide.png"))
+
+
 def main(out):
     summary = json.load(open(os.path.join(out, "summary.json")))
     plots = os.path.join(out, "plots")
     os.makedirs(plots, exist_ok=True)
-    mechanism(out, summary, plots)
-    trials(out, summary, plots)
+    if "factor of safety" in summary:
+        mechanism(out, summary, plots)
+        trials(out, summary, plots)
+    if "sliding factor" in summary:
+        slide(out, summary, plots)
 
 
 if __name__ == "__main__":

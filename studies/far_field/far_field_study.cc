@@ -277,6 +277,13 @@ namespace studies
       const bool        plots = deck.get_bool("plots");
       const std::string out   = output_folder(deck);
 
+      // The limit-equilibrium answer for the same slope and strength (before
+      // the long part of the run).
+      studies::slope::SoilLayer layer;
+      layer.cohesion          = soil.cohesion;
+      layer.friction_angle    = soil.friction_angle;
+      layer.unit_weight       = soil.density * g;
+      const auto       bishop = studies::slope::critical_circle(profile, {layer});
       fem::FarField<2> field(MPI_COMM_WORLD, degree);
       fem::slope(field.triangulation(), height, run, crest, found, toe, cell);
       field.set_zone(0, soil);
@@ -304,12 +311,6 @@ namespace studies
                                                              << seconds_since(start) << " s)\n"
                                                              << std::flush;
                                                      });
-      // The limit-equilibrium answer for the same slope and strength.
-      studies::slope::SoilLayer layer;
-      layer.cohesion               = soil.cohesion;
-      layer.friction_angle         = soil.friction_angle;
-      layer.unit_weight            = soil.density * g;
-      const auto        bishop     = studies::slope::critical_circle(profile, {layer});
       const std::string field_file = field.write_fields(out, "fields", 0);
       // Plastic strain at the largest stable factor (the mechanism), per point.
       std::ostringstream plastic;

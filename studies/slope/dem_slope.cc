@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -27,7 +28,7 @@ namespace studies::slope
         }
       std::ostringstream m;
       m << "slope: " << what << " did not settle to the equilibrium ratio " << ratio << " in " << max_steps
-        << " steps (ratio " << sim.unbalanced_ratio() << ")" << hint;
+        << " steps (ratio " << sim.unbalanced_ratio() << "; 'settling steps', 'equilibrium ratio')" << hint;
       throw std::runtime_error(m.str());
     }
   } // namespace
@@ -115,6 +116,21 @@ namespace studies::slope
     const dem::Material original = sim.materials.at(soil);
     const bool          rolling  = original.contact.has("rolling friction");
     sim.save_checkpoint(checkpoint);
+    // However this ends: the checkpoint removed, the material as it was.
+    struct Restore
+    {
+      dem::Simulation<2>  &sim;
+      std::uint16_t        soil;
+      const dem::Material &original;
+      const std::string   &file;
+      ~Restore()
+      {
+        sim.materials.at(soil) = original;
+        sim.update_materials();
+        std::error_code ignored;
+        std::filesystem::remove(file, ignored);
+      }
+    } restore{sim, soil, original, checkpoint};
     // The discs of the surface layer, by index (the order does not change).
     std::vector<std::size_t>    layer;
     std::vector<dem::Vector<2>> start;
@@ -180,10 +196,7 @@ namespace studies::slope
         (rising ? low : high) = factor;
         factor = rising ? factor + s.factor_step : std::max(factor - s.factor_step, factor / 2);
         if (factor > 100 || factor < 0.01)
-          {
-            std::filesystem::remove(checkpoint);
-            throw std::runtime_error("DEM strength reduction: no change of outcome between F = 0.01 and 100");
-          }
+          throw std::runtime_error("DEM strength reduction: no change of outcome between F = 0.01 and 100");
         const auto t = trial(factor);
         result.trials.push_back(t);
         if (t.stable != rising)
@@ -202,9 +215,115 @@ namespace studies::slope
     result.stable_factor    = low;
     result.failed_factor    = high;
     result.factor_of_safety = 0.5 * (low + high);
-    sim.materials.at(soil)  = original;
-    sim.update_materials();
-    std::filesystem::remove(checkpoint);
     return result;
+  }
+
+  SlideResult slide(dem::Simulation<2> &sim, const SlopeProfile &profile, const std::uint16_t soil,
+                    const SlideSettings &s, const std::function<void(const SlideFrame &)> &frame)
+  {
+    if (!(s.strength_factor > 0) || !(s.duration > 0) || !(s.interval > 0) || !(s.moved_threshold > 0))
+      throw std::invalid_argument("slide: needs a strength factor, a duration, an interval and a moved "
+                                  "threshold above 0");
+    const dem::Material original = sim.materials.at(soil);
+    const auto          settings = sim.settings();
+    struct Restore
+    {
+      dem::Simulation<2>               &sim;
+      std::uint16_t                     soil;
+      const dem::Material              &original;
+      const dem::SimulationSettings<2> &settings;
+      ~Restore()
+      {
+        sim.materials.at(soil) = original;
+        sim.update_materials();
+        sim.set_settings(settings);
+      }
+    } restore{sim, soil, original, settings};
+    dem::Material &m = sim.materials.at(soil);
+    m.friction       = original.friction / s.strength_factor;
+    if (original.contact.has("rolling friction"))
+      m.contact.set("rolling friction", original.contact.get("rolling friction") / s.strength_factor);
+    sim.update_materials();
+    auto dynamic          = settings;
+    dynamic.local_damping = s.local_damping;
+    sim.set_settings(dynamic);
+
+    SlideResult  r;
+    const double t0     = sim.time();
+    auto         record = [&] {
+      SlideFrame f;
+      f.time      = sim.time() - t0;
+      f.energy    = sim.energy();
+      f.kinetic   = f.energy.kinetic;
+      f.positions = sim.particles.position;
+      for (const auto &v : sim.particles.velocity)
+        f.largest_speed = std::max(f.largest_speed, v.norm());
+      if (frame)
+        frame(f);
+      r.frames.push_back(std::move(f));
+    };
+    record();
+    // Frames at k * interval and at the end; each at the step nearest to it.
+    const auto n_frames = static_cast<std::size_t>(std::ceil(s.duration / s.interval - 1e-9));
+    for (std::size_t k = 1; k <= n_frames; ++k)
+      {
+        const double next = std::min(s.duration, k * s.interval);
+        while (sim.time() - t0 < next - 0.5 * sim.time_step())
+          sim.step();
+        record();
+      }
+
+    // The sliding mass, its path and speed.
+    const auto &first = r.frames.front().positions, &last = r.frames.back().positions;
+    double      solid = 0;
+    for (std::size_t i = 0; i < last.size(); ++i)
+      {
+        solid += dem::pi * sim.particles.radius[i] * sim.particles.radius[i];
+        if ((last[i] - first[i]).norm() > s.moved_threshold)
+          r.sliding.push_back(i);
+      }
+    const double porosity      = 1 - solid / profile.area();
+    double       sliding_solid = 0;
+    for (const auto i : r.sliding)
+      {
+        r.sliding_mass += sim.particles.mass[i];
+        sliding_solid += dem::pi * sim.particles.radius[i] * sim.particles.radius[i];
+      }
+    r.sliding_area = sliding_solid / (1 - porosity);
+    for (std::size_t k = 0; k < r.frames.size() && r.sliding_mass > 0; ++k)
+      {
+        dem::Vector<2> c = dem::Vector<2>::Zero();
+        for (const auto i : r.sliding)
+          c += sim.particles.mass[i] * r.frames[k].positions[i];
+        r.centre_path.push_back(c / r.sliding_mass);
+        if (k > 0)
+          r.peak_speed = std::max(r.peak_speed, (r.centre_path[k] - r.centre_path[k - 1]).norm() /
+                                                    (r.frames[k].time - r.frames[k - 1].time));
+      }
+    double least = std::numeric_limits<double>::infinity();
+    for (const auto i : r.sliding)
+      least = std::min(least, last[i][0] - sim.particles.radius[i]);
+    r.run_out             = r.sliding.empty() ? 0 : std::max(0.0, -least);
+    double largest_radius = 0;
+    for (const double radius : sim.particles.radius)
+      largest_radius = std::max(largest_radius, radius);
+    const double width = 4 * largest_radius;
+    for (double x = profile.left(); x < profile.right() - 1e-9 * width; x += width)
+      {
+        double highest = profile.base();
+        for (std::size_t i = 0; i < last.size(); ++i)
+          if (last[i][0] >= x && last[i][0] < x + width)
+            highest = std::max(highest, last[i][1] + sim.particles.radius[i]);
+        r.deposit.push_back({x + 0.5 * width, highest});
+      }
+    // The energy since the trigger.
+    const auto &a = r.frames.front().energy, &b = r.frames.back().energy;
+    r.gravity_work   = b.body_work - a.body_work;
+    r.wall_work      = b.wall_work - a.wall_work;
+    r.dissipated     = (b.slip - a.slip) + (b.dashpot - a.dashpot) + (b.damping - a.damping);
+    r.kinetic_change = b.kinetic - a.kinetic;
+    r.strain_change  = b.strain - a.strain;
+    r.residual       = r.gravity_work + r.wall_work - r.dissipated - r.kinetic_change - r.strain_change;
+    return r;
   }
 } // namespace studies::slope

@@ -106,7 +106,8 @@ namespace studies::slope
    * does) and cycles under gravity until equilibrium, the displacement
    * limit or the step limit. Factors rise by the step from the first until
    * one fails (fall until one stands), then the bracket is bisected. `sim`
-   * is left in the state of the last trial, its materials as they were.
+   * is left in the state of the last trial, its materials as they were and
+   * the checkpoint removed, also where a trial or `progress` throws.
    * Throws std::invalid_argument for settings that cannot bracket (no
    * displacement limit or surface layer, a step or tolerance not above 0)
    * and std::runtime_error where F reaches 100 or 0.01 without a change.
@@ -115,4 +116,60 @@ namespace studies::slope
   dem_strength_reduction(dem::Simulation<2> &sim, const SlopeProfile &profile, std::uint16_t soil,
                          const DemStrengthReductionSettings &settings, const std::string &checkpoint,
                          const std::function<void(const DemStrengthReductionTrial &)> &progress = {});
+
+  /// The sliding process: a trigger, then the slope in real time.
+  struct SlideSettings
+  {
+    /// The trigger: the soil's friction and rolling friction divided by this
+    /// at the start (a drop of strength).
+    double strength_factor = 1.5;
+    double duration        = 10;  ///< of the slide [s]
+    double local_damping   = 0;   ///< during the slide (0: the dynamics, contact dashpots dissipate)
+    double interval        = 0.1; ///< between recorded frames [s]
+    /// A disc that moved more than this by the end is of the sliding mass [m].
+    double moved_threshold = 0;
+  };
+
+  /// One recorded frame of a slide.
+  struct SlideFrame
+  {
+    double                      time    = 0;                    ///< since the trigger [s]
+    double                      kinetic = 0, largest_speed = 0; ///< [J/m], [m/s]
+    dem::EnergyAccount          energy;                         ///< cumulative since the start of the run
+    std::vector<dem::Vector<2>> positions;                      ///< of every disc
+  };
+
+  /// What a slide did.
+  struct SlideResult
+  {
+    std::vector<SlideFrame>  frames;           ///< the first at the trigger, the last at the end
+    std::vector<std::size_t> sliding;          ///< discs that moved more than the threshold
+    double                   sliding_mass = 0; ///< [kg/m]
+    double sliding_area = 0; ///< the discs' area over (1 - the slope's porosity) [m^2 per m]
+    /// The sliding mass's centre at each frame [m] and its largest speed [m/s].
+    std::vector<dem::Vector<2>> centre_path;
+    double                      peak_speed = 0;
+    /// How far beyond the toe (x = 0, towards -x) the sliding mass came to
+    /// rest: the toe's x less the least x of a sliding disc's edge [m].
+    double run_out = 0;
+    /// The ground surface at the end: the highest disc top per stretch of
+    /// two largest diameters, left to right.
+    std::vector<Point2> deposit;
+    /// Energy since the trigger [J/m]: the work of gravity (the potential
+    /// energy released), what friction, dashpots and damping took, the
+    /// kinetic and strain energy's change and the work of the walls; the
+    /// balance's residual (0 for a closed account).
+    double gravity_work = 0, dissipated = 0, kinetic_change = 0, strain_change = 0, wall_work = 0,
+           residual = 0;
+  };
+
+  /**
+   * The sliding process of the slope in `sim` (built, at rest, with the
+   * energy account on): the trigger, then `duration` of model time at the
+   * set local damping, a frame recorded every `interval` (and told to
+   * `frame`, if given). The sliding mass is found at the end. `sim` is left
+   * at the end of the slide, its material and damping as they were.
+   */
+  SlideResult slide(dem::Simulation<2> &sim, const SlopeProfile &profile, std::uint16_t soil,
+                    const SlideSettings &settings, const std::function<void(const SlideFrame &)> &frame = {});
 } // namespace studies::slope

@@ -179,7 +179,8 @@ namespace studies::slope
         double gamma_h         = 0;
         for (std::size_t l = 0; l < layers.size(); ++l)
           {
-            const double top    = std::min(layers[l].top, s.top_y);
+            // The top layer reaches up to the surface (as layer_at() has it).
+            const double top    = l == 0 ? s.top_y : std::min(layers[l].top, s.top_y);
             const double bottom = l + 1 < layers.size() ? std::max(layers[l + 1].top, s.base_y) : s.base_y;
             if (top > bottom)
               gamma_h += layers[l].unit_weight * (top - bottom);

@@ -14,7 +14,8 @@ namespace studies::slope
   using Point2 = std::array<double, 2>;
 
   /// Strength and weight of a soil layer, from its top down to the next
-  /// layer's top (the lowest one down to the base).
+  /// layer's top (the lowest one down to the base; the highest one reaches
+  /// up to the ground surface whatever its top).
   struct SoilLayer
   {
     double top            = std::numeric_limits<double>::infinity(); ///< elevation of its top [m]

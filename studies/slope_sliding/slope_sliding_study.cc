@@ -3,6 +3,7 @@
 #include <studies/common/json.h>
 #include <studies/common/model_sections.h>
 #include <studies/common/plot_script.h>
+#include <studies/far_field/far_field_common.h>
 #include <studies/slope/dem_slope.h>
 #include <studies/slope/limit_equilibrium.h>
 #include <studies/slope/slope_entries.h>
@@ -11,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -49,7 +51,6 @@ namespace studies
     deck.declare("fill height", "1.1", Double(1, 10), "-",
                  "Height of the distributed packing over the base-to-crest height: the settled deposit must "
                  "still cover the ground surface before the cut.");
-    deck.declare("gravity", "9.81", Double(1e-9, max_double), "m/s^2", "Gravitational acceleration.");
     deck.declare("equilibrium ratio", "1e-4", Double(1e-12, 1), "-",
                  "Unbalanced-force ratio that ends the settling (deposit, after the cut) and that a "
                  "strength-reduction trial must reach to count as stable.");
@@ -70,6 +71,18 @@ namespace studies
     deck.declare("least trial steps", "1000", Integer(1), "-",
                  "A trial cannot count as stable before this many steps (the friction's drop needs some "
                  "steps to unbalance the slope).");
+    deck.declare("strength reduction", "true", dealii::Patterns::Bool(), "",
+                 "Find the factor of safety by strength reduction.");
+    deck.declare("sliding factor", "0", Double(0, 100), "-",
+                 "The trigger of the sliding process: the friction and rolling friction divided by this, "
+                 "then the slope in real time from the built state (0: no slide).");
+    deck.declare("sliding time", "10", Double(1e-9, max_double), "s", "Model time of the slide.");
+    deck.declare("sliding damping", "0", Double(0, 1), "-",
+                 "Local damping during the slide (0: the dynamics; the contact dashpots dissipate).");
+    deck.declare("frame interval", "0.1", Double(1e-9, max_double), "s",
+                 "Model time between the slide's recorded frames (history rows and slide_NNNN.vtu).");
+    deck.declare("moved threshold", "1", Double(1e-9, max_double), "mean diameters",
+                 "A disc that moved more than this by the end of the slide is of the sliding mass.");
     deck.declare("bishop friction angle", "0", Double(0, 89), "deg",
                  "Friction angle phi' of the soil as a continuum (from biaxial tests of the same discs) for "
                  "Bishop's method on the same slope; 0 with a cohesion of 0: no Bishop.");
@@ -87,6 +100,11 @@ namespace studies
     dem::SimulationSettings<2>  settings;
     std::vector<dem::Vector<2>> domain;
     read_simulation_section(deck, settings, domain, Energies::reported);
+    // The slope stands on its base: gravity along -y (subsection simulation).
+    deck.enter("simulation");
+    if (settings.gravity[0] != 0 || !(settings.gravity[1] < 0))
+      deck.fail("gravity", "'0, -g' with g > 0 (the slope stands on its base, y up)");
+    deck.leave();
     std::vector<dem::Material> materials;
     const MaterialTable        table = read_material_sections(deck, setup.names.materials, materials);
     deck.enter("slope sliding");
@@ -103,19 +121,29 @@ namespace studies
     build.relaxation_tolerance = dist.relaxation_tolerance;
     build.relaxation_steps     = dist.relaxation_steps;
     build.fill_height          = deck.get_double("fill height");
-    build.gravity              = deck.get_double("gravity");
+    build.gravity              = -settings.gravity[1];
     build.equilibrium_ratio    = deck.get_double("equilibrium ratio");
     build.max_settle_steps     = static_cast<std::size_t>(deck.get_integer("settling steps"));
     const double                        diameter = spec.radii.minimum + spec.radii.maximum; // mean
     slope::DemStrengthReductionSettings reduction;
-    reduction.first_factor       = deck.get_double("first factor");
-    reduction.factor_step        = deck.get_double("factor step");
-    reduction.tolerance          = deck.get_double("factor tolerance");
-    reduction.equilibrium_ratio  = build.equilibrium_ratio;
-    reduction.displacement_limit = deck.get_double("displacement limit") * diameter;
-    reduction.surface_layer      = deck.get_double("surface layer") * diameter;
-    reduction.max_steps          = static_cast<std::size_t>(deck.get_integer("trial steps"));
-    reduction.min_steps          = static_cast<std::size_t>(deck.get_integer("least trial steps"));
+    reduction.first_factor             = deck.get_double("first factor");
+    reduction.factor_step              = deck.get_double("factor step");
+    reduction.tolerance                = deck.get_double("factor tolerance");
+    reduction.equilibrium_ratio        = build.equilibrium_ratio;
+    reduction.displacement_limit       = deck.get_double("displacement limit") * diameter;
+    reduction.surface_layer            = deck.get_double("surface layer") * diameter;
+    reduction.max_steps                = static_cast<std::size_t>(deck.get_integer("trial steps"));
+    reduction.min_steps                = static_cast<std::size_t>(deck.get_integer("least trial steps"));
+    const bool           run_reduction = deck.get_bool("strength reduction");
+    slope::SlideSettings slide_settings;
+    slide_settings.strength_factor = deck.get_double("sliding factor");
+    slide_settings.duration        = deck.get_double("sliding time");
+    slide_settings.local_damping   = deck.get_double("sliding damping");
+    slide_settings.interval        = deck.get_double("frame interval");
+    slide_settings.moved_threshold = deck.get_double("moved threshold") * diameter;
+    const bool run_slide           = slide_settings.strength_factor > 0;
+    if (!run_reduction && !run_slide)
+      deck.fail("sliding factor", "above 0 where 'strength reduction' is false (else nothing is run)");
     const double      bishop_phi = deck.get_double("bishop friction angle");
     const double      bishop_c   = deck.get_double("bishop cohesion");
     const std::string out        = deck.get("output directory");
@@ -129,10 +157,24 @@ namespace studies
 
     dem::Simulation<2> sim(settings);
     sim.materials = materials;
+    // A run that diverges stops with a summary that says so.
+    auto diverged = [&](const std::string &stage, const std::string &message) {
+      std::ostringstream json;
+      json << "{\n  \"study\": \"slope sliding\",\n  \"status\": \"diverged\",\n  \"stage\": \"" << stage
+           << "\",\n  \"stop reason\": " << std::quoted(message)
+           << ",\n  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
+      dem::io::write_file_atomically(out + "/summary.json", json.str());
+      std::cerr << "demfem: " << message << "\n";
+      return 2;
+    };
     slope::BuiltSlope built;
     try
       {
         built = slope::build_dem_slope(sim, profile, spec.particle_material, spec.wall_material, build);
+      }
+    catch (const dem::DivergenceError &e)
+      {
+        return diverged("building", e.what());
       }
     catch (const std::runtime_error &e)
       {
@@ -146,11 +188,36 @@ namespace studies
               << std::flush;
     std::vector<dem::Vector<2>> reference = sim.particles.position;
     dem::io::write_particle_vtu(out + "/slope.vtu", sim.particles);
+    // The built slope, from which the slide starts.
+    sim.save_checkpoint(out + "/slope.checkpoint");
     dem::io::write_file_atomically(out + "/slope_particles.csv", particle_rows(sim.particles, reference));
+
+    // Bishop's method on the same slope with the continuum strength given,
+    // at the DEM slope's bulk unit weight (before the long part of the run).
+    const double                         gamma = built.mass * build.gravity / profile.area();
+    std::optional<slope::CriticalCircle> bishop;
+    std::string                          bishop_note;
+    if (bishop_phi > 0 || bishop_c > 0)
+      try
+        {
+          slope::SoilLayer layer;
+          layer.cohesion       = bishop_c;
+          layer.friction_angle = bishop_phi;
+          layer.unit_weight    = gamma;
+          slope::BishopSettings s;
+          s.minimum_depth = reduction.surface_layer;
+          bishop          = slope::critical_circle(profile, {layer}, s);
+        }
+      catch (const std::runtime_error &e)
+        {
+          bishop_note = e.what();
+          std::cerr << "demfem: " << bishop_note << " (lower 'surface layer', Bishop's least depth)\n";
+        }
 
     // The strength reduction; each first failure below the earlier ones
     // leaves its discs, the mechanism, in failure.vtu and failure_particles.csv.
     std::ostringstream history;
+    history.precision(10);
     history << "# demfem slope sliding: strength reduction trials; outcome 0: equilibrium, 1: displacement "
                "limit, 2: step limit\nfactor [-],stable [-],outcome [-],steps [-],surface displacement [m],"
                "unbalanced ratio [-],wall clock [s]\n";
@@ -160,63 +227,110 @@ namespace studies
     const auto        reduction_start = std::chrono::steady_clock::now();
     const std::string checkpoint = (std::filesystem::path(out) / ".strength_reduction.checkpoint").string();
     slope::DemStrengthReductionResult result;
-    try
+    if (run_reduction)
       {
-        result = slope::dem_strength_reduction(
-            sim, profile, spec.particle_material, reduction, checkpoint,
-            [&](const slope::DemStrengthReductionTrial &t) {
-              ++n_trials;
-              const int outcome = t.stable ? 0 : t.outcome == "displacement limit" ? 1 : 2;
-              history << t.factor << "," << (t.stable ? 1 : 0) << "," << outcome << "," << t.steps << ","
-                      << t.displacement << "," << t.ratio << "," << seconds_since(start) << "\n";
-              if (t.stable)
-                last_stable = std::max(last_stable, t.factor);
-              else if (t.factor < lowest_failure)
-                {
-                  lowest_failure = first_failed = t.factor;
-                  dem::io::write_particle_vtu(out + "/failure.vtu", sim.particles, reference);
-                  dem::io::write_file_atomically(out + "/failure_particles.csv",
-                                                 particle_rows(sim.particles, reference));
-                }
-              // Time left: the bisections still to go, at the mean trial's time.
-              std::ostringstream left;
-              if (last_stable > 0 && first_failed > 0)
-                {
-                  const double per_trial = seconds_since(reduction_start) / n_trials;
-                  const double remaining = std::max(0.0, std::ceil(std::log2((first_failed - last_stable) /
-                                                                             reduction.tolerance)));
-                  left << "; about " << remaining * per_trial << " s left";
-                }
-              std::cout << "slope sliding: F = " << t.factor << ": " << t.outcome << " after " << t.steps
-                        << " steps (surface layer moved " << t.displacement / diameter << " diameters; "
-                        << seconds_since(start) << " s" << left.str() << ")\n"
-                        << std::flush;
-            });
-      }
-    catch (const std::exception &e)
-      {
+        try
+          {
+            result = slope::dem_strength_reduction(
+                sim, profile, spec.particle_material, reduction, checkpoint,
+                [&](const slope::DemStrengthReductionTrial &t) {
+                  ++n_trials;
+                  const int outcome = t.stable ? 0 : t.outcome == "displacement limit" ? 1 : 2;
+                  history << t.factor << "," << (t.stable ? 1 : 0) << "," << outcome << "," << t.steps << ","
+                          << t.displacement << "," << t.ratio << "," << seconds_since(start) << "\n";
+                  if (t.stable)
+                    last_stable = std::max(last_stable, t.factor);
+                  else if (t.factor < lowest_failure)
+                    {
+                      lowest_failure = first_failed = t.factor;
+                      dem::io::write_particle_vtu(out + "/failure.vtu", sim.particles, reference);
+                      dem::io::write_file_atomically(out + "/failure_particles.csv",
+                                                     particle_rows(sim.particles, reference));
+                    }
+                  // Time left: the bisections still to go, at the mean trial's time.
+                  std::ostringstream left;
+                  if (last_stable > 0 && first_failed > 0)
+                    {
+                      const double per_trial = seconds_since(reduction_start) / n_trials;
+                      const double remaining = std::max(
+                          0.0, std::ceil(std::log2((first_failed - last_stable) / reduction.tolerance)));
+                      left << "; about " << remaining * per_trial << " s left";
+                    }
+                  std::cout << "slope sliding: F = " << t.factor << ": " << t.outcome << " after " << t.steps
+                            << " steps (surface layer moved " << t.displacement / diameter << " diameters; "
+                            << seconds_since(start) << " s" << left.str() << ")\n"
+                            << std::flush;
+                });
+          }
+        catch (const dem::DivergenceError &e)
+          {
+            dem::io::write_file_atomically(out + "/history.csv", history.str());
+            return diverged("strength reduction", e.what());
+          }
+        catch (const std::exception &)
+          {
+            dem::io::write_file_atomically(out + "/history.csv", history.str());
+            throw;
+          }
         dem::io::write_file_atomically(out + "/history.csv", history.str());
-        throw;
       }
-    dem::io::write_file_atomically(out + "/history.csv", history.str());
 
-    // Bishop's method on the same slope with the continuum strength given,
-    // at the DEM slope's bulk unit weight.
-    const double                         gamma = built.mass * build.gravity / profile.area();
-    std::optional<slope::CriticalCircle> bishop;
-    if (bishop_phi > 0 || bishop_c > 0)
+    // The sliding process from the built slope.
+    slope::SlideResult slid;
+    if (run_slide)
       {
-        slope::SoilLayer layer;
-        layer.cohesion       = bishop_c;
-        layer.friction_angle = bishop_phi;
-        layer.unit_weight    = gamma;
-        slope::BishopSettings s;
-        s.minimum_depth = reduction.surface_layer;
-        bishop          = slope::critical_circle(profile, {layer}, s);
+        sim.restore_checkpoint(out + "/slope.checkpoint");
+        const auto slide_start = std::chrono::steady_clock::now();
+        std::vector<std::pair<double, std::vector<std::string>>> series;
+        try
+          {
+            slid = slope::slide(sim, profile, spec.particle_material, slide_settings,
+                                [&](const slope::SlideFrame &f) {
+                                  const std::string name = "slide_" + std::to_string(series.size()) + ".vtu";
+                                  dem::io::write_particle_vtu(out + "/" + name, sim.particles, reference);
+                                  series.push_back({f.time, {name}});
+                                  const double done = f.time / slide_settings.duration;
+                                  std::cout << "slope sliding: slide t = " << f.time << " s, kinetic energy "
+                                            << f.kinetic << " J/m, fastest disc " << f.largest_speed
+                                            << " m/s (" << seconds_since(start) << " s";
+                                  if (done > 0 && done < 1)
+                                    std::cout << "; about " << seconds_since(slide_start) * (1 - done) / done
+                                              << " s left";
+                                  std::cout << ")\n" << std::flush;
+                                });
+          }
+        catch (const dem::DivergenceError &e)
+          {
+            far_field::write_pvd_parts(out + "/slide.pvd", series);
+            return diverged("slide", e.what());
+          }
+        far_field::write_pvd_parts(out + "/slide.pvd", series);
+        std::ostringstream rows;
+        rows.precision(10);
+        rows << "# demfem slope sliding: the slide after the trigger; centre of the sliding mass\n"
+                "time [s],kinetic energy [J/m],largest speed [m/s],centre x [m],centre y [m],"
+                "gravity work [J/m],dissipated [J/m]\n";
+        for (std::size_t k = 0; k < slid.frames.size(); ++k)
+          {
+            const auto &f = slid.frames[k];
+            const auto &a = slid.frames.front().energy;
+            const auto  c = slid.centre_path.empty() ? dem::Vector<2>::Zero() : slid.centre_path[k];
+            rows << f.time << "," << f.kinetic << "," << f.largest_speed << "," << c[0] << "," << c[1] << ","
+                 << f.energy.body_work - a.body_work << ","
+                 << (f.energy.slip - a.slip) + (f.energy.dashpot - a.dashpot) + (f.energy.damping - a.damping)
+                 << "\n";
+          }
+        dem::io::write_file_atomically(out + "/slide_history.csv", rows.str());
+        std::ostringstream deposit;
+        deposit << "# demfem slope sliding: the ground surface at the end of the slide\nx [m],y [m]\n";
+        for (const auto &p : slid.deposit)
+          deposit << p[0] << "," << p[1] << "\n";
+        dem::io::write_file_atomically(out + "/deposit.csv", deposit.str());
       }
 
     std::ostringstream json;
-    json << "{\n  \"study\": \"slope sliding\",\n  \"model\": \"dem\",\n  \"dimension\": 2,\n"
+    json << "{\n  \"study\": \"slope sliding\",\n  \"status\": \"done\",\n  \"model\": \"dem\",\n  "
+            "\"dimension\": 2,\n"
          << "  \"height [m]\": " << json_number(height) << ",\n"
          << "  \"slope angle [deg]\": " << json_number(angle) << ",\n"
          << "  \"discs\": " << built.n_particles << ",\n"
@@ -227,11 +341,27 @@ namespace studies
          << "  \"mass [kg/m]\": " << json_number(built.mass) << ",\n"
          << "  \"porosity\": " << json_number(built.porosity) << ",\n"
          << "  \"bulk unit weight [N/m^3]\": " << json_number(gamma) << ",\n"
-         << "  \"height over mean diameter\": " << json_number(height / diameter) << ",\n"
-         << "  \"factor of safety\": " << json_number(result.factor_of_safety) << ",\n"
-         << "  \"largest stable factor\": " << json_number(result.stable_factor) << ",\n"
-         << "  \"smallest unstable factor\": " << json_number(result.failed_factor) << ",\n"
-         << "  \"trials\": " << result.trials.size() << ",\n";
+         << "  \"height over mean diameter\": " << json_number(height / diameter) << ",\n";
+    if (run_reduction)
+      json << "  \"factor of safety\": " << json_number(result.factor_of_safety) << ",\n"
+           << "  \"largest stable factor\": " << json_number(result.stable_factor) << ",\n"
+           << "  \"smallest unstable factor\": " << json_number(result.failed_factor) << ",\n"
+           << "  \"trials\": " << result.trials.size() << ",\n";
+    if (run_slide)
+      json << "  \"sliding factor\": " << json_number(slide_settings.strength_factor) << ",\n"
+           << "  \"sliding time [s]\": " << json_number(slide_settings.duration) << ",\n"
+           << "  \"sliding discs\": " << slid.sliding.size() << ",\n"
+           << "  \"sliding mass [kg/m]\": " << json_number(slid.sliding_mass) << ",\n"
+           << "  \"sliding area [m^2]\": " << json_number(slid.sliding_area) << ",\n"
+           << "  \"peak speed of the sliding mass [m/s]\": " << json_number(slid.peak_speed) << ",\n"
+           << "  \"run-out beyond the toe [m]\": " << json_number(slid.run_out) << ",\n"
+           << "  \"slide gravity work [J/m]\": " << json_number(slid.gravity_work) << ",\n"
+           << "  \"slide dissipated [J/m]\": " << json_number(slid.dissipated) << ",\n"
+           << "  \"slide kinetic energy change [J/m]\": " << json_number(slid.kinetic_change) << ",\n"
+           << "  \"slide strain energy change [J/m]\": " << json_number(slid.strain_change) << ",\n"
+           << "  \"slide wall work [J/m]\": " << json_number(slid.wall_work) << ",\n"
+           << "  \"slide energy residual [J/m]\": " << json_number(slid.residual) << ",\n"
+           << "  \"mass after the slide [kg/m]\": " << json_number(sim.total_mass()) << ",\n";
     if (bishop)
       json << "  \"bishop factor of safety\": " << json_number(bishop->result.factor) << ",\n"
            << "  \"bishop circle centre [m]\": [" << json_number(bishop->circle.x) << ", "
@@ -240,11 +370,18 @@ namespace studies
            << "  \"bishop circle ends [m]\": [[" << json_number(bishop->result.left_end[0]) << ", "
            << json_number(bishop->result.left_end[1]) << "], [" << json_number(bishop->result.right_end[0])
            << ", " << json_number(bishop->result.right_end[1]) << "]],\n";
+    if (!bishop_note.empty())
+      json << "  \"bishop\": " << std::quoted(bishop_note) << ",\n";
     json << "  \"slope\": \"slope.vtu\",\n  \"failure\": \"failure.vtu\",\n  \"history\": \"history.csv\",\n"
          << "  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
     dem::io::write_file_atomically(out + "/summary.json", json.str());
-    std::cout << "slope sliding: factor of safety " << result.factor_of_safety << " (stable at "
-              << result.stable_factor << ", not at " << result.failed_factor << ")";
+    if (run_reduction)
+      std::cout << "slope sliding: factor of safety " << result.factor_of_safety << " (stable at "
+                << result.stable_factor << ", not at " << result.failed_factor << ")";
+    if (run_slide)
+      std::cout << (run_reduction ? "; " : "slope sliding: ") << "slide: " << slid.sliding.size()
+                << " discs moved, run-out " << slid.run_out << " m beyond the toe, peak speed "
+                << slid.peak_speed << " m/s";
     if (bishop)
       std::cout << "; Bishop " << bishop->result.factor;
     std::cout << "\nresults in " << out << "/\n";

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <iostream>
+#include <stdexcept>
 
 using namespace studies::slope;
 
@@ -74,4 +76,34 @@ TEST(DemSlope, DepositAndCutKeepTheMassAndFollowTheProfile)
   // A disc's porosity of a 2D packing: 0.1-0.25.
   EXPECT_GT(b.porosity, 0.1);
   EXPECT_LT(b.porosity, 0.25);
+}
+
+// Whatever ends a strength reduction, the checkpoint goes and the material
+// is back as it was; settings that cannot bracket are refused.
+TEST(DemSlope, StrengthReductionCleansUpWhenATrialThrows)
+{
+  SmallSlope t;
+  build_dem_slope(t.sim, t.profile, 0, 0, t.settings);
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("demfem_dem_slope_" + std::to_string(t.sim.particles.size()) + ".checkpoint");
+  DemStrengthReductionSettings s;
+  EXPECT_THROW(dem_strength_reduction(t.sim, t.profile, 0, s, file.string()), std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists(file));
+  s.displacement_limit = 6e-3;
+  s.surface_layer      = 1e-2;
+  s.first_factor       = 3;
+  bool checkpoint_seen = false;
+  EXPECT_THROW(dem_strength_reduction(t.sim, t.profile, 0, s, file.string(),
+                                      [&](const DemStrengthReductionTrial &trial) {
+                                        checkpoint_seen = std::filesystem::exists(file);
+                                        // The trial ran at the reduced friction.
+                                        EXPECT_DOUBLE_EQ(t.sim.materials[0].friction, 0.5 / 3);
+                                        EXPECT_EQ(trial.factor, 3);
+                                        throw std::runtime_error("stop");
+                                      }),
+               std::runtime_error);
+  EXPECT_TRUE(checkpoint_seen);
+  EXPECT_FALSE(std::filesystem::exists(file));
+  EXPECT_DOUBLE_EQ(t.sim.materials[0].friction, 0.5);
+  EXPECT_DOUBLE_EQ(t.sim.materials[0].contact.get("rolling friction"), 0.2);
 }

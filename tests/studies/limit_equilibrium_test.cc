@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 using namespace studies::slope;
 
@@ -101,6 +102,11 @@ TEST(LimitEquilibrium, IdenticalLayersGiveTheHomogeneousFactor)
   ASSERT_TRUE(one.valid && three.valid);
   EXPECT_NEAR(three.factor, one.factor, 1e-12 * one.factor);
   EXPECT_NEAR(three.weight, one.weight, 1e-12 * one.weight);
+  // The top layer reaches up to the surface whatever its top.
+  layers[0].top  = 7;
+  const auto low = bishop_factor(profile, layers, circle);
+  EXPECT_NEAR(low.weight, one.weight, 1e-12 * one.weight);
+  layers[0].top = std::numeric_limits<double>::infinity();
   // A weak bottom layer under the circle's lowest part (down to y = -1) lowers F.
   layers[2].cohesion       = 1e3;
   layers[2].friction_angle = 10;

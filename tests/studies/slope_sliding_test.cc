@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "study_test_helpers.h"
@@ -18,6 +19,7 @@ namespace
   const std::map<std::string, std::string> coarse{{"minimum radius", "0.2"},
                                                   {"maximum radius", "0.3"},
                                                   {"factor tolerance", "0.1"},
+                                                  {"sliding factor", "0"},
                                                   {"plots", "false"}};
 
   std::string error_with(const std::string &name, std::map<std::string, std::string> replace)
@@ -96,4 +98,43 @@ TEST(SlopeSliding, BadDecksNameTheKey)
   // A loose distribution settles below the crest: the cut would leave a hollow.
   const auto loose = error_with("slope_loose", {{"porosity", "0.45"}, {"fill height", "1"}});
   EXPECT_NE(loose.find("fill height"), std::string::npos) << loose;
+}
+
+// The slide of the coarse slope after a drop of strength by 3 (above its
+// factor of safety): the energy account closes, nothing is lost, the mass
+// slides out beyond the toe.
+TEST(SlopeSliding, SlideAfterADropOfStrength)
+{
+  auto replace                  = coarse;
+  replace["strength reduction"] = "false";
+  replace["sliding factor"]     = "3";
+  replace["sliding time"]       = "2";
+  replace["frame interval"]     = "0.1";
+  const fs::path    out         = run_deck_in(deck, "slope_slide", replace);
+  const std::string s           = read(out / "summary.json");
+  EXPECT_EQ(s.find("\"factor of safety\""), std::string::npos);
+  const double gravity = single_value(s, "slide gravity work [J/m]");
+  EXPECT_GT(gravity, 0);
+  // Released potential energy = dissipated + kinetic + strain change - wall work, to 1 %.
+  EXPECT_LE(std::abs(single_value(s, "slide energy residual [J/m]")), 0.01 * gravity);
+  EXPECT_GT(single_value(s, "slide dissipated [J/m]"), 0.5 * gravity);
+  EXPECT_NEAR(single_value(s, "mass after the slide [kg/m]"), single_value(s, "mass [kg/m]"),
+              1e-12 * single_value(s, "mass [kg/m]"));
+  EXPECT_GT(single_value(s, "sliding discs"), 0);
+  EXPECT_LT(single_value(s, "sliding discs"), single_value(s, "discs"));
+  EXPECT_GT(single_value(s, "peak speed of the sliding mass [m/s]"), 0);
+  EXPECT_GT(single_value(s, "run-out beyond the toe [m]"), 0);
+  // 21 frames, 0 to 2 s, each in the history and the ParaView series.
+  const auto rows = all_rows(out / "slide_history.csv");
+  ASSERT_EQ(rows.size(), 21u);
+  EXPECT_NEAR(rows.back().at("time [s]"), 2, 1e-3); // to within a time step
+  for (std::size_t k = 1; k < rows.size(); ++k)
+    EXPECT_GE(rows[k].at("gravity work [J/m]"), rows[k - 1].at("gravity work [J/m]") - 1e-9 * gravity);
+  EXPECT_TRUE(fs::exists(out / "slide_20.vtu"));
+  const std::string pvd = read(out / "slide.pvd");
+  EXPECT_EQ(std::count(pvd.begin(), pvd.end(), '\n') >= 21, true);
+  EXPECT_FALSE(all_rows(out / "deposit.csv").empty());
+  std::cout << single_value(s, "sliding discs") << " discs slid, run-out "
+            << single_value(s, "run-out beyond the toe [m]") << " m, energy residual "
+            << single_value(s, "slide energy residual [J/m]") / gravity << " of the work of gravity\n";
 }
