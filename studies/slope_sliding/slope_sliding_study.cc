@@ -9,11 +9,13 @@
 #include <studies/slope/slope_entries.h>
 #include <studies/slope_sliding/slope_sliding_study.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -307,9 +309,40 @@ namespace studies
         far_field::write_pvd_parts(out + "/slide.pvd", series);
         std::ostringstream rows;
         rows.precision(10);
-        rows << "# demfem slope sliding: the slide after the trigger; centre of the sliding mass\n"
+        // Monitoring discs: the surface discs nearest the crest's edge, the
+        // middle of the face and the toe; their displacement, and their speed
+        // between frames.
+        const auto                                                &surface   = profile.surface();
+        const std::size_t                                          toe_point = profile.left() < 0 ? 1 : 0;
+        const std::array<std::pair<std::string, slope::Point2>, 3> points{
+            {{"crest", surface[toe_point + 1]},
+             {"face",
+              {0.5 * (surface[toe_point][0] + surface[toe_point + 1][0]),
+               0.5 * (surface[toe_point][1] + surface[toe_point + 1][1])}},
+             {"toe", surface[toe_point]}}};
+        std::array<std::size_t, 3> monitor{};
+        for (std::size_t m = 0; m < 3; ++m)
+          {
+            double nearest = std::numeric_limits<double>::infinity();
+            for (std::size_t i = 0; i < reference.size(); ++i)
+              {
+                const double d = std::hypot(reference[i][0] - points[m].second[0],
+                                            reference[i][1] - points[m].second[1]);
+                if (d < nearest)
+                  {
+                    nearest    = d;
+                    monitor[m] = i;
+                  }
+              }
+          }
+        rows << "# demfem slope sliding: the slide after the trigger; centre of the sliding mass; discs "
+                "nearest "
+                "the crest's edge, the middle of the face and the toe\n"
                 "time [s],kinetic energy [J/m],largest speed [m/s],centre x [m],centre y [m],"
-                "gravity work [J/m],dissipated [J/m]\n";
+                "gravity work [J/m],dissipated [J/m]";
+        for (const auto &p : points)
+          rows << "," << p.first << " displacement [m]," << p.first << " speed [m/s]";
+        rows << "\n";
         for (std::size_t k = 0; k < slid.frames.size(); ++k)
           {
             const auto &f = slid.frames[k];
@@ -317,8 +350,18 @@ namespace studies
             const auto  c = slid.centre_path.empty() ? dem::Vector<2>::Zero() : slid.centre_path[k];
             rows << f.time << "," << f.kinetic << "," << f.largest_speed << "," << c[0] << "," << c[1] << ","
                  << f.energy.body_work - a.body_work << ","
-                 << (f.energy.slip - a.slip) + (f.energy.dashpot - a.dashpot) + (f.energy.damping - a.damping)
-                 << "\n";
+                 << (f.energy.slip - a.slip) + (f.energy.dashpot - a.dashpot) +
+                        (f.energy.damping - a.damping);
+            for (const std::size_t i : monitor)
+              {
+                const auto  &x     = f.positions[i];
+                const auto  &x0    = slid.frames.front().positions[i];
+                const auto  &prev  = slid.frames[k == 0 ? 0 : k - 1];
+                const double dt    = f.time - prev.time;
+                const double speed = dt > 0 ? (x - prev.positions[i]).norm() / dt : 0;
+                rows << "," << (x - x0).norm() << "," << speed;
+              }
+            rows << "\n";
           }
         dem::io::write_file_atomically(out + "/slide_history.csv", rows.str());
         std::ostringstream deposit;

@@ -130,6 +130,12 @@ TEST(SlopeSliding, SlideAfterADropOfStrength)
   EXPECT_NEAR(rows.back().at("time [s]"), 2, 1e-3); // to within a time step
   for (std::size_t k = 1; k < rows.size(); ++k)
     EXPECT_GE(rows[k].at("gravity work [J/m]"), rows[k - 1].at("gravity work [J/m]") - 1e-9 * gravity);
+  // The monitoring discs: at rest at the trigger; the face, in the sliding
+  // mass, moves more than a mean diameter (0.5 m) by the end.
+  EXPECT_EQ(rows.front().at("face displacement [m]"), 0);
+  EXPECT_GT(rows.back().at("face displacement [m]"), 0.5);
+  for (const char *m : {"crest", "toe"})
+    EXPECT_GE(rows.back().at(std::string(m) + " displacement [m]"), 0);
   EXPECT_TRUE(fs::exists(out / "slide_20.vtu"));
   const std::string pvd = read(out / "slide.pvd");
   EXPECT_EQ(std::count(pvd.begin(), pvd.end(), '\n') >= 21, true);
