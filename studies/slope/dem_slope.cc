@@ -31,6 +31,29 @@ namespace studies::slope
         << " steps (ratio " << sim.unbalanced_ratio() << "; 'settling steps', 'equilibrium ratio')" << hint;
       throw std::runtime_error(m.str());
     }
+    /// The ground surface of a packing: over each stretch of `width` from
+    /// the profile's left side (the last one taking the rest up to its right
+    /// side), the highest disc top (the base where none), at the stretch's
+    /// middle. One pass over the discs.
+    std::vector<Point2> highest_tops(const std::vector<dem::Vector<2>> &position,
+                                     const std::vector<double> &radius, const SlopeProfile &profile,
+                                     const double width)
+    {
+      const double left = profile.left(), right = profile.right();
+      const auto   n = std::max<std::size_t>(1, static_cast<std::size_t>((right - left) / width + 1e-9));
+      std::vector<Point2> tops(n);
+      for (std::size_t k = 0; k < n; ++k)
+        tops[k] = {0.5 * (left + k * width + (k + 1 == n ? right : left + (k + 1) * width)), profile.base()};
+      for (std::size_t i = 0; i < position.size(); ++i)
+        {
+          const double f = std::floor((position[i][0] - left) / width);
+          if (f < 0)
+            continue;
+          auto &top = tops[std::min(n - 1, static_cast<std::size_t>(f))][1];
+          top       = std::max(top, position[i][1] + radius[i]);
+        }
+      return tops;
+    }
   } // namespace
 
   BuiltSlope build_dem_slope(dem::Simulation<2> &sim, const SlopeProfile &profile, const std::uint16_t soil,
@@ -68,22 +91,16 @@ namespace studies::slope
     built.deposit_ratio = sim.unbalanced_ratio();
     // The settled deposit must reach above the ground surface everywhere:
     // over each stretch of a largest diameter, its highest disc top.
-    const double width = 2 * s.radii.maximum;
-    for (double x = left + 0.5 * width; x < right; x += width)
-      {
-        double highest = base;
-        for (std::size_t i = 0; i < sim.particles.size(); ++i)
-          if (std::abs(sim.particles.position[i][0] - x) <= 0.5 * width)
-            highest = std::max(highest, sim.particles.position[i][1] + sim.particles.radius[i]);
-        if (highest < profile.surface_at(x))
-          {
-            std::ostringstream m;
-            m << "slope: the settled deposit reaches y = " << highest << " at x = " << x
-              << ", below the ground surface (y = " << profile.surface_at(x)
-              << "); raise 'fill height' or lower 'porosity'";
-            throw std::runtime_error(m.str());
-          }
-      }
+    for (const auto &[x, highest] :
+         highest_tops(sim.particles.position, sim.particles.radius, profile, 2 * s.radii.maximum))
+      if (highest < profile.surface_at(x))
+        {
+          std::ostringstream m;
+          m << "slope: the settled deposit reaches y = " << highest << " at x = " << x
+            << ", below the ground surface (y = " << profile.surface_at(x)
+            << "); raise 'fill height' or lower 'porosity'";
+          throw std::runtime_error(m.str());
+        }
 
     // PFC's cut: the discs whose centres lie above the ground surface.
     std::vector<std::size_t> above;
@@ -307,15 +324,7 @@ namespace studies::slope
     double largest_radius = 0;
     for (const double radius : sim.particles.radius)
       largest_radius = std::max(largest_radius, radius);
-    const double width = 4 * largest_radius;
-    for (double x = profile.left(); x < profile.right() - 1e-9 * width; x += width)
-      {
-        double highest = profile.base();
-        for (std::size_t i = 0; i < last.size(); ++i)
-          if (last[i][0] >= x && last[i][0] < x + width)
-            highest = std::max(highest, last[i][1] + sim.particles.radius[i]);
-        r.deposit.push_back({x + 0.5 * width, highest});
-      }
+    r.deposit = highest_tops(last, sim.particles.radius, profile, 4 * largest_radius);
     // The energy since the trigger.
     const auto &a = r.frames.front().energy, &b = r.frames.back().energy;
     r.gravity_work   = b.body_work - a.body_work;

@@ -23,12 +23,8 @@ namespace studies
 {
   namespace
   {
+    using far_field::seconds_since;
     using slope::SlopeProfile;
-
-    double seconds_since(const std::chrono::steady_clock::time_point start)
-    {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    }
 
     /// Discs as CSV rows: x, y, radius and the displacement from `reference`.
     std::string particle_rows(const dem::ParticleStore<2> &p, const std::vector<dem::Vector<2>> &reference)
