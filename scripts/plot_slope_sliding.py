@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """Figures of the slope-sliding study (DEM): plots/mechanism.png (the discs coloured by
-their displacement at the first trial factor that failed, with Bishop's critical circle
-where the deck gave a continuum strength), plots/strength_reduction.png (the surface
+their displacement and by their shear strain at the first trial factor that failed, the
+slip surface where the strain localises, Bishop's critical circle where the deck gave a
+continuum strength), plots/strength_reduction.png (the surface
 layer's displacement at each trial factor) and, after a slide, plots/slide.png (the
-deposit against the slope, the sliding mass's path, the energies against time).
+deposit against the slope, the sliding mass's path, the energies against time) and,
+after a heap test, plots/heap.png (the heap's surface and the line fitted to its face).
 
 Usage: plot_slope_sliding.py RESULTS_FOLDER
 """
@@ -26,22 +28,33 @@ def mechanism(out, summary, plots):
     name = "failure_particles.csv" if os.path.exists(os.path.join(out, "failure_particles.csv")) \
         else "slope_particles.csv"
     d = read_csv(os.path.join(out, name))
-    fig, ax = plt.subplots(figsize=(10, 4.5))
-    discs = [Circle((x, y), r) for x, y, r in zip(d["x [m]"], d["y [m]"], d["radius [m]"])]
-    moved = d["displacement [m]"]
-    top = sorted(moved)[int(0.98 * (len(moved) - 1))] or 1
-    pc = PatchCollection(discs, cmap="viridis", linewidths=0)
-    pc.set_array(moved)
-    pc.set_clim(0, top)
-    ax.add_collection(pc)
-    fig.colorbar(pc, ax=ax, label="displacement [m]")
-    draw_bishop_circle(ax, summary, "r--")
-    ax.autoscale_view()
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title("Discs at F = %.3f, the first factor that failed (factor of safety %.3f)"
-                 % (summary["smallest unstable factor"], summary["factor of safety"]))
+    fields = [("displacement [m]", "displacement [m]")]
+    if "shear strain [-]" in d:
+        fields.append(("shear strain [-]", "largest shear strain [-]"))
+    fig, axes = plt.subplots(len(fields), 1, figsize=(10, 4.2 * len(fields)), squeeze=False)
+    slip = os.path.join(out, "slip_surface.csv")
+    for ax, (key, label) in zip(axes[:, 0], fields):
+        discs = [Circle((x, y), r) for x, y, r in zip(d["x [m]"], d["y [m]"], d["radius [m]"])]
+        value = d[key]
+        top = sorted(value)[int(0.98 * (len(value) - 1))] or 1
+        pc = PatchCollection(discs, cmap="viridis", linewidths=0)
+        pc.set_array(value)
+        pc.set_clim(0, top)
+        ax.add_collection(pc)
+        fig.colorbar(pc, ax=ax, label=label)
+        draw_bishop_circle(ax, summary, "r--")
+        if key.startswith("shear") and os.path.exists(slip):
+            p = read_csv(slip)
+            if p.get("x [m]"):
+                ax.plot(p["x [m]"], p["y [m]"], "w.-", lw=1, ms=4,
+                        label="DEM slip surface (depth %.2f m)" % summary["slip surface depth [m]"])
+                ax.legend(fontsize=8, loc="lower right")
+        ax.autoscale_view()
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+    axes[0, 0].set_title("Discs at F = %.3f, the first factor that failed (factor of safety %.3f)"
+                         % (summary["smallest unstable factor"], summary["factor of safety"]))
     save(fig, os.path.join(plots, "mechanism.png"))
 
 
@@ -86,6 +99,26 @@ def slide(out, summary, plots):
     save(fig, os.path.join(plots, "slide.png"))
 
 
+def heap(out, summary, plots):
+    d = read_csv(os.path.join(out, "heap_surface.csv"))
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    ax.plot(d["x [m]"], d["y [m]"], "k.-", lw=1, ms=3, label="highest disc tops")
+    (x0, y0), (x1, y1) = summary["heap face line [m]"]
+    ax.plot([x0, x1], [y0, y1], "r-", lw=2,
+            label="fitted face: %.1f +- %.1f deg" % (summary["angle of repose [deg]"],
+                                                      summary["angle of repose standard error [deg]"]))
+    foot = max([x for x, y in zip(d["x [m]"], d["y [m]"]) if y > 0] or [x1])
+    ax.set_xlim(0, 1.15 * foot)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("Heap test: a column of %d discs against the wall at x = 0, its gate lifted"
+                 % summary["heap discs"])
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    save(fig, os.path.join(plots, "heap.png"))
+
+
 def main(out):
     summary = json.load(open(os.path.join(out, "summary.json")))
     plots = os.path.join(out, "plots")
@@ -95,6 +128,8 @@ def main(out):
         trials(out, summary, plots)
     if "sliding factor" in summary:
         slide(out, summary, plots)
+    if "angle of repose [deg]" in summary:
+        heap(out, summary, plots)
 
 
 if __name__ == "__main__":

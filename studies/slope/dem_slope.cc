@@ -32,18 +32,17 @@ namespace studies::slope
       throw std::runtime_error(m.str());
     }
     /// The ground surface of a packing: over each stretch of `width` from
-    /// the profile's left side (the last one taking the rest up to its right
-    /// side), the highest disc top (the base where none), at the stretch's
-    /// middle. One pass over the discs.
+    /// `left` (the last one taking the rest up to `right`), the highest disc
+    /// top (`base` where none), at the stretch's middle. One pass over the
+    /// discs.
     std::vector<Point2> highest_tops(const std::vector<dem::Vector<2>> &position,
-                                     const std::vector<double> &radius, const SlopeProfile &profile,
-                                     const double width)
+                                     const std::vector<double> &radius, const double left, const double right,
+                                     const double base, const double width)
     {
-      const double left = profile.left(), right = profile.right();
-      const auto   n = std::max<std::size_t>(1, static_cast<std::size_t>((right - left) / width + 1e-9));
+      const auto n = std::max<std::size_t>(1, static_cast<std::size_t>((right - left) / width + 1e-9));
       std::vector<Point2> tops(n);
       for (std::size_t k = 0; k < n; ++k)
-        tops[k] = {0.5 * (left + k * width + (k + 1 == n ? right : left + (k + 1) * width)), profile.base()};
+        tops[k] = {0.5 * (left + k * width + (k + 1 == n ? right : left + (k + 1) * width)), base};
       for (std::size_t i = 0; i < position.size(); ++i)
         {
           const double f = std::floor((position[i][0] - left) / width);
@@ -91,8 +90,8 @@ namespace studies::slope
     built.deposit_ratio = sim.unbalanced_ratio();
     // The settled deposit must reach above the ground surface everywhere:
     // over each stretch of a largest diameter, its highest disc top.
-    for (const auto &[x, highest] :
-         highest_tops(sim.particles.position, sim.particles.radius, profile, 2 * s.radii.maximum))
+    for (const auto &[x, highest] : highest_tops(sim.particles.position, sim.particles.radius, profile.left(),
+                                                 profile.right(), profile.base(), 2 * s.radii.maximum))
       if (highest < profile.surface_at(x))
         {
           std::ostringstream m;
@@ -119,6 +118,103 @@ namespace studies::slope
       solid += dem::pi * r * r;
     built.porosity = 1 - solid / profile.area();
     return built;
+  }
+
+  Heap angle_of_repose(dem::Simulation<2> &sim, const std::uint16_t soil, const std::uint16_t wall,
+                       const HeapSettings &s)
+  {
+    using Segment                  = dem::WallShape<2>::Segment;
+    const double         w         = s.column_width;
+    const double         long_base = 5 * w; // room for a heap of 15 degrees: w / tan(15) < 4 w
+    const double         top       = 2 * w;
+    const dem::Vector<2> centre(0.5 * long_base, w);
+    sim.walls.emplace_back("heap base", Segment{{0, 0}, {long_base, 0}}, centre, wall);
+    sim.walls.emplace_back("heap left", Segment{{0, 0}, {0, top}}, centre, wall);
+    sim.walls.emplace_back("heap gate", Segment{{w, 0}, {w, top}}, centre, wall);
+    sim.walls.emplace_back("heap right", Segment{{long_base, 0}, {long_base, top}}, centre, wall);
+    const auto   placed  = dem::distribute_with_overlap<2>(s.porosity, s.radii, {0, 0}, {w, w}, s.seed,
+                                                        s.overlap_limit);
+    const double density = sim.materials.at(soil).density;
+    for (std::size_t i = 0; i < placed.size(); ++i)
+      sim.particles.add(placed[i].centre, placed[i].radius, density, soil, i + 1);
+    auto settings    = sim.settings();
+    settings.gravity = dem::Vector<2>::Zero();
+    sim.set_settings(settings);
+    sim.initialize();
+    Heap heap;
+    heap.n_particles = sim.particles.size();
+    heap.mass        = sim.total_mass();
+    dem::relax_overlaps(sim, s.relaxation_tolerance, s.relaxation_steps);
+    settings.gravity = dem::Vector<2>(0, -s.gravity);
+    sim.set_settings(settings);
+    heap.steps = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the heap's column");
+
+    // The gate lifted: at once (lift time 0), or steadily by the column's
+    // height over the lift time, then out of the way.
+    auto &gate = sim.walls[sim.wall_index("heap gate")];
+    if (s.lift_time > 0)
+      {
+        gate.velocity      = dem::Vector<2>(0, w / s.lift_time);
+        const double until = sim.time() + s.lift_time;
+        while (sim.time() < until)
+          {
+            sim.run(100);
+            heap.steps += 100;
+          }
+        gate.velocity = dem::Vector<2>::Zero();
+      }
+    gate.shape  = Segment{{w, 2 * top}, {w, 3 * top}};
+    gate.centre = dem::Vector<2>(w, 2.5 * top);
+    sim.request_rebuild();
+    heap.steps += settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the heap");
+    heap.mass_at_rest = sim.total_mass();
+
+    // The face: from the highest top to the foot, the tops between 20 % and
+    // 80 % of the height; a least-squares line through them.
+    heap.surface        = highest_tops(sim.particles.position, sim.particles.radius, 0, long_base, 0,
+                                       4 * s.radii.maximum);
+    std::size_t highest = 0;
+    for (std::size_t k = 0; k < heap.surface.size(); ++k)
+      if (heap.surface[k][1] > heap.surface[highest][1])
+        highest = k;
+    heap.height = heap.surface[highest][1];
+    std::vector<Point2> face;
+    for (std::size_t k = highest; k < heap.surface.size(); ++k)
+      if (heap.surface[k][1] >= 0.2 * heap.height && heap.surface[k][1] <= 0.8 * heap.height)
+        face.push_back(heap.surface[k]);
+    heap.n_fitted = face.size();
+    if (face.size() < 3)
+      throw std::runtime_error("slope: the heap's face holds " + std::to_string(face.size()) +
+                               " tops between 20 % and 80 % of its height, too few to fit; widen the column");
+    double mx = 0, my = 0;
+    for (const auto &p : face)
+      {
+        mx += p[0] / face.size();
+        my += p[1] / face.size();
+      }
+    double sxx = 0, sxy = 0;
+    for (const auto &p : face)
+      {
+        sxx += (p[0] - mx) * (p[0] - mx);
+        sxy += (p[0] - mx) * (p[1] - my);
+      }
+    const double gradient = sxy / sxx;
+    double       squares  = 0;
+    for (const auto &p : face)
+      {
+        const double off = (p[1] - my - gradient * (p[0] - mx)) / std::sqrt(1 + gradient * gradient);
+        squares += off * off;
+      }
+    heap.scatter = std::sqrt(squares / face.size());
+    // The gradient's standard error from the vertical residuals, through
+    // d(atan b) = db / (1 + b^2).
+    if (face.size() > 2)
+      heap.angle_error = std::sqrt(squares * (1 + gradient * gradient) / (face.size() - 2) / sxx) /
+                         (1 + gradient * gradient) * 180 / dem::pi;
+    heap.angle     = std::atan(-gradient) * 180 / dem::pi;
+    heap.line_from = {face.front()[0], my + gradient * (face.front()[0] - mx)};
+    heap.line_to   = {face.back()[0], my + gradient * (face.back()[0] - mx)};
+    return heap;
   }
 
   DemStrengthReductionResult
@@ -179,14 +275,22 @@ namespace studies::slope
           double moved = 0;
           for (std::size_t k = 0; k < layer.size(); ++k)
             moved += (sim.particles.position[layer[k]] - start[k]).norm();
-          t.displacement = moved / layer.size();
-          t.ratio        = sim.unbalanced_ratio();
+          const double before = t.displacement;
+          t.displacement      = moved / layer.size();
+          t.ratio             = sim.unbalanced_ratio();
           if (t.displacement > s.displacement_limit)
             {
               t.outcome = "displacement limit";
               break;
             }
-          if (t.ratio <= s.equilibrium_ratio && t.steps >= s.min_steps)
+          // Under local damping a mechanism that slides steadily carries no
+          // unbalanced force: equilibrium also needs the surface layer's
+          // drift over the last interval, kept up to the step limit, to stay
+          // short of the displacement limit.
+          const double left  = static_cast<double>(s.max_steps > t.steps ? s.max_steps - t.steps : 0);
+          const double drift = (t.displacement - before) * left / s.check_interval;
+          if (t.ratio <= s.equilibrium_ratio && t.steps >= s.min_steps &&
+              t.displacement + drift <= s.displacement_limit)
             {
               t.stable  = true;
               t.outcome = "equilibrium";
@@ -324,7 +428,8 @@ namespace studies::slope
     double largest_radius = 0;
     for (const double radius : sim.particles.radius)
       largest_radius = std::max(largest_radius, radius);
-    r.deposit = highest_tops(last, sim.particles.radius, profile, 4 * largest_radius);
+    r.deposit = highest_tops(last, sim.particles.radius, profile.left(), profile.right(), profile.base(),
+                             4 * largest_radius);
     // The energy since the trigger.
     const auto &a = r.frames.front().energy, &b = r.frames.back().energy;
     r.gravity_work   = b.body_work - a.body_work;

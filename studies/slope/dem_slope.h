@@ -63,13 +63,68 @@ namespace studies::slope
   BuiltSlope build_dem_slope(dem::Simulation<2> &sim, const SlopeProfile &profile, std::uint16_t soil,
                              std::uint16_t wall, const DemSlopeSettings &settings);
 
+  /// The angle of repose of a material by a heap test: a column of discs
+  /// against a wall, the gate on its other side lifted, the heap at rest.
+  struct HeapSettings
+  {
+    dem::RadiusDistribution radii; ///< of the discs (dimension 2)
+    /// Distribution of the column (as DemSlopeSettings).
+    double      porosity = 0.16, overlap_limit = 0.5, relaxation_tolerance = 0.02;
+    std::size_t relaxation_steps = 20000;
+    double      column_width     = 10;   ///< and the column's height (aspect ratio 1) [m]
+    double      gravity          = 9.81; ///< [m/s^2], along -y
+    /// The gate rises by the column's height over this time (0: lifted at
+    /// once), then the heap settles to the equilibrium ratio; both at the
+    /// model's local damping, as the strength-reduction trials run [s].
+    double        lift_time         = 0;
+    double        equilibrium_ratio = 1e-4;
+    std::size_t   max_settle_steps  = 500000;
+    std::uint64_t seed              = 1;
+  };
+
+  /// What a heap test measured.
+  struct Heap
+  {
+    /// The angle of the straight line fitted to the heap's face [deg]: the
+    /// highest disc tops per stretch of two largest diameters, from the
+    /// heap's highest top to its foot, those between 20 % and 80 % of its
+    /// height.
+    double              angle       = 0;
+    double              height      = 0; ///< of the heap's highest top over the base [m]
+    double              scatter     = 0; ///< root-mean-square distance of the fitted tops from the line [m]
+    double              angle_error = 0; ///< the fitted angle's standard error [deg]
+    Point2              line_from{}, line_to{}; ///< the fitted line over the fitted tops' x [m]
+    std::size_t         n_fitted = 0;           ///< tops fitted
+    std::vector<Point2> surface;                ///< the highest tops, left to right
+    std::size_t         n_particles = 0;
+    double              mass = 0, mass_at_rest = 0; ///< [kg/m] of the column and of the heap at rest
+    std::size_t         steps = 0;                  ///< of the collapse and the settling
+  };
+
+  /**
+   * The heap test of material `soil` in `sim` (its materials and settings
+   * given, no particles or walls yet; it is initialised here): a column of
+   * `column_width` square against a wall at x = 0 on a base of material
+   * `wall` (walls "heap base", "heap left", "heap gate", "heap right"; the
+   * base long enough for a heap of 15 degrees), distributed, relaxed and
+   * settled under gravity; the gate is then lifted clear at once, the discs
+   * flow out for `collapse_time` and settle to the equilibrium ratio. Throws
+   * std::runtime_error where a settling does not reach the ratio or the
+   * face holds fewer than three tops to fit (a wider column).
+   */
+  Heap angle_of_repose(dem::Simulation<2> &sim, std::uint16_t soil, std::uint16_t wall,
+                       const HeapSettings &settings);
+
   /// Settings of a DEM strength reduction.
   struct DemStrengthReductionSettings
   {
     double first_factor = 1, factor_step = 0.25; ///< the first trial, the bracketing step
     double tolerance = 0.05;                     ///< width of the final bracket [-]
     /// A trial is stable when, after `min_steps`, the unbalanced ratio
-    /// falls to this...
+    /// falls to this and the surface layer's drift over the last check,
+    /// kept up to `max_steps`, would not carry it past the displacement
+    /// limit (a steadily sliding mechanism under local damping carries no
+    /// unbalanced force)...
     double      equilibrium_ratio = 1e-4;
     std::size_t min_steps         = 1000;
     /// ...before the mean displacement of the discs within `surface_layer`

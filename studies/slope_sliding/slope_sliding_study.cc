@@ -6,6 +6,7 @@
 #include <studies/far_field/far_field_common.h>
 #include <studies/slope/dem_slope.h>
 #include <studies/slope/limit_equilibrium.h>
+#include <studies/slope/slip_surface.h>
 #include <studies/slope/slope_entries.h>
 #include <studies/slope_sliding/slope_sliding_study.h>
 
@@ -26,15 +27,54 @@ namespace studies
     using far_field::seconds_since;
     using slope::SlopeProfile;
 
-    /// Discs as CSV rows: x, y, radius and the displacement from `reference`.
-    std::string particle_rows(const dem::ParticleStore<2> &p, const std::vector<dem::Vector<2>> &reference)
+    /// Discs as CSV rows: x, y, radius, the displacement from `reference`
+    /// and, where given, the shear strain.
+    std::string particle_rows(const dem::ParticleStore<2> &p, const std::vector<dem::Vector<2>> &reference,
+                              const std::vector<double> &strain = {})
     {
       std::ostringstream s;
       s.precision(9);
-      s << "# demfem slope sliding: discs\nx [m],y [m],radius [m],displacement [m]\n";
+      s << "# demfem slope sliding: discs\nx [m],y [m],radius [m],displacement [m]"
+        << (strain.empty() ? "" : ",shear strain [-]") << "\n";
       for (std::size_t i = 0; i < p.size(); ++i)
-        s << p.position[i][0] << "," << p.position[i][1] << "," << p.radius[i] << ","
-          << (p.position[i] - reference[i]).norm() << "\n";
+        {
+          s << p.position[i][0] << "," << p.position[i][1] << "," << p.radius[i] << ","
+            << (p.position[i] - reference[i]).norm();
+          if (!strain.empty())
+            s << "," << strain[i];
+          s << "\n";
+        }
+      return s.str();
+    }
+
+    /// The deepest a circle's lower arc lies under the ground surface [m].
+    double circle_depth(const SlopeProfile &profile, const slope::SlipCircle &c)
+    {
+      double depth = 0;
+      for (int k = 0; k <= 2000; ++k)
+        {
+          const double x  = profile.left() + (profile.right() - profile.left()) * k / 2000.0;
+          const double d2 = c.radius * c.radius - (x - c.x) * (x - c.x);
+          if (d2 > 0)
+            depth = std::max(depth, profile.surface_at(x) - (c.y - std::sqrt(d2)));
+        }
+      return depth;
+    }
+
+    /// The heap test's lines of summary.json.
+    std::string heap_json(const slope::Heap &h)
+    {
+      std::ostringstream s;
+      s << "  \"angle of repose [deg]\": " << json_number(h.angle) << ",\n"
+        << "  \"angle of repose standard error [deg]\": " << json_number(h.angle_error) << ",\n"
+        << "  \"heap discs\": " << h.n_particles << ",\n"
+        << "  \"heap height [m]\": " << json_number(h.height) << ",\n"
+        << "  \"heap tops fitted\": " << h.n_fitted << ",\n"
+        << "  \"heap face line [m]\": [[" << json_number(h.line_from[0]) << ", "
+        << json_number(h.line_from[1]) << "], [" << json_number(h.line_to[0]) << ", "
+        << json_number(h.line_to[1]) << "]],\n"
+        << "  \"heap mass [kg/m]\": " << json_number(h.mass) << ",\n"
+        << "  \"heap mass at rest [kg/m]\": " << json_number(h.mass_at_rest) << ",\n";
       return s.str();
     }
   } // namespace
@@ -81,6 +121,14 @@ namespace studies
                  "Model time between the slide's recorded frames (history rows and slide_NNNN.vtu).");
     deck.declare("moved threshold", "1", Double(1e-9, max_double), "mean diameters",
                  "A disc that moved more than this by the end of the slide is of the sliding mass.");
+    deck.declare("angle of repose", "false", dealii::Patterns::Bool(), "",
+                 "Run the heap test of the particle material: a square column of discs against a wall, "
+                 "its gate lifted, the heap's face angle at rest (heap.vtu, heap_surface.csv).");
+    deck.declare("heap width", "30", Double(4, 1000), "mean diameters",
+                 "Width (and height) of the heap test's column.");
+    deck.declare("heap lift time", "0", Double(0, max_double), "s",
+                 "The heap test's gate rises by the column's height over this time, the discs flowing out "
+                 "under it (0: lifted at once, a collapse).");
     deck.declare("bishop friction angle", "0", Double(0, 89), "deg",
                  "Friction angle phi' of the soil as a continuum (from biaxial tests of the same discs) for "
                  "Bishop's method on the same slope; 0 with a cohesion of 0: no Bishop.");
@@ -140,12 +188,26 @@ namespace studies
     slide_settings.interval        = deck.get_double("frame interval");
     slide_settings.moved_threshold = deck.get_double("moved threshold") * diameter;
     const bool run_slide           = slide_settings.strength_factor > 0;
-    if (!run_reduction && !run_slide)
-      deck.fail("sliding factor", "above 0 where 'strength reduction' is false (else nothing is run)");
-    const double      bishop_phi = deck.get_double("bishop friction angle");
-    const double      bishop_c   = deck.get_double("bishop cohesion");
-    const std::string out        = deck.get("output directory");
-    const bool        plots      = deck.get_bool("plots");
+    const bool run_heap            = deck.get_bool("angle of repose");
+    if (!run_reduction && !run_slide && !run_heap)
+      deck.fail("sliding factor", "above 0 where 'strength reduction' and 'angle of repose' are false (else "
+                                  "nothing is run)");
+    slope::HeapSettings heap_settings;
+    heap_settings.radii                = build.radii;
+    heap_settings.porosity             = build.porosity;
+    heap_settings.overlap_limit        = build.overlap_limit;
+    heap_settings.relaxation_tolerance = build.relaxation_tolerance;
+    heap_settings.relaxation_steps     = build.relaxation_steps;
+    heap_settings.column_width         = deck.get_double("heap width") * diameter;
+    heap_settings.gravity              = build.gravity;
+    heap_settings.lift_time            = deck.get_double("heap lift time");
+    heap_settings.equilibrium_ratio    = build.equilibrium_ratio;
+    heap_settings.max_settle_steps     = build.max_settle_steps;
+    heap_settings.seed                 = build.seed;
+    const double      bishop_phi       = deck.get_double("bishop friction angle");
+    const double      bishop_c         = deck.get_double("bishop cohesion");
+    const std::string out              = deck.get("output directory");
+    const bool        plots            = deck.get_bool("plots");
     if (out.empty())
       deck.fail("output directory", "a folder name");
     if (profile.top() - profile.base() < 4 * spec.radii.maximum)
@@ -165,6 +227,51 @@ namespace studies
       std::cerr << "demfem: " << message << "\n";
       return 2;
     };
+    // The heap test of the same discs, in a model of its own.
+    std::optional<slope::Heap> heap;
+    if (run_heap)
+      {
+        dem::Simulation<2> heap_sim(settings);
+        heap_sim.materials = materials;
+        try
+          {
+            heap = slope::angle_of_repose(heap_sim, spec.particle_material, spec.wall_material,
+                                          heap_settings);
+          }
+        catch (const dem::DivergenceError &e)
+          {
+            return diverged("heap test", e.what());
+          }
+        catch (const std::runtime_error &e)
+          {
+            throw DeckError("bad deck " + deck.file() + ", section 'slope sliding': " + e.what() +
+                            " ('heap width')");
+          }
+        dem::io::write_particle_vtu(out + "/heap.vtu", heap_sim.particles);
+        std::ostringstream rows;
+        rows.precision(10);
+        rows << "# demfem slope sliding: the heap's surface at rest (highest disc tops), the angle of repose "
+             << heap->angle << " deg\nx [m],y [m]\n";
+        for (const auto &p : heap->surface)
+          rows << p[0] << "," << p[1] << "\n";
+        dem::io::write_file_atomically(out + "/heap_surface.csv", rows.str());
+        std::cout << "slope sliding: heap test: angle of repose " << heap->angle << " +- "
+                  << heap->angle_error << " deg (" << heap->n_particles << " discs, " << heap->n_fitted
+                  << " tops fitted, " << heap->steps << " steps; " << seconds_since(start) << " s)\n"
+                  << std::flush;
+        if (!run_reduction && !run_slide)
+          {
+            std::ostringstream json;
+            json << "{\n  \"study\": \"slope sliding\",\n  \"status\": \"done\",\n  \"model\": \"dem\",\n"
+                 << heap_json(*heap) << "  \"wall clock [s]\": " << json_number(seconds_since(start))
+                 << "\n}\n";
+            dem::io::write_file_atomically(out + "/summary.json", json.str());
+            if (plots)
+              run_plot_script("plot_slope_sliding.py", {out});
+            return 0;
+          }
+      }
+
     slope::BuiltSlope built;
     try
       {
@@ -225,6 +332,7 @@ namespace studies
     const auto        reduction_start = std::chrono::steady_clock::now();
     const std::string checkpoint = (std::filesystem::path(out) / ".strength_reduction.checkpoint").string();
     slope::DemStrengthReductionResult result;
+    slope::SlipSurface                slip;
     if (run_reduction)
       {
         try
@@ -241,9 +349,14 @@ namespace studies
                   else if (t.factor < lowest_failure)
                     {
                       lowest_failure = first_failed = t.factor;
+                      // The failure surface where the shear strain localises.
+                      const auto strain = slope::shear_strain(reference, sim.particles.position,
+                                                              3 * spec.radii.maximum);
+                      slip = slope::locate_slip_surface(profile, reference, strain, 4 * spec.radii.maximum,
+                                                        0.5, diameter);
                       dem::io::write_particle_vtu(out + "/failure.vtu", sim.particles, reference);
                       dem::io::write_file_atomically(out + "/failure_particles.csv",
-                                                     particle_rows(sim.particles, reference));
+                                                     particle_rows(sim.particles, reference, strain));
                     }
                   // Time left: the bisections still to go, at the mean trial's time.
                   std::ostringstream left;
@@ -271,6 +384,14 @@ namespace studies
             throw;
           }
         dem::io::write_file_atomically(out + "/history.csv", history.str());
+        std::ostringstream rows;
+        rows.precision(10);
+        rows << "# demfem slope sliding: the slip surface at F = " << first_failed
+             << ", the disc of largest shear strain per stretch where it passes " << slip.threshold
+             << "\nx [m],y [m]\n";
+        for (const auto &p : slip.points)
+          rows << p[0] << "," << p[1] << "\n";
+        dem::io::write_file_atomically(out + "/slip_surface.csv", rows.str());
       }
 
     // The sliding process from the built slope.
@@ -385,7 +506,12 @@ namespace studies
       json << "  \"factor of safety\": " << json_number(result.factor_of_safety) << ",\n"
            << "  \"largest stable factor\": " << json_number(result.stable_factor) << ",\n"
            << "  \"smallest unstable factor\": " << json_number(result.failed_factor) << ",\n"
-           << "  \"trials\": " << result.trials.size() << ",\n";
+           << "  \"trials\": " << result.trials.size() << ",\n"
+           << "  \"slip surface points\": " << slip.points.size() << ",\n"
+           << "  \"slip surface depth [m]\": " << json_number(slip.depth) << ",\n"
+           << "  \"slip surface ends [m]\": [[" << json_number(slip.left_end[0]) << ", "
+           << json_number(slip.left_end[1]) << "], [" << json_number(slip.right_end[0]) << ", "
+           << json_number(slip.right_end[1]) << "]],\n";
     if (run_slide)
       json << "  \"sliding factor\": " << json_number(slide_settings.strength_factor) << ",\n"
            << "  \"sliding time [s]\": " << json_number(slide_settings.duration) << ",\n"
@@ -406,9 +532,12 @@ namespace studies
            << "  \"bishop circle centre [m]\": [" << json_number(bishop->circle.x) << ", "
            << json_number(bishop->circle.y) << "],\n"
            << "  \"bishop circle radius [m]\": " << json_number(bishop->circle.radius) << ",\n"
+           << "  \"bishop circle depth [m]\": " << json_number(circle_depth(profile, bishop->circle)) << ",\n"
            << "  \"bishop circle ends [m]\": [[" << json_number(bishop->result.left_end[0]) << ", "
            << json_number(bishop->result.left_end[1]) << "], [" << json_number(bishop->result.right_end[0])
            << ", " << json_number(bishop->result.right_end[1]) << "]],\n";
+    if (heap)
+      json << heap_json(*heap);
     if (!bishop_note.empty())
       json << "  \"bishop\": " << std::quoted(bishop_note) << ",\n";
     json << "  \"slope\": \"slope.vtu\",\n  \"failure\": \"failure.vtu\",\n  \"history\": \"history.csv\",\n"

@@ -107,3 +107,31 @@ TEST(DemSlope, StrengthReductionCleansUpWhenATrialThrows)
   EXPECT_DOUBLE_EQ(t.sim.materials[0].friction, 0.5);
   EXPECT_DOUBLE_EQ(t.sim.materials[0].contact.get("rolling friction"), 0.2);
 }
+
+// The heap test: a column of discs collapses into a heap whose face stands at
+// an angle that friction and rolling resistance hold up: less of both, a
+// flatter heap; no disc is lost.
+TEST(DemSlope, HeapTestAngleOfRepose)
+{
+  auto heap_of = [](const double friction, const double rolling) {
+    SmallSlope t;
+    t.sim.materials[0].friction = friction;
+    t.sim.materials[0].contact.set("rolling friction", rolling);
+    HeapSettings h;
+    h.radii         = t.settings.radii;
+    h.column_width  = 0.1;
+    const Heap heap = angle_of_repose(t.sim, 0, 0, h);
+    std::cout << "friction " << friction << ", rolling friction " << rolling << ": angle of repose "
+              << heap.angle << " deg (" << heap.n_fitted << " tops, scatter " << heap.scatter << " m, height "
+              << heap.height << " m; " << heap.n_particles << " discs, " << heap.steps << " steps)\n";
+    EXPECT_NEAR(heap.mass_at_rest, heap.mass, 1e-12 * heap.mass);
+    EXPECT_GE(heap.n_fitted, 3u);
+    return heap;
+  };
+  const Heap frictional = heap_of(0.5, 0.2);
+  EXPECT_GT(frictional.angle, 15);
+  EXPECT_LT(frictional.angle, 45);
+  EXPECT_LT(frictional.scatter, 4 * 3e-3);
+  const Heap smoother = heap_of(0.15, 0.02);
+  EXPECT_LT(smoother.angle, frictional.angle - 5);
+}

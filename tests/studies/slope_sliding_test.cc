@@ -16,11 +16,9 @@ namespace
   using namespace study_test;
   const fs::path deck = fs::path(DEMFEM_SOURCE_DIR) / "studies/slope_sliding_2d/slope_sliding_2d.prm";
   // Discs of twice the example's size: H / d = 20.
-  const std::map<std::string, std::string> coarse{{"minimum radius", "0.2"},
-                                                  {"maximum radius", "0.3"},
-                                                  {"factor tolerance", "0.1"},
-                                                  {"sliding factor", "0"},
-                                                  {"plots", "false"}};
+  const std::map<std::string, std::string> coarse{{"minimum radius", "0.2"},    {"maximum radius", "0.3"},
+                                                  {"factor tolerance", "0.1"},  {"sliding factor", "0"},
+                                                  {"angle of repose", "false"}, {"plots", "false"}};
 
   std::string error_with(const std::string &name, std::map<std::string, std::string> replace)
   {
@@ -71,6 +69,22 @@ TEST(SlopeSliding, StrengthReductionOfACoarseSlope)
           EXPECT_LE(r.at("unbalanced ratio [-]"), 1e-4);
         }
     }
+  // The slip surface where the shear strain of the first failure localises:
+  // under the ground surface, at most as deep as the slope is high, ending
+  // on the slope's side of the toe and the crest's far end.
+  const auto slip = all_rows(out / "slip_surface.csv");
+  EXPECT_GE(slip.size(), 5u);
+  EXPECT_EQ(slip.size(), static_cast<std::size_t>(single_value(s, "slip surface points")));
+  for (const auto &p : slip)
+    {
+      EXPECT_LT(p.at("y [m]"), 10);
+      EXPECT_GT(p.at("y [m]"), -3);
+    }
+  EXPECT_GT(single_value(s, "slip surface depth [m]"), 0);
+  EXPECT_LT(single_value(s, "slip surface depth [m]"), 10);
+  EXPECT_TRUE(all_rows(out / "failure_particles.csv").front().count("shear strain [-]"));
+  // Bishop's circles are at least the surface layer (two mean diameters, 1 m) deep.
+  EXPECT_GT(single_value(s, "bishop circle depth [m]"), 0.99);
   for (const char *f : {"slope.vtu", "failure.vtu", "slope_particles.csv", "failure_particles.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_FALSE(fs::exists(out / ".strength_reduction.checkpoint"));
@@ -143,4 +157,44 @@ TEST(SlopeSliding, SlideAfterADropOfStrength)
   std::cout << single_value(s, "sliding discs") << " discs slid, run-out "
             << single_value(s, "run-out beyond the toe [m]") << " m, energy residual "
             << single_value(s, "slide energy residual [J/m]") / gravity << " of the work of gravity\n";
+}
+
+// The heap test of the coarse deck's discs, and a slope of the same discs 5
+// degrees flatter than their angle of repose: it stands at F = 1, and the
+// friction angle it mobilises at its factor of safety (infinite slope:
+// tan(phi) = F tan(beta)) is no less than the heap's angle. Nothing is lost
+// in the heap.
+TEST(SlopeSliding, HeapAngleOfReposeAndASlopeFlatterThanIt)
+{
+  auto replace                  = coarse;
+  replace["strength reduction"] = "false";
+  replace["angle of repose"]    = "true";
+  const fs::path    heap_out    = run_deck_in(deck, "slope_heap", replace);
+  const std::string h           = read(heap_out / "summary.json");
+  EXPECT_EQ(h.find("\"factor of safety\""), std::string::npos);
+  const double repose = single_value(h, "angle of repose [deg]");
+  EXPECT_GT(repose, 20);
+  EXPECT_LT(repose, 45);
+  EXPECT_LT(single_value(h, "angle of repose standard error [deg]"), 2);
+  EXPECT_EQ(single_value(h, "heap mass at rest [kg/m]"), single_value(h, "heap mass [kg/m]"));
+  EXPECT_GE(all_rows(heap_out / "heap_surface.csv").size(), 10u);
+  EXPECT_TRUE(fs::exists(heap_out / "heap.vtu"));
+
+  replace                     = coarse;
+  const double flatter        = repose - 5;
+  replace["slope angle"]      = std::to_string(flatter);
+  replace["factor tolerance"] = "0.25";
+  const fs::path    slope_out = run_deck_in(deck, "slope_flatter", replace);
+  const std::string s         = read(slope_out / "summary.json");
+  const auto        rows      = all_rows(slope_out / "history.csv");
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows.front().at("factor [-]"), 1);
+  EXPECT_EQ(rows.front().at("stable [-]"), 1);
+  const double mobilised = std::atan(single_value(s, "largest stable factor") *
+                                     std::tan(flatter * M_PI / 180)) *
+                           180 / M_PI;
+  EXPECT_GE(mobilised, repose);
+  std::cout << "angle of repose " << repose << " deg; the slope at " << flatter
+            << " deg stands at F = " << single_value(s, "largest stable factor") << ", mobilising "
+            << mobilised << " deg\n";
 }
