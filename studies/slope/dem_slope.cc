@@ -340,13 +340,18 @@ namespace studies::slope
   }
 
   SlideResult slide(dem::Simulation<2> &sim, const SlopeProfile &profile, const std::uint16_t soil,
-                    const SlideSettings &s, const std::function<void(const SlideFrame &)> &frame)
+                    const SlideSettings &s, const std::function<void(const SlideFrame &)> &frame,
+                    const SlideResume *resume)
   {
     if (!(s.strength_factor > 0) || !(s.duration > 0) || !(s.interval > 0) || !(s.moved_threshold > 0))
       throw std::invalid_argument("slide: needs a strength factor, a duration, an interval and a moved "
                                   "threshold above 0");
-    const dem::Material original = sim.materials.at(soil);
-    const auto          settings = sim.settings();
+    if (resume && resume->frames.empty())
+      throw std::invalid_argument("slide: a resumed slide needs the frames recorded before");
+    const dem::Material original = resume ? resume->original : sim.materials.at(soil);
+    auto                settings = sim.settings();
+    if (resume)
+      settings.local_damping = resume->local_damping;
     struct Restore
     {
       dem::Simulation<2>               &sim;
@@ -360,17 +365,20 @@ namespace studies::slope
         sim.set_settings(settings);
       }
     } restore{sim, soil, original, settings};
-    dem::Material &m = sim.materials.at(soil);
-    m.friction       = original.friction / s.strength_factor;
-    if (original.contact.has("rolling friction"))
-      m.contact.set("rolling friction", original.contact.get("rolling friction") / s.strength_factor);
-    sim.update_materials();
-    auto dynamic          = settings;
-    dynamic.local_damping = s.local_damping;
-    sim.set_settings(dynamic);
+    if (!resume)
+      {
+        dem::Material &m = sim.materials.at(soil);
+        m.friction       = original.friction / s.strength_factor;
+        if (original.contact.has("rolling friction"))
+          m.contact.set("rolling friction", original.contact.get("rolling friction") / s.strength_factor);
+        sim.update_materials();
+        auto dynamic          = settings;
+        dynamic.local_damping = s.local_damping;
+        sim.set_settings(dynamic);
+      }
 
     SlideResult  r;
-    const double t0     = sim.time();
+    const double t0     = resume ? resume->trigger_time : sim.time();
     auto         record = [&] {
       SlideFrame f;
       f.time      = sim.time() - t0;
@@ -383,10 +391,13 @@ namespace studies::slope
         frame(f);
       r.frames.push_back(std::move(f));
     };
-    record();
+    if (resume)
+      r.frames = resume->frames;
+    else
+      record();
     // Frames at k * interval and at the end; each at the step nearest to it.
     const auto n_frames = static_cast<std::size_t>(std::ceil(s.duration / s.interval - 1e-9));
-    for (std::size_t k = 1; k <= n_frames; ++k)
+    for (std::size_t k = r.frames.size(); k <= n_frames; ++k)
       {
         const double next = std::min(s.duration, k * s.interval);
         while (sim.time() - t0 < next - 0.5 * sim.time_step())

@@ -218,13 +218,28 @@ namespace studies::slope
            residual = 0;
   };
 
+  /// Where a slide resumes: the model restored from a checkpoint taken just
+  /// after a frame was recorded, the frames up to it, the trigger's model
+  /// time, and what the soil and the local damping were before the trigger.
+  struct SlideResume
+  {
+    double                  trigger_time = 0;
+    std::vector<SlideFrame> frames;
+    dem::Material           original;
+    double                  local_damping = 0;
+  };
+
   /**
    * The sliding process of the slope in `sim` (built, at rest, with the
    * energy account on): the trigger, then `duration` of model time at the
    * set local damping, a frame recorded every `interval` (and told to
    * `frame`, if given). The sliding mass is found at the end. `sim` is left
-   * at the end of the slide, its material and damping as they were.
+   * at the end of the slide, its material and damping as they were. With
+   * `resume`, `sim` is a checkpoint of a slide of the same settings taken
+   * just after its last frame in `resume->frames`: the slide goes on from
+   * there (no second trigger) and ends as the uninterrupted one, bit for bit.
    */
   SlideResult slide(dem::Simulation<2> &sim, const SlopeProfile &profile, std::uint16_t soil,
-                    const SlideSettings &settings, const std::function<void(const SlideFrame &)> &frame = {});
+                    const SlideSettings &settings, const std::function<void(const SlideFrame &)> &frame = {},
+                    const SlideResume *resume = nullptr);
 } // namespace studies::slope

@@ -3,6 +3,7 @@
 #include <studies/common/json.h>
 #include <studies/common/model_sections.h>
 #include <studies/common/plot_script.h>
+#include <studies/common/study_state.h>
 #include <studies/far_field/far_field_common.h>
 #include <studies/slope/dem_slope.h>
 #include <studies/slope/limit_equilibrium.h>
@@ -14,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -59,6 +61,132 @@ namespace studies
             depth = std::max(depth, profile.surface_at(x) - (c.y - std::sqrt(d2)));
         }
       return depth;
+    }
+
+    /// What a restart of the slide needs: the checkpoint of the model, the
+    /// results of the stages before the slide (for the summary), the discs'
+    /// positions in the built slope, the slide's frames and ParaView series
+    /// so far.
+    struct SlideRestart
+    {
+      std::string                                              model;
+      slope::BuiltSlope                                        built;
+      std::vector<dem::Vector<2>>                              reference;
+      std::optional<slope::Heap>                               heap;
+      double                                                   factor = 0, stable = 0, failed = 0;
+      std::size_t                                              trials = 0;
+      slope::SlipSurface                                       slip;
+      std::vector<std::pair<double, std::vector<std::string>>> series;
+      slope::SlideResume                                       resume;
+    };
+
+    std::vector<double> flat(const std::vector<dem::Vector<2>> &v)
+    {
+      std::vector<double> f;
+      for (const auto &x : v)
+        f.insert(f.end(), {x[0], x[1]});
+      return f;
+    }
+    std::vector<dem::Vector<2>> vectors(const std::vector<double> &f)
+    {
+      std::vector<dem::Vector<2>> v;
+      for (std::size_t k = 0; k + 1 < f.size(); k += 2)
+        v.emplace_back(f[k], f[k + 1]);
+      return v;
+    }
+    std::vector<double> energies(const dem::EnergyAccount &e)
+    {
+      return {e.kinetic,   e.strain,    e.slip,        e.dashpot,       e.damping,
+              e.body_work, e.wall_work, e.bond_strain, e.bond_breakage, e.external_work};
+    }
+
+    std::string write_state(const SlideRestart &r)
+    {
+      StateOut o;
+      o << std::string("slope-sliding-restart-1") << r.model;
+      const auto &b = r.built;
+      o << b.n_distributed << b.n_cut << b.n_particles << b.mass_distributed << b.mass_cut << b.mass
+        << b.relaxation_steps << b.deposit_steps << b.cut_steps << b.deposit_ratio << b.ratio << b.porosity;
+      o << flat(r.reference);
+      o << (r.heap ? 1 : 0);
+      if (r.heap)
+        {
+          const auto &h = *r.heap;
+          o << h.angle << h.height << h.scatter << h.angle_error << h.line_from[0] << h.line_from[1]
+            << h.line_to[0] << h.line_to[1] << h.n_fitted << h.n_particles << h.mass << h.mass_at_rest
+            << h.steps;
+        }
+      o << r.factor << r.stable << r.failed << r.trials;
+      o << r.slip.points.size() << r.slip.threshold << r.slip.depth << r.slip.left_end[0]
+        << r.slip.left_end[1] << r.slip.right_end[0] << r.slip.right_end[1];
+      o << r.series.size();
+      for (const auto &[time, names] : r.series)
+        o << time << names.front();
+      const auto &m = r.resume;
+      o << m.trigger_time << m.local_damping << m.frames.size();
+      for (const auto &f : m.frames)
+        o << f.time << f.kinetic << f.largest_speed << energies(f.energy) << flat(f.positions);
+      return o.str();
+    }
+
+    SlideRestart read_state(const std::string &file, const dem::Material &original)
+    {
+      std::ifstream in(file);
+      StateIn i(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), file);
+      std::string tag;
+      i >> tag;
+      if (tag != "slope-sliding-restart-1")
+        i.fail("the tag slope-sliding-restart-1");
+      SlideRestart r;
+      i >> r.model;
+      auto &b = r.built;
+      i >> b.n_distributed >> b.n_cut >> b.n_particles >> b.mass_distributed >> b.mass_cut >> b.mass >>
+          b.relaxation_steps >> b.deposit_steps >> b.cut_steps >> b.deposit_ratio >> b.ratio >> b.porosity;
+      std::vector<double> f;
+      i >> f;
+      r.reference  = vectors(f);
+      int has_heap = 0;
+      i >> has_heap;
+      if (has_heap)
+        {
+          slope::Heap h;
+          i >> h.angle >> h.height >> h.scatter >> h.angle_error >> h.line_from[0] >> h.line_from[1] >>
+              h.line_to[0] >> h.line_to[1] >> h.n_fitted >> h.n_particles >> h.mass >> h.mass_at_rest >>
+              h.steps;
+          r.heap = h;
+        }
+      i >> r.factor >> r.stable >> r.failed >> r.trials;
+      std::size_t n_points = 0;
+      i >> n_points >> r.slip.threshold >> r.slip.depth >> r.slip.left_end[0] >> r.slip.left_end[1] >>
+          r.slip.right_end[0] >> r.slip.right_end[1];
+      r.slip.points.resize(n_points); // their coordinates are in slip_surface.csv
+      std::size_t n_series = 0;
+      i >> n_series;
+      for (std::size_t k = 0; k < n_series; ++k)
+        {
+          double      time = 0;
+          std::string name;
+          i >> time >> name;
+          r.series.push_back({time, {name}});
+        }
+      auto       &m        = r.resume;
+      std::size_t n_frames = 0;
+      m.original           = original;
+      i >> m.trigger_time >> m.local_damping >> n_frames;
+      for (std::size_t k = 0; k < n_frames; ++k)
+        {
+          slope::SlideFrame   frame;
+          std::vector<double> e;
+          i >> frame.time >> frame.kinetic >> frame.largest_speed >> e >> f;
+          if (e.size() != 10)
+            i.fail("ten energies");
+          frame.energy    = {e[0], e[1], e[2], e[3], e[4], e[5], e[6], e[7], e[8], e[9]};
+          frame.positions = vectors(f);
+          m.frames.push_back(std::move(frame));
+        }
+      if (m.frames.empty())
+        i.fail("a frame of the slide");
+      return r;
     }
 
     /// The heap test's lines of summary.json.
@@ -133,6 +261,12 @@ namespace studies
                  "Friction angle phi' of the soil as a continuum (from biaxial tests of the same discs) for "
                  "Bishop's method on the same slope; 0 with a cohesion of 0: no Bishop.");
     deck.declare("bishop cohesion", "0", Double(0, max_double), "Pa", "Cohesion c' for Bishop's method.");
+    deck.declare("checkpoint interval", "0", Integer(0), "frames",
+                 "Frames of the slide between checkpoints (0: none): restart.state in the output directory "
+                 "and the model checkpoint it names, written atomically, removed when the run ends.");
+    deck.declare("restart", "false", dealii::Patterns::Bool(), "",
+                 "Continue a slide that stopped from the last checkpoint restart.state names, bit for bit; "
+                 "without a restart.state the run starts afresh.");
     deck.declare("output directory", "results/slope_sliding", Anything(), "",
                  "Folder for history.csv, summary.json, the discs (.vtu, .csv) and plots/.");
     deck.declare("plots", "true", dealii::Patterns::Bool(), "",
@@ -206,6 +340,8 @@ namespace studies
     heap_settings.seed                 = build.seed;
     const double      bishop_phi       = deck.get_double("bishop friction angle");
     const double      bishop_c         = deck.get_double("bishop cohesion");
+    const auto        checkpoint_every = static_cast<std::size_t>(deck.get_integer("checkpoint interval"));
+    const bool        restart          = deck.get_bool("restart");
     const std::string out              = deck.get("output directory");
     const bool        plots            = deck.get_bool("plots");
     if (out.empty())
@@ -227,9 +363,31 @@ namespace studies
       std::cerr << "demfem: " << message << "\n";
       return 2;
     };
+    // A restart: the slide goes on from the checkpoint restart.state names;
+    // the stages before it are in the state and on disc.
+    const std::string           state_file = out + "/restart.state";
+    std::optional<SlideRestart> restarted;
+    if (restart && std::filesystem::exists(state_file))
+      {
+        try
+          {
+            restarted = read_state(state_file, materials.at(spec.particle_material));
+            sim.restore_checkpoint(out + "/" + restarted->model);
+          }
+        catch (const std::runtime_error &e)
+          {
+            throw DeckError("bad deck " + deck.file() +
+                            ", section 'slope sliding', key 'restart': " + e.what());
+          }
+        std::cout << "slope sliding: restart: the slide goes on from t = "
+                  << restarted->resume.frames.back().time << " s (" << restarted->model << ")\n"
+                  << std::flush;
+      }
     // The heap test of the same discs, in a model of its own.
     std::optional<slope::Heap> heap;
-    if (run_heap)
+    if (restarted)
+      heap = restarted->heap;
+    else if (run_heap)
       {
         dem::Simulation<2> heap_sim(settings);
         heap_sim.materials = materials;
@@ -272,30 +430,39 @@ namespace studies
           }
       }
 
-    slope::BuiltSlope built;
-    try
+    slope::BuiltSlope           built;
+    std::vector<dem::Vector<2>> reference;
+    const double                height = profile.top() - profile.bottom();
+    if (restarted)
       {
-        built = slope::build_dem_slope(sim, profile, spec.particle_material, spec.wall_material, build);
+        built     = restarted->built;
+        reference = restarted->reference;
       }
-    catch (const dem::DivergenceError &e)
+    else
       {
-        return diverged("building", e.what());
+        try
+          {
+            built = slope::build_dem_slope(sim, profile, spec.particle_material, spec.wall_material, build);
+          }
+        catch (const dem::DivergenceError &e)
+          {
+            return diverged("building", e.what());
+          }
+        catch (const std::runtime_error &e)
+          {
+            throw DeckError("bad deck " + deck.file() + ", section 'slope sliding': " + e.what());
+          }
+        std::cout << "slope sliding: " << built.n_particles << " discs in the slope (" << built.n_cut
+                  << " cut of " << built.n_distributed << "), porosity " << built.porosity
+                  << ", H / mean diameter " << height / diameter << "; settled in " << built.deposit_steps
+                  << " + " << built.cut_steps << " steps (" << seconds_since(start) << " s)\n"
+                  << std::flush;
+        reference = sim.particles.position;
+        dem::io::write_particle_vtu(out + "/slope.vtu", sim.particles);
+        // The built slope, from which the slide starts.
+        sim.save_checkpoint(out + "/slope.checkpoint");
+        dem::io::write_file_atomically(out + "/slope_particles.csv", particle_rows(sim.particles, reference));
       }
-    catch (const std::runtime_error &e)
-      {
-        throw DeckError("bad deck " + deck.file() + ", section 'slope sliding': " + e.what());
-      }
-    const double height = profile.top() - profile.bottom();
-    std::cout << "slope sliding: " << built.n_particles << " discs in the slope (" << built.n_cut
-              << " cut of " << built.n_distributed << "), porosity " << built.porosity
-              << ", H / mean diameter " << height / diameter << "; settled in " << built.deposit_steps
-              << " + " << built.cut_steps << " steps (" << seconds_since(start) << " s)\n"
-              << std::flush;
-    std::vector<dem::Vector<2>> reference = sim.particles.position;
-    dem::io::write_particle_vtu(out + "/slope.vtu", sim.particles);
-    // The built slope, from which the slide starts.
-    sim.save_checkpoint(out + "/slope.checkpoint");
-    dem::io::write_file_atomically(out + "/slope_particles.csv", particle_rows(sim.particles, reference));
 
     // Bishop's method on the same slope with the continuum strength given,
     // at the DEM slope's bulk unit weight (before the long part of the run).
@@ -333,7 +500,15 @@ namespace studies
     const std::string checkpoint = (std::filesystem::path(out) / ".strength_reduction.checkpoint").string();
     slope::DemStrengthReductionResult result;
     slope::SlipSurface                slip;
-    if (run_reduction)
+    if (restarted)
+      {
+        result.factor_of_safety = restarted->factor;
+        result.stable_factor    = restarted->stable;
+        result.failed_factor    = restarted->failed;
+        result.trials.resize(restarted->trials);
+        slip = restarted->slip;
+      }
+    else if (run_reduction)
       {
         try
           {
@@ -398,25 +573,66 @@ namespace studies
     slope::SlideResult slid;
     if (run_slide)
       {
-        sim.restore_checkpoint(out + "/slope.checkpoint");
+        if (!restarted)
+          sim.restore_checkpoint(out + "/slope.checkpoint");
         const auto slide_start = std::chrono::steady_clock::now();
-        std::vector<std::pair<double, std::vector<std::string>>> series;
+        // The state a checkpoint writes beside the model.
+        SlideRestart state;
+        if (restarted)
+          state = *restarted;
+        else
+          {
+            state.built                = built;
+            state.reference            = reference;
+            state.heap                 = heap;
+            state.factor               = result.factor_of_safety;
+            state.stable               = result.stable_factor;
+            state.failed               = result.failed_factor;
+            state.trials               = result.trials.size();
+            state.slip                 = slip;
+            state.resume.trigger_time  = sim.time();
+            state.resume.local_damping = settings.local_damping;
+          }
+        auto &series         = state.series;
+        auto &frames         = state.resume.frames;
+        auto  write_snapshot = [&](const double time) {
+          const std::string model = "restart_" + std::to_string(sim.n_steps()) + ".model";
+          const std::string last  = state.model;
+          sim.save_checkpoint(out + "/" + model);
+          state.model = model;
+          dem::io::write_file_atomically(state_file, write_state(state));
+          if (!last.empty() && last != model)
+            std::filesystem::remove(out + "/" + last);
+          std::cout << "slope sliding: checkpoint at t = " << time << " s (" << model << ")\n" << std::flush;
+        };
+        const std::size_t frames_before = frames.size();
+        const auto        n_frames      = static_cast<std::size_t>(
+            std::ceil(slide_settings.duration / slide_settings.interval - 1e-9));
         try
           {
-            slid = slope::slide(sim, profile, spec.particle_material, slide_settings,
-                                [&](const slope::SlideFrame &f) {
-                                  const std::string name = "slide_" + std::to_string(series.size()) + ".vtu";
-                                  dem::io::write_particle_vtu(out + "/" + name, sim.particles, reference);
-                                  series.push_back({f.time, {name}});
-                                  const double done = f.time / slide_settings.duration;
-                                  std::cout << "slope sliding: slide t = " << f.time << " s, kinetic energy "
-                                            << f.kinetic << " J/m, fastest disc " << f.largest_speed
-                                            << " m/s (" << seconds_since(start) << " s";
-                                  if (done > 0 && done < 1)
-                                    std::cout << "; about " << seconds_since(slide_start) * (1 - done) / done
-                                              << " s left";
-                                  std::cout << ")\n" << std::flush;
-                                });
+            slid = slope::slide(
+                sim, profile, spec.particle_material, slide_settings,
+                [&](const slope::SlideFrame &f) {
+                  const std::string name = "slide_" + std::to_string(series.size()) + ".vtu";
+                  dem::io::write_particle_vtu(out + "/" + name, sim.particles, reference);
+                  series.push_back({f.time, {name}});
+                  frames.push_back(f);
+                  const std::size_t k = frames.size() - 1;
+                  if (checkpoint_every > 0 && k > 0 && k < n_frames && k % checkpoint_every == 0)
+                    write_snapshot(f.time);
+                  const double done = f.time / slide_settings.duration;
+                  std::cout << "slope sliding: slide t = " << f.time << " s, kinetic energy " << f.kinetic
+                            << " J/m, fastest disc " << f.largest_speed << " m/s (" << seconds_since(start)
+                            << " s";
+                  const double since = frames_before == 0
+                                           ? 0
+                                           : frames[frames_before - 1].time / slide_settings.duration;
+                  if (done > since && done < 1)
+                    std::cout << "; about " << seconds_since(slide_start) * (1 - done) / (done - since)
+                              << " s left";
+                  std::cout << ")\n" << std::flush;
+                },
+                restarted ? &restarted->resume : nullptr);
           }
         catch (const dem::DivergenceError &e)
           {
@@ -540,9 +756,21 @@ namespace studies
       json << heap_json(*heap);
     if (!bishop_note.empty())
       json << "  \"bishop\": " << std::quoted(bishop_note) << ",\n";
-    json << "  \"slope\": \"slope.vtu\",\n  \"failure\": \"failure.vtu\",\n  \"history\": \"history.csv\",\n"
+    json << "  \"restarted from a checkpoint\": " << (restarted ? "true" : "false") << ",\n"
+         << "  \"slope\": \"slope.vtu\",\n  \"failure\": \"failure.vtu\",\n  \"history\": \"history.csv\",\n"
          << "  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
     dem::io::write_file_atomically(out + "/summary.json", json.str());
+    // The run is done: its checkpoints go.
+    {
+      std::error_code ignored;
+      for (const auto &e : std::filesystem::directory_iterator(out, ignored))
+        {
+          const std::string name = e.path().filename().string();
+          if (name.rfind("restart_", 0) == 0 && e.path().extension() == ".model")
+            std::filesystem::remove(e.path(), ignored);
+        }
+      std::filesystem::remove(state_file, ignored);
+    }
     if (run_reduction)
       std::cout << "slope sliding: factor of safety " << result.factor_of_safety << " (stable at "
                 << result.stable_factor << ", not at " << result.failed_factor << ")";

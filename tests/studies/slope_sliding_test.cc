@@ -198,3 +198,39 @@ TEST(SlopeSliding, HeapAngleOfReposeAndASlopeFlatterThanIt)
             << " deg stands at F = " << single_value(s, "largest stable factor") << ", mobilising "
             << mobilised << " deg\n";
 }
+
+// The slide stopped at its first checkpoint and restarted ends with the same
+// files and numbers as the slide run through, bit for bit; and the slide run
+// through with one thread and with two agree to the bit too.
+TEST(SlopeSliding, SlideRestartsBitForBitAndThreadsAgree)
+{
+  auto replace                  = coarse;
+  replace["strength reduction"] = "false";
+  replace["sliding factor"]     = "3";
+  replace["sliding time"]       = "1";
+  replace["frame interval"]     = "0.1";
+  const std::vector<std::string> files{"slide_history.csv", "deposit.csv", "slide_10.vtu", "slide.pvd"};
+  const std::vector<std::string> keys{"sliding discs",
+                                      "sliding mass [kg/m]",
+                                      "run-out beyond the toe [m]",
+                                      "peak speed of the sliding mass [m/s]",
+                                      "slide energy residual [J/m]",
+                                      "mass after the slide [kg/m]"};
+  fs::path                       one, two;
+  {
+    study_test::Threads t(1);
+    one = run_deck_in(deck, "slope_slide_1", replace);
+  }
+  {
+    study_test::Threads t(2);
+    two = run_deck_in(deck, "slope_slide_2", replace);
+  }
+  expect_same_results(one, two, files, keys);
+  const fs::path restarted = run_killed_and_restarted(deck, "slope_slide_restart", replace, "3");
+  expect_same_results(one, restarted, files, keys);
+  // The checkpoints are gone at the end.
+  EXPECT_FALSE(fs::exists(restarted / "restart.state"));
+  for (const auto &e : fs::directory_iterator(restarted))
+    EXPECT_NE(e.path().extension(), ".model") << e.path();
+  EXPECT_NE(read(one / "summary.json").find("\"restarted from a checkpoint\": false"), std::string::npos);
+}
