@@ -343,15 +343,19 @@ namespace studies::slope
                     const SlideSettings &s, const std::function<void(const SlideFrame &)> &frame,
                     const SlideResume *resume)
   {
-    if (!(s.strength_factor > 0) || !(s.duration > 0) || !(s.interval > 0) || !(s.moved_threshold > 0))
-      throw std::invalid_argument("slide: needs a strength factor, a duration, an interval and a moved "
-                                  "threshold above 0");
+    if (!(s.strength_factor > 0) || !(s.gravity_factor > 0) || !(s.duration > 0) || !(s.interval > 0) ||
+        !(s.moved_threshold > 0))
+      throw std::invalid_argument("slide: needs a strength factor, a gravity factor, a duration, an interval "
+                                  "and a moved threshold above 0");
     if (resume && resume->frames.empty())
       throw std::invalid_argument("slide: a resumed slide needs the frames recorded before");
     const dem::Material original = resume ? resume->original : sim.materials.at(soil);
     auto                settings = sim.settings();
     if (resume)
-      settings.local_damping = resume->local_damping;
+      {
+        settings.local_damping = resume->local_damping;
+        settings.gravity       = resume->gravity;
+      }
     struct Restore
     {
       dem::Simulation<2>               &sim;
@@ -374,6 +378,7 @@ namespace studies::slope
         sim.update_materials();
         auto dynamic          = settings;
         dynamic.local_damping = s.local_damping;
+        dynamic.gravity       = s.gravity_factor * settings.gravity;
         sim.set_settings(dynamic);
       }
 

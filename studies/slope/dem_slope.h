@@ -176,11 +176,12 @@ namespace studies::slope
   struct SlideSettings
   {
     /// The trigger: the soil's friction and rolling friction divided by this
-    /// at the start (a drop of strength).
-    double strength_factor = 1.5;
-    double duration        = 10;  ///< of the slide [s]
-    double local_damping   = 0;   ///< during the slide (0: the dynamics, contact dashpots dissipate)
-    double interval        = 0.1; ///< between recorded frames [s]
+    /// at the start (a drop of strength; 1: none) and gravity multiplied by
+    /// this (1: none). A cut of the toe is made by the caller before.
+    double strength_factor = 1.5, gravity_factor = 1;
+    double duration      = 10;  ///< of the slide [s]
+    double local_damping = 0;   ///< during the slide (0: the dynamics, contact dashpots dissipate)
+    double interval      = 0.1; ///< between recorded frames [s]
     /// A disc that moved more than this by the end is of the sliding mass [m].
     double moved_threshold = 0;
   };
@@ -220,13 +221,15 @@ namespace studies::slope
 
   /// Where a slide resumes: the model restored from a checkpoint taken just
   /// after a frame was recorded, the frames up to it, the trigger's model
-  /// time, and what the soil and the local damping were before the trigger.
+  /// time, and what the soil, the local damping and gravity were before the
+  /// trigger.
   struct SlideResume
   {
     double                  trigger_time = 0;
     std::vector<SlideFrame> frames;
     dem::Material           original;
     double                  local_damping = 0;
+    dem::Vector<2>          gravity       = dem::Vector<2>::Zero();
   };
 
   /**
@@ -234,7 +237,7 @@ namespace studies::slope
    * energy account on): the trigger, then `duration` of model time at the
    * set local damping, a frame recorded every `interval` (and told to
    * `frame`, if given). The sliding mass is found at the end. `sim` is left
-   * at the end of the slide, its material and damping as they were. With
+   * at the end of the slide, its material, damping and gravity as they were. With
    * `resume`, `sim` is a checkpoint of a slide of the same settings taken
    * just after its last frame in `resume->frames`: the slide goes on from
    * there (no second trigger) and ends as the uninterrupted one, bit for bit.

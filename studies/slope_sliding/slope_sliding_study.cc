@@ -78,6 +78,8 @@ namespace studies
       slope::SlipSurface                                       slip;
       std::vector<std::pair<double, std::vector<std::string>>> series;
       slope::SlideResume                                       resume;
+      std::size_t                                              toe_cut      = 0; ///< discs
+      double                                                   toe_cut_mass = 0;
     };
 
     std::vector<double> flat(const std::vector<dem::Vector<2>> &v)
@@ -123,7 +125,8 @@ namespace studies
       for (const auto &[time, names] : r.series)
         o << time << names.front();
       const auto &m = r.resume;
-      o << m.trigger_time << m.local_damping << m.frames.size();
+      o << r.toe_cut << r.toe_cut_mass << m.trigger_time << m.local_damping << m.gravity[0] << m.gravity[1]
+        << m.frames.size();
       for (const auto &f : m.frames)
         o << f.time << f.kinetic << f.largest_speed << energies(f.energy) << flat(f.positions);
       return o.str();
@@ -172,7 +175,8 @@ namespace studies
       auto       &m        = r.resume;
       std::size_t n_frames = 0;
       m.original           = original;
-      i >> m.trigger_time >> m.local_damping >> n_frames;
+      i >> r.toe_cut >> r.toe_cut_mass >> m.trigger_time >> m.local_damping >> m.gravity[0] >> m.gravity[1] >>
+          n_frames;
       for (std::size_t k = 0; k < n_frames; ++k)
         {
           slope::SlideFrame   frame;
@@ -242,6 +246,14 @@ namespace studies
     deck.declare("sliding factor", "0", Double(0, 100), "-",
                  "The trigger of the sliding process: the friction and rolling friction divided by this, "
                  "then the slope in real time from the built state (0: no slide).");
+    deck.declare("gravity factor", "1", Double(1e-3, 100), "-",
+                 "The trigger may also multiply gravity by this at the start of the slide (1: not).");
+    deck.declare("toe cut width", "0", Double(0, max_double), "m",
+                 "The trigger may also dig out the toe: the discs whose centres lie in front of x = this "
+                 "(the toe at x = 0, the slope rising to +x) and above the toe cut depth are deleted at the "
+                 "start of the slide (0: no cut).");
+    deck.declare("toe cut depth", "0", Double(0, max_double), "m",
+                 "Depth of the toe cut under the toe's level (at most the foundation depth).");
     deck.declare("sliding time", "10", Double(1e-9, max_double), "s", "Model time of the slide.");
     deck.declare("sliding damping", "0", Double(0, 1), "-",
                  "Local damping during the slide (0: the dynamics; the contact dashpots dissipate).");
@@ -317,6 +329,11 @@ namespace studies
     const bool           run_reduction = deck.get_bool("strength reduction");
     slope::SlideSettings slide_settings;
     slide_settings.strength_factor = deck.get_double("sliding factor");
+    slide_settings.gravity_factor  = deck.get_double("gravity factor");
+    const double toe_cut_width     = deck.get_double("toe cut width");
+    const double toe_cut_depth     = deck.get_double("toe cut depth");
+    if (toe_cut_depth > profile.bottom() - profile.base())
+      deck.fail("toe cut depth", "at most the foundation depth");
     slide_settings.duration        = deck.get_double("sliding time");
     slide_settings.local_damping   = deck.get_double("sliding damping");
     slide_settings.interval        = deck.get_double("frame interval");
@@ -571,13 +588,12 @@ namespace studies
 
     // The sliding process from the built slope.
     slope::SlideResult slid;
+    SlideRestart       state; // what a checkpoint of the slide writes beside the model
     if (run_slide)
       {
         if (!restarted)
           sim.restore_checkpoint(out + "/slope.checkpoint");
         const auto slide_start = std::chrono::steady_clock::now();
-        // The state a checkpoint writes beside the model.
-        SlideRestart state;
         if (restarted)
           state = *restarted;
         else
@@ -592,7 +608,33 @@ namespace studies
             state.slip                 = slip;
             state.resume.trigger_time  = sim.time();
             state.resume.local_damping = settings.local_damping;
+            state.resume.gravity       = settings.gravity;
+            // The toe cut: the discs in front of x = width above the cut's
+            // depth go; the others keep their order.
+            if (toe_cut_width > 0)
+              {
+                std::vector<std::size_t>    cut;
+                std::vector<dem::Vector<2>> kept;
+                for (std::size_t i = 0; i < sim.particles.size(); ++i)
+                  {
+                    const auto &x = sim.particles.position[i];
+                    if (x[0] < toe_cut_width && x[1] > profile.bottom() - toe_cut_depth)
+                      cut.push_back(i);
+                    else
+                      kept.push_back(reference[i]);
+                  }
+                if (cut.size() == sim.particles.size())
+                  deck.fail("toe cut width", "a cut that leaves discs in the slope");
+                state.toe_cut      = cut.size();
+                state.toe_cut_mass = cut.empty() ? 0 : sim.remove_particles(cut);
+                reference          = kept;
+                state.reference    = kept;
+                std::cout << "slope sliding: toe cut: " << cut.size() << " discs (" << state.toe_cut_mass
+                          << " kg/m) deleted\n"
+                          << std::flush;
+              }
           }
+
         auto &series         = state.series;
         auto &frames         = state.resume.frames;
         auto  write_snapshot = [&](const double time) {
@@ -730,6 +772,9 @@ namespace studies
            << json_number(slip.right_end[1]) << "]],\n";
     if (run_slide)
       json << "  \"sliding factor\": " << json_number(slide_settings.strength_factor) << ",\n"
+           << "  \"sliding gravity factor\": " << json_number(slide_settings.gravity_factor) << ",\n"
+           << "  \"toe cut discs\": " << state.toe_cut << ",\n"
+           << "  \"toe cut mass [kg/m]\": " << json_number(state.toe_cut_mass) << ",\n"
            << "  \"sliding time [s]\": " << json_number(slide_settings.duration) << ",\n"
            << "  \"sliding discs\": " << slid.sliding.size() << ",\n"
            << "  \"sliding mass [kg/m]\": " << json_number(slid.sliding_mass) << ",\n"

@@ -234,3 +234,42 @@ TEST(SlopeSliding, SlideRestartsBitForBitAndThreadsAgree)
     EXPECT_NE(e.path().extension(), ".model") << e.path();
   EXPECT_NE(read(one / "summary.json").find("\"restarted from a checkpoint\": false"), std::string::npos);
 }
+
+// Other triggers. A cut of the toe (4 m into the slope, 1 m under the toe's
+// level) with a drop of strength by 2 (under the factor of safety) moves
+// more discs than the drop alone; the cut's discs are accounted for. Twice
+// the gravity does not move the cohesionless slope: with c' = 0 the factor
+// of safety does not depend on the unit weight.
+TEST(SlopeSliding, ToeCutAndGravityTriggers)
+{
+  auto replace                  = coarse;
+  replace["strength reduction"] = "false";
+  replace["sliding factor"]     = "2";
+  replace["sliding time"]       = "2";
+  replace["frame interval"]     = "0.2";
+  const std::string alone       = read(run_deck_in(deck, "slope_drop", replace) / "summary.json");
+  EXPECT_EQ(single_value(alone, "toe cut discs"), 0);
+  replace["toe cut width"]  = "4";
+  replace["toe cut depth"]  = "1";
+  const std::string cut     = read(run_deck_in(deck, "slope_toe_cut", replace) / "summary.json");
+  const double      removed = single_value(cut, "toe cut mass [kg/m]");
+  EXPECT_GT(single_value(cut, "toe cut discs"), 0);
+  EXPECT_NEAR(single_value(cut, "mass after the slide [kg/m]") + removed, single_value(cut, "mass [kg/m]"),
+              1e-9 * single_value(cut, "mass [kg/m]")); // the summary's ten digits
+  EXPECT_GT(single_value(cut, "sliding discs"), single_value(alone, "sliding discs") + 20);
+  EXPECT_LE(std::abs(single_value(cut, "slide energy residual [J/m]")),
+            0.01 * single_value(cut, "slide gravity work [J/m]"));
+  replace                       = coarse;
+  replace["strength reduction"] = "false";
+  replace["sliding factor"]     = "1";
+  replace["gravity factor"]     = "2";
+  replace["sliding time"]       = "2";
+  replace["frame interval"]     = "0.2";
+  const std::string heavier     = read(run_deck_in(deck, "slope_gravity", replace) / "summary.json");
+  EXPECT_EQ(single_value(heavier, "sliding gravity factor"), 2);
+  // A disc or two of the surface may jump when the weight doubles at once.
+  EXPECT_LE(single_value(heavier, "sliding discs"), 0.01 * single_value(heavier, "discs"));
+  std::cout << "sliding discs: drop by 2 " << single_value(alone, "sliding discs") << ", with the toe cut "
+            << single_value(cut, "sliding discs") << " (" << single_value(cut, "toe cut discs")
+            << " cut), twice the gravity " << single_value(heavier, "sliding discs") << "\n";
+}
