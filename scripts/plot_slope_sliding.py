@@ -5,7 +5,8 @@ slip surface where the strain localises, Bishop's critical circle where the deck
 continuum strength), plots/strength_reduction.png (the surface
 layer's displacement at each trial factor) and, after a slide, plots/slide.png (the
 deposit against the slope, the sliding mass's path, the energies against time) and,
-after a heap test, plots/heap.png (the heap's surface and the line fitted to its face).
+after a heap test, plots/heap.png (the heap's surface and the line fitted to its face) and,
+after a calibration, plots/calibration.png (friction angles against the contact friction).
 
 Usage: plot_slope_sliding.py RESULTS_FOLDER
 """
@@ -119,6 +120,26 @@ def heap(out, summary, plots):
     save(fig, os.path.join(plots, "heap.png"))
 
 
+def calibration(out, summary, plots):
+    t = read_csv(os.path.join(out, "calibration.csv"))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    mu = t["contact friction [-]"]
+    ax.plot(mu, t["peak friction angle [deg]"], "o-", label="peak (Mohr-Coulomb fit)")
+    ax.plot(mu, t["critical state friction angle [deg]"], "s--", label="critical state")
+    if "angle of repose [deg]" in summary:
+        ax.axhline(summary["angle of repose [deg]"], color="0.4", lw=0.8, ls=":", label="angle of repose (heap)")
+    if "calibrated contact friction" in summary and "factor of safety" in summary:
+        at_failure = summary["calibrated contact friction"] / summary["factor of safety"]
+        ax.axvline(at_failure, color="r", lw=0.8, ls="--",
+                   label="contact friction at the DEM factor of safety")
+    ax.set_xlabel("contact friction [-] (rolling friction in proportion)")
+    ax.set_ylabel("friction angle [deg]")
+    ax.set_title("Calibration: biaxial tests of the slope's discs")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    save(fig, os.path.join(plots, "calibration.png"))
+
+
 def main(out):
     summary = json.load(open(os.path.join(out, "summary.json")))
     plots = os.path.join(out, "plots")
@@ -130,6 +151,8 @@ def main(out):
         slide(out, summary, plots)
     if "angle of repose [deg]" in summary:
         heap(out, summary, plots)
+    if "calibration" in summary:
+        calibration(out, summary, plots)
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@
 #include <studies/slope/limit_equilibrium.h>
 #include <studies/slope/slip_surface.h>
 #include <studies/slope/slope_entries.h>
+#include <studies/slope_sliding/slope_calibration.h>
 #include <studies/slope_sliding/slope_sliding_study.h>
 
 #include <array>
@@ -269,6 +270,24 @@ namespace studies
     deck.declare("heap lift time", "0", Double(0, max_double), "s",
                  "The heap test's gate rises by the column's height over this time, the discs flowing out "
                  "under it (0: lifted at once, a collapse).");
+    deck.declare(
+        "calibration frictions", "", dealii::Patterns::List(Double(0, 10)), "-",
+        "Contact frictions of the particle material to calibrate: biaxial tests of the slope's discs "
+        "at each (calibration/, a sweep of the biaxial study), their peak and critical-state "
+        "friction angle and cohesion, E50 and Poisson's ratio in calibration.csv (empty: none).");
+    deck.declare("calibration pressures", "", dealii::Patterns::List(Double(1e-3, max_double)), "Pa",
+                 "Confining pressures of each friction's tests, at least two (empty: a quarter, a half and "
+                 "one of the vertical stress at half the slope's height, rho g (1 - porosity) H / 2).");
+    deck.declare("calibration width", "20", Double(4, 1000), "mean diameters",
+                 "Width of the biaxial specimens (their height twice that).");
+    deck.declare("calibration inertial number", "5e-4", Double(1e-7, 0.1), "-",
+                 "Sets the tests' axial strain rate: I = rate d sqrt(rho / p) at the lowest pressure "
+                 "(quasi-static below 1e-3).");
+    deck.declare("calibration axial strain", "0.1", Double(1e-3, 0.5), "-", "Axial strain of each test.");
+    deck.declare("calibration row", "0", Integer(0), "-",
+                 "The slope takes the contact friction of this row of the table (1 for the first) and, where "
+                 "'bishop friction angle' and 'bishop cohesion' are 0, Bishop's method its peak "
+                 "Mohr-Coulomb strength (0: the material as given).");
     deck.declare("bishop friction angle", "0", Double(0, 89), "deg",
                  "Friction angle phi' of the soil as a continuum (from biaxial tests of the same discs) for "
                  "Bishop's method on the same slope; 0 with a cohesion of 0: no Bishop.");
@@ -340,23 +359,51 @@ namespace studies
     slide_settings.moved_threshold = deck.get_double("moved threshold") * diameter;
     const bool run_slide           = slide_settings.strength_factor > 0;
     const bool run_heap            = deck.get_bool("angle of repose");
-    if (!run_reduction && !run_slide && !run_heap)
-      deck.fail("sliding factor", "above 0 where 'strength reduction' and 'angle of repose' are false (else "
-                                  "nothing is run)");
+    if (!run_reduction && !run_slide && !run_heap && deck.get_numbers("calibration frictions").empty())
+      deck.fail("sliding factor", "above 0 where 'strength reduction' and 'angle of repose' are false and no "
+                                  "calibration frictions are given (else nothing is run)");
     slope::HeapSettings heap_settings;
-    heap_settings.radii                = build.radii;
-    heap_settings.porosity             = build.porosity;
-    heap_settings.overlap_limit        = build.overlap_limit;
-    heap_settings.relaxation_tolerance = build.relaxation_tolerance;
-    heap_settings.relaxation_steps     = build.relaxation_steps;
-    heap_settings.column_width         = deck.get_double("heap width") * diameter;
-    heap_settings.gravity              = build.gravity;
-    heap_settings.lift_time            = deck.get_double("heap lift time");
-    heap_settings.equilibrium_ratio    = build.equilibrium_ratio;
-    heap_settings.max_settle_steps     = build.max_settle_steps;
-    heap_settings.seed                 = build.seed;
-    const double      bishop_phi       = deck.get_double("bishop friction angle");
-    const double      bishop_c         = deck.get_double("bishop cohesion");
+    heap_settings.radii                   = build.radii;
+    heap_settings.porosity                = build.porosity;
+    heap_settings.overlap_limit           = build.overlap_limit;
+    heap_settings.relaxation_tolerance    = build.relaxation_tolerance;
+    heap_settings.relaxation_steps        = build.relaxation_steps;
+    heap_settings.column_width            = deck.get_double("heap width") * diameter;
+    heap_settings.gravity                 = build.gravity;
+    heap_settings.lift_time               = deck.get_double("heap lift time");
+    heap_settings.equilibrium_ratio       = build.equilibrium_ratio;
+    heap_settings.max_settle_steps        = build.max_settle_steps;
+    heap_settings.seed                    = build.seed;
+    double                     bishop_phi = deck.get_double("bishop friction angle");
+    double                     bishop_c   = deck.get_double("bishop cohesion");
+    slope::CalibrationSettings calibration;
+    calibration.frictions      = deck.get_numbers("calibration frictions");
+    calibration.pressures      = deck.get_numbers("calibration pressures");
+    calibration.radii          = build.radii;
+    calibration.width          = deck.get_double("calibration width") * diameter;
+    calibration.height         = 2 * calibration.width;
+    calibration.porosity       = build.porosity;
+    calibration.seed           = build.seed;
+    calibration.axial_strain   = deck.get_double("calibration axial strain");
+    const auto calibration_row = static_cast<std::size_t>(deck.get_integer("calibration row"));
+    const bool run_calibration = !calibration.frictions.empty();
+    if (calibration_row > calibration.frictions.size())
+      deck.fail("calibration row", "at most the number of calibration frictions");
+    if (run_calibration)
+      {
+        const double density = materials.at(spec.particle_material).density;
+        if (calibration.pressures.empty())
+          {
+            const double half = density * build.gravity * (1 - build.porosity) * 0.5 *
+                                (profile.top() - profile.bottom());
+            calibration.pressures = {0.25 * half, 0.5 * half, half};
+          }
+        if (calibration.pressures.size() < 2)
+          deck.fail("calibration pressures", "at least two pressures (a Mohr-Coulomb fit)");
+        const double lowest = *std::min_element(calibration.pressures.begin(), calibration.pressures.end());
+        calibration.axial_strain_rate = deck.get_double("calibration inertial number") /
+                                        (diameter * std::sqrt(density / lowest));
+      }
     const auto        checkpoint_every = static_cast<std::size_t>(deck.get_integer("checkpoint interval"));
     const bool        restart          = deck.get_bool("restart");
     const std::string out              = deck.get("output directory");
@@ -380,6 +427,93 @@ namespace studies
       std::cerr << "demfem: " << message << "\n";
       return 2;
     };
+    // The calibration: biaxial tests of the soil at each friction (on a
+    // restart, the calibrated they left in calibration/).
+    std::vector<slope::CalibrationRow> calibrated;
+    if (run_calibration)
+      {
+        const std::string folder = out + "/calibration";
+        try
+          {
+            calibrated = restart && std::filesystem::exists(out + "/restart.state")
+                             ? slope::read_calibration(folder, calibration.frictions)
+                             : slope::calibrate(folder, settings.contact_law, settings.local_damping,
+                                                materials.at(spec.particle_material), calibration);
+          }
+        catch (const std::runtime_error &e)
+          {
+            throw DeckError("bad deck " + deck.file() +
+                            ", section 'slope sliding', key 'calibration frictions': " + e.what());
+          }
+        std::ostringstream rows;
+        rows.precision(10);
+        rows << "# demfem slope sliding: the calibration table, biaxial tests of the slope's discs at "
+                "confining "
+                "pressures "
+             << calibration.pressures.front() << " to " << calibration.pressures.back()
+             << " Pa (Mohr-Coulomb fits over them)\ncontact friction [-],peak friction angle [deg],peak "
+                "cohesion "
+                "[Pa],critical state friction angle [deg],critical state cohesion [Pa],secant modulus E50 "
+                "[Pa],poisson ratio [-],mean peak friction angle [deg]\n";
+        std::cout << "slope sliding: calibration (friction: peak phi, c; critical phi, c; E50, nu)\n";
+        for (const auto &r : calibrated)
+          {
+            rows << r.friction << "," << r.peak_angle << "," << r.peak_cohesion << "," << r.critical_angle
+                 << "," << r.critical_cohesion << "," << r.e50 << "," << r.poisson << "," << r.mean_peak_angle
+                 << "\n";
+            std::cout << "  " << r.friction << ": " << r.peak_angle << " deg, " << r.peak_cohesion << " Pa; "
+                      << r.critical_angle << " deg, " << r.critical_cohesion << " Pa; " << r.e50 << " Pa, "
+                      << r.poisson << "\n";
+          }
+        std::cout << std::flush;
+        dem::io::write_file_atomically(out + "/calibration.csv", rows.str());
+        if (calibration_row > 0)
+          {
+            const auto &row  = calibrated.at(calibration_row - 1);
+            auto       &soil = materials.at(spec.particle_material);
+            if (soil.contact.has("rolling friction") && soil.friction > 0)
+              soil.contact.set("rolling friction",
+                               soil.contact.get("rolling friction") * row.friction / soil.friction);
+            soil.friction = row.friction;
+            sim.materials = materials;
+            if (bishop_phi == 0 && bishop_c == 0)
+              {
+                bishop_phi = row.peak_angle;
+                bishop_c   = std::max(0.0, row.peak_cohesion); // a negative intercept is no strength
+              }
+          }
+      }
+    auto calibration_json = [&] {
+      std::ostringstream j;
+      if (calibrated.empty())
+        return j.str();
+      j << "  \"calibration\": [";
+      for (std::size_t k = 0; k < calibrated.size(); ++k)
+        {
+          const auto &r = calibrated[k];
+          j << (k ? "," : "") << "\n    {\"contact friction\": " << json_number(r.friction)
+            << ", \"peak friction angle [deg]\": " << json_number(r.peak_angle)
+            << ", \"peak cohesion [Pa]\": " << json_number(r.peak_cohesion)
+            << ", \"critical state friction angle [deg]\": " << json_number(r.critical_angle)
+            << ", \"critical state cohesion [Pa]\": " << json_number(r.critical_cohesion)
+            << ", \"secant modulus E50 [Pa]\": " << json_number(r.e50)
+            << ", \"poisson ratio\": " << json_number(r.poisson) << "}";
+        }
+      j << "\n  ],\n  \"calibration row\": " << calibration_row << ",\n";
+      if (calibration_row > 0)
+        j << "  \"calibrated contact friction\": " << json_number(calibrated.at(calibration_row - 1).friction)
+          << ",\n";
+      return j.str();
+    };
+    if (!run_reduction && !run_slide && !run_heap)
+      {
+        std::ostringstream json;
+        json << "{\n  \"study\": \"slope sliding\",\n  \"status\": \"done\",\n  \"model\": \"dem\",\n"
+             << calibration_json() << "  \"wall clock [s]\": " << json_number(seconds_since(start))
+             << "\n}\n";
+        dem::io::write_file_atomically(out + "/summary.json", json.str());
+        return 0;
+      }
     // A restart: the slide goes on from the checkpoint restart.state names;
     // the stages before it are in the state and on disc.
     const std::string           state_file = out + "/restart.state";
@@ -438,8 +572,8 @@ namespace studies
           {
             std::ostringstream json;
             json << "{\n  \"study\": \"slope sliding\",\n  \"status\": \"done\",\n  \"model\": \"dem\",\n"
-                 << heap_json(*heap) << "  \"wall clock [s]\": " << json_number(seconds_since(start))
-                 << "\n}\n";
+                 << heap_json(*heap) << calibration_json()
+                 << "  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
             dem::io::write_file_atomically(out + "/summary.json", json.str());
             if (plots)
               run_plot_script("plot_slope_sliding.py", {out});
@@ -799,6 +933,22 @@ namespace studies
            << ", " << json_number(bishop->result.right_end[1]) << "]],\n";
     if (heap)
       json << heap_json(*heap);
+    json << calibration_json();
+    if (bishop)
+      json << "  \"bishop friction angle [deg]\": " << json_number(bishop_phi) << ",\n"
+           << "  \"bishop cohesion [Pa]\": " << json_number(bishop_c) << ",\n";
+    // The DEM factor on the contact friction as a factor on tan(phi'),
+    // through the calibration table.
+    const double continuum = run_reduction && !calibrated.empty()
+                                 ? slope::continuum_factor(calibrated,
+                                                           materials.at(spec.particle_material).friction,
+                                                           result.factor_of_safety)
+                                 : std::numeric_limits<double>::quiet_NaN();
+    if (std::isfinite(continuum))
+      json << "  \"dem factor of safety on tan(phi')\": " << json_number(continuum) << ",\n";
+    if (bishop && std::isfinite(continuum))
+      json << "  \"dem over bishop factor of safety\": " << json_number(continuum / bishop->result.factor)
+           << ",\n";
     if (!bishop_note.empty())
       json << "  \"bishop\": " << std::quoted(bishop_note) << ",\n";
     json << "  \"restarted from a checkpoint\": " << (restarted ? "true" : "false") << ",\n"
@@ -823,6 +973,8 @@ namespace studies
       std::cout << (run_reduction ? "; " : "slope sliding: ") << "slide: " << slid.sliding.size()
                 << " discs moved, run-out " << slid.run_out << " m beyond the toe, peak speed "
                 << slid.peak_speed << " m/s";
+    if (std::isfinite(continuum))
+      std::cout << " (on tan(phi'): " << continuum << ")";
     if (bishop)
       std::cout << "; Bishop " << bishop->result.factor;
     std::cout << "\nresults in " << out << "/\n";

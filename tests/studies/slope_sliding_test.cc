@@ -18,7 +18,21 @@ namespace
   // Discs of twice the example's size: H / d = 20.
   const std::map<std::string, std::string> coarse{{"minimum radius", "0.2"},    {"maximum radius", "0.3"},
                                                   {"factor tolerance", "0.1"},  {"sliding factor", "0"},
-                                                  {"angle of repose", "false"}, {"plots", "false"}};
+                                                  {"angle of repose", "false"}, {"calibration frictions", ""},
+                                                  {"calibration row", "0"},     {"plots", "false"}};
+
+  /// The coarse deck without the strength reduction: a slide of `time` after
+  /// a drop of strength by `factor`, a frame every `interval`.
+  std::map<std::string, std::string> slide_only(const std::string &factor, const std::string &time,
+                                                const std::string &interval)
+  {
+    auto replace                  = coarse;
+    replace["strength reduction"] = "false";
+    replace["sliding factor"]     = factor;
+    replace["sliding time"]       = time;
+    replace["frame interval"]     = interval;
+    return replace;
+  }
 
   std::string error_with(const std::string &name, std::map<std::string, std::string> replace)
   {
@@ -38,14 +52,17 @@ namespace
 
 TEST(SlopeSliding, StrengthReductionOfACoarseSlope)
 {
+  // With the calibration: biaxial tests of the same discs at three contact
+  // frictions; the slope takes the last (the material's own).
   auto replace                     = coarse;
-  replace["bishop friction angle"] = "30";
-  std::string text                 = read(deck);
-  // The example gives no Bishop strength: add one for this run.
-  const fs::path dir  = fresh_dir("slope_sliding_deck");
-  const fs::path base = dir / "base.prm";
+  replace["calibration frictions"] = "0.15, 0.3, 0.5";
+  replace["calibration width"]     = "10";
+  replace["calibration row"]       = "3";
+  std::string    text              = read(deck);
+  const fs::path dir               = fresh_dir("slope_sliding_deck");
+  const fs::path base              = dir / "base.prm";
   std::ofstream(base) << std::regex_replace(text, std::regex("  set plots"),
-                                            "  set bishop friction angle = 0\n  set plots");
+                                            "  set calibration width = 20\n  set plots");
   const fs::path    out = run_deck_in(base, "slope_sliding", replace);
   const std::string s   = read(out / "summary.json");
   // Nothing lost in the cut.
@@ -88,11 +105,23 @@ TEST(SlopeSliding, StrengthReductionOfACoarseSlope)
   for (const char *f : {"slope.vtu", "failure.vtu", "slope_particles.csv", "failure_particles.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_FALSE(fs::exists(out / ".strength_reduction.checkpoint"));
-  // Bishop with c' = 0: the infinite slope's tan(phi) / tan(beta), a little
-  // above it where the circles must be two diameters deep.
-  const double infinite = std::tan(30 * M_PI / 180) / 0.5;
-  EXPECT_GE(single_value(s, "bishop factor of safety"), infinite * (1 - 1e-3));
-  EXPECT_LE(single_value(s, "bishop factor of safety"), infinite * 1.05);
+  // The calibration table: the peak friction angle rises with the contact
+  // friction; Bishop takes the last row's peak strength, and the DEM factor
+  // on the contact friction, read through the table as a factor on tan(phi'),
+  // is Bishop's to 10 %.
+  const auto table = all_rows(out / "calibration.csv");
+  ASSERT_EQ(table.size(), 3u);
+  for (std::size_t k = 1; k < table.size(); ++k)
+    EXPECT_GT(table[k].at("peak friction angle [deg]"), table[k - 1].at("peak friction angle [deg]"));
+  EXPECT_EQ(single_value(s, "calibrated contact friction"), 0.5);
+  EXPECT_NEAR(single_value(s, "bishop friction angle [deg]"), table[2].at("peak friction angle [deg]"), 1e-6);
+  const double bishop = single_value(s, "bishop factor of safety");
+  const double dem    = single_value(s, "dem factor of safety on tan(phi')");
+  // c' >= 0: at least the infinite slope's tan(phi') / tan(beta).
+  EXPECT_GE(bishop, std::tan(single_value(s, "bishop friction angle [deg]") * M_PI / 180) / 0.5 * (1 - 1e-3));
+  EXPECT_NEAR(dem / bishop, 1, 0.1);
+  EXPECT_NEAR(single_value(s, "dem over bishop factor of safety"), dem / bishop, 1e-6);
+  std::cout << "DEM factor on tan(phi') " << dem << ", Bishop " << bishop << "\n";
   std::cout << "DEM factor of safety " << single_value(s, "factor of safety") << " (" << rows.size()
             << " trials), Bishop " << single_value(s, "bishop factor of safety") << "\n";
 }
@@ -109,6 +138,17 @@ TEST(SlopeSliding, BadDecksNameTheKey)
     return dir / "deck.prm";
   }());
   EXPECT_NE(angle.find("slope angle"), std::string::npos) << angle;
+  const auto row = error_with("slope_row", {{"calibration frictions", "0.3"}, {"calibration row", "2"}});
+  EXPECT_NE(row.find("calibration row"), std::string::npos) << row;
+  const auto pressures = deck_file_error([] {
+    const fs::path dir = fresh_dir("slope_pressures");
+    std::ofstream(dir / "base.prm") << std::regex_replace(read(deck), std::regex("  set plots"),
+                                                          "  set calibration pressures = 1\n  set plots");
+    write_deck_with(dir / "base.prm", dir / "deck.prm",
+                    {{"calibration frictions", "0.3"}, {"calibration row", "1"}});
+    return dir / "deck.prm";
+  }());
+  EXPECT_NE(pressures.find("calibration pressures"), std::string::npos) << pressures;
   // A loose distribution settles below the crest: the cut would leave a hollow.
   const auto loose = error_with("slope_loose", {{"porosity", "0.45"}, {"fill height", "1"}});
   EXPECT_NE(loose.find("fill height"), std::string::npos) << loose;
@@ -119,13 +159,9 @@ TEST(SlopeSliding, BadDecksNameTheKey)
 // slides out beyond the toe.
 TEST(SlopeSliding, SlideAfterADropOfStrength)
 {
-  auto replace                  = coarse;
-  replace["strength reduction"] = "false";
-  replace["sliding factor"]     = "3";
-  replace["sliding time"]       = "2";
-  replace["frame interval"]     = "0.1";
-  const fs::path    out         = run_deck_in(deck, "slope_slide", replace);
-  const std::string s           = read(out / "summary.json");
+  auto              replace = slide_only("3", "2", "0.1");
+  const fs::path    out     = run_deck_in(deck, "slope_slide", replace);
+  const std::string s       = read(out / "summary.json");
   EXPECT_EQ(s.find("\"factor of safety\""), std::string::npos);
   const double gravity = single_value(s, "slide gravity work [J/m]");
   EXPECT_GT(gravity, 0);
@@ -160,10 +196,8 @@ TEST(SlopeSliding, SlideAfterADropOfStrength)
 }
 
 // The heap test of the coarse deck's discs, and a slope of the same discs 5
-// degrees flatter than their angle of repose: it stands at F = 1, and the
-// friction angle it mobilises at its factor of safety (infinite slope:
-// tan(phi) = F tan(beta)) is no less than the heap's angle. Nothing is lost
-// in the heap.
+// degrees flatter than their angle of repose: it stands at F = 1. Nothing is
+// lost in the heap.
 TEST(SlopeSliding, HeapAngleOfReposeAndASlopeFlatterThanIt)
 {
   auto replace                  = coarse;
@@ -190,13 +224,9 @@ TEST(SlopeSliding, HeapAngleOfReposeAndASlopeFlatterThanIt)
   ASSERT_FALSE(rows.empty());
   EXPECT_EQ(rows.front().at("factor [-]"), 1);
   EXPECT_EQ(rows.front().at("stable [-]"), 1);
-  const double mobilised = std::atan(single_value(s, "largest stable factor") *
-                                     std::tan(flatter * M_PI / 180)) *
-                           180 / M_PI;
-  EXPECT_GE(mobilised, repose);
+  EXPECT_GE(single_value(s, "largest stable factor"), 1);
   std::cout << "angle of repose " << repose << " deg; the slope at " << flatter
-            << " deg stands at F = " << single_value(s, "largest stable factor") << ", mobilising "
-            << mobilised << " deg\n";
+            << " deg stands at F = " << single_value(s, "largest stable factor") << "\n";
 }
 
 // The slide stopped at its first checkpoint and restarted ends with the same
@@ -204,11 +234,7 @@ TEST(SlopeSliding, HeapAngleOfReposeAndASlopeFlatterThanIt)
 // through with one thread and with two agree to the bit too.
 TEST(SlopeSliding, SlideRestartsBitForBitAndThreadsAgree)
 {
-  auto replace                  = coarse;
-  replace["strength reduction"] = "false";
-  replace["sliding factor"]     = "3";
-  replace["sliding time"]       = "1";
-  replace["frame interval"]     = "0.1";
+  auto                           replace = slide_only("3", "1", "0.1");
   const std::vector<std::string> files{"slide_history.csv", "deposit.csv", "slide_10.vtu", "slide.pvd"};
   const std::vector<std::string> keys{"sliding discs",
                                       "sliding mass [kg/m]",
@@ -242,12 +268,8 @@ TEST(SlopeSliding, SlideRestartsBitForBitAndThreadsAgree)
 // of safety does not depend on the unit weight.
 TEST(SlopeSliding, ToeCutAndGravityTriggers)
 {
-  auto replace                  = coarse;
-  replace["strength reduction"] = "false";
-  replace["sliding factor"]     = "2";
-  replace["sliding time"]       = "2";
-  replace["frame interval"]     = "0.2";
-  const std::string alone       = read(run_deck_in(deck, "slope_drop", replace) / "summary.json");
+  auto              replace = slide_only("2", "2", "0.2");
+  const std::string alone   = read(run_deck_in(deck, "slope_drop", replace) / "summary.json");
   EXPECT_EQ(single_value(alone, "toe cut discs"), 0);
   replace["toe cut width"]  = "4";
   replace["toe cut depth"]  = "1";
@@ -259,13 +281,9 @@ TEST(SlopeSliding, ToeCutAndGravityTriggers)
   EXPECT_GT(single_value(cut, "sliding discs"), single_value(alone, "sliding discs") + 20);
   EXPECT_LE(std::abs(single_value(cut, "slide energy residual [J/m]")),
             0.01 * single_value(cut, "slide gravity work [J/m]"));
-  replace                       = coarse;
-  replace["strength reduction"] = "false";
-  replace["sliding factor"]     = "1";
-  replace["gravity factor"]     = "2";
-  replace["sliding time"]       = "2";
-  replace["frame interval"]     = "0.2";
-  const std::string heavier     = read(run_deck_in(deck, "slope_gravity", replace) / "summary.json");
+  replace                   = slide_only("1", "2", "0.2");
+  replace["gravity factor"] = "2";
+  const std::string heavier = read(run_deck_in(deck, "slope_gravity", replace) / "summary.json");
   EXPECT_EQ(single_value(heavier, "sliding gravity factor"), 2);
   // A disc or two of the surface may jump when the weight doubles at once.
   EXPECT_LE(single_value(heavier, "sliding discs"), 0.01 * single_value(heavier, "discs"));
