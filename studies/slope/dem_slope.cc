@@ -185,7 +185,8 @@ namespace studies::slope
     heap.n_fitted = face.size();
     if (face.size() < 3)
       throw std::runtime_error("slope: the heap's face holds " + std::to_string(face.size()) +
-                               " tops between 20 % and 80 % of its height, too few to fit; widen the column");
+                               " tops between 20 % and 80 % of its height, too few to fit; widen the column "
+                               "('heap width')");
     double mx = 0, my = 0;
     for (const auto &p : face)
       {
@@ -287,7 +288,9 @@ namespace studies::slope
           // unbalanced force: equilibrium also needs the surface layer's
           // drift over the last interval, kept up to the step limit, to stay
           // short of the displacement limit.
-          const double left  = static_cast<double>(s.max_steps > t.steps ? s.max_steps - t.steps : 0);
+          // (At least `min_steps` ahead: at the step limit too.)
+          const double left = static_cast<double>(
+              std::max(s.max_steps > t.steps ? s.max_steps - t.steps : 0, s.min_steps));
           const double drift = (t.displacement - before) * left / s.check_interval;
           if (t.ratio <= s.equilibrium_ratio && t.steps >= s.min_steps &&
               t.displacement + drift <= s.displacement_limit)
@@ -407,6 +410,9 @@ namespace studies::slope
         const double next = std::min(s.duration, k * s.interval);
         while (sim.time() - t0 < next - 0.5 * sim.time_step())
           sim.step();
+        // A duration within half a step of the last frame's: no second frame.
+        if (sim.time() - t0 <= r.frames.back().time)
+          continue;
         record();
       }
 
@@ -419,7 +425,7 @@ namespace studies::slope
         if ((last[i] - first[i]).norm() > s.moved_threshold)
           r.sliding.push_back(i);
       }
-    const double porosity      = 1 - solid / profile.area();
+    const double porosity      = s.porosity >= 0 ? s.porosity : 1 - solid / profile.area();
     double       sliding_solid = 0;
     for (const auto i : r.sliding)
       {

@@ -107,8 +107,8 @@ namespace studies::slope
    * `column_width` square against a wall at x = 0 on a base of material
    * `wall` (walls "heap base", "heap left", "heap gate", "heap right"; the
    * base long enough for a heap of 15 degrees), distributed, relaxed and
-   * settled under gravity; the gate is then lifted clear at once, the discs
-   * flow out for `collapse_time` and settle to the equilibrium ratio. Throws
+   * settled under gravity; the gate is then lifted (at once, or steadily
+   * over `lift_time`) and the heap settles to the equilibrium ratio. Throws
    * std::runtime_error where a settling does not reach the ratio or the
    * face holds fewer than three tops to fit (a wider column).
    */
@@ -184,6 +184,9 @@ namespace studies::slope
     double interval      = 0.1; ///< between recorded frames [s]
     /// A disc that moved more than this by the end is of the sliding mass [m].
     double moved_threshold = 0;
+    /// The slope's porosity, for the sliding mass's volume (below 0: the
+    /// discs' area over the profile's, which a toe cut would make too low).
+    double porosity = -1;
   };
 
   /// One recorded frame of a slide.

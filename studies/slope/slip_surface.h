@@ -44,7 +44,8 @@ namespace studies::slope
    * 98th percentile of all discs' strains (a few stray discs cannot set
    * the scale). Discs within `skin` of the ground surface are left out (a
    * surface disc has neighbours on one side only, and its strain is the
-   * least certain). No points where no strain is above 0.
+   * least certain). No points where the 98th percentile is 0 (fewer than
+   * one disc in fifty strained at all).
    */
   SlipSurface locate_slip_surface(const SlopeProfile &profile, const std::vector<dem::Vector<2>> &reference,
                                   const std::vector<double> &strain, double width, double fraction,

@@ -73,12 +73,19 @@ namespace studies::slope
     /// The number of `key` in a summary.json.
     double summary_value(const std::string &json, const std::string &key, const std::string &file)
     {
-      const std::regex re("\n  \"" + std::regex_replace(key, std::regex(R"([\[\]().])"), R"(\$&)") +
+      const std::regex re("\n  \"" + std::regex_replace(key, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)") +
                           "\": ([-+0-9.eE]+)");
       std::smatch      m;
       if (!std::regex_search(json, m, re))
-        throw std::runtime_error("calibration: " + file + " has no value of '" + key + "'");
-      return std::stod(m[1]);
+        throw std::runtime_error("calibration: " + file + " has no value of '" + key + "' (a failed fit?)");
+      try
+        {
+          return std::stod(m[1]);
+        }
+      catch (const std::exception &)
+        {
+          throw std::runtime_error("calibration: " + file + " has no number for '" + key + "'");
+        }
     }
   } // namespace
 
@@ -111,7 +118,16 @@ namespace studies::slope
     for (std::size_t k = 0; k < frictions.size(); ++k)
       {
         const std::string file = row_folder(folder, k) + "/summary.json";
-        std::ifstream     in(file);
+        // The row's deck was run at this friction (not one of an earlier list).
+        {
+          std::ifstream     deck(row_folder(folder, k) + "/biaxial.prm");
+          const std::string text((std::istreambuf_iterator<char>(deck)), std::istreambuf_iterator<char>());
+          if (text.find("set shearing friction      = " + number(frictions[k]) + "\n") == std::string::npos)
+            throw std::runtime_error("calibration: " + row_folder(folder, k) +
+                                     " holds no biaxial tests at the contact friction " +
+                                     number(frictions[k]));
+        }
+        std::ifstream in(file);
         if (!in)
           throw std::runtime_error("calibration: no summary " + file);
         const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

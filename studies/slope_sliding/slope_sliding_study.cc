@@ -81,6 +81,8 @@ namespace studies
       slope::SlideResume                                       resume;
       std::size_t                                              toe_cut      = 0; ///< discs
       double                                                   toe_cut_mass = 0;
+      /// The slide's entries, which a restart must have as they were.
+      std::vector<double> entries;
     };
 
     std::vector<double> flat(const std::vector<dem::Vector<2>> &v)
@@ -126,8 +128,8 @@ namespace studies
       for (const auto &[time, names] : r.series)
         o << time << names.front();
       const auto &m = r.resume;
-      o << r.toe_cut << r.toe_cut_mass << m.trigger_time << m.local_damping << m.gravity[0] << m.gravity[1]
-        << m.frames.size();
+      o << r.entries << r.toe_cut << r.toe_cut_mass << m.trigger_time << m.local_damping << m.gravity[0]
+        << m.gravity[1] << m.frames.size();
       for (const auto &f : m.frames)
         o << f.time << f.kinetic << f.largest_speed << energies(f.energy) << flat(f.positions);
       return o.str();
@@ -176,8 +178,8 @@ namespace studies
       auto       &m        = r.resume;
       std::size_t n_frames = 0;
       m.original           = original;
-      i >> r.toe_cut >> r.toe_cut_mass >> m.trigger_time >> m.local_damping >> m.gravity[0] >> m.gravity[1] >>
-          n_frames;
+      i >> r.entries >> r.toe_cut >> r.toe_cut_mass >> m.trigger_time >> m.local_damping >> m.gravity[0] >>
+          m.gravity[1] >> n_frames;
       for (std::size_t k = 0; k < n_frames; ++k)
         {
           slope::SlideFrame   frame;
@@ -353,12 +355,23 @@ namespace studies
     const double toe_cut_depth     = deck.get_double("toe cut depth");
     if (toe_cut_depth > profile.bottom() - profile.base())
       deck.fail("toe cut depth", "at most the foundation depth");
+    if (toe_cut_width >= profile.right())
+      deck.fail("toe cut width", "less than the profile's right end (a cut that leaves a slope)");
     slide_settings.duration        = deck.get_double("sliding time");
     slide_settings.local_damping   = deck.get_double("sliding damping");
     slide_settings.interval        = deck.get_double("frame interval");
     slide_settings.moved_threshold = deck.get_double("moved threshold") * diameter;
     const bool run_slide           = slide_settings.strength_factor > 0;
     const bool run_heap            = deck.get_bool("angle of repose");
+    // What a restart of the slide must find as it was.
+    const std::vector<double> slide_entries{slide_settings.strength_factor,
+                                            slide_settings.gravity_factor,
+                                            slide_settings.duration,
+                                            slide_settings.interval,
+                                            slide_settings.local_damping,
+                                            slide_settings.moved_threshold,
+                                            toe_cut_width,
+                                            toe_cut_depth};
     if (!run_reduction && !run_slide && !run_heap && deck.get_numbers("calibration frictions").empty())
       deck.fail("sliding factor", "above 0 where 'strength reduction' and 'angle of repose' are false and no "
                                   "calibration frictions are given (else nothing is run)");
@@ -523,6 +536,10 @@ namespace studies
         try
           {
             restarted = read_state(state_file, materials.at(spec.particle_material));
+            if (restarted->entries != slide_entries)
+              throw std::runtime_error(state_file + " was written for other entries of the slide (sliding "
+                                                    "factor, gravity factor, sliding time, frame interval, "
+                                                    "sliding damping, moved threshold, toe cut)");
             sim.restore_checkpoint(out + "/" + restarted->model);
           }
         catch (const std::runtime_error &e)
@@ -553,8 +570,7 @@ namespace studies
           }
         catch (const std::runtime_error &e)
           {
-            throw DeckError("bad deck " + deck.file() + ", section 'slope sliding': " + e.what() +
-                            " ('heap width')");
+            throw DeckError("bad deck " + deck.file() + ", section 'slope sliding': " + e.what());
           }
         dem::io::write_particle_vtu(out + "/heap.vtu", heap_sim.particles);
         std::ostringstream rows;
@@ -743,6 +759,7 @@ namespace studies
             state.resume.trigger_time  = sim.time();
             state.resume.local_damping = settings.local_damping;
             state.resume.gravity       = settings.gravity;
+            state.entries              = slide_entries;
             // The toe cut: the discs in front of x = width above the cut's
             // depth go; the others keep their order.
             if (toe_cut_width > 0)
@@ -758,7 +775,11 @@ namespace studies
                       kept.push_back(reference[i]);
                   }
                 if (cut.size() == sim.particles.size())
-                  deck.fail("toe cut width", "a cut that leaves discs in the slope");
+                  throw DeckError(
+                      "bad deck " + deck.file() +
+                      ", section 'slope sliding', key 'toe cut width': expected a cut that leaves "
+                      "discs in the slope, got " +
+                      std::to_string(toe_cut_width));
                 state.toe_cut      = cut.size();
                 state.toe_cut_mass = cut.empty() ? 0 : sim.remove_particles(cut);
                 reference          = kept;
@@ -786,9 +807,10 @@ namespace studies
             std::ceil(slide_settings.duration / slide_settings.interval - 1e-9));
         try
           {
-            slid = slope::slide(
-                sim, profile, spec.particle_material, slide_settings,
-                [&](const slope::SlideFrame &f) {
+            slide_settings.porosity = built.porosity;
+            slid                    = slope::slide(
+                                   sim, profile, spec.particle_material, slide_settings,
+                                   [&](const slope::SlideFrame &f) {
                   const std::string name = "slide_" + std::to_string(series.size()) + ".vtu";
                   dem::io::write_particle_vtu(out + "/" + name, sim.particles, reference);
                   series.push_back({f.time, {name}});
@@ -801,8 +823,8 @@ namespace studies
                             << " J/m, fastest disc " << f.largest_speed << " m/s (" << seconds_since(start)
                             << " s";
                   const double since = frames_before == 0
-                                           ? 0
-                                           : frames[frames_before - 1].time / slide_settings.duration;
+                                                              ? 0
+                                                              : frames[frames_before - 1].time / slide_settings.duration;
                   if (done > since && done < 1)
                     std::cout << "; about " << seconds_since(slide_start) * (1 - done) / (done - since)
                               << " s left";
@@ -901,9 +923,12 @@ namespace studies
            << "  \"trials\": " << result.trials.size() << ",\n"
            << "  \"slip surface points\": " << slip.points.size() << ",\n"
            << "  \"slip surface depth [m]\": " << json_number(slip.depth) << ",\n"
-           << "  \"slip surface ends [m]\": [[" << json_number(slip.left_end[0]) << ", "
-           << json_number(slip.left_end[1]) << "], [" << json_number(slip.right_end[0]) << ", "
-           << json_number(slip.right_end[1]) << "]],\n";
+           << "  \"slip surface ends [m]\": ";
+    if (run_reduction && slip.points.empty())
+      json << "null,\n";
+    else if (run_reduction)
+      json << "[[" << json_number(slip.left_end[0]) << ", " << json_number(slip.left_end[1]) << "], ["
+           << json_number(slip.right_end[0]) << ", " << json_number(slip.right_end[1]) << "]],\n";
     if (run_slide)
       json << "  \"sliding factor\": " << json_number(slide_settings.strength_factor) << ",\n"
            << "  \"sliding gravity factor\": " << json_number(slide_settings.gravity_factor) << ",\n"

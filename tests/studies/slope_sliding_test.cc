@@ -231,10 +231,15 @@ TEST(SlopeSliding, HeapAngleOfReposeAndASlopeFlatterThanIt)
 
 // The slide stopped at its first checkpoint and restarted ends with the same
 // files and numbers as the slide run through, bit for bit; and the slide run
-// through with one thread and with two agree to the bit too.
+// through with one thread and with two agree to the bit too. A restart with
+// other slide entries is refused, naming the key.
 TEST(SlopeSliding, SlideRestartsBitForBitAndThreadsAgree)
 {
-  auto                           replace = slide_only("3", "1", "0.1");
+  // With every trigger: the drop, more gravity and a toe cut.
+  auto replace              = slide_only("3", "1", "0.1");
+  replace["gravity factor"] = "1.2";
+  replace["toe cut width"]  = "2";
+  replace["toe cut depth"]  = "0.5";
   const std::vector<std::string> files{"slide_history.csv", "deposit.csv", "slide_10.vtu", "slide.pvd"};
   const std::vector<std::string> keys{"sliding discs",
                                       "sliding mass [kg/m]",
@@ -259,6 +264,17 @@ TEST(SlopeSliding, SlideRestartsBitForBitAndThreadsAgree)
   for (const auto &e : fs::directory_iterator(restarted))
     EXPECT_NE(e.path().extension(), ".model") << e.path();
   EXPECT_NE(read(one / "summary.json").find("\"restarted from a checkpoint\": false"), std::string::npos);
+  // The state of a run with other slide entries.
+  const fs::path other           = fresh_dir("slope_slide_other");
+  replace["output directory"]    = other.string();
+  replace["checkpoint interval"] = "3";
+  write_deck_with(deck, other / "deck.prm", replace);
+  EXPECT_EQ(run_until_first_checkpoint(DEMFEM_EXECUTABLE, other / "deck.prm", other / "restart.state"), "");
+  replace["restart"]        = "true";
+  replace["sliding factor"] = "2.5";
+  write_deck_with(deck, other / "restart.prm", replace);
+  const std::string refused = deck_file_error(other / "restart.prm");
+  EXPECT_NE(refused.find("key 'restart'"), std::string::npos) << refused;
 }
 
 // Other triggers. A cut of the toe (4 m into the slope, 1 m under the toe's
