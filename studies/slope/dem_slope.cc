@@ -1,4 +1,5 @@
 #include <dem/generate/relaxation.h>
+#include <studies/common/stage_loop.h>
 #include <studies/slope/dem_slope.h>
 
 #include <algorithm>
@@ -53,6 +54,30 @@ namespace studies::slope
         }
       return tops;
     }
+
+    /// Discs of material `soil` distributed with overlaps over [lower,
+    /// upper] as `s` says (PFC's ball distribute), the model initialised
+    /// without gravity and the overlaps relaxed, then gravity along -y on;
+    /// the relaxation's steps. `s` is a DemSlopeSettings or a HeapSettings.
+    template <typename Settings>
+    std::size_t distribute_and_relax(dem::Simulation<2> &sim, const std::uint16_t soil,
+                                     const dem::Vector<2> &lower, const dem::Vector<2> &upper,
+                                     const Settings &s)
+    {
+      const auto   placed  = dem::distribute_with_overlap<2>(s.porosity, s.radii, lower, upper, s.seed,
+                                                          s.overlap_limit);
+      const double density = sim.materials.at(soil).density;
+      for (std::size_t i = 0; i < placed.size(); ++i)
+        sim.particles.add(placed[i].centre, placed[i].radius, density, soil, i + 1);
+      auto settings    = sim.settings();
+      settings.gravity = dem::Vector<2>::Zero();
+      sim.set_settings(settings);
+      sim.initialize();
+      const std::size_t steps = dem::relax_overlaps(sim, s.relaxation_tolerance, s.relaxation_steps);
+      settings.gravity        = dem::Vector<2>(0, -s.gravity);
+      sim.set_settings(settings);
+      return steps;
+    }
   } // namespace
 
   BuiltSlope build_dem_slope(dem::Simulation<2> &sim, const SlopeProfile &profile, const std::uint16_t soil,
@@ -69,25 +94,15 @@ namespace studies::slope
     sim.walls.emplace_back("slope base", Segment{{left, base}, {right, base}}, centre, wall);
     sim.walls.emplace_back("slope left", Segment{{left, base}, {left, wall_top}}, centre, wall);
     sim.walls.emplace_back("slope right", Segment{{right, base}, {right, wall_top}}, centre, wall);
-    const auto   placed  = dem::distribute_with_overlap<2>(s.porosity, s.radii, {left, base}, {right, fill},
-                                                        s.seed, s.overlap_limit);
-    const double density = sim.materials.at(soil).density;
-    for (std::size_t i = 0; i < placed.size(); ++i)
-      sim.particles.add(placed[i].centre, placed[i].radius, density, soil, i + 1);
-    built.n_distributed = placed.size();
-    auto settings       = sim.settings();
-    settings.gravity    = dem::Vector<2>::Zero();
     // The trials follow the discs by index.
+    auto settings             = sim.settings();
     settings.reorder_interval = 0;
     sim.set_settings(settings);
-    sim.initialize();
+    built.relaxation_steps = distribute_and_relax(sim, soil, {left, base}, {right, fill}, s);
+    built.n_distributed    = sim.particles.size();
     built.mass_distributed = sim.total_mass();
-    built.relaxation_steps = dem::relax_overlaps(sim, s.relaxation_tolerance, s.relaxation_steps);
-
-    settings.gravity = dem::Vector<2>(0, -s.gravity);
-    sim.set_settings(settings);
-    built.deposit_steps = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the deposit");
-    built.deposit_ratio = sim.unbalanced_ratio();
+    built.deposit_steps    = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the deposit");
+    built.deposit_ratio    = sim.unbalanced_ratio();
     // The settled deposit must reach above the ground surface everywhere:
     // over each stretch of a largest diameter, its highest disc top.
     for (const auto &[x, highest] : highest_tops(sim.particles.position, sim.particles.radius, profile.left(),
@@ -132,22 +147,11 @@ namespace studies::slope
     sim.walls.emplace_back("heap left", Segment{{0, 0}, {0, top}}, centre, wall);
     sim.walls.emplace_back("heap gate", Segment{{w, 0}, {w, top}}, centre, wall);
     sim.walls.emplace_back("heap right", Segment{{long_base, 0}, {long_base, top}}, centre, wall);
-    const auto   placed  = dem::distribute_with_overlap<2>(s.porosity, s.radii, {0, 0}, {w, w}, s.seed,
-                                                        s.overlap_limit);
-    const double density = sim.materials.at(soil).density;
-    for (std::size_t i = 0; i < placed.size(); ++i)
-      sim.particles.add(placed[i].centre, placed[i].radius, density, soil, i + 1);
-    auto settings    = sim.settings();
-    settings.gravity = dem::Vector<2>::Zero();
-    sim.set_settings(settings);
-    sim.initialize();
+    distribute_and_relax(sim, soil, {0, 0}, {w, w}, s);
     Heap heap;
     heap.n_particles = sim.particles.size();
     heap.mass        = sim.total_mass();
-    dem::relax_overlaps(sim, s.relaxation_tolerance, s.relaxation_steps);
-    settings.gravity = dem::Vector<2>(0, -s.gravity);
-    sim.set_settings(settings);
-    heap.steps = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the heap's column");
+    heap.steps       = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the heap's column");
 
     // The gate lifted: at once (lift time 0), or steadily by the column's
     // height over the lift time, then out of the way.
@@ -187,23 +191,20 @@ namespace studies::slope
       throw std::runtime_error("slope: the heap's face holds " + std::to_string(face.size()) +
                                " tops between 20 % and 80 % of its height, too few to fit; widen the column "
                                "('heap width')");
-    double mx = 0, my = 0;
+    std::vector<double> x, y;
     for (const auto &p : face)
       {
-        mx += p[0] / face.size();
-        my += p[1] / face.size();
+        x.push_back(p[0]);
+        y.push_back(p[1]);
       }
-    double sxx = 0, sxy = 0;
-    for (const auto &p : face)
+    const auto [intercept, gradient] = fit_line(x, y);
+    double mx = 0, sxx = 0, squares = 0;
+    for (const double v : x)
+      mx += v / x.size();
+    for (std::size_t k = 0; k < x.size(); ++k)
       {
-        sxx += (p[0] - mx) * (p[0] - mx);
-        sxy += (p[0] - mx) * (p[1] - my);
-      }
-    const double gradient = sxy / sxx;
-    double       squares  = 0;
-    for (const auto &p : face)
-      {
-        const double off = (p[1] - my - gradient * (p[0] - mx)) / std::sqrt(1 + gradient * gradient);
+        sxx += (x[k] - mx) * (x[k] - mx);
+        const double off = (y[k] - intercept - gradient * x[k]) / std::sqrt(1 + gradient * gradient);
         squares += off * off;
       }
     heap.scatter = std::sqrt(squares / face.size());
@@ -213,8 +214,8 @@ namespace studies::slope
       heap.angle_error = std::sqrt(squares * (1 + gradient * gradient) / (face.size() - 2) / sxx) /
                          (1 + gradient * gradient) * 180 / dem::pi;
     heap.angle     = std::atan(-gradient) * 180 / dem::pi;
-    heap.line_from = {face.front()[0], my + gradient * (face.front()[0] - mx)};
-    heap.line_to   = {face.back()[0], my + gradient * (face.back()[0] - mx)};
+    heap.line_from = {x.front(), intercept + gradient * x.front()};
+    heap.line_to   = {x.back(), intercept + gradient * x.back()};
     return heap;
   }
 
@@ -343,7 +344,7 @@ namespace studies::slope
   }
 
   SlideResult slide(dem::Simulation<2> &sim, const SlopeProfile &profile, const std::uint16_t soil,
-                    const SlideSettings &s, const std::function<void(const SlideFrame &)> &frame,
+                    const SlideSettings &s, const std::function<void(const std::vector<SlideFrame> &)> &frame,
                     const SlideResume *resume)
   {
     if (!(s.strength_factor > 0) || !(s.gravity_factor > 0) || !(s.duration > 0) || !(s.interval > 0) ||
@@ -395,9 +396,9 @@ namespace studies::slope
       f.positions = sim.particles.position;
       for (const auto &v : sim.particles.velocity)
         f.largest_speed = std::max(f.largest_speed, v.norm());
-      if (frame)
-        frame(f);
       r.frames.push_back(std::move(f));
+      if (frame)
+        frame(r.frames);
     };
     if (resume)
       r.frames = resume->frames;

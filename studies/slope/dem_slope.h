@@ -238,14 +238,15 @@ namespace studies::slope
   /**
    * The sliding process of the slope in `sim` (built, at rest, with the
    * energy account on): the trigger, then `duration` of model time at the
-   * set local damping, a frame recorded every `interval` (and told to
-   * `frame`, if given). The sliding mass is found at the end. `sim` is left
+   * set local damping, a frame recorded every `interval` (and the frames so
+   * far, the new one last, told to `frame`, if given). The sliding mass is found at the end. `sim` is left
    * at the end of the slide, its material, damping and gravity as they were. With
    * `resume`, `sim` is a checkpoint of a slide of the same settings taken
    * just after its last frame in `resume->frames`: the slide goes on from
    * there (no second trigger) and ends as the uninterrupted one, bit for bit.
    */
   SlideResult slide(dem::Simulation<2> &sim, const SlopeProfile &profile, std::uint16_t soil,
-                    const SlideSettings &settings, const std::function<void(const SlideFrame &)> &frame = {},
-                    const SlideResume *resume = nullptr);
+                    const SlideSettings                                        &settings,
+                    const std::function<void(const std::vector<SlideFrame> &)> &frame  = {},
+                    const SlideResume                                          *resume = nullptr);
 } // namespace studies::slope

@@ -105,7 +105,8 @@ namespace studies
               e.body_work, e.wall_work, e.bond_strain, e.bond_breakage, e.external_work};
     }
 
-    std::string write_state(const SlideRestart &r)
+    /// The state of `r` with the slide's `frames` so far (not r.resume's).
+    std::string write_state(const SlideRestart &r, const std::vector<slope::SlideFrame> &frames)
     {
       StateOut o;
       o << std::string("slope-sliding-restart-1") << r.model;
@@ -129,8 +130,8 @@ namespace studies
         o << time << names.front();
       const auto &m = r.resume;
       o << r.entries << r.toe_cut << r.toe_cut_mass << m.trigger_time << m.local_damping << m.gravity[0]
-        << m.gravity[1] << m.frames.size();
-      for (const auto &f : m.frames)
+        << m.gravity[1] << frames.size();
+      for (const auto &f : frames)
         o << f.time << f.kinetic << f.largest_speed << energies(f.energy) << flat(f.positions);
       return o.str();
     }
@@ -518,15 +519,6 @@ namespace studies
           << ",\n";
       return j.str();
     };
-    if (!run_reduction && !run_slide && !run_heap)
-      {
-        std::ostringstream json;
-        json << "{\n  \"study\": \"slope sliding\",\n  \"status\": \"done\",\n  \"model\": \"dem\",\n"
-             << calibration_json() << "  \"wall clock [s]\": " << json_number(seconds_since(start))
-             << "\n}\n";
-        dem::io::write_file_atomically(out + "/summary.json", json.str());
-        return 0;
-      }
     // A restart: the slide goes on from the checkpoint restart.state names;
     // the stages before it are in the state and on disc.
     const std::string           state_file = out + "/restart.state";
@@ -584,17 +576,18 @@ namespace studies
                   << heap->angle_error << " deg (" << heap->n_particles << " discs, " << heap->n_fitted
                   << " tops fitted, " << heap->steps << " steps; " << seconds_since(start) << " s)\n"
                   << std::flush;
-        if (!run_reduction && !run_slide)
-          {
-            std::ostringstream json;
-            json << "{\n  \"study\": \"slope sliding\",\n  \"status\": \"done\",\n  \"model\": \"dem\",\n"
-                 << heap_json(*heap) << calibration_json()
-                 << "  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
-            dem::io::write_file_atomically(out + "/summary.json", json.str());
-            if (plots)
-              run_plot_script("plot_slope_sliding.py", {out});
-            return 0;
-          }
+      }
+    // Only the calibration or the heap test: their summary.
+    if (!run_reduction && !run_slide)
+      {
+        std::ostringstream json;
+        json << "{\n  \"study\": \"slope sliding\",\n  \"status\": \"done\",\n  \"model\": \"dem\",\n"
+             << (heap ? heap_json(*heap) : "") << calibration_json()
+             << "  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
+        dem::io::write_file_atomically(out + "/summary.json", json.str());
+        if (plots)
+          run_plot_script("plot_slope_sliding.py", {out});
+        return 0;
       }
 
     slope::BuiltSlope           built;
@@ -790,19 +783,20 @@ namespace studies
               }
           }
 
+        state.resume.frames.clear(); // the slide holds them
         auto &series         = state.series;
-        auto &frames         = state.resume.frames;
-        auto  write_snapshot = [&](const double time) {
+        auto  write_snapshot = [&](const std::vector<slope::SlideFrame> &frames) {
+          const double      time  = frames.back().time;
           const std::string model = "restart_" + std::to_string(sim.n_steps()) + ".model";
           const std::string last  = state.model;
           sim.save_checkpoint(out + "/" + model);
           state.model = model;
-          dem::io::write_file_atomically(state_file, write_state(state));
+          dem::io::write_file_atomically(state_file, write_state(state, frames));
           if (!last.empty() && last != model)
             std::filesystem::remove(out + "/" + last);
           std::cout << "slope sliding: checkpoint at t = " << time << " s (" << model << ")\n" << std::flush;
         };
-        const std::size_t frames_before = frames.size();
+        const std::size_t frames_before = restarted ? restarted->resume.frames.size() : 0;
         const auto        n_frames      = static_cast<std::size_t>(
             std::ceil(slide_settings.duration / slide_settings.interval - 1e-9));
         try
@@ -810,14 +804,14 @@ namespace studies
             slide_settings.porosity = built.porosity;
             slid                    = slope::slide(
                                    sim, profile, spec.particle_material, slide_settings,
-                                   [&](const slope::SlideFrame &f) {
+                                   [&](const std::vector<slope::SlideFrame> &frames) {
+                  const auto       &f    = frames.back();
                   const std::string name = "slide_" + std::to_string(series.size()) + ".vtu";
                   dem::io::write_particle_vtu(out + "/" + name, sim.particles, reference);
                   series.push_back({f.time, {name}});
-                  frames.push_back(f);
                   const std::size_t k = frames.size() - 1;
                   if (checkpoint_every > 0 && k > 0 && k < n_frames && k % checkpoint_every == 0)
-                    write_snapshot(f.time);
+                    write_snapshot(frames);
                   const double done = f.time / slide_settings.duration;
                   std::cout << "slope sliding: slide t = " << f.time << " s, kinetic energy " << f.kinetic
                             << " J/m, fastest disc " << f.largest_speed << " m/s (" << seconds_since(start)
