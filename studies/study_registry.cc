@@ -2,6 +2,7 @@
 #include <studies/compression/compression_study.h>
 #include <studies/coupled_column/coupled_column_study.h>
 #include <studies/coupled_wave_bar/coupled_wave_bar_study.h>
+#include <studies/dam/dam_study.h>
 #include <studies/direct_shear/direct_shear_study.h>
 #include <studies/far_field/far_field_study.h>
 #include <studies/generic/generic_study.h>
@@ -40,6 +41,8 @@ namespace studies
         {"slope sliding",
          "a slope of discs: built by deposit and cut, its factor of safety by strength reduction",
          "slope sliding", true, declare_slope_sliding_study, run_slope_sliding_study_2d, nullptr},
+        {"dam", "a rockfill dam of discs: built in lifts, shaken at its base by a scaled record", "dam", true,
+         declare_dam_study, run_dam_study_2d, nullptr},
         {"slope", "all-FE: the factor of safety by strength reduction", "slope", false,
          declare_far_field_study<declare_slope>, run_far_field_study<run_slope>, nullptr},
         {"site response", "all-FE: a soil column on rock under vertically incident shear waves",

@@ -7,21 +7,26 @@
 namespace dem
 {
   template <int dim>
-  double largest_overlap_ratio(const Simulation<dim> &sim)
+  double largest_overlap_ratio(const Simulation<dim> &sim, const bool skip_held)
   {
     const auto &p       = sim.particles;
+    auto        held    = [&](const std::size_t i) { return skip_held && p.fixity[i] == fixity::all; };
     const auto &pairs   = sim.contacts().pairs;
     double      largest = 0;
     for (std::size_t k = 0; k < pairs.n_pairs(); ++k)
       {
-        const auto   i = pairs.row_of[k], j = pairs.column[k];
+        const auto i = pairs.row_of[k], j = pairs.column[k];
+        if (held(i) && held(j))
+          continue;
         const double overlap = p.radius[i] + p.radius[j] - (p.position[i] - p.position[j]).norm();
         largest              = std::max(largest, overlap / std::min(p.radius[i], p.radius[j]));
       }
     const auto &w = sim.wall_contacts();
     for (std::size_t k = 0; k < w.particle.size(); ++k)
       {
-        const auto i    = w.particle[k];
+        const auto i = w.particle[k];
+        if (held(i))
+          continue;
         const auto near = sim.walls[w.wall[k]].proximity(p.position[i]);
         if (near.found)
           largest = std::max(largest, (p.radius[i] - near.distance) / p.radius[i]);
@@ -64,7 +69,7 @@ namespace dem
         if (steps % 10 == 0)
           {
             calm(sim);
-            if (largest_overlap_ratio(sim) <= tolerance)
+            if (largest_overlap_ratio(sim, true) <= tolerance)
               break;
           }
       }
@@ -76,8 +81,8 @@ namespace dem
     return steps;
   }
 
-  template double      largest_overlap_ratio<2>(const Simulation<2> &);
-  template double      largest_overlap_ratio<3>(const Simulation<3> &);
+  template double      largest_overlap_ratio<2>(const Simulation<2> &, bool);
+  template double      largest_overlap_ratio<3>(const Simulation<3> &, bool);
   template std::size_t relax_overlaps<2>(Simulation<2> &, double, std::size_t);
   template std::size_t relax_overlaps<3>(Simulation<3> &, double, std::size_t);
 } // namespace dem

@@ -10,16 +10,20 @@ namespace dem
 {
   /// The largest overlap of two particles, or of a particle and a wall, over
   /// the smaller radius (0 when nothing overlaps). Uses the neighbour lists of
-  /// the last rebuild.
+  /// the last rebuild. With `skip_held`, overlaps that no motion can change
+  /// are left out: of two held particles (every degree of freedom fixed), of
+  /// a held particle and a wall.
   template <int dim>
-  double largest_overlap_ratio(const Simulation<dim> &sim);
+  double largest_overlap_ratio(const Simulation<dim> &sim, bool skip_held = false);
 
   /**
    * Push overlapping particles apart as PFC users do after `ball distribute`
    * (`cycle ... calm 10`): frictionless cycles with local damping of at least
    * 0.7, every velocity set to zero every 10 steps, and the divergence check
    * on overlaps off, until the largest overlap ratio is at most `tolerance`
-   * (checked at each reset) or `max_steps` have run. Leaves the particles at
+   * (checked at each reset; held particles' overlaps among themselves, which
+   * cannot relax, left out: a new layer relaxed on a deposit held in place)
+   * or `max_steps` have run. Leaves the particles at
    * rest, and the materials and settings as they were; returns the steps taken.
    */
   template <int dim>

@@ -313,6 +313,17 @@ namespace studies
                                                                           const std::vector<std::string> &);
   template std::vector<dem::MeasurementRegion<3>> read_region_sections<3>(Deck &,
                                                                           const std::vector<std::string> &);
+  double read_standing_simulation(Deck &deck, dem::SimulationSettings<2> &settings, const std::string &what)
+  {
+    std::vector<dem::Vector<2>> domain;
+    read_simulation_section(deck, settings, domain, Energies::reported);
+    deck.enter("simulation");
+    if (settings.gravity[0] != 0 || !(settings.gravity[1] < 0))
+      deck.fail("gravity", "'0, -g' with g > 0 (" + what + " stands on its base, y up)");
+    deck.leave();
+    return -settings.gravity[1];
+  }
+
   template void read_simulation_section<2>(Deck &, dem::SimulationSettings<2> &,
                                            std::vector<dem::Vector<2>> &, Energies);
   template void read_simulation_section<3>(Deck &, dem::SimulationSettings<3> &,

@@ -95,6 +95,11 @@ namespace studies
   void read_simulation_section(Deck &deck, dem::SimulationSettings<dim> &settings,
                                std::vector<dem::Vector<dim>> &domain, Energies energies);
 
+  /// The simulation section of a plane model that stands on its base (a
+  /// slope, a dam): energies reported, gravity '0, -g' with g > 0 or a deck
+  /// error naming `what` ("the slope"). Returns g.
+  double read_standing_simulation(Deck &deck, dem::SimulationSettings<2> &settings, const std::string &what);
+
   /// Material names and their indices in the simulation's table.
   class MaterialTable
   {

@@ -2,6 +2,8 @@
 // hexadecimal floats) so that a restarted run continues bit for bit.
 #pragma once
 
+#include <dem/simulation.h>
+
 #include <cstdint>
 #include <cstdlib>
 #include <sstream>
@@ -132,4 +134,33 @@ namespace studies
     std::string text_, source_;
     std::size_t at_ = 0;
   };
+
+  /// Plane vectors as the list x0, y0, x1, y1, ... of a state file, and back.
+  inline std::vector<double> flat(const std::vector<dem::Vector<2>> &v)
+  {
+    std::vector<double> f;
+    for (const auto &x : v)
+      f.insert(f.end(), {x[0], x[1]});
+    return f;
+  }
+  inline std::vector<dem::Vector<2>> vectors(const std::vector<double> &f)
+  {
+    std::vector<dem::Vector<2>> v;
+    for (std::size_t k = 0; k + 1 < f.size(); k += 2)
+      v.emplace_back(f[k], f[k + 1]);
+    return v;
+  }
+
+  /// An energy account as the ten numbers of a state file, and back.
+  inline std::vector<double> energies(const dem::EnergyAccount &e)
+  {
+    return {e.kinetic,   e.strain,    e.slip,        e.dashpot,       e.damping,
+            e.body_work, e.wall_work, e.bond_strain, e.bond_breakage, e.external_work};
+  }
+  inline dem::EnergyAccount energy_account(const std::vector<double> &e, const StateIn &in)
+  {
+    if (e.size() != 10)
+      in.fail("ten energies");
+    return {e[0], e[1], e[2], e[3], e[4], e[5], e[6], e[7], e[8], e[9]};
+  }
 } // namespace studies

@@ -3,58 +3,92 @@
 #include <studies/slope/dem_slope.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 namespace studies::slope
 {
+  std::size_t settle(dem::Simulation<2> &sim, const double ratio, const std::size_t max_steps,
+                     const std::string &what, const std::string &hint, const std::string &study,
+                     const std::function<void(const std::string &)> &progress)
+  {
+    std::size_t steps = 0;
+    auto        last  = std::chrono::steady_clock::now();
+    while (steps < max_steps)
+      {
+        sim.run(100);
+        steps += 100;
+        if (sim.unbalanced_ratio() <= ratio)
+          return steps;
+        if (progress && std::chrono::duration<double>(std::chrono::steady_clock::now() - last).count() >= 10)
+          {
+            last = std::chrono::steady_clock::now();
+            std::ostringstream m;
+            m << what << ": settling, step " << steps << " of at most " << max_steps << ", unbalanced ratio "
+              << sim.unbalanced_ratio() << " (to " << ratio << ")";
+            progress(m.str());
+          }
+      }
+    std::ostringstream m;
+    m << study << ": " << what << " did not settle to the equilibrium ratio " << ratio << " in " << max_steps
+      << " steps (ratio " << sim.unbalanced_ratio() << "; 'settling steps', 'equilibrium ratio')" << hint;
+    throw std::runtime_error(m.str());
+  }
+  std::vector<Point2> highest_tops(const std::vector<dem::Vector<2>> &position,
+                                   const std::vector<double> &radius, const double left, const double right,
+                                   const double base, const double width)
+  {
+    const auto          n = std::max<std::size_t>(1, static_cast<std::size_t>((right - left) / width + 1e-9));
+    std::vector<Point2> tops(n);
+    for (std::size_t k = 0; k < n; ++k)
+      tops[k] = {0.5 * (left + k * width + (k + 1 == n ? right : left + (k + 1) * width)), base};
+    for (std::size_t i = 0; i < position.size(); ++i)
+      {
+        const double f = std::floor((position[i][0] - left) / width);
+        if (f < 0)
+          continue;
+        auto &top = tops[std::min(n - 1, static_cast<std::size_t>(f))][1];
+        top       = std::max(top, position[i][1] + radius[i]);
+      }
+    return tops;
+  }
+
+  double solid_area(const dem::ParticleStore<2> &p)
+  {
+    double solid = 0;
+    for (const double r : p.radius)
+      solid += dem::pi * r * r;
+    return solid;
+  }
+
+  std::pair<std::size_t, double> cut_to_surface(dem::Simulation<2> &sim, const SlopeProfile &profile,
+                                                const double width, const std::string &what)
+  {
+    // Over each stretch of `width`, the deposit's highest disc top.
+    for (const auto &[x, highest] : highest_tops(sim.particles.position, sim.particles.radius, profile.left(),
+                                                 profile.right(), profile.base(), width))
+      if (highest < profile.surface_at(x))
+        {
+          std::ostringstream m;
+          m << what << " reaches y = " << highest << " at x = " << x
+            << ", below the ground surface (y = " << profile.surface_at(x)
+            << "); raise 'fill height' or lower 'porosity'";
+          throw std::runtime_error(m.str());
+        }
+    std::vector<std::size_t> above;
+    for (std::size_t i = 0; i < sim.particles.size(); ++i)
+      if (sim.particles.position[i][1] > profile.surface_at(sim.particles.position[i][0]))
+        above.push_back(i);
+    return {above.size(), above.empty() ? 0 : sim.remove_particles(above)};
+  }
+
   namespace
   {
-    /// Cycle until the unbalanced ratio is at most `ratio` (checked every
-    /// 100 steps); the steps taken. Throws std::runtime_error naming `what`
-    /// (and `hint`) where it is not reached in `max_steps`.
-    std::size_t settle(dem::Simulation<2> &sim, const double ratio, const std::size_t max_steps,
-                       const std::string &what, const std::string &hint = "")
-    {
-      std::size_t steps = 0;
-      while (steps < max_steps)
-        {
-          sim.run(100);
-          steps += 100;
-          if (sim.unbalanced_ratio() <= ratio)
-            return steps;
-        }
-      std::ostringstream m;
-      m << "slope: " << what << " did not settle to the equilibrium ratio " << ratio << " in " << max_steps
-        << " steps (ratio " << sim.unbalanced_ratio() << "; 'settling steps', 'equilibrium ratio')" << hint;
-      throw std::runtime_error(m.str());
-    }
-    /// The ground surface of a packing: over each stretch of `width` from
-    /// `left` (the last one taking the rest up to `right`), the highest disc
-    /// top (`base` where none), at the stretch's middle. One pass over the
-    /// discs.
-    std::vector<Point2> highest_tops(const std::vector<dem::Vector<2>> &position,
-                                     const std::vector<double> &radius, const double left, const double right,
-                                     const double base, const double width)
-    {
-      const auto n = std::max<std::size_t>(1, static_cast<std::size_t>((right - left) / width + 1e-9));
-      std::vector<Point2> tops(n);
-      for (std::size_t k = 0; k < n; ++k)
-        tops[k] = {0.5 * (left + k * width + (k + 1 == n ? right : left + (k + 1) * width)), base};
-      for (std::size_t i = 0; i < position.size(); ++i)
-        {
-          const double f = std::floor((position[i][0] - left) / width);
-          if (f < 0)
-            continue;
-          auto &top = tops[std::min(n - 1, static_cast<std::size_t>(f))][1];
-          top       = std::max(top, position[i][1] + radius[i]);
-        }
-      return tops;
-    }
-
     /// Discs of material `soil` distributed with overlaps over [lower,
     /// upper] as `s` says (PFC's ball distribute), the model initialised
     /// without gravity and the overlaps relaxed, then gravity along -y on;
@@ -103,35 +137,15 @@ namespace studies::slope
     built.mass_distributed = sim.total_mass();
     built.deposit_steps    = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the deposit");
     built.deposit_ratio    = sim.unbalanced_ratio();
-    // The settled deposit must reach above the ground surface everywhere:
-    // over each stretch of a largest diameter, its highest disc top.
-    for (const auto &[x, highest] : highest_tops(sim.particles.position, sim.particles.radius, profile.left(),
-                                                 profile.right(), profile.base(), 2 * s.radii.maximum))
-      if (highest < profile.surface_at(x))
-        {
-          std::ostringstream m;
-          m << "slope: the settled deposit reaches y = " << highest << " at x = " << x
-            << ", below the ground surface (y = " << profile.surface_at(x)
-            << "); raise 'fill height' or lower 'porosity'";
-          throw std::runtime_error(m.str());
-        }
-
-    // PFC's cut: the discs whose centres lie above the ground surface.
-    std::vector<std::size_t> above;
-    for (std::size_t i = 0; i < sim.particles.size(); ++i)
-      if (sim.particles.position[i][1] > profile.surface_at(sim.particles.position[i][0]))
-        above.push_back(i);
-    built.n_cut       = above.size();
-    built.mass_cut    = above.empty() ? 0 : sim.remove_particles(above);
+    // The settled deposit must cover the ground surface; PFC's cut.
+    std::tie(built.n_cut, built.mass_cut) = cut_to_surface(sim, profile, 2 * s.radii.maximum,
+                                                           "slope: the settled deposit");
     built.cut_steps   = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the cut slope",
                                ": does it stand at all?");
     built.ratio       = sim.unbalanced_ratio();
     built.n_particles = sim.particles.size();
     built.mass        = sim.total_mass();
-    double solid      = 0;
-    for (const double r : sim.particles.radius)
-      solid += dem::pi * r * r;
-    built.porosity = 1 - solid / profile.area();
+    built.porosity    = 1 - solid_area(sim.particles) / profile.area();
     return built;
   }
 

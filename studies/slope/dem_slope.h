@@ -11,10 +11,40 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace studies::slope
 {
+  /// Cycle until the unbalanced ratio is at most `ratio` (checked every
+  /// 100 steps); the steps taken. Throws std::runtime_error naming `study`,
+  /// `what` (and `hint`) where it is not reached in `max_steps`. `progress`,
+  /// if given, is told a line on the settling every ten seconds of wall clock.
+  std::size_t settle(dem::Simulation<2> &sim, double ratio, std::size_t max_steps, const std::string &what,
+                     const std::string &hint = "", const std::string &study = "slope",
+                     const std::function<void(const std::string &)> &progress = {});
+
+  /// The ground surface of a packing: over each stretch of `width` from
+  /// `left` (the last one taking the rest up to `right`), the highest disc
+  /// top (`base` where none), at the stretch's middle. One pass over the
+  /// discs.
+  std::vector<Point2> highest_tops(const std::vector<dem::Vector<2>> &position,
+                                   const std::vector<double> &radius, double left, double right, double base,
+                                   double width);
+
+  /**
+   * PFC's cut of a deposit to a ground surface: throws std::runtime_error
+   * (starting with `what`, "slope: the settled deposit" say) where the
+   * deposit's highest disc top over some stretch of `width` lies below the
+   * surface; else deletes the discs whose centres lie above it. The number of
+   * discs and the mass deleted.
+   */
+  std::pair<std::size_t, double> cut_to_surface(dem::Simulation<2> &sim, const SlopeProfile &profile,
+                                                double width, const std::string &what);
+
+  /// The discs' area (per metre of thickness) [m^2].
+  double solid_area(const dem::ParticleStore<2> &p);
+
   /// How a DEM slope is built.
   struct DemSlopeSettings
   {

@@ -85,26 +85,6 @@ namespace studies
       std::vector<double> entries;
     };
 
-    std::vector<double> flat(const std::vector<dem::Vector<2>> &v)
-    {
-      std::vector<double> f;
-      for (const auto &x : v)
-        f.insert(f.end(), {x[0], x[1]});
-      return f;
-    }
-    std::vector<dem::Vector<2>> vectors(const std::vector<double> &f)
-    {
-      std::vector<dem::Vector<2>> v;
-      for (std::size_t k = 0; k + 1 < f.size(); k += 2)
-        v.emplace_back(f[k], f[k + 1]);
-      return v;
-    }
-    std::vector<double> energies(const dem::EnergyAccount &e)
-    {
-      return {e.kinetic,   e.strain,    e.slip,        e.dashpot,       e.damping,
-              e.body_work, e.wall_work, e.bond_strain, e.bond_breakage, e.external_work};
-    }
-
     /// The state of `r` with the slide's `frames` so far (not r.resume's).
     std::string write_state(const SlideRestart &r, const std::vector<slope::SlideFrame> &frames)
     {
@@ -186,9 +166,7 @@ namespace studies
           slope::SlideFrame   frame;
           std::vector<double> e;
           i >> frame.time >> frame.kinetic >> frame.largest_speed >> e >> f;
-          if (e.size() != 10)
-            i.fail("ten energies");
-          frame.energy    = {e[0], e[1], e[2], e[3], e[4], e[5], e[6], e[7], e[8], e[9]};
+          frame.energy    = energy_account(e, i);
           frame.positions = vectors(f);
           m.frames.push_back(std::move(frame));
         }
@@ -310,15 +288,9 @@ namespace studies
 
   int run_slope_sliding_study_2d(Deck &deck, const StudySetup &setup)
   {
-    const auto                  start = std::chrono::steady_clock::now();
-    dem::SimulationSettings<2>  settings;
-    std::vector<dem::Vector<2>> domain;
-    read_simulation_section(deck, settings, domain, Energies::reported);
-    // The slope stands on its base: gravity along -y (subsection simulation).
-    deck.enter("simulation");
-    if (settings.gravity[0] != 0 || !(settings.gravity[1] < 0))
-      deck.fail("gravity", "'0, -g' with g > 0 (the slope stands on its base, y up)");
-    deck.leave();
+    const auto                 start = std::chrono::steady_clock::now();
+    dem::SimulationSettings<2> settings;
+    read_standing_simulation(deck, settings, "the slope");
     std::vector<dem::Material> materials;
     const MaterialTable        table = read_material_sections(deck, setup.names.materials, materials);
     deck.enter("slope sliding");

@@ -62,3 +62,25 @@ namespace
 TEST(Relaxation, DistributedDiscsRelaxToADenseSpecimen) { distribute_and_relax<2>(0.2, 0.02); }
 
 TEST(Relaxation, DistributedSpheresRelaxToADenseSpecimen) { distribute_and_relax<3>(0.45, 0.008); }
+
+// A new layer relaxed on a deposit held in place (the lifts of a dam): the
+// held discs' overlaps among themselves cannot relax and do not keep the
+// relaxation going; the layer's own do relax, and the held discs stay put.
+TEST(Relaxation, ALayerRelaxesOnAHeldDeposit)
+{
+  Simulation<2> sim;
+  sim.materials = {linear_material(1e6, 1e6, 0.5)};
+  // Two held discs overlapping by a fifth of a radius...
+  sim.particles.add(Vector<2>(0, 0), 1e-3, 2630, 0, 1);
+  sim.particles.add(Vector<2>(1.8e-3, 0), 1e-3, 2630, 0, 2);
+  // ...and above them two free discs overlapping by a half.
+  sim.particles.add(Vector<2>(0, 3e-3), 1e-3, 2630, 0, 3);
+  sim.particles.add(Vector<2>(1.5e-3, 3e-3), 1e-3, 2630, 0, 4);
+  sim.particles.fixity[0] = sim.particles.fixity[1] = fixity::all;
+  const std::size_t cap                             = 20000;
+  EXPECT_LT(relax_overlaps(sim, 0.01, cap), cap);
+  EXPECT_LE(largest_overlap_ratio(sim, true), 0.01);
+  EXPECT_NEAR(largest_overlap_ratio(sim), 0.2, 1e-12);
+  EXPECT_EQ(sim.particles.position[0], Vector<2>(0, 0));
+  EXPECT_EQ(sim.particles.position[1], Vector<2>(1.8e-3, 0));
+}

@@ -34,19 +34,9 @@ namespace
     return replace;
   }
 
-  std::string error_with(const std::string &name, std::map<std::string, std::string> replace)
+  std::string error_with(const std::string &name, const std::map<std::string, std::string> &replace)
   {
-    for (const auto &[k, v] : coarse)
-      replace.insert({k, v});
-    try
-      {
-        run_deck_in(deck, name, replace);
-      }
-    catch (const studies::DeckError &e)
-      {
-        return e.what();
-      }
-    return "";
+    return deck_error_over(deck, coarse, name, replace);
   }
 } // namespace
 
@@ -260,20 +250,11 @@ TEST(SlopeSliding, SlideRestartsBitForBitAndThreadsAgree)
   const fs::path restarted = run_killed_and_restarted(deck, "slope_slide_restart", replace, "3");
   expect_same_results(one, restarted, files, keys);
   // The checkpoints are gone at the end.
-  EXPECT_FALSE(fs::exists(restarted / "restart.state"));
-  for (const auto &e : fs::directory_iterator(restarted))
-    EXPECT_NE(e.path().extension(), ".model") << e.path();
+  expect_no_checkpoints(restarted);
   EXPECT_NE(read(one / "summary.json").find("\"restarted from a checkpoint\": false"), std::string::npos);
   // The state of a run with other slide entries.
-  const fs::path other           = fresh_dir("slope_slide_other");
-  replace["output directory"]    = other.string();
-  replace["checkpoint interval"] = "3";
-  write_deck_with(deck, other / "deck.prm", replace);
-  EXPECT_EQ(run_until_first_checkpoint(DEMFEM_EXECUTABLE, other / "deck.prm", other / "restart.state"), "");
-  replace["restart"]        = "true";
-  replace["sliding factor"] = "2.5";
-  write_deck_with(deck, other / "restart.prm", replace);
-  const std::string refused = deck_file_error(other / "restart.prm");
+  const std::string refused = restart_with_other_entries(deck, "slope_slide_other", replace, "3",
+                                                         {{"sliding factor", "2.5"}});
   EXPECT_NE(refused.find("key 'restart'"), std::string::npos) << refused;
 }
 

@@ -209,6 +209,17 @@ namespace study_test
     return deck_file_error(dir / "deck.in.prm");
   }
 
+  /// The message of the DeckError that `deck` with the entries `replace`
+  /// and, where `replace` does not set them, `defaults` gives ("" if none),
+  /// run in demfem_NAME.
+  inline std::string deck_error_over(const fs::path &deck, const std::map<std::string, std::string> &defaults,
+                                     const std::string &name, std::map<std::string, std::string> replace)
+  {
+    for (const auto &[k, v] : defaults)
+      replace.insert({k, v});
+    return deck_error_in(deck, name, replace);
+  }
+
   /// Sets the OpenMP thread count for a scope.
   class Threads
   {
@@ -275,6 +286,35 @@ namespace study_test
     EXPECT_EQ(studies::run_deck((dir / "restart.prm").string()), 0);
     EXPECT_NE(read(dir / "summary.json").find("\"restarted from a checkpoint\": true"), std::string::npos);
     return dir;
+  }
+
+  /// A run of `deck` with `entries` killed at its first checkpoint (one every
+  /// `interval`), in the fresh directory `name`, then restarted with the
+  /// entries `changed` too: the message of the DeckError the restart gives
+  /// (a state of other entries must be refused, naming the key 'restart').
+  inline std::string restart_with_other_entries(const fs::path &deck, const std::string &name,
+                                                std::map<std::string, std::string>        entries,
+                                                const std::string                        &interval,
+                                                const std::map<std::string, std::string> &changed)
+  {
+    const fs::path dir             = fresh_dir(name);
+    entries["output directory"]    = dir.string();
+    entries["checkpoint interval"] = interval;
+    write_deck_with(deck, dir / "deck.prm", entries);
+    EXPECT_EQ(run_until_first_checkpoint(DEMFEM_EXECUTABLE, dir / "deck.prm", dir / "restart.state"), "");
+    entries["restart"] = "true";
+    for (const auto &[k, v] : changed)
+      entries[k] = v;
+    write_deck_with(deck, dir / "restart.prm", entries);
+    return deck_file_error(dir / "restart.prm");
+  }
+
+  /// A finished run left no checkpoint in `dir`: no restart.state, no .model file.
+  inline void expect_no_checkpoints(const fs::path &dir)
+  {
+    EXPECT_FALSE(fs::exists(dir / "restart.state"));
+    for (const auto &e : fs::directory_iterator(dir))
+      EXPECT_NE(e.path().extension(), ".model") << e.path();
   }
 #endif
 

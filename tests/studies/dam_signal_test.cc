@@ -1,0 +1,139 @@
+// The pieces of the dam study that have closed forms: the section's geometry
+// and shear-beam period, and the processing of the accelerometers (the
+// derivative, the zero-phase low-pass filter, amplitude spectra).
+#include <studies/dam/dam_section.h>
+#include <studies/dam/signal.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+using namespace studies::dam;
+
+namespace
+{
+  std::vector<double> sine(const double f, const double dt, const std::size_t n, const double phase = 0)
+  {
+    std::vector<double> x(n);
+    for (std::size_t k = 0; k < n; ++k)
+      x[k] = std::sin(2 * M_PI * f * k * dt + phase);
+    return x;
+  }
+
+  /// The largest |x| over the middle half (away from the filter's ends).
+  double middle_peak(const std::vector<double> &x)
+  {
+    return peak(std::vector<double>(x.begin() + x.size() / 4, x.end() - x.size() / 4));
+  }
+} // namespace
+
+TEST(DamSection, GeometryAndShearBeamPeriod)
+{
+  DamSection s;
+  s.height            = 10;
+  s.crest_width       = 4;
+  s.upstream_slope    = 1.5;
+  s.downstream_slope  = 2;
+  s.foundation_length = 3;
+  EXPECT_DOUBLE_EQ(s.upstream_toe(), -17);
+  EXPECT_DOUBLE_EQ(s.downstream_toe(), 22);
+  EXPECT_DOUBLE_EQ(s.left(), -20);
+  EXPECT_DOUBLE_EQ(s.area(), 10 * (4 + 39) / 2.0);
+  EXPECT_NEAR(s.upstream_angle(), 33.690, 1e-3);
+  const auto profile = s.profile();
+  EXPECT_NEAR(profile.area(), s.area(), 1e-9);
+  EXPECT_DOUBLE_EQ(profile.surface_at(0), 10);
+  EXPECT_DOUBLE_EQ(profile.surface_at(12), 5);
+  EXPECT_DOUBLE_EQ(profile.surface_at(-19), 0);
+  // T1 = 2.61 H / V_s (Dakoulas and Gazetas 1985).
+  EXPECT_NEAR(s.shear_beam_period(100) / (10 / 100.0), 2.6128, 1e-4);
+  s.upstream_slope = 0.4;
+  try
+    {
+      s.check();
+      ADD_FAILURE() << "a face of 1:0.4 was accepted";
+    }
+  catch (const std::invalid_argument &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("upstream slope"), std::string::npos) << e.what();
+    }
+}
+
+TEST(DamSignal, DerivativeOfASine)
+{
+  const double f = 2, dt = 1e-3;
+  const auto   v = sine(f, dt, 2000);
+  const auto   a = differentiate(v, dt);
+  const double w = 2 * M_PI * f;
+  for (std::size_t k = 1; k + 1 < v.size(); k += 97)
+    EXPECT_NEAR(a[k], w * std::cos(w * k * dt), w * w * w * dt * dt) << k;
+}
+
+TEST(DamSignal, LowPassGainAndNoPhase)
+{
+  const double dt = 0.005, fc = 20;
+  // Far below the cut-off: unchanged, no shift (zero phase).
+  const auto slow     = sine(1, dt, 4000);
+  const auto filtered = low_pass(slow, dt, fc);
+  for (std::size_t k = 1000; k < 3000; k += 101)
+    EXPECT_NEAR(filtered[k], slow[k], 2e-4) << k;
+  // At the cut-off: the gain squared of a second-order Butterworth, 1/2.
+  EXPECT_NEAR(middle_peak(low_pass(sine(fc, dt, 4000, 0.3), dt, fc)), 0.5, 0.01);
+  // At twice the cut-off: 1 / (1 + 2^4) after the two passes (bilinear warping
+  // makes it a little less).
+  const double twice = middle_peak(low_pass(sine(2 * fc, dt, 4000, 0.3), dt, fc));
+  EXPECT_LT(twice, 1 / 17.0 * 1.05);
+  EXPECT_GT(twice, 1 / 17.0 * 0.5);
+  EXPECT_THROW(low_pass(slow, dt, 100), std::invalid_argument); // the Nyquist frequency
+}
+
+TEST(DamSignal, SpectrumAndRatioOfASine)
+{
+  // A sine of amplitude A over N samples: |X(f)| = A N dt / 2 at its own
+  // frequency (f a multiple of 1 / (N dt)), nothing at the others.
+  const double        dt = 0.01, f = 5, A = 3;
+  const auto          x = sine(f, dt, 1000);
+  std::vector<double> xa(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k)
+    xa[k] = A * x[k];
+  const auto X = amplitude_spectrum(xa, dt, {f, 3, 7});
+  EXPECT_NEAR(X[0], A * 1000 * dt / 2, 1e-6 * A * 1000 * dt);
+  EXPECT_LT(X[1], 1e-6 * X[0]);
+  EXPECT_LT(X[2], 1e-6 * X[0]);
+  // A response three times the input at every frequency: the ratio is 3.
+  const auto r = spectral_ratio(xa, x, dt, 1, 10, 50);
+  EXPECT_NEAR(r.peak_ratio, A, 1e-9);
+  for (std::size_t k = 0; k < r.ratio.size(); ++k)
+    if (r.ratio[k] > 0)
+      {
+        EXPECT_NEAR(r.ratio[k], A, 1e-9) << r.frequency[k];
+      }
+  // Far from the sine's frequency the input has no energy: no ratio there.
+  EXPECT_EQ(r.ratio.front(), 0);
+  EXPECT_EQ(r.ratio.back(), 0);
+}
+
+TEST(DamSignal, KonnoOhmachiKeepsALevelAndAPeak)
+{
+  // A constant stays; a resonance peak keeps its frequency and loses height.
+  std::vector<double> f, level, resonance;
+  for (int k = 0; k <= 400; ++k)
+    {
+      f.push_back(1 + 19.0 * k / 400);
+      level.push_back(2.5);
+      const double x = f.back() / 6;
+      resonance.push_back(1 / std::sqrt((1 - x * x) * (1 - x * x) + 0.01 * x * x)); // damping 5 %
+    }
+  for (const double v : konno_ohmachi(f, level))
+    EXPECT_NEAR(v, 2.5, 1e-12);
+  const auto  s   = konno_ohmachi(f, resonance);
+  std::size_t top = 0;
+  for (std::size_t k = 0; k < s.size(); ++k)
+    if (s[k] > s[top])
+      top = k;
+  EXPECT_NEAR(f[top], 6, 0.15);
+  EXPECT_LT(s[top], 10.0);
+  EXPECT_GT(s[top], 2.0);
+}
