@@ -205,7 +205,7 @@ namespace studies
       o << flat(r.start_positions) << flat(r.displacement) << r.sliding << r.sliding_mass << r.sliding_area
         << r.slide_x_min << r.slide_x_max << r.slide_y_min << r.slide_y_max << r.n_ravelled << r.ravelled_mass
         << r.mass_before << r.mass_after << r.outside_box << r.steps << r.wall_clock
-        << flat(r.instrument_start) << r.t0 << r.damping_before << r.next_step;
+        << flat(r.instrument_start) << r.t0 << r.damping_before << r.base_start << r.next_step << r.every;
     }
     ShakeResult get_shake(StateIn &i)
     {
@@ -226,7 +226,7 @@ namespace studies
       i >> start >> moved >> r.sliding >> r.sliding_mass >> r.sliding_area >> r.slide_x_min >>
           r.slide_x_max >> r.slide_y_min >> r.slide_y_max >> r.n_ravelled >> r.ravelled_mass >>
           r.mass_before >> r.mass_after >> r.outside_box >> r.steps >> r.wall_clock >> instruments >> r.t0 >>
-          r.damping_before >> r.next_step;
+          r.damping_before >> r.base_start >> r.next_step >> r.every;
       r.start_positions  = vectors(start);
       r.displacement     = vectors(moved);
       r.instrument_start = vectors(instruments);
@@ -359,7 +359,7 @@ namespace studies
                  "Local damping while shaking (0: the dynamics; the contact dashpots dissipate).");
     deck.declare("sample interval", "0.005", Double(1e-9, max_double), "s",
                  "Between samples of the histories.");
-    deck.declare("filter cut-off", "25", Double(1e-6, max_double), "Hz",
+    deck.declare("filter cut-off", "25", Double(1, max_double), "Hz",
                  "Cut-off of the zero-phase low-pass filter of the accelerometers (below the Nyquist "
                  "frequency of the sample interval).");
     deck.declare("moved threshold", "1", Double(1e-9, max_double), "mean diameters",
@@ -418,7 +418,10 @@ namespace studies
     build.radii.passing_fractions = deck.get_numbers("gradation passing");
     if (!build.radii.sieve_diameters.empty() || !build.radii.passing_fractions.empty())
       {
-        build.radii.kind    = dem::RadiusDistribution::Kind::gradation;
+        build.radii.kind = dem::RadiusDistribution::Kind::gradation;
+        if (build.radii.sieve_diameters.size() < 2 ||
+            build.radii.sieve_diameters.size() != build.radii.passing_fractions.size())
+          deck.fail("gradation passing", "as many fractions as 'gradation diameters', at least two");
         build.radii.minimum = 0.5 * build.radii.sieve_diameters.front();
         build.radii.maximum = 0.5 * build.radii.sieve_diameters.back();
       }
@@ -493,9 +496,15 @@ namespace studies
         record.time.resize(n);
         record.acceleration.resize(n);
       }
-    const auto baseline     = deck.get("baseline") == "none" ? dem::GroundMotion::Baseline::none
-                                                             : dem::GroundMotion::Baseline::linear;
-    const auto pgas         = deck.get_numbers("peak accelerations");
+    const auto baseline = deck.get("baseline") == "none" ? dem::GroundMotion::Baseline::none
+                                                         : dem::GroundMotion::Baseline::linear;
+    const auto pgas     = deck.get_numbers("peak accelerations");
+    // Each peak acceleration has a folder of its own (pga_0.10g/ ...).
+    for (std::size_t k = 0; k < pgas.size(); ++k)
+      for (std::size_t j = 0; j < k; ++j)
+        if (pga_name(pgas[j]) == pga_name(pgas[k]))
+          deck.fail("peak accelerations",
+                    "peak accelerations that differ in the second decimal (" + pga_name(pgas[k]) + " twice)");
     shaking.after           = deck.get_double("time after the record");
     shaking.local_damping   = deck.get_double("shaking damping");
     shaking.sample_interval = deck.get_double("sample interval");
@@ -521,10 +530,12 @@ namespace studies
       deck.fail("pulse heights", "at least two elevations (a line through the base and them)");
     if (pgas.empty() && sweep.empty() && pulse_frequency == 0)
       deck.fail("peak accelerations", "at least one, or a sweep, or a pulse (else nothing is run)");
-    const double      checkpoint_interval = deck.get_double("checkpoint interval");
-    const bool        restart             = deck.get_bool("restart");
-    const std::string out                 = deck.get("output directory");
-    const bool        plots               = deck.get_bool("plots");
+    const double checkpoint_interval = deck.get_double("checkpoint interval");
+    if (checkpoint_interval > 0 && checkpoint_interval < shaking.sample_interval)
+      deck.fail("checkpoint interval", "0 or at least the sample interval");
+    const bool        restart = deck.get_bool("restart");
+    const std::string out     = deck.get("output directory");
+    const bool        plots   = deck.get_bool("plots");
     // What a restart must find as it was.
     std::vector<double> entries{section.height,
                                 section.crest_width,
@@ -551,9 +562,17 @@ namespace studies
                                 sweep_peak,
                                 pulse_frequency,
                                 pulse_peak,
-                                pulse_after,
-                                checkpoint_interval};
+                                pulse_after};
     for (const auto &list : std::vector<std::vector<double>>{pgas, sweep, shaking.heights, pulse_heights})
+      {
+        entries.push_back(static_cast<double>(list.size()));
+        entries.insert(entries.end(), list.begin(), list.end());
+      }
+    // The record itself (as read, before the scaling and the correction), its
+    // correction and gravity.
+    entries.push_back(baseline == dem::GroundMotion::Baseline::linear ? 1 : 0);
+    entries.push_back(g);
+    for (const auto &list : {record.time, record.acceleration})
       {
         entries.push_back(static_cast<double>(list.size()));
         entries.insert(entries.end(), list.begin(), list.end());
@@ -645,6 +664,17 @@ namespace studies
         sim.save_checkpoint(built_model);
       }
     shaking.porosity = built.porosity;
+    {
+      // The samples are whole steps apart: the filter's Nyquist frequency is theirs.
+      const double spacing = std::max(1.0, std::round(shaking.sample_interval / sim.time_step())) *
+                             sim.time_step();
+      if (!(cutoff * 2 * spacing < 1))
+        throw DeckError("bad deck " + deck.file() +
+                        ", section 'dam', key 'filter cut-off': expected below the "
+                        "Nyquist frequency " +
+                        std::to_string(0.5 / spacing) + " Hz of the samples, " + std::to_string(spacing) +
+                        " s apart (whole time steps)");
+    }
 
     // The initial stress on the axis.
     const auto stress = axis_stress_profile(sim, section, built.bulk_density, g, profile_points,
@@ -715,8 +745,10 @@ namespace studies
     const auto  every_checkpoint = static_cast<std::size_t>(
         std::lround(checkpoint_interval / shaking.sample_interval));
     auto checkpoint = [&](const ShakeResult &r) {
-      const std::string model = "restart_" + std::to_string(sim.n_steps()) + ".model";
-      const std::string last  = state.model;
+      // Each shaking starts from the built model's step count: the name holds the shaking too.
+      const std::string model = "restart_" + std::to_string(phase + 1) + "_" + std::to_string(sim.n_steps()) +
+                                ".model";
+      const std::string last = state.model;
       sim.save_checkpoint(out + "/" + model);
       state.current = r;
       state.model   = model;
@@ -767,6 +799,10 @@ namespace studies
           {
             return diverged("sine sweep", e.what());
           }
+        catch (const std::runtime_error &e)
+          {
+            throw bad(e);
+          }
         ++phase;
         dem::io::write_file_atomically(out + "/sweep_transfer.csv",
                                        transfer_rows(swept->transfer, "the sine sweep's crest over base "
@@ -811,6 +847,10 @@ namespace studies
         catch (const dem::DivergenceError &e)
           {
             return diverged(pga_name(pga), e.what());
+          }
+        catch (const std::runtime_error &e)
+          {
+            throw bad(e);
           }
         const Shaking &s = shakings.back();
         if (reused())
@@ -898,8 +938,8 @@ namespace studies
     dem::io::write_file_atomically(out + "/summary.json", json.str());
     // The run is done: its checkpoints go.
     std::error_code ignored;
-    std::filesystem::remove(built_model, ignored);
     std::filesystem::remove(state_file, ignored);
+    std::filesystem::remove(built_model, ignored);
     for (const auto &e : std::filesystem::directory_iterator(out, ignored))
       if (e.path().filename().string().rfind("restart_", 0) == 0 && e.path().extension() == ".model")
         std::filesystem::remove(e.path(), ignored);

@@ -94,7 +94,8 @@ namespace studies::dam
         settings.gravity = dem::Vector<2>(0, -s.gravity);
         sim.set_settings(settings);
         const std::string name = "lift " + std::to_string(k + 1);
-        lift.steps += slope::settle(sim, s.lift_ratio, s.max_settle_steps, name, "", "dam", progress);
+        lift.steps += slope::settle(sim, s.lift_ratio, s.max_settle_steps, name, "", "dam", progress,
+                                    "lift equilibrium ratio");
         lift.top = deposit_top(sim, left, right, d).first;
         if (s.compaction_pressure > 0)
           {
@@ -131,7 +132,7 @@ namespace studies::dam
             lift.steps += steps;
             place_plate(sim, plate, left, right, parked);
             lift.steps += slope::settle(sim, s.lift_ratio, s.max_settle_steps, name + " after compaction", "",
-                                        "dam", progress);
+                                        "dam", progress, "lift equilibrium ratio");
           }
         lift.compacted = deposit_top(sim, left, right, d).first;
         top            = deposit_top(sim, left, right, d).second;
@@ -237,6 +238,7 @@ namespace studies::dam
         r.mass_before     = sim.total_mass();
         r.t0              = sim.time();
         r.damping_before  = sim.settings().local_damping;
+        r.base_start      = sim.walls[shaken[0]].centre[0];
       }
     const auto &start = r.instrument_start;
 
@@ -258,25 +260,36 @@ namespace studies::dam
     settings.local_damping = s.local_damping;
     sim.set_settings(settings);
 
-    const double dt       = sim.time_step();
-    const auto   every    = std::max<std::size_t>(1,
-                                             static_cast<std::size_t>(std::lround(s.sample_interval / dt)));
+    // The steps and the steps between samples, fixed at the start (the model
+    // may choose its time step again as it goes; a restart keeps them).
     const double duration = motion.end_time() - motion.start_time() + s.after;
-    const auto   steps    = static_cast<std::size_t>(std::ceil(duration / dt));
-    const double t0       = r.t0;
-    r.dt                  = static_cast<double>(every) * dt;
-    r.steps               = steps;
-    auto sample           = [&] {
-      const double t = sim.time() - t0;
-      const double u = motion.displacement(motion.start_time() + t);
+    if (!resume)
+      {
+        const double dt = sim.time_step();
+        r.every = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(s.sample_interval / dt)));
+        r.steps = static_cast<std::size_t>(std::ceil(duration / dt));
+        r.dt    = static_cast<double>(r.every) * dt;
+      }
+    const std::size_t every = r.every, steps = r.steps;
+    const double      t0 = r.t0;
+    // A sample: where the base and the instruments are, and their velocities
+    // as the mean over the interval since the last sample (the change of
+    // position over it): a boxcar average, so that the rattle of the contacts,
+    // far above the Nyquist frequency of the samples, does not alias into them.
+    auto sample = [&] {
+      const double t      = sim.time() - t0;
+      const double u      = sim.walls[shaken[0]].centre[0] - r.base_start;
+      const bool   first  = r.time.empty();
+      const double span   = first ? 1.0 : t - r.time.back();
+      const double u_last = first ? 0.0 : r.base_displacement.back();
       r.time.push_back(t);
-      r.base_velocity.push_back(sim.walls[shaken[0]].velocity[0]);
+      r.base_velocity.push_back(first ? 0.0 : (u - u_last) / span);
       r.base_displacement.push_back(u);
       r.record_acceleration.push_back(motion.acceleration(motion.start_time() + t));
       for (std::size_t k = 0; k < r.instruments.size(); ++k)
         {
           const dem::Vector<2> x = instrument_mean(sim, r.instruments[k], sim.particles.position) - start[k];
-          r.velocity_x[k].push_back(instrument_mean(sim, r.instruments[k], sim.particles.velocity)[0]);
+          r.velocity_x[k].push_back(first ? 0.0 : (x[0] - (r.displacement_x[k].back() + u_last)) / span);
           r.displacement_x[k].push_back(x[0] - u);
           r.displacement_y[k].push_back(x[1]);
         }
@@ -288,7 +301,7 @@ namespace studies::dam
       {
         // The walls move from t to t + dt at the velocity of t + dt / 2: their
         // displacement follows the record by the midpoint rule.
-        const double         t = motion.start_time() + sim.time() - t0 + 0.5 * dt;
+        const double         t = motion.start_time() + sim.time() - t0 + 0.5 * sim.time_step();
         const dem::Vector<2> v(motion.velocity(t), 0);
         for (const auto w : shaken)
           sim.walls[w].velocity = v;
@@ -307,9 +320,12 @@ namespace studies::dam
           }
       }
     r.next_step = steps + 1;
+    // The samples' mean spacing (the time step may have changed on the way).
+    if (r.time.size() > 1)
+      r.dt = (r.time.back() - r.time.front()) / static_cast<double>(r.time.size() - 1);
 
     // What the shaking left: displacements relative to the base, the sliding mass.
-    const double u_end = motion.displacement(motion.start_time() + sim.time() - t0);
+    const double u_end = sim.walls[shaken[0]].centre[0] - r.base_start;
     r.displacement.resize(sim.particles.size());
     double solid = 0;
     bool   first = true;

@@ -125,12 +125,15 @@ namespace studies::dam
   /// The sampled histories and what the shaking left.
   struct ShakeResult
   {
-    double                           dt = 0;                           ///< between samples [s]
-    std::vector<double>              time;                             ///< since the start of the shaking [s]
-    std::vector<double>              base_velocity, base_displacement; ///< of the walls [m/s], [m]
-    std::vector<double>              record_acceleration;              ///< the corrected record's [m/s^2]
-    std::vector<Instrument>          instruments;
-    std::vector<std::vector<double>> velocity_x;       ///< per instrument [m/s]
+    double              dt = 0; ///< between samples [s]
+    std::vector<double> time;   ///< since the start of the shaking [s]
+    /// Of the walls: where they are, and their mean velocity over the interval
+    /// up to each sample (0 at the first) [m], [m/s].
+    std::vector<double>     base_velocity, base_displacement;
+    std::vector<double>     record_acceleration; ///< the corrected record's [m/s^2]
+    std::vector<Instrument> instruments;
+    /// Per instrument, its mean velocity over the interval up to each sample [m/s].
+    std::vector<std::vector<double>> velocity_x;
     std::vector<std::vector<double>> displacement_x;   ///< per instrument, relative to the base [m]
     std::vector<std::vector<double>> displacement_y;   ///< per instrument [m]
     std::vector<dem::EnergyAccount>  energy;           ///< cumulative, at each sample
@@ -152,8 +155,8 @@ namespace studies::dam
     /// positions at the start, the model time of the start, the local
     /// damping before the shaking and the step to take next.
     std::vector<dem::Vector<2>> instrument_start;
-    double                      t0 = 0, damping_before = 0;
-    std::size_t                 next_step = 1;
+    double                      t0 = 0, damping_before = 0, base_start = 0;
+    std::size_t                 next_step = 1, every = 1;
   };
 
   /**

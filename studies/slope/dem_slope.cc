@@ -15,7 +15,7 @@ namespace studies::slope
 {
   std::size_t settle(dem::Simulation<2> &sim, const double ratio, const std::size_t max_steps,
                      const std::string &what, const std::string &hint, const std::string &study,
-                     const std::function<void(const std::string &)> &progress)
+                     const std::function<void(const std::string &)> &progress, const std::string &ratio_key)
   {
     std::size_t steps = 0;
     auto        last  = std::chrono::steady_clock::now();
@@ -36,7 +36,7 @@ namespace studies::slope
       }
     std::ostringstream m;
     m << study << ": " << what << " did not settle to the equilibrium ratio " << ratio << " in " << max_steps
-      << " steps (ratio " << sim.unbalanced_ratio() << "; 'settling steps', 'equilibrium ratio')" << hint;
+      << " steps (ratio " << sim.unbalanced_ratio() << "; 'settling steps', '" << ratio_key << "')" << hint;
     throw std::runtime_error(m.str());
   }
   std::vector<Point2> highest_tops(const std::vector<dem::Vector<2>> &position,

@@ -20,9 +20,11 @@ namespace studies::slope
   /// 100 steps); the steps taken. Throws std::runtime_error naming `study`,
   /// `what` (and `hint`) where it is not reached in `max_steps`. `progress`,
   /// if given, is told a line on the settling every ten seconds of wall clock.
+  /// The message names the deck keys 'settling steps' and `ratio_key`.
   std::size_t settle(dem::Simulation<2> &sim, double ratio, std::size_t max_steps, const std::string &what,
                      const std::string &hint = "", const std::string &study = "slope",
-                     const std::function<void(const std::string &)> &progress = {});
+                     const std::function<void(const std::string &)> &progress  = {},
+                     const std::string                              &ratio_key = "equilibrium ratio");
 
   /// The ground surface of a packing: over each stretch of `width` from
   /// `left` (the last one taking the rest up to `right`), the highest disc

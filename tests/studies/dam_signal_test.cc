@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -22,10 +23,14 @@ namespace
     return x;
   }
 
-  /// The largest |x| over the middle half (away from the filter's ends).
-  double middle_peak(const std::vector<double> &x)
+  /// The amplitude of a sine from its root mean square over the middle half
+  /// (away from the filter's ends; whole periods there).
+  double middle_amplitude(const std::vector<double> &x)
   {
-    return peak(std::vector<double>(x.begin() + x.size() / 4, x.end() - x.size() / 4));
+    double sum = 0;
+    for (std::size_t k = x.size() / 4; k < x.size() - x.size() / 4; ++k)
+      sum += x[k] * x[k];
+    return std::sqrt(2 * sum / static_cast<double>(x.size() - 2 * (x.size() / 4)));
   }
 } // namespace
 
@@ -80,12 +85,12 @@ TEST(DamSignal, LowPassGainAndNoPhase)
   for (std::size_t k = 1000; k < 3000; k += 101)
     EXPECT_NEAR(filtered[k], slow[k], 2e-4) << k;
   // At the cut-off: the gain squared of a second-order Butterworth, 1/2.
-  EXPECT_NEAR(middle_peak(low_pass(sine(fc, dt, 4000, 0.3), dt, fc)), 0.5, 0.01);
-  // At twice the cut-off: 1 / (1 + 2^4) after the two passes (bilinear warping
-  // makes it a little less).
-  const double twice = middle_peak(low_pass(sine(2 * fc, dt, 4000, 0.3), dt, fc));
-  EXPECT_LT(twice, 1 / 17.0 * 1.05);
-  EXPECT_GT(twice, 1 / 17.0 * 0.5);
+  EXPECT_NEAR(middle_amplitude(low_pass(sine(fc, dt, 4000, 0.3), dt, fc)), 0.5, 0.005);
+  // At twice the cut-off: the bilinear transform's gain squared,
+  // 1 / (1 + (tan(2 pi fc dt) / tan(pi fc dt))^4), about 1/26 here.
+  const double twice = middle_amplitude(low_pass(sine(2 * fc, dt, 4000, 0.3), dt, fc));
+  const double ratio = std::tan(2 * M_PI * fc * dt) / std::tan(M_PI * fc * dt);
+  EXPECT_NEAR(twice, 1 / (1 + std::pow(ratio, 4)), 0.02 / (1 + std::pow(ratio, 4)));
   EXPECT_THROW(low_pass(slow, dt, 100), std::invalid_argument); // the Nyquist frequency
 }
 
@@ -102,32 +107,50 @@ TEST(DamSignal, SpectrumAndRatioOfASine)
   EXPECT_NEAR(X[0], A * 1000 * dt / 2, 1e-6 * A * 1000 * dt);
   EXPECT_LT(X[1], 1e-6 * X[0]);
   EXPECT_LT(X[2], 1e-6 * X[0]);
-  // A response three times the input at every frequency: the ratio is 3.
-  const auto r = spectral_ratio(xa, x, dt, 1, 10, 50);
-  EXPECT_NEAR(r.peak_ratio, A, 1e-9);
-  for (std::size_t k = 0; k < r.ratio.size(); ++k)
-    if (r.ratio[k] > 0)
-      {
-        EXPECT_NEAR(r.ratio[k], A, 1e-9) << r.frequency[k];
-      }
   // Far from the sine's frequency the input has no energy: no ratio there.
+  const auto r = spectral_ratio(xa, x, dt, 1, 10, 50);
   EXPECT_EQ(r.ratio.front(), 0);
   EXPECT_EQ(r.ratio.back(), 0);
 }
 
-TEST(DamSignal, KonnoOhmachiKeepsALevelAndAPeak)
+TEST(DamSignal, TransferFunctionOfATwoTapFilter)
 {
-  // A constant stays; a resonance peak keeps its frequency and loses height.
-  std::vector<double> f, level, resonance;
+  // A broadband input through y_k = x_k + x_{k-1}, whose gain is
+  // |H(f)| = 2 |cos(pi f dt)|: the ratio of the smoothed spectra follows it.
+  const double        dt = 0.005;
+  std::vector<double> x(8000), y(8000);
+  std::uint64_t       state = 12345;
+  for (auto &v : x)
+    {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      v     = static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5;
+    }
+  for (std::size_t k = 0; k < x.size(); ++k)
+    y[k] = x[k] + (k ? x[k - 1] : 0.0);
+  const auto r = spectral_ratio(y, x, dt, 2, 40, 300);
+  for (std::size_t k = 0; k < r.frequency.size(); k += 37)
+    EXPECT_NEAR(r.ratio[k], 2 * std::cos(M_PI * r.frequency[k] * dt), 0.05) << r.frequency[k];
+}
+
+TEST(DamSignal, KonnoOhmachiWindowAndAPeak)
+{
+  // The window's first zero lies at b log10(f / fc) = pi: a spike there adds
+  // nothing at fc, and something nearer.
+  {
+    const double        b = 20, fc = 5, zero = fc * std::pow(10, M_PI / b);
+    std::vector<double> f{fc, 0.5 * (fc + zero), zero}, spike{0, 0, 1};
+    const auto          s = konno_ohmachi(f, spike, b);
+    EXPECT_NEAR(s[0], 0, 1e-30);
+    EXPECT_GT(s[1], 0);
+  }
+  // A resonance peak keeps its frequency and loses height.
+  std::vector<double> f, resonance;
   for (int k = 0; k <= 400; ++k)
     {
       f.push_back(1 + 19.0 * k / 400);
-      level.push_back(2.5);
       const double x = f.back() / 6;
       resonance.push_back(1 / std::sqrt((1 - x * x) * (1 - x * x) + 0.01 * x * x)); // damping 5 %
     }
-  for (const double v : konno_ohmachi(f, level))
-    EXPECT_NEAR(v, 2.5, 1e-12);
   const auto  s   = konno_ohmachi(f, resonance);
   std::size_t top = 0;
   for (std::size_t k = 0; k < s.size(); ++k)
