@@ -1,8 +1,11 @@
 // Small helpers for the summary.json files the studies write.
 #pragma once
 
+#include <dem/io/atomic_file.h>
+
 #include <cmath>
 #include <iomanip>
+#include <iostream>
 #include <sstream>
 #include <string>
 
@@ -16,5 +19,21 @@ namespace studies
     std::ostringstream s;
     s << std::setprecision(10) << x;
     return s.str();
+  }
+
+  /// The summary of a run that diverged: `out`/summary.json (atomically) names
+  /// the study, the stage and the reason; the reason goes to stderr too.
+  /// Returns the exit code of a diverged run, 2.
+  inline int write_diverged_summary(const std::string &out, const std::string &study,
+                                    const std::string &stage, const std::string &message,
+                                    const double wall_clock)
+  {
+    std::ostringstream json;
+    json << "{\n  \"study\": \"" << study << "\",\n  \"status\": \"diverged\",\n  \"stage\": \"" << stage
+         << "\",\n  \"stop reason\": " << std::quoted(message)
+         << ",\n  \"wall clock [s]\": " << json_number(wall_clock) << "\n}\n";
+    dem::io::write_file_atomically(out + "/summary.json", json.str());
+    std::cerr << "demfem: " << message << "\n";
+    return 2;
   }
 } // namespace studies

@@ -584,13 +584,7 @@ namespace studies
 
     // A run that diverges stops with a summary that says so.
     auto diverged = [&](const std::string &stage, const std::string &message) {
-      std::ostringstream json;
-      json << "{\n  \"study\": \"dam\",\n  \"status\": \"diverged\",\n  \"stage\": \"" << stage
-           << "\",\n  \"stop reason\": " << std::quoted(message)
-           << ",\n  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
-      dem::io::write_file_atomically(out + "/summary.json", json.str());
-      std::cerr << "demfem: " << message << "\n";
-      return 2;
+      return write_diverged_summary(out, "dam", stage, message, seconds_since(start));
     };
     auto bad = [&](const std::runtime_error &e) {
       return DeckError("bad deck " + deck.file() + ", section 'dam': " + e.what());

@@ -405,13 +405,7 @@ namespace studies
     sim.materials = materials;
     // A run that diverges stops with a summary that says so.
     auto diverged = [&](const std::string &stage, const std::string &message) {
-      std::ostringstream json;
-      json << "{\n  \"study\": \"slope sliding\",\n  \"status\": \"diverged\",\n  \"stage\": \"" << stage
-           << "\",\n  \"stop reason\": " << std::quoted(message)
-           << ",\n  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";
-      dem::io::write_file_atomically(out + "/summary.json", json.str());
-      std::cerr << "demfem: " << message << "\n";
-      return 2;
+      return write_diverged_summary(out, "slope sliding", stage, message, seconds_since(start));
     };
     // The calibration: biaxial tests of the soil at each friction (on a
     // restart, the calibrated they left in calibration/).

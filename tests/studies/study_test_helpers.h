@@ -267,6 +267,23 @@ namespace study_test
   }
 
 #ifdef DEMFEM_EXECUTABLE
+  /// Run `deck` with `entries` and a checkpoint every `interval`, in a
+  /// process of its own killed as soon as the first checkpoint is written, in
+  /// the fresh directory `name`, which is returned; `entries` then name it and
+  /// ask for the restart. Fails the test if the run was not killed at a checkpoint.
+  inline fs::path kill_at_first_checkpoint(const fs::path &deck, const std::string &name,
+                                           std::map<std::string, std::string> &entries,
+                                           const std::string                  &interval)
+  {
+    const fs::path dir             = fresh_dir(name);
+    entries["output directory"]    = dir.string();
+    entries["checkpoint interval"] = interval;
+    write_deck_with(deck, dir / "deck.prm", entries);
+    EXPECT_EQ(run_until_first_checkpoint(DEMFEM_EXECUTABLE, dir / "deck.prm", dir / "restart.state"), "");
+    entries["restart"] = "true";
+    return dir;
+  }
+
   /// Run `deck` with `entries` and a checkpoint every `interval` steps, in a
   /// process of its own killed as soon as the first checkpoint is written,
   /// then restart it (`restart = true`) in this process; in the fresh
@@ -276,12 +293,7 @@ namespace study_test
                                            std::map<std::string, std::string> entries,
                                            const std::string                 &interval)
   {
-    const fs::path dir             = fresh_dir(name);
-    entries["output directory"]    = dir.string();
-    entries["checkpoint interval"] = interval;
-    write_deck_with(deck, dir / "deck.prm", entries);
-    EXPECT_EQ(run_until_first_checkpoint(DEMFEM_EXECUTABLE, dir / "deck.prm", dir / "restart.state"), "");
-    entries["restart"] = "true";
+    const fs::path dir = kill_at_first_checkpoint(deck, name, entries, interval);
     write_deck_with(deck, dir / "restart.prm", entries);
     EXPECT_EQ(studies::run_deck((dir / "restart.prm").string()), 0);
     EXPECT_NE(read(dir / "summary.json").find("\"restarted from a checkpoint\": true"), std::string::npos);
@@ -297,12 +309,7 @@ namespace study_test
                                                 const std::string                        &interval,
                                                 const std::map<std::string, std::string> &changed)
   {
-    const fs::path dir             = fresh_dir(name);
-    entries["output directory"]    = dir.string();
-    entries["checkpoint interval"] = interval;
-    write_deck_with(deck, dir / "deck.prm", entries);
-    EXPECT_EQ(run_until_first_checkpoint(DEMFEM_EXECUTABLE, dir / "deck.prm", dir / "restart.state"), "");
-    entries["restart"] = "true";
+    const fs::path dir = kill_at_first_checkpoint(deck, name, entries, interval);
     for (const auto &[k, v] : changed)
       entries[k] = v;
     write_deck_with(deck, dir / "restart.prm", entries);
