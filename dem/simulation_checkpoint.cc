@@ -20,8 +20,9 @@ namespace dem
     /// and radius; 7: whether the pair forces are recorded, no per-pair
     /// moments and no transposed pair list (the force kernel sums into the
     /// particles); 8: the particles' shares in a coupled model and the
-    /// external work. Older versions are still read.
-    constexpr std::uint32_t version = 8;
+    /// external work; 9: the walls' sums of normal dashpot coefficients.
+    /// Older versions are still read.
+    constexpr std::uint32_t version = 9;
 
     /// A breakage event of versions 3 to 5, without the bond's axis and radius.
     template <int dim>
@@ -263,6 +264,7 @@ namespace dem
         w.value(wall.groups);
         w.value(wall.radial_velocity);
         w.value(wall.radial_load);
+        w.value(wall.normal_damping);
       }
 
     const auto &p = particles;
@@ -414,6 +416,8 @@ namespace dem
             r.value(wall.radial_velocity);
             r.value(wall.radial_load);
           }
+        if (file_version >= 9)
+          r.value(wall.normal_damping);
         ws.push_back(std::move(wall));
       }
 

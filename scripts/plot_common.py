@@ -1,7 +1,9 @@
 """What the figure scripts share: reading demfem's CSV files, saving a figure atomically."""
 import csv
+import json
 import math
 import os
+import sys
 
 import matplotlib
 
@@ -43,3 +45,30 @@ def draw_bishop_circle(ax, summary, style):
     ys = [yc - math.sqrt(max(0.0, r * r - (x - xc) ** 2)) for x in xs]
     ax.plot(xs, ys, style, lw=1.5, label="Bishop, F = %.3f" % summary["bishop factor of safety"])
     ax.legend(loc="lower right")
+
+
+def plot_stress_profile(path, overburden, title, out_png):
+    """A stress profile CSV (y, sxx, syy, the overburden column `overburden`, K) as two panels:
+    the stresses against y beside the overburden, and K = sxx / syy."""
+    d = read_csv(path)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.5), sharey=True)
+    y = d["y [m]"]
+    axes[0].plot([s / 1e3 for s in d["syy [Pa]"]], y, "o-", label="vertical, DEM")
+    axes[0].plot([s / 1e3 for s in d["sxx [Pa]"]], y, "s-", label="horizontal, DEM")
+    axes[0].plot([s / 1e3 for s in d[overburden]], y, "k--", label="overburden")
+    axes[0].set_xlabel("stress [kPa]")
+    axes[0].set_ylabel("y [m]")
+    axes[0].legend()
+    axes[1].plot(d["K [-]"], y, "o-")
+    axes[1].set_xlabel("K = sxx / syy")
+    fig.suptitle(title)
+    save(fig, out_png)
+
+
+def results_of_command_line():
+    """The results folder named on the command line, its plots/ folder (made) and its summary."""
+    out = sys.argv[1]
+    plots = os.path.join(out, "plots")
+    os.makedirs(plots, exist_ok=True)
+    with open(os.path.join(out, "summary.json")) as f:
+        return out, plots, json.load(f)

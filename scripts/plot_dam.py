@@ -10,7 +10,6 @@ of the record, the shear-beam frequency) and, after a down-hole test, plots/puls
 
 Usage: plot_dam.py RESULTS_FOLDER
 """
-import json
 import os
 import sys
 
@@ -22,7 +21,7 @@ from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_common import read_csv, save  # noqa: E402
+from plot_common import results_of_command_line, plot_stress_profile, read_csv, save  # noqa: E402
 
 
 def folder(pga):
@@ -46,19 +45,8 @@ def record(out, plots):
 
 
 def stress(out, plots):
-    d = read_csv(os.path.join(out, "stress_profile.csv"))
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.5), sharey=True)
-    y = d["y [m]"]
-    axes[0].plot([s / 1e3 for s in d["syy [Pa]"]], y, "o-", label="vertical, DEM")
-    axes[0].plot([s / 1e3 for s in d["sxx [Pa]"]], y, "s-", label="horizontal, DEM")
-    axes[0].plot([s / 1e3 for s in d["geostatic [Pa]"]], y, "k--", label="gamma (H - y)")
-    axes[0].set_xlabel("stress on the axis [kPa]")
-    axes[0].set_ylabel("y [m]")
-    axes[0].legend()
-    axes[1].plot(d["K [-]"], y, "o-")
-    axes[1].set_xlabel("K = sxx / syy")
-    fig.suptitle("Stress on the dam's axis after the build")
-    save(fig, os.path.join(plots, "stress.png"))
+    plot_stress_profile(os.path.join(out, "stress_profile.csv"), "geostatic [Pa]",
+                        "Stress on the dam's axis after the build", os.path.join(plots, "stress.png"))
 
 
 def crest(out, summary, plots):
@@ -151,11 +139,7 @@ def pulse(out, summary, plots):
 
 
 def main():
-    out = sys.argv[1]
-    plots = os.path.join(out, "plots")
-    os.makedirs(plots, exist_ok=True)
-    with open(os.path.join(out, "summary.json")) as f:
-        summary = json.load(f)
+    out, plots, summary = results_of_command_line()
     record(out, plots)
     stress(out, plots)
     if summary["shakings"]:

@@ -8,6 +8,8 @@
 #include <studies/generic/generic_study.h>
 #include <studies/slope_sliding/slope_sliding_study.h>
 #include <studies/study_registry.h>
+#include <studies/tunnel/trapdoor_study.h>
+#include <studies/tunnel/tunnel_study.h>
 
 #include <algorithm>
 #include <iomanip>
@@ -43,6 +45,13 @@ namespace studies
          "slope sliding", true, declare_slope_sliding_study, run_slope_sliding_study_2d, nullptr},
         {"dam", "a rockfill dam of discs: built in lifts, shaken at its base by a scaled record", "dam", true,
          declare_dam_study, run_dam_study_2d, nullptr},
+        {"tunnel excavation",
+         "a tunnel dug out of a ground of discs, its support released in stages: trough, ground loss, "
+         "arching",
+         "tunnel excavation", true, declare_tunnel_excavation_study, run_tunnel_excavation_study_2d, nullptr},
+        {"trapdoor",
+         "arching over a strip of the base lowered under a layer of discs, beside Terzaghi's formula",
+         "trapdoor", true, declare_trapdoor_study, run_trapdoor_study_2d, nullptr},
         {"slope", "all-FE: the factor of safety by strength reduction", "slope", false,
          declare_far_field_study<declare_slope>, run_far_field_study<run_slope>, nullptr},
         {"site response", "all-FE: a soil column on rock under vertically incident shear waves",

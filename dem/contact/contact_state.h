@@ -65,6 +65,9 @@ namespace dem
     /// Normal and tangential (tangent) stiffness, for the time-step estimate [N/m].
     double normal_stiffness;
     double shear_stiffness;
+    /// Coefficient of the normal dashpot c_n [N s/m] (what a wall's servo
+    /// must take into account beside the stiffness).
+    double normal_damping;
     /// Magnitude of the contact force without dashpots [N].
     double force_magnitude;
   };

@@ -581,6 +581,7 @@ namespace dem
         Rotation<dim> moment           = Rotation<dim>::Zero();
         double        radial_load      = 0;
         double        normal_stiffness = 0;
+        double        normal_damping   = 0;
         std::size_t   n_contacts       = 0;
       };
 
@@ -678,6 +679,7 @@ namespace dem
               l_w.force -= f;
               l_w.radial_load -= f.dot(wall.outward_radial(x_c));
               l_w.normal_stiffness += out.normal_stiffness;
+              l_w.normal_damping += out.normal_damping;
               ++l_w.n_contacts;
               l_w.moment += Dimension<dim>::cross(Vector<dim>(x_c - wall.centre), Vector<dim>(-f));
               if constexpr (energies)
@@ -719,6 +721,7 @@ namespace dem
             wall.moment           = Rotation<dim>::Zero();
             wall.radial_load      = 0;
             wall.normal_stiffness = 0;
+            wall.normal_damping   = 0;
             wall.n_contacts       = 0;
             for (std::size_t s = 0; s < n_blocks; ++s)
               {
@@ -727,6 +730,7 @@ namespace dem
                 wall.moment += l.moment;
                 wall.radial_load += l.radial_load;
                 wall.normal_stiffness += l.normal_stiffness;
+                wall.normal_damping += l.normal_damping;
                 wall.n_contacts += l.n_contacts;
               }
           }
@@ -918,6 +922,7 @@ namespace dem
                  out.dashpot_dissipation *= weight;
                  out.normal_stiffness *= weight;
                  out.shear_stiffness *= weight;
+                 out.normal_damping *= weight;
                  out.force_magnitude *= weight;
       }
 

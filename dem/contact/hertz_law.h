@@ -131,6 +131,7 @@ namespace dem
       out.dashpot_dissipation     = c_n * v_n * v_n * in.dt;
       out.strain_energy           = spring.strain_energy;
       out.normal_stiffness        = k_n;
+      out.normal_damping          = c_n;
       update_shear_force(in, k_s, dashpot_coefficient(p.shear_damping, in.effective_mass, k_s), p.friction,
                          f_spring, shear_force, out);
       out.force_magnitude = std::sqrt(f_spring * f_spring + shear_force.squaredNorm());

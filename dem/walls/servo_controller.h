@@ -128,7 +128,10 @@ namespace dem
       for (const auto w : walls_)
         {
           load += radial_ ? sim.walls[w].radial_load : -sim.walls[w].force.dot(direction_);
-          stiffness += sim.wall_normal_stiffness(w);
+          // A step's change of the wall's velocity changes its load at once
+          // through the dashpots: c / dt beside the springs' k (without it
+          // the loop is unstable above a damping ratio of about 0.05).
+          stiffness += sim.wall_normal_stiffness(w) + sim.walls[w].normal_damping / sim.time_step();
         }
       const double area = area_(sim);
       measured_         = area > 0 ? load / area : 0.0;

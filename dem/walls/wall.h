@@ -65,8 +65,10 @@ namespace dem
     Rotation<dim> moment = Rotation<dim>::Zero();
     /// Sum of the normal stiffnesses and number of the touching contacts at the
     /// last step (what a servo needs) [N/m].
-    double      normal_stiffness = 0;
-    std::size_t n_contacts       = 0;
+    double normal_stiffness = 0;
+    /// Sum of the normal dashpot coefficients of those contacts [N s/m].
+    double      normal_damping = 0;
+    std::size_t n_contacts     = 0;
     /// Total displacement since the start [m].
     Vector<dim> displacement = Vector<dim>::Zero();
     /// Rate of change of a cylinder's radius [m/s] (a radial servo: a flexible

@@ -205,6 +205,51 @@ namespace studies
     deck.declare("seed", "1", Integer(0), "-", "Random seed of the specimen.");
   }
 
+  void declare_gradation_entries(Deck &deck)
+  {
+    deck.declare("gradation diameters", "", dealii::Patterns::List(Double(0, max_double)), "m",
+                 "A gradation by mass instead of minimum and maximum radius: increasing sieve diameters...");
+    deck.declare("gradation passing", "", dealii::Patterns::List(Double(0, 1)), "-",
+                 "...and the mass fraction finer than each (from 0 to 1).");
+  }
+
+  std::pair<dem::RadiusDistribution, double>
+  read_gradation_entries(const Deck &deck, dem::RadiusDistribution radii, const int dimension)
+  {
+    radii.dimension         = dimension;
+    radii.sieve_diameters   = deck.get_numbers("gradation diameters");
+    radii.passing_fractions = deck.get_numbers("gradation passing");
+    const bool gradation    = !radii.sieve_diameters.empty() || !radii.passing_fractions.empty();
+    if (gradation)
+      {
+        radii.kind = dem::RadiusDistribution::Kind::gradation;
+        if (radii.sieve_diameters.size() < 2 ||
+            radii.sieve_diameters.size() != radii.passing_fractions.size())
+          deck.fail("gradation passing", "as many fractions as 'gradation diameters', at least two");
+        radii.minimum = 0.5 * radii.sieve_diameters.front();
+        radii.maximum = 0.5 * radii.sieve_diameters.back();
+      }
+    try
+      {
+        radii.check();
+      }
+    catch (const std::exception &e)
+      {
+        deck.fail(gradation ? "gradation passing" : "minimum radius",
+                  std::string("a valid distribution (") + e.what() + ")");
+      }
+    // The mean diameter by mass for a gradation (d50), of the range by number otherwise.
+    double diameter = radii.minimum + radii.maximum;
+    if (gradation)
+      {
+        const auto &D = radii.sieve_diameters, &P = radii.passing_fractions;
+        for (std::size_t k = 1; k < D.size(); ++k)
+          if (P[k - 1] <= 0.5 && P[k] >= 0.5 && P[k] > P[k - 1])
+            diameter = D[k - 1] + (D[k] - D[k - 1]) * (0.5 - P[k - 1]) / (P[k] - P[k - 1]);
+      }
+    return {radii, diameter};
+  }
+
   void declare_distribution_entries(Deck &deck, const std::string &porosity, const std::string &what)
   {
     deck.declare("porosity", porosity, Double(0.01, 0.99), "-",

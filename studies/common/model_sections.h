@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace studies
@@ -48,6 +49,18 @@ namespace studies
   /// material (of `walls`), seed.
   void declare_specimen_entries(Deck &deck, const std::string &minimum_radius,
                                 const std::string &maximum_radius, const std::string &walls);
+
+  /// Declare 'gradation diameters' and 'gradation passing': a gradation by
+  /// mass instead of the specimen entries' minimum and maximum radius.
+  void declare_gradation_entries(Deck &deck);
+
+  /// The radii of the specimen entries (`radii`, uniform by number) or, where
+  /// the gradation entries are given, of that gradation by mass; checked
+  /// (deck errors name the key). Plane or spatial by `dimension`. Returns
+  /// the radii and their mean diameter: d50 of the gradation, the range's
+  /// middle otherwise [m].
+  std::pair<dem::RadiusDistribution, double>
+  read_gradation_entries(const Deck &deck, dem::RadiusDistribution radii, int dimension);
 
   /// PFC's ball distribute of a lab-test specimen: porosity (default and
   /// what fills to it), overlap limit, relaxation tolerance and steps.

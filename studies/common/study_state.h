@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -134,6 +135,21 @@ namespace studies
     std::string text_, source_;
     std::size_t at_ = 0;
   };
+
+  /// The state file `file` read, its first token checked to be `tag` (a
+  /// std::runtime_error naming the file otherwise); reads go on after it.
+  inline StateIn open_state(const std::string &file, const std::string &tag)
+  {
+    std::ifstream      f(file, std::ios::binary);
+    std::ostringstream text;
+    text << f.rdbuf();
+    StateIn     in(text.str(), file);
+    std::string first;
+    in >> first;
+    if (first != tag)
+      in.fail("the tag " + tag);
+    return in;
+  }
 
   /// Plane vectors as the list x0, y0, x1, y1, ... of a state file, and back.
   inline std::vector<double> flat(const std::vector<dem::Vector<2>> &v)

@@ -18,6 +18,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 #ifndef DEMFEM_SOURCE_DIR
 #define DEMFEM_SOURCE_DIR "."
@@ -272,12 +273,7 @@ namespace studies
 
     DamState read_state(const std::string &file)
     {
-      std::ifstream in(file);
-      StateIn i(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), file);
-      std::string tag;
-      i >> tag;
-      if (tag != "dam-restart-1")
-        i.fail("the tag dam-restart-1");
+      StateIn     i = open_state(file, "dam-restart-1");
       DamState    d;
       auto       &b = d.built;
       std::size_t n = 0;
@@ -316,10 +312,7 @@ namespace studies
     deck.declare("foundation length", "2", Double(0, max_double), "m",
                  "Length of the level foundation (the rigid base wall) beyond each toe.");
     declare_specimen_entries(deck, "0.1", "0.15", "base wall (the rigid foundation) and the side walls");
-    deck.declare("gradation diameters", "", dealii::Patterns::List(Double(0, max_double)), "m",
-                 "A gradation by mass instead of minimum and maximum radius: increasing sieve diameters...");
-    deck.declare("gradation passing", "", dealii::Patterns::List(Double(0, 1)), "-",
-                 "...and the mass fraction finer than each (from 0 to 1).");
+    declare_gradation_entries(deck);
     declare_distribution_entries(deck, "0.16", "of each lift");
     deck.declare("lifts", "4", Integer(1, 1000), "-", "Layers the dam is built in.");
     deck.declare("fill height", "1.15", Double(1, 10), "-",
@@ -412,50 +405,20 @@ namespace studies
     const SpecimenEntries     spec = read_specimen_entries(deck, table);
     const DistributionEntries dist = read_distribution_entries(deck);
     DemDamSettings            build;
-    build.radii                   = spec.radii;
-    build.radii.dimension         = 2;
-    build.radii.sieve_diameters   = deck.get_numbers("gradation diameters");
-    build.radii.passing_fractions = deck.get_numbers("gradation passing");
-    if (!build.radii.sieve_diameters.empty() || !build.radii.passing_fractions.empty())
-      {
-        build.radii.kind = dem::RadiusDistribution::Kind::gradation;
-        if (build.radii.sieve_diameters.size() < 2 ||
-            build.radii.sieve_diameters.size() != build.radii.passing_fractions.size())
-          deck.fail("gradation passing", "as many fractions as 'gradation diameters', at least two");
-        build.radii.minimum = 0.5 * build.radii.sieve_diameters.front();
-        build.radii.maximum = 0.5 * build.radii.sieve_diameters.back();
-      }
-    try
-      {
-        build.radii.check();
-      }
-    catch (const std::exception &e)
-      {
-        deck.fail(build.radii.kind == dem::RadiusDistribution::Kind::gradation ? "gradation passing"
-                                                                               : "minimum radius",
-                  std::string("a valid distribution (") + e.what() + ")");
-      }
-    build.seed                 = spec.seed;
-    build.porosity             = dist.porosity;
-    build.overlap_limit        = dist.overlap_limit;
-    build.relaxation_tolerance = dist.relaxation_tolerance;
-    build.relaxation_steps     = dist.relaxation_steps;
-    build.lifts                = static_cast<int>(deck.get_integer("lifts"));
-    build.fill_height          = deck.get_double("fill height");
-    build.compaction_pressure  = deck.get_double("compaction pressure");
-    build.gravity              = g;
-    build.lift_ratio           = deck.get_double("lift equilibrium ratio");
-    build.equilibrium_ratio    = deck.get_double("equilibrium ratio");
-    build.max_settle_steps     = static_cast<std::size_t>(deck.get_integer("settling steps"));
-    // The mean diameter by mass for a gradation, of the range by number otherwise.
-    double diameter = build.radii.minimum + build.radii.maximum;
-    if (build.radii.kind == dem::RadiusDistribution::Kind::gradation)
-      {
-        const auto &D = build.radii.sieve_diameters, &P = build.radii.passing_fractions;
-        for (std::size_t k = 1; k < D.size(); ++k)
-          if (P[k - 1] <= 0.5 && P[k] >= 0.5 && P[k] > P[k - 1])
-            diameter = D[k - 1] + (D[k] - D[k - 1]) * (0.5 - P[k - 1]) / (P[k] - P[k - 1]); // d50
-      }
+    double                    diameter = 0;
+    std::tie(build.radii, diameter)    = read_gradation_entries(deck, spec.radii, 2);
+    build.seed                         = spec.seed;
+    build.porosity                     = dist.porosity;
+    build.overlap_limit                = dist.overlap_limit;
+    build.relaxation_tolerance         = dist.relaxation_tolerance;
+    build.relaxation_steps             = dist.relaxation_steps;
+    build.lifts                        = static_cast<int>(deck.get_integer("lifts"));
+    build.fill_height                  = deck.get_double("fill height");
+    build.compaction_pressure          = deck.get_double("compaction pressure");
+    build.gravity                      = g;
+    build.lift_ratio                   = deck.get_double("lift equilibrium ratio");
+    build.equilibrium_ratio            = deck.get_double("equilibrium ratio");
+    build.max_settle_steps             = static_cast<std::size_t>(deck.get_integer("settling steps"));
     if (section.height < 4 * build.radii.maximum)
       deck.fail("height", "a dam at least two largest diameters high");
     ShakeSettings shaking;
@@ -802,8 +765,8 @@ namespace studies
                                        transfer_rows(swept->transfer, "the sine sweep's crest over base "
                                                                       "amplitude spectra"));
         dem::io::write_file_atomically(out + "/sweep_history.csv", history_rows(*swept));
-        std::cout << "dam: sine sweep: fundamental frequency " << swept->transfer.peak_frequency
-                  << " Hz (period " << 1 / swept->transfer.peak_frequency << " s)\n"
+        std::cout << "dam: sine sweep: fundamental frequency " << swept->transfer.fundamental
+                  << " Hz (period " << 1 / swept->transfer.fundamental << " s)\n"
                   << std::flush;
       }
 
@@ -911,14 +874,15 @@ namespace studies
            << json_number(section.shear_beam_period(pulse->shear_wave_velocity)) << ",\n";
     if (swept)
       {
-        json << "  \"sweep fundamental frequency [Hz]\": " << json_number(swept->transfer.peak_frequency)
+        json << "  \"sweep fundamental frequency [Hz]\": " << json_number(swept->transfer.fundamental)
              << ",\n"
-             << "  \"sweep fundamental period [s]\": " << json_number(1 / swept->transfer.peak_frequency)
+             << "  \"sweep fundamental period [s]\": " << json_number(1 / swept->transfer.fundamental)
              << ",\n"
+             << "  \"sweep highest peak [Hz]\": " << json_number(swept->transfer.peak_frequency) << ",\n"
              << "  \"sweep peak ratio\": " << json_number(swept->transfer.peak_ratio) << ",\n";
         if (pulse)
           json << "  \"sweep over shear-beam period\": "
-               << json_number(1 / swept->transfer.peak_frequency /
+               << json_number(1 / swept->transfer.fundamental /
                               section.shear_beam_period(pulse->shear_wave_velocity))
                << ",\n";
       }

@@ -166,21 +166,7 @@ namespace studies::dam
                                                const double bulk_density, const double gravity, const int n,
                                                const double radius)
   {
-    std::vector<StressPoint> profile;
-    for (int k = 0; k < n; ++k)
-      {
-        StressPoint p;
-        p.y = radius + (section.height - 2 * radius) * (n > 1 ? k / double(n - 1) : 0.5);
-        const dem::MeasurementRegion<2> circle("axis", dem::Vector<2>(0, p.y), radius);
-        const auto                      m = circle.measure(sim);
-        p.sxx                             = m.stress(0, 0);
-        p.syy                             = m.stress(1, 1);
-        p.sxy                             = m.stress(0, 1);
-        p.geostatic                       = bulk_density * gravity * (section.height - p.y);
-        p.n_particles                     = static_cast<double>(m.n_particles);
-        profile.push_back(p);
-      }
-    return profile;
+    return slope::stress_column(sim, 0, 0, section.height, bulk_density, gravity, n, radius);
   }
 
   Instrument make_instrument(const dem::Simulation<2> &sim, const std::string &name,

@@ -8,6 +8,7 @@
 #include <dem/simulation.h>
 #include <dem/walls/ground_motion.h>
 #include <studies/dam/dam_section.h>
+#include <studies/slope/dem_slope.h>
 
 #include <cstdint>
 #include <functional>
@@ -77,14 +78,7 @@ namespace studies::dam
                          std::uint16_t wall, const DemDamSettings &settings,
                          const std::function<void(const std::string &)> &progress = {});
 
-  /// The stress on a measurement circle (compression positive) [Pa].
-  struct StressPoint
-  {
-    double y   = 0; ///< elevation of the circle's centre [m]
-    double sxx = 0, syy = 0, sxy = 0;
-    double geostatic   = 0; ///< bulk unit weight times the depth below the crest [Pa]
-    double n_particles = 0;
-  };
+  using slope::StressPoint;
 
   /// The stress on the dam's axis (x = 0) on `n` measurement circles of
   /// `radius` from `radius` above the base to `radius` below the crest.

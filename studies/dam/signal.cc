@@ -143,6 +143,26 @@ namespace studies::dam
               r.peak_frequency = r.frequency[k];
             }
         }
+    r.fundamental = fundamental_frequency(r.frequency, r.ratio);
     return r;
+  }
+
+  double fundamental_frequency(const std::vector<double> &frequency, const std::vector<double> &ratio,
+                               const double share)
+  {
+    if (frequency.size() != ratio.size())
+      throw std::invalid_argument("fundamental frequency: as many ratios as frequencies");
+    const double largest = ratio.empty() ? 0 : *std::max_element(ratio.begin(), ratio.end());
+    if (!(largest > 0))
+      return 0;
+    const std::size_t n = ratio.size();
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        const bool above_left  = k == 0 || ratio[k] >= ratio[k - 1];
+        const bool above_right = k + 1 == n || ratio[k] >= ratio[k + 1];
+        if (ratio[k] >= share * largest && above_left && above_right)
+          return frequency[k];
+      }
+    return frequency[std::max_element(ratio.begin(), ratio.end()) - ratio.begin()];
   }
 } // namespace studies::dam

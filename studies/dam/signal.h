@@ -40,13 +40,21 @@ namespace studies::dam
   double peak(const std::vector<double> &x);
 
   /// The transfer function of a response over an input sampled together:
-  /// frequencies, the ratio of their smoothed amplitude spectra, and the
-  /// frequency of its highest peak.
+  /// frequencies, the ratio of their smoothed amplitude spectra, the
+  /// frequency of its highest peak and its fundamental (fundamental_frequency()).
   struct SpectralRatio
   {
     std::vector<double> frequency, ratio;
     double              peak_frequency = 0, peak_ratio = 0;
+    double              fundamental = 0;
   };
+
+  /// The first resonance of a transfer function: the lowest frequency at
+  /// which `ratio` has a local maximum of at least `share` of its largest
+  /// value (a higher mode may peak a little higher than the first where the
+  /// two are of nearly the same height). 0 where the ratio is nowhere above 0.
+  double fundamental_frequency(const std::vector<double> &frequency, const std::vector<double> &ratio,
+                               double share = 0.9);
 
   /**
    * |R(f)| / |I(f)| on `n` frequencies from `f0` to `f1` [Hz], each spectrum

@@ -1,4 +1,5 @@
 #include <dem/generate/relaxation.h>
+#include <dem/measure/measurement_region.h>
 #include <studies/common/stage_loop.h>
 #include <studies/slope/dem_slope.h>
 
@@ -115,7 +116,8 @@ namespace studies::slope
   } // namespace
 
   BuiltSlope build_dem_slope(dem::Simulation<2> &sim, const SlopeProfile &profile, const std::uint16_t soil,
-                             const std::uint16_t wall, const DemSlopeSettings &s)
+                             const std::uint16_t wall, const DemSlopeSettings &s,
+                             const std::function<void(const std::string &)> &progress)
   {
     using Segment     = dem::WallShape<2>::Segment;
     const double left = profile.left(), right = profile.right(), base = profile.base();
@@ -135,13 +137,17 @@ namespace studies::slope
     built.relaxation_steps = distribute_and_relax(sim, soil, {left, base}, {right, fill}, s);
     built.n_distributed    = sim.particles.size();
     built.mass_distributed = sim.total_mass();
-    built.deposit_steps    = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the deposit");
-    built.deposit_ratio    = sim.unbalanced_ratio();
+    if (progress)
+      progress("distributed " + std::to_string(built.n_distributed) + " discs, relaxed in " +
+               std::to_string(built.relaxation_steps) + " steps");
+    built.deposit_steps = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the deposit", "", "slope",
+                                 progress);
+    built.deposit_ratio = sim.unbalanced_ratio();
     // The settled deposit must cover the ground surface; PFC's cut.
     std::tie(built.n_cut, built.mass_cut) = cut_to_surface(sim, profile, 2 * s.radii.maximum,
                                                            "slope: the settled deposit");
     built.cut_steps   = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the cut slope",
-                               ": does it stand at all?");
+                               ": does it stand at all?", "slope", progress);
     built.ratio       = sim.unbalanced_ratio();
     built.n_particles = sim.particles.size();
     built.mass        = sim.total_mass();
@@ -476,5 +482,25 @@ namespace studies::slope
     r.strain_change  = b.strain - a.strain;
     r.residual       = r.gravity_work + r.wall_work - r.dissipated - r.kinetic_change - r.strain_change;
     return r;
+  }
+  std::vector<StressPoint> stress_column(const dem::Simulation<2> &sim, const double x, const double bottom,
+                                         const double top, const double bulk_density, const double gravity,
+                                         const int n, const double radius)
+  {
+    std::vector<StressPoint> profile;
+    for (int k = 0; k < n; ++k)
+      {
+        StressPoint p;
+        p.y = bottom + radius + (top - bottom - 2 * radius) * (n > 1 ? k / double(n - 1) : 0.5);
+        const dem::MeasurementRegion<2> circle("column", dem::Vector<2>(x, p.y), radius);
+        const auto                      m = circle.measure(sim);
+        p.sxx                             = m.stress(0, 0);
+        p.syy                             = m.stress(1, 1);
+        p.sxy                             = m.stress(0, 1);
+        p.geostatic                       = bulk_density * gravity * (top - p.y);
+        p.n_particles                     = static_cast<double>(m.n_particles);
+        profile.push_back(p);
+      }
+    return profile;
   }
 } // namespace studies::slope

@@ -47,6 +47,22 @@ namespace studies::slope
   /// The discs' area (per metre of thickness) [m^2].
   double solid_area(const dem::ParticleStore<2> &p);
 
+  /// The stress on a measurement circle (compression positive) [Pa].
+  struct StressPoint
+  {
+    double y   = 0; ///< elevation of the circle's centre [m]
+    double sxx = 0, syy = 0, sxy = 0;
+    double geostatic   = 0; ///< bulk unit weight times the depth below the top [Pa]
+    double n_particles = 0;
+  };
+
+  /// The stress on the vertical line x on `n` measurement circles of
+  /// `radius` from `radius` above `bottom` to `radius` below `top` (the
+  /// ground surface there), beside the geostatic vertical stress of the bulk
+  /// density.
+  std::vector<StressPoint> stress_column(const dem::Simulation<2> &sim, double x, double bottom, double top,
+                                         double bulk_density, double gravity, int n, double radius);
+
   /// How a DEM slope is built.
   struct DemSlopeSettings
   {
@@ -90,10 +106,12 @@ namespace studies::slope
    * off), so that a strength-reduction trial can follow them by index.
    * Throws std::runtime_error where a settling does not reach the ratio, or
    * the settled deposit does not cover the ground surface (raise
-   * `fill_height` or lower `porosity`), naming the entry.
+   * `fill_height` or lower `porosity`), naming the entry. `progress`, if
+   * given, is told a line on each settling every ten seconds.
    */
   BuiltSlope build_dem_slope(dem::Simulation<2> &sim, const SlopeProfile &profile, std::uint16_t soil,
-                             std::uint16_t wall, const DemSlopeSettings &settings);
+                             std::uint16_t wall, const DemSlopeSettings &settings,
+                             const std::function<void(const std::string &)> &progress = {});
 
   /// The angle of repose of a material by a heap test: a column of discs
   /// against a wall, the gate on its other side lifted, the heap at rest.

@@ -27,4 +27,23 @@ namespace studies::slope
     return SlopeProfile::simple(deck.get_double("height"), deck.get_double("slope angle"),
                                 deck.get_double("crest length"), toe, foundation);
   }
+
+  DemSlopeSettings read_dem_slope_settings(const Deck &deck, const SpecimenEntries &spec,
+                                           const dem::RadiusDistribution &radii,
+                                           const DistributionEntries &dist, const double g)
+  {
+    DemSlopeSettings build;
+    build.radii                = radii;
+    build.radii.dimension      = 2;
+    build.seed                 = spec.seed;
+    build.porosity             = dist.porosity;
+    build.overlap_limit        = dist.overlap_limit;
+    build.relaxation_tolerance = dist.relaxation_tolerance;
+    build.relaxation_steps     = dist.relaxation_steps;
+    build.fill_height          = deck.get_double("fill height");
+    build.gravity              = g;
+    build.equilibrium_ratio    = deck.get_double("equilibrium ratio");
+    build.max_settle_steps     = static_cast<std::size_t>(deck.get_integer("settling steps"));
+    return build;
+  }
 } // namespace studies::slope

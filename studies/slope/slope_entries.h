@@ -2,7 +2,9 @@
 // DEM): height, slope angle, crest and toe lengths, foundation depth.
 #pragma once
 
+#include <studies/common/model_sections.h>
 #include <studies/deck/deck.h>
+#include <studies/slope/dem_slope.h>
 #include <studies/slope/slope_profile.h>
 
 #include <string>
@@ -17,4 +19,12 @@ namespace studies::slope
   /// The profile of those entries; a toe length without a foundation fails
   /// naming `toe length`.
   SlopeProfile read_slope_geometry(const Deck &deck);
+
+  /// How a ground of discs is built (build_dem_slope()) from the deck: the
+  /// discs of `radii`, the seed of `spec`, the distribution of `dist`, and the
+  /// current section's 'fill height', 'equilibrium ratio' and 'settling
+  /// steps'; gravity g [m/s^2].
+  DemSlopeSettings read_dem_slope_settings(const Deck &deck, const SpecimenEntries &spec,
+                                           const dem::RadiusDistribution &radii,
+                                           const DistributionEntries &dist, double g);
 } // namespace studies::slope

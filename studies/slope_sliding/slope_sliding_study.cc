@@ -118,12 +118,7 @@ namespace studies
 
     SlideRestart read_state(const std::string &file, const dem::Material &original)
     {
-      std::ifstream in(file);
-      StateIn i(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), file);
-      std::string tag;
-      i >> tag;
-      if (tag != "slope-sliding-restart-1")
-        i.fail("the tag slope-sliding-restart-1");
+      StateIn      i = open_state(file, "slope-sliding-restart-1");
       SlideRestart r;
       i >> r.model;
       auto &b = r.built;
@@ -294,22 +289,12 @@ namespace studies
     std::vector<dem::Material> materials;
     const MaterialTable        table = read_material_sections(deck, setup.names.materials, materials);
     deck.enter("slope sliding");
-    const SlopeProfile        profile = slope::read_slope_geometry(deck);
-    const double              angle   = deck.get_double("slope angle");
-    const SpecimenEntries     spec    = read_specimen_entries(deck, table);
-    const DistributionEntries dist    = read_distribution_entries(deck);
-    slope::DemSlopeSettings   build;
-    build.radii                = spec.radii;
-    build.radii.dimension      = 2;
-    build.seed                 = spec.seed;
-    build.porosity             = dist.porosity;
-    build.overlap_limit        = dist.overlap_limit;
-    build.relaxation_tolerance = dist.relaxation_tolerance;
-    build.relaxation_steps     = dist.relaxation_steps;
-    build.fill_height          = deck.get_double("fill height");
-    build.gravity              = -settings.gravity[1];
-    build.equilibrium_ratio    = deck.get_double("equilibrium ratio");
-    build.max_settle_steps     = static_cast<std::size_t>(deck.get_integer("settling steps"));
+    const SlopeProfile                  profile = slope::read_slope_geometry(deck);
+    const double                        angle   = deck.get_double("slope angle");
+    const SpecimenEntries               spec    = read_specimen_entries(deck, table);
+    const DistributionEntries           dist    = read_distribution_entries(deck);
+    slope::DemSlopeSettings             build   = slope::read_dem_slope_settings(deck, spec, spec.radii, dist,
+                                                                                 -settings.gravity[1]);
     const double                        diameter = spec.radii.minimum + spec.radii.maximum; // mean
     slope::DemStrengthReductionSettings reduction;
     reduction.first_factor             = deck.get_double("first factor");

@@ -50,62 +50,78 @@ namespace
   }
 } // namespace
 
-// A random packing pressed by a servo-controlled lid: after the transient the
-// lid's stress stays within 1 % of the target, and without gravity the floor
-// carries the same stress (equilibrium).
-TYPED_TEST(Servo, HoldsTheStressTarget)
+namespace
 {
-  constexpr int           dim = TypeParam::value;
-  SimulationSettings<dim> s;
-  s.gravity       = Vector<dim>::Zero();
-  s.local_damping = 0.7;
-  Simulation<dim> sim(s);
-  sim.materials.push_back(linear_material(2e7, 2e7, 0.3));
-  sim.materials.push_back(linear_material(2e7, 2e7, 0.0)); // frictionless walls
-  const double w = dim == 2 ? 0.02 : 0.008, h = dim == 2 ? 0.02 : 0.01;
-  add_box<dim>(sim, w, h);
-  RadiusDistribution radii;
-  radii.minimum     = 0.4e-3;
-  radii.maximum     = 0.6e-3;
-  Vector<dim> upper = Vector<dim>::Constant(w);
-  upper[dim - 1]    = h;
-  std::uint64_t id  = 1;
-  for (const auto &p : place_without_overlap<dim>(dim == 2 ? 200 : 300, radii, Vector<dim>::Zero(), upper, 7))
-    sim.particles.add(p.centre, p.radius, 2630, 0, id++);
-  const double volume = dim == 2 ? w * h : w * w * h;
-  const double area   = dim == 2 ? w : w * w;
-  const double target = 1e5;
-  Vector<dim>  down   = Vector<dim>::Zero();
-  down[dim - 1]       = -1;
-  ServoController<dim> servo(
-      {sim.walls.size() - 1}, down, [&](const Simulation<dim> &) { return area; }, target, 1.0);
-  for (auto &wall : sim.walls)
-    wall.material = 1;
-  sim.add_hook(HookPoint::end_of_step, [&](Simulation<dim> &m) { servo.update(m); });
-  sim.initialize();
-  // A dense start (PFC method 1): expand the radii in steps, relaxing between.
-  for (const double porosity :
-       dim == 2 ? std::vector<double>{0.42} : std::vector<double>{0.6, 0.52, 0.45, 0.40})
-    {
-      expand_radii_to_porosity(sim.particles, sim.materials, volume, porosity);
-      sim.request_rebuild();
-      sim.run(3000);
-    }
-  // Compact until the lid has held the target over a window of 2000 steps.
-  double worst = 1;
-  for (int window = 0; window < 100 && worst >= 0.01; ++window)
-    {
-      worst = 0;
-      for (int k = 0; k < 2000; ++k)
-        {
-          sim.step();
-          worst = std::max(worst, servo.relative_error());
-        }
-    }
-  EXPECT_LT(worst, 0.01) << "lid at " << sim.walls.back().displacement.transpose() << ", lid contacts "
-                         << sim.walls.back().n_contacts << ", t = " << sim.time();
-  const double floor_stress = sim.walls[sim.walls.size() - 2].force.dot(down) / area;
-  EXPECT_NEAR(floor_stress, target, 0.02 * target);
+  /// A random packing pressed by a servo-controlled lid whose contacts have
+  /// dashpots of `damping_ratio`: after the transient the lid's stress stays
+  /// within 1 % of the target, and without gravity the floor carries the same
+  /// stress (equilibrium).
+  template <int dim>
+  void expect_lid_holds_the_target(const double damping_ratio)
+  {
+    SimulationSettings<dim> s;
+    s.gravity       = Vector<dim>::Zero();
+    s.local_damping = 0.7;
+    Simulation<dim> sim(s);
+    sim.materials.push_back(linear_material(2e7, 2e7, 0.3));
+    sim.materials.push_back(linear_material(2e7, 2e7, 0.0, damping_ratio)); // frictionless walls
+    const double w = dim == 2 ? 0.02 : 0.008, h = dim == 2 ? 0.02 : 0.01;
+    add_box<dim>(sim, w, h);
+    RadiusDistribution radii;
+    radii.minimum     = 0.4e-3;
+    radii.maximum     = 0.6e-3;
+    Vector<dim> upper = Vector<dim>::Constant(w);
+    upper[dim - 1]    = h;
+    std::uint64_t id  = 1;
+    for (const auto &p :
+         place_without_overlap<dim>(dim == 2 ? 200 : 300, radii, Vector<dim>::Zero(), upper, 7))
+      sim.particles.add(p.centre, p.radius, 2630, 0, id++);
+    const double volume = dim == 2 ? w * h : w * w * h;
+    const double area   = dim == 2 ? w : w * w;
+    const double target = 1e5;
+    Vector<dim>  down   = Vector<dim>::Zero();
+    down[dim - 1]       = -1;
+    ServoController<dim> servo(
+        {sim.walls.size() - 1}, down, [&](const Simulation<dim> &) { return area; }, target, 1.0);
+    for (auto &wall : sim.walls)
+      wall.material = 1;
+    sim.add_hook(HookPoint::end_of_step, [&](Simulation<dim> &m) { servo.update(m); });
+    sim.initialize();
+    // A dense start (PFC method 1): expand the radii in steps, relaxing between.
+    for (const double porosity :
+         dim == 2 ? std::vector<double>{0.42} : std::vector<double>{0.6, 0.52, 0.45, 0.40})
+      {
+        expand_radii_to_porosity(sim.particles, sim.materials, volume, porosity);
+        sim.request_rebuild();
+        sim.run(3000);
+      }
+    // Compact until the lid has held the target over a window of 2000 steps.
+    double worst = 1;
+    for (int window = 0; window < 100 && worst >= 0.01; ++window)
+      {
+        worst = 0;
+        for (int k = 0; k < 2000; ++k)
+          {
+            sim.step();
+            worst = std::max(worst, servo.relative_error());
+          }
+      }
+    EXPECT_LT(worst, 0.01) << "lid at " << sim.walls.back().displacement.transpose() << ", lid contacts "
+                           << sim.walls.back().n_contacts << ", t = " << sim.time();
+    const double floor_stress = sim.walls[sim.walls.size() - 2].force.dot(down) / area;
+    EXPECT_NEAR(floor_stress, target, 0.02 * target);
+  }
+} // namespace
+
+TYPED_TEST(Servo, HoldsTheStressTarget) { expect_lid_holds_the_target<TypeParam::value>(0); }
+
+// The dashpots of the lid's contacts load it at once when it changes its
+// velocity: the servo's gain takes them into account (else, at a damping
+// ratio of the contacts with the walls above about 0.05, the loop rings up
+// and never holds the target).
+TYPED_TEST(Servo, HoldsTheStressTargetWithDampedWallContacts)
+{
+  expect_lid_holds_the_target<TypeParam::value>(0.3);
 }
 
 // Strain-rate control: a platen approaching a fixed one at v = rate L shortens

@@ -160,3 +160,28 @@ TEST(DamSignal, KonnoOhmachiWindowAndAPeak)
   EXPECT_LT(s[top], 10.0);
   EXPECT_GT(s[top], 2.0);
 }
+
+// The fundamental of a transfer function is its first resonance: of two
+// humps of nearly the same height the lower one, of a lower first hump
+// (below 90 % of the largest) the higher one, of a single hump its top.
+TEST(DamSignal, FundamentalIsTheFirstResonance)
+{
+  std::vector<double> f, two, low_first, one;
+  auto                hump = [](const double x, const double at, const double height) {
+    return height * std::exp(-0.5 * (x - at) * (x - at));
+  };
+  for (int k = 0; k <= 400; ++k)
+    {
+      const double x = 0.05 * k;
+      f.push_back(x);
+      two.push_back(0.5 + hump(x, 5, 2.3) + hump(x, 10, 2.5));
+      low_first.push_back(0.5 + hump(x, 5, 1.5) + hump(x, 10, 2.5));
+      one.push_back(0.5 + hump(x, 7, 3));
+    }
+  EXPECT_NEAR(fundamental_frequency(f, two), 5, 0.051);
+  EXPECT_NEAR(fundamental_frequency(f, low_first), 10, 0.051);
+  EXPECT_NEAR(fundamental_frequency(f, one), 7, 0.051);
+  EXPECT_EQ(fundamental_frequency(f, std::vector<double>(f.size(), 0.0)), 0);
+  EXPECT_THROW(fundamental_frequency(f, one.empty() ? one : std::vector<double>(3, 1.0)),
+               std::invalid_argument);
+}

@@ -94,9 +94,10 @@ TEST(Dam, ShakenCoarseDam)
   // 2.61 H / V_s with V_s of the down-hole test in the lower half: the top,
   // under less pressure, is softer than that V_s, so the dam's period is the
   // longer; less than twice it (the second mode, at 2.3 times the first's
-  // frequency, would give 0.43). On this coarse dam the ratio moves between
-  // 1.25 and 1.75 with details of the build (two humps of nearly the same
-  // height in the transfer function).
+  // frequency, would give 0.43). This coarse dam's transfer function is a
+  // broad plateau over 5-10 Hz with humps of nearly the same height: the
+  // fundamental is the first of them (fundamental_frequency()), the ratio
+  // moving between 1.2 and 1.75 with details of the build.
   const double sweep = single_value(s, "sweep fundamental period [s]");
   const double beam  = single_value(s, "shear-beam period [s]");
   EXPECT_GT(single_value(s, "shear wave velocity [m/s]"), 0);

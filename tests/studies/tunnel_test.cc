@@ -1,0 +1,165 @@
+// The tunnel-excavation study (DEM) from its deck, on a tunnel of 2 m under
+// 2 m of discs (D / d = 13): the mass is kept but for the excavated discs,
+// the settlement grows with the release and is deepest over the axis, the
+// trough plus the ground's dilation make up the tunnel's loss, a bonded
+// ground settles less and elastically, threads agree, a restart between
+// stages goes on bit for bit, bad decks name the key.
+#include <studies/deck/deck.h>
+#include <studies/study_runner.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "study_test_helpers.h"
+
+namespace
+{
+  using namespace study_test;
+  const fs::path deck = fs::path(DEMFEM_SOURCE_DIR) /
+                        "studies/tunnel_sandy_cobble_2d/tunnel_sandy_cobble_2d.prm";
+  const std::map<std::string, std::string> coarse{{"diameter", "2"},           {"cover", "2"},
+                                                  {"side distance", "3"},      {"depth below invert", "1"},
+                                                  {"gradation diameters", ""}, {"gradation passing", ""},
+                                                  {"minimum radius", "0.06"},  {"maximum radius", "0.09"},
+                                                  {"lining gap", "0.03"},      {"plots", "false"}};
+
+  std::string error_with(const std::string &name, const std::map<std::string, std::string> &replace)
+  {
+    return deck_error_over(deck, coarse, name, replace);
+  }
+
+  /// Every value of `key` of the stages in a summary (the first at no release).
+  std::vector<double> stages(const std::string &summary, const std::string &key)
+  {
+    return values(summary, key);
+  }
+} // namespace
+
+TEST(TunnelExcavation, SettlementGrowsWithTheReleaseOverTheAxis)
+{
+  const fs::path    out = run_deck_in(deck, "tunnel_coarse", coarse);
+  const std::string s   = read(out / "summary.json");
+  // Nothing lost but the excavated discs, counted.
+  EXPECT_EQ(single_value(s, "discs") + single_value(s, "discs cut"), single_value(s, "discs distributed"));
+  EXPECT_EQ(single_value(s, "discs after") + single_value(s, "discs excavated"), single_value(s, "discs"));
+  EXPECT_NEAR(single_value(s, "mass after [kg/m]") + single_value(s, "mass excavated [kg/m]"),
+              single_value(s, "mass [kg/m]"), 1e-9 * single_value(s, "mass [kg/m]"));
+  // The discs removed fill the opening at about the ground's porosity.
+  const double solid = single_value(s, "mass excavated [kg/m]") / 2650;
+  EXPECT_NEAR(1 - solid / (M_PI * 1 * 1), single_value(s, "porosity"), 0.05);
+
+  // The in-situ vertical stress against the overburden, on average within 20 %.
+  const auto syy = values(s, "syy [Pa]"), overburden = values(s, "overburden [Pa]");
+  ASSERT_EQ(syy.size(), 8u);
+  double ratio = 0;
+  for (std::size_t k = 0; k < syy.size(); ++k)
+    ratio += syy[k] / overburden[k] / syy.size();
+  EXPECT_NEAR(ratio, 1, 0.2);
+
+  const auto release    = stages(s, "release");
+  const auto settlement = stages(s, "maximum settlement [m]");
+  const auto centre     = stages(s, "trough centre [m]");
+  const auto width      = stages(s, "trough width i [m]");
+  const auto side       = stages(s, "side settlement [m]");
+  const auto crown      = stages(s, "crown settlement [m]");
+  const auto trough     = stages(s, "trough area [m^2/m]");
+  const auto tunnel     = stages(s, "tunnel loss [m^2/m]");
+  const auto dilation   = stages(s, "ground volume change from porosity [m^2/m]");
+  ASSERT_EQ(release.size(), 6u);
+  // At no release the support holds the ground where it was.
+  EXPECT_LT(settlement[0], 0.01 * settlement.back());
+  EXPECT_LT(std::abs(crown[0]), 1e-3 * 2);
+  for (std::size_t k = 1; k < release.size(); ++k)
+    {
+      SCOPED_TRACE(release[k]);
+      // More release, more settlement, at the surface and at the crown.
+      EXPECT_GT(settlement[k], settlement[k - 1]);
+      EXPECT_GT(crown[k], crown[k - 1]);
+      // Deepest over the axis (the fitted centre within a radius of it);
+      // the sides, three diameters away, settle a tenth as much at most.
+      EXPECT_LT(std::abs(centre[k]), 1.0);
+      EXPECT_LT(side[k], 0.1 * settlement[k]);
+      EXPECT_GT(width[k], 0.25 * 3);
+      EXPECT_LT(width[k], 1.5 * 3);
+      // The tunnel's loss reaches the surface less the ground's dilation:
+      // the trough and the porosity's dilation make it up within 40 %; the
+      // trough alone falls short of it.
+      EXPECT_NEAR((trough[k] + dilation[k]) / tunnel[k], 1, 0.4);
+      EXPECT_LT(trough[k], tunnel[k]);
+    }
+  // Each gauge's settlement beside the fit: the trough is deepest over the axis.
+  const auto rows    = all_rows(out / "trough.csv");
+  double     deepest = 0, at = 0;
+  for (const auto &row : rows)
+    if (row.at("stage") == 5 && row.at("settlement [m]") > deepest)
+      {
+        deepest = row.at("settlement [m]");
+        at      = row.at("x [m]");
+      }
+  EXPECT_LT(std::abs(at), 2.0) << "deepest at x = " << at;
+
+  // A bonded ground: the same releases settle less, in proportion to the
+  // release (elastic).
+  auto bonded         = coarse;
+  bonded["bonded"]    = "true";
+  const std::string b = read(run_deck_in(deck, "tunnel_bonded", bonded) / "summary.json");
+  EXPECT_GT(single_value(b, "bonds"), 0);
+  const auto bonded_settlement = stages(b, "maximum settlement [m]");
+  ASSERT_EQ(bonded_settlement.size(), 6u);
+  for (std::size_t k = 1; k < release.size(); ++k)
+    {
+      SCOPED_TRACE(release[k]);
+      EXPECT_LT(bonded_settlement[k], 0.5 * settlement[k]);
+      EXPECT_NEAR(bonded_settlement[k] / bonded_settlement[1], release[k] / release[1],
+                  0.15 * release[k] / release[1]);
+    }
+}
+
+TEST(TunnelExcavation, ThreadsAgreeAndRestartsBitForBit)
+{
+  auto replace              = coarse;
+  replace["release stages"] = "0.3, 0.6, 1";
+  fs::path one, two;
+  {
+    study_test::Threads t(1);
+    one = run_deck_in(deck, "tunnel_threads_1", replace);
+  }
+  {
+    study_test::Threads t(2);
+    two = run_deck_in(deck, "tunnel_threads_2", replace);
+  }
+  const std::vector<std::string> files{"history.csv",      "trough.csv",   "subsurface.csv",    "circles.csv",
+                                       "displacement.csv", "stage_03.vtu", "stress_profile.csv"};
+  const std::vector<std::string> keys{"maximum settlement [m]", "trough width i [m]", "tunnel loss [m^2/m]",
+                                      "discs"};
+  expect_same_results(one, two, files, keys);
+  // Killed at the first checkpoint (after the stage at no release) and restarted.
+  const fs::path restarted = run_killed_and_restarted(deck, "tunnel_restart", replace, "1");
+  expect_same_results(one, restarted, files, keys);
+  expect_no_checkpoints(restarted);
+  // A state of other entries is refused.
+  const std::string refused = restart_with_other_entries(deck, "tunnel_restart_other", replace, "1",
+                                                         {{"release stages", "0.5, 1"}});
+  EXPECT_NE(refused.find("key 'restart'"), std::string::npos) << refused;
+}
+
+TEST(TunnelExcavation, BadDecksNameTheKey)
+{
+  const std::vector<BadEntry> cases{
+      {{{"cover", "0"}}, "cover", "the tunnel cuts it"},
+      {{{"cover", "-1"}}, "cover", "the tunnel cuts it"},
+      {{{"cover", "0.1"}}, "cover", "at least one mean diameter"},
+      {{{"diameter", "0.5"}}, "diameter", "six mean diameters"},
+      {{{"release stages", "0.5, 0.3"}}, "release stages", "increasing"},
+      {{{"release stages", ""}}, "release stages", "at least one"},
+      {{{"measurement radius", "10"}}, "measurement radius", "fit in the cover"},
+      {{{"gauge spacing", "30"}}, "gauge spacing", "half the side distance"},
+      {{{"lining gap", "1"}}, "lining gap", "leaves no lining"},
+      {{{"bonded", "true"}, {"bond effective modulus", "0"}}, "bond effective modulus", "positive"},
+      {{{"gradation diameters", "0.1, 0.2"}, {"gradation passing", "0"}},
+       "gradation passing",
+       "as many fractions"},
+  };
+  expect_deck_errors(error_with, "tunnel_bad", cases, "tunnel excavation", "deck.in.prm");
+}
