@@ -9,6 +9,15 @@
 
 namespace studies
 {
+  /// A duration in seconds as "hh:mm:ss" (what a progress line says is left).
+  inline std::string clock_time(const double seconds)
+  {
+    const int s = static_cast<int>(seconds);
+    char      text[32];
+    std::snprintf(text, sizeof text, "%02d:%02d:%02d", s / 3600, s / 60 % 60, s % 60);
+    return text;
+  }
+
   /// When a run ends: whichever limit is reached first (0: not used).
   struct RunLimits
   {
@@ -76,10 +85,8 @@ namespace studies
         {
           const double left = wall * (1 - fraction) / fraction;
           std::snprintf(line, sizeof line,
-                        "step %zu | t = %.4e s (%.1f %%) | %.3g steps/s | unbalanced ratio %.3e | "
-                        "%02d:%02d:%02d left",
-                        steps, time, 100 * fraction, rate, ratio, int(left / 3600), int(left / 60) % 60,
-                        int(left) % 60);
+                        "step %zu | t = %.4e s (%.1f %%) | %.3g steps/s | unbalanced ratio %.3e | %s left",
+                        steps, time, 100 * fraction, rate, ratio, clock_time(left).c_str());
         }
       else
         std::snprintf(line, sizeof line, "step %zu | t = %.4e s | %.3g steps/s | unbalanced ratio %.3e",

@@ -1,5 +1,6 @@
 #include <dem/io/atomic_file.h>
 #include <dem/io/particle_vtu.h>
+#include <studies/common/csv_rows.h>
 #include <studies/common/json.h>
 #include <studies/common/model_sections.h>
 #include <studies/common/plot_script.h>
@@ -8,6 +9,7 @@
 #include <studies/dam/dem_dam.h>
 #include <studies/dam/signal.h>
 #include <studies/far_field/far_field_common.h>
+#include <studies/run_monitor.h>
 
 #include <chrono>
 #include <cmath>
@@ -109,19 +111,6 @@ namespace studies
       o << "# demfem dam: " << what << "\nfrequency [Hz],crest over base [-]\n";
       for (std::size_t k = 0; k < t.frequency.size(); ++k)
         o << t.frequency[k] << "," << t.ratio[k] << "\n";
-      return o.str();
-    }
-
-    std::string displacement_rows(const dem::Simulation<2> &sim, const ShakeResult &r)
-    {
-      std::ostringstream o;
-      o.precision(9);
-      o << "# demfem dam: every disc's start and displacement relative to the base after the shaking\n"
-        << "x [m],y [m],radius [m],dx [m],dy [m],displacement [m]\n";
-      for (std::size_t i = 0; i < r.displacement.size(); ++i)
-        o << r.start_positions[i][0] << "," << r.start_positions[i][1] << "," << sim.particles.radius[i]
-          << "," << r.displacement[i][0] << "," << r.displacement[i][1] << "," << r.displacement[i].norm()
-          << "\n";
       return o.str();
     }
 
@@ -636,17 +625,13 @@ namespace studies
     // The initial stress on the axis.
     const auto stress = axis_stress_profile(sim, section, built.bulk_density, g, profile_points,
                                             shaking.radius);
-    {
-      std::ostringstream o;
-      o.precision(9);
-      o << "# demfem dam: stress on the axis after the build (compression positive), the geostatic "
-           "vertical stress gamma (H - y), K = sxx / syy\n"
-        << "y [m],sxx [Pa],syy [Pa],sxy [Pa],geostatic [Pa],K [-],discs\n";
-      for (const auto &p : stress)
-        o << p.y << "," << p.sxx << "," << p.syy << "," << p.sxy << "," << p.geostatic << ","
-          << (p.syy != 0 ? p.sxx / p.syy : 0) << "," << p.n_particles << "\n";
-      dem::io::write_file_atomically(out + "/stress_profile.csv", o.str());
-    }
+    dem::io::write_file_atomically(
+        out + "/stress_profile.csv",
+        slope::stress_profile_rows(stress,
+                                   "demfem dam: stress on the axis after the build "
+                                   "(compression positive), the geostatic vertical "
+                                   "stress gamma (H - y), K = sxx / syy",
+                                   "geostatic"));
 
     // The down-hole test: the dam's shear-wave velocity from a pulse's travel time.
     std::optional<PulseTest> pulse = state.pulse;
@@ -726,9 +711,8 @@ namespace studies
       auto progress = [&](const double t, const double T, const double wall) {
         const double left = wall * (T - t) / std::max(t, 1e-12);
         char         line[200];
-        std::snprintf(line, sizeof line, "dam: %s | t = %.2f of %.2f s (%.0f %%) | %02d:%02d:%02d left",
-                      label.c_str(), t, T, 100 * t / T, int(left / 3600), int(left / 60) % 60,
-                      int(left) % 60);
+        std::snprintf(line, sizeof line, "dam: %s | t = %.2f of %.2f s (%.0f %%) | %s left", label.c_str(), t,
+                      T, 100 * t / T, clock_time(left).c_str());
         static auto last = std::chrono::steady_clock::now();
         if (seconds_since(last) >= 10)
           {
@@ -817,7 +801,11 @@ namespace studies
           }
         ++phase;
         dem::io::write_file_atomically(folder + "/history.csv", history_rows(s));
-        dem::io::write_file_atomically(folder + "/displacement.csv", displacement_rows(sim, s.r));
+        dem::io::write_file_atomically(
+            folder + "/displacement.csv",
+            displacement_rows("demfem dam: every disc's start and displacement relative to the base "
+                              "after the shaking",
+                              s.r.start_positions, sim.particles.radius, s.r.displacement));
         dem::io::write_file_atomically(folder + "/transfer.csv",
                                        transfer_rows(s.transfer, "the record's crest over base amplitude "
                                                                  "spectra"));

@@ -14,27 +14,42 @@
 
 namespace studies::slope
 {
+  std::size_t cycle_to_rest(dem::Simulation<2> &sim, const double ratio, const std::size_t min_steps,
+                            const std::size_t                               max_steps,
+                            const std::function<void(std::size_t, double)> &progress)
+  {
+    std::size_t steps = 0;
+    while (steps < max_steps)
+      {
+        const std::size_t n = std::min<std::size_t>(100, max_steps - steps);
+        sim.run(n);
+        steps += n;
+        if (progress)
+          progress(steps, sim.unbalanced_ratio());
+        if (steps >= min_steps && sim.unbalanced_ratio() <= ratio)
+          break;
+      }
+    return steps;
+  }
+
   std::size_t settle(dem::Simulation<2> &sim, const double ratio, const std::size_t max_steps,
                      const std::string &what, const std::string &hint, const std::string &study,
                      const std::function<void(const std::string &)> &progress, const std::string &ratio_key)
   {
-    std::size_t steps = 0;
-    auto        last  = std::chrono::steady_clock::now();
-    while (steps < max_steps)
-      {
-        sim.run(100);
-        steps += 100;
-        if (sim.unbalanced_ratio() <= ratio)
-          return steps;
-        if (progress && std::chrono::duration<double>(std::chrono::steady_clock::now() - last).count() >= 10)
-          {
-            last = std::chrono::steady_clock::now();
-            std::ostringstream m;
-            m << what << ": settling, step " << steps << " of at most " << max_steps << ", unbalanced ratio "
-              << sim.unbalanced_ratio() << " (to " << ratio << ")";
-            progress(m.str());
-          }
-      }
+    auto              last = std::chrono::steady_clock::now();
+    const std::size_t steps =
+        cycle_to_rest(sim, ratio, 0, max_steps, [&](const std::size_t n, const double r) {
+          if (!progress || r <= ratio ||
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - last).count() < 10)
+            return;
+          last = std::chrono::steady_clock::now();
+          std::ostringstream m;
+          m << what << ": settling, step " << n << " of at most " << max_steps << ", unbalanced ratio " << r
+            << " (to " << ratio << ")";
+          progress(m.str());
+        });
+    if (sim.unbalanced_ratio() <= ratio)
+      return steps;
     std::ostringstream m;
     m << study << ": " << what << " did not settle to the equilibrium ratio " << ratio << " in " << max_steps
       << " steps (ratio " << sim.unbalanced_ratio() << "; 'settling steps', '" << ratio_key << "')" << hint;
@@ -502,5 +517,17 @@ namespace studies::slope
         profile.push_back(p);
       }
     return profile;
+  }
+
+  std::string stress_profile_rows(const std::vector<StressPoint> &profile, const std::string &comment,
+                                  const std::string &overburden)
+  {
+    std::ostringstream o;
+    o.precision(9);
+    o << "# " << comment << "\ny [m],sxx [Pa],syy [Pa],sxy [Pa]," << overburden << " [Pa],K [-],discs\n";
+    for (const auto &p : profile)
+      o << p.y << "," << p.sxx << "," << p.syy << "," << p.sxy << "," << p.geostatic << ","
+        << (p.syy != 0 ? p.sxx / p.syy : 0) << "," << p.n_particles << "\n";
+    return o.str();
   }
 } // namespace studies::slope

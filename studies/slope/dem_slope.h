@@ -16,8 +16,18 @@
 
 namespace studies::slope
 {
+  /**
+   * Cycle `sim` until its unbalanced ratio is at most `ratio` (checked every
+   * 100 steps), at least `min_steps` and at most `max_steps`; the steps
+   * taken. `progress`, if given, is told the steps so far and the ratio
+   * every check.
+   */
+  std::size_t cycle_to_rest(dem::Simulation<2> &sim, double ratio, std::size_t min_steps,
+                            std::size_t                                     max_steps,
+                            const std::function<void(std::size_t, double)> &progress = {});
+
   /// Cycle until the unbalanced ratio is at most `ratio` (checked every
-  /// 100 steps); the steps taken. Throws std::runtime_error naming `study`,
+  /// 100 steps, as cycle_to_rest()); the steps taken. Throws std::runtime_error naming `study`,
   /// `what` (and `hint`) where it is not reached in `max_steps`. `progress`,
   /// if given, is told a line on the settling every ten seconds of wall clock.
   /// The message names the deck keys 'settling steps' and `ratio_key`.
@@ -62,6 +72,12 @@ namespace studies::slope
   /// density.
   std::vector<StressPoint> stress_column(const dem::Simulation<2> &sim, double x, double bottom, double top,
                                          double bulk_density, double gravity, int n, double radius);
+
+  /// A stress profile as CSV under the comment line `comment`: y, sxx, syy,
+  /// sxy, the geostatic stress in the column `overburden` [Pa], K = sxx /
+  /// syy and the circle's discs.
+  std::string stress_profile_rows(const std::vector<StressPoint> &profile, const std::string &comment,
+                                  const std::string &overburden);
 
   /// How a DEM slope is built.
   struct DemSlopeSettings

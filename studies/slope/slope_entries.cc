@@ -28,6 +28,19 @@ namespace studies::slope
                                 deck.get_double("crest length"), toe, foundation);
   }
 
+  void declare_dem_slope_settings(Deck &deck, const std::string &fill, const std::string &height_of,
+                                  const std::string &ends)
+  {
+    using dealii::Patterns::Double;
+    using dealii::Patterns::Integer;
+    deck.declare("fill height", fill, Double(1, 10), "-",
+                 "Height of the distributed packing over " + height_of +
+                     ": the settled deposit must still cover the ground surface before the cut.");
+    deck.declare("equilibrium ratio", "1e-4", Double(1e-12, 1), "-",
+                 "Unbalanced-force ratio that ends " + ends + ".");
+    deck.declare("settling steps", "500000", Integer(1), "-", "Cap on the steps of each settling.");
+  }
+
   DemSlopeSettings read_dem_slope_settings(const Deck &deck, const SpecimenEntries &spec,
                                            const dem::RadiusDistribution &radii,
                                            const DistributionEntries &dist, const double g)

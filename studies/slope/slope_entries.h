@@ -20,6 +20,13 @@ namespace studies::slope
   /// naming `toe length`.
   SlopeProfile read_slope_geometry(const Deck &deck);
 
+  /// Declare the entries read_dem_slope_settings() reads beside the specimen
+  /// and distribution entries: 'fill height' (default `fill`, over
+  /// `height_of`, "the ground's height" say), 'equilibrium ratio' (that ends
+  /// `ends`) and 'settling steps'.
+  void declare_dem_slope_settings(Deck &deck, const std::string &fill, const std::string &height_of,
+                                  const std::string &ends);
+
   /// How a ground of discs is built (build_dem_slope()) from the deck: the
   /// discs of `radii`, the seed of `spec`, the distribution of `dist`, and the
   /// current section's 'fill height', 'equilibrium ratio' and 'settling

@@ -111,6 +111,46 @@ namespace studies::slope
     return read_calibration(folder, s.frictions);
   }
 
+  void declare_calibration_entries(Deck &deck, const std::string &height_of)
+  {
+    using dealii::Patterns::Double;
+    const double inf = std::numeric_limits<double>::max();
+    deck.declare(
+        "calibration pressures", "", dealii::Patterns::List(Double(1e-3, inf)), "Pa",
+        "Confining pressures of the biaxial tests, at least two (empty: a quarter, a half and one of "
+        "the vertical stress at half " +
+            height_of + ", rho g (1 - porosity) H / 2).");
+    deck.declare("calibration width", "20", Double(4, 1000), "mean diameters",
+                 "Width of the biaxial specimens (their height twice that).");
+    deck.declare("calibration inertial number", "5e-4", Double(1e-7, 0.1), "-",
+                 "Sets the tests' axial strain rate: I = rate d sqrt(rho / p) at the lowest pressure "
+                 "(quasi-static below 1e-3).");
+    deck.declare("calibration axial strain", "0.1", Double(1e-3, 0.5), "-", "Axial strain of each test.");
+  }
+
+  CalibrationSettings read_calibration_entries(const Deck &deck, const dem::RadiusDistribution &radii,
+                                               const double diameter, const double porosity,
+                                               const std::uint64_t seed, const double density,
+                                               const double half)
+  {
+    CalibrationSettings s;
+    s.pressures = deck.get_numbers("calibration pressures");
+    if (s.pressures.empty())
+      s.pressures = {0.25 * half, 0.5 * half, half};
+    if (s.pressures.size() < 2)
+      deck.fail("calibration pressures", "at least two pressures (a Mohr-Coulomb fit)");
+    s.radii             = radii;
+    s.width             = deck.get_double("calibration width") * diameter;
+    s.height            = 2 * s.width;
+    s.porosity          = porosity;
+    s.seed              = seed;
+    s.axial_strain      = deck.get_double("calibration axial strain");
+    const double lowest = *std::min_element(s.pressures.begin(), s.pressures.end());
+    s.axial_strain_rate = deck.get_double("calibration inertial number") /
+                          (diameter * std::sqrt(density / lowest));
+    return s;
+  }
+
   std::vector<CalibrationRow> read_calibration(const std::string         &folder,
                                                const std::vector<double> &frictions)
   {

@@ -6,6 +6,7 @@
 
 #include <dem/core/material.h>
 #include <dem/generate/random_packing.h>
+#include <studies/deck/deck.h>
 
 #include <cstdint>
 #include <string>
@@ -48,6 +49,20 @@ namespace studies::slope
   std::vector<CalibrationRow> calibrate(const std::string &folder, const std::string &contact_law,
                                         double local_damping, const dem::Material &soil,
                                         const CalibrationSettings &settings);
+
+  /// Declare 'calibration pressures' (empty: a quarter, a half and one of the
+  /// vertical stress at half `height_of`, "the slope's height" say),
+  /// 'calibration width', 'calibration inertial number' and 'calibration
+  /// axial strain' in the current section.
+  void declare_calibration_entries(Deck &deck, const std::string &height_of);
+
+  /// Read them (no frictions yet): tests of the discs `radii` (mean diameter
+  /// `diameter`, density `density`) distributed at `porosity` from `seed`;
+  /// `half` is the vertical stress at half the height of the default
+  /// pressures [Pa]. Fewer than two pressures fail naming the key.
+  CalibrationSettings read_calibration_entries(const Deck &deck, const dem::RadiusDistribution &radii,
+                                               double diameter, double porosity, std::uint64_t seed,
+                                               double density, double half);
 
   /// The table of a calibration run into `folder` before, for these frictions.
   std::vector<CalibrationRow> read_calibration(const std::string         &folder,

@@ -195,13 +195,9 @@ namespace studies
     slope::declare_slope_geometry(deck, "8", "5", "3");
     declare_specimen_entries(deck, "0.1", "0.15", "base and side walls");
     declare_distribution_entries(deck, "0.16", "of the box, up to the fill height,");
-    deck.declare("fill height", "1.1", Double(1, 10), "-",
-                 "Height of the distributed packing over the base-to-crest height: the settled deposit must "
-                 "still cover the ground surface before the cut.");
-    deck.declare("equilibrium ratio", "1e-4", Double(1e-12, 1), "-",
-                 "Unbalanced-force ratio that ends the settling (deposit, after the cut) and that a "
-                 "strength-reduction trial must reach to count as stable.");
-    deck.declare("settling steps", "500000", Integer(1), "-", "Cap on the steps of each settling.");
+    slope::declare_dem_slope_settings(deck, "1.1", "the base-to-crest height",
+                                      "the settling (deposit, after the cut) and that a strength-reduction "
+                                      "trial must reach to count as stable");
     deck.declare("first factor", "1", Double(1e-3, 100), "-",
                  "First trial factor F of the strength reduction.");
     deck.declare("factor step", "0.25", Double(1e-6, 10), "-",
@@ -251,15 +247,7 @@ namespace studies
         "Contact frictions of the particle material to calibrate: biaxial tests of the slope's discs "
         "at each (calibration/, a sweep of the biaxial study), their peak and critical-state "
         "friction angle and cohesion, E50 and Poisson's ratio in calibration.csv (empty: none).");
-    deck.declare("calibration pressures", "", dealii::Patterns::List(Double(1e-3, max_double)), "Pa",
-                 "Confining pressures of each friction's tests, at least two (empty: a quarter, a half and "
-                 "one of the vertical stress at half the slope's height, rho g (1 - porosity) H / 2).");
-    deck.declare("calibration width", "20", Double(4, 1000), "mean diameters",
-                 "Width of the biaxial specimens (their height twice that).");
-    deck.declare("calibration inertial number", "5e-4", Double(1e-7, 0.1), "-",
-                 "Sets the tests' axial strain rate: I = rate d sqrt(rho / p) at the lowest pressure "
-                 "(quasi-static below 1e-3).");
-    deck.declare("calibration axial strain", "0.1", Double(1e-3, 0.5), "-", "Axial strain of each test.");
+    slope::declare_calibration_entries(deck, "the slope's height");
     deck.declare("calibration row", "0", Integer(0), "-",
                  "The slope takes the contact friction of this row of the table (1 for the first) and, where "
                  "'bishop friction angle' and 'bishop cohesion' are 0, Bishop's method its peak "
@@ -334,47 +322,34 @@ namespace studies
       deck.fail("sliding factor", "above 0 where 'strength reduction' and 'angle of repose' are false and no "
                                   "calibration frictions are given (else nothing is run)");
     slope::HeapSettings heap_settings;
-    heap_settings.radii                   = build.radii;
-    heap_settings.porosity                = build.porosity;
-    heap_settings.overlap_limit           = build.overlap_limit;
-    heap_settings.relaxation_tolerance    = build.relaxation_tolerance;
-    heap_settings.relaxation_steps        = build.relaxation_steps;
-    heap_settings.column_width            = deck.get_double("heap width") * diameter;
-    heap_settings.gravity                 = build.gravity;
-    heap_settings.lift_time               = deck.get_double("heap lift time");
-    heap_settings.equilibrium_ratio       = build.equilibrium_ratio;
-    heap_settings.max_settle_steps        = build.max_settle_steps;
-    heap_settings.seed                    = build.seed;
-    double                     bishop_phi = deck.get_double("bishop friction angle");
-    double                     bishop_c   = deck.get_double("bishop cohesion");
-    slope::CalibrationSettings calibration;
-    calibration.frictions      = deck.get_numbers("calibration frictions");
-    calibration.pressures      = deck.get_numbers("calibration pressures");
-    calibration.radii          = build.radii;
-    calibration.width          = deck.get_double("calibration width") * diameter;
-    calibration.height         = 2 * calibration.width;
-    calibration.porosity       = build.porosity;
-    calibration.seed           = build.seed;
-    calibration.axial_strain   = deck.get_double("calibration axial strain");
-    const auto calibration_row = static_cast<std::size_t>(deck.get_integer("calibration row"));
-    const bool run_calibration = !calibration.frictions.empty();
-    if (calibration_row > calibration.frictions.size())
+    heap_settings.radii                = build.radii;
+    heap_settings.porosity             = build.porosity;
+    heap_settings.overlap_limit        = build.overlap_limit;
+    heap_settings.relaxation_tolerance = build.relaxation_tolerance;
+    heap_settings.relaxation_steps     = build.relaxation_steps;
+    heap_settings.column_width         = deck.get_double("heap width") * diameter;
+    heap_settings.gravity              = build.gravity;
+    heap_settings.lift_time            = deck.get_double("heap lift time");
+    heap_settings.equilibrium_ratio    = build.equilibrium_ratio;
+    heap_settings.max_settle_steps     = build.max_settle_steps;
+    heap_settings.seed                 = build.seed;
+    double     bishop_phi              = deck.get_double("bishop friction angle");
+    double     bishop_c                = deck.get_double("bishop cohesion");
+    const auto calibration_frictions   = deck.get_numbers("calibration frictions");
+    const bool run_calibration         = !calibration_frictions.empty();
+    const auto calibration_row         = static_cast<std::size_t>(deck.get_integer("calibration row"));
+    if (calibration_row > calibration_frictions.size())
       deck.fail("calibration row", "at most the number of calibration frictions");
+    slope::CalibrationSettings calibration;
     if (run_calibration)
       {
         const double density = materials.at(spec.particle_material).density;
-        if (calibration.pressures.empty())
-          {
-            const double half = density * build.gravity * (1 - build.porosity) * 0.5 *
-                                (profile.top() - profile.bottom());
-            calibration.pressures = {0.25 * half, 0.5 * half, half};
-          }
-        if (calibration.pressures.size() < 2)
-          deck.fail("calibration pressures", "at least two pressures (a Mohr-Coulomb fit)");
-        const double lowest = *std::min_element(calibration.pressures.begin(), calibration.pressures.end());
-        calibration.axial_strain_rate = deck.get_double("calibration inertial number") /
-                                        (diameter * std::sqrt(density / lowest));
+        const double half    = density * build.gravity * (1 - build.porosity) * 0.5 *
+                            (profile.top() - profile.bottom());
+        calibration = slope::read_calibration_entries(deck, build.radii, diameter, build.porosity, build.seed,
+                                                      density, half);
       }
+    calibration.frictions              = calibration_frictions;
     const auto        checkpoint_every = static_cast<std::size_t>(deck.get_integer("checkpoint interval"));
     const bool        restart          = deck.get_bool("restart");
     const std::string out              = deck.get("output directory");

@@ -70,9 +70,9 @@ namespace studies::tunnel
           edge = std::min(edge, (p.position[i] - axis).norm() - p.radius[i]);
         e.lining_radius = edge - lining_gap;
         if (!(e.lining_radius > 0.1 * ground.radius()))
-          throw std::runtime_error("tunnel: a lining gap of " + std::to_string(lining_gap) +
-                                   " m leaves no lining (the discs' innermost edge is " +
-                                   std::to_string(edge) + " m from the axis)");
+          throw std::invalid_argument("tunnel: a lining gap of " + std::to_string(lining_gap) +
+                                      " m leaves no lining (the discs' innermost edge is " +
+                                      std::to_string(edge) + " m from the axis)");
         // The chords touch the circle of the lining's radius at their middles.
         const double corner = e.lining_radius / std::cos(M_PI / segments);
         for (int k = 0; k < segments; ++k)
@@ -354,21 +354,4 @@ namespace studies::tunnel
     });
   }
 
-  std::size_t cycle_to_rest(dem::Simulation<2> &sim, const double ratio, const std::size_t min_steps,
-                            const std::size_t                               max_steps,
-                            const std::function<void(std::size_t, double)> &progress)
-  {
-    std::size_t steps = 0;
-    while (steps < max_steps)
-      {
-        const std::size_t n = std::min<std::size_t>(100, max_steps - steps);
-        sim.run(n);
-        steps += n;
-        if (progress)
-          progress(steps, sim.unbalanced_ratio());
-        if (steps >= min_steps && sim.unbalanced_ratio() <= ratio)
-          break;
-      }
-    return steps;
-  }
 } // namespace studies::tunnel

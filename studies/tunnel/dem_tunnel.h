@@ -11,7 +11,6 @@
 #include <studies/tunnel/tunnel_ground.h>
 
 #include <cstdint>
-#include <functional>
 #include <string>
 #include <vector>
 
@@ -40,8 +39,8 @@ namespace studies::tunnel
    * `lining_gap` not below 0, a rigid ring of `segments` walls of material
    * `wall` is put in the opening, its outer radius `lining_gap` inside the
    * innermost edge of the discs left (walls "lining 0", ...). Throws
-   * std::runtime_error where no disc lies inside the outline or the gap
-   * leaves no lining.
+   * std::runtime_error where no disc lies inside the outline and
+   * std::invalid_argument where the gap leaves no lining.
    */
   Excavation excavate(dem::Simulation<2> &sim, const TunnelGround &ground, double lining_gap,
                       std::uint16_t wall, int segments = 48);
@@ -169,13 +168,4 @@ namespace studies::tunnel
   double arch_height(const TunnelGround &ground, const Stage &stage, const Stage &reference, double relief,
                      double radius);
 
-  /**
-   * Cycle `sim` until its unbalanced ratio is at most `ratio` (checked every
-   * 100 steps), at least `min_steps` and at most `max_steps`; the steps
-   * taken. `progress`, if given, is told the steps so far and the ratio
-   * every check.
-   */
-  std::size_t cycle_to_rest(dem::Simulation<2> &sim, double ratio, std::size_t min_steps,
-                            std::size_t                                     max_steps,
-                            const std::function<void(std::size_t, double)> &progress = {});
 } // namespace studies::tunnel

@@ -56,12 +56,7 @@ namespace studies
                  "Heights H / B of the layers, each built and tested on its own.");
     declare_specimen_entries(deck, "0.04", "0.06", "base (beside and of the trapdoor) and the side walls");
     declare_distribution_entries(deck, "0.16", "of the deposit");
-    deck.declare("fill height", "1.15", Double(1, 10), "-",
-                 "Height of the distributed packing over the layer's: the settled deposit must cover the "
-                 "level surface before the cut.");
-    deck.declare("equilibrium ratio", "1e-4", Double(1e-12, 1), "-",
-                 "Unbalanced-force ratio that ends each settling.");
-    deck.declare("settling steps", "500000", Integer(1), "-", "Cap on the steps of each settling.");
+    slope::declare_dem_slope_settings(deck, "1.15", "the layer's height", "each settling");
     deck.declare("trapdoor velocity", "0.05", Double(1e-9, max_double), "m/s",
                  "Velocity of the trapdoor going down: slow enough that the layer follows quasi-statically.");
     deck.declare("trapdoor travel", "3", Double(1e-3, 1000), "mean diameters",
@@ -77,17 +72,9 @@ namespace studies
                  "phi of Terzaghi's formula (0: from biaxial tests of the layer's discs and material).");
     deck.declare("friction angle of", "peak", Selection("peak|critical state"), "",
                  "Which Mohr-Coulomb fit of the biaxial tests gives phi.");
-    deck.declare(
-        "calibration pressures", "", dealii::Patterns::List(Double(1e-3, max_double)), "Pa",
-        "Confining pressures of the biaxial tests, at least two (empty: a quarter, a half and one of "
-        "the vertical stress at half the tallest layer's height, rho g (1 - porosity) H / 2).");
+    slope::declare_calibration_entries(deck, "the tallest layer's height");
     deck.declare("calibration porosity", "0.2", Double(0.01, 0.99), "-",
                  "Porosity the biaxial specimens are distributed at (then consolidated without friction).");
-    deck.declare("calibration width", "20", Double(4, 1000), "mean diameters",
-                 "Width of the biaxial specimens (their height twice it).");
-    deck.declare("calibration inertial number", "5e-4", Double(1e-7, 0.1), "-",
-                 "Sets the tests' axial strain rate: I = rate d sqrt(rho / p) at the lowest pressure.");
-    deck.declare("calibration axial strain", "0.1", Double(1e-3, 0.5), "-", "Axial strain of each test.");
     deck.declare("output directory", "results/trapdoor", Anything(), "", "Folder of the results.");
     deck.declare("plots", "true", dealii::Patterns::Bool(), "",
                  "Draw the figures (scripts/plot_trapdoor.py).");
@@ -131,30 +118,17 @@ namespace studies
     door.max_settle_steps  = build.max_settle_steps;
     if (door.interval > door.displacement)
       deck.fail("record interval", "an interval within the travel");
-    const std::string          k_name   = deck.get("arching k");
-    double                     phi      = deck.get_double("friction angle");
-    const bool                 critical = deck.get("friction angle of") == "critical state";
-    const double               density  = materials.at(spec.particle_material).density;
-    const double               tallest  = *std::max_element(ratios.begin(), ratios.end()) * B;
-    slope::CalibrationSettings calibration;
-    calibration.frictions = {materials.at(spec.particle_material).friction};
-    calibration.pressures = deck.get_numbers("calibration pressures");
-    if (calibration.pressures.empty())
-      for (const double share : {0.25, 0.5, 1.0})
-        calibration.pressures.push_back(share * density * g * (1 - build.porosity) * 0.5 * tallest);
-    if (calibration.pressures.size() < 2)
-      deck.fail("calibration pressures", "at least two pressures (a Mohr-Coulomb fit)");
-    calibration.radii    = build.radii;
-    calibration.width    = deck.get_double("calibration width") * diameter;
-    calibration.height   = 2 * calibration.width;
-    calibration.porosity = deck.get_double("calibration porosity");
-    calibration.seed     = build.seed;
-    const double lowest  = *std::min_element(calibration.pressures.begin(), calibration.pressures.end());
-    calibration.axial_strain_rate = deck.get_double("calibration inertial number") /
-                                    (diameter * std::sqrt(density / lowest));
-    calibration.axial_strain = deck.get_double("calibration axial strain");
-    const std::string out    = deck.get("output directory");
-    const bool        plots  = deck.get_bool("plots");
+    const std::string          k_name      = deck.get("arching k");
+    double                     phi         = deck.get_double("friction angle");
+    const bool                 critical    = deck.get("friction angle of") == "critical state";
+    const double               density     = materials.at(spec.particle_material).density;
+    const double               tallest     = *std::max_element(ratios.begin(), ratios.end()) * B;
+    slope::CalibrationSettings calibration = slope::read_calibration_entries(
+        deck, build.radii, diameter, deck.get_double("calibration porosity"), build.seed, density,
+        density * g * (1 - build.porosity) * 0.5 * tallest);
+    calibration.frictions   = {materials.at(spec.particle_material).friction};
+    const std::string out   = deck.get("output directory");
+    const bool        plots = deck.get_bool("plots");
     if (out.empty())
       deck.fail("output directory", "a folder name");
     deck.leave();

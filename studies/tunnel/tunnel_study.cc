@@ -2,11 +2,13 @@
 #include <dem/io/particle_vtu.h>
 #include <dem/measure/force_chains.h>
 #include <studies/common/bond_entries.h>
+#include <studies/common/csv_rows.h>
 #include <studies/common/json.h>
 #include <studies/common/model_sections.h>
 #include <studies/common/plot_script.h>
 #include <studies/common/study_state.h>
 #include <studies/far_field/far_field_common.h>
+#include <studies/run_monitor.h>
 #include <studies/slope/dem_slope.h>
 #include <studies/slope/slope_entries.h>
 #include <studies/tunnel/dem_tunnel.h>
@@ -284,12 +286,8 @@ namespace studies
     declare_specimen_entries(deck, "0.1", "0.15", "base and side walls and of the lining");
     declare_gradation_entries(deck);
     declare_distribution_entries(deck, "0.16", "of the deposit");
-    deck.declare("fill height", "1.1", Double(1, 10), "-",
-                 "Height of the distributed packing over the ground's: the settled deposit must still cover "
-                 "the level surface before the cut.");
-    deck.declare("equilibrium ratio", "1e-4", Double(1e-12, 1), "-",
-                 "Unbalanced-force ratio that ends the settling of the deposit and of the cut ground.");
-    deck.declare("settling steps", "500000", Integer(1), "-", "Cap on the steps of each settling.");
+    slope::declare_dem_slope_settings(deck, "1.1", "the ground's height",
+                                      "the settling of the deposit and of the cut ground");
     deck.declare("bonded", "false", dealii::Patterns::Bool(), "",
                  "Bond the built ground (a stiffer, cemented ground) with the bond entries.");
     declare_bond_entries(deck);
@@ -345,9 +343,15 @@ namespace studies
     ground.cover        = deck.get_double("cover");
     ground.side         = deck.get_double("side distance") * ground.diameter;
     ground.below_invert = deck.get_double("depth below invert") * ground.diameter;
-    if (!(ground.cover > 0))
-      deck.fail("cover", "a cover above 0: with " + deck.get("cover") +
-                             " m the crown is at or above the ground surface (the tunnel cuts it)");
+    try
+      {
+        ground.check();
+      }
+    catch (const std::invalid_argument &e)
+      {
+        const std::string what = e.what();
+        deck.fail(what.substr(0, what.find(':')), what.substr(what.find(':') + 2));
+      }
     const SpecimenEntries         spec     = read_specimen_entries(deck, table);
     const DistributionEntries     dist     = read_distribution_entries(deck);
     const auto                    graded   = read_gradation_entries(deck, spec.radii, 2);
@@ -386,15 +390,6 @@ namespace studies
                                           std::to_string(ground.cover) + " m)");
     if (2 * stretch > ground.side)
       deck.fail("gauge spacing", "stretches of at most half the side distance (several gauges a side)");
-    try
-      {
-        ground.check();
-      }
-    catch (const std::invalid_argument &e)
-      {
-        const std::string what = e.what();
-        deck.fail(what.substr(0, what.find(':')), what.substr(what.find(':') + 2));
-      }
     if (out.empty())
       deck.fail("output directory", "a folder name");
     // What a restart must find as it was.
@@ -514,14 +509,13 @@ namespace studies
             state.gauges     = make_gauges(sim, ground, stretch, sub_depth);
             state.start      = sim.particles.position;
           }
+        catch (const std::invalid_argument &e)
+          {
+            deck.enter(section_name);
+            deck.fail("lining gap", std::string("a gap that leaves a lining (") + e.what() + ")");
+          }
         catch (const std::runtime_error &e)
           {
-            const std::string what = e.what();
-            if (what.find("leaves no lining") != std::string::npos)
-              {
-                deck.enter(section_name);
-                deck.fail("lining gap", "a gap that leaves a lining (" + what + ")");
-              }
             throw bad(e);
           }
         std::ostringstream x;
@@ -532,17 +526,14 @@ namespace studies
                     : std::string());
         say(x.str());
       }
-    {
-      std::ostringstream o;
-      o.precision(9);
-      o << "# demfem tunnel excavation: the in-situ stress on the axis before the excavation (compression "
-           "positive), the overburden of the bulk density, K = sxx / syy\n"
-        << "y [m],sxx [Pa],syy [Pa],sxy [Pa],overburden [Pa],K [-],discs\n";
-      for (const auto &p : state.stress)
-        o << p.y << "," << p.sxx << "," << p.syy << "," << p.sxy << "," << p.geostatic << ","
-          << (p.syy != 0 ? p.sxx / p.syy : 0) << "," << p.n_particles << "\n";
-      dem::io::write_file_atomically(out + "/stress_profile.csv", o.str());
-    }
+    dem::io::write_file_atomically(
+        out + "/stress_profile.csv",
+        slope::stress_profile_rows(state.stress,
+                                   "demfem tunnel excavation: the in-situ stress on "
+                                   "the axis before the excavation (compression "
+                                   "positive), the overburden of the bulk density, K "
+                                   "= sxx / syy",
+                                   "overburden"));
     add_support(sim, state.excavation, factor);
     std::vector<std::string>          names;
     const std::vector<dem::Vector<2>> centres = circle_centres(ground, radius, names);
@@ -565,17 +556,15 @@ namespace studies
           const double done  = (k - first) + static_cast<double>(steps) / stage_steps;
           const double left  = spent * (shares.size() - first - done) / std::max(done, 1e-9);
           char         line[240];
-          std::snprintf(
-              line, sizeof line,
-              "release %.0f %% (stage %zu of %zu) | step %zu, ratio %.2e | at most %02d:%02d:%02d left",
-              100 * shares[k], k, shares.size() - 1, steps, ratio, int(left / 3600), int(left / 60) % 60,
-              int(left) % 60);
+          std::snprintf(line, sizeof line,
+                        "release %.0f %% (stage %zu of %zu) | step %zu, ratio %.2e | at most %s left",
+                        100 * shares[k], k, shares.size() - 1, steps, ratio, clock_time(left).c_str());
           say(line);
         };
         std::size_t steps = 0;
         try
           {
-            steps = cycle_to_rest(sim, stage_ratio, 100, stage_steps, progress);
+            steps = slope::cycle_to_rest(sim, stage_ratio, 100, stage_steps, progress);
           }
         catch (const dem::DivergenceError &e)
           {
@@ -596,18 +585,15 @@ namespace studies
                              2 * ground.diameter);
         if (k + 1 == shares.size())
           {
-            std::ostringstream o;
-            o.precision(9);
-            o << "# demfem tunnel excavation: every disc's position at the excavation and its displacement "
-                 "at "
-                 "the end of the release\nx [m],y [m],radius [m],dx [m],dy [m],displacement [m]\n";
-            for (std::size_t i = 0; i < sim.particles.size(); ++i)
-              {
-                const dem::Vector<2> d = sim.particles.position[i] - state.start[i];
-                o << state.start[i][0] << "," << state.start[i][1] << "," << sim.particles.radius[i] << ","
-                  << d[0] << "," << d[1] << "," << d.norm() << "\n";
-              }
-            dem::io::write_file_atomically(out + "/displacement.csv", o.str());
+            std::vector<dem::Vector<2>> moved(state.start.size());
+            for (std::size_t i = 0; i < moved.size(); ++i)
+              moved[i] = sim.particles.position[i] - state.start[i];
+            dem::io::write_file_atomically(
+                out + "/displacement.csv",
+                displacement_rows("demfem tunnel excavation: every disc's position "
+                                  "at the excavation and its displacement at the "
+                                  "end of the release",
+                                  state.start, sim.particles.radius, moved));
           }
         std::ostringstream line;
         line << stage_name(k) << ": release " << 100 * s.release << " %, " << steps << " steps"

@@ -117,15 +117,6 @@ TEST(Dam, ThreadsAgreeAndRestartsBitForBit)
   replace["sweep frequencies"]  = "1, 20";
   replace["sweep duration"]     = "2";
   replace["pulse frequency"]    = "0";
-  fs::path one, two;
-  {
-    study_test::Threads t(1);
-    one = run_deck_in(deck, "dam_threads_1", replace);
-  }
-  {
-    study_test::Threads t(2);
-    two = run_deck_in(deck, "dam_threads_2", replace);
-  }
   const std::vector<std::string> files{"sweep_history.csv",          "pga_0.20g/history.csv",
                                        "pga_0.20g/displacement.csv", "pga_0.20g/after.vtu",
                                        "pga_0.30g/history.csv",      "pga_0.30g/displacement.csv",
@@ -136,15 +127,8 @@ TEST(Dam, ThreadsAgreeAndRestartsBitForBit)
                                       "energy residual [J/m]",
                                       "discs",
                                       "sweep fundamental frequency [Hz]"};
-  expect_same_results(one, two, files, keys);
-  // Killed at the first checkpoint and restarted.
-  const fs::path restarted = run_killed_and_restarted(deck, "dam_restart", replace, "3.2");
-  expect_same_results(one, restarted, files, keys);
-  expect_no_checkpoints(restarted);
   // A state of other entries is refused.
-  const std::string refused = restart_with_other_entries(deck, "dam_restart_other", replace, "3.2",
-                                                         {{"baseline", "none"}});
-  EXPECT_NE(refused.find("key 'restart'"), std::string::npos) << refused;
+  expect_threads_and_restart_agree(deck, "dam", replace, "3.2", files, keys, {{"baseline", "none"}});
 }
 
 TEST(Dam, BadDecksNameTheKey)

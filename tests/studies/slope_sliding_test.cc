@@ -237,25 +237,10 @@ TEST(SlopeSliding, SlideRestartsBitForBitAndThreadsAgree)
                                       "peak speed of the sliding mass [m/s]",
                                       "slide energy residual [J/m]",
                                       "mass after the slide [kg/m]"};
-  fs::path                       one, two;
-  {
-    study_test::Threads t(1);
-    one = run_deck_in(deck, "slope_slide_1", replace);
-  }
-  {
-    study_test::Threads t(2);
-    two = run_deck_in(deck, "slope_slide_2", replace);
-  }
-  expect_same_results(one, two, files, keys);
-  const fs::path restarted = run_killed_and_restarted(deck, "slope_slide_restart", replace, "3");
-  expect_same_results(one, restarted, files, keys);
-  // The checkpoints are gone at the end.
-  expect_no_checkpoints(restarted);
+  // The state of a run with other slide entries is refused.
+  const fs::path one = expect_threads_and_restart_agree(deck, "slope_slide", replace, "3", files, keys,
+                                                        {{"sliding factor", "2.5"}});
   EXPECT_NE(read(one / "summary.json").find("\"restarted from a checkpoint\": false"), std::string::npos);
-  // The state of a run with other slide entries.
-  const std::string refused = restart_with_other_entries(deck, "slope_slide_other", replace, "3",
-                                                         {{"sliding factor", "2.5"}});
-  EXPECT_NE(refused.find("key 'restart'"), std::string::npos) << refused;
 }
 
 // Other triggers. A cut of the toe (4 m into the slope, 1 m under the toe's

@@ -323,6 +323,41 @@ namespace study_test
     for (const auto &e : fs::directory_iterator(dir))
       EXPECT_NE(e.path().extension(), ".model") << e.path();
   }
+
+  inline void expect_same_results(const fs::path &a, const fs::path &b, const std::vector<std::string> &files,
+                                  const std::vector<std::string> &summary_keys);
+
+  /// `deck` with `entries` run on one thread and on two gives the same bytes
+  /// of `files` and values of the summary `keys`; killed at its first
+  /// checkpoint (one every `interval`) and restarted, the same again and no
+  /// checkpoint left at the end; a restart with the entries `other` changed
+  /// is refused naming the key 'restart'. In folders demfem_NAME_...; returns
+  /// the one-thread run's.
+  inline fs::path expect_threads_and_restart_agree(const fs::path &deck, const std::string &name,
+                                                   const std::map<std::string, std::string> &entries,
+                                                   const std::string                        &interval,
+                                                   const std::vector<std::string>           &files,
+                                                   const std::vector<std::string>           &keys,
+                                                   const std::map<std::string, std::string> &other)
+  {
+    fs::path one, two;
+    {
+      Threads t(1);
+      one = run_deck_in(deck, name + "_threads_1", entries);
+    }
+    {
+      Threads t(2);
+      two = run_deck_in(deck, name + "_threads_2", entries);
+    }
+    expect_same_results(one, two, files, keys);
+    const fs::path restarted = run_killed_and_restarted(deck, name + "_restart", entries, interval);
+    expect_same_results(one, restarted, files, keys);
+    expect_no_checkpoints(restarted);
+    const std::string refused = restart_with_other_entries(deck, name + "_restart_other", entries, interval,
+                                                           other);
+    EXPECT_NE(refused.find("key 'restart'"), std::string::npos) << refused;
+    return one;
+  }
 #endif
 
   /// The files (paths relative to the two directories) are equal byte for

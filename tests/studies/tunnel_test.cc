@@ -120,28 +120,13 @@ TEST(TunnelExcavation, ThreadsAgreeAndRestartsBitForBit)
 {
   auto replace              = coarse;
   replace["release stages"] = "0.3, 0.6, 1";
-  fs::path one, two;
-  {
-    study_test::Threads t(1);
-    one = run_deck_in(deck, "tunnel_threads_1", replace);
-  }
-  {
-    study_test::Threads t(2);
-    two = run_deck_in(deck, "tunnel_threads_2", replace);
-  }
   const std::vector<std::string> files{"history.csv",      "trough.csv",   "subsurface.csv",    "circles.csv",
                                        "displacement.csv", "stage_03.vtu", "stress_profile.csv"};
   const std::vector<std::string> keys{"maximum settlement [m]", "trough width i [m]", "tunnel loss [m^2/m]",
                                       "discs"};
-  expect_same_results(one, two, files, keys);
-  // Killed at the first checkpoint (after the stage at no release) and restarted.
-  const fs::path restarted = run_killed_and_restarted(deck, "tunnel_restart", replace, "1");
-  expect_same_results(one, restarted, files, keys);
-  expect_no_checkpoints(restarted);
-  // A state of other entries is refused.
-  const std::string refused = restart_with_other_entries(deck, "tunnel_restart_other", replace, "1",
-                                                         {{"release stages", "0.5, 1"}});
-  EXPECT_NE(refused.find("key 'restart'"), std::string::npos) << refused;
+  // Killed at the first checkpoint (after the stage at no release); a state
+  // of other entries is refused.
+  expect_threads_and_restart_agree(deck, "tunnel", replace, "1", files, keys, {{"release stages", "0.5, 1"}});
 }
 
 TEST(TunnelExcavation, BadDecksNameTheKey)
