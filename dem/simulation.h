@@ -325,6 +325,19 @@ namespace dem
      */
     double remove_particles(const std::vector<std::size_t> &indices);
 
+    /**
+     * Remove the clumps of index in `clump_indices` with all their pebbles
+     * (a clump cut away with an assembly, dug out with a tunnel) and the
+     * free particles of local index in `free_indices`, as remove_particles()
+     * does. The other clumps keep their state and their order (their
+     * indices close up). Returns the mass removed [kg]. Throws
+     * std::invalid_argument, and changes nothing, for an index out of range
+     * or given twice, a pebble among the free particles, or the removal of
+     * every particle after initialize().
+     */
+    double remove_bodies(const std::vector<std::size_t> &clump_indices,
+                         const std::vector<std::size_t> &free_indices = {});
+
     /// The particles' shares of mass and contact stiffness in a coupled model
     /// (COUPLING.md, section 2): alpha of the overlap band, 1 elsewhere, one
     /// per particle in (0, 1]. Mass and inertia become the share of the

@@ -109,6 +109,56 @@ namespace dem
   }
 
   template <int dim>
+  double Simulation<dim>::remove_bodies(const std::vector<std::size_t> &clump_indices,
+                                        const std::vector<std::size_t> &free_indices)
+  {
+    std::vector<char> keep(clumps.size(), 1);
+    for (const auto c : clump_indices)
+      {
+        if (c >= clumps.size() || !keep[c])
+          throw std::invalid_argument("remove_bodies: a clump index is out of range or given twice");
+        keep[c] = 0;
+      }
+    // The free particles checked (no pebbles), then the clumps' pebbles added.
+    std::vector<std::uint32_t> old_to_new;
+    kept_particles(free_indices, "remove_bodies", old_to_new);
+    std::vector<std::size_t> removed = free_indices;
+    double                   mass    = 0;
+    for (const auto i : free_indices)
+      mass += particles.mass[i];
+    for (const auto c : clump_indices)
+      {
+        mass += clumps.mass[c];
+        for (std::uint32_t k = clumps.pebble_start[c]; k < clumps.pebble_start[c + 1]; ++k)
+          removed.push_back(clumps.pebble_index[k]);
+      }
+    if (removed.empty())
+      return 0;
+    if (removed.size() == particles.size() && initialized_)
+      throw std::invalid_argument("remove_bodies: every particle would go (a model needs one)");
+    old_to_new.assign(particles.size(), 0);
+    for (const auto i : removed)
+      old_to_new[i] = removed_particle;
+    std::vector<std::uint32_t> kept;
+    for (std::size_t i = 0; i < particles.size(); ++i)
+      if (old_to_new[i] != removed_particle)
+        {
+          old_to_new[i] = static_cast<std::uint32_t>(kept.size());
+          kept.push_back(static_cast<std::uint32_t>(i));
+        }
+    carry_kept_history(old_to_new);
+    particles.permute(kept);
+    const auto clump_old_to_new = clumps.keep_only(keep);
+    for (auto &c : particles.clump)
+      if (c != no_clump)
+        c = clump_old_to_new[c];
+    if (!clumps.empty())
+      link_pebbles();
+    particle_set_changed();
+    return mass;
+  }
+
+  template <int dim>
   std::size_t Simulation<dim>::replace_by_fragments(const std::vector<std::size_t> &parents,
                                                     const unsigned int              n_fragments,
                                                     const std::vector<Vector<dim>> &axes)
@@ -180,6 +230,10 @@ namespace dem
 
   template double      Simulation<2>::remove_particles(const std::vector<std::size_t> &);
   template double      Simulation<3>::remove_particles(const std::vector<std::size_t> &);
+  template double      Simulation<2>::remove_bodies(const std::vector<std::size_t> &,
+                                                    const std::vector<std::size_t> &);
+  template double      Simulation<3>::remove_bodies(const std::vector<std::size_t> &,
+                                                    const std::vector<std::size_t> &);
   template std::size_t Simulation<2>::replace_by_fragments(const std::vector<std::size_t> &, unsigned int,
                                                            const std::vector<Vector<2>> &);
   template std::size_t Simulation<3>::replace_by_fragments(const std::vector<std::size_t> &, unsigned int,

@@ -110,6 +110,63 @@ namespace dem
       return 0.5 * (mass[c] * velocity[c].squaredNorm() + spin[c].dot(angular_momentum[c]));
     }
 
+    /// Keep the clumps c with keep[c] (in their order), their state and
+    /// pebble lists; the others go. Returns each clump's new index (no_clump
+    /// for those that went). The pebble indices are left for the caller to
+    /// set again (the pebbles' particles move too).
+    std::vector<std::uint32_t> keep_only(const std::vector<char> &keep)
+    {
+      std::vector<std::uint32_t> old_to_new(size(), no_clump);
+      std::uint32_t              n = 0, pebbles = 0;
+      for (std::size_t c = 0; c < size(); ++c)
+        if (keep[c])
+          {
+            old_to_new[c] = n;
+            auto move     = [&](auto &v) { v[n] = v[c]; };
+            move(position);
+            move(velocity);
+            move(orientation);
+            move(half_orientation);
+            move(spin);
+            move(angular_momentum);
+            move(force);
+            move(moment);
+            move(mass);
+            move(inverse_mass);
+            move(principal_inertia);
+            move(fixity);
+            move(id);
+            const std::uint32_t first = pebble_start[c], last = pebble_start[c + 1];
+            for (std::uint32_t k = first; k < last; ++k, ++pebbles)
+              {
+                pebble_offset[pebbles] = pebble_offset[k];
+                pebble_id[pebbles]     = pebble_id[k];
+                pebble_index[pebbles]  = pebble_index[k];
+              }
+            pebble_start[n + 1] = pebbles;
+            ++n;
+          }
+      auto cut = [&](auto &v, const std::size_t size) { v.resize(size); };
+      cut(position, n);
+      cut(velocity, n);
+      cut(orientation, n);
+      cut(half_orientation, n);
+      cut(spin, n);
+      cut(angular_momentum, n);
+      cut(force, n);
+      cut(moment, n);
+      cut(mass, n);
+      cut(inverse_mass, n);
+      cut(principal_inertia, n);
+      cut(fixity, n);
+      cut(id, n);
+      cut(pebble_start, n + 1);
+      cut(pebble_offset, pebbles);
+      cut(pebble_id, pebbles);
+      cut(pebble_index, pebbles);
+      return old_to_new;
+    }
+
     std::size_t memory_bytes() const
     {
       return position.capacity() * sizeof(Vector<dim>) * 3 +

@@ -29,6 +29,24 @@ namespace studies
   }
 
   template <int dim>
+  dem::ClumpTemplate<dim> read_clump_template(const Deck &deck, const std::string &key,
+                                              const unsigned int resolution)
+  {
+    const auto points = deck.get_points<dim + 1>(key);
+    if (points.empty())
+      deck.fail(key, "at least one pebble");
+    std::vector<dem::Pebble<dim>> pebbles;
+    for (const auto &p : points)
+      {
+        if (!(p[dim] > 0))
+          deck.fail(key, "positive pebble radii (the last number of each pebble)");
+        pebbles.push_back({dem::Vector<dim>(p.template head<dim>()), p[dim]});
+      }
+    return dem::ClumpTemplate<dim>(pebbles, resolution ? resolution : dem::default_mass_resolution<dim>,
+                                   "deck");
+  }
+
+  template <int dim>
   ClumpEntries<dim> read_clump_section(Deck &deck)
   {
     ClumpEntries<dim> c;
@@ -37,25 +55,17 @@ namespace studies
     c.seed      = static_cast<std::uint64_t>(deck.get_integer("seed"));
     if (c.enabled())
       {
-        const auto points = deck.get_points<dim + 1>("pebbles");
-        if (points.empty())
-          deck.fail("pebbles", "at least one pebble");
-        std::vector<dem::Pebble<dim>> pebbles;
-        for (const auto &p : points)
-          {
-            if (!(p[dim] > 0))
-              deck.fail("pebbles", "positive pebble radii (the last number of each pebble)");
-            pebbles.push_back({dem::Vector<dim>(p.template head<dim>()), p[dim]});
-          }
         const auto resolution = static_cast<unsigned int>(deck.get_integer("mass resolution"));
         if (resolution != 0 && resolution < 8)
           deck.fail("mass resolution", "0 (the default) or at least 8 rows");
-        c.shape.emplace(pebbles, resolution ? resolution : dem::default_mass_resolution<dim>, "deck");
+        c.shape = read_clump_template<dim>(deck, "pebbles", resolution);
       }
     deck.leave();
     return c;
   }
 
-  template ClumpEntries<2> read_clump_section<2>(Deck &);
-  template ClumpEntries<3> read_clump_section<3>(Deck &);
+  template dem::ClumpTemplate<2> read_clump_template<2>(const Deck &, const std::string &, unsigned int);
+  template dem::ClumpTemplate<3> read_clump_template<3>(const Deck &, const std::string &, unsigned int);
+  template ClumpEntries<2>       read_clump_section<2>(Deck &);
+  template ClumpEntries<3>       read_clump_section<3>(Deck &);
 } // namespace studies

@@ -27,6 +27,14 @@ namespace studies
   /// Declare `subsection clumps` (docs/clumps.md).
   void declare_clump_section(Deck &deck, int dim);
 
+  /// The clump template of entry `key` of the current section ("x, y[, z],
+  /// radius" per pebble, separated by ';'), its mass properties at
+  /// `resolution` rows per axis (0: the default); bad pebbles are deck
+  /// errors naming the key.
+  template <int dim>
+  dem::ClumpTemplate<dim> read_clump_template(const Deck &deck, const std::string &key,
+                                              unsigned int resolution = 0);
+
   /// Read `subsection clumps`; bad values are deck errors naming the key.
   template <int dim>
   ClumpEntries<dim> read_clump_section(Deck &deck);

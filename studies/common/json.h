@@ -8,6 +8,7 @@
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace studies
 {
@@ -19,6 +20,15 @@ namespace studies
     std::ostringstream s;
     s << std::setprecision(10) << x;
     return s.str();
+  }
+
+  /// Numbers as a JSON array, "[1, 2.5]".
+  inline std::string json_numbers(const std::vector<double> &x)
+  {
+    std::string s = "[";
+    for (std::size_t k = 0; k < x.size(); ++k)
+      s += (k ? ", " : "") + json_number(x[k]);
+    return s + "]";
   }
 
   /// The summary of a run that diverged: `out`/summary.json (atomically) names

@@ -157,7 +157,7 @@ namespace studies::dam
     built.ratio        = sim.unbalanced_ratio();
     built.n_particles  = sim.particles.size();
     built.mass         = sim.total_mass();
-    built.porosity     = 1 - slope::solid_area(sim.particles) / section.area();
+    built.porosity     = 1 - slope::solid_area(sim) / section.area();
     built.bulk_density = built.mass / section.area();
     return built;
   }

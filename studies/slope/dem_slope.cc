@@ -74,37 +74,91 @@ namespace studies::slope
     return tops;
   }
 
-  double solid_area(const dem::ParticleStore<2> &p)
+  double solid_area(const dem::Simulation<2> &sim)
   {
-    double solid = 0;
-    for (const double r : p.radius)
-      solid += dem::pi * r * r;
+    const auto &p     = sim.particles;
+    double      solid = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (!p.in_clump(i))
+        solid += dem::pi * p.radius[i] * p.radius[i];
+    // A clump's area is its union's (the pebbles overlap): its mass over its density.
+    for (std::size_t c = 0; c < sim.clumps.size(); ++c)
+      solid += sim.clumps.mass[c] /
+               sim.materials.at(p.material[sim.clumps.pebble_index[sim.clumps.pebble_start[c]]]).density;
     return solid;
   }
 
   std::pair<std::size_t, double> cut_to_surface(dem::Simulation<2> &sim, const SlopeProfile &profile,
-                                                const double width, const std::string &what)
+                                                const double width, const std::string &what,
+                                                const double level)
   {
+    auto surface = [&](const double x) { return std::min(profile.surface_at(x), level); };
     // Over each stretch of `width`, the deposit's highest disc top.
     for (const auto &[x, highest] : highest_tops(sim.particles.position, sim.particles.radius, profile.left(),
                                                  profile.right(), profile.base(), width))
-      if (highest < profile.surface_at(x))
+      if (highest < surface(x))
         {
           std::ostringstream m;
-          m << what << " reaches y = " << highest << " at x = " << x
-            << ", below the ground surface (y = " << profile.surface_at(x)
-            << "); raise 'fill height' or lower 'porosity'";
+          m << what << " reaches y = " << highest << " at x = " << x << ", below the "
+            << (surface(x) < profile.surface_at(x) ? "layer's top" : "ground surface")
+            << " (y = " << surface(x) << "); raise 'fill height' or lower 'porosity'";
           throw std::runtime_error(m.str());
         }
-    std::vector<std::size_t> above;
+    std::vector<std::size_t> above, clumps_above;
     for (std::size_t i = 0; i < sim.particles.size(); ++i)
-      if (sim.particles.position[i][1] > profile.surface_at(sim.particles.position[i][0]))
+      if (!sim.particles.in_clump(i) && sim.particles.position[i][1] > surface(sim.particles.position[i][0]))
         above.push_back(i);
+    for (std::size_t c = 0; c < sim.clumps.size(); ++c)
+      if (sim.clumps.position[c][1] > surface(sim.clumps.position[c][0]))
+        clumps_above.push_back(c);
+    if (!clumps_above.empty())
+      {
+        std::size_t n = above.size();
+        for (const auto c : clumps_above)
+          n += sim.clumps.pebble_start[c + 1] - sim.clumps.pebble_start[c];
+        return {n, sim.remove_bodies(clumps_above, above)};
+      }
     return {above.size(), above.empty() ? 0 : sim.remove_particles(above)};
+  }
+
+  std::size_t place_discs(dem::Simulation<2> &sim, const std::uint16_t soil, const dem::Vector<2> &lower,
+                          const dem::Vector<2> &upper, const dem::RadiusDistribution &radii,
+                          const std::uint64_t seed, const double porosity, const double overlap_limit,
+                          const double coarse_diameter, const std::uint16_t coarse_material)
+  {
+    const auto placed = dem::distribute_with_overlap<2>(porosity, radii, lower, upper, seed, overlap_limit);
+    std::uint64_t id  = 0;
+    for (const auto i : sim.particles.id)
+      id = std::max<std::uint64_t>(id, i);
+    std::size_t coarse = 0;
+    for (std::size_t i = 0; i < placed.size(); ++i)
+      {
+        const bool          is_coarse = coarse_diameter > 0 && 2 * placed[i].radius >= coarse_diameter;
+        const std::uint16_t material  = is_coarse ? coarse_material : soil;
+        coarse += is_coarse;
+        sim.particles.add(placed[i].centre, placed[i].radius, sim.materials.at(material).density, material,
+                          ++id);
+      }
+    return coarse;
   }
 
   namespace
   {
+    /// The overlaps of the placed discs relaxed without gravity, then
+    /// gravity along -y on; the relaxation's steps.
+    template <typename Settings>
+    std::size_t relax_with_gravity_off(dem::Simulation<2> &sim, const Settings &s)
+    {
+      auto settings    = sim.settings();
+      settings.gravity = dem::Vector<2>::Zero();
+      sim.set_settings(settings);
+      sim.initialize();
+      const std::size_t steps = dem::relax_overlaps(sim, s.relaxation_tolerance, s.relaxation_steps);
+      settings.gravity        = dem::Vector<2>(0, -s.gravity);
+      sim.set_settings(settings);
+      return steps;
+    }
+
     /// Discs of material `soil` distributed with overlaps over [lower,
     /// upper] as `s` says (PFC's ball distribute), the model initialised
     /// without gravity and the overlaps relaxed, then gravity along -y on;
@@ -114,19 +168,8 @@ namespace studies::slope
                                      const dem::Vector<2> &lower, const dem::Vector<2> &upper,
                                      const Settings &s)
     {
-      const auto   placed  = dem::distribute_with_overlap<2>(s.porosity, s.radii, lower, upper, s.seed,
-                                                          s.overlap_limit);
-      const double density = sim.materials.at(soil).density;
-      for (std::size_t i = 0; i < placed.size(); ++i)
-        sim.particles.add(placed[i].centre, placed[i].radius, density, soil, i + 1);
-      auto settings    = sim.settings();
-      settings.gravity = dem::Vector<2>::Zero();
-      sim.set_settings(settings);
-      sim.initialize();
-      const std::size_t steps = dem::relax_overlaps(sim, s.relaxation_tolerance, s.relaxation_steps);
-      settings.gravity        = dem::Vector<2>(0, -s.gravity);
-      sim.set_settings(settings);
-      return steps;
+      place_discs(sim, soil, lower, upper, s.radii, s.seed, s.porosity, s.overlap_limit);
+      return relax_with_gravity_off(sim, s);
     }
   } // namespace
 
@@ -149,24 +192,129 @@ namespace studies::slope
     auto settings             = sim.settings();
     settings.reorder_interval = 0;
     sim.set_settings(settings);
-    built.relaxation_steps = distribute_and_relax(sim, soil, {left, base}, {right, fill}, s);
-    built.n_distributed    = sim.particles.size();
-    built.mass_distributed = sim.total_mass();
-    if (progress)
-      progress("distributed " + std::to_string(built.n_distributed) + " discs, relaxed in " +
-               std::to_string(built.relaxation_steps) + " steps");
-    built.deposit_steps = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the deposit", "", "slope",
-                                 progress);
-    built.deposit_ratio = sim.unbalanced_ratio();
-    // The settled deposit must cover the ground surface; PFC's cut.
-    std::tie(built.n_cut, built.mass_cut) = cut_to_surface(sim, profile, 2 * s.radii.maximum,
-                                                           "slope: the settled deposit");
+    // The deposits from the bottom up: the main soil, then the layers (given
+    // from the top down), each distributed over its thickness times the fill
+    // height, relaxed, settled and cut to its top (the last to the surface).
+    double depth = 0;
+    for (const auto &layer : s.layers)
+      {
+        depth += layer.thickness;
+        if (!(layer.thickness > 0) || !(depth < profile.top() - base))
+          throw std::invalid_argument(
+              "slope: layers of positive thickness, together thinner than the ground");
+      }
+    std::vector<std::uint64_t> first_id(s.layers.size(), 0); // of each layer's discs
+    double                     bottom       = base;          // of the deposit
+    double                     below_radius = 0;             // the largest of the deposit below
+    for (std::size_t d = 0; d <= s.layers.size(); ++d)
+      {
+        const bool        main = d == 0;
+        const std::size_t k    = s.layers.size() - d; // the layer (main: none)
+        const double      top  = main ? profile.top() - depth : bottom + s.layers[k].thickness;
+        const bool        last = d == s.layers.size();
+        const std::string what = main ? "the deposit" : "the deposit of layer " + std::to_string(k + 1);
+        const std::size_t n    = sim.particles.size();
+        const double      mass = sim.total_mass();
+        if (main)
+          place_discs(sim, soil, {left, base}, {right, base + s.fill_height * (top - base)}, s.radii, s.seed,
+                      s.porosity, s.overlap_limit, s.coarse_diameter, s.coarse_material);
+        else
+          {
+            // Clear of the discs below: those cut to `bottom` reach a radius over it.
+            const double lower = bottom + below_radius + s.layers[k].radii.maximum;
+            first_id[k]        = *std::max_element(sim.particles.id.begin(), sim.particles.id.end()) + 1;
+            place_discs(sim, s.layers[k].material, {left, lower},
+                        {right, lower + s.fill_height * (top - bottom)}, s.layers[k].radii, s.seed + k + 1,
+                        s.porosity, s.overlap_limit);
+          }
+        below_radius = main ? s.radii.maximum : s.layers[k].radii.maximum;
+        // A layer's overlaps relaxed with the deposit under it held (at rest,
+        // it neither springs back nor moves while gravity is off).
+        std::vector<std::uint8_t> held = sim.particles.fixity;
+        for (std::size_t i = 0; i < n; ++i)
+          {
+            sim.particles.fixity[i] = dem::fixity::all;
+            sim.particles.velocity[i].setZero();
+            sim.particles.spin[i].setZero();
+          }
+        std::size_t relaxation = relax_with_gravity_off(sim, s);
+        held.resize(sim.particles.size(), dem::fixity::none);
+        sim.particles.fixity = held;
+        if (main && s.coarse_shape)
+          {
+            // The relaxed coarse discs replaced by clumps of their area (PFC's
+            // clump replicate): the pebbles reach out of their discs, so the
+            // overlaps are relaxed again, the divergence check's overlap limit
+            // raised meanwhile to a pebble's size.
+            sim.replace_balls_by_clumps(*s.coarse_shape, s.coarse_seed,
+                                        [&](const dem::ParticleStore<2> &p, const std::size_t i) {
+                                          return p.material[i] == s.coarse_material &&
+                                                 2 * p.radius[i] >= s.coarse_diameter;
+                                        });
+            auto         settings      = sim.settings();
+            const double limit         = settings.max_overlap_ratio;
+            settings.max_overlap_ratio = std::max(limit, 2.0);
+            sim.set_settings(settings);
+            relaxation += relax_with_gravity_off(sim, s);
+            settings                   = sim.settings();
+            settings.max_overlap_ratio = limit;
+            sim.set_settings(settings);
+          }
+        built.relaxation_steps += relaxation;
+        built.n_distributed += sim.particles.size() - n;
+        built.mass_distributed += sim.total_mass() - mass;
+        if (progress)
+          progress("distributed " + std::to_string(sim.particles.size() - n) + " discs" +
+                   (main ? std::string() : " of layer " + std::to_string(k + 1)) + ", relaxed in " +
+                   std::to_string(relaxation) + " steps");
+        built.deposit_steps += settle(sim, s.equilibrium_ratio, s.max_settle_steps, what, "", "slope",
+                                      progress);
+        built.deposit_ratio = sim.unbalanced_ratio();
+        // The settled deposit must cover the ground surface (or its layer's
+        // top); PFC's cut.
+        const auto cut = cut_to_surface(sim, profile, 2 * s.radii.maximum,
+                                        "slope: the settled " + what.substr(4),
+                                        last ? std::numeric_limits<double>::infinity() : top);
+        built.n_cut += cut.first;
+        built.mass_cut += cut.second;
+        bottom = top;
+      }
     built.cut_steps   = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the cut slope",
                                ": does it stand at all?", "slope", progress);
     built.ratio       = sim.unbalanced_ratio();
     built.n_particles = sim.particles.size();
     built.mass        = sim.total_mass();
-    built.porosity    = 1 - solid_area(sim.particles) / profile.area();
+    built.porosity    = 1 - solid_area(sim) / profile.area();
+    // Each layer's base as built: the median of the highest disc tops under
+    // it (the main soil and the layers below), over stretches of eight of the
+    // main soil's largest radii; its discs.
+    const auto &p = sim.particles;
+    for (std::size_t k = 0; k < s.layers.size(); ++k)
+      {
+        std::vector<dem::Vector<2>> position;
+        std::vector<double>         radius;
+        std::size_t                 own = 0;
+        for (std::size_t i = 0; i < p.size(); ++i)
+          if (p.id[i] < first_id[k])
+            {
+              position.push_back(p.position[i]);
+              radius.push_back(p.radius[i]);
+            }
+          else if (k == 0 || p.id[i] < first_id[k - 1])
+            ++own;
+        std::vector<double> tops;
+        for (const auto &t : highest_tops(position, radius, left, right, base, 8 * s.radii.maximum))
+          tops.push_back(t[1]);
+        std::nth_element(tops.begin(), tops.begin() + tops.size() / 2, tops.end());
+        built.layer_base.push_back(tops[tops.size() / 2]);
+        built.layer_particles.push_back(own);
+      }
+    if (s.coarse_shape)
+      built.n_coarse = sim.clumps.size();
+    else
+      for (std::size_t i = 0; i < p.size() && s.coarse_diameter > 0; ++i)
+        built.n_coarse += p.material[i] == s.coarse_material && 2 * p.radius[i] >= s.coarse_diameter &&
+                          (s.layers.empty() || p.id[i] < first_id.back());
     return built;
   }
 

@@ -10,6 +10,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -48,14 +50,17 @@ namespace studies::slope
    * PFC's cut of a deposit to a ground surface: throws std::runtime_error
    * (starting with `what`, "slope: the settled deposit" say) where the
    * deposit's highest disc top over some stretch of `width` lies below the
-   * surface; else deletes the discs whose centres lie above it. The number of
-   * discs and the mass deleted.
+   * surface; else deletes the discs whose centres lie above it (a clump
+   * whose centroid does, with all its pebbles). A `level`
+   * cuts there where it lies below the surface (a layer's top). The number
+   * of discs and the mass deleted.
    */
   std::pair<std::size_t, double> cut_to_surface(dem::Simulation<2> &sim, const SlopeProfile &profile,
-                                                double width, const std::string &what);
+                                                double width, const std::string &what,
+                                                double level = std::numeric_limits<double>::infinity());
 
-  /// The discs' area (per metre of thickness) [m^2].
-  double solid_area(const dem::ParticleStore<2> &p);
+  /// The particles' area (per metre of thickness; a clump's the union of its pebbles) [m^2].
+  double solid_area(const dem::Simulation<2> &sim);
 
   /// The stress on a measurement circle (compression positive) [Pa].
   struct StressPoint
@@ -79,6 +84,25 @@ namespace studies::slope
   std::string stress_profile_rows(const std::vector<StressPoint> &profile, const std::string &comment,
                                   const std::string &overburden);
 
+  /// A layer of the deposit over the main soil (a sand cover over a
+  /// sandy-cobble ground): its own discs and material.
+  struct DepositLayer
+  {
+    double                  thickness = 0; ///< of the layer in the built ground [m]
+    dem::RadiusDistribution radii;         ///< of its discs (dimension 2)
+    std::uint16_t           material = 0;
+  };
+
+  /// Discs of material `soil` distributed with overlaps over [lower, upper]
+  /// (PFC's ball distribute: `radii`, `seed`, `porosity`, the overlap limit
+  /// over a radius), added to `sim` with ids after its largest; those of at
+  /// least `coarse_diameter` (0: none) of `coarse_material`. Not relaxed.
+  /// Returns the number of coarse discs.
+  std::size_t place_discs(dem::Simulation<2> &sim, std::uint16_t soil, const dem::Vector<2> &lower,
+                          const dem::Vector<2> &upper, const dem::RadiusDistribution &radii,
+                          std::uint64_t seed, double porosity, double overlap_limit,
+                          double coarse_diameter = 0, std::uint16_t coarse_material = 0);
+
   /// How a DEM slope is built.
   struct DemSlopeSettings
   {
@@ -98,6 +122,21 @@ namespace studies::slope
     double        equilibrium_ratio = 1e-4;
     std::size_t   max_settle_steps  = 500000;
     std::uint64_t seed              = 1;
+    /// Layers over the main soil, from the top down (empty: one soil). The
+    /// main soil is deposited first and cut to the lowest layer's base, then
+    /// each layer from the bottom up over its thickness times `fill_height`
+    /// (its own seed: seed + its number, from 1), settled and cut to its top.
+    std::vector<DepositLayer> layers;
+    /// Discs of the main soil of at least this diameter get `coarse_material`
+    /// (cobbles: a rolling resistance of their own); 0: none [m].
+    double        coarse_diameter = 0;
+    std::uint16_t coarse_material = 0;
+    /// The coarse discs as rigid clumps of this template instead (cobbles of
+    /// an angular, elongated shape), each of its disc's area (so the
+    /// gradation by mass stays), centred on it and turned at random from
+    /// `coarse_seed`, after the deposit's relaxation; then relaxed again.
+    std::optional<dem::ClumpTemplate<2>> coarse_shape;
+    std::uint64_t                        coarse_seed = 1;
   };
 
   /// What building the slope did.
@@ -108,6 +147,13 @@ namespace studies::slope
     std::size_t relaxation_steps = 0, deposit_steps = 0, cut_steps = 0;
     double      deposit_ratio = 0, ratio = 0; ///< unbalanced ratios at the end of each settling
     double      porosity = 0;                 ///< of the slope: 1 - discs' area / the profile's area
+    /// Per layer of the settings (from the top down): the elevation of its
+    /// base in the built ground, the median over stretches of eight of the
+    /// main soil's largest radii of the highest disc top under it [m]; its
+    /// discs.
+    std::vector<double>      layer_base;
+    std::vector<std::size_t> layer_particles;
+    std::size_t              n_coarse = 0; ///< discs (or clumps) of the coarse material
   };
 
   /**

@@ -1,3 +1,4 @@
+#include <studies/common/json.h>
 #include <studies/slope_sliding/slope_calibration.h>
 #include <studies/study_runner.h>
 
@@ -149,6 +150,16 @@ namespace studies::slope
     s.axial_strain_rate = deck.get_double("calibration inertial number") /
                           (diameter * std::sqrt(density / lowest));
     return s;
+  }
+
+  std::string calibration_row_json(const CalibrationRow &r)
+  {
+    return "\"peak friction angle [deg]\": " + json_number(r.peak_angle) +
+           ", \"peak cohesion [Pa]\": " + json_number(r.peak_cohesion) +
+           ", \"critical state friction angle [deg]\": " + json_number(r.critical_angle) +
+           ", \"critical state cohesion [Pa]\": " + json_number(r.critical_cohesion) +
+           ", \"secant modulus E50 [Pa]\": " + json_number(r.e50) +
+           ", \"poisson ratio\": " + json_number(r.poisson);
   }
 
   std::vector<CalibrationRow> read_calibration(const std::string         &folder,

@@ -37,6 +37,10 @@ namespace studies::slope
     double e50 = 0, poisson = 0, mean_peak_angle = 0;
   };
 
+  /// A row's fits and moduli as JSON members (no braces): peak and critical
+  /// state friction angles and cohesions, E50, Poisson's ratio.
+  std::string calibration_row_json(const CalibrationRow &r);
+
   /**
    * Biaxial tests of the slope's soil, one deck per friction
    * (`folder`/row_K/biaxial.prm): the material `soil` at that contact

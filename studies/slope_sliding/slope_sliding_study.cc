@@ -431,13 +431,8 @@ namespace studies
       for (std::size_t k = 0; k < calibrated.size(); ++k)
         {
           const auto &r = calibrated[k];
-          j << (k ? "," : "") << "\n    {\"contact friction\": " << json_number(r.friction)
-            << ", \"peak friction angle [deg]\": " << json_number(r.peak_angle)
-            << ", \"peak cohesion [Pa]\": " << json_number(r.peak_cohesion)
-            << ", \"critical state friction angle [deg]\": " << json_number(r.critical_angle)
-            << ", \"critical state cohesion [Pa]\": " << json_number(r.critical_cohesion)
-            << ", \"secant modulus E50 [Pa]\": " << json_number(r.e50)
-            << ", \"poisson ratio\": " << json_number(r.poisson) << "}";
+          j << (k ? "," : "") << "\n    {\"contact friction\": " << json_number(r.friction) << ", "
+            << slope::calibration_row_json(r) << "}";
         }
       j << "\n  ],\n  \"calibration row\": " << calibration_row << ",\n";
       if (calibration_row > 0)

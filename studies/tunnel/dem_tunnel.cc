@@ -20,13 +20,30 @@ namespace studies::tunnel
     const dem::Vector<2>     axis = axis_of(ground);
     const std::size_t        n    = p.size();
     std::vector<char>        inside(n, 0);
-    std::vector<std::size_t> removed;
+    std::vector<std::size_t> removed, free, clumps;
     for (std::size_t i = 0; i < n; ++i)
-      if ((p.position[i] - axis).norm() < ground.radius())
+      if (!p.in_clump(i) && (p.position[i] - axis).norm() < ground.radius())
         {
           inside[i] = 1;
-          removed.push_back(i);
+          free.push_back(i);
         }
+    // A clump with a pebble's centre inside goes whole.
+    for (std::size_t c = 0; c < sim.clumps.size(); ++c)
+      {
+        const auto first = sim.clumps.pebble_start[c], last = sim.clumps.pebble_start[c + 1];
+        bool       in = false;
+        for (auto k = first; k < last && !in; ++k)
+          in = (p.position[sim.clumps.pebble_index[k]] - axis).norm() < ground.radius();
+        if (in)
+          {
+            clumps.push_back(c);
+            for (auto k = first; k < last; ++k)
+              inside[sim.clumps.pebble_index[k]] = 1;
+          }
+      }
+    for (std::size_t i = 0; i < n; ++i)
+      if (inside[i])
+        removed.push_back(i);
     if (removed.empty())
       throw std::runtime_error("tunnel: no disc inside the tunnel's outline (a diameter of several discs)");
     // The removed discs' forces and moments on the others at the last step.
@@ -62,7 +79,7 @@ namespace studies::tunnel
           e.force.push_back(force[i]);
           e.moment.push_back(moment[i]);
         }
-    e.mass_removed = sim.remove_particles(removed);
+    e.mass_removed = clumps.empty() ? sim.remove_particles(free) : sim.remove_bodies(clumps, free);
     if (lining_gap >= 0)
       {
         double edge = std::numeric_limits<double>::infinity();

@@ -35,7 +35,8 @@ namespace studies::tunnel
   /**
    * Dig the tunnel out of the ground in `sim` (at rest, its contact forces
    * those of the last step): the discs whose centres lie inside the outline
-   * are removed, their forces on the ground kept as the support. With
+   * are removed (a clump with any pebble's centre inside, whole), their
+   * forces on the ground kept as the support. With
    * `lining_gap` not below 0, a rigid ring of `segments` walls of material
    * `wall` is put in the opening, its outer radius `lining_gap` inside the
    * innermost edge of the discs left (walls "lining 0", ...). Throws

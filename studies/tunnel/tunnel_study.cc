@@ -2,6 +2,7 @@
 #include <dem/io/particle_vtu.h>
 #include <dem/measure/force_chains.h>
 #include <studies/common/bond_entries.h>
+#include <studies/common/clump_entries.h>
 #include <studies/common/csv_rows.h>
 #include <studies/common/json.h>
 #include <studies/common/model_sections.h>
@@ -11,6 +12,7 @@
 #include <studies/run_monitor.h>
 #include <studies/slope/dem_slope.h>
 #include <studies/slope/slope_entries.h>
+#include <studies/slope_sliding/slope_calibration.h>
 #include <studies/tunnel/dem_tunnel.h>
 #include <studies/tunnel/tunnel_study.h>
 
@@ -119,11 +121,11 @@ namespace studies
     std::string write_state(const TunnelState &t)
     {
       StateOut o;
-      o << std::string("tunnel-restart-1") << t.model << t.entries << t.build_time << t.n_bonds;
+      o << std::string("tunnel-restart-2") << t.model << t.entries << t.build_time << t.n_bonds;
       const auto &b = t.built;
       o << b.n_distributed << b.n_cut << b.n_particles << b.mass_distributed << b.mass_cut << b.mass
         << b.relaxation_steps << b.deposit_steps << b.cut_steps << b.deposit_ratio << b.ratio << b.porosity
-        << t.stress.size();
+        << b.layer_base << b.layer_particles << b.n_coarse << t.stress.size();
       for (const auto &p : t.stress)
         o << p.y << p.sxx << p.syy << p.sxy << p.geostatic << p.n_particles;
       const auto &e = t.excavation;
@@ -144,13 +146,14 @@ namespace studies
 
     TunnelState read_state(const std::string &file)
     {
-      StateIn     i = open_state(file, "tunnel-restart-1");
+      StateIn     i = open_state(file, "tunnel-restart-2");
       TunnelState t;
       auto       &b = t.built;
       std::size_t n = 0;
       i >> t.model >> t.entries >> t.build_time >> t.n_bonds >> b.n_distributed >> b.n_cut >> b.n_particles >>
           b.mass_distributed >> b.mass_cut >> b.mass >> b.relaxation_steps >> b.deposit_steps >>
-          b.cut_steps >> b.deposit_ratio >> b.ratio >> b.porosity >> n;
+          b.cut_steps >> b.deposit_ratio >> b.ratio >> b.porosity >> b.layer_base >> b.layer_particles >>
+          b.n_coarse >> n;
       t.stress.resize(n);
       for (auto &p : t.stress)
         i >> p.y >> p.sxx >> p.syy >> p.sxy >> p.geostatic >> p.n_particles;
@@ -288,9 +291,41 @@ namespace studies
     declare_distribution_entries(deck, "0.16", "of the deposit");
     slope::declare_dem_slope_settings(deck, "1.1", "the ground's height",
                                       "the settling of the deposit and of the cut ground");
+    deck.declare("cobble diameter", "0", Double(0, max_double), "m",
+                 "Discs of the ground under the cover layer of at least this diameter are cobbles, of "
+                 "'cobble material' (a rolling resistance of their own for their angularity); 0: none.");
+    deck.declare("cobble material", "", Anything(), "",
+                 "The cobbles' material (empty: the particle material).");
+    deck.declare("cobble shape", "disc", Selection("disc|clump"), "",
+                 "disc: a cobble is a disc; clump: a rigid clump of 'cobble pebbles' (angular, elongated), "
+                 "scaled to fit in its disc of the gradation and turned at random (docs/clumps.md).");
+    deck.declare("cobble pebbles", "0, 0, 1; 0.9, 0.25, 0.7; -0.8, -0.15, 0.75", points_pattern(3, 0, 10000),
+                 "m (any scale)",
+                 "The cobbles' clump template, 'x, y, radius' per pebble separated by ';' (PFC clump "
+                 "template; only the shape counts).");
+    deck.enter("cover layer");
+    deck.declare("thickness", "0", Double(0, max_double), "m",
+                 "A layer at the top of the ground (a sand cover over the sandy-cobble ground), of its own "
+                 "discs and material, deposited over the ground below; 0: one ground.");
+    deck.declare("material", "", Anything(), "", "The layer's material (empty: the particle material).");
+    deck.declare("minimum radius", "0.1", Double(1e-9, max_double), "m",
+                 "Smallest disc radius of the layer.");
+    deck.declare("maximum radius", "0.15", Double(1e-9, max_double), "m",
+                 "Largest disc radius of the layer.");
+    declare_gradation_entries(deck);
+    deck.leave();
     deck.declare("bonded", "false", dealii::Patterns::Bool(), "",
                  "Bond the built ground (a stiffer, cemented ground) with the bond entries.");
     declare_bond_entries(deck);
+    deck.declare(
+        "calibrate", "false", dealii::Patterns::Bool(), "",
+        "Biaxial tests of the ground's discs (the gradation under the cover, all of the particle material) "
+        "before the build: the peak and critical-state Mohr-Coulomb fits, E50 and Poisson's ratio in "
+        "the summary, the strength and stiffness a continuum model of the same ground takes "
+        "(calibration/).");
+    slope::declare_calibration_entries(deck, "the ground's height");
+    deck.declare("calibration porosity", "0.2", Double(0.01, 0.99), "-",
+                 "Porosity the biaxial specimens are distributed at (then consolidated without friction).");
     deck.declare("release stages", "0.2, 0.4, 0.6, 0.8, 1", dealii::Patterns::List(Double(0, 1)), "-",
                  "The support of the removed discs' forces is released to these shares, increasing, each "
                  "stage cycled to rest (1: no support left).");
@@ -352,17 +387,58 @@ namespace studies
         const std::string what = e.what();
         deck.fail(what.substr(0, what.find(':')), what.substr(what.find(':') + 2));
       }
-    const SpecimenEntries         spec     = read_specimen_entries(deck, table);
-    const DistributionEntries     dist     = read_distribution_entries(deck);
-    const auto                    graded   = read_gradation_entries(deck, spec.radii, 2);
-    const double                  diameter = graded.second;
-    const slope::DemSlopeSettings build = slope::read_dem_slope_settings(deck, spec, graded.first, dist, g);
+    const SpecimenEntries     spec     = read_specimen_entries(deck, table);
+    const DistributionEntries dist     = read_distribution_entries(deck);
+    const auto                graded   = read_gradation_entries(deck, spec.radii, 2);
+    const double              diameter = graded.second;
+    slope::DemSlopeSettings   build    = slope::read_dem_slope_settings(deck, spec, graded.first, dist, g);
+    build.coarse_diameter              = deck.get_double("cobble diameter");
+    build.coarse_material              = deck.get("cobble material").empty() ? spec.particle_material
+                                                                             : table.index(deck, "cobble material");
+    const bool clumps                  = deck.get("cobble shape") == "clump";
+    if (clumps && !(build.coarse_diameter > 0))
+      deck.fail("cobble diameter", "a diameter above 0 ('cobble shape = clump' asks for cobbles)");
+    if (build.coarse_diameter > 2 * build.radii.maximum)
+      deck.fail("cobble diameter", "a diameter the gradation reaches: its largest discs are " +
+                                       std::to_string(2 * build.radii.maximum) + " m across, none a cobble" +
+                                       (clumps ? " to make a clump of ('cobble shape = clump')" : ""));
+    if (clumps)
+      {
+        build.coarse_shape = read_clump_template<2>(deck, "cobble pebbles");
+        build.coarse_seed  = build.seed;
+      }
+    deck.enter("cover layer");
+    const double cover_layer = deck.get_double("thickness");
+    if (cover_layer > 0)
+      {
+        if (!(cover_layer < ground.cover))
+          deck.fail("thickness", "a layer thinner than the cover (" + std::to_string(ground.cover) +
+                                     " m): the tunnel lies in the ground below it");
+        dem::RadiusDistribution r;
+        r.minimum = deck.get_double("minimum radius");
+        r.maximum = deck.get_double("maximum radius");
+        if (r.maximum < r.minimum)
+          deck.fail("maximum radius", "a value not below 'minimum radius'");
+        slope::DepositLayer layer;
+        layer.thickness = cover_layer;
+        layer.radii     = read_gradation_entries(deck, r, 2).first;
+        layer.material  = deck.get("material").empty() ? spec.particle_material
+                                                       : table.index(deck, "material");
+        build.layers.push_back(layer);
+      }
+    deck.leave();
     if (ground.diameter < 6 * diameter)
       deck.fail("diameter", "a tunnel at least six mean diameters across (" + std::to_string(6 * diameter) +
                                 " m): an opening of a few discs has no boundary to measure");
     if (ground.cover < diameter)
       deck.fail("cover", "a cover of at least one mean diameter (" + std::to_string(diameter) + " m)");
-    const bool  bonded = deck.get_bool("bonded");
+    const bool                 calibrated  = deck.get_bool("calibrate");
+    const double               density     = materials.at(spec.particle_material).density;
+    slope::CalibrationSettings calibration = slope::read_calibration_entries(
+        deck, build.radii, diameter, deck.get_double("calibration porosity"), build.seed, density,
+        density * g * (1 - build.porosity) * 0.5 * ground.height());
+    calibration.frictions = {materials.at(spec.particle_material).friction};
+    const bool  bonded    = deck.get_bool("bonded");
     BondEntries bonds;
     if (bonded)
       bonds = read_bond_entries(deck, spec.seed);
@@ -403,6 +479,11 @@ namespace studies
                                 build.porosity,
                                 build.fill_height,
                                 build.equilibrium_ratio,
+                                build.coarse_diameter,
+                                static_cast<double>(build.coarse_material),
+                                clumps ? build.coarse_shape->volume() : 0.0,
+                                cover_layer,
+                                calibrated ? 1.0 : 0.0,
                                 bonded ? 1.0 : 0.0,
                                 stage_ratio,
                                 static_cast<double>(stage_steps),
@@ -411,6 +492,9 @@ namespace studies
                                 sub_depth,
                                 radius,
                                 g};
+    for (const auto &layer : build.layers)
+      entries.insert(entries.end(),
+                     {layer.radii.minimum, layer.radii.maximum, static_cast<double>(layer.material)});
     for (const auto &list : {releases, build.radii.sieve_diameters, build.radii.passing_fractions})
       {
         entries.push_back(static_cast<double>(list.size()));
@@ -448,6 +532,31 @@ namespace studies
           }
         say("restart from " + restarted->model + " (" + std::to_string(restarted->stages.size() - 1) +
             " stages done)");
+      }
+
+    // The ground's strength and stiffness from its own biaxial tests (read
+    // back on a restart).
+    slope::CalibrationRow row;
+    if (calibrated)
+      {
+        try
+          {
+            row = restarted
+                      ? slope::read_calibration(out + "/calibration", calibration.frictions).front()
+                      : slope::calibrate(out + "/calibration", settings.contact_law, settings.local_damping,
+                                         materials.at(spec.particle_material), calibration)
+                            .front();
+          }
+        catch (const std::runtime_error &e)
+          {
+            throw DeckError("bad deck " + deck.file() + ", section '" + section_name +
+                            "', key 'calibration pressures': " + e.what());
+          }
+        std::ostringstream m;
+        m << "biaxial tests: peak phi " << row.peak_angle << " deg, c " << row.peak_cohesion
+          << " Pa; critical-state phi " << row.critical_angle << " deg; E50 " << row.e50 << " Pa, nu "
+          << row.poisson;
+        say(m.str());
       }
 
     dem::Simulation<2> sim(settings);
@@ -634,7 +743,19 @@ namespace studies
          << "  \"discs\": " << b.n_particles << ",\n"
          << "  \"mass [kg/m]\": " << json_number(b.mass) << ",\n"
          << "  \"porosity\": " << json_number(b.porosity) << ",\n"
-         << "  \"bonds\": " << state.n_bonds << ",\n"
+         << "  \"cobbles\": " << b.n_coarse << ",\n"
+         << "  \"cobble diameter [m]\": " << json_number(build.coarse_diameter) << ",\n"
+         << "  \"cobbles as clumps\": " << (clumps ? "true" : "false") << ",\n"
+         << "  \"clumps\": " << sim.clumps.size() << ",\n"
+         << "  \"cover layer thickness [m]\": " << json_number(cover_layer) << ",\n"
+         << "  \"cover layer discs\": " << (b.layer_particles.empty() ? 0 : b.layer_particles[0]) << ",\n"
+         << "  \"cover layer base below the surface [m]\": "
+         << json_number(b.layer_base.empty() ? 0 : ground.height() - b.layer_base[0]) << ",\n"
+         << "  \"bonds\": " << state.n_bonds << ",\n";
+    if (calibrated)
+      json << "  \"calibration\": {" << slope::calibration_row_json(row)
+           << ", \"pressures [Pa]\": " << json_numbers(calibration.pressures) << "},\n";
+    json << "  \"bulk unit weight [N/m^3]\": " << json_number(b.mass * g / ground.profile().area()) << ",\n"
          << "  \"build wall clock [s]\": " << json_number(state.build_time) << ",\n"
          << "  \"in-situ stress on the axis\": [";
     for (std::size_t k = 0; k < state.stress.size(); ++k)

@@ -622,6 +622,65 @@ TYPED_TEST(Clump, ReplacingBallsKeepsMassAndCentroid)
   EXPECT_GT(sim.n_touching(), 0u);
 }
 
+// Clumps removed with their pebbles (an assembly cut, a tunnel dug out):
+// the mass goes by what they weighed, the other clumps keep their state bit
+// for bit and go on moving rigidly; bad indices change nothing.
+TYPED_TEST(Clump, RemovingClumpsKeepsTheOthers)
+{
+  constexpr int   dim = TypeParam::value;
+  Simulation<dim> sim;
+  ball_box(sim, dim == 2 ? 10 : 5);
+  sim.replace_balls_by_clumps(pair_template<dim>(), 7, [](const ParticleStore<dim> &p, std::size_t i) {
+    return (p.groups[i] & 1u) != 0;
+  });
+  sim.initialize();
+  sim.run(300);
+  ASSERT_GT(sim.clumps.size(), 3u);
+  std::size_t ball = 0;
+  while (sim.particles.in_clump(ball))
+    ++ball;
+  const std::size_t n = sim.particles.size(), n_clumps = sim.clumps.size();
+  const double      mass_before = sim.total_mass();
+  EXPECT_THROW(sim.remove_bodies({n_clumps}), std::invalid_argument);
+  EXPECT_THROW(sim.remove_bodies({0, 0}), std::invalid_argument);
+  EXPECT_THROW(sim.remove_bodies({}, {sim.clumps.pebble_index[0]}), std::invalid_argument);
+  EXPECT_EQ(sim.particles.size(), n);
+  EXPECT_EQ(sim.clumps.size(), n_clumps);
+
+  // Every other clump and one ball go.
+  std::vector<std::size_t> gone;
+  double                   expected = sim.particles.mass[ball];
+  std::size_t              pebbles  = 0;
+  for (std::size_t c = 0; c < n_clumps; c += 2)
+    {
+      gone.push_back(c);
+      expected += sim.clumps.mass[c];
+      pebbles += sim.clumps.pebble_start[c + 1] - sim.clumps.pebble_start[c];
+    }
+  const auto before = sim.clumps;
+  EXPECT_EQ(sim.remove_bodies(gone, {ball}), expected);
+  EXPECT_EQ(sim.particles.size(), n - pebbles - 1);
+  EXPECT_EQ(sim.clumps.size(), n_clumps - gone.size());
+  EXPECT_NEAR(sim.total_mass(), mass_before - expected, 1e-12 * mass_before);
+  for (std::size_t c = 1, k = 0; c < n_clumps; c += 2, ++k)
+    {
+      EXPECT_EQ(sim.clumps.id[k], before.id[c]);
+      EXPECT_EQ(sim.clumps.position[k], before.position[c]);
+      EXPECT_EQ(sim.clumps.velocity[k], before.velocity[c]);
+      EXPECT_EQ(sim.clumps.angular_momentum[k], before.angular_momentum[c]);
+      for (std::uint32_t q = sim.clumps.pebble_start[k]; q < sim.clumps.pebble_start[k + 1]; ++q)
+        EXPECT_EQ(sim.particles.clump[sim.clumps.pebble_index[q]], k);
+    }
+  // It goes on: the others stay rigid, their pebbles never pair up.
+  sim.run(300);
+  EXPECT_LT(rigidity_error(sim), 1e-12);
+  for (std::size_t k = 0; k < sim.contacts().size(); ++k)
+    {
+      const auto i = sim.contacts().pairs.row_of[k], j = sim.contacts().pairs.column[k];
+      EXPECT_FALSE(sim.particles.in_clump(i) && sim.particles.clump[i] == sim.particles.clump[j]);
+    }
+}
+
 namespace
 {
   /// Clump state of a model, for bit comparisons.

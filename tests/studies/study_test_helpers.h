@@ -112,17 +112,38 @@ namespace study_test
   }
 
   /// A deck file with the entries `set KEY = ...` given in `replace` set to
-  /// their new values (the key must be in the deck), written to `file`.
+  /// their new values (the key must be in the deck), written to `file`. A
+  /// key "SECTION/KEY" sets the first entry KEY after `subsection SECTION`
+  /// only (after the plain keys); a plain key sets every entry of that name.
   inline void write_deck_with(const fs::path &source, const fs::path &file,
                               const std::map<std::string, std::string> &replace)
   {
     std::string deck = read(source);
-    for (const auto &[key, value] : replace)
+    // The plain keys first, then the sections' (which they must not undo).
+    std::vector<std::pair<std::string, std::string>> order;
+    for (const bool sectioned : {false, true})
+      for (const auto &[entry, value] : replace)
+        if ((entry.find('/') != std::string::npos) == sectioned)
+          order.emplace_back(entry, value);
+    for (const auto &[entry, value] : order)
       {
-        const std::regex re("set " + key + " *= *[^\n]*");
-        if (!std::regex_search(deck, re))
-          throw std::runtime_error("no entry '" + key + "' in " + source.string());
-        deck = std::regex_replace(deck, re, "set " + key + " = " + value);
+        const auto        slash = entry.find('/');
+        const std::string key   = slash == std::string::npos ? entry : entry.substr(slash + 1);
+        const std::regex  re("set " + key + " *= *[^\n]*");
+        std::size_t       from = 0;
+        if (slash != std::string::npos)
+          {
+            from = deck.find("subsection " + entry.substr(0, slash));
+            if (from == std::string::npos)
+              throw std::runtime_error("no section '" + entry.substr(0, slash) + "' in " + source.string());
+          }
+        std::string tail = deck.substr(from);
+        if (!std::regex_search(tail, re))
+          throw std::runtime_error("no entry '" + entry + "' in " + source.string());
+        tail = std::regex_replace(tail, re, "set " + key + " = " + value,
+                                  slash == std::string::npos ? std::regex_constants::format_default
+                                                             : std::regex_constants::format_first_only);
+        deck = deck.substr(0, from) + tail;
       }
     std::ofstream(file) << deck;
   }

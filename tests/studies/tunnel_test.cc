@@ -3,7 +3,8 @@
 // the settlement grows with the release and is deepest over the axis, the
 // trough plus the ground's dilation make up the tunnel's loss, a bonded
 // ground settles less and elastically, threads agree, a restart between
-// stages goes on bit for bit, bad decks name the key.
+// stages goes on bit for bit, bad decks name the key; a sand cover over
+// cobbles settles where it was laid.
 #include <studies/deck/deck.h>
 #include <studies/study_runner.h>
 
@@ -22,7 +23,9 @@ namespace
                                                   {"side distance", "3"},      {"depth below invert", "1"},
                                                   {"gradation diameters", ""}, {"gradation passing", ""},
                                                   {"minimum radius", "0.06"},  {"maximum radius", "0.09"},
-                                                  {"lining gap", "0.03"},      {"plots", "false"}};
+                                                  {"lining gap", "0.03"},      {"plots", "false"},
+                                                  {"cobble diameter", "0"},    {"cover layer/thickness", "0"},
+                                                  {"calibrate", "false"},      {"cobble shape", "disc"}};
 
   std::string error_with(const std::string &name, const std::map<std::string, std::string> &replace)
   {
@@ -33,6 +36,16 @@ namespace
   std::vector<double> stages(const std::string &summary, const std::string &key)
   {
     return values(summary, key);
+  }
+
+  /// A summary of two stages (and the one at no release): the surface
+  /// settles at the first and more at the second.
+  void expect_two_settling_stages(const std::string &summary)
+  {
+    const auto settlement = stages(summary, "maximum settlement [m]");
+    ASSERT_EQ(settlement.size(), 3u);
+    EXPECT_GT(settlement[2], settlement[1]);
+    EXPECT_GT(settlement[1], 0);
   }
 } // namespace
 
@@ -147,4 +160,79 @@ TEST(TunnelExcavation, BadDecksNameTheKey)
        "as many fractions"},
   };
   expect_deck_errors(error_with, "tunnel_bad", cases, "tunnel excavation", "deck.in.prm");
+  // Cobbles the gradation does not reach (as discs, as clumps), clumps asked
+  // for with no cobbles, a cover layer as thick as the cover.
+  expect_deck_errors(error_with, "tunnel_bad",
+                     {{{{"cobble diameter", "0.5"}}, "cobble diameter", "none a cobble"},
+                      {{{"cobble shape", "clump"}}, "cobble diameter", "asks for cobbles"},
+                      {{{"cobble shape", "clump"}, {"cobble diameter", "0.5"}},
+                       "cobble diameter",
+                       "none a cobble to make a clump of"}},
+                     "tunnel excavation", "deck.in.prm");
+  expect_deck_errors(error_with, "tunnel_bad",
+                     {{{{"cover layer/thickness", "2"}}, "thickness", "thinner than the cover"},
+                      {{{"cover layer/thickness", "1"}, {"cover layer/maximum radius", "0.01"}},
+                       "maximum radius",
+                       "not below 'minimum radius'"}},
+                     "tunnel excavation / cover layer", "deck.in.prm");
+}
+
+TEST(TunnelExcavation, CobblesAsClumps)
+{
+  // The ground's discs of 0.16 m and more as clumps of three pebbles.
+  auto replace               = coarse;
+  replace["cobble diameter"] = "0.16";
+  replace["cobble shape"]    = "clump";
+  replace["release stages"]  = "0.5, 1";
+  const std::string s        = read(run_deck_in(deck, "tunnel_clumps", replace) / "summary.json");
+  // A third of the discs by number became clumps (within a tenth), of three
+  // pebbles each; the mass is kept but for what was dug out (whole clumps).
+  const double clumps = single_value(s, "cobbles"), discs = single_value(s, "discs");
+  EXPECT_NEAR(clumps / (discs - 2 * clumps), 1.0 / 3, 0.1);
+  EXPECT_GT(single_value(s, "clumps"), 0.8 * clumps);
+  EXPECT_EQ(single_value(s, "discs after") + single_value(s, "discs excavated"), discs);
+  EXPECT_NEAR(single_value(s, "mass after [kg/m]") + single_value(s, "mass excavated [kg/m]"),
+              single_value(s, "mass [kg/m]"), 1e-9 * single_value(s, "mass [kg/m]"));
+  // The porosity counts a clump's area once (its pebbles overlap): that of
+  // a packing of discs and clumps, not of overlapping discs.
+  EXPECT_GT(single_value(s, "porosity"), 0.1);
+  EXPECT_LT(single_value(s, "porosity"), 0.3);
+  expect_two_settling_stages(s);
+}
+
+TEST(TunnelExcavation, ASandCoverOverCobbles)
+{
+  // A cover layer of 0.8 m of finer discs of the sand over the ground, the
+  // ground's discs of 0.16 m and more cobbles (a third of its range).
+  auto replace                          = coarse;
+  replace["cover layer/thickness"]      = "0.8";
+  replace["cover layer/minimum radius"] = "0.04";
+  replace["cover layer/maximum radius"] = "0.05";
+  replace["cobble diameter"]            = "0.16";
+  replace["release stages"]             = "0.5, 1";
+  replace["calibrate"]                  = "true";
+  const fs::path    out                 = run_deck_in(deck, "tunnel_layers", replace);
+  const std::string s                   = read(out / "summary.json");
+  // The layer's base settles where its thickness put it, within two of the
+  // ground's discs.
+  EXPECT_NEAR(single_value(s, "cover layer base below the surface [m]"), 0.8, 0.3);
+  // Its discs fill 0.8 m over the 12 m of the box at about the ground's
+  // porosity (within a fifth), and a third of the ground's discs by number
+  // are cobbles (within a tenth of them all).
+  const double solid = (1 - single_value(s, "porosity")) * 0.8 * 12;
+  const double layer = single_value(s, "cover layer discs");
+  EXPECT_NEAR(layer / (solid / (M_PI * 0.045 * 0.045)), 1, 0.2) << layer;
+  const double ground = single_value(s, "discs") - layer;
+  EXPECT_NEAR(single_value(s, "cobbles") / ground, (0.09 - 0.08) / (0.09 - 0.06), 0.1);
+  // The ground's own biaxial tests: a sand's strength, a stiffness of the
+  // contacts' order (k_n / 1 m of thickness, 2e8 Pa), a Poisson's ratio of a
+  // packing of discs.
+  EXPECT_GT(single_value(s, "peak friction angle [deg]"), 20);
+  EXPECT_LT(single_value(s, "peak friction angle [deg]"), 45);
+  EXPECT_GT(single_value(s, "secant modulus E50 [Pa]"), 0.05 * 2e8);
+  EXPECT_LT(single_value(s, "secant modulus E50 [Pa]"), 2e8);
+  EXPECT_GT(single_value(s, "poisson ratio"), 0);
+  EXPECT_LT(single_value(s, "poisson ratio"), 0.5);
+  // The settlement still grows with the release.
+  expect_two_settling_stages(s);
 }
