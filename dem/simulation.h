@@ -450,10 +450,15 @@ namespace dem
     /// The indices of the particles kept when `removed_indices` go, in order,
     /// and each particle's new index (removed_particle for those that go);
     /// throws std::invalid_argument (naming `caller`) for a pebble of a clump
-    /// or an index out of range or given twice.
+    /// not marked in `gone_clumps` or an index out of range or given twice.
     std::vector<std::uint32_t> kept_particles(const std::vector<std::size_t> &removed_indices,
                                               const std::string              &caller,
-                                              std::vector<std::uint32_t>     &old_to_new) const;
+                                              std::vector<std::uint32_t>     &old_to_new,
+                                              const std::vector<char>        &gone_clumps = {}) const;
+    /// remove_particles() and remove_bodies(): the free particles
+    /// `free_indices` and the clumps `clump_indices` with their pebbles go.
+    double take_out(const std::vector<std::size_t> &free_indices,
+                    const std::vector<std::size_t> &clump_indices, const std::string &caller);
     /// Keep the shear history of the kept particles' contacts for the rebuild
     /// that follows a removal (after initialize()).
     void carry_kept_history(const std::vector<std::uint32_t> &old_to_new);

@@ -11,7 +11,8 @@ namespace dem
   template <int dim>
   std::vector<std::uint32_t> Simulation<dim>::kept_particles(const std::vector<std::size_t> &removed_indices,
                                                              const std::string              &caller,
-                                                             std::vector<std::uint32_t>     &old_to_new) const
+                                                             std::vector<std::uint32_t>     &old_to_new,
+                                                             const std::vector<char> &gone_clumps) const
   {
     const std::size_t n = particles.size();
     old_to_new.assign(n, 0);
@@ -19,7 +20,8 @@ namespace dem
       {
         if (p >= n || old_to_new[p] == removed_particle)
           throw std::invalid_argument(caller + ": an index is out of range or given twice");
-        if (particles.in_clump(p))
+        if (particles.in_clump(p) &&
+            !(particles.clump[p] < gone_clumps.size() && gone_clumps[particles.clump[p]]))
           throw std::invalid_argument(caller + ": particle id " + std::to_string(particles.id[p]) +
                                       " is a pebble of a clump");
         old_to_new[p] = removed_particle;
@@ -91,69 +93,59 @@ namespace dem
   template <int dim>
   double Simulation<dim>::remove_particles(const std::vector<std::size_t> &indices)
   {
-    std::vector<std::uint32_t> old_to_new;
-    const auto                 kept = kept_particles(indices, "remove_particles", old_to_new);
-    if (indices.empty())
-      return 0;
-    if (kept.empty() && initialized_)
-      throw std::invalid_argument("remove_particles: every particle would go (a model needs one)");
-    double mass = 0;
-    for (const auto i : indices)
-      mass += particles.mass[i];
-    carry_kept_history(old_to_new);
-    particles.permute(kept);
-    if (!clumps.empty())
-      link_pebbles(); // pebbles moved in the arrays
-    particle_set_changed();
-    return mass;
+    return take_out(indices, {}, "remove_particles");
   }
 
   template <int dim>
   double Simulation<dim>::remove_bodies(const std::vector<std::size_t> &clump_indices,
                                         const std::vector<std::size_t> &free_indices)
   {
-    std::vector<char> keep(clumps.size(), 1);
+    return take_out(free_indices, clump_indices, "remove_bodies");
+  }
+
+  template <int dim>
+  double Simulation<dim>::take_out(const std::vector<std::size_t> &free_indices,
+                                   const std::vector<std::size_t> &clump_indices, const std::string &caller)
+  {
+    std::vector<char> gone(clumps.size(), 0);
     for (const auto c : clump_indices)
       {
-        if (c >= clumps.size() || !keep[c])
-          throw std::invalid_argument("remove_bodies: a clump index is out of range or given twice");
-        keep[c] = 0;
+        if (c >= clumps.size() || gone[c])
+          throw std::invalid_argument(caller + ": a clump index is out of range or given twice");
+        gone[c] = 1;
       }
-    // The free particles checked (no pebbles), then the clumps' pebbles added.
-    std::vector<std::uint32_t> old_to_new;
-    kept_particles(free_indices, "remove_bodies", old_to_new);
+    // The free particles, then the gone clumps' pebbles (their masses in that order).
     std::vector<std::size_t> removed = free_indices;
     double                   mass    = 0;
     for (const auto i : free_indices)
-      mass += particles.mass[i];
+      if (i < particles.size())
+        mass += particles.mass[i];
     for (const auto c : clump_indices)
       {
         mass += clumps.mass[c];
         for (std::uint32_t k = clumps.pebble_start[c]; k < clumps.pebble_start[c + 1]; ++k)
           removed.push_back(clumps.pebble_index[k]);
       }
+    std::vector<std::uint32_t> old_to_new;
+    const auto                 kept = kept_particles(removed, caller, old_to_new, gone);
     if (removed.empty())
       return 0;
-    if (removed.size() == particles.size() && initialized_)
-      throw std::invalid_argument("remove_bodies: every particle would go (a model needs one)");
-    old_to_new.assign(particles.size(), 0);
-    for (const auto i : removed)
-      old_to_new[i] = removed_particle;
-    std::vector<std::uint32_t> kept;
-    for (std::size_t i = 0; i < particles.size(); ++i)
-      if (old_to_new[i] != removed_particle)
-        {
-          old_to_new[i] = static_cast<std::uint32_t>(kept.size());
-          kept.push_back(static_cast<std::uint32_t>(i));
-        }
+    if (kept.empty() && initialized_)
+      throw std::invalid_argument(caller + ": every particle would go (a model needs one)");
     carry_kept_history(old_to_new);
     particles.permute(kept);
-    const auto clump_old_to_new = clumps.keep_only(keep);
-    for (auto &c : particles.clump)
-      if (c != no_clump)
-        c = clump_old_to_new[c];
+    if (!clump_indices.empty())
+      {
+        std::vector<char> keep(gone.size());
+        for (std::size_t c = 0; c < gone.size(); ++c)
+          keep[c] = !gone[c];
+        const auto clump_old_to_new = clumps.keep_only(keep);
+        for (auto &c : particles.clump)
+          if (c != no_clump)
+            c = clump_old_to_new[c];
+      }
     if (!clumps.empty())
-      link_pebbles();
+      link_pebbles(); // pebbles moved in the arrays
     particle_set_changed();
     return mass;
   }

@@ -194,12 +194,28 @@ namespace studies
                  "Draw the figures with scripts/" + plot_script + " (python3-matplotlib).");
   }
 
-  void declare_specimen_entries(Deck &deck, const std::string &minimum_radius,
-                                const std::string &maximum_radius, const std::string &walls)
+  void declare_radius_entries(Deck &deck, const std::string &minimum_radius,
+                              const std::string &maximum_radius)
   {
     deck.declare("minimum radius", minimum_radius, Double(1e-12, max_double), "m", "Smallest radius.");
     deck.declare("maximum radius", maximum_radius, Double(1e-12, max_double), "m",
                  "Largest radius (uniform distribution by number).");
+  }
+
+  dem::RadiusDistribution read_radius_entries(const Deck &deck)
+  {
+    dem::RadiusDistribution r;
+    r.minimum = deck.get_double("minimum radius");
+    r.maximum = deck.get_double("maximum radius");
+    if (r.maximum < r.minimum)
+      deck.fail("maximum radius", "a value not below 'minimum radius'");
+    return r;
+  }
+
+  void declare_specimen_entries(Deck &deck, const std::string &minimum_radius,
+                                const std::string &maximum_radius, const std::string &walls)
+  {
+    declare_radius_entries(deck, minimum_radius, maximum_radius);
     deck.declare("particle material", "", Anything(), "", "Material of the particles.");
     deck.declare("wall material", "", Anything(), "", "Material of the " + walls + ".");
     deck.declare("seed", "1", Integer(0), "-", "Random seed of the specimen.");
@@ -276,10 +292,7 @@ namespace studies
   SpecimenEntries read_specimen_entries(const Deck &deck, const MaterialTable &table)
   {
     SpecimenEntries e;
-    e.radii.minimum = deck.get_double("minimum radius");
-    e.radii.maximum = deck.get_double("maximum radius");
-    if (e.radii.maximum < e.radii.minimum)
-      deck.fail("maximum radius", "a value not below 'minimum radius'");
+    e.radii             = read_radius_entries(deck);
     e.particle_material = table.index(deck, "particle material");
     e.wall_material     = table.index(deck, "wall material");
     e.seed              = static_cast<std::uint64_t>(deck.get_integer("seed"));

@@ -50,6 +50,13 @@ namespace studies
   void declare_specimen_entries(Deck &deck, const std::string &minimum_radius,
                                 const std::string &maximum_radius, const std::string &walls);
 
+  /// Declare 'minimum radius' and 'maximum radius' (uniform by number).
+  void declare_radius_entries(Deck &deck, const std::string &minimum_radius,
+                              const std::string &maximum_radius);
+
+  /// Read them; a maximum below the minimum fails naming 'maximum radius'.
+  dem::RadiusDistribution read_radius_entries(const Deck &deck);
+
   /// Declare 'gradation diameters' and 'gradation passing': a gradation by
   /// mass instead of the specimen entries' minimum and maximum radius.
   void declare_gradation_entries(Deck &deck);

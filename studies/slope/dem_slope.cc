@@ -111,35 +111,29 @@ namespace studies::slope
     for (std::size_t c = 0; c < sim.clumps.size(); ++c)
       if (sim.clumps.position[c][1] > surface(sim.clumps.position[c][0]))
         clumps_above.push_back(c);
-    if (!clumps_above.empty())
-      {
-        std::size_t n = above.size();
-        for (const auto c : clumps_above)
-          n += sim.clumps.pebble_start[c + 1] - sim.clumps.pebble_start[c];
-        return {n, sim.remove_bodies(clumps_above, above)};
-      }
-    return {above.size(), above.empty() ? 0 : sim.remove_particles(above)};
+    const std::size_t n    = sim.particles.size();
+    const double      mass = sim.remove_bodies(clumps_above, above);
+    return {n - sim.particles.size(), mass};
   }
 
-  std::size_t place_discs(dem::Simulation<2> &sim, const std::uint16_t soil, const dem::Vector<2> &lower,
-                          const dem::Vector<2> &upper, const dem::RadiusDistribution &radii,
-                          const std::uint64_t seed, const double porosity, const double overlap_limit,
-                          const double coarse_diameter, const std::uint16_t coarse_material)
+  std::uint64_t place_discs(dem::Simulation<2> &sim, const std::uint16_t soil, const dem::Vector<2> &lower,
+                            const dem::Vector<2> &upper, const dem::RadiusDistribution &radii,
+                            const std::uint64_t seed, const double porosity, const double overlap_limit,
+                            const double coarse_diameter, const std::uint16_t coarse_material)
   {
     const auto placed = dem::distribute_with_overlap<2>(porosity, radii, lower, upper, seed, overlap_limit);
     std::uint64_t id  = 0;
     for (const auto i : sim.particles.id)
       id = std::max<std::uint64_t>(id, i);
-    std::size_t coarse = 0;
+    const std::uint64_t first = id + 1;
     for (std::size_t i = 0; i < placed.size(); ++i)
       {
-        const bool          is_coarse = coarse_diameter > 0 && 2 * placed[i].radius >= coarse_diameter;
-        const std::uint16_t material  = is_coarse ? coarse_material : soil;
-        coarse += is_coarse;
+        const bool          coarse   = coarse_diameter > 0 && 2 * placed[i].radius >= coarse_diameter;
+        const std::uint16_t material = coarse ? coarse_material : soil;
         sim.particles.add(placed[i].centre, placed[i].radius, sim.materials.at(material).density, material,
                           ++id);
       }
-    return coarse;
+    return first;
   }
 
   namespace
@@ -222,10 +216,9 @@ namespace studies::slope
           {
             // Clear of the discs below: those cut to `bottom` reach a radius over it.
             const double lower = bottom + below_radius + s.layers[k].radii.maximum;
-            first_id[k]        = *std::max_element(sim.particles.id.begin(), sim.particles.id.end()) + 1;
-            place_discs(sim, s.layers[k].material, {left, lower},
-                        {right, lower + s.fill_height * (top - bottom)}, s.layers[k].radii, s.seed + k + 1,
-                        s.porosity, s.overlap_limit);
+            first_id[k]        = place_discs(sim, s.layers[k].material, {left, lower},
+                                             {right, lower + s.fill_height * (top - bottom)}, s.layers[k].radii,
+                                             s.seed + k + 1, s.porosity, s.overlap_limit);
           }
         below_radius = main ? s.radii.maximum : s.layers[k].radii.maximum;
         // A layer's overlaps relaxed with the deposit under it held (at rest,
@@ -248,8 +241,7 @@ namespace studies::slope
             // raised meanwhile to a pebble's size.
             sim.replace_balls_by_clumps(*s.coarse_shape, s.coarse_seed,
                                         [&](const dem::ParticleStore<2> &p, const std::size_t i) {
-                                          return p.material[i] == s.coarse_material &&
-                                                 2 * p.radius[i] >= s.coarse_diameter;
+                                          return p.material[i] == s.coarse_material && s.coarse(p.radius[i]);
                                         });
             auto         settings      = sim.settings();
             const double limit         = settings.max_overlap_ratio;
@@ -312,8 +304,8 @@ namespace studies::slope
     if (s.coarse_shape)
       built.n_coarse = sim.clumps.size();
     else
-      for (std::size_t i = 0; i < p.size() && s.coarse_diameter > 0; ++i)
-        built.n_coarse += p.material[i] == s.coarse_material && 2 * p.radius[i] >= s.coarse_diameter &&
+      for (std::size_t i = 0; i < p.size(); ++i)
+        built.n_coarse += p.material[i] == s.coarse_material && s.coarse(p.radius[i]) &&
                           (s.layers.empty() || p.id[i] < first_id.back());
     return built;
   }

@@ -97,11 +97,11 @@ namespace studies::slope
   /// (PFC's ball distribute: `radii`, `seed`, `porosity`, the overlap limit
   /// over a radius), added to `sim` with ids after its largest; those of at
   /// least `coarse_diameter` (0: none) of `coarse_material`. Not relaxed.
-  /// Returns the number of coarse discs.
-  std::size_t place_discs(dem::Simulation<2> &sim, std::uint16_t soil, const dem::Vector<2> &lower,
-                          const dem::Vector<2> &upper, const dem::RadiusDistribution &radii,
-                          std::uint64_t seed, double porosity, double overlap_limit,
-                          double coarse_diameter = 0, std::uint16_t coarse_material = 0);
+  /// Returns the first id given.
+  std::uint64_t place_discs(dem::Simulation<2> &sim, std::uint16_t soil, const dem::Vector<2> &lower,
+                            const dem::Vector<2> &upper, const dem::RadiusDistribution &radii,
+                            std::uint64_t seed, double porosity, double overlap_limit,
+                            double coarse_diameter = 0, std::uint16_t coarse_material = 0);
 
   /// How a DEM slope is built.
   struct DemSlopeSettings
@@ -131,6 +131,8 @@ namespace studies::slope
     /// (cobbles: a rolling resistance of their own); 0: none [m].
     double        coarse_diameter = 0;
     std::uint16_t coarse_material = 0;
+    /// Whether a disc of the main soil of this radius is coarse.
+    bool coarse(const double radius) const { return coarse_diameter > 0 && 2 * radius >= coarse_diameter; }
     /// The coarse discs as rigid clumps of this template instead (cobbles of
     /// an angular, elongated shape), each of its disc's area (so the
     /// gradation by mass stays), centred on it and turned at random from

@@ -79,7 +79,7 @@ namespace studies::tunnel
           e.force.push_back(force[i]);
           e.moment.push_back(moment[i]);
         }
-    e.mass_removed = clumps.empty() ? sim.remove_particles(free) : sim.remove_bodies(clumps, free);
+    e.mass_removed = sim.remove_bodies(clumps, free);
     if (lining_gap >= 0)
       {
         double edge = std::numeric_limits<double>::infinity();

@@ -297,8 +297,8 @@ namespace studies
     deck.declare("cobble material", "", Anything(), "",
                  "The cobbles' material (empty: the particle material).");
     deck.declare("cobble shape", "disc", Selection("disc|clump"), "",
-                 "disc: a cobble is a disc; clump: a rigid clump of 'cobble pebbles' (angular, elongated), "
-                 "scaled to fit in its disc of the gradation and turned at random (docs/clumps.md).");
+                 "disc: a cobble is a disc; clump: a rigid clump of 'cobble pebbles' (angular, elongated) "
+                 "of its disc's area, centred on it and turned at random (docs/clumps.md).");
     deck.declare("cobble pebbles", "0, 0, 1; 0.9, 0.25, 0.7; -0.8, -0.15, 0.75", points_pattern(3, 0, 10000),
                  "m (any scale)",
                  "The cobbles' clump template, 'x, y, radius' per pebble separated by ';' (PFC clump "
@@ -308,10 +308,7 @@ namespace studies
                  "A layer at the top of the ground (a sand cover over the sandy-cobble ground), of its own "
                  "discs and material, deposited over the ground below; 0: one ground.");
     deck.declare("material", "", Anything(), "", "The layer's material (empty: the particle material).");
-    deck.declare("minimum radius", "0.1", Double(1e-9, max_double), "m",
-                 "Smallest disc radius of the layer.");
-    deck.declare("maximum radius", "0.15", Double(1e-9, max_double), "m",
-                 "Largest disc radius of the layer.");
+    declare_radius_entries(deck, "0.1", "0.15");
     declare_gradation_entries(deck);
     deck.leave();
     deck.declare("bonded", "false", dealii::Patterns::Bool(), "",
@@ -414,14 +411,9 @@ namespace studies
         if (!(cover_layer < ground.cover))
           deck.fail("thickness", "a layer thinner than the cover (" + std::to_string(ground.cover) +
                                      " m): the tunnel lies in the ground below it");
-        dem::RadiusDistribution r;
-        r.minimum = deck.get_double("minimum radius");
-        r.maximum = deck.get_double("maximum radius");
-        if (r.maximum < r.minimum)
-          deck.fail("maximum radius", "a value not below 'minimum radius'");
         slope::DepositLayer layer;
         layer.thickness = cover_layer;
-        layer.radii     = read_gradation_entries(deck, r, 2).first;
+        layer.radii     = read_gradation_entries(deck, read_radius_entries(deck), 2).first;
         layer.material  = deck.get("material").empty() ? spec.particle_material
                                                        : table.index(deck, "material");
         build.layers.push_back(layer);
@@ -493,8 +485,13 @@ namespace studies
                                 radius,
                                 g};
     for (const auto &layer : build.layers)
-      entries.insert(entries.end(),
-                     {layer.radii.minimum, layer.radii.maximum, static_cast<double>(layer.material)});
+      {
+        entries.insert(entries.end(),
+                       {layer.radii.minimum, layer.radii.maximum, static_cast<double>(layer.material)});
+        entries.insert(entries.end(), layer.radii.sieve_diameters.begin(), layer.radii.sieve_diameters.end());
+        entries.insert(entries.end(), layer.radii.passing_fractions.begin(),
+                       layer.radii.passing_fractions.end());
+      }
     for (const auto &list : {releases, build.radii.sieve_diameters, build.radii.passing_fractions})
       {
         entries.push_back(static_cast<double>(list.size()));
