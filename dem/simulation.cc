@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <iostream>
 #include <sstream>
 
 #include <omp.h>
@@ -104,12 +105,45 @@ namespace dem
   template <int dim>
   void Simulation<dim>::choose_time_step()
   {
+    const auto seconds = [](const double t) {
+      std::ostringstream s;
+      s << std::setprecision(4) << t << " s";
+      return s.str();
+    };
     if (settings_.time_step > 0)
-      dt_ = settings_.time_step;
+      {
+        dt_ = settings_.time_step;
+        if (!(dt_ >= minimum_time_step) || !std::isfinite(dt_))
+          throw std::invalid_argument("the fixed time step " + seconds(dt_) + " is below " +
+                                      seconds(minimum_time_step) + ": the run would not advance");
+        if (!warned_time_step_ && particles.size() > 0)
+          {
+            double critical = 0;
+            try
+              {
+                critical = estimate_time_step();
+              }
+            catch (const std::invalid_argument &)
+              {
+              }
+            if (critical > 0 && dt_ > critical)
+              {
+                std::cerr << "demfem: warning: the fixed time step " << seconds(dt_)
+                          << " is above the critical estimate " << seconds(critical)
+                          << " (the run may be unstable)\n";
+                warned_time_step_ = true;
+              }
+          }
+      }
     else
       {
         critical_dt_ = estimate_time_step();
         dt_          = settings_.time_step_safety * critical_dt_;
+        if (!(dt_ >= minimum_time_step))
+          throw std::invalid_argument("the time step " + seconds(dt_) + " (" + seconds(critical_dt_) +
+                                      " critical) is below " + seconds(minimum_time_step) +
+                                      ": a stiffness or modulus too large for the particles' mass "
+                                      "(check the materials' stiffnesses, moduli and densities)");
       }
   }
 

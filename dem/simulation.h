@@ -171,6 +171,10 @@ namespace dem
     /// removed or moved by hand).
     void request_rebuild() { rebuild_requested_ = true; }
 
+    /// No run advances by less: a time step below this is refused (a stiffness of
+    /// 1e308 gives one of 1e-155 s, or 0).
+    static constexpr double minimum_time_step = 1e-15;
+
     double      time() const { return time_; }
     std::size_t n_steps() const { return n_steps_; }
     double      time_step() const { return dt_; }
@@ -438,6 +442,7 @@ namespace dem
     std::size_t n_steps_ = 0, n_rebuilds_ = 0, n_touching_ = 0;
     bool        rebuild_requested_ = true;
     bool        initialized_       = false;
+    bool        warned_time_step_  = false; ///< a fixed step above the critical one was reported
     /// Bounds of the travel since the last rebuild [m].
     double particle_travel_ = 0, wall_travel_ = 0;
     /// Largest speed of the last velocity update [m/s].

@@ -5,6 +5,9 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <unistd.h>
+
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <sstream>
@@ -111,8 +114,25 @@ particles.xdmf with particles_*.h5 for ParaView).
   }
 } // namespace
 
+namespace
+{
+  /// OpenMP threads that spin long at a barrier collapse when another job
+  /// shares the cores (libgomp's default: 0.55 against 9 million
+  /// particle-steps/s on two cores, bench/README.md); a short spin keeps the
+  /// idle speed and most of the loaded one. libgomp reads its settings when it
+  /// loads, so the process starts again with them where the user set none.
+  void choose_thread_waiting(char **argv)
+  {
+    if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT"))
+      return;
+    ::setenv("GOMP_SPINCOUNT", "2000", 1);
+    ::execv("/proc/self/exe", argv); // returns only if it failed: go on as we are
+  }
+} // namespace
+
 int main(int argc, char **argv)
 {
+  choose_thread_waiting(argv);
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
       !std::strcmp(argv[1], "help"))
     {

@@ -1,4 +1,6 @@
 #include <dem/io/atomic_file.h>
+#include <dem/simulation.h>
+#include <studies/common/json.h>
 #include <studies/common/plot_script.h>
 #include <studies/study_runner.h>
 
@@ -8,7 +10,9 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -93,14 +97,75 @@ namespace studies
     declare_top_level(*loaded.deck);
     loaded.entry->declare(*loaded.deck, setup);
     loaded.deck->parse(false);
+
+    // A listed name without its section would silently take the defaults.
+    const struct
+    {
+      const char                     *key, *section;
+      const std::vector<std::string> *names;
+    } lists[] = {{"materials", "material", &setup.names.materials},
+                 {"walls", "wall", &setup.names.walls},
+                 {"measurement regions", "region", &setup.names.regions},
+                 {"stages", "stage", &setup.names.stages}};
+    for (const auto &list : lists)
+      for (auto name = list.names->begin(); name != list.names->end(); ++name)
+        if (list.names != &setup.names.materials || loaded.entry->needs_materials)
+          {
+            if (std::find(list.names->begin(), name, *name) != name)
+              first.fail(list.key, "distinct names ('" + *name + "' is given twice)");
+            if (!loaded.deck->has_section(std::string(list.section) + " " + *name))
+              first.fail(list.key, std::string("names that each have a 'subsection ") + list.section +
+                                       " <name>' (there is none for '" + *name + "')");
+          }
     return loaded;
   }
 
   namespace
   {
+    std::string get_entry(dealii::ParameterHandler &prm, const std::vector<std::string> &sections,
+                          const std::string &key);
+
     int run_loaded(LoadedDeck &loaded)
     {
-      return loaded.entry->run(loaded.setup.dimension)(*loaded.deck, loaded.setup);
+      std::string out;
+      if (!loaded.entry->output_section.empty())
+        {
+          // Temporaries of a run killed while writing are of no use to this one.
+          out = get_entry(loaded.deck->prm(), {loaded.entry->output_section}, "output directory");
+          const std::size_t removed = dem::io::remove_stale_temporaries(out);
+          if (removed > 0)
+            std::cout << "removed " << removed << " temporary file(s) of an interrupted run from " << out
+                      << "/\n";
+        }
+      const auto started = std::chrono::steady_clock::now();
+      try
+        {
+          return loaded.entry->run(loaded.setup.dimension)(*loaded.deck, loaded.setup);
+        }
+      catch (const dem::DivergenceError &e)
+        {
+          // A study reports divergence in its tests itself; one while it prepares
+          // its model still leaves a summary saying so, naming the last checkpoint.
+          if (out.empty())
+            throw;
+          std::string     checkpoint;
+          std::error_code ec;
+          auto            newest = std::filesystem::file_time_type::min();
+          for (auto it = std::filesystem::directory_iterator(out, ec);
+               !ec && it != std::filesystem::directory_iterator(); it.increment(ec))
+            if (it->path().filename().string().rfind("restart", 0) == 0 && it->last_write_time(ec) > newest)
+              {
+                newest     = it->last_write_time(ec);
+                checkpoint = it->path().string();
+              }
+          const double seconds =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+          return write_diverged_summary(out, loaded.setup.study, "preparing the model",
+                                        std::string(e.what()) + (checkpoint.empty()
+                                                                     ? "; no checkpoint was written"
+                                                                     : "; last checkpoint " + checkpoint),
+                                        seconds);
+        }
     }
 
     /// Call f() inside the subsections `sections` of the parsed deck.

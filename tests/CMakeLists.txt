@@ -7,7 +7,8 @@ function(demfem_test_executable name folder label)
   if(NOT sources)
     return()
   endif()
-  add_executable(${name} ${sources})
+  # Each test process writes under a temporary folder of its own.
+  add_executable(${name} ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/common/unique_temporary_directory.cc)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
   # Passive waiting: with ctest -j on a small machine, spinning OpenMP threads of
   # parallel test processes starve each other.

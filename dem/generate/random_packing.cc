@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
+
+#include <unistd.h>
 
 namespace dem
 {
@@ -80,6 +84,24 @@ namespace dem
                                 "' (expected uniform|gaussian|gradation)");
   }
 
+  void check_particle_budget(const double count)
+  {
+    constexpr double bytes_per_particle = 2048;
+    const double     pages              = static_cast<double>(sysconf(_SC_PHYS_PAGES));
+    const double     page               = static_cast<double>(sysconf(_SC_PAGE_SIZE));
+    const double     memory             = pages > 0 && page > 0 ? pages * page : 0;
+    const double     limit = std::min(std::ldexp(1.0, 31), memory > 0 ? memory / bytes_per_particle : 1e300);
+    if (!(count <= limit))
+      {
+        std::ostringstream text;
+        text << std::setprecision(3) << "the generation would make about " << count << " particles (about "
+             << count * bytes_per_particle / std::ldexp(1.0, 30) << " GiB at 2 kB each; this machine holds "
+             << limit << ", " << memory / std::ldexp(1.0, 30)
+             << " GiB): make the region smaller or the particles larger";
+        throw ParticleBudgetError(text.str());
+      }
+  }
+
   namespace
   {
     /**
@@ -93,10 +115,18 @@ namespace dem
     public:
       PlacementGrid(const Vector<dim> &lower, const Vector<dim> &upper, const double h) : lower_(lower), h_(h)
       {
+        // Cells larger than the largest diameter find the same neighbours: a box
+        // far larger than its particles gets at most max_cells of them.
+        constexpr double max_cells = 4e7;
+        double           cells     = 1;
+        for (int d = 0; d < dim; ++d)
+          cells *= std::max(1.0, (upper[d] - lower[d]) / h);
+        if (cells > max_cells)
+          h_ = h * std::pow(cells / max_cells, 1.0 / dim) * (1 + 1e-9);
         long total = 1;
         for (int d = 0; d < dim; ++d)
           {
-            n_cells_[d] = std::max(1L, static_cast<long>((upper[d] - lower[d]) / h));
+            n_cells_[d] = std::max(1L, static_cast<long>((upper[d] - lower[d]) / h_));
             total *= n_cells_[d];
           }
         cells_.resize(static_cast<std::size_t>(total));
@@ -162,6 +192,7 @@ namespace dem
                         const Vector<dim> &upper, const std::uint64_t seed, const std::size_t max_attempts,
                         const std::function<bool(const Vector<dim> &, double)> &inside)
   {
+    check_particle_budget(static_cast<double>(n));
     RandomStream        random(seed);
     std::vector<double> r(n);
     for (auto &x : r)
@@ -222,6 +253,15 @@ namespace dem
           region_volume *= upper[d] - lower[d];
       }
     const double target = (1 - porosity) * region_volume;
+    {
+      // The expected count from radii of a stream of its own (the drawn ones
+      // stay those of `seed`).
+      RandomStream probe(seed ^ 0x9e3779b97f4a7c15ULL);
+      double       mean = 0;
+      for (int k = 0; k < 1000; ++k)
+        mean += Dimension<dim>::volume(radii.sample(probe)) / 1000;
+      check_particle_budget(mean > 0 ? target / mean : 1e300);
+    }
     RandomStream random(seed);
     // Radii first (their total volume closest to the target), largest first.
     std::vector<double> r;

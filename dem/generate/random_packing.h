@@ -5,6 +5,7 @@
 #include <dem/generate/random_stream.h>
 
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,18 @@ namespace dem
     static Kind kind_from_string(const std::string &name);
   };
 
+  /// A generation that would make more particles than this machine can hold.
+  class ParticleBudgetError : public std::length_error
+  {
+  public:
+    using std::length_error::length_error;
+  };
+
+  /// Throw ParticleBudgetError, with the count and the memory, if `count`
+  /// particles cannot be held: more than 2^31, or more than the machine's
+  /// memory at 2 kB per particle (a run with its contacts takes 0.8-1.3 kB).
+  void check_particle_budget(double count);
+
   /// A particle to create: centre and radius.
   template <int dim>
   struct PlacedParticle
@@ -54,7 +67,8 @@ namespace dem
    * Place n particles with radii from `radii` at random inside the box
    * [lower, upper] (each particle wholly inside), none overlapping another
    * (random sequential addition, largest particles first, a cell grid for the
-   * overlap test). Deterministic for a given seed. Throws std::runtime_error
+   * overlap test). Deterministic for a given seed. Throws ParticleBudgetError
+   * before allocating if n cannot be held (check_particle_budget()), std::runtime_error
    * naming the count placed when the box is too full to place the rest within
    * `max_attempts` tries per particle. With `inside`, only positions for which
    * inside(centre, radius) holds are taken (e.g. a cylinder within the box).
@@ -74,7 +88,8 @@ namespace dem
    * radius (PFC allows any: 2; a limit keeps nearly coincident particles from
    * pushing others through the walls while they relax). Relax the overlaps
    * before any other cycling (relax_overlaps()). Deterministic for a given
-   * seed; throws std::runtime_error if a particle finds no place.
+   * seed; throws std::runtime_error if a particle finds no place, and
+   * ParticleBudgetError before drawing if the expected count cannot be held.
    */
   template <int dim>
   std::vector<PlacedParticle<dim>>

@@ -1,6 +1,7 @@
 #include <dem/io/atomic_file.h>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -143,5 +144,32 @@ namespace dem::io
         fail("closing temporary '" + tmp + "'", path, why);
       }
     rename_into_place(tmp, path);
+  }
+
+  std::size_t remove_stale_temporaries(const std::string &directory)
+  {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (directory.empty() || !fs::is_directory(directory, ec))
+      return 0;
+    std::size_t removed = 0;
+    for (auto it = fs::recursive_directory_iterator(directory, ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+      {
+        if (!it->is_regular_file(ec))
+          continue;
+        const std::string name = it->path().filename().string();
+        const auto        mark = name.rfind(".tmp.");
+        if (mark == std::string::npos || mark + 5 >= name.size() ||
+            name.find_first_not_of("0123456789", mark + 5) != std::string::npos)
+          continue;
+        const long long pid = std::stoll(name.substr(mark + 5));
+        // kill(pid, 0) fails with ESRCH when no such process runs.
+        const bool alive = pid > 0 && pid <= 0x7fffffff &&
+                           (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
+        if (!alive && fs::remove(it->path(), ec))
+          ++removed;
+      }
+    return removed;
   }
 } // namespace dem::io

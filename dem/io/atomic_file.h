@@ -5,6 +5,7 @@
 // system is atomic on POSIX: the target holds either the old or the new content.
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 namespace dem::io
@@ -28,4 +29,9 @@ namespace dem::io
   /// directories are created. Throws std::runtime_error naming the path and the
   /// step that failed; `path` is then left as it was.
   void write_file_atomically(const std::string &path, const std::string &content);
+
+  /// Remove the temporaries (`*.tmp.<pid>`) that runs killed while writing left
+  /// in `directory` and its sub-folders: those of processes no longer running.
+  /// Returns how many were removed; a missing directory removes none.
+  std::size_t remove_stale_temporaries(const std::string &directory);
 } // namespace dem::io

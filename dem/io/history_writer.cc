@@ -148,6 +148,7 @@ namespace dem::io
       else
         for (int d = 0; d < 3; ++d)
           c.emplace_back(std::string("w") + axes[d], "rad/s");
+      c.emplace_back("radius", "m");
       return c;
     }
 
@@ -177,6 +178,11 @@ namespace dem::io
   template <int dim>
   void TrajectoryWriter<dim>::write(const ParticleStore<dim> &p, const double time)
   {
+    // A run that ends on a trajectory step asks for its last rows twice.
+    if (written_ && time == last_time_)
+      return;
+    written_   = true;
+    last_time_ = time;
     // One pass over the store finds the current local index of every followed id.
     constexpr std::size_t    absent = static_cast<std::size_t>(-1);
     std::vector<std::size_t> index(followed.size(), absent);
@@ -203,6 +209,7 @@ namespace dem::io
           row.push_back(p.velocity[i][d]);
         for (int r = 0; r < n_rotations<dim>; ++r)
           row.push_back(p.spin[i][r]);
+        row.push_back(p.radius[i]);
         history.add_row(row);
       }
   }

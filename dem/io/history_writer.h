@@ -87,11 +87,12 @@ namespace dem::io
   /**
    * Trajectories of chosen particles as a CSV history: one row per requested
    * particle present in the store at each write(), with the columns
-   *   2D: time [s], id, x [m], y [m], vx [m/s], vy [m/s], w [rad/s]
+   *   2D: time [s], id, x [m], y [m], vx [m/s], vy [m/s], w [rad/s], radius [m]
    *   3D: time [s], id, x [m], y [m], z [m], vx [m/s], vy [m/s], vz [m/s],
-   *       wx [rad/s], wy [rad/s], wz [rad/s].
+   *       wx [rad/s], wy [rad/s], wz [rad/s], radius [m].
    * Rows of one time are in the order of the requested ids; ids absent from
-   * the store are skipped. The store is scanned afresh at every write() (it is
+   * the store are skipped; a second write() at the time of the last one
+   * writes nothing. The store is scanned afresh at every write() (it is
    * reordered between calls). Ids are printed as doubles: exact below 2^53.
    */
   template <int dim>
@@ -118,5 +119,7 @@ namespace dem::io
     std::vector<std::uint64_t>                     followed;
     std::unordered_map<std::uint64_t, std::size_t> slot_of_id;
     HistoryWriter                                  history;
+    bool                                           written_   = false;
+    double                                         last_time_ = 0;
   };
 } // namespace dem::io

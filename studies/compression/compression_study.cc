@@ -359,6 +359,8 @@ namespace studies
       std::vector<compression::CycleResult> cycles;
       double                                consolidated_porosity = 0, consolidated_coordination = 0;
       double                                max_servo_error = 0, inertial_number = 0, wall_clock = 0;
+      /// The time step at the start of the loading (a restart keeps it).
+      double time_step = 0;
       /// Mean (sigma_y - sigma_x) / (sigma_z - sigma_x) over the critical state (3D cube).
       double intermediate_ratio = std::numeric_limits<double>::quiet_NaN();
       /// 2D membrane: particles of the specimen outside the membrane at the end.
@@ -381,7 +383,7 @@ namespace studies
         << m.dilatancy_angle << m.final_volumetric_strain << m.largest_volumetric_strain
         << r.consolidated_porosity << r.consolidated_coordination << r.max_servo_error << r.inertial_number
         << r.wall_clock << r.status << r.intermediate_ratio << r.escaped << r.crushed << r.relative_breakage
-        << r.breakage_index << r.broken_bonds << r.mass_start << r.mass_end << r.particles_end
+        << r.breakage_index << r.broken_bonds << r.mass_start << r.mass_end << r.particles_end << r.time_step
         << r.cycles.size();
       for (const auto &c : r.cycles)
         o << c.cycle << c.accumulated_axial_strain << c.accumulated_volumetric_strain << c.deviator_maximum
@@ -397,7 +399,7 @@ namespace studies
           m.dilatancy_angle >> m.final_volumetric_strain >> m.largest_volumetric_strain >>
           r.consolidated_porosity >> r.consolidated_coordination >> r.max_servo_error >> r.inertial_number >>
           r.wall_clock >> r.status >> r.intermediate_ratio >> r.escaped >> r.crushed >> r.relative_breakage >>
-          r.breakage_index >> r.broken_bonds >> r.mass_start >> r.mass_end >> r.particles_end;
+          r.breakage_index >> r.broken_bonds >> r.mass_start >> r.mass_end >> r.particles_end >> r.time_step;
       std::size_t n = 0;
       in >> n;
       r.cycles.resize(n);
@@ -439,7 +441,7 @@ namespace studies
       std::optional<Running<dim>> running;
     };
 
-    constexpr const char *state_magic = "demfem-compression-state-2";
+    constexpr const char *state_magic = "demfem-compression-state-3";
 
     template <int dim>
     std::string state_text(const RunState<dim> &st)
@@ -640,6 +642,11 @@ namespace studies
         else if (!resumed)
           placed = dem::distribute_with_overlap<dim>(porosity, radii, lo, hi, seed,
                                                      distribution.overlap_limit);
+      }
+    catch (const dem::ParticleBudgetError &e)
+      {
+        throw DeckError("bad deck " + deck.file() + ", section '" + section + "': " + e.what() +
+                        " (the specimen's size entries and its radii)");
       }
     catch (const std::exception &e)
       {
@@ -862,9 +869,10 @@ namespace studies
                   r.status = "consolidation did not reach equilibrium within the step cap";
                 r.consolidated_porosity     = 1 - solid / box.volume(sim);
                 r.consolidated_coordination = sim.coordination_number();
+                r.time_step                 = sim.time_step();
               }
             if (test_time_step == 0)
-              test_time_step = sim.time_step();
+              test_time_step = r.time_step;
 
             // Axial compression: friction on, the platens at the strain rate,
             // the lateral walls held at the confining pressure.

@@ -532,7 +532,8 @@ namespace studies
     if (out.empty())
       deck.fail("output directory", "a folder name");
     deck.leave();
-    std::filesystem::create_directories(std::filesystem::path(out) / "plots");
+    std::filesystem::create_directories(plots ? std::filesystem::path(out) / "plots"
+                                              : std::filesystem::path(out));
 
     // A run that diverges stops with a summary that says so.
     auto diverged = [&](const std::string &stage, const std::string &message) {

@@ -7,7 +7,9 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <cstdint>
 #include <ostream>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -39,7 +41,16 @@ namespace studies
     const std::string        &file() const { return file_; }
 
     /// Parse the file; undefined entries are skipped in the first pass only.
+    /// Includes are read relative to the including file's folder; a cycle of
+    /// includes, a key given twice with two values in one file, a section opened
+    /// twice in one file and bytes that are not text are errors naming the file
+    /// and line. (A key from an included file may be set again by the deck that
+    /// includes it: the later value holds.)
     void parse(bool skip_undefined);
+
+    /// True if the parsed files open section `section` (a path such as
+    /// "material sand" or "wall top / servo").
+    bool has_section(const std::string &section) const;
 
     /// Declare an entry with its unit shown in the documentation.
     void declare(const std::string &name, const std::string &default_value,
@@ -64,6 +75,10 @@ namespace studies
 
     /// A list of numbers of any length (may be empty).
     std::vector<double> get_numbers(const std::string &name) const;
+
+    /// Particle ids: comma-separated integers from 1 to 2^53 and ranges `a-b`
+    /// ("1-100, 205, 300-310"), at most ten million in all, in the order given.
+    std::vector<std::uint64_t> get_ids(const std::string &name) const;
 
     /// A list of names (comma separated, may be empty).
     std::vector<std::string> get_names(const std::string &name) const;
@@ -91,17 +106,40 @@ namespace studies
     void print_reference(std::ostream &out) const;
 
   private:
+    /// The physical limit of entry `name` of the current section (0: none).
+    double limit_of(const std::string &name) const;
+    /// `value` if finite, normal and within the entry's physical limit; else fail().
+    double checked(const std::string &name, double value, const std::string &expected) const;
+
     struct Declared
     {
       std::string section, name, default_value, allowed, unit, description;
     };
 
+    /// A line of the deck with its includes expanded, and where it came from.
+    struct Line
+    {
+      std::string   text, file;
+      unsigned long line = 0;
+      std::string   section; ///< "top level" or "section '...'"
+    };
+
+    void read_lines(const std::string &file, std::vector<std::string> &stack, const std::string &from);
+    void check_lines();
+
+    std::vector<Line>        lines_;
+    std::set<std::string>    sections_;
     std::vector<Declared>    declared_;
     std::string              file_;
     dealii::ParameterHandler prm_;
     std::vector<std::string> path_;
     bool                     parsed_ = false;
   };
+
+  /// The largest magnitude an entry of `unit` may take ("m": 1e6, "Pa": 1e13,
+  /// ...; 0: no limit). Entries declared without an upper bound are declared
+  /// with this one.
+  double physical_limit(const std::string &unit);
 
   /// Split s at `separator`, trimming blanks; an empty string gives no item.
   std::vector<std::string> split(const std::string &s, char separator);

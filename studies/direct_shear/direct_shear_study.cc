@@ -298,7 +298,17 @@ namespace studies
     const double mean_rd     = b > a ? (std::pow(b, dim + 1) - std::pow(a, dim + 1)) / ((dim + 1) * (b - a))
                                      : std::pow(a, dim);
     const double mean_volume = dem::Dimension<dim>::volume(1.0) * mean_rd;
-    const auto   n = static_cast<std::size_t>(std::llround((1 - porosity) * G::area(w) * h / mean_volume));
+    const double expected    = (1 - porosity) * G::area(w) * h / mean_volume;
+    try
+      {
+        dem::check_particle_budget(expected);
+      }
+    catch (const dem::ParticleBudgetError &e)
+      {
+        throw DeckError("bad deck " + deck.file() + ", section 'direct shear': " + e.what() +
+                        " ('box width', 'specimen height' and the radii)");
+      }
+    const auto n                          = static_cast<std::size_t>(std::llround(expected));
     materials[particle_material].friction = mu_prepare;
     dem::Simulation<dim> prep(settings);
     prep.materials = materials;

@@ -89,7 +89,7 @@ namespace studies::far_field
     if (out.empty())
       deck.fail("output directory", "a folder name");
     if (root())
-      std::filesystem::create_directories(out + "/plots");
+      std::filesystem::create_directories(deck.get_bool("plots") ? out + "/plots" : out);
     MPI_Barrier(MPI_COMM_WORLD);
     return out;
   }

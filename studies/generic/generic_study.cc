@@ -126,8 +126,9 @@ namespace studies
     deck.declare("history interval", "100", Integer(1), "steps", "Steps between history rows.");
     deck.declare("snapshot interval", "0", Double(0, max_double), "s",
                  "Simulated time between particle snapshots; 0: first and last only.");
-    deck.declare("trajectory ids", "", dealii::Patterns::List(Integer(1)), "",
-                 "Particle ids (comma separated) whose trajectories are written.");
+    deck.declare("trajectory ids", "", dealii::Patterns::Anything(), "",
+                 "Particle ids whose trajectories are written to trajectories.csv: comma separated, "
+                 "ranges as 'a-b' (e.g. '1-100, 205').");
     deck.declare("trajectory interval", "100", Integer(1), "steps", "Steps between trajectory rows.");
     deck.declare("progress interval", "2", Double(0, max_double), "s (wall clock)",
                  "Seconds between progress lines on the terminal; 0: none.");
@@ -136,6 +137,39 @@ namespace studies
 
   namespace
   {
+    /// A particle of the file outside the deck's domain is an error (the run
+    /// would stop at its first step); outside the box of the walls, a warning
+    /// with the count.
+    template <int dim>
+    void report_outside(const std::vector<dem::io::ParticleRecord<dim>> &records, const std::string &file,
+                        const std::vector<dem::Vector<dim>> &domain, const std::vector<dem::Wall<dim>> &walls)
+    {
+      const auto outside = [](const dem::Vector<dim> &x, const dem::Vector<dim> &lo,
+                              const dem::Vector<dim> &hi) {
+        return (x.array() < lo.array()).any() || (x.array() > hi.array()).any();
+      };
+      if (domain.size() == 2)
+        for (const auto &r : records)
+          if (outside(r.position, domain[0], domain[1]))
+            throw DeckError("bad particle file " + file + ", line " + std::to_string(r.line) +
+                            ": the particle lies outside the 'domain' of section 'simulation'");
+      if (walls.empty())
+        return;
+      dem::Vector<dim> lo = dem::Vector<dim>::Constant(max_double), hi = -lo;
+      for (const auto &w : walls)
+        {
+          lo = lo.cwiseMin(w.centre - dem::Vector<dim>::Constant(w.extent()));
+          hi = hi.cwiseMax(w.centre + dem::Vector<dim>::Constant(w.extent()));
+        }
+      std::size_t count = 0, first = 0;
+      for (const auto &r : records)
+        if (outside(r.position, lo, hi) && count++ == 0)
+          first = r.line;
+      if (count > 0)
+        std::cerr << "demfem: warning: " << count << " particle(s) of " << file
+                  << " lie outside the box of the walls (the first at line " << first << ")\n";
+    }
+
     template <int dim>
     struct WallBuilder;
 
@@ -316,6 +350,17 @@ namespace studies
           {
             throw DeckError(std::string("bad particle file: ") + e.what());
           }
+        dem::io::RecordOverlap overlap;
+        if (dem::io::find_overlap(records, settings.max_overlap_ratio, overlap))
+          {
+            std::ostringstream text;
+            text << "bad particle file " << file << ", line " << records[overlap.second].line
+                 << ": the particle overlaps the one at line " << records[overlap.first].line << " by "
+                 << overlap.ratio << " of the smaller radius, more than the 'maximum overlap ratio' "
+                 << settings.max_overlap_ratio << " of section 'simulation'";
+            throw DeckError(text.str());
+          }
+        report_outside(records, file, domain, sim.walls);
         std::uint64_t next_id = 1;
         for (const auto &r : records)
           next_id = std::max(next_id, r.id + 1);
@@ -426,7 +471,7 @@ namespace studies
     const std::string out              = deck.get("output directory");
     const auto        history_every    = static_cast<std::size_t>(deck.get_integer("history interval"));
     const double      snapshot_every   = deck.get_double("snapshot interval");
-    const auto        trajectory_ids   = deck.get_numbers("trajectory ids");
+    const auto        trajectory_ids   = deck.get_ids("trajectory ids");
     const auto        trajectory_every = static_cast<std::size_t>(deck.get_integer("trajectory interval"));
     const double      progress_every   = deck.get_double("progress interval");
     if (stages.empty() && limits.end_time <= 0 && limits.max_steps == 0 && limits.target_ratio <= 0)
@@ -538,12 +583,10 @@ namespace studies
       snapshots.write(sim.particles, sim.time(), sim.n_steps());
       chains.write(dem::force_chains(sim), sim.time(), sim.n_steps());
     };
-    std::vector<std::uint64_t> ids;
-    for (const auto id : trajectory_ids)
-      ids.push_back(static_cast<std::uint64_t>(id));
     std::unique_ptr<dem::io::TrajectoryWriter<dim>> trajectories;
-    if (!ids.empty())
-      trajectories = std::make_unique<dem::io::TrajectoryWriter<dim>>(out + "/trajectories.csv", ids);
+    if (!trajectory_ids.empty())
+      trajectories = std::make_unique<dem::io::TrajectoryWriter<dim>>(out + "/trajectories.csv",
+                                                                      trajectory_ids);
 
     StageControl<dim> control;
     std::size_t       stage_number = 0; // 1, 2... during the stages; 0 without

@@ -359,7 +359,8 @@ namespace studies
     if (profile.top() - profile.base() < 4 * spec.radii.maximum)
       deck.fail("height", "a slope and foundation at least two largest diameters high");
     deck.leave();
-    std::filesystem::create_directories(std::filesystem::path(out) / "plots");
+    std::filesystem::create_directories(plots ? std::filesystem::path(out) / "plots"
+                                              : std::filesystem::path(out));
 
     dem::Simulation<2> sim(settings);
     sim.materials = materials;

@@ -132,7 +132,8 @@ namespace studies
     if (out.empty())
       deck.fail("output directory", "a folder name");
     deck.leave();
-    std::filesystem::create_directories(std::filesystem::path(out) / "plots");
+    std::filesystem::create_directories(plots ? std::filesystem::path(out) / "plots"
+                                              : std::filesystem::path(out));
     auto say = [](const std::string &line) { std::cout << "trapdoor: " << line << "\n" << std::flush; };
 
     // phi from the material's own biaxial tests.

@@ -498,7 +498,8 @@ namespace studies
         entries.insert(entries.end(), list.begin(), list.end());
       }
     deck.leave();
-    std::filesystem::create_directories(std::filesystem::path(out) / "plots");
+    std::filesystem::create_directories(plots ? std::filesystem::path(out) / "plots"
+                                              : std::filesystem::path(out));
     auto diverged = [&](const std::string &stage, const std::string &message) {
       return write_diverged_summary(out, "tunnel excavation", stage, message, seconds_since(start));
     };

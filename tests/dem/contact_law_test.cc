@@ -123,6 +123,34 @@ TYPED_TEST(ContactLaw, HertzImpactDurationAndMaxOverlap)
   EXPECT_NEAR(impact.rebound_speed, v, 1e-4 * v);
 }
 
+// Hertz with its dashpot 2 beta sqrt(m* k_t), k_t = dF/du: the restitution
+// depends on beta alone (the damping scales as u^(1/4), Tsuji et al., Powder
+// Technology 71, 1992), and is the table of docs/theory/contact_laws.md, from
+// a fine Runge-Kutta integration of m* u'' + 2 beta sqrt(m* k_t(u)) u' + K u^(3/2)
+// = 0 to the end of the contact: the same at two impact speeds.
+TYPED_TEST(ContactLaw, HertzRestitutionIsTheTableOfTheDampingRatio)
+{
+  constexpr int dim = TypeParam::value;
+  const struct
+  {
+    double beta, e;
+  } table[] = {{0.05, 0.8417}, {0.2, 0.4939}, {0.5, 0.1279}};
+  for (const auto &row : table)
+    for (const double v : {0.1, 1.0})
+      {
+        SimulationSettings<dim> s;
+        s.contact_law      = "hertz";
+        s.time_step        = 0;
+        s.time_step_safety = 0.01;
+        Simulation<dim> sim(s);
+        Material        m = hertz_material(1e8, 0.3, 0.0);
+        m.contact.set("normal damping ratio", row.beta);
+        sim.materials.push_back(m);
+        const auto impact = head_on_impact(sim, v, 1e-3);
+        EXPECT_NEAR(impact.rebound_speed / v, row.e, 0.01 * row.e) << "beta = " << row.beta << ", v = " << v;
+      }
+}
+
 // A particle sliding on a plane with no spin: friction slows it and spins it up
 // until it rolls, at v = v0 / (1 + m r^2 / I): 5/7 v0 for a sphere, 2/3 v0 for a disc.
 TYPED_TEST(ContactLaw, SlidingParticleStartsRollingAtTheClassicalFraction)

@@ -501,15 +501,16 @@ namespace
       p.permute({2, 0, 1}); // id 7 now first, id 3 second
       p.position[0] = Vector<2>(-5.0, 0.1);
       t.write(p, 0.25);
+      t.write(p, 0.25); // the same time again: no rows
       EXPECT_EQ(t.n_rows(), 4u);
     }
     const std::vector<std::string> lines = read_lines(path);
     ASSERT_EQ(lines.size(), 5u);
-    EXPECT_EQ(lines[0], "time [s],id,x [m],y [m],vx [m/s],vy [m/s],w [rad/s]");
-    EXPECT_EQ(lines[1], "0,7,5,6,0.5,-0.5,9");
-    EXPECT_EQ(lines[2], "0,3,1,2,0,0,0");
-    EXPECT_EQ(lines[3], "0.25,7,-5,0.10000000000000001,0.5,-0.5,9");
-    EXPECT_EQ(lines[4], "0.25,3,1,2,0,0,0");
+    EXPECT_EQ(lines[0], "time [s],id,x [m],y [m],vx [m/s],vy [m/s],w [rad/s],radius [m]");
+    EXPECT_EQ(lines[1], "0,7,5,6,0.5,-0.5,9,0.001");
+    EXPECT_EQ(lines[2], "0,3,1,2,0,0,0,0.001");
+    EXPECT_EQ(lines[3], "0.25,7,-5,0.10000000000000001,0.5,-0.5,9,0.001");
+    EXPECT_EQ(lines[4], "0.25,3,1,2,0,0,0,0.001");
   }
 
   TEST_F(IoTest, TrajectoryColumns3D)
@@ -524,14 +525,15 @@ namespace
     ASSERT_EQ(lines.size(), 3u);
     EXPECT_EQ(lines[0], "# followed: one grain");
     EXPECT_EQ(lines[1], "time [s],id,x [m],y [m],z [m],vx [m/s],vy [m/s],vz [m/s],"
-                        "wx [rad/s],wy [rad/s],wz [rad/s]");
+                        "wx [rad/s],wy [rad/s],wz [rad/s],radius [m]");
     const std::vector<std::string> cells = split(lines[2], ',');
-    ASSERT_EQ(cells.size(), 11u);
+    ASSERT_EQ(cells.size(), 12u);
     EXPECT_EQ(std::strtod(cells[0].c_str(), nullptr), 1.5);
     EXPECT_EQ(std::strtod(cells[1].c_str(), nullptr), 6.0);
     EXPECT_EQ(std::strtod(cells[3].c_str(), nullptr), p.position[1][1]);
     EXPECT_EQ(std::strtod(cells[4].c_str(), nullptr), p.position[1][2]);
     EXPECT_EQ(std::strtod(cells[10].c_str(), nullptr), p.spin[1][2]);
+    EXPECT_EQ(std::strtod(cells[11].c_str(), nullptr), p.radius[1]);
   }
   TEST_F(IoTest, ParticleVtuHoldsEveryParticleAndItsDisplacement)
   {

@@ -51,3 +51,46 @@ TEST(SimulationSettings, ContactLawAndSkinAreFixedAfterInitialize)
   sim.set_settings(s);
   EXPECT_EQ(sim.time_step(), 2e-4);
 }
+
+// A time step with which the run cannot advance is refused before the first
+// step: a fixed one below the floor, and an automatic one that a stiffness far
+// beyond the particle's mass makes (sqrt(m / k) = 1.4e-16 s for a disc of
+// 0.83 kg on a spring of 4e31 N/m). A fixed step above the critical estimate
+// runs (with a warning).
+TEST(SimulationSettings, ATimeStepTooSmallToAdvanceIsRefused)
+{
+  {
+    SimulationSettings<2> s;
+    s.time_step = 1e-16;
+    Simulation<2> sim(s);
+    sim.materials = {linear_material(1e5, 1e5, 0.5)};
+    sim.particles.add(Vector<2>(0, 1), 1e-2, 2630, 0, 1);
+    EXPECT_THROW(sim.initialize(), std::invalid_argument);
+  }
+  {
+    Simulation<2> sim;
+    sim.materials = {linear_material(1.6e32, 1.6e32, 0.5)};
+    sim.particles.add(Vector<2>(0, 1), 1e-2, 2630, 0, 1);
+    try
+      {
+        sim.initialize();
+        ADD_FAILURE() << "a time step of " << sim.time_step() << " s was accepted";
+      }
+    catch (const std::invalid_argument &e)
+      {
+        EXPECT_NE(std::string(e.what()).find("below 1e-15 s"), std::string::npos) << e.what();
+      }
+  }
+  {
+    SimulationSettings<2> s;
+    s.time_step = 1.0; // far above the critical 3.6e-3 s
+    Simulation<2> sim(s);
+    sim.materials = {linear_material(1e5, 1e5, 0.5)};
+    sim.particles.add(Vector<2>(0, 1), 1e-2, 2630, 0, 1);
+    ::testing::internal::CaptureStderr();
+    sim.initialize();
+    const std::string warning = ::testing::internal::GetCapturedStderr();
+    EXPECT_NE(warning.find("the fixed time step 1 s is above the critical estimate"), std::string::npos)
+        << warning;
+  }
+}

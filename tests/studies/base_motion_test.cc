@@ -277,6 +277,8 @@ TEST(BaseMotion, BadBaseMotionNamesTheKey)
       SCOPED_TRACE(c.extra);
       std::string deck = block_deck(dir, "", c.extra);
       deck.replace(deck.find("  set base motion file = \n"), 26, "");
+      if (c.extra.find("set base motion walls") != std::string::npos) // the case's walls replace the table
+        deck.replace(deck.find("  set base motion walls = table\n"), 32, "");
       std::ofstream(dir / "deck.prm") << deck;
       const std::string what = deck_file_error(dir / "deck.prm");
       EXPECT_NE(what.find("section 'stage shake'"), std::string::npos) << what;

@@ -96,6 +96,9 @@ TEST(Deck, UndefinedMaterialNameIsReported)
 {
   const auto file   = write_deck("material.prm", R"(
 set materials = sand
+subsection material sand
+  set density = 2600
+end
 subsection particles
   set count = 10
   set region = 0, 0; 0.1, 0.1

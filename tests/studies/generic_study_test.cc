@@ -704,6 +704,24 @@ namespace
   /// at 1 m/s; stage 'left' bonds the rock discs whose centres lie in the
   /// region 'left' (x = 0-6 mm) with parallel bonds, stage 'rest' all rock
   /// discs with contact bonds. `left` and `rest` replace entries of the stages.
+  /// `block` with the `set KEY = VALUE` lines of `extra`: each replaces the
+  /// line of its key, or is added (a deck gives a key once).
+  std::string with_entries(std::string block, const std::string &extra)
+  {
+    std::istringstream in(extra);
+    for (std::string line; std::getline(in, line);)
+      {
+        const auto        set = line.find("set "), eq = line.find('=');
+        const std::string key = line.substr(set, eq - set);
+        const auto        at  = block.find(key);
+        if (at == std::string::npos)
+          block += line + "\n";
+        else
+          block.replace(at, block.find('\n', at) - at, line.substr(set));
+      }
+    return block;
+  }
+
   std::string bonding_deck(const fs::path &dir, const std::string &left = "", const std::string &rest = "")
   {
     std::ofstream csv(dir / "row.csv");
@@ -736,25 +754,29 @@ subsection particles
   set file = row.csv
 end
 subsection stage left
-  set install bonds = true
+)" +
+           with_entries(R"(  set install bonds = true
   set bond materials = rock
   set bond region = left
   set bond model = parallel
   set bond effective modulus = 1e8
   set bond tensile strength = 1e5
   set bond cohesion = 1e5
-)" + left + R"(
   set duration = 1e-3
-end
+)",
+                        left) +
+           R"(end
 subsection stage rest
-  set install bonds = true
+)" +
+           with_entries(R"(  set install bonds = true
   set bond materials = rock
   set bond model = contact
   set contact bond normal strength = 10
   set contact bond shear strength = 10
-)" + rest + R"(
   set maximum steps = 10
-end
+)",
+                        rest) +
+           R"(end
 subsection run
   set output directory = )" +
            dir.string() + R"(

@@ -33,8 +33,11 @@ namespace
   {
     std::string name = study + "_" + std::to_string(dim) + "d.prm";
     std::replace(name.begin(), name.end(), ' ', '_');
-    return study_test::write_temp_file(name, "set study = " + study + "\nset dimension = " +
-                                                 std::to_string(dim) + "\nset materials = sand\n");
+    return study_test::write_temp_file(name,
+                                       "set study = " + study + "\nset dimension = " + std::to_string(dim) +
+                                           (studies::find_study(study)->needs_materials
+                                                ? "\nset materials = sand\nsubsection material sand\nend\n"
+                                                : "\nset materials = sand\n"));
   }
 } // namespace
 

@@ -381,8 +381,23 @@ namespace study_test
   }
 #endif
 
+  /// The summary.json of `dir` with what times the run or says how it ran
+  /// (wall clock, steps per second, threads, whether it was restarted, its
+  /// folder) blanked: what two runs of one deck must agree on to the byte.
+  inline std::string comparable_summary(const fs::path &dir)
+  {
+    std::string       s      = read(dir / "summary.json");
+    const std::string folder = dir.string();
+    for (auto at = s.find(folder); at != std::string::npos; at = s.find(folder, at))
+      s.replace(at, folder.size(), "<folder>");
+    static const std::regex how("\"([^\"]*wall clock[^\"]*|steps per second|restarted from a checkpoint|"
+                                "threads)\": [^,}\n]*");
+    return std::regex_replace(s, how, "\"$1\": -");
+  }
+
   /// The files (paths relative to the two directories) are equal byte for
-  /// byte, and so are the values of the summary keys.
+  /// byte, the summaries too (comparable_summary()), and so, to say which, the
+  /// values of the summary keys.
   inline void expect_same_results(const fs::path &a, const fs::path &b, const std::vector<std::string> &files,
                                   const std::vector<std::string> &summary_keys)
   {
@@ -391,6 +406,7 @@ namespace study_test
     const std::string summary_a = read(a / "summary.json"), summary_b = read(b / "summary.json");
     for (const auto &key : summary_keys)
       EXPECT_EQ(values(summary_a, key), values(summary_b, key)) << key;
+    EXPECT_EQ(comparable_summary(a), comparable_summary(b)) << a << " and " << b;
   }
   /// A coupled study's ParaView series `paraview/coupled.pvd` in `dir`: the
   /// far field (part 0) and the particles (part 1) at each time, each file
