@@ -18,9 +18,9 @@ namespace
 
   std::string make_own_temporary_directory()
   {
-    const char    *given = std::getenv("TMPDIR");
-    const fs::path base  = given && *given ? fs::path(given) : fs::path("/tmp");
-    const fs::path own   = base / ("demfem-tests-" + std::to_string(::getpid()));
+    const char     *given = std::getenv("TMPDIR");
+    const fs::path  base  = given && *given ? fs::path(given) : fs::path("/tmp");
+    const fs::path  own   = base / ("demfem-tests-" + std::to_string(::getpid()));
     std::error_code ec;
     fs::remove_all(own, ec); // a folder of an earlier process of the same number
     fs::create_directories(own, ec);
@@ -52,6 +52,6 @@ namespace
     std::string folder_;
   };
 
-  const auto *const registered =
-    ::testing::AddGlobalTestEnvironment(new OwnTemporaryDirectory(make_own_temporary_directory()));
+  const auto *const registered = ::testing::AddGlobalTestEnvironment(
+      new OwnTemporaryDirectory(make_own_temporary_directory()));
 } // namespace

@@ -6,16 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include <iostream>
-
 TEST(DeckFuzz, SixHundredMutantsOfTheExampleDecksReadOrAreRefusedCleanly)
 {
-  const auto folder   = study_test::fresh_dir("deck_fuzz");
-  const auto outcomes = deck_fuzz::read_mutants(DEMFEM_SOURCE_DIR, folder, 600, 1);
-  std::cout << deck_fuzz::report(outcomes) << "\n";
-  EXPECT_EQ(outcomes.read + outcomes.refused, 600u);
-  for (const auto &u : outcomes.unclean)
-    ADD_FAILURE() << u;
+  const auto outcomes = deck_fuzz::expect_mutants_read_or_refused(DEMFEM_SOURCE_DIR,
+                                                                  study_test::fresh_dir("deck_fuzz"), 600, 1);
   // most mutations are errors a deck must not get past
   EXPECT_GT(outcomes.refused, 300u);
 }

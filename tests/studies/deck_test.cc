@@ -22,30 +22,9 @@ namespace
     return study_test::write_temp_file(name, text);
   }
 
-  const std::string minimal = R"(
-set materials = sand
-subsection material sand
-  set normal stiffness = 1e6
-end
-subsection particles
-  set count = 10
-  set region = 0, 0; 0.1, 0.1
-  set material = sand
-end
-)";
+  const std::string &minimal = study_test::minimal_generic_deck;
 
-  std::string error_of(const std::string &file)
-  {
-    try
-      {
-        studies::load_deck(file);
-      }
-    catch (const studies::DeckError &e)
-      {
-        return e.what();
-      }
-    return "";
-  }
+  std::string error_of(const std::string &file) { return study_test::deck_load_error(file); }
 } // namespace
 
 TEST(Deck, EveryStudyDeckReads)

@@ -17,31 +17,9 @@ namespace fs = std::filesystem;
 
 namespace
 {
-  const std::string minimal = R"(
-set materials = sand
-subsection material sand
-  set normal stiffness = 1e6
-end
-subsection particles
-  set count = 10
-  set region = 0, 0; 0.1, 0.1
-  set material = sand
-end
-)";
+  const std::string &minimal = study_test::minimal_generic_deck;
 
-  /// The DeckError message of reading `file` ("" if it reads).
-  std::string load_error(const std::string &file)
-  {
-    try
-      {
-        studies::load_deck(file);
-      }
-    catch (const studies::DeckError &e)
-      {
-        return e.what();
-      }
-    return "";
-  }
+  std::string load_error(const std::string &file) { return study_test::deck_load_error(file); }
 
   /// The DeckError message of reading and running `file` ("" if it runs).
   std::string run_error(const std::string &file)
@@ -69,12 +47,13 @@ end
     const auto folder = study_test::fresh_dir("hostile_" + name);
     std::ofstream(folder / "particles.csv") << csv;
     const auto deck = folder / "deck.prm";
-    std::ofstream(deck) << "set materials = sand\nsubsection material sand\n  set normal stiffness = 1e6\nend\n"
-                        << "subsection particles\n  set source = file\n  set file = particles.csv\n"
-                        << "  set material = sand\nend\n"
-                        << "subsection run\n  set maximum steps = 1\n  set output directory = " << (folder / "out").string()
-                        << "\nend\n"
-                        << extra;
+    std::ofstream(deck)
+        << "set materials = sand\nsubsection material sand\n  set normal stiffness = 1e6\nend\n"
+        << "subsection particles\n  set source = file\n  set file = particles.csv\n"
+        << "  set material = sand\nend\n"
+        << "subsection run\n  set maximum steps = 1\n  set output directory = " << (folder / "out").string()
+        << "\nend\n"
+        << extra;
     return deck.string();
   }
 } // namespace
@@ -110,7 +89,8 @@ TEST(HostileDeck, AnIncludedFileIsReadFromTheDecksFolderAndItsValuesMayBeOverrid
 {
   const auto folder = study_test::fresh_dir("hostile_include_ok");
   std::ofstream(folder / "base.prm") << minimal << "subsection simulation\n  set local damping = 0.7\nend\n";
-  std::ofstream(folder / "deck.prm") << "include base.prm\nsubsection simulation\n  set local damping = 0.2\nend\n";
+  std::ofstream(folder / "deck.prm")
+      << "include base.prm\nsubsection simulation\n  set local damping = 0.2\nend\n";
   const auto here = fs::current_path();
   fs::current_path("/"); // the include is found from the deck's folder, not the working one
   auto loaded = studies::load_deck((folder / "deck.prm").string());
@@ -128,21 +108,24 @@ TEST(HostileDeck, AnIncludedFileIsReadFromTheDecksFolderAndItsValuesMayBeOverrid
 TEST(HostileDeck, AKeyGivenTwiceWithTwoValuesIsRefused)
 {
   const auto file = study_test::write_temp_file(
-    "twice.prm", minimal + "subsection simulation\n  set local damping = 0.7\n  set local damping = 0.2\nend\n");
+      "twice.prm",
+      minimal + "subsection simulation\n  set local damping = 0.7\n  set local damping = 0.2\nend\n");
   const auto what = load_error(file);
   EXPECT_TRUE(has(what, file + ", line 13, section 'simulation', key 'local damping'")) << what;
   EXPECT_TRUE(has(what, "at line 12")) << what;
 
   // the same value twice is harmless
   const auto same = study_test::write_temp_file(
-    "same.prm", minimal + "subsection simulation\n  set local damping = 0.7\n  set local damping = 0.7\nend\n");
+      "same.prm",
+      minimal + "subsection simulation\n  set local damping = 0.7\n  set local damping = 0.7\nend\n");
   EXPECT_EQ(load_error(same), "");
 }
 
 TEST(HostileDeck, ASectionOpenedTwiceIsRefused)
 {
   const auto file = study_test::write_temp_file("two_sections.prm",
-                                                minimal + "subsection material sand\n  set friction = 0.3\nend\n");
+                                                minimal +
+                                                    "subsection material sand\n  set friction = 0.3\nend\n");
   const auto what = load_error(file);
   EXPECT_TRUE(has(what, file + ", line 11")) << what;
   EXPECT_TRUE(has(what, "'material sand' opened a second time (first at line 3)")) << what;
@@ -174,10 +157,8 @@ TEST(HostileDeck, PhysicallyAbsurdNumbersAreRefusedNamingTheKey)
   const struct
   {
     std::string section, key, value;
-  } cases[] = {{"material sand", "normal stiffness", "1e308"},
-               {"material sand", "density", "1e308"},
-               {"material sand", "shear modulus", "1e308"},
-               {"simulation", "verlet skin", "1e300"},
+  } cases[] = {{"material sand", "normal stiffness", "1e308"}, {"material sand", "density", "1e308"},
+               {"material sand", "shear modulus", "1e308"},    {"simulation", "verlet skin", "1e300"},
                {"material sand", "friction", "1e-320"}, // a denormal
                {"simulation", "local damping", "1e-320"}};
   for (const auto &c : cases)
@@ -188,7 +169,7 @@ TEST(HostileDeck, PhysicallyAbsurdNumbersAreRefusedNamingTheKey)
         deck += "subsection simulation\n  set " + c.key + " = " + c.value + "\nend\n";
       else
         deck.replace(deck.find("end\n"), 0, "  set " + c.key + " = " + c.value + "\n");
-      const auto file = study_test::write_temp_file("absurd.prm", deck);
+      const auto  file = study_test::write_temp_file("absurd.prm", deck);
       std::string what = load_error(file);
       if (what.empty())
         what = run_error(file);
@@ -200,8 +181,9 @@ TEST(HostileDeck, PhysicallyAbsurdNumbersAreRefusedNamingTheKey)
 
 TEST(HostileDeck, ATimeStepTooSmallToAdvanceIsRefusedBeforeTheRun)
 {
-  const auto file = study_test::write_temp_file(
-    "tiny_step.prm", minimal + "subsection simulation\n  set time step = 1e-20\nend\n");
+  const auto file = study_test::write_temp_file("tiny_step.prm",
+                                                minimal +
+                                                    "subsection simulation\n  set time step = 1e-20\nend\n");
   const auto what = run_error(file);
   EXPECT_TRUE(has(what, file)) << what;
   EXPECT_TRUE(has(what, "below 1e-15 s")) << what;
@@ -210,8 +192,8 @@ TEST(HostileDeck, ATimeStepTooSmallToAdvanceIsRefusedBeforeTheRun)
 TEST(HostileDeck, ASpecimenTooLargeForTheMachineIsRefusedBeforeItIsGenerated)
 {
   const auto deck = fs::path(DEMFEM_SOURCE_DIR) / "studies/triaxial_3d/triaxial_cylinder.prm";
-  const auto what = study_test::deck_error_in(deck, "hostile_huge_specimen",
-                                              {{"specimen height", "9e5"}, {"specimen width", "9e5"}, {"entry", ""}});
+  const auto what = study_test::deck_error_in(
+      deck, "hostile_huge_specimen", {{"specimen height", "9e5"}, {"specimen width", "9e5"}, {"entry", ""}});
   EXPECT_TRUE(has(what, "section 'triaxial'")) << what;
   EXPECT_TRUE(has(what, "particles (about")) << what;
   EXPECT_TRUE(has(what, "specimen")) << what;
@@ -223,10 +205,12 @@ TEST(HostileDeck, BadParticleFilesAreRefusedNamingTheLineAndColumn)
   const struct
   {
     std::string name, rows, expected;
-  } cases[] = {{"duplicate_id", "0.1,0.1,0.01,1\n0.2,0.1,0.01,1\n", "line 3, column 'id': id 1 already given at line 2"},
+  } cases[] = {{"duplicate_id", "0.1,0.1,0.01,1\n0.2,0.1,0.01,1\n",
+                "line 3, column 'id': id 1 already given at line 2"},
                {"hex", "0x10,0.1,0.01,1\n", "line 2, column 'x': expected a decimal number, got '0x10'"},
                {"too_many_cells", "0.1,0.1,0.01,1,7\n", "line 2: 5 cells, the header names 4 columns"},
-               {"huge_id", "0.1,0.1,0.01,9007199254740993\n", "line 2, column 'id': expected an integer from 1 to 2^53"},
+               {"huge_id", "0.1,0.1,0.01,9007199254740993\n",
+                "line 2, column 'id': expected an integer from 1 to 2^53"},
                {"infinite", "inf,0.1,0.01,1\n", "line 2, column 'x'"},
                {"huge", "1e308,0.1,0.01,1\n", "line 2, column 'x': expected a finite number"},
                {"nan", "0.1,nan,0.01,1\n", "line 2, column 'y'"},
@@ -243,9 +227,8 @@ TEST(HostileDeck, BadParticleFilesAreRefusedNamingTheLineAndColumn)
   EXPECT_TRUE(has(twice, "line 1: the column 'x' is named twice")) << twice;
 
   // outside the deck's domain: refused; outside the walls: a warning with the count
-  const auto outside =
-    run_error(deck_reading("outside", header + "0.1,0.1,0.01,1\n5,0.1,0.01,2\n",
-                           "subsection simulation\n  set domain = 0, 0; 1, 1\nend\n"));
+  const auto outside = run_error(deck_reading("outside", header + "0.1,0.1,0.01,1\n5,0.1,0.01,2\n",
+                                              "subsection simulation\n  set domain = 0, 0; 1, 1\nend\n"));
   EXPECT_TRUE(has(outside, "line 3: the particle lies outside the 'domain'")) << outside;
 }
 
@@ -267,8 +250,8 @@ TEST(HostileDeck, TemporariesOfKilledRunsAreRemovedAndThoseOfRunningOnesKept)
 
 TEST(HostileDeck, ALabStudyThatDivergesWhilePreparingWritesASummarySayingSo)
 {
-  const auto folder = study_test::fresh_dir("hostile_diverged_preparation");
-  std::string deck  = study_test::read(fs::path(DEMFEM_SOURCE_DIR) / "studies/biaxial_2d/biaxial_linear.prm");
+  const auto  folder = study_test::fresh_dir("hostile_diverged_preparation");
+  std::string deck = study_test::read(fs::path(DEMFEM_SOURCE_DIR) / "studies/biaxial_2d/biaxial_linear.prm");
   // a fixed time step sixty times the critical one throws the grains out at once
   deck.replace(deck.find("  set local damping = 0.7"), 0, "  set time step = 1e-4\n");
   const auto file = folder / "deck.prm";
@@ -289,8 +272,8 @@ TEST(HostileDeck, ALabStudyThatDivergesWhilePreparingWritesASummarySayingSo)
 TEST(HostileDeck, TrajectoryIdsTakeRangesAndRefuseWhatIsNotAnId)
 {
   const auto ids_of = [](const std::string &value) {
-    const auto file =
-      study_test::write_temp_file("ids.prm", minimal + "subsection run\n  set trajectory ids = " + value + "\nend\n");
+    const auto file = study_test::write_temp_file(
+        "ids.prm", minimal + "subsection run\n  set trajectory ids = " + value + "\nend\n");
     auto loaded = studies::load_deck(file);
     loaded.deck->enter("run");
     return loaded.deck->get_ids("trajectory ids");

@@ -205,6 +205,33 @@ namespace study_test
     return dir;
   }
 
+  /// A generic 2D deck of ten discs of one material, everything else at its default.
+  inline const std::string minimal_generic_deck = R"(
+set materials = sand
+subsection material sand
+  set normal stiffness = 1e6
+end
+subsection particles
+  set count = 10
+  set region = 0, 0; 0.1, 0.1
+  set material = sand
+end
+)";
+
+  /// The message of the DeckError that reading the deck file `file` gives ("" if it reads).
+  inline std::string deck_load_error(const std::string &file)
+  {
+    try
+      {
+        studies::load_deck(file);
+      }
+    catch (const studies::DeckError &e)
+      {
+        return e.what();
+      }
+    return "";
+  }
+
   /// The message of the DeckError that running the deck file `deck` gives ("" if none).
   inline std::string deck_file_error(const fs::path &deck)
   {

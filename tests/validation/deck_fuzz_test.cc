@@ -6,14 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include <iostream>
-
 TEST(DeckFuzz, TenThousandMutantsOfTheExampleDecksReadOrAreRefusedCleanly)
 {
-  const auto folder   = study_test::fresh_dir("deck_fuzz_long");
-  const auto outcomes = deck_fuzz::read_mutants(DEMFEM_SOURCE_DIR, folder, 10000, 2);
-  std::cout << deck_fuzz::report(outcomes) << "\n";
-  EXPECT_EQ(outcomes.read + outcomes.refused, 10000u);
-  for (const auto &u : outcomes.unclean)
-    ADD_FAILURE() << u;
+  deck_fuzz::expect_mutants_read_or_refused(DEMFEM_SOURCE_DIR, study_test::fresh_dir("deck_fuzz_long"), 10000,
+                                            2);
 }
