@@ -116,9 +116,11 @@ namespace dem
         if (!(dt_ >= minimum_time_step) || !std::isfinite(dt_))
           throw std::invalid_argument("the fixed time step " + seconds(dt_) + " is below " +
                                       seconds(minimum_time_step) + ": the run would not advance");
-        if (!warned_time_step_ && particles.size() > 0)
+        // Once per fixed step: set_settings() calls this at every change of a stage.
+        if (dt_ != checked_time_step_ && particles.size() > 0)
           {
-            double critical = 0;
+            checked_time_step_ = dt_;
+            double critical    = 0;
             try
               {
                 critical = estimate_time_step();
@@ -131,7 +133,6 @@ namespace dem
                 std::cerr << "demfem: warning: the fixed time step " << seconds(dt_)
                           << " is above the critical estimate " << seconds(critical)
                           << " (the run may be unstable)\n";
-                warned_time_step_ = true;
               }
           }
       }

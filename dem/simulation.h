@@ -442,7 +442,7 @@ namespace dem
     std::size_t n_steps_ = 0, n_rebuilds_ = 0, n_touching_ = 0;
     bool        rebuild_requested_ = true;
     bool        initialized_       = false;
-    bool        warned_time_step_  = false; ///< a fixed step above the critical one was reported
+    double      checked_time_step_ = 0; ///< the fixed step last compared with the critical one
     /// Bounds of the travel since the last rebuild [m].
     double particle_travel_ = 0, wall_travel_ = 0;
     /// Largest speed of the last velocity update [m/s].

@@ -184,12 +184,12 @@ namespace dem::io
               continue;
             for (const std::size_t j : it->second)
               {
-                if (j >= i || j > best)
+                if (j >= best) // later partners, and i itself
                   continue;
                 const double gap = (records[i].position - records[j].position).norm() - records[i].radius -
                                    records[j].radius;
                 const double depth = -gap / std::min(records[i].radius, records[j].radius);
-                if (depth > ratio && (j < best))
+                if (depth > ratio)
                   {
                     best = j;
                     deep = depth;

@@ -545,20 +545,20 @@ namespace studies
     };
     for (const auto &item : split(prm_.get(name), ','))
       {
-        const auto dash = item.find('-');
-        if (dash == std::string::npos)
+        const auto range = split(item, '-'); // trimmed: "10 - 11" is a range
+        if (!item.empty() && item.back() == '-')
+          fail(name, expected);
+        if (range.size() == 1)
           {
-            out.push_back(id(item));
+            out.push_back(id(range[0]));
             continue;
           }
-        const std::string first = item.substr(0, dash), last = item.substr(dash + 1);
-        const auto        a = id(first.substr(0, first.find_last_not_of(" \t") + 1));
-        const auto        b = id(last.substr(last.find_first_not_of(" \t") == std::string::npos
-                                                 ? last.size()
-                                                 : last.find_first_not_of(" \t")));
-        if (a > b || b - a >= most || out.size() + (b - a + 1) > most)
+        if (range.size() != 2)
           fail(name, expected);
-        for (std::uint64_t v = a; v <= b; ++v)
+        const auto first = id(range[0]), last = id(range[1]);
+        if (first > last || last - first >= most || out.size() + (last - first + 1) > most)
+          fail(name, expected);
+        for (std::uint64_t v = first; v <= last; ++v)
           out.push_back(v);
       }
     if (out.size() > most)

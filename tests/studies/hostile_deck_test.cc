@@ -280,7 +280,8 @@ TEST(HostileDeck, TrajectoryIdsTakeRangesAndRefuseWhatIsNotAnId)
   };
   EXPECT_EQ(ids_of("1-3, 7, 10 - 11"), (std::vector<std::uint64_t>{1, 2, 3, 7, 10, 11}));
   EXPECT_TRUE(ids_of("").empty());
-  for (const std::string bad : {"5-2", "0", "1.5", "x", "1-20000000", "9007199254740993"})
+  for (const std::string bad :
+       {"5-2", "0", "1.5", "x", "1-20000000", "9007199254740993", "5-", "1,,2", "1-2-3"})
     {
       SCOPED_TRACE(bad);
       try
