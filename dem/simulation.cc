@@ -1,9 +1,11 @@
 #include <dem/bonds/bond_forces.h>
 #include <dem/core/deterministic_reduction.h>
+#include <dem/core/thread_choice.h>
 #include <dem/integrate/damping.h>
 #include <dem/simulation.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -175,6 +177,12 @@ namespace dem
   {
     if (!initialized_)
       initialize();
+    if (ThreadChooser *chooser = thread_chooser())
+      {
+        const int threads = chooser->before_step();
+        if (threads != omp_get_max_threads())
+          omp_set_num_threads(threads);
+      }
     move();
     if (needs_rebuild())
       rebuild();
@@ -250,10 +258,22 @@ namespace dem
            2.0 * particle_travel_ >= skin_ || particle_travel_ + wall_travel_ >= skin_;
   }
 
+  namespace
+  {
+    std::atomic<std::size_t> largest_model{0};
+  } // namespace
+
+  std::size_t largest_particle_count() { return largest_model.load(); }
+
+  void reset_largest_particle_count() { largest_model = 0; }
+
   template <int dim>
   void Simulation<dim>::rebuild()
   {
-    const std::size_t                n = particles.size();
+    const std::size_t n = particles.size();
+    for (std::size_t seen = largest_model.load(); n > seen && !largest_model.compare_exchange_weak(seen, n);)
+      {
+      }
     std::vector<std::uint32_t>       old_to_new;
     const bool                       same_particles = contacts_.indexed_for(n);
     HistoryRows<dim>                 pair_history;

@@ -23,6 +23,12 @@
 
 namespace dem
 {
+  /// The most particles any Simulation of this process held at a neighbour
+  /// rebuild (initialize() makes one): what a run's peak memory is counted
+  /// per.
+  std::size_t largest_particle_count();
+  void        reset_largest_particle_count();
+
   /// A run that diverged (NaN, excessive overlap, particles leaving the domain).
   class DivergenceError : public std::runtime_error
   {

@@ -1,5 +1,7 @@
 // demfem: one executable for every study.
+#include <dem/core/thread_choice.h>
 #include <dem/simulation.h>
+#include <studies/common/progress.h>
 #include <studies/deck/deck.h>
 #include <studies/study_runner.h>
 
@@ -21,7 +23,10 @@ namespace
     text << R"(demfem: discrete element studies for geomechanics.
 
 Usage:
-  demfem run DECK.prm          run the study described by a deck
+  demfem run [--quiet] DECK.prm
+                               run the study described by a deck; --quiet:
+                               print warnings and errors only (the output
+                               directory's progress.json tells how far it is)
   demfem list-studies          the studies a deck can choose ('set study = ...'),
                                with their dimensions
   demfem print-parameters [--study NAME] [--dim 2|3] [--format reference|prm]
@@ -144,12 +149,29 @@ int main(int argc, char **argv)
     {
       if (command == "run")
         {
-          if (argc != 3)
+          std::string deck;
+          bool        quiet = false;
+          for (int a = 2; a < argc; ++a)
+            if (!std::strcmp(argv[a], "--quiet") || !std::strcmp(argv[a], "-q"))
+              quiet = true;
+            else if (deck.empty() && argv[a][0] != '-')
+              deck = argv[a];
+            else
+              {
+                std::cerr << "demfem run: unexpected '" << argv[a] << "' (expected one deck file and "
+                          << "optionally --quiet)\n"
+                          << usage();
+                return 1;
+              }
+          if (deck.empty())
             {
               std::cerr << "demfem run: expected one deck file\n" << usage();
               return 1;
             }
-          return studies::run_deck(argv[2]);
+          studies::set_quiet(quiet);
+          // As many threads as pay, unless the user said how many.
+          dem::choose_threads_by_measuring(std::getenv("OMP_NUM_THREADS") == nullptr);
+          return studies::run_deck(deck);
         }
       if (command == "print-parameters")
         return print_parameters(argc, argv);

@@ -1,6 +1,8 @@
 // End conditions of a run and the progress line on long runs.
 #pragma once
 
+#include <studies/common/progress.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -9,15 +11,6 @@
 
 namespace studies
 {
-  /// A duration in seconds as "hh:mm:ss" (what a progress line says is left).
-  inline std::string clock_time(const double seconds)
-  {
-    const int s = static_cast<int>(seconds);
-    char      text[32];
-    std::snprintf(text, sizeof text, "%02d:%02d:%02d", s / 3600, s / 60 % 60, s % 60);
-    return text;
-  }
-
   /// When a run ends: whichever limit is reached first (0: not used).
   struct RunLimits
   {
@@ -28,8 +21,10 @@ namespace studies
 
   /**
    * Checks the end conditions and prints a progress line every `interval`
-   * seconds of wall clock: step, simulated time, share done, steps per second,
-   * unbalanced ratio and the time left.
+   * seconds of wall clock: what the run does, step, simulated time, steps per
+   * second, unbalanced ratio, the share of the stage's end condition done and
+   * the time left; each line goes to the progress file too
+   * (report_progress()).
    */
   class RunMonitor
   {
@@ -56,15 +51,24 @@ namespace studies
     /// Seconds of wall clock since the start.
     double elapsed() const { return seconds(clock::now() - start_); }
 
+    /// A new stage starts, `share` of it done: its share and time left count from now.
+    void begin_stage(const double share = 0)
+    {
+      stage_clock_.start(share);
+      ratio_ = Convergence();
+    }
+
     /// True when a progress line would be printed now (cheap to ask every step).
     bool due(const std::size_t steps) const
     {
       return interval_ > 0 && (steps & 63) == 0 && seconds(clock::now() - last_) >= interval_;
     }
 
-    /// Print the progress line if `interval` seconds have passed since the last.
+    /// Print the progress line if `interval` seconds have passed since the
+    /// last. `share`: of the stage's end condition done (negative: unknown),
+    /// taken with the run's limits, whichever is nearer.
     void progress(std::ostream &out, const double time, const std::size_t steps, const double ratio,
-                  const std::string &stage = "")
+                  const std::string &stage = "", double share = -1)
     {
       if (!due(steps))
         return;
@@ -74,24 +78,20 @@ namespace studies
                                               : steps / std::max(seconds(now - start_), 1e-9);
       last_             = now;
       last_steps_       = steps;
-      const double wall = seconds(now - start_);
-      double       fraction = -1;
       if (limits_.end_time > 0)
-        fraction = time / limits_.end_time;
+        share = std::max(share, time / limits_.end_time);
       if (limits_.max_steps > 0)
-        fraction = std::max(fraction, static_cast<double>(steps) / limits_.max_steps);
-      char line[256];
-      if (fraction > 0)
-        {
-          const double left = wall * (1 - fraction) / fraction;
-          std::snprintf(line, sizeof line,
-                        "step %zu | t = %.4e s (%.1f %%) | %.3g steps/s | unbalanced ratio %.3e | %s left",
-                        steps, time, 100 * fraction, rate, ratio, clock_time(left).c_str());
-        }
-      else
-        std::snprintf(line, sizeof line, "step %zu | t = %.4e s | %.3g steps/s | unbalanced ratio %.3e",
-                      steps, time, rate, ratio);
-      out << (stage.empty() ? "" : stage + " | ") << line << std::endl;
+        share = std::max(share, static_cast<double>(steps) / limits_.max_steps);
+      if (limits_.target_ratio > 0)
+        share = std::max(share, ratio_.share(ratio, limits_.target_ratio));
+      const std::string done = stage_clock_.text(share);
+      char              line[256];
+      std::snprintf(line, sizeof line, "step %zu | t = %.4e s | %.3g steps/s | unbalanced ratio %.3e", steps,
+                    time, rate, ratio);
+      out << (stage.empty() ? "" : stage + " | ") << line << (done.empty() ? "" : " | " + done) << std::endl;
+      report_progress({stage.empty() ? "run" : stage, share < 0 ? -1 : stage_clock_.shown(share),
+                       share < 0 ? -1 : stage_clock_.seconds_left(stage_clock_.shown(share)), steps, time,
+                       ratio, rate});
     }
 
   private:
@@ -103,5 +103,7 @@ namespace studies
     clock::time_point start_, last_;
     std::size_t       last_steps_ = 0;
     std::string       reason_;
+    StageClock        stage_clock_;
+    Convergence       ratio_;
   };
 } // namespace studies

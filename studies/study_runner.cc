@@ -2,6 +2,7 @@
 #include <dem/simulation.h>
 #include <studies/common/json.h>
 #include <studies/common/plot_script.h>
+#include <studies/common/progress.h>
 #include <studies/study_runner.h>
 
 #include <sys/wait.h>
@@ -11,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -125,6 +127,69 @@ namespace studies
     std::string get_entry(dealii::ParameterHandler &prm, const std::vector<std::string> &sections,
                           const std::string &key);
 
+    int         run_study(LoadedDeck &loaded, const std::string &out);
+    std::string read_text(const std::string &path);
+
+    /// A memory figure of the process [B] from /proc/self/status ("VmHWM":
+    /// the peak since the last reset, "VmRSS": now); 0 where not known.
+    std::size_t process_memory(const std::string &key)
+    {
+      std::ifstream in("/proc/self/status");
+      for (std::string line; std::getline(in, line);)
+        if (line.rfind(key + ":", 0) == 0)
+          return std::strtoull(line.c_str() + key.size() + 1, nullptr, 10) * 1024;
+      return 0;
+    }
+
+    /// Count the peak memory from now: Linux resets VmHWM on writing 5 to
+    /// clear_refs (where it cannot, the peak is the process's); the resident
+    /// memory now, of the libraries and the deck.
+    std::size_t reset_peak_memory()
+    {
+      std::ofstream("/proc/self/clear_refs") << "5";
+      dem::reset_largest_particle_count();
+      return process_memory("VmRSS");
+    }
+
+    /// The summary the run wrote to `out` since `started`, with its peak
+    /// memory added, and for DEM studies the peak above the memory `base` at
+    /// the start per particle of its largest model.
+    void add_peak_memory(const std::string &out, const std::filesystem::file_time_type started,
+                         const std::size_t base)
+    {
+      if (!first_process()) // the one that writes the summary
+        return;
+      const std::string file = out + "/summary.json";
+      std::error_code   ec;
+      if (!std::filesystem::exists(file, ec) || std::filesystem::last_write_time(file, ec) < started || ec)
+        return;
+      std::string       summary = read_text(file);
+      const std::size_t close   = summary.rfind('}');
+      const std::size_t last    = summary.find_last_not_of(" \n\t", close == 0 ? 0 : close - 1);
+      const std::size_t bytes = process_memory("VmHWM"), particles = dem::largest_particle_count();
+      if (close == std::string::npos || last == std::string::npos || bytes == 0)
+        return;
+      std::ostringstream entries;
+      entries << (summary[last] == '{' ? "\n" : ",\n")
+              << "  \"peak memory [MiB]\": " << json_number(bytes / 1048576.0);
+      if (particles > 0)
+        entries << ",\n  \"peak memory above the start per particle [B]\": "
+                << json_number(std::round(double(bytes - std::min(base, bytes)) / particles))
+                << ",\n  \"particles of the largest model\": " << particles;
+      summary.insert(last + 1, entries.str());
+      try
+        {
+          dem::io::write_file_atomically(file, summary);
+        }
+      catch (const std::exception &e) // the summary as the study wrote it stands
+        {
+          std::cerr << "demfem: warning: the peak memory could not be added to " << file << ": " << e.what()
+                    << "\n";
+        }
+    }
+
+    /// Run the study of `loaded`, its progress in the output directory's
+    /// progress.json, ending with its status.
     int run_loaded(LoadedDeck &loaded)
     {
       std::string out;
@@ -136,7 +201,30 @@ namespace studies
           if (removed > 0)
             std::cout << "removed " << removed << " temporary file(s) of an interrupted run from " << out
                       << "/\n";
+          open_progress_file(out + "/progress.json", loaded.setup.study);
         }
+      const std::size_t base    = reset_peak_memory();
+      const auto        started = std::filesystem::file_time_type::clock::now();
+      try
+        {
+          const int code = run_study(loaded, out);
+          if (!out.empty())
+            add_peak_memory(out, started - std::chrono::seconds(1), base);
+          finish_progress_file(code == 0   ? "completed"
+                               : code == 2 ? "diverged"
+                                           : "failed",
+                               code == 0 ? "" : "exit code " + std::to_string(code));
+          return code;
+        }
+      catch (const std::exception &e)
+        {
+          finish_progress_file("failed", e.what());
+          throw;
+        }
+    }
+
+    int run_study(LoadedDeck &loaded, const std::string &out)
+    {
       const auto started = std::chrono::steady_clock::now();
       try
         {

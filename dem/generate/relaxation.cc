@@ -35,7 +35,8 @@ namespace dem
   }
 
   template <int dim>
-  std::size_t relax_overlaps(Simulation<dim> &sim, const double tolerance, const std::size_t max_steps)
+  std::size_t relax_overlaps(Simulation<dim> &sim, const double tolerance, const std::size_t max_steps,
+                             const std::function<void(std::size_t, double)> &progress)
   {
     auto       settings        = sim.settings();
     const auto original        = settings;
@@ -69,7 +70,10 @@ namespace dem
         if (steps % 10 == 0)
           {
             calm(sim);
-            if (largest_overlap_ratio(sim, true) <= tolerance)
+            const double largest = largest_overlap_ratio(sim, true);
+            if (progress)
+              progress(steps, largest);
+            if (largest <= tolerance)
               break;
           }
       }
@@ -83,6 +87,8 @@ namespace dem
 
   template double      largest_overlap_ratio<2>(const Simulation<2> &, bool);
   template double      largest_overlap_ratio<3>(const Simulation<3> &, bool);
-  template std::size_t relax_overlaps<2>(Simulation<2> &, double, std::size_t);
-  template std::size_t relax_overlaps<3>(Simulation<3> &, double, std::size_t);
+  template std::size_t relax_overlaps<2>(Simulation<2> &, double, std::size_t,
+                                         const std::function<void(std::size_t, double)> &);
+  template std::size_t relax_overlaps<3>(Simulation<3> &, double, std::size_t,
+                                         const std::function<void(std::size_t, double)> &);
 } // namespace dem

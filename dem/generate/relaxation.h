@@ -5,6 +5,7 @@
 #include <dem/simulation.h>
 
 #include <cstddef>
+#include <functional>
 
 namespace dem
 {
@@ -25,7 +26,10 @@ namespace dem
    * cannot relax, left out: a new layer relaxed on a deposit held in place)
    * or `max_steps` have run. Leaves the particles at
    * rest, and the materials and settings as they were; returns the steps taken.
+   * `progress`, if given, is told the steps so far and the largest overlap
+   * ratio at each check.
    */
   template <int dim>
-  std::size_t relax_overlaps(Simulation<dim> &sim, double tolerance, std::size_t max_steps);
+  std::size_t relax_overlaps(Simulation<dim> &sim, double tolerance, std::size_t max_steps,
+                             const std::function<void(std::size_t, double)> &progress = {});
 } // namespace dem

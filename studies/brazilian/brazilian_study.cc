@@ -263,10 +263,12 @@ namespace studies
       prep.particles.add(p.centre, p.radius, materials[particle_material].density, particle_material, id++);
     set_domain(prep, domain);
     prep.initialize();
-    const std::size_t relaxed_in = dem::relax_overlaps(prep, distribution.relaxation_tolerance,
-                                                       distribution.relaxation_steps);
-    const std::size_t n          = prep.particles.size();
-    double            solid      = 0;
+    const std::size_t relaxed_in =
+        dem::relax_overlaps(prep, distribution.relaxation_tolerance, distribution.relaxation_steps,
+                            relaxation_progress("distribution", distribution.relaxation_tolerance,
+                                                distribution.relaxation_steps, control.progress_interval));
+    const std::size_t n     = prep.particles.size();
+    double            solid = 0;
     for (const double r : prep.particles.radius)
       solid += dem::Dimension<dim>::volume(r);
     const std::string shape = uniaxial ? (dim == 2 ? "a rectangle of " : "a cylinder of diameter ") +
@@ -350,7 +352,10 @@ namespace studies
     RunMonitor monitor(no_limits, control.progress_interval);
     run_until(
         sim, control.max_stage_steps, [&] { return sim.unbalanced_ratio() < control.equilibrium_ratio; },
-        [] {}, monitor, [&] { return std::string("settling"); });
+        [] {}, monitor, [&] { return std::string("settling"); },
+        [&, share = Convergence()]() mutable {
+          return share.share(sim.unbalanced_ratio(), control.equilibrium_ratio);
+        });
     for (auto &w : sim.walls)
       w.displacement.setZero();
     for (std::size_t w = 0; w < 2 * n_per_side; ++w)
@@ -459,6 +464,12 @@ namespace studies
               s << "loading | load " << load() << " " << force_unit << ", peak " << peak << " " << force_unit
                 << " | cracks " << tension() << " tension, " << shear() << " shear";
               return s.str();
+            },
+            [&] { // the platens' travel, or past the peak the load's fall to its end
+              const double fall = peak > 0 && tension() + shear() > 0 && post_peak < 1
+                                      ? (peak - load()) / ((1 - post_peak) * peak)
+                                      : 0;
+              return std::max(displacement() / max_displacement, fall);
             });
         if (!ended)
           status = "ended at the step cap ('maximum stage steps') before the load fell";

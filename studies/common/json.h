@@ -4,6 +4,7 @@
 #include <dem/io/atomic_file.h>
 
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -20,6 +21,29 @@ namespace studies
     std::ostringstream s;
     s << std::setprecision(10) << x;
     return s.str();
+  }
+
+  /// A string as JSON, quoted, with quotes, backslashes and control
+  /// characters escaped (a multi-line message stays one JSON string).
+  inline std::string json_string(const std::string &text)
+  {
+    std::string s = "\"";
+    for (const char c : text)
+      if (c == '"' || c == '\\')
+        s += std::string("\\") + c;
+      else if (c == '\n')
+        s += "\\n";
+      else if (c == '\t')
+        s += "\\t";
+      else if (static_cast<unsigned char>(c) < 0x20)
+        {
+          char code[8];
+          std::snprintf(code, sizeof code, "\\u%04x", static_cast<unsigned char>(c));
+          s += code;
+        }
+      else
+        s += c;
+    return s + "\"";
   }
 
   /// Numbers as a JSON array, "[1, 2.5]".

@@ -1,4 +1,5 @@
 #include <dem/contact/contact_laws.h>
+#include <dem/core/thread_choice.h>
 #include <dem/io/atomic_file.h>
 #include <studies/common/model_sections.h>
 
@@ -42,8 +43,9 @@ namespace studies
                  "Reorder particles into cell order every this many neighbour rebuilds (0: "
                  "never).");
     deck.declare("threads", "0", Integer(0), "-",
-                 "Number of threads; 0 uses OMP_NUM_THREADS or all cores. Results do not "
-                 "depend on it.");
+                 "Number of threads; 0: OMP_NUM_THREADS where it is set, else up to all "
+                 "cores, one thread unless more are faster (timed while the model runs, "
+                 "every 30 s). Results do not depend on it.");
     deck.declare("domain", "", points_pattern(dim, 0, 2), "m",
                  "'lower; upper' corners of the domain; a particle leaving it stops the run "
                  "with a diagnostic. Empty: the box around the walls and the particles, "
@@ -92,7 +94,10 @@ namespace studies
     const long threads = deck.get_integer("threads");
     deck.leave();
     if (threads > 0)
-      omp_set_num_threads(static_cast<int>(threads));
+      {
+        dem::fix_threads();
+        omp_set_num_threads(static_cast<int>(threads));
+      }
   }
 
   std::uint16_t MaterialTable::index(const Deck &deck, const std::string &key) const

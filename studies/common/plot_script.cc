@@ -1,4 +1,5 @@
 #include <studies/common/plot_script.h>
+#include <studies/common/progress.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -24,6 +25,8 @@ namespace studies
     std::string       command = python + " " + quoted(DEMFEM_SOURCE_DIR "/scripts/" + script);
     for (const auto &a : arguments)
       command += " " + quoted(a);
+    if (quiet())
+      command += " >/dev/null";
     if (std::system(command.c_str()) == 0)
       return true;
     std::cerr << "demfem: the figures could not be drawn (needs python3-matplotlib): " << command << "\n";

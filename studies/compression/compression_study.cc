@@ -699,8 +699,10 @@ namespace studies
     std::string relaxation = resumed ? resumed->relaxation : std::string();
     if (!resumed)
       {
-        const std::size_t  relaxed_in = dem::relax_overlaps(prep, distribution.relaxation_tolerance,
-                                                            distribution.relaxation_steps);
+        const std::size_t relaxed_in =
+            dem::relax_overlaps(prep, distribution.relaxation_tolerance, distribution.relaxation_steps,
+                                relaxation_progress("distribution", distribution.relaxation_tolerance,
+                                                    distribution.relaxation_steps, progress_every));
         std::ostringstream s;
         s << "distribution relaxed in " << relaxed_in << " steps, largest overlap "
           << dem::largest_overlap_ratio(prep) << " of a radius"
@@ -865,7 +867,10 @@ namespace studies
                 if (!run_until(
                         sim, max_steps,
                         [&] { return sim.unbalanced_ratio() < ratio && worst_error(false) < 0.01; }, [] {},
-                        monitor, label("consolidation")))
+                        monitor, label("consolidation"),
+                        [&, share = SettleShare()]() mutable {
+                          return share(sim.unbalanced_ratio(), ratio, worst_error(false), 0.01);
+                        }))
                   r.status = "consolidation did not reach equilibrium within the step cap";
                 r.consolidated_porosity     = 1 - solid / box.volume(sim);
                 r.consolidated_coordination = sim.coordination_number();
@@ -922,7 +927,11 @@ namespace studies
                                        sim.unbalanced_ratio() < ratio &&
                                        std::abs(box.stress(sim, 0) - sigma) < 0.01 * sigma;
                               },
-                              [] {}, monitor, label("membrane settling")))
+                              [] {}, monitor, label("membrane settling"),
+                              [&, share = SettleShare()]() mutable {
+                                return share(sim.unbalanced_ratio(), ratio,
+                                             std::abs(box.stress(sim, 0) - sigma) / sigma, 0.01);
+                              }))
                         r.status = "the specimen did not settle against the membrane within the step cap";
                     }
                 }
@@ -1440,7 +1449,8 @@ namespace studies
                   if (cyclic)
                     s << " | cycle " << cycle_at(sim.time()) << "/" << n_cycles;
                   return s.str();
-                });
+                },
+                progress, resume ? progress() : 0);
             record();
             if (next_snapshot <= 1 + 1e-9)
               snapshot();

@@ -4,6 +4,7 @@
 #include <studies/common/json.h>
 #include <studies/common/lattice.h>
 #include <studies/common/plot_script.h>
+#include <studies/common/progress.h>
 #include <studies/coupled_column/column.h>
 #include <studies/coupled_column/coupled_column_study.h>
 #include <studies/far_field/far_field_common.h>
@@ -94,11 +95,14 @@ namespace studies::coupled
 
     Pair run_pair(ColumnSetup s, const std::string &what, const std::chrono::steady_clock::time_point start)
     {
+      StageClock clock;
       const auto progress = [&](const double t) {
         if (far_field::root())
           std::cout << "coupled column: " << what << ", t = " << t << " of " << s.duration << " s ("
-                    << far_field::seconds_since(start) << " s)\n"
+                    << far_field::seconds_since(start) << " s | " << clock.text(t / s.duration) << ")\n"
                     << std::flush;
+        report_progress({"coupled column: " + what, clock.shown(t / s.duration),
+                         clock.seconds_left(clock.shown(t / s.duration)), 0, t});
       };
       Pair p;
       p.coupled   = run_column(s, MPI_COMM_WORLD, progress);

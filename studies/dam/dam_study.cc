@@ -11,6 +11,7 @@
 #include <studies/far_field/far_field_common.h>
 #include <studies/run_monitor.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -709,16 +710,23 @@ namespace studies
         return restarted->done[phase];
       const bool resumed = restarted && phase == restarted->done.size();
       sim.restore_checkpoint(resumed ? out + "/" + restarted->model : built_model);
-      auto progress = [&](const double t, const double T, const double wall) {
-        const double left = wall * (T - t) / std::max(t, 1e-12);
-        char         line[200];
-        std::snprintf(line, sizeof line, "dam: %s | t = %.2f of %.2f s (%.0f %%) | %s left", label.c_str(), t,
-                      T, 100 * t / T, clock_time(left).c_str());
+      // The time left from the share of the shaking this run did (a resumed
+      // one starts part done: its clock starts at its first report).
+      std::optional<StageClock> clock;
+      auto                      progress = [&](const double t, const double T, const double) {
+        const double share = std::clamp(t / T, 0.0, 1.0);
+        if (!clock)
+          clock.emplace(resumed ? share : 0.0);
+        char line[200];
+        std::snprintf(line, sizeof line, "dam: %s | t = %.2f of %.2f s | %s", label.c_str(), t, T,
+                                           clock->text(share).c_str());
         static auto last = std::chrono::steady_clock::now();
         if (seconds_since(last) >= 10)
           {
             last = std::chrono::steady_clock::now();
             std::cout << line << std::endl;
+            report_progress({"dam: " + label, clock->shown(share), clock->seconds_left(clock->shown(share)),
+                             sim.n_steps(), sim.time(), sim.unbalanced_ratio()});
           }
       };
       auto r = shake(sim, section, motion, shaking, progress, checkpoint, every_checkpoint,

@@ -89,7 +89,10 @@ namespace studies::dam
         settings.gravity = dem::Vector<2>::Zero();
         sim.set_settings(settings);
         sim.initialize();
-        lift.steps += dem::relax_overlaps(sim, s.relaxation_tolerance, s.relaxation_steps);
+        lift.steps += dem::relax_overlaps(sim, s.relaxation_tolerance, s.relaxation_steps,
+                                          relaxation_progress("lift " + std::to_string(k + 1),
+                                                              s.relaxation_tolerance, s.relaxation_steps,
+                                                              10));
         std::copy(fixity.begin(), fixity.end(), sim.particles.fixity.begin());
         settings.gravity = dem::Vector<2>(0, -s.gravity);
         sim.set_settings(settings);
@@ -106,6 +109,8 @@ namespace studies::dam
                 {plate}, dem::Vector<2>(0, -1), [w = right - left](const dem::Simulation<2> &) { return w; },
                 s.compaction_pressure, 2e-3 * d / sim.time_step());
             std::size_t steps = 0, held = 0;
+            SettleShare compacted;
+            StageClock  clock;
             while (held < 2000)
               {
                 sim.step();
@@ -115,10 +120,17 @@ namespace studies::dam
                                                                                                    : 0;
                 if (progress && steps % 20000 == 0)
                   {
+                    const double       share = std::max(static_cast<double>(steps) / s.max_settle_steps,
+                                                        compacted(sim.unbalanced_ratio(), 10 * s.lift_ratio,
+                                                                  servo.relative_error(), 0.02));
                     std::ostringstream m;
                     m << name << ": compacting, step " << steps << ", plate stress "
-                      << servo.measured_stress() << " Pa, unbalanced ratio " << sim.unbalanced_ratio();
+                      << servo.measured_stress() << " Pa, unbalanced ratio " << sim.unbalanced_ratio()
+                      << " | " << clock.text(share);
                     progress(m.str());
+                    report_progress({name + ": compacting", clock.shown(share),
+                                     clock.seconds_left(clock.shown(share)), sim.n_steps(), sim.time(),
+                                     sim.unbalanced_ratio()});
                   }
                 if (steps >= s.max_settle_steps)
                   {

@@ -401,20 +401,24 @@ namespace studies
     auto       settled = [&](const dem::Simulation<dim> &s, const dem::ServoController<dim> &servo) {
       return s.unbalanced_ratio() < control.equilibrium_ratio && servo.relative_error() < 0.01;
     };
-    const bool prepared = restored || run_until(
-                                          prep, control.max_stage_steps,
-                                          [&] {
-                                            return settled(prep, lid_servo) &&
-                                                   (!method_2 || bottom_servo.relative_error() < 0.01);
-                                          },
-                                          [] {}, monitor,
-                                          [&] {
-                                            std::ostringstream s;
-                                            s << "preparation | lid " << lid_servo.measured_stress() / 1e3
-                                              << " kPa, bottom " << bottom_servo.measured_stress() / 1e3
-                                              << " kPa, target " << sigma_prepare / 1e3 << " kPa";
-                                            return s.str();
-                                          });
+    Convergence bottom_share;
+    const bool  prepared =
+        restored ||
+        run_until(
+            prep, control.max_stage_steps,
+            [&] { return settled(prep, lid_servo) && (!method_2 || bottom_servo.relative_error() < 0.01); },
+            [] {}, monitor,
+            [&] {
+              std::ostringstream s;
+              s << "preparation | lid " << lid_servo.measured_stress() / 1e3 << " kPa, bottom "
+                << bottom_servo.measured_stress() / 1e3 << " kPa, target " << sigma_prepare / 1e3 << " kPa";
+              return s.str();
+            },
+            [&, share = SettleShare()]() mutable {
+              return std::min(share(prep.unbalanced_ratio(), control.equilibrium_ratio,
+                                    lid_servo.relative_error(), 0.01),
+                              method_2 ? bottom_share.share(bottom_servo.relative_error(), 0.01) : 1.0);
+            });
     auto height = [&](const dem::Simulation<dim> &s) {
       return G::level(s, box.lid) - G::level(s, box.bottom);
     };
@@ -501,7 +505,11 @@ namespace studies
             };
             if (!run_until(
                     sim, control.max_stage_steps, [&] { return settled(sim, servo); }, [] {}, monitor,
-                    label("consolidation")))
+                    label("consolidation"),
+                    [&, share = SettleShare()]() mutable {
+                      return share(sim.unbalanced_ratio(), control.equilibrium_ratio, servo.relative_error(),
+                                   0.01);
+                    }))
               r.status = "consolidation did not reach equilibrium within the step cap";
             r.region_stress_after_consolidation = region().stress(dim - 1, dim - 1);
 
@@ -615,7 +623,8 @@ namespace studies
                       next_snapshot += snapshot_step;
                     }
                 },
-                monitor, label("shearing"));
+                monitor, label("shearing"),
+                [&] { return (sim.walls[box.bottom].displacement[0] - x0) / displacement; });
             record();
             snapshot();
             history.flush();

@@ -10,6 +10,7 @@
 #include <fem/meshes.h>
 #include <studies/common/json.h>
 #include <studies/common/plot_script.h>
+#include <studies/common/progress.h>
 #include <studies/deck/deck.h>
 #include <studies/far_field/far_field_common.h>
 #include <studies/far_field/far_field_study.h>
@@ -197,6 +198,7 @@ namespace studies::far_field
     std::vector<std::pair<double, std::string>> fields;
     const double field_every = n_fields > 0 ? duration / n_fields : 2 * duration;
     double       next_field = 0, last_report = 0;
+    StageClock   clock;
     unsigned int counter = 0;
     auto         record  = [&](Monitor &m, double v) {
       if (!m.velocity.empty())
@@ -235,8 +237,11 @@ namespace studies::far_field
         if (root() && seconds_since(start) - last_report > 10)
           {
             last_report = seconds_since(start);
-            std::cout << "embankment: t = " << t << " of " << duration << " s (" << last_report << " s)\n"
+            std::cout << "embankment: t = " << t << " of " << duration << " s (" << last_report << " s | "
+                      << clock.text(t / duration) << ")\n"
                       << std::flush;
+            report_progress(
+                {"shaking", clock.shown(t / duration), clock.seconds_left(clock.shown(t / duration)), 0, t});
           }
       }
 

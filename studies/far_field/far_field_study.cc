@@ -6,6 +6,7 @@
 #include <fem/time_series.h>
 #include <studies/common/json.h>
 #include <studies/common/plot_script.h>
+#include <studies/common/progress.h>
 #include <studies/far_field/far_field_common.h>
 #include <studies/far_field/far_field_study.h>
 #include <studies/slope/limit_equilibrium.h>
@@ -424,6 +425,7 @@ namespace studies
       std::vector<double> times, surface;
       const Point<2>      top(0.5 * h / cells, h);
       double              previous = 0, peak_acceleration = 0, last_report = 0;
+      StageClock          clock;
       const auto          surface_point = column.monitor({top});
       while (column.time() < duration)
         {
@@ -440,8 +442,10 @@ namespace studies
             {
               last_report = seconds_since(start);
               std::cout << "site response: t = " << t << " of " << duration << " s (" << last_report
-                        << " s)\n"
+                        << " s | " << clock.text(t / duration) << ")\n"
                         << std::flush;
+              report_progress({"shaking", clock.shown(t / duration),
+                               clock.seconds_left(clock.shown(t / duration)), 0, t});
             }
         }
       // Amplification: surface over incident velocity, by direct Fourier sums.

@@ -491,7 +491,9 @@ namespace studies
     std::string relaxation_report;
     if (relaxation.tolerance >= 0)
       {
-        const std::size_t  steps = dem::relax_overlaps(sim, relaxation.tolerance, relaxation.max_steps);
+        const std::size_t steps = dem::relax_overlaps(
+            sim, relaxation.tolerance, relaxation.max_steps,
+            relaxation_progress("distribution", relaxation.tolerance, relaxation.max_steps, progress_every));
         std::ostringstream r;
         r << "distribution relaxed in " << steps << " steps, largest overlap "
           << dem::largest_overlap_ratio(sim) << " of a radius"
@@ -675,10 +677,11 @@ namespace studies
       trajectories->write(sim.particles, sim.time());
     double next_snapshot = snapshot_every > 0 ? snapshot_every : max_double;
 
-    RunMonitor  monitor(stages.empty() ? limits : RunLimits{}, progress_every);
-    std::string status     = "completed", message;
-    int         exit_code  = 0;
-    auto        after_step = [&] {
+    RunMonitor        monitor(stages.empty() ? limits : RunLimits{}, progress_every);
+    const std::size_t timed_from = sim.n_steps(); // the wall clock counts from here, after the relaxation
+    std::string       status     = "completed", message;
+    int               exit_code  = 0;
+    auto              after_step = [&] {
       if (sim.n_steps() % history_every == 0)
         record();
       if (trajectories && sim.n_steps() % trajectory_every == 0)
@@ -729,6 +732,7 @@ namespace studies
                         << control.mass_deleted() << " kg), " << sim.particles.size() << " left";
             std::cout << "\n";
             std::string reason;
+            monitor.begin_stage();
             while ((reason = control.finished(sim)).empty() || sim.n_steps() == first_step)
               {
                 sim.step();
@@ -741,7 +745,7 @@ namespace studies
                       label << " | servo " << servo.measured_stress() << " Pa (target " << servo.target()
                             << ")";
                     monitor.progress(std::cout, sim.time(), sim.n_steps(), sim.unbalanced_ratio(),
-                                     label.str());
+                                     label.str(), control.share(sim));
                   }
               }
             record();
@@ -794,8 +798,8 @@ namespace studies
          << "  \"kinetic energy [J]\": " << json_number(e.kinetic) << ",\n"
          << "  \"strain energy [J]\": " << json_number(e.strain) << ",\n"
          << "  \"wall clock [s]\": " << json_number(monitor.elapsed()) << ",\n"
-         << "  \"steps per second\": " << json_number(sim.n_steps() / std::max(monitor.elapsed(), 1e-9))
-         << ",\n";
+         << "  \"steps per second\": "
+         << json_number((sim.n_steps() - timed_from) / std::max(monitor.elapsed(), 1e-9)) << ",\n";
     if (bonded)
       json << "  \"intact bonds\": " << sim.bonds().n_intact() << ",\n"
            << "  \"tension cracks\": " << sim.n_broken_bonds(dem::BreakageMode::tension) << ",\n"

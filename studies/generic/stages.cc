@@ -546,6 +546,7 @@ namespace studies
       start_displacement_.push_back(w.displacement);
     if (stage.strain_walls.size() == 2)
       start_length_ = distance_between(sim, stage.strain_walls);
+    settle_share_ = SettleShare();
   }
 
   template <int dim>
@@ -632,6 +633,26 @@ namespace studies
           return "reached the stage's strain";
       }
     return {};
+  }
+
+  template <int dim>
+  double StageControl<dim>::share(const dem::Simulation<dim> &sim)
+  {
+    // The stage ends at the first of its conditions: the nearest is its share.
+    const Stage<dim> &s     = *stage_;
+    double            share = -1;
+    if (s.duration > 0)
+      share = std::max(share, (sim.time() - start_time_) / s.duration);
+    if (s.steps > 0)
+      share = std::max(share, static_cast<double>(sim.n_steps() - start_step_) / s.steps);
+    if (s.target_ratio > 0)
+      share = std::max(share, settle_share_(sim.unbalanced_ratio(), s.target_ratio, servo_error(),
+                                            servos_.empty() ? 1 : s.servo_tolerance));
+    for (const auto &[w, distance] : s.displacements)
+      share = std::max(share, (sim.walls[w].displacement - start_displacement_[w]).norm() / distance);
+    if (s.strain != 0 && start_length_ > 0)
+      share = std::max(share, (1 - distance_between(sim, s.strain_walls) / start_length_) / s.strain);
+    return share;
   }
 
   template std::vector<Stage<2>> read_stages<2>(Deck &, const std::vector<std::string> &,

@@ -8,6 +8,7 @@
 #include <dem/walls/servo_controller.h>
 #include <studies/common/bond_entries.h>
 #include <studies/common/model_sections.h>
+#include <studies/common/stage_loop.h>
 
 #include <cstdint>
 #include <map>
@@ -113,6 +114,10 @@ namespace studies
     /// Empty while the stage goes on; otherwise the reason it ended.
     std::string finished(const dem::Simulation<dim> &sim) const;
 
+    /// The share of the stage's end condition reached: that of the condition
+    /// nearest to ending it (negative: none can be told).
+    double share(const dem::Simulation<dim> &sim);
+
     /// Largest relative servo error at the last update (0 without servos).
     double servo_error() const;
 
@@ -141,5 +146,6 @@ namespace studies
     std::size_t                   bonds_installed_   = 0;
     std::size_t                   particles_deleted_ = 0;
     double                        mass_deleted_      = 0;
+    SettleShare                   settle_share_;
   };
 } // namespace studies

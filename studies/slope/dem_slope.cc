@@ -1,5 +1,6 @@
 #include <dem/generate/relaxation.h>
 #include <dem/measure/measurement_region.h>
+#include <studies/common/progress.h>
 #include <studies/common/stage_loop.h>
 #include <studies/slope/dem_slope.h>
 
@@ -37,16 +38,21 @@ namespace studies::slope
                      const std::function<void(const std::string &)> &progress, const std::string &ratio_key)
   {
     auto              last = std::chrono::steady_clock::now();
+    Convergence       convergence;
+    StageClock        clock;
     const std::size_t steps =
         cycle_to_rest(sim, ratio, 0, max_steps, [&](const std::size_t n, const double r) {
           if (!progress || r <= ratio ||
               std::chrono::duration<double>(std::chrono::steady_clock::now() - last).count() < 10)
             return;
-          last = std::chrono::steady_clock::now();
+          last               = std::chrono::steady_clock::now();
+          const double share = std::max(convergence.share(r, ratio), static_cast<double>(n) / max_steps);
           std::ostringstream m;
           m << what << ": settling, step " << n << " of at most " << max_steps << ", unbalanced ratio " << r
-            << " (to " << ratio << ")";
+            << " (to " << ratio << ") | " << clock.text(share);
           progress(m.str());
+          report_progress({what + ": settling", clock.shown(share), clock.seconds_left(clock.shown(share)),
+                           sim.n_steps(), sim.time(), r});
         });
     if (sim.unbalanced_ratio() <= ratio)
       return steps;
@@ -147,7 +153,10 @@ namespace studies::slope
       settings.gravity = dem::Vector<2>::Zero();
       sim.set_settings(settings);
       sim.initialize();
-      const std::size_t steps = dem::relax_overlaps(sim, s.relaxation_tolerance, s.relaxation_steps);
+      const std::size_t steps = dem::relax_overlaps(sim, s.relaxation_tolerance, s.relaxation_steps,
+                                                    relaxation_progress("the distributed discs",
+                                                                        s.relaxation_tolerance,
+                                                                        s.relaxation_steps, 10));
       settings.gravity        = dem::Vector<2>(0, -s.gravity);
       sim.set_settings(settings);
       return steps;

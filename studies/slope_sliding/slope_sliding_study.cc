@@ -3,6 +3,7 @@
 #include <studies/common/json.h>
 #include <studies/common/model_sections.h>
 #include <studies/common/plot_script.h>
+#include <studies/common/progress.h>
 #include <studies/common/study_state.h>
 #include <studies/far_field/far_field_common.h>
 #include <studies/slope/dem_slope.h>
@@ -12,6 +13,7 @@
 #include <studies/slope_sliding/slope_calibration.h>
 #include <studies/slope_sliding/slope_sliding_study.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -623,6 +625,8 @@ namespace studies
                       const double remaining = std::max(
                           0.0, std::ceil(std::log2((first_failed - last_stable) / reduction.tolerance)));
                       left << "; about " << remaining * per_trial << " s left";
+                      report_progress({"strength reduction", -1, remaining * per_trial, sim.n_steps(),
+                                       sim.time(), sim.unbalanced_ratio()});
                     }
                   std::cout << "slope sliding: F = " << t.factor << ": " << t.outcome << " after " << t.steps
                             << " steps (surface layer moved " << t.displacement / diameter << " diameters; "
@@ -734,17 +738,22 @@ namespace studies
                   const std::size_t k = frames.size() - 1;
                   if (checkpoint_every > 0 && k > 0 && k < n_frames && k % checkpoint_every == 0)
                     write_snapshot(frames);
-                  const double done = f.time / slide_settings.duration;
+                  const double done = std::clamp(f.time / slide_settings.duration, 0.0, 1.0);
                   std::cout << "slope sliding: slide t = " << f.time << " s, kinetic energy " << f.kinetic
                             << " J/m, fastest disc " << f.largest_speed << " m/s (" << seconds_since(start)
                             << " s";
                   const double since = frames_before == 0
                                                               ? 0
                                                               : frames[frames_before - 1].time / slide_settings.duration;
-                  if (done > since && done < 1)
-                    std::cout << "; about " << seconds_since(slide_start) * (1 - done) / (done - since)
-                              << " s left";
+                  const double left  = done > since && done < 1
+                                                              ? seconds_since(slide_start) * (1 - done) / (done - since)
+                                                              : -1;
+                  std::cout << "; " << std::fixed << std::setprecision(1) << 100 * done << " %"
+                            << std::defaultfloat << std::setprecision(6);
+                  if (left >= 0)
+                    std::cout << ", " << clock_time(left) << " left";
                   std::cout << ")\n" << std::flush;
+                  report_progress({"slide", done, left, sim.n_steps(), f.time, sim.unbalanced_ratio()});
                 },
                 restarted ? &restarted->resume : nullptr);
           }

@@ -3,6 +3,7 @@
 #include <studies/common/json.h>
 #include <studies/common/model_sections.h>
 #include <studies/common/plot_script.h>
+#include <studies/common/progress.h>
 #include <studies/far_field/far_field_common.h>
 #include <studies/slope/dem_slope.h>
 #include <studies/slope/slope_entries.h>
@@ -175,11 +176,16 @@ namespace studies
             l.built = slope::build_dem_slope(sim, profile, spec.particle_material, spec.wall_material, build,
                                              say);
             l.unit_weight = l.built.mass * g / profile.area();
-            l.r           = lower_trapdoor(sim, l.height, door, [&](const double travel) {
-              char line[160];
-              std::snprintf(line, sizeof line, "H / B = %.1f: travel %.4f of %.4f m (%.0f %%)", ratio, travel,
-                                      door.displacement, 100 * travel / door.displacement);
+            StageClock clock;
+            l.r = lower_trapdoor(sim, l.height, door, [&](const double travel) {
+              const double share = travel / door.displacement;
+              char         line[200];
+              std::snprintf(line, sizeof line, "H / B = %.1f: travel %.4f of %.4f m | %s", ratio, travel,
+                            door.displacement, clock.text(share).c_str());
               say(line);
+              report_progress({layer_name(ratio) + ": lowering the trapdoor", clock.shown(share),
+                               clock.seconds_left(clock.shown(share)), sim.n_steps(), sim.time(),
+                               sim.unbalanced_ratio()});
             });
           }
         catch (const dem::DivergenceError &e)

@@ -667,6 +667,8 @@ namespace studies
                         "release %.0f %% (stage %zu of %zu) | step %zu, ratio %.2e | at most %s left",
                         100 * shares[k], k, shares.size() - 1, steps, ratio, clock_time(left).c_str());
           say(line);
+          report_progress(
+              {"excavation", done / (shares.size() - first), left, sim.n_steps(), sim.time(), ratio});
         };
         std::size_t steps = 0;
         try

@@ -3,6 +3,7 @@
 // and the automatic time step is the documented critical-step estimate. In 2D
 // and 3D.
 #include <dem/core/deterministic_reduction.h>
+#include <dem/core/thread_choice.h>
 #include <dem/simulation.h>
 #include <tests/dem/box_walls.h>
 #include <tests/dem/model_helpers.h>
@@ -209,6 +210,33 @@ TYPED_TEST(Determinism, OneTwoAndThreeThreadsGiveIdenticalResults)
       EXPECT_EQ(one.wall_stiffness, other.wall_stiffness);
       EXPECT_EQ(one.wall_contacts, other.wall_contacts);
     }
+}
+
+// The executable's thread choice switches between three threads and one while
+// the model runs (here before nearly every step): not a bit changes.
+TYPED_TEST(Determinism, ThreadsChosenWhileTheModelRunsChangeNoBit)
+{
+  constexpr int           dim = TypeParam::value;
+  const Result<dim>       one = run_model<dim>(1);
+  ThreadCount             outer(omp_get_max_threads());
+  ThreadChooser::Settings often;
+  often.interval            = 0;
+  often.window              = 0;
+  often.min_steps           = 1;
+  int               choices = 0;
+  const Result<dim> chosen  = run_model<dim>(3, true, "", true, [&](Simulation<dim> &) {
+    choose_threads_by_measuring(true, often);
+  });
+  ASSERT_NE(thread_chooser(), nullptr);
+  choices = thread_chooser()->choices();
+  choose_threads_by_measuring(false);
+  EXPECT_EQ(thread_chooser(), nullptr);
+  EXPECT_GE(choices, 30); // three steps a choice: all threads, one, the choice
+  ASSERT_EQ(one.id, chosen.id);
+  EXPECT_EQ(n_different(one, chosen), 0u) << "particles whose state depends on the threads chosen";
+  EXPECT_EQ(one.energy.kinetic, chosen.energy.kinetic);
+  EXPECT_EQ(one.energy.dashpot, chosen.energy.dashpot);
+  EXPECT_EQ(one.wall_force, chosen.wall_force);
 }
 
 // Without the energy account (SimulationSettings::track_energies off) the

@@ -267,6 +267,8 @@ TEST(HostileDeck, ALabStudyThatDivergesWhilePreparingWritesASummarySayingSo)
   EXPECT_TRUE(has(summary, "\"stage\": \"preparing the model\"")) << summary;
   EXPECT_TRUE(has(summary, "left the domain")) << summary;
   EXPECT_TRUE(has(summary, "no checkpoint was written")) << summary;
+  EXPECT_TRUE(has(summary, "\"peak memory [MiB]\"")) << summary;
+  EXPECT_TRUE(has(study_test::read(folder / "out" / "progress.json"), "\"status\": \"diverged\""));
 }
 
 TEST(HostileDeck, TrajectoryIdsTakeRangesAndRefuseWhatIsNotAnId)

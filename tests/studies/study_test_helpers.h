@@ -409,8 +409,9 @@ end
 #endif
 
   /// The summary.json of `dir` with what times the run or says how it ran
-  /// (wall clock, steps per second, threads, whether it was restarted, its
-  /// folder) blanked: what two runs of one deck must agree on to the byte.
+  /// (wall clock, steps per second, threads, peak memory and the particles it
+  /// is counted per, whether it was restarted, its folder) blanked: what two runs of one deck must agree on
+  /// to the byte.
   inline std::string comparable_summary(const fs::path &dir)
   {
     std::string       s      = read(dir / "summary.json");
@@ -418,7 +419,7 @@ end
     for (auto at = s.find(folder); at != std::string::npos; at = s.find(folder, at))
       s.replace(at, folder.size(), "<folder>");
     static const std::regex how("\"([^\"]*wall clock[^\"]*|steps per second|restarted from a checkpoint|"
-                                "threads)\": [^,}\n]*");
+                                "threads|peak memory[^\"]*|particles of the largest model)\": [^,}\n]*");
     return std::regex_replace(s, how, "\"$1\": -");
   }
 
