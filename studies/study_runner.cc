@@ -151,6 +151,27 @@ namespace studies
       return process_memory("VmRSS");
     }
 
+    /// Why a run ended with `code`: its summary's "stop reason" where it has
+    /// one (a diverged run's diagnostic), else the exit code.
+    std::string stop_reason(const std::string &out, const int code)
+    {
+      const std::string summary = out.empty() ? std::string() : read_text(out + "/summary.json");
+      const std::string key     = "\"stop reason\": \"";
+      const std::size_t at      = summary.find(key);
+      std::string       reason;
+      if (at != std::string::npos)
+        for (std::size_t k = at + key.size(); k < summary.size() && summary[k] != '"'; ++k)
+          if (summary[k] == '\\' && k + 1 < summary.size())
+            {
+              const char c = summary[++k];
+              reason += c == 'n' ? '\n' : c == 't' ? '\t' : c;
+            }
+          else
+            reason += summary[k];
+      return reason.empty() ? "exit code " + std::to_string(code)
+                            : reason + " (exit code " + std::to_string(code) + ")";
+    }
+
     /// The summary the run wrote to `out` since `started`, with its peak
     /// memory added, and for DEM studies the peak above the memory `base` at
     /// the start per particle of its largest model.
@@ -213,7 +234,7 @@ namespace studies
           finish_progress_file(code == 0   ? "completed"
                                : code == 2 ? "diverged"
                                            : "failed",
-                               code == 0 ? "" : "exit code " + std::to_string(code));
+                               code == 0 ? "" : stop_reason(out, code));
           return code;
         }
       catch (const std::exception &e)
@@ -384,15 +405,15 @@ namespace studies
     // a sweep stopped half way keeps what it has).
     auto write_tables = [&](const std::size_t done) {
       std::ostringstream json, csv;
-      json << "{\n  \"entry\": " << std::quoted(entry) << ",\n  \"cases\": [";
+      json << "{\n  \"entry\": " << json_string(entry) << ",\n  \"cases\": [";
       std::vector<std::string> columns;
       for (std::size_t k = 0; k < done; ++k)
         {
           std::string summary = read_text(out + "/" + folders[k] + "/summary.json");
           while (!summary.empty() && std::isspace(static_cast<unsigned char>(summary.back())))
             summary.pop_back();
-          json << (k ? "," : "") << "\n    {\"value\": " << std::quoted(values[k])
-               << ", \"folder\": " << std::quoted(folders[k]) << ", \"exit code\": " << codes[k]
+          json << (k ? "," : "") << "\n    {\"value\": " << json_string(values[k])
+               << ", \"folder\": " << json_string(folders[k]) << ", \"exit code\": " << codes[k]
                << ", \"summary\": " << (summary.empty() ? "null" : summary) << "}";
           // The table: the summary's top-level numbers, one row per value.
           static const std::regex            number(R"re(\n  "([^"]+)": ([-+0-9.eE]+),?(?=\n))re");

@@ -537,7 +537,7 @@ namespace studies
           break;
         }
     std::ostringstream json;
-    json << "{\n  \"study\": " << std::quoted(study) << ",\n  \"dimension\": " << dim << ",\n";
+    json << "{\n  \"study\": " << json_string(study) << ",\n  \"dimension\": " << dim << ",\n";
     if (uniaxial)
       json << "  \"specimen width [m]\": " << json_number(d) << ",\n"
            << "  \"specimen height [m]\": " << json_number(height) << ",\n";
@@ -545,7 +545,7 @@ namespace studies
       json << "  \"specimen diameter [m]\": " << json_number(d) << ",\n"
            << (dim == 3 ? "  \"specimen thickness [m]\": " + json_number(thickness) + ",\n" : std::string())
            << "  \"loading\": "
-           << std::quoted(jaws        ? "curved jaws"
+           << json_string(jaws        ? "curved jaws"
                           : flattened ? "flattened disc"
                                       : "flat platens")
            << ",\n";
@@ -554,7 +554,7 @@ namespace studies
            << "  \"flattening factor k\": " << json_number(flattening_factor) << ",\n";
     json << "  \"particles\": " << n << ",\n"
          << "  \"porosity\": " << json_number(1 - solid / area) << ",\n"
-         << "  \"bond model\": " << std::quoted(bonds.model) << ",\n"
+         << "  \"bond model\": " << json_string(bonds.model) << ",\n"
          << "  \"bonds\": " << n_bonds << ",\n"
          << "  \"time step [s]\": " << json_number(sim.time_step()) << ",\n"
          << "  \"platen velocity [m/s]\": " << json_number(velocity) << ",\n"
@@ -596,7 +596,7 @@ namespace studies
          << "  \"wall clock [s]\": " << json_number(monitor.elapsed()) << ",\n"
          << "  \"history\": \"history.csv\",\n  \"cracks\": \"cracks.csv\",\n  \"crack glyphs\": "
             "\"cracks.vtp\",\n"
-         << "  \"status\": " << std::quoted(status) << "\n}\n";
+         << "  \"status\": " << json_string(status) << "\n}\n";
     dem::io::write_file_atomically(out + "/summary.json", json.str());
     std::cout << (uniaxial ? "uniaxial compressive strength " : "tensile strength ") << stress(peak) / 1e6
               << " MPa (peak load " << peak << " " << force_unit << " at " << peak_displacement * 1e6

@@ -64,7 +64,7 @@ namespace studies
   {
     std::ostringstream json;
     json << "{\n  \"study\": \"" << study << "\",\n  \"status\": \"diverged\",\n  \"stage\": \"" << stage
-         << "\",\n  \"stop reason\": " << std::quoted(message)
+         << "\",\n  \"stop reason\": " << json_string(message)
          << ",\n  \"wall clock [s]\": " << json_number(wall_clock) << "\n}\n";
     dem::io::write_file_atomically(out + "/summary.json", json.str());
     std::cerr << "demfem: " << message << "\n";

@@ -1624,7 +1624,7 @@ namespace studies
                                              std::to_string(pebbles.size()) + " pebbles\",\n"
                                        : std::string())
          << "  \"specimen porosity after relaxation\": " << json_number(1 - solid / box.volume(prep)) << ",\n"
-         << "  \"relaxation\": " << std::quoted(relaxation) << ",\n"
+         << "  \"relaxation\": " << json_string(relaxation) << ",\n"
          << "  \"restarted from a checkpoint\": " << (resumed ? "true" : "false") << ",\n"
          << "  \"time step [s]\": " << json_number(test_time_step > 0 ? test_time_step : prep.time_step())
          << ",\n"
@@ -1643,7 +1643,7 @@ namespace studies
         const auto &r = results[k];
         const auto &m = r.macro;
         json << "    {\"confining pressure [Pa]\": " << json_number(r.confining)
-             << ", \"loading\": " << std::quoted(loading)
+             << ", \"loading\": " << json_string(loading)
              << ", \"porosity after consolidation\": " << json_number(r.consolidated_porosity)
              << ", \"coordination number after consolidation\": " << json_number(r.consolidated_coordination);
         if (cyclic)
@@ -1662,7 +1662,7 @@ namespace studies
                  << ", \"damping ratio of the first cycle\": "
                  << json_number(first ? first->damping_ratio : nan)
                  << ", \"damping ratio of the last cycle\": " << json_number(last ? last->damping_ratio : nan)
-                 << ", \"cycles file\": " << std::quoted(case_name(r.confining) + "/cycles.csv");
+                 << ", \"cycles file\": " << json_string(case_name(r.confining) + "/cycles.csv");
           }
         else
           json << ", \"peak deviator stress [Pa]\": " << json_number(m.peak_deviator)
@@ -1692,16 +1692,16 @@ namespace studies
                << ", \"particles at the end\": " << json_number(r.particles_end)
                << ", \"particle mass at the start [kg]\": " << all_digits(r.mass_start)
                << ", \"particle mass at the end [kg]\": " << all_digits(r.mass_end)
-               << ", \"gradation\": " << std::quoted(case_name(r.confining) + "/gradation.csv");
+               << ", \"gradation\": " << json_string(case_name(r.confining) + "/gradation.csv");
         if (crushing.agglomerates())
-          json << ", \"cracks\": " << std::quoted(case_name(r.confining) + "/cracks.csv")
-               << ", \"crack glyphs\": " << std::quoted(case_name(r.confining) + "/cracks.vtp");
+          json << ", \"cracks\": " << json_string(case_name(r.confining) + "/cracks.csv")
+               << ", \"crack glyphs\": " << json_string(case_name(r.confining) + "/cracks.vtp");
         json << ", \"largest confining servo error\": " << json_number(r.max_servo_error)
              << ", \"inertial number\": " << json_number(r.inertial_number)
              << ", \"wall clock [s]\": " << json_number(r.wall_clock)
-             << ", \"history\": " << std::quoted(case_name(r.confining) + "/history.csv")
-             << ", \"fields\": " << std::quoted(case_name(r.confining) + "/fields.csv")
-             << ", \"status\": " << std::quoted(r.status) << "}" << (k + 1 < results.size() ? "," : "")
+             << ", \"history\": " << json_string(case_name(r.confining) + "/history.csv")
+             << ", \"fields\": " << json_string(case_name(r.confining) + "/fields.csv")
+             << ", \"status\": " << json_string(r.status) << "}" << (k + 1 < results.size() ? "," : "")
              << "\n";
       }
     json << "  ]\n}\n";

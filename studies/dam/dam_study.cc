@@ -884,7 +884,7 @@ namespace studies
                << ",\n";
       }
     json << "  \"restarted from a checkpoint\": " << (restarted ? "true" : "false") << ",\n"
-         << "  \"record\": " << std::quoted(record_file) << ",\n"
+         << "  \"record\": " << json_string(record_file) << ",\n"
          << "  \"shakings\": [";
     for (std::size_t k = 0; k < shakings.size(); ++k)
       json << (k ? "," : "") << "\n    {\n" << shaking_json(shakings[k], section, "      ") << "\n    }";

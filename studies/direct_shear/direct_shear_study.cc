@@ -690,7 +690,7 @@ namespace studies
                         : "false")
          << ",\n"
          << "  \"specimen checkpoint\": "
-         << std::quoted(restored ? specimen_from : out + "/specimen.checkpoint")
+         << json_string(restored ? specimen_from : out + "/specimen.checkpoint")
          << ",\n  \"specimen restored from the checkpoint\": " << (restored ? "true" : "false") << ",\n"
          << "  \"time step [s]\": " << json_number(prep.time_step()) << ",\n"
          << "  \"peak friction angle [deg]\": " << json_number(std::atan(peak_fit.second) * deg) << ",\n"
@@ -712,8 +712,8 @@ namespace studies
              << ", \"inertial number\": " << json_number(r.inertial_number)
              << ", \"circle normal stress after consolidation [Pa]\": "
              << json_number(r.region_stress_after_consolidation)
-             << ", \"history\": " << std::quoted(case_name(r.sigma) + "/history.csv")
-             << ", \"status\": " << std::quoted(r.status) << "}" << (k + 1 < results.size() ? "," : "")
+             << ", \"history\": " << json_string(case_name(r.sigma) + "/history.csv")
+             << ", \"status\": " << json_string(r.status) << "}" << (k + 1 < results.size() ? "," : "")
              << "\n";
       }
     json << "  ]\n}\n";

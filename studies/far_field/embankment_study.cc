@@ -287,11 +287,11 @@ namespace studies::far_field
              << "  \"free-field peak acceleration [m/s^2]\": " << json_number(column_top.peak_acceleration)
              << ",\n";
         for (std::size_t k = 0; k < monitors.size(); ++k)
-          json << "  " << std::quoted(monitors[k].name + " peak acceleration [m/s^2]") << ": "
+          json << "  " << json_string(monitors[k].name + " peak acceleration [m/s^2]") << ": "
                << json_number(monitors[k].peak_acceleration) << ",\n"
-               << "  " << std::quoted(monitors[k].name + " first peak amplification") << ": "
+               << "  " << json_string(monitors[k].name + " first peak amplification") << ": "
                << json_number(peak[k]) << ",\n"
-               << "  " << std::quoted(monitors[k].name + " first resonance [Hz]") << ": "
+               << "  " << json_string(monitors[k].name + " first resonance [Hz]") << ": "
                << json_number(peak_f[k]) << ",\n";
         json << "  \"time step [s]\": " << json_number(dt)
              << ",\n  \"degrees of freedom\": " << field.n_dofs()

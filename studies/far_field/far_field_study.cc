@@ -199,7 +199,7 @@ namespace studies
           dem::io::write_file_atomically(out + "/history.csv", history.str());
           std::ostringstream json;
           json << "{\n  \"study\": \"tunnel\",\n  \"model\": \"fe\",\n  \"dimension\": 2,\n"
-               << "  \"ground\": " << std::quoted(ground.plastic ? "mohr-coulomb" : "elastic") << ",\n"
+               << "  \"ground\": " << json_string(ground.plastic ? "mohr-coulomb" : "elastic") << ",\n"
                << "  \"radius [m]\": " << json_number(a) << ",\n"
                << "  \"vertical stress [Pa]\": " << json_number(p) << ",\n  \"k0\": " << json_number(k0)
                << ",\n"

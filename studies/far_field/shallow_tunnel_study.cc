@@ -241,7 +241,7 @@ namespace studies::far_field
         dem::io::write_file_atomically(out + "/plastic_strain.csv", plastic_csv);
         std::ostringstream json;
         json << "{\n  \"study\": \"shallow tunnel\",\n  \"model\": \"fe\",\n  \"dimension\": 2,\n"
-             << "  \"ground\": " << std::quoted(ground.plastic ? "mohr-coulomb" : "elastic") << ",\n"
+             << "  \"ground\": " << json_string(ground.plastic ? "mohr-coulomb" : "elastic") << ",\n"
              << "  \"radius [m]\": " << json_number(a) << ",\n"
              << "  \"axis depth [m]\": " << json_number(z0) << ",\n"
              << "  \"cover to diameter C/D\": " << json_number((z0 - a) / (2 * a)) << ",\n"

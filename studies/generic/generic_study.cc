@@ -784,7 +784,7 @@ namespace studies
          << "  \"study\": \"generic\",\n"
          << "  \"dimension\": " << dim << ",\n"
          << "  \"status\": \"" << status << "\",\n"
-         << "  \"stop reason\": " << std::quoted(message) << ",\n"
+         << "  \"stop reason\": " << json_string(message) << ",\n"
          << "  \"particles\": " << sim.particles.size() << ",\n"
          << "  \"clumps\": " << sim.clumps.size() << ",\n"
          << (relaxation_report.empty() ? std::string() : "  \"relaxation\": \"" + relaxation_report + "\",\n")
@@ -810,8 +810,8 @@ namespace studies
     for (std::size_t k = 0; k < stage_results.size(); ++k)
       {
         const auto &r = stage_results[k];
-        json << (k ? ",\n" : "\n") << "    {\"name\": " << std::quoted(r.name)
-             << ", \"end\": " << std::quoted(r.reason) << ", \"steps\": " << r.steps
+        json << (k ? ",\n" : "\n") << "    {\"name\": " << json_string(r.name)
+             << ", \"end\": " << json_string(r.reason) << ", \"steps\": " << r.steps
              << ", \"end time [s]\": " << json_number(r.end_time)
              << ", \"largest servo error at the end\": " << json_number(r.servo_error)
              << ", \"bonds installed\": " << r.bonds_installed

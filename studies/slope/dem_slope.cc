@@ -320,7 +320,7 @@ namespace studies::slope
   }
 
   Heap angle_of_repose(dem::Simulation<2> &sim, const std::uint16_t soil, const std::uint16_t wall,
-                       const HeapSettings &s)
+                       const HeapSettings &s, const std::function<void(const std::string &)> &progress)
   {
     using Segment                  = dem::WallShape<2>::Segment;
     const double         w         = s.column_width;
@@ -335,7 +335,8 @@ namespace studies::slope
     Heap heap;
     heap.n_particles = sim.particles.size();
     heap.mass        = sim.total_mass();
-    heap.steps       = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the heap's column");
+    heap.steps       = settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the heap's column", "", "slope",
+                              progress);
 
     // The gate lifted: at once (lift time 0), or steadily by the column's
     // height over the lift time, then out of the way.
@@ -354,7 +355,7 @@ namespace studies::slope
     gate.shape  = Segment{{w, 2 * top}, {w, 3 * top}};
     gate.centre = dem::Vector<2>(w, 2.5 * top);
     sim.request_rebuild();
-    heap.steps += settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the heap");
+    heap.steps += settle(sim, s.equilibrium_ratio, s.max_settle_steps, "the heap", "", "slope", progress);
     heap.mass_at_rest = sim.total_mass();
 
     // The face: from the highest top to the foot, the tops between 20 % and

@@ -227,7 +227,8 @@ namespace studies::slope
    * face holds fewer than three tops to fit (a wider column).
    */
   Heap angle_of_repose(dem::Simulation<2> &sim, std::uint16_t soil, std::uint16_t wall,
-                       const HeapSettings &settings);
+                       const HeapSettings                             &settings,
+                       const std::function<void(const std::string &)> &progress = {});
 
   /// Settings of a DEM strength reduction.
   struct DemStrengthReductionSettings

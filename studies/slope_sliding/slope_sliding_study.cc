@@ -467,6 +467,8 @@ namespace studies
                   << restarted->resume.frames.back().time << " s (" << restarted->model << ")\n"
                   << std::flush;
       }
+    // What the long settlings report (every 10 s: slope::settle()).
+    auto say = [](const std::string &line) { std::cout << "slope sliding: " << line << std::endl; };
     // The heap test of the same discs, in a model of its own.
     std::optional<slope::Heap> heap;
     if (restarted)
@@ -477,8 +479,8 @@ namespace studies
         heap_sim.materials = materials;
         try
           {
-            heap = slope::angle_of_repose(heap_sim, spec.particle_material, spec.wall_material,
-                                          heap_settings);
+            heap = slope::angle_of_repose(heap_sim, spec.particle_material, spec.wall_material, heap_settings,
+                                          say);
           }
         catch (const dem::DivergenceError &e)
           {
@@ -526,7 +528,8 @@ namespace studies
       {
         try
           {
-            built = slope::build_dem_slope(sim, profile, spec.particle_material, spec.wall_material, build);
+            built = slope::build_dem_slope(sim, profile, spec.particle_material, spec.wall_material, build,
+                                           say);
           }
         catch (const dem::DivergenceError &e)
           {
@@ -900,7 +903,7 @@ namespace studies
       json << "  \"dem over bishop factor of safety\": " << json_number(continuum / bishop->result.factor)
            << ",\n";
     if (!bishop_note.empty())
-      json << "  \"bishop\": " << std::quoted(bishop_note) << ",\n";
+      json << "  \"bishop\": " << json_string(bishop_note) << ",\n";
     json << "  \"restarted from a checkpoint\": " << (restarted ? "true" : "false") << ",\n"
          << "  \"slope\": \"slope.vtu\",\n  \"failure\": \"failure.vtu\",\n  \"history\": \"history.csv\",\n"
          << "  \"wall clock [s]\": " << json_number(seconds_since(start)) << "\n}\n";

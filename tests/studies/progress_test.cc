@@ -190,5 +190,6 @@ TEST(Progress, TheProgressFileOfADivergedRunSaysSo)
   EXPECT_EQ(code, 2);
   const std::string progress = study_test::read(dir / "out/progress.json");
   EXPECT_TRUE(has(progress, "\"status\": \"diverged\"")) << progress;
-  EXPECT_TRUE(has(progress, "\"message\": \"exit code 2\"")) << progress;
+  EXPECT_TRUE(has(progress, "left the domain")) << progress; // the summary's diagnostic
+  EXPECT_TRUE(has(progress, "(exit code 2)\"")) << progress;
 }
