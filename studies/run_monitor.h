@@ -84,14 +84,12 @@ namespace studies
         share = std::max(share, static_cast<double>(steps) / limits_.max_steps);
       if (limits_.target_ratio > 0)
         share = std::max(share, ratio_.share(ratio, limits_.target_ratio));
-      const std::string done = stage_clock_.text(share);
-      char              line[256];
+      const std::string done = stage_clock_.report(
+          {stage.empty() ? "run" : stage, share, -1, steps, time, ratio, rate});
+      char line[256];
       std::snprintf(line, sizeof line, "step %zu | t = %.4e s | %.3g steps/s | unbalanced ratio %.3e", steps,
                     time, rate, ratio);
       out << (stage.empty() ? "" : stage + " | ") << line << (done.empty() ? "" : " | " + done) << std::endl;
-      report_progress({stage.empty() ? "run" : stage, share < 0 ? -1 : stage_clock_.shown(share),
-                       share < 0 ? -1 : stage_clock_.seconds_left(stage_clock_.shown(share)), steps, time,
-                       ratio, rate});
     }
 
   private:

@@ -230,7 +230,7 @@ namespace studies
         {
           const int code = run_study(loaded, out);
           if (!out.empty())
-            add_peak_memory(out, started - std::chrono::seconds(1), base);
+            add_peak_memory(out, started - std::chrono::seconds(1), base); // (file times are coarse)
           finish_progress_file(code == 0   ? "completed"
                                : code == 2 ? "diverged"
                                            : "failed",

@@ -3,7 +3,6 @@
 #include <omp.h>
 
 #include <chrono>
-#include <memory>
 #include <optional>
 
 namespace dem
@@ -75,27 +74,16 @@ namespace dem
       static ProcessChoice c;
       return c;
     }
-    void end_choice(ProcessChoice &c)
-    {
-      if (c.chooser)
-        omp_set_num_threads(c.max_threads);
-      c.chooser.reset();
-    }
   } // namespace
 
   void choose_threads_by_measuring(const bool on, const ThreadChooser::Settings settings)
   {
     ProcessChoice &c = process_choice();
-    end_choice(c);
+    if (c.chooser)
+      omp_set_num_threads(c.max_threads);
+    c.chooser.reset();
     c.on       = on;
     c.settings = settings;
-  }
-
-  void fix_threads()
-  {
-    ProcessChoice &c = process_choice();
-    end_choice(c);
-    c.on = false;
   }
 
   ThreadChooser *thread_chooser()

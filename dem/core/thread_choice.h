@@ -68,12 +68,10 @@ namespace dem
    * is given: OMP_NUM_THREADS, a deck's 'threads', omp_set_num_threads) until
    * choose_threads_by_measuring() turns it on, as the executable does where
    * the user fixed no thread count. Simulation::step() asks it before each
-   * step and sets OpenMP's thread count to its answer.
+   * step and sets OpenMP's thread count to its answer. Turned off, OpenMP
+   * gets back the threads it had when the choice began.
    */
   void choose_threads_by_measuring(bool on, ThreadChooser::Settings settings = {});
-
-  /// Keep the thread count OpenMP has now (a deck's 'threads' entry).
-  void fix_threads();
 
   /// The process's chooser, null while off; before each step (Simulation::step()).
   ThreadChooser *thread_chooser();

@@ -95,7 +95,7 @@ namespace studies
     deck.leave();
     if (threads > 0)
       {
-        dem::fix_threads();
+        dem::choose_threads_by_measuring(false); // the deck's count stands
         omp_set_num_threads(static_cast<int>(threads));
       }
   }

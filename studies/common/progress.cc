@@ -90,13 +90,24 @@ namespace studies
     return line;
   }
 
+  std::string StageClock::report(ProgressReport r)
+  {
+    const std::string line = text(r.share);
+    if (r.share >= 0)
+      {
+        r.share = shown_;
+        r.left  = seconds_left(shown_);
+      }
+    report_progress(r);
+    return line;
+  }
+
   namespace
   {
     struct ProgressFile
     {
       std::string                           path, study;
-      std::chrono::steady_clock::time_point opened, last;
-      bool                                  written = false;
+      std::chrono::steady_clock::time_point opened, last; // (last: the epoch until the first report)
       ProgressReport                        report;
     };
     ProgressFile &the_progress_file()
@@ -132,7 +143,6 @@ namespace studies
       try
         {
           dem::io::write_file_atomically(f.path, json.str());
-          f.written = true;
         }
       catch (const std::exception &)
         {
@@ -168,7 +178,7 @@ namespace studies
       return;
     f.report       = report;
     const auto now = std::chrono::steady_clock::now();
-    if (f.written && std::chrono::duration<double>(now - f.last).count() < 1)
+    if (std::chrono::duration<double>(now - f.last).count() < 1)
       return;
     f.last = now;
     write(f, "running", "");

@@ -27,6 +27,18 @@ namespace studies
     double first_ = 0;
   };
 
+  /// What the progress file says of the run now.
+  struct ProgressReport
+  {
+    std::string stage;      ///< what it does
+    double      share = -1; ///< of the stage's end condition; < 0: unknown
+    double      left  = -1; ///< [s] to the stage's end; < 0: unknown
+    std::size_t step  = 0;
+    double      time  = std::numeric_limits<double>::quiet_NaN(); ///< [s] simulated
+    double      ratio = std::numeric_limits<double>::quiet_NaN(); ///< mean unbalanced-force ratio
+    double      rate  = std::numeric_limits<double>::quiet_NaN(); ///< steps per second
+  };
+
   /**
    * The time left to a stage from the share of its end condition done: the
    * rate at which the share grew since the stage started, with the share it
@@ -51,6 +63,10 @@ namespace studies
     /// "42.0 % | 00:01:10 left", or "" with no share.
     std::string text(double share);
 
+    /// Report `r` to the progress file (report_progress()) with the share
+    /// shown for its share done and the time left; the text() of its share.
+    std::string report(ProgressReport r);
+
   private:
     using clock = std::chrono::steady_clock;
     clock::time_point start_;
@@ -65,18 +81,6 @@ namespace studies
   /// True in a serial run and in the first process (rank 0) of a parallel one:
   /// the process that writes the run's files.
   bool first_process();
-
-  /// What the progress file says of the run now.
-  struct ProgressReport
-  {
-    std::string stage;      ///< what it does
-    double      share = -1; ///< of the stage's end condition; < 0: unknown
-    double      left  = -1; ///< [s] to the stage's end; < 0: unknown
-    std::size_t step  = 0;
-    double      time  = std::numeric_limits<double>::quiet_NaN(); ///< [s] simulated
-    double      ratio = std::numeric_limits<double>::quiet_NaN(); ///< mean unbalanced-force ratio
-    double      rate  = std::numeric_limits<double>::quiet_NaN(); ///< steps per second
-  };
 
   /**
    * The progress file of the run in this process: `file` (the output

@@ -11,7 +11,6 @@
 #include <functional>
 #include <iostream>
 #include <limits>
-#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -68,25 +67,16 @@ namespace studies
   {
     if (!(interval > 0))
       return {};
-    struct State
-    {
-      Convergence                           overlap;
-      StageClock                            clock;
-      std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
-    };
-    auto state = std::make_shared<State>();
-    return [=](const std::size_t steps, const double ratio) {
+    return [=, overlap = Convergence(), clock = StageClock(),
+            last = std::chrono::steady_clock::now()](const std::size_t steps, const double ratio) mutable {
       const auto now = std::chrono::steady_clock::now();
-      if (std::chrono::duration<double>(now - state->last).count() < interval)
+      if (std::chrono::duration<double>(now - last).count() < interval)
         return;
-      state->last        = now;
-      const double share = std::max(state->overlap.share(ratio, tolerance),
-                                    static_cast<double>(steps) / max_steps);
+      last               = now;
+      const double share = std::max(overlap.share(ratio, tolerance), static_cast<double>(steps) / max_steps);
       std::cout << what << ": relaxing overlaps, step " << steps << " of at most " << max_steps
                 << ", largest overlap " << ratio << " of a radius (to " << tolerance << ") | "
-                << state->clock.text(share) << std::endl;
-      report_progress({what + ": relaxing overlaps", state->clock.shown(share),
-                       state->clock.seconds_left(state->clock.shown(share)), steps});
+                << clock.report({what + ": relaxing overlaps", share, -1, steps}) << std::endl;
     };
   }
 

@@ -99,10 +99,9 @@ namespace studies::coupled
       const auto progress = [&](const double t) {
         if (far_field::root())
           std::cout << "coupled column: " << what << ", t = " << t << " of " << s.duration << " s ("
-                    << far_field::seconds_since(start) << " s | " << clock.text(t / s.duration) << ")\n"
+                    << far_field::seconds_since(start) << " s | "
+                    << clock.report({"coupled column: " + what, t / s.duration, -1, 0, t}) << ")\n"
                     << std::flush;
-        report_progress({"coupled column: " + what, clock.shown(t / s.duration),
-                         clock.seconds_left(clock.shown(t / s.duration)), 0, t});
       };
       Pair p;
       p.coupled   = run_column(s, MPI_COMM_WORLD, progress);

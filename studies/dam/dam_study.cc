@@ -710,23 +710,22 @@ namespace studies
         return restarted->done[phase];
       const bool resumed = restarted && phase == restarted->done.size();
       sim.restore_checkpoint(resumed ? out + "/" + restarted->model : built_model);
-      // The time left from the share of the shaking this run did (a resumed
-      // one starts part done: its clock starts at its first report).
+      // The time left from the share of the shaking this run did: the clock
+      // starts at the first report (a resumed shaking starts part done).
       std::optional<StageClock> clock;
       auto                      progress = [&](const double t, const double T, const double) {
         const double share = std::clamp(t / T, 0.0, 1.0);
         if (!clock)
-          clock.emplace(resumed ? share : 0.0);
-        char line[200];
-        std::snprintf(line, sizeof line, "dam: %s | t = %.2f of %.2f s | %s", label.c_str(), t, T,
-                                           clock->text(share).c_str());
+          clock.emplace(share);
         static auto last = std::chrono::steady_clock::now();
         if (seconds_since(last) >= 10)
           {
             last = std::chrono::steady_clock::now();
-            std::cout << line << std::endl;
-            report_progress({"dam: " + label, clock->shown(share), clock->seconds_left(clock->shown(share)),
-                             sim.n_steps(), sim.time(), sim.unbalanced_ratio()});
+            std::cout << "dam: " << label << " | t = " << std::fixed << std::setprecision(2) << t << " of "
+                      << T << " s | " << std::defaultfloat << std::setprecision(6)
+                      << clock->report(
+                                                  {"dam: " + label, share, -1, sim.n_steps(), sim.time(), sim.unbalanced_ratio()})
+                      << std::endl;
           }
       };
       auto r = shake(sim, section, motion, shaking, progress, checkpoint, every_checkpoint,

@@ -126,11 +126,10 @@ namespace studies::dam
                     std::ostringstream m;
                     m << name << ": compacting, step " << steps << ", plate stress "
                       << servo.measured_stress() << " Pa, unbalanced ratio " << sim.unbalanced_ratio()
-                      << " | " << clock.text(share);
+                      << " | "
+                      << clock.report({name + ": compacting", share, -1, sim.n_steps(), sim.time(),
+                                       sim.unbalanced_ratio()});
                     progress(m.str());
-                    report_progress({name + ": compacting", clock.shown(share),
-                                     clock.seconds_left(clock.shown(share)), sim.n_steps(), sim.time(),
-                                     sim.unbalanced_ratio()});
                   }
                 if (steps >= s.max_settle_steps)
                   {

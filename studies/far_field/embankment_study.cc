@@ -238,10 +238,8 @@ namespace studies::far_field
           {
             last_report = seconds_since(start);
             std::cout << "embankment: t = " << t << " of " << duration << " s (" << last_report << " s | "
-                      << clock.text(t / duration) << ")\n"
+                      << clock.report({"shaking", t / duration, -1, 0, t}) << ")\n"
                       << std::flush;
-            report_progress(
-                {"shaking", clock.shown(t / duration), clock.seconds_left(clock.shown(t / duration)), 0, t});
           }
       }
 

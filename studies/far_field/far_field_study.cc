@@ -442,10 +442,8 @@ namespace studies
             {
               last_report = seconds_since(start);
               std::cout << "site response: t = " << t << " of " << duration << " s (" << last_report
-                        << " s | " << clock.text(t / duration) << ")\n"
+                        << " s | " << clock.report({"shaking", t / duration, -1, 0, t}) << ")\n"
                         << std::flush;
-              report_progress({"shaking", clock.shown(t / duration),
-                               clock.seconds_left(clock.shown(t / duration)), 0, t});
             }
         }
       // Amplification: surface over incident velocity, by direct Fourier sums.

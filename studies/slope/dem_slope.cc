@@ -49,10 +49,9 @@ namespace studies::slope
           const double share = std::max(convergence.share(r, ratio), static_cast<double>(n) / max_steps);
           std::ostringstream m;
           m << what << ": settling, step " << n << " of at most " << max_steps << ", unbalanced ratio " << r
-            << " (to " << ratio << ") | " << clock.text(share);
+            << " (to " << ratio << ") | "
+            << clock.report({what + ": settling", share, -1, sim.n_steps(), sim.time(), r});
           progress(m.str());
-          report_progress({what + ": settling", clock.shown(share), clock.seconds_left(clock.shown(share)),
-                           sim.n_steps(), sim.time(), r});
         });
     if (sim.unbalanced_ratio() <= ratio)
       return steps;

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 namespace studies
@@ -176,16 +177,18 @@ namespace studies
             l.built = slope::build_dem_slope(sim, profile, spec.particle_material, spec.wall_material, build,
                                              say);
             l.unit_weight = l.built.mass * g / profile.area();
-            StageClock clock;
+            // The clock starts at the first report: lower_trapdoor() settles the layer first.
+            std::optional<StageClock> clock;
             l.r = lower_trapdoor(sim, l.height, door, [&](const double travel) {
               const double share = travel / door.displacement;
-              char         line[200];
+              if (!clock)
+                clock.emplace(share);
+              const std::string done = clock->report({layer_name(ratio) + ": lowering the trapdoor", share,
+                                                      -1, sim.n_steps(), sim.time(), sim.unbalanced_ratio()});
+              char              line[200];
               std::snprintf(line, sizeof line, "H / B = %.1f: travel %.4f of %.4f m | %s", ratio, travel,
-                            door.displacement, clock.text(share).c_str());
+                            door.displacement, done.c_str());
               say(line);
-              report_progress({layer_name(ratio) + ": lowering the trapdoor", clock.shown(share),
-                               clock.seconds_left(clock.shown(share)), sim.n_steps(), sim.time(),
-                               sim.unbalanced_ratio()});
             });
           }
         catch (const dem::DivergenceError &e)

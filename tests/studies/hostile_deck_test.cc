@@ -39,7 +39,7 @@ namespace
     return "";
   }
 
-  bool has(const std::string &what, const std::string &part) { return what.find(part) != std::string::npos; }
+  using study_test::has;
 
   /// A generic 2D deck reading its particles from `csv`, the file's text.
   std::string deck_reading(const std::string &name, const std::string &csv, const std::string &extra = "")

@@ -16,21 +16,7 @@ namespace
 {
   namespace fs = std::filesystem;
 
-  bool has(const std::string &text, const std::string &part) { return text.find(part) != std::string::npos; }
-
-  /// What `demfem ARGS` prints on its standard output, and its exit code.
-  std::pair<std::string, int> run_executable(const std::string &args)
-  {
-    std::string text;
-    FILE       *pipe = ::popen((std::string(DEMFEM_EXECUTABLE) + " " + args + " 2>/dev/null").c_str(), "r");
-    if (!pipe)
-      return {text, -1};
-    char buffer[4096];
-    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;)
-      text.append(buffer, n);
-    const int status = ::pclose(pipe);
-    return {text, WIFEXITED(status) ? WEXITSTATUS(status) : -1};
-  }
+  using study_test::has;
 
   /// The ten-disc generic deck into `dir`, a progress line every 64 steps,
   /// with `run` in its run section; without gravity unless `falling`.
@@ -120,7 +106,7 @@ TEST(Progress, TheRunPrintsItsShareAndTimeLeftAndTheProgressFileSaysHowItEnded)
 {
   const fs::path dir         = study_test::fresh_dir("progress_run");
   const fs::path deck        = progress_deck(dir, "  set end time = 0\n  set maximum steps = 6400\n");
-  const auto [printed, code] = run_executable("run " + deck.string());
+  const auto [printed, code] = study_test::run_demfem("run " + deck.string());
   ASSERT_EQ(code, 0) << printed;
   const auto shares = shares_printed(printed, "step ");
   ASSERT_GE(shares.size(), 50u) << printed;
@@ -149,11 +135,11 @@ TEST(Progress, TheRunPrintsItsShareAndTimeLeftAndTheProgressFileSaysHowItEnded)
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 
   fs::remove_all(dir / "out");
-  const auto [quiet, quiet_code] = run_executable("run --quiet " + deck.string());
+  const auto [quiet, quiet_code] = study_test::run_demfem("run --quiet " + deck.string());
   EXPECT_EQ(quiet_code, 0);
   EXPECT_EQ(quiet, "");
   EXPECT_TRUE(has(study_test::read(dir / "out/progress.json"), "\"status\": \"completed\""));
-  EXPECT_EQ(run_executable("run --loud " + deck.string()).second, 1);
+  EXPECT_EQ(study_test::run_demfem("run --loud " + deck.string()).second, 1);
 }
 
 // Stages: each counts its own share from zero, the nearest of its end
@@ -165,7 +151,7 @@ TEST(Progress, EachStageCountsItsOwnShare)
   std::ofstream(deck, std::ios::app) << "subsection stage first\n  set maximum steps = 3200\nend\n"
                                      << "subsection stage second\n  set maximum steps = 100000\n"
                                      << "  set duration = 0.3\nend\n";
-  const auto [printed, code] = run_executable("run " + deck.string());
+  const auto [printed, code] = study_test::run_demfem("run " + deck.string());
   ASSERT_EQ(code, 0) << printed;
   for (const std::string stage : {"first", "second"})
     {
@@ -186,7 +172,7 @@ TEST(Progress, TheProgressFileOfADivergedRunSaysSo)
 {
   const fs::path dir  = study_test::fresh_dir("progress_diverged");
   const fs::path deck = progress_deck(dir, "  set maximum steps = 64000\n", "", true); // out of the domain
-  const auto [printed, code] = run_executable("run --quiet " + deck.string());
+  const auto [printed, code] = study_test::run_demfem("run --quiet " + deck.string());
   EXPECT_EQ(code, 2);
   const std::string progress = study_test::read(dir / "out/progress.json");
   EXPECT_TRUE(has(progress, "\"status\": \"diverged\"")) << progress;

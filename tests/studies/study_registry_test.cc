@@ -14,18 +14,7 @@
 namespace
 {
   /// What `demfem ARGS` prints on its standard output.
-  std::string output_of(const std::string &args)
-  {
-    std::string text;
-    FILE       *pipe = ::popen((std::string(DEMFEM_EXECUTABLE) + " " + args + " 2>/dev/null").c_str(), "r");
-    if (!pipe)
-      return text;
-    char buffer[4096];
-    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;)
-      text.append(buffer, n);
-    ::pclose(pipe);
-    return text;
-  }
+  std::string output_of(const std::string &args) { return study_test::run_demfem(args).first; }
 
   /// A deck choosing `study` in `dim` dimensions, with one material and
   /// every other entry at its default.

@@ -16,6 +16,7 @@
 extern char **environ;
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -24,6 +25,7 @@ extern char **environ;
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace study_test
@@ -314,7 +316,28 @@ end
       }
   }
 
+  /// Whether `text` holds `part`.
+  inline bool has(const std::string &text, const std::string &part)
+  {
+    return text.find(part) != std::string::npos;
+  }
+
 #ifdef DEMFEM_EXECUTABLE
+  /// What `demfem ARGS` prints on its standard output (its stderr dropped),
+  /// and its exit code (-1 where it did not exit).
+  inline std::pair<std::string, int> run_demfem(const std::string &args)
+  {
+    std::string text;
+    FILE       *pipe = ::popen((std::string(DEMFEM_EXECUTABLE) + " " + args + " 2>/dev/null").c_str(), "r");
+    if (!pipe)
+      return {text, -1};
+    char buffer[4096];
+    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;)
+      text.append(buffer, n);
+    const int status = ::pclose(pipe);
+    return {text, WIFEXITED(status) ? WEXITSTATUS(status) : -1};
+  }
+
   /// Run `deck` with `entries` and a checkpoint every `interval`, in a
   /// process of its own killed as soon as the first checkpoint is written, in
   /// the fresh directory `name`, which is returned; `entries` then name it and
