@@ -11,6 +11,9 @@ pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
 add_library(demfem_hdf5 INTERFACE)
 target_link_libraries(demfem_hdf5 INTERFACE PkgConfig::HDF5 MPI::MPI_C)
 
+# The calibration's derivative-free search (docs/adr/0011-nlopt.md).
+find_package(NLopt 2.7 REQUIRED)
+
 find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} /usr/share/cmake/deal.II)
 
 if(DEMFEM_BUILD_TESTS)

@@ -17,6 +17,7 @@ packages=(
   libeigen3-dev
   libhdf5-openmpi-dev     # the HDF5 flavour deal.II is built with
   libgtest-dev
+  libnlopt-dev            # the calibration's search (docs/adr/0011-nlopt.md)
   openmpi-bin             # mpiexec for the far field's two-rank test (label mpi)
   python3-matplotlib      # the figures of the studies (docs/adr/0004)
   clang-format            # the style check of the tree (test 'format')

@@ -1,12 +1,14 @@
 // demfem: one executable for every study.
 #include <dem/core/thread_choice.h>
 #include <dem/simulation.h>
+#include <studies/calibration/calibration.h>
 #include <studies/common/progress.h>
 #include <studies/deck/deck.h>
 #include <studies/study_runner.h>
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <mpi.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -27,6 +29,11 @@ Usage:
                                run the study described by a deck; --quiet:
                                print warnings and errors only (the output
                                directory's progress.json tells how far it is)
+  demfem calibrate [--quiet] DECK.prm
+                               find the micro-parameters that give the lab
+                               results of a calibration deck (docs/calibration.md);
+                               under mpiexec each rank runs its share of the
+                               lab-test runs
   demfem list-studies          the studies a deck can choose ('set study = ...'),
                                with their dimensions
   demfem print-parameters [--study NAME] [--dim 2|3] [--format reference|prm]
@@ -121,6 +128,54 @@ particles.xdmf with particles_*.h5 for ParaView).
 
 namespace
 {
+  /// The arguments of `demfem run|calibrate [--quiet] DECK`: the deck, and
+  /// quiet mode set; false (after a message) where they are not that.
+  bool deck_and_quiet(int argc, char **argv, std::string &deck)
+  {
+    bool quiet = false;
+    for (int a = 2; a < argc; ++a)
+      if (!std::strcmp(argv[a], "--quiet") || !std::strcmp(argv[a], "-q"))
+        quiet = true;
+      else if (deck.empty() && argv[a][0] != '-')
+        deck = argv[a];
+      else
+        {
+          std::cerr << "demfem " << argv[1] << ": unexpected '" << argv[a]
+                    << "' (expected one deck file and optionally --quiet)\n"
+                    << usage();
+          return false;
+        }
+    if (deck.empty())
+      {
+        std::cerr << "demfem " << argv[1] << ": expected one deck file\n" << usage();
+        return false;
+      }
+    studies::set_quiet(quiet);
+    return true;
+  }
+
+  /// `demfem calibrate [--quiet] DECK`: 0 every target met, 4 the best
+  /// compromise, 1 a bad deck. Started by mpiexec, the ranks share the runs.
+  int calibrate(int argc, char **argv)
+  {
+    std::string deck;
+    if (!deck_and_quiet(argc, argv, deck))
+      return 1;
+    const bool under_mpiexec = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE");
+    if (under_mpiexec)
+      MPI_Init(&argc, &argv);
+    struct Finalise
+    {
+      bool on;
+      ~Finalise()
+      {
+        if (on)
+          MPI_Finalize();
+      }
+    } finalise{under_mpiexec};
+    return studies::calibration::run_calibration(deck, "/proc/self/exe");
+  }
+
   /// OpenMP threads that spin long at a barrier collapse when another job
   /// shares the cores (libgomp's default: 0.55 against 9 million
   /// particle-steps/s on two cores, bench/README.md); a short spin keeps the
@@ -150,29 +205,14 @@ int main(int argc, char **argv)
       if (command == "run")
         {
           std::string deck;
-          bool        quiet = false;
-          for (int a = 2; a < argc; ++a)
-            if (!std::strcmp(argv[a], "--quiet") || !std::strcmp(argv[a], "-q"))
-              quiet = true;
-            else if (deck.empty() && argv[a][0] != '-')
-              deck = argv[a];
-            else
-              {
-                std::cerr << "demfem run: unexpected '" << argv[a] << "' (expected one deck file and "
-                          << "optionally --quiet)\n"
-                          << usage();
-                return 1;
-              }
-          if (deck.empty())
-            {
-              std::cerr << "demfem run: expected one deck file\n" << usage();
-              return 1;
-            }
-          studies::set_quiet(quiet);
+          if (!deck_and_quiet(argc, argv, deck))
+            return 1;
           // As many threads as pay, unless the user said how many.
           dem::choose_threads_by_measuring(std::getenv("OMP_NUM_THREADS") == nullptr);
           return studies::run_deck(deck);
         }
+      if (command == "calibrate")
+        return calibrate(argc, argv);
       if (command == "print-parameters")
         return print_parameters(argc, argv);
       if (command == "list-studies")

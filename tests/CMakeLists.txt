@@ -70,6 +70,13 @@ if(fem_mpi_sources)
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
 endif()
 
+# The calibration as one MPI job of two ranks against one process (label mpi).
+add_test(NAME calibration_two_ranks
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/studies/calibration_two_ranks.sh $<TARGET_FILE:demfem> ${MPIEXEC_EXECUTABLE}
+          ${CMAKE_CURRENT_SOURCE_DIR}/studies/decks/calibration)
+set_tests_properties(calibration_two_ranks PROPERTIES LABELS mpi TIMEOUT 600
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+
 # The tree is formatted with .clang-format (scripts/format.sh applies it).
 find_program(DEMFEM_CLANG_FORMAT NAMES clang-format-14 clang-format)
 if(DEMFEM_CLANG_FORMAT)

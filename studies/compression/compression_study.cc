@@ -54,6 +54,11 @@ namespace studies
                  "Width of the specimen between the side walls (x).");
     if (dim == 2)
       {
+        deck.declare("packing", "random", Selection("random|hexagonal"), "",
+                     "random: PFC's ball distribute at the porosity, relaxed; hexagonal: a regular "
+                     "packing of discs of the maximum radius in rows along x, touching (no "
+                     "rearrangement: a response that is a smooth function of the micro-parameters, "
+                     "for calibration tests and closed forms).");
         deck.declare("confinement", "walls", Selection("walls|membrane"), "",
                      "walls: rigid side walls under servo control; membrane: after consolidation "
                      "(between walls) the side walls give way to two chains of bonded discs loaded "
@@ -149,6 +154,23 @@ namespace studies
 
   namespace
   {
+    /// A hexagonal packing of touching discs of radius r in [0, size]: rows
+    /// along x, each row R/2 off the one below, as many rows and discs per
+    /// row as fit (2D; 3D gives none).
+    template <int dim>
+    std::vector<dem::PlacedParticle<dim>> hexagonal_packing(const double r, const dem::Vector<dim> &size)
+    {
+      std::vector<dem::PlacedParticle<dim>> placed;
+      if constexpr (dim == 2)
+        {
+          const double rise = std::sqrt(3.0) * r;
+          for (std::size_t row = 0; r + row * rise + r <= size[1]; ++row)
+            for (double x = row % 2 ? 2 * r : r; x + r <= size[0]; x += 2 * r)
+              placed.push_back({dem::Vector<dim>(x, r + row * rise), r});
+        }
+      return placed;
+    }
+
     /**
      * The walls around the specimen. A box: 2 dim walls, walls[2 a] below and
      * walls[2 a + 1] above the specimen along axis a; the last axis is the
@@ -544,6 +566,7 @@ namespace studies
     const bool b_control = intermediate == "b value", plane_strain = intermediate == "plane strain";
     if constexpr (dim == 3)
       size[1] = cylinder ? size[0] : deck.get_double("specimen depth");
+    const bool            hexagonal    = dim == 2 && deck.get("packing") == "hexagonal";
     const auto            distribution = read_distribution_entries(deck);
     const double          porosity     = distribution.porosity;
     const SpecimenEntries specimen     = read_specimen_entries(deck, table);
@@ -639,6 +662,8 @@ namespace studies
               porosity, radii, lo, hi, seed, distribution.overlap_limit,
               [&box](const dem::Vector<dim> &x, const double r) { return box.inside(x, r); },
               0.25 * dem::pi * size[0] * size[0] * size[axial]);
+        else if (!resumed && hexagonal)
+          placed = hexagonal_packing<dim>(radii.maximum, hi);
         else if (!resumed)
           placed = dem::distribute_with_overlap<dim>(porosity, radii, lo, hi, seed,
                                                      distribution.overlap_limit);

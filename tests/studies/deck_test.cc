@@ -1,5 +1,6 @@
 // Decks: every deck in studies/ reads, and bad decks fail with file, section,
 // key and what was expected.
+#include <studies/calibration/calibration.h>
 #include <studies/generic/generic_study.h>
 #include <studies/study_runner.h>
 #include <tests/studies/study_test_helpers.h>
@@ -27,17 +28,27 @@ namespace
   std::string error_of(const std::string &file) { return study_test::deck_load_error(file); }
 } // namespace
 
+// Every deck of studies/ reads: a study deck as a study, a calibration deck
+// as a calibration (the sections a calibration wrote, calibrated*.prm, are
+// parts to include, tested in calibration_test.cc).
 TEST(Deck, EveryStudyDeckReads)
 {
-  std::size_t n = 0;
+  std::size_t n = 0, calibrations = 0;
   for (const auto &entry : fs::recursive_directory_iterator(DEMFEM_SOURCE_DIR "/studies"))
-    if (entry.path().extension() == ".prm")
+    if (entry.path().extension() == ".prm" && entry.path().filename().string().rfind("calibrated", 0) != 0)
       {
         SCOPED_TRACE(entry.path().string());
-        EXPECT_NO_THROW(studies::load_deck(entry.path().string()));
+        if (study_test::read(entry.path()).find("\nsubsection calibration\n") != std::string::npos)
+          {
+            EXPECT_NO_THROW(studies::calibration::read_settings(entry.path().string()));
+            ++calibrations;
+          }
+        else
+          EXPECT_NO_THROW(studies::load_deck(entry.path().string()));
         ++n;
       }
   EXPECT_GE(n, 1u);
+  EXPECT_GE(calibrations, 2u);
 }
 
 TEST(Deck, OutOfRangeValueNamesFileSectionAndKey)
