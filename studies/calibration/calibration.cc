@@ -311,8 +311,8 @@ namespace studies::calibration
   }
 
   std::vector<double> model_point(const std::vector<std::vector<double>> &u,
-                                  const std::vector<std::vector<double>> &y, const std::vector<Target> &targets,
-                                  const std::vector<double> &anchor)
+                                  const std::vector<std::vector<double>> &y,
+                                  const std::vector<Target> &targets, const std::vector<double> &anchor)
   {
     const std::size_t                dim = anchor.size();
     std::vector<std::vector<double>> M(dim, std::vector<double>(dim, 0.0));
@@ -338,7 +338,8 @@ namespace studies::calibration
           continue;
         any                = true;
         const double goal  = log ? std::log(std::abs(targets[t].value)) : targets[t].value;
-        const double width = log ? std::log1p(band(targets[t]) / std::abs(targets[t].value)) : band(targets[t]);
+        const double width = log ? std::log1p(band(targets[t]) / std::abs(targets[t].value))
+                                 : band(targets[t]);
         const double w     = targets[t].weight / (width * width);
         for (std::size_t i = 0; i < dim; ++i)
           {
@@ -383,9 +384,11 @@ namespace studies::calibration
         d += a[k] * b[k];
       return d;
     };
-    auto off = [&](const std::size_t i) { return std::abs(best[i].mean - targets[i].value) / band(targets[i]); };
+    auto off = [&](const std::size_t i) {
+      return std::abs(best[i].mean - targets[i].value) / band(targets[i]);
+    };
     std::vector<std::pair<std::size_t, std::size_t>> pairs;
-    auto add = [&](const std::size_t i, const std::size_t j) {
+    auto                                             add = [&](const std::size_t i, const std::size_t j) {
       if (std::find(pairs.begin(), pairs.end(), std::make_pair(j, i)) == pairs.end())
         pairs.push_back({i, j});
     };
@@ -527,8 +530,8 @@ namespace studies::calibration
           t.seed_entry = t.out_section + "/seed";
         const auto [sections, key] = entry_path(t.seed_entry);
         if (key.empty() || !loaded.back().deck->declares(sections, key))
-          deck.fail("seed entry", "'section/key' of an entry of " + t.deck + " (the " + loaded.back().setup.study +
-                                      " study)");
+          deck.fail("seed entry", "'section/key' of an entry of " + t.deck + " (the " +
+                                      loaded.back().setup.study + " study)");
         s.tests.push_back(t);
         deck.leave();
       }
@@ -666,7 +669,7 @@ namespace studies::calibration
     std::string sections_text(const std::vector<std::pair<std::string, std::string>> &entries)
     {
       std::map<std::vector<std::string>, std::vector<std::pair<std::string, std::string>>> by_section;
-      std::vector<std::vector<std::string>>                                               order;
+      std::vector<std::vector<std::string>>                                                order;
       for (const auto &[entry, value] : entries)
         {
           const auto [sections, key] = entry_path(entry);
@@ -696,16 +699,16 @@ namespace studies::calibration
     struct Run
     {
       std::size_t   point = 0, test = 0;
-      std::uint64_t seed  = 0;
+      std::uint64_t seed = 0;
       fs::path      deck, out;
-      int           code  = -1; ///< the exit code; -1: not run
+      int           code = -1; ///< the exit code; -1: not run
     };
 
     class Calibration
     {
     public:
       Calibration(const Settings &s, std::string executable)
-        : s_(s), executable_(std::move(executable)), started_(std::chrono::steady_clock::now())
+          : s_(s), executable_(std::move(executable)), started_(std::chrono::steady_clock::now())
       {
         for (const auto &test : s_.tests)
           {
@@ -746,17 +749,17 @@ namespace studies::calibration
 
       static double objective(unsigned n, const double *u, double *grad, void *self);
 
-      const Settings                        &s_;
-      std::string                            executable_;
-      std::vector<Point>                     points_;
-      std::map<std::vector<double>, size_t>  known_;
-      std::size_t                            runs_ = 0, runs_new_ = 0;
-      std::chrono::steady_clock::time_point  started_;
-      double                                 run_seconds_ = 0;
-      bool                                   stop_met_ = false, stop_budget_ = false;
-      std::vector<std::vector<double>>       sensitivity_;
-      std::size_t                            design_points_ = 0;
-      nlopt_opt                              opt_ = nullptr;
+      const Settings                       &s_;
+      std::string                           executable_;
+      std::vector<Point>                    points_;
+      std::map<std::vector<double>, size_t> known_;
+      std::size_t                           runs_ = 0, runs_new_ = 0;
+      std::chrono::steady_clock::time_point started_;
+      double                                run_seconds_ = 0;
+      bool                                  stop_met_ = false, stop_budget_ = false;
+      std::vector<std::vector<double>>      sensitivity_;
+      std::size_t                           design_points_ = 0;
+      nlopt_opt                             opt_           = nullptr;
       /// applies_[test][parameter][entry]: the test's deck declares the entry.
       std::vector<std::vector<std::vector<bool>>> applies_;
     };
@@ -771,8 +774,9 @@ namespace studies::calibration
       entries.push_back({s_.tests[r.test].seed_entry, std::to_string(r.seed)});
       entries.push_back({s_.tests[r.test].out_section + "/output directory", r.out.string()});
       std::ostringstream d;
-      d << "# Point " << r.point + 1 << " of the calibration " << s_.file << ", lab test '" << s_.tests[r.test].name
-        << "', seed " << r.seed << " (written by demfem calibrate; run it again with 'demfem run' on this file).\n"
+      d << "# Point " << r.point + 1 << " of the calibration " << s_.file << ", lab test '"
+        << s_.tests[r.test].name << "', seed " << r.seed
+        << " (written by demfem calibrate; run it again with 'demfem run' on this file).\n"
         << "include " << s_.tests[r.test].deck << "\n"
         << sections_text(entries);
       return d.str();
@@ -780,19 +784,19 @@ namespace studies::calibration
 
     void Calibration::run_all(std::vector<Run> &runs)
     {
-      const Ranks              me      = ranks();
-      const std::size_t        before  = runs_;
-      const std::size_t        threads = std::max<std::size_t>(
+      const Ranks       me      = ranks();
+      const std::size_t before  = runs_;
+      const std::size_t threads = std::max<std::size_t>(
           1, static_cast<std::size_t>(std::max<long>(1, ::sysconf(_SC_NPROCESSORS_ONLN))) / s_.processes);
-      const auto               env     = child_environment(threads);
-      std::vector<char *>      envp;
+      const auto          env = child_environment(threads);
+      std::vector<char *> envp;
       for (const auto &e : env)
         envp.push_back(const_cast<char *>(e.c_str()));
       envp.push_back(nullptr);
-      std::map<pid_t, std::size_t> running;
-      std::size_t                  ended = 0;
+      std::map<pid_t, std::size_t>                       running;
+      std::size_t                                        ended = 0;
       std::vector<std::chrono::steady_clock::time_point> began(runs.size());
-      auto wait_one = [&] {
+      auto                                               wait_one = [&] {
         int         status = 0;
         const pid_t pid    = ::waitpid(-1, &status, 0);
         const auto  it     = running.find(pid);
@@ -801,7 +805,8 @@ namespace studies::calibration
         Run &r = runs[it->second];
         r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 3;
         dem::io::write_file_atomically((r.out / "exit code").string(), std::to_string(r.code) + "\n");
-        run_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - began[it->second]).count();
+        run_seconds_ +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - began[it->second]).count();
         ++runs_new_;
         running.erase(it);
         ++ended;
@@ -814,7 +819,8 @@ namespace studies::calibration
           Run &r = runs[k];
           // Read back a run made before with the same deck.
           const fs::path code_file = r.out / "exit code";
-          if (fs::exists(code_file) && fs::exists(r.deck) && read_text(r.deck) == deck_text(r, points_[r.point].x))
+          if (fs::exists(code_file) && fs::exists(r.deck) &&
+              read_text(r.deck) == deck_text(r, points_[r.point].x))
             {
               r.code = std::stoi(read_text(code_file));
               ++runs_;
@@ -827,10 +833,10 @@ namespace studies::calibration
           fs::remove_all(r.out);
           fs::create_directories(r.out);
           dem::io::write_file_atomically(r.deck.string(), deck_text(r, points_[r.point].x));
-          const std::string log  = (r.out / "log.txt").string();
-          const std::string deck = r.deck.string();
-          char *argv[] = {const_cast<char *>("demfem"), const_cast<char *>("run"),
-                          const_cast<char *>("--quiet"), const_cast<char *>(deck.c_str()), nullptr};
+          const std::string log    = (r.out / "log.txt").string();
+          const std::string deck   = r.deck.string();
+          char             *argv[] = {const_cast<char *>("demfem"), const_cast<char *>("run"),
+                                      const_cast<char *>("--quiet"), const_cast<char *>(deck.c_str()), nullptr};
           std::cout.flush();
           const pid_t parent = ::getpid();
           const pid_t pid    = ::fork();
@@ -864,7 +870,7 @@ namespace studies::calibration
         if (r.code < 0)
           {
             const fs::path code_file = r.out / "exit code";
-            r.code = fs::exists(code_file) ? std::stoi(read_text(code_file)) : 3;
+            r.code                   = fs::exists(code_file) ? std::stoi(read_text(code_file)) : 3;
           }
       runs_ = before + runs.size(); // (with the other ranks' runs)
     }
@@ -873,9 +879,9 @@ namespace studies::calibration
     {
       if (run.code != 0)
         return std::numeric_limits<double>::quiet_NaN();
-      const fs::path    file = run.out / "summary.json";
-      bool              found = false;
-      const double      v    = summary_number(read_text(file), key, found);
+      const fs::path file  = run.out / "summary.json";
+      bool           found = false;
+      const double   v     = summary_number(read_text(file), key, found);
       if (!found)
         throw DeckError(s_.file + ", section 'target " + t.name + "', key '" +
                         (key == t.key ? std::string("key") : std::string("divided by")) +
@@ -911,12 +917,12 @@ namespace studies::calibration
             for (const auto seed : s_.seeds)
               {
                 Run r;
-                r.point = index;
-                r.test  = t;
-                r.seed  = seed;
+                r.point                = index;
+                r.test                 = t;
+                r.seed                 = seed;
                 const std::string base = s_.tests[t].name + "_seed_" + std::to_string(seed);
-                r.deck  = folder / (base + ".prm");
-                r.out   = folder / base;
+                r.deck                 = folder / (base + ".prm");
+                r.out                  = folder / base;
                 runs.push_back(r);
               }
         }
@@ -978,7 +984,8 @@ namespace studies::calibration
     {
       if (ranks().rank != 0 || quiet())
         return;
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
       std::ostringstream line;
       line << "calibration: " << runs_ << " of at most " << s_.budget << " runs";
       if (!points_.empty() && !points_[best()].results.empty())
@@ -987,7 +994,8 @@ namespace studies::calibration
         {
           // Each new run took run_seconds_ / runs_new_ of a process; s_.processes at a time.
           const double per_run = run_seconds_ / runs_new_ / std::max<std::size_t>(1, s_.processes);
-          line << ", at most " << clock_time(per_run * (s_.budget > runs_ ? s_.budget - runs_ : 0)) << " left";
+          line << ", at most " << clock_time(per_run * (s_.budget > runs_ ? s_.budget - runs_ : 0))
+               << " left";
         }
       line << " [" << clock_time(elapsed) << "]: " << what;
       std::cout << line.str() << std::endl;
@@ -995,7 +1003,7 @@ namespace studies::calibration
 
     double Calibration::objective(const unsigned n, const double *u, double *, void *self)
     {
-      auto &c = *static_cast<Calibration *>(self);
+      auto             &c         = *static_cast<Calibration *>(self);
       const std::size_t per_point = c.s_.tests.size() * c.s_.seeds.size();
       if (c.runs_ + per_point > c.s_.budget)
         {
@@ -1004,7 +1012,8 @@ namespace studies::calibration
           return HUGE_VAL;
         }
       const Point &p = c.evaluate({std::vector<double>(u, u + n)}, "search");
-      c.progress("search point " + std::to_string(c.known_.at(p.u) + 1) + ", misfit " + json_number(p.misfit));
+      c.progress("search point " + std::to_string(c.known_.at(p.u) + 1) + ", misfit " +
+                 json_number(p.misfit));
       if (c.all_met(p))
         {
           c.stop_met_ = true; // every target within its tolerance: done
@@ -1015,7 +1024,7 @@ namespace studies::calibration
 
     int Calibration::run()
     {
-      const std::size_t n        = s_.parameters.size();
+      const std::size_t n         = s_.parameters.size();
       const std::size_t per_point = s_.tests.size() * s_.seeds.size();
       fs::create_directories(fs::path(s_.output) / "points");
       if (ranks().rank == 0)
@@ -1086,8 +1095,8 @@ namespace studies::calibration
           for (std::size_t k = 0; k < n; ++k) // the first steps inside the bounds
             step[k] = std::max(0.05, std::min({0.25, u0[k], 1 - u0[k]}));
           nlopt_set_initial_step(opt, step.data());
-          double f = 0;
-          opt_     = opt;
+          double f          = 0;
+          opt_              = opt;
           const auto result = nlopt_optimize(opt, u0.data(), &f);
           if (stop_met_ || all_met(points_[best()]))
             {
@@ -1152,13 +1161,16 @@ namespace studies::calibration
             if (entry.rfind("material ", 0) == 0)
               material_entries.push_back(entries.back());
           }
-      const std::string head = "# The calibrated micro-parameters of " + fs::path(s_.file).filename().string() +
-                               ": point " + std::to_string(b + 1) + ", misfit " + json_number(bp.misfit) +
-                               (all_met(bp) ? ", every target met" : ", the best compromise (not every target met)") +
+      const std::string head = "# The calibrated micro-parameters of " +
+                               fs::path(s_.file).filename().string() + ": point " + std::to_string(b + 1) +
+                               ", misfit " + json_number(bp.misfit) +
+                               (all_met(bp) ? ", every target met"
+                                            : ", the best compromise (not every target met)") +
                                ".\n";
       std::ostringstream prm;
       prm << head
-          << "# Paste these sections into the lab decks (calibrated_TEST.prm: each lab test's own, to 'include' "
+          << "# Paste these sections into the lab decks (calibrated_TEST.prm: each lab test's own, to "
+             "'include' "
              "at the end of its deck).\n"
           << sections_text(entries);
       for (std::size_t t = 0; t < s_.tests.size(); ++t)
@@ -1176,14 +1188,16 @@ namespace studies::calibration
         }
       dem::io::write_file_atomically(
           (out / "calibrated_materials.prm").string(),
-          head + "# Its material sections alone: 'include' this file at the end of a deck with materials of these "
-                 "names\n# (a model deck, the slope's say) to give them the calibrated values.\n" +
+          head +
+              "# Its material sections alone: 'include' this file at the end of a deck with materials of "
+              "these "
+              "names\n# (a model deck, the slope's say) to give them the calibrated values.\n" +
               sections_text(material_entries));
       dem::io::write_file_atomically((out / "calibrated.prm").string(), prm.str());
 
       // summary.json.
-      const auto pairs = status == "running" ? std::vector<std::pair<std::size_t, std::size_t>>()
-                                             : conflicts(sensitivity_, s_.targets, bp.results);
+      const auto         pairs = status == "running" ? std::vector<std::pair<std::size_t, std::size_t>>()
+                                                     : conflicts(sensitivity_, s_.targets, bp.results);
       std::ostringstream message;
       if (!pairs.empty())
         {
@@ -1193,8 +1207,9 @@ namespace studies::calibration
                     << s_.targets[pairs[k].second].name << "' pull against each other";
         }
       else if (status == "best compromise")
-        message << "not every target met within the budget; no two targets pull against each other at the best "
-                   "point";
+        message
+            << "not every target met within the budget; no two targets pull against each other at the best "
+               "point";
       std::ostringstream json;
       json << "{\n  \"study\": \"calibration\",\n  \"deck\": " << json_string(s_.file)
            << ",\n  \"status\": " << json_string(status) << ",\n  \"stop reason\": " << json_string(reason)
@@ -1220,20 +1235,22 @@ namespace studies::calibration
       for (std::size_t k = 0; k < s_.parameters.size(); ++k)
         {
           const auto &p = s_.parameters[k];
-          json << (k ? "," : "") << "\n    {\"name\": " << json_string(p.name) << ", \"lower\": " << json_number(p.lower)
-               << ", \"upper\": " << json_number(p.upper) << ", \"scale\": \"" << (p.log ? "log" : "linear")
-               << "\", \"best\": " << json_number(bp.x[k]) << "}";
+          json << (k ? "," : "") << "\n    {\"name\": " << json_string(p.name)
+               << ", \"lower\": " << json_number(p.lower) << ", \"upper\": " << json_number(p.upper)
+               << ", \"scale\": \"" << (p.log ? "log" : "linear") << "\", \"best\": " << json_number(bp.x[k])
+               << "}";
         }
       json << "\n  ],\n  \"targets\": [";
       for (std::size_t t = 0; t < s_.targets.size(); ++t)
         {
           const auto &tg = s_.targets[t];
           const auto &r  = bp.results[t];
-          json << (t ? "," : "") << "\n    {\"name\": " << json_string(tg.name) << ", \"test\": "
-               << json_string(s_.tests[tg.test].name) << ", \"key\": " << json_string(tg.key);
+          json << (t ? "," : "") << "\n    {\"name\": " << json_string(tg.name)
+               << ", \"test\": " << json_string(s_.tests[tg.test].name)
+               << ", \"key\": " << json_string(tg.key);
           if (!tg.divisor_key.empty())
-            json << ", \"divided by\": " << json_string(tg.divisor_key) << ", \"divided by test\": "
-                 << json_string(s_.tests[tg.divisor_test].name);
+            json << ", \"divided by\": " << json_string(tg.divisor_key)
+                 << ", \"divided by test\": " << json_string(s_.tests[tg.divisor_test].name);
           json << ", \"value\": " << json_number(tg.value) << ", \"tolerance\": " << json_number(tg.tolerance)
                << ", \"absolute tolerance\": " << json_number(tg.absolute)
                << ", \"weight\": " << json_number(tg.weight) << ", \"result\": " << json_number(r.mean)
@@ -1250,7 +1267,8 @@ namespace studies::calibration
            << "\n}\n";
       dem::io::write_file_atomically((out / "summary.json").string(), json.str());
       ProgressReport report;
-      report.stage = "calibration: " + std::to_string(runs_) + " of at most " + std::to_string(s_.budget) + " runs";
+      report.stage = "calibration: " + std::to_string(runs_) + " of at most " + std::to_string(s_.budget) +
+                     " runs";
       report.share = std::min(1.0, static_cast<double>(runs_) / s_.budget);
       report_progress(report);
     }

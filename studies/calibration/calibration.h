@@ -28,7 +28,7 @@ namespace studies::calibration
     std::string              name;    ///< its subsection: `parameter NAME`
     std::vector<std::string> entries; ///< 'section/key' of each lab deck that declares it
     double                   lower = 0, upper = 0;
-    bool                     log   = false; ///< searched on a log scale
+    bool                     log   = false;                                    ///< searched on a log scale
     double                   start = std::numeric_limits<double>::quiet_NaN(); ///< NaN: none given
   };
 
@@ -115,8 +115,8 @@ namespace studies::calibration
    * to the bounds. Empty where no target can be fitted.
    */
   std::vector<double> model_point(const std::vector<std::vector<double>> &u,
-                                  const std::vector<std::vector<double>> &y, const std::vector<Target> &targets,
-                                  const std::vector<double> &anchor);
+                                  const std::vector<std::vector<double>> &y,
+                                  const std::vector<Target> &targets, const std::vector<double> &anchor);
 
   /// Pairs of targets (i, j), i not met, that pull against each other at the
   /// best point, from the sensitivities and the residuals there: j not met

@@ -132,7 +132,7 @@ TEST(Calibration, SensitivitiesAreTheSlopesOfALinearResponse)
       u.push_back({a, b});
       y.push_back({10 * (1 + 0.3 * a - 0.2 * b), -4 * (1 + 0.5 * b)});
     }
-  y[4][0] = std::nan(""); // a failed run is left out
+  y[4][0]      = std::nan(""); // a failed run is left out
   const auto s = cal::sensitivities(u, y, targets);
   EXPECT_NEAR(s[0][0], 3, 1e-9);
   EXPECT_NEAR(s[0][1], -2, 1e-9);
@@ -174,9 +174,9 @@ TEST(Calibration, TargetsThatOneParameterMovesTogetherConflictWhereTheyWantItApa
   // Both grow with the one parameter; the first is below its value, the
   // second above: they pull it apart.
   std::vector<cal::Target> t(2);
-  t[0].value = t[1].value = 1;
+  t[0].value = t[1].value                  = 1;
   const std::vector<std::vector<double>> s = {{1.0}, {1.0}};
-  cal::Result low, high, right;
+  cal::Result                            low, high, right;
   low.mean = 0.8, high.mean = 1.2, right.mean = 1.0;
   EXPECT_EQ(cal::conflicts(s, t, {low, high}), (std::vector<std::pair<std::size_t, std::size_t>>{{0, 1}}));
   EXPECT_TRUE(cal::conflicts(s, t, {low, low}).empty()); // both want it up
@@ -188,25 +188,27 @@ TEST(Calibration, TargetsThatOneParameterMovesTogetherConflictWhereTheyWantItApa
 
 TEST(Calibration, BadDecksNameTheirKey)
 {
-  const std::string bounds =
-      settings_error("calibration_bad_bounds", identify_with("set upper   = 5\n", "set upper   = 0.5\n"));
+  const std::string bounds = settings_error("calibration_bad_bounds",
+                                            identify_with("set upper   = 5\n", "set upper   = 0.5\n"));
   EXPECT_TRUE(has(bounds, "bad.prm")) << bounds;
   EXPECT_TRUE(has(bounds, "parameter ratio")) << bounds;
   EXPECT_TRUE(has(bounds, "key 'upper'")) << bounds;
 
-  const std::string entry = settings_error(
-      "calibration_bad_entry", identify_with("material grain/stiffness ratio", "material grain/stiffness rate"));
+  const std::string entry = settings_error("calibration_bad_entry",
+                                           identify_with("material grain/stiffness ratio",
+                                                         "material grain/stiffness rate"));
   EXPECT_TRUE(has(entry, "key 'entries'")) << entry;
   EXPECT_TRUE(has(entry, "material grain/stiffness rate")) << entry;
 
-  const std::string test = settings_error("calibration_bad_test",
-                                          identify_with("subsection target E50\n", "subsection target E50\n"
-                                                                                   "  set test = triaxial\n"));
+  const std::string test = settings_error("calibration_bad_test", identify_with("subsection target E50\n",
+                                                                                "subsection target E50\n"
+                                                                                "  set test = triaxial\n"));
   EXPECT_TRUE(has(test, "target E50")) << test;
   EXPECT_TRUE(has(test, "key 'test'")) << test;
 
-  const std::string log = settings_error(
-      "calibration_bad_log", identify_with("set lower   = 1\n", "set lower   = 0\n  set scale   = log\n"));
+  const std::string log = settings_error("calibration_bad_log",
+                                         identify_with("set lower   = 1\n",
+                                                       "set lower   = 0\n  set scale   = log\n"));
   EXPECT_TRUE(has(log, "key 'lower'")) << log;
 
   const std::string start = settings_error("calibration_bad_start",
@@ -225,10 +227,9 @@ TEST(Calibration, ATargetKeyNoSummaryHasStopsNamingIt)
   std::ofstream(dir / "bad.prm") << identify_with("mean of the tests: poisson ratio",
                                                   "mean of the tests: poisson's ratio");
   // Its message on the standard error, into the pipe.
-  FILE *pipe = ::popen((std::string(DEMFEM_EXECUTABLE) + " calibrate --quiet " + (dir / "bad.prm").string() +
-                        " 2>&1")
-                           .c_str(),
-                       "r");
+  FILE *pipe = ::popen(
+      (std::string(DEMFEM_EXECUTABLE) + " calibrate --quiet " + (dir / "bad.prm").string() + " 2>&1").c_str(),
+      "r");
   ASSERT_NE(pipe, nullptr);
   std::string out;
   char        buffer[4096];
@@ -265,20 +266,21 @@ TEST(Calibration, KnownMicroParametersAreFoundBackAndARestartEndsOnTheSamePoint)
   EXPECT_TRUE(has(read(out / "calibrated.prm"), "subsection material grain\n  set effective modulus = "));
   EXPECT_TRUE(has(read(out / "calibrated_materials.prm"), "subsection material steel\n"));
   EXPECT_FALSE(has(read(out / "calibrated_materials.prm"), "subsection biaxial"));
-  std::ofstream(dir / "calibrated_run.prm") << "include hexagonal_biaxial.prm\ninclude results/identify/calibrated_biaxial.prm\n"
-                                            << "subsection biaxial\n  set output directory = "
-                                            << (dir / "calibrated_run").string() << "\nend\n";
+  std::ofstream(dir / "calibrated_run.prm")
+      << "include hexagonal_biaxial.prm\ninclude results/identify/calibrated_biaxial.prm\n"
+      << "subsection biaxial\n  set output directory = " << (dir / "calibrated_run").string() << "\nend\n";
   ASSERT_EQ(studies::run_deck((dir / "calibrated_run.prm").string()), 0);
-  EXPECT_NEAR(single_value(read(dir / "calibrated_run/summary.json"), "mean of the tests: secant modulus E50 [Pa]"),
+  EXPECT_NEAR(single_value(read(dir / "calibrated_run/summary.json"),
+                           "mean of the tests: secant modulus E50 [Pa]"),
               single_value(summary, "result E50"), 1e-9 * single_value(summary, "result E50"));
 
   // Killed once 12 points are in its table, then started again.
   const fs::path again = copy_decks("calibration_identify_restart");
   const fs::path table = again / "results/identify/calibration.csv";
-  std::string    exe   = DEMFEM_EXECUTABLE, deck = (again / "identify.prm").string();
-  char          *argv[] = {exe.data(), const_cast<char *>("calibrate"), const_cast<char *>("--quiet"), deck.data(),
-                           nullptr};
-  pid_t          child  = 0;
+  std::string    exe = DEMFEM_EXECUTABLE, deck = (again / "identify.prm").string();
+  char *argv[] = {exe.data(), const_cast<char *>("calibrate"), const_cast<char *>("--quiet"), deck.data(),
+                  nullptr};
+  pid_t child  = 0;
   ASSERT_EQ(posix_spawn(&child, exe.c_str(), nullptr, nullptr, argv, environ), 0);
   bool killed = false;
   for (int k = 0; k < 12000 && !killed; ++k) // two minutes at most
@@ -343,11 +345,12 @@ TEST(Calibration, TheSlopeDeckTakesTheCalibratedSoil)
 {
   const fs::path    dir       = fresh_dir("calibration_slope");
   const std::string materials = DEMFEM_SOURCE_DIR "/studies/calibration_biaxial_2d/calibrated_materials.prm";
-  std::ofstream(dir / "slope.prm") << "include " DEMFEM_SOURCE_DIR "/studies/slope_sliding_2d/slope_sliding_2d.prm\n"
+  std::ofstream(dir / "slope.prm") << "include " DEMFEM_SOURCE_DIR
+                                      "/studies/slope_sliding_2d/slope_sliding_2d.prm\n"
                                    << "include " << materials << "\n";
-  const auto  loaded = studies::load_deck((dir / "slope.prm").string());
-  auto       &prm    = loaded.deck->prm();
-  const auto  text   = read(materials);
+  const auto loaded = studies::load_deck((dir / "slope.prm").string());
+  auto      &prm    = loaded.deck->prm();
+  const auto text   = read(materials);
   for (const char *key : {"effective modulus", "stiffness ratio", "friction"})
     {
       const std::string set = std::string("  set ") + key + " = ";
