@@ -734,8 +734,7 @@ namespace studies::calibration
         std::vector<double> u, x;
         std::vector<Result> results;
         std::string         phase;
-        double              misfit   = 0;
-        std::size_t         runs_new = 0; ///< runs made for it (not read back)
+        double              misfit = 0;
       };
 
       const Point &evaluate(const std::vector<std::vector<double>> &batch, const std::string &phase);
@@ -818,9 +817,9 @@ namespace studies::calibration
         {
           Run &r = runs[k];
           // Read back a run made before with the same deck.
-          const fs::path code_file = r.out / "exit code";
-          if (fs::exists(code_file) && fs::exists(r.deck) &&
-              read_text(r.deck) == deck_text(r, points_[r.point].x))
+          const fs::path    code_file = r.out / "exit code";
+          const std::string text      = deck_text(r, points_[r.point].x);
+          if (fs::exists(code_file) && fs::exists(r.deck) && read_text(r.deck) == text)
             {
               r.code = std::stoi(read_text(code_file));
               ++runs_;
@@ -832,7 +831,7 @@ namespace studies::calibration
             wait_one();
           fs::remove_all(r.out);
           fs::create_directories(r.out);
-          dem::io::write_file_atomically(r.deck.string(), deck_text(r, points_[r.point].x));
+          dem::io::write_file_atomically(r.deck.string(), text);
           const std::string log    = (r.out / "log.txt").string();
           const std::string deck   = r.deck.string();
           char             *argv[] = {const_cast<char *>("demfem"), const_cast<char *>("run"),
@@ -926,7 +925,6 @@ namespace studies::calibration
                 runs.push_back(r);
               }
         }
-      const std::size_t before = runs_new_;
       run_all(runs);
       for (const std::size_t index : indices)
         {
@@ -953,7 +951,6 @@ namespace studies::calibration
             }
           p.misfit = misfit(s_.targets, p.results);
         }
-      points_[indices.back()].runs_new += runs_new_ - before;
       write_outputs("running", "");
       return points_[indices.back()];
     }

@@ -23,7 +23,7 @@ for key in '"best point"' '"best modulus"' '"best ratio"' '"best friction"' '"ev
   b=$(grep "$key" "$work/one/results/identify/summary.json")
   [ "$a" = "$b" ] || { echo "calibration_two_ranks: $key differs: '$a' and '$b'" >&2; exit 1; }
 done
-# Each rank ran its share: both ranks' runs are in the table, none twice.
+# The search went past the design (a table of more than its 8 points x 1 run).
 runs=$(grep -o '"runs": [0-9]*' "$work/ranks/results/identify/summary.json" | grep -o '[0-9]*$')
 [ "$runs" -ge 10 ] || { echo "calibration_two_ranks: only $runs runs" >&2; exit 1; }
 echo "calibration_two_ranks: the two-rank calibration went through the same $runs runs to the same point"
