@@ -2,6 +2,7 @@
 #include <studies/compression/compression_study.h>
 #include <studies/coupled_column/coupled_column_study.h>
 #include <studies/coupled_wave_bar/coupled_wave_bar_study.h>
+#include <studies/cyclic/cyclic_study.h>
 #include <studies/dam/dam_study.h>
 #include <studies/direct_shear/direct_shear_study.h>
 #include <studies/far_field/far_field_study.h>
@@ -30,6 +31,10 @@ namespace studies
          "biaxial", true, declare_compression_study, run_compression_study<2>, nullptr},
         {"triaxial", "compression of a cylindrical or cubical specimen under a confining pressure",
          "triaxial", true, declare_compression_study, nullptr, run_compression_study<3>},
+        {"cyclic",
+         "a biaxial or triaxial specimen cycled at strain amplitudes (modulus reduction, damping) or at "
+         "constant volume to liquefaction",
+         "cyclic loading", true, declare_cyclic_study, run_cyclic_study<2>, run_cyclic_study<3>},
         {"brazilian", "the splitting test of a bonded disc (2D) or cylinder (3D)", "brazilian", true,
          declare_brazilian_study, run_brazilian_study<2>, run_brazilian_study<3>},
         {"uniaxial compression", "unconfined compression of a bonded rectangle (2D) or cylinder (3D)",

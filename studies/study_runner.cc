@@ -2,13 +2,9 @@
 #include <dem/simulation.h>
 #include <studies/common/json.h>
 #include <studies/common/plot_script.h>
+#include <studies/common/processes.h>
 #include <studies/common/progress.h>
 #include <studies/study_runner.h>
-
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <omp.h>
 
 #include <algorithm>
 #include <chrono>
@@ -451,48 +447,14 @@ namespace studies
       dem::io::write_file_atomically(out + "/sweep.csv", csv.str());
     };
 
-    if (processes <= 1)
-      for (std::size_t k = 0; k < values.size(); ++k)
-        {
-          codes[k] = run_case(k);
-          write_tables(k + 1);
-        }
-    else
-      {
-        // One child process per run, `processes` at a time, each with its
-        // share of the cores.
-        std::cout.flush();
-        std::map<pid_t, std::size_t> running;
-        auto                         wait_one = [&] {
-          int         status = 0;
-          const pid_t pid    = ::waitpid(-1, &status, 0);
-          const auto  it     = running.find(pid);
-          if (it == running.end())
-            return;
-          codes[it->second] = WIFEXITED(status) ? WEXITSTATUS(status) : 3;
-          running.erase(it);
-        };
-        for (std::size_t k = 0; k < values.size(); ++k)
-          {
-            while (running.size() >= processes)
-              wait_one();
-            const pid_t pid = ::fork();
-            if (pid < 0)
-              throw std::runtime_error("sweep: no process could be started for run " + std::to_string(k + 1));
-            if (pid == 0)
-              {
-                omp_set_num_threads(std::max(1, omp_get_num_procs() / static_cast<int>(processes)));
-                const int code = run_case(k);
-                std::cout.flush();
-                std::cerr.flush();
-                std::_Exit(code);
-              }
-            running[pid] = k;
-          }
-        while (!running.empty())
-          wait_one();
-        write_tables(values.size());
-      }
+    // One child process per run, `processes` at a time (the tables are
+    // rewritten after each run only when they run in order).
+    codes = run_in_processes(values.size(), processes, run_case, [&](const std::size_t k) {
+      if (processes <= 1)
+        write_tables(k + 1);
+    });
+    if (processes > 1)
+      write_tables(values.size());
     int exit_code = 0;
     for (const int c : codes)
       exit_code = std::max(exit_code, c);

@@ -35,6 +35,28 @@ namespace dem
   }
 
   template <int dim>
+  OverlapRatios particle_overlap_ratios(const Simulation<dim> &sim)
+  {
+    const auto   &p     = sim.particles;
+    const auto   &pairs = sim.contacts().pairs;
+    OverlapRatios r;
+    double        sum = 0;
+    for (std::size_t k = 0; k < pairs.n_pairs(); ++k)
+      {
+        const auto   i = pairs.row_of[k], j = pairs.column[k];
+        const double overlap = p.radius[i] + p.radius[j] - (p.position[i] - p.position[j]).norm();
+        if (overlap <= 0)
+          continue;
+        const double ratio = overlap / std::min(p.radius[i], p.radius[j]);
+        sum += ratio;
+        r.largest = std::max(r.largest, ratio);
+        ++r.contacts;
+      }
+    r.mean = r.contacts > 0 ? sum / static_cast<double>(r.contacts) : 0.0;
+    return r;
+  }
+
+  template <int dim>
   std::size_t relax_overlaps(Simulation<dim> &sim, const double tolerance, const std::size_t max_steps,
                              const std::function<void(std::size_t, double)> &progress)
   {
@@ -85,10 +107,12 @@ namespace dem
     return steps;
   }
 
-  template double      largest_overlap_ratio<2>(const Simulation<2> &, bool);
-  template double      largest_overlap_ratio<3>(const Simulation<3> &, bool);
-  template std::size_t relax_overlaps<2>(Simulation<2> &, double, std::size_t,
+  template double        largest_overlap_ratio<2>(const Simulation<2> &, bool);
+  template double        largest_overlap_ratio<3>(const Simulation<3> &, bool);
+  template OverlapRatios particle_overlap_ratios<2>(const Simulation<2> &);
+  template OverlapRatios particle_overlap_ratios<3>(const Simulation<3> &);
+  template std::size_t   relax_overlaps<2>(Simulation<2> &, double, std::size_t,
                                          const std::function<void(std::size_t, double)> &);
-  template std::size_t relax_overlaps<3>(Simulation<3> &, double, std::size_t,
+  template std::size_t   relax_overlaps<3>(Simulation<3> &, double, std::size_t,
                                          const std::function<void(std::size_t, double)> &);
 } // namespace dem

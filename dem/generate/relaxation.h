@@ -17,6 +17,18 @@ namespace dem
   template <int dim>
   double largest_overlap_ratio(const Simulation<dim> &sim, bool skip_held = false);
 
+  /// The overlaps of the touching particle pairs over their smaller radius.
+  struct OverlapRatios
+  {
+    double      mean = 0, largest = 0; ///< 0 when no pair touches
+    std::size_t contacts = 0;          ///< the touching pairs
+  };
+
+  /// The overlap ratios of the particle pairs that touch (walls left out),
+  /// summed in the order of the neighbour lists of the last rebuild.
+  template <int dim>
+  OverlapRatios particle_overlap_ratios(const Simulation<dim> &sim);
+
   /**
    * Push overlapping particles apart as PFC users do after `ball distribute`
    * (`cycle ... calm 10`): frictionless cycles with local damping of at least

@@ -1,6 +1,7 @@
 #include <studies/calibration/calibration.h>
 #include <studies/common/json.h>
 #include <studies/common/plot_script.h>
+#include <studies/common/processes.h>
 #include <studies/common/progress.h>
 #include <studies/deck/deck.h>
 #include <studies/study_runner.h>
@@ -901,13 +902,12 @@ namespace studies::calibration
       std::size_t                                        ended = 0;
       std::vector<std::chrono::steady_clock::time_point> began(runs.size());
       auto                                               wait_one = [&] {
-        int         status = 0;
-        const pid_t pid    = ::waitpid(-1, &status, 0);
-        const auto  it     = running.find(pid);
+        const auto [pid, code] = wait_for_child();
+        const auto it          = running.find(pid);
         if (it == running.end())
           return;
         Run &r = runs[it->second];
-        r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 3;
+        r.code = code;
         dem::io::write_file_atomically((r.out / "exit code").string(), std::to_string(r.code) + "\n");
         run_seconds_ +=
             std::chrono::duration<double>(std::chrono::steady_clock::now() - began[it->second]).count();

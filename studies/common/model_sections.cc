@@ -294,6 +294,14 @@ namespace studies
     return d;
   }
 
+  double stiffness_number(const dem::Material &material, const double stress, const double diameter)
+  {
+    const auto &c = material.contact;
+    if (!c.has("normal stiffness") || (c.has("effective modulus") && c.get("effective modulus") > 0))
+      return std::numeric_limits<double>::quiet_NaN();
+    return c.get("normal stiffness") / (stress * diameter);
+  }
+
   SpecimenEntries read_specimen_entries(const Deck &deck, const MaterialTable &table)
   {
     SpecimenEntries e;

@@ -141,6 +141,13 @@ namespace studies
   };
   SpecimenEntries read_specimen_entries(const Deck &deck, const MaterialTable &table);
 
+  /// The stiffness number k_n / (sigma d) of a material under the stress
+  /// `stress` [Pa] for grains of mean diameter `diameter` [m]: the inverse of
+  /// the overlap a contact takes under the stress, over the diameter. NaN for
+  /// a material without a normal stiffness (Hertz) or under the deformability
+  /// method (an effective modulus).
+  double stiffness_number(const dem::Material &material, double stress, double diameter);
+
   /// Read the material sections into `materials`.
   MaterialTable read_material_sections(Deck &deck, const std::vector<std::string> &names,
                                        std::vector<dem::Material> &materials);

@@ -95,7 +95,7 @@ namespace studies::compression
 
   std::vector<CycleResult> analyse_cycles(const std::vector<int> &cycle, const std::vector<double> &q,
                                           const std::vector<double> &e, const std::vector<double> &ev,
-                                          const bool stress_controlled)
+                                          const bool stress_controlled, const std::vector<double> &mean)
   {
     std::vector<CycleResult> out;
     const std::size_t        n = std::min({cycle.size(), q.size(), e.size(), ev.size()});
@@ -135,6 +135,13 @@ namespace studies::compression
                                           : std::numeric_limits<double>::quiet_NaN();
             c.accumulated_axial_strain      = e[end - 1];
             c.accumulated_volumetric_strain = ev[end - 1];
+            c.axial_strain_maximum          = *std::max_element(e.begin() + begin, e.begin() + end);
+            c.axial_strain_minimum          = *std::min_element(e.begin() + begin, e.begin() + end);
+            if (mean.size() >= end)
+              {
+                c.mean_stress_end     = mean[end - 1];
+                c.mean_stress_minimum = *std::min_element(mean.begin() + begin, mean.begin() + end);
+              }
             out.push_back(c);
           }
         begin = end;

@@ -1,6 +1,7 @@
 // The macro results of a biaxial or triaxial compression test, from its curves.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 namespace studies::compression
@@ -67,16 +68,23 @@ namespace studies::compression
     /// its first), W = (dq / 2)(d eps / 2) / 2 the energy of the secant at the
     /// amplitudes [-].
     double damping_ratio = 0;
+    /// The largest and least axial strain of the cycle's rows.
+    double axial_strain_maximum = 0, axial_strain_minimum = 0;
+    /// The mean stress at the cycle's last row and its least over the cycle
+    /// [Pa] (NaN without mean stresses).
+    double mean_stress_end     = std::numeric_limits<double>::quiet_NaN();
+    double mean_stress_minimum = std::numeric_limits<double>::quiet_NaN();
   };
 
   /// The cycles of a cyclic test from its rows: cycle number (0 before the
   /// first; rows of one cycle consecutive), deviator stress, axial and
-  /// volumetric strain. `stress_controlled` picks the tips. Cycles with fewer
-  /// than four rows are left out.
+  /// volumetric strain, and the mean stress when `mean` has a value per row.
+  /// `stress_controlled` picks the tips. Cycles with fewer than four rows are
+  /// left out.
   std::vector<CycleResult> analyse_cycles(const std::vector<int> &cycle, const std::vector<double> &deviator,
                                           const std::vector<double> &axial_strain,
                                           const std::vector<double> &volumetric_strain,
-                                          bool                       stress_controlled);
+                                          bool stress_controlled, const std::vector<double> &mean = {});
 
   /// The Mohr-Coulomb envelope through the circles (sigma_1, sigma_3) of
   /// several tests: least squares of t = (sigma_1 - sigma_3) / 2 against

@@ -40,6 +40,13 @@ namespace studies
 {
   std::string compression_section(const int dim) { return dim == 2 ? "biaxial" : "triaxial"; }
 
+  std::string compression_case_name(const double confining)
+  {
+    std::ostringstream s;
+    s << "confining_" << std::setprecision(6) << confining / 1e3 << "kPa";
+    return s.str();
+  }
+
   void declare_compression_study(Deck &deck, const StudySetup &setup)
   {
     const int   dim       = setup.dimension;
@@ -127,12 +134,29 @@ namespace studies
                  "cross the specimen).");
     deck.declare("waveform", "sine", Selection("sine|triangle"), "",
                  "Shape of the cycles: sine, or triangle (constant rate up and down).");
-    deck.declare("minimum deviator", "0", Double(0, max_double), "Pa",
-                 "Least deviator stress of the stress-controlled cycles.");
+    deck.declare("minimum deviator", "0", Double(-max_double, max_double), "Pa",
+                 "Least deviator stress of the stress-controlled cycles; below zero (extension): "
+                 "two-way cycles, the deviator a wave about the mean of the two deviators that "
+                 "starts there and rises first.");
     deck.declare("maximum deviator", "100e3", Double(0, max_double), "Pa",
                  "Largest deviator stress of the stress-controlled cycles.");
     deck.declare("strain amplitude", "1e-3", Double(0, 0.5), "-",
                  "Axial strain amplitude of the strain-controlled cycles.");
+    deck.declare("cyclic confinement", "confining pressure", Selection("confining pressure|constant volume"),
+                 "",
+                 "What the side walls do during cyclic loading. confining pressure: hold it (drained); "
+                 "constant volume: move so that the specimen's volume stays that of the consolidated "
+                 "state, the lateral stress measured (the DEM way to an undrained test of a saturated "
+                 "specimen: the change of the lateral stress is the pore pressure's, and the mean stress "
+                 "the mean effective stress). The platens' servo of stress-controlled cycles then holds "
+                 "the axial stress at the lateral stress plus the deviator. Side walls only (no "
+                 "membrane, no cylinder; a cube with 'intermediate stress = confining').");
+    deck.declare("liquefaction mean stress ratio", "0.05", Double(0, 1), "-",
+                 "Constant-volume cycles stop once the mean effective stress falls to this share of "
+                 "the confining pressure (liquefaction: the stress ratio goes to zero)...");
+    deck.declare("liquefaction strain", "0.025", Double(0, 0.5), "-",
+                 "... or once the axial strain reaches this amplitude (either way) from the "
+                 "consolidated state; the summary gives the cycles to the first of the two.");
     deck.declare("critical state share", "0.4", Double(0.01, 1), "-",
                  "The critical state is the mean stress state over this last share of the axial "
                  "strain (the specimen should deform at constant volume there).");
@@ -350,12 +374,14 @@ namespace studies
       s << "# demfem " << section << " test, confining pressure " << json_number(sigma) << " Pa, " << loading
         << ": one row per cycle; strains from the start of the cycles, compression positive\n"
         << "cycle,accumulated axial strain [-],accumulated volumetric strain [-],maximum deviator [Pa],"
-           "minimum deviator [Pa],axial strain range [-],secant modulus [Pa],damping ratio [-]\n"
+           "minimum deviator [Pa],axial strain range [-],secant modulus [Pa],damping ratio [-],largest axial "
+           "strain [-],least axial strain [-],mean stress at the end [Pa],least mean stress [Pa]\n"
         << std::setprecision(10);
       for (const auto &c : cycles)
         s << c.cycle << "," << c.accumulated_axial_strain << "," << c.accumulated_volumetric_strain << ","
           << c.deviator_maximum << "," << c.deviator_minimum << "," << c.axial_strain_range << ","
-          << c.secant_modulus << "," << c.damping_ratio << "\n";
+          << c.secant_modulus << "," << c.damping_ratio << "," << c.axial_strain_maximum << ","
+          << c.axial_strain_minimum << "," << c.mean_stress_end << "," << c.mean_stress_minimum << "\n";
       dem::io::write_file_atomically(file, s.str());
     }
 
@@ -369,12 +395,7 @@ namespace studies
       return s.str();
     }
 
-    std::string case_name(const double sigma)
-    {
-      std::ostringstream s;
-      s << "confining_" << std::setprecision(6) << sigma / 1e3 << "kPa";
-      return s.str();
-    }
+    std::string case_name(const double sigma) { return compression_case_name(sigma); }
 
     /// One test's numbers for the summary.
     struct Result
@@ -393,9 +414,17 @@ namespace studies
       /// Crushable grains: grains crushed, Hardin's Br, Einav's B and the
       /// broken-bond fraction at the end, the particles' mass at the start of
       /// the loading and at the end [kg], the particles at the end.
-      double      crushed = 0, relative_breakage = 0, breakage_index = 0, broken_bonds = 0;
-      double      mass_start = 0, mass_end = 0, particles_end = 0;
-      std::string status = "completed";
+      double crushed = 0, relative_breakage = 0, breakage_index = 0, broken_bonds = 0;
+      double mass_start = 0, mass_end = 0, particles_end = 0;
+      /// Constant-volume cycles: the largest relative change of the volume,
+      /// and the cycles to liquefaction (NaN where it did not liquefy).
+      double volume_error = 0;
+      /// Overlaps of the touching particle pairs over the smaller radius at
+      /// the end of consolidation and at the end of the test: mean, largest.
+      double      overlap_mean_consolidated = 0, overlap_largest_consolidated = 0;
+      double      overlap_mean_end = 0, overlap_largest_end = 0;
+      double      liquefaction_cycles = std::numeric_limits<double>::quiet_NaN();
+      std::string status              = "completed";
     };
 
     // ---- the state of a run, for checkpoints and restarts.
@@ -409,10 +438,12 @@ namespace studies
         << r.consolidated_porosity << r.consolidated_coordination << r.max_servo_error << r.inertial_number
         << r.wall_clock << r.status << r.intermediate_ratio << r.escaped << r.crushed << r.relative_breakage
         << r.breakage_index << r.broken_bonds << r.mass_start << r.mass_end << r.particles_end << r.time_step
-        << r.cycles.size();
+        << r.volume_error << r.liquefaction_cycles << r.overlap_mean_consolidated
+        << r.overlap_largest_consolidated << r.overlap_mean_end << r.overlap_largest_end << r.cycles.size();
       for (const auto &c : r.cycles)
         o << c.cycle << c.accumulated_axial_strain << c.accumulated_volumetric_strain << c.deviator_maximum
-          << c.deviator_minimum << c.axial_strain_range << c.secant_modulus << c.damping_ratio;
+          << c.deviator_minimum << c.axial_strain_range << c.secant_modulus << c.damping_ratio
+          << c.axial_strain_maximum << c.axial_strain_minimum << c.mean_stress_end << c.mean_stress_minimum;
     }
 
     void read(StateIn &in, Result &r)
@@ -424,14 +455,17 @@ namespace studies
           m.dilatancy_angle >> m.final_volumetric_strain >> m.largest_volumetric_strain >>
           r.consolidated_porosity >> r.consolidated_coordination >> r.max_servo_error >> r.inertial_number >>
           r.wall_clock >> r.status >> r.intermediate_ratio >> r.escaped >> r.crushed >> r.relative_breakage >>
-          r.breakage_index >> r.broken_bonds >> r.mass_start >> r.mass_end >> r.particles_end >> r.time_step;
+          r.breakage_index >> r.broken_bonds >> r.mass_start >> r.mass_end >> r.particles_end >>
+          r.time_step >> r.volume_error >> r.liquefaction_cycles >> r.overlap_mean_consolidated >>
+          r.overlap_largest_consolidated >> r.overlap_mean_end >> r.overlap_largest_end;
       std::size_t n = 0;
       in >> n;
       r.cycles.resize(n);
       for (auto &c : r.cycles)
         in >> c.cycle >> c.accumulated_axial_strain >> c.accumulated_volumetric_strain >>
             c.deviator_maximum >> c.deviator_minimum >> c.axial_strain_range >> c.secant_modulus >>
-            c.damping_ratio;
+            c.damping_ratio >> c.axial_strain_maximum >> c.axial_strain_minimum >> c.mean_stress_end >>
+            c.mean_stress_minimum;
     }
 
     /// A test under way at a checkpoint: what its loading loop carries.
@@ -606,6 +640,17 @@ namespace studies
       deck.fail("maximum deviator", "a deviator above 'minimum deviator'");
     if (loading == "cyclic strain" && !(amplitude > 0))
       deck.fail("strain amplitude", "a positive amplitude");
+    const bool   constant_volume     = cyclic && deck.get("cyclic confinement") == "constant volume";
+    const double liquefaction_ratio  = deck.get_double("liquefaction mean stress ratio");
+    const double liquefaction_strain = deck.get_double("liquefaction strain");
+    if (!cyclic && deck.get("cyclic confinement") == "constant volume")
+      deck.fail("cyclic confinement", "'confining pressure' with monotonic loading (or a cyclic 'loading')");
+    if (constant_volume && (membrane || cylinder || intermediate != "confining"))
+      deck.fail("cyclic confinement", std::string("'confining pressure' with ") +
+                                          (membrane   ? "a membrane"
+                                           : cylinder ? "a cylindrical specimen"
+                                                      : "'intermediate stress = " + intermediate + "'") +
+                                          " (constant volume moves rigid side walls)");
     const LabTestControls control = read_lab_test_entries(deck);
     const double          alpha = control.servo_gain, integral = control.servo_integral_steps,
                  v_max      = control.servo_max_velocity;
@@ -906,9 +951,12 @@ namespace studies
                           return share(sim.unbalanced_ratio(), ratio, worst_error(false), 0.01);
                         }))
                   r.status = "consolidation did not reach equilibrium within the step cap";
-                r.consolidated_porosity     = 1 - solid / box.volume(sim);
-                r.consolidated_coordination = sim.coordination_number();
-                r.time_step                 = sim.time_step();
+                r.consolidated_porosity        = 1 - solid / box.volume(sim);
+                r.consolidated_coordination    = sim.coordination_number();
+                const auto overlaps            = dem::particle_overlap_ratios(sim);
+                r.overlap_mean_consolidated    = overlaps.mean;
+                r.overlap_largest_consolidated = overlaps.largest;
+                r.time_step                    = sim.time_step();
               }
             if (test_time_step == 0)
               test_time_step = r.time_step;
@@ -981,9 +1029,14 @@ namespace studies
                 w.velocity.setZero();
             // Cyclic loading: the time since its start, the cycle (0 during the
             // ramp to the minimum deviator), and the target of the platens.
-            const double t0   = resume ? resume->t0 : sim.time();
-            const double ramp = stress_cycles && q_min > 0 ? 0.25 * period : 0.0;
-            auto         wave = [&](const double phase) { // 0..1 -> 0..1..0
+            const double t0 = resume ? resume->t0 : sim.time();
+            // Two-way stress cycles (a negative minimum) are a wave about the
+            // mean deviator, reached by the ramp when it is not zero.
+            const bool   two_way = stress_cycles && q_min < 0;
+            const double q_mean = 0.5 * (q_min + q_max), q_amplitude = 0.5 * (q_max - q_min);
+            const double q_start = two_way ? q_mean : q_min;
+            const double ramp    = stress_cycles && q_start != 0 ? 0.25 * period : 0.0;
+            auto         wave    = [&](const double phase) { // 0..1 -> 0..1..0
               return sine ? 0.5 * (1 - std::cos(2 * dem::pi * phase)) : 1 - std::abs(1 - 2 * phase);
             };
             auto strain_wave = [&](const double phase) { // 0..1 -> 0, 1, 0, -1, 0
@@ -997,9 +1050,12 @@ namespace studies
             };
             auto target_at = [&](const double t) { // deviator [Pa] or axial strain
               const double s = t - t0 - ramp;
+              if (stress_cycles && s < 0)
+                return q_start * (t - t0) / ramp;
+              if (two_way)
+                return q_mean + q_amplitude * strain_wave(std::fmod(s, period) / period);
               if (stress_cycles)
-                return s < 0 ? q_min * (t - t0) / ramp
-                             : q_min + (q_max - q_min) * wave(std::fmod(s, period) / period);
+                return q_min + (q_max - q_min) * wave(std::fmod(s, period) / period);
               return amplitude * strain_wave(std::fmod(std::max(s, 0.0), period) / period);
             };
             const double                           cyclic_end = t0 + ramp + n_cycles * period;
@@ -1042,6 +1098,13 @@ namespace studies
                   all[k]->restore({resume->servo_states[3 * k], resume->servo_states[3 * k + 1],
                                    resume->servo_states[3 * k + 2]});
               }
+            // The mean lateral stress (the side walls').
+            auto lateral_now = [&](const dem::Simulation<dim> &s) {
+              double l = 0;
+              for (int a = 0; a < axial; ++a)
+                l += box.stress(s, a) / axial;
+              return l;
+            };
             auto drive_platens = [&](dem::Simulation<dim> &s) {
               if (!cyclic)
                 {
@@ -1051,11 +1114,16 @@ namespace studies
                 }
               const double next = s.time() + s.time_step();
               if (stress_cycles)
-                for (auto &servo : platen_servos)
-                  {
-                    servo.set_target(sigma + target_at(std::min(next, cyclic_end)));
-                    servo.update(s);
-                  }
+                {
+                  // Constant volume: the deviator over the lateral stress as it
+                  // is (the servo cannot pull: at least a thousandth of sigma).
+                  const double base = constant_volume ? lateral_now(s) : sigma;
+                  for (auto &servo : platen_servos)
+                    {
+                      servo.set_target(std::max(1e-3 * sigma, base + target_at(std::min(next, cyclic_end))));
+                      servo.update(s);
+                    }
+                }
               else
                 // Each platen moves half of the axial shortening eps h0.
                 for (int k = 2 * axial; k < 2 * dim; ++k)
@@ -1115,14 +1183,42 @@ namespace studies
                 if (sim.particles.id[i] >= before)
                   start[sim.particles.id[i]] = sim.particles.position[i];
             };
+            // Constant volume: the volume held (that of the consolidated state),
+            // and the largest relative change of it so far.
+            const double cv_volume   = resume ? resume->v0 : box.volume(sim);
+            auto         hold_volume = [&](dem::Simulation<dim> &s) {
+              r.volume_error = std::max(r.volume_error, std::abs(box.volume(s) - cv_volume) / cv_volume);
+              // The height at the next step from the platens' velocities; the
+              // lateral lengths scaled alike so that their product makes the volume.
+              const double dt     = s.time_step();
+              const double h_next = box.length(s, axial) +
+                                    dt * (s.walls[box.walls[2 * axial + 1]].velocity[axial] -
+                                          s.walls[box.walls[2 * axial]].velocity[axial]);
+              double lateral = 1;
+              for (int a = 0; a < axial; ++a)
+                lateral *= box.length(s, a);
+              const double scale = std::pow(cv_volume / (h_next * lateral), 1.0 / axial);
+              for (int a = 0; a < axial; ++a)
+                {
+                  const double centre = 0.5 * (box.face(s, 2 * a) + box.face(s, 2 * a + 1));
+                  const double half   = 0.5 * scale * box.length(s, a);
+                  for (const int k : {2 * a, 2 * a + 1})
+                    dem::set_wall_velocity_along<dim>(
+                        s, {box.walls[k]}, dem::Vector<dim>::Unit(a),
+                        (centre + (k % 2 == 0 ? -half : half) - box.face(s, k)) / dt);
+                }
+            };
             sim.add_hook(dem::HookPoint::end_of_step, [&](dem::Simulation<dim> &s) {
               if (b_control)
                 for (std::size_t k = 2; k < 4; ++k)
                   servos[k].set_target(box.stress(s, 0) +
                                        b_ratio * (box.stress(s, axial) - box.stress(s, 0)));
-              for (std::size_t k = 0; k < n_loading; ++k)
-                servos[k].update(s);
+              if (!constant_volume)
+                for (std::size_t k = 0; k < n_loading; ++k)
+                  servos[k].update(s);
               drive_platens(s);
+              if (constant_volume)
+                hold_volume(s);
               if constexpr (dim == 2)
                 if (sides)
                   sides->follow_platens(s);
@@ -1245,6 +1341,7 @@ namespace studies
             };
             const std::size_t i_strain = column("axial strain"), i_volumetric = column("volumetric strain");
             const std::size_t i_stress = column("axial stress"), i_cycle = column("cycle");
+            const std::size_t i_mean    = column("mean stress");
             auto              curves_of = [&](const std::vector<std::vector<double>> &rows) {
               compression::Curves c;
               for (const auto &row : rows)
@@ -1395,6 +1492,16 @@ namespace studies
                 if (crushing.enabled)
                   gradation();
               }
+            // Constant-volume cycles end at liquefaction: the mean effective
+            // stress down to its share of the confining pressure, or the axial
+            // strain at its amplitude.
+            auto liquefied = [&] {
+              double mean = 0;
+              for (int a = 0; a < dim; ++a)
+                mean += box.stress(sim, a) / dim;
+              return mean <= liquefaction_ratio * sigma ||
+                     std::abs(box.length(sim, axial) - h0) >= liquefaction_strain * h0;
+            };
             // Each cycle's last row is the first step at or past its end.
             int cycle_now = resume ? resume->cycle_now : 0;
             // A checkpoint: the model, then the state that names it.
@@ -1454,7 +1561,14 @@ namespace studies
             };
             run_until(
                 sim, std::numeric_limits<std::size_t>::max(),
-                [&] { return cyclic ? sim.time() >= cyclic_end - 1e-3 * sim.time_step() : progress() >= 1; },
+                [&] {
+                  if (constant_volume && liquefied())
+                    {
+                      r.liquefaction_cycles = std::max(0.0, (sim.time() - t0 - ramp) / period);
+                      return true;
+                    }
+                  return cyclic ? sim.time() >= cyclic_end - 1e-3 * sim.time_step() : progress() >= 1;
+                },
                 [&] {
                   if (crushing.replacement() &&
                       (sim.n_steps() - loading_start_step) % crushing.check_interval == 0)
@@ -1551,8 +1665,11 @@ namespace studies
                     q[k] = curves.axial_stress[k] - curves.lateral_stress[k];
                     cycle_of_row.push_back(static_cast<int>(rows_so_far[k][i_cycle]));
                   }
+                std::vector<double> mean;
+                for (const auto &row : rows_so_far)
+                  mean.push_back(row[i_mean]);
                 r.cycles = compression::analyse_cycles(cycle_of_row, q, curves.axial_strain,
-                                                       curves.volumetric_strain, stress_cycles);
+                                                       curves.volumetric_strain, stress_cycles, mean);
                 write_cycles(dir + "/cycles.csv", r.cycles, section, sigma, loading);
                 strain_rate = stress_cycles ? std::numeric_limits<double>::quiet_NaN()
                                             : amplitude / period * (sine ? 2 * dem::pi : 4.0);
@@ -1573,6 +1690,11 @@ namespace studies
                 if (count > 0)
                   r.intermediate_ratio = sum / count;
               }
+            {
+              const auto overlaps   = dem::particle_overlap_ratios(sim);
+              r.overlap_mean_end    = overlaps.mean;
+              r.overlap_largest_end = overlaps.largest;
+            }
             r.inertial_number = strain_rate * (radii.minimum + radii.maximum) *
                                 std::sqrt(materials[particle_material].density / sigma);
           }
@@ -1614,6 +1736,9 @@ namespace studies
       }
 
     // ---- summary: per test, and the Mohr-Coulomb envelopes over the tests.
+    auto stiffness_number = [&](const double stress) {
+      return studies::stiffness_number(materials[particle_material], stress, radii.minimum + radii.maximum);
+    };
     std::vector<double> p1, p3, c1, c3;
     for (const auto &r : results)
       if (!cyclic && (r.status == "completed" || r.status.rfind("consolidation", 0) == 0))
@@ -1700,6 +1825,13 @@ namespace studies
                  << json_number(first ? first->damping_ratio : nan)
                  << ", \"damping ratio of the last cycle\": " << json_number(last ? last->damping_ratio : nan)
                  << ", \"cycles file\": " << json_string(case_name(r.confining) + "/cycles.csv");
+            if (constant_volume)
+              json << ", \"cyclic confinement\": \"constant volume\", \"largest relative volume change\": "
+                   << json_number(r.volume_error)
+                   << ", \"liquefied\": " << (std::isfinite(r.liquefaction_cycles) ? "true" : "false")
+                   << ", \"cycles to liquefaction\": " << json_number(r.liquefaction_cycles)
+                   << ", \"mean stress at the end [Pa]\": "
+                   << json_number(last ? last->mean_stress_end : nan);
           }
         else
           json << ", \"peak deviator stress [Pa]\": " << json_number(m.peak_deviator)
@@ -1735,7 +1867,13 @@ namespace studies
         if (crushing.agglomerates())
           json << ", \"cracks\": " << json_string(case_name(r.confining) + "/cracks.csv")
                << ", \"crack glyphs\": " << json_string(case_name(r.confining) + "/cracks.vtp");
-        json << ", \"largest confining servo error\": " << json_number(r.max_servo_error)
+        json << ", \"stiffness number k_n / (sigma d)\": " << json_number(stiffness_number(r.confining))
+             << ", \"mean overlap ratio after consolidation\": " << json_number(r.overlap_mean_consolidated)
+             << ", \"largest overlap ratio after consolidation\": "
+             << json_number(r.overlap_largest_consolidated)
+             << ", \"mean overlap ratio at the end\": " << json_number(r.overlap_mean_end)
+             << ", \"largest overlap ratio at the end\": " << json_number(r.overlap_largest_end)
+             << ", \"largest confining servo error\": " << json_number(r.max_servo_error)
              << ", \"inertial number\": " << json_number(r.inertial_number)
              << ", \"wall clock [s]\": " << json_number(r.wall_clock)
              << ", \"history\": " << json_string(case_name(r.confining) + "/history.csv")

@@ -1,4 +1,5 @@
 #include <dem/generate/random_packing.h>
+#include <dem/generate/relaxation.h>
 #include <dem/io/atomic_file.h>
 #include <dem/io/history_writer.h>
 #include <dem/io/snapshot_writer.h>
@@ -447,6 +448,10 @@ namespace studies
       double      region_stress_after_consolidation;
       double      initial_stiffness;
       std::string status;
+      /// Overlaps of the touching particle pairs over the smaller radius
+      /// after consolidation and at the end: mean, largest.
+      double overlap_mean_consolidated = 0, overlap_largest_consolidated = 0;
+      double overlap_mean_end = 0, overlap_largest_end = 0;
     };
     std::vector<Result> results;
     int                 exit_code = 0;
@@ -512,6 +517,9 @@ namespace studies
                     }))
               r.status = "consolidation did not reach equilibrium within the step cap";
             r.region_stress_after_consolidation = region().stress(dim - 1, dim - 1);
+            const auto consolidated             = dem::particle_overlap_ratios(sim);
+            r.overlap_mean_consolidated         = consolidated.mean;
+            r.overlap_largest_consolidated      = consolidated.largest;
 
             // Shearing: the lower box moves at the shear velocity.
             for (const auto wall : box.lower)
@@ -649,8 +657,11 @@ namespace studies
                   x0s.push_back(dx_series[k]);
                   t0s.push_back(tau_series[k]);
                 }
-            r.initial_stiffness = x0s.size() >= 3 ? fit_line(x0s, t0s).second
-                                                  : std::numeric_limits<double>::quiet_NaN();
+            r.initial_stiffness   = x0s.size() >= 3 ? fit_line(x0s, t0s).second
+                                                    : std::numeric_limits<double>::quiet_NaN();
+            const auto overlaps   = dem::particle_overlap_ratios(sim);
+            r.overlap_mean_end    = overlaps.mean;
+            r.overlap_largest_end = overlaps.largest;
             // Inertial number I = gamma_dot d sqrt(rho / sigma), gamma_dot = v / h.
             const double d_mean = radii.minimum + radii.maximum;
             r.inertial_number   = velocity / height(sim) * d_mean *
@@ -711,7 +722,14 @@ namespace studies
              << ", \"largest servo error during shearing\": " << json_number(r.max_servo_error)
              << ", \"inertial number\": " << json_number(r.inertial_number)
              << ", \"circle normal stress after consolidation [Pa]\": "
-             << json_number(r.region_stress_after_consolidation)
+             << json_number(r.region_stress_after_consolidation) << ", \"stiffness number k_n / (sigma d)\": "
+             << json_number(
+                    stiffness_number(materials[particle_material], r.sigma, radii.minimum + radii.maximum))
+             << ", \"mean overlap ratio after consolidation\": " << json_number(r.overlap_mean_consolidated)
+             << ", \"largest overlap ratio after consolidation\": "
+             << json_number(r.overlap_largest_consolidated)
+             << ", \"mean overlap ratio at the end\": " << json_number(r.overlap_mean_end)
+             << ", \"largest overlap ratio at the end\": " << json_number(r.overlap_largest_end)
              << ", \"history\": " << json_string(case_name(r.sigma) + "/history.csv")
              << ", \"status\": " << json_string(r.status) << "}" << (k + 1 < results.size() ? "," : "")
              << "\n";

@@ -403,3 +403,33 @@ TEST(Triaxial3D, StrainControlledCycles)
   ASSERT_EQ(servo.size(), 1u);
   EXPECT_LT(servo[0], 0.02);
 }
+
+// The overlaps in the summary against the closed form of a hexagonal packing
+// of equal discs under an isotropic stress sigma: each contact carries f = 2
+// sigma R / sqrt(3) (unit thickness), two springs k_n in series take the
+// overlap 2 f / k_n, so the overlap over the radius is 4 sigma / (sqrt(3) k_n);
+// the mean after consolidation is that within 6 % (the discs along the walls
+// carry other forces) and grows with the pressure as linear springs do (to
+// 1 %). The stiffness number is k_n / (sigma d).
+TEST(Biaxial2D, OverlapRatiosOfAHexagonalPackingFollowTheStiffnessNumber)
+{
+  const auto summary = run(small_deck, "biaxial_hexagonal_overlaps",
+                           {{"confinement", "walls\n  set packing = hexagonal"},
+                            {"minimum radius", "0.5e-3"},
+                            {"maximum radius", "0.5e-3"},
+                            {"axial strain", "0.001"}});
+  const auto kappa   = values(summary, "stiffness number k_n / (sigma d)");
+  const auto mean    = values(summary, "mean overlap ratio after consolidation");
+  const auto large   = values(summary, "largest overlap ratio after consolidation");
+  ASSERT_EQ(mean.size(), 2u) << summary;
+  ASSERT_EQ(kappa.size(), 2u) << summary;
+  const double sigma[] = {100e3, 300e3};
+  for (int k = 0; k < 2; ++k)
+    {
+      EXPECT_NEAR(kappa[k], 1e8 / (sigma[k] * 1e-3), 1e-9 * kappa[k]);
+      const double closed = 4 * sigma[k] / (std::sqrt(3.0) * 1e8);
+      EXPECT_NEAR(mean[k], closed, 0.06 * closed);
+      EXPECT_GE(large[k], mean[k]);
+    }
+  EXPECT_NEAR(mean[1] / mean[0], 3.0, 0.03);
+}

@@ -15,12 +15,8 @@ TEST(DirectShear3DFullSize, MeasurementSpheresAgreeWithTheLid)
   write_deck_with(DEMFEM_SOURCE_DIR "/studies/direct_shear_3d/direct_shear_3d.prm", dir / "deck.in.prm",
                   {{"normal stresses", "100e3, 300e3"},
                    {"shear displacement", "2e-5"},
-                   {"output directory", dir.string()}});
-  {
-    // No figures: append to the deck's section.
-    std::ofstream(dir / "deck.in.prm", std::ios::app)
-        << "subsection direct shear\n  set plots = false\nend\n";
-  }
+                   // No figures: an entry after the deck's own in its section.
+                   {"output directory", dir.string() + "\n  set plots = false"}});
   ASSERT_EQ(studies::run_deck((dir / "deck.in.prm").string()), 0);
   const auto summary = read(dir / "summary.json");
   const auto sigma   = values(summary, "normal stress [Pa]");
