@@ -132,9 +132,34 @@ namespace studies
       return codes;
     }
 
-    std::string status_of(const int code)
+    /**
+     * The results of the cases from their runs: each with its exit code and
+     * status, then `read(k, r, dir)` reads case k's tables from `dir`, the
+     * folder of its test. A table that cannot be read is a warning and the
+     * case's status.
+     */
+    template <typename Result, typename Read>
+    std::vector<Result> read_cases(const std::vector<int> &codes, const std::vector<std::string> &folders,
+                                   const std::string &out, const std::string &test, Read read)
     {
-      return code == 0 ? "completed" : code == 2 ? "diverged" : "failed";
+      std::vector<Result> results(codes.size());
+      for (std::size_t k = 0; k < codes.size(); ++k)
+        {
+          auto &r  = results[k];
+          r.code   = codes[k];
+          r.status = codes[k] == 0 ? "completed" : codes[k] == 2 ? "diverged" : "failed";
+          try
+            {
+              read(k, r, out + "/" + folders[k] + "/" + test);
+            }
+          catch (const std::exception &e)
+            {
+              if (r.status == "completed")
+                r.status = std::string("no results: ") + e.what();
+              std::cerr << "demfem: warning: " << folders[k] << ": " << e.what() << "\n";
+            }
+        }
+      return results;
     }
 
     /// Increasing, each once: or a deck error naming `key`.
@@ -208,49 +233,35 @@ namespace studies
           "amplitudes");
 
       // ---- each run's loops: the last cycle's secant modulus and damping.
-      std::vector<Amplitude> results(amplitudes.size());
-      for (std::size_t k = 0; k < amplitudes.size(); ++k)
-        {
-          auto &r               = results[k];
-          r.amplitude           = amplitudes[k];
-          r.code                = codes[k];
-          r.status              = status_of(codes[k]);
-          const std::string dir = out + "/" + folders[k] + "/" + test;
-          try
-            {
-              const auto cycles = read_csv_table(dir + "/cycles.csv");
-              const auto secant = cycles.values("secant modulus [Pa]");
-              const auto damp   = cycles.values("damping ratio [-]");
-              const auto range  = cycles.values("axial strain range [-]");
-              const auto ev     = cycles.values("accumulated volumetric strain [-]");
-              const auto ea     = cycles.values("accumulated axial strain [-]");
-              r.cycles          = static_cast<int>(secant.size());
-              if (!secant.empty())
-                {
-                  r.secant        = secant.back();
-                  r.damping       = damp.back();
-                  r.measured      = 0.5 * range.back();
-                  r.volumetric    = ev.back();
-                  r.axial         = ea.back();
-                  r.first_secant  = secant.front();
-                  r.first_damping = damp.front();
-                }
-              const auto       history = read_csv_table(dir + "/history.csv");
-              const auto       cycle_d = history.values("cycle [-]");
-              std::vector<int> cycle(cycle_d.begin(), cycle_d.end());
-              r.first_loading = cyclic::first_loading_modulus(cycle, history.values("axial strain [-]"),
-                                                              history.values("deviator stress [Pa]"));
-              if (r.cycles < n_cycles && r.status == "completed")
-                r.status = "completed with " + std::to_string(r.cycles) + " loops of " +
-                           std::to_string(n_cycles);
-            }
-          catch (const std::exception &e)
-            {
-              if (r.status == "completed")
-                r.status = std::string("no results: ") + e.what();
-              std::cerr << "demfem: warning: amplitude " << amplitudes[k] << ": " << e.what() << "\n";
-            }
-        }
+      auto results = read_cases<Amplitude>(
+          codes, folders, out, test, [&](const std::size_t k, Amplitude &r, const std::string &dir) {
+            r.amplitude       = amplitudes[k];
+            const auto cycles = read_csv_table(dir + "/cycles.csv");
+            const auto secant = cycles.values("secant modulus [Pa]");
+            const auto damp   = cycles.values("damping ratio [-]");
+            const auto range  = cycles.values("axial strain range [-]");
+            const auto ev     = cycles.values("accumulated volumetric strain [-]");
+            const auto ea     = cycles.values("accumulated axial strain [-]");
+            r.cycles          = static_cast<int>(secant.size());
+            if (!secant.empty())
+              {
+                r.secant        = secant.back();
+                r.damping       = damp.back();
+                r.measured      = 0.5 * range.back();
+                r.volumetric    = ev.back();
+                r.axial         = ea.back();
+                r.first_secant  = secant.front();
+                r.first_damping = damp.front();
+              }
+            const auto       history = read_csv_table(dir + "/history.csv");
+            const auto       cycle_d = history.values("cycle [-]");
+            std::vector<int> cycle(cycle_d.begin(), cycle_d.end());
+            r.first_loading = cyclic::first_loading_modulus(cycle, history.values("axial strain [-]"),
+                                                            history.values("deviator stress [Pa]"));
+            if (r.cycles < n_cycles && r.status == "completed")
+              r.status = "completed with " + std::to_string(r.cycles) + " loops of " +
+                         std::to_string(n_cycles);
+          });
       // E_max: the first loading of the smallest amplitude (the specimen's
       // tangent at the start, before any contact slides).
       const double        e_max = results.empty() ? nan : results[0].first_loading;
@@ -366,50 +377,36 @@ namespace studies
           },
           "stress ratios");
 
-      std::vector<Resistance> results(ratios.size());
-      for (std::size_t k = 0; k < ratios.size(); ++k)
-        {
-          auto &r               = results[k];
-          r.ratio               = ratios[k];
-          r.code                = codes[k];
-          r.status              = status_of(codes[k]);
-          const std::string dir = out + "/" + folders[k] + "/" + test;
-          try
-            {
-              const auto cycles = read_csv_table(dir + "/cycles.csv");
-              const auto mean   = cycles.values("mean stress at the end [Pa]");
-              r.cycles          = static_cast<int>(mean.size());
-              if (!mean.empty())
-                {
-                  r.mean_after_first = mean.front() / confining;
-                  r.mean_at_end      = mean.back() / confining;
-                }
-              // Liquefied where the last row meets the criterion (the run stops there).
-              const auto history = read_csv_table(dir + "/history.csv");
-              const auto time    = history.values("time [s]");
-              const auto strain  = history.values("axial strain [-]");
-              const auto p       = history.values("mean stress [Pa]");
-              const auto ev      = history.values("volumetric strain [-]");
-              for (const double x : ev)
-                r.volume_change = std::max(r.volume_change, std::abs(x));
-              if (!time.empty())
-                {
-                  const bool by_mean   = p.back() <= mean_ratio * confining;
-                  const bool by_strain = std::abs(strain.back()) >= strain_limit * (1 - 1e-9);
-                  r.liquefied          = by_mean || by_strain;
-                  r.criterion = by_mean ? "mean effective stress" : by_strain ? "axial strain" : "none";
-                  if (r.liquefied)
-                    r.cycles_to_liquefaction = (time.back() - time.front()) / period;
-                  r.mean_at_end = p.back() / confining;
-                }
-            }
-          catch (const std::exception &e)
-            {
-              if (r.status == "completed")
-                r.status = std::string("no results: ") + e.what();
-              std::cerr << "demfem: warning: stress ratio " << ratios[k] << ": " << e.what() << "\n";
-            }
-        }
+      auto results = read_cases<Resistance>(
+          codes, folders, out, test, [&](const std::size_t k, Resistance &r, const std::string &dir) {
+            r.ratio           = ratios[k];
+            const auto cycles = read_csv_table(dir + "/cycles.csv");
+            const auto mean   = cycles.values("mean stress at the end [Pa]");
+            r.cycles          = static_cast<int>(mean.size());
+            if (!mean.empty())
+              {
+                r.mean_after_first = mean.front() / confining;
+                r.mean_at_end      = mean.back() / confining;
+              }
+            // Liquefied where the last row meets the criterion (the run stops there).
+            const auto history = read_csv_table(dir + "/history.csv");
+            const auto time    = history.values("time [s]");
+            const auto strain  = history.values("axial strain [-]");
+            const auto p       = history.values("mean stress [Pa]");
+            const auto ev      = history.values("volumetric strain [-]");
+            for (const double x : ev)
+              r.volume_change = std::max(r.volume_change, std::abs(x));
+            if (!time.empty())
+              {
+                const bool by_mean   = p.back() <= mean_ratio * confining;
+                const bool by_strain = std::abs(strain.back()) >= strain_limit * (1 - 1e-9);
+                r.liquefied          = by_mean || by_strain;
+                r.criterion = by_mean ? "mean effective stress" : by_strain ? "axial strain" : "none";
+                if (r.liquefied)
+                  r.cycles_to_liquefaction = (time.back() - time.front()) / period;
+                r.mean_at_end = p.back() / confining;
+              }
+          });
       // The cyclic-resistance curve CSR = a N^-b through the liquefied runs
       // (least squares of log CSR against log N), and its CSR at 15 cycles.
       std::vector<double> log_n, log_csr;
