@@ -123,8 +123,7 @@ namespace studies
     std::string get_entry(dealii::ParameterHandler &prm, const std::vector<std::string> &sections,
                           const std::string &key);
 
-    int         run_study(LoadedDeck &loaded, const std::string &out);
-    std::string read_text(const std::string &path);
+    int run_study(LoadedDeck &loaded, const std::string &out);
 
     /// A memory figure of the process [B] from /proc/self/status ("VmHWM":
     /// the peak since the last reset, "VmRSS": now); 0 where not known.
@@ -336,13 +335,6 @@ namespace studies
       return name.substr(0, 64);
     }
 
-    std::string read_text(const std::string &path)
-    {
-      std::ifstream      in(path);
-      std::ostringstream s;
-      s << in.rdbuf();
-      return s.str();
-    }
   } // namespace
 
   int run_deck(const std::string &file)

@@ -50,34 +50,11 @@ namespace studies::calibration
       return s.str();
     }
 
-    std::string read_text(const fs::path &p)
-    {
-      std::ifstream      in(p);
-      std::ostringstream s;
-      s << in.rdbuf();
-      return s.str();
-    }
-
     /// The number of top-level key `key` of a summary.json; NaN for null,
-    /// nullopt-like `found` false where the key is not there.
+    /// `found` false where the key is not there.
     double summary_number(const std::string &json, const std::string &key, bool &found)
     {
-      const std::string quoted = "\n  " + json_string(key) + ": ";
-      const auto        at     = json.find(quoted);
-      found                    = at != std::string::npos;
-      if (!found)
-        return std::numeric_limits<double>::quiet_NaN();
-      const char *start = json.c_str() + at + quoted.size();
-      if (!std::strncmp(start, "null", 4))
-        return std::numeric_limits<double>::quiet_NaN();
-      char        *end = nullptr;
-      const double v   = std::strtod(start, &end);
-      if (end == start)
-        {
-          found = false; // a string or an object: no number
-          return std::numeric_limits<double>::quiet_NaN();
-        }
-      return v;
+      return json_number_after(json, "\n  " + json_string(key) + ": ", found);
     }
 
     /// Set `sections`/`key` to `value` in a parsed deck; false if the

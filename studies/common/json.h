@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -44,6 +46,44 @@ namespace studies
       else
         s += c;
     return s + "\"";
+  }
+
+  /// The whole text of a file (a summary.json); empty where it cannot be read.
+  inline std::string read_text(const std::string &path)
+  {
+    std::ifstream      in(path);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  /// The number that follows the first `pattern` (e.g. "\n  \"key\": " for a
+  /// top-level key) in a summary.json's text; NaN for null. `found` is false
+  /// where the pattern is not there or no number follows it.
+  inline double json_number_after(const std::string &json, const std::string &pattern, bool &found)
+  {
+    const auto at = json.find(pattern);
+    found         = at != std::string::npos;
+    if (!found)
+      return std::nan("");
+    const char *start = json.c_str() + at + pattern.size();
+    if (json.compare(at + pattern.size(), 4, "null") == 0)
+      return std::nan("");
+    char        *end = nullptr;
+    const double v   = std::strtod(start, &end);
+    found            = end != start; // a string or an object: no number
+    return found ? v : std::nan("");
+  }
+
+  /// The string (without escapes) that follows the first `pattern` and its
+  /// opening quote in a summary.json's text; empty where there is none.
+  inline std::string json_string_after(const std::string &json, const std::string &pattern)
+  {
+    const auto at = json.find(pattern + "\"");
+    if (at == std::string::npos)
+      return "";
+    const auto from = at + pattern.size() + 1, to = json.find('"', from);
+    return to == std::string::npos ? "" : json.substr(from, to - from);
   }
 
   /// Numbers as a JSON array, "[1, 2.5]".

@@ -283,6 +283,19 @@ namespace studies
         const double load = 0.5 * (s.walls[walls[2 * a + 1]].force[a] - s.walls[walls[2 * a]].force[a]);
         return load / area(s, a);
       }
+      /// Mean stress of the lateral axes (the side walls').
+      double lateral_stress(const dem::Simulation<dim> &s) const
+      {
+        double l = 0;
+        for (int a = 0; a < axial; ++a)
+          l += stress(s, a) / axial;
+        return l;
+      }
+      /// Mean stress of all axes.
+      double mean_stress(const dem::Simulation<dim> &s) const
+      {
+        return (lateral_stress(s) * axial + stress(s, axial)) / dim;
+      }
       dem::Vector<dim> centre(const dem::Simulation<dim> &s) const
       {
         dem::Vector<dim> c;
@@ -423,8 +436,9 @@ namespace studies
       /// the end of consolidation and at the end of the test: mean, largest.
       double      overlap_mean_consolidated = 0, overlap_largest_consolidated = 0;
       double      overlap_mean_end = 0, overlap_largest_end = 0;
-      double      liquefaction_cycles = std::numeric_limits<double>::quiet_NaN();
-      std::string status              = "completed";
+      double      liquefaction_cycles    = std::numeric_limits<double>::quiet_NaN();
+      std::string liquefaction_criterion = "none"; ///< "mean effective stress", "axial strain"
+      std::string status                 = "completed";
     };
 
     // ---- the state of a run, for checkpoints and restarts.
@@ -439,7 +453,8 @@ namespace studies
         << r.wall_clock << r.status << r.intermediate_ratio << r.escaped << r.crushed << r.relative_breakage
         << r.breakage_index << r.broken_bonds << r.mass_start << r.mass_end << r.particles_end << r.time_step
         << r.volume_error << r.liquefaction_cycles << r.overlap_mean_consolidated
-        << r.overlap_largest_consolidated << r.overlap_mean_end << r.overlap_largest_end << r.cycles.size();
+        << r.overlap_largest_consolidated << r.overlap_mean_end << r.overlap_largest_end
+        << r.liquefaction_criterion << r.cycles.size();
       for (const auto &c : r.cycles)
         o << c.cycle << c.accumulated_axial_strain << c.accumulated_volumetric_strain << c.deviator_maximum
           << c.deviator_minimum << c.axial_strain_range << c.secant_modulus << c.damping_ratio
@@ -457,7 +472,8 @@ namespace studies
           r.wall_clock >> r.status >> r.intermediate_ratio >> r.escaped >> r.crushed >> r.relative_breakage >>
           r.breakage_index >> r.broken_bonds >> r.mass_start >> r.mass_end >> r.particles_end >>
           r.time_step >> r.volume_error >> r.liquefaction_cycles >> r.overlap_mean_consolidated >>
-          r.overlap_largest_consolidated >> r.overlap_mean_end >> r.overlap_largest_end;
+          r.overlap_largest_consolidated >> r.overlap_mean_end >> r.overlap_largest_end >>
+          r.liquefaction_criterion;
       std::size_t n = 0;
       in >> n;
       r.cycles.resize(n);
@@ -1098,13 +1114,6 @@ namespace studies
                   all[k]->restore({resume->servo_states[3 * k], resume->servo_states[3 * k + 1],
                                    resume->servo_states[3 * k + 2]});
               }
-            // The mean lateral stress (the side walls').
-            auto lateral_now = [&](const dem::Simulation<dim> &s) {
-              double l = 0;
-              for (int a = 0; a < axial; ++a)
-                l += box.stress(s, a) / axial;
-              return l;
-            };
             auto drive_platens = [&](dem::Simulation<dim> &s) {
               if (!cyclic)
                 {
@@ -1117,7 +1126,7 @@ namespace studies
                 {
                   // Constant volume: the deviator over the lateral stress as it
                   // is (the servo cannot pull: at least a thousandth of sigma).
-                  const double base = constant_volume ? lateral_now(s) : sigma;
+                  const double base = constant_volume ? box.lateral_stress(s) : sigma;
                   for (auto &servo : platen_servos)
                     {
                       servo.set_target(std::max(1e-3 * sigma, base + target_at(std::min(next, cyclic_end))));
@@ -1496,11 +1505,11 @@ namespace studies
             // stress down to its share of the confining pressure, or the axial
             // strain at its amplitude.
             auto liquefied = [&] {
-              double mean = 0;
-              for (int a = 0; a < dim; ++a)
-                mean += box.stress(sim, a) / dim;
-              return mean <= liquefaction_ratio * sigma ||
-                     std::abs(box.length(sim, axial) - h0) >= liquefaction_strain * h0;
+              if (box.mean_stress(sim) <= liquefaction_ratio * sigma)
+                r.liquefaction_criterion = "mean effective stress";
+              else if (std::abs(box.length(sim, axial) - h0) >= liquefaction_strain * h0)
+                r.liquefaction_criterion = "axial strain";
+              return r.liquefaction_criterion != "none";
             };
             // Each cycle's last row is the first step at or past its end.
             int cycle_now = resume ? resume->cycle_now : 0;
@@ -1658,16 +1667,14 @@ namespace studies
             const auto curves      = curves_of(rows_so_far);
             if (cyclic)
               {
-                std::vector<double> q(curves.axial_stress.size());
+                std::vector<double> q(curves.axial_stress.size()), mean(q.size());
                 std::vector<int>    cycle_of_row;
                 for (std::size_t k = 0; k < q.size(); ++k)
                   {
                     q[k] = curves.axial_stress[k] - curves.lateral_stress[k];
                     cycle_of_row.push_back(static_cast<int>(rows_so_far[k][i_cycle]));
+                    mean[k] = rows_so_far[k][i_mean];
                   }
-                std::vector<double> mean;
-                for (const auto &row : rows_so_far)
-                  mean.push_back(row[i_mean]);
                 r.cycles = compression::analyse_cycles(cycle_of_row, q, curves.axial_strain,
                                                        curves.volumetric_strain, stress_cycles, mean);
                 write_cycles(dir + "/cycles.csv", r.cycles, section, sigma, loading);
@@ -1830,6 +1837,7 @@ namespace studies
                    << json_number(r.volume_error)
                    << ", \"liquefied\": " << (std::isfinite(r.liquefaction_cycles) ? "true" : "false")
                    << ", \"cycles to liquefaction\": " << json_number(r.liquefaction_cycles)
+                   << ", \"liquefaction criterion\": " << json_string(r.liquefaction_criterion)
                    << ", \"mean stress at the end [Pa]\": "
                    << json_number(last ? last->mean_stress_end : nan);
           }

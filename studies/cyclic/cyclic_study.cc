@@ -388,24 +388,24 @@ namespace studies
                 r.mean_after_first = mean.front() / confining;
                 r.mean_at_end      = mean.back() / confining;
               }
-            // Liquefied where the last row meets the criterion (the run stops there).
-            const auto history = read_csv_table(dir + "/history.csv");
-            const auto time    = history.values("time [s]");
-            const auto strain  = history.values("axial strain [-]");
-            const auto p       = history.values("mean stress [Pa]");
-            const auto ev      = history.values("volumetric strain [-]");
-            for (const double x : ev)
-              r.volume_change = std::max(r.volume_change, std::abs(x));
-            if (!time.empty())
+            // Liquefaction as the run found it (it stopped there).
+            bool         found   = false;
+            const auto   summary = read_text(dir + "/../summary.json");
+            const double n       = json_number_after(summary, "\"cycles to liquefaction\": ", found);
+            if (!found)
+              throw std::runtime_error(dir + "/../summary.json has no cycles to liquefaction");
+            r.liquefied = std::isfinite(n);
+            if (r.liquefied)
               {
-                const bool by_mean   = p.back() <= mean_ratio * confining;
-                const bool by_strain = std::abs(strain.back()) >= strain_limit * (1 - 1e-9);
-                r.liquefied          = by_mean || by_strain;
-                r.criterion = by_mean ? "mean effective stress" : by_strain ? "axial strain" : "none";
-                if (r.liquefied)
-                  r.cycles_to_liquefaction = (time.back() - time.front()) / period;
-                r.mean_at_end = p.back() / confining;
+                r.cycles_to_liquefaction = n;
+                r.criterion              = json_string_after(summary, "\"liquefaction criterion\": ");
               }
+            const auto history = read_csv_table(dir + "/history.csv");
+            const auto p       = history.values("mean stress [Pa]");
+            for (const double x : history.values("volumetric strain [-]"))
+              r.volume_change = std::max(r.volume_change, std::abs(x));
+            if (!p.empty())
+              r.mean_at_end = p.back() / confining;
           });
       // The cyclic-resistance curve CSR = a N^-b through the liquefied runs
       // (least squares of log CSR against log N), and its CSR at 15 cycles.
