@@ -26,6 +26,12 @@ if(DEMFEM_NATIVE)
   target_compile_options(demfem_flags INTERFACE -march=native)
 endif()
 target_include_directories(demfem_flags INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+# Eigen's fixed-size types aligned alike in every file, whatever instructions the
+# file is compiled for (by default Eigen aligns a 32-byte Matrix2d to 16 bytes
+# for SSE2 and to 32 for AVX; the bound makes it 16 for all): the contact-force
+# kernels compiled for the baseline processor share the model's arrays and
+# structs with the rest of a DEMFEM_NATIVE build (docs/adr/0012-kernel-dispatch.md).
+target_compile_definitions(demfem_flags INTERFACE EIGEN_MAX_ALIGN_BYTES=16)
 
 add_subdirectory(dem)
 add_subdirectory(fem)

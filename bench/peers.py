@@ -49,13 +49,40 @@ SHEAR = YOUNG / (2 * (1 + POISSON))
 E_STAR = YOUNG / (2 * (1 - POISSON ** 2))   # two bodies of one material
 G_STAR = SHEAR / (2 * (2 - POISSON))
 
-MPIRUN = ["mpirun", "--oversubscribe", "--bind-to", "none"]
-# Idle ranks yield the core (as demfem runs with GOMP_SPINCOUNT=2000): on a shared machine
-# a busy-polling rank waits for a partner that the scheduler has taken off its core.
-if os.environ.get("PEER_MPI_YIELD", "1") == "1":
-    MPIRUN += ["--mca", "mpi_yield_when_idle", "1"]
-if os.geteuid() == 0:
-    MPIRUN.insert(1, "--allow-run-as-root")
+
+def mpirun(ranks):
+    """The mpirun command line for `ranks` ranks: each rank bound to a core of its own where
+    the machine has enough (PEER_BIND=none: not bound), idle ranks yielding the core."""
+    cmd = ["mpirun"]
+    if os.geteuid() == 0:
+        cmd.append("--allow-run-as-root")
+    if ranks <= (os.cpu_count() or 1) and os.environ.get("PEER_BIND", "core") == "core":
+        cmd += ["--map-by", "core", "--bind-to", "core"]
+    else:
+        cmd += ["--oversubscribe", "--bind-to", "none"]
+    # Idle ranks yield the core (as demfem runs with GOMP_SPINCOUNT=2000): on a shared
+    # machine a busy-polling rank waits for a partner that the scheduler has taken off its core.
+    if os.environ.get("PEER_MPI_YIELD", "1") == "1":
+        cmd += ["--mca", "mpi_yield_when_idle", "1"]
+    return cmd + ["-np", str(ranks)]
+
+
+def rank_grid(dim, ranks):
+    """The `processors` grid that gives every rank its share of the particles: the bed lies
+    on the floor and fills only the lower part of its box, so the box is cut across the floor
+    (x and y in 3D, x in 2D) and never along the height, where LAMMPS's default grid cuts it
+    (the longest side) and gives one rank nearly all the particles. PEER_GRID=default: the
+    codes' own choice."""
+    if os.environ.get("PEER_GRID", "floor") == "default":
+        return None
+    if dim == 2:
+        return (ranks, 1, 1)
+    px = ranks
+    for p in range(int(math.isqrt(ranks)), 0, -1):
+        if ranks % p == 0:
+            px = ranks // p
+            break
+    return (px, ranks // px, 1)
 
 
 def restitution_for_beta(beta):
@@ -128,6 +155,16 @@ def masses(dim, r):
     return DENSITY * 4.0 / 3.0 * math.pi * r ** 3
 
 
+def mean_overlap(dim, x, r):
+    """Mean overlap [m] of the touching particle pairs of a packing."""
+    from scipy.spatial import cKDTree
+    x = np.asarray(x)[:, :dim]
+    pairs = cKDTree(x).query_pairs(2.0 * r.max(), output_type="ndarray")
+    u = r[pairs[:, 0]] + r[pairs[:, 1]] - np.linalg.norm(x[pairs[:, 0]] - x[pairs[:, 1]], axis=1)
+    u = u[u > 0]
+    return float(u.mean()) if len(u) else 0.0
+
+
 def coordination(dim, box, x, r):
     """(2 x touching particle pairs + touching wall contacts) / N, as demfem counts them."""
     from scipy.spatial import cKDTree
@@ -190,29 +227,60 @@ def viscous_gamma(dim, r, dt):
     return 0.5 * masses(dim, np.array([r.mean()]))[0] * 0.8 / dt
 
 
-def lammps_deck(cfg, steps, resettle):
+def classic_gamma(cfg, wall):
+    """gamma_n [1/s] of LAMMPS's classic gran/hooke/history and gran/hertz/history: their
+    normal dashpot is m_eff gamma_n v_n (times sqrt(delta R_eff) for Hertz) with one gamma_n
+    for all contacts, so it matches demfem's c = 2 beta sqrt(m_c k) only for one effective
+    mass and (Hertz) one overlap: those of two mean particles (a mean particle at a wall)
+    at the mean overlap of the settled packing."""
+    m = cfg["mean_mass"] * (1.0 if wall else 0.5)
+    if cfg["law"] == "linear":
+        return 2 * BETA * math.sqrt(K_CONTACT / m)
+    reff = cfg["mean_radius"] * (1.0 if wall else 0.5)
+    a = math.sqrt(reff * cfg["mean_overlap"])
+    return 2 * BETA * math.sqrt(2 * E_STAR / (m * a))
+
+
+def lammps_grid(cfg, ranks):
+    grid = rank_grid(cfg["dim"], ranks)
+    return ["processors %d %d %d" % grid] if grid else []
+
+
+def lammps_deck(cfg, steps, resettle, ranks, classic=False):
     dim, law = cfg["dim"], cfg["law"]
-    if law == "linear":
-        e = tsuji_input_for(2 * BETA)
-        model = ("hooke %.17g %.17g tangential linear_history %.17g 0.0 %g damping tsuji"
-                 % (K_CONTACT, e, K_CONTACT, FRICTION))
+    if classic:
+        # F = k_n delta - m_eff gamma_n v_n (Hertz: times sqrt(delta R_eff)): k_n = 1e5 N/m,
+        # k_t = 1e5 N/m for hooke; k_n = 4/3 E*, k_t = 8 G* for hertz (bench/README.md).
+        kn, kt = (K_CONTACT, K_CONTACT) if law == "linear" else (4.0 / 3.0 * E_STAR, 8 * G_STAR)
+        style = "hooke/history" if law == "linear" else "hertz/history"
+
+        def model(wall):
+            return "%.17g %.17g %.17g 0.0 %g 0" % (kn, kt, classic_gamma(cfg, wall), FRICTION)
+        pair = ["pair_style gran/%s %s" % (style, model(False)), "pair_coeff * *"]
+        wall_model = "%s %s" % (style, model(True))
     else:
-        e = tsuji_input_for(2 * BETA * math.sqrt(1.5))
-        model = ("hertz %.17g %.17g tangential mindlin/force %.17g 0.0 %g damping tsuji"
-                 % (4.0 / 3.0 * E_STAR, e, 8 * G_STAR, FRICTION))
+        if law == "linear":
+            e = tsuji_input_for(2 * BETA)
+            model = ("hooke %.17g %.17g tangential linear_history %.17g 0.0 %g damping tsuji"
+                     % (K_CONTACT, e, K_CONTACT, FRICTION))
+        else:
+            e = tsuji_input_for(2 * BETA * math.sqrt(1.5))
+            model = ("hertz %.17g %.17g tangential mindlin/force %.17g 0.0 %g damping tsuji"
+                     % (4.0 / 3.0 * E_STAR, e, 8 * G_STAR, FRICTION))
+        pair = ["pair_style granular", "pair_coeff * * " + model]
+        wall_model = "granular " + model
     box = cfg["box"]
     g = "0 0 -1" if dim == 3 else "0 -1 0"
     lines = [
         "units si", "dimension %d" % dim, "atom_style sphere",
         "boundary f f %s" % ("f" if dim == 3 else "p"),
-        "comm_modify vel yes", "read_data data.txt",
-        "pair_style granular", "pair_coeff * * " + model,
+        "comm_modify vel yes"] + lammps_grid(cfg, ranks) + ["read_data data.txt"] + pair + [
         "neighbor %.17g bin" % SKIN, "neigh_modify delay 0 every 1 check yes",
         "timestep %.17g" % cfg["dt"],
         "fix grav all gravity %g vector %s" % (GRAVITY, g),
     ]
     for k, name in enumerate("xyz"[:dim]):
-        lines.append("fix w%s all wall/gran granular %s %splane 0.0 %.17g" % (name, model, name, box[k]))
+        lines.append("fix w%s all wall/gran %s %splane 0.0 %.17g" % (name, wall_model, name, box[k]))
     lines.append("fix integ all nve/sphere" + (" disc" if dim == 2 else ""))
     if dim == 2:
         lines.append("fix flat all enforce2d")
@@ -229,7 +297,7 @@ def lammps_deck(cfg, steps, resettle):
     return "\n".join(lines) + "\n"
 
 
-def liggghts_deck(cfg, steps, resettle):
+def liggghts_deck(cfg, steps, resettle, ranks):
     dim, law, nt = cfg["dim"], cfg["law"], cfg["ntypes"]
     wall_type = nt  # the last type: walls
     box = cfg["box"]
@@ -239,7 +307,7 @@ def liggghts_deck(cfg, steps, resettle):
 
     lines = ["atom_style granular", "atom_modify map array",
              "boundary f f %s" % ("f" if dim == 3 else "p"), "newton off",
-             "communicate single vel yes", "units si", "dimension %d" % dim,
+             "communicate single vel yes", "units si", "dimension %d" % dim] + lammps_grid(cfg, ranks) + [
              "read_data data.txt",
              "neighbor %.17g bin" % SKIN, "neigh_modify delay 0"]
     if law == "linear":
@@ -388,8 +456,10 @@ def prepare(engine, workdir, cache, dt, opts):
     dim, box, x, r = read_cache(cache)
     os.makedirs(workdir, exist_ok=True)
     cfg = {"dim": dim, "law": opts["law"], "box": list(box), "dt": dt, "n": len(r),
-           "viscous": viscous_gamma(dim, r, dt)}
-    if engine in ("lammps", "liggghts"):
+           "viscous": viscous_gamma(dim, r, dt), "mean_radius": float(r.mean()),
+           "mean_mass": float(masses(dim, np.array([r.mean()]))[0]),
+           "mean_overlap": mean_overlap(dim, x, r)}
+    if engine in ("lammps", "lammps_classic", "liggghts"):
         if engine == "liggghts" and opts["law"] == "linear":
             classes = 8
             types, centres = radius_classes(r, classes)
@@ -485,16 +555,16 @@ def run(engine, workdir, threads, steps, opts):
     resettle = opts["resettle_steps"]
     wrapper = rss_wrapper(workdir)
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    if engine == "lammps":
+    if engine in ("lammps", "lammps_classic"):
         with open(os.path.join(workdir, "in.bench"), "w") as f:
-            f.write(lammps_deck(cfg, steps, resettle))
-        cmd = MPIRUN + ["-np", str(threads), wrapper, "lmp", "-in", "in.bench", "-log", "log.txt",
-                        "-screen", "none"]
+            f.write(lammps_deck(cfg, steps, resettle, threads, classic=engine == "lammps_classic"))
+        cmd = mpirun(threads) + [wrapper, "lmp", "-in", "in.bench", "-log", "log.txt",
+                                 "-screen", "none"]
     elif engine == "liggghts":
         with open(os.path.join(workdir, "in.bench"), "w") as f:
-            f.write(liggghts_deck(cfg, steps, resettle))
-        cmd = MPIRUN + ["-np", str(threads), wrapper, "liggghts", "-in", "in.bench",
-                        "-log", "log.txt", "-screen", "none"]
+            f.write(liggghts_deck(cfg, steps, resettle, threads))
+        cmd = mpirun(threads) + [wrapper, "liggghts", "-in", "in.bench",
+                                 "-log", "log.txt", "-screen", "none"]
     else:
         env["OMP_NUM_THREADS"] = str(threads)
         cmd = [wrapper, "yade", "-n", "-x", "-j", str(threads), "run.py", str(steps), str(resettle)]
@@ -506,12 +576,15 @@ def run(engine, workdir, threads, steps, opts):
         f.write(proc.stdout)
     n = cfg["n"]
     res = {"dim": cfg["dim"], "n": n, "law": cfg["law"], "threads": threads, "steps": steps}
+    grid = rank_grid(cfg["dim"], threads) if engine != "yade" else None
+    if grid:
+        res["grid"] = "x".join(str(g) for g in grid)
     if proc.returncode != 0:
         sys.stderr.write("%s failed (%d); see %s/stdout.txt\n" % (engine, proc.returncode, workdir))
         res["failed"] = proc.returncode
         print(" ".join("%s=%s" % kv for kv in res.items()))
         return 1
-    if engine in ("lammps", "liggghts"):
+    if engine in ("lammps", "lammps_classic", "liggghts"):
         with open(os.path.join(workdir, "log.txt")) as f:
             res.update(parse_log(f.read(), steps))
         x, r = read_dump(os.path.join(workdir, "final.dump"))
@@ -535,7 +608,7 @@ def run(engine, workdir, threads, steps, opts):
 
 
 def available(engine):
-    exe = {"lammps": "lmp", "liggghts": "liggghts", "yade": "yade"}[engine]
+    exe = {"lammps": "lmp", "lammps_classic": "lmp", "liggghts": "liggghts", "yade": "yade"}[engine]
     ok = shutil.which(exe) is not None and os.path.exists("/usr/bin/time")
     if engine != "yade":
         ok = ok and shutil.which("mpirun") is not None
@@ -551,12 +624,19 @@ def describe(engine):
         except OSError:
             return "?"
     mpi = pkg("openmpi-bin")
+    ranks = ("ranks bound to cores (PEER_BIND=%s), `processors` grid %s"
+             % (os.environ.get("PEER_BIND", "core"),
+                "across the floor (x by y in 3D, x in 2D)" if os.environ.get("PEER_GRID", "floor") != "default"
+                else "the code's default"))
     if engine == "lammps":
         print("lammps: Debian package lammps %s (`lmp`, pair_style granular), Open MPI %s, "
-              "1 OpenMP thread per rank" % (pkg("lammps"), mpi))
+              "1 OpenMP thread per rank, %s" % (pkg("lammps"), mpi, ranks))
+    elif engine == "lammps_classic":
+        print("lammps_classic: the same LAMMPS with its classic pair_style gran/hooke/history and "
+              "gran/hertz/history (fix wall/gran the same), %s" % ranks)
     elif engine == "liggghts":
-        print("liggghts: Debian package liggghts %s (`liggghts`, pair_style gran), Open MPI %s"
-              % (pkg("liggghts"), mpi))
+        print("liggghts: Debian package liggghts %s (`liggghts`, pair_style gran), Open MPI %s, %s"
+              % (pkg("liggghts"), mpi, ranks))
     else:
         print("yade: Debian package yade %s (`yade -j T`, OpenMP threads)" % pkg("yade"))
 

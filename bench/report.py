@@ -89,9 +89,14 @@ def main(raw, first_t, last_t):
             inter = [num(r, "interleaved_speed_up") for r in ok if r["threads_requested"] == "interleaved"]
             inter = [v for v in inter if not math.isnan(v)]
             inter = "%.2f (%.2f-%.2f)" % (median(inter), min(inter), max(inter)) if inter else "-"
+            label = e
             d1, d2 = speed.get("demfem", (math.nan, math.nan))
             ratio1 = d1 / p1 if e != "demfem" and p1 > 0 else math.nan
             ratio2 = d2 / p2 if e != "demfem" and p2 > 0 else math.nan
+            if e not in ("demfem", "demfem_portable"):
+                grids = {r.get("grid") for r in ok if r["threads_requested"] == last_t and r.get("grid")}
+                if grids:
+                    label = "%s (grid %s)" % (e, ", ".join(sorted(grids)))
             cn = median([num(r, "contacts_per_particle") for r in ok])
             ke = median([num(r, "kinetic_energy") for r in ok])
             mass = DENSITY * (math.pi * MEAN_RADIUS ** 2 * THICKNESS if dim == 2
@@ -106,13 +111,21 @@ def main(raw, first_t, last_t):
             if failed:
                 sanity.append("%d runs FAILED" % failed)
             sanity = ", ".join(sanity) if sanity else "ok"
-            label = e
+            if e in ("demfem", "demfem_portable"):
+                label = e
             if e == "yade" and dim == 2:
                 label = "yade (no true 2D: spheres in the plane with disc mass and inertia)"
             same = "-"
             if e == "demfem":
                 sums = {r.get("checksum") for r in ok}
                 same = "yes" if len(sums) == 1 else "NO (%d different)" % len(sums)
+            elif e == "demfem_portable":
+                # The same bits as the native build: one checksum over both builds' runs.
+                sums = {r.get("checksum") for r in ok}
+                native = {r.get("checksum") for r in by_engine.get("demfem", []) if "failed" not in r}
+                same = "yes" if len(sums) == 1 else "NO (%d different)" % len(sums)
+                if native:
+                    same += ", as native" if sums == native else ", NOT AS NATIVE"
             print("| %s | %s | %d | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |"
                   % (c, label, n, law, fmt(median([num(r, "time_step") for r in ok])),
                      fmt(p1), fmt(p2), fmt(up, "%.2f"), inter, r1, r2, fmt(ratio1, "%.2f"), fmt(ratio2, "%.2f"),
@@ -120,6 +133,41 @@ def main(raw, first_t, last_t):
                      fmt(median([num(r, "bytes_per_particle") for r in first]), "%.0f"),
                      fmt(cn, "%.3f"), fmt(ke, "%.2g"),
                      fmt(median([num(r, "rebuilds") for r in ok]), "%.0f"), sanity, same))
+    targets(runs, cases, engines, first_t, last_t)
+
+
+def targets(runs, cases, engines, first_t, last_t):
+    """demfem against each peer's fastest style (issue 30's targets), per case and thread
+    count: native and portable demfem over the faster LAMMPS style and over LIGGGHTS."""
+    if not any(e.startswith("lammps") or e == "liggghts" for e in engines):
+        return
+    print()
+    print("| case | threads (ranks) | demfem native [M/s] | demfem portable [M/s] | portable / native "
+          "| faster LAMMPS style [M/s] | native / LAMMPS | portable / LAMMPS | LIGGGHTS [M/s] "
+          "| native / LIGGGHTS | portable / LIGGGHTS |")
+    print("|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|")
+
+    def med(c, e, t):
+        return median([num(r, "particle_steps_per_second") for r in runs
+                       if r["case"] == c and r["engine"] == e and r["threads_requested"] == t
+                       and "failed" not in r])
+
+    for c in cases:
+        for t in sorted({first_t, last_t}, key=int):
+            nat, por = med(c, "demfem", t), med(c, "demfem_portable", t)
+            lam = {e: med(c, e, t) for e in ("lammps", "lammps_classic")}
+            lam = {e: v for e, v in lam.items() if not math.isnan(v)}
+            best = max(lam, key=lam.get) if lam else None
+            lv = lam[best] if best else math.nan
+            lig = med(c, "liggghts", t)
+
+            def ratio(a, b):
+                return a / b if b > 0 else math.nan
+            print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |"
+                  % (c, t, fmt(nat / 1e6, "%.2f"), fmt(por / 1e6, "%.2f"), fmt(ratio(por, nat), "%.2f"),
+                     "%s (%s)" % (fmt(lv / 1e6, "%.2f"), best) if best else "-",
+                     fmt(ratio(nat, lv), "%.2f"), fmt(ratio(por, lv), "%.2f"), fmt(lig / 1e6, "%.2f"),
+                     fmt(ratio(nat, lig), "%.2f"), fmt(ratio(por, lig), "%.2f")))
 
 
 if __name__ == "__main__":

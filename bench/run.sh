@@ -15,8 +15,14 @@
 #   CASES="..."        case names below [the four 10k/100k cases of the original set]
 #   SIZES="..."        keep only the cases of these sizes, e.g. SIZES="10k" or "10k 100k"
 #   ENGINES="demfem"   codes to run (each is a set of engine_* functions below), e.g.
-#                      ENGINES="demfem lammps liggghts yade"; the peers run MPI ranks
-#                      (LAMMPS, LIGGGHTS) or OpenMP threads (YADE -j) for THREADS
+#                      ENGINES="demfem demfem_portable lammps lammps_classic liggghts yade";
+#                      the peers run MPI ranks (LAMMPS, LIGGGHTS) or OpenMP threads
+#                      (YADE -j) for THREADS. demfem_portable: demfem built without
+#                      -march=native in PORTABLE_BUILD_DIR [BUILD_DIR-portable];
+#                      lammps_classic: LAMMPS with gran/hooke/history, gran/hertz/history
+#   PEER_GRID=floor    the peers' MPI grid cuts the box across the floor, so that each rank
+#                      gets its share of the bed; default: the codes' own grid
+#   PEER_BIND=core     each MPI rank bound to a core; none: not bound
 #   PEER_MPI_YIELD=1   peers' idle MPI ranks yield the core (mpi_yield_when_idle); 0: not
 #   BUILD_JOBS=nproc   parallel jobs of the demfem build
 #   SETTLE_THREADS=1   threads for the one-off settling runs that fill the cache
@@ -151,6 +157,28 @@ engine_demfem_run() { # case threads [more options]
     --cache "$(engine_demfem_cache "$1")" "${@:3}" 2>>"$raw_dir/run-$1.log"
 }
 
+# demfem_portable: demfem built without -march=native (DEMFEM_NATIVE=OFF), as a
+# distribution packages it, in PORTABLE_BUILD_DIR [BUILD_DIR-portable]; it runs the same
+# cases from the same cache, and its results must be the same bits as the native build's.
+portable_dir=${PORTABLE_BUILD_DIR:-$build_dir-portable}
+engine_demfem_portable_setup() {
+  if [[ ! -f $portable_dir/CMakeCache.txt ]]; then
+    cmake -S "$root" -B "$portable_dir" -DCMAKE_BUILD_TYPE=Release -DDEMFEM_NATIVE=OFF \
+      -DDEMFEM_BUILD_TESTS=OFF -DDEMFEM_BUILD_BENCH=ON >/dev/null
+  fi
+  cmake --build "$portable_dir" -j"${BUILD_JOBS:-$(nproc)}" --target bench_settled_bed >/dev/null
+}
+engine_demfem_portable_describe() {
+  echo "demfem_portable: the same sources, DEMFEM_NATIVE=$(sed -n 's/^DEMFEM_NATIVE:[A-Z]*=//p' \
+    "$portable_dir/CMakeCache.txt") (the compiler's default x86-64 target; the kernels chosen at run time for the processor where dem/ has variants)"
+}
+engine_demfem_portable_prepare() { engine_demfem_prepare "$1"; }
+engine_demfem_portable_run() { # case threads [more options]
+  # shellcheck disable=SC2046
+  "$portable_dir/bench/bench_settled_bed" $(case_args "$1") --threads "$2" --steps "$STEPS" \
+    --cache "$(engine_demfem_cache "$1")" "${@:3}" 2>>"$raw_dir/run-$1.log"
+}
+
 # LAMMPS, LIGGGHTS, YADE -----------------------------------------------------
 # Debian's packages (apt-get install lammps liggghts yade time python3-scipy); the work
 # is in bench/peers.py. Each reads demfem's settled packing of the case (so demfem
@@ -173,7 +201,7 @@ peer_run() {
   "${peers_py[@]}" run "$1" "$(peer_dir "$1" "$2")" "$3" "$STEPS" $(case_args "$2") \
     2>>"$raw_dir/run-$2.log"
 }
-for peer in lammps liggghts yade; do
+for peer in lammps lammps_classic liggghts yade; do
   eval "engine_${peer}_setup() { peer_setup $peer; }"
   eval "engine_${peer}_describe() { \"\${peers_py[@]}\" describe $peer; }"
   eval "engine_${peer}_prepare() { peer_prepare $peer \"\$1\"; }"
@@ -235,10 +263,12 @@ commit=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)
 if [[ -n $(git -C "$root" status --porcelain 2>/dev/null) ]]; then
   commit="$commit (with uncommitted changes)"
 fi
-# The hand-written "Optimisation log" at the end of RESULTS.md outlives the rewrite.
+# The hand-written sections at the end of RESULTS.md ("Earlier measurements", kept from
+# runs with other settings, and the "Optimisation log") outlive the rewrite: everything
+# from the first of those headings on.
 optimisation_log=
 if [[ -f $RESULTS ]]; then
-  optimisation_log=$(sed -n '/^## Optimisation log/,$p' "$RESULTS")
+  optimisation_log=$(awk '/^## (Earlier measurements|Optimisation log)/ { keep = 1 } keep' "$RESULTS")
 fi
 loads=$(sed -n 's/.* load=\([^ ]*\).*/\1/p' "$raw" | sort -g | awk 'NR == 1 { lo = $1 } { hi = $1; s += $1 } END { if (NR) printf "%s-%s (mean %.2f)", lo, hi, s / NR }')
 

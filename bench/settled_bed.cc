@@ -51,6 +51,7 @@
 // Output: one line of key=value pairs on stdout (progress goes to stderr).
 
 #include <dem/contact/contact_laws.h>
+#include <dem/contact/force_model.h>
 #include <dem/core/deterministic_reduction.h>
 #include <dem/search/neighbour_search.h>
 #include <dem/simulation.h>
@@ -1050,7 +1051,7 @@ namespace
               << " threads=" << omp_get_max_threads() << " wait_policy="
               << (std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "default")
               << " spin_count=" << (std::getenv("GOMP_SPINCOUNT") ? std::getenv("GOMP_SPINCOUNT") : "default")
-              << " steps=" << o.steps << " seconds=" << seconds
+              << " kernels=" << dem::kernel_variant() << " steps=" << o.steps << " seconds=" << seconds
               << " particle_steps_per_second=" << (seconds > 0 ? double(n) * o.steps / seconds : 0.0)
               << " bytes_per_particle=" << double(sim->memory_bytes()) / n
               << " bytes_per_particle_particles=" << double(memory.particles) / n

@@ -1,4 +1,5 @@
 // demfem: one executable for every study.
+#include <dem/contact/force_model.h>
 #include <dem/core/thread_choice.h>
 #include <dem/simulation.h>
 #include <studies/calibration/calibration.h>
@@ -19,6 +20,26 @@
 
 namespace
 {
+  std::string dem_kernel_names()
+  {
+    std::string s;
+    for (const auto &v : dem::kernel_variants_available())
+      s += (s.empty() ? "" : ", ") + v;
+    return s;
+  }
+
+  std::string default_kernels()
+  {
+    try
+      {
+        return dem::kernel_variant();
+      }
+    catch (const std::exception &e)
+      {
+        return std::string("none: ") + e.what();
+      }
+  }
+
   std::string usage()
   {
     std::ostringstream text;
@@ -48,6 +69,15 @@ Studies: )"
 A deck is a deal.II parameter file; see docs/ and the decks in studies/.
 Results go to the deck's 'output directory' (history.csv, summary.json,
 particles.xdmf with particles_*.h5 for ParaView).
+
+Environment:
+  OMP_NUM_THREADS              threads (default: as many as pay, measured while
+                               the model runs)
+  DEMFEM_KERNELS               the contact-force kernels, one of )"
+         << dem_kernel_names() << R"(
+                               (default: the fastest this processor runs, here
+                               )"
+         << default_kernels() << R"(); all give the same results
 )";
     return text.str();
   }
@@ -207,6 +237,7 @@ int main(int argc, char **argv)
           std::string deck;
           if (!deck_and_quiet(argc, argv, deck))
             return 1;
+          dem::kernel_variant(); // (a DEMFEM_KERNELS the processor cannot run: an error now)
           // As many threads as pay, unless the user said how many.
           dem::choose_threads_by_measuring(std::getenv("OMP_NUM_THREADS") == nullptr);
           return studies::run_deck(deck);

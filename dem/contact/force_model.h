@@ -118,9 +118,27 @@ namespace dem
                              const std::vector<std::uint16_t> &wall_materials) const = 0;
   };
 
+  /// The instruction sets whose contact-force kernels this program has and
+  /// this processor can run, fastest first: "native" (a DEMFEM_NATIVE build:
+  /// compiled for the build machine), "avx512" (x86-64-v4), "avx2"
+  /// (x86-64-v3), "baseline" (any x86-64). All give the same bits.
+  std::vector<std::string> kernel_variants_available();
+
+  /// The kernels make_force_model() uses: those named by the environment
+  /// variable DEMFEM_KERNELS if it is set (std::invalid_argument if it names
+  /// none of the above, or kernels this processor cannot run), else the
+  /// fastest of kernel_variants_available().
+  std::string kernel_variant();
+
+  /// Use the kernels `name` (one of kernel_variants_available(); "" for the
+  /// default) in the force models made from now on; throws
+  /// std::invalid_argument for an unknown name or kernels this processor
+  /// cannot run.
+  void set_kernel_variant(const std::string &name);
+
   /// The force model of the law named `law` (one of contact_law_names()) for a
-  /// material table; throws std::invalid_argument for an unknown law or
-  /// inconsistent materials.
+  /// material table, with the kernels of kernel_variant(); throws
+  /// std::invalid_argument for an unknown law or inconsistent materials.
   template <int dim>
   std::unique_ptr<ForceModel<dim>> make_force_model(const std::string           &law,
                                                     const std::vector<Material> &materials);

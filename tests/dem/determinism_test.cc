@@ -2,6 +2,7 @@
 // floating-point atomics, fixed summation order; dem/core/deterministic_reduction.h),
 // and the automatic time step is the documented critical-step estimate. In 2D
 // and 3D.
+#include <dem/contact/force_model.h>
 #include <dem/core/deterministic_reduction.h>
 #include <dem/core/thread_choice.h>
 #include <dem/simulation.h>
@@ -14,6 +15,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <random>
@@ -65,6 +67,32 @@ namespace
     return n;
   }
 
+  /// Two runs agree to the bit: the particles' state, the energy account,
+  /// the walls' loads, the time step and the neighbour list. `cause` names
+  /// what differed between them.
+  template <int dim>
+  void expect_identical(const Result<dim> &a, const Result<dim> &b, const std::string &cause)
+  {
+    EXPECT_EQ(a.n_rebuilds, b.n_rebuilds);
+    EXPECT_EQ(a.n_pairs, b.n_pairs);
+    EXPECT_EQ(a.n_touching, b.n_touching);
+    EXPECT_EQ(a.time_step, b.time_step);
+    EXPECT_EQ(a.time, b.time);
+    ASSERT_EQ(a.id, b.id);
+    EXPECT_EQ(n_different(a, b), 0u) << "particles whose state depends on " << cause;
+    EXPECT_EQ(a.energy.kinetic, b.energy.kinetic);
+    EXPECT_EQ(a.energy.strain, b.energy.strain);
+    EXPECT_EQ(a.energy.slip, b.energy.slip);
+    EXPECT_EQ(a.energy.dashpot, b.energy.dashpot);
+    EXPECT_EQ(a.energy.damping, b.energy.damping);
+    EXPECT_EQ(a.energy.body_work, b.energy.body_work);
+    EXPECT_EQ(a.energy.wall_work, b.energy.wall_work);
+    EXPECT_EQ(a.wall_force, b.wall_force);
+    EXPECT_EQ(a.wall_moment, b.wall_moment);
+    EXPECT_EQ(a.wall_stiffness, b.wall_stiffness);
+    EXPECT_EQ(a.wall_contacts, b.wall_contacts);
+  }
+
   /**
    * A few thousand particles (radii 0.9 to 1 mm; 3136 discs, 2744 spheres) on a
    * jittered lattice of spacing 2.02 R in a box (floor and side walls), with
@@ -80,10 +108,12 @@ namespace
   template <int dim>
   Result<dim> run_model(const int n_threads, const bool track_energies = true,
                         const std::string &checkpoint = "", const bool record_pair_forces = true,
-                        const std::function<void(Simulation<dim> &)> &prepare = {})
+                        const std::function<void(Simulation<dim> &)> &prepare = {},
+                        const std::string                            &law     = "linear")
   {
     ThreadCount             threads(n_threads);
     SimulationSettings<dim> s;
+    s.contact_law        = law;
     s.track_energies     = track_energies;
     s.record_pair_forces = record_pair_forces;
     s.gravity[up<dim>]   = -g;
@@ -92,7 +122,13 @@ namespace
     Simulation<dim> sim(s);
     const double    m = density * Dimension<dim>::volume(radius);
     const double    k = m * g / (1e-3 * radius);
-    sim.materials.push_back(linear_material(2 * k, 2 * k, 0.5, 0.1, density));
+    if (law == "hertz")
+      {
+        sim.materials.push_back(hertz_material(1e8, 0.3, 0.5, density));
+        sim.materials.back().contact.set("normal damping ratio", 0.1);
+      }
+    else
+      sim.materials.push_back(linear_material(2 * k, 2 * k, 0.5, 0.1, density));
 
     const int                              n_side  = dim == 2 ? 56 : 14;
     const double                           spacing = 2.02 * radius;
@@ -191,25 +227,86 @@ TYPED_TEST(Determinism, OneTwoAndThreeThreadsGiveIdenticalResults)
       SCOPED_TRACE(std::to_string(threads) + " threads");
       const Result<dim> other = run_model<dim>(threads);
       ASSERT_EQ(other.n_threads, threads);
-      EXPECT_EQ(one.n_rebuilds, other.n_rebuilds);
-      EXPECT_EQ(one.n_pairs, other.n_pairs);
-      EXPECT_EQ(one.n_touching, other.n_touching);
-      EXPECT_EQ(one.time_step, other.time_step);
-      EXPECT_EQ(one.time, other.time);
-      ASSERT_EQ(one.id, other.id);
-      EXPECT_EQ(n_different(one, other), 0u) << "particles whose state depends on the thread count";
-      EXPECT_EQ(one.energy.kinetic, other.energy.kinetic);
-      EXPECT_EQ(one.energy.strain, other.energy.strain);
-      EXPECT_EQ(one.energy.slip, other.energy.slip);
-      EXPECT_EQ(one.energy.dashpot, other.energy.dashpot);
-      EXPECT_EQ(one.energy.damping, other.energy.damping);
-      EXPECT_EQ(one.energy.body_work, other.energy.body_work);
-      EXPECT_EQ(one.energy.wall_work, other.energy.wall_work);
-      EXPECT_EQ(one.wall_force, other.wall_force);
-      EXPECT_EQ(one.wall_moment, other.wall_moment);
-      EXPECT_EQ(one.wall_stiffness, other.wall_stiffness);
-      EXPECT_EQ(one.wall_contacts, other.wall_contacts);
+      expect_identical(one, other, "the thread count");
     }
+}
+
+// The contact-force kernels compiled for each instruction set
+// (dem/contact/force_model_variants.cc; "native" in a DEMFEM_NATIVE build)
+// give the same bits, linear and Hertz, with the energy terms and the walls: on
+// this processor at least the baseline x86-64 kernels and one with wider
+// vectors, AVX2 or AVX-512.
+TYPED_TEST(Determinism, EveryInstructionSetOfTheKernelsGivesTheSameBits)
+{
+  constexpr int                  dim      = TypeParam::value;
+  const std::vector<std::string> variants = kernel_variants_available();
+  ASSERT_GE(variants.size(), 2u) << "only the kernels " << variants.front();
+  EXPECT_EQ(variants.back(), "baseline");
+  EXPECT_EQ(kernel_variant(), variants.front()) << "not the fastest by default";
+  for (const std::string law : {"linear", "hertz"})
+    {
+      set_kernel_variant("baseline");
+      const Result<dim> ref = run_model<dim>(1, true, "", true, {}, law);
+      EXPECT_GE(ref.n_rebuilds, 3u);
+      EXPECT_GT(ref.n_touching, ref.id.size() / 10);
+      for (const auto &v : variants)
+        {
+          SCOPED_TRACE(law + " law, kernels " + v);
+          set_kernel_variant(v);
+          EXPECT_EQ(kernel_variant(), v);
+          const Result<dim> other = run_model<dim>(v == variants.front() ? 2 : 1, true, "", true, {}, law);
+          expect_identical(ref, other, "the instruction set");
+        }
+    }
+  set_kernel_variant("");
+  EXPECT_EQ(kernel_variant(), variants.front());
+}
+
+// A name that is not one of the kernels is refused, naming those there are.
+TEST(KernelVariants, AnUnknownNameIsRefusedWithTheChoices)
+{
+  try
+    {
+      set_kernel_variant("sse9");
+      FAIL() << "no error";
+    }
+  catch (const std::invalid_argument &e)
+    {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("unknown kernels 'sse9'"), std::string::npos) << what;
+      EXPECT_NE(what.find("baseline"), std::string::npos) << what;
+      EXPECT_NE(what.find("avx512"), std::string::npos) << what;
+    }
+  EXPECT_EQ(kernel_variant(), kernel_variants_available().front());
+}
+
+// The environment variable DEMFEM_KERNELS chooses the kernels; a name it
+// cannot use is an error that names the variable.
+TEST(KernelVariants, TheEnvironmentChoosesTheKernels)
+{
+  const char       *before = std::getenv("DEMFEM_KERNELS");
+  const std::string kept   = before ? before : "";
+  ::setenv("DEMFEM_KERNELS", "baseline", 1);
+  set_kernel_variant("");
+  EXPECT_EQ(kernel_variant(), "baseline");
+  ::setenv("DEMFEM_KERNELS", "sse9", 1);
+  try
+    {
+      set_kernel_variant("");
+      FAIL() << "no error";
+    }
+  catch (const std::invalid_argument &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("environment variable DEMFEM_KERNELS: unknown kernels 'sse9'"),
+                std::string::npos)
+          << e.what();
+    }
+  if (before)
+    ::setenv("DEMFEM_KERNELS", kept.c_str(), 1);
+  else
+    ::unsetenv("DEMFEM_KERNELS");
+  set_kernel_variant("");
+  EXPECT_EQ(kernel_variant(), before ? kept : kernel_variants_available().front());
 }
 
 // The executable's thread choice switches between three threads and one while
