@@ -50,13 +50,36 @@ E_STAR = YOUNG / (2 * (1 - POISSON ** 2))   # two bodies of one material
 G_STAR = SHEAR / (2 * (2 - POISSON))
 
 
+def physical_cores():
+    """Cores (not hardware threads) this process may run on: Open MPI's --map-by core
+    counts those."""
+    allowed = os.sched_getaffinity(0)
+    cores = set()
+    try:
+        cpu = None
+        with open("/proc/cpuinfo") as f:
+            info = {}
+            for line in f.read().split("\n"):
+                if ":" in line:
+                    k, v = [t.strip() for t in line.split(":", 1)]
+                    info[k] = v
+                elif info:
+                    cpu = int(info.get("processor", -1))
+                    if cpu in allowed:
+                        cores.add((info.get("physical id"), info.get("core id", cpu)))
+                    info = {}
+    except (OSError, ValueError):
+        pass
+    return len(cores) or len(allowed)
+
+
 def mpirun(ranks):
     """The mpirun command line for `ranks` ranks: each rank bound to a core of its own where
     the machine has enough (PEER_BIND=none: not bound), idle ranks yielding the core."""
     cmd = ["mpirun"]
     if os.geteuid() == 0:
         cmd.append("--allow-run-as-root")
-    if ranks <= (os.cpu_count() or 1) and os.environ.get("PEER_BIND", "core") == "core":
+    if ranks <= physical_cores() and os.environ.get("PEER_BIND", "core") == "core":
         cmd += ["--map-by", "core", "--bind-to", "core"]
     else:
         cmd += ["--oversubscribe", "--bind-to", "none"]
@@ -228,7 +251,7 @@ def viscous_gamma(dim, r, dt):
 
 
 def classic_gamma(cfg, wall):
-    """gamma_n [1/s] of LAMMPS's classic gran/hooke/history and gran/hertz/history: their
+    """gamma_n [1/s; for Hertz 1/(m s)] of LAMMPS's classic gran/hooke/history and gran/hertz/history: their
     normal dashpot is m_eff gamma_n v_n (times sqrt(delta R_eff) for Hertz) with one gamma_n
     for all contacts, so it matches demfem's c = 2 beta sqrt(m_c k) only for one effective
     mass and (Hertz) one overlap: those of two mean particles (a mean particle at a wall)
@@ -237,7 +260,9 @@ def classic_gamma(cfg, wall):
     if cfg["law"] == "linear":
         return 2 * BETA * math.sqrt(K_CONTACT / m)
     reff = cfg["mean_radius"] * (1.0 if wall else 0.5)
-    a = math.sqrt(reff * cfg["mean_overlap"])
+    # (A packing without touching pairs: the overlap of a mean particle's weight.)
+    overlap = cfg["mean_overlap"] or (m * GRAVITY / (4.0 / 3.0 * E_STAR * math.sqrt(reff))) ** (2.0 / 3.0)
+    a = math.sqrt(reff * overlap)
     return 2 * BETA * math.sqrt(2 * E_STAR / (m * a))
 
 

@@ -46,9 +46,9 @@ namespace dem
     {
 #if defined(__x86_64__) && defined(__GNUC__)
       __builtin_cpu_init();
-      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
-             __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2") &&
-             __builtin_cpu_supports("popcnt");
+      return kernel_variants::wide_copies_built() && __builtin_cpu_supports("avx2") &&
+             __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") &&
+             __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("popcnt");
 #else
       return false;
 #endif
@@ -123,7 +123,10 @@ namespace dem
               while (!all[i].supported())
                 ++i;
             }
-          chosen.store(i);
+          // (A choice made meanwhile by set_kernel_variant() stands.)
+          int unset = -1;
+          if (!chosen.compare_exchange_strong(unset, i))
+            i = unset;
         }
       return all_variants()[i];
     }

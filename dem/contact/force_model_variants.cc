@@ -66,6 +66,15 @@ namespace dem
 
 namespace dem::kernel_variants
 {
+  bool wide_copies_built()
+  {
+#ifdef DEMFEM_KERNEL_VARIANTS
+    return true;
+#else
+    return false;
+#endif
+  }
+
   template <int dim>
   std::unique_ptr<ForceModel<dim>> make_baseline(const std::string           &law,
                                                  const std::vector<Material> &materials)

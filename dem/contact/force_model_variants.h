@@ -10,6 +10,10 @@
 
 namespace dem::kernel_variants
 {
+  /// Whether the AVX2 and AVX-512 copies were compiled as such (GCC on
+  /// x86-64); otherwise make_avx2() and make_avx512() give the baseline kernels.
+  bool wide_copies_built();
+
   /// The force model of contact law `law` with the kernels of one instruction
   /// set: the x86-64 baseline (SSE2), x86-64-v3 (AVX2, FMA, BMI2) or
   /// x86-64-v4 (AVX-512 F, CD, VL, BW, DQ); null for an unknown law. Call the

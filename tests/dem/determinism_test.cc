@@ -67,6 +67,13 @@ namespace
     return n;
   }
 
+  /// Whether the environment variable DEMFEM_KERNELS chooses the kernels.
+  bool kernels_from_environment()
+  {
+    const char *env = std::getenv("DEMFEM_KERNELS");
+    return env && *env;
+  }
+
   /// Two runs agree to the bit: the particles' state, the energy account,
   /// the walls' loads, the time step and the neighbour list. `cause` names
   /// what differed between them.
@@ -240,9 +247,18 @@ TYPED_TEST(Determinism, EveryInstructionSetOfTheKernelsGivesTheSameBits)
 {
   constexpr int                  dim      = TypeParam::value;
   const std::vector<std::string> variants = kernel_variants_available();
-  ASSERT_GE(variants.size(), 2u) << "only the kernels " << variants.front();
   EXPECT_EQ(variants.back(), "baseline");
-  EXPECT_EQ(kernel_variant(), variants.front()) << "not the fastest by default";
+  if (variants.size() < 2) // (not x86-64, or an x86-64 processor without AVX2)
+    GTEST_SKIP() << "this processor runs only the kernels " << variants.front();
+  if (!kernels_from_environment())
+    {
+      EXPECT_EQ(kernel_variant(), variants.front()) << "not the fastest by default";
+    }
+  // The default kernels again at the end, whatever fails on the way.
+  struct Restore
+  {
+    ~Restore() { set_kernel_variant(""); }
+  } restore;
   for (const std::string law : {"linear", "hertz"})
     {
       set_kernel_variant("baseline");
@@ -259,12 +275,17 @@ TYPED_TEST(Determinism, EveryInstructionSetOfTheKernelsGivesTheSameBits)
         }
     }
   set_kernel_variant("");
-  EXPECT_EQ(kernel_variant(), variants.front());
+  if (!kernels_from_environment())
+    {
+      EXPECT_EQ(kernel_variant(), variants.front());
+    }
 }
 
-// A name that is not one of the kernels is refused, naming those there are.
+// A name that is not one of the kernels is refused, naming those there are,
+// and the kernels in use stay.
 TEST(KernelVariants, AnUnknownNameIsRefusedWithTheChoices)
 {
+  const std::string before = kernel_variant();
   try
     {
       set_kernel_variant("sse9");
@@ -277,7 +298,7 @@ TEST(KernelVariants, AnUnknownNameIsRefusedWithTheChoices)
       EXPECT_NE(what.find("baseline"), std::string::npos) << what;
       EXPECT_NE(what.find("avx512"), std::string::npos) << what;
     }
-  EXPECT_EQ(kernel_variant(), kernel_variants_available().front());
+  EXPECT_EQ(kernel_variant(), before);
 }
 
 // The environment variable DEMFEM_KERNELS chooses the kernels; a name it
@@ -306,7 +327,7 @@ TEST(KernelVariants, TheEnvironmentChoosesTheKernels)
   else
     ::unsetenv("DEMFEM_KERNELS");
   set_kernel_variant("");
-  EXPECT_EQ(kernel_variant(), before ? kept : kernel_variants_available().front());
+  EXPECT_EQ(kernel_variant(), kernels_from_environment() ? kept : kernel_variants_available().front());
 }
 
 // The executable's thread choice switches between three threads and one while
