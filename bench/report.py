@@ -136,6 +136,10 @@ def main(raw, first_t, last_t):
     targets(runs, cases, engines, first_t, last_t)
 
 
+def ratio(a, b):
+    return a / b if b > 0 else math.nan
+
+
 def targets(runs, cases, engines, first_t, last_t):
     """demfem against each peer's fastest style (issue 30's targets), per case and thread
     count: native and portable demfem over the faster LAMMPS style and over LIGGGHTS."""
@@ -160,9 +164,6 @@ def targets(runs, cases, engines, first_t, last_t):
             best = max(lam, key=lam.get) if lam else None
             lv = lam[best] if best else math.nan
             lig = med(c, "liggghts", t)
-
-            def ratio(a, b):
-                return a / b if b > 0 else math.nan
             print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |"
                   % (c, t, fmt(nat / 1e6, "%.2f"), fmt(por / 1e6, "%.2f"), fmt(ratio(por, nat), "%.2f"),
                      "%s (%s)" % (fmt(lv / 1e6, "%.2f"), best) if best else "-",

@@ -151,11 +151,12 @@ engine_demfem_time_step() { # case -> demfem's time step of the packing at rest
   sed -n 's/.* time_step=\([^ ]*\).*/\1/p' "$(engine_demfem_cache "$1").start"
 }
 
-engine_demfem_run() { # case threads [more options]
+demfem_timed_run() { # program case threads [more options]
   # shellcheck disable=SC2046
-  "$demfem_bin" $(case_args "$1") --threads "$2" --steps "$STEPS" \
-    --cache "$(engine_demfem_cache "$1")" "${@:3}" 2>>"$raw_dir/run-$1.log"
+  "$1" $(case_args "$2") --threads "$3" --steps "$STEPS" \
+    --cache "$(engine_demfem_cache "$2")" "${@:4}" 2>>"$raw_dir/run-$2.log"
 }
+engine_demfem_run() { demfem_timed_run "$demfem_bin" "$@"; } # case threads [more options]
 
 # demfem_portable: demfem built without -march=native (DEMFEM_NATIVE=OFF), as a
 # distribution packages it, in PORTABLE_BUILD_DIR [BUILD_DIR-portable]; it runs the same
@@ -173,11 +174,7 @@ engine_demfem_portable_describe() {
     "$portable_dir/CMakeCache.txt") (the compiler's default x86-64 target; the kernels chosen at run time for the processor where dem/ has variants)"
 }
 engine_demfem_portable_prepare() { engine_demfem_prepare "$1"; }
-engine_demfem_portable_run() { # case threads [more options]
-  # shellcheck disable=SC2046
-  "$portable_dir/bench/bench_settled_bed" $(case_args "$1") --threads "$2" --steps "$STEPS" \
-    --cache "$(engine_demfem_cache "$1")" "${@:3}" 2>>"$raw_dir/run-$1.log"
-}
+engine_demfem_portable_run() { demfem_timed_run "$portable_dir/bench/bench_settled_bed" "$@"; }
 
 # LAMMPS, LIGGGHTS, YADE -----------------------------------------------------
 # Debian's packages (apt-get install lammps liggghts yade time python3-scipy); the work

@@ -62,6 +62,16 @@ namespace dem
   }   // namespace
 } // namespace dem
 #pragma GCC pop_options
+#else
+// Only the baseline copy (wide_copies_built() says so).
+namespace dem
+{
+  namespace
+  {
+    namespace avx2   = baseline;
+    namespace avx512 = baseline;
+  } // namespace
+} // namespace dem
 #endif
 
 namespace dem::kernel_variants
@@ -85,21 +95,13 @@ namespace dem::kernel_variants
   template <int dim>
   std::unique_ptr<ForceModel<dim>> make_avx2(const std::string &law, const std::vector<Material> &materials)
   {
-#ifdef DEMFEM_KERNEL_VARIANTS
     return avx2::make_model<dim>(law, materials);
-#else
-    return baseline::make_model<dim>(law, materials);
-#endif
   }
 
   template <int dim>
   std::unique_ptr<ForceModel<dim>> make_avx512(const std::string &law, const std::vector<Material> &materials)
   {
-#ifdef DEMFEM_KERNEL_VARIANTS
     return avx512::make_model<dim>(law, materials);
-#else
-    return baseline::make_model<dim>(law, materials);
-#endif
   }
 
 #define DEMFEM_INSTANTIATE(f)                                                                                \
